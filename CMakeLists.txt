@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.16)
+project(amrrt VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AMRRT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(AMRRT_BUILD_APPS "Build the command-line tools and benchmarks" ON)
+option(AMRRT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BUILD_SHARED_LIBS "Build libamrrt as a shared library" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl 0.7 REQUIRED)
+find_package(NLopt 2.7 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+include(amrrtFindOmpl)
+
+# Warnings apply to the project's own code only; dependencies come in as SYSTEM includes.
+add_library(amrrt_warnings INTERFACE)
+target_compile_options(amrrt_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+if(AMRRT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+
+if(AMRRT_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+if(AMRRT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---- install and package export ---------------------------------------------------------
+install(DIRECTORY include/amrrt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS amrrt EXPORT amrrtTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(AMRRT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/amrrt)
+install(EXPORT amrrtTargets NAMESPACE amrrt:: DESTINATION ${AMRRT_CMAKE_DIR})
+configure_package_config_file(cmake/amrrtConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/amrrtConfig.cmake INSTALL_DESTINATION ${AMRRT_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/amrrtConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/amrrtConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/amrrtConfigVersion.cmake
+  cmake/amrrtFindOmpl.cmake
+  DESTINATION ${AMRRT_CMAKE_DIR})

@@ -1,0 +1,178 @@
+#pragma once
+/// @file
+/// Planar geometry value types shared by every stage: points, poses, bounds and the
+/// obstacle shapes a scene is made of, with the exact predicates the parsers and the
+/// reference shortest path need.
+///
+/// Units: metres for lengths, radians for angles. Frame: the scene's world frame,
+/// x to the right, y up, headings counter-clockwise from +x.
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <variant>
+#include <vector>
+
+namespace amrrt {
+
+/// A point or vector in the world frame, metres.
+using Vec2 = Eigen::Vector2d;
+
+/// z-component of the cross product a x b.
+inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+/// Angle wrapped to [-pi, pi).
+inline double wrap_angle(double angle_rad) {
+  const double two_pi = 2.0 * M_PI;
+  double a = std::fmod(angle_rad + M_PI, two_pi);
+  if (a < 0.0) a += two_pi;
+  return a - M_PI;
+}
+
+/// Unit vector at the given heading (radians).
+inline Vec2 heading_vector(double heading_rad) { return {std::cos(heading_rad), std::sin(heading_rad)}; }
+
+/// A planar pose: position in metres, heading in radians (counter-clockwise from +x).
+struct Pose2 {
+  double x = 0.0;
+  double y = 0.0;
+  double heading = 0.0;
+
+  Vec2 position() const { return {x, y}; }
+  /// Maps a point given in this pose's body frame (x forward, y left) to the world frame.
+  Vec2 to_world(const Vec2& body) const {
+    const double c = std::cos(heading), s = std::sin(heading);
+    return {x + c * body.x() - s * body.y(), y + s * body.x() + c * body.y()};
+  }
+};
+
+/// Axis-aligned rectangle [min, max], metres.
+struct Bounds2 {
+  Vec2 min = Vec2::Zero();
+  Vec2 max = Vec2::Zero();
+
+  double width() const { return max.x() - min.x(); }
+  double height() const { return max.y() - min.y(); }
+  bool contains(const Vec2& p) const {
+    return p.x() >= min.x() && p.x() <= max.x() && p.y() >= min.y() && p.y() <= max.y();
+  }
+};
+
+/// A disk obstacle.
+struct Circle {
+  Vec2 center = Vec2::Zero();
+  double radius = 0.0;  ///< metres, > 0
+};
+
+/// A rectangle of `length` along its heading and `width` across it, centred at `center`.
+struct OrientedBox {
+  Vec2 center = Vec2::Zero();
+  double length = 0.0;   ///< metres along the heading, > 0
+  double width = 0.0;    ///< metres across the heading, > 0
+  double heading = 0.0;  ///< radians
+
+  /// Corners in counter-clockwise order.
+  std::array<Vec2, 4> corners() const {
+    const Vec2 u = heading_vector(heading) * (0.5 * length);
+    const Vec2 v = heading_vector(heading + 0.5 * M_PI) * (0.5 * width);
+    return {center - u - v, center + u - v, center + u + v, center - u + v};
+  }
+};
+
+/// A simple polygon (convex or not), vertices in either orientation, not repeating the first.
+struct Polygon {
+  std::vector<Vec2> vertices;
+};
+
+/// The shape of a static obstacle.
+using Shape = std::variant<Circle, OrientedBox, Polygon>;
+
+/// Twice the signed area: positive for counter-clockwise vertex order.
+inline double signed_area2(const std::vector<Vec2>& v) {
+  double a = 0.0;
+  for (size_t i = 0, n = v.size(); i < n; ++i) a += cross(v[i], v[(i + 1) % n]);
+  return a;
+}
+
+/// Orientation of the triple: > 0 left turn, < 0 right turn, 0 collinear.
+inline double orient(const Vec2& a, const Vec2& b, const Vec2& c) { return cross(b - a, c - a); }
+
+/// True when the closed segments [a, b] and [c, d] share at least one point.
+inline bool segments_intersect(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const double d1 = orient(c, d, a), d2 = orient(c, d, b), d3 = orient(a, b, c), d4 = orient(a, b, d);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return true;
+  auto on_segment = [](const Vec2& p, const Vec2& q, const Vec2& r) {  // r on [p, q], given collinear
+    return std::min(p.x(), q.x()) <= r.x() && r.x() <= std::max(p.x(), q.x()) &&
+           std::min(p.y(), q.y()) <= r.y() && r.y() <= std::max(p.y(), q.y());
+  };
+  return (d1 == 0 && on_segment(c, d, a)) || (d2 == 0 && on_segment(c, d, b)) ||
+         (d3 == 0 && on_segment(a, b, c)) || (d4 == 0 && on_segment(a, b, d));
+}
+
+/// True when no two non-adjacent edges meet, no adjacent edges overlap, and the area is non-zero.
+/// O(n^2), which is fine for hand-written obstacles.
+inline bool is_simple_polygon(const std::vector<Vec2>& v) {
+  const size_t n = v.size();
+  if (n < 3 || std::abs(signed_area2(v)) <= 0.0) return false;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2 &a = v[i], &b = v[(i + 1) % n];
+    if (a == b) return false;
+    for (size_t j = i + 1; j < n; ++j) {
+      const Vec2 &c = v[j], &d = v[(j + 1) % n];
+      const bool adjacent = (j == i + 1) || (i == 0 && j == n - 1);
+      if (adjacent) {
+        // Adjacent edges share one vertex; they are degenerate only if they fold back on each other.
+        const Vec2& shared = (j == i + 1) ? b : a;
+        const Vec2& p = (j == i + 1) ? a : b;
+        const Vec2& q = (j == i + 1) ? d : c;
+        if (orient(p, shared, q) == 0.0 && (p - shared).dot(q - shared) > 0.0) return false;
+        continue;
+      }
+      if (segments_intersect(a, b, c, d)) return false;
+    }
+  }
+  return true;
+}
+
+/// True for a convex polygon (no reflex vertex); collinear vertices are allowed.
+inline bool is_convex_polygon(const std::vector<Vec2>& v) {
+  const size_t n = v.size();
+  if (n < 3) return false;
+  const double sign = signed_area2(v) > 0 ? 1.0 : -1.0;
+  for (size_t i = 0; i < n; ++i)
+    if (sign * orient(v[i], v[(i + 1) % n], v[(i + 2) % n]) < 0.0) return false;
+  return true;
+}
+
+/// Distance from point p to the closed segment [a, b].
+inline double point_segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+/// Even-odd point-in-polygon test (points on the boundary may go either way).
+inline bool polygon_contains(const std::vector<Vec2>& v, const Vec2& p) {
+  bool inside = false;
+  for (size_t i = 0, n = v.size(), j = n - 1; i < n; j = i++) {
+    if ((v[i].y() > p.y()) != (v[j].y() > p.y()) &&
+        p.x() < (v[j].x() - v[i].x()) * (p.y() - v[i].y()) / (v[j].y() - v[i].y()) + v[i].x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+/// Vertices of a shape that is a polygon (box corners or polygon vertices); empty for a circle.
+inline std::vector<Vec2> shape_vertices(const Shape& shape) {
+  if (const auto* box = std::get_if<OrientedBox>(&shape)) {
+    const auto c = box->corners();
+    return {c.begin(), c.end()};
+  }
+  if (const auto* poly = std::get_if<Polygon>(&shape)) return poly->vertices;
+  return {};
+}
+
+}  // namespace amrrt

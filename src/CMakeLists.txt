@@ -1,0 +1,18 @@
+add_library(amrrt
+  scene/scene.cpp
+  scene/scene_io.cpp
+  scene/grid_map.cpp
+  scene/collision_world.cpp
+  path_planning/ompl_validity.cpp
+  path_planning/reference_shortest_path.cpp
+  visualization/svg.cpp
+)
+add_library(amrrt::amrrt ALIAS amrrt)
+target_include_directories(amrrt PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(amrrt
+  PUBLIC Eigen3::Eigen ompl::ompl
+  PRIVATE $<BUILD_INTERFACE:amrrt_warnings> fcl yaml-cpp nlohmann_json::nlohmann_json PNG::PNG
+          Boost::headers ${NLOPT_LIBRARIES})
+set_target_properties(amrrt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -5,7 +5,20 @@ add_library(amrrt
   scene/collision_world.cpp
   path_planning/ompl_validity.cpp
   path_planning/reference_shortest_path.cpp
+  path_planning/voronoi_points.cpp
+  path_planning/potential_sampler.cpp
+  path_planning/amrrt_star.cpp
+  path_planning/vehicle_planning.cpp
+  vehicle/vehicle_model.cpp
+  path_optimization/path_metrics.cpp
+  path_optimization/bspline_optimizer.cpp
   visualization/svg.cpp
+  speed_planning/reference_line.cpp
+  speed_planning/st_obstacle_space.cpp
+  speed_planning/speed_profile.cpp
+  speed_planning/st_rrt.cpp
+  speed_planning/dp_speed.cpp
+  speed_planning/speed_scenarios.cpp
 )
 add_library(amrrt::amrrt ALIAS amrrt)
 target_include_directories(amrrt PUBLIC

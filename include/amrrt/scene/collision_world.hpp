@@ -24,7 +24,9 @@ class CollisionWorld {
  public:
   /// Builds the world from the scene's bounds, robot footprint and static obstacles.
   explicit CollisionWorld(const Scene& scene);
-  /// Builds the world from parts. @throws std::invalid_argument for a non-positive footprint size.
+  /// Builds the world from parts. @throws std::invalid_argument for a non-positive footprint size,
+  /// bounds with max <= min, or an invalid obstacle (non-positive size, non-simple polygon; the
+  /// message names the obstacle's index and name).
   CollisionWorld(const Bounds2& bounds, const Footprint& robot, const std::vector<StaticObstacle>& obstacles);
   ~CollisionWorld();
   CollisionWorld(CollisionWorld&&) noexcept;

@@ -1,0 +1,583 @@
+// amrrt_bench_smoothing: the paper's Fig. 4 (B-spline path optimization for lambda in
+// {100, 50, 10}) and its comparison with OMPL's PathSimplifier on the same raw paths.
+//
+// Raw paths come from AM-RRT* (or OMPL's RRT*), one planner run per seed, each in a forked
+// child process so that ompl::RNG::setSeed applies before any OMPL object exists (as
+// `amrrt_plan --seed N` does). The child also runs OMPL's PathSimplifier on its raw path, so
+// that the simplifier's own random shortcuts are seeded too. The parent then optimizes every
+// raw path with BSplineOptimizer for each lambda, checks every output for collisions with an
+// independent dense check, and reports medians over seeds per scene and method.
+//
+// With --gbench it instead times one optimization per iteration with Google Benchmark.
+
+#include "amrrt/path_optimization/bspline_optimizer.hpp"
+#include "amrrt/path_optimization/path_metrics.hpp"
+#include "amrrt/path_planning/amrrt_star.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt/scene/scene_io.hpp"
+#include "amrrt/visualization/svg.hpp"
+
+#include <benchmark/benchmark.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace {
+
+using amrrt::Vec2;
+
+const char* kUsage = R"(usage: amrrt_bench_smoothing [options] [--gbench [--benchmark_...]]
+
+Fig. 4 of the paper and the smoothing comparison, on raw paths of one planner run per seed.
+  --scenes L        comma list of scene names in --scenes-dir (default bug,simple,normal,obstacle,hard)
+  --scenes-dir D    directory of <name>.yaml (default the source tree's scenes/)
+  --seeds N         planner seeds 1..N per scene (default 100)
+  --fig4-seeds N    seeds 1..N of the Fig. 4 table on the normal scene (default 20)
+  --iterations N    planner iterations per run (default 3000)
+  --planner P       AMRRTstar (default) or RRTstar
+  --lambdas L       comma list of lambda (default 100,50,10)
+  --influence D     influence distance d0 of the potential, metres (default: the optimizer's)
+  --spacing S       control point spacing, metres (default: the optimizer's)
+  --keep-nodes      control points at the path's nodes (Eq. 7) instead of evenly spread
+  --kappa-max K     penalise curvature above K (1/m) (default: off)
+  --solvers         also compare the NLopt solvers on the normal scene (lambda 50)
+  --out-dir D       where results.md and fig4.svg/.png go (default .)
+  --gbench          time BSplineOptimizer::optimize with Google Benchmark (normal + all scenes,
+                    lambda 50, round-robin over the first --fig4-seeds raw paths)
+)";
+
+struct Options {
+  std::vector<std::string> scenes{"bug", "simple", "normal", "obstacle", "hard"};
+  std::string scenes_dir = AMRRT_SCENES_DIR;
+  int seeds = 100;
+  int fig4_seeds = 20;
+  unsigned iterations = 3000;
+  std::string planner = "AMRRTstar";
+  std::vector<double> lambdas{100.0, 50.0, 10.0};
+  bool solvers = false;
+  amrrt::BSplineOptimizerOptions optimizer;
+  std::string out_dir = ".";
+  bool gbench = false;
+};
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (item.empty()) throw std::invalid_argument("empty item in list '" + text + "'");
+    items.push_back(item);
+  }
+  return items;
+}
+
+int parse_int(const std::string& text, const std::string& option, int lo, int hi) {
+  size_t used = 0;
+  int value = 0;
+  try {
+    value = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || value < lo || value > hi)
+    throw std::invalid_argument(option + ": expected an integer in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "], got '" + text + "'");
+  return value;
+}
+
+double parse_double(const std::string& text, const std::string& option) {
+  size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(value) || value < 0.0)
+    throw std::invalid_argument(option + ": expected a number >= 0, got '" + text + "'");
+  return value;
+}
+
+// ---- one planner run in a child process ----------------------------------------------------
+
+struct PlannedPath {
+  bool solved = false;
+  std::vector<Vec2> raw;
+  std::vector<Vec2> ompl_smoothed;  // PathSimplifier: shortcutPath then smoothBSpline
+  double ompl_time_s = 0.0;
+};
+
+std::vector<Vec2> planar_states(const ob::StateSpace& space, og::PathGeometric& path) {
+  std::vector<Vec2> points;
+  for (const ob::State* s : path.getStates()) points.push_back(amrrt::to_pose(space, s).position());
+  return points;
+}
+
+PlannedPath plan_in_this_process(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
+                                 const Options& options, std::uint32_t seed) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(seed);
+  const ob::SpaceInformationPtr si = amrrt::make_space_information(scene, world);
+  const auto& space = *si->getStateSpace();
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  ob::ScopedState<> start(si->getStateSpace()), goal_state(si->getStateSpace());
+  amrrt::from_pose(space, scene.start, start.get());
+  amrrt::from_pose(space, scene.goal, goal_state.get());
+  pdef->addStartState(start);
+  auto goal = std::make_shared<ob::GoalState>(si);
+  goal->setState(goal_state);
+  goal->setThreshold(scene.goal_tolerance);
+  pdef->setGoal(goal);
+  ob::PlannerPtr planner;
+  if (options.planner == "AMRRTstar") {
+    planner = std::make_shared<amrrt::AMRRTstar>(si, world);
+  } else {
+    pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+    planner = std::make_shared<og::RRTstar>(si);
+  }
+  planner->setProblemDefinition(pdef);
+  planner->setup();
+  PlannedPath out;
+  const ob::PlannerStatus status = planner->solve(ob::IterationTerminationCondition(options.iterations));
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) return out;
+  const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
+  if (!path) return out;
+  out.solved = true;
+  out.raw = planar_states(space, *path);
+
+  og::PathGeometric smoothed(*path);
+  og::PathSimplifier simplifier(si);
+  const auto t0 = std::chrono::steady_clock::now();
+  simplifier.shortcutPath(smoothed);     // defaults: maxSteps = states, maxEmptySteps = states,
+                                         // rangeRatio 0.33, snapToVertex 0.005
+  simplifier.smoothBSpline(smoothed);    // defaults: maxSteps 5, minChange machine epsilon
+  out.ompl_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.ompl_smoothed = planar_states(space, smoothed);
+  return out;
+}
+
+void write_all(int fd, const void* data, size_t bytes) {
+  const char* p = static_cast<const char*>(data);
+  while (bytes > 0) {
+    const ssize_t n = ::write(fd, p, bytes);
+    if (n <= 0) _exit(3);
+    p += n;
+    bytes -= static_cast<size_t>(n);
+  }
+}
+
+void write_points(int fd, const std::vector<Vec2>& points) {
+  const std::uint64_t n = points.size();
+  write_all(fd, &n, sizeof n);
+  for (const Vec2& p : points) write_all(fd, p.data(), 2 * sizeof(double));
+}
+
+bool read_all(int fd, void* data, size_t bytes) {
+  char* p = static_cast<char*>(data);
+  while (bytes > 0) {
+    const ssize_t n = ::read(fd, p, bytes);
+    if (n <= 0) return false;
+    p += n;
+    bytes -= static_cast<size_t>(n);
+  }
+  return true;
+}
+
+bool read_points(int fd, std::vector<Vec2>& points) {
+  std::uint64_t n = 0;
+  if (!read_all(fd, &n, sizeof n) || n > 10000000) return false;
+  points.resize(n);
+  for (Vec2& p : points)
+    if (!read_all(fd, p.data(), 2 * sizeof(double))) return false;
+  return true;
+}
+
+PlannedPath plan_in_child(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
+                          const Options& options, std::uint32_t seed) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  std::cout.flush();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    ::close(fds[0]);
+    int code = 0;
+    try {
+      const PlannedPath p = plan_in_this_process(scene, world, options, seed);
+      const std::uint8_t solved = p.solved;
+      write_all(fds[1], &solved, 1);
+      write_points(fds[1], p.raw);
+      write_points(fds[1], p.ompl_smoothed);
+      write_all(fds[1], &p.ompl_time_s, sizeof p.ompl_time_s);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "seed %u: %s\n", seed, e.what());
+      code = 2;
+    }
+    ::close(fds[1]);
+    _exit(code);
+  }
+  ::close(fds[1]);
+  PlannedPath p;
+  std::uint8_t solved = 0;
+  const bool ok = read_all(fds[0], &solved, 1) && read_points(fds[0], p.raw) && read_points(fds[0], p.ompl_smoothed) &&
+                  read_all(fds[0], &p.ompl_time_s, sizeof p.ompl_time_s);
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  p.solved = ok && solved && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  return p;
+}
+
+// ---- measuring outputs ---------------------------------------------------------------------
+
+struct Sample {
+  double length = NAN, min_clearance = NAN, max_curvature = NAN, time_ms = NAN;
+  bool colliding = false;
+  amrrt::SmoothingOutcome outcome = amrrt::SmoothingOutcome::Optimized;
+  int control_points = 0;
+};
+
+// Independent collision check of an output polyline: every edge exactly.
+bool polyline_collides(const amrrt::CollisionWorld& world, const std::vector<Vec2>& path) {
+  for (size_t i = 1; i < path.size(); ++i) {
+    const Vec2 d = path[i] - path[i - 1];
+    const double heading = std::atan2(d.y(), d.x());
+    if (!world.is_motion_valid({path[i - 1].x(), path[i - 1].y(), heading}, {path[i].x(), path[i].y(), heading}))
+      return true;
+  }
+  return false;
+}
+
+// Independent collision check of a curve: the footprint every 2 mm of arc length.
+bool curve_collides(const amrrt::CollisionWorld& world, const amrrt::BSpline2d& spline) {
+  for (double u : spline.arc_length_parameters(0.002)) {
+    const Vec2 p = spline.position(u);
+    if (!world.is_valid({p.x(), p.y(), spline.heading(u)})) return true;
+  }
+  return false;
+}
+
+Sample measure_polyline(const amrrt::CollisionWorld& world, const std::vector<Vec2>& path, double time_ms) {
+  const amrrt::PathMetrics m = amrrt::compute_path_metrics(path, &world);
+  Sample s;
+  s.length = m.length;
+  s.min_clearance = *m.min_clearance;
+  s.max_curvature = m.max_curvature;
+  s.time_ms = time_ms;
+  s.colliding = polyline_collides(world, path);
+  return s;
+}
+
+Sample optimize_and_measure(const amrrt::BSplineOptimizer& optimizer, const amrrt::CollisionWorld& world,
+                            const std::vector<Vec2>& raw, amrrt::BSplineOptimizationResult* keep = nullptr) {
+  const auto t0 = std::chrono::steady_clock::now();
+  amrrt::BSplineOptimizationResult r = optimizer.optimize(raw);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  Sample s;
+  if (r.spline) {
+    const amrrt::PathMetrics m =
+        amrrt::compute_path_metrics(r.spline->resample(amrrt::kDefaultMetricSpacing), &world);
+    s.length = m.length;
+    s.min_clearance = *m.min_clearance;
+    s.max_curvature = m.max_curvature;
+    s.colliding = curve_collides(world, *r.spline) || polyline_collides(world, r.path);
+    s.control_points = static_cast<int>(r.spline->control_points().size());
+  } else {
+    s = measure_polyline(world, r.path, ms);
+  }
+  s.time_ms = ms;
+  s.outcome = r.outcome;
+  if (keep) *keep = std::move(r);
+  return s;
+}
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Row {
+  std::string method;
+  std::vector<Sample> samples;
+};
+
+std::string fmt(double x, int precision) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(precision) << x;
+  return s.str();
+}
+
+void write_table(std::ostream& out, const std::vector<Row>& rows) {
+  out << "| method | length (m) | min clearance (m) | max curvature (1/m) | time (ms) | colliding | "
+         "optimized / retried / input returned |\n|---|---|---|---|---|---|---|\n";
+  for (const Row& row : rows) {
+    std::vector<double> len, clr, kap, ms;
+    int colliding = 0, outcomes[3] = {0, 0, 0};
+    for (const Sample& s : row.samples) {
+      len.push_back(s.length);
+      clr.push_back(s.min_clearance);
+      kap.push_back(s.max_curvature);
+      ms.push_back(s.time_ms);
+      colliding += s.colliding;
+      ++outcomes[static_cast<int>(s.outcome)];
+    }
+    const bool ours = row.method.rfind("B-spline", 0) == 0;
+    out << "| " << row.method << " | " << fmt(median(len), 3) << " | " << fmt(median(clr), 3) << " | "
+        << fmt(median(kap), 2) << " | " << fmt(median(ms), 2) << " | " << colliding << "/" << row.samples.size()
+        << " | "
+        << (ours ? std::to_string(outcomes[0]) + " / " + std::to_string(outcomes[1]) + " / " +
+                       std::to_string(outcomes[2])
+                 : std::string("-"))
+        << " |\n";
+  }
+}
+
+struct SceneData {
+  amrrt::Scene scene;
+  std::shared_ptr<const amrrt::CollisionWorld> world;
+  std::vector<PlannedPath> paths;  // solved runs only, in seed order
+  int unsolved = 0;
+};
+
+SceneData plan_scene(const std::string& name, const Options& options, int seeds) {
+  SceneData d;
+  d.scene = amrrt::load_scene(options.scenes_dir + "/" + name + ".yaml");
+  d.world = std::make_shared<amrrt::CollisionWorld>(d.scene);
+  for (int seed = 1; seed <= seeds; ++seed) {
+    PlannedPath p = plan_in_child(d.scene, d.world, options, static_cast<std::uint32_t>(seed));
+    if (p.solved) d.paths.push_back(std::move(p));
+    else ++d.unsolved;
+  }
+  return d;
+}
+
+// The optimizer settings of the command line; set once in main before any use.
+amrrt::BSplineOptimizerOptions g_optimizer_options;
+
+amrrt::BSplineOptimizerOptions optimizer_options(double lambda) {
+  amrrt::BSplineOptimizerOptions o = g_optimizer_options;
+  o.lambda = lambda;
+  return o;
+}
+
+std::vector<Row> smoothing_rows(const SceneData& d, const std::vector<double>& lambdas, size_t max_paths) {
+  std::vector<Row> rows;
+  const size_t n = std::min(max_paths, d.paths.size());
+  Row raw{"raw planner path", {}};
+  Row ompl{"OMPL PathSimplifier", {}};
+  for (size_t i = 0; i < n; ++i) {
+    raw.samples.push_back(measure_polyline(*d.world, d.paths[i].raw, 0.0));
+    ompl.samples.push_back(measure_polyline(*d.world, d.paths[i].ompl_smoothed, 1e3 * d.paths[i].ompl_time_s));
+  }
+  rows.push_back(raw);
+  rows.push_back(ompl);
+  for (double lambda : lambdas) {
+    const amrrt::BSplineOptimizer optimizer(d.world, optimizer_options(lambda));
+    Row row{"B-spline lambda=" + fmt(lambda, 0), {}};
+    for (size_t i = 0; i < n; ++i) row.samples.push_back(optimize_and_measure(optimizer, *d.world, d.paths[i].raw));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+void draw_fig4(const SceneData& d, const std::vector<double>& lambdas, const std::string& out_dir) {
+  if (d.paths.empty()) return;
+  amrrt::SvgCanvas canvas(d.scene.bounds, 100.0, 10.0);
+  canvas.draw_scene(d.scene);
+  canvas.draw_path(d.paths[0].raw, amrrt::SvgStyle::line("#555555", 1.5, "6 4"), "raw AM-RRT* path (seed 1)");
+  canvas.draw_points(d.paths[0].raw, 2.5, amrrt::SvgStyle::filled("#555555"));
+  const std::vector<std::string> colours{"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e"};
+  for (size_t i = 0; i < lambdas.size(); ++i) {
+    const amrrt::BSplineOptimizer optimizer(d.world, optimizer_options(lambdas[i]));
+    const auto r = optimizer.optimize(d.paths[0].raw);
+    const std::vector<Vec2> curve = r.spline ? r.spline->resample(0.01) : r.path;
+    canvas.draw_path(curve, amrrt::SvgStyle::line(colours[i % colours.size()], 2.0),
+                     "B-spline, lambda = " + fmt(lambdas[i], 0));
+  }
+  const std::string svg = out_dir + "/fig4.svg", png = out_dir + "/fig4.png";
+  canvas.write(svg);
+  const std::string command = "rsvg-convert -o '" + png + "' '" + svg + "'";
+  if (std::system(command.c_str()) != 0) std::cerr << "note: rsvg-convert failed; only " << svg << " written\n";
+}
+
+void compare_solvers(std::ostream& out, const SceneData& d, size_t max_paths) {
+  out << "\n### NLopt solver comparison (normal scene, lambda = 50, " << std::min(max_paths, d.paths.size())
+      << " raw paths)\n\n| solver | median time (ms) | median final E | median evaluations | verified |\n"
+         "|---|---|---|---|---|\n";
+  for (auto solver : {amrrt::BSplineSolver::Lbfgs, amrrt::BSplineSolver::TruncatedNewton, amrrt::BSplineSolver::Mma,
+                      amrrt::BSplineSolver::Slsqp}) {
+    amrrt::BSplineOptimizerOptions o = optimizer_options(50.0);
+    o.solver = solver;
+    o.max_attempts = 1;
+    const amrrt::BSplineOptimizer optimizer(d.world, o);
+    std::vector<double> ms, energy, evals;
+    int verified = 0;
+    for (size_t i = 0; i < std::min(max_paths, d.paths.size()); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto r = optimizer.optimize(d.paths[i].raw);
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      energy.push_back(r.final_energy.total);
+      evals.push_back(r.evaluations);
+      verified += r.spline.has_value();
+    }
+    out << "| " << amrrt::to_string(solver) << " | " << fmt(median(ms), 2) << " | " << fmt(median(energy), 3)
+        << " | " << fmt(median(evals), 0) << " | " << verified << "/" << ms.size() << " |\n";
+  }
+}
+
+// ---- Google Benchmark ----------------------------------------------------------------------
+
+void register_benchmarks(const std::vector<SceneData>& scenes, size_t max_paths) {
+  for (const SceneData& d : scenes) {
+    if (d.paths.empty()) continue;
+    auto optimizer = std::make_shared<amrrt::BSplineOptimizer>(d.world, optimizer_options(50.0));
+    std::vector<std::vector<Vec2>> raws;
+    for (size_t i = 0; i < std::min(max_paths, d.paths.size()); ++i) raws.push_back(d.paths[i].raw);
+    benchmark::RegisterBenchmark(("BSplineOptimize/" + d.scene.name + "/lambda50").c_str(),
+                                 [optimizer, raws](benchmark::State& state) {
+                                   size_t next = 0;
+                                   double control_points = 0.0;
+                                   for (auto _ : state) {
+                                     auto r = optimizer->optimize(raws[next]);
+                                     benchmark::DoNotOptimize(r);
+                                     if (r.spline) control_points += r.spline->control_points().size();
+                                     next = (next + 1) % raws.size();
+                                   }
+                                   state.counters["control_points"] =
+                                       benchmark::Counter(control_points, benchmark::Counter::kAvgIterations);
+                                 })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(static_cast<benchmark::IterationCount>(raws.size()))
+        ->Repetitions(5)
+        ->ReportAggregatesOnly(true);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  std::vector<char*> gbench_args{argv[0]};
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::invalid_argument(arg + ": missing value");
+        return argv[++i];
+      };
+      if (arg == "--help" || arg == "-h") {
+        std::cout << kUsage;
+        return 0;
+      } else if (arg == "--scenes") {
+        options.scenes = split(value());
+      } else if (arg == "--scenes-dir") {
+        options.scenes_dir = value();
+      } else if (arg == "--seeds") {
+        options.seeds = parse_int(value(), arg, 1, 100000);
+      } else if (arg == "--fig4-seeds") {
+        options.fig4_seeds = parse_int(value(), arg, 1, 100000);
+      } else if (arg == "--iterations") {
+        options.iterations = static_cast<unsigned>(parse_int(value(), arg, 1, 100000000));
+      } else if (arg == "--planner") {
+        options.planner = value();
+        if (options.planner != "AMRRTstar" && options.planner != "RRTstar")
+          throw std::invalid_argument("--planner: expected AMRRTstar or RRTstar, got '" + options.planner + "'");
+      } else if (arg == "--lambdas") {
+        options.lambdas.clear();
+        for (const auto& item : split(value())) options.lambdas.push_back(parse_double(item, arg));
+      } else if (arg == "--influence") {
+        options.optimizer.influence_distance = parse_double(value(), arg);
+      } else if (arg == "--spacing") {
+        options.optimizer.control_point_spacing = parse_double(value(), arg);
+      } else if (arg == "--keep-nodes") {
+        options.optimizer.equal_control_spacing = false;
+      } else if (arg == "--kappa-max") {
+        options.optimizer.max_curvature = parse_double(value(), arg);
+      } else if (arg == "--solvers") {
+        options.solvers = true;
+      } else if (arg == "--out-dir") {
+        options.out_dir = value();
+      } else if (arg == "--gbench") {
+        options.gbench = true;
+      } else if (arg.rfind("--benchmark_", 0) == 0) {
+        gbench_args.push_back(argv[i]);
+      } else {
+        throw std::invalid_argument("unknown option '" + arg + "' (see --help)");
+      }
+    }
+    if (options.fig4_seeds > options.seeds) options.seeds = options.fig4_seeds;
+    g_optimizer_options = options.optimizer;
+
+    std::vector<SceneData> scenes;
+    for (const std::string& name : options.scenes) {
+      const auto t0 = std::chrono::steady_clock::now();
+      scenes.push_back(plan_scene(name, options, options.gbench ? options.fig4_seeds : options.seeds));
+      std::cerr << name << ": " << scenes.back().paths.size() << " solved, " << scenes.back().unsolved
+                << " unsolved, planning took "
+                << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1) << " s\n";
+    }
+
+    if (options.gbench) {
+      register_benchmarks(scenes, static_cast<size_t>(options.fig4_seeds));
+      int gargc = static_cast<int>(gbench_args.size());
+      benchmark::Initialize(&gargc, gbench_args.data());
+      benchmark::RunSpecifiedBenchmarks();
+      benchmark::Shutdown();
+      return 0;
+    }
+
+    std::ofstream md(options.out_dir + "/results.md");
+    if (!md) throw std::runtime_error("cannot write " + options.out_dir + "/results.md");
+    std::ostringstream out;
+    out << "Raw paths: " << options.planner << ", " << options.iterations
+        << " iterations per run, one run per seed. Metrics at " << amrrt::kDefaultMetricSpacing
+        << " m spacing; medians over the solved seeds; time is per call (B-spline: optimize() including "
+           "verification; OMPL: shortcutPath + smoothBSpline).\n";
+    for (const SceneData& d : scenes) {
+      if (d.scene.name == "normal") {
+        out << "\n### Fig. 4: normal scene, seeds 1-" << options.fig4_seeds << "\n\n";
+        write_table(out, smoothing_rows(d, options.lambdas, static_cast<size_t>(options.fig4_seeds)));
+        draw_fig4(d, options.lambdas, options.out_dir);
+        if (options.solvers) compare_solvers(out, d, static_cast<size_t>(options.fig4_seeds));
+      }
+    }
+    for (const SceneData& d : scenes) {
+      out << "\n### " << d.scene.name << ": " << d.paths.size() << " solved seeds of " << options.seeds << "\n\n";
+      write_table(out, smoothing_rows(d, options.lambdas, d.paths.size()));
+    }
+    md << out.str();
+    std::cout << out.str();
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "amrrt_bench_smoothing: " << e.what() << "\n";
+    return 1;
+  }
+}

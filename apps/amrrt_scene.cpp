@@ -1,0 +1,152 @@
+// amrrt_scene: loads scenes, computes each one's reference shortest path (the true optimum
+// every planner is measured against), prints its length, and writes an SVG and a JSON file.
+#include "amrrt/path_planning/reference_shortest_path.hpp"
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/scene_io.hpp"
+#include "amrrt/visualization/svg.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: amrrt_scene SCENE.yaml [SCENE.yaml ...] [options]
+
+Loads each scene, computes its reference shortest path for the disk robot (a tangent graph
+over the obstacles inflated by the robot radius, within the relative tolerance), and prints
+its length. With one scene, --svg and --json write that scene's picture and result; with
+several, --out-dir writes NAME.svg and NAME.json for each.
+
+options:
+  --svg FILE         write the scene and its reference path as SVG (one scene only)
+  --json FILE        write the result as JSON (one scene only)
+  --out-dir DIR      write DIR/NAME.svg and DIR/NAME.json for every scene
+  --tolerance REL    relative length tolerance of the reference path (default 0.001)
+  --help             this text
+)";
+
+struct Options {
+  std::vector<std::string> scenes;
+  std::string svg, json, out_dir;
+  double tolerance = 1e-3;
+};
+
+[[noreturn]] void usage_error(const std::string& message) {
+  std::cerr << "amrrt_scene: " << message << "\n\n" << kUsage;
+  std::exit(2);
+}
+
+Options parse_arguments(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage_error(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (arg == "--svg") {
+      o.svg = value();
+    } else if (arg == "--json") {
+      o.json = value();
+    } else if (arg == "--out-dir") {
+      o.out_dir = value();
+    } else if (arg == "--tolerance") {
+      const std::string v = value();
+      try {
+        size_t used = 0;
+        o.tolerance = std::stod(v, &used);
+        if (used != v.size()) throw std::invalid_argument(v);
+      } catch (const std::exception&) {
+        usage_error("--tolerance must be a number, got '" + v + "'");
+      }
+      if (!(o.tolerance > 0.0 && o.tolerance < 0.1)) usage_error("--tolerance must be in (0, 0.1)");
+    } else if (!arg.empty() && arg[0] == '-') {
+      usage_error("unknown option '" + arg + "'");
+    } else {
+      o.scenes.push_back(arg);
+    }
+  }
+  if (o.scenes.empty()) usage_error("no scene file given");
+  if (o.scenes.size() > 1 && (!o.svg.empty() || !o.json.empty()))
+    usage_error("--svg and --json take one scene; use --out-dir for several");
+  return o;
+}
+
+nlohmann::json to_json(const std::vector<amrrt::Vec2>& points) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& p : points) a.push_back({p.x(), p.y()});
+  return a;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options options = parse_arguments(argc, argv);
+  int status = 0;
+  for (const std::string& file : options.scenes) {
+    try {
+      const amrrt::Scene scene = amrrt::load_scene(file);
+      const amrrt::CollisionWorld world(scene);
+      const auto t0 = std::chrono::steady_clock::now();
+      const amrrt::ReferencePath ref = amrrt::reference_shortest_path(scene, world, options.tolerance);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+      if (ref.found)
+        std::printf("%-10s reference shortest path %.4f m (lower bound %.4f m; %zu nodes, %zu edges; %.3f s)\n",
+                    scene.name.c_str(), ref.length, ref.lower_bound, ref.graph_nodes, ref.graph_edges, seconds);
+      else
+        std::printf("%-10s no collision-free path from start to goal (%.3f s)\n", scene.name.c_str(), seconds);
+
+      nlohmann::json result = {{"scene", scene.name},
+                               {"source", scene.source},
+                               {"obstacles", scene.obstacles.size()},
+                               {"robot_radius", scene.robot.bounding_radius()},
+                               {"reference",
+                                {{"found", ref.found},
+                                 {"length", ref.length},
+                                 {"lower_bound", ref.lower_bound},
+                                 {"relative_tolerance", options.tolerance},
+                                 {"path", to_json(ref.waypoints)},
+                                 {"graph_nodes", ref.graph_nodes},
+                                 {"graph_edges", ref.graph_edges},
+                                 {"time_s", seconds}}}};
+
+      amrrt::SvgCanvas canvas(scene.bounds, 600.0 / std::max(scene.bounds.width(), scene.bounds.height()));
+      canvas.draw_scene(scene);
+      if (ref.found)
+        canvas.draw_path(ref.waypoints, amrrt::SvgStyle::line("#2ca02c", 2.0, "6 4"),
+                         "reference optimum " + std::to_string(ref.length).substr(0, 6) + " m",
+                         amrrt::SvgLayer::Reference);
+
+      const std::string svg_path = !options.svg.empty() ? options.svg
+                                   : !options.out_dir.empty() ? options.out_dir + "/" + scene.name + ".svg"
+                                                              : "";
+      const std::string json_path = !options.json.empty() ? options.json
+                                    : !options.out_dir.empty() ? options.out_dir + "/" + scene.name + ".json"
+                                                               : "";
+      if (!svg_path.empty()) canvas.write(svg_path);
+      if (!json_path.empty()) write_text(json_path, result.dump(2) + "\n");
+      if (!ref.found) status = 1;
+    } catch (const std::exception& e) {
+      std::cerr << "amrrt_scene: " << e.what() << "\n";
+      status = 1;
+    }
+  }
+  return status;
+}

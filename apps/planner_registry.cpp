@@ -1,0 +1,245 @@
+#include "planner_registry.hpp"
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/informedtrees/ABITstar.h>
+#include <ompl/geometric/planners/informedtrees/AITstar.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/rrt/InformedRRTstar.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTsharp.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/geometric/planners/rrt/SORRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <functional>
+#include <limits>
+#include <map>
+
+#include "amrrt/path_planning/amrrt_star.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+
+namespace amrrt::apps {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace {
+
+using PlannerFactory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&,
+                                                    const std::shared_ptr<const CollisionWorld>&)>;
+
+const std::vector<std::pair<std::string, PlannerFactory>>& registry() {
+  static const std::vector<std::pair<std::string, PlannerFactory>> planners = {
+      {"RRT", [](const auto& si, const auto&) { return std::make_shared<og::RRT>(si); }},
+      {"RRTstar", [](const auto& si, const auto&) { return std::make_shared<og::RRTstar>(si); }},
+      {"InformedRRTstar",
+       [](const auto& si, const auto&) { return std::make_shared<og::InformedRRTstar>(si); }},
+      {"AMRRTstar", [](const auto& si, const auto& world) { return std::make_shared<AMRRTstar>(si, world); }},
+      {"SORRTstar", [](const auto& si, const auto&) { return std::make_shared<og::SORRTstar>(si); }},
+      {"RRTsharp", [](const auto& si, const auto&) { return std::make_shared<og::RRTsharp>(si); }},
+      {"BITstar",
+       [](const auto& si, const auto&) {
+         auto planner = std::make_shared<og::BITstar>(si);
+         planner->setUseKNearest(false);  // else it renames itself kBITstar
+         return planner;
+       }},
+      {"ABITstar",
+       [](const auto& si, const auto&) {
+         auto planner = std::make_shared<og::ABITstar>(si);
+         planner->setUseKNearest(false);  // else it renames itself kABITstar
+         return planner;
+       }},
+      {"AITstar", [](const auto& si, const auto&) { return std::make_shared<og::AITstar>(si); }},
+  };
+  return planners;
+}
+
+const PlannerFactory& factory(const std::string& name) {
+  require_known_planner(name);
+  const auto& planners = registry();
+  return std::find_if(planners.begin(), planners.end(), [&](const auto& p) { return p.first == name; })
+      ->second;
+}
+
+// Seeds OMPL's seed generator. Every RNG a run uses is created after this call, so the
+// "random number generation already started" error OMPL prints on a second call in one
+// process does not apply; it is silenced for the duration of the call only.
+void seed_ompl(std::uint32_t seed) {
+  const auto level = ompl::msg::getLogLevel();
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(seed);
+  ompl::msg::setLogLevel(level);
+}
+
+double planar_length(const std::vector<Pose2>& path) {
+  double length = 0.0;
+  for (size_t i = 1; i < path.size(); ++i) length += (path[i].position() - path[i - 1].position()).norm();
+  return length;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// CPU time of this process, seconds (a run's process plans on one thread).
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// The planner's own iteration counter, if it publishes one as a progress property.
+std::optional<std::uint64_t> planner_iterations(const ob::Planner& planner) {
+  const auto& properties = planner.getPlannerProgressProperties();
+  const auto it = properties.find("iterations INTEGER");
+  if (it == properties.end()) return std::nullopt;
+  try {
+    return std::stoull(it->second());
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& planner_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& p : registry()) n.push_back(p.first);
+    return n;
+  }();
+  return names;
+}
+
+void require_known_planner(const std::string& name) {
+  const auto& names = planner_names();
+  if (std::find(names.begin(), names.end(), name) != names.end()) return;
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw ArgumentError("unknown planner '" + name + "'; valid planners: " + list);
+}
+
+RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionWorld>& world,
+                      const RunRequest& request) {
+  const PlannerFactory& make_planner = factory(request.planner);
+  if (request.seed == 0) throw ArgumentError("seed must be >= 1 (OMPL replaces seed 0 by 1)");
+  if ((request.iterations > 0) == (request.time_limit_s > 0.0))
+    throw ArgumentError("give exactly one of an iteration count and a time limit");
+
+  RunResult r;
+  r.scene = scene.name;
+  r.planner = request.planner;
+  r.seed = request.seed;
+  r.iteration_limit = request.iterations;
+  r.time_limit_s = request.time_limit_s;
+  r.cpu_clock = request.cpu_clock;
+  r.path_length = r.path_cost = r.reference_length = std::numeric_limits<double>::quiet_NaN();
+
+  seed_ompl(request.seed);
+  const ob::SpaceInformationPtr si = make_space_information(scene, world);
+  const auto& space = *si->getStateSpace();
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  {
+    ob::ScopedState<> start(si->getStateSpace()), goal_state(si->getStateSpace());
+    from_pose(space, scene.start, start.get());
+    from_pose(space, scene.goal, goal_state.get());
+    pdef->addStartState(start);
+    auto goal = std::make_shared<ob::GoalState>(si);
+    goal->setState(goal_state);
+    goal->setThreshold(scene.goal_tolerance);
+    pdef->setGoal(goal);
+  }
+  // AM-RRT* installs its PotentialInformedObjective (path length) in setup().
+  if (request.planner != "AMRRTstar")
+    pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+
+  ob::PlannerPtr planner;
+  std::chrono::steady_clock::time_point solve_start_wall;
+  double solve_start_cpu = 0.0;
+  // Seconds since solve() began on the run's clock.
+  const auto run_clock = [&] {
+    return request.cpu_clock ? process_cpu_seconds() - solve_start_cpu : seconds_since(solve_start_wall);
+  };
+  pdef->setIntermediateSolutionCallback(
+      [&r, &run_clock](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost cost) {
+        if (r.improvements.empty() || cost.value() < r.improvements.back().cost)
+          r.improvements.push_back({run_clock(), cost.value()});
+      });
+
+  ob::PlannerStatus status = ob::PlannerStatus::UNKNOWN;
+  try {
+    planner = make_planner(si, world);
+    planner->setProblemDefinition(pdef);
+    const auto setup_start = std::chrono::steady_clock::now();
+    planner->setup();
+    r.setup_time_s = seconds_since(setup_start);
+    std::map<std::string, std::string> params;
+    {  // BIT*'s getters of retired parameters warn on every read.
+      const auto level = ompl::msg::getLogLevel();
+      ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+      planner->params().getParams(params);
+      ompl::msg::setLogLevel(level);
+    }
+    r.settings.assign(params.begin(), params.end());
+
+    // Either limit counts ptc evaluations, the quantity IterationTerminationCondition limits.
+    ob::IterationTerminationCondition iteration_limit(request.iterations);
+    const bool by_iterations = request.iterations > 0;
+    const ob::PlannerTerminationCondition ptc([&] {
+      ++r.ptc_evaluations;
+      return by_iterations ? iteration_limit.eval() : run_clock() >= request.time_limit_s;
+    });
+    solve_start_wall = std::chrono::steady_clock::now();
+    solve_start_cpu = process_cpu_seconds();
+    status = planner->solve(ptc);
+    r.time_s = seconds_since(solve_start_wall);
+    r.cpu_time_s = process_cpu_seconds() - solve_start_cpu;
+    r.status = status.asString();
+  } catch (const std::exception& e) {
+    r.status = "error";
+    r.error = e.what();
+  }
+  if (!planner) return r;
+
+  r.solved = static_cast<bool>(status) && r.error.empty();
+  r.exact = r.solved && pdef->hasExactSolution();
+  if (r.solved) {
+    if (const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath())) {
+      for (const ob::State* state : path->getStates()) r.path.push_back(to_pose(space, state));
+      r.path_length = planar_length(r.path);
+      r.path_cost = path->cost(pdef->getOptimizationObjective()).value();
+    }
+  }
+  // Planners that report no intermediate solutions (RRT) still found their final one: it is
+  // recorded at the end of solve(), which is when it is known to have been reached at the latest.
+  if (r.exact && std::isfinite(r.path_cost) &&
+      (r.improvements.empty() || r.path_cost < r.improvements.back().cost))
+    r.improvements.push_back({request.cpu_clock ? r.cpu_time_s : r.time_s, r.path_cost});
+
+  ob::PlannerData data(si);
+  planner->getPlannerData(data);
+  r.nodes = data.numVertices();
+  if (request.collect_tree) {
+    std::vector<unsigned int> targets;
+    for (unsigned int i = 0; i < data.numVertices(); ++i) {
+      data.getEdges(i, targets);
+      const Vec2 from = to_pose(space, data.getVertex(i).getState()).position();
+      for (unsigned int j : targets)
+        r.tree.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
+    }
+  }
+  r.iterations = planner_iterations(*planner).value_or(r.ptc_evaluations);
+  return r;
+}
+
+}  // namespace amrrt::apps

@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// The planners amrrt_plan and amrrt_bench compare, by name, and one planning run of any of
+/// them under identical conditions:
+///  - the same SpaceInformation: make_space_information(scene, world), i.e. the exact
+///    CollisionWorld validity and motion checks;
+///  - the same goal: an ompl::base::GoalState at the scene goal with threshold
+///    scene.goal_tolerance (for an SE(2) robot the threshold applies to OMPL's SE(2) distance);
+///  - the same objective: path length (AM-RRT* installs its PotentialInformedObjective, which
+///    is path length with the potential-biased informed sampler);
+///  - the same termination: ompl::base::IterationTerminationCondition(n) or a time limit (wall
+///    or process CPU clock), evaluated through a counter so that every run reports its ptc
+///    evaluations;
+///  - OMPL's documented defaults for every parameter (BIT* and ABIT* with setUseKNearest(false)
+///    so that they keep their names; the r-disc neighbourhood is their published form).
+///
+/// Determinism: run_planner calls ompl::RNG::setSeed(seed) before it creates any OMPL object.
+/// OMPL seeds every RNG created afterwards from that seed sequence, so equal requests give
+/// bit-identical results. (After the first call in a process OMPL still reseeds, printing an
+/// error that RNGs which already exist are not affected; a run creates all of its RNGs after
+/// the call, so run_planner silences that message.)
+///
+/// OMPL headers stay in the .cpp.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "amrrt/scene/collision_world.hpp"
+#include "bench_support.hpp"
+
+namespace amrrt::apps {
+
+/// Registry names, in the order tables list them: RRT, RRTstar, InformedRRTstar, AMRRTstar,
+/// SORRTstar, RRTsharp, BITstar, ABITstar, AITstar.
+const std::vector<std::string>& planner_names();
+
+/// @throws ArgumentError "unknown planner 'X'; valid planners: ..." for a name not registered.
+void require_known_planner(const std::string& name);
+
+/// One planning run.
+struct RunRequest {
+  std::string planner = "AMRRTstar";  ///< a registry name
+  std::uint32_t seed = 1;             ///< >= 1
+  unsigned iterations = 0;            ///< > 0: stop after this many iterations (see RunResult::iterations)
+  double time_limit_s = 0.0;          ///< > 0: stop after this much time, seconds
+  /// Measure time_limit_s and the improvement times on the process CPU clock instead of the
+  /// wall clock: on a loaded machine that is the time the planner actually ran.
+  bool cpu_clock = false;
+  bool collect_tree = false;  ///< fill RunResult::tree with the graph's edges
+};
+
+/// Plans `request.planner` on the scene (setup() is timed apart from solve()). Exactly one of
+/// iterations and time_limit_s must be positive. An iteration limit is an
+/// IterationTerminationCondition(n), i.e. the planner stops at its (n+1)-th evaluation of the
+/// termination condition, which RRT-family planners do once per iteration.
+/// Never throws for planner failures: an exception inside setup() or solve() gives status
+/// "error" with the message in RunResult::error and solved = exact = false.
+/// RunResult::reference_length is left NaN for the caller to fill.
+/// @throws ArgumentError for an unknown planner, seed 0, or not exactly one limit.
+RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionWorld>& world,
+                      const RunRequest& request);
+
+}  // namespace amrrt::apps

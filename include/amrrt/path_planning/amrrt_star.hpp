@@ -1,0 +1,137 @@
+#pragma once
+/// @file
+/// AM-RRT*, the path planner of "AM-RRT*: An Automatic Robot Motion Planning Algorithm Based
+/// on RRT" (section 3.1), as an OMPL geometric planner.
+///
+/// It is RRT* (Karaman & Frazzoli, "Sampling-based algorithms for optimal motion planning",
+/// IJRR 2011) with the informed ellipse of Informed RRT* (Gammell, Srinivasa & Barfoot, IROS
+/// 2014) and the attractive potential of the Voronoi points of the obstacles: samples come from
+/// PotentialInformedSampler (potential_sampler.hpp). The tree loop is its own because OMPL's
+/// RRTstar cannot take another sampler.
+///
+/// One iteration: sample (goal-biased until a goal state is in the tree); steer from the
+/// nearest node by at most `range`; choose the parent among the k nearest
+/// (k = ceil(rewire_factor * e * (1 + 1/d) * log n)) or within the RRT* radius, trying
+/// candidates by increasing cost-to-come and checking motions only until the first valid one;
+/// rewire the neighbours that get cheaper through the new node; update the best solution (the
+/// cheapest node in the goal region). When the best cost has dropped by more than
+/// `prune_threshold` (a fraction) since the last pruning, nodes whose cost-to-come plus the
+/// admissible cost-to-go is above the best cost are removed with their subtrees (a descendant
+/// of such a node never beats it, by the triangle inequality).
+///
+/// Needs a path-length objective (a PotentialInformedObjective is installed if the problem has
+/// none) and a GoalSampleableRegion goal. Works on the R^2 and SE(2) spaces of
+/// make_state_space(). Deterministic for a given ompl::RNG::setSeed and an iteration-count
+/// termination condition. Units: metres (costs are path lengths).
+/// This header includes OMPL: include it only where OMPL is used.
+
+#include "amrrt/path_planning/potential_sampler.hpp"
+#include "amrrt/path_planning/voronoi_points.hpp"
+#include "amrrt/scene/collision_world.hpp"
+
+#include <ompl/base/Planner.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace amrrt {
+
+class AMRRTstar : public ompl::base::Planner {
+ public:
+  /// @param si a set-up space information (for example make_space_information()).
+  /// @param world the collision world behind si's validity checker; its obstacles give the
+  ///        Voronoi attraction points (computed in setup()). @throws std::invalid_argument if null.
+  AMRRTstar(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world);
+  ~AMRRTstar() override;
+
+  /// Grows the tree until `ptc` holds (checked every iteration). Returns INVALID_START when
+  /// no start state is valid, UNRECOGNIZED_GOAL_TYPE for a goal that cannot be sampled,
+  /// EXACT_SOLUTION with the best path in the goal region, APPROXIMATE_SOLUTION with the path
+  /// to the node closest to the goal, else TIMEOUT. Calling it again continues the same tree.
+  ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition& ptc) override;
+  /// Drops the tree and the solution; the next solve() starts afresh.
+  void clear() override;
+  /// Installs a PotentialInformedObjective if the problem has no objective and computes the
+  /// Voronoi graph. @throws std::invalid_argument if the objective is not path length.
+  void setup() override;
+  /// All tree nodes and edges; starts and the nodes in the goal region are marked.
+  void getPlannerData(ompl::base::PlannerData& data) const override;
+
+  /// Maximum edge length when extending towards a sample, metres (> 0). Default: 0.2 x the
+  /// space's maximum extent, set in setup() unless set before.
+  void set_range(double range);
+  double range() const { return range_; }
+  /// Probability of sampling the goal while no goal state is in the tree, [0, 1]. Default 0.05.
+  void set_goal_bias(double goal_bias);
+  double goal_bias() const { return goal_bias_; }
+  /// Multiplies the k-nearest constant (or radius) of RRT*, >= 1 keeps optimality. Default 1.1.
+  void set_rewire_factor(double factor);
+  double rewire_factor() const { return rewire_factor_; }
+  /// k-nearest neighbours (true, default) or the RRT* radius (false).
+  void set_use_k_nearest(bool use) { use_k_nearest_ = use; }
+  bool use_k_nearest() const { return use_k_nearest_; }
+  /// Fractional improvement of the best cost that triggers pruning, [0, 1]; 1 never prunes. Default 0.05.
+  void set_prune_threshold(double fraction);
+  double prune_threshold() const { return prune_threshold_; }
+  /// Parameters of the potential-informed sampler (validated). See PotentialParams.
+  void set_potential_params(const PotentialParams& params);
+  const PotentialParams& potential_params() const { return potential_; }
+
+  /// Iterations run so far (all solve() calls since clear()).
+  std::uint64_t iterations() const { return iterations_.load(); }
+  /// Cost of the best solution so far, metres; infinity when there is none.
+  double best_cost() const { return best_cost_.load(); }
+  /// Nodes in the tree.
+  std::size_t tree_size() const;
+  /// The Voronoi graph in use (empty before setup()).
+  const VoronoiGraph& attraction() const { return *attraction_; }
+
+ private:
+  struct Motion;
+  struct Neighbour;
+  class MotionGrid;
+
+  void free_tree();
+  Motion* new_motion();
+  void compute_neighbours(Motion* motion);
+  void propagate_cost(Motion* motion, double delta);
+  bool update_best_solution();
+  void prune(double best_cost);
+  ompl::base::PathPtr path_to(const Motion* motion) const;
+
+  std::shared_ptr<const CollisionWorld> world_;
+  std::shared_ptr<const VoronoiGraph> attraction_;
+  double attraction_margin_ = -1.0;  // clearance margin attraction_ was computed for
+  PotentialParams potential_;
+  double range_ = 0.0;
+  double goal_bias_ = 0.05;
+  double rewire_factor_ = 1.1;
+  bool use_k_nearest_ = true;
+  double prune_threshold_ = 0.05;
+
+  // A uniform grid over the bounds: with NearestNeighborsGNATNoThreadSafety the k-nearest
+  // queries took about half of the run time of 10k iterations (perf); the grid cut a run by ~2.5x.
+  std::shared_ptr<MotionGrid> nn_;
+  std::shared_ptr<PotentialInformedSampler> sampler_;
+  ompl::RNG rng_;
+  std::vector<Motion*> start_motions_;
+  std::vector<Motion*> goal_motions_;
+  Motion* best_goal_motion_ = nullptr;
+  Motion* approximate_motion_ = nullptr;
+  double approximate_distance_ = 0.0;
+  double pruned_at_cost_ = 0.0;
+  double k_rrt_ = 0.0;
+  double r_rrt_ = 0.0;
+  // Reused per iteration so the loop does not allocate.
+  std::vector<Motion*> neighbour_motions_;
+  std::vector<Neighbour> neighbours_;
+  std::vector<Motion*> stack_;
+
+  std::atomic<std::uint64_t> iterations_{0};
+  std::atomic<double> best_cost_;
+};
+
+}  // namespace amrrt

@@ -1,0 +1,62 @@
+#pragma once
+/// @file
+/// The bridge from a CollisionWorld to OMPL: a state space for a scene, a state validity
+/// checker and an exact motion validator, so that any OMPL geometric planner plans against
+/// the same exact checks as AM-RRT*.
+///
+/// A disk robot plans in R^2 (`RealVectorStateSpace(2)`, heading ignored); a rectangle robot
+/// in SE(2) (`SE2StateSpace`). The space bounds are the scene bounds; the validity checker
+/// additionally requires the whole footprint inside them.
+///
+/// This header includes OMPL: include it only where OMPL is used.
+
+#include "amrrt/scene/collision_world.hpp"
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/StateValidityChecker.h>
+
+#include <memory>
+
+namespace amrrt {
+
+/// The OMPL state space that fits the scene's robot: R^2 for a disk, SE(2) for a rectangle.
+ompl::base::StateSpacePtr make_state_space(const Scene& scene);
+
+/// A set-up SpaceInformation over make_state_space(scene) with a WorldValidityChecker and a
+/// WorldMotionValidator on `world`. The world must outlive it (it is held by shared_ptr).
+ompl::base::SpaceInformationPtr make_space_information(const Scene& scene,
+                                                       std::shared_ptr<const CollisionWorld> world);
+
+/// Reads a pose from a state of an R^2 (heading 0) or SE(2) space.
+Pose2 to_pose(const ompl::base::StateSpace& space, const ompl::base::State* state);
+/// Writes a pose into a state of an R^2 (heading dropped) or SE(2) space.
+void from_pose(const ompl::base::StateSpace& space, const Pose2& pose, ompl::base::State* state);
+
+/// State validity: CollisionWorld::is_valid; clearance: CollisionWorld::clearance.
+class WorldValidityChecker : public ompl::base::StateValidityChecker {
+ public:
+  WorldValidityChecker(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world);
+  bool isValid(const ompl::base::State* state) const override;
+  double clearance(const ompl::base::State* state) const override;
+
+ private:
+  std::shared_ptr<const CollisionWorld> world_;
+};
+
+/// Exact motion validation through CollisionWorld::is_motion_valid (no state sampling).
+/// The two-argument checkMotion counts checks and invalid motions like OMPL's validators;
+/// the three-argument form reports the last valid state and fraction by bisection on the
+/// exact check, to within 1e-3 of the motion.
+class WorldMotionValidator : public ompl::base::MotionValidator {
+ public:
+  WorldMotionValidator(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world);
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
+                   std::pair<ompl::base::State*, double>& last_valid) const override;
+
+ private:
+  std::shared_ptr<const CollisionWorld> world_;
+};
+
+}  // namespace amrrt

@@ -1,0 +1,161 @@
+#pragma once
+/// @file
+/// The potential-informed sampler of AM-RRT* (paper section 3.1, Eq. 1-4) and the
+/// optimization objective that hands it to any OMPL planner with informed sampling.
+///
+/// Every sample is drawn like Informed RRT* (Gammell et al. 2014): uniformly over the bounds
+/// while no solution exists, otherwise directly inside the informed ellipse
+/// C = {x : |x - x_start| + |x - x_goal| < c_best} (Eq. 1) by OMPL's
+/// PathLengthDirectInfSampler. With probability `attraction_probability` the sample is then
+/// moved by randomized gradient descent on the attractive potential
+/// U(x) = U_goal(x) + U_vor(x) (Eq. 2), with U_goal(x) = 0.5 k_goal |x - x_goal|^2 (Eq. 3) and
+/// U_vor one of two readings of Eq. 4 (see VoronoiMode). A descent step moves the sample's
+/// position `step_length` metres along -grad U; it is kept only if it lowers U, stays in the
+/// bounds, is valid with `clearance_margin` and stays in the informed set; the first rejected
+/// step ends the descent. The heading of an SE(2) state is never changed.
+///
+/// The potential acts on the position (x, y) of R^2 and SE(2) states, metres, world frame.
+/// This header includes OMPL: include it only where OMPL is used.
+
+#include "amrrt/path_planning/voronoi_points.hpp"
+#include "amrrt/scene/collision_world.hpp"
+
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/samplers/InformedStateSampler.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <memory>
+#include <vector>
+
+namespace amrrt {
+
+/// Parameters of the attractive potential and of the descent that applies it.
+/// Because each step has a fixed length, only the direction of grad U matters: the ratio
+/// k_goal : k_vor (times the number of Voronoi points in Literal mode) shapes the field, the
+/// overall scale does not.
+///
+/// Defaults: on five test scenes (10k AM-RRT* iterations, 5 seeds) attraction probabilities
+/// 0, 0.1, 0.3 and 0.5 and both modes gave median path lengths within the seed-to-seed spread
+/// (about 0.3%), while each descended sample costs extra validity checks; so the pull is kept
+/// light (0.1) and Local, which follows the gaps inside the informed set, is the default.
+struct PotentialParams {
+  /// How Eq. 4's U_vor is read.
+  enum class VoronoiMode {
+    /// The paper's formula as written: U_vor = 0.5 k_vor sum over all Voronoi points of
+    /// |x - x_vor|^2, i.e. a pull of strength k_vor * N towards the points' centroid.
+    Literal,
+    /// U_vor = 0.5 k_vor |x - p(x)|^2 with p(x) the nearest point of the Voronoi graph (its
+    /// vertices and segments) among those with a point inside the informed set; a pull towards the locally
+    /// nearest gap between obstacles. All of the graph counts while no solution exists.
+    Local,
+  };
+
+  double k_goal = 1.0;                  ///< weight of U_goal, 1/m^2 (potential is unitless)
+  double k_vor = 1.0;                   ///< weight of U_vor (per Voronoi point in Literal mode), 1/m^2
+  double step_length = 0.05;            ///< metres per descent step, > 0
+  int max_steps = 4;                    ///< descent steps per sample, >= 0
+  double attraction_probability = 0.1;  ///< chance a sample is descended, in [0, 1)
+  double clearance_margin = 0.02;       ///< metres the footprint must keep from obstacles after a step, >= 0
+  VoronoiMode mode = VoronoiMode::Local;
+
+  /// @throws std::invalid_argument naming the first out-of-range field.
+  void validate() const;
+};
+
+/// An OMPL informed sampler that adjusts each sample of PathLengthDirectInfSampler by
+/// gradient descent on the AM-RRT* attractive potential (see the file comment).
+///
+/// Works on R^2 and SE(2) spaces (those of make_state_space). The wrapped
+/// PathLengthDirectInfSampler is built on first use, once the problem definition has a start
+/// state and a goal; the goal must be a GoalSampleableRegion (x_goal is its first sample).
+/// Random numbers come from an ompl::RNG (seed it with ompl::RNG::setSeed for repeatability).
+/// Not thread-safe (like every OMPL sampler).
+class PotentialInformedSampler : public ompl::base::InformedSampler {
+ public:
+  /// @param problem start and goal of the query; its space must be R^2 or SE(2).
+  /// @param max_calls attempts the wrapped sampler may make per sample.
+  /// @param world the collision world the problem's validity checker uses (for the clearance check).
+  /// @param attraction the Voronoi graph for U_vor (may be empty: then U_vor = 0).
+  /// @throws std::invalid_argument for a null world/attraction or invalid params.
+  PotentialInformedSampler(const ompl::base::ProblemDefinitionPtr& problem, unsigned int max_calls,
+                           std::shared_ptr<const CollisionWorld> world,
+                           std::shared_ptr<const VoronoiGraph> attraction, const PotentialParams& params);
+  ~PotentialInformedSampler() override;
+
+  /// A sample whose informed cost heuristic is below `max_cost` (any sample in the bounds when
+  /// max_cost is infinite), possibly descended. False if the wrapped sampler failed.
+  bool sampleUniform(ompl::base::State* state, const ompl::base::Cost& max_cost) override;
+  /// As above with heuristic in [min_cost, max_cost); descent steps keep it in that shell.
+  bool sampleUniform(ompl::base::State* state, const ompl::base::Cost& min_cost,
+                     const ompl::base::Cost& max_cost) override;
+  /// Forwarded to PathLengthDirectInfSampler (true for R^2 and SE(2)).
+  bool hasInformedMeasure() const override;
+  /// Forwarded to PathLengthDirectInfSampler; the space's measure before it exists.
+  double getInformedMeasure(const ompl::base::Cost& current_cost) const override;
+  /// Forwarded to PathLengthDirectInfSampler; InformedSampler's default before it exists.
+  ompl::base::Cost heuristicSolnCost(const ompl::base::State* state) const override;
+
+  /// U(x) for a position x (metres) given the current informed cost bound (infinity: none).
+  double potential(const Vec2& x, double max_cost) const;
+  /// grad U(x), 1/m. In Local mode this is the gradient for the nearest point held fixed.
+  Vec2 potential_gradient(const Vec2& x, double max_cost) const;
+  /// |x - x_start| + |x - x_goal| (metres), the ellipse function of Eq. 1.
+  double ellipse_cost(const Vec2& x) const;
+  /// Applies the descent to `state` for the informed shell [min_cost, max_cost); returns the
+  /// number of steps kept. Exposed for tests; sampleUniform calls it with attraction_probability.
+  int descend(ompl::base::State* state, double min_cost, double max_cost);
+
+  const PotentialParams& params() const { return params_; }
+
+ private:
+  bool ensure_wrapped();
+  /// U(x), and grad U(x) into `gradient` when not null.
+  double evaluate(const Vec2& x, double max_cost, Vec2* gradient) const;
+  /// Voronoi attractor for Local mode: nearest point of the graph among the parts in the ellipse.
+  bool nearest_attractor(const Vec2& x, double max_cost, Vec2* attractor) const;
+  void refresh_local_candidates(double max_cost) const;
+
+  std::shared_ptr<const CollisionWorld> world_;
+  std::shared_ptr<const VoronoiGraph> attraction_;
+  PotentialParams params_;
+  std::shared_ptr<ompl::base::InformedSampler> wrapped_;
+  ompl::base::StateSamplerPtr uniform_;
+  ompl::RNG rng_;
+  Vec2 start_ = Vec2::Zero();
+  Vec2 goal_ = Vec2::Zero();
+  Vec2 vor_centroid_ = Vec2::Zero();
+  double vor_spread_ = 0.0;  // sum |v - centroid|^2, m^2, so the Literal potential is exact
+  // Local mode: graph vertices and edges that touch the ellipse for `candidates_cost_`.
+  mutable double candidates_cost_ = -1.0;
+  mutable std::vector<Vec2> candidate_points_;
+  mutable std::vector<std::pair<Vec2, Vec2>> candidate_edges_;
+};
+
+/// Path length, with PotentialInformedSampler as its informed sampler, so that OMPL's
+/// RRTstar (setInformedSampling(true)), BITstar, ABITstar and AITstar sample like AM-RRT*.
+class PotentialInformedObjective : public ompl::base::PathLengthOptimizationObjective {
+ public:
+  /// Uses voronoi_graph(*world, robot bounding radius + params.clearance_margin).
+  /// @throws std::invalid_argument for a null world or invalid params.
+  PotentialInformedObjective(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world,
+                             const PotentialParams& params = {});
+  /// Uses the given attraction graph (for example delaunay_circumcentres()).
+  PotentialInformedObjective(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world,
+                             std::shared_ptr<const VoronoiGraph> attraction, const PotentialParams& params);
+
+  ompl::base::InformedSamplerPtr allocInformedStateSampler(const ompl::base::ProblemDefinitionPtr& problem,
+                                                           unsigned int max_calls) const override;
+
+  const PotentialParams& params() const { return params_; }
+  void set_params(const PotentialParams& params);
+  const std::shared_ptr<const VoronoiGraph>& attraction() const { return attraction_; }
+
+ private:
+  std::shared_ptr<const CollisionWorld> world_;
+  std::shared_ptr<const VoronoiGraph> attraction_;
+  PotentialParams params_;
+};
+
+}  // namespace amrrt

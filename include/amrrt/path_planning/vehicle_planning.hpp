@@ -1,0 +1,221 @@
+#pragma once
+/// @file
+/// Steering-constrained planning (paper section 3.2, Table 2, Fig. 3): the OMPL set-up that
+/// makes every tree edge of AM-RRT* (or of any OMPL geometric planner) a motion the chosen
+/// vehicle model can drive with |delta| <= delta_max.
+///
+/// The tree lives in (x, y, heading): an OMPL DubinsStateSpace (type SE(2), so AM-RRT*'s grid,
+/// its potential-informed sampler and OMPL's PathLengthDirectInfSampler apply unchanged; the
+/// Euclidean informed ellipse is still a valid informed set because a Dubins path is never
+/// shorter than the straight line). Choose-parent, rewiring and path cost use the length of the
+/// shortest forward Dubins path at the planning turning radius. Dubins, not Reeds-Shepp: the
+/// dynamic bicycle of Eq. 6 is only defined for v_x > 0 (its tyre slip angles divide by v_x),
+/// and the paper's paths are driven forward; a Reeds-Shepp space would plan cusps the dynamic
+/// model cannot drive.
+///
+/// Kinematic model: the rear axle follows the Dubins edge exactly with delta = atan(L kappa),
+/// and the planning radius is L / tan(delta_max). Each edge is checked against the
+/// CollisionWorld exactly-conservatively: its arcs are split into chords of turn theta, and
+/// each chord is checked with margin R theta^2 / 8 (proof at check_arc_path in the source).
+///
+/// Dynamic model (5-DOF, Eq. 5-6): the tree state adds the body-frame lateral speed v_y and
+/// the yaw rate omega to (x, y, heading), where (x, y) is the centre of gravity and heading
+/// the direction of its velocity (yaw + side-slip), which is what the Dubins edge prescribes.
+/// An edge is the dynamic bicycle's response at constant v_x while a tracking controller
+/// follows the Dubins edge (feed-forward: the steady-state steering of the model for the
+/// reference curvature; feedback on the lateral and heading errors), starting from the parent
+/// node's (v_y, omega). It is rejected when the commanded steering would exceed delta_max,
+/// when the tracking error exceeds `max_tracking_error`, or when the simulated track (the
+/// polyline of the RK4 samples) touches an obstacle. The planning radius is that of the
+/// model's steady-state turn at `planning_steering_fraction` x delta_max, which leaves the
+/// rest of the steering range to the feedback.
+///
+/// Units: metres, seconds, radians. World frame of geometry.hpp.
+/// This header includes OMPL: include it only where OMPL is used.
+
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/vehicle/vehicle_model.hpp"
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/DubinsStateSpace.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace amrrt {
+
+/// Which model the edges of the tree follow.
+enum class VehicleModelKind { Kinematic, Dynamic };
+
+/// The vehicle, its speed, and the tolerances of edge checking and tracking.
+struct VehiclePlanningOptions {
+  VehicleModelKind model = VehicleModelKind::Kinematic;
+  KinematicBicycleParams kinematic;   ///< used when model is Kinematic
+  DynamicBicycleParams dynamic = DynamicBicycleParams::scale_car();  ///< used when model is Dynamic
+  double speed = 1.0;                 ///< m/s, > 0: the constant (longitudinal) speed
+  /// Largest chord margin, metres (> 0): arcs are split so that R theta^2 / 8 stays below it.
+  double max_chord_margin = 0.002;
+  /// Dynamic: fraction of delta_max whose steady-state turn sets the planning radius, (0, 1].
+  double planning_steering_fraction = 0.85;
+  double simulation_step = 0.01;      ///< Dynamic: RK4 step, seconds, > 0
+  double lateral_gain = 2.0;          ///< Dynamic: steering per metre of lateral error, rad/m, >= 0
+  double heading_gain = 1.0;          ///< Dynamic: steering per radian of heading error, >= 0
+  /// Dynamic: largest distance between the simulated CG and the reference, metres (> 0).
+  double max_tracking_error = 0.03;
+
+  /// The steering limit of the chosen model, radians.
+  double max_steering() const {
+    return model == VehicleModelKind::Kinematic ? kinematic.max_steering : dynamic.max_steering;
+  }
+  /// @throws std::invalid_argument naming the first out-of-range field.
+  void validate() const;
+};
+
+/// Steady-state path curvature (1/m) of the dynamic bicycle at longitudinal speed vx (m/s, > 0)
+/// under constant steering (rad): the equilibrium (v_y, omega) of Eq. 6 (linear in them for a
+/// fixed steering angle), kappa = omega / sqrt(vx^2 + v_y^2). Odd and increasing in steering.
+double dynamic_steady_state_curvature(const DynamicBicycleParams& p, double vx, double steering);
+/// The equilibrium (v_y, omega) of Eq. 6 under constant steering, as {v_y, omega}.
+Vec2 dynamic_steady_state(const DynamicBicycleParams& p, double vx, double steering);
+/// The steering (rad) whose steady-state curvature is `curvature` (1/m), by bisection on
+/// [-pi/2, pi/2] to 1e-12 rad. @throws std::invalid_argument if no angle in that range reaches it.
+double dynamic_steady_state_steering(const DynamicBicycleParams& p, double vx, double curvature);
+
+/// The Dubins turning radius the planner uses, metres: L / tan(delta_max) for the kinematic
+/// model; 1 / dynamic_steady_state_curvature(fraction x delta_max) for the dynamic one.
+double planning_turning_radius(const VehiclePlanningOptions& options);
+
+/// A piece of constant curvature (a straight line when curvature is 0).
+struct ArcSegment {
+  Pose2 start;             ///< pose where the piece begins (heading: tangent direction)
+  double curvature = 0.0;  ///< 1/m, positive turning left
+  double length = 0.0;     ///< metres, >= 0
+  /// Pose at arc length s in [0, length] from the start.
+  Pose2 pose_at(double s) const;
+  Pose2 end() const { return pose_at(length); }
+};
+
+/// A forward path of constant-curvature pieces, start to end (G1: each piece starts where
+/// the previous ended).
+using ArcPath = std::vector<ArcSegment>;
+
+/// The shortest forward Dubins path from `from` to `to` with turning radius `radius` (> 0),
+/// computed by OMPL's DubinsStateSpace. Zero-length pieces are dropped.
+ArcPath dubins_arc_path(const Pose2& from, const Pose2& to, double radius);
+/// Total length, metres.
+double arc_path_length(const ArcPath& path);
+/// Pose at arc length s (clamped to [0, length]) along the path.
+Pose2 arc_path_pose_at(const ArcPath& path, double s);
+/// Curvature (1/m) at arc length s (the later piece at a junction).
+double arc_path_curvature_at(const ArcPath& path, double s);
+/// Poses at arc length 0, spacing, 2 spacing, ... and the end. @throws std::invalid_argument for spacing <= 0.
+std::vector<Pose2> sample_arc_path(const ArcPath& path, double spacing);
+
+/// Exact-conservative collision check of an arc path: each arc is split into chords that turn
+/// by theta with R theta^2 / 8 <= max_chord_margin, and each chord is checked with
+/// CollisionWorld::is_motion_valid at margin R theta^2 / 8 (straight pieces at margin 0).
+/// True means the footprint sweeping the true arcs touches nothing.
+bool check_arc_path(const CollisionWorld& world, const ArcPath& path, double max_chord_margin);
+
+/// Exact-conservative collision check of a polyline of poses (positions linear, headings
+/// turning the shortest way between consecutive poses): consecutive runs are merged into
+/// chords whose margin (the largest deviation of the run's poses from the chord's own
+/// interpolation, position plus bounding radius x heading) stays below max_chord_margin.
+bool check_pose_polyline(const CollisionWorld& world, const std::vector<Pose2>& poses, double max_chord_margin);
+
+/// The dynamic bicycle driven along a reference by the tracking controller of the file comment.
+struct TrackedDrive {
+  std::vector<DynamicState> track;  ///< RK4 samples, first = the start state
+  std::vector<double> steering;     ///< commanded steering before each step, radians
+  double max_abs_steering = 0.0;    ///< radians
+  double max_tracking_error = 0.0;  ///< metres, largest |CG - nearest reference point|
+  bool steering_exceeded = false;   ///< a command would have exceeded delta_max
+  bool error_exceeded = false;      ///< max_tracking_error above the options' bound
+  bool feasible() const { return !steering_exceeded && !error_exceeded; }
+  /// The CG poses of the track (heading = yaw), for collision checks and pictures.
+  std::vector<Pose2> poses() const;
+};
+
+/// Drives the dynamic bicycle (options.dynamic at options.speed) along `reference` from `start`
+/// until the CG's projection reaches the reference's end, with steps of options.simulation_step.
+/// The last sample is the first one whose projection reaches the end.
+TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference, const DynamicState& start);
+
+/// The tree state of the dynamic model: SE(2) (CG position, velocity heading) plus v_y and omega.
+/// A DubinsStateSpace whose states carry the two extra numbers; distance and interpolation are
+/// the Dubins ones (the extra numbers do not enter them, interpolate leaves them as they were
+/// in the output state, copyState copies them).
+class VehicleStateSpace : public ompl::base::DubinsStateSpace {
+ public:
+  class StateType : public ompl::base::SE2StateSpace::StateType {
+   public:
+    double lateral_speed = 0.0;  ///< v_y, m/s, body frame
+    double yaw_rate = 0.0;       ///< omega, rad/s
+  };
+  /// @param turning_radius metres, > 0.
+  explicit VehicleStateSpace(double turning_radius);
+  double turning_radius() const { return rho_; }
+  ompl::base::State* allocState() const override;
+  void freeState(ompl::base::State* state) const override;
+  void copyState(ompl::base::State* destination, const ompl::base::State* source) const override;
+};
+
+/// The dynamic state of a tree state: yaw = heading - atan2(v_y, v_x).
+DynamicState to_dynamic_state(const VehiclePlanningOptions& options, const ompl::base::State* state);
+
+/// Motion validator for VehicleStateSpace edges (see the file comment). checkMotion also counts
+/// valid and invalid motions like OMPL's validators. Thread-compatible (const calls only read).
+class VehicleMotionValidator : public ompl::base::MotionValidator {
+ public:
+  /// @throws std::invalid_argument if si's space is not a VehicleStateSpace or world is null.
+  VehicleMotionValidator(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world,
+                         const VehiclePlanningOptions& options);
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
+  /// Reports the start of the first invalid chord (kinematic) or sample (dynamic) as the last valid state.
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
+                   std::pair<ompl::base::State*, double>& last_valid) const override;
+  /// The edge's dynamic drive from s1's (v_y, omega) (dynamic model only).
+  TrackedDrive drive(const ompl::base::State* s1, const ompl::base::State* s2) const;
+  /// Sets `child`'s (v_y, omega) to the end of the drive from `parent` (dynamic model; no-op
+  /// for the kinematic one). Planners call it whenever `child` gets `parent` as its tree parent.
+  void commit_edge(const ompl::base::State* parent, ompl::base::State* child) const;
+
+  const VehiclePlanningOptions& options() const { return options_; }
+
+ private:
+  bool check(const ompl::base::State* s1, const ompl::base::State* s2, double* valid_fraction) const;
+
+  std::shared_ptr<const CollisionWorld> world_;
+  VehiclePlanningOptions options_;
+  double radius_;
+};
+
+/// A set-up SpaceInformation for steering-constrained planning in `scene`: a VehicleStateSpace
+/// at planning_turning_radius(options) bounded by the scene, a WorldValidityChecker and a
+/// VehicleMotionValidator. The world must describe the same scene.
+/// @throws std::invalid_argument for invalid options or a null world.
+ompl::base::SpaceInformationPtr make_vehicle_space_information(const Scene& scene,
+                                                               std::shared_ptr<const CollisionWorld> world,
+                                                               const VehiclePlanningOptions& options);
+
+/// A planned path as the vehicle drives it, end to end (the tree's per-edge (v_y, omega) are
+/// re-simulated continuously from the start at rest laterally, so nothing approximate remains).
+struct DrivenPath {
+  ArcPath reference;              ///< the Dubins edges concatenated
+  std::vector<Pose2> poses;       ///< the driven reference point: kinematic: the reference sampled
+                                  ///< every speed x simulation_step; dynamic: the RK4 track (yaw)
+  std::vector<Vec2> positions;    ///< positions of `poses`
+  double max_abs_steering = 0.0;  ///< radians, largest command (kinematic: atan(L |kappa|))
+  double max_tracking_error = 0.0;  ///< metres (0 for the kinematic model)
+  bool feasible = false;          ///< steering and tracking within the limits
+  bool collision_free = false;    ///< check_pose_polyline / check_arc_path on what was driven
+};
+
+/// Drives the path of tree states `states` (start first, in the space of
+/// make_vehicle_space_information) with the chosen model and checks it.
+DrivenPath drive_path(const CollisionWorld& world, const VehiclePlanningOptions& options,
+                      const std::vector<Pose2>& states);
+
+}  // namespace amrrt

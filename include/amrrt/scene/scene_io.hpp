@@ -1,0 +1,41 @@
+#pragma once
+/// @file
+/// Loading and validating scenes. The file format (YAML; metres, seconds, radians) is specified,
+/// field by field with a worked example, in docs/scene-format.md.
+///
+/// Every error is an amrrt::InputError naming the file, the field path (for example
+/// `obstacles[2].radius`, `dynamic_obstacles[0].trajectory.points[1].t`) and the 1-based line.
+/// Checked: YAML syntax, unknown and duplicate keys at every level, missing required fields,
+/// wrong types (a quoted string is never a number), NaN and infinities, non-positive sizes,
+/// polygons that are not simple, bounds with min >= max, a negative goal tolerance, start or goal
+/// footprints leaving the bounds or touching a static obstacle (decided exactly on the shapes,
+/// touching counts), waypoint times that do not increase, and errors in referenced map files.
+
+#include <string>
+
+#include "amrrt/scene/scene.hpp"
+
+namespace amrrt {
+
+/// Reads and validates the scene file at `path`. Relative map paths inside it are resolved
+/// against the file's directory. The scene's `source` is `path`; its `name` defaults to the
+/// file's stem.
+/// @throws InputError when the file cannot be read or is invalid.
+Scene load_scene(const std::string& path);
+
+/// Parses and validates scene YAML held in memory.
+/// @param yaml_text the document.
+/// @param source_name the name used in error messages and stored as Scene::source (its stem is
+///        the default scene name).
+/// @param base_dir directory against which relative `map.file` and `map.scenario.file` paths are
+///        resolved ("" means the current directory).
+/// @throws InputError when the document is invalid.
+Scene parse_scene(const std::string& yaml_text, const std::string& source_name, const std::string& base_dir);
+
+/// Applies the semantic checks of the loader to a scene built in code: finite values, positive
+/// sizes, simple polygons, bounds min < max, goal tolerance >= 0, start and goal footprints inside
+/// the bounds and clear of every static obstacle, valid dynamic obstacles.
+/// @throws InputError with file "<scene>", the field path of the offending value, line 0.
+void validate_scene(const Scene& scene);
+
+}  // namespace amrrt

@@ -1,0 +1,108 @@
+#pragma once
+/// @file
+/// The obstacle space of speed planning in the s-t plane (the paper's Eq. 15-16): the set of
+/// (s, t) where the robot's footprint placed at rho(s) on the reference path comes within
+/// `danger_distance` of an obstacle's footprint at time t. Dynamic obstacles move along their
+/// predicted trajectories; static obstacles hold for all t. Distances are decided with FCL
+/// (disks as cylinders, rectangles as boxes, polygons as flat triangle meshes, all in the
+/// z = 0 plane, so 3-D distance equals 2-D distance) with FCL's own GJK solver (GST_INDEP:
+/// the default libccd solver was found off by centimetres for triangles).
+///
+/// Precomputation. Time is cut into slices t_k = t_begin + k * time_step (k = 0..K, the last
+/// at or after t_begin + horizon) and s into samples s_j = s_begin + j * s_step. For each
+/// slice and obstacle the occupied samples are found (an FCL distance per sample, most of
+/// them skipped: bounding and inscribed circles decide far and deep samples, and a Lipschitz
+/// bound on distance along s lets one query decide its neighbours) and merged into occupied
+/// s-intervals [s_j - s_step/2, s_j + s_step/2]. A slice stands for the times within half a
+/// time step of t_k, a sample for the arcs within half an s-step of s_j. To stay
+/// conservative between them, sample j of slice k is occupied when
+///   distance(robot at s_j, obstacle at t_k) < danger_distance + D_k + R_j + 1 mm,
+/// where D_k is the largest displacement of any point of the obstacle over [t_k - dt/2,
+/// t_k + dt/2] and R_j = s_step/2 * (1 + r_robot * max|kappa| near s_j) bounds the
+/// displacement of any point of the robot's footprint over half an s-step (r_robot: its
+/// bounding radius; the millimetre covers GJK's convergence tolerance). Hence a point (s, t) reported free truly keeps danger_distance; a point
+/// reported occupied may be free by up to D_k + R_j (about 0.2 m for a 5 m/s obstacle with the
+/// defaults).
+///
+/// Units: metres and seconds. Thread safety: all const member functions may be called
+/// concurrently. FCL stays out of this header.
+
+#include "amrrt/scene/scene.hpp"
+#include "amrrt/speed_planning/reference_line.hpp"
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+namespace amrrt {
+
+/// Extent and resolution of an StObstacleSpace.
+struct StSpaceConfig {
+  double t_begin = 0.0;          ///< seconds, first slice time (the planning start)
+  double horizon = 5.0;          ///< seconds covered after t_begin, > 0
+  double time_step = 0.05;       ///< seconds between slices, > 0
+  double s_begin = 0.0;          ///< metres, first s sample (the robot's start on the path)
+  double s_end = 20.0;           ///< metres, last s considered, > s_begin (clamped to the path's length)
+  double s_step = 0.05;          ///< metres between s samples, > 0
+  /// The danger distance d_danger of Eq. 16, metres, >= 0. The paper gives no value; 0.5 m
+  /// leaves room for tracking error of a robot driving at 2-4 m/s.
+  double danger_distance = 0.5;
+};
+
+class StObstacleSpace {
+ public:
+  /// An occupied s-interval of one obstacle in one slice (closed).
+  struct Interval {
+    double s_lo = 0.0;
+    double s_hi = 0.0;
+    int obstacle = 0;  ///< dynamic obstacle i is i; static obstacle j is dynamic.size() + j
+  };
+
+  /// Precomputes the occupied intervals of every slice.
+  /// @throws std::invalid_argument for a config value out of range or a footprint or
+  ///         obstacle with non-positive size.
+  StObstacleSpace(const ReferenceLine& path, const Footprint& robot, const std::vector<StaticObstacle>& obstacles,
+                  const std::vector<DynamicObstacle>& dynamic_obstacles, const StSpaceConfig& config);
+  ~StObstacleSpace();
+  StObstacleSpace(StObstacleSpace&&) noexcept;
+  StObstacleSpace& operator=(StObstacleSpace&&) noexcept;
+  StObstacleSpace(const StObstacleSpace&) = delete;
+  StObstacleSpace& operator=(const StObstacleSpace&) = delete;
+
+  const StSpaceConfig& config() const;
+  const ReferenceLine& path() const;
+  /// Last slice time, >= t_begin + horizon.
+  double t_end() const;
+  /// Last s considered (config s_end clamped to the path length).
+  double s_end() const;
+
+  /// True when the robot at rho(s) keeps danger_distance from every obstacle at time t.
+  /// Outside [s_begin, s_end] x [t_begin - dt/2, t_end + dt/2] nothing is known: false.
+  bool is_free(double s, double t) const;
+  /// True when every point of the straight s-t segment (s0, t0) -> (s1, t1) is free.
+  bool is_segment_free(double s0, double t0, double s1, double t1) const;
+  /// True when the motion s(t) = s0 + v0 (t - t0) + a (t - t0)^2 / 2, t in [t0, t0 + duration],
+  /// is free at every instant (each slice's window is checked against the whole s-range the
+  /// motion covers in it, so nothing is sampled). Precondition: speed >= 0 over the motion.
+  bool is_constant_acceleration_free(double t0, double s0, double v0, double a, double duration) const;
+  /// Exact FCL distance (metres) from the robot at rho(s) to the nearest obstacle at time t,
+  /// 0 when they overlap, +infinity without obstacles. No precomputed data: any s, t.
+  double distance(double s, double t) const;
+  /// Distance along s (metres) from s to the nearest occupied interval of t's slice; 0 inside
+  /// one, +infinity when the slice is empty or t is outside the slices.
+  double s_gap(double s, double t) const;
+
+  /// Number of slices (K + 1) and the time of slice k.
+  int slice_count() const;
+  double slice_time(int k) const;
+  /// Occupied intervals of slice k, per obstacle (for pictures), sorted by s_lo.
+  const std::vector<Interval>& obstacle_intervals(int k) const;
+  /// Number of FCL distance queries the precomputation made (a cost figure).
+  std::size_t precompute_queries() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace amrrt

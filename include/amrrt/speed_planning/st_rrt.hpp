@@ -1,0 +1,82 @@
+#pragma once
+/// @file
+/// The s-t RRT of the paper's section 3.3 (Eq. 17-18): a tree of speed states (t, s, v)
+/// grown forward in time from the start state within the planning horizon, in the free
+/// part of the s-t plane, with constant-acceleration edges.
+///
+/// - Sampling never enters the kinematically unreachable region: t is drawn in (t0, t_end]
+///   and s between the full-braking and full-acceleration envelopes from the start state
+///   (a tighter set than Eq. 17's cone s - s0 <= v_max (t - t0), which it lies inside), and
+///   below the last point from which the robot can still stop before the end of the path.
+/// - Each edge is connect_speed_states(): the constant acceleration that lands exactly on the
+///   sample (or braking to rest there and waiting), kept only when a_min <= a <= a_max,
+///   0 <= v <= v_max and v |kappa| <= omega_max hold along the whole edge, the end state can
+///   still stop before the path's end, and the edge is free in the StObstacleSpace (exact per
+///   slice window). When no neighbour lands on a sample, the nearest one steers toward it
+///   with its acceleration clamped to the limits (kinodynamic RRT extension).
+/// - RRT* where it pays: the new node takes the cheapest of its `neighbours` nearest feasible
+///   parents; neighbours later in time that have no children are rewired through it when that
+///   is cheaper (nodes with children keep their parent, because rewiring would change their
+///   speed and so invalidate their subtrees).
+/// - Goal connection: from the root and from every new node closing manoeuvres are tried:
+///   change speed at the full limit to a target and hold it to the horizon, for the targets
+///   expected speed and v_max (both capped by the yaw-rate limit on the stretch ahead), the
+///   current speed, and rest (brake at a_min and wait, which covers "the end of the path,
+///   arriving at rest").
+/// - Refinement: once a goal is reached, a share `refine_bias` of the samples is drawn near
+///   the best profile so far (s ~ N(s_best(t), refine_spread)), where rewiring pays most.
+/// - Goal nodes must also be able to brake to rest before the obstacle region of the last
+///   slice (can_stop_safely()).
+/// - Goal: a node at the horizon t_end. Among goal nodes the cheapest by the summed
+///   piece_cost() (speed deviation, acceleration, jerk, obstacle proximity) is the profile.
+/// - No goal node: status NoSafeProfile with braking_profile(), never presented as safe.
+///
+/// Deterministic: the same inputs and seed give the same result (std::mt19937_64, a fixed
+/// iteration count, no clocks). Units: metres, seconds.
+
+#include "amrrt/speed_planning/speed_profile.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace amrrt {
+
+struct StRrtConfig {
+  SpeedLimits limits;
+  SpeedCostWeights cost;
+  int iterations = 250;           ///< samples drawn, >= 0
+  double goal_bias = 0.15;        ///< probability of sampling on the horizon, in [0, 1]
+  double max_edge_duration = 1.5; ///< s, > 0: longest edge of a sampled connection
+  /// Probability of sampling near the best profile found so far (refinement), in [0, 1].
+  double refine_bias = 0.3;
+  double refine_spread = 1.0;     ///< m: standard deviation of s around the best profile, > 0
+  int neighbours = 10;            ///< candidates for choose-parent and rewiring, >= 1
+  double metric_speed = 4.0;      ///< m/s: the s-t metric is hypot(ds, metric_speed * dt), > 0
+  std::uint64_t seed = 1;
+};
+
+/// The search tree, for pictures and statistics.
+struct StRrtTree {
+  struct Node {
+    SpeedState state;
+    int parent = -1;     ///< -1 for the root
+    double cost = 0.0;   ///< cost from the root
+    SpeedEdge edge;      ///< from the parent (empty for the root)
+    int children = 0;
+  };
+  std::vector<Node> nodes;
+};
+
+struct StRrtResult {
+  SpeedProfile profile;
+  StRrtTree tree;
+  int goal_nodes = 0;  ///< nodes that reached the horizon
+};
+
+/// Plans a speed profile along space.path() from `start` to the horizon space.t_end().
+/// Preconditions: start.t == space.config().t_begin (within 1e-9), start.s in
+/// [s_begin, s_end], 0 <= start.v <= v_max.
+/// @throws std::invalid_argument for a violated precondition or a config value out of range.
+StRrtResult plan_speed_st_rrt(const StObstacleSpace& space, const SpeedState& start, const StRrtConfig& config);
+
+}  // namespace amrrt

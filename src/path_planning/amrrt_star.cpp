@@ -1,0 +1,543 @@
+#include "amrrt/path_planning/amrrt_star.hpp"
+
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include "amrrt/path_planning/ompl_validity.hpp"
+
+#include <ompl/datastructures/NearestNeighbors.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/tools/config/SelfConfig.h>
+#include <ompl/util/Exception.h>
+
+#include <algorithm>
+#include <boost/math/constants/constants.hpp>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace amrrt {
+
+namespace ob = ompl::base;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Relative slack so that round-off never prunes a node of the best path.
+constexpr double kPruneSlack = 1e-9;
+}  // namespace
+
+struct AMRRTstar::Motion {
+  ob::State* state = nullptr;
+  Vec2 position = Vec2::Zero();  // of the state, metres (for the grid)
+  Motion* parent = nullptr;
+  double cost = 0.0;        // cost-to-come through the tree, metres
+  double cost_to_go = 0.0;  // admissible heuristic to the goal region, metres
+  std::vector<Motion*> children;
+};
+
+struct AMRRTstar::Neighbour {
+  Motion* motion;
+  double distance;  // to the new node
+  double cost;      // motion->cost + distance
+  enum class Check : std::uint8_t { Unknown, Valid, Invalid } check;
+};
+
+/// Nearest-neighbour queries over a uniform grid of square cells covering the bounds, about
+/// two motions per cell (regridded as the tree grows). Exact for any distance that is at least
+/// the planar distance between positions (R^2: equal, computed inline; SE(2): OMPL's weighted
+/// sum is larger), because rings of cells are searched outwards until no closer motion can remain.
+class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
+ public:
+  MotionGrid(const Bounds2& bounds, bool planar_distance) : bounds_(bounds), planar_(planar_distance) {
+    regrid(16);
+  }
+
+  bool reportsSortedResults() const override { return true; }
+  void clear() override {
+    for (auto& cell : cells_) cell.clear();
+    size_ = 0;
+  }
+  void add(Motion* const& motion) override {
+    cells_[cell_of(motion->position)].push_back({motion->position, motion});
+    if (++size_ > 4 * cells_.size()) regrid(size_ / 2);
+  }
+  void add(const std::vector<Motion*>& motions) override {
+    for (Motion* m : motions) add(m);
+  }
+  bool remove(Motion* const& motion) override {
+    auto& cell = cells_[cell_of(motion->position)];
+    const auto it = std::find_if(cell.begin(), cell.end(), [motion](const Entry& e) { return e.motion == motion; });
+    if (it == cell.end()) return false;
+    *it = cell.back();
+    cell.pop_back();
+    --size_;
+    return true;
+  }
+  Motion* nearest(Motion* const& query) const override {
+    nearestK(query, 1, nearest_buffer_);
+    return nearest_buffer_.empty() ? nullptr : nearest_buffer_.front();
+  }
+  void nearestK(Motion* const& query, std::size_t k, std::vector<Motion*>& result) const override {
+    candidates_.clear();
+    result.clear();
+    if (k == 0 || size_ == 0) return;
+    const int cx = column(query->position.x()), cy = row(query->position.y());
+    const auto gather = [&](int x, int y) {
+      if (x < 0 || x >= nx_ || y < 0 || y >= ny_) return;
+      for (const Entry& e : cells_[index(x, y)]) candidates_.emplace_back(key(query, e), e.motion);
+    };
+    const auto gather_ring = [&](int ring) {
+      if (ring == 0) return gather(cx, cy);
+      for (int x = cx - ring; x <= cx + ring; ++x) gather(x, cy - ring), gather(x, cy + ring);
+      for (int y = cy - ring + 1; y <= cy + ring - 1; ++y) gather(cx - ring, y), gather(cx + ring, y);
+    };
+    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
+    // Gather rings until k candidates, then until the ring bound passes the k-th distance:
+    // a motion in ring r + 1 or beyond is at least r * cell_ from the query.
+    int ring = 0;
+    gather_ring(ring);
+    while (candidates_.size() < k && ring < last_ring) gather_ring(++ring);
+    const auto closer = [](const Candidate& a, const Candidate& b) { return a.first < b.first; };
+    const std::size_t count = std::min(k, candidates_.size());
+    while (true) {
+      std::nth_element(candidates_.begin(), candidates_.begin() + (count - 1), candidates_.end(), closer);
+      if (ring >= last_ring || candidates_[count - 1].first <= key_of_length(ring * cell_)) break;
+      gather_ring(++ring);
+    }
+    std::sort(candidates_.begin(), candidates_.begin() + count, closer);
+    for (std::size_t i = 0; i < count; ++i) result.push_back(candidates_[i].second);
+  }
+  void nearestR(Motion* const& query, double radius, std::vector<Motion*>& result) const override {
+    candidates_.clear();
+    result.clear();
+    const Vec2& q = query->position;
+    const int x0 = column(q.x() - radius), x1 = column(q.x() + radius);
+    const int y0 = row(q.y() - radius), y1 = row(q.y() + radius);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        for (const Entry& e : cells_[index(x, y)]) {
+          const double d = key(query, e);
+          if (d <= key_of_length(radius)) candidates_.emplace_back(d, e.motion);
+        }
+    std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) { return a.first < b.first; });
+    for (const Candidate& c : candidates_) result.push_back(c.second);
+  }
+  std::size_t size() const override { return size_; }
+  void list(std::vector<Motion*>& motions) const override {
+    motions.clear();
+    motions.reserve(size_);
+    for (const auto& cell : cells_)
+      for (const Entry& e : cell) motions.push_back(e.motion);
+  }
+
+  /// The space's distance between two motions (inline in R^2).
+  double distance(Motion* a, Motion* b) const { return planar_ ? (a->position - b->position).norm() : distFun_(a, b); }
+
+ private:
+  // Positions are stored next to the pointers so that scanning a cell touches no Motion.
+  struct Entry {
+    Vec2 position;
+    Motion* motion;
+  };
+  using Candidate = std::pair<double, Motion*>;
+
+  // Ordering key of a distance: its square in R^2 (no square root), the distance in SE(2).
+  double key(Motion* query, const Entry& e) const {
+    return planar_ ? (query->position - e.position).squaredNorm() : distFun_(query, e.motion);
+  }
+  double key_of_length(double length) const { return planar_ ? length * length : length; }
+  int column(double x) const { return std::clamp(static_cast<int>((x - bounds_.min.x()) / cell_), 0, nx_ - 1); }
+  int row(double y) const { return std::clamp(static_cast<int>((y - bounds_.min.y()) / cell_), 0, ny_ - 1); }
+  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
+  std::size_t cell_of(const Vec2& p) const { return index(column(p.x()), row(p.y())); }
+
+  void regrid(std::size_t target_cells) {
+    std::vector<Motion*> all;
+    list(all);
+    cell_ = std::sqrt(bounds_.width() * bounds_.height() / static_cast<double>(std::max<std::size_t>(target_cells, 1)));
+    nx_ = std::max(1, static_cast<int>(std::ceil(bounds_.width() / cell_)));
+    ny_ = std::max(1, static_cast<int>(std::ceil(bounds_.height() / cell_)));
+    cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
+    for (Motion* m : all) cells_[cell_of(m->position)].push_back({m->position, m});
+  }
+
+  Bounds2 bounds_;
+  bool planar_;
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::vector<Entry>> cells_;
+  std::size_t size_ = 0;
+  mutable std::vector<Candidate> candidates_;
+  mutable std::vector<Motion*> nearest_buffer_;
+};
+
+AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world)
+    : ob::Planner(si, "AMRRTstar"), world_(std::move(world)), attraction_(std::make_shared<VoronoiGraph>()),
+      best_cost_(kInf) {
+  if (!world_) throw std::invalid_argument("AMRRTstar: world must not be null");
+  specs_.approximateSolutions = true;
+  specs_.optimizingPaths = true;
+  specs_.canReportIntermediateSolutions = true;
+
+  declareParam<double>("range", this, &AMRRTstar::set_range, &AMRRTstar::range, "0.:1.:10000.");
+  declareParam<double>("goal_bias", this, &AMRRTstar::set_goal_bias, &AMRRTstar::goal_bias, "0.:.05:1.");
+  declareParam<double>("rewire_factor", this, &AMRRTstar::set_rewire_factor, &AMRRTstar::rewire_factor,
+                       "1.0:0.01:2.0");
+  declareParam<bool>("use_k_nearest", this, &AMRRTstar::set_use_k_nearest, &AMRRTstar::use_k_nearest, "0,1");
+  declareParam<double>("prune_threshold", this, &AMRRTstar::set_prune_threshold, &AMRRTstar::prune_threshold,
+                       "0.:.01:1.");
+  // Potential parameters: each setter copies, edits one field and revalidates.
+  auto potential_param = [this](const char* name, auto field, const char* range) {
+    using T = std::decay_t<decltype(potential_.*field)>;
+    params_.declareParam<T>(
+        name,
+        [this, field](T value) {
+          PotentialParams p = potential_;
+          p.*field = value;
+          set_potential_params(p);
+        },
+        [this, field]() { return potential_.*field; });
+    params_[name].setRangeSuggestion(range);
+  };
+  potential_param("attraction_probability", &PotentialParams::attraction_probability, "0.:.05:.95");
+  potential_param("k_goal", &PotentialParams::k_goal, "0.:.1:100.");
+  potential_param("k_vor", &PotentialParams::k_vor, "0.:.1:100.");
+  potential_param("step_length", &PotentialParams::step_length, ".001:.01:1.");
+  potential_param("max_steps", &PotentialParams::max_steps, "0:1:50");
+  potential_param("clearance_margin", &PotentialParams::clearance_margin, "0.:.01:1.");
+  params_.declareParam<int>(
+      "voronoi_mode",
+      [this](int mode) {
+        if (mode != 0 && mode != 1) throw std::invalid_argument("AMRRTstar voronoi_mode must be 0 (Literal) or 1 (Local)");
+        PotentialParams p = potential_;
+        p.mode = mode == 0 ? PotentialParams::VoronoiMode::Literal : PotentialParams::VoronoiMode::Local;
+        set_potential_params(p);
+      },
+      [this]() { return potential_.mode == PotentialParams::VoronoiMode::Literal ? 0 : 1; });
+  params_["voronoi_mode"].setRangeSuggestion("0,1");
+
+  addPlannerProgressProperty("best cost REAL", [this] {
+    char text[32];  // full precision, so the reported cost equals best_cost()
+    std::snprintf(text, sizeof text, "%.17g", best_cost_.load());
+    return std::string(text);
+  });
+  addPlannerProgressProperty("iterations INTEGER", [this] { return std::to_string(iterations_.load()); });
+}
+
+AMRRTstar::~AMRRTstar() { free_tree(); }
+
+void AMRRTstar::set_range(double range) {
+  if (!(range > 0.0) || !std::isfinite(range)) throw std::invalid_argument("AMRRTstar range must be finite and > 0");
+  range_ = range;
+}
+void AMRRTstar::set_goal_bias(double goal_bias) {
+  if (!(goal_bias >= 0.0 && goal_bias <= 1.0)) throw std::invalid_argument("AMRRTstar goal_bias must be in [0, 1]");
+  goal_bias_ = goal_bias;
+}
+void AMRRTstar::set_rewire_factor(double factor) {
+  if (!(factor > 0.0) || !std::isfinite(factor)) throw std::invalid_argument("AMRRTstar rewire_factor must be > 0");
+  rewire_factor_ = factor;
+}
+void AMRRTstar::set_prune_threshold(double fraction) {
+  if (!(fraction >= 0.0 && fraction <= 1.0))
+    throw std::invalid_argument("AMRRTstar prune_threshold must be in [0, 1]");
+  prune_threshold_ = fraction;
+}
+void AMRRTstar::set_potential_params(const PotentialParams& params) {
+  params.validate();
+  potential_ = params;
+  sampler_.reset();  // rebuilt with the new parameters on the next solve()
+}
+
+std::size_t AMRRTstar::tree_size() const { return nn_ ? nn_->size() : 0; }
+
+void AMRRTstar::setup() {
+  ob::Planner::setup();
+  if (range_ <= 0.0) range_ = 0.2 * si_->getMaximumExtent();
+  if (potential_.clearance_margin != attraction_margin_) {
+    attraction_ = std::make_shared<VoronoiGraph>(
+        voronoi_graph(*world_, world_->robot().bounding_radius() + potential_.clearance_margin));
+    attraction_margin_ = potential_.clearance_margin;
+    sampler_.reset();
+  }
+  if (pdef_) {
+    if (!pdef_->hasOptimizationObjective()) {
+      pdef_->setOptimizationObjective(
+          std::make_shared<PotentialInformedObjective>(si_, world_, attraction_, potential_));
+    } else if (!std::dynamic_pointer_cast<ob::PathLengthOptimizationObjective>(pdef_->getOptimizationObjective())) {
+      setup_ = false;
+      throw std::invalid_argument("AMRRTstar: the optimization objective must be path length, got '" +
+                                  pdef_->getOptimizationObjective()->getDescription() + "'");
+    }
+  }
+  if (!nn_) {
+    const bool planar = si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR;
+    nn_ = std::make_shared<MotionGrid>(world_->bounds(), planar);
+    nn_->setDistanceFunction([this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
+  }
+  const double d = static_cast<double>(si_->getStateDimension());
+  k_rrt_ = rewire_factor_ * boost::math::constants::e<double>() * (1.0 + 1.0 / d);
+  const double unit_ball = std::pow(M_PI, d / 2.0) / std::tgamma(d / 2.0 + 1.0);
+  r_rrt_ = rewire_factor_ * 2.0 * std::pow((1.0 + 1.0 / d) * si_->getSpaceMeasure() / unit_ball, 1.0 / d);
+}
+
+void AMRRTstar::free_tree() {
+  if (nn_) {
+    std::vector<Motion*> motions;
+    nn_->list(motions);
+    for (Motion* m : motions) {
+      si_->freeState(m->state);
+      delete m;
+    }
+    nn_->clear();
+  }
+  start_motions_.clear();
+  goal_motions_.clear();
+  best_goal_motion_ = nullptr;
+  approximate_motion_ = nullptr;
+  approximate_distance_ = kInf;
+}
+
+void AMRRTstar::clear() {
+  ob::Planner::clear();  // resets setup_ and the input states
+  free_tree();
+  sampler_.reset();
+  iterations_ = 0;
+  best_cost_ = kInf;
+  pruned_at_cost_ = 0.0;
+}
+
+AMRRTstar::Motion* AMRRTstar::new_motion() {
+  auto* m = new Motion;
+  m->state = si_->allocState();
+  return m;
+}
+
+void AMRRTstar::compute_neighbours(Motion* motion) {
+  const double n = static_cast<double>(nn_->size() + 1);
+  if (use_k_nearest_) {
+    const auto k = static_cast<std::size_t>(std::ceil(k_rrt_ * std::log(n)));
+    nn_->nearestK(motion, k, neighbour_motions_);
+  } else {
+    const double d = static_cast<double>(si_->getStateDimension());
+    const double radius = std::min(range_, r_rrt_ * std::pow(std::log(n) / n, 1.0 / d));
+    nn_->nearestR(motion, radius, neighbour_motions_);
+  }
+  neighbours_.clear();
+  for (Motion* m : neighbour_motions_) {
+    const double distance = nn_->distance(m, motion);
+    neighbours_.push_back({m, distance, m->cost + distance, Neighbour::Check::Unknown});
+  }
+}
+
+void AMRRTstar::propagate_cost(Motion* motion, double delta) {
+  stack_.assign(motion->children.begin(), motion->children.end());
+  while (!stack_.empty()) {
+    Motion* m = stack_.back();
+    stack_.pop_back();
+    m->cost += delta;
+    stack_.insert(stack_.end(), m->children.begin(), m->children.end());
+  }
+}
+
+bool AMRRTstar::update_best_solution() {
+  Motion* best = best_goal_motion_;
+  for (Motion* m : goal_motions_)
+    if (best == nullptr || m->cost < best->cost) best = m;
+  if (best == nullptr || best->cost >= best_cost_.load()) return false;
+  best_goal_motion_ = best;
+  best_cost_ = best->cost;
+  return true;
+}
+
+void AMRRTstar::prune(double best_cost) {
+  const double limit = best_cost * (1.0 + kPruneSlack);
+  std::vector<Motion*> kept;
+  kept.reserve(nn_->size());
+  // Depth-first from the starts: a node over the limit goes with its whole subtree.
+  stack_.assign(start_motions_.begin(), start_motions_.end());
+  std::vector<Motion*> doomed;
+  while (!stack_.empty()) {
+    Motion* m = stack_.back();
+    stack_.pop_back();
+    kept.push_back(m);
+    auto& ch = m->children;
+    auto split = std::partition(ch.begin(), ch.end(), [limit](const Motion* c) { return c->cost + c->cost_to_go <= limit; });
+    doomed.insert(doomed.end(), split, ch.end());
+    ch.erase(split, ch.end());
+    stack_.insert(stack_.end(), ch.begin(), ch.end());
+  }
+  if (doomed.empty()) return;
+  while (!doomed.empty()) {
+    Motion* m = doomed.back();
+    doomed.pop_back();
+    doomed.insert(doomed.end(), m->children.begin(), m->children.end());
+    if (m == approximate_motion_) approximate_motion_ = nullptr;
+    goal_motions_.erase(std::remove(goal_motions_.begin(), goal_motions_.end(), m), goal_motions_.end());
+    si_->freeState(m->state);
+    delete m;
+  }
+  nn_->clear();
+  nn_->add(kept);
+  if (approximate_motion_ == nullptr) approximate_motion_ = best_goal_motion_, approximate_distance_ = 0.0;
+}
+
+ob::PathPtr AMRRTstar::path_to(const Motion* motion) const {
+  std::vector<const Motion*> chain;
+  for (const Motion* m = motion; m != nullptr; m = m->parent) chain.push_back(m);
+  auto path = std::make_shared<ompl::geometric::PathGeometric>(si_);
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) path->append((*it)->state);
+  return path;
+}
+
+ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
+  checkValidity();
+  ob::Goal* goal = pdef_->getGoal().get();
+  auto* goal_region = dynamic_cast<ob::GoalSampleableRegion*>(goal);
+  if (goal_region == nullptr) {
+    OMPL_ERROR("%s: the goal must be a GoalSampleableRegion (for example a GoalState)", getName().c_str());
+    return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+  }
+  const ob::OptimizationObjectivePtr objective = pdef_->getOptimizationObjective();
+  const ob::StateSpace& space = *si_->getStateSpace();
+
+  while (const ob::State* start = pis_.nextStart()) {
+    Motion* m = new_motion();
+    si_->copyState(m->state, start);
+    m->position = to_pose(space, m->state).position();
+    m->cost_to_go = objective->costToGo(m->state, goal).value();
+    nn_->add(m);
+    start_motions_.push_back(m);
+    double distance = kInf;
+    if (goal->isSatisfied(m->state, &distance)) goal_motions_.push_back(m);
+    if (approximate_motion_ == nullptr || distance < approximate_distance_)
+      approximate_motion_ = m, approximate_distance_ = distance;
+  }
+  if (nn_->size() == 0) {
+    OMPL_ERROR("%s: no valid start state (every start is in collision or out of bounds)", getName().c_str());
+    return ob::PlannerStatus::INVALID_START;
+  }
+  if (!sampler_)
+    sampler_ = std::make_shared<PotentialInformedSampler>(pdef_, 100, world_, attraction_, potential_);
+  if (update_best_solution() && pruned_at_cost_ == 0.0) pruned_at_cost_ = best_cost_.load();
+
+  Motion sample_motion;
+  sample_motion.state = si_->allocState();
+  ob::State* steered = si_->allocState();
+
+  while (!ptc()) {
+    ++iterations_;
+    ob::State* sample = sample_motion.state;
+    if (goal_motions_.size() < goal_region->maxSampleCount() && rng_.uniform01() < goal_bias_ &&
+        goal_region->canSample()) {
+      goal_region->sampleGoal(sample);
+    } else if (!sampler_->sampleUniform(sample, ob::Cost(best_cost_.load()))) {
+      continue;
+    }
+    sample_motion.position = to_pose(space, sample).position();
+    Motion* nearest = nn_->nearest(&sample_motion);
+    const double d = si_->distance(nearest->state, sample);
+    ob::State* target = sample;
+    if (d > range_) {
+      space.interpolate(nearest->state, sample, range_ / d, steered);
+      target = steered;
+    }
+    if (!si_->isValid(target)) continue;
+
+    Motion* motion = new_motion();
+    si_->copyState(motion->state, target);
+    motion->position = to_pose(space, motion->state).position();
+    compute_neighbours(motion);
+    std::sort(neighbours_.begin(), neighbours_.end(), [](const Neighbour& a, const Neighbour& b) { return a.cost < b.cost; });
+    // Lazy choose-parent: the cheapest candidate whose motion is valid.
+    Neighbour* parent = nullptr;
+    for (Neighbour& nb : neighbours_) {
+      if (si_->checkMotion(nb.motion->state, motion->state)) {
+        nb.check = Neighbour::Check::Valid;
+        parent = &nb;
+        break;
+      }
+      nb.check = Neighbour::Check::Invalid;
+    }
+    if (parent == nullptr) {
+      si_->freeState(motion->state);
+      delete motion;
+      continue;
+    }
+    motion->parent = parent->motion;
+    motion->cost = parent->cost;
+    motion->cost_to_go = objective->costToGo(motion->state, goal).value();
+    parent->motion->children.push_back(motion);
+    nn_->add(motion);
+
+    double goal_distance = kInf;
+    bool solution_may_improve = false;
+    if (goal->isSatisfied(motion->state, &goal_distance)) {
+      goal_motions_.push_back(motion);
+      solution_may_improve = true;
+    }
+    if (goal_distance < approximate_distance_) approximate_motion_ = motion, approximate_distance_ = goal_distance;
+
+    // Rewire: neighbours that get cheaper through the new node (motions are symmetric).
+    for (Neighbour& nb : neighbours_) {
+      if (nb.motion == motion->parent) continue;
+      const double through_new = motion->cost + nb.distance;
+      if (!(through_new < nb.motion->cost)) continue;
+      if (nb.check == Neighbour::Check::Invalid) continue;
+      if (nb.check == Neighbour::Check::Unknown && !si_->checkMotion(motion->state, nb.motion->state)) continue;
+      Motion* child = nb.motion;
+      auto& siblings = child->parent->children;
+      siblings.erase(std::find(siblings.begin(), siblings.end(), child));
+      child->parent = motion;
+      motion->children.push_back(child);
+      const double delta = through_new - child->cost;
+      child->cost = through_new;
+      propagate_cost(child, delta);
+      solution_may_improve = true;
+    }
+
+    if (solution_may_improve && update_best_solution()) {
+      const double best = best_cost_.load();
+      if (const auto& callback = pdef_->getIntermediateSolutionCallback()) {
+        std::vector<const ob::State*> states;
+        for (const Motion* m = best_goal_motion_; m != nullptr; m = m->parent) states.push_back(m->state);
+        std::reverse(states.begin(), states.end());
+        callback(this, states, ob::Cost(best));
+      }
+      if (pruned_at_cost_ == 0.0) pruned_at_cost_ = best;
+      if (prune_threshold_ < 1.0 && best < (1.0 - prune_threshold_) * pruned_at_cost_) {
+        prune(best);
+        pruned_at_cost_ = best;
+      }
+    }
+  }
+  si_->freeState(sample_motion.state);
+  si_->freeState(steered);
+
+  if (best_goal_motion_ != nullptr) {
+    pdef_->addSolutionPath(path_to(best_goal_motion_), false, 0.0, getName());
+    return ob::PlannerStatus::EXACT_SOLUTION;
+  }
+  if (approximate_motion_ != nullptr && approximate_motion_->parent != nullptr) {
+    pdef_->addSolutionPath(path_to(approximate_motion_), true, approximate_distance_, getName());
+    return ob::PlannerStatus::APPROXIMATE_SOLUTION;
+  }
+  return ob::PlannerStatus::TIMEOUT;
+}
+
+void AMRRTstar::getPlannerData(ob::PlannerData& data) const {
+  ob::Planner::getPlannerData(data);
+  if (!nn_) return;
+  std::vector<Motion*> motions;
+  nn_->list(motions);
+  for (const Motion* m : motions) {
+    if (m->parent == nullptr)
+      data.addStartVertex(ob::PlannerDataVertex(m->state));
+    else
+      data.addEdge(ob::PlannerDataVertex(m->parent->state), ob::PlannerDataVertex(m->state));
+  }
+  for (const Motion* m : goal_motions_) data.addGoalVertex(ob::PlannerDataVertex(m->state));
+}
+
+}  // namespace amrrt

@@ -1,0 +1,481 @@
+#include "amrrt/path_planning/vehicle_planning.hpp"
+
+#include "amrrt/path_planning/ompl_validity.hpp"
+
+#include <ompl/base/spaces/RealVectorBounds.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace amrrt {
+namespace ob = ompl::base;
+
+namespace {
+
+constexpr double kStraightCurvature = 1e-12;  // 1/m: below this a piece is a straight line
+// Arcs are never chorded over more than this turn, so the chord's heading interpolation (the
+// shortest way) is the arc's own and the footprint bound below holds.
+constexpr double kMaxChordTurn = M_PI / 4.0;
+// Poses merged into one chord of a polyline, at most (bounds the quadratic merge cost).
+constexpr std::size_t kMaxPolylineRun = 32;
+
+void require(bool ok, const std::string& field, const std::string& what) {
+  if (!ok) throw std::invalid_argument("VehiclePlanningOptions." + field + " " + what);
+}
+
+Pose2 pose_of(const ob::State* state) {
+  const auto* s = state->as<ob::SE2StateSpace::StateType>();
+  return {s->getX(), s->getY(), s->getYaw()};
+}
+
+// The Dubins word OMPL found, as constant-curvature pieces starting at `from`.
+ArcPath arc_path_of(const ob::DubinsStateSpace::DubinsPath& dubins, const Pose2& from, double radius) {
+  ArcPath path;
+  Pose2 at = from;
+  for (int i = 0; i < 3; ++i) {
+    const double length = dubins.length_[i] * radius;
+    if (!(length > 0.0)) continue;
+    double curvature = 0.0;
+    if (dubins.type_[i] == ob::DubinsStateSpace::DUBINS_LEFT) curvature = 1.0 / radius;
+    if (dubins.type_[i] == ob::DubinsStateSpace::DUBINS_RIGHT) curvature = -1.0 / radius;
+    ArcSegment piece{at, curvature, length};
+    at = piece.end();
+    path.push_back(piece);
+  }
+  return path;
+}
+
+// Arc length of `path` at which the first invalid chord starts, or a negative number when the
+// whole path is valid.
+//
+// Why a chord with margin R theta^2 / 8 covers its arc: parametrize the arc piece of turn theta
+// and the chord between its ends by the same u in [0, 1]. The arc's heading is psi_0 + u theta,
+// and so is the chord's (CollisionWorld turns the heading uniformly the shortest way, and
+// theta <= kMaxChordTurn < pi). So at every u the footprint on the arc is the footprint on the
+// chord translated by e(u) = p_arc(u) - p_chord(u). e is the error of linear interpolation of
+// p_arc, which vanishes at u = 0 and 1, and |p_arc''(u)| = R theta^2 (centripetal acceleration
+// at unit parameter speed R theta). For any unit vector n, n.e(u) is a scalar with the same
+// zeros and |(n.e)''| <= R theta^2, so |n.e(u)| <= u (1 - u) R theta^2 / 2 <= R theta^2 / 8;
+// choosing n along e(u) gives |e(u)| <= R theta^2 / 8. Hence every footprint on the arc lies
+// within R theta^2 / 8 of a footprint on the chord, and a chord that keeps that margin from all
+// obstacles and walls proves the arc free. (R theta^2 / 8 is also at least the sagitta
+// R (1 - cos(theta / 2)), and there is no separate heading-interpolation error term because the
+// headings agree exactly at equal u.)
+double first_invalid_arc_length(const CollisionWorld& world, const ArcPath& path, double max_chord_margin) {
+  double travelled = 0.0;
+  for (const ArcSegment& piece : path) {
+    const double abs_curvature = std::abs(piece.curvature);
+    if (abs_curvature < kStraightCurvature) {
+      if (!world.is_motion_valid(piece.start, piece.end(), 0.0)) return travelled;
+    } else {
+      const double radius = 1.0 / abs_curvature;
+      const double turn = abs_curvature * piece.length;
+      const double chord_turn_limit = std::min(kMaxChordTurn, std::sqrt(8.0 * max_chord_margin / radius));
+      const int chords = std::max(1, static_cast<int>(std::ceil(turn / chord_turn_limit)));
+      const double chord_turn = turn / chords;
+      const double margin = radius * chord_turn * chord_turn / 8.0;
+      Pose2 a = piece.start;
+      for (int i = 1; i <= chords; ++i) {
+        const Pose2 b = piece.pose_at(piece.length * i / chords);
+        if (!world.is_motion_valid(a, b, margin)) return travelled + piece.length * (i - 1) / chords;
+        a = b;
+      }
+    }
+    travelled += piece.length;
+  }
+  return -1.0;
+}
+
+// Deviation of poses[i..j] from the chord poses[i] -> poses[j] at equal parameter, metres:
+// position error plus `lever` x heading error. Both the polyline and the chord are linear in u
+// between the samples, so the largest deviation is at a sample.
+double run_margin(const std::vector<Pose2>& poses, std::size_t i, std::size_t j, double lever) {
+  const Pose2& a = poses[i];
+  const Pose2& b = poses[j];
+  const double turn = wrap_angle(b.heading - a.heading);
+  double margin = 0.0;
+  double heading = a.heading;  // unwrapped heading along the run
+  for (std::size_t k = i + 1; k < j; ++k) {
+    heading += wrap_angle(poses[k].heading - poses[k - 1].heading);
+    const double u = static_cast<double>(k - i) / static_cast<double>(j - i);
+    const Vec2 on_chord = (1.0 - u) * a.position() + u * b.position();
+    const double deviation = (poses[k].position() - on_chord).norm() +
+                             lever * std::abs(heading - (a.heading + u * turn));
+    margin = std::max(margin, deviation);
+  }
+  return margin;
+}
+
+// Index of the pose where the first invalid chord starts, or -1 when the polyline is valid.
+long first_invalid_pose(const CollisionWorld& world, const std::vector<Pose2>& poses, double max_chord_margin) {
+  if (poses.empty()) return -1;
+  if (poses.size() == 1) return world.is_valid(poses.front()) ? -1 : 0;
+  // A disk is unchanged by rotation about its centre: the heading error does not move it.
+  const double lever = world.robot().is_disk() ? 0.0 : world.robot().bounding_radius();
+  std::size_t i = 0;
+  while (i + 1 < poses.size()) {
+    std::size_t j = i + 1;
+    double margin = 0.0;
+    while (j + 1 < poses.size() && j + 1 - i <= kMaxPolylineRun) {
+      const double next = run_margin(poses, i, j + 1, lever);
+      if (next > max_chord_margin) break;
+      ++j;
+      margin = next;
+    }
+    if (!world.is_motion_valid(poses[i], poses[j], margin)) return static_cast<long>(i);
+    i = j;
+  }
+  return -1;
+}
+
+}  // namespace
+
+void VehiclePlanningOptions::validate() const {
+  require(kinematic.wheelbase > 0.0 && std::isfinite(kinematic.wheelbase), "kinematic.wheelbase", "must be > 0");
+  require(kinematic.max_steering > 0.0 && kinematic.max_steering < M_PI / 2.0, "kinematic.max_steering",
+          "must be in (0, pi/2)");
+  require(dynamic.mass > 0.0 && dynamic.yaw_inertia > 0.0 && dynamic.cg_to_front > 0.0 && dynamic.cg_to_rear > 0.0 &&
+              dynamic.front_cornering_stiffness > 0.0 && dynamic.rear_cornering_stiffness > 0.0,
+          "dynamic", "must have positive mass, inertia, axle distances and cornering stiffnesses");
+  require(dynamic.max_steering > 0.0 && dynamic.max_steering < M_PI / 2.0, "dynamic.max_steering",
+          "must be in (0, pi/2)");
+  require(speed > 0.0 && std::isfinite(speed), "speed", "must be > 0");
+  require(max_chord_margin > 0.0 && std::isfinite(max_chord_margin), "max_chord_margin", "must be > 0");
+  require(planning_steering_fraction > 0.0 && planning_steering_fraction <= 1.0, "planning_steering_fraction",
+          "must be in (0, 1]");
+  require(simulation_step > 0.0 && std::isfinite(simulation_step), "simulation_step", "must be > 0");
+  require(lateral_gain >= 0.0 && std::isfinite(lateral_gain), "lateral_gain", "must be >= 0");
+  require(heading_gain >= 0.0 && std::isfinite(heading_gain), "heading_gain", "must be >= 0");
+  require(max_tracking_error > 0.0 && std::isfinite(max_tracking_error), "max_tracking_error", "must be > 0");
+}
+
+Vec2 dynamic_steady_state(const DynamicBicycleParams& p, double vx, double steering) {
+  if (!(vx > 0.0)) throw std::invalid_argument("dynamic_steady_state: vx must be > 0");
+  // dynamic_derivative's v_y and omega rows are linear in (v_y, omega) for a fixed steering:
+  // with c = cos(steering), a = L_f, b = L_r:
+  //   m dv_y/dt = c F_f + F_r - m vx omega,   I_z domega/dt = a c F_f - b F_r,
+  //   F_f = C_f (steering - (v_y + a omega) / vx),   F_r = -C_r (v_y - b omega) / vx.
+  const double c = std::cos(steering), a = p.cg_to_front, b = p.cg_to_rear;
+  const double cf = p.front_cornering_stiffness, cr = p.rear_cornering_stiffness;
+  Eigen::Matrix2d A;
+  A << -(c * cf + cr) / vx, -(c * cf * a - cr * b) / vx - p.mass * vx,
+      -(a * c * cf - b * cr) / vx, -(a * a * c * cf + b * b * cr) / vx;
+  const Eigen::Vector2d rhs(-c * cf * steering, -a * c * cf * steering);
+  return A.partialPivLu().solve(rhs);
+}
+
+double dynamic_steady_state_curvature(const DynamicBicycleParams& p, double vx, double steering) {
+  const Vec2 s = dynamic_steady_state(p, vx, steering);
+  return s.y() / std::hypot(vx, s.x());
+}
+
+double dynamic_steady_state_steering(const DynamicBicycleParams& p, double vx, double curvature) {
+  const double target = std::abs(curvature);
+  double lo = 0.0, hi = M_PI / 2.0 - 1e-9;
+  if (dynamic_steady_state_curvature(p, vx, hi) < target)
+    throw std::invalid_argument("dynamic_steady_state_steering: curvature " + std::to_string(curvature) +
+                                " 1/m is beyond the model's steady-state reach");
+  while (hi - lo > 1e-12) {
+    const double mid = 0.5 * (lo + hi);
+    (dynamic_steady_state_curvature(p, vx, mid) < target ? lo : hi) = mid;
+  }
+  return std::copysign(0.5 * (lo + hi), curvature);
+}
+
+double planning_turning_radius(const VehiclePlanningOptions& options) {
+  options.validate();
+  if (options.model == VehicleModelKind::Kinematic) return options.kinematic.min_turning_radius();
+  const double steering = options.planning_steering_fraction * options.dynamic.max_steering;
+  return 1.0 / dynamic_steady_state_curvature(options.dynamic, options.speed, steering);
+}
+
+Pose2 ArcSegment::pose_at(double s) const {
+  const double h = start.heading;
+  if (std::abs(curvature) < kStraightCurvature) return {start.x + s * std::cos(h), start.y + s * std::sin(h), h};
+  const double h1 = h + curvature * s;
+  return {start.x + (std::sin(h1) - std::sin(h)) / curvature, start.y - (std::cos(h1) - std::cos(h)) / curvature,
+          wrap_angle(h1)};
+}
+
+ArcPath dubins_arc_path(const Pose2& from, const Pose2& to, double radius) {
+  if (!(radius > 0.0)) throw std::invalid_argument("dubins_arc_path: radius must be > 0");
+  ob::DubinsStateSpace space(radius);
+  ob::State* a = space.allocState();
+  ob::State* b = space.allocState();
+  a->as<ob::SE2StateSpace::StateType>()->setXY(from.x, from.y);
+  a->as<ob::SE2StateSpace::StateType>()->setYaw(from.heading);
+  b->as<ob::SE2StateSpace::StateType>()->setXY(to.x, to.y);
+  b->as<ob::SE2StateSpace::StateType>()->setYaw(to.heading);
+  ArcPath path = arc_path_of(space.dubins(a, b), from, radius);
+  space.freeState(a);
+  space.freeState(b);
+  return path;
+}
+
+double arc_path_length(const ArcPath& path) {
+  double length = 0.0;
+  for (const ArcSegment& piece : path) length += piece.length;
+  return length;
+}
+
+namespace {
+// The piece holding arc length s (the later one at a junction) and s relative to its start.
+std::pair<const ArcSegment*, double> locate(const ArcPath& path, double s) {
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (s < path[i].length || i + 1 == path.size()) return {&path[i], std::clamp(s, 0.0, path[i].length)};
+    s -= path[i].length;
+  }
+  return {nullptr, 0.0};
+}
+}  // namespace
+
+Pose2 arc_path_pose_at(const ArcPath& path, double s) {
+  const auto [piece, local] = locate(path, std::max(s, 0.0));
+  return piece == nullptr ? Pose2{} : piece->pose_at(local);
+}
+
+double arc_path_curvature_at(const ArcPath& path, double s) {
+  const auto [piece, local] = locate(path, std::max(s, 0.0));
+  (void)local;
+  return piece == nullptr ? 0.0 : piece->curvature;
+}
+
+std::vector<Pose2> sample_arc_path(const ArcPath& path, double spacing) {
+  if (!(spacing > 0.0) || !std::isfinite(spacing)) throw std::invalid_argument("sample_arc_path: spacing must be > 0");
+  std::vector<Pose2> poses;
+  if (path.empty()) return poses;
+  for (const ArcSegment& piece : path) {
+    const int steps = std::max(1, static_cast<int>(std::ceil(piece.length / spacing)));
+    if (poses.empty()) poses.push_back(piece.start);
+    for (int i = 1; i <= steps; ++i) poses.push_back(piece.pose_at(piece.length * i / steps));
+  }
+  return poses;
+}
+
+bool check_arc_path(const CollisionWorld& world, const ArcPath& path, double max_chord_margin) {
+  return first_invalid_arc_length(world, path, max_chord_margin) < 0.0;
+}
+
+bool check_pose_polyline(const CollisionWorld& world, const std::vector<Pose2>& poses, double max_chord_margin) {
+  return first_invalid_pose(world, poses, max_chord_margin) < 0;
+}
+
+std::vector<Pose2> TrackedDrive::poses() const {
+  std::vector<Pose2> out;
+  out.reserve(track.size());
+  for (const DynamicState& s : track) out.push_back(s.pose());
+  return out;
+}
+
+TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
+                            const DynamicState& start) {
+  const DynamicBicycleParams& p = options.dynamic;
+  const double vx = options.speed, dt = options.simulation_step;
+  TrackedDrive drive;
+  drive.track.push_back(start);
+  const double length = arc_path_length(reference);
+  if (reference.empty() || length <= 0.0) return drive;
+  // Feed-forward steering per piece: the model's steady-state steering for its curvature.
+  std::vector<double> feed_forward;
+  for (const ArcSegment& piece : reference) feed_forward.push_back(dynamic_steady_state_steering(p, vx, piece.curvature));
+
+  // Generous step budget: the CG moves at least vx per second along its heading.
+  const auto max_steps = static_cast<std::size_t>(std::ceil(3.0 * length / (vx * dt))) + 100;
+  double s = 0.0;  // arc length of the CG's projection on the reference
+  DynamicState state = start;
+  for (std::size_t step = 0;; ++step) {
+    // Project the CG on the reference (Gauss-Newton on the tangent, from the last projection).
+    Pose2 ref{};
+    for (int it = 0; it < 3; ++it) {
+      ref = arc_path_pose_at(reference, s);
+      const Vec2 tangent(std::cos(ref.heading), std::sin(ref.heading));
+      s = std::clamp(s + tangent.dot(Vec2(state.x, state.y) - ref.position()), 0.0, length);
+    }
+    ref = arc_path_pose_at(reference, s);
+    const Vec2 error = Vec2(state.x, state.y) - ref.position();
+    drive.max_tracking_error = std::max(drive.max_tracking_error, error.norm());
+    if (drive.max_tracking_error > options.max_tracking_error) {
+      drive.error_exceeded = true;
+      break;
+    }
+    if (s >= length || step >= max_steps) {
+      if (s < length) drive.error_exceeded = true;  // never reached the end
+      break;
+    }
+    const Vec2 normal(-std::sin(ref.heading), std::cos(ref.heading));
+    const double lateral_error = normal.dot(error);
+    const double heading_error = wrap_angle(state.yaw + std::atan2(state.vy, vx) - ref.heading);
+    std::size_t piece = 0;
+    for (double rest = s; piece + 1 < reference.size() && rest >= reference[piece].length; ++piece)
+      rest -= reference[piece].length;
+    const double steering =
+        feed_forward[piece] - options.lateral_gain * lateral_error - options.heading_gain * heading_error;
+    drive.max_abs_steering = std::max(drive.max_abs_steering, std::abs(steering));
+    if (std::abs(steering) > p.max_steering) {
+      drive.steering_exceeded = true;
+      break;
+    }
+    drive.steering.push_back(steering);
+    state = dynamic_step(p, state, vx, steering, dt);
+    drive.track.push_back(state);
+  }
+  return drive;
+}
+
+VehicleStateSpace::VehicleStateSpace(double turning_radius) : ob::DubinsStateSpace(turning_radius) {
+  if (!(turning_radius > 0.0) || !std::isfinite(turning_radius))
+    throw std::invalid_argument("VehicleStateSpace: turning radius must be > 0");
+  setName("Vehicle" + getName());
+}
+
+ob::State* VehicleStateSpace::allocState() const {
+  auto* state = new StateType;
+  allocStateComponents(state);
+  return state;
+}
+
+void VehicleStateSpace::freeState(ob::State* state) const {
+  auto* s = static_cast<StateType*>(state);
+  for (unsigned int i = 0; i < componentCount_; ++i) components_[i]->freeState(s->components[i]);
+  delete[] s->components;
+  delete s;
+}
+
+void VehicleStateSpace::copyState(ob::State* destination, const ob::State* source) const {
+  ob::DubinsStateSpace::copyState(destination, source);
+  auto* d = static_cast<StateType*>(destination);
+  const auto* s = static_cast<const StateType*>(source);
+  d->lateral_speed = s->lateral_speed;
+  d->yaw_rate = s->yaw_rate;
+}
+
+DynamicState to_dynamic_state(const VehiclePlanningOptions& options, const ob::State* state) {
+  const auto* s = static_cast<const VehicleStateSpace::StateType*>(state);
+  DynamicState d;
+  d.x = s->getX();
+  d.y = s->getY();
+  d.vy = s->lateral_speed;
+  d.yaw_rate = s->yaw_rate;
+  d.yaw = wrap_angle(s->getYaw() - std::atan2(d.vy, options.speed));
+  return d;
+}
+
+VehicleMotionValidator::VehicleMotionValidator(const ob::SpaceInformationPtr& si,
+                                               std::shared_ptr<const CollisionWorld> world,
+                                               const VehiclePlanningOptions& options)
+    : ob::MotionValidator(si), world_(std::move(world)), options_(options) {
+  if (!world_) throw std::invalid_argument("VehicleMotionValidator: world must not be null");
+  options_.validate();
+  const auto* space = dynamic_cast<const VehicleStateSpace*>(si->getStateSpace().get());
+  if (space == nullptr) throw std::invalid_argument("VehicleMotionValidator: the state space must be a VehicleStateSpace");
+  radius_ = space->turning_radius();
+}
+
+TrackedDrive VehicleMotionValidator::drive(const ob::State* s1, const ob::State* s2) const {
+  const auto* space = static_cast<const VehicleStateSpace*>(si_->getStateSpace().get());
+  const ArcPath reference = arc_path_of(space->dubins(s1, s2), pose_of(s1), radius_);
+  return track_arc_path(options_, reference, to_dynamic_state(options_, s1));
+}
+
+bool VehicleMotionValidator::check(const ob::State* s1, const ob::State* s2, double* valid_fraction) const {
+  const auto* space = static_cast<const VehicleStateSpace*>(si_->getStateSpace().get());
+  const ArcPath reference = arc_path_of(space->dubins(s1, s2), pose_of(s1), radius_);
+  const double length = arc_path_length(reference);
+  if (options_.model == VehicleModelKind::Kinematic) {
+    const double invalid_at = first_invalid_arc_length(*world_, reference, options_.max_chord_margin);
+    if (invalid_at < 0.0) return true;
+    if (valid_fraction) *valid_fraction = length > 0.0 ? invalid_at / length : 0.0;
+    return false;
+  }
+  const TrackedDrive tracked = track_arc_path(options_, reference, to_dynamic_state(options_, s1));
+  long invalid_at = tracked.feasible() ? first_invalid_pose(*world_, tracked.poses(), options_.max_chord_margin)
+                                       : static_cast<long>(tracked.track.size()) - 1;
+  if (invalid_at < 0) return true;
+  if (valid_fraction) {
+    // Fraction of the way along the reference where the track stopped being acceptable.
+    const DynamicState& at = tracked.track[static_cast<std::size_t>(invalid_at)];
+    const double travelled = (Vec2(at.x, at.y) - Vec2(tracked.track.front().x, tracked.track.front().y)).norm();
+    *valid_fraction = length > 0.0 ? std::min(1.0, travelled / length) : 0.0;
+  }
+  return false;
+}
+
+bool VehicleMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2) const {
+  const bool ok = check(s1, s2, nullptr);
+  (ok ? valid_ : invalid_)++;
+  return ok;
+}
+
+bool VehicleMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2,
+                                         std::pair<ob::State*, double>& last_valid) const {
+  double fraction = 0.0;
+  const bool ok = check(s1, s2, &fraction);
+  if (!ok) {
+    last_valid.second = fraction;
+    if (last_valid.first != nullptr) si_->getStateSpace()->interpolate(s1, s2, fraction, last_valid.first);
+  }
+  (ok ? valid_ : invalid_)++;
+  return ok;
+}
+
+void VehicleMotionValidator::commit_edge(const ob::State* parent, ob::State* child) const {
+  if (options_.model != VehicleModelKind::Dynamic) return;
+  const TrackedDrive tracked = drive(parent, child);
+  auto* c = static_cast<VehicleStateSpace::StateType*>(child);
+  c->lateral_speed = tracked.track.back().vy;
+  c->yaw_rate = tracked.track.back().yaw_rate;
+}
+
+ob::SpaceInformationPtr make_vehicle_space_information(const Scene& scene, std::shared_ptr<const CollisionWorld> world,
+                                                       const VehiclePlanningOptions& options) {
+  if (!world) throw std::invalid_argument("make_vehicle_space_information: world must not be null");
+  auto space = std::make_shared<VehicleStateSpace>(planning_turning_radius(options));
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(0, scene.bounds.min.x());
+  bounds.setLow(1, scene.bounds.min.y());
+  bounds.setHigh(0, scene.bounds.max.x());
+  bounds.setHigh(1, scene.bounds.max.y());
+  space->setBounds(bounds);
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker(std::make_shared<WorldValidityChecker>(si, world));
+  si->setMotionValidator(std::make_shared<VehicleMotionValidator>(si, world, options));
+  si->setup();
+  return si;
+}
+
+DrivenPath drive_path(const CollisionWorld& world, const VehiclePlanningOptions& options,
+                      const std::vector<Pose2>& states) {
+  options.validate();
+  DrivenPath out;
+  const double radius = planning_turning_radius(options);
+  for (std::size_t i = 0; i + 1 < states.size(); ++i) {
+    const ArcPath edge = dubins_arc_path(states[i], states[i + 1], radius);
+    out.reference.insert(out.reference.end(), edge.begin(), edge.end());
+  }
+  if (options.model == VehicleModelKind::Kinematic) {
+    double max_curvature = 0.0;
+    for (const ArcSegment& piece : out.reference) max_curvature = std::max(max_curvature, std::abs(piece.curvature));
+    out.max_abs_steering = std::atan(options.kinematic.wheelbase * max_curvature);
+    out.feasible = out.max_abs_steering <= options.kinematic.max_steering * (1.0 + 1e-9);
+    out.poses = out.reference.empty() ? states : sample_arc_path(out.reference, options.speed * options.simulation_step);
+    out.collision_free = check_arc_path(world, out.reference, options.max_chord_margin);
+  } else {
+    DynamicState start;
+    if (!states.empty()) start = {states.front().x, states.front().y, states.front().heading, 0.0, 0.0};
+    const TrackedDrive tracked = track_arc_path(options, out.reference, start);
+    out.poses = tracked.poses();
+    out.max_abs_steering = tracked.max_abs_steering;
+    out.max_tracking_error = tracked.max_tracking_error;
+    out.feasible = tracked.feasible();
+    out.collision_free = check_pose_polyline(world, out.poses, options.max_chord_margin);
+  }
+  for (const Pose2& pose : out.poses) out.positions.push_back(pose.position());
+  return out;
+}
+
+}  // namespace amrrt

@@ -1,0 +1,672 @@
+#include "amrrt/scene/collision_world.hpp"
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+// What FCL is asked, and what is computed in the plane:
+//
+// Every obstacle piece is a vertical prism over its 2-D shape, z in [-H, H] (a circle a
+// cylinder, a box a box, a convex polygon a convex prism), held in FCL's broadphase tree,
+// which yields the pieces whose bounding boxes meet a query's. FCL also decides whether the
+// rectangle robot at a pose (a box prism of the same height) overlaps a polygon piece: box-box
+// by FCL's separating-axis routine, box-convex by MPR through libccd; probes found both exact
+// to 1e-10 m. Prisms over the same z range overlap exactly when their 2-D shapes do, for any
+// H > 0; H only affects speed (GJK/MPR ran ~10x slower with H 100 times the shape size), so it
+// is the robot's bounding radius.
+//
+// Everything else is closed-form in the plane, where FCL 0.7 was measurably worse:
+//  * A disk robot, posed or swept along a segment (a capsule): distances from a point or a
+//    segment to circles and convex polygons. FCL's capsule (in the plane, axis at z = 0)
+//    against a box prism missed penetrations up to 1e-7 m (MPR).
+//  * Motion covers of a rectangle: separating axes. Building an FCL convex per cover made
+//    rectangle motion checks 2-3x slower.
+//  * Distances and penetration depths (margins, clearance): vertex-edge distances and the
+//    separating-axis depth. FCL's libccd GJK distance returned distances up to 1 m too large
+//    for a box against a low convex prism (probe: 2000 random box/hexagon pairs, H = 0.76 m,
+//    ~4% wrong; right only once H exceeded their separation), and its EPA signed distance threw
+//    "degenerate (zero-area) triangle" on two overlapping box prisms.
+//  * Circle obstacles, always.
+
+namespace amrrt {
+namespace {
+
+/// Axis-aligned 2-D box.
+struct Box2 {
+  Vec2 lo{Vec2::Constant(std::numeric_limits<double>::infinity())};
+  Vec2 hi{Vec2::Constant(-std::numeric_limits<double>::infinity())};
+  void add(const Vec2& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  void inflate(double by) {
+    lo.array() -= by;
+    hi.array() += by;
+  }
+  double distance_to(const Vec2& p) const {
+    return (lo - p).cwiseMax(p - hi).cwiseMax(Vec2::Zero()).norm();
+  }
+};
+
+/// Obstacles must keep strictly positive distance when no margin is asked; with a margin
+/// they must keep at least that distance.
+bool keeps_distance(double distance, double margin) { return margin > 0.0 ? distance >= margin : distance > 0.0; }
+
+/// Convex hull (counter-clockwise, no collinear or repeated vertices) by Andrew's monotone chain.
+std::vector<Vec2> convex_hull(std::vector<Vec2> points) {
+  std::sort(points.begin(), points.end(),
+            [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (points.size() < 3) return points;
+  std::vector<Vec2> hull(2 * points.size());
+  size_t k = 0;
+  for (const Vec2& p : points) {  // lower chain
+    while (k >= 2 && orient(hull[k - 2], hull[k - 1], p) <= 0.0) --k;
+    hull[k++] = p;
+  }
+  for (size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {  // upper chain
+    while (k >= lower && orient(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);  // the last point repeats the first
+  return hull;
+}
+
+/// A counter-clockwise convex polygon whose edges are those of `ccw` pushed out by `offset`:
+/// it contains `ccw` thickened by a disk of radius `offset` (its edges are tangent to that
+/// rounded shape). With interior angles >= 90 degrees a vertex moves at most sqrt(2) offset.
+std::vector<Vec2> offset_convex_polygon(const std::vector<Vec2>& ccw, double offset) {
+  const size_t n = ccw.size();
+  std::vector<Vec2> out(n);
+  auto normal = [&](size_t i) {  // outward unit normal of edge i -> i + 1
+    const Vec2 e = ccw[(i + 1) % n] - ccw[i];
+    return Vec2(e.y(), -e.x()).normalized();
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2 n0 = normal((i + n - 1) % n), n1 = normal(i);
+    // The point where both shifted edge lines meet: v + offset (n0 + n1) / (1 + n0 . n1).
+    out[i] = ccw[i] + offset * (n0 + n1) / (1.0 + n0.dot(n1));
+  }
+  return out;
+}
+
+/// Signed distance from p to a counter-clockwise convex polygon: negative inside.
+double convex_polygon_signed_distance(const std::vector<Vec2>& ccw, const Vec2& p) {
+  double nearest = std::numeric_limits<double>::infinity();
+  bool inside = true;
+  for (size_t i = 0, n = ccw.size(); i < n; ++i) {
+    const Vec2& a = ccw[i];
+    const Vec2& b = ccw[(i + 1) % n];
+    nearest = std::min(nearest, point_segment_distance(p, a, b));
+    if (orient(a, b, p) < 0.0) inside = false;
+  }
+  return inside ? -nearest : nearest;
+}
+
+/// Penetration depth (the shortest translation that separates them) of two counter-clockwise
+/// convex polygons; zero or negative (minus a gap along some axis) when they do not overlap.
+/// Their Minkowski difference is a convex polygon whose edge normals are those of `a` and the
+/// reversed ones of `b`; the depth is the origin's distance to its boundary, the least support
+/// value over those normals. Exact.
+double convex_penetration_depth(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  double depth = std::numeric_limits<double>::infinity();
+  auto consider = [&](const Vec2& n) {
+    double max_a = -std::numeric_limits<double>::infinity(), min_b = std::numeric_limits<double>::infinity();
+    for (const Vec2& p : a) max_a = std::max(max_a, p.dot(n));
+    for (const Vec2& p : b) min_b = std::min(min_b, p.dot(n));
+    depth = std::min(depth, max_a - min_b);
+  };
+  auto outward_normal = [](const std::vector<Vec2>& v, size_t i) {
+    const Vec2 e = v[(i + 1) % v.size()] - v[i];
+    return Vec2(e.y(), -e.x()).normalized();
+  };
+  for (size_t i = 0; i < a.size(); ++i) consider(outward_normal(a, i));
+  for (size_t i = 0; i < b.size(); ++i) consider(-outward_normal(b, i));
+  return depth;
+}
+
+/// Distance from the segment [a, b] to a counter-clockwise convex polygon (zero when they meet).
+double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::vector<Vec2>& ccw) {
+  bool a_inside = true;
+  double d = std::numeric_limits<double>::infinity();
+  for (size_t i = 0, n = ccw.size(); i < n; ++i) {
+    const Vec2& p = ccw[i];
+    const Vec2& q = ccw[(i + 1) % n];
+    if (segments_intersect(a, b, p, q)) return 0.0;
+    if (orient(p, q, a) < 0.0) a_inside = false;
+    d = std::min({d, point_segment_distance(a, p, q), point_segment_distance(b, p, q), point_segment_distance(p, a, b)});
+  }
+  return a_inside ? 0.0 : d;
+}
+
+/// Signed distance between two counter-clockwise convex polygons: minus the penetration depth
+/// when they overlap (the separating-axis test over all edge normals decides, exactly), else
+/// the least vertex-to-edge distance, which is exact for separated convex polygons.
+double convex_polygons_signed_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  const double depth = convex_penetration_depth(a, b);
+  if (depth > 0.0) return -depth;
+  double d = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < a.size(); ++i)
+    for (size_t j = 0; j < b.size(); ++j)
+      d = std::min({d, point_segment_distance(a[i], b[j], b[(j + 1) % b.size()]),
+                    point_segment_distance(b[j], a[i], a[(i + 1) % a.size()])});
+  return d;
+}
+
+/// Exact signed distance from a point to one obstacle shape (negative inside).
+double shape_signed_distance(const Shape& shape, const Vec2& p) {
+  if (const auto* circle = std::get_if<Circle>(&shape)) return (p - circle->center).norm() - circle->radius;
+  if (const auto* box = std::get_if<OrientedBox>(&shape)) {
+    // Box frame: the classic rectangle SDF.
+    const Vec2 d = p - box->center;
+    const Vec2 u = heading_vector(box->heading);
+    const Vec2 local(std::abs(d.dot(u)), std::abs(cross(u, d)));
+    const Vec2 q = local - Vec2(0.5 * box->length, 0.5 * box->width);
+    return q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0);
+  }
+  const auto& v = std::get<Polygon>(shape).vertices;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0, n = v.size(); i < n; ++i) nearest = std::min(nearest, point_segment_distance(p, v[i], v[(i + 1) % n]));
+  return polygon_contains(v, p) ? -nearest : nearest;
+}
+
+/// Counter-clockwise copy without vertices that lie on the line through their neighbours.
+std::vector<Vec2> ccw_without_collinear(std::vector<Vec2> v) {
+  if (signed_area2(v) < 0.0) std::reverse(v.begin(), v.end());
+  bool removed = true;
+  while (removed && v.size() > 3) {
+    removed = false;
+    for (size_t i = 0; i < v.size() && v.size() > 3; ++i) {
+      const size_t n = v.size();
+      if (orient(v[(i + n - 1) % n], v[i], v[(i + 1) % n]) == 0.0) {
+        v.erase(v.begin() + static_cast<std::ptrdiff_t>(i));
+        removed = true;
+      }
+    }
+  }
+  return v;
+}
+
+/// Merges the first pair of pieces (vertex-index loops, counter-clockwise) that share an
+/// edge and whose union is convex. Returns false when no pair qualifies.
+template <typename AsPoints>
+bool merge_one_pair(std::vector<std::vector<size_t>>& pieces, const AsPoints& as_points) {
+  for (size_t p = 0; p < pieces.size(); ++p) {
+    for (size_t q = p + 1; q < pieces.size(); ++q) {
+      const auto &A = pieces[p], &B = pieces[q];
+      for (size_t i = 0; i < A.size(); ++i) {
+        const size_t u = A[i], v = A[(i + 1) % A.size()];
+        for (size_t j = 0; j < B.size(); ++j) {
+          if (B[j] != v || B[(j + 1) % B.size()] != u) continue;
+          // A walked from v round to u, then B's vertices strictly between u and v.
+          std::vector<size_t> joined;
+          for (size_t k = 0; k < A.size(); ++k) joined.push_back(A[(i + 1 + k) % A.size()]);
+          for (size_t k = 2; k < B.size(); ++k) joined.push_back(B[(j + k) % B.size()]);
+          if (!is_convex_polygon(as_points(joined))) break;
+          pieces[p] = std::move(joined);
+          pieces.erase(pieces.begin() + static_cast<std::ptrdiff_t>(q));
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+/// Splits a simple counter-clockwise polygon into convex counter-clockwise pieces: ear
+/// clipping into triangles, then greedy merging of neighbours while the union stays convex
+/// (Hertel-Mehlhorn), which keeps the piece count small for the usual L, U and T shapes.
+/// @throws std::invalid_argument when no ear is found (a numerically degenerate polygon).
+std::vector<std::vector<Vec2>> convex_decomposition(const std::vector<Vec2>& ccw, const std::string& what) {
+  std::vector<std::vector<size_t>> pieces;
+  std::vector<size_t> remaining(ccw.size());
+  for (size_t i = 0; i < ccw.size(); ++i) remaining[i] = i;
+  while (remaining.size() > 3) {
+    const size_t n = remaining.size();
+    bool clipped = false;
+    for (size_t i = 0; i < n && !clipped; ++i) {
+      const size_t ia = remaining[(i + n - 1) % n], ib = remaining[i], ic = remaining[(i + 1) % n];
+      const Vec2 &a = ccw[ia], &b = ccw[ib], &c = ccw[ic];
+      if (orient(a, b, c) <= 0.0) continue;  // reflex or flat: not an ear
+      bool blocked = false;
+      for (size_t j : remaining) {
+        if (j == ia || j == ib || j == ic) continue;
+        const Vec2& p = ccw[j];
+        if (orient(a, b, p) >= 0.0 && orient(b, c, p) >= 0.0 && orient(c, a, p) >= 0.0) {
+          blocked = true;
+          break;
+        }
+      }
+      if (blocked) continue;
+      pieces.push_back({ia, ib, ic});
+      remaining.erase(remaining.begin() + static_cast<std::ptrdiff_t>(i));
+      clipped = true;
+    }
+    if (!clipped) throw std::invalid_argument(what + ": polygon is too degenerate to triangulate");
+  }
+  pieces.push_back(remaining);
+
+  auto as_points = [&](const std::vector<size_t>& idx) {
+    std::vector<Vec2> pts;
+    for (size_t i : idx) pts.push_back(ccw[i]);
+    return pts;
+  };
+  // Merge two pieces across a shared edge when the union is convex; repeat until none merges.
+  while (merge_one_pair(pieces, as_points)) continue;
+  std::vector<std::vector<Vec2>> out;
+  for (const auto& piece : pieces) out.push_back(ccw_without_collinear(as_points(piece)));
+  return out;
+}
+
+/// A counter-clockwise convex polygon extruded to z in [-half_height, half_height], in world coordinates.
+std::shared_ptr<fcl::Convexd> convex_prism(const std::vector<Vec2>& ccw, double half_height) {
+  const int n = static_cast<int>(ccw.size());
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
+  vertices->reserve(2 * ccw.size());
+  for (const Vec2& p : ccw) vertices->emplace_back(p.x(), p.y(), -half_height);
+  for (const Vec2& p : ccw) vertices->emplace_back(p.x(), p.y(), half_height);
+  // Face encoding: vertex count, then indices counter-clockwise seen from outside.
+  auto faces = std::make_shared<std::vector<int>>();
+  faces->push_back(n);
+  for (int i = n - 1; i >= 0; --i) faces->push_back(i);  // bottom, seen from below
+  faces->push_back(n);
+  for (int i = 0; i < n; ++i) faces->push_back(n + i);  // top
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    faces->insert(faces->end(), {4, i, j, n + j, n + i});
+  }
+  return std::make_shared<fcl::Convexd>(vertices, n + 2, faces, /*throw_if_invalid=*/true);
+}
+
+fcl::Transform3d planar_transform(const Vec2& position, double heading) {
+  fcl::Transform3d tf = fcl::Transform3d::Identity();
+  tf.linear() = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  tf.translation() = Eigen::Vector3d(position.x(), position.y(), 0.0);
+  return tf;
+}
+
+/// A shared_ptr that does not own: FCL's CollisionObject wants one, and the per-call query
+/// geometry lives on the stack (no allocation on the hot path).
+std::shared_ptr<fcl::CollisionGeometryd> borrowed(fcl::CollisionGeometryd& geometry) {
+  return std::shared_ptr<fcl::CollisionGeometryd>(std::shared_ptr<fcl::CollisionGeometryd>(), &geometry);
+}
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw std::invalid_argument("CollisionWorld: " + message);
+}
+
+std::string obstacle_label(size_t index, const StaticObstacle& obstacle) {
+  std::ostringstream s;
+  s << "obstacle " << index;
+  if (!obstacle.name.empty()) s << " ('" << obstacle.name << "')";
+  return s.str();
+}
+
+bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
+
+}  // namespace
+
+/// One convex part of an obstacle: a circle or a convex polygon. Every piece sits in the
+/// broadphase tree, its user data pointing back here.
+struct ObstaclePiece {
+  std::optional<Circle> circle;
+  std::vector<Vec2> polygon;  // counter-clockwise, when not a circle
+  std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  fcl::Transform3d transform = fcl::Transform3d::Identity();
+  std::unique_ptr<fcl::CollisionObjectd> object;
+};
+
+/// The swept (or placed) robot region a query asks about, in the plane.
+///
+/// Either a capsule (segment [a, b] thickened by `radius`; a = b for a disk pose) or a convex
+/// polygon (a rectangle pose, or the cover of a rectangle motion).
+struct QueryRegion {
+  bool is_capsule = true;
+  Vec2 a = Vec2::Zero(), b = Vec2::Zero();
+  double radius = 0.0;
+  std::vector<Vec2> polygon;  // counter-clockwise
+  std::optional<Pose2> robot_pose;  // set when the polygon is the robot rectangle at this pose
+
+  Box2 bounding_box() const {
+    Box2 box;
+    if (is_capsule) {
+      box.add(a);
+      box.add(b);
+      box.inflate(radius);
+    } else {
+      for (const Vec2& p : polygon) box.add(p);
+    }
+    return box;
+  }
+};
+
+struct CollisionWorld::Impl {
+  Bounds2 bounds;
+  Footprint robot;
+  std::vector<StaticObstacle> obstacles;
+  std::vector<Box2> obstacle_boxes;  // for pruning point_clearance
+  std::vector<ObstaclePiece> pieces;
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+  double half_height = 1.0;  // prism half-height, metres (see the note at the top of this file)
+
+  // Largest slack, metres, the cover of a turning rectangle may add (see rectangle_motion_valid).
+  static constexpr double kTurnCoverTolerance = 1e-3;
+
+  Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs);
+
+  // ---- queries -------------------------------------------------------------------------
+  double wall_clearance(const QueryRegion& region) const;
+  bool region_valid(const QueryRegion& region, double margin) const;
+  double region_clearance(const QueryRegion& region) const;
+  QueryRegion pose_region(const Pose2& pose) const;
+  // Motion from a to b turning by `turn` (b.heading = a.heading + turn, not wrapped).
+  bool rectangle_motion_valid(const Pose2& a, const Pose2& b, double turn, double margin) const;
+
+  // FCL box of the robot rectangle at a pose (built lazily: most queries never reach the narrow phase).
+  struct RegionGeometry {
+    std::shared_ptr<fcl::CollisionGeometryd> shape;
+    fcl::Transform3d transform = fcl::Transform3d::Identity();
+  };
+  RegionGeometry robot_box_geometry(const Pose2& pose) const;
+  // Signed distance of a pose region (a disk, a = b, or a polygon) to one piece; exact, closed-form.
+  double piece_signed_distance(const ObstaclePiece& piece, const QueryRegion& region) const;
+  // True when the region keeps `required` metres (touching is a collision when 0) from the piece.
+  bool piece_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region, double required,
+                         std::optional<RegionGeometry>& geometry) const;
+};
+
+CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs)
+    : bounds(b), robot(r), obstacles(obs) {
+  require(finite(bounds.min) && finite(bounds.max) && bounds.max.x() > bounds.min.x() &&
+              bounds.max.y() > bounds.min.y(),
+          "bounds must be finite with max > min on both axes");
+  if (robot.is_disk()) {
+    require(std::isfinite(robot.radius) && robot.radius > 0.0, "disk footprint radius must be > 0");
+  } else {
+    require(std::isfinite(robot.length) && robot.length > 0.0 && std::isfinite(robot.width) && robot.width > 0.0,
+            "rectangle footprint length and width must be > 0");
+    require(finite(robot.center_offset), "rectangle footprint center_offset must be finite");
+  }
+
+  for (size_t i = 0; i < obstacles.size(); ++i) {
+    const Shape& shape = obstacles[i].shape;
+    const std::string what = obstacle_label(i, obstacles[i]);
+    Box2 box;
+    if (const auto* circle = std::get_if<Circle>(&shape)) {
+      require(finite(circle->center) && std::isfinite(circle->radius) && circle->radius > 0.0,
+              what + ": circle needs a finite centre and radius > 0");
+      box.add(circle->center);
+      box.inflate(circle->radius);
+    } else if (const auto* obox = std::get_if<OrientedBox>(&shape)) {
+      require(finite(obox->center) && std::isfinite(obox->heading) && std::isfinite(obox->length) &&
+                  obox->length > 0.0 && std::isfinite(obox->width) && obox->width > 0.0,
+              what + ": box needs a finite centre and heading, length > 0 and width > 0");
+      for (const Vec2& c : obox->corners()) box.add(c);
+    } else {
+      const auto& v = std::get<Polygon>(shape).vertices;
+      for (const Vec2& p : v) require(finite(p), what + ": polygon vertices must be finite");
+      require(is_simple_polygon(v), what + ": polygon must be simple (>= 3 vertices, no self-intersection)");
+      for (const Vec2& p : v) box.add(p);
+    }
+    obstacle_boxes.push_back(box);
+  }
+  half_height = robot.bounding_radius();
+
+  for (size_t i = 0; i < obstacles.size(); ++i) {
+    const Shape& shape = obstacles[i].shape;
+    if (const auto* circle = std::get_if<Circle>(&shape)) {
+      ObstaclePiece piece;
+      piece.circle = *circle;
+      // The cylinder only gives the broadphase its bounding box; the narrow phase is closed-form.
+      piece.geometry = std::make_shared<fcl::Cylinderd>(circle->radius, 2.0 * half_height);
+      piece.transform = planar_transform(circle->center, 0.0);
+      pieces.push_back(std::move(piece));
+    } else if (const auto* obox = std::get_if<OrientedBox>(&shape)) {
+      ObstaclePiece piece;
+      const auto corners = obox->corners();
+      piece.polygon.assign(corners.begin(), corners.end());
+      piece.geometry = std::make_shared<fcl::Boxd>(obox->length, obox->width, 2.0 * half_height);
+      piece.transform = planar_transform(obox->center, obox->heading);
+      pieces.push_back(std::move(piece));
+    } else {
+      const std::vector<Vec2> ccw = ccw_without_collinear(std::get<Polygon>(shape).vertices);
+      std::vector<std::vector<Vec2>> parts;
+      if (is_convex_polygon(ccw))
+        parts.push_back(ccw);
+      else
+        parts = convex_decomposition(ccw, obstacle_label(i, obstacles[i]));
+      for (const auto& part : parts) {
+        ObstaclePiece piece;
+        piece.polygon = part;
+        piece.geometry = convex_prism(part, half_height);
+        pieces.push_back(std::move(piece));
+      }
+    }
+  }
+  std::vector<fcl::CollisionObjectd*> objects;
+  for (ObstaclePiece& piece : pieces) {
+    piece.object = std::make_unique<fcl::CollisionObjectd>(piece.geometry, piece.transform);
+    piece.object->setUserData(&piece);  // pieces never reallocate after this point
+    objects.push_back(piece.object.get());
+  }
+  manager.registerObjects(objects);
+  manager.setup();
+}
+
+QueryRegion CollisionWorld::Impl::pose_region(const Pose2& pose) const {
+  QueryRegion region;
+  if (robot.is_disk()) {
+    region.is_capsule = true;
+    region.a = region.b = pose.position();
+    region.radius = robot.radius;
+  } else {
+    region.is_capsule = false;
+    const auto corners = std::get<OrientedBox>(robot.at(pose)).corners();
+    region.polygon.assign(corners.begin(), corners.end());
+    region.robot_pose = pose;
+  }
+  return region;
+}
+
+double CollisionWorld::Impl::wall_clearance(const QueryRegion& region) const {
+  // A convex region's extreme extent along each axis is reached at a vertex (or a segment
+  // endpoint, for a capsule), so the distance to each wall is exact.
+  const Box2 box = region.bounding_box();
+  return std::min({box.lo.x() - bounds.min.x(), box.lo.y() - bounds.min.y(), bounds.max.x() - box.hi.x(),
+                   bounds.max.y() - box.hi.y()});
+}
+
+CollisionWorld::Impl::RegionGeometry CollisionWorld::Impl::robot_box_geometry(const Pose2& pose) const {
+  const auto box = std::get<OrientedBox>(robot.at(pose));
+  RegionGeometry g;
+  g.transform = planar_transform(box.center, box.heading);
+  g.shape = std::make_shared<fcl::Boxd>(box.length, box.width, 2.0 * half_height);
+  return g;
+}
+
+double CollisionWorld::Impl::piece_signed_distance(const ObstaclePiece& piece, const QueryRegion& region) const {
+  if (piece.circle) {
+    const Circle& c = *piece.circle;
+    if (region.is_capsule) return (c.center - region.a).norm() - region.radius - c.radius;
+    return convex_polygon_signed_distance(region.polygon, c.center) - c.radius;
+  }
+  if (region.is_capsule) return convex_polygon_signed_distance(piece.polygon, region.a) - region.radius;
+  return convex_polygons_signed_distance(region.polygon, piece.polygon);
+}
+
+bool CollisionWorld::Impl::piece_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region, double required,
+                                             std::optional<RegionGeometry>& geometry) const {
+  if (piece.circle) {
+    const Circle& c = *piece.circle;
+    const double d = region.is_capsule ? point_segment_distance(c.center, region.a, region.b) - region.radius - c.radius
+                                       : convex_polygon_signed_distance(region.polygon, c.center) - c.radius;
+    return keeps_distance(d, required);
+  }
+  if (region.is_capsule)
+    return keeps_distance(segment_convex_polygon_distance(region.a, region.b, piece.polygon) - region.radius, required);
+  // FCL decides the robot box at a pose; motion covers and margins go closed-form (building
+  // an FCL convex per cover made rectangle motion checks 2-3x slower than separating axes).
+  if (required > 0.0 || !region.robot_pose)
+    return keeps_distance(convex_polygons_signed_distance(region.polygon, piece.polygon), required);
+  if (!geometry) geometry = robot_box_geometry(*region.robot_pose);
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  return fcl::collide(geometry->shape.get(), geometry->transform, piece.geometry.get(), piece.transform, request,
+                      result) == 0;
+}
+
+bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin) const {
+  if (wall_clearance(region) < margin) return false;
+  if (pieces.empty()) return true;
+
+  // A capsule absorbs the margin exactly into its radius (a capsule thickened by m is a
+  // capsule of radius r + m), so disk queries stay boolean collision tests.
+  QueryRegion query = region;
+  double required = margin;
+  if (query.is_capsule) {
+    query.radius += margin;
+    required = 0.0;
+  }
+
+  // Candidates come from the broadphase tree: a stack box proxy covering the region plus
+  // the required distance. Its AABB is all the tree looks at.
+  Box2 reach = query.bounding_box();
+  if (!query.is_capsule) reach.inflate(margin);
+  const Vec2 size = (reach.hi - reach.lo).cwiseMax(Vec2::Constant(1e-12));
+  const Vec2 center = 0.5 * (reach.lo + reach.hi);
+  fcl::Boxd proxy_box(size.x(), size.y(), 1e-6);
+  fcl::CollisionObjectd proxy(borrowed(proxy_box), planar_transform(center, 0.0));
+
+  struct Data {
+    const Impl* world;
+    const QueryRegion* region;
+    double required;
+    std::optional<RegionGeometry> geometry;
+    bool collision = false;
+  } data{this, &query, required, std::nullopt};
+  manager.collide(&proxy, &data, [](fcl::CollisionObjectd* tree_object, fcl::CollisionObjectd*, void* raw) {
+    auto* d = static_cast<Data*>(raw);
+    const auto* piece = static_cast<const ObstaclePiece*>(tree_object->getUserData());
+    if (!d->world->piece_keeps_clear(*piece, *d->region, d->required, d->geometry)) d->collision = true;
+    return d->collision;  // true stops the traversal
+  });
+  return !data.collision;
+}
+
+double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {
+  const double walls = wall_clearance(region);
+  if (pieces.empty()) return walls;
+  const Box2 box = region.bounding_box();
+  const Vec2 size = (box.hi - box.lo).cwiseMax(Vec2::Constant(1e-12));
+  fcl::Boxd proxy_box(size.x(), size.y(), 1e-6);
+  fcl::CollisionObjectd proxy(borrowed(proxy_box), planar_transform(0.5 * (box.lo + box.hi), 0.0));
+
+  struct Data {
+    const Impl* world;
+    const QueryRegion* region;
+    double best;
+  } data{this, &region, walls};
+  manager.distance(&proxy, &data,
+                   [](fcl::CollisionObjectd* tree_object, fcl::CollisionObjectd*, void* raw, double& prune) {
+                     auto* d = static_cast<Data*>(raw);
+                     const auto* piece = static_cast<const ObstaclePiece*>(tree_object->getUserData());
+                     d->best = std::min(d->best, d->world->piece_signed_distance(*piece, *d->region));
+                     // The tree skips boxes at distance >= prune. Keep it positive so that
+                     // every overlapping box (distance 0) is still visited when best < 0.
+                     prune = std::max(d->best, std::numeric_limits<double>::min());
+                     return false;
+                   });
+  return data.best;
+}
+
+bool CollisionWorld::Impl::rectangle_motion_valid(const Pose2& a, const Pose2& b, double turn,
+                                                  double margin) const {
+  // Position moves linearly while the heading turns uniformly by `turn`. For a body point q
+  // (|q| <= rho, rho the footprint's bounding radius about the reference point) its world
+  // path w(t), t in [0, 1], differs from the chord c(t) = (1 - t) w(0) + t w(1) by
+  // g(t) = w(t) - c(t), with g(0) = g(1) = 0 and |g''| = turn^2 |q| (the linear part cancels).
+  // The interpolation bound |g(t)| <= t (1 - t) / 2 max|g''| gives |g| <= rho turn^2 / 8.
+  // Every chord point lies in the convex hull of the two end placements, so that hull
+  // thickened by rho turn^2 / 8 covers the swept area, and so does the hull with its edges
+  // pushed out by that much. A conservative cover, exact without turning.
+  //
+  // Coarse first: one cover for the whole motion. Only when it is not clear is the motion
+  // halved (the cover's slack drops fourfold), down to a slack of kTurnCoverTolerance.
+  const double rho = robot.bounding_radius();
+  const double slack = rho * turn * turn / 8.0;
+  const auto c0 = std::get<OrientedBox>(robot.at(a)).corners();
+  const auto c1 = std::get<OrientedBox>(robot.at(b)).corners();
+  std::vector<Vec2> points(c0.begin(), c0.end());
+  points.insert(points.end(), c1.begin(), c1.end());
+  QueryRegion region;
+  region.is_capsule = false;
+  // Interior angles of a hull of rectangle corners are >= 90 degrees (each hull vertex is a
+  // corner of a rectangle the hull contains), so pushing edges out moves vertices <= sqrt(2) slack.
+  region.polygon = convex_hull(std::move(points));
+  if (slack > 0.0) region.polygon = offset_convex_polygon(region.polygon, slack);
+  if (region_valid(region, margin)) return true;
+  if (slack <= kTurnCoverTolerance) return false;
+  const Vec2 mid = 0.5 * (a.position() + b.position());
+  const Pose2 middle{mid.x(), mid.y(), a.heading + 0.5 * turn};
+  return rectangle_motion_valid(a, middle, 0.5 * turn, margin) &&
+         rectangle_motion_valid(middle, b, 0.5 * turn, margin);
+}
+
+// ---- CollisionWorld ------------------------------------------------------------------------
+
+CollisionWorld::CollisionWorld(const Scene& scene) : CollisionWorld(scene.bounds, scene.robot, scene.obstacles) {}
+
+CollisionWorld::CollisionWorld(const Bounds2& bounds, const Footprint& robot,
+                               const std::vector<StaticObstacle>& obstacles)
+    : impl_(std::make_unique<Impl>(bounds, robot, obstacles)) {}
+
+CollisionWorld::~CollisionWorld() = default;
+CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
+CollisionWorld& CollisionWorld::operator=(CollisionWorld&&) noexcept = default;
+
+const Bounds2& CollisionWorld::bounds() const { return impl_->bounds; }
+const Footprint& CollisionWorld::robot() const { return impl_->robot; }
+const std::vector<StaticObstacle>& CollisionWorld::obstacles() const { return impl_->obstacles; }
+
+bool CollisionWorld::is_valid(const Pose2& pose, double margin) const {
+  return impl_->region_valid(impl_->pose_region(pose), std::max(margin, 0.0));
+}
+
+bool CollisionWorld::is_motion_valid(const Pose2& a, const Pose2& b, double margin) const {
+  margin = std::max(margin, 0.0);
+  if (!impl_->robot.is_disk()) {
+    const double turn = wrap_angle(b.heading - a.heading);
+    if (a.position() == b.position() && turn == 0.0) return is_valid(a, margin);
+    return impl_->rectangle_motion_valid(a, Pose2{b.x, b.y, a.heading + turn}, turn, margin);
+  }
+  QueryRegion capsule;
+  capsule.a = a.position();
+  capsule.b = b.position();
+  capsule.radius = impl_->robot.radius;
+  return impl_->region_valid(capsule, margin);
+}
+
+double CollisionWorld::clearance(const Pose2& pose) const { return impl_->region_clearance(impl_->pose_region(pose)); }
+
+double CollisionWorld::point_clearance(const Vec2& point) const {
+  const Bounds2& b = impl_->bounds;
+  double best = std::min({point.x() - b.min.x(), point.y() - b.min.y(), b.max.x() - point.x(), b.max.y() - point.y()});
+  for (size_t i = 0; i < impl_->obstacles.size(); ++i) {
+    // A point outside an obstacle's box is outside the obstacle, at least that far away.
+    if (impl_->obstacle_boxes[i].distance_to(point) > std::max(best, 0.0)) continue;
+    best = std::min(best, shape_signed_distance(impl_->obstacles[i].shape, point));
+  }
+  return best;
+}
+
+}  // namespace amrrt

@@ -1,0 +1,404 @@
+#include "amrrt/speed_planning/st_obstacle_space.hpp"
+
+#include <fcl/fcl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace amrrt {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// GJK stops within a small tolerance of the true distance (a few micrometres at metres of
+// distance, measured against exact geometry); occupancy thresholds carry this much extra.
+constexpr double kGjkMargin = 1e-3;
+
+// A planar shape in FCL with the circles that bound it from outside (about the pose's
+// reference point) and from inside (about `inner_offset`), which decide most samples
+// without a distance query.
+struct Body {
+  std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  Vec2 shape_offset = Vec2::Zero();  // shape centre in the body frame
+  double outer_radius = 0.0;         // about the reference point
+  Vec2 inner_offset = Vec2::Zero();  // centre of an inscribed disk, body frame
+  double inner_radius = -1.0;        // < 0: no inscribed disk known (non-convex polygon)
+};
+
+fcl::Transform3d planar_transform(const Pose2& pose, const Vec2& body_offset) {
+  const Vec2 p = pose.to_world(body_offset);
+  fcl::Transform3d tf = fcl::Transform3d::Identity();
+  tf.translation() << p.x(), p.y(), 0.0;
+  tf.linear() = fcl::AngleAxisd(pose.heading, fcl::Vector3d::UnitZ()).toRotationMatrix();
+  return tf;
+}
+
+Body footprint_body(const Footprint& f, const std::string& what) {
+  Body b;
+  if (f.is_disk()) {
+    if (!(f.radius > 0.0)) throw std::invalid_argument("StObstacleSpace: " + what + " disk radius must be > 0");
+    b.geometry = std::make_shared<fcl::Cylinderd>(f.radius, 1.0);
+    b.inner_radius = f.radius;
+  } else {
+    if (!(f.length > 0.0) || !(f.width > 0.0))
+      throw std::invalid_argument("StObstacleSpace: " + what + " rectangle length and width must be > 0");
+    b.geometry = std::make_shared<fcl::Boxd>(f.length, f.width, 1.0);
+    b.shape_offset = f.center_offset;
+    b.inner_offset = f.center_offset;
+    b.inner_radius = 0.5 * std::min(f.length, f.width);
+  }
+  b.outer_radius = f.bounding_radius();
+  return b;
+}
+
+// Ear clipping of a simple polygon into triangles (indices into `v`, counter-clockwise).
+std::vector<std::array<size_t, 3>> triangulate(const std::vector<Vec2>& v) {
+  std::vector<size_t> idx(v.size());
+  for (size_t i = 0; i < v.size(); ++i) idx[i] = i;
+  if (signed_area2(v) < 0.0) std::reverse(idx.begin(), idx.end());
+  std::vector<std::array<size_t, 3>> triangles;
+  while (idx.size() > 3) {
+    bool clipped = false;
+    for (size_t k = 0; k < idx.size() && !clipped; ++k) {
+      const size_t a = idx[(k + idx.size() - 1) % idx.size()], b = idx[k], c = idx[(k + 1) % idx.size()];
+      if (orient(v[a], v[b], v[c]) <= 0.0) continue;  // reflex or flat: not an ear
+      bool empty = true;
+      for (size_t m : idx) {
+        if (m == a || m == b || m == c) continue;
+        if (orient(v[a], v[b], v[m]) >= 0.0 && orient(v[b], v[c], v[m]) >= 0.0 && orient(v[c], v[a], v[m]) >= 0.0) {
+          empty = false;
+          break;
+        }
+      }
+      if (!empty) continue;
+      triangles.push_back({a, b, c});
+      idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(k));
+      clipped = true;
+    }
+    if (!clipped) {  // only collinear runs are left: drop a flat vertex
+      for (size_t k = 0; k < idx.size(); ++k) {
+        const size_t a = idx[(k + idx.size() - 1) % idx.size()], b = idx[k], c = idx[(k + 1) % idx.size()];
+        if (orient(v[a], v[b], v[c]) == 0.0) {
+          idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(k));
+          clipped = true;
+          break;
+        }
+      }
+      if (!clipped) throw std::invalid_argument("StObstacleSpace: polygon obstacle is not simple");
+    }
+  }
+  if (idx.size() == 3 && orient(v[idx[0]], v[idx[1]], v[idx[2]]) > 0.0) triangles.push_back({idx[0], idx[1], idx[2]});
+  return triangles;
+}
+
+// A static obstacle as a Body posed at `pose` (its reference point).
+Body static_body(const StaticObstacle& obstacle, size_t index, Pose2& pose) {
+  const std::string what = "obstacles[" + std::to_string(index) + "]";
+  Body b;
+  if (const auto* circle = std::get_if<Circle>(&obstacle.shape)) {
+    if (!(circle->radius > 0.0)) throw std::invalid_argument("StObstacleSpace: " + what + " radius must be > 0");
+    b.geometry = std::make_shared<fcl::Cylinderd>(circle->radius, 1.0);
+    b.outer_radius = b.inner_radius = circle->radius;
+    pose = {circle->center.x(), circle->center.y(), 0.0};
+  } else if (const auto* box = std::get_if<OrientedBox>(&obstacle.shape)) {
+    if (!(box->length > 0.0) || !(box->width > 0.0))
+      throw std::invalid_argument("StObstacleSpace: " + what + " length and width must be > 0");
+    b.geometry = std::make_shared<fcl::Boxd>(box->length, box->width, 1.0);
+    b.outer_radius = 0.5 * std::hypot(box->length, box->width);
+    b.inner_radius = 0.5 * std::min(box->length, box->width);
+    pose = {box->center.x(), box->center.y(), box->heading};
+  } else {
+    const auto& vertices = std::get<Polygon>(obstacle.shape).vertices;
+    if (!is_simple_polygon(vertices)) throw std::invalid_argument("StObstacleSpace: " + what + " polygon is not simple");
+    Vec2 centre = Vec2::Zero();
+    for (const Vec2& p : vertices) centre += p;
+    centre /= static_cast<double>(vertices.size());
+    std::vector<fcl::Vector3d> points;
+    for (const Vec2& p : vertices) {
+      points.emplace_back(p.x() - centre.x(), p.y() - centre.y(), 0.0);
+      b.outer_radius = std::max(b.outer_radius, (p - centre).norm());
+    }
+    std::vector<fcl::Triangle> triangles;
+    for (const auto& t : triangulate(vertices)) triangles.emplace_back(t[0], t[1], t[2]);
+    auto mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+    mesh->beginModel();
+    mesh->addSubModel(points, triangles);
+    mesh->endModel();
+    b.geometry = mesh;
+    pose = {centre.x(), centre.y(), 0.0};
+  }
+  return b;
+}
+
+// Largest displacement of any point of a body with bounding radius r over [t_lo, t_hi]
+// relative to its placement at t_ref. Trajectories are piecewise linear in time, so the
+// bound (position change plus r times heading change) peaks at the window ends or a knot.
+double max_displacement(const Trajectory& trajectory, double r, double t_ref, double t_lo, double t_hi) {
+  std::vector<double> times{t_lo, t_hi};
+  if (trajectory.kind == Trajectory::Kind::ConstantVelocity) {
+    times.push_back(trajectory.start_time);
+  } else {
+    for (const auto& w : trajectory.waypoints) times.push_back(w.t);
+  }
+  const Pose2 ref = trajectory.pose_at(t_ref);
+  double worst = 0.0;
+  for (double t : times) {
+    if (t < t_lo || t > t_hi) continue;
+    const Pose2 p = trajectory.pose_at(t);
+    worst = std::max(worst, (p.position() - ref.position()).norm() + r * std::abs(wrap_angle(p.heading - ref.heading)));
+  }
+  return worst;
+}
+
+double fcl_distance(const Body& a, const fcl::Transform3d& ta, const Body& b, const fcl::Transform3d& tb) {
+  fcl::DistanceRequestd request;
+  // FCL's default libccd GJK misjudges distances to flat triangles and convex prisms by
+  // centimetres (checked against exact 2-D geometry); its own GJK solver does not.
+  request.gjk_solver_type = fcl::GST_INDEP;
+  fcl::DistanceResultd result;
+  const double d = fcl::distance(a.geometry.get(), ta, b.geometry.get(), tb, request, result);
+  return std::max(0.0, d);  // FCL reports -1 for overlapping shapes
+}
+
+}  // namespace
+
+struct StObstacleSpace::Impl {
+  ReferenceLine path;
+  StSpaceConfig config;
+  double s_end = 0.0;
+  int slices = 0;
+  int samples = 0;
+  double lipschitz = 1.0;  // bound on |d distance / d s| for the robot moving along the path
+  Body robot;
+  std::vector<Body> dynamic_bodies;
+  std::vector<DynamicObstacle> dynamic;
+  std::vector<Body> static_bodies;
+  std::vector<Pose2> static_poses;
+  std::vector<std::vector<Interval>> per_obstacle;  // per slice
+  std::vector<std::vector<Interval>> merged;        // per slice: disjoint, sorted
+  std::size_t queries = 0;
+
+  // Per s sample: the robot's placement and the inflation R_j.
+  std::vector<Pose2> robot_poses;
+  std::vector<fcl::Transform3d> robot_transforms;
+  std::vector<double> robot_inflation;
+
+  explicit Impl(const ReferenceLine& p) : path(p) {}
+
+  double sample_s(int j) const { return config.s_begin + j * config.s_step; }
+  int slice_of(double t) const { return static_cast<int>(std::floor((t - config.t_begin) / config.time_step + 0.5)); }
+  double slice_t(int k) const { return config.t_begin + k * config.time_step; }
+
+  // Marks the occupied samples of one body placed at `pose` (inflated by `extra`) and appends
+  // its intervals.
+  void sweep(const Body& body, const Pose2& pose, double extra, int obstacle, std::vector<Interval>& out) {
+    const fcl::Transform3d tf = planar_transform(pose, body.shape_offset);
+    const Vec2 reference = pose.position();
+    const Vec2 inner = pose.to_world(body.inner_offset);
+    const double ds = config.s_step;
+    const double base = config.danger_distance + kGjkMargin + extra;
+    const double th_min = base + 0.5 * ds;
+    const double th_max = base + *std::max_element(robot_inflation.begin(), robot_inflation.end());
+    const double step_length = lipschitz * ds;
+    std::vector<char> occupied(static_cast<size_t>(samples), 0);
+    int j = 0;
+    while (j < samples) {
+      const Pose2& rp = robot_poses[static_cast<size_t>(j)];
+      const double lower = (rp.position() - reference).norm() - robot.outer_radius - body.outer_radius;
+      if (lower >= th_max) {
+        j += 1 + static_cast<int>(std::floor((lower - th_max) / step_length));
+        continue;
+      }
+      if (body.inner_radius >= 0.0) {
+        const double upper =
+            std::max(0.0, (rp.to_world(robot.inner_offset) - inner).norm() - robot.inner_radius - body.inner_radius);
+        if (upper < th_min) {
+          const int run = 1 + static_cast<int>(std::floor((th_min - upper) / step_length - 1e-9));
+          for (int m = 0; m < run && j + m < samples; ++m) occupied[static_cast<size_t>(j + m)] = 1;
+          j += std::max(1, run);
+          continue;
+        }
+      }
+      const double d = fcl_distance(robot, robot_transforms[static_cast<size_t>(j)], body, tf);
+      ++queries;
+      if (d >= th_max) {
+        j += 1 + static_cast<int>(std::floor((d - th_max) / step_length));
+      } else if (d < th_min) {
+        const int run = 1 + static_cast<int>(std::floor((th_min - d) / step_length - 1e-9));
+        for (int m = 0; m < run && j + m < samples; ++m) occupied[static_cast<size_t>(j + m)] = 1;
+        j += std::max(1, run);
+      } else {
+        occupied[static_cast<size_t>(j)] = d < base + robot_inflation[static_cast<size_t>(j)];
+        ++j;
+      }
+    }
+    for (int a = 0; a < samples;) {
+      if (!occupied[static_cast<size_t>(a)]) {
+        ++a;
+        continue;
+      }
+      int b = a;
+      while (b + 1 < samples && occupied[static_cast<size_t>(b + 1)]) ++b;
+      out.push_back({sample_s(a) - 0.5 * ds, sample_s(b) + 0.5 * ds, obstacle});
+      a = b + 1;
+    }
+  }
+
+  // True when [s_lo, s_hi] (s_lo <= s_hi) meets no occupied interval of slice k.
+  bool range_free(int k, double s_lo, double s_hi) const {
+    if (k < 0 || k >= slices) return false;
+    if (s_lo < config.s_begin - 1e-9 || s_hi > s_end + 1e-9) return false;
+    const auto& list = merged[static_cast<size_t>(k)];
+    // First interval whose end reaches s_lo; it is the only candidate that can start before s_hi.
+    const auto it = std::lower_bound(list.begin(), list.end(), s_lo,
+                                     [](const Interval& in, double s) { return in.s_hi < s; });
+    return it == list.end() || it->s_lo > s_hi;
+  }
+};
+
+StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& robot,
+                                 const std::vector<StaticObstacle>& obstacles,
+                                 const std::vector<DynamicObstacle>& dynamic_obstacles, const StSpaceConfig& config)
+    : impl_(std::make_unique<Impl>(path)) {
+  Impl& m = *impl_;
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("StSpaceConfig: " + what);
+  };
+  require(std::isfinite(config.t_begin), "t_begin must be finite");
+  require(config.horizon > 0.0 && std::isfinite(config.horizon), "horizon must be > 0");
+  require(config.time_step > 0.0 && config.time_step <= config.horizon, "time_step must be in (0, horizon]");
+  require(config.s_step > 0.0 && std::isfinite(config.s_step), "s_step must be > 0");
+  require(config.danger_distance >= 0.0 && std::isfinite(config.danger_distance), "danger_distance must be >= 0");
+  require(config.s_begin >= 0.0 && config.s_begin < path.length(), "s_begin must be in [0, path length)");
+  require(config.s_end > config.s_begin, "s_end must be > s_begin");
+  m.config = config;
+  m.s_end = std::min(config.s_end, path.length());
+  m.slices = static_cast<int>(std::ceil(config.horizon / config.time_step - 1e-9)) + 1;
+  m.samples = static_cast<int>(std::ceil((m.s_end - config.s_begin) / config.s_step - 1e-9)) + 1;
+  m.robot = footprint_body(robot, "robot");
+  m.lipschitz = 1.0 + m.robot.outer_radius * path.max_abs_curvature();
+  for (size_t i = 0; i < dynamic_obstacles.size(); ++i)
+    m.dynamic_bodies.push_back(footprint_body(dynamic_obstacles[i].footprint, "dynamic_obstacles[" + std::to_string(i) + "]"));
+  m.dynamic = dynamic_obstacles;
+  for (size_t i = 0; i < obstacles.size(); ++i) {
+    Pose2 pose;
+    m.static_bodies.push_back(static_body(obstacles[i], i, pose));
+    m.static_poses.push_back(pose);
+  }
+
+  const double ds = config.s_step;
+  for (int j = 0; j < m.samples; ++j) {
+    const double s = m.sample_s(j);
+    const Pose2 pose = path.pose_at(s);
+    m.robot_poses.push_back(pose);
+    m.robot_transforms.push_back(planar_transform(pose, m.robot.shape_offset));
+    m.robot_inflation.push_back(0.5 * ds * (1.0 + m.robot.outer_radius * path.max_abs_curvature(s - 0.5 * ds, s + 0.5 * ds)));
+  }
+
+  std::vector<Interval> static_intervals;
+  for (size_t i = 0; i < m.static_bodies.size(); ++i)
+    m.sweep(m.static_bodies[i], m.static_poses[i], 0.0, static_cast<int>(dynamic_obstacles.size() + i), static_intervals);
+
+  m.per_obstacle.resize(static_cast<size_t>(m.slices));
+  m.merged.resize(static_cast<size_t>(m.slices));
+  for (int k = 0; k < m.slices; ++k) {
+    auto& list = m.per_obstacle[static_cast<size_t>(k)];
+    const double t = m.slice_t(k);
+    for (size_t i = 0; i < m.dynamic.size(); ++i) {
+      const Trajectory& trajectory = m.dynamic[i].trajectory;
+      const double extra = max_displacement(trajectory, m.dynamic_bodies[i].outer_radius, t, t - 0.5 * config.time_step,
+                                            t + 0.5 * config.time_step);
+      m.sweep(m.dynamic_bodies[i], trajectory.pose_at(t), extra, static_cast<int>(i), list);
+    }
+    list.insert(list.end(), static_intervals.begin(), static_intervals.end());
+    std::sort(list.begin(), list.end(), [](const Interval& a, const Interval& b) { return a.s_lo < b.s_lo; });
+    auto& merged = m.merged[static_cast<size_t>(k)];
+    for (const Interval& in : list) {
+      if (!merged.empty() && in.s_lo <= merged.back().s_hi) {
+        merged.back().s_hi = std::max(merged.back().s_hi, in.s_hi);
+      } else {
+        merged.push_back(in);
+      }
+    }
+  }
+}
+
+StObstacleSpace::~StObstacleSpace() = default;
+StObstacleSpace::StObstacleSpace(StObstacleSpace&&) noexcept = default;
+StObstacleSpace& StObstacleSpace::operator=(StObstacleSpace&&) noexcept = default;
+
+const StSpaceConfig& StObstacleSpace::config() const { return impl_->config; }
+const ReferenceLine& StObstacleSpace::path() const { return impl_->path; }
+double StObstacleSpace::t_end() const { return impl_->slice_t(impl_->slices - 1); }
+double StObstacleSpace::s_end() const { return impl_->s_end; }
+int StObstacleSpace::slice_count() const { return impl_->slices; }
+double StObstacleSpace::slice_time(int k) const { return impl_->slice_t(k); }
+std::size_t StObstacleSpace::precompute_queries() const { return impl_->queries; }
+
+const std::vector<StObstacleSpace::Interval>& StObstacleSpace::obstacle_intervals(int k) const {
+  if (k < 0 || k >= impl_->slices) throw std::out_of_range("StObstacleSpace::obstacle_intervals: slice " + std::to_string(k));
+  return impl_->per_obstacle[static_cast<size_t>(k)];
+}
+
+bool StObstacleSpace::is_free(double s, double t) const { return impl_->range_free(impl_->slice_of(t), s, s); }
+
+bool StObstacleSpace::is_segment_free(double s0, double t0, double s1, double t1) const {
+  if (t1 < t0) {
+    std::swap(s0, s1);
+    std::swap(t0, t1);
+  }
+  const Impl& m = *impl_;
+  const double half = 0.5 * m.config.time_step;
+  for (int k = m.slice_of(t0), k_last = m.slice_of(t1); k <= k_last; ++k) {
+    const double ta = std::max(t0, m.slice_t(k) - half), tb = std::min(t1, m.slice_t(k) + half);
+    auto s_at = [&](double t) { return t1 > t0 ? s0 + (s1 - s0) * (t - t0) / (t1 - t0) : s0; };
+    double sa = s_at(ta), sb = t1 > t0 ? s_at(tb) : s1;
+    if (sa > sb) std::swap(sa, sb);
+    if (!m.range_free(k, sa, sb)) return false;
+  }
+  return true;
+}
+
+bool StObstacleSpace::is_constant_acceleration_free(double t0, double s0, double v0, double a, double duration) const {
+  const Impl& m = *impl_;
+  const double half = 0.5 * m.config.time_step;
+  const double t1 = t0 + duration;
+  auto s_at = [&](double t) { return s0 + v0 * (t - t0) + 0.5 * a * (t - t0) * (t - t0); };
+  for (int k = m.slice_of(t0), k_last = m.slice_of(t1); k <= k_last; ++k) {
+    const double ta = std::max(t0, m.slice_t(k) - half), tb = std::min(t1, m.slice_t(k) + half);
+    // The speed is >= 0, so s is non-decreasing and spans [s(ta), s(tb)] in this window.
+    if (!m.range_free(k, s_at(ta), std::max(s_at(ta), s_at(tb)))) return false;
+  }
+  return true;
+}
+
+double StObstacleSpace::distance(double s, double t) const {
+  const Impl& m = *impl_;
+  const Pose2 pose = m.path.pose_at(s);
+  const fcl::Transform3d robot_tf = planar_transform(pose, m.robot.shape_offset);
+  double best = kInfinity;
+  for (size_t i = 0; i < m.dynamic.size(); ++i) {
+    const Pose2 obstacle = m.dynamic[i].trajectory.pose_at(t);
+    best = std::min(best, fcl_distance(m.robot, robot_tf, m.dynamic_bodies[i],
+                                       planar_transform(obstacle, m.dynamic_bodies[i].shape_offset)));
+  }
+  for (size_t i = 0; i < m.static_bodies.size(); ++i)
+    best = std::min(best, fcl_distance(m.robot, robot_tf, m.static_bodies[i], planar_transform(m.static_poses[i], Vec2::Zero())));
+  return best;
+}
+
+double StObstacleSpace::s_gap(double s, double t) const {
+  const Impl& m = *impl_;
+  const int k = m.slice_of(t);
+  if (k < 0 || k >= m.slices) return kInfinity;
+  const auto& list = m.merged[static_cast<size_t>(k)];
+  const auto it = std::lower_bound(list.begin(), list.end(), s, [](const Interval& in, double x) { return in.s_hi < x; });
+  double gap = kInfinity;
+  if (it != list.end()) gap = std::max(0.0, it->s_lo - s);
+  if (it != list.begin()) gap = std::min(gap, s - std::prev(it)->s_hi);
+  return gap;
+}
+
+}  // namespace amrrt

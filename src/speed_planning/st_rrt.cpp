@@ -1,0 +1,292 @@
+#include "amrrt/speed_planning/st_rrt.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace amrrt {
+
+namespace {
+
+using Node = StRrtTree::Node;
+
+class Search {
+ public:
+  Search(const StObstacleSpace& space, const SpeedState& start, const StRrtConfig& config)
+      : space_(space), path_(space.path()), config_(config), rng_(config.seed),
+        t_end_(space.t_end()), stop_by_(space.path().length()) {
+    tree_.nodes.push_back({start, -1, 0.0, {}, 0});
+  }
+
+  StRrtResult run() {
+    const SpeedState root = tree_.nodes.front().state;  // a copy: the node vector grows
+    StRrtResult result;
+    if (space_.is_free(root.s, root.t)) {
+      try_closing_manoeuvres(0);
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      std::normal_distribution<double> around(0.0, config_.refine_spread);
+      for (int i = 0; i < config_.iterations; ++i) {
+        const double t = unit(rng_) < config_.goal_bias ? t_end_ : root.t + (t_end_ - root.t) * (1.0 - unit(rng_));
+        const auto [s_lo, s_hi] = reachable_s(t);
+        if (s_hi < s_lo) continue;
+        const bool refine = best_goal_ >= 0 && unit(rng_) < config_.refine_bias;
+        const double s = refine ? std::clamp(best_s_at(t) + around(rng_), s_lo, s_hi) : s_lo + (s_hi - s_lo) * unit(rng_);
+        if (!space_.is_free(s, t)) continue;
+        const int added = extend(t, s);
+        if (added < 0) continue;
+        rewire(added);
+        if (tree_.nodes[static_cast<size_t>(added)].state.t < t_end_) try_closing_manoeuvres(added);
+      }
+    }
+    // Rewiring may have lowered a goal's cost after it was recorded: pick the best afresh.
+    int best = -1;
+    for (size_t i = 0; i < tree_.nodes.size(); ++i) {
+      if (!is_valid_goal(static_cast<int>(i))) continue;
+      ++result.goal_nodes;
+      if (best < 0 || tree_.nodes[i].cost < tree_.nodes[static_cast<size_t>(best)].cost) best = static_cast<int>(i);
+    }
+    if (best < 0) {
+      result.profile = braking_profile(root, t_end_, config_.limits, space_);
+    } else {
+      result.profile.status = SpeedStatus::Ok;
+      result.profile.pieces = pieces_to(best);
+      result.profile.samples = sample_pieces(result.profile.pieces, path_);
+      result.profile.cost = tree_.nodes[static_cast<size_t>(best)].cost;
+      result.profile.first_conflict_time = std::numeric_limits<double>::quiet_NaN();
+    }
+    result.tree = std::move(tree_);
+    return result;
+  }
+
+ private:
+  bool is_goal(const Node& n) const { return n.state.t >= t_end_ - 1e-9; }
+  bool is_valid_goal(int n) const {
+    const Node& node = tree_.nodes[static_cast<size_t>(n)];
+    return is_goal(node) && can_stop_safely(node.state, config_.limits, space_);
+  }
+
+  std::vector<SpeedPiece> pieces_to(int n) const {
+    std::vector<SpeedPiece> pieces;
+    for (; n > 0; n = tree_.nodes[static_cast<size_t>(n)].parent) {
+      const auto& edge = tree_.nodes[static_cast<size_t>(n)].edge.pieces;
+      pieces.insert(pieces.begin(), edge.begin(), edge.end());
+    }
+    return pieces;
+  }
+
+  // s of the best profile found so far at time t.
+  double best_s_at(double t) const {
+    const auto it = std::upper_bound(best_pieces_.begin(), best_pieces_.end(), t,
+                                     [](double x, const SpeedPiece& p) { return x < p.t0; });
+    return (it == best_pieces_.begin() ? best_pieces_.front() : *std::prev(it)).s_at(t);
+  }
+
+  // Records node n as the best goal when it is a valid, cheaper one.
+  void consider_goal(int n) {
+    if (!is_goal(tree_.nodes[static_cast<size_t>(n)])) return;
+    if (best_goal_ >= 0 && tree_.nodes[static_cast<size_t>(n)].cost >= tree_.nodes[static_cast<size_t>(best_goal_)].cost) return;
+    if (!is_valid_goal(n)) return;
+    best_goal_ = n;
+    best_pieces_ = pieces_to(n);
+  }
+
+  // s-range reachable at time t from the root: between full braking and full acceleration,
+  // and no further than the robot can go and still stop before the end of the path.
+  std::pair<double, double> reachable_s(double t) const {
+    const SpeedState& r = tree_.nodes.front().state;
+    const SpeedLimits& l = config_.limits;
+    const double u = t - r.t;
+    const double stop_time = r.v / -l.a_min;
+    const double s_lo = r.s + (u < stop_time ? r.v * u + 0.5 * l.a_min * u * u : r.v * stop_time / 2.0);
+    const double accel_time = (l.v_max - r.v) / l.a_max;
+    const double s_hi_free = r.s + (u < accel_time ? r.v * u + 0.5 * l.a_max * u * u
+                                                   : r.v * accel_time + 0.5 * l.a_max * accel_time * accel_time +
+                                                         l.v_max * (u - accel_time));
+    return {s_lo, std::min({s_hi_free, space_.s_end(), stop_by_})};
+  }
+
+  double edge_cost(const SpeedEdge& edge, double previous_a) const {
+    double cost = 0.0;
+    for (const SpeedPiece& p : edge.pieces) {
+      cost += piece_cost(p, previous_a, config_.cost, space_);
+      previous_a = p.a;
+    }
+    return cost;
+  }
+
+  // Squared s-t distance (the square keeps the order and saves the root).
+  double metric(const SpeedState& a, double t, double s) const {
+    const double ds = s - a.s, dt = config_.metric_speed * (t - a.t);
+    return ds * ds + dt * dt;
+  }
+
+  // Indices of up to `neighbours` nodes nearest to (t, s) that satisfy `eligible`.
+  template <typename Eligible>
+  std::vector<int> nearest(double t, double s, size_t count, Eligible eligible) const {
+    std::vector<std::pair<double, int>>& candidates = candidates_;
+    candidates.clear();
+    for (size_t i = 0; i < tree_.nodes.size(); ++i)
+      if (eligible(tree_.nodes[i])) candidates.emplace_back(metric(tree_.nodes[i].state, t, s), static_cast<int>(i));
+    count = std::min(count, candidates.size());
+    std::partial_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(count), candidates.end());
+    std::vector<int> out;
+    for (size_t i = 0; i < count; ++i) out.push_back(candidates[i].second);
+    return out;
+  }
+
+  int add_node(int parent, SpeedEdge edge, double cost) {
+    const SpeedPiece& last = edge.pieces.back();
+    Node node;
+    node.state = {last.t1(), last.s1(), std::max(0.0, last.v1()), last.a};
+    node.parent = parent;
+    node.cost = cost;
+    node.edge = std::move(edge);
+    ++tree_.nodes[static_cast<size_t>(parent)].children;
+    tree_.nodes.push_back(std::move(node));
+    const int index = static_cast<int>(tree_.nodes.size()) - 1;
+    consider_goal(index);
+    return index;
+  }
+
+  // Adds a node at (t, s) through the cheapest feasible neighbour, or steers the nearest
+  // node toward it. Returns the new node or -1.
+  int extend(double t, double s) {
+    const auto parents = nearest(t, s, static_cast<size_t>(config_.neighbours), [&](const Node& n) {
+      return n.state.t < t - 1e-6 && t - n.state.t <= config_.max_edge_duration && n.state.s <= s;
+    });
+    int best_parent = -1;
+    double best_cost = std::numeric_limits<double>::infinity();
+    std::optional<SpeedEdge> best_edge;
+    for (int p : parents) {
+      const Node& parent = tree_.nodes[static_cast<size_t>(p)];
+      auto edge = connect_speed_states(parent.state, t, s, config_.limits, path_, stop_by_);
+      if (!edge || !edge_is_free(*edge, space_)) continue;
+      const double cost = parent.cost + edge_cost(*edge, parent.state.a);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_parent = p;
+        best_edge = std::move(edge);
+      }
+    }
+    if (best_parent >= 0) return add_node(best_parent, std::move(*best_edge), best_cost);
+    return steer(t, s);
+  }
+
+  int steer(double t, double s) {
+    const auto nearest_node = nearest(t, s, 1, [&](const Node& n) { return n.state.t < t - 1e-6; });
+    if (nearest_node.empty()) return -1;
+    const int p = nearest_node.front();
+    const SpeedState from = tree_.nodes[static_cast<size_t>(p)].state;
+    const SpeedLimits& l = config_.limits;
+    double tau = std::min(t - from.t, config_.max_edge_duration);
+    const double a = std::clamp(2.0 * (s - from.s - from.v * tau) / (tau * tau), l.a_min, l.a_max);
+    if (a < 0.0) tau = std::min(tau, from.v / -a);
+    if (a > 0.0) tau = std::min(tau, (l.v_max - from.v) / a);
+    if (tau < 1e-3) return -1;
+    SpeedEdge edge{{{from.t, from.s, from.v, a, tau}}};
+    const SpeedPiece& piece = edge.pieces.front();
+    const double v1 = std::max(0.0, piece.v1());
+    if (!piece_within_limits(piece, l, path_) || piece.s1() + v1 * v1 / (2.0 * -l.a_min) > stop_by_ + 1e-9 ||
+        !edge_is_free(edge, space_))
+      return -1;
+    const double cost = tree_.nodes[static_cast<size_t>(p)].cost + edge_cost(edge, from.a);
+    return add_node(p, std::move(edge), cost);
+  }
+
+  // Reparents childless later neighbours through `n` when that is cheaper.
+  void rewire(int n) {
+    const SpeedState from = tree_.nodes[static_cast<size_t>(n)].state;
+    const double base = tree_.nodes[static_cast<size_t>(n)].cost;
+    const auto near = nearest(from.t, from.s, static_cast<size_t>(config_.neighbours), [&](const Node& x) {
+      return x.children == 0 && x.parent >= 0 && x.state.t > from.t + 1e-6 &&
+             x.state.t - from.t <= config_.max_edge_duration && x.state.s >= from.s;
+    });
+    for (int x : near) {
+      Node& node = tree_.nodes[static_cast<size_t>(x)];
+      auto edge = connect_speed_states(from, node.state.t, node.state.s, config_.limits, path_, stop_by_);
+      if (!edge) continue;
+      const double cost = base + edge_cost(*edge, from.a);
+      if (cost >= node.cost || !edge_is_free(*edge, space_)) continue;
+      --tree_.nodes[static_cast<size_t>(node.parent)].children;
+      node.parent = n;
+      node.cost = cost;
+      node.state.v = std::max(0.0, edge->end_v());
+      node.state.a = edge->end_a();
+      node.edge = std::move(*edge);
+      ++tree_.nodes[static_cast<size_t>(n)].children;
+      consider_goal(x);
+    }
+  }
+
+  // Tries the closing manoeuvres from node n: change speed at the full limit to a target
+  // and hold it to the horizon. Targets: the expected speed, capped by the yaw-rate limit on
+  // the stretch ahead; the current speed; rest (brake at a_min, then wait); v_max, capped
+  // the same way (to pass before an obstacle).
+  void try_closing_manoeuvres(int n) {
+    const SpeedLimits& l = config_.limits;
+    const SpeedState start = tree_.nodes[static_cast<size_t>(n)].state;
+    const double kappa_ahead = path_.max_abs_curvature(start.s, start.s + l.v_max * (t_end_ - start.t));
+    const double yaw_cap = kappa_ahead > 0.0 ? l.omega_max / kappa_ahead : l.v_max;
+    std::vector<double> targets;
+    for (double target : {std::min(config_.cost.expected_speed, yaw_cap), start.v, 0.0, std::min(l.v_max, yaw_cap)})
+      if (std::find(targets.begin(), targets.end(), target) == targets.end()) targets.push_back(target);
+    for (double target : targets) {
+      const SpeedState& from = start;
+      const double dv = target - from.v;
+      const double a = dv > 0.0 ? l.a_max : (dv < 0.0 ? l.a_min : 0.0);
+      const double change = a == 0.0 ? 0.0 : std::min(dv / a, t_end_ - from.t);
+      std::vector<SpeedPiece> pieces;
+      if (change > 1e-9) pieces.push_back({from.t, from.s, from.v, a, change});
+      const double t_hold = from.t + change;
+      if (t_end_ - t_hold > 1e-9) {
+        const double s_hold = pieces.empty() ? from.s : pieces.back().s1();
+        pieces.push_back({t_hold, s_hold, target, 0.0, t_end_ - t_hold});
+      }
+      int parent = n;
+      for (const SpeedPiece& piece : pieces) {
+        SpeedEdge edge{{piece}};
+        const double v1 = std::max(0.0, piece.v1());
+        if (!piece_within_limits(piece, l, path_) || piece.s1() + v1 * v1 / (2.0 * -l.a_min) > stop_by_ + 1e-9 ||
+            !edge_is_free(edge, space_))
+          break;
+        const Node& p = tree_.nodes[static_cast<size_t>(parent)];
+        parent = add_node(parent, edge, p.cost + edge_cost(edge, p.state.a));
+      }
+    }
+  }
+
+  const StObstacleSpace& space_;
+  const ReferenceLine& path_;
+  StRrtConfig config_;
+  std::mt19937_64 rng_;
+  double t_end_;
+  double stop_by_;
+  StRrtTree tree_;
+  mutable std::vector<std::pair<double, int>> candidates_;  // scratch of nearest()
+  int best_goal_ = -1;                                      // cheapest valid goal so far
+  std::vector<SpeedPiece> best_pieces_;                     // its profile
+};
+
+}  // namespace
+
+StRrtResult plan_speed_st_rrt(const StObstacleSpace& space, const SpeedState& start, const StRrtConfig& config) {
+  validate(config.limits, config.cost);
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("StRrtConfig: " + what);
+  };
+  require(config.iterations >= 0, "iterations must be >= 0");
+  require(config.goal_bias >= 0.0 && config.goal_bias <= 1.0, "goal_bias must be in [0, 1]");
+  require(config.max_edge_duration > 0.0, "max_edge_duration must be > 0");
+  require(config.neighbours >= 1, "neighbours must be >= 1");
+  require(config.refine_bias >= 0.0 && config.refine_bias <= 1.0, "refine_bias must be in [0, 1]");
+  require(config.refine_spread > 0.0, "refine_spread must be > 0");
+  require(config.metric_speed > 0.0, "metric_speed must be > 0");
+  validate_speed_start(space, start, config.limits, "plan_speed_st_rrt");
+  return Search(space, start, config).run();
+}
+
+}  // namespace amrrt

@@ -1,0 +1,230 @@
+#include "amrrt/path_planning/amrrt_star.hpp"
+
+#include "planner_test_scenes.hpp"
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/objectives/MaximizeMinClearanceObjective.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+namespace amrrt {
+namespace {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+std::shared_ptr<AMRRTstar> make_planner(const test::Problem& p) {
+  auto planner = std::make_shared<AMRRTstar>(p.si, p.world);
+  planner->setProblemDefinition(p.pdef);
+  planner->setup();
+  return planner;
+}
+
+std::shared_ptr<og::PathGeometric> solution(const test::Problem& p) {
+  return std::dynamic_pointer_cast<og::PathGeometric>(p.pdef->getSolutionPath());
+}
+
+/// Every edge of the path is collision-free, it starts at the start and ends in the goal region.
+void expect_valid_path(const test::Problem& p, const og::PathGeometric& path) {
+  const auto& space = *p.si->getStateSpace();
+  ASSERT_GE(path.getStateCount(), 2u);
+  for (std::size_t i = 0; i + 1 < path.getStateCount(); ++i)
+    ASSERT_TRUE(p.world->is_motion_valid(to_pose(space, path.getState(i)), to_pose(space, path.getState(i + 1))))
+        << p.scene.name << " edge " << i;
+  EXPECT_LT((to_pose(space, path.getState(0)).position() - p.scene.start.position()).norm(), 1e-12);
+  EXPECT_LT((to_pose(space, path.getState(path.getStateCount() - 1)).position() - p.scene.goal.position()).norm(),
+            p.scene.goal_tolerance + 1e-9);
+}
+
+TEST(AMRRTstar, SolutionsAreCollisionFreeOnEveryScene) {
+  for (const Scene& scene : test::paper_scenes()) {
+    for (int run = 0; run < 3; ++run) {
+      const test::Problem p = test::make_problem(scene);
+      auto planner = make_planner(p);
+      ASSERT_EQ(planner->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION)
+          << scene.name;
+      const auto path = solution(p);
+      ASSERT_TRUE(path);
+      expect_valid_path(p, *path);
+      EXPECT_NEAR(path->length(), planner->best_cost(), 1e-9 * path->length());
+      EXPECT_EQ(planner->iterations(), 3000u);
+      // Never shorter than the straight line.
+      EXPECT_GE(path->length(), (scene.start.position() - scene.goal.position()).norm() - scene.goal_tolerance);
+    }
+  }
+}
+
+TEST(AMRRTstar, BothVoronoiModesAndTheRadiusRuleSolve) {
+  const test::Problem p = test::make_problem(test::hard_scene());
+  auto planner = std::make_shared<AMRRTstar>(p.si, p.world);
+  ASSERT_TRUE(planner->params().setParam("voronoi_mode", "0"));
+  ASSERT_TRUE(planner->params().setParam("use_k_nearest", "0"));
+  ASSERT_TRUE(planner->params().setParam("attraction_probability", "0.5"));
+  planner->setProblemDefinition(p.pdef);
+  planner->setup();
+  EXPECT_EQ(planner->potential_params().mode, PotentialParams::VoronoiMode::Literal);
+  ASSERT_EQ(planner->solve(ob::IterationTerminationCondition(4000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_valid_path(p, *solution(p));
+}
+
+TEST(AMRRTstar, RectangleRobotInSE2) {
+  const test::Problem p = test::make_problem(test::car_scene());
+  auto planner = make_planner(p);
+  ASSERT_EQ(planner->solve(ob::IterationTerminationCondition(4000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_valid_path(p, *solution(p));
+}
+
+TEST(AMRRTstar, BestCostNeverIncreases) {
+  const test::Problem p = test::make_problem(test::obstacle_scene());
+  auto planner = std::make_shared<AMRRTstar>(p.si, p.world);
+  std::vector<double> reported, progress;
+  const auto& properties = planner->getPlannerProgressProperties();
+  ASSERT_EQ(properties.count("best cost REAL"), 1u);
+  ASSERT_EQ(properties.count("iterations INTEGER"), 1u);
+  p.pdef->setIntermediateSolutionCallback(
+      [&](const ob::Planner*, const std::vector<const ob::State*>& states, const ob::Cost cost) {
+        reported.push_back(cost.value());
+        progress.push_back(std::stod(properties.at("best cost REAL")()));
+        double length = 0.0;
+        for (std::size_t i = 0; i + 1 < states.size(); ++i) length += p.si->distance(states[i], states[i + 1]);
+        EXPECT_NEAR(length, cost.value(), 1e-9 * length);
+      });
+  planner->setProblemDefinition(p.pdef);
+  planner->setup();
+  for (int round = 0; round < 4; ++round) {  // solve() continues the same tree
+    ASSERT_EQ(planner->solve(ob::IterationTerminationCondition(1500)), ob::PlannerStatus::EXACT_SOLUTION);
+    progress.push_back(planner->best_cost());
+  }
+  ASSERT_GE(reported.size(), 2u);
+  for (std::size_t i = 1; i < reported.size(); ++i) EXPECT_LT(reported[i], reported[i - 1]);
+  for (std::size_t i = 1; i < progress.size(); ++i) EXPECT_LE(progress[i], progress[i - 1]);
+  EXPECT_DOUBLE_EQ(reported.back(), planner->best_cost());
+  EXPECT_EQ(std::stoul(properties.at("iterations INTEGER")()), 6000u);
+}
+
+TEST(AMRRTstar, PlannerDataHoldsTheTree) {
+  const test::Problem p = test::make_problem(test::simple_scene());
+  auto planner = make_planner(p);
+  ASSERT_EQ(planner->solve(ob::IterationTerminationCondition(2000)), ob::PlannerStatus::EXACT_SOLUTION);
+  ob::PlannerData data(p.si);
+  planner->getPlannerData(data);
+  EXPECT_EQ(data.numVertices(), planner->tree_size());
+  EXPECT_EQ(data.numEdges(), planner->tree_size() - 1);  // a tree
+  EXPECT_EQ(data.numStartVertices(), 1u);
+  EXPECT_GE(data.numGoalVertices(), 1u);
+  EXPECT_FALSE(planner->attraction().vertices.empty());
+}
+
+TEST(AMRRTstar, ClearStartsAfresh) {
+  const test::Problem p = test::make_problem(test::normal_scene());
+  auto planner = make_planner(p);
+  ASSERT_EQ(planner->solve(ob::IterationTerminationCondition(1000)), ob::PlannerStatus::EXACT_SOLUTION);
+  planner->clear();
+  EXPECT_EQ(planner->iterations(), 0u);
+  EXPECT_EQ(planner->best_cost(), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(planner->tree_size(), 0u);
+  p.pdef->clearSolutionPaths();
+  planner->setup();
+  ASSERT_EQ(planner->solve(ob::IterationTerminationCondition(1000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_valid_path(p, *solution(p));
+}
+
+TEST(AMRRTstar, InvalidStartIsReported) {
+  Scene scene = test::simple_scene();
+  scene.start = {5.0, 5.0, 0.0};  // inside the disk at (5, 5)
+  const test::Problem p = test::make_problem(scene);
+  auto planner = make_planner(p);
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  EXPECT_EQ(planner->solve(ob::IterationTerminationCondition(100)), ob::PlannerStatus::INVALID_START);
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  EXPECT_FALSE(p.pdef->hasSolution());
+}
+
+TEST(AMRRTstar, WalledOffGoalGivesNoExactSolution) {
+  Scene scene = test::simple_scene();
+  const Vec2 g = scene.goal.position();
+  for (const auto& [dx, dy, l, w] : {std::array<double, 4>{0, 0.8, 2.0, 0.2}, {0, -0.8, 2.0, 0.2},
+                                     {0.8, 0, 0.2, 2.0}, {-0.8, 0, 0.2, 2.0}})
+    scene.obstacles.push_back(test::box(g.x() + dx, g.y() + dy, l, w));
+  const test::Problem p = test::make_problem(scene);
+  auto planner = make_planner(p);
+  const double limit = 0.3;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(limit));
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(status, ob::PlannerStatus::APPROXIMATE_SOLUTION);
+  EXPECT_TRUE(std::isinf(planner->best_cost()));
+  EXPECT_LT(elapsed, limit + 2.0);  // returns (loose bound: no timing assertion, just no hang)
+  const auto path = solution(p);
+  ASSERT_TRUE(path);
+  EXPECT_TRUE(p.pdef->hasApproximateSolution());
+}
+
+TEST(AMRRTstar, RejectsNonPathLengthObjectivesAndBadParameters) {
+  const test::Problem p = test::make_problem(test::simple_scene());
+  auto planner = std::make_shared<AMRRTstar>(p.si, p.world);
+  EXPECT_THROW(planner->set_range(-1.0), std::invalid_argument);
+  EXPECT_THROW(planner->set_goal_bias(1.5), std::invalid_argument);
+  PotentialParams bad;
+  bad.attraction_probability = 1.0;
+  EXPECT_THROW(planner->set_potential_params(bad), std::invalid_argument);
+  EXPECT_THROW(AMRRTstar(p.si, nullptr), std::invalid_argument);
+  for (const char* name : {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability", "k_goal",
+                           "k_vor", "step_length", "max_steps", "voronoi_mode", "prune_threshold", "clearance_margin"})
+    EXPECT_TRUE(planner->params().hasParam(name)) << name;
+  p.pdef->setOptimizationObjective(std::make_shared<ob::MaximizeMinClearanceObjective>(p.si));
+  planner->setProblemDefinition(p.pdef);
+  EXPECT_THROW(planner->setup(), std::invalid_argument);
+}
+
+/// The solution path's coordinates from a fresh process seeded with `seed`.
+std::string path_in_child(std::uint32_t seed) {
+  int fds[2];
+  if (pipe(fds) != 0) return "pipe failed";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    ompl::RNG::setSeed(seed);
+    const test::Problem p = test::make_problem(test::bug_scene());
+    auto planner = make_planner(p);
+    std::string out = "status " + planner->solve(ob::IterationTerminationCondition(2000)).asString() + "\n";
+    if (const auto path = solution(p))
+      for (const ob::State* s : path->getStates()) {
+        const Vec2 x = to_pose(*p.si->getStateSpace(), s).position();
+        char line[64];
+        std::snprintf(line, sizeof line, "%a %a\n", x.x(), x.y());
+        out += line;
+      }
+    const ssize_t written = write(fds[1], out.data(), out.size());
+    _exit(written == static_cast<ssize_t>(out.size()) ? 0 : 1);
+  }
+  close(fds[1]);
+  std::string out;
+  char buffer[4096];
+  for (ssize_t n; (n = read(fds[0], buffer, sizeof buffer)) > 0;) out.append(buffer, static_cast<std::size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? out : "child failed";
+}
+
+TEST(AMRRTstar, SameSeedGivesTheSamePath) {
+  // ompl::RNG::setSeed works once per process, so each run gets its own process.
+  const std::string a = path_in_child(42), b = path_in_child(42), c = path_in_child(43);
+  EXPECT_EQ(a.rfind("status Exact solution", 0), 0u) << a;
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+}
+
+}  // namespace
+}  // namespace amrrt

@@ -1,0 +1,217 @@
+#include "amrrt/path_optimization/bspline_optimizer.hpp"
+
+#include "amrrt/path_optimization/path_metrics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace amrrt {
+namespace {
+
+StaticObstacle box(double x0, double y0, double x1, double y1) {
+  return {OrientedBox{{0.5 * (x0 + x1), 0.5 * (y0 + y1)}, x1 - x0, y1 - y0, 0.0}, ""};
+}
+
+// 10 m x 10 m with a disk robot and three kinds of obstacle.
+std::shared_ptr<const CollisionWorld> mixed_world() {
+  std::vector<StaticObstacle> obstacles{
+      {Circle{{5.0, 5.0}, 1.0}, "disk"},
+      {OrientedBox{{2.5, 7.5}, 2.0, 1.0, 0.4}, "box"},
+      {Polygon{{{7.0, 1.0}, {9.0, 1.5}, {8.0, 3.0}}}, "triangle"},
+  };
+  return std::make_shared<CollisionWorld>(Bounds2{{0, 0}, {10, 10}}, Footprint::disk(0.2), obstacles);
+}
+
+// Dense check independent of BSplineOptimizer::verify: footprint poses every ~1 mm of curve.
+double dense_min_clearance(const CollisionWorld& world, const BSpline2d& spline, bool* all_valid) {
+  double min_clearance = std::numeric_limits<double>::infinity();
+  *all_valid = true;
+  const int per_segment = 400;
+  const int samples = spline.num_segments() * per_segment;
+  for (int i = 0; i <= samples; ++i) {
+    const double u = spline.max_parameter() * i / samples;
+    const Vec2 p = spline.position(u);
+    const Pose2 pose{p.x(), p.y(), spline.heading(u)};
+    if (!world.is_valid(pose)) *all_valid = false;
+    min_clearance = std::min(min_clearance, world.clearance(pose));
+  }
+  return min_clearance;
+}
+
+TEST(ObstacleDistanceField, MatchesPointClearanceAndHasConsistentGradient) {
+  const auto world = mixed_world();
+  const ObstacleDistanceField field(*world, 0.05);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> coord(0.3, 9.7);
+  int compared = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Vec2 p(coord(rng), coord(rng));
+    Vec2 g;
+    const double d = field.distance(p, &g);
+    // Interpolation error is small away from corners and the medial axis; 1 cm covers both.
+    EXPECT_NEAR(d, world->point_clearance(p), 0.01) << p.transpose();
+    const double h = 1e-6;
+    const double gx = (field.distance(p + Vec2(h, 0)) - field.distance(p - Vec2(h, 0))) / (2 * h);
+    const double gy = (field.distance(p + Vec2(0, h)) - field.distance(p - Vec2(0, h))) / (2 * h);
+    EXPECT_NEAR(g.x(), gx, 1e-5);
+    EXPECT_NEAR(g.y(), gy, 1e-5);
+    ++compared;
+  }
+  EXPECT_EQ(compared, 300);
+  // Exact at grid nodes (the grid starts two cells outside the bounds).
+  EXPECT_NEAR(field.distance({1.0, 1.0}), world->point_clearance({1.0, 1.0}), 1e-12);
+  // Beyond the grid the value keeps falling.
+  EXPECT_LT(field.distance({-5.0, 3.0}), field.distance({-1.0, 3.0}));
+  EXPECT_THROW(ObstacleDistanceField(*world, 0.0), std::invalid_argument);
+}
+
+TEST(BSplineOptimizer, PotentialIsC1AtTheCutoffsAndDecreasing) {
+  BSplineOptimizerOptions options;
+  options.influence_distance = 1.0;
+  const BSplineOptimizer optimizer(mixed_world(), options);
+  double previous = std::numeric_limits<double>::infinity();
+  for (double d = -0.5; d <= 1.5; d += 0.001) {
+    double derivative = 0.0;
+    const double phi = optimizer.potential(d, &derivative);
+    EXPECT_LE(phi, previous + 1e-12);
+    EXPECT_LE(derivative, 0.0);
+    previous = phi;
+    const double h = 1e-7;
+    EXPECT_NEAR(derivative, (optimizer.potential(d + h) - optimizer.potential(d - h)) / (2 * h),
+                1e-4 * (1.0 + std::abs(derivative)))
+        << d;
+  }
+  EXPECT_EQ(optimizer.potential(1.0), 0.0);
+  EXPECT_NEAR(optimizer.potential(0.5), 1.0, 1e-12);  // (1/0.5 - 1/1)^2
+  // Continuous across d_c = d0 / 10 from both sides.
+  EXPECT_NEAR(optimizer.potential(0.1 - 1e-9), optimizer.potential(0.1 + 1e-9), 1e-4);
+}
+
+// Relative-plus-absolute tolerance for the analytic gradient against central differences
+// (h = 1e-6 m): the truncation error is ~h^2 * |E'''| and the roundoff ~1e-16 |E| / h.
+constexpr double kGradientTolerance = 1e-4;
+
+void expect_gradient_matches(const BSplineOptimizer& optimizer, const std::vector<Vec2>& points, double lambda) {
+  std::vector<Vec2> gradient;
+  optimizer.energy(points, lambda, &gradient);
+  ASSERT_EQ(gradient.size(), points.size());
+  const double h = 1e-6;
+  for (size_t i = 0; i < points.size(); ++i)
+    for (int axis = 0; axis < 2; ++axis) {
+      std::vector<Vec2> plus = points, minus = points;
+      plus[i][axis] += h;
+      minus[i][axis] -= h;
+      const double fd = (optimizer.energy(plus, lambda).total - optimizer.energy(minus, lambda).total) / (2 * h);
+      EXPECT_NEAR(gradient[i][axis], fd, kGradientTolerance * (1.0 + std::abs(fd)))
+          << "control point " << i << " axis " << axis;
+    }
+}
+
+TEST(BSplineOptimizer, GradientMatchesFiniteDifferencesAtRandomControlPoints) {
+  const auto world = mixed_world();
+  BSplineOptimizerOptions plain;
+  plain.influence_distance = 1.5;
+  BSplineOptimizerOptions with_curvature = plain;
+  with_curvature.max_curvature = 0.5;
+  with_curvature.curvature_weight = 2.0;
+  const BSplineOptimizer a(world, plain), b(world, with_curvature);
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> coord(0.5, 9.5);
+  for (int trial = 0; trial < 4; ++trial) {
+    std::vector<Vec2> points;
+    for (int i = 0; i < 9; ++i) points.emplace_back(coord(rng), coord(rng));
+    // Random control points put parts of the curve inside obstacles: all branches of phi are used.
+    expect_gradient_matches(a, points, 30.0);
+    expect_gradient_matches(b, points, 30.0);
+    EXPECT_GT(b.energy(points, 30.0).curvature, 0.0);
+  }
+}
+
+TEST(BSplineOptimizer, OptimizedCurveIsCollisionFreePerAnIndependentDenseCheck) {
+  const auto world = mixed_world();
+  const BSplineOptimizer optimizer(world);
+  // A raw path passing 15 cm from the disk with a sharp turn, as an RRT* path does.
+  const std::vector<Vec2> raw{{1.0, 1.0}, {3.6, 4.2}, {3.7, 5.9}, {4.6, 8.0}, {9.0, 9.0}};
+  const BSplineOptimizationResult r = optimizer.optimize(raw);
+  ASSERT_NE(r.outcome, SmoothingOutcome::ReturnedInput) << r.solver_status;
+  ASSERT_TRUE(r.spline.has_value());
+  bool all_valid = false;
+  const double clearance = dense_min_clearance(*world, *r.spline, &all_valid);
+  EXPECT_TRUE(all_valid);
+  EXPECT_GT(clearance, 0.0);
+  EXPECT_LT(r.final_energy.total, r.initial_energy.total);
+  // Interpolates start and goal.
+  EXPECT_LT((r.spline->position(0.0) - raw.front()).norm(), 1e-9);
+  EXPECT_LT((r.spline->position(r.spline->max_parameter()) - raw.back()).norm(), 1e-9);
+  // The returned polyline's chords are collision-free too.
+  for (size_t i = 1; i < r.path.size(); ++i)
+    EXPECT_TRUE(world->is_motion_valid({r.path[i - 1].x(), r.path[i - 1].y(), 0.0}, {r.path[i].x(), r.path[i].y(), 0.0}));
+}
+
+TEST(BSplineOptimizer, LargerLambdaDoesNotReduceMinimumClearance) {
+  const auto world = std::make_shared<CollisionWorld>(Bounds2{{0, 0}, {10, 10}}, Footprint::disk(0.1),
+                                                      std::vector<StaticObstacle>{{Circle{{5.0, 5.0}, 1.0}, "disk"}});
+  const std::vector<Vec2> raw{{2.0, 5.0}, {5.0, 6.3}, {8.0, 5.0}};  // passes 9 cm from the disk
+  double previous_clearance = -1.0, previous_length = 0.0;
+  for (double lambda : {1.0, 10.0, 100.0}) {
+    BSplineOptimizerOptions options;
+    options.lambda = lambda;
+    options.influence_distance = 1.0;
+    options.max_attempts = 1;
+    const BSplineOptimizer optimizer(world, options);
+    const BSplineOptimizationResult r = optimizer.optimize(raw);
+    ASSERT_EQ(r.outcome, SmoothingOutcome::Optimized) << "lambda " << lambda;
+    const PathMetrics m = compute_path_metrics(r.spline->resample(0.02), world.get(), 0.02);
+    EXPECT_GE(*m.min_clearance, previous_clearance - 1e-3) << "lambda " << lambda;
+    EXPECT_GE(m.length, previous_length - 1e-3) << "lambda " << lambda;
+    previous_clearance = *m.min_clearance;
+    previous_length = m.length;
+  }
+  EXPECT_GT(previous_clearance, 0.3);  // lambda = 100 keeps well away from the disk
+}
+
+TEST(BSplineOptimizer, ReturnsTheInputWhenNoSmoothCurveFits) {
+  // An L-shaped corridor only 1 mm wider than the robot: any smooth curve through the corner
+  // either leaves the corridor or comes closer than the verification tolerance.
+  const double w = 0.2 + 0.0005;  // half-width
+  const auto world = std::make_shared<CollisionWorld>(
+      Bounds2{{0, 0}, {4, 4}}, Footprint::disk(0.2),
+      std::vector<StaticObstacle>{box(0, 0, 4, 1 - w), box(0, 1 + w, 3 - w, 4), box(3 + w, 1 - w, 4, 4)});
+  const std::vector<Vec2> raw{{0.5, 1.0}, {3.0, 1.0}, {3.0, 3.5}};
+  BSplineOptimizerOptions options;
+  options.max_attempts = 2;
+  const BSplineOptimizer optimizer(world, options);
+  const BSplineOptimizationResult r = optimizer.optimize(raw);
+  EXPECT_EQ(r.outcome, SmoothingOutcome::ReturnedInput);
+  EXPECT_EQ(r.attempts, 2);
+  EXPECT_FALSE(r.spline.has_value());
+  EXPECT_EQ(r.path, raw);
+}
+
+TEST(BSplineOptimizer, RejectsCollidingInputAndBadOptions) {
+  const auto world = mixed_world();
+  const BSplineOptimizer optimizer(world);
+  EXPECT_THROW(optimizer.optimize({{1.0, 5.0}, {9.0, 5.0}}), std::invalid_argument);  // through the disk
+  EXPECT_THROW(optimizer.optimize({{1.0, 1.0}}), std::invalid_argument);
+  BSplineOptimizerOptions bad;
+  bad.quadrature_points = 1;
+  EXPECT_THROW(BSplineOptimizer(world, bad), std::invalid_argument);
+  bad = {};
+  bad.lambda = -1.0;
+  EXPECT_THROW(BSplineOptimizer(world, bad), std::invalid_argument);
+  EXPECT_THROW(BSplineOptimizer(nullptr), std::invalid_argument);
+}
+
+TEST(BSplineOptimizer, GivenHeadingsAreKept) {
+  const auto world = mixed_world();
+  const BSplineOptimizer optimizer(world);
+  const BSplineOptimizationResult r = optimizer.optimize({{1.0, 1.0}, {4.0, 2.0}, {8.0, 6.0}}, 0.0, M_PI / 2);
+  ASSERT_TRUE(r.spline.has_value());
+  EXPECT_NEAR(r.spline->heading(0.0), 0.0, 1e-9);
+  EXPECT_NEAR(r.spline->heading(r.spline->max_parameter()), M_PI / 2, 1e-9);
+}
+
+}  // namespace
+}  // namespace amrrt

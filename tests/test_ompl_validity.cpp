@@ -1,0 +1,204 @@
+#include "amrrt/path_planning/ompl_validity.hpp"
+
+#include <gtest/gtest.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <cmath>
+#include <random>
+
+namespace amrrt {
+namespace {
+namespace ob = ompl::base;
+
+// OMPL's seed must be set before any OMPL random generator exists.
+const bool kOmplSeeded = [] {
+  ompl::RNG::setSeed(20240611);
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  return true;
+}();
+
+Scene make_scene(const Footprint& robot) {
+  Scene scene;
+  scene.name = "wall with a gap";
+  scene.bounds = Bounds2{Vec2(0, 0), Vec2(20, 10)};
+  scene.robot = robot;
+  scene.start = Pose2{2, 5, 0};
+  scene.goal = Pose2{18, 5, 0};
+  // A wall at x = 10 with a 2.4 m gap at y in [6.8, 9.2], and a circle in front of it.
+  scene.obstacles = {{OrientedBox{Vec2(10, 3.4), 1.0, 6.8, 0.0}, "wall low"},
+                     {Circle{Vec2(5, 5), 1.0}, "post"},
+                     {Polygon{{{10.5, 9.2}, {9.5, 9.2}, {9.5, 10.5}, {10.5, 10.5}}}, "wall high"}};
+  return scene;
+}
+
+TEST(OmplValidity, StateSpaceFitsTheFootprint) {
+  const Scene disk = make_scene(Footprint::disk(0.4));
+  const ob::StateSpacePtr plane = make_state_space(disk);
+  EXPECT_EQ(plane->getType(), ob::STATE_SPACE_REAL_VECTOR);
+  EXPECT_EQ(plane->getDimension(), 2u);
+  const auto& b = plane->as<ob::RealVectorStateSpace>()->getBounds();
+  EXPECT_EQ(b.low, (std::vector<double>{0, 0}));
+  EXPECT_EQ(b.high, (std::vector<double>{20, 10}));
+
+  const Scene rect = make_scene(Footprint::rectangle(1.0, 0.6));
+  const ob::StateSpacePtr se2 = make_state_space(rect);
+  EXPECT_EQ(se2->getType(), ob::STATE_SPACE_SE2);
+  EXPECT_EQ(se2->as<ob::SE2StateSpace>()->getBounds().high, (std::vector<double>{20, 10}));
+}
+
+TEST(OmplValidity, PoseRoundTrip) {
+  const ob::StateSpacePtr se2 = make_state_space(make_scene(Footprint::rectangle(1.0, 0.6)));
+  ob::ScopedState<> s(se2);
+  from_pose(*se2, Pose2{3.5, 4.25, 0.75}, s.get());
+  const Pose2 p = to_pose(*se2, s.get());
+  EXPECT_DOUBLE_EQ(p.x, 3.5);
+  EXPECT_DOUBLE_EQ(p.y, 4.25);
+  EXPECT_DOUBLE_EQ(p.heading, 0.75);
+  from_pose(*se2, Pose2{0, 0, 3 * M_PI / 2}, s.get());  // stored wrapped, as SO(2) wants
+  EXPECT_NEAR(to_pose(*se2, s.get()).heading, -M_PI / 2, 1e-12);
+
+  const ob::StateSpacePtr plane = make_state_space(make_scene(Footprint::disk(0.4)));
+  ob::ScopedState<> r(plane);
+  from_pose(*plane, Pose2{1.5, 2.5, 1.0}, r.get());
+  const Pose2 q = to_pose(*plane, r.get());
+  EXPECT_EQ(q.x, 1.5);
+  EXPECT_EQ(q.y, 2.5);
+  EXPECT_EQ(q.heading, 0.0);
+
+  const auto r3 = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::ScopedState<> t(r3);
+  EXPECT_THROW(to_pose(*r3, t.get()), std::invalid_argument);
+}
+
+TEST(OmplValidity, ValidityCheckerAgreesWithWorld) {
+  for (const Footprint& robot : {Footprint::disk(0.4), Footprint::rectangle(1.0, 0.6, {0.2, 0.0})}) {
+    const Scene scene = make_scene(robot);
+    const auto world = std::make_shared<const CollisionWorld>(scene);
+    const auto si = make_space_information(scene, world);
+    const auto& checker = *si->getStateValidityChecker();
+    ob::State* s = si->allocState();
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> x(0, 20), y(0, 10), h(-M_PI, M_PI);
+    int valid = 0;
+    for (int i = 0; i < 2000; ++i) {
+      const Pose2 p{x(rng), y(rng), robot.is_disk() ? 0.0 : h(rng)};
+      from_pose(*si->getStateSpace(), p, s);
+      EXPECT_EQ(checker.isValid(s), world->is_valid(p));
+      EXPECT_EQ(checker.clearance(s), world->clearance(p));
+      valid += world->is_valid(p);
+    }
+    EXPECT_GT(valid, 500);
+    EXPECT_LT(valid, 1900);
+    si->freeState(s);
+  }
+}
+
+TEST(OmplValidity, MotionValidatorAgreesAndCounts) {
+  for (const Footprint& robot : {Footprint::disk(0.4), Footprint::rectangle(1.0, 0.6, {0.2, 0.0})}) {
+    const Scene scene = make_scene(robot);
+    const auto world = std::make_shared<const CollisionWorld>(scene);
+    const auto si = make_space_information(scene, world);
+    const auto& validator = *si->getMotionValidator();
+    ob::State* a = si->allocState();
+    ob::State* b = si->allocState();
+    std::mt19937_64 rng(4);
+    std::uniform_real_distribution<double> x(0, 20), y(0, 10), h(-M_PI, M_PI);
+    unsigned valid = 0, invalid = 0;
+    for (int i = 0; i < 1000; ++i) {
+      const Pose2 pa{x(rng), y(rng), robot.is_disk() ? 0.0 : h(rng)};
+      const Pose2 pb{x(rng), y(rng), robot.is_disk() ? 0.0 : h(rng)};
+      from_pose(*si->getStateSpace(), pa, a);
+      from_pose(*si->getStateSpace(), pb, b);
+      const bool expected = world->is_valid(pb) && world->is_motion_valid(pa, pb);
+      EXPECT_EQ(validator.checkMotion(a, b), expected);
+      (expected ? valid : invalid)++;
+    }
+    EXPECT_EQ(validator.getValidMotionCount(), valid);
+    EXPECT_EQ(validator.getInvalidMotionCount(), invalid);
+    EXPECT_GT(valid, 50u);
+    EXPECT_GT(invalid, 50u);
+    si->freeState(a);
+    si->freeState(b);
+  }
+}
+
+TEST(OmplValidity, LastValidStateStopsBeforeTheObstacle) {
+  // Disk of radius 0.4 moving along y = 5 from x = 1 to x = 9 meets the post (centre (5, 5),
+  // radius 1) when its centre reaches x = 3.6: fraction (3.6 - 1) / 8.
+  const Scene scene = make_scene(Footprint::disk(0.4));
+  const auto world = std::make_shared<const CollisionWorld>(scene);
+  const auto si = make_space_information(scene, world);
+  const auto& validator = *si->getMotionValidator();
+  ob::ScopedState<> a(si), b(si), last(si);
+  from_pose(*si->getStateSpace(), Pose2{1, 5, 0}, a.get());
+  from_pose(*si->getStateSpace(), Pose2{9, 5, 0}, b.get());
+  std::pair<ob::State*, double> last_valid{last.get(), -1.0};
+  EXPECT_FALSE(validator.checkMotion(a.get(), b.get(), last_valid));
+  const double contact = (3.6 - 1.0) / 8.0;
+  EXPECT_LE(last_valid.second, contact);
+  EXPECT_GE(last_valid.second, contact - 1e-3);
+  const Pose2 stop = to_pose(*si->getStateSpace(), last.get());
+  EXPECT_NEAR(stop.x, 1.0 + 8.0 * last_valid.second, 1e-12);
+  EXPECT_LT(stop.x, 3.6);
+  EXPECT_TRUE(world->is_valid(stop));
+  EXPECT_TRUE(world->is_motion_valid(Pose2{1, 5, 0}, stop));
+  EXPECT_EQ(validator.getInvalidMotionCount(), 1u);
+
+  // A valid motion leaves last_valid untouched and counts as valid.
+  from_pose(*si->getStateSpace(), Pose2{1, 8, 0}, b.get());
+  std::pair<ob::State*, double> untouched{nullptr, -1.0};
+  EXPECT_TRUE(validator.checkMotion(a.get(), b.get(), untouched));
+  EXPECT_EQ(untouched.second, -1.0);
+  EXPECT_EQ(validator.getValidMotionCount(), 1u);
+}
+
+TEST(OmplValidity, RRTConnectPathIsValidPerWorld) {
+  for (const Footprint& robot : {Footprint::disk(0.4), Footprint::rectangle(1.0, 0.6, {0.2, 0.0})}) {
+    const Scene scene = make_scene(robot);
+    const auto world = std::make_shared<const CollisionWorld>(scene);
+    const auto si = make_space_information(scene, world);
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    ob::ScopedState<> start(si), goal(si);
+    from_pose(*si->getStateSpace(), scene.start, start.get());
+    from_pose(*si->getStateSpace(), scene.goal, goal.get());
+    pdef->setStartAndGoalStates(start, goal);
+    ompl::geometric::RRTConnect planner(si);
+    planner.setProblemDefinition(pdef);
+    planner.setup();
+    const ob::PlannerStatus status = planner.solve(ob::timedPlannerTerminationCondition(5.0));
+    ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION);
+    const auto& path = *pdef->getSolutionPath()->as<ompl::geometric::PathGeometric>();
+    ASSERT_GE(path.getStateCount(), 2u);
+    bool through_gap = false;
+    for (size_t i = 0; i + 1 < path.getStateCount(); ++i) {
+      const Pose2 p = to_pose(*si->getStateSpace(), path.getState(i));
+      const Pose2 q = to_pose(*si->getStateSpace(), path.getState(i + 1));
+      EXPECT_TRUE(world->is_valid(p) && world->is_valid(q)) << i;
+      EXPECT_TRUE(world->is_motion_valid(p, q)) << "edge " << i;
+      if ((p.x - 10) * (q.x - 10) <= 0 && p.x != q.x) {  // crossing the wall's line: inside the gap
+        const double y = p.y + (10 - p.x) / (q.x - p.x) * (q.y - p.y);
+        EXPECT_GT(y, 6.8);
+        EXPECT_LT(y, 9.2);
+        through_gap = true;
+      }
+    }
+    EXPECT_TRUE(through_gap);
+  }
+}
+
+TEST(OmplValidity, RejectsMismatchedInputs) {
+  const Scene disk = make_scene(Footprint::disk(0.4));
+  const auto world = std::make_shared<const CollisionWorld>(disk);
+  EXPECT_THROW(make_space_information(disk, nullptr), std::invalid_argument);
+  EXPECT_THROW(make_space_information(make_scene(Footprint::rectangle(1, 1)), world), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace amrrt

@@ -1,0 +1,191 @@
+#include "amrrt/path_planning/potential_sampler.hpp"
+
+#include "planner_test_scenes.hpp"
+
+#include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <stdexcept>
+
+namespace amrrt {
+namespace {
+
+namespace ob = ompl::base;
+using Mode = PotentialParams::VoronoiMode;
+
+std::shared_ptr<PotentialInformedSampler> make_sampler(const test::Problem& p, const PotentialParams& params) {
+  const double min_clearance = p.world->robot().bounding_radius() + params.clearance_margin;
+  auto graph = std::make_shared<const VoronoiGraph>(voronoi_graph(*p.world, min_clearance));
+  p.pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(p.si));
+  return std::make_shared<PotentialInformedSampler>(p.pdef, 100, p.world, graph, params);
+}
+
+void expect_gradient_matches_finite_differences(Mode mode, double max_cost) {
+  const test::Problem p = test::make_problem(test::simple_scene());
+  PotentialParams params;
+  params.mode = mode;
+  params.k_goal = 0.7;
+  params.k_vor = 1.3;
+  auto sampler = make_sampler(p, params);
+  ob::ScopedState<> s(p.si);
+  sampler->sampleUniform(s.get(), ob::Cost(max_cost));  // builds the wrapped sampler (start, goal)
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> coord(0.5, 15.5);
+  const double h = 1e-6;
+  for (int i = 0; i < 200; ++i) {
+    const Vec2 x(coord(rng), coord(rng));
+    const Vec2 g = sampler->potential_gradient(x, max_cost);
+    const Vec2 fd((sampler->potential(x + Vec2(h, 0), max_cost) - sampler->potential(x - Vec2(h, 0), max_cost)) / (2 * h),
+                  (sampler->potential(x + Vec2(0, h), max_cost) - sampler->potential(x - Vec2(0, h), max_cost)) / (2 * h));
+    EXPECT_NEAR((g - fd).norm(), 0.0, 1e-4 * std::max(1.0, g.norm())) << "x = " << x.transpose();
+  }
+}
+
+TEST(PotentialInformedSampler, LiteralGradientMatchesFiniteDifferences) {
+  expect_gradient_matches_finite_differences(Mode::Literal, std::numeric_limits<double>::infinity());
+}
+
+TEST(PotentialInformedSampler, LocalGradientMatchesFiniteDifferences) {
+  // The nearest Voronoi point changes only on a measure-zero set, which 200 points miss.
+  expect_gradient_matches_finite_differences(Mode::Local, 25.0);
+}
+
+TEST(PotentialInformedSampler, LiteralPotentialClosedForm) {
+  const test::Problem p = test::make_problem(test::simple_scene());
+  PotentialParams params;
+  params.mode = Mode::Literal;
+  params.k_goal = 2.0;
+  params.k_vor = 0.5;
+  auto sampler = make_sampler(p, params);
+  ob::ScopedState<> s(p.si);
+  sampler->sampleUniform(s.get(), ob::Cost(std::numeric_limits<double>::infinity()));
+  const double min_clearance = p.world->robot().bounding_radius() + params.clearance_margin;
+  const std::vector<Vec2> points = voronoi_vertices(*p.world, min_clearance);
+  ASSERT_FALSE(points.empty());
+  const Vec2 x(3.0, 7.0), goal = p.scene.goal.position();
+  double expected = 0.5 * 2.0 * (x - goal).squaredNorm();
+  for (const Vec2& v : points) expected += 0.5 * 0.5 * (x - v).squaredNorm();
+  EXPECT_NEAR(sampler->potential(x, 1e9), expected, 1e-9 * expected);
+}
+
+TEST(PotentialInformedSampler, DescendedSamplesStayInsideTheEllipseAndFree) {
+  for (const Mode mode : {Mode::Literal, Mode::Local}) {
+    for (const Scene& scene : {test::simple_scene(), test::normal_scene(), test::hard_scene()}) {
+      const test::Problem p = test::make_problem(scene);
+      PotentialParams params;
+      params.mode = mode;
+      params.max_steps = 20;
+      params.step_length = 0.1;
+      auto sampler = make_sampler(p, params);
+      const double direct = (scene.start.position() - scene.goal.position()).norm();
+      const double max_cost = 1.15 * direct;
+      ob::ScopedState<> s(p.si);
+      int moved = 0;
+      for (int i = 0; i < 400; ++i) {
+        ASSERT_TRUE(sampler->sampleUniform(s.get(), ob::Cost(max_cost)));
+        const Vec2 before = to_pose(*p.si->getStateSpace(), s.get()).position();
+        const double u_before = sampler->potential(before, max_cost);
+        const int steps = sampler->descend(s.get(), 0.0, max_cost);
+        const Pose2 after = to_pose(*p.si->getStateSpace(), s.get());
+        EXPECT_LT(sampler->ellipse_cost(after.position()), max_cost);
+        EXPECT_TRUE(scene.bounds.contains(after.position()));
+        if (steps > 0) {
+          ++moved;
+          EXPECT_TRUE(p.world->is_valid(after, params.clearance_margin));
+          EXPECT_LT(sampler->potential(after.position(), max_cost), u_before);
+          EXPECT_LE((after.position() - before).norm(), steps * params.step_length + 1e-9);
+        } else {
+          EXPECT_EQ(after.position(), before);
+        }
+      }
+      EXPECT_GT(moved, 40) << scene.name;  // the descent does act
+    }
+  }
+}
+
+TEST(PotentialInformedSampler, UninformedSamplesCoverTheBounds) {
+  const test::Problem p = test::make_problem(test::simple_scene());
+  auto sampler = make_sampler(p, PotentialParams{});
+  ob::ScopedState<> s(p.si);
+  Vec2 lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (int i = 0; i < 2000; ++i) {
+    ASSERT_TRUE(sampler->sampleUniform(s.get(), ob::Cost(std::numeric_limits<double>::infinity())));
+    const Vec2 x = to_pose(*p.si->getStateSpace(), s.get()).position();
+    ASSERT_TRUE(p.scene.bounds.contains(x));
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  EXPECT_LT(lo.maxCoeff(), 0.5);
+  EXPECT_GT(hi.minCoeff(), 15.5);
+}
+
+TEST(PotentialInformedSampler, ForwardsTheInformedMeasure) {
+  const test::Problem p = test::make_problem(test::simple_scene());
+  auto sampler = make_sampler(p, PotentialParams{});
+  ob::ScopedState<> s(p.si);
+  sampler->sampleUniform(s.get(), ob::Cost(30.0));
+  ob::PathLengthDirectInfSampler reference(p.pdef, 100);
+  EXPECT_TRUE(sampler->hasInformedMeasure());
+  for (const double c : {19.0, 25.0, 40.0})
+    EXPECT_DOUBLE_EQ(sampler->getInformedMeasure(ob::Cost(c)), reference.getInformedMeasure(ob::Cost(c)));
+  ob::ScopedState<> x(p.si);
+  x[0] = 4.0;
+  x[1] = 9.0;
+  EXPECT_DOUBLE_EQ(sampler->heuristicSolnCost(x.get()).value(), reference.heuristicSolnCost(x.get()).value());
+}
+
+TEST(PotentialParams, RejectsOutOfRangeValues) {
+  PotentialParams p;
+  p.attraction_probability = 1.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = {};
+  p.step_length = 0.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = {};
+  p.max_steps = -1;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  EXPECT_NO_THROW(PotentialParams{}.validate());
+}
+
+void expect_valid_solution(const test::Problem& p) {
+  auto path = std::dynamic_pointer_cast<ompl::geometric::PathGeometric>(p.pdef->getSolutionPath());
+  ASSERT_TRUE(path);
+  const auto& space = *p.si->getStateSpace();
+  ASSERT_GE(path->getStateCount(), 2u);
+  for (std::size_t i = 0; i + 1 < path->getStateCount(); ++i)
+    EXPECT_TRUE(p.world->is_motion_valid(to_pose(space, path->getState(i)), to_pose(space, path->getState(i + 1))));
+  EXPECT_LT((to_pose(space, path->getStates().back()).position() - p.scene.goal.position()).norm(),
+            p.scene.goal_tolerance + 1e-9);
+}
+
+TEST(PotentialInformedObjective, DrivesOmplRRTstarInformedSampling) {
+  const test::Problem p = test::make_problem(test::simple_scene());
+  PotentialParams params;
+  params.attraction_probability = 0.5;
+  p.pdef->setOptimizationObjective(std::make_shared<PotentialInformedObjective>(p.si, p.world, params));
+  auto planner = std::make_shared<ompl::geometric::RRTstar>(p.si);
+  planner->setInformedSampling(true);
+  planner->setProblemDefinition(p.pdef);
+  planner->setup();
+  EXPECT_EQ(planner->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_valid_solution(p);
+}
+
+TEST(PotentialInformedObjective, DrivesOmplBITstar) {
+  const test::Problem p = test::make_problem(test::simple_scene());
+  p.pdef->setOptimizationObjective(std::make_shared<PotentialInformedObjective>(p.si, p.world));
+  auto planner = std::make_shared<ompl::geometric::BITstar>(p.si);
+  planner->setProblemDefinition(p.pdef);
+  planner->setup();
+  EXPECT_EQ(planner->solve(ob::IterationTerminationCondition(2000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_valid_solution(p);
+}
+
+}  // namespace
+}  // namespace amrrt

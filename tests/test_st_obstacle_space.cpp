@@ -1,0 +1,189 @@
+#include "amrrt/speed_planning/st_obstacle_space.hpp"
+
+#include "amrrt/speed_planning/speed_scenarios.hpp"
+#include "speed_test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace amrrt {
+namespace {
+
+StSpaceConfig config_for(double s_end, double danger = 0.5) {
+  StSpaceConfig c;
+  c.s_end = s_end;
+  c.danger_distance = danger;
+  return c;
+}
+
+TEST(StObstacleSpace, StaticDiskOnAStraightRoadClosedForm) {
+  // Disk robot r = 0.5 and disk obstacle r = 1 at x = 10 on the road: distance < 0.5 exactly
+  // for |s - 10| < 2. The occupied set contains that and exceeds it by at most s_step.
+  const ReferenceLine road({Vec2(0, 0), Vec2(30, 0)});
+  const StObstacleSpace space(road, Footprint::disk(0.5), {{Circle{Vec2(10, 0), 1.0}, "c"}}, {}, config_for(25.0));
+  for (double t : {0.0, 1.3, 5.0}) {
+    for (double s = 0.0; s <= 25.0; s += 0.01) {
+      const bool truly_occupied = std::abs(s - 10.0) < 2.0;
+      if (truly_occupied) {
+        EXPECT_FALSE(space.is_free(s, t)) << s;
+      }
+      if (std::abs(s - 10.0) > 2.0 + 0.05 + 1e-3 + 1e-9) {
+        EXPECT_TRUE(space.is_free(s, t)) << s;
+      }
+    }
+    EXPECT_NEAR(space.s_gap(5.0, t), 3.0, 0.05 + 1e-3 + 1e-9);
+    EXPECT_EQ(space.s_gap(10.0, t), 0.0);
+    EXPECT_NEAR(space.s_gap(20.0, t), 8.0, 0.05 + 1e-3 + 1e-9);
+  }
+  EXPECT_NEAR(space.distance(5.0, 0.0), 3.5, 1e-6);
+  EXPECT_EQ(space.distance(10.0, 0.0), 0.0);
+  // Outside the domain nothing is free.
+  EXPECT_FALSE(space.is_free(-0.1, 1.0));
+  EXPECT_FALSE(space.is_free(25.1, 1.0));
+  EXPECT_FALSE(space.is_free(5.0, 5.1));
+  EXPECT_TRUE(space.is_free(5.0, 5.02));  // within half a slice of the last one
+}
+
+TEST(StObstacleSpace, ConstantSpeedLeadVehicleClosedForm) {
+  // A 4 x 2 box starting with its centre at x = 8, driving at 2 m/s along the road, a disk
+  // robot r = 0.5: occupied for |s - (8 + 2 t)| < 2 + 0.5 + d. Conservatism: the nearest
+  // sample is up to half a slice and half an s-step away, and its threshold is inflated by
+  // the obstacle's displacement over half a slice (0.05 m) and half an s-step: 2 x 0.075 m.
+  const ReferenceLine road({Vec2(0, 0), Vec2(40, 0)});
+  DynamicObstacle lead;
+  lead.footprint = Footprint::rectangle(4.0, 2.0);
+  lead.trajectory.start = {8.0, 0.0, 0.0};
+  lead.trajectory.velocity = Vec2(2.0, 0.0);
+  const double d = 0.5;
+  const StObstacleSpace space(road, Footprint::disk(0.5), {}, {lead}, config_for(30.0, d));
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> us(0.0, 30.0), ut(0.0, 5.0);
+  for (int i = 0; i < 20000; ++i) {
+    const double s = us(rng), t = ut(rng);
+    const double gap = std::abs(s - (8.0 + 2.0 * t)) - 2.5;
+    if (gap < d) {
+      EXPECT_FALSE(space.is_free(s, t)) << s << " " << t;
+    }
+    if (gap >= d + 2.0 * (0.05 + 0.025) + 1e-3 + 1e-9) {
+      EXPECT_TRUE(space.is_free(s, t)) << s << " " << t;
+    }
+  }
+}
+
+// The brief's cross-check: random (s, t) on random scenarios, against direct distance queries
+// (FCL through distance()) and against exact 2-D geometry.
+TEST(StObstacleSpace, AgreesWithDirectQueriesOnRandomScenarios) {
+  std::mt19937_64 rng(11);
+  int occupied_seen = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const SpeedScenario sc = random_speed_scenario(seed);
+    const SpeedLimits limits;
+    const StObstacleSpace space = make_st_obstacle_space(sc, limits);
+    const double d = space.config().danger_distance;
+    std::uniform_real_distribution<double> us(0.0, space.s_end()), ut(0.0, space.t_end());
+    // Any point of the footprint moves at most this far within half a slice / half an s-step.
+    double obstacle_speed = 0.0;
+    for (const auto& o : sc.dynamic_obstacles) {
+      const double r = o.footprint.bounding_radius();
+      for (double t = 0.0; t < 6.0; t += 0.01) {
+        const Pose2 a = o.trajectory.pose_at(t), b = o.trajectory.pose_at(t + 0.01);
+        obstacle_speed = std::max(obstacle_speed, ((b.position() - a.position()).norm() +
+                                                   r * std::abs(wrap_angle(b.heading - a.heading))) / 0.01);
+      }
+    }
+    const double slack = 1e-3 + obstacle_speed * 0.5 * space.config().time_step +
+                         0.5 * space.config().s_step * (1.0 + sc.robot.bounding_radius() * sc.path.max_abs_curvature()) + 1e-6;
+    for (int i = 0; i < 400; ++i) {
+      const double s = us(rng), t = ut(rng);
+      const double fcl = space.distance(s, t);
+      const double exact = speed_test::exact_distance(sc, s, t);
+      ASSERT_NEAR(std::min(fcl, 1e3), std::min(exact, 1e3), 1e-4) << "seed " << seed << " s=" << s << " t=" << t;
+      if (space.is_free(s, t)) {
+        EXPECT_GE(exact, d) << "reported free within d_danger: seed " << seed << " s=" << s << " t=" << t;
+      } else {
+        ++occupied_seen;
+        // Not more conservative than the documented inflation (two slack terms: the nearest
+        // sample can be half a step away in both s and t).
+        EXPECT_LT(exact, d + 2.0 * slack) << "seed " << seed << " s=" << s << " t=" << t;
+      }
+    }
+  }
+  EXPECT_GT(occupied_seen, 100);  // the campaign did exercise occupied points
+}
+
+TEST(StObstacleSpace, MotionChecksMatchDenseSampling) {
+  std::mt19937_64 rng(5);
+  int blocked = 0;
+  for (std::uint64_t seed = 100; seed < 120; ++seed) {
+    const SpeedScenario sc = random_speed_scenario(seed);
+    const StObstacleSpace space = make_st_obstacle_space(sc, SpeedLimits{});
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int i = 0; i < 100; ++i) {
+      const double t0 = 4.0 * u(rng), duration = 1.0 * u(rng), v0 = 4.0 * u(rng);
+      const double a = std::max(-v0 / std::max(duration, 1e-9), -1.0 + 2.0 * u(rng));
+      const double s0 = 12.0 * u(rng);
+      const bool free = space.is_constant_acceleration_free(t0, s0, v0, a, duration);
+      bool sampled_free = true;
+      for (int k = 0; k <= 200; ++k) {
+        const double t = t0 + duration * k / 200.0;
+        sampled_free = sampled_free && space.is_free(s0 + v0 * (t - t0) + 0.5 * a * (t - t0) * (t - t0), t);
+      }
+      if (free) {
+        EXPECT_TRUE(sampled_free) << "seed " << seed << " i " << i;
+      }
+      if (!sampled_free) ++blocked;
+      // Straight s-t segments.
+      const double s1 = s0 + 4.0 * u(rng), t1 = t0 + duration;
+      const bool seg_free = space.is_segment_free(s0, t0, s1, t1);
+      bool seg_sampled = true;
+      for (int k = 0; k <= 200; ++k) seg_sampled = seg_sampled && space.is_free(s0 + (s1 - s0) * k / 200.0, t0 + duration * k / 200.0);
+      if (seg_free) {
+        EXPECT_TRUE(seg_sampled);
+      }
+    }
+  }
+  EXPECT_GT(blocked, 50);
+}
+
+TEST(StObstacleSpace, PolygonAndRectangleRobotOnACurve) {
+  // Non-convex static polygon (an L) next to a curved road, rectangular robot with offset.
+  const ReferenceLine road = ReferenceLine::from_curve(
+      [](double u) { return Vec2(10.0 * std::sin(u), 10.0 * (1.0 - std::cos(u))); }, 0.0, 1.5, 301);
+  const Polygon ell{{Vec2(6, 0), Vec2(9, 0), Vec2(9, 1), Vec2(7, 1), Vec2(7, 3), Vec2(6, 3)}};
+  SpeedScenario sc{"poly", road, Footprint::rectangle(1.2, 0.7, Vec2(0.3, 0.0)), {{ell, "L"}}, {}, {}};
+  const StObstacleSpace space(road, sc.robot, sc.obstacles, {}, config_for(15.0, 0.3));
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> us(0.0, 15.0);
+  int occupied = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const double s = us(rng);
+    const double exact = speed_test::exact_distance(sc, s, 1.0);
+    EXPECT_NEAR(std::min(space.distance(s, 1.0), 1e3), std::min(exact, 1e3), 1e-4);
+    if (space.is_free(s, 1.0)) {
+      EXPECT_GE(exact, 0.3);
+    } else {
+      ++occupied;
+    }
+  }
+  EXPECT_GT(occupied, 0);
+}
+
+TEST(StObstacleSpace, BadConfigThrows) {
+  const ReferenceLine road({Vec2(0, 0), Vec2(30, 0)});
+  StSpaceConfig c = config_for(20.0);
+  c.time_step = 0.0;
+  EXPECT_THROW(StObstacleSpace(road, Footprint::disk(0.5), {}, {}, c), std::invalid_argument);
+  c = config_for(20.0);
+  c.s_end = -1.0;
+  EXPECT_THROW(StObstacleSpace(road, Footprint::disk(0.5), {}, {}, c), std::invalid_argument);
+  c = config_for(20.0);
+  c.danger_distance = -0.1;
+  EXPECT_THROW(StObstacleSpace(road, Footprint::disk(0.5), {}, {}, c), std::invalid_argument);
+  EXPECT_THROW(StObstacleSpace(road, Footprint::disk(0.0), {}, {}, config_for(20.0)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace amrrt

@@ -42,6 +42,8 @@ options:
                       process CPU time)
   --svg FILE          write the scene, the search tree, the path and the reference optimum
   --json FILE         write the result as JSON
+  --param NAME=VALUE  set a planner parameter by its OMPL name (repeatable), e.g.
+                      --param range=0.5 --param attraction_probability=0
   --verbose           let OMPL print its informational messages
   --help              print this help
 
@@ -94,6 +96,12 @@ std::optional<Options> parse_arguments(int argc, char** argv) {
       options.svg_file = value();
     } else if (arg == "--json") {
       options.json_file = value();
+    } else if (arg == "--param") {
+      const std::string assignment = value();
+      const auto eq = assignment.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw ArgumentError("--param: expected NAME=VALUE, got '" + assignment + "'");
+      options.request.params.emplace_back(assignment.substr(0, eq), assignment.substr(eq + 1));
     } else if (arg == "--verbose") {
       options.verbose = true;
     } else if (!arg.empty() && arg[0] == '-') {

@@ -179,6 +179,17 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
   ob::PlannerStatus status = ob::PlannerStatus::UNKNOWN;
   try {
     planner = make_planner(si, world);
+    for (const auto& [name, value] : request.params) {
+      if (!planner->params().hasParam(name)) {
+        std::vector<std::string> names;
+        planner->params().getParamNames(names);
+        std::string list;
+        for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+        throw ArgumentError("--param: " + request.planner + " has no parameter '" + name + "'; it has: " + list);
+      }
+      if (!planner->params().setParam(name, value))
+        throw ArgumentError("--param: " + request.planner + " rejected " + name + "=" + value);
+    }
     planner->setProblemDefinition(pdef);
     const auto setup_start = std::chrono::steady_clock::now();
     planner->setup();
@@ -205,6 +216,8 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
     r.time_s = seconds_since(solve_start_wall);
     r.cpu_time_s = process_cpu_seconds() - solve_start_cpu;
     r.status = status.asString();
+  } catch (const ArgumentError&) {
+    throw;  // a bad --param is the caller's mistake, not a planner failure
   } catch (const std::exception& e) {
     r.status = "error";
     r.error = e.what();

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "amrrt/scene/collision_world.hpp"
@@ -49,6 +50,9 @@ struct RunRequest {
   /// wall clock: on a loaded machine that is the time the planner actually ran.
   bool cpu_clock = false;
   bool collect_tree = false;  ///< fill RunResult::tree with the graph's edges
+  /// Planner parameters (OMPL ParamSet names such as "range" or "attraction_probability") set
+  /// after the planner's defaults, before setup().
+  std::vector<std::pair<std::string, std::string>> params;
 };
 
 /// Plans `request.planner` on the scene (setup() is timed apart from solve()). Exactly one of
@@ -58,7 +62,8 @@ struct RunRequest {
 /// Never throws for planner failures: an exception inside setup() or solve() gives status
 /// "error" with the message in RunResult::error and solved = exact = false.
 /// RunResult::reference_length is left NaN for the caller to fill.
-/// @throws ArgumentError for an unknown planner, seed 0, or not exactly one limit.
+/// @throws ArgumentError for an unknown planner, seed 0, not exactly one limit, or a parameter
+///         the planner does not declare or rejects (the message lists its parameters).
 RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionWorld>& world,
                       const RunRequest& request);
 

@@ -19,6 +19,7 @@ add_library(amrrt
   speed_planning/st_rrt.cpp
   speed_planning/dp_speed.cpp
   speed_planning/speed_scenarios.cpp
+  pipeline/motion_planner.cpp pipeline/motion_planner_config.cpp
 )
 add_library(amrrt::amrrt ALIAS amrrt)
 target_include_directories(amrrt PUBLIC

@@ -1,5 +1,6 @@
 // Properties of the five benchmark scenes in scenes/: sizes, robots, valid start and goal,
 // blocked straight lines, and each scene's defining feature (trap, clutter, narrow passages).
+#include "amrrt/path_planning/reference_shortest_path.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene_io.hpp"
 
@@ -111,6 +112,24 @@ TEST_P(BenchmarkScene, HasSpecifiedSizeRobotAndValidStartAndGoal) {
   EXPECT_GE(world.clearance(scene.goal), scene.robot.radius);
   // Every benchmark must be harder than a straight line.
   EXPECT_FALSE(world.is_motion_valid(scene.start, scene.goal));
+}
+
+TEST_P(BenchmarkScene, HasCertifiedReferenceShortestPath) {
+  const Scene scene = load(GetParam());
+  const CollisionWorld world(scene);
+  const ReferencePath ref = reference_shortest_path(scene, world);
+  ASSERT_TRUE(ref.found);
+  EXPECT_TRUE(ref.within_tolerance);
+  EXPECT_LE(ref.length, ref.lower_bound * (1.0 + 1e-3));
+  // The detour must be real: longer than the straight line the obstacles block.
+  EXPECT_GT(ref.length, (scene.goal.position() - scene.start.position()).norm() * 1.001);
+  ASSERT_GE(ref.waypoints.size(), 3u);
+  EXPECT_EQ(ref.waypoints.front(), scene.start.position());
+  EXPECT_EQ(ref.waypoints.back(), scene.goal.position());
+  for (size_t i = 0; i + 1 < ref.waypoints.size(); ++i)
+    EXPECT_TRUE(world.is_motion_valid({ref.waypoints[i].x(), ref.waypoints[i].y(), 0.0},
+                                      {ref.waypoints[i + 1].x(), ref.waypoints[i + 1].y(), 0.0}))
+        << "segment " << i;
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, BenchmarkScene, testing::Values("bug", "simple", "normal", "obstacle", "hard"),

@@ -1,5 +1,6 @@
-// Loads a scene through the installed amrrt package and checks its start and goal.
-#include <amrrt/scene/collision_world.hpp>
+// The smallest use of the installed amrrt package: plan a scene with the whole pipeline
+// (AM-RRT*, B-spline optimization, s-t speed planning) and print the timed trajectory.
+#include <amrrt/pipeline/motion_planner.hpp>
 #include <amrrt/scene/scene_io.hpp>
 
 #include <cstdio>
@@ -12,10 +13,16 @@ int main(int argc, char** argv) {
   }
   try {
     const amrrt::Scene scene = amrrt::load_scene(argv[1]);
-    const amrrt::CollisionWorld world(scene);
-    std::printf("%s: %zu obstacles, start clearance %.3f m, goal clearance %.3f m\n", scene.name.c_str(),
-                scene.obstacles.size(), world.clearance(scene.start), world.clearance(scene.goal));
-    return world.is_valid(scene.start) && world.is_valid(scene.goal) ? 0 : 1;
+    amrrt::MotionPlanner planner(amrrt::load_motion_planner_config(argv[1]));
+    const amrrt::MotionPlan plan = planner.plan(scene);
+    std::printf("%s: %s, path %.3f m, %zu trajectory points, %.1f ms\n", scene.name.c_str(),
+                amrrt::to_string(plan.status).c_str(), plan.optimized_path_length, plan.trajectory.size(),
+                plan.total_time.wall_ms);
+    std::printf("%8s %8s %8s %9s %9s %7s %7s\n", "t[s]", "x[m]", "y[m]", "head[rad]", "kappa[1/m]", "v[m/s]",
+                "a[m/s2]");
+    for (const amrrt::TrajectoryPoint& p : plan.trajectory)
+      std::printf("%8.2f %8.3f %8.3f %9.3f %9.3f %7.3f %7.3f\n", p.t, p.x, p.y, p.heading, p.curvature, p.v, p.a);
+    return plan.status == amrrt::MotionPlanStatus::Ok ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;

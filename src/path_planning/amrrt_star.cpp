@@ -144,7 +144,9 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
 
   // Ordering key of a distance: its square in R^2 (no square root), the distance in SE(2).
   double key(Motion* query, const Entry& e) const {
-    return planar_ ? (query->position - e.position).squaredNorm() : distFun_(query, e.motion);
+    // From the tree node to the query: the direction of the edge a parent would get (matters
+    // for asymmetric distances such as Dubins path length).
+    return planar_ ? (query->position - e.position).squaredNorm() : distFun_(e.motion, query);
   }
   double key_of_length(double length) const { return planar_ ? length * length : length; }
   int column(double x) const { return std::clamp(static_cast<int>((x - bounds_.min.x()) / cell_), 0, nx_ - 1); }
@@ -280,6 +282,10 @@ void AMRRTstar::setup() {
   k_rrt_ = rewire_factor_ * boost::math::constants::e<double>() * (1.0 + 1.0 / d);
   const double unit_ball = std::pow(M_PI, d / 2.0) / std::tgamma(d / 2.0 + 1.0);
   r_rrt_ = rewire_factor_ * 2.0 * std::pow((1.0 + 1.0 / d) * si_->getSpaceMeasure() / unit_ball, 1.0 / d);
+  // Built here, not on the first solve(), so that every random generator of a run exists when
+  // setup() returns (MotionPlanner seeds them through OMPL's seed sequence under a lock).
+  if (!sampler_ && pdef_ && pdef_->getStartStateCount() > 0 && pdef_->getGoal())
+    sampler_ = std::make_shared<PotentialInformedSampler>(pdef_, 100, world_, attraction_, potential_);
 }
 
 void AMRRTstar::free_tree() {
@@ -401,6 +407,7 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
   }
   const ob::OptimizationObjectivePtr objective = pdef_->getOptimizationObjective();
   const ob::StateSpace& space = *si_->getStateSpace();
+  const bool symmetric = space.hasSymmetricDistance();
 
   while (const ob::State* start = pis_.nextStart()) {
     Motion* m = new_motion();
@@ -467,6 +474,7 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     }
     motion->parent = parent->motion;
     motion->cost = parent->cost;
+    if (edge_committed_) edge_committed_(parent->motion->state, motion->state);
     motion->cost_to_go = objective->costToGo(motion->state, goal).value();
     parent->motion->children.push_back(motion);
     nn_->add(motion);
@@ -479,18 +487,23 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     }
     if (goal_distance < approximate_distance_) approximate_motion_ = motion, approximate_distance_ = goal_distance;
 
-    // Rewire: neighbours that get cheaper through the new node (motions are symmetric).
+    // Rewire: neighbours that get cheaper through the new node. With a symmetric distance the
+    // choose-parent distances and checks (neighbour -> new) serve for new -> neighbour too;
+    // otherwise (Dubins) both are recomputed in the rewiring direction.
     for (Neighbour& nb : neighbours_) {
       if (nb.motion == motion->parent) continue;
-      const double through_new = motion->cost + nb.distance;
+      const double distance = symmetric ? nb.distance : si_->distance(motion->state, nb.motion->state);
+      const double through_new = motion->cost + distance;
       if (!(through_new < nb.motion->cost)) continue;
-      if (nb.check == Neighbour::Check::Invalid) continue;
-      if (nb.check == Neighbour::Check::Unknown && !si_->checkMotion(motion->state, nb.motion->state)) continue;
+      if (symmetric && nb.check == Neighbour::Check::Invalid) continue;
+      if ((!symmetric || nb.check == Neighbour::Check::Unknown) && !si_->checkMotion(motion->state, nb.motion->state))
+        continue;
       Motion* child = nb.motion;
       auto& siblings = child->parent->children;
       siblings.erase(std::find(siblings.begin(), siblings.end(), child));
       child->parent = motion;
       motion->children.push_back(child);
+      if (edge_committed_) edge_committed_(motion->state, child->state);
       const double delta = through_new - child->cost;
       child->cost = through_new;
       propagate_cost(child, delta);

@@ -48,6 +48,9 @@ PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPt
     vor_centroid_ /= static_cast<double>(points.size());
     for (const Vec2& p : points) vor_spread_ += (p - vor_centroid_).squaredNorm();
   }
+  // When the problem is complete, build the wrapped sampler (and its random generators) now
+  // rather than on the first sample, so that all generators exist once this constructor returns.
+  ensure_wrapped();
 }
 
 PotentialInformedSampler::~PotentialInformedSampler() = default;

@@ -33,21 +33,84 @@ Pose2 pose_of(const ob::State* state) {
   return {s->getX(), s->getY(), s->getYaw()};
 }
 
-// The Dubins word OMPL found, as constant-curvature pieces starting at `from`.
-ArcPath arc_path_of(const ob::DubinsStateSpace::DubinsPath& dubins, const Pose2& from, double radius) {
-  ArcPath path;
-  Pose2 at = from;
-  for (int i = 0; i < 3; ++i) {
-    const double length = dubins.length_[i] * radius;
-    if (!(length > 0.0)) continue;
-    double curvature = 0.0;
-    if (dubins.type_[i] == ob::DubinsStateSpace::DUBINS_LEFT) curvature = 1.0 / radius;
-    if (dubins.type_[i] == ob::DubinsStateSpace::DUBINS_RIGHT) curvature = -1.0 / radius;
-    ArcSegment piece{at, curvature, length};
-    at = piece.end();
-    path.push_back(piece);
+double mod_two_pi(double angle) {
+  const double r = std::fmod(angle, 2.0 * M_PI);
+  return r < 0.0 ? r + 2.0 * M_PI : r;
+}
+
+// The shortest forward Dubins path (Dubins 1957; the six words LSL, RSR, LSR, RSL, RLR, LRL in
+// the normalized form of Shkel & Lumelsky 2001, radius 1). Written here instead of calling
+// OMPL's DubinsStateSpace::dubins because Debian's libompl keeps its internal asserts, and one
+// of them (a consistency check in dubinsLSR/RSL) aborts the process on rare, valid inputs.
+// Every candidate is verified by integrating it to its end pose, so a numerically degenerate
+// word can never be returned.
+ArcPath shortest_dubins(const Pose2& from, const Pose2& to, double radius) {
+  const double dx = (to.x - from.x) / radius, dy = (to.y - from.y) / radius;
+  const double d = std::hypot(dx, dy);
+  const double theta = d > 0.0 ? std::atan2(dy, dx) : 0.0;
+  const double alpha = mod_two_pi(from.heading - theta), beta = mod_two_pi(to.heading - theta);
+  const double sa = std::sin(alpha), sb = std::sin(beta), ca = std::cos(alpha), cb = std::cos(beta);
+  const double cab = std::cos(alpha - beta);
+  struct Word {
+    int turn[3];  // +1 left, 0 straight, -1 right
+    double t, p, q;
+  };
+  std::vector<Word> words;
+  double sq = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb);  // LSL
+  if (sq >= 0.0) {
+    const double tmp = std::atan2(cb - ca, d + sa - sb);
+    words.push_back({{1, 0, 1}, mod_two_pi(tmp - alpha), std::sqrt(sq), mod_two_pi(beta - tmp)});
   }
-  return path;
+  sq = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa);  // RSR
+  if (sq >= 0.0) {
+    const double tmp = std::atan2(ca - cb, d - sa + sb);
+    words.push_back({{-1, 0, -1}, mod_two_pi(alpha - tmp), std::sqrt(sq), mod_two_pi(tmp - beta)});
+  }
+  sq = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb);  // LSR
+  if (sq >= 0.0) {
+    const double p = std::sqrt(sq);
+    const double tmp = std::atan2(-ca - cb, d + sa + sb) - std::atan2(-2.0, p);
+    words.push_back({{1, 0, -1}, mod_two_pi(tmp - alpha), p, mod_two_pi(tmp - beta)});
+  }
+  sq = -2.0 + d * d + 2.0 * cab - 2.0 * d * (sa + sb);  // RSL
+  if (sq >= 0.0) {
+    const double p = std::sqrt(sq);
+    const double tmp = std::atan2(ca + cb, d - sa - sb) - std::atan2(2.0, p);
+    words.push_back({{-1, 0, 1}, mod_two_pi(alpha - tmp), p, mod_two_pi(beta - tmp)});
+  }
+  double c = (6.0 - d * d + 2.0 * cab + 2.0 * d * (sa - sb)) / 8.0;  // RLR
+  if (std::abs(c) <= 1.0) {
+    const double p = mod_two_pi(2.0 * M_PI - std::acos(c));
+    const double t = mod_two_pi(alpha - std::atan2(ca - cb, d - sa + sb) + p / 2.0);
+    words.push_back({{-1, 1, -1}, t, p, mod_two_pi(alpha - beta - t + p)});
+  }
+  c = (6.0 - d * d + 2.0 * cab + 2.0 * d * (sb - sa)) / 8.0;  // LRL
+  if (std::abs(c) <= 1.0) {
+    const double p = mod_two_pi(2.0 * M_PI - std::acos(c));
+    const double t = mod_two_pi(-alpha - std::atan2(ca - cb, d + sa - sb) + p / 2.0);
+    words.push_back({{1, -1, 1}, t, p, mod_two_pi(beta - alpha - t + p)});
+  }
+  ArcPath best;
+  double best_length = std::numeric_limits<double>::infinity();
+  for (const Word& w : words) {
+    const double length = (w.t + w.p + w.q) * radius;
+    if (!(length < best_length)) continue;
+    ArcPath path;
+    Pose2 at = from;
+    const double pieces[3] = {w.t, w.p, w.q};
+    for (int i = 0; i < 3; ++i) {
+      if (!(pieces[i] > 0.0)) continue;
+      ArcSegment piece{at, w.turn[i] / radius, pieces[i] * radius};
+      at = piece.end();
+      path.push_back(piece);
+    }
+    const double tolerance = 1e-6 * std::max(1.0, radius);
+    if ((at.position() - to.position()).norm() > tolerance || std::abs(wrap_angle(at.heading - to.heading)) > 1e-6)
+      continue;
+    best = std::move(path);
+    best_length = length;
+  }
+  return best;
 }
 
 // Arc length of `path` at which the first invalid chord starts, or a negative number when the
@@ -66,19 +129,23 @@ ArcPath arc_path_of(const ob::DubinsStateSpace::DubinsPath& dubins, const Pose2&
 // obstacles and walls proves the arc free. (R theta^2 / 8 is also at least the sagitta
 // R (1 - cos(theta / 2)), and there is no separate heading-interpolation error term because the
 // headings agree exactly at equal u.)
-double first_invalid_arc_length(const CollisionWorld& world, const ArcPath& path, double max_chord_margin) {
+//
+// `clearance` (metres, >= 0) is added to every margin: the footprint must then also keep that
+// distance from everything along the arcs.
+double first_invalid_arc_length(const CollisionWorld& world, const ArcPath& path, double max_chord_margin,
+                                double clearance = 0.0) {
   double travelled = 0.0;
   for (const ArcSegment& piece : path) {
     const double abs_curvature = std::abs(piece.curvature);
     if (abs_curvature < kStraightCurvature) {
-      if (!world.is_motion_valid(piece.start, piece.end(), 0.0)) return travelled;
+      if (!world.is_motion_valid(piece.start, piece.end(), clearance)) return travelled;
     } else {
       const double radius = 1.0 / abs_curvature;
       const double turn = abs_curvature * piece.length;
       const double chord_turn_limit = std::min(kMaxChordTurn, std::sqrt(8.0 * max_chord_margin / radius));
       const int chords = std::max(1, static_cast<int>(std::ceil(turn / chord_turn_limit)));
       const double chord_turn = turn / chords;
-      const double margin = radius * chord_turn * chord_turn / 8.0;
+      const double margin = radius * chord_turn * chord_turn / 8.0 + clearance;
       Pose2 a = piece.start;
       for (int i = 1; i <= chords; ++i) {
         const Pose2 b = piece.pose_at(piece.length * i / chords);
@@ -171,15 +238,34 @@ Vec2 dynamic_steady_state(const DynamicBicycleParams& p, double vx, double steer
 
 double dynamic_steady_state_curvature(const DynamicBicycleParams& p, double vx, double steering) {
   const Vec2 s = dynamic_steady_state(p, vx, steering);
-  return s.y() / std::hypot(vx, s.x());
+  return s.y() / std::hypot(vx, s.x() - p.cg_to_rear * s.y());
+}
+
+Pose2 rear_axle_pose(const DynamicBicycleParams& p, const DynamicState& s) {
+  return {s.x - p.cg_to_rear * std::cos(s.yaw), s.y - p.cg_to_rear * std::sin(s.yaw), s.yaw};
+}
+
+double rear_axle_course(const DynamicBicycleParams& p, double vx, const DynamicState& s) {
+  return wrap_angle(s.yaw + std::atan2(s.vy - p.cg_to_rear * s.yaw_rate, vx));
+}
+
+DynamicState dynamic_state_at_rear_axle(const DynamicBicycleParams& p, double vx, const Pose2& course,
+                                        double lateral_speed, double yaw_rate) {
+  DynamicState d;
+  d.vy = lateral_speed;
+  d.yaw_rate = yaw_rate;
+  d.yaw = wrap_angle(course.heading - std::atan2(lateral_speed - p.cg_to_rear * yaw_rate, vx));
+  d.x = course.x + p.cg_to_rear * std::cos(d.yaw);
+  d.y = course.y + p.cg_to_rear * std::sin(d.yaw);
+  return d;
 }
 
 double dynamic_steady_state_steering(const DynamicBicycleParams& p, double vx, double curvature) {
   const double target = std::abs(curvature);
-  double lo = 0.0, hi = M_PI / 2.0 - 1e-9;
+  double lo = 0.0, hi = p.max_steering;
   if (dynamic_steady_state_curvature(p, vx, hi) < target)
     throw std::invalid_argument("dynamic_steady_state_steering: curvature " + std::to_string(curvature) +
-                                " 1/m is beyond the model's steady-state reach");
+                                " 1/m needs more than the steering limit");
   while (hi - lo > 1e-12) {
     const double mid = 0.5 * (lo + hi);
     (dynamic_steady_state_curvature(p, vx, mid) < target ? lo : hi) = mid;
@@ -203,18 +289,8 @@ Pose2 ArcSegment::pose_at(double s) const {
 }
 
 ArcPath dubins_arc_path(const Pose2& from, const Pose2& to, double radius) {
-  if (!(radius > 0.0)) throw std::invalid_argument("dubins_arc_path: radius must be > 0");
-  ob::DubinsStateSpace space(radius);
-  ob::State* a = space.allocState();
-  ob::State* b = space.allocState();
-  a->as<ob::SE2StateSpace::StateType>()->setXY(from.x, from.y);
-  a->as<ob::SE2StateSpace::StateType>()->setYaw(from.heading);
-  b->as<ob::SE2StateSpace::StateType>()->setXY(to.x, to.y);
-  b->as<ob::SE2StateSpace::StateType>()->setYaw(to.heading);
-  ArcPath path = arc_path_of(space.dubins(a, b), from, radius);
-  space.freeState(a);
-  space.freeState(b);
-  return path;
+  if (!(radius > 0.0) || !std::isfinite(radius)) throw std::invalid_argument("dubins_arc_path: radius must be > 0");
+  return shortest_dubins(from, to, radius);
 }
 
 double arc_path_length(const ArcPath& path) {
@@ -265,39 +341,44 @@ bool check_pose_polyline(const CollisionWorld& world, const std::vector<Pose2>& 
   return first_invalid_pose(world, poses, max_chord_margin) < 0;
 }
 
-std::vector<Pose2> TrackedDrive::poses() const {
-  std::vector<Pose2> out;
-  out.reserve(track.size());
-  for (const DynamicState& s : track) out.push_back(s.pose());
-  return out;
-}
-
 TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
                             const DynamicState& start) {
   const DynamicBicycleParams& p = options.dynamic;
   const double vx = options.speed, dt = options.simulation_step;
   TrackedDrive drive;
   drive.track.push_back(start);
+  drive.poses.push_back(rear_axle_pose(p, start));
   const double length = arc_path_length(reference);
   if (reference.empty() || length <= 0.0) return drive;
   // Feed-forward steering per piece: the model's steady-state steering for its curvature.
-  std::vector<double> feed_forward;
-  for (const ArcSegment& piece : reference) feed_forward.push_back(dynamic_steady_state_steering(p, vx, piece.curvature));
+  const double reachable = dynamic_steady_state_curvature(p, vx, p.max_steering);
+  // Feed-forward steering per piece, and the tracked point's course minus yaw in that steady turn.
+  std::vector<double> feed_forward, steady_slip;
+  for (const ArcSegment& piece : reference) {
+    if (std::abs(piece.curvature) > reachable) {
+      drive.steering_exceeded = true;  // even the steady turn would need more than delta_max
+      return drive;
+    }
+    feed_forward.push_back(dynamic_steady_state_steering(p, vx, piece.curvature));
+    const Vec2 steady = dynamic_steady_state(p, vx, feed_forward.back());
+    steady_slip.push_back(std::atan2(steady.x() - p.cg_to_rear * steady.y(), vx));
+  }
 
   // Generous step budget: the CG moves at least vx per second along its heading.
   const auto max_steps = static_cast<std::size_t>(std::ceil(3.0 * length / (vx * dt))) + 100;
-  double s = 0.0;  // arc length of the CG's projection on the reference
+  double s = 0.0;  // arc length of the tracked point's projection on the reference
   DynamicState state = start;
   for (std::size_t step = 0;; ++step) {
-    // Project the CG on the reference (Gauss-Newton on the tangent, from the last projection).
+    // Project the tracked point on the reference (Gauss-Newton on the tangent, from the last projection).
+    const Vec2 point = drive.poses.back().position();
     Pose2 ref{};
     for (int it = 0; it < 3; ++it) {
       ref = arc_path_pose_at(reference, s);
       const Vec2 tangent(std::cos(ref.heading), std::sin(ref.heading));
-      s = std::clamp(s + tangent.dot(Vec2(state.x, state.y) - ref.position()), 0.0, length);
+      s = std::clamp(s + tangent.dot(point - ref.position()), 0.0, length);
     }
     ref = arc_path_pose_at(reference, s);
-    const Vec2 error = Vec2(state.x, state.y) - ref.position();
+    const Vec2 error = point - ref.position();
     drive.max_tracking_error = std::max(drive.max_tracking_error, error.norm());
     if (drive.max_tracking_error > options.max_tracking_error) {
       drive.error_exceeded = true;
@@ -309,20 +390,26 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
     }
     const Vec2 normal(-std::sin(ref.heading), std::cos(ref.heading));
     const double lateral_error = normal.dot(error);
-    const double heading_error = wrap_angle(state.yaw + std::atan2(state.vy, vx) - ref.heading);
     std::size_t piece = 0;
     for (double rest = s; piece + 1 < reference.size() && rest >= reference[piece].length; ++piece)
       rest -= reference[piece].length;
-    const double steering =
+    // Heading error from the yaw plus the piece's steady slip, not from the course itself: the
+    // course moves with the slip angle while the turn builds up, the yaw is smooth.
+    const double heading_error = wrap_angle(state.yaw + steady_slip[piece] - ref.heading);
+    const double demand =
         feed_forward[piece] - options.lateral_gain * lateral_error - options.heading_gain * heading_error;
-    drive.max_abs_steering = std::max(drive.max_abs_steering, std::abs(steering));
-    if (std::abs(steering) > p.max_steering) {
-      drive.steering_exceeded = true;
-      break;
-    }
+    drive.max_abs_steering = std::max(drive.max_abs_steering, std::abs(demand));
+    // The actuator saturates at delta_max; the tracking-error bound decides whether that was acceptable.
+    const double steering = std::clamp(demand, -p.max_steering, p.max_steering);
     drive.steering.push_back(steering);
+    const double course_before = rear_axle_course(p, vx, state);
     state = dynamic_step(p, state, vx, steering, dt);
     drive.track.push_back(state);
+    drive.poses.push_back(rear_axle_pose(p, state));
+    // Curvature of the tracked point's path over the step: course change over distance.
+    const double moved = (drive.poses.back().position() - drive.poses[drive.poses.size() - 2].position()).norm();
+    const double turned = std::abs(wrap_angle(rear_axle_course(p, vx, state) - course_before));
+    drive.max_curvature = std::max(drive.max_curvature, moved > 0.0 ? turned / moved : 0.0);
   }
   return drive;
 }
@@ -331,6 +418,18 @@ VehicleStateSpace::VehicleStateSpace(double turning_radius) : ob::DubinsStateSpa
   if (!(turning_radius > 0.0) || !std::isfinite(turning_radius))
     throw std::invalid_argument("VehicleStateSpace: turning radius must be > 0");
   setName("Vehicle" + getName());
+}
+
+double VehicleStateSpace::distance(const ob::State* state1, const ob::State* state2) const {
+  return arc_path_length(shortest_dubins(pose_of(state1), pose_of(state2), rho_));
+}
+
+void VehicleStateSpace::interpolate(const ob::State* from, const ob::State* to, double t, ob::State* state) const {
+  const ArcPath path = shortest_dubins(pose_of(from), pose_of(to), rho_);
+  const Pose2 p = arc_path_pose_at(path, std::clamp(t, 0.0, 1.0) * arc_path_length(path));
+  auto* out = state->as<ob::SE2StateSpace::StateType>();
+  out->setXY(p.x, p.y);
+  out->setYaw(p.heading);
 }
 
 ob::State* VehicleStateSpace::allocState() const {
@@ -356,13 +455,8 @@ void VehicleStateSpace::copyState(ob::State* destination, const ob::State* sourc
 
 DynamicState to_dynamic_state(const VehiclePlanningOptions& options, const ob::State* state) {
   const auto* s = static_cast<const VehicleStateSpace::StateType*>(state);
-  DynamicState d;
-  d.x = s->getX();
-  d.y = s->getY();
-  d.vy = s->lateral_speed;
-  d.yaw_rate = s->yaw_rate;
-  d.yaw = wrap_angle(s->getYaw() - std::atan2(d.vy, options.speed));
-  return d;
+  return dynamic_state_at_rear_axle(options.dynamic, options.speed, Pose2{s->getX(), s->getY(), s->getYaw()},
+                                    s->lateral_speed, s->yaw_rate);
 }
 
 VehicleMotionValidator::VehicleMotionValidator(const ob::SpaceInformationPtr& si,
@@ -377,14 +471,12 @@ VehicleMotionValidator::VehicleMotionValidator(const ob::SpaceInformationPtr& si
 }
 
 TrackedDrive VehicleMotionValidator::drive(const ob::State* s1, const ob::State* s2) const {
-  const auto* space = static_cast<const VehicleStateSpace*>(si_->getStateSpace().get());
-  const ArcPath reference = arc_path_of(space->dubins(s1, s2), pose_of(s1), radius_);
+  const ArcPath reference = shortest_dubins(pose_of(s1), pose_of(s2), radius_);
   return track_arc_path(options_, reference, to_dynamic_state(options_, s1));
 }
 
 bool VehicleMotionValidator::check(const ob::State* s1, const ob::State* s2, double* valid_fraction) const {
-  const auto* space = static_cast<const VehicleStateSpace*>(si_->getStateSpace().get());
-  const ArcPath reference = arc_path_of(space->dubins(s1, s2), pose_of(s1), radius_);
+  const ArcPath reference = shortest_dubins(pose_of(s1), pose_of(s2), radius_);
   const double length = arc_path_length(reference);
   if (options_.model == VehicleModelKind::Kinematic) {
     const double invalid_at = first_invalid_arc_length(*world_, reference, options_.max_chord_margin);
@@ -392,14 +484,27 @@ bool VehicleMotionValidator::check(const ob::State* s1, const ob::State* s2, dou
     if (valid_fraction) *valid_fraction = length > 0.0 ? invalid_at / length : 0.0;
     return false;
   }
-  const TrackedDrive tracked = track_arc_path(options_, reference, to_dynamic_state(options_, s1));
-  long invalid_at = tracked.feasible() ? first_invalid_pose(*world_, tracked.poses(), options_.max_chord_margin)
+  // Dynamic: (1) the reference must keep max_tracking_error from everything, so that any drive
+  // that stays within the bound of it (the end-to-end re-simulation of drive_path included) is
+  // collision-free for a disk robot; (2) this edge's own drive from the carried (v_y, omega) must
+  // stay within half the bound (the other half is left to the errors a continuous drive brings
+  // into the edge); (3) that drive's track is checked itself (covers the heading of rectangles).
+  const double reference_invalid_at =
+      first_invalid_arc_length(*world_, reference, options_.max_chord_margin, options_.max_tracking_error);
+  if (reference_invalid_at >= 0.0) {
+    if (valid_fraction) *valid_fraction = length > 0.0 ? reference_invalid_at / length : 0.0;
+    return false;
+  }
+  VehiclePlanningOptions edge_options = options_;
+  edge_options.max_tracking_error = 0.5 * options_.max_tracking_error;
+  const TrackedDrive tracked = track_arc_path(edge_options, reference, to_dynamic_state(options_, s1));
+  long invalid_at = tracked.feasible() ? first_invalid_pose(*world_, tracked.poses, options_.max_chord_margin)
                                        : static_cast<long>(tracked.track.size()) - 1;
   if (invalid_at < 0) return true;
   if (valid_fraction) {
     // Fraction of the way along the reference where the track stopped being acceptable.
-    const DynamicState& at = tracked.track[static_cast<std::size_t>(invalid_at)];
-    const double travelled = (Vec2(at.x, at.y) - Vec2(tracked.track.front().x, tracked.track.front().y)).norm();
+    const Vec2 at = tracked.poses[static_cast<std::size_t>(invalid_at)].position();
+    const double travelled = (at - tracked.poses.front().position()).norm();
     *valid_fraction = length > 0.0 ? std::min(1.0, travelled / length) : 0.0;
   }
   return false;
@@ -448,6 +553,16 @@ ob::SpaceInformationPtr make_vehicle_space_information(const Scene& scene, std::
   return si;
 }
 
+std::shared_ptr<AMRRTstar> make_vehicle_amrrt_star(const ob::SpaceInformationPtr& si,
+                                                   std::shared_ptr<const CollisionWorld> world) {
+  auto validator = std::dynamic_pointer_cast<const VehicleMotionValidator>(si->getMotionValidator());
+  if (!validator) throw std::invalid_argument("make_vehicle_amrrt_star: the motion validator must be a VehicleMotionValidator");
+  auto planner = std::make_shared<AMRRTstar>(si, std::move(world));
+  planner->set_edge_committed_callback(
+      [validator](const ob::State* parent, ob::State* child) { validator->commit_edge(parent, child); });
+  return planner;
+}
+
 DrivenPath drive_path(const CollisionWorld& world, const VehiclePlanningOptions& options,
                       const std::vector<Pose2>& states) {
   options.validate();
@@ -466,9 +581,9 @@ DrivenPath drive_path(const CollisionWorld& world, const VehiclePlanningOptions&
     out.collision_free = check_arc_path(world, out.reference, options.max_chord_margin);
   } else {
     DynamicState start;
-    if (!states.empty()) start = {states.front().x, states.front().y, states.front().heading, 0.0, 0.0};
+    if (!states.empty()) start = dynamic_state_at_rear_axle(options.dynamic, options.speed, states.front(), 0.0, 0.0);
     const TrackedDrive tracked = track_arc_path(options, out.reference, start);
-    out.poses = tracked.poses();
+    out.poses = tracked.poses;
     out.max_abs_steering = tracked.max_abs_steering;
     out.max_tracking_error = tracked.max_tracking_error;
     out.feasible = tracked.feasible();

@@ -174,6 +174,47 @@ class SceneChecker {
   std::function<int(const std::string&)> line_of_;
 };
 
+// ---- the `vehicle:` block ---------------------------------------------------------------------
+
+// A steering limit: radians in (0, pi/2).
+double steering_limit(const YamlReader& r, const YNode& n) {
+  const double value = r.number(n);
+  if (!(value > 0.0 && value < M_PI / 2.0))
+    r.fail(n, "must be in (0, pi/2) radians (1.5708), got " + n.node.Scalar() + " (degrees are not accepted)");
+  return value;
+}
+
+VehicleConfig parse_vehicle_block(const YamlReader& r, const YNode& n) {
+  r.require_mapping(n);  // the keys allowed depend on the model
+  VehicleConfig v;
+  const std::string model = r.choice(r.required(n, "model"), {"kinematic", "dynamic"});
+  std::string preset = "scale_car";
+  if (auto p = r.optional(n, "preset")) preset = r.choice(*p, {"scale_car", "passenger_car"});
+  v.dynamic = preset == "scale_car" ? DynamicBicycleParams::scale_car() : DynamicBicycleParams::passenger_car();
+  // A kinematic car takes the preset's wheelbase and steering limit unless given.
+  v.kinematic.wheelbase = v.dynamic.wheelbase();
+  v.kinematic.max_steering = v.dynamic.max_steering;
+  if (model == "kinematic") {
+    v.model = VehicleConfig::Model::Kinematic;
+    r.require_map(n, {"model", "preset", "wheelbase", "max_steering", "speed"});
+    if (auto w = r.optional(n, "wheelbase")) v.kinematic.wheelbase = r.positive(*w);
+    if (auto d = r.optional(n, "max_steering")) v.kinematic.max_steering = steering_limit(r, *d);
+  } else {
+    v.model = VehicleConfig::Model::Dynamic;
+    r.require_map(n, {"model", "preset", "max_steering", "speed", "mass", "yaw_inertia", "cg_to_front", "cg_to_rear",
+                      "front_cornering_stiffness", "rear_cornering_stiffness"});
+    DynamicBicycleParams& p = v.dynamic;
+    for (const auto& [key, field] : {std::pair{"mass", &p.mass}, std::pair{"yaw_inertia", &p.yaw_inertia},
+                                     std::pair{"cg_to_front", &p.cg_to_front}, std::pair{"cg_to_rear", &p.cg_to_rear},
+                                     std::pair{"front_cornering_stiffness", &p.front_cornering_stiffness},
+                                     std::pair{"rear_cornering_stiffness", &p.rear_cornering_stiffness}})
+      if (auto value = r.optional(n, key)) *field = r.positive(*value);
+    if (auto d = r.optional(n, "max_steering")) p.max_steering = steering_limit(r, *d);
+  }
+  if (auto speed = r.optional(n, "speed")) v.speed = r.positive(*speed);
+  return v;
+}
+
 // ---- the YAML document -> Scene -------------------------------------------------------------
 
 // What a `map:` block asks for; loaded after the rest of the document has been read.
@@ -197,7 +238,9 @@ class SceneParser {
     if (root.node.IsNull())
       r_.fail("", 1, "the scene is empty (expected a mapping with robot, start, goal, ...)");
     r_.require_map(root,
-                   {"name", "bounds", "robot", "start", "goal", "obstacles", "map", "dynamic_obstacles"});
+                   {"name", "bounds", "robot", "start", "goal", "obstacles", "map", "dynamic_obstacles", "planner",
+                    "vehicle"});
+    if (auto vehicle = r_.optional(root, "vehicle")) parse_vehicle_block(r_, *vehicle);
     Scene scene;
     scene.source = source_name;
     const auto name = r_.optional(root, "name");
@@ -408,6 +451,20 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source_name, 
 Scene load_scene(const std::string& path) {
   return parse_scene(detail::read_file_or_throw(path), path,
                      std::filesystem::path(path).parent_path().string());
+}
+
+std::optional<VehicleConfig> parse_vehicle(const std::string& yaml_text, const std::string& source_name) {
+  const YamlReader reader(source_name);
+  const YNode root = reader.parse(yaml_text);
+  if (!root.node.IsMap()) return std::nullopt;  // parse_scene reports what is wrong with such a file
+  reader.require_mapping(root);
+  const auto vehicle = reader.optional(root, "vehicle");
+  if (!vehicle) return std::nullopt;
+  return parse_vehicle_block(reader, *vehicle);
+}
+
+std::optional<VehicleConfig> load_vehicle(const std::string& path) {
+  return parse_vehicle(detail::read_file_or_throw(path), path);
 }
 
 void validate_scene(const Scene& scene) {

@@ -21,7 +21,9 @@
 ///
 /// Needs a path-length objective (a PotentialInformedObjective is installed if the problem has
 /// none) and a GoalSampleableRegion goal. Works on the R^2 and SE(2) spaces of
-/// make_state_space(). Deterministic for a given ompl::RNG::setSeed and an iteration-count
+/// make_state_space() and on SE(2) spaces with an asymmetric distance such as Dubins
+/// (vehicle_planning.hpp): neighbours are the nearest by distance from the tree node, and
+/// rewiring recomputes distance and motion check in its own direction. Deterministic for a given ompl::RNG::setSeed and an iteration-count
 /// termination condition. Units: metres (costs are path lengths).
 /// This header includes OMPL: include it only where OMPL is used.
 
@@ -34,6 +36,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -79,6 +82,14 @@ class AMRRTstar : public ompl::base::Planner {
   /// Parameters of the potential-informed sampler (validated). See PotentialParams.
   void set_potential_params(const PotentialParams& params);
   const PotentialParams& potential_params() const { return potential_; }
+
+  /// Called as `callback(parent, child)` whenever `child` gets `parent` as its tree parent
+  /// (insertion and rewiring), so that state carried along edges (for example the dynamic
+  /// vehicle's lateral speed and yaw rate, vehicle_planning.hpp) can be updated. The child's
+  /// descendants are not revisited. Empty (the default): no call.
+  void set_edge_committed_callback(std::function<void(const ompl::base::State*, ompl::base::State*)> callback) {
+    edge_committed_ = std::move(callback);
+  }
 
   /// Iterations run so far (all solve() calls since clear()).
   std::uint64_t iterations() const { return iterations_.load(); }
@@ -129,6 +140,8 @@ class AMRRTstar : public ompl::base::Planner {
   std::vector<Motion*> neighbour_motions_;
   std::vector<Neighbour> neighbours_;
   std::vector<Motion*> stack_;
+
+  std::function<void(const ompl::base::State*, ompl::base::State*)> edge_committed_;
 
   std::atomic<std::uint64_t> iterations_{0};
   std::atomic<double> best_cost_;

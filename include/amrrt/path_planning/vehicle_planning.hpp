@@ -18,21 +18,42 @@
 /// CollisionWorld exactly-conservatively: its arcs are split into chords of turn theta, and
 /// each chord is checked with margin R theta^2 / 8 (proof at check_arc_path in the source).
 ///
-/// Dynamic model (5-DOF, Eq. 5-6): the tree state adds the body-frame lateral speed v_y and
-/// the yaw rate omega to (x, y, heading), where (x, y) is the centre of gravity and heading
-/// the direction of its velocity (yaw + side-slip), which is what the Dubins edge prescribes.
+/// Dynamic model (5-DOF, Eq. 5-6): the tree state adds the body-frame lateral speed v_y (of the
+/// centre of gravity) and the yaw rate omega to (x, y, heading), where (x, y) is the rear axle,
+/// as for the kinematic model, and heading the direction of its velocity (yaw + rear slip
+/// angle), which is what the Dubins edge prescribes; the CG of Eq. 5 sits L_r ahead of it. Why the
+/// rear axle and not the CG: the CG's velocity turns by its side-slip angle beta (about
+/// L_r kappa, 0.2 rad in the tightest turns of the 1:10 car) within a few centimetres whenever
+/// the steering changes, so its track has a curvature spike at every curvature change of the
+/// reference, beyond tan(delta_max)/L; the rear axle's velocity deviates from the body axis only
+/// by the rear tyre's slip angle (a few hundredths of a radian).
 /// An edge is the dynamic bicycle's response at constant v_x while a tracking controller
 /// follows the Dubins edge (feed-forward: the steady-state steering of the model for the
-/// reference curvature; feedback on the lateral and heading errors), starting from the parent
-/// node's (v_y, omega). It is rejected when the commanded steering would exceed delta_max,
-/// when the tracking error exceeds `max_tracking_error`, or when the simulated track (the
-/// polyline of the RK4 samples) touches an obstacle. The planning radius is that of the
-/// model's steady-state turn at `planning_steering_fraction` x delta_max, which leaves the
-/// rest of the steering range to the feedback.
+/// reference curvature; feedback on the lateral error and on the heading error of the yaw plus
+/// that steady turn's rear slip angle), starting from the parent
+/// node's (v_y, omega); the steering command saturates at +-delta_max. It is rejected when a
+/// piece's steady turn would need more than delta_max, when the reference does not keep
+/// `max_tracking_error` from every obstacle and wall, when this edge's drive strays more than
+/// half of `max_tracking_error` from the reference, or when the simulated track (the polyline of
+/// the RK4 samples) touches an obstacle. The planning radius is that of the model's steady-state
+/// turn at `planning_steering_fraction` x delta_max, which leaves the rest of the steering range
+/// to the feedback.
+///
+/// What is approximate: each edge is driven from its parent node's exact pose with the carried
+/// (v_y, omega), and under rewiring a node's descendants keep the states their edges were checked
+/// from. drive_path therefore re-simulates the final path end to end from the start and checks
+/// the bound and collisions again; the half-bound per edge and the clearance of the reference
+/// make that re-simulation pass in most runs (the benchmark counts those that do not).
+///
+/// The driven track's curvature is reported, not limited: the model's steering has no rate
+/// limit, so at every curvature step of the Dubins reference (arc to line, left to right) the
+/// rear axle swings briefly and its track curves more than its steady turns
+/// (docs/vehicle-planning.md gives the measured figures).
 ///
 /// Units: metres, seconds, radians. World frame of geometry.hpp.
 /// This header includes OMPL: include it only where OMPL is used.
 
+#include "amrrt/path_planning/amrrt_star.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/vehicle/vehicle_model.hpp"
 
@@ -60,9 +81,9 @@ struct VehiclePlanningOptions {
   /// Dynamic: fraction of delta_max whose steady-state turn sets the planning radius, (0, 1].
   double planning_steering_fraction = 0.85;
   double simulation_step = 0.01;      ///< Dynamic: RK4 step, seconds, > 0
-  double lateral_gain = 2.0;          ///< Dynamic: steering per metre of lateral error, rad/m, >= 0
+  double lateral_gain = 5.0;          ///< Dynamic: steering per metre of lateral error, rad/m, >= 0
   double heading_gain = 1.0;          ///< Dynamic: steering per radian of heading error, >= 0
-  /// Dynamic: largest distance between the simulated CG and the reference, metres (> 0).
+  /// Dynamic: largest distance between the simulated rear axle and the reference, metres (> 0).
   double max_tracking_error = 0.03;
 
   /// The steering limit of the chosen model, radians.
@@ -73,14 +94,18 @@ struct VehiclePlanningOptions {
   void validate() const;
 };
 
-/// Steady-state path curvature (1/m) of the dynamic bicycle at longitudinal speed vx (m/s, > 0)
-/// under constant steering (rad): the equilibrium (v_y, omega) of Eq. 6 (linear in them for a
-/// fixed steering angle), kappa = omega / sqrt(vx^2 + v_y^2). Odd and increasing in steering.
+/// Steady-state path curvature (1/m) of the rear axle of the dynamic bicycle at longitudinal
+/// speed vx (m/s, > 0) under constant steering (rad): with the equilibrium (v_y, omega) of Eq. 6
+/// (linear in them for a fixed steering angle), kappa = omega / |rear axle velocity| =
+/// omega / sqrt(vx^2 + (v_y - L_r omega)^2). Odd in steering.
 double dynamic_steady_state_curvature(const DynamicBicycleParams& p, double vx, double steering);
 /// The equilibrium (v_y, omega) of Eq. 6 under constant steering, as {v_y, omega}.
 Vec2 dynamic_steady_state(const DynamicBicycleParams& p, double vx, double steering);
 /// The steering (rad) whose steady-state curvature is `curvature` (1/m), by bisection on
-/// [-pi/2, pi/2] to 1e-12 rad. @throws std::invalid_argument if no angle in that range reaches it.
+/// [-max_steering, max_steering] to 1e-12 rad (the curvature increases with the steering there
+/// as long as max_steering stays below the peak where cos(delta) takes over, about 0.9 rad for
+/// the presets; the curvature falls to 0 at pi/2). @throws std::invalid_argument if no angle
+/// in that range reaches it.
 double dynamic_steady_state_steering(const DynamicBicycleParams& p, double vx, double curvature);
 
 /// The Dubins turning radius the planner uses, metres: L / tan(delta_max) for the kinematic
@@ -101,8 +126,9 @@ struct ArcSegment {
 /// the previous ended).
 using ArcPath = std::vector<ArcSegment>;
 
-/// The shortest forward Dubins path from `from` to `to` with turning radius `radius` (> 0),
-/// computed by OMPL's DubinsStateSpace. Zero-length pieces are dropped.
+/// The shortest forward Dubins path from `from` to `to` with turning radius `radius` (> 0): the
+/// best of the six Dubins words, each verified to end at `to` (1e-6). Zero-length pieces are
+/// dropped. @throws std::invalid_argument for a radius that is not positive and finite.
 ArcPath dubins_arc_path(const Pose2& from, const Pose2& to, double radius);
 /// Total length, metres.
 double arc_path_length(const ArcPath& path);
@@ -125,28 +151,41 @@ bool check_arc_path(const CollisionWorld& world, const ArcPath& path, double max
 /// interpolation, position plus bounding radius x heading) stays below max_chord_margin.
 bool check_pose_polyline(const CollisionWorld& world, const std::vector<Pose2>& poses, double max_chord_margin);
 
+/// Rear-axle pose (position, heading = yaw) of a dynamic state.
+Pose2 rear_axle_pose(const DynamicBicycleParams& p, const DynamicState& s);
+/// Direction of the rear axle's velocity, radians: yaw + atan2(v_y - L_r omega, vx).
+double rear_axle_course(const DynamicBicycleParams& p, double vx, const DynamicState& s);
+/// The dynamic state whose rear axle is at axle_course's position with velocity direction
+/// axle_course.heading, given v_y and omega.
+DynamicState dynamic_state_at_rear_axle(const DynamicBicycleParams& p, double vx, const Pose2& axle_course,
+                                        double lateral_speed, double yaw_rate);
+
 /// The dynamic bicycle driven along a reference by the tracking controller of the file comment.
 struct TrackedDrive {
   std::vector<DynamicState> track;  ///< RK4 samples, first = the start state
+  std::vector<Pose2> poses;         ///< rear-axle poses of `track` (heading = yaw): what is collision-checked
   std::vector<double> steering;     ///< commanded steering before each step, radians
-  double max_abs_steering = 0.0;    ///< radians
-  double max_tracking_error = 0.0;  ///< metres, largest |CG - nearest reference point|
-  bool steering_exceeded = false;   ///< a command would have exceeded delta_max
+  double max_abs_steering = 0.0;    ///< radians, largest demand before saturation at delta_max
+  double max_tracking_error = 0.0;  ///< metres, largest |rear axle - nearest reference point|
+  bool steering_exceeded = false;   ///< a piece's steady turn would need more than delta_max
   bool error_exceeded = false;      ///< max_tracking_error above the options' bound
+  /// 1/m, largest curvature of the rear axle's path over one step (course change / distance);
+  /// reported, not limited (see the file comment).
+  double max_curvature = 0.0;
   bool feasible() const { return !steering_exceeded && !error_exceeded; }
-  /// The CG poses of the track (heading = yaw), for collision checks and pictures.
-  std::vector<Pose2> poses() const;
 };
 
 /// Drives the dynamic bicycle (options.dynamic at options.speed) along `reference` from `start`
-/// until the CG's projection reaches the reference's end, with steps of options.simulation_step.
+/// until the rear axle's projection reaches the reference's end, with steps of options.simulation_step.
 /// The last sample is the first one whose projection reaches the end.
 TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference, const DynamicState& start);
 
-/// The tree state of the dynamic model: SE(2) (CG position, velocity heading) plus v_y and omega.
+/// The tree state of the dynamic model: SE(2) (rear-axle position and velocity direction) plus v_y and omega.
 /// A DubinsStateSpace whose states carry the two extra numbers; distance and interpolation are
-/// the Dubins ones (the extra numbers do not enter them, interpolate leaves them as they were
-/// in the output state, copyState copies them).
+/// the Dubins ones, through dubins_arc_path rather than OMPL's DubinsStateSpace::dubins (whose
+/// internal asserts, compiled into Debian's libompl, abort on rare valid inputs). The extra
+/// numbers do not enter them; interpolate leaves them as they were in the output state;
+/// copyState copies them.
 class VehicleStateSpace : public ompl::base::DubinsStateSpace {
  public:
   class StateType : public ompl::base::SE2StateSpace::StateType {
@@ -157,12 +196,18 @@ class VehicleStateSpace : public ompl::base::DubinsStateSpace {
   /// @param turning_radius metres, > 0.
   explicit VehicleStateSpace(double turning_radius);
   double turning_radius() const { return rho_; }
+  /// Length of the shortest forward Dubins path, metres.
+  double distance(const ompl::base::State* state1, const ompl::base::State* state2) const override;
+  /// The pose at fraction t of that path (SE(2) part only).
+  void interpolate(const ompl::base::State* from, const ompl::base::State* to, double t,
+                   ompl::base::State* state) const override;
+  using ompl::base::DubinsStateSpace::interpolate;
   ompl::base::State* allocState() const override;
   void freeState(ompl::base::State* state) const override;
   void copyState(ompl::base::State* destination, const ompl::base::State* source) const override;
 };
 
-/// The dynamic state of a tree state: yaw = heading - atan2(v_y, v_x).
+/// The dynamic state of a tree state (dynamic_state_at_rear_axle).
 DynamicState to_dynamic_state(const VehiclePlanningOptions& options, const ompl::base::State* state);
 
 /// Motion validator for VehicleStateSpace edges (see the file comment). checkMotion also counts
@@ -200,12 +245,20 @@ ompl::base::SpaceInformationPtr make_vehicle_space_information(const Scene& scen
                                                                std::shared_ptr<const CollisionWorld> world,
                                                                const VehiclePlanningOptions& options);
 
+/// AM-RRT* on a space of make_vehicle_space_information, with its edge-committed callback set to
+/// VehicleMotionValidator::commit_edge, so that each node carries the (v_y, omega) its current
+/// parent edge ends in. Under rewiring the descendants of a rewired node keep their states
+/// (their edges were checked from the old ones): drive_path re-simulates the final path.
+/// @throws std::invalid_argument if si's motion validator is not a VehicleMotionValidator.
+std::shared_ptr<AMRRTstar> make_vehicle_amrrt_star(const ompl::base::SpaceInformationPtr& si,
+                                                   std::shared_ptr<const CollisionWorld> world);
+
 /// A planned path as the vehicle drives it, end to end (the tree's per-edge (v_y, omega) are
 /// re-simulated continuously from the start at rest laterally, so nothing approximate remains).
 struct DrivenPath {
   ArcPath reference;              ///< the Dubins edges concatenated
-  std::vector<Pose2> poses;       ///< the driven reference point: kinematic: the reference sampled
-                                  ///< every speed x simulation_step; dynamic: the RK4 track (yaw)
+  std::vector<Pose2> poses;       ///< the driven rear axle: kinematic: the reference sampled every
+                                  ///< speed x simulation_step; dynamic: the RK4 track (heading = yaw)
   std::vector<Vec2> positions;    ///< positions of `poses`
   double max_abs_steering = 0.0;  ///< radians, largest command (kinematic: atan(L |kappa|))
   double max_tracking_error = 0.0;  ///< metres (0 for the kinematic model)

@@ -14,6 +14,9 @@
 #include <string>
 
 #include "amrrt/scene/scene.hpp"
+#include "amrrt/vehicle/vehicle_model.hpp"
+
+#include <optional>
 
 namespace amrrt {
 
@@ -31,6 +34,14 @@ Scene load_scene(const std::string& path);
 ///        resolved ("" means the current directory).
 /// @throws InputError when the document is invalid.
 Scene parse_scene(const std::string& yaml_text, const std::string& source_name, const std::string& base_dir);
+
+/// The scene file's optional `vehicle:` block (docs/scene-format.md); std::nullopt when absent.
+/// load_scene and parse_scene check the block too, so a scene with a malformed one never loads.
+/// @throws InputError naming the field (for example `vehicle.max_steering`) and its line, for an
+///         unreadable or invalid file or block.
+std::optional<VehicleConfig> load_vehicle(const std::string& path);
+/// As load_vehicle, for YAML held in memory (`source_name` is used in messages).
+std::optional<VehicleConfig> parse_vehicle(const std::string& yaml_text, const std::string& source_name);
 
 /// Applies the semantic checks of the loader to a scene built in code: finite values, positive
 /// sizes, simple polygons, bounds min < max, goal tolerance >= 0, start and goal footprints inside

@@ -54,6 +54,16 @@ struct DynamicBicycleParams {
   static DynamicBicycleParams passenger_car();
 };
 
+/// A scene's vehicle: which model, its parameters and the constant (longitudinal) speed, as read
+/// from the `vehicle:` block of a scene file (scene_io.hpp, docs/scene-format.md).
+struct VehicleConfig {
+  enum class Model { Kinematic, Dynamic };
+  Model model = Model::Kinematic;
+  KinematicBicycleParams kinematic;  ///< used when model is Kinematic
+  DynamicBicycleParams dynamic = DynamicBicycleParams::scale_car();  ///< used when model is Dynamic
+  double speed = 1.0;                ///< m/s, > 0
+};
+
 /// State of the kinematic bicycle: rear-axle pose.
 using KinematicState = Pose2;
 

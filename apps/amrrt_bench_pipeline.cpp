@@ -1,0 +1,78 @@
+// amrrt_bench_pipeline: Google Benchmark of the whole pipeline (MotionPlanner on the normal
+// scene: world, AM-RRT*, B-spline, chained s-t RRT horizons) and of the drive's replanning
+// cycle (speed replanning along the next 25 m with the predicted lead car; the drive's own
+// per-cycle timing, path replans included, is printed by amrrt_drive).
+// Manual time = wall time of one plan; the CPU column is the benchmark thread's CPU time.
+#include "drive_simulation.hpp"
+
+#include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/scene/scene_io.hpp"
+
+#include <benchmark/benchmark.h>
+#include <ompl/util/Console.h>
+
+#include <chrono>
+#include <string>
+
+namespace {
+
+using namespace amrrt;
+
+void BM_PipelineNormalScene(benchmark::State& state) {
+  const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/normal.yaml");
+  std::uint32_t seed = 1;
+  for (auto _ : state) {
+    MotionPlannerConfig config = load_motion_planner_config(scene.source);
+    config.path.seed = seed++;
+    MotionPlanner planner(config);
+    const auto start = std::chrono::steady_clock::now();
+    const MotionPlan plan = planner.plan(scene);
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (plan.status != MotionPlanStatus::Ok) state.SkipWithError(("status " + to_string(plan.status)).c_str());
+    state.counters["path_ms_cpu"] = plan.path_planning_time.cpu_ms;
+    state.counters["smooth_ms_cpu"] = plan.optimization_time.cpu_ms;
+    state.counters["speed_ms_cpu"] = plan.speed_planning_time.cpu_ms;
+  }
+}
+BENCHMARK(BM_PipelineNormalScene)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(21)
+    ->ReportAggregatesOnly(false);
+
+// One speed replanning cycle of the drive while following: 25 m of lane ahead, the lead car
+// 6 m ahead at 4 km/h predicted at constant velocity, the ego at 5 km/h.
+void BM_DriveSpeedCycle(benchmark::State& state) {
+  const drive::DriveConfig c;
+  MotionPlannerConfig config;
+  config.speed.st_rrt.limits = {c.speed_limit, -c.max_deceleration, c.max_acceleration, 1.0};
+  config.speed.st_rrt.cost.expected_speed = c.target_speed;
+  config.speed.danger_distance = c.danger_distance + c.planning_margin;
+  config.speed.segments = 1;
+  config.speed.time_step = 0.1;
+  config.speed.s_step = 0.1;
+  std::vector<Vec2> lane;
+  for (int i = 0; i <= 100; ++i) lane.emplace_back(20.0 + 0.25 * i, 1.75);
+  const Footprint car = Footprint::rectangle(4.4, 1.8, Vec2(-0.2, 0.0));
+  const std::vector<DynamicObstacle> lead{
+      drive::predict_constant_velocity("lead", car, Pose2{30.4, 1.75, 0.0}, Vec2(4.0 / 3.6, 0.0), 0.0)};
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    config.speed.st_rrt.seed = seed++;
+    const MotionPlanner planner(config);
+    MotionPlan plan;
+    const auto start = std::chrono::steady_clock::now();
+    planner.plan_speed(lane, car, SpeedPlanStart{0.0, 0.0, 5.0 / 3.6, 0.0}, lead, plan);
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+}
+BENCHMARK(BM_DriveSpeedCycle)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(101)
+    ->ReportAggregatesOnly(false);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

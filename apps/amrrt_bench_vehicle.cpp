@@ -1,0 +1,629 @@
+// amrrt_bench_vehicle: the paper's Table 2 and Fig. 3 (steering-constrained AM-RRT* with the
+// kinematic and the 5-DOF dynamic bicycle, delta_max 45 and 30 degrees, Normal scene, 5000
+// iterations), plus OMPL's control-based SST and RRT on the same models.
+//
+// Every planner run is one seed in a forked child process, so that ompl::RNG::setSeed applies
+// before any OMPL object exists (AM-RRT* runs are then bit-identical per seed). The parent
+// drives each returned path with its model end to end (drive_path: the dynamic model is
+// re-simulated continuously from the start), measures it, checks it with an independent dense
+// pose check, and writes medians and interquartile ranges as markdown, plus the Fig. 3 picture.
+
+#include "amrrt/path_optimization/path_metrics.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt/path_planning/vehicle_planning.hpp"
+#include "amrrt/scene/scene_io.hpp"
+#include "amrrt/visualization/svg.hpp"
+
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/control/ODESolver.h>
+#include <ompl/control/PathControl.h>
+#include <ompl/control/SpaceInformation.h>
+#include <ompl/control/planners/rrt/RRT.h>
+#include <ompl/control/planners/sst/SST.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ob = ompl::base;
+namespace oc = ompl::control;
+namespace og = ompl::geometric;
+
+namespace {
+
+using amrrt::Pose2;
+using amrrt::Vec2;
+using amrrt::VehicleModelKind;
+
+const char* kUsage = R"(usage: amrrt_bench_vehicle [options]
+
+Table 2 / Fig. 3: steering-constrained AM-RRT*, {kinematic, dynamic} x {45, 30} deg, and OMPL's SST/RRT (control).
+  --scene F           scene file (default the source tree's scenes/normal.yaml)
+  --seeds N           AM-RRT* seeds 1..N per configuration (default 20)
+  --iterations N      AM-RRT* iterations per run (default 5000)
+  --speed V           vehicle speed, m/s (default 1.0)
+  --wheelbase L       kinematic wheelbase, m (default 0.33; the dynamic model is the 1:10 scale car)
+  --angle-spacing H   resampling spacing of the max-angle metric, m (default 0.1)
+  --control-seeds N   seeds per control-based planner and configuration (default 10; 0 skips them)
+  --control-time T    seconds per control-based run (default 5)
+  --markdown F        write the markdown report to F (default: none)
+  --svg F             write the Fig. 3 picture to F (default: none)
+  --command S         command line recorded in the report
+)";
+
+struct Options {
+  std::string scene = std::string(AMRRT_SCENES_DIR) + "/normal.yaml";
+  int seeds = 20;
+  unsigned iterations = 5000;
+  double speed = 1.0;
+  double wheelbase = 0.33;
+  double angle_spacing = 0.1;
+  int control_seeds = 10;
+  double control_time = 5.0;
+  std::string markdown, svg, command;
+};
+
+struct Config {
+  std::string name;
+  VehicleModelKind model;
+  double steering_deg;
+};
+
+const std::vector<Config> kConfigs = {{"45 deg kinematic", VehicleModelKind::Kinematic, 45.0},
+                                      {"45 deg dynamic", VehicleModelKind::Dynamic, 45.0},
+                                      {"30 deg kinematic", VehicleModelKind::Kinematic, 30.0},
+                                      {"30 deg dynamic", VehicleModelKind::Dynamic, 30.0}};
+
+amrrt::VehiclePlanningOptions vehicle_options(const Options& o, const Config& c) {
+  amrrt::VehiclePlanningOptions v;
+  v.model = c.model;
+  v.speed = o.speed;
+  v.kinematic.wheelbase = o.wheelbase;
+  v.kinematic.max_steering = c.steering_deg * M_PI / 180.0;
+  v.dynamic = amrrt::DynamicBicycleParams::scale_car();
+  v.dynamic.max_steering = c.steering_deg * M_PI / 180.0;
+  return v;
+}
+
+// The model's curvature limit, 1/m: tan(delta_max) / L (kinematic), the steady-state curvature
+// at delta_max (dynamic; below tan(delta_max) / L for this understeering linear-tyre car).
+double curvature_limit(const amrrt::VehiclePlanningOptions& v) {
+  if (v.model == VehicleModelKind::Kinematic) return v.kinematic.max_curvature();
+  return amrrt::dynamic_steady_state_curvature(v.dynamic, v.speed, v.dynamic.max_steering);
+}
+
+// ---- one run, in a child process ------------------------------------------------------------
+
+struct RunResult {
+  bool solved = false;
+  double time_s = NAN;
+  double nodes = NAN;
+  std::vector<Pose2> states;  // AM-RRT*: tree states; control: the propagated states
+};
+
+RunResult run_amrrt(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
+                    const amrrt::VehiclePlanningOptions& v, unsigned iterations) {
+  const ob::SpaceInformationPtr si = amrrt::make_vehicle_space_information(scene, world, v);
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  ob::ScopedState<> start(si->getStateSpace()), goal_state(si->getStateSpace());
+  amrrt::from_pose(*si->getStateSpace(), scene.start, start.get());
+  amrrt::from_pose(*si->getStateSpace(), scene.goal, goal_state.get());
+  pdef->addStartState(start);
+  auto goal = std::make_shared<ob::GoalState>(si);
+  goal->setState(goal_state);
+  goal->setThreshold(scene.goal_tolerance);
+  pdef->setGoal(goal);
+  auto planner = amrrt::make_vehicle_amrrt_star(si, world);
+  planner->setProblemDefinition(pdef);
+  planner->setup();
+  RunResult out;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ob::PlannerStatus status = planner->solve(ob::IterationTerminationCondition(iterations));
+  out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.nodes = static_cast<double>(planner->tree_size());
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) return out;
+  const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
+  out.solved = path != nullptr;
+  if (path)
+    for (const ob::State* s : path->getStates()) out.states.push_back(amrrt::to_pose(*si->getStateSpace(), s));
+  return out;
+}
+
+// Goal of the control-based planners: within 0.1 m of the goal position and about 0.2 rad of
+// its heading (distance |dp| + 0.5 |dpsi| below 0.2); a control tree cannot hit a pose exactly.
+class PoseGoal : public ob::GoalSampleableRegion {
+ public:
+  PoseGoal(const ob::SpaceInformationPtr& si, const Pose2& goal) : ob::GoalSampleableRegion(si), goal_(goal) {
+    setThreshold(0.2);
+  }
+  double distanceGoal(const ob::State* state) const override {
+    const Pose2 p = pose_of(state);
+    return (p.position() - goal_.position()).norm() + 0.5 * std::abs(amrrt::wrap_angle(p.heading - goal_.heading));
+  }
+  void sampleGoal(ob::State* state) const override {
+    si_->getStateSpace()->copyFromReals(state, std::vector<double>(si_->getStateDimension(), 0.0));
+    set_pose(state, goal_);
+  }
+  unsigned int maxSampleCount() const override { return 1; }
+
+  static ob::SE2StateSpace::StateType* se2(ob::State* s, bool compound) {
+    return compound ? s->as<ob::CompoundState>()->as<ob::SE2StateSpace::StateType>(0)
+                    : s->as<ob::SE2StateSpace::StateType>();
+  }
+  Pose2 pose_of(const ob::State* state) const {
+    const auto* s = se2(const_cast<ob::State*>(state), compound());
+    return {s->getX(), s->getY(), s->getYaw()};
+  }
+  void set_pose(ob::State* state, const Pose2& p) const {
+    auto* s = se2(state, compound());
+    s->setXY(p.x, p.y);
+    s->setYaw(p.heading);
+  }
+
+ private:
+  bool compound() const { return si_->getStateSpace()->getType() != ob::STATE_SPACE_SE2; }
+  Pose2 goal_;
+};
+
+RunResult run_control(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
+                      const amrrt::VehiclePlanningOptions& v, const std::string& planner_name, double seconds) {
+  const bool dynamic = v.model == VehicleModelKind::Dynamic;
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(0, scene.bounds.min.x());
+  bounds.setLow(1, scene.bounds.min.y());
+  bounds.setHigh(0, scene.bounds.max.x());
+  bounds.setHigh(1, scene.bounds.max.y());
+  auto se2 = std::make_shared<ob::SE2StateSpace>();
+  se2->setBounds(bounds);
+  ob::StateSpacePtr space = se2;
+  if (dynamic) {
+    // (v_y, omega) enter the state but barely the distance (weight 0.01).
+    auto rates = std::make_shared<ob::RealVectorStateSpace>(2);
+    rates->setBounds(-10.0, 10.0);
+    auto compound = std::make_shared<ob::CompoundStateSpace>();
+    compound->addSubspace(se2, 1.0);
+    compound->addSubspace(rates, 0.01);
+    space = compound;
+  }
+  auto controls = std::make_shared<oc::RealVectorControlSpace>(space, 1);
+  ob::RealVectorBounds steering(1);
+  steering.setLow(-v.max_steering());
+  steering.setHigh(v.max_steering());
+  controls->setBounds(steering);
+  auto si = std::make_shared<oc::SpaceInformation>(space, controls);
+  const auto pose_of = [dynamic](const ob::State* state) {
+    const auto* s = PoseGoal::se2(const_cast<ob::State*>(state), dynamic);
+    return Pose2{s->getX(), s->getY(), s->getYaw()};
+  };
+  si->setStateValidityChecker(
+      [world, pose_of, &si](const ob::State* s) { return si->satisfiesBounds(s) && world->is_valid(pose_of(s)); });
+  const double speed = v.speed;
+  oc::ODESolver::ODE ode;
+  if (dynamic) {
+    const amrrt::DynamicBicycleParams p = v.dynamic;
+    ode = [p, speed](const oc::ODESolver::StateType& q, const oc::Control* c, oc::ODESolver::StateType& qdot) {
+      const double steering = c->as<oc::RealVectorControlSpace::ControlType>()->values[0];
+      const amrrt::DynamicState d =
+          amrrt::dynamic_derivative(p, amrrt::DynamicState{q[0], q[1], q[2], q[3], q[4]}, speed, steering);
+      qdot = {d.x, d.y, d.yaw, d.vy, d.yaw_rate};
+    };
+  } else {
+    const amrrt::KinematicBicycleParams p = v.kinematic;
+    ode = [p, speed](const oc::ODESolver::StateType& q, const oc::Control* c, oc::ODESolver::StateType& qdot) {
+      const double steering = c->as<oc::RealVectorControlSpace::ControlType>()->values[0];
+      const Pose2 d = amrrt::kinematic_derivative(p, Pose2{q[0], q[1], q[2]}, speed, steering);
+      qdot = {d.x, d.y, d.heading};
+    };
+  }
+  auto solver = std::make_shared<oc::ODEBasicSolver<>>(si, ode);
+  si->setStatePropagator(oc::ODESolver::getStatePropagator(solver, [dynamic](const ob::State*, const oc::Control*,
+                                                                             double, ob::State* result) {
+    auto* s = PoseGoal::se2(result, dynamic);
+    s->setYaw(amrrt::wrap_angle(s->getYaw()));
+  }));
+  si->setPropagationStepSize(0.02);  // 2 cm at 1 m/s
+  si->setMinMaxControlDuration(1, 25);
+  si->setup();
+
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  ob::ScopedState<> start(space);
+  space->copyFromReals(start.get(), std::vector<double>(space->getDimension(), 0.0));
+  auto goal = std::make_shared<PoseGoal>(si, scene.goal);
+  goal->set_pose(start.get(), scene.start);
+  pdef->addStartState(start);
+  pdef->setGoal(goal);
+  pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+  ob::PlannerPtr planner;
+  if (planner_name == "SST")
+    planner = std::make_shared<oc::SST>(si);
+  else
+    planner = std::make_shared<oc::RRT>(si);
+  planner->setProblemDefinition(pdef);
+  planner->setup();
+  RunResult out;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(seconds));
+  out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ob::PlannerData data(si);
+  planner->getPlannerData(data);
+  out.nodes = data.numVertices();
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) return out;
+  auto* path = pdef->getSolutionPath()->as<oc::PathControl>();
+  path->interpolate();  // one state per propagation step
+  out.solved = true;
+  for (const ob::State* s : path->getStates()) out.states.push_back(pose_of(s));
+  return out;
+}
+
+void write_all(int fd, const void* data, size_t bytes) {
+  const char* p = static_cast<const char*>(data);
+  while (bytes > 0) {
+    const ssize_t n = ::write(fd, p, bytes);
+    if (n <= 0) _exit(3);
+    p += n;
+    bytes -= static_cast<size_t>(n);
+  }
+}
+
+bool read_all(int fd, void* data, size_t bytes) {
+  char* p = static_cast<char*>(data);
+  while (bytes > 0) {
+    const ssize_t n = ::read(fd, p, bytes);
+    if (n <= 0) return false;
+    p += n;
+    bytes -= static_cast<size_t>(n);
+  }
+  return true;
+}
+
+template <class Run>
+RunResult run_in_child(std::uint32_t seed, const Run& run) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  std::cout.flush();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    ::close(fds[0]);
+    int code = 0;
+    try {
+      ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+      ompl::RNG::setSeed(seed);
+      const RunResult r = run();
+      const double header[4] = {r.solved ? 1.0 : 0.0, r.time_s, r.nodes, static_cast<double>(r.states.size())};
+      write_all(fds[1], header, sizeof header);
+      for (const Pose2& p : r.states) {
+        const double xyz[3] = {p.x, p.y, p.heading};
+        write_all(fds[1], xyz, sizeof xyz);
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "seed %u: %s\n", seed, e.what());
+      code = 2;
+    }
+    ::close(fds[1]);
+    _exit(code);
+  }
+  ::close(fds[1]);
+  RunResult r;
+  double header[4] = {0, NAN, NAN, 0};
+  bool ok = read_all(fds[0], header, sizeof header) && header[3] >= 0 && header[3] < 1e7;
+  if (ok) {
+    r.states.resize(static_cast<std::size_t>(header[3]));
+    for (Pose2& p : r.states) {
+      double xyz[3];
+      ok = ok && read_all(fds[0], xyz, sizeof xyz);
+      p = {xyz[0], xyz[1], xyz[2]};
+    }
+  }
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  r.solved = ok && header[0] == 1.0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  r.time_s = header[1];
+  r.nodes = header[2];
+  return r;
+}
+
+// ---- measuring ----------------------------------------------------------------------------
+
+struct Measured {
+  bool solved = false, feasible = false, collision_free = false, dense_free = false, within_limit = false;
+  double time_s = NAN, nodes = NAN, length = NAN, max_angle_deg = NAN, max_curvature = NAN;
+  double planned_curvature = NAN;  // AM-RRT*: largest |kappa| of the Dubins edges (the planned path)
+  std::vector<Vec2> positions;
+};
+
+// Independent check: every pose of the driven polyline and poses every 2 mm between them.
+bool dense_collision_free(const amrrt::CollisionWorld& world, const std::vector<Pose2>& poses) {
+  for (std::size_t i = 0; i + 1 < poses.size(); ++i) {
+    const Pose2& a = poses[i];
+    const Pose2& b = poses[i + 1];
+    const int n = std::max(1, static_cast<int>(std::ceil((b.position() - a.position()).norm() / 0.002)));
+    const double turn = amrrt::wrap_angle(b.heading - a.heading);
+    for (int k = 0; k < n; ++k) {
+      const double u = static_cast<double>(k) / n;
+      const Vec2 p = (1 - u) * a.position() + u * b.position();
+      if (!world.is_valid(Pose2{p.x(), p.y(), a.heading + u * turn})) return false;
+    }
+  }
+  return poses.empty() || world.is_valid(poses.back());
+}
+
+Measured measure(const amrrt::CollisionWorld& world, const amrrt::VehiclePlanningOptions& v, const RunResult& r,
+                 bool drive_tree_states, double angle_spacing) {
+  Measured m;
+  m.time_s = r.time_s;
+  m.nodes = r.nodes;
+  if (!r.solved || r.states.size() < 2) return m;
+  m.solved = true;
+  std::vector<Pose2> poses;
+  if (drive_tree_states) {
+    const amrrt::DrivenPath driven = amrrt::drive_path(world, v, r.states);
+    poses = driven.poses;
+    m.planned_curvature = 0.0;
+    for (const amrrt::ArcSegment& piece : driven.reference)
+      m.planned_curvature = std::max(m.planned_curvature, std::abs(piece.curvature));
+    m.feasible = driven.feasible;
+    m.collision_free = driven.collision_free;
+  } else {
+    poses = r.states;  // control planners: the propagated states are the drive
+    m.feasible = true;  // controls are within their bounds by construction
+    m.collision_free = amrrt::check_pose_polyline(world, poses, v.max_chord_margin);
+  }
+  m.dense_free = dense_collision_free(world, poses);
+  // A drive that was aborted (tracking bound exceeded) has no complete path to measure.
+  if (!m.feasible) return m;
+  for (const Pose2& p : poses) m.positions.push_back(p.position());
+  const amrrt::PathMetrics angle = amrrt::compute_path_metrics(m.positions, nullptr, angle_spacing);
+  const amrrt::PathMetrics curvature = amrrt::compute_path_metrics(m.positions, nullptr, amrrt::kDefaultMetricSpacing);
+  m.length = angle.length;
+  m.max_angle_deg = angle.max_heading_change * 180.0 / M_PI;
+  m.max_curvature = curvature.max_curvature;
+  // The planned path (AM-RRT*: the Dubins edges; control planners: the propagated states) must
+  // stay within the model's limit; 2% allows for the resampling of a polyline.
+  m.within_limit = std::isfinite(m.planned_curvature) ? m.planned_curvature <= curvature_limit(v) * (1.0 + 1e-9)
+                                                      : m.max_curvature <= curvature_limit(v) * 1.02;
+  return m;
+}
+
+struct Stat {
+  double median = NAN, q1 = NAN, q3 = NAN;
+};
+
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+Stat stat_of(const std::vector<Measured>& runs, double Measured::*field, bool solved_only) {
+  std::vector<double> values;
+  for (const Measured& m : runs)
+    if ((!solved_only || m.solved) && std::isfinite(m.*field)) values.push_back(m.*field);
+  if (values.empty()) return {};
+  return {quantile(values, 0.5), quantile(values, 0.25), quantile(values, 0.75)};
+}
+
+std::string cell(const Stat& s, int precision) {
+  if (!std::isfinite(s.median)) return "-";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(precision) << s.median << " [" << s.q1 << ", " << s.q3 << "]";
+  return o.str();
+}
+
+struct Row {
+  std::string method;
+  amrrt::VehiclePlanningOptions vehicle;
+  std::vector<Measured> runs;
+  std::size_t median_run = 0;  // the solved run whose length is nearest the median (for Fig. 3)
+};
+
+int count(const std::vector<Measured>& runs, bool Measured::*flag) {
+  return static_cast<int>(std::count_if(runs.begin(), runs.end(), [flag](const Measured& m) { return m.*flag; }));
+}
+
+std::string machine() {
+  struct utsname u {};
+  std::string cpu = "unknown CPU";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  ::uname(&u);
+  return cpu + ", " + std::to_string(::sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " + u.sysname + " " + u.release;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      const auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + a);
+        return argv[++i];
+      };
+      if (a == "--scene") o.scene = value();
+      else if (a == "--seeds") o.seeds = std::stoi(value());
+      else if (a == "--iterations") o.iterations = static_cast<unsigned>(std::stoul(value()));
+      else if (a == "--speed") o.speed = std::stod(value());
+      else if (a == "--wheelbase") o.wheelbase = std::stod(value());
+      else if (a == "--angle-spacing") o.angle_spacing = std::stod(value());
+      else if (a == "--control-seeds") o.control_seeds = std::stoi(value());
+      else if (a == "--control-time") o.control_time = std::stod(value());
+      else if (a == "--markdown") o.markdown = value();
+      else if (a == "--svg") o.svg = value();
+      else if (a == "--command") o.command = value();
+      else if (a == "--help" || a == "-h") {
+        std::cout << kUsage;
+        return 0;
+      } else {
+        throw std::invalid_argument("unknown option " + a);
+      }
+    }
+    if (o.seeds < 1 || o.control_seeds < 0 || !(o.control_time > 0.0) || !(o.angle_spacing > 0.0))
+      throw std::invalid_argument("seeds must be >= 1, control seeds >= 0, control time and angle spacing > 0");
+  } catch (const std::exception& e) {
+    std::cerr << "amrrt_bench_vehicle: " << e.what() << "\n" << kUsage;
+    return 2;
+  }
+  try {
+    const amrrt::Scene scene = amrrt::load_scene(o.scene);
+    const auto world = std::make_shared<const amrrt::CollisionWorld>(scene);
+    std::vector<Row> rows;
+    for (const Config& c : kConfigs) {
+      Row row{"AM-RRT* " + c.name, vehicle_options(o, c), {}, 0};
+      for (int seed = 1; seed <= o.seeds; ++seed) {
+        const RunResult r = run_in_child(static_cast<std::uint32_t>(seed),
+                                         [&] { return run_amrrt(scene, world, row.vehicle, o.iterations); });
+        row.runs.push_back(measure(*world, row.vehicle, r, true, o.angle_spacing));
+        const Measured& m = row.runs.back();
+        std::cerr << row.method << " seed " << seed << ": " << (m.solved ? "solved" : "UNSOLVED") << " t=" << m.time_s
+                  << " s nodes=" << m.nodes << " length=" << m.length << " angle=" << m.max_angle_deg
+                  << " kappa=" << m.max_curvature << (m.collision_free && m.dense_free ? "" : " COLLIDING")
+                  << (m.feasible ? "" : " INFEASIBLE") << "\n";
+      }
+      rows.push_back(std::move(row));
+    }
+    for (const std::string planner : {"SST", "RRT"}) {
+      if (o.control_seeds == 0) break;
+      for (const Config& c : kConfigs) {
+        Row row{"OMPL control " + planner + " " + c.name, vehicle_options(o, c), {}, 0};
+        for (int seed = 1; seed <= o.control_seeds; ++seed) {
+          const RunResult r = run_in_child(static_cast<std::uint32_t>(seed), [&] {
+            return run_control(scene, world, row.vehicle, planner, o.control_time);
+          });
+          row.runs.push_back(measure(*world, row.vehicle, r, false, o.angle_spacing));
+          const Measured& m = row.runs.back();
+          std::cerr << row.method << " seed " << seed << ": " << (m.solved ? "solved" : "unsolved")
+                    << " length=" << m.length << " angle=" << m.max_angle_deg << " kappa=" << m.max_curvature
+                    << (m.solved && !(m.collision_free && m.dense_free) ? " COLLIDING" : "") << "\n";
+        }
+        rows.push_back(std::move(row));
+      }
+    }
+    for (Row& row : rows) {
+      const Stat length = stat_of(row.runs, &Measured::length, true);
+      double best = INFINITY;
+      for (std::size_t i = 0; i < row.runs.size(); ++i)
+        if (row.runs[i].solved && std::abs(row.runs[i].length - length.median) < best)
+          best = std::abs(row.runs[i].length - length.median), row.median_run = i;
+    }
+
+    std::ostringstream md;
+    std::time_t now = std::time(nullptr);
+    char date[64];
+    std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+    md << "## Table 2: kinematic vs dynamic model, Normal scene\n\n"
+       << "Measured " << date << " on " << machine() << ", Release build.\n\n"
+       << "Command: `" << (o.command.empty() ? "amrrt_bench_vehicle" : o.command) << "`\n\n"
+       << "Scene `" << scene.name << "` (" << scene.bounds.width() << " x " << scene.bounds.height()
+       << " m, disk robot r = " << scene.robot.radius << " m), speed " << o.speed << " m/s, kinematic wheelbase "
+       << o.wheelbase << " m, dynamic model `DynamicBicycleParams::scale_car()`. AM-RRT*: " << o.iterations
+       << " iterations, seeds 1.." << o.seeds << ". OMPL control planners: " << o.control_time
+       << " s per run, seeds 1.." << o.control_seeds << ".\n\n"
+       << "Each cell: median [first quartile, third quartile] over the solved runs. Time: wall time of solve(). "
+       << "Nodes: tree size at the end. Length, maximum angle and maximum curvature are measured on the path "
+       << "as driven by the model (kinematic: the Dubins edges; dynamic: the RK4 track re-simulated end to end; "
+       << "control planners: their propagated states). Maximum angle: largest heading change between consecutive "
+       << "segments of the path resampled every " << o.angle_spacing << " m; maximum curvature: largest Menger "
+       << "curvature of the path resampled every " << amrrt::kDefaultMetricSpacing << " m "
+       << "(path_metrics.hpp). Planned curvature: largest |kappa| of the Dubins edges. Limit: tan(delta_max)/L "
+       << "for the kinematic model, the rear axle's steady-state curvature at delta_max for the dynamic one "
+       << "(smaller than tan(delta_max)/L). The last column checks the planned curvature (AM-RRT*) or the driven "
+       << "one (control planners, 2% resampling tolerance) against the limit.\n\n"
+       << "| Method | Time (s) | Nodes | Path length (m) | Max angle (deg) | Max curvature, driven (1/m) | "
+          "Max curvature, planned (1/m) | Limit (1/m) | Planning radius (m) | Solved | Feasible, collision-free | "
+          "Curvature within limit (of feasible) |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Row& row : rows) {
+      const bool tree = row.method.rfind("AM-RRT*", 0) == 0;
+      std::ostringstream radius;
+      radius << std::fixed << std::setprecision(3) << amrrt::planning_turning_radius(row.vehicle);
+      int ok = 0;
+      for (const Measured& m : row.runs) ok += m.solved && m.feasible && m.collision_free && m.dense_free;
+      std::ostringstream limit;
+      limit << std::fixed << std::setprecision(3) << curvature_limit(row.vehicle);
+      md << "| " << row.method << " | " << cell(stat_of(row.runs, &Measured::time_s, false), 2) << " | "
+         << cell(stat_of(row.runs, &Measured::nodes, false), 0) << " | "
+         << cell(stat_of(row.runs, &Measured::length, true), 3) << " | "
+         << cell(stat_of(row.runs, &Measured::max_angle_deg, true), 1) << " | "
+         << cell(stat_of(row.runs, &Measured::max_curvature, true), 3) << " | "
+         << cell(stat_of(row.runs, &Measured::planned_curvature, true), 3) << " | " << limit.str() << " | "
+         << (tree ? radius.str() : "-") << " | " << count(row.runs, &Measured::solved) << "/" << row.runs.size()
+         << " | " << ok << "/" << count(row.runs, &Measured::solved) << " | "
+         << count(row.runs, &Measured::within_limit) << "/" << count(row.runs, &Measured::feasible) << " |\n";
+    }
+    // The must-show comparisons, computed from the AM-RRT* rows.
+    const auto median_of = [&](std::size_t i, double Measured::*f) { return stat_of(rows[i].runs, f, true).median; };
+    md << "\nChecks (AM-RRT* rows, medians):\n\n"
+       << "- 30 deg max angle below 45 deg: kinematic " << median_of(2, &Measured::max_angle_deg) << " < "
+       << median_of(0, &Measured::max_angle_deg) << ": "
+       << (median_of(2, &Measured::max_angle_deg) < median_of(0, &Measured::max_angle_deg) ? "yes" : "NO")
+       << "; dynamic " << median_of(3, &Measured::max_angle_deg) << " < " << median_of(1, &Measured::max_angle_deg)
+       << ": " << (median_of(3, &Measured::max_angle_deg) < median_of(1, &Measured::max_angle_deg) ? "yes" : "NO")
+       << ".\n";
+    for (const std::size_t k : {0u, 2u}) {
+      const double ratio = median_of(k + 1, &Measured::length) / median_of(k, &Measured::length);
+      md << "- dynamic / kinematic median length at " << kConfigs[k].steering_deg << " deg: " << std::setprecision(4)
+         << ratio << (ratio <= 1.1 ? " (<= 1.1)" : " (ABOVE 1.1)") << ".\n";
+    }
+    int all = 0, within = 0;
+    for (std::size_t i = 0; i < 4; ++i)
+      all += count(rows[i].runs, &Measured::feasible), within += count(rows[i].runs, &Measured::within_limit);
+    md << "- planned maximum curvature within the model's limit: " << within << " of " << all
+       << " planned paths whose drive completed (runs whose end-to-end re-simulation left the tracking bound are "
+          "not measured; see the Feasible column).\n";
+    std::cout << md.str();
+    if (!o.markdown.empty()) {
+      std::ofstream f(o.markdown);
+      if (!f) throw std::runtime_error("cannot write " + o.markdown);
+      f << md.str();
+    }
+    if (!o.svg.empty()) {
+      amrrt::SvgCanvas canvas(scene.bounds, 100.0, 10.0);
+      canvas.draw_scene(scene);
+      const char* colours[4] = {"#d62728", "#1f77b4", "#ff7f0e", "#2ca02c"};
+      const char* dashes[4] = {"", "", "6 3", "6 3"};
+      for (std::size_t i = 0; i < 4 && i < rows.size(); ++i) {
+        const Row& row = rows[i];
+        if (row.runs.empty() || !row.runs[row.median_run].solved) continue;
+        canvas.draw_path(row.runs[row.median_run].positions, amrrt::SvgStyle::line(colours[i], 2.0, dashes[i]),
+                         kConfigs[i].name + " (seed " + std::to_string(row.median_run + 1) + ")");
+      }
+      canvas.write(o.svg);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "amrrt_bench_vehicle: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,256 @@
+// amrrt_drive: the paper's on-site drive (Fig. 6-7) as a closed-loop simulation with replanning
+// at 10 Hz (drive_simulation.hpp). Writes the speed-over-time plot with the stages marked, the
+// driven trajectory over the map, and a JSON log; exits 1 unless the drive met every check.
+#include "drive_simulation.hpp"
+
+#include "amrrt/scene/scene_io.hpp"
+#include "amrrt/visualization/svg.hpp"
+
+#include <nlohmann/json.hpp>
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace amrrt;
+using namespace amrrt::drive;
+
+constexpr const char* kUsage = R"(usage: amrrt_drive [COURSE.yaml] [options]
+
+Simulates the on-site test of the paper on a ring road (default scenes/drive_course.yaml): a
+passenger car (5-DOF dynamic bicycle, pure pursuit, speed controller on the planned v(t)) drives
+at 7 km/h behind a slower car (4 km/h, predicted at constant velocity), follows it while the
+adjacent lane is closed, overtakes when it is free, returns to the target speed, turns and stops
+at the goal. Speed is replanned every 0.1 s, the path when blocked or off track.
+
+Checks (exit 1 if one fails): goal reached, no collision, gap to the other car >= d_danger,
+speed <= v_max.
+
+options:
+  --fig7 FILE     speed over time with the stages marked (default docs/images/fig7_speed.svg)
+  --fig6 FILE     driven trajectory over the map (default docs/images/fig6_drive.svg)
+  --log FILE      JSON log, decimated to 0.5 s (default docs/drive-log.json)
+  --seed N        AM-RRT* / s-t RRT seed, >= 1 (default 1)
+  --help          this text
+)";
+
+struct Options {
+  std::string course = "scenes/drive_course.yaml";
+  std::string fig7 = "docs/images/fig7_speed.svg", fig6 = "docs/images/fig6_drive.svg", log = "docs/drive-log.json";
+  std::uint32_t seed = 1;
+};
+
+[[noreturn]] void usage_error(const std::string& message) {
+  std::cerr << "amrrt_drive: " << message << "\n\n" << kUsage;
+  std::exit(2);
+}
+
+Options parse_arguments(int argc, char** argv) {
+  Options o;
+  bool course_given = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage_error(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (arg == "--fig7") {
+      o.fig7 = value();
+    } else if (arg == "--fig6") {
+      o.fig6 = value();
+    } else if (arg == "--log") {
+      o.log = value();
+    } else if (arg == "--seed") {
+      const std::string text = value();
+      size_t used = 0;
+      unsigned long seed = 0;
+      try {
+        seed = std::stoul(text, &used);
+      } catch (const std::logic_error&) {
+        used = 0;
+      }
+      if (used != text.size() || text[0] == '-' || seed < 1 || seed > 4294967295UL)
+        usage_error("--seed needs an integer in [1, 4294967295], got '" + text + "'");
+      o.seed = static_cast<std::uint32_t>(seed);
+    } else if (!arg.empty() && arg[0] == '-') {
+      usage_error("unknown option " + arg);
+    } else if (!course_given) {
+      o.course = arg;
+      course_given = true;
+    } else {
+      usage_error("only one course");
+    }
+  }
+  return o;
+}
+
+const char* phase_colour(Phase p) {
+  switch (p) {
+    case Phase::Cruise: return "#cfe8cf";
+    case Phase::Follow: return "#f6d6a8";
+    case Phase::Overtake: return "#c9d8f0";
+    case Phase::Turn: return "#e6cdee";
+    case Phase::Stop: return "#f2c4c4";
+  }
+  return "#ffffff";
+}
+
+void ensure_parent(const std::string& file) {
+  const auto parent = std::filesystem::path(file).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+}
+
+void write_fig7(const std::string& file, const DriveResult& r, const DriveConfig& c) {
+  const double t1 = std::max(r.time, 1.0);
+  const double v_top = c.speed_limit * 3.6 + 1.5;
+  SvgPlot plot({0.0, t1}, {0.0, v_top}, "t (s)", "v (km/h)", "closed-loop drive: speed and stages", 900, 420);
+  // Stage bands, merged over consecutive cycles of the same phase.
+  std::vector<bool> labelled(5, false);
+  for (size_t i = 0; i < r.cycles.size();) {
+    size_t j = i;
+    while (j + 1 < r.cycles.size() && r.cycles[j + 1].phase == r.cycles[i].phase) ++j;
+    const double a = r.cycles[i].t, b = j + 1 < r.cycles.size() ? r.cycles[j + 1].t : r.time;
+    const Phase p = r.cycles[i].phase;
+    const auto id = static_cast<size_t>(p);
+    plot.add_polygon({Vec2(a, 0), Vec2(b, 0), Vec2(b, v_top), Vec2(a, v_top)}, SvgStyle::filled(phase_colour(p), 0.8),
+                     labelled[id] ? "" : "stage: " + to_string(p));
+    labelled[id] = true;
+    i = j + 1;
+  }
+  plot.add_polyline({Vec2(0, c.speed_limit * 3.6), Vec2(t1, c.speed_limit * 3.6)}, SvgStyle::line("#555555", 1.0, "2 3"),
+                    "v_max 8 km/h");
+  plot.add_polyline({Vec2(0, c.target_speed * 3.6), Vec2(t1, c.target_speed * 3.6)},
+                    SvgStyle::line("#2ca02c", 1.0, "6 3"), "target 7 km/h");
+  std::vector<Vec2> v, lead_v, planned;
+  for (size_t i = 0; i < r.cycles.size(); ++i) {
+    v.emplace_back(r.cycles[i].t, r.cycles[i].v * 3.6);
+    planned.emplace_back(r.cycles[i].t, r.cycles[i].planned_v * 3.6);
+    if (i > 0) {
+      const double d = (r.cycles[i].lead.position() - r.cycles[i - 1].lead.position()).norm();
+      lead_v.emplace_back(r.cycles[i].t, d / (r.cycles[i].t - r.cycles[i - 1].t) * 3.6);
+    }
+  }
+  plot.add_polyline(lead_v, SvgStyle::line("#7f7f7f", 1.5, "4 2"), "other car");
+  plot.add_polyline(planned, SvgStyle::line("#1f77b4", 1.0), "planned v (next cycle)");
+  plot.add_polyline(v, SvgStyle::line("#d62728", 2.4), "ego v");
+  plot.write(file);
+}
+
+void write_fig6(const std::string& file, const Scene& course, const DriveResult& r) {
+  SvgCanvas canvas(course.bounds, 9.0);
+  canvas.draw_scene(course, 0.0, 0.0);
+  canvas.draw_path(r.route, SvgStyle::line("#2ca02c", 1.0, "6 4"), "route (driving lane)");
+  for (size_t i = 0; i < r.planned_paths.size(); ++i)
+    canvas.draw_path(r.planned_paths[i], SvgStyle::line("#1f77b4", 1.2, "3 2"), i == 0 ? "replanned paths" : "");
+  std::vector<Vec2> ego, lead;
+  for (const CycleRecord& c : r.cycles) ego.push_back(c.ego.position()), lead.push_back(c.lead.position());
+  canvas.draw_path(lead, SvgStyle::line("#7f7f7f", 2.0), "other car (driven)");
+  canvas.draw_path(ego, SvgStyle::line("#d62728", 2.2), "ego (driven)");
+  // Footprints every 5 s, the other car's in grey.
+  for (size_t i = 0; i < r.cycles.size(); i += 50) {
+    canvas.draw_shape(course.robot.at(r.cycles[i].ego), SvgStyle::filled("#d62728", 0.35, "#d62728", 0.8));
+    canvas.draw_shape(course.dynamic_obstacles[0].footprint.at(r.cycles[i].lead),
+                      SvgStyle::filled("#7f7f7f", 0.35, "#555555", 0.8));
+    canvas.draw_text(r.cycles[i].ego.position() + Vec2(-1.0, 2.6), std::to_string(static_cast<int>(r.cycles[i].t)) + " s",
+                     10.0, "#d62728");
+  }
+  canvas.write(file);
+}
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const size_t k = static_cast<size_t>(std::ceil(q * static_cast<double>(values.size()))) - 1;
+  return values[std::min(k, values.size() - 1)];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse_arguments(argc, argv);
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);  // OMPL's progress messages would drown the summary
+  try {
+    const Scene course = load_scene(o.course);
+    DriveConfig config;
+    config.seed = o.seed;
+    const DriveResult r = run_drive(course, config);
+
+    std::vector<double> wall, cpu;
+    for (const CycleRecord& c : r.cycles) wall.push_back(c.planning.wall_ms), cpu.push_back(c.planning.cpu_ms);
+    double follow_min = 1e9, follow_sum = 0.0;
+    int follow_n = 0;
+    for (const CycleRecord& c : r.cycles)
+      if (c.phase == Phase::Follow && c.t > 3.0) follow_min = std::min(follow_min, c.v), follow_sum += c.v, ++follow_n;
+    std::vector<std::string> order;
+    for (const CycleRecord& c : r.cycles)
+      if (order.empty() || order.back() != to_string(c.phase)) order.push_back(to_string(c.phase));
+    const bool gap_ok = r.min_gap >= config.danger_distance;
+    const bool speed_ok = r.max_speed <= config.speed_limit + 1e-6;
+    std::cout << o.course << ": " << (r.reached_goal ? "goal reached" : "goal NOT reached") << " after " << r.time
+              << " s; collision: " << (r.collision ? "YES" : "no") << "; min gap to the other car " << r.min_gap
+              << " m (d_danger " << config.danger_distance << " m" << (gap_ok ? "" : ", VIOLATED") << "); max speed "
+              << r.max_speed * 3.6 << " km/h (limit " << config.speed_limit * 3.6 << (speed_ok ? "" : ", VIOLATED")
+              << ")\n  stages:";
+    for (const std::string& s : order) std::cout << " " << s;
+    std::cout << "\n  following speed: mean " << (follow_n ? follow_sum / follow_n * 3.6 : 0.0) << " km/h\n"
+              << "  path replans " << r.path_replans << " (overtaking attempts " << r.overtake_attempts << ")\n"
+              << "  replanning cycle: " << r.cycles.size() << " cycles, wall median " << percentile(wall, 0.5)
+              << " ms, p95 " << percentile(wall, 0.95) << " ms, max " << percentile(wall, 1.0) << " ms; CPU median "
+              << percentile(cpu, 0.5) << " ms, p95 " << percentile(cpu, 0.95) << " ms, max " << percentile(cpu, 1.0)
+              << " ms\n";
+
+    ensure_parent(o.fig7);
+    write_fig7(o.fig7, r, config);
+    ensure_parent(o.fig6);
+    write_fig6(o.fig6, course, r);
+    nlohmann::json samples = nlohmann::json::array();
+    double next = 0.0;
+    for (const CycleRecord& c : r.cycles) {
+      if (c.t + 1e-9 < next) continue;
+      next += 0.5;
+      const auto round3 = [](double x) { return std::round(x * 1000.0) / 1000.0; };
+      samples.push_back({{"t", round3(c.t)}, {"x", round3(c.ego.x)}, {"y", round3(c.ego.y)},
+                         {"heading", round3(c.ego.heading)}, {"v", round3(c.v)}, {"steering", round3(c.steering)},
+                         {"other_x", round3(c.lead.x)}, {"other_y", round3(c.lead.y)}, {"gap", round3(c.gap)},
+                         {"phase", to_string(c.phase)}, {"planning_ms", round3(c.planning.wall_ms)}});
+    }
+    nlohmann::json log{{"course", o.course},
+                       {"reached_goal", r.reached_goal},
+                       {"collision", r.collision},
+                       {"time_s", r.time},
+                       {"min_gap_m", r.min_gap},
+                       {"d_danger_m", config.danger_distance},
+                       {"max_speed_kmh", r.max_speed * 3.6},
+                       {"speed_limit_kmh", config.speed_limit * 3.6},
+                       {"target_speed_kmh", config.target_speed * 3.6},
+                       {"stages", order},
+                       {"path_replans", r.path_replans},
+                       {"cycle_ms",
+                        {{"wall_median", percentile(wall, 0.5)},
+                         {"wall_p95", percentile(wall, 0.95)},
+                         {"cpu_median", percentile(cpu, 0.5)},
+                         {"cpu_p95", percentile(cpu, 0.95)}}},
+                       {"samples_every_0.5s", samples}};
+    ensure_parent(o.log);
+    std::ofstream f(o.log);
+    if (!f) throw std::runtime_error("cannot write " + o.log);
+    f << log.dump(1) << "\n";
+    std::cout << "  wrote " << o.fig7 << ", " << o.fig6 << ", " << o.log << "\n";
+    return r.reached_goal && !r.collision && gap_ok && speed_ok ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "amrrt_drive: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,265 @@
+// amrrt_motion: the whole pipeline on one scene (AM-RRT*, B-spline optimization, s-t speed
+// planning) through amrrt::MotionPlanner; writes the pictures and a JSON result.
+#include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/scene/scene_io.hpp"
+#include "amrrt/speed_planning/reference_line.hpp"
+#include "amrrt/speed_planning/st_obstacle_space.hpp"
+#include "amrrt/visualization/svg.hpp"
+
+#include <nlohmann/json.hpp>
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace amrrt;
+
+constexpr const char* kUsage = R"(usage: amrrt_motion SCENE.yaml [options]
+
+Plans the scene with the whole pipeline: AM-RRT* path, B-spline optimization, s-t RRT speed
+profile (chained 5 s horizons until the robot stops at the goal). The settings come from the
+scene's planner: block (docs/scene-format.md), with the overrides below. Prints a summary and
+writes, in the output directory:
+  NAME_path.svg   scene, AM-RRT* tree, raw path, control points, optimized path, trajectory
+  NAME_st.svg     s-t diagram: dynamic-obstacle regions, first horizon's s-t RRT tree, profile s(t)
+  NAME_vt.svg     v(t) and a(t) of the trajectory with the speed limit and the expected speed
+  NAME.json       status, stage times, lengths, paths and the trajectory
+Exit status: 0 planned, 1 no path / no safe speed / bad scene, 2 bad arguments.
+
+options:
+  --out-dir DIR      output directory (default out), created if missing
+  --seed N           AM-RRT* seed, >= 1 (default: the scene's or 1)
+  --iterations N     AM-RRT* iterations, >= 1 (default: the scene's or 2000)
+  --no-optimize      skip the B-spline optimization
+  --help             this text
+)";
+
+struct Options {
+  std::string scene, out_dir = "out";
+  std::optional<unsigned long> seed, iterations;
+  bool optimize = true;
+};
+
+[[noreturn]] void usage_error(const std::string& message) {
+  std::cerr << "amrrt_motion: " << message << "\n\n" << kUsage;
+  std::exit(2);
+}
+
+unsigned long positive_integer(const std::string& option, const std::string& text, unsigned long max) {
+  size_t used = 0;
+  unsigned long value = 0;
+  try {
+    value = std::stoul(text, &used);
+  } catch (const std::logic_error&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty() || text[0] == '-' || value < 1 || value > max)
+    usage_error(option + " needs an integer in [1, " + std::to_string(max) + "], got '" + text + "'");
+  return value;
+}
+
+Options parse_arguments(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage_error(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (arg == "--out-dir") {
+      o.out_dir = value();
+    } else if (arg == "--seed") {
+      o.seed = positive_integer(arg, value(), 4294967295UL);
+    } else if (arg == "--iterations") {
+      o.iterations = positive_integer(arg, value(), 100000000UL);
+    } else if (arg == "--no-optimize") {
+      o.optimize = false;
+    } else if (!arg.empty() && arg[0] == '-') {
+      usage_error("unknown option " + arg);
+    } else if (o.scene.empty()) {
+      o.scene = arg;
+    } else {
+      usage_error("only one scene, got '" + o.scene + "' and '" + arg + "'");
+    }
+  }
+  if (o.scene.empty()) usage_error("no scene given");
+  return o;
+}
+
+void write_path_picture(const std::string& file, const Scene& scene, const MotionPlan& plan) {
+  SvgCanvas canvas(scene.bounds, 100.0);
+  canvas.draw_scene(scene);
+  canvas.draw_tree(plan.tree_edges);
+  canvas.add_legend("AM-RRT* tree (" + std::to_string(plan.tree_nodes) + " nodes)", SvgStyle::line("#b4b4b4", 0.6));
+  if (!plan.raw_path.empty()) canvas.draw_path(plan.raw_path, SvgStyle::line("#1f77b4", 1.5, "5 3"), "raw path");
+  if (!plan.control_points.empty()) {
+    canvas.draw_path(plan.control_points, SvgStyle::line("#9467bd", 0.8, "2 2"));
+    canvas.draw_points(plan.control_points, 3.0, SvgStyle::filled("#9467bd"));
+    canvas.add_legend("B-spline control points", SvgStyle::filled("#9467bd"));
+  }
+  if (!plan.optimized_path.empty())
+    canvas.draw_path(plan.optimized_path, SvgStyle::line("#d62728", 2.5), "optimized path");
+  // One dot per second of the trajectory.
+  std::vector<Vec2> seconds;
+  for (const TrajectoryPoint& p : plan.trajectory)
+    if (std::abs(p.t - std::round(p.t)) < 1e-6) seconds.emplace_back(p.x, p.y);
+  canvas.draw_points(seconds, 3.5, SvgStyle::filled("black"));
+  if (!seconds.empty()) canvas.add_legend("trajectory, one dot per second", SvgStyle::filled("black"));
+  canvas.write(file);
+}
+
+std::vector<Vec2> st_curve(const std::vector<SpeedPiece>& pieces) {
+  std::vector<Vec2> points;
+  for (const SpeedPiece& p : pieces) {
+    const int n = std::max(1, static_cast<int>(std::ceil(p.duration / 0.05)));
+    for (int i = 0; i <= n; ++i) {
+      const double t = p.t0 + p.duration * i / n;
+      points.emplace_back(t, p.s_at(t));
+    }
+  }
+  return points;
+}
+
+void write_st_picture(const std::string& file, const Scene& scene, const MotionPlan& plan,
+                      const MotionPlannerConfig& config) {
+  const SpeedProfile& profile = plan.speed_profile;
+  const double t0 = profile.t_begin(), t1 = std::max(profile.t_end(), t0 + 1.0);
+  const double s_top = std::max(plan.optimized_path_length, 1.0);
+  SvgPlot plot({t0, t1}, {0.0, s_top}, "t (s)", "s (m)", "s-t diagram: " + scene.name, 720, 480);
+  if (!scene.dynamic_obstacles.empty()) {
+    StSpaceConfig sc;
+    sc.t_begin = t0;
+    sc.horizon = t1 - t0;
+    sc.time_step = 0.1;
+    sc.s_end = plan.optimized_path_length;
+    sc.s_step = config.speed.s_step;
+    sc.danger_distance = config.speed.danger_distance;
+    const StObstacleSpace space(ReferenceLine(plan.optimized_path), scene.robot, {}, scene.dynamic_obstacles, sc);
+    bool labelled = false;
+    for (int k = 0; k < space.slice_count(); ++k) {
+      const double t = space.slice_time(k);
+      for (const auto& in : space.obstacle_intervals(k)) {
+        plot.add_polygon({Vec2(std::max(t0, t - 0.05), in.s_lo), Vec2(std::min(t1, t + 0.05), in.s_lo),
+                          Vec2(std::min(t1, t + 0.05), in.s_hi), Vec2(std::max(t0, t - 0.05), in.s_hi)},
+                         SvgStyle::filled("#4a78c2", 0.5), labelled ? "" : "within d_danger of a dynamic obstacle");
+        labelled = true;
+      }
+    }
+  }
+  bool first = true;
+  for (const auto& node : plan.st_tree.nodes) {
+    if (node.parent < 0) continue;
+    plot.add_polyline(st_curve(node.edge.pieces), SvgStyle::line("#9a9a9a", 0.6), first ? "s-t RRT tree (first horizon)" : "");
+    first = false;
+  }
+  plot.add_polyline(st_curve(profile.pieces), SvgStyle::line("#d62728", 2.4), "profile s(t)");
+  plot.write(file);
+}
+
+void write_vt_picture(const std::string& file, const Scene& scene, const MotionPlan& plan,
+                      const MotionPlannerConfig& config) {
+  const SpeedLimits& limits = config.speed.st_rrt.limits;
+  const double t0 = plan.trajectory.front().t, t1 = std::max(plan.trajectory.back().t, t0 + 1.0);
+  SvgPlot plot({t0, t1}, {std::min(limits.a_min, 0.0) - 0.2, limits.v_max + 0.5}, "t (s)", "v (m/s), a (m/s^2)",
+               "speed and acceleration: " + scene.name, 720, 400);
+  plot.add_polyline({Vec2(t0, limits.v_max), Vec2(t1, limits.v_max)}, SvgStyle::line("#555555", 1.0, "2 3"), "v_max");
+  const double expected = config.speed.st_rrt.cost.expected_speed;
+  plot.add_polyline({Vec2(t0, expected), Vec2(t1, expected)}, SvgStyle::line("#2ca02c", 1.0, "6 3"), "expected speed");
+  std::vector<Vec2> v, a;
+  for (const TrajectoryPoint& p : plan.trajectory) v.emplace_back(p.t, p.v), a.emplace_back(p.t, p.a);
+  plot.add_polyline(a, SvgStyle::line("#ff7f0e", 1.2), "a(t)");
+  plot.add_polyline(v, SvgStyle::line("#d62728", 2.4), "v(t)");
+  plot.write(file);
+}
+
+nlohmann::json points_json(const std::vector<Vec2>& points) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const Vec2& p : points) j.push_back({p.x(), p.y()});
+  return j;
+}
+
+nlohmann::json time_json(const StageTime& t) { return {{"wall_ms", t.wall_ms}, {"cpu_ms", t.cpu_ms}}; }
+
+nlohmann::json plan_json(const Scene& scene, const std::string& source, const MotionPlan& plan,
+                         const MotionPlannerConfig& config) {
+  nlohmann::json trajectory = nlohmann::json::array();
+  for (const TrajectoryPoint& p : plan.trajectory)
+    trajectory.push_back({{"t", p.t}, {"x", p.x}, {"y", p.y}, {"heading", p.heading}, {"curvature", p.curvature},
+                          {"v", p.v}, {"a", p.a}});
+  return {{"scene", scene.name},
+          {"source", source},
+          {"status", to_string(plan.status)},
+          {"seed", config.path.seed},
+          {"iterations", plan.planner_iterations},
+          {"tree_nodes", plan.tree_nodes},
+          {"raw_path_length", plan.raw_path_length},
+          {"optimized_path_length", plan.optimized_path_length},
+          {"smoothing", to_string(plan.smoothing_outcome)},
+          {"speed_segments", plan.speed_segments},
+          {"duration", plan.trajectory.empty() ? 0.0 : plan.trajectory.back().t - plan.trajectory.front().t},
+          {"times",
+           {{"path_planning", time_json(plan.path_planning_time)},
+            {"optimization", time_json(plan.optimization_time)},
+            {"speed_planning", time_json(plan.speed_planning_time)},
+            {"total", time_json(plan.total_time)}}},
+          {"raw_path", points_json(plan.raw_path)},
+          {"control_points", points_json(plan.control_points)},
+          {"optimized_path", points_json(plan.optimized_path)},
+          {"trajectory", trajectory}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse_arguments(argc, argv);
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);  // OMPL's progress messages would drown the summary
+  try {
+    const Scene scene = load_scene(o.scene);
+    MotionPlannerConfig config = load_motion_planner_config(o.scene);
+    if (o.seed) config.path.seed = static_cast<std::uint32_t>(*o.seed);
+    if (o.iterations) config.path.iterations = static_cast<unsigned>(*o.iterations);
+    if (!o.optimize) config.optimize = false;
+    MotionPlanner planner(config);
+    const MotionPlan plan = planner.plan(scene);
+
+    std::cout << scene.name << ": " << to_string(plan.status) << "\n  path planning  " << plan.path_planning_time.wall_ms
+              << " ms wall / " << plan.path_planning_time.cpu_ms << " ms CPU, " << plan.planner_iterations
+              << " iterations, raw path " << plan.raw_path_length << " m\n  optimization   "
+              << plan.optimization_time.wall_ms << " ms wall / " << plan.optimization_time.cpu_ms << " ms CPU, "
+              << to_string(plan.smoothing_outcome) << ", path " << plan.optimized_path_length << " m\n  speed planning "
+              << plan.speed_planning_time.wall_ms << " ms wall / " << plan.speed_planning_time.cpu_ms << " ms CPU, "
+              << plan.speed_segments << " horizon(s)\n  total          " << plan.total_time.wall_ms << " ms wall / "
+              << plan.total_time.cpu_ms << " ms CPU\n";
+    if (!plan.trajectory.empty())
+      std::cout << "  trajectory: " << plan.trajectory.size() << " points, arrives at t = " << plan.trajectory.back().t
+                << " s\n";
+
+    std::filesystem::create_directories(o.out_dir);
+    const std::string base = (std::filesystem::path(o.out_dir) / scene.name).string();
+    write_path_picture(base + "_path.svg", scene, plan);
+    if (!plan.trajectory.empty()) {
+      write_st_picture(base + "_st.svg", scene, plan, config);
+      write_vt_picture(base + "_vt.svg", scene, plan, config);
+    }
+    std::ofstream json(base + ".json");
+    if (!json) throw std::runtime_error("cannot write " + base + ".json");
+    json << plan_json(scene, o.scene, plan, config).dump(1) << "\n";
+    std::cout << "  wrote " << base << "{_path.svg" << (plan.trajectory.empty() ? "" : ", _st.svg, _vt.svg")
+              << ", .json}\n";
+    return plan.status == MotionPlanStatus::Ok ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "amrrt_motion: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,220 @@
+#pragma once
+/// @file
+/// The whole motion-planning pipeline behind one call: from a scene (or a collision world, a
+/// start, a goal and dynamic obstacles) to a time-parametrized trajectory.
+///
+/// Stages, each timed:
+///  1. path planning: AM-RRT* (amrrt_star.hpp) on the exact collision world, stopped after
+///     `path.iterations` iterations or `path.time_limit` seconds, whichever comes first;
+///  2. path optimization: the B-spline optimizer (bspline_optimizer.hpp), which returns a
+///     verified collision-free curve or, as a last resort, the planner's polyline;
+///  3. speed planning: the s-t RRT (st_rrt.hpp) along the optimized path against the dynamic
+///     obstacles' predicted trajectories (static obstacles are the path's business and are not
+///     put in the s-t space: a path may pass them closer than d_danger).
+/// The trajectory samples the speed profile every `speed.sample_step` seconds and places each
+/// sample on the optimized path.
+///
+/// Determinism: the same config (seeds included) and inputs give the same trajectory, also when
+/// other MotionPlanner instances plan on other threads at the same time, as long as no other
+/// code creates OMPL random number generators concurrently: OMPL seeds each generator from one
+/// process-wide sequence, so the planner creates all of its generators under a process-wide
+/// lock right after re-seeding that sequence (see motion_planner.cpp).
+///
+/// Thread safety: separate instances may be used from separate threads at once; one instance
+/// must not be used by two threads at once (plan() caches per-world data).
+/// Units: metres, seconds, radians, m/s, m/s^2, 1/m. World frame of geometry.hpp.
+/// OMPL, FCL and NLopt stay out of this header.
+
+#include "amrrt/path_optimization/bspline_optimizer.hpp"
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/scene.hpp"
+#include "amrrt/speed_planning/st_rrt.hpp"
+#include "amrrt/vehicle/vehicle_model.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace amrrt {
+
+/// Most horizons MotionPlanner chains to reach the end of a path (MotionPlannerConfig::speed.segments = 0).
+inline constexpr int kMaxSpeedSegments = 200;
+
+/// Settings of every stage. The defaults plan the default scene (scenes/normal.yaml) in a few
+/// tens of milliseconds; docs/scene-format.md ("planner") lists the same fields as YAML.
+struct MotionPlannerConfig {
+  /// Stage 1, AM-RRT*.
+  struct PathPlanning {
+    /// Iterations of AM-RRT*, >= 1. 2000 (about 20 ms CPU on the normal scene) already gives a
+    /// path within a few per cent of the reference optimum there; the optimizer does the rest.
+    unsigned iterations = 2000;
+    double time_limit = 1.0;         ///< seconds of wall time, > 0: a cap on top of the iterations
+    std::uint32_t seed = 1;          ///< >= 1 (OMPL replaces 0 by 1)
+    double range = 0.0;              ///< metres, >= 0; 0 keeps AM-RRT*'s default (0.2 x map extent)
+    double goal_bias = 0.05;         ///< [0, 1]
+    double rewire_factor = 1.1;      ///< >= 1
+    // The attractive potential (PotentialParams in potential_sampler.hpp; same meaning and defaults).
+    double k_goal = 1.0;                  ///< 1/m^2, >= 0
+    double k_vor = 1.0;                   ///< 1/m^2, >= 0
+    double step_length = 0.05;            ///< metres, > 0
+    int max_steps = 4;                    ///< >= 0
+    double attraction_probability = 0.1;  ///< [0, 1)
+    double clearance_margin = 0.02;       ///< metres, >= 0
+    bool local_voronoi = true;            ///< VoronoiMode::Local (true) or Literal (false)
+  };
+  /// Stage 3, speed planning.
+  struct SpeedPlanning {
+    /// Limits, cost weights, iterations and seed of the s-t RRT. `st_rrt.limits` are the speed
+    /// limits of the whole trajectory.
+    StRrtConfig st_rrt;
+    /// Seconds one s-t RRT plans ahead (the paper's planning horizon), > 0.
+    double horizon = 5.0;
+    /// Horizons chained (receding: each starts from the previous one's end state), >= 0.
+    /// 0 chains as many as it takes to come to rest at the end of the path (at most
+    /// kMaxSpeedSegments); 1 plans one horizon, as a replanning cycle does.
+    int segments = 0;
+    /// The danger distance d_danger to dynamic obstacles, metres, >= 0 (StSpaceConfig).
+    double danger_distance = StSpaceConfig{}.danger_distance;
+    double time_step = 0.05;      ///< s-t slice spacing, seconds, > 0
+    double s_step = 0.05;         ///< s-t sample spacing, metres, > 0
+    double sample_step = 0.1;     ///< trajectory sample spacing, seconds, > 0
+    double path_spacing = 0.02;   ///< spacing of the optimized path's polyline, metres, > 0
+  };
+
+  PathPlanning path;
+  /// Stage 2. `smoothing.lambda` is the paper's lambda (Eq. 11).
+  BSplineOptimizerOptions smoothing;
+  /// False skips stage 2 (the trajectory then follows the planner's polyline).
+  bool optimize = true;
+  SpeedPlanning speed;
+  /// The car, when the robot is one: its curvature limit tan(delta_max) / L becomes the
+  /// optimizer's kappa_max unless `smoothing.max_curvature` is set.
+  std::optional<KinematicBicycleParams> vehicle;
+
+  /// @throws std::invalid_argument naming the first field out of its documented range.
+  void validate() const;
+};
+
+/// Outcome of plan().
+enum class MotionPlanStatus {
+  Ok,               ///< a collision-free path and a speed profile keeping d_danger
+  InvalidStart,     ///< the start pose is in collision or out of bounds
+  InvalidGoal,      ///< the goal pose is in collision or out of bounds
+  NoPath,           ///< AM-RRT* found no path into the goal region in its budget
+  NoSafeSpeed,      ///< a path exists, but the trajectory is the braking profile: NOT safe
+};
+/// Name of a status, e.g. "ok", "no_path".
+std::string to_string(MotionPlanStatus status);
+
+/// One trajectory sample.
+struct TrajectoryPoint {
+  double t = 0.0;          ///< seconds
+  double x = 0.0;          ///< metres
+  double y = 0.0;          ///< metres
+  double heading = 0.0;    ///< radians, the path's tangent direction
+  double curvature = 0.0;  ///< 1/m, positive turning left
+  double v = 0.0;          ///< m/s along the path, >= 0
+  double a = 0.0;          ///< m/s^2 along the path
+};
+
+/// Time a stage took: wall clock and the planning thread's CPU clock (on a loaded machine the
+/// CPU time is the time the stage actually ran).
+struct StageTime {
+  double wall_ms = 0.0;
+  double cpu_ms = 0.0;
+};
+
+/// What plan() returns: the trajectory, and what the stages produced on the way (for pictures).
+struct MotionPlan {
+  MotionPlanStatus status = MotionPlanStatus::NoPath;
+  std::vector<TrajectoryPoint> trajectory;  ///< empty unless the path stage succeeded
+
+  StageTime path_planning_time;
+  StageTime optimization_time;
+  StageTime speed_planning_time;
+  StageTime total_time;
+
+  /// Stage 1: the AM-RRT* tree's edges, iterations run and nodes; its path (start to goal).
+  std::vector<std::pair<Vec2, Vec2>> tree_edges;
+  std::uint64_t planner_iterations = 0;
+  std::size_t tree_nodes = 0;
+  std::vector<Vec2> raw_path;
+  double raw_path_length = 0.0;  ///< metres
+  /// Stage 2: the control points of the optimized curve (empty when it returned its input)
+  /// and the collision-free polyline the trajectory follows (the curve's verified chords, or
+  /// the raw path).
+  std::vector<Vec2> control_points;
+  std::vector<Vec2> optimized_path;
+  double optimized_path_length = 0.0;  ///< metres
+  SmoothingOutcome smoothing_outcome = SmoothingOutcome::ReturnedInput;
+  /// Stage 3: the profile s(t) along optimized_path (the horizons chained) and the first
+  /// horizon's s-t RRT tree.
+  SpeedProfile speed_profile;
+  int speed_segments = 0;  ///< horizons planned
+  StRrtTree st_tree;
+};
+
+/// The robot's state when a speed replanning starts.
+struct SpeedPlanStart {
+  double t = 0.0;  ///< seconds (the time frame of the obstacles' trajectories)
+  double s = 0.0;  ///< metres along the path
+  double v = 0.0;  ///< m/s, in [0, v_max]
+  double a = 0.0;  ///< m/s^2 (for the jerk cost)
+};
+
+/// The MotionPlannerConfig of a scene file: the defaults, overridden by the fields of its
+/// top-level `planner:` block (absent: all defaults). The block is specified in
+/// docs/scene-format.md ("planner"); the rest of the file is not checked here (load_scene does).
+/// @throws InputError naming the file, the field (for example `planner.speed.v_max`) and the
+/// line for unreadable files, invalid YAML, unknown or duplicate keys, wrong types, and values
+/// out of their documented range.
+MotionPlannerConfig load_motion_planner_config(const std::string& scene_path);
+
+/// As load_motion_planner_config for YAML text in memory; `source_name` names it in errors.
+MotionPlannerConfig parse_motion_planner_config(const std::string& yaml_text, const std::string& source_name);
+
+class MotionPlanner {
+ public:
+  /// @throws std::invalid_argument from config.validate().
+  explicit MotionPlanner(MotionPlannerConfig config = {});
+  ~MotionPlanner();
+  MotionPlanner(MotionPlanner&&) noexcept;
+  MotionPlanner& operator=(MotionPlanner&&) noexcept;
+  MotionPlanner(const MotionPlanner&) = delete;
+  MotionPlanner& operator=(const MotionPlanner&) = delete;
+
+  const MotionPlannerConfig& config() const;
+
+  /// Plans the scene: its world, start, goal, goal tolerance and dynamic obstacles, from rest at t = 0.
+  MotionPlan plan(const Scene& scene);
+
+  /// Plans from `start` (at time `start_time`, driving at `start_speed`, clamped to v_max) to
+  /// the goal region (`goal_tolerance` metres about goal.position(), > 0) in `world`, keeping
+  /// d_danger from `dynamic_obstacles` along the way. The start's heading is the direction the
+  /// optimized curve leaves in; the goal's heading the one it arrives in. The world is reused
+  /// between calls (its distance field is cached while the same world is passed).
+  /// @throws std::invalid_argument for a null world or a non-finite input.
+  MotionPlan plan(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start, const Pose2& goal,
+                  double goal_tolerance, const std::vector<DynamicObstacle>& dynamic_obstacles,
+                  double start_time = 0.0, double start_speed = 0.0);
+
+  /// Stage 3 alone, for replanning the speed along a path already planned (the robot's
+  /// footprint `robot` at distance `start.s` along `path`): fills `plan`'s speed_profile,
+  /// st_tree, speed_segments, trajectory (from start.t) and speed_planning_time, and sets its
+  /// status to Ok or NoSafeSpeed (a horizon without a safe profile ends the chain with the
+  /// braking profile). The chain ends at rest at the end of the path, or after
+  /// config().speed.segments horizons.
+  /// @throws std::invalid_argument for a path of fewer than two distinct points or a start
+  /// outside [0, path length] x [0, v_max].
+  void plan_speed(const std::vector<Vec2>& path, const Footprint& robot, const SpeedPlanStart& start,
+                  const std::vector<DynamicObstacle>& dynamic_obstacles, MotionPlan& plan) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace amrrt

@@ -1,0 +1,175 @@
+// The `planner:` block of a scene file (docs/scene-format.md, "planner").
+#include "amrrt/pipeline/motion_planner.hpp"
+
+#include "../scene/yaml_fields.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace amrrt {
+
+namespace {
+
+using detail::YamlReader;
+using detail::YNode;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Reads the fields of one mapping into a config, each with its range rule.
+class BlockReader {
+ public:
+  BlockReader(const YamlReader& reader, const YNode& block) : r_(reader), block_(block) {}
+
+  // A real in [lo, hi] (closed unless the flags say open).
+  void real(const char* key, double& target, double lo, double hi, bool lo_open = false, bool hi_open = false) const {
+    const auto node = r_.optional(block_, key);
+    if (!node) return;
+    const double v = r_.number(*node);
+    const bool ok = (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+    if (!ok) r_.fail(*node, "must be " + range_text(lo, hi, lo_open, hi_open) + ", got " + node->node.Scalar());
+    target = v;
+  }
+  void positive(const char* key, double& target) const { real(key, target, 0.0, kInf, true, false); }
+  void non_negative(const char* key, double& target) const { real(key, target, 0.0, kInf); }
+
+  template <typename Int>
+  void integer(const char* key, Int& target, long long lo, long long hi) const {
+    const auto node = r_.optional(block_, key);
+    if (!node) return;
+    const long long v = r_.integer(*node);
+    if (v < lo || v > hi)
+      r_.fail(*node, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                         node->node.Scalar());
+    target = static_cast<Int>(v);
+  }
+  void boolean(const char* key, bool& target) const {
+    if (const auto node = r_.optional(block_, key)) target = r_.boolean(*node);
+  }
+  std::optional<YNode> child(const char* key) const { return r_.optional(block_, key); }
+
+ private:
+  static std::string number_text(double v) {
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    std::string s = std::to_string(v);
+    s.erase(s.find_last_not_of('0') + 1);
+    if (!s.empty() && s.back() == '.') s.pop_back();
+    return s;
+  }
+  static std::string range_text(double lo, double hi, bool lo_open, bool hi_open) {
+    if (std::isinf(hi)) return std::string(lo_open ? "> " : ">= ") + number_text(lo);
+    return std::string(lo_open ? "in (" : "in [") + number_text(lo) + ", " + number_text(hi) + (hi_open ? ")" : "]");
+  }
+  const YamlReader& r_;
+  const YNode& block_;
+};
+
+void parse_path(const YamlReader& r, const YNode& n, MotionPlannerConfig::PathPlanning& c) {
+  r.require_map(n, {"iterations", "time_limit", "seed", "range", "goal_bias", "rewire_factor", "k_goal", "k_vor",
+                    "step_length", "max_steps", "attraction_probability", "clearance_margin", "voronoi"});
+  const BlockReader b(r, n);
+  b.integer("iterations", c.iterations, 1, 100000000);
+  b.positive("time_limit", c.time_limit);
+  b.integer("seed", c.seed, 1, 4294967295LL);
+  b.non_negative("range", c.range);
+  b.real("goal_bias", c.goal_bias, 0.0, 1.0);
+  b.real("rewire_factor", c.rewire_factor, 1.0, kInf);
+  b.non_negative("k_goal", c.k_goal);
+  b.non_negative("k_vor", c.k_vor);
+  b.positive("step_length", c.step_length);
+  b.integer("max_steps", c.max_steps, 0, 1000);
+  b.real("attraction_probability", c.attraction_probability, 0.0, 1.0, false, true);
+  b.non_negative("clearance_margin", c.clearance_margin);
+  if (const auto v = b.child("voronoi")) c.local_voronoi = r.choice(*v, {"local", "literal"}) == "local";
+}
+
+void parse_smoothing(const YamlReader& r, const YNode& n, BSplineOptimizerOptions& o) {
+  r.require_map(n, {"lambda", "influence_distance", "control_point_spacing", "max_curvature", "curvature_weight",
+                    "max_evaluations", "max_attempts", "distance_field_resolution", "solver"});
+  const BlockReader b(r, n);
+  b.non_negative("lambda", o.lambda);
+  b.positive("influence_distance", o.influence_distance);
+  b.positive("control_point_spacing", o.control_point_spacing);
+  if (b.child("max_curvature")) {
+    double kappa = 0.0;
+    b.positive("max_curvature", kappa);
+    o.max_curvature = kappa;
+  }
+  b.non_negative("curvature_weight", o.curvature_weight);
+  b.integer("max_evaluations", o.max_evaluations, 1, 1000000);
+  b.integer("max_attempts", o.max_attempts, 1, 100);
+  b.positive("distance_field_resolution", o.distance_field_resolution);
+  if (const auto s = b.child("solver")) {
+    const std::string name = r.choice(*s, {"lbfgs", "truncated_newton", "mma", "slsqp"});
+    o.solver = name == "lbfgs" ? BSplineSolver::Lbfgs
+               : name == "truncated_newton" ? BSplineSolver::TruncatedNewton
+               : name == "mma" ? BSplineSolver::Mma
+                               : BSplineSolver::Slsqp;
+  }
+}
+
+void parse_speed(const YamlReader& r, const YNode& n, MotionPlannerConfig::SpeedPlanning& c) {
+  r.require_map(n, {"v_max", "a_min", "a_max", "omega_max", "expected_speed", "iterations", "seed", "horizon",
+                    "segments", "danger_distance", "time_step", "s_step", "sample_step", "path_spacing"});
+  const BlockReader b(r, n);
+  b.positive("v_max", c.st_rrt.limits.v_max);
+  b.real("a_min", c.st_rrt.limits.a_min, -kInf, 0.0, false, true);
+  b.positive("a_max", c.st_rrt.limits.a_max);
+  b.positive("omega_max", c.st_rrt.limits.omega_max);
+  b.positive("expected_speed", c.st_rrt.cost.expected_speed);
+  b.integer("iterations", c.st_rrt.iterations, 0, 1000000);
+  b.integer("seed", c.st_rrt.seed, 0, std::numeric_limits<long long>::max());
+  b.positive("horizon", c.horizon);
+  b.integer("segments", c.segments, 0, kMaxSpeedSegments);
+  b.non_negative("danger_distance", c.danger_distance);
+  b.positive("time_step", c.time_step);
+  b.positive("s_step", c.s_step);
+  b.positive("sample_step", c.sample_step);
+  b.positive("path_spacing", c.path_spacing);
+  if (c.st_rrt.cost.expected_speed > c.st_rrt.limits.v_max) {
+    const auto at = r.optional(n, "expected_speed");
+    r.fail(at ? *at : n, "expected_speed " + std::to_string(c.st_rrt.cost.expected_speed) + " exceeds v_max " +
+                             std::to_string(c.st_rrt.limits.v_max));
+  }
+}
+
+void parse_vehicle(const YamlReader& r, const YNode& n, KinematicBicycleParams& v) {
+  r.require_map(n, {"wheelbase", "max_steering"});
+  const BlockReader b(r, n);
+  b.positive("wheelbase", v.wheelbase);
+  b.real("max_steering", v.max_steering, 0.0, M_PI / 2.0, true, true);
+}
+
+}  // namespace
+
+MotionPlannerConfig parse_motion_planner_config(const std::string& yaml_text, const std::string& source_name) {
+  const YamlReader r(source_name);
+  const YNode root = r.parse(yaml_text);
+  MotionPlannerConfig config;
+  if (root.node.IsNull()) return config;
+  r.require_mapping(root);
+  const auto block = r.optional(root, "planner");
+  if (!block || block->node.IsNull()) return config;
+  r.require_map(*block, {"path", "optimize", "smoothing", "speed", "vehicle"});
+  if (const auto n = r.optional(*block, "path")) parse_path(r, *n, config.path);
+  if (const auto n = r.optional(*block, "optimize")) config.optimize = r.boolean(*n);
+  if (const auto n = r.optional(*block, "smoothing")) parse_smoothing(r, *n, config.smoothing);
+  if (const auto n = r.optional(*block, "speed")) parse_speed(r, *n, config.speed);
+  if (const auto n = r.optional(*block, "vehicle")) {
+    KinematicBicycleParams vehicle;
+    parse_vehicle(r, *n, vehicle);
+    config.vehicle = vehicle;
+  }
+  try {
+    config.validate();  // every field was range-checked above; this guards combinations
+  } catch (const std::invalid_argument& e) {
+    r.fail(block->path, block->line, e.what());
+  }
+  return config;
+}
+
+MotionPlannerConfig load_motion_planner_config(const std::string& scene_path) {
+  return parse_motion_planner_config(detail::read_file_or_throw(scene_path), scene_path);
+}
+
+}  // namespace amrrt

@@ -1,0 +1,374 @@
+#include "amrrt/path_planning/vehicle_planning.hpp"
+
+#include "amrrt/path_optimization/path_metrics.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt/scene/scene_io.hpp"
+
+#include <gtest/gtest.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+namespace amrrt {
+namespace {
+
+namespace ob = ompl::base;
+
+constexpr double kDeg = M_PI / 180.0;
+
+VehiclePlanningOptions kinematic_options(double steering_deg) {
+  VehiclePlanningOptions o;
+  o.model = VehicleModelKind::Kinematic;
+  o.kinematic.wheelbase = 0.33;
+  o.kinematic.max_steering = steering_deg * kDeg;
+  return o;
+}
+
+VehiclePlanningOptions dynamic_options(double steering_deg) {
+  VehiclePlanningOptions o;
+  o.model = VehicleModelKind::Dynamic;
+  o.dynamic = DynamicBicycleParams::scale_car();
+  o.dynamic.max_steering = steering_deg * kDeg;
+  return o;
+}
+
+// An open world with a small disk robot and the given obstacles.
+Scene open_scene(std::vector<StaticObstacle> obstacles) {
+  Scene s;
+  s.name = "open";
+  s.bounds = {Vec2(-3, -3), Vec2(3, 3)};
+  s.robot = Footprint::disk(0.05);
+  s.obstacles = std::move(obstacles);
+  return s;
+}
+
+// Independent check: the footprint at poses every 2 mm along the driven polyline.
+bool dense_free(const CollisionWorld& world, const std::vector<Pose2>& poses) {
+  for (std::size_t i = 0; i + 1 < poses.size(); ++i) {
+    const Vec2 a = poses[i].position(), b = poses[i + 1].position();
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.002)));
+    for (int k = 0; k < n; ++k) {
+      const Vec2 p = a + (b - a) * (static_cast<double>(k) / n);
+      if (!world.is_valid({p.x(), p.y(), poses[i].heading})) return false;
+    }
+  }
+  return world.is_valid(poses.back());
+}
+
+TEST(DynamicSteadyState, IsAnEquilibriumOfEquation6) {
+  const DynamicBicycleParams p = DynamicBicycleParams::scale_car();
+  for (const double steering : {-0.6, -0.2, 0.05, 0.3, 0.7}) {
+    const Vec2 s = dynamic_steady_state(p, 1.0, steering);
+    const DynamicState d = dynamic_derivative(p, DynamicState{0, 0, 0, s.x(), s.y()}, 1.0, steering);
+    EXPECT_NEAR(d.vy, 0.0, 1e-10) << steering;
+    EXPECT_NEAR(d.yaw_rate, 0.0, 1e-10) << steering;
+  }
+}
+
+TEST(DynamicSteadyState, SmallSteeringMatchesTheLinearYawRateGain) {
+  const DynamicBicycleParams p = DynamicBicycleParams::scale_car();
+  for (const double vx : {0.5, 1.0, 3.0}) {
+    const double steering = 1e-4;  // cos(steering) = 1 to 5e-9
+    EXPECT_NEAR(dynamic_steady_state(p, vx, steering).y() / steering, p.steady_state_yaw_rate_gain(vx),
+                1e-6 * p.steady_state_yaw_rate_gain(vx));
+  }
+}
+
+TEST(DynamicSteadyState, SteeringInvertsCurvature) {
+  const DynamicBicycleParams p = DynamicBicycleParams::scale_car();
+  for (const double curvature : {-1.9, -0.5, 0.0, 0.8, 1.9}) {
+    const double steering = dynamic_steady_state_steering(p, 1.0, curvature);
+    EXPECT_NEAR(dynamic_steady_state_curvature(p, 1.0, steering), curvature, 1e-9);
+  }
+  EXPECT_THROW(dynamic_steady_state_steering(p, 1.0, 100.0), std::invalid_argument);
+}
+
+TEST(DynamicSteadyState, CurvatureIncreasesWithSteeringUpToTheLimits) {
+  DynamicBicycleParams p = DynamicBicycleParams::scale_car();
+  double previous = 0.0;
+  for (int k = 1; k <= 900; ++k) {  // up to 0.9 rad, beyond every steering limit used here
+    const double curvature = dynamic_steady_state_curvature(p, 1.0, k * 1e-3);
+    EXPECT_GT(curvature, previous) << k * 1e-3;
+    previous = curvature;
+  }
+  EXPECT_NEAR(dynamic_steady_state_curvature(p, 1.0, -0.3), -dynamic_steady_state_curvature(p, 1.0, 0.3), 1e-12);
+}
+
+TEST(PlanningTurningRadius, KinematicIsLOverTanDeltaAndDynamicReachesItsSteadyTurn) {
+  EXPECT_NEAR(planning_turning_radius(kinematic_options(45)), 0.33, 1e-12);
+  EXPECT_NEAR(planning_turning_radius(kinematic_options(30)), 0.33 / std::tan(30 * kDeg), 1e-12);
+  VehiclePlanningOptions d = dynamic_options(30);
+  const double radius = planning_turning_radius(d);
+  EXPECT_NEAR(1.0 / radius, dynamic_steady_state_curvature(d.dynamic, d.speed, 0.85 * 30 * kDeg), 1e-12);
+  // The linear-tyre car understeers: it turns wider than the kinematic car at the same steering.
+  EXPECT_GT(radius, 0.3302 / std::tan(0.85 * 30 * kDeg));
+}
+
+TEST(VehiclePlanningOptions, ValidateNamesTheField) {
+  VehiclePlanningOptions o;
+  o.speed = 0.0;
+  try {
+    o.validate();
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("speed"), std::string::npos) << e.what();
+  }
+  o = VehiclePlanningOptions{};
+  o.kinematic.max_steering = 2.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
+TEST(DubinsArcPath, EndsAtTheTargetWithOmplsLength) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> xy(-2, 2), heading(-M_PI, M_PI);
+  ob::DubinsStateSpace space(0.5);
+  for (int i = 0; i < 50; ++i) {
+    const Pose2 a{xy(rng), xy(rng), heading(rng)}, b{xy(rng), xy(rng), heading(rng)};
+    const ArcPath path = dubins_arc_path(a, b, 0.5);
+    const Pose2 end = path.back().end();
+    EXPECT_NEAR(end.x, b.x, 1e-9);
+    EXPECT_NEAR(end.y, b.y, 1e-9);
+    EXPECT_NEAR(wrap_angle(end.heading - b.heading), 0.0, 1e-9);
+    ob::ScopedState<ob::SE2StateSpace> sa(std::make_shared<ob::DubinsStateSpace>(0.5)), sb(sa.getSpace());
+    sa->setXY(a.x, a.y), sa->setYaw(a.heading), sb->setXY(b.x, b.y), sb->setYaw(b.heading);
+    EXPECT_NEAR(arc_path_length(path), space.distance(sa.get(), sb.get()), 1e-9);
+    for (const ArcSegment& piece : path) EXPECT_LE(std::abs(piece.curvature), 2.0 + 1e-12);
+  }
+}
+
+// The bound behind check_arc_path: an arc point and the chord point at the same parameter are
+// at most R theta^2 / 8 apart (brute force over parameters).
+TEST(CheckArcPath, ChordDeviationIsBoundedByRThetaSquaredOverEight) {
+  for (const double radius : {0.2, 1.0, 5.0})
+    for (const double turn : {0.05, 0.3, M_PI / 4}) {
+      const ArcSegment arc{{0.3, -0.2, 0.4}, 1.0 / radius, radius * turn};
+      const Vec2 a = arc.start.position(), b = arc.end().position();
+      double worst = 0.0;
+      for (int k = 0; k <= 1000; ++k) {
+        const double u = k / 1000.0;
+        worst = std::max(worst, (arc.pose_at(u * arc.length).position() - ((1 - u) * a + u * b)).norm());
+      }
+      EXPECT_LE(worst, radius * turn * turn / 8.0 + 1e-12);
+      EXPECT_GE(worst, radius * (1 - std::cos(turn / 2)) - 1e-12);  // the sagitta is reached
+    }
+}
+
+TEST(VehicleMotionValidator, RejectsAnArcThroughAnObstacleTheChordMisses) {
+  // A quarter circle of radius 1 (L = 1, delta_max = 45 deg) from (0, 0, 0) to (1, 1, pi/2):
+  // its middle lies R (1 - cos 45 deg) = 0.29 m outside the chord.
+  VehiclePlanningOptions o = kinematic_options(45);
+  o.kinematic.wheelbase = 1.0;
+  const Vec2 arc_middle(std::sin(M_PI / 4), 1 - std::cos(M_PI / 4));
+  const Scene scene = open_scene({{Circle{arc_middle, 0.05}, "on_arc"}});
+  const auto world = std::make_shared<CollisionWorld>(scene);
+  const Pose2 start{0, 0, 0}, end{1, 1, M_PI / 2};
+  ASSERT_TRUE(world->is_motion_valid(start, end));  // the straight chord misses the obstacle
+  const auto si = make_vehicle_space_information(scene, world, o);
+  ob::ScopedState<> a(si->getStateSpace()), b(si->getStateSpace());
+  from_pose(*si->getStateSpace(), start, a.get());
+  from_pose(*si->getStateSpace(), end, b.get());
+  const ArcPath path = dubins_arc_path(start, end, 1.0);
+  ASSERT_EQ(path.size(), 1u);  // one left arc
+  EXPECT_NEAR(path[0].length, M_PI / 2, 1e-9);
+  EXPECT_FALSE(si->checkMotion(a.get(), b.get()));
+  std::pair<ob::State*, double> last_valid{nullptr, -1.0};
+  EXPECT_FALSE(si->getMotionValidator()->checkMotion(a.get(), b.get(), last_valid));
+  EXPECT_GT(last_valid.second, 0.0);
+  EXPECT_LT(last_valid.second, 0.5);
+
+  const Scene free_scene = open_scene({{Circle{Vec2(0.5, 0.5), 0.05}, "on_chord"}});
+  const auto free_world = std::make_shared<CollisionWorld>(free_scene);
+  ASSERT_FALSE(free_world->is_motion_valid(start, end));  // the chord hits, the arc does not
+  const auto free_si = make_vehicle_space_information(free_scene, free_world, o);
+  EXPECT_TRUE(free_si->checkMotion(a.get(), b.get()));
+}
+
+TEST(CheckPosePolyline, AgreesWithADenseCheck) {
+  const Scene scene = open_scene({{Circle{Vec2(0.0, 0.62), 0.1}, "bump"}});
+  const CollisionWorld world(scene);
+  // Circles of radius 0.5 around the origin, sampled every 1 cm: the robot (r 0.05) passes
+  // 0.62 - 0.1 - 0.55 = -0.03 m into the obstacle for radius 0.5 and clears it for radius 0.4.
+  for (const double radius : {0.5, 0.4}) {
+    std::vector<Pose2> poses;
+    for (int k = 0; k <= 314; ++k) {
+      const double t = k * 0.01 / radius;
+      poses.push_back({radius * std::cos(t), radius * std::sin(t), t + M_PI / 2});
+    }
+    EXPECT_EQ(check_pose_polyline(world, poses, 0.002), dense_free(world, poses)) << radius;
+  }
+}
+
+TEST(TrackArcPath, FollowsAnArcAtThePlanningRadiusWithinTheLimits) {
+  const VehiclePlanningOptions o = dynamic_options(30);
+  const double radius = planning_turning_radius(o);
+  const ArcPath path = {{Pose2{0, 0, 0}, 0.0, 0.5}, {Pose2{0.5, 0, 0}, 1.0 / radius, radius * M_PI},
+                        {Pose2{0.5, 2 * radius, M_PI}, 0.0, 0.5}};
+  const TrackedDrive drive = track_arc_path(o, path, dynamic_state_at_rear_axle(o.dynamic, o.speed, {}, 0, 0));
+  ASSERT_TRUE(drive.feasible());
+  for (const double steering : drive.steering) EXPECT_LE(std::abs(steering), o.dynamic.max_steering);
+  EXPECT_LT(drive.max_tracking_error, 0.02);
+  const Pose2& end = drive.poses.back();  // rear axle
+  EXPECT_NEAR(end.x, 0.0, 0.02);
+  EXPECT_NEAR(end.y, 2 * radius, 0.02);
+  EXPECT_NEAR(wrap_angle(rear_axle_course(o.dynamic, o.speed, drive.track.back()) - M_PI), 0.0, 0.05);
+  // Mid-arc the car is in its steady turn: yaw rate = v kappa.
+  const DynamicState& mid = drive.track[drive.track.size() / 2];
+  EXPECT_NEAR(mid.yaw_rate, o.speed / radius, 0.02 * o.speed / radius);
+}
+
+TEST(TrackArcPath, RejectsACurvatureBeyondTheSteeringLimit) {
+  const VehiclePlanningOptions o = dynamic_options(30);
+  const double reachable = dynamic_steady_state_curvature(o.dynamic, o.speed, o.dynamic.max_steering);
+  const ArcPath path = {{Pose2{0, 0, 0}, 1.2 * reachable, 1.0}};
+  const TrackedDrive drive = track_arc_path(o, path, DynamicState{});
+  EXPECT_FALSE(drive.feasible());
+}
+
+TEST(VehicleMotionValidator, CommitEdgeCarriesTheDrivesFinalLateralState) {
+  const VehiclePlanningOptions o = dynamic_options(45);
+  const Scene scene = open_scene({});
+  const auto world = std::make_shared<CollisionWorld>(scene);
+  const auto si = make_vehicle_space_information(scene, world, o);
+  const auto validator = std::dynamic_pointer_cast<const VehicleMotionValidator>(si->getMotionValidator());
+  ASSERT_TRUE(validator);
+  ob::ScopedState<> a(si->getStateSpace()), b(si->getStateSpace());
+  from_pose(*si->getStateSpace(), Pose2{0, 0, 0}, a.get());
+  const double radius = planning_turning_radius(o);  // a quarter turn left at the planning radius
+  from_pose(*si->getStateSpace(), Pose2{radius, radius, M_PI / 2}, b.get());
+  ASSERT_TRUE(si->checkMotion(a.get(), b.get()));
+  validator->commit_edge(a.get(), b.get());
+  const TrackedDrive drive = validator->drive(a.get(), b.get());
+  const auto* child = b.get()->as<VehicleStateSpace::StateType>();
+  EXPECT_EQ(child->lateral_speed, drive.track.back().vy);
+  EXPECT_EQ(child->yaw_rate, drive.track.back().yaw_rate);
+  EXPECT_NE(child->yaw_rate, 0.0);  // the edge ends turning
+  // copyState copies the carried numbers.
+  ob::ScopedState<> c(si->getStateSpace());
+  si->copyState(c.get(), b.get());
+  EXPECT_EQ(c.get()->as<VehicleStateSpace::StateType>()->yaw_rate, child->yaw_rate);
+}
+
+// ---- planning on the Normal scene ------------------------------------------------------------
+
+struct Plan {
+  bool solved = false;
+  std::vector<Pose2> states;
+};
+
+Plan plan_normal(const VehiclePlanningOptions& o, unsigned iterations) {
+  const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/normal.yaml");
+  const auto world = std::make_shared<CollisionWorld>(scene);
+  const auto si = make_vehicle_space_information(scene, world, o);
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  ob::ScopedState<> start(si->getStateSpace()), goal_state(si->getStateSpace());
+  from_pose(*si->getStateSpace(), scene.start, start.get());
+  from_pose(*si->getStateSpace(), scene.goal, goal_state.get());
+  pdef->addStartState(start);
+  auto goal = std::make_shared<ob::GoalState>(si);
+  goal->setState(goal_state);
+  goal->setThreshold(scene.goal_tolerance);
+  pdef->setGoal(goal);
+  auto planner = make_vehicle_amrrt_star(si, world);
+  planner->setProblemDefinition(pdef);
+  planner->setup();
+  Plan out;
+  out.solved = planner->solve(ob::IterationTerminationCondition(iterations)) == ob::PlannerStatus::EXACT_SOLUTION;
+  if (out.solved)
+    for (const ob::State* s : pdef->getSolutionPath()->as<ompl::geometric::PathGeometric>()->getStates())
+      out.states.push_back(to_pose(*si->getStateSpace(), s));
+  return out;
+}
+
+// Plans in a forked child (ompl::RNG::setSeed applies once per process, before any OMPL object).
+Plan plan_in_child(const VehiclePlanningOptions& o, unsigned iterations, std::uint32_t seed) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("pipe");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(fds[0]);
+    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+    ompl::RNG::setSeed(seed);
+    const Plan p = plan_normal(o, iterations);
+    const std::uint64_t n = p.solved ? p.states.size() : 0;
+    bool ok = ::write(fds[1], &n, sizeof n) == sizeof n;
+    for (const Pose2& s : p.states) ok = ok && ::write(fds[1], &s, sizeof s) == sizeof s;
+    ::close(fds[1]);
+    _exit(ok ? 0 : 1);
+  }
+  ::close(fds[1]);
+  Plan p;
+  std::uint64_t n = 0;
+  bool ok = ::read(fds[0], &n, sizeof n) == sizeof n;
+  p.states.resize(ok ? n : 0);
+  for (Pose2& s : p.states) ok = ok && ::read(fds[0], &s, sizeof s) == sizeof s;
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  p.solved = ok && n > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  return p;
+}
+
+class PlannedPath : public ::testing::TestWithParam<std::pair<VehicleModelKind, double>> {};
+
+TEST_P(PlannedPath, RespectsTheSteeringLimitAndIsCollisionFreeAsDriven) {
+  const auto [model, steering_deg] = GetParam();
+  const VehiclePlanningOptions o = model == VehicleModelKind::Kinematic ? kinematic_options(steering_deg)
+                                                                        : dynamic_options(steering_deg);
+  // Dynamic edges cost a simulation each: fewer iterations keep the test fast.
+  const Plan plan = plan_in_child(o, model == VehicleModelKind::Kinematic ? 1500 : 600, 3);
+  ASSERT_TRUE(plan.solved);
+  const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/normal.yaml");
+  const CollisionWorld world(scene);
+  const DrivenPath driven = drive_path(world, o, plan.states);
+  EXPECT_TRUE(driven.feasible);
+  EXPECT_TRUE(driven.collision_free);
+  EXPECT_TRUE(dense_free(world, driven.poses));
+  // Every Dubins edge of the planned path within tan(delta_max) / L (the dynamic planning radius
+  // is larger still).
+  const double limit = std::tan(o.max_steering()) / (model == VehicleModelKind::Kinematic ? o.kinematic.wheelbase
+                                                                                          : o.dynamic.wheelbase());
+  for (const ArcSegment& piece : driven.reference) EXPECT_LE(std::abs(piece.curvature), limit + 1e-9);
+  if (model == VehicleModelKind::Kinematic) {
+    EXPECT_LE(driven.max_abs_steering, o.max_steering() + 1e-9);
+    // Measured on what the model drives, resampled (Menger curvature; 2% for the resampling).
+    const PathMetrics metrics = compute_path_metrics(driven.positions, nullptr, kDefaultMetricSpacing);
+    EXPECT_LE(metrics.max_curvature, 1.02 * limit);
+  } else {
+    const double reachable = dynamic_steady_state_curvature(o.dynamic, o.speed, o.dynamic.max_steering);
+    for (const ArcSegment& piece : driven.reference) EXPECT_LE(std::abs(piece.curvature), reachable);
+    EXPECT_LT(driven.max_tracking_error, o.max_tracking_error);
+  }
+  // The driven path ends at the goal.
+  EXPECT_LT((driven.positions.back() - scene.goal.position()).norm(), 0.05);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, PlannedPath,
+                         ::testing::Values(std::make_pair(VehicleModelKind::Kinematic, 45.0),
+                                           std::make_pair(VehicleModelKind::Kinematic, 30.0),
+                                           std::make_pair(VehicleModelKind::Dynamic, 30.0)));
+
+TEST(PlannedPath, IsDeterministicPerSeed) {
+  const VehiclePlanningOptions o = kinematic_options(30);
+  const Plan a = plan_in_child(o, 800, 11), b = plan_in_child(o, 800, 11);
+  ASSERT_TRUE(a.solved);
+  ASSERT_EQ(a.states.size(), b.states.size());
+  for (std::size_t i = 0; i < a.states.size(); ++i) {
+    EXPECT_EQ(a.states[i].x, b.states[i].x);
+    EXPECT_EQ(a.states[i].y, b.states[i].y);
+    EXPECT_EQ(a.states[i].heading, b.states[i].heading);
+  }
+}
+
+}  // namespace
+}  // namespace amrrt

@@ -42,7 +42,7 @@ TEST(MotionPlannerConfig, EveryBlockReachesTheConfig) {
                            "  smoothing: {lambda: 20, influence_distance: 0.4, max_curvature: 0.25, solver: mma}\n"
                            "  speed: {v_max: 3, a_min: -2, a_max: 0.5, omega_max: 0.7, expected_speed: 1.9,\n"
                            "          iterations: 99, seed: 5, horizon: 12, danger_distance: 1.5}\n"
-                           "  vehicle: {wheelbase: 2.7, max_steering: 0.6}\n";
+                           "vehicle: {model: kinematic, wheelbase: 2.7, max_steering: 0.6}\n";
   const MotionPlannerConfig c = parse_motion_planner_config(text, "t.yaml");
   EXPECT_EQ(c.path.iterations, 123u);
   EXPECT_EQ(c.path.time_limit, 0.5);
@@ -67,6 +67,25 @@ TEST(MotionPlannerConfig, EveryBlockReachesTheConfig) {
   ASSERT_TRUE(c.vehicle.has_value());
   EXPECT_EQ(c.vehicle->wheelbase, 2.7);
   EXPECT_EQ(c.vehicle->max_steering, 0.6);
+}
+
+TEST(MotionPlannerConfig, DynamicVehicleBlockBoundsCurvatureByItsWheelbase) {
+  const std::string text = kScene + "vehicle: {model: dynamic, preset: passenger_car, max_steering: 0.5}\n";
+  const MotionPlannerConfig c = parse_motion_planner_config(text, "t.yaml");
+  ASSERT_TRUE(c.vehicle.has_value());
+  EXPECT_DOUBLE_EQ(c.vehicle->wheelbase, 1.08 + 1.62);
+  EXPECT_EQ(c.vehicle->max_steering, 0.5);
+}
+
+TEST(MotionPlannerConfig, MalformedVehicleBlockNamesItsField) {
+  const std::string text = kScene + "vehicle: {model: kinematic, wheelbase: -1}\n";
+  try {
+    parse_motion_planner_config(text, "t.yaml");
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "vehicle.wheelbase");
+    EXPECT_EQ(e.file(), "t.yaml");
+  }
 }
 
 TEST(MotionPlannerConfig, LoadSceneAcceptsThePlannerBlock) {
@@ -143,9 +162,8 @@ const BadField kBadFields[] = {
     {"ExpectedAboveVmax", "planner:\n  speed:\n    v_max: 2\n    expected_speed: 3\n",
      "planner.speed.expected_speed", 10, "exceeds v_max"},
     {"SpeedNotAMapping", "planner:\n  speed: 3\n", "planner.speed", 8, "expected a mapping"},
-    {"SteeringAboveRightAngle", "planner:\n  vehicle: {wheelbase: 2.7, max_steering: 2}\n",
-     "planner.vehicle.max_steering", 8, "in (0, 1.570796)"},
-    {"UnknownVehicleKey", "planner:\n  vehicle: {mass: 1500}\n", "planner.vehicle.mass", 8, "unknown key"},
+    {"VehicleInsidePlannerBlock", "planner:\n  vehicle: {wheelbase: 2.7, max_steering: 0.6}\n", "planner.vehicle",
+     8, "unknown key"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Fields, MalformedPlannerField, ::testing::ValuesIn(kBadFields),

@@ -57,14 +57,23 @@ ArcPath shortest_dubins(const Pose2& from, const Pose2& to, double radius) {
   };
   std::vector<Word> words;
   double sq = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb);  // LSL
-  if (sq >= 0.0) {
+  // With a vanishing straight piece, LSL and RSR are one turn and atan2(0, 0) is arbitrary:
+  // give the whole turn to the first arc.
+  constexpr double kNoStraight = 1e-7;  // normalized length; below the end check's 1e-6
+  if (sq >= -kNoStraight * kNoStraight) {
     const double tmp = std::atan2(cb - ca, d + sa - sb);
-    words.push_back({{1, 0, 1}, mod_two_pi(tmp - alpha), std::sqrt(sq), mod_two_pi(beta - tmp)});
+    if (sq < kNoStraight * kNoStraight)
+      words.push_back({{1, 0, 1}, mod_two_pi(beta - alpha), 0.0, 0.0});
+    else
+      words.push_back({{1, 0, 1}, mod_two_pi(tmp - alpha), std::sqrt(sq), mod_two_pi(beta - tmp)});
   }
   sq = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa);  // RSR
-  if (sq >= 0.0) {
+  if (sq >= -kNoStraight * kNoStraight) {
     const double tmp = std::atan2(ca - cb, d - sa + sb);
-    words.push_back({{-1, 0, -1}, mod_two_pi(alpha - tmp), std::sqrt(sq), mod_two_pi(tmp - beta)});
+    if (sq < kNoStraight * kNoStraight)
+      words.push_back({{-1, 0, -1}, mod_two_pi(alpha - beta), 0.0, 0.0});
+    else
+      words.push_back({{-1, 0, -1}, mod_two_pi(alpha - tmp), std::sqrt(sq), mod_two_pi(tmp - beta)});
   }
   sq = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb);  // LSR
   if (sq >= 0.0) {

@@ -1,5 +1,6 @@
 // The `planner:` block of a scene file (docs/scene-format.md, "planner").
 #include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/scene/scene_io.hpp"
 
 #include "../scene/yaml_fields.hpp"
 
@@ -133,13 +134,6 @@ void parse_speed(const YamlReader& r, const YNode& n, MotionPlannerConfig::Speed
   }
 }
 
-void parse_vehicle(const YamlReader& r, const YNode& n, KinematicBicycleParams& v) {
-  r.require_map(n, {"wheelbase", "max_steering"});
-  const BlockReader b(r, n);
-  b.positive("wheelbase", v.wheelbase);
-  b.real("max_steering", v.max_steering, 0.0, M_PI / 2.0, true, true);
-}
-
 }  // namespace
 
 MotionPlannerConfig parse_motion_planner_config(const std::string& yaml_text, const std::string& source_name) {
@@ -148,18 +142,21 @@ MotionPlannerConfig parse_motion_planner_config(const std::string& yaml_text, co
   MotionPlannerConfig config;
   if (root.node.IsNull()) return config;
   r.require_mapping(root);
+  // The car is the scene's top-level vehicle: block (one description for every stage): its
+  // kinematic wheelbase and steering limit bound the optimizer's curvature.
+  if (const std::optional<VehicleConfig> vehicle = parse_vehicle(yaml_text, source_name)) {
+    KinematicBicycleParams car = vehicle->kinematic;
+    if (vehicle->model == VehicleConfig::Model::Dynamic)
+      car = {vehicle->dynamic.wheelbase(), vehicle->dynamic.max_steering};
+    config.vehicle = car;
+  }
   const auto block = r.optional(root, "planner");
   if (!block || block->node.IsNull()) return config;
-  r.require_map(*block, {"path", "optimize", "smoothing", "speed", "vehicle"});
+  r.require_map(*block, {"path", "optimize", "smoothing", "speed"});
   if (const auto n = r.optional(*block, "path")) parse_path(r, *n, config.path);
   if (const auto n = r.optional(*block, "optimize")) config.optimize = r.boolean(*n);
   if (const auto n = r.optional(*block, "smoothing")) parse_smoothing(r, *n, config.smoothing);
   if (const auto n = r.optional(*block, "speed")) parse_speed(r, *n, config.speed);
-  if (const auto n = r.optional(*block, "vehicle")) {
-    KinematicBicycleParams vehicle;
-    parse_vehicle(r, *n, vehicle);
-    config.vehicle = vehicle;
-  }
   try {
     config.validate();  // every field was range-checked above; this guards combinations
   } catch (const std::invalid_argument& e) {

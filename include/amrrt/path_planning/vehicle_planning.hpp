@@ -16,10 +16,11 @@
 /// Kinematic model: the rear axle follows the Dubins edge exactly with delta = atan(L kappa),
 /// and the planning radius is L / tan(delta_max). Each edge is checked against the
 /// CollisionWorld exactly-conservatively: its arcs are split into chords of turn theta, and
-/// each chord is checked with margin R theta^2 / 8 (proof at check_arc_path in the source).
+/// each chord is checked with margin R theta^2 / 8 (proof at first_invalid_arc_length in the
+/// source and in docs/vehicle-planning.md).
 ///
-/// Dynamic model (5-DOF, Eq. 5-6): the tree state adds the body-frame lateral speed v_y (of the
-/// centre of gravity) and the yaw rate omega to (x, y, heading), where (x, y) is the rear axle,
+/// Dynamic model (5-DOF, Eq. 5-6): the tree state (x, y, heading, v_y, omega) adds the body-frame
+/// lateral speed v_y (of the centre of gravity) and the yaw rate omega to (x, y, heading), where (x, y) is the rear axle,
 /// as for the kinematic model, and heading the direction of its velocity (yaw + rear slip
 /// angle), which is what the Dubins edge prescribes; the CG of Eq. 5 sits L_r ahead of it. Why the
 /// rear axle and not the CG: the CG's velocity turns by its side-slip angle beta (about
@@ -27,6 +28,7 @@
 /// the steering changes, so its track has a curvature spike at every curvature change of the
 /// reference, beyond tan(delta_max)/L; the rear axle's velocity deviates from the body axis only
 /// by the rear tyre's slip angle (a few hundredths of a radian).
+///
 /// An edge is the dynamic bicycle's response at constant v_x while a tracking controller
 /// follows the Dubins edge (feed-forward: the steady-state steering of the model for the
 /// reference curvature; feedback on the lateral error and on the heading error of the yaw plus

@@ -90,7 +90,8 @@ struct MotionPlannerConfig {
   /// False skips stage 2 (the trajectory then follows the planner's polyline).
   bool optimize = true;
   SpeedPlanning speed;
-  /// The car, when the robot is one: its curvature limit tan(delta_max) / L becomes the
+  /// The car, when the robot is one (the scene's `vehicle:` block in load_motion_planner_config):
+  /// its curvature limit tan(delta_max) / L becomes the
   /// optimizer's kappa_max unless `smoothing.max_curvature` is set.
   std::optional<KinematicBicycleParams> vehicle;
 

@@ -1,5 +1,8 @@
 // amrrt_bench_smoothing: the paper's Fig. 4 (B-spline path optimization for lambda in
-// {100, 50, 10}) and its comparison with OMPL's PathSimplifier on the same raw paths.
+// {100, 50, 10}, plus the optimizer's default lambda) and its comparison with OMPL's
+// PathSimplifier on the same raw paths, ending with the default's length ratio, curvature and
+// clearance against PathSimplifier per scene (the target: lower max curvature, higher min
+// clearance, at most 1.05 x its length, medians over seeds).
 //
 // Raw paths come from AM-RRT* (or OMPL's RRT*), one planner run per seed, each in a forked
 // child process so that ompl::RNG::setSeed applies before any OMPL object exists (as
@@ -61,15 +64,18 @@ Fig. 4 of the paper and the smoothing comparison, on raw paths of one planner ru
   --fig4-seeds N    seeds 1..N of the Fig. 4 table on the normal scene (default 20)
   --iterations N    planner iterations per run (default 3000)
   --planner P       AMRRTstar (default) or RRTstar
-  --lambdas L       comma list of lambda (default 100,50,10)
+  --lambdas L       comma list of lambda (default 100,50,10, the paper's); the optimizer's
+                    default lambda (or --default-lambda) is always added
+  --default-lambda X  the setting the summary judges (default: the optimizer's default)
   --influence D     influence distance d0 of the potential, metres (default: the optimizer's)
   --spacing S       control point spacing, metres (default: the optimizer's)
   --keep-nodes      control points at the path's nodes (Eq. 7) instead of evenly spread
   --kappa-max K     penalise curvature above K (1/m) (default: off)
-  --solvers         also compare the NLopt solvers on the normal scene (lambda 50)
+  --kappa-weight W  weight w_kappa of that penalty (default: the optimizer's)
+  --solvers         also compare the NLopt solvers on the normal scene (default lambda)
   --out-dir D       where results.md and fig4.svg/.png go (default .)
-  --gbench          time BSplineOptimizer::optimize with Google Benchmark (normal + all scenes,
-                    lambda 50, round-robin over the first --fig4-seeds raw paths)
+  --gbench          time BSplineOptimizer::optimize with Google Benchmark (all scenes, default
+                    lambda, round-robin over the first --fig4-seeds raw paths)
 )";
 
 struct Options {
@@ -80,6 +86,7 @@ struct Options {
   unsigned iterations = 3000;
   std::string planner = "AMRRTstar";
   std::vector<double> lambdas{100.0, 50.0, 10.0};
+  double default_lambda = amrrt::BSplineOptimizerOptions{}.lambda;
   bool solvers = false;
   amrrt::BSplineOptimizerOptions optimizer;
   std::string out_dir = ".";
@@ -335,6 +342,13 @@ std::string fmt(double x, int precision) {
   return s.str();
 }
 
+// Shortest decimal form of a setting, e.g. 0.25, 10.
+std::string label(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
 void write_table(std::ostream& out, const std::vector<Row>& rows) {
   out << "| method | length (m) | min clearance (m) | max curvature (1/m) | time (ms) | colliding | "
          "optimized / retried / input returned |\n|---|---|---|---|---|---|---|\n";
@@ -379,8 +393,53 @@ SceneData plan_scene(const std::string& name, const Options& options, int seeds)
   return d;
 }
 
-// The optimizer settings of the command line; set once in main before any use.
+// The optimizer settings of the command line and the lambda the summary judges; set once in
+// main before any use.
 amrrt::BSplineOptimizerOptions g_optimizer_options;
+double g_default_lambda = 0.0;
+
+std::string row_name(double lambda) {
+  return "B-spline lambda=" + label(lambda) + (lambda == g_default_lambda ? " (default)" : "");
+}
+
+// The default setting against OMPL's PathSimplifier on one scene.
+struct SceneSummary {
+  std::string scene;
+  Row ompl, bspline;  // samples of the same raw paths, in the same order
+};
+
+void write_summary(std::ostream& out, const std::vector<SceneSummary>& summaries) {
+  out << "\n### Default (lambda = " << label(g_default_lambda)
+      << ") against OMPL PathSimplifier (target: lower max curvature, higher min clearance, length <= 1.05 x; "
+         "medians over seeds)\n\n"
+         "| scene | seeds | length ratio (of medians) | median per-seed length ratio | max curvature (1/m) B-spline / "
+         "OMPL | min clearance (m) B-spline / OMPL | colliding | target |\n|---|---|---|---|---|---|---|---|\n";
+  int met = 0;
+  for (const SceneSummary& s : summaries) {
+    std::vector<double> len_b, len_o, ratio, kap_b, kap_o, clr_b, clr_o;
+    int colliding = 0;
+    for (size_t i = 0; i < s.bspline.samples.size(); ++i) {
+      const Sample &b = s.bspline.samples[i], &o = s.ompl.samples[i];
+      len_b.push_back(b.length);
+      len_o.push_back(o.length);
+      ratio.push_back(b.length / o.length);
+      kap_b.push_back(b.max_curvature);
+      kap_o.push_back(o.max_curvature);
+      clr_b.push_back(b.min_clearance);
+      clr_o.push_back(o.min_clearance);
+      colliding += b.colliding;
+    }
+    const double length_ratio = median(len_b) / median(len_o);
+    const bool ok = length_ratio <= 1.05 && median(ratio) <= 1.05 && median(kap_b) < median(kap_o) &&
+                    median(clr_b) > median(clr_o) && colliding == 0;
+    met += ok;
+    out << "| " << s.scene << " | " << s.bspline.samples.size() << " | " << fmt(length_ratio, 3) << " | "
+        << fmt(median(ratio), 3) << " | " << fmt(median(kap_b), 2) << " / " << fmt(median(kap_o), 2) << " | "
+        << fmt(median(clr_b), 3) << " / " << fmt(median(clr_o), 3) << " | " << colliding << "/"
+        << s.bspline.samples.size() << " | " << (ok ? "met" : "MISSED") << " |\n";
+  }
+  out << "\nTarget met on " << met << " of " << summaries.size() << " scenes.\n";
+}
 
 amrrt::BSplineOptimizerOptions optimizer_options(double lambda) {
   amrrt::BSplineOptimizerOptions o = g_optimizer_options;
@@ -401,7 +460,7 @@ std::vector<Row> smoothing_rows(const SceneData& d, const std::vector<double>& l
   rows.push_back(ompl);
   for (double lambda : lambdas) {
     const amrrt::BSplineOptimizer optimizer(d.world, optimizer_options(lambda));
-    Row row{"B-spline lambda=" + fmt(lambda, 0), {}};
+    Row row{row_name(lambda), {}};
     for (size_t i = 0; i < n; ++i) row.samples.push_back(optimize_and_measure(optimizer, *d.world, d.paths[i].raw));
     rows.push_back(std::move(row));
   }
@@ -420,7 +479,7 @@ void draw_fig4(const SceneData& d, const std::vector<double>& lambdas, const std
     const auto r = optimizer.optimize(d.paths[0].raw);
     const std::vector<Vec2> curve = r.spline ? r.spline->resample(0.01) : r.path;
     canvas.draw_path(curve, amrrt::SvgStyle::line(colours[i % colours.size()], 2.0),
-                     "B-spline, lambda = " + fmt(lambdas[i], 0));
+                     "B-spline, lambda = " + label(lambdas[i]) + (lambdas[i] == g_default_lambda ? " (default)" : ""));
   }
   const std::string svg = out_dir + "/fig4.svg", png = out_dir + "/fig4.png";
   canvas.write(svg);
@@ -429,12 +488,12 @@ void draw_fig4(const SceneData& d, const std::vector<double>& lambdas, const std
 }
 
 void compare_solvers(std::ostream& out, const SceneData& d, size_t max_paths) {
-  out << "\n### NLopt solver comparison (normal scene, lambda = 50, " << std::min(max_paths, d.paths.size())
+  out << "\n### NLopt solver comparison (normal scene, lambda = " << label(g_default_lambda) << ", " << std::min(max_paths, d.paths.size())
       << " raw paths)\n\n| solver | median time (ms) | median final E | median evaluations | verified |\n"
          "|---|---|---|---|---|\n";
   for (auto solver : {amrrt::BSplineSolver::Lbfgs, amrrt::BSplineSolver::TruncatedNewton, amrrt::BSplineSolver::Mma,
                       amrrt::BSplineSolver::Slsqp}) {
-    amrrt::BSplineOptimizerOptions o = optimizer_options(50.0);
+    amrrt::BSplineOptimizerOptions o = optimizer_options(g_default_lambda);
     o.solver = solver;
     o.max_attempts = 1;
     const amrrt::BSplineOptimizer optimizer(d.world, o);
@@ -458,10 +517,10 @@ void compare_solvers(std::ostream& out, const SceneData& d, size_t max_paths) {
 void register_benchmarks(const std::vector<SceneData>& scenes, size_t max_paths) {
   for (const SceneData& d : scenes) {
     if (d.paths.empty()) continue;
-    auto optimizer = std::make_shared<amrrt::BSplineOptimizer>(d.world, optimizer_options(50.0));
+    auto optimizer = std::make_shared<amrrt::BSplineOptimizer>(d.world, optimizer_options(g_default_lambda));
     std::vector<std::vector<Vec2>> raws;
     for (size_t i = 0; i < std::min(max_paths, d.paths.size()); ++i) raws.push_back(d.paths[i].raw);
-    benchmark::RegisterBenchmark(("BSplineOptimize/" + d.scene.name + "/lambda50").c_str(),
+    benchmark::RegisterBenchmark(("BSplineOptimize/" + d.scene.name + "/lambda" + label(g_default_lambda)).c_str(),
                                  [optimizer, raws](benchmark::State& state) {
                                    size_t next = 0;
                                    double control_points = 0.0;
@@ -513,6 +572,8 @@ int main(int argc, char** argv) {
       } else if (arg == "--lambdas") {
         options.lambdas.clear();
         for (const auto& item : split(value())) options.lambdas.push_back(parse_double(item, arg));
+      } else if (arg == "--default-lambda") {
+        options.default_lambda = parse_double(value(), arg);
       } else if (arg == "--influence") {
         options.optimizer.influence_distance = parse_double(value(), arg);
       } else if (arg == "--spacing") {
@@ -521,6 +582,8 @@ int main(int argc, char** argv) {
         options.optimizer.equal_control_spacing = false;
       } else if (arg == "--kappa-max") {
         options.optimizer.max_curvature = parse_double(value(), arg);
+      } else if (arg == "--kappa-weight") {
+        options.optimizer.curvature_weight = parse_double(value(), arg);
       } else if (arg == "--solvers") {
         options.solvers = true;
       } else if (arg == "--out-dir") {
@@ -534,7 +597,10 @@ int main(int argc, char** argv) {
       }
     }
     if (options.fig4_seeds > options.seeds) options.seeds = options.fig4_seeds;
+    if (std::find(options.lambdas.begin(), options.lambdas.end(), options.default_lambda) == options.lambdas.end())
+      options.lambdas.push_back(options.default_lambda);
     g_optimizer_options = options.optimizer;
+    g_default_lambda = options.default_lambda;
 
     std::vector<SceneData> scenes;
     for (const std::string& name : options.scenes) {
@@ -569,10 +635,16 @@ int main(int argc, char** argv) {
         if (options.solvers) compare_solvers(out, d, static_cast<size_t>(options.fig4_seeds));
       }
     }
+    std::vector<SceneSummary> summaries;
     for (const SceneData& d : scenes) {
       out << "\n### " << d.scene.name << ": " << d.paths.size() << " solved seeds of " << options.seeds << "\n\n";
-      write_table(out, smoothing_rows(d, options.lambdas, d.paths.size()));
+      const std::vector<Row> rows = smoothing_rows(d, options.lambdas, d.paths.size());
+      write_table(out, rows);
+      summaries.push_back({d.scene.name, rows[1], *std::find_if(rows.begin(), rows.end(), [](const Row& r) {
+                             return r.method == row_name(g_default_lambda);
+                           })});
     }
+    write_summary(out, summaries);
     md << out.str();
     std::cout << out.str();
     return 0;

@@ -94,8 +94,10 @@ TEST(BSplineOptimizer, PotentialIsC1AtTheCutoffsAndDecreasing) {
 constexpr double kGradientTolerance = 1e-4;
 
 void expect_gradient_matches(const BSplineOptimizer& optimizer, const std::vector<Vec2>& points, double lambda) {
+  // A reference length near the random curves' length keeps both terms of E comparable.
+  const double reference_length = 20.0;
   std::vector<Vec2> gradient;
-  optimizer.energy(points, lambda, &gradient);
+  optimizer.energy(points, lambda, reference_length, &gradient);
   ASSERT_EQ(gradient.size(), points.size());
   const double h = 1e-6;
   for (size_t i = 0; i < points.size(); ++i)
@@ -103,7 +105,9 @@ void expect_gradient_matches(const BSplineOptimizer& optimizer, const std::vecto
       std::vector<Vec2> plus = points, minus = points;
       plus[i][axis] += h;
       minus[i][axis] -= h;
-      const double fd = (optimizer.energy(plus, lambda).total - optimizer.energy(minus, lambda).total) / (2 * h);
+      const double fd = (optimizer.energy(plus, lambda, reference_length).total -
+                         optimizer.energy(minus, lambda, reference_length).total) /
+                        (2 * h);
       EXPECT_NEAR(gradient[i][axis], fd, kGradientTolerance * (1.0 + std::abs(fd)))
           << "control point " << i << " axis " << axis;
     }
@@ -123,10 +127,109 @@ TEST(BSplineOptimizer, GradientMatchesFiniteDifferencesAtRandomControlPoints) {
     std::vector<Vec2> points;
     for (int i = 0; i < 9; ++i) points.emplace_back(coord(rng), coord(rng));
     // Random control points put parts of the curve inside obstacles: all branches of phi are used.
-    expect_gradient_matches(a, points, 30.0);
-    expect_gradient_matches(b, points, 30.0);
-    EXPECT_GT(b.energy(points, 30.0).curvature, 0.0);
+    expect_gradient_matches(a, points, 3.0);
+    expect_gradient_matches(b, points, 3.0);
+    EXPECT_GT(b.energy(points, 3.0, 20.0).curvature, 0.0);
   }
+}
+
+TEST(BSplineOptimizer, EnergyOfAStraightUniformCurveAwayFromObstaclesIsOne) {
+  // Control points evenly spaced on a line: |dC/ds| = curve length everywhere, so L = length^2
+  // and E = L / l^2 = 1 for l = the curve's length; P = 0 beyond d0 from every obstacle.
+  const BSplineOptimizer optimizer(mixed_world());
+  std::vector<Vec2> points;
+  for (int i = 0; i < 8; ++i) points.emplace_back(5.0 + 0.5 * i, 9.0);  // > d0 from all obstacles
+  const double length = 0.5 * (points.size() - 3);                      // the curve spans P_1..P_n-2
+  const BSplineEnergy e = optimizer.energy(points, 0.25, length);
+  EXPECT_NEAR(e.length, length * length, 1e-12);
+  EXPECT_EQ(e.potential, 0.0);
+  EXPECT_NEAR(e.total, 1.0, 1e-12);
+  EXPECT_NEAR(optimizer.energy(points, 0.25, 2.0 * length).total, 0.25, 1e-12);
+  EXPECT_THROW(optimizer.energy(points, 0.25, 0.0), std::invalid_argument);
+}
+
+// The mixed world with every length multiplied by `scale`.
+std::shared_ptr<const CollisionWorld> scaled_mixed_world(double scale) {
+  std::vector<StaticObstacle> obstacles{
+      {Circle{scale * Vec2(5.0, 5.0), scale * 1.0}, "disk"},
+      {OrientedBox{scale * Vec2(2.5, 7.5), scale * 2.0, scale * 1.0, 0.4}, "box"},
+      {Polygon{{scale * Vec2(7.0, 1.0), scale * Vec2(9.0, 1.5), scale * Vec2(8.0, 3.0)}}, "triangle"},
+  };
+  return std::make_shared<CollisionWorld>(Bounds2{{0, 0}, scale * Vec2(10, 10)}, Footprint::disk(scale * 0.2),
+                                          obstacles);
+}
+
+BSplineOptimizerOptions scaled_options(double scale) {
+  BSplineOptimizerOptions o;
+  o.influence_distance *= scale;
+  o.control_point_spacing *= scale;
+  o.heading_lead *= scale;
+  o.distance_field_resolution *= scale;
+  o.verification_tolerance *= scale;
+  o.max_curvature = 0.3 / scale;  // also exercises the (relative) curvature term
+  return o;
+}
+
+TEST(BSplineOptimizer, EnergyIsScaleFree) {
+  // Scaling the world, the control points, the reference length and every length option by
+  // one factor leaves E and each of its dimensionless parts unchanged.
+  const std::vector<Vec2> points{{0.5, 0.8}, {1.0, 1.0}, {2.5, 3.0}, {3.8, 4.1}, {3.9, 5.8},
+                                 {4.7, 7.9}, {7.0, 8.8}, {9.0, 9.0}, {9.5, 9.1}};
+  const BSplineOptimizer unit(scaled_mixed_world(1.0), scaled_options(1.0));
+  const BSplineEnergy e1 = unit.energy(points, 0.25, 12.0);
+  ASSERT_GT(e1.potential, 0.0);  // the curve passes within d0 of the disk
+  ASSERT_GT(e1.curvature, 0.0);
+  for (double scale : {0.5, 3.0}) {
+    const BSplineOptimizer scaled(scaled_mixed_world(scale), scaled_options(scale));
+    std::vector<Vec2> scaled_points;
+    for (const Vec2& p : points) scaled_points.push_back(scale * p);
+    const BSplineEnergy e = scaled.energy(scaled_points, 0.25, scale * 12.0);
+    EXPECT_NEAR(e.total, e1.total, 1e-9 * e1.total) << "scale " << scale;
+    EXPECT_NEAR(e.potential, e1.potential, 1e-9 * e1.potential) << "scale " << scale;
+    EXPECT_NEAR(e.curvature, e1.curvature, 1e-9 * e1.curvature) << "scale " << scale;
+    EXPECT_NEAR(e.length, scale * scale * e1.length, 1e-9 * scale * scale * e1.length) << "scale " << scale;
+  }
+}
+
+// scaled_options solved to convergence, so that the minimum, not where the solver happened to
+// stop, is compared.
+BSplineOptimizerOptions converged_scaled_options(double scale) {
+  BSplineOptimizerOptions o = scaled_options(scale);
+  o.relative_tolerance = 1e-12;
+  o.max_evaluations = 5000;
+  return o;
+}
+
+TEST(BSplineOptimizer, ScaledSceneAndPathGiveTheScaledCurve) {
+  const std::vector<Vec2> raw{{1.0, 1.0}, {3.6, 4.2}, {3.7, 5.9}, {4.6, 8.0}, {9.0, 9.0}};
+  const BSplineOptimizer unit(scaled_mixed_world(1.0), converged_scaled_options(1.0));
+  const BSplineOptimizationResult r1 = unit.optimize(raw);
+  ASSERT_TRUE(r1.spline.has_value());
+  const std::vector<Vec2>& cp1 = r1.spline->control_points();
+  for (double scale : {0.5, 3.0}) {
+    const BSplineOptimizer scaled(scaled_mixed_world(scale), converged_scaled_options(scale));
+    std::vector<Vec2> scaled_raw;
+    for (const Vec2& p : raw) scaled_raw.push_back(scale * p);
+    const BSplineOptimizationResult r = scaled.optimize(scaled_raw);
+    ASSERT_TRUE(r.spline.has_value()) << "scale " << scale;
+    EXPECT_EQ(r.outcome, r1.outcome);
+    const std::vector<Vec2>& cp = r.spline->control_points();
+    ASSERT_EQ(cp.size(), cp1.size()) << "scale " << scale;
+    // Same minimum up to the solver's convergence and rounding: 1 mm on a 10 m map.
+    double worst = 0.0;
+    for (size_t i = 0; i < cp.size(); ++i) worst = std::max(worst, (cp[i] / scale - cp1[i]).norm());
+    EXPECT_LT(worst, 0.001) << "scale " << scale;
+    EXPECT_NEAR(r.final_energy.total, r1.final_energy.total, 1e-4 * r1.final_energy.total) << "scale " << scale;
+  }
+  // The unnormalised energy of the paper would make lambda act 1 / scale^2 as strongly: the
+  // curve's shape would change with the scale. A control: lambda x 9 at scale 1 moves the curve.
+  BSplineOptimizerOptions stronger = converged_scaled_options(1.0);
+  stronger.lambda *= 9.0;
+  const BSplineOptimizationResult r9 = BSplineOptimizer(scaled_mixed_world(1.0), stronger).optimize(raw);
+  ASSERT_TRUE(r9.spline.has_value());
+  double moved = 0.0;
+  for (size_t i = 0; i < cp1.size(); ++i) moved = std::max(moved, (r9.spline->control_points()[i] - cp1[i]).norm());
+  EXPECT_GT(moved, 0.05);
 }
 
 TEST(BSplineOptimizer, OptimizedCurveIsCollisionFreePerAnIndependentDenseCheck) {
@@ -155,7 +258,7 @@ TEST(BSplineOptimizer, LargerLambdaDoesNotReduceMinimumClearance) {
                                                       std::vector<StaticObstacle>{{Circle{{5.0, 5.0}, 1.0}, "disk"}});
   const std::vector<Vec2> raw{{2.0, 5.0}, {5.0, 6.3}, {8.0, 5.0}};  // passes 9 cm from the disk
   double previous_clearance = -1.0, previous_length = 0.0;
-  for (double lambda : {1.0, 10.0, 100.0}) {
+  for (double lambda : {0.1, 1.0, 10.0}) {
     BSplineOptimizerOptions options;
     options.lambda = lambda;
     options.influence_distance = 1.0;
@@ -169,7 +272,7 @@ TEST(BSplineOptimizer, LargerLambdaDoesNotReduceMinimumClearance) {
     previous_clearance = *m.min_clearance;
     previous_length = m.length;
   }
-  EXPECT_GT(previous_clearance, 0.3);  // lambda = 100 keeps well away from the disk
+  EXPECT_GT(previous_clearance, 0.3);  // lambda = 10 keeps well away from the disk
 }
 
 TEST(BSplineOptimizer, ReturnsTheInputWhenNoSmoothCurveFits) {

@@ -74,6 +74,7 @@ struct Problem {
   ClampedControlPoints* control;
   std::vector<size_t> free_index;
   double lambda;
+  double reference_length;
   int evaluations = 0;
   std::vector<Vec2> gradient;  // scratch, one per control point
 
@@ -88,7 +89,8 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   ++problem.evaluations;
   problem.unpack(x);
   const BSplineEnergy e =
-      problem.optimizer->energy(problem.control->points, problem.lambda, grad ? &problem.gradient : nullptr);
+      problem.optimizer->energy(problem.control->points, problem.lambda, problem.reference_length,
+                                grad ? &problem.gradient : nullptr);
   if (grad) {
     // The phantoms P_0 = 2 P_1 - P_2 and P_{n-1} = 2 P_{n-2} - P_{n-3} follow their neighbours.
     std::vector<Vec2>& g = problem.gradient;
@@ -201,8 +203,8 @@ const BSplineOptimizerOptions& checked(const BSplineOptimizerOptions& o) {
   require(o.heading_lead > 0.0 && std::isfinite(o.heading_lead), "heading_lead must be > 0");
   require(o.quadrature_points >= 2 && o.quadrature_points <= 8, "quadrature_points must be in 2..8");
   require(o.distance_field_resolution > 0.0, "distance_field_resolution must be > 0");
-  require(!o.max_curvature || (*o.max_curvature >= 0.0 && std::isfinite(*o.max_curvature)),
-          "max_curvature must be >= 0 and finite");
+  require(!o.max_curvature || (*o.max_curvature > 0.0 && std::isfinite(*o.max_curvature)),
+          "max_curvature must be > 0 and finite");
   require(o.curvature_weight >= 0.0 && std::isfinite(o.curvature_weight), "curvature_weight must be >= 0");
   require(o.max_evaluations >= 1, "max_evaluations must be >= 1");
   require(o.relative_tolerance >= 0.0, "relative_tolerance must be >= 0");
@@ -230,29 +232,35 @@ BSplineOptimizer::BSplineOptimizer(std::shared_ptr<const CollisionWorld> world, 
 }
 
 double BSplineOptimizer::potential(double clearance, double* derivative) const {
-  const double d0 = options_.influence_distance, dc = 0.1 * d0;
-  double phi = 0.0, dphi = 0.0;
-  if (clearance < d0) {
-    if (clearance >= dc) {
-      const double r = 1.0 / clearance - 1.0 / d0;
+  // phi = (d0 / d - 1)^2 in the relative clearance x = d / d0: phi = (1/x - 1)^2.
+  const double d0 = options_.influence_distance, xc = 0.1;
+  const double x = clearance / d0;
+  double phi = 0.0, dphi_dx = 0.0;
+  if (x < 1.0) {
+    if (x >= xc) {
+      const double r = 1.0 / x - 1.0;
       phi = r * r;
-      dphi = -2.0 * r / (clearance * clearance);
+      dphi_dx = -2.0 * r / (x * x);
     } else {
-      // Second-order Taylor continuation at d_c: finite, convex and C^2 inside obstacles.
-      const double rc = 1.0 / dc - 1.0 / d0, dc2 = dc * dc;
-      const double phi_c = rc * rc, dphi_c = -2.0 * rc / dc2, ddphi_c = 2.0 / (dc2 * dc2) + 4.0 * rc / (dc2 * dc);
-      const double delta = clearance - dc;
+      // Second-order Taylor continuation at x_c: finite, convex and C^2 inside obstacles.
+      const double rc = 1.0 / xc - 1.0, xc2 = xc * xc;
+      const double phi_c = rc * rc, dphi_c = -2.0 * rc / xc2, ddphi_c = 2.0 / (xc2 * xc2) + 4.0 * rc / (xc2 * xc);
+      const double delta = x - xc;
       phi = phi_c + dphi_c * delta + 0.5 * ddphi_c * delta * delta;
-      dphi = dphi_c + ddphi_c * delta;
+      dphi_dx = dphi_c + ddphi_c * delta;
     }
   }
+  const double dphi = dphi_dx / d0;
   if (derivative) *derivative = dphi;
   return phi;
 }
 
-BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambda,
+BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambda, double reference_length,
                                        std::vector<Vec2>* gradient) const {
   if (cp.size() < 4) throw std::invalid_argument("BSplineOptimizer::energy: needs at least 4 control points");
+  if (!(reference_length > 0.0) || !std::isfinite(reference_length))
+    throw std::invalid_argument("BSplineOptimizer::energy: the reference length must be positive and finite");
+  const double length_weight = 1.0 / (reference_length * reference_length);
   const int segments = static_cast<int>(cp.size()) - 3;
   const double n_seg = segments;
   const bool with_curvature = options_.max_curvature.has_value() && options_.curvature_weight > 0.0;
@@ -274,7 +282,7 @@ BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambd
       double dphi = 0.0;
       e.potential += w / n_seg * potential(clearance, gradient ? &dphi : nullptr);
 
-      Vec2 grad_velocity = 2.0 * n_seg * w * velocity;
+      Vec2 grad_velocity = length_weight * 2.0 * n_seg * w * velocity;
       const Vec2 grad_point = lambda * w / n_seg * dphi * distance_gradient;
       Vec2 grad_acceleration = Vec2::Zero();
 
@@ -285,12 +293,13 @@ BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambd
         if (speed2 > 1e-12) {
           const double c = cross(velocity, acceleration);
           const double kappa = c / std::pow(speed2, 1.5);
-          const double excess = std::abs(kappa) - kappa_max;
+          const double excess = std::abs(kappa) / kappa_max - 1.0;  // relative: K is scale-free
           if (excess > 0.0) {
             e.curvature += w / n_seg * excess * excess;
             if (gradient) {
               // d kappa / d velocity and d kappa / d acceleration for kappa = c / |v|^3.
-              const double scale = options_.curvature_weight * w / n_seg * 2.0 * excess * (kappa > 0 ? 1.0 : -1.0);
+              const double scale =
+                  options_.curvature_weight * w / n_seg * 2.0 * excess * (kappa > 0 ? 1.0 : -1.0) / kappa_max;
               const Vec2 dc_dv(acceleration.y(), -acceleration.x()), dc_da(-velocity.y(), velocity.x());
               const Vec2 dk_dv = dc_dv / std::pow(speed2, 1.5) - 3.0 * c / std::pow(speed2, 2.5) * velocity;
               const Vec2 dk_da = dc_da / std::pow(speed2, 1.5);
@@ -307,7 +316,7 @@ BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambd
       }
     }
   }
-  e.total = e.length + lambda * e.potential + (with_curvature ? options_.curvature_weight * e.curvature : 0.0);
+  e.total = length_weight * e.length + lambda * e.potential + (with_curvature ? options_.curvature_weight * e.curvature : 0.0);
   return e;
 }
 
@@ -354,6 +363,7 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
                                                      std::optional<double> start_heading,
                                                      std::optional<double> goal_heading) const {
   // The input must be safe to fall back on: each edge at its own heading, turning in place at nodes.
+  double reference_length = 0.0;  // the input's length: L / reference_length^2 is scale-free
   {
     std::vector<Vec2> nodes;
     for (const Vec2& p : path) {
@@ -372,6 +382,7 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
         throw std::invalid_argument("BSplineOptimizer::optimize: the input path collides on edge " +
                                     std::to_string(i - 1) + " (nothing safe to return)");
       previous_heading = heading;
+      reference_length += d.norm();
     }
   }
 
@@ -390,7 +401,7 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
     cp_options.heading_lead = options_.heading_lead;
     ClampedControlPoints control = clamped_control_points(path, cp_options);
 
-    Problem problem{this, &control, {}, lambda, 0, {}};
+    Problem problem{this, &control, {}, lambda, reference_length, 0, {}};
     std::vector<double> x;
     for (size_t i = 0; i < control.points.size(); ++i)
       if (control.free[i]) {
@@ -399,7 +410,7 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
         x.push_back(control.points[i].y());
       }
     const std::vector<Vec2> initial_points = control.points;
-    result.initial_energy = energy(initial_points, lambda);
+    result.initial_energy = energy(initial_points, lambda, reference_length);
     result.solver_status = "NO_FREE_POINTS";
     if (!x.empty()) {
       nlopt::opt solver(to_nlopt(options_.solver), static_cast<unsigned>(x.size()));
@@ -426,12 +437,12 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
       problem.unpack(x.data());
       // A failed solve may leave x anywhere; then fall back to the initial control points,
       // which verify may still accept.
-      if (!std::isfinite(energy(control.points, lambda).total)) control.points = initial_points;
+      if (!std::isfinite(energy(control.points, lambda, reference_length).total)) control.points = initial_points;
     }
     result.attempts = attempt + 1;
     result.evaluations += problem.evaluations;
     result.lambda = lambda;
-    result.final_energy = energy(control.points, lambda);
+    result.final_energy = energy(control.points, lambda, reference_length);
 
     BSpline2d spline(control.points);
     std::vector<Vec2> chords;

@@ -33,6 +33,9 @@ struct AMRRTstar::Motion {
   Motion* parent = nullptr;
   double cost = 0.0;        // cost-to-come through the tree, metres
   double cost_to_go = 0.0;  // admissible heuristic to the goal region, metres
+  double cost_to_come_bound = 0.0;  // admissible heuristic from the nearest start, metres
+  bool keep = false;                // scratch flag of prune()
+  double clearance = 0.0;           // distance to the nearest invalid state, metres (0: unknown)
   std::vector<Motion*> children;
 };
 
@@ -49,9 +52,7 @@ struct AMRRTstar::Neighbour {
 /// sum is larger), because rings of cells are searched outwards until no closer motion can remain.
 class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
  public:
-  MotionGrid(const Bounds2& bounds, bool planar_distance) : bounds_(bounds), planar_(planar_distance) {
-    regrid(16);
-  }
+  MotionGrid(const Bounds2& bounds, bool planar_distance) : bounds_(bounds), planar_(planar_distance) { regrid(); }
 
   bool reportsSortedResults() const override { return true; }
   void clear() override {
@@ -60,10 +61,17 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
   }
   void add(Motion* const& motion) override {
     cells_[cell_of(motion->position)].push_back({motion->position, motion});
-    if (++size_ > 4 * cells_.size()) regrid(size_ / 2);
+    if (++size_ > 2 * regridded_at_) regrid();
   }
   void add(const std::vector<Motion*>& motions) override {
     for (Motion* m : motions) add(m);
+  }
+  /// Replaces the contents (after pruning) and resizes the cells to the new spread.
+  void rebuild(const std::vector<Motion*>& motions) {
+    clear();
+    for (Motion* m : motions) cells_[cell_of(m->position)].push_back({m->position, m});
+    size_ = motions.size();
+    regrid();
   }
   bool remove(Motion* const& motion) override {
     auto& cell = cells_[cell_of(motion->position)];
@@ -75,14 +83,24 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
     return true;
   }
   Motion* nearest(Motion* const& query) const override {
-    nearestK(query, 1, nearest_buffer_);
-    return nearest_buffer_.empty() ? nullptr : nearest_buffer_.front();
+    nearest_k_unordered(query, 1, nearest_buffer_);
+    return nearest_buffer_.empty() ? nullptr : nearest_buffer_.front().second;
   }
   void nearestK(Motion* const& query, std::size_t k, std::vector<Motion*>& result) const override {
+    nearest_k_unordered(query, k, nearest_buffer_);
+    std::sort(nearest_buffer_.begin(), nearest_buffer_.end(),
+              [](const Candidate& a, const Candidate& b) { return a.first < b.first; });
+    result.clear();
+    for (const Candidate& c : nearest_buffer_) result.push_back(c.second);
+  }
+  using Candidate = std::pair<double, Motion*>;
+  /// The k nearest with their distances (from the motion to the query), in no particular order.
+  void nearest_k_unordered(Motion* const& query, std::size_t k, std::vector<Candidate>& result) const {
     candidates_.clear();
     result.clear();
     if (k == 0 || size_ == 0) return;
-    const int cx = column(query->position.x()), cy = row(query->position.y());
+    const Vec2& q = query->position;
+    const int cx = column(q.x()), cy = row(q.y());
     const auto gather = [&](int x, int y) {
       if (x < 0 || x >= nx_ || y < 0 || y >= ny_) return;
       for (const Entry& e : cells_[index(x, y)]) candidates_.emplace_back(key(query, e), e.motion);
@@ -92,21 +110,33 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
       for (int x = cx - ring; x <= cx + ring; ++x) gather(x, cy - ring), gather(x, cy + ring);
       for (int y = cy - ring + 1; y <= cy + ring - 1; ++y) gather(cx - ring, y), gather(cx + ring, y);
     };
+    // Distance from q to the nearest cell outside the gathered square of `ring` rings (sides on
+    // the grid's edge have none beyond them).
+    const auto outside_distance = [&](int ring) {
+      constexpr double kNone = std::numeric_limits<double>::infinity();
+      const double x0 = bounds_.min.x() + (cx - ring) * cell_, x1 = bounds_.min.x() + (cx + ring + 1) * cell_;
+      const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
+      return std::min({cx - ring > 0 ? q.x() - x0 : kNone, cx + ring < nx_ - 1 ? x1 - q.x() : kNone,
+                       cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
+    };
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
-    // Gather rings until k candidates, then until the ring bound passes the k-th distance:
-    // a motion in ring r + 1 or beyond is at least r * cell_ from the query.
+    // Gather rings until k candidates; the k-th nearest of those bounds the true k-th distance,
+    // so gathering on until everything outside the square is farther leaves the k nearest among
+    // the candidates (two selections, whatever the number of rings).
+    const auto closer = [](const Candidate& a, const Candidate& b) { return a.first < b.first; };
     int ring = 0;
     gather_ring(ring);
     while (candidates_.size() < k && ring < last_ring) gather_ring(++ring);
-    const auto closer = [](const Candidate& a, const Candidate& b) { return a.first < b.first; };
     const std::size_t count = std::min(k, candidates_.size());
-    while (true) {
+    if (ring < last_ring) {
       std::nth_element(candidates_.begin(), candidates_.begin() + (count - 1), candidates_.end(), closer);
-      if (ring >= last_ring || candidates_[count - 1].first <= key_of_length(ring * cell_)) break;
-      gather_ring(++ring);
+      const double kth = candidates_[count - 1].first;
+      while (ring < last_ring && key_of_length(outside_distance(ring)) < kth) gather_ring(++ring);
     }
-    std::sort(candidates_.begin(), candidates_.begin() + count, closer);
-    for (std::size_t i = 0; i < count; ++i) result.push_back(candidates_[i].second);
+    if (count < candidates_.size())
+      std::nth_element(candidates_.begin(), candidates_.begin() + (count - 1), candidates_.end(), closer);
+    for (std::size_t i = 0; i < count; ++i)
+      result.emplace_back(planar_ ? std::sqrt(candidates_[i].first) : candidates_[i].first, candidates_[i].second);
   }
   void nearestR(Motion* const& query, double radius, std::vector<Motion*>& result) const override {
     candidates_.clear();
@@ -140,7 +170,6 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
     Vec2 position;
     Motion* motion;
   };
-  using Candidate = std::pair<double, Motion*>;
 
   // Ordering key of a distance: its square in R^2 (no square root), the distance in SE(2).
   double key(Motion* query, const Entry& e) const {
@@ -154,14 +183,24 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
   std::size_t cell_of(const Vec2& p) const { return index(column(p.x()), row(p.y())); }
 
-  void regrid(std::size_t target_cells) {
+  // Cells sized for kMotionsPerCell over the bounding box of the motions, not of the map: once
+  // a solution exists the tree lives in the informed ellipse, often a small part of the map.
+  void regrid() {
+    constexpr double kMotionsPerCell = 2.0;
+    constexpr double kMaxCells = 1 << 20;
     std::vector<Motion*> all;
     list(all);
-    cell_ = std::sqrt(bounds_.width() * bounds_.height() / static_cast<double>(std::max<std::size_t>(target_cells, 1)));
+    Vec2 lo = bounds_.max, hi = bounds_.min;
+    for (const Motion* m : all) lo = lo.cwiseMin(m->position), hi = hi.cwiseMax(m->position);
+    const double map_area = bounds_.width() * bounds_.height();
+    const double area = all.size() < 2 ? map_area : std::max((hi - lo).prod(), 1e-6 * map_area);
+    const double cells = std::max(1.0, static_cast<double>(all.size()) / kMotionsPerCell);
+    cell_ = std::max(std::sqrt(area / cells), std::sqrt(map_area / kMaxCells));
     nx_ = std::max(1, static_cast<int>(std::ceil(bounds_.width() / cell_)));
     ny_ = std::max(1, static_cast<int>(std::ceil(bounds_.height() / cell_)));
     cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
     for (Motion* m : all) cells_[cell_of(m->position)].push_back({m->position, m});
+    regridded_at_ = std::max<std::size_t>(all.size(), 16);
   }
 
   Bounds2 bounds_;
@@ -170,8 +209,9 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
   int nx_ = 1, ny_ = 1;
   std::vector<std::vector<Entry>> cells_;
   std::size_t size_ = 0;
+  std::size_t regridded_at_ = 16;  // size at the last regrid
   mutable std::vector<Candidate> candidates_;
-  mutable std::vector<Motion*> nearest_buffer_;
+  mutable std::vector<Candidate> nearest_buffer_;
 };
 
 AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world)
@@ -278,8 +318,14 @@ void AMRRTstar::setup() {
     nn_ = std::make_shared<MotionGrid>(world_->bounds(), planar);
     nn_->setDistanceFunction([this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
   }
+  // Certificates need straight planar motions and a clearance that is the exact distance to
+  // the nearest invalid state (OMPL's contract for an EXACT clearance).
+  use_certificates_ = si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR &&
+                      si_->getStateDimension() == 2 && si_->getStateValidityChecker() &&
+                      si_->getStateValidityChecker()->getSpecs().clearanceComputationType ==
+                          ob::StateValidityCheckerSpecs::EXACT;
   const double d = static_cast<double>(si_->getStateDimension());
-  k_rrt_ = rewire_factor_ * boost::math::constants::e<double>() * (1.0 + 1.0 / d);
+  k_rrt_ = rewire_factor_ * std::pow(2.0, d + 1.0) * boost::math::constants::e<double>() * (1.0 + 1.0 / d);
   const double unit_ball = std::pow(M_PI, d / 2.0) / std::tgamma(d / 2.0 + 1.0);
   r_rrt_ = rewire_factor_ * 2.0 * std::pow((1.0 + 1.0 / d) * si_->getSpaceMeasure() / unit_ball, 1.0 / d);
   // Built here, not on the first solve(), so that every random generator of a run exists when
@@ -324,17 +370,17 @@ void AMRRTstar::compute_neighbours(Motion* motion) {
   const double n = static_cast<double>(nn_->size() + 1);
   if (use_k_nearest_) {
     const auto k = static_cast<std::size_t>(std::ceil(k_rrt_ * std::log(n)));
-    nn_->nearestK(motion, k, neighbour_motions_);
+    nn_->nearest_k_unordered(motion, k, neighbour_candidates_);
   } else {
     const double d = static_cast<double>(si_->getStateDimension());
     const double radius = std::min(range_, r_rrt_ * std::pow(std::log(n) / n, 1.0 / d));
     nn_->nearestR(motion, radius, neighbour_motions_);
+    neighbour_candidates_.clear();
+    for (Motion* m : neighbour_motions_) neighbour_candidates_.emplace_back(nn_->distance(m, motion), m);
   }
   neighbours_.clear();
-  for (Motion* m : neighbour_motions_) {
-    const double distance = nn_->distance(m, motion);
+  for (const auto& [distance, m] : neighbour_candidates_)
     neighbours_.push_back({m, distance, m->cost + distance, Neighbour::Check::Unknown});
-  }
 }
 
 void AMRRTstar::propagate_cost(Motion* motion, double delta) {
@@ -358,35 +404,49 @@ bool AMRRTstar::update_best_solution() {
 }
 
 void AMRRTstar::prune(double best_cost) {
+  // A node stays while the informed set can still hold it (admissible cost-to-come plus cost-to-go
+  // within the best cost, like OMPL's Informed RRT*), or while a descendant stays. Pruning on the
+  // tree's current cost-to-come instead removed nodes that rewiring would later have made cheap:
+  // ~15 % fewer nodes and longer paths per iteration.
   const double limit = best_cost * (1.0 + kPruneSlack);
-  std::vector<Motion*> kept;
-  kept.reserve(nn_->size());
-  // Depth-first from the starts: a node over the limit goes with its whole subtree.
+  std::vector<Motion*> order;  // pre-order from the starts: parents before children
+  order.reserve(nn_->size());
   stack_.assign(start_motions_.begin(), start_motions_.end());
-  std::vector<Motion*> doomed;
   while (!stack_.empty()) {
     Motion* m = stack_.back();
     stack_.pop_back();
-    kept.push_back(m);
-    auto& ch = m->children;
-    auto split = std::partition(ch.begin(), ch.end(), [limit](const Motion* c) { return c->cost + c->cost_to_go <= limit; });
-    doomed.insert(doomed.end(), split, ch.end());
-    ch.erase(split, ch.end());
-    stack_.insert(stack_.end(), ch.begin(), ch.end());
+    order.push_back(m);
+    stack_.insert(stack_.end(), m->children.begin(), m->children.end());
   }
-  if (doomed.empty()) return;
-  while (!doomed.empty()) {
-    Motion* m = doomed.back();
-    doomed.pop_back();
-    doomed.insert(doomed.end(), m->children.begin(), m->children.end());
+  for (Motion* m : order) m->keep = m->parent == nullptr || m->cost_to_come_bound + m->cost_to_go <= limit;
+  for (auto it = order.rbegin(); it != order.rend(); ++it)
+    if ((*it)->keep && (*it)->parent != nullptr) (*it)->parent->keep = true;
+  if (std::all_of(order.begin(), order.end(), [](const Motion* m) { return m->keep; })) return;
+  std::vector<Motion*> kept;
+  kept.reserve(order.size());
+  for (Motion* m : order) {
+    if (m->keep) {
+      auto& ch = m->children;
+      ch.erase(std::remove_if(ch.begin(), ch.end(), [](const Motion* c) { return !c->keep; }), ch.end());
+      kept.push_back(m);
+      continue;
+    }
     if (m == approximate_motion_) approximate_motion_ = nullptr;
     goal_motions_.erase(std::remove(goal_motions_.begin(), goal_motions_.end(), m), goal_motions_.end());
     si_->freeState(m->state);
     delete m;
   }
-  nn_->clear();
-  nn_->add(kept);
+  nn_->rebuild(kept);
   if (approximate_motion_ == nullptr) approximate_motion_ = best_goal_motion_, approximate_distance_ = 0.0;
+}
+
+bool AMRRTstar::motion_valid(const Motion* from, const Motion* to) const {
+  // Safety certificate (Bialkowski, Karaman, Otte & Frazzoli, "Efficient collision checking in
+  // sampling-based motion planning via safety certificates", IJRR 2016): every state within a
+  // node's clearance is valid, so a segment shorter than the two clearances together lies in
+  // the union of the two free balls and needs no check.
+  if (use_certificates_ && (from->position - to->position).norm() < from->clearance + to->clearance) return true;
+  return si_->checkMotion(from->state, to->state);
 }
 
 ob::PathPtr AMRRTstar::path_to(const Motion* motion) const {
@@ -414,6 +474,7 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     si_->copyState(m->state, start);
     m->position = to_pose(space, m->state).position();
     m->cost_to_go = objective->costToGo(m->state, goal).value();
+    if (use_certificates_) m->clearance = std::max(0.0, si_->getStateValidityChecker()->clearance(m->state));
     nn_->add(m);
     start_motions_.push_back(m);
     double distance = kInf;
@@ -450,17 +511,27 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
       space.interpolate(nearest->state, sample, range_ / d, steered);
       target = steered;
     }
-    if (!si_->isValid(target)) continue;
+    double clearance = 0.0;
+    if (!(use_certificates_ ? si_->getStateValidityChecker()->isValid(target, clearance) : si_->isValid(target)))
+      continue;
 
     Motion* motion = new_motion();
     si_->copyState(motion->state, target);
+    motion->clearance = clearance;
     motion->position = to_pose(space, motion->state).position();
     compute_neighbours(motion);
-    std::sort(neighbours_.begin(), neighbours_.end(), [](const Neighbour& a, const Neighbour& b) { return a.cost < b.cost; });
-    // Lazy choose-parent: the cheapest candidate whose motion is valid.
+    // Lazy choose-parent: the cheapest candidate whose motion is valid. A heap, not a sort:
+    // the first or second candidate usually is valid, and k is in the hundreds.
+    // The cheapest is found by a scan and tried first; the rest is heap-ordered only when it is blocked.
+    const auto costlier = [](const Neighbour& a, const Neighbour& b) { return a.cost > b.cost; };
     Neighbour* parent = nullptr;
-    for (Neighbour& nb : neighbours_) {
-      if (si_->checkMotion(nb.motion->state, motion->state)) {
+    if (!neighbours_.empty())
+      std::iter_swap(std::max_element(neighbours_.begin(), neighbours_.end(), costlier), neighbours_.end() - 1);
+    for (auto heap_end = neighbours_.end(); heap_end != neighbours_.begin(); --heap_end) {
+      if (heap_end == neighbours_.end() - 1) std::make_heap(neighbours_.begin(), heap_end, costlier);
+      if (heap_end != neighbours_.end()) std::pop_heap(neighbours_.begin(), heap_end, costlier);
+      Neighbour& nb = *(heap_end - 1);
+      if (motion_valid(nb.motion, motion)) {
         nb.check = Neighbour::Check::Valid;
         parent = &nb;
         break;
@@ -476,6 +547,10 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     motion->cost = parent->cost;
     if (edge_committed_) edge_committed_(parent->motion->state, motion->state);
     motion->cost_to_go = objective->costToGo(motion->state, goal).value();
+    motion->cost_to_come_bound = kInf;
+    for (const Motion* start : start_motions_)
+      motion->cost_to_come_bound = std::min(motion->cost_to_come_bound,
+                                            objective->motionCostHeuristic(start->state, motion->state).value());
     parent->motion->children.push_back(motion);
     nn_->add(motion);
 
@@ -496,7 +571,7 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
       const double through_new = motion->cost + distance;
       if (!(through_new < nb.motion->cost)) continue;
       if (symmetric && nb.check == Neighbour::Check::Invalid) continue;
-      if ((!symmetric || nb.check == Neighbour::Check::Unknown) && !si_->checkMotion(motion->state, nb.motion->state))
+      if ((!symmetric || nb.check == Neighbour::Check::Unknown) && !motion_valid(motion, nb.motion))
         continue;
       Motion* child = nb.motion;
       auto& siblings = child->parent->children;

@@ -7,7 +7,11 @@
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 
+#include <boost/container/small_vector.hpp>
+
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -358,6 +362,12 @@ struct CollisionWorld::Impl {
   std::vector<ObstaclePiece> pieces;
   fcl::DynamicAABBTreeCollisionManagerd manager;
   double half_height = 1.0;  // prism half-height, metres (see the note at the top of this file)
+  // Unique per world in the process (from 1), for the per-thread cache of region_valid.
+  const std::uint64_t serial = next_serial();
+  static std::uint64_t next_serial() {
+    static std::atomic<std::uint64_t> counter{0};
+    return ++counter;
+  }
 
   // Largest slack, metres, the cover of a turning rectangle may add (see rectangle_motion_valid).
   static constexpr double kTurnCoverTolerance = 1e-3;
@@ -538,29 +548,44 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
     required = 0.0;
   }
 
-  // Candidates come from the broadphase tree: a stack box proxy covering the region plus
-  // the required distance. Its AABB is all the tree looks at.
+  // Candidates come from FCL's broadphase tree, descended here with the planar box of the
+  // region plus the required distance: FCL's collide() needs a query CollisionObject, and
+  // building one per call cost as much as the descent itself (perf, 10k AM-RRT* iterations).
   Box2 reach = query.bounding_box();
   if (!query.is_capsule) reach.inflate(margin);
-  const Vec2 size = (reach.hi - reach.lo).cwiseMax(Vec2::Constant(1e-12));
-  const Vec2 center = 0.5 * (reach.lo + reach.hi);
-  fcl::Boxd proxy_box(size.x(), size.y(), 1e-6);
-  fcl::CollisionObjectd proxy(borrowed(proxy_box), planar_transform(center, 0.0));
-
-  struct Data {
-    const Impl* world;
-    const QueryRegion* region;
-    double required;
-    std::optional<RegionGeometry> geometry;
-    bool collision = false;
-  } data{this, &query, required, std::nullopt};
-  manager.collide(&proxy, &data, [](fcl::CollisionObjectd* tree_object, fcl::CollisionObjectd*, void* raw) {
-    auto* d = static_cast<Data*>(raw);
-    const auto* piece = static_cast<const ObstaclePiece*>(tree_object->getUserData());
-    if (!d->world->piece_keeps_clear(*piece, *d->region, d->required, d->geometry)) d->collision = true;
-    return d->collision;  // true stops the traversal
-  });
-  return !data.collision;
+  std::optional<RegionGeometry> geometry;
+  // Most motions a planner asks about are blocked, and consecutive ones usually by the same
+  // piece (neighbours of one new node behind one wall): try the last blocker first.
+  const auto overlaps = [&reach](const fcl::AABBd& bv) {
+    return bv.min_.x() <= reach.hi.x() && bv.max_.x() >= reach.lo.x() && bv.min_.y() <= reach.hi.y() &&
+           bv.max_.y() >= reach.lo.y();
+  };
+  // Keyed by the world's serial number, not its address: a new world may reuse a freed one's.
+  thread_local std::pair<std::uint64_t, std::size_t> last_blocker{0, 0};
+  if (last_blocker.first == serial) {
+    const ObstaclePiece& piece = pieces[last_blocker.second];
+    if (overlaps(piece.object->getAABB()) && !piece_keeps_clear(piece, query, required, geometry)) return false;
+  }
+  using Node = fcl::detail::NodeBase<fcl::AABBd>;
+  boost::container::small_vector<const Node*, 64> stack;
+  if (const Node* root = manager.getTree().getRoot()) stack.push_back(root);
+  while (!stack.empty()) {
+    const Node* node = stack.back();
+    stack.pop_back();
+    if (!overlaps(node->bv)) continue;
+    if (!node->isLeaf()) {
+      stack.push_back(node->children[0]);
+      stack.push_back(node->children[1]);
+      continue;
+    }
+    const auto* object = static_cast<const fcl::CollisionObjectd*>(node->data);
+    const auto* piece = static_cast<const ObstaclePiece*>(object->getUserData());
+    if (!piece_keeps_clear(*piece, query, required, geometry)) {
+      last_blocker = {serial, static_cast<std::size_t>(piece - pieces.data())};
+      return false;
+    }
+  }
+  return true;
 }
 
 double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {

@@ -5,21 +5,27 @@
 ///
 /// The planner's polyline becomes clamped control points (bspline.hpp: its nodes, densified,
 /// with mirrored end points so that the curve starts at the start and ends at the goal). The
-/// free control points then minimize
+/// free control points then minimize the paper's energy in a scale-free form,
 ///
-///     E = L + lambda * P (+ w_kappa * K),                                          (Eq. 11)
+///     E = L / l^2 + lambda * P (+ w_kappa * K),                                    (Eq. 11)
 ///     L = integral_0^1 |dC/ds|^2 ds,                                               (Eq. 12)
 ///     P = integral_0^1 phi(d(C(s))) ds,                                            (Eq. 13)
-///     K = integral_0^1 max(0, |kappa(s)| - kappa_max)^2 ds   (optional, beyond the paper),
+///     K = integral_0^1 max(0, |kappa(s)| / kappa_max - 1)^2 ds   (optional, beyond the paper),
 ///
-/// where s = u / (number of segments) in [0, 1] is the normalised curve parameter, so that L is
-/// the squared length for a uniformly parametrised straight curve and P is the mean potential
-/// along it; both are independent of the number of control points. All integrals use
-/// Gauss-Legendre quadrature on every segment (not just the control points, which would let
-/// segments cut corners). d is the robot's clearance estimated from an obstacle distance
-/// field (ObstacleDistanceField) minus the robot's bounding radius, and the repulsive potential is
+/// where s = u / (number of segments) in [0, 1] is the normalised curve parameter and l is the
+/// length of the input path (the reference length). L is the squared length for a uniformly
+/// parametrised curve, so L / l^2 is about (curve length / input length)^2; P is the mean
+/// potential along the curve. All three terms are dimensionless and independent of the number
+/// of control points, so E, and the optimal shape, do not change when the scene, the path and
+/// every length option are scaled by one factor. Locally, a detour of delta metres costs about
+/// 2 delta / l, and a metre of curve at potential phi costs lambda phi / l: the trade-off lambda
+/// sets is the same on a short path and on a long one (with the unnormalised L of the paper it
+/// weakens as 1 / length^2). All integrals use Gauss-Legendre quadrature on every segment (not
+/// just the control points, which would let segments cut corners). d is the robot's clearance
+/// estimated from an obstacle distance field (ObstacleDistanceField) minus the robot's bounding
+/// radius, and the repulsive potential is the dimensionless
 ///
-///     phi(d) = (1/d - 1/d0)^2   for d_c <= d < d0,   0 for d >= d0,
+///     phi(d) = (d0 / d - 1)^2   for d_c <= d < d0,   0 for d >= d0,
 ///
 /// continued below d_c = d0 / 10 by its second-order Taylor polynomial at d_c, so that it stays
 /// finite, convex and C^2 inside obstacles (where the initial curve may start). Gradients are
@@ -75,16 +81,22 @@ std::string to_string(BSplineSolver solver);
 
 /// Settings of BSplineOptimizer. Lengths in metres.
 struct BSplineOptimizerOptions {
-  double lambda = 50.0;               ///< weight of the potential term P (Eq. 11), >= 0
+  /// Weight of the potential term P (Eq. 11), dimensionless, >= 0. A metre of curve at
+  /// clearance d0 / 2 (phi = 1) costs as much as lambda / 2 metres of extra length. The default
+  /// is the largest of {0.1, 0.25, 0.5, 1, 2} whose curves are at most 1.05 x the length of OMPL's
+  /// PathSimplifier output on all five benchmark scenes (docs/path-optimization.md).
+  double lambda = 0.25;
   double influence_distance = 0.3;    ///< d0: clearance beyond which obstacles do not repel, > 0
   double control_point_spacing = 0.5; ///< ControlPointOptions::max_spacing of the first attempt, > 0
   bool equal_control_spacing = true;  ///< ControlPointOptions::equal_spacing
   double heading_lead = 0.25;         ///< ControlPointOptions::heading_lead, > 0
   int quadrature_points = 4;          ///< Gauss-Legendre nodes per segment, 2..8
   double distance_field_resolution = 0.05;  ///< grid spacing of the ObstacleDistanceField, > 0
-  /// kappa_max, 1/m: curvature above it is penalised (term K); none disables the term.
+  /// kappa_max, 1/m, > 0: curvature above it is penalised (term K); none disables the term.
   std::optional<double> max_curvature;
-  double curvature_weight = 1.0;      ///< w_kappa, >= 0
+  /// w_kappa, dimensionless, >= 0: the whole curve at 2 kappa_max costs w_kappa, about as much as
+  /// w_kappa / 2 times the input length of extra length.
+  double curvature_weight = 1.0;
   BSplineSolver solver = BSplineSolver::Lbfgs;
   int max_evaluations = 300;          ///< NLopt maxeval per attempt, >= 1
   double relative_tolerance = 1e-5;   ///< NLopt ftol_rel on E
@@ -108,10 +120,10 @@ std::string to_string(SmoothingOutcome outcome);
 
 /// The value of E and its parts at some control points.
 struct BSplineEnergy {
-  double total = 0.0;      ///< E
-  double length = 0.0;     ///< L, m^2
-  double potential = 0.0;  ///< P, dimensionless mean of phi (1/m^2)
-  double curvature = 0.0;  ///< K (0 when disabled)
+  double total = 0.0;      ///< E = L / l^2 + lambda P + w_kappa K, dimensionless
+  double length = 0.0;     ///< L, m^2 (not divided by l^2)
+  double potential = 0.0;  ///< P, dimensionless mean of phi
+  double curvature = 0.0;  ///< K, dimensionless (0 when disabled)
 };
 
 /// What optimize returns.
@@ -147,13 +159,16 @@ class BSplineOptimizer {
   BSplineOptimizationResult optimize(const std::vector<Vec2>& path, std::optional<double> start_heading = {},
                                      std::optional<double> goal_heading = {}) const;
 
-  /// E at the given control points (all of them, phantoms included), with weight `lambda`;
-  /// when `gradient` is not null it receives dE/dP_i for every control point, each taken as an
-  /// independent variable. @throws std::invalid_argument for fewer than 4 control points.
-  BSplineEnergy energy(const std::vector<Vec2>& control_points, double lambda,
+  /// E at the given control points (all of them, phantoms included), with weight `lambda` and
+  /// reference length l = `reference_length` (metres; optimize uses the input path's length);
+  /// when `gradient` is not null it receives dE/dP_i (1/m) for every control point, each taken as
+  /// an independent variable. @throws std::invalid_argument for fewer than 4 control points or
+  /// a reference length that is not positive and finite.
+  BSplineEnergy energy(const std::vector<Vec2>& control_points, double lambda, double reference_length,
                        std::vector<Vec2>* gradient = nullptr) const;
 
-  /// The repulsive potential phi(d) and its derivative d phi / d d at clearance d (metres).
+  /// The dimensionless repulsive potential phi(d) and its derivative d phi / d d (1/m) at
+  /// clearance d (metres).
   double potential(double clearance, double* derivative = nullptr) const;
 
   /// True when the curve is collision-free: every segment is cut into chords short enough

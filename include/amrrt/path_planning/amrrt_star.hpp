@@ -11,13 +11,19 @@
 ///
 /// One iteration: sample (goal-biased until a goal state is in the tree); steer from the
 /// nearest node by at most `range`; choose the parent among the k nearest
-/// (k = ceil(rewire_factor * e * (1 + 1/d) * log n)) or within the RRT* radius, trying
+/// (k = ceil(rewire_factor * 2^(d+1) * e * (1 + 1/d) * log n), the k-nearest constant of OMPL's
+/// RRT* and Informed RRT*, Gammell et al., T-RO 2018) or within the RRT* radius, trying
 /// candidates by increasing cost-to-come and checking motions only until the first valid one;
 /// rewire the neighbours that get cheaper through the new node; update the best solution (the
 /// cheapest node in the goal region). When the best cost has dropped by more than
-/// `prune_threshold` (a fraction) since the last pruning, nodes whose cost-to-come plus the
-/// admissible cost-to-go is above the best cost are removed with their subtrees (a descendant
-/// of such a node never beats it, by the triangle inequality).
+/// `prune_threshold` (a fraction) since the last pruning, nodes that cannot lie on a better
+/// solution (admissible cost-to-come from the start plus admissible cost-to-go above the best
+/// cost, i.e. outside the informed set) are removed unless a descendant stays, as in OMPL's
+/// Informed RRT*.
+///
+/// In R^2 with an EXACT state clearance (WorldValidityChecker) each node keeps its clearance
+/// and a motion shorter than the clearances of its two ends is valid without a check (safety
+/// certificates, Bialkowski et al., IJRR 2016); results are unchanged, checks fewer.
 ///
 /// Needs a path-length objective (a PotentialInformedObjective is installed if the problem has
 /// none) and a GoalSampleableRegion goal. Works on the R^2 and SE(2) spaces of
@@ -70,7 +76,8 @@ class AMRRTstar : public ompl::base::Planner {
   /// Probability of sampling the goal while no goal state is in the tree, [0, 1]. Default 0.05.
   void set_goal_bias(double goal_bias);
   double goal_bias() const { return goal_bias_; }
-  /// Multiplies the k-nearest constant (or radius) of RRT*, >= 1 keeps optimality. Default 1.1.
+  /// Multiplies the k-nearest constant 2^(d+1) e (1 + 1/d) (or the radius constant) of RRT*;
+  /// >= 1 keeps asymptotic optimality. Default 1.1 (OMPL's).
   void set_rewire_factor(double factor);
   double rewire_factor() const { return rewire_factor_; }
   /// k-nearest neighbours (true, default) or the RRT* radius (false).
@@ -111,6 +118,7 @@ class AMRRTstar : public ompl::base::Planner {
   void propagate_cost(Motion* motion, double delta);
   bool update_best_solution();
   void prune(double best_cost);
+  bool motion_valid(const Motion* from, const Motion* to) const;
   ompl::base::PathPtr path_to(const Motion* motion) const;
 
   std::shared_ptr<const CollisionWorld> world_;
@@ -121,6 +129,7 @@ class AMRRTstar : public ompl::base::Planner {
   double goal_bias_ = 0.05;
   double rewire_factor_ = 1.1;
   bool use_k_nearest_ = true;
+  bool use_certificates_ = false;  // set in setup(): see motion_valid()
   double prune_threshold_ = 0.05;
 
   // A uniform grid over the bounds: with NearestNeighborsGNATNoThreadSafety the k-nearest
@@ -138,6 +147,7 @@ class AMRRTstar : public ompl::base::Planner {
   double r_rrt_ = 0.0;
   // Reused per iteration so the loop does not allocate.
   std::vector<Motion*> neighbour_motions_;
+  std::vector<std::pair<double, Motion*>> neighbour_candidates_;  // (distance to the new node, motion)
   std::vector<Neighbour> neighbours_;
   std::vector<Motion*> stack_;
 

@@ -85,7 +85,8 @@ struct MotionPlannerConfig {
   };
 
   PathPlanning path;
-  /// Stage 2. `smoothing.lambda` is the paper's lambda (Eq. 11).
+  /// Stage 2. `smoothing.lambda` is the paper's lambda (Eq. 11) in the optimizer's scale-free
+  /// energy (dimensionless, default 0.25, see bspline_optimizer.hpp).
   BSplineOptimizerOptions smoothing;
   /// False skips stage 2 (the trajectory then follows the planner's polyline).
   bool optimize = true;

@@ -187,15 +187,28 @@ TEST(AMRRTstar, RejectsNonPathLengthObjectivesAndBadParameters) {
   EXPECT_THROW(planner->setup(), std::invalid_argument);
 }
 
-/// The solution path's coordinates from a fresh process seeded with `seed`.
-std::string path_in_child(std::uint32_t seed) {
+/// WorldValidityChecker's answers without its EXACT clearance: AM-RRT* then checks every motion.
+class NoClearanceChecker : public ob::StateValidityChecker {
+ public:
+  explicit NoClearanceChecker(const ob::SpaceInformationPtr& si)
+      : ob::StateValidityChecker(si), inner_(si->getStateValidityChecker()) {}
+  bool isValid(const ob::State* state) const override { return inner_->isValid(state); }
+
+ private:
+  ob::StateValidityCheckerPtr inner_;
+};
+
+/// The solution path's coordinates from a fresh process seeded with `seed`; on `scene`, with
+/// or without the safety certificates (an EXACT clearance).
+std::string path_in_child(std::uint32_t seed, const Scene& scene = test::bug_scene(), bool certificates = true) {
   int fds[2];
   if (pipe(fds) != 0) return "pipe failed";
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);
     ompl::RNG::setSeed(seed);
-    const test::Problem p = test::make_problem(test::bug_scene());
+    const test::Problem p = test::make_problem(scene);
+    if (!certificates) p.si->setStateValidityChecker(std::make_shared<NoClearanceChecker>(p.si));
     auto planner = make_planner(p);
     std::string out = "status " + planner->solve(ob::IterationTerminationCondition(2000)).asString() + "\n";
     if (const auto path = solution(p))
@@ -224,6 +237,16 @@ TEST(AMRRTstar, SameSeedGivesTheSamePath) {
   EXPECT_EQ(a.rfind("status Exact solution", 0), 0u) << a;
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
+}
+
+TEST(AMRRTstar, SafetyCertificatesChangeNoDecision) {
+  // A certificate only skips checks whose answer it proves: the same seed must give the same
+  // path, bit for bit, with every motion checked.
+  for (const Scene& scene : test::paper_scenes()) {
+    const std::string with = path_in_child(7, scene, true), without = path_in_child(7, scene, false);
+    EXPECT_EQ(with.rfind("status Exact solution", 0), 0u) << scene.name << ": " << with;
+    EXPECT_EQ(with, without) << scene.name;
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <thread>
@@ -304,6 +305,22 @@ TEST(CollisionWorld, MovedWorldKeepsAnswering) {
   EXPECT_EQ(assigned.obstacles().size(), 2u);
   EXPECT_FALSE(assigned.is_motion_valid({5, 6, 0}, {15, 10, 0}));
   EXPECT_TRUE(assigned.is_motion_valid({12, 12, 0}, {15, 15, 0}));
+}
+
+TEST(CollisionWorld, AnswersDoNotLeakBetweenWorlds) {
+  // region_valid remembers the last blocking piece per thread: a world built where a freed one
+  // lived, with other obstacles, must not be answered with the old world's piece.
+  for (int i = 0; i < 40; ++i) {
+    const bool left = i % 2 == 0;
+    Scene scene;
+    scene.bounds = kBounds;
+    scene.robot = Footprint::disk(0.5);
+    scene.obstacles = {circle(left ? Vec2{5, 10} : Vec2{15, 10}, 1.0)};
+    auto world = std::make_unique<CollisionWorld>(scene);
+    // Blocked by this world's circle only; the other world's circle would block the other motion.
+    EXPECT_FALSE(world->is_motion_valid({left ? 5.0 : 15.0, 5, 0}, {left ? 5.0 : 15.0, 15, 0})) << i;
+    EXPECT_TRUE(world->is_motion_valid({left ? 15.0 : 5.0, 5, 0}, {left ? 15.0 : 5.0, 15, 0})) << i;
+  }
 }
 
 TEST(CollisionWorld, ConcurrentQueriesAgreeWithSerialOnes) {

@@ -120,21 +120,30 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
                        cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
     };
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
-    // Gather rings until k candidates; the k-th nearest of those bounds the true k-th distance,
-    // so gathering on until everything outside the square is farther leaves the k nearest among
-    // the candidates (two selections, whatever the number of rings).
-    const auto closer = [](const Candidate& a, const Candidate& b) { return a.first < b.first; };
+    // Grow the square until it holds k motions closer than anything outside it: those include
+    // the k nearest. Counting is a branch-free pass; one selection at the end (a selection per
+    // ring cost a third of the run time).
     int ring = 0;
     gather_ring(ring);
-    while (candidates_.size() < k && ring < last_ring) gather_ring(++ring);
-    const std::size_t count = std::min(k, candidates_.size());
-    if (ring < last_ring) {
-      std::nth_element(candidates_.begin(), candidates_.begin() + (count - 1), candidates_.end(), closer);
-      const double kth = candidates_[count - 1].first;
-      while (ring < last_ring && key_of_length(outside_distance(ring)) < kth) gather_ring(++ring);
+    std::size_t holding = 0;  // the k nearest are among the first `holding` candidates (0: all)
+    while (ring < last_ring) {
+      if (candidates_.size() >= k) {
+        const double bound = key_of_length(outside_distance(ring));
+        std::size_t within = 0;
+        for (const Candidate& c : candidates_) within += c.first <= bound;
+        if (within >= k) {
+          std::partition(candidates_.begin(), candidates_.end(), [bound](const Candidate& c) { return c.first <= bound; });
+          holding = within;
+          break;
+        }
+      }
+      gather_ring(++ring);
     }
-    if (count < candidates_.size())
-      std::nth_element(candidates_.begin(), candidates_.begin() + (count - 1), candidates_.end(), closer);
+    if (holding == 0) holding = candidates_.size();
+    const std::size_t count = std::min(k, holding);
+    if (count < holding)
+      std::nth_element(candidates_.begin(), candidates_.begin() + (count - 1), candidates_.begin() + holding,
+                       [](const Candidate& a, const Candidate& b) { return a.first < b.first; });
     for (std::size_t i = 0; i < count; ++i)
       result.emplace_back(planar_ ? std::sqrt(candidates_[i].first) : candidates_[i].first, candidates_[i].second);
   }
@@ -186,7 +195,7 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
   // Cells sized for kMotionsPerCell over the bounding box of the motions, not of the map: once
   // a solution exists the tree lives in the informed ellipse, often a small part of the map.
   void regrid() {
-    constexpr double kMotionsPerCell = 2.0;
+    constexpr double kMotionsPerCell = 4.0;
     constexpr double kMaxCells = 1 << 20;
     std::vector<Motion*> all;
     list(all);

@@ -7,8 +7,10 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -44,18 +46,24 @@ double mod_two_pi(double angle) {
 // of them (a consistency check in dubinsLSR/RSL) aborts the process on rare, valid inputs.
 // Every candidate is verified by integrating it to its end pose, so a numerically degenerate
 // word can never be returned.
-ArcPath shortest_dubins(const Pose2& from, const Pose2& to, double radius) {
+struct DubinsWord {
+  int turn[3];  // +1 left, 0 straight, -1 right
+  double t, p, q;  // normalized piece lengths (radius 1)
+  double length() const { return t + p + q; }
+};
+
+// The verified shortest word, or none (no word reaches `to`: numerically degenerate input).
+std::optional<DubinsWord> shortest_dubins_word(const Pose2& from, const Pose2& to, double radius) {
   const double dx = (to.x - from.x) / radius, dy = (to.y - from.y) / radius;
   const double d = std::hypot(dx, dy);
   const double theta = d > 0.0 ? std::atan2(dy, dx) : 0.0;
   const double alpha = mod_two_pi(from.heading - theta), beta = mod_two_pi(to.heading - theta);
   const double sa = std::sin(alpha), sb = std::sin(beta), ca = std::cos(alpha), cb = std::cos(beta);
   const double cab = std::cos(alpha - beta);
-  struct Word {
-    int turn[3];  // +1 left, 0 straight, -1 right
-    double t, p, q;
-  };
-  std::vector<Word> words;
+  // A fixed array: this runs for every neighbour distance of the tree (hundreds per iteration).
+  std::array<DubinsWord, 6> words;
+  std::size_t count = 0;
+  const auto push = [&](DubinsWord w) { words[count++] = w; };
   double sq = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb);  // LSL
   // With a vanishing straight piece, LSL and RSR are one turn and atan2(0, 0) is arbitrary:
   // give the whole turn to the first arc.
@@ -63,63 +71,70 @@ ArcPath shortest_dubins(const Pose2& from, const Pose2& to, double radius) {
   if (sq >= -kNoStraight * kNoStraight) {
     const double tmp = std::atan2(cb - ca, d + sa - sb);
     if (sq < kNoStraight * kNoStraight)
-      words.push_back({{1, 0, 1}, mod_two_pi(beta - alpha), 0.0, 0.0});
+      push({{1, 0, 1}, mod_two_pi(beta - alpha), 0.0, 0.0});
     else
-      words.push_back({{1, 0, 1}, mod_two_pi(tmp - alpha), std::sqrt(sq), mod_two_pi(beta - tmp)});
+      push({{1, 0, 1}, mod_two_pi(tmp - alpha), std::sqrt(sq), mod_two_pi(beta - tmp)});
   }
   sq = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa);  // RSR
   if (sq >= -kNoStraight * kNoStraight) {
     const double tmp = std::atan2(ca - cb, d - sa + sb);
     if (sq < kNoStraight * kNoStraight)
-      words.push_back({{-1, 0, -1}, mod_two_pi(alpha - beta), 0.0, 0.0});
+      push({{-1, 0, -1}, mod_two_pi(alpha - beta), 0.0, 0.0});
     else
-      words.push_back({{-1, 0, -1}, mod_two_pi(alpha - tmp), std::sqrt(sq), mod_two_pi(tmp - beta)});
+      push({{-1, 0, -1}, mod_two_pi(alpha - tmp), std::sqrt(sq), mod_two_pi(tmp - beta)});
   }
   sq = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb);  // LSR
   if (sq >= 0.0) {
     const double p = std::sqrt(sq);
     const double tmp = std::atan2(-ca - cb, d + sa + sb) - std::atan2(-2.0, p);
-    words.push_back({{1, 0, -1}, mod_two_pi(tmp - alpha), p, mod_two_pi(tmp - beta)});
+    push({{1, 0, -1}, mod_two_pi(tmp - alpha), p, mod_two_pi(tmp - beta)});
   }
   sq = -2.0 + d * d + 2.0 * cab - 2.0 * d * (sa + sb);  // RSL
   if (sq >= 0.0) {
     const double p = std::sqrt(sq);
     const double tmp = std::atan2(ca + cb, d - sa - sb) - std::atan2(2.0, p);
-    words.push_back({{-1, 0, 1}, mod_two_pi(alpha - tmp), p, mod_two_pi(beta - tmp)});
+    push({{-1, 0, 1}, mod_two_pi(alpha - tmp), p, mod_two_pi(beta - tmp)});
   }
   double c = (6.0 - d * d + 2.0 * cab + 2.0 * d * (sa - sb)) / 8.0;  // RLR
   if (std::abs(c) <= 1.0) {
     const double p = mod_two_pi(2.0 * M_PI - std::acos(c));
     const double t = mod_two_pi(alpha - std::atan2(ca - cb, d - sa + sb) + p / 2.0);
-    words.push_back({{-1, 1, -1}, t, p, mod_two_pi(alpha - beta - t + p)});
+    push({{-1, 1, -1}, t, p, mod_two_pi(alpha - beta - t + p)});
   }
   c = (6.0 - d * d + 2.0 * cab + 2.0 * d * (sb - sa)) / 8.0;  // LRL
   if (std::abs(c) <= 1.0) {
     const double p = mod_two_pi(2.0 * M_PI - std::acos(c));
     const double t = mod_two_pi(-alpha - std::atan2(ca - cb, d + sa - sb) + p / 2.0);
-    words.push_back({{1, -1, 1}, t, p, mod_two_pi(beta - alpha - t + p)});
+    push({{1, -1, 1}, t, p, mod_two_pi(beta - alpha - t + p)});
   }
-  ArcPath best;
-  double best_length = std::numeric_limits<double>::infinity();
-  for (const Word& w : words) {
-    const double length = (w.t + w.p + w.q) * radius;
-    if (!(length < best_length)) continue;
-    ArcPath path;
+  // Shortest first; the first word that integrates to `to` wins (usually the first).
+  std::sort(words.begin(), words.begin() + count,
+            [](const DubinsWord& a, const DubinsWord& b) { return a.length() < b.length(); });
+  const double tolerance = 1e-6 * std::max(1.0, radius);
+  for (std::size_t i = 0; i < count; ++i) {
+    const DubinsWord& w = words[i];
     Pose2 at = from;
     const double pieces[3] = {w.t, w.p, w.q};
-    for (int i = 0; i < 3; ++i) {
-      if (!(pieces[i] > 0.0)) continue;
-      ArcSegment piece{at, w.turn[i] / radius, pieces[i] * radius};
-      at = piece.end();
-      path.push_back(piece);
-    }
-    const double tolerance = 1e-6 * std::max(1.0, radius);
-    if ((at.position() - to.position()).norm() > tolerance || std::abs(wrap_angle(at.heading - to.heading)) > 1e-6)
-      continue;
-    best = std::move(path);
-    best_length = length;
+    for (int j = 0; j < 3; ++j)
+      if (pieces[j] > 0.0) at = ArcSegment{at, w.turn[j] / radius, pieces[j] * radius}.end();
+    if ((at.position() - to.position()).norm() <= tolerance && std::abs(wrap_angle(at.heading - to.heading)) <= 1e-6)
+      return w;
   }
-  return best;
+  return std::nullopt;
+}
+
+ArcPath shortest_dubins(const Pose2& from, const Pose2& to, double radius) {
+  ArcPath path;
+  const std::optional<DubinsWord> word = shortest_dubins_word(from, to, radius);
+  if (!word) return path;
+  Pose2 at = from;
+  const double pieces[3] = {word->t, word->p, word->q};
+  for (int i = 0; i < 3; ++i) {
+    if (!(pieces[i] > 0.0)) continue;
+    path.push_back(ArcSegment{at, word->turn[i] / radius, pieces[i] * radius});
+    at = path.back().end();
+  }
+  return path;
 }
 
 // Arc length of `path` at which the first invalid chord starts, or a negative number when the
@@ -430,7 +445,8 @@ VehicleStateSpace::VehicleStateSpace(double turning_radius) : ob::DubinsStateSpa
 }
 
 double VehicleStateSpace::distance(const ob::State* state1, const ob::State* state2) const {
-  return arc_path_length(shortest_dubins(pose_of(state1), pose_of(state2), rho_));
+  const std::optional<DubinsWord> word = shortest_dubins_word(pose_of(state1), pose_of(state2), rho_);
+  return word ? word->length() * rho_ : 0.0;
 }
 
 void VehicleStateSpace::interpolate(const ob::State* from, const ob::State* to, double t, ob::State* state) const {

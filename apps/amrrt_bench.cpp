@@ -45,6 +45,7 @@
 #include "amrrt/scene/input_error.hpp"
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/visualization/svg.hpp"
+#include "command_line.hpp"
 #include "planner_registry.hpp"
 
 namespace {
@@ -146,80 +147,75 @@ std::string shell_quote(const std::string& arg) {
   return s + "'";
 }
 
-std::vector<std::string> planner_list(const std::string& text, const std::string& option) {
-  auto names = amrrt::apps::split_list(text, option);
+std::vector<std::string> planner_list(amrrt::apps::CommandLine& args) {
+  auto names = args.list_value();
   for (const auto& name : names) amrrt::apps::require_known_planner(name);
   return names;
 }
 
-// Returns nullopt when --help was given.
-std::optional<Options> parse_arguments(int argc, char** argv) {
+std::string usage() {
+  std::string text = kUsage;
+  text.replace(text.find("%s"), 2, AMRRT_SCENES_DIR);
+  return text.replace(text.find("%s"), 2, join(amrrt::apps::planner_names(), ","));
+}
+
+Options parse_arguments(amrrt::apps::CommandLine& args) {
   Options o;
-  for (int i = 0; i < argc; ++i) o.command += (i ? " " : "") + shell_quote(i ? argv[i] : "amrrt_bench");
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw ArgumentError(arg + ": missing value");
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") return std::nullopt;
-    if (arg == "--scenes") {
-      o.scenes = amrrt::apps::split_list(value(), arg);
+  while (args.next()) {
+    if (args.is("--scenes")) {
+      o.scenes = args.list_value();
       o.scenes_given = true;
-    } else if (arg == "--planners") {
-      o.planners = planner_list(value(), arg);
+    } else if (args.is("--planners")) {
+      o.planners = planner_list(args);
       o.planners_given = true;
-    } else if (arg == "--anytime-planners") {
-      o.anytime_planners = planner_list(value(), arg);
-    } else if (arg == "--fig2-planners") {
-      o.fig2_planners = planner_list(value(), arg);
-    } else if (arg == "--seeds") {
-      o.seeds = amrrt::apps::parse_seed_set(value(), arg);
-    } else if (arg == "--anytime-seeds") {
-      o.anytime_seeds = amrrt::apps::parse_seed_set(value(), arg);
-    } else if (arg == "--iterations") {
-      o.iterations = static_cast<unsigned>(amrrt::apps::parse_unsigned(value(), arg, 1, 4'000'000'000u));
-    } else if (arg == "--budget") {
-      o.budget_s = amrrt::apps::parse_positive_seconds(value(), arg);
-    } else if (arg == "--clock") {
-      const std::string clock = value();
-      if (clock != "cpu" && clock != "wall")
-        throw ArgumentError("--clock: '" + clock + "' is not cpu or wall");
-      o.cpu_clock = clock == "cpu";
-    } else if (arg == "--no-table") {
+    } else if (args.is("--anytime-planners")) {
+      o.anytime_planners = planner_list(args);
+    } else if (args.is("--fig2-planners")) {
+      o.fig2_planners = planner_list(args);
+    } else if (args.is("--seeds")) {
+      o.seeds = args.seed_set_value();
+    } else if (args.is("--anytime-seeds")) {
+      o.anytime_seeds = args.seed_set_value();
+    } else if (args.is("--iterations")) {
+      o.iterations = static_cast<unsigned>(args.unsigned_value(1, 4'000'000'000u));
+    } else if (args.is("--budget")) {
+      o.budget_s = args.seconds_value();
+    } else if (args.is("--clock")) {
+      o.cpu_clock = args.choice_value({"cpu", "wall"}) == "cpu";
+    } else if (args.is("--no-table")) {
       o.table = false;
-    } else if (arg == "--no-anytime") {
+    } else if (args.is("--no-anytime")) {
       o.anytime = false;
-    } else if (arg == "--no-fig2") {
+    } else if (args.is("--no-fig2")) {
       o.fig2 = false;
-    } else if (arg == "--shard") {
-      o.shard = amrrt::apps::parse_shard(value(), arg);
-    } else if (arg == "--jobs") {
-      o.jobs = static_cast<unsigned>(amrrt::apps::parse_unsigned(value(), arg, 1, 256));
-    } else if (arg == "--run-timeout") {
-      o.run_timeout_s = amrrt::apps::parse_positive_seconds(value(), arg);
-    } else if (arg == "--out") {
-      o.out_dir = value();
-    } else if (arg == "--table") {
-      o.table_file = value();
-    } else if (arg == "--fig2-dir") {
-      o.fig2_dir = value();
-    } else if (arg == "--merge") {
+    } else if (args.is("--shard")) {
+      o.shard = amrrt::apps::parse_shard(args.value(), args.argument());
+    } else if (args.is("--jobs")) {
+      o.jobs = static_cast<unsigned>(args.unsigned_value(1, 256));
+    } else if (args.is("--run-timeout")) {
+      o.run_timeout_s = args.seconds_value();
+    } else if (args.is("--out")) {
+      o.out_dir = args.value();
+    } else if (args.is("--table")) {
+      o.table_file = args.value();
+    } else if (args.is("--fig2-dir")) {
+      o.fig2_dir = args.value();
+    } else if (args.is("--merge")) {
       o.merge = true;
-    } else if (arg == "--gbench") {
+    } else if (args.is("--gbench")) {
       o.gbench = true;
-    } else if (arg.rfind("--benchmark_", 0) == 0) {
-      o.gbench_args.push_back(arg);
-    } else if (arg == "--list-planners") {
+    } else if (args.starts_with("--benchmark_")) {
+      o.gbench_args.push_back(args.argument());
+    } else if (args.is("--list-planners")) {
       o.list_planners = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      throw ArgumentError("unknown option '" + arg + "'");
-    } else if (o.merge) {
-      o.merge_csvs.push_back(arg);
     } else {
-      throw ArgumentError("unexpected argument '" + arg + "' (CSV files follow --merge)");
+      args.collect_positional();
     }
   }
+  if (!o.merge && !args.positionals().empty())
+    throw ArgumentError("unexpected argument '" + args.positionals().front() +
+                        "' (CSV files follow --merge)");
+  o.merge_csvs = args.positionals();
   if (o.merge && o.merge_csvs.empty()) throw ArgumentError("--merge: no CSV files given");
   if (!o.gbench && !o.gbench_args.empty())
     throw ArgumentError("'" + o.gbench_args.front() + "' is a Google Benchmark flag: it needs --gbench");
@@ -1014,20 +1010,17 @@ int run_gbench(const Options& o, const std::vector<SceneEntry>& scenes, const ch
 }  // namespace
 
 int main(int argc, char** argv) {
+  Options options = amrrt::apps::parse_command_line(argc, argv, "amrrt_bench", usage(), parse_arguments);
+  for (int i = 0; i < argc; ++i) options.command += (i ? " " : "") + shell_quote(i ? argv[i] : "amrrt_bench");
   try {
-    const auto options = parse_arguments(argc, argv);
-    if (!options) {
-      std::printf(kUsage, AMRRT_SCENES_DIR, join(amrrt::apps::planner_names(), ",").c_str());
-      return 0;
-    }
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-    if (options->merge) return run_merge(*options);
+    if (options.merge) return run_merge(options);
     std::vector<SceneEntry> scenes;
-    for (const auto& name : options->scenes) scenes.push_back(load_scene_entry(name));
-    if (options->list_planners) return run_list_planners(*options, scenes);
-    if (options->gbench) return run_gbench(*options, scenes, argv[0]);
-    return run_sweep(*options, scenes);
-  } catch (const ArgumentError& e) {
+    for (const auto& name : options.scenes) scenes.push_back(load_scene_entry(name));
+    if (options.list_planners) return run_list_planners(options, scenes);
+    if (options.gbench) return run_gbench(options, scenes, argv[0]);
+    return run_sweep(options, scenes);
+  } catch (const ArgumentError& e) {  // unreadable or inconsistent --merge files show only now
     std::fprintf(stderr, "amrrt_bench: %s\n(see amrrt_bench --help)\n", e.what());
   } catch (const amrrt::InputError& e) {
     std::fprintf(stderr, "amrrt_bench: %s\n", e.what());

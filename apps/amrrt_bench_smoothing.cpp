@@ -19,6 +19,8 @@
 #include "amrrt/path_planning/ompl_validity.hpp"
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/visualization/svg.hpp"
+#include "child_process.hpp"
+#include "command_line.hpp"
 
 #include <benchmark/benchmark.h>
 #include <ompl/base/goals/GoalState.h>
@@ -30,14 +32,11 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -76,6 +75,8 @@ Fig. 4 of the paper and the smoothing comparison, on raw paths of one planner ru
   --out-dir D       where results.md and fig4.svg/.png go (default .)
   --gbench          time BSplineOptimizer::optimize with Google Benchmark (all scenes, default
                     lambda, round-robin over the first --fig4-seeds raw paths)
+  --help            this text
+Exit status: 0 done, 1 failure, 2 bad arguments.
 )";
 
 struct Options {
@@ -91,43 +92,46 @@ struct Options {
   amrrt::BSplineOptimizerOptions optimizer;
   std::string out_dir = ".";
   bool gbench = false;
+  std::vector<std::string> gbench_args;  // --benchmark_* flags, passed on to Google Benchmark
 };
 
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (item.empty()) throw std::invalid_argument("empty item in list '" + text + "'");
-    items.push_back(item);
-  }
-  return items;
+// The option's value as a comma list of numbers in `range`.
+std::vector<double> number_list(amrrt::apps::CommandLine& args, const amrrt::apps::NumberRange& range) {
+  std::vector<double> numbers;
+  for (const auto& item : args.list_value())
+    numbers.push_back(amrrt::apps::parse_number(item, args.argument(), range));
+  return numbers;
 }
 
-int parse_int(const std::string& text, const std::string& option, int lo, int hi) {
-  size_t used = 0;
-  int value = 0;
-  try {
-    value = std::stoi(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
+Options parse_arguments(amrrt::apps::CommandLine& args) {
+  const auto non_negative = amrrt::apps::NumberRange::at_least(0.0);
+  Options o;
+  while (args.next()) {
+    if (args.is("--scenes")) o.scenes = args.list_value();
+    else if (args.is("--scenes-dir")) o.scenes_dir = args.value();
+    else if (args.is("--seeds")) o.seeds = static_cast<int>(args.unsigned_value(1, 100000));
+    else if (args.is("--fig4-seeds")) o.fig4_seeds = static_cast<int>(args.unsigned_value(1, 100000));
+    else if (args.is("--iterations")) o.iterations = static_cast<unsigned>(args.unsigned_value(1, 100000000));
+    else if (args.is("--planner")) o.planner = args.choice_value({"AMRRTstar", "RRTstar"});
+    else if (args.is("--lambdas")) o.lambdas = number_list(args, non_negative);
+    else if (args.is("--default-lambda")) o.default_lambda = args.number_value(non_negative);
+    else if (args.is("--influence")) o.optimizer.influence_distance = args.number_value(non_negative);
+    else if (args.is("--spacing")) o.optimizer.control_point_spacing = args.number_value(non_negative);
+    else if (args.is("--keep-nodes")) o.optimizer.equal_control_spacing = false;
+    else if (args.is("--kappa-max")) o.optimizer.max_curvature = args.number_value(non_negative);
+    else if (args.is("--kappa-weight")) o.optimizer.curvature_weight = args.number_value(non_negative);
+    else if (args.is("--solvers")) o.solvers = true;
+    else if (args.is("--out-dir")) o.out_dir = args.value();
+    else if (args.is("--gbench")) o.gbench = true;
+    else if (args.starts_with("--benchmark_")) o.gbench_args.push_back(args.argument());
+    else args.collect_positional();
   }
-  if (used != text.size() || value < lo || value > hi)
-    throw std::invalid_argument(option + ": expected an integer in [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "], got '" + text + "'");
-  return value;
-}
-
-double parse_double(const std::string& text, const std::string& option) {
-  size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !std::isfinite(value) || value < 0.0)
-    throw std::invalid_argument(option + ": expected a number >= 0, got '" + text + "'");
-  return value;
+  if (!args.positionals().empty())
+    throw amrrt::apps::ArgumentError("unexpected argument '" + args.positionals().front() + "'");
+  if (o.fig4_seeds > o.seeds) o.seeds = o.fig4_seeds;
+  if (std::find(o.lambdas.begin(), o.lambdas.end(), o.default_lambda) == o.lambdas.end())
+    o.lambdas.push_back(o.default_lambda);
+  return o;
 }
 
 // ---- one planner run in a child process ----------------------------------------------------
@@ -188,75 +192,19 @@ PlannedPath plan_in_this_process(const amrrt::Scene& scene, const std::shared_pt
   return out;
 }
 
-void write_all(int fd, const void* data, size_t bytes) {
-  const char* p = static_cast<const char*>(data);
-  while (bytes > 0) {
-    const ssize_t n = ::write(fd, p, bytes);
-    if (n <= 0) _exit(3);
-    p += n;
-    bytes -= static_cast<size_t>(n);
-  }
-}
-
-void write_points(int fd, const std::vector<Vec2>& points) {
-  const std::uint64_t n = points.size();
-  write_all(fd, &n, sizeof n);
-  for (const Vec2& p : points) write_all(fd, p.data(), 2 * sizeof(double));
-}
-
-bool read_all(int fd, void* data, size_t bytes) {
-  char* p = static_cast<char*>(data);
-  while (bytes > 0) {
-    const ssize_t n = ::read(fd, p, bytes);
-    if (n <= 0) return false;
-    p += n;
-    bytes -= static_cast<size_t>(n);
-  }
-  return true;
-}
-
-bool read_points(int fd, std::vector<Vec2>& points) {
-  std::uint64_t n = 0;
-  if (!read_all(fd, &n, sizeof n) || n > 10000000) return false;
-  points.resize(n);
-  for (Vec2& p : points)
-    if (!read_all(fd, p.data(), 2 * sizeof(double))) return false;
-  return true;
-}
-
 PlannedPath plan_in_child(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
                           const Options& options, std::uint32_t seed) {
-  int fds[2];
-  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
-  std::cout.flush();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    ::close(fds[0]);
-    int code = 0;
-    try {
-      const PlannedPath p = plan_in_this_process(scene, world, options, seed);
-      const std::uint8_t solved = p.solved;
-      write_all(fds[1], &solved, 1);
-      write_points(fds[1], p.raw);
-      write_points(fds[1], p.ompl_smoothed);
-      write_all(fds[1], &p.ompl_time_s, sizeof p.ompl_time_s);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "seed %u: %s\n", seed, e.what());
-      code = 2;
-    }
-    ::close(fds[1]);
-    _exit(code);
-  }
-  ::close(fds[1]);
+  const auto message = amrrt::apps::run_in_child_process(
+      [&] {
+        const PlannedPath p = plan_in_this_process(scene, world, options, seed);
+        amrrt::apps::ChildMessage m;
+        m.put(p.solved, p.raw, p.ompl_smoothed, p.ompl_time_s);
+        return m;
+      },
+      "seed " + std::to_string(seed));
   PlannedPath p;
-  std::uint8_t solved = 0;
-  const bool ok = read_all(fds[0], &solved, 1) && read_points(fds[0], p.raw) && read_points(fds[0], p.ompl_smoothed) &&
-                  read_all(fds[0], &p.ompl_time_s, sizeof p.ompl_time_s);
-  ::close(fds[0]);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  p.solved = ok && solved && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  if (message && !amrrt::apps::ChildMessageReader(*message).get(p.solved, p.raw, p.ompl_smoothed, p.ompl_time_s))
+    p.solved = false;
   return p;
 }
 
@@ -543,62 +491,9 @@ void register_benchmarks(const std::vector<SceneData>& scenes, size_t max_paths)
 }  // namespace
 
 int main(int argc, char** argv) {
-  Options options;
-  std::vector<char*> gbench_args{argv[0]};
+  const Options options =
+      amrrt::apps::parse_command_line(argc, argv, "amrrt_bench_smoothing", kUsage, parse_arguments);
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(arg + ": missing value");
-        return argv[++i];
-      };
-      if (arg == "--help" || arg == "-h") {
-        std::cout << kUsage;
-        return 0;
-      } else if (arg == "--scenes") {
-        options.scenes = split(value());
-      } else if (arg == "--scenes-dir") {
-        options.scenes_dir = value();
-      } else if (arg == "--seeds") {
-        options.seeds = parse_int(value(), arg, 1, 100000);
-      } else if (arg == "--fig4-seeds") {
-        options.fig4_seeds = parse_int(value(), arg, 1, 100000);
-      } else if (arg == "--iterations") {
-        options.iterations = static_cast<unsigned>(parse_int(value(), arg, 1, 100000000));
-      } else if (arg == "--planner") {
-        options.planner = value();
-        if (options.planner != "AMRRTstar" && options.planner != "RRTstar")
-          throw std::invalid_argument("--planner: expected AMRRTstar or RRTstar, got '" + options.planner + "'");
-      } else if (arg == "--lambdas") {
-        options.lambdas.clear();
-        for (const auto& item : split(value())) options.lambdas.push_back(parse_double(item, arg));
-      } else if (arg == "--default-lambda") {
-        options.default_lambda = parse_double(value(), arg);
-      } else if (arg == "--influence") {
-        options.optimizer.influence_distance = parse_double(value(), arg);
-      } else if (arg == "--spacing") {
-        options.optimizer.control_point_spacing = parse_double(value(), arg);
-      } else if (arg == "--keep-nodes") {
-        options.optimizer.equal_control_spacing = false;
-      } else if (arg == "--kappa-max") {
-        options.optimizer.max_curvature = parse_double(value(), arg);
-      } else if (arg == "--kappa-weight") {
-        options.optimizer.curvature_weight = parse_double(value(), arg);
-      } else if (arg == "--solvers") {
-        options.solvers = true;
-      } else if (arg == "--out-dir") {
-        options.out_dir = value();
-      } else if (arg == "--gbench") {
-        options.gbench = true;
-      } else if (arg.rfind("--benchmark_", 0) == 0) {
-        gbench_args.push_back(argv[i]);
-      } else {
-        throw std::invalid_argument("unknown option '" + arg + "' (see --help)");
-      }
-    }
-    if (options.fig4_seeds > options.seeds) options.seeds = options.fig4_seeds;
-    if (std::find(options.lambdas.begin(), options.lambdas.end(), options.default_lambda) == options.lambdas.end())
-      options.lambdas.push_back(options.default_lambda);
     g_optimizer_options = options.optimizer;
     g_default_lambda = options.default_lambda;
 
@@ -613,6 +508,10 @@ int main(int argc, char** argv) {
 
     if (options.gbench) {
       register_benchmarks(scenes, static_cast<size_t>(options.fig4_seeds));
+      std::vector<std::string> gbench_argv_text{argv[0]};
+      gbench_argv_text.insert(gbench_argv_text.end(), options.gbench_args.begin(), options.gbench_args.end());
+      std::vector<char*> gbench_args;
+      for (auto& arg : gbench_argv_text) gbench_args.push_back(arg.data());
       int gargc = static_cast<int>(gbench_args.size());
       benchmark::Initialize(&gargc, gbench_args.data());
       benchmark::RunSpecifiedBenchmarks();

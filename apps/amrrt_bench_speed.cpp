@@ -11,6 +11,7 @@
 #include "amrrt/speed_planning/dp_speed.hpp"
 #include "amrrt/speed_planning/speed_scenarios.hpp"
 #include "amrrt/speed_planning/st_rrt.hpp"
+#include "command_line.hpp"
 
 #include <benchmark/benchmark.h>
 #include <fcl/fcl.h>
@@ -317,41 +318,55 @@ BENCHMARK(BM_ObstacleSpace)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StRrt)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Dp)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
+constexpr const char* kUsage = R"(usage: amrrt_bench_speed [--campaign N] [--json FILE] [--benchmark_...]
+
+Times the obstacle-space precomputation, the s-t RRT and the DP baseline on the Fig. 5
+situations with Google Benchmark (--benchmark_* flags are passed on to it).
+  --campaign N  also run N seeded random scenarios and the free-road test (default 0)
+  --json FILE   write the campaign's figures as JSON
+  --help        this text
+Exit status: 0 done, 1 cannot write the JSON file, 2 bad arguments.
+)";
+
+struct Options {
+  int scenarios = 0;
+  std::string json_path;
+  std::vector<std::string> gbench_args;  // --benchmark_* flags, passed on to Google Benchmark
+};
+
+Options parse_arguments(apps::CommandLine& args) {
+  Options o;
+  while (args.next()) {
+    if (args.is("--campaign")) o.scenarios = static_cast<int>(args.unsigned_value(0, 100000000));
+    else if (args.is("--json")) o.json_path = args.value();
+    else if (args.starts_with("--benchmark_")) o.gbench_args.push_back(args.argument());
+    else args.collect_positional();
+  }
+  if (!args.positionals().empty())
+    throw apps::ArgumentError("unexpected argument '" + args.positionals().front() + "'");
+  return o;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  int scenarios = 0;
-  std::string json_path;
+  Options options = apps::parse_command_line(argc, argv, "amrrt_bench_speed", kUsage, parse_arguments);
   std::vector<char*> rest{argv[0]};
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--campaign" && i + 1 < argc) {
-      scenarios = std::stoi(argv[++i]);
-    } else if (arg == "--json" && i + 1 < argc) {
-      json_path = argv[++i];
-    } else if (arg == "--help") {
-      std::cout << "usage: amrrt_bench_speed [--campaign N] [--json FILE] [Google Benchmark flags]\n"
-                   "  --campaign N  also run N seeded random scenarios and the free-road test\n"
-                   "  --json FILE   write the campaign's figures as JSON\n";
-      return 0;
-    } else {
-      rest.push_back(argv[i]);
-    }
-  }
+  for (auto& arg : options.gbench_args) rest.push_back(arg.data());
   int bench_argc = static_cast<int>(rest.size());
   benchmark::Initialize(&bench_argc, rest.data());
   if (benchmark::ReportUnrecognizedArguments(bench_argc, rest.data())) return 2;
   benchmark::RunSpecifiedBenchmarks();
-  if (scenarios > 0) {
+  if (options.scenarios > 0) {
     nlohmann::json j;
-    std::cout << "\n## Randomized campaign (" << scenarios << " seeded scenarios)\n\n";
-    j["campaign"] = campaign(scenarios, std::cout);
+    std::cout << "\n## Randomized campaign (" << options.scenarios << " seeded options.scenarios)\n\n";
+    j["campaign"] = campaign(options.scenarios, std::cout);
     std::cout << "\n## Free road, receding horizon at 10 Hz from rest\n\n";
     j["free_road"] = free_road(std::cout);
-    if (!json_path.empty()) {
-      std::ofstream f(json_path);
+    if (!options.json_path.empty()) {
+      std::ofstream f(options.json_path);
       if (!f) {
-        std::cerr << "amrrt_bench_speed: cannot write " << json_path << "\n";
+        std::cerr << "amrrt_bench_speed: cannot write " << options.json_path << "\n";
         return 1;
       }
       f << j.dump(2) << "\n";

@@ -13,6 +13,8 @@
 #include "amrrt/path_planning/vehicle_planning.hpp"
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/visualization/svg.hpp"
+#include "child_process.hpp"
+#include "command_line.hpp"
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/goals/GoalState.h>
@@ -31,7 +33,6 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <sys/utsname.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -72,6 +73,8 @@ Table 2 / Fig. 3: steering-constrained AM-RRT*, {kinematic, dynamic} x {45, 30} 
   --markdown F        write the markdown report to F (default: none)
   --svg F             write the Fig. 3 picture to F (default: none)
   --command S         command line recorded in the report
+  --help              this text
+Exit status: 0 done, 1 failure, 2 bad arguments.
 )";
 
 struct Options {
@@ -278,72 +281,22 @@ RunResult run_control(const amrrt::Scene& scene, const std::shared_ptr<const amr
   return out;
 }
 
-void write_all(int fd, const void* data, size_t bytes) {
-  const char* p = static_cast<const char*>(data);
-  while (bytes > 0) {
-    const ssize_t n = ::write(fd, p, bytes);
-    if (n <= 0) _exit(3);
-    p += n;
-    bytes -= static_cast<size_t>(n);
-  }
-}
-
-bool read_all(int fd, void* data, size_t bytes) {
-  char* p = static_cast<char*>(data);
-  while (bytes > 0) {
-    const ssize_t n = ::read(fd, p, bytes);
-    if (n <= 0) return false;
-    p += n;
-    bytes -= static_cast<size_t>(n);
-  }
-  return true;
-}
-
+// Runs one seed of `run` (a callable returning a RunResult) in a child process.
 template <class Run>
 RunResult run_in_child(std::uint32_t seed, const Run& run) {
-  int fds[2];
-  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
-  std::cout.flush();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    ::close(fds[0]);
-    int code = 0;
-    try {
-      ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
-      ompl::RNG::setSeed(seed);
-      const RunResult r = run();
-      const double header[4] = {r.solved ? 1.0 : 0.0, r.time_s, r.nodes, static_cast<double>(r.states.size())};
-      write_all(fds[1], header, sizeof header);
-      for (const Pose2& p : r.states) {
-        const double xyz[3] = {p.x, p.y, p.heading};
-        write_all(fds[1], xyz, sizeof xyz);
-      }
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "seed %u: %s\n", seed, e.what());
-      code = 2;
-    }
-    ::close(fds[1]);
-    _exit(code);
-  }
-  ::close(fds[1]);
+  const auto message = amrrt::apps::run_in_child_process(
+      [&] {
+        ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+        ompl::RNG::setSeed(seed);
+        const RunResult r = run();
+        amrrt::apps::ChildMessage m;
+        m.put(r.solved, r.time_s, r.nodes, r.states);
+        return m;
+      },
+      "seed " + std::to_string(seed));
   RunResult r;
-  double header[4] = {0, NAN, NAN, 0};
-  bool ok = read_all(fds[0], header, sizeof header) && header[3] >= 0 && header[3] < 1e7;
-  if (ok) {
-    r.states.resize(static_cast<std::size_t>(header[3]));
-    for (Pose2& p : r.states) {
-      double xyz[3];
-      ok = ok && read_all(fds[0], xyz, sizeof xyz);
-      p = {xyz[0], xyz[1], xyz[2]};
-    }
-  }
-  ::close(fds[0]);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  r.solved = ok && header[0] == 1.0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-  r.time_s = header[1];
-  r.nodes = header[2];
+  if (message && !amrrt::apps::ChildMessageReader(*message).get(r.solved, r.time_s, r.nodes, r.states))
+    r.solved = false;
   return r;
 }
 
@@ -460,41 +413,33 @@ std::string machine() {
   return cpu + ", " + std::to_string(::sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " + u.sysname + " " + u.release;
 }
 
+Options parse_arguments(amrrt::apps::CommandLine& args) {
+  using amrrt::apps::NumberRange;
+  Options o;
+  while (args.next()) {
+    if (args.is("--scene")) o.scene = args.value();
+    else if (args.is("--seeds")) o.seeds = static_cast<int>(args.unsigned_value(1, 100000));
+    else if (args.is("--iterations")) o.iterations = static_cast<unsigned>(args.unsigned_value(1, 100000000));
+    else if (args.is("--speed")) o.speed = args.number_value(NumberRange::above(0.0));
+    else if (args.is("--wheelbase")) o.wheelbase = args.number_value(NumberRange::above(0.0));
+    else if (args.is("--angle-spacing")) o.angle_spacing = args.number_value(NumberRange::above(0.0));
+    else if (args.is("--control-seeds")) o.control_seeds = static_cast<int>(args.unsigned_value(0, 100000));
+    else if (args.is("--control-time")) o.control_time = args.seconds_value();
+    else if (args.is("--markdown")) o.markdown = args.value();
+    else if (args.is("--svg")) o.svg = args.value();
+    else if (args.is("--command")) o.command = args.value();
+    else args.collect_positional();
+  }
+  if (!args.positionals().empty())
+    throw amrrt::apps::ArgumentError("unexpected argument '" + args.positionals().front() + "'");
+  return o;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  Options o;
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      const auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + a);
-        return argv[++i];
-      };
-      if (a == "--scene") o.scene = value();
-      else if (a == "--seeds") o.seeds = std::stoi(value());
-      else if (a == "--iterations") o.iterations = static_cast<unsigned>(std::stoul(value()));
-      else if (a == "--speed") o.speed = std::stod(value());
-      else if (a == "--wheelbase") o.wheelbase = std::stod(value());
-      else if (a == "--angle-spacing") o.angle_spacing = std::stod(value());
-      else if (a == "--control-seeds") o.control_seeds = std::stoi(value());
-      else if (a == "--control-time") o.control_time = std::stod(value());
-      else if (a == "--markdown") o.markdown = value();
-      else if (a == "--svg") o.svg = value();
-      else if (a == "--command") o.command = value();
-      else if (a == "--help" || a == "-h") {
-        std::cout << kUsage;
-        return 0;
-      } else {
-        throw std::invalid_argument("unknown option " + a);
-      }
-    }
-    if (o.seeds < 1 || o.control_seeds < 0 || !(o.control_time > 0.0) || !(o.angle_spacing > 0.0))
-      throw std::invalid_argument("seeds must be >= 1, control seeds >= 0, control time and angle spacing > 0");
-  } catch (const std::exception& e) {
-    std::cerr << "amrrt_bench_vehicle: " << e.what() << "\n" << kUsage;
-    return 2;
-  }
+  const Options o =
+      amrrt::apps::parse_command_line(argc, argv, "amrrt_bench_vehicle", kUsage, parse_arguments);
   try {
     const amrrt::Scene scene = amrrt::load_scene(o.scene);
     const auto world = std::make_shared<const amrrt::CollisionWorld>(scene);

@@ -1,6 +1,7 @@
 // amrrt_drive: the paper's on-site drive (Fig. 6-7) as a closed-loop simulation with replanning
 // at 10 Hz (drive_simulation.hpp). Writes the speed-over-time plot with the stages marked, the
 // driven trajectory over the map, and a JSON log; exits 1 unless the drive met every check.
+#include "command_line.hpp"
 #include "drive_simulation.hpp"
 
 #include "amrrt/scene/scene_io.hpp"
@@ -11,7 +12,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -49,50 +49,17 @@ struct Options {
   std::uint32_t seed = 1;
 };
 
-[[noreturn]] void usage_error(const std::string& message) {
-  std::cerr << "amrrt_drive: " << message << "\n\n" << kUsage;
-  std::exit(2);
-}
-
-Options parse_arguments(int argc, char** argv) {
+Options parse_arguments(apps::CommandLine& args) {
   Options o;
-  bool course_given = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage_error(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (arg == "--fig7") {
-      o.fig7 = value();
-    } else if (arg == "--fig6") {
-      o.fig6 = value();
-    } else if (arg == "--log") {
-      o.log = value();
-    } else if (arg == "--seed") {
-      const std::string text = value();
-      size_t used = 0;
-      unsigned long seed = 0;
-      try {
-        seed = std::stoul(text, &used);
-      } catch (const std::logic_error&) {
-        used = 0;
-      }
-      if (used != text.size() || text[0] == '-' || seed < 1 || seed > 4294967295UL)
-        usage_error("--seed needs an integer in [1, 4294967295], got '" + text + "'");
-      o.seed = static_cast<std::uint32_t>(seed);
-    } else if (!arg.empty() && arg[0] == '-') {
-      usage_error("unknown option " + arg);
-    } else if (!course_given) {
-      o.course = arg;
-      course_given = true;
-    } else {
-      usage_error("only one course");
-    }
+  while (args.next()) {
+    if (args.is("--fig7")) o.fig7 = args.value();
+    else if (args.is("--fig6")) o.fig6 = args.value();
+    else if (args.is("--log")) o.log = args.value();
+    else if (args.is("--seed")) o.seed = args.seed_value();
+    else args.collect_positional();
   }
+  if (args.positionals().size() > 1) throw apps::ArgumentError("only one course");
+  if (!args.positionals().empty()) o.course = args.positionals().front();
   return o;
 }
 
@@ -179,7 +146,7 @@ double percentile(std::vector<double> values, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Options o = parse_arguments(argc, argv);
+  const Options o = apps::parse_command_line(argc, argv, "amrrt_drive", kUsage, parse_arguments);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);  // OMPL's progress messages would drown the summary
   try {
     const Scene course = load_scene(o.course);

@@ -5,12 +5,14 @@
 #include "amrrt/speed_planning/reference_line.hpp"
 #include "amrrt/speed_planning/st_obstacle_space.hpp"
 #include "amrrt/visualization/svg.hpp"
+#include "command_line.hpp"
 
 #include <nlohmann/json.hpp>
 #include <ompl/util/Console.h>
 
 #include <cmath>
-#include <cstdlib>
+#include <cstdint>
+#include <optional>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -44,56 +46,25 @@ options:
 
 struct Options {
   std::string scene, out_dir = "out";
-  std::optional<unsigned long> seed, iterations;
+  std::optional<std::uint32_t> seed;
+  std::optional<unsigned> iterations;
   bool optimize = true;
 };
 
-[[noreturn]] void usage_error(const std::string& message) {
-  std::cerr << "amrrt_motion: " << message << "\n\n" << kUsage;
-  std::exit(2);
-}
-
-unsigned long positive_integer(const std::string& option, const std::string& text, unsigned long max) {
-  size_t used = 0;
-  unsigned long value = 0;
-  try {
-    value = std::stoul(text, &used);
-  } catch (const std::logic_error&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty() || text[0] == '-' || value < 1 || value > max)
-    usage_error(option + " needs an integer in [1, " + std::to_string(max) + "], got '" + text + "'");
-  return value;
-}
-
-Options parse_arguments(int argc, char** argv) {
+Options parse_arguments(apps::CommandLine& args) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage_error(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (arg == "--out-dir") {
-      o.out_dir = value();
-    } else if (arg == "--seed") {
-      o.seed = positive_integer(arg, value(), 4294967295UL);
-    } else if (arg == "--iterations") {
-      o.iterations = positive_integer(arg, value(), 100000000UL);
-    } else if (arg == "--no-optimize") {
-      o.optimize = false;
-    } else if (!arg.empty() && arg[0] == '-') {
-      usage_error("unknown option " + arg);
-    } else if (o.scene.empty()) {
-      o.scene = arg;
-    } else {
-      usage_error("only one scene, got '" + o.scene + "' and '" + arg + "'");
-    }
+  while (args.next()) {
+    if (args.is("--out-dir")) o.out_dir = args.value();
+    else if (args.is("--seed")) o.seed = args.seed_value();
+    else if (args.is("--iterations")) o.iterations = static_cast<unsigned>(args.unsigned_value(1, 100000000));
+    else if (args.is("--no-optimize")) o.optimize = false;
+    else args.collect_positional();
   }
-  if (o.scene.empty()) usage_error("no scene given");
+  const auto& scenes = args.positionals();
+  if (scenes.empty()) throw apps::ArgumentError("no scene given");
+  if (scenes.size() > 1)
+    throw apps::ArgumentError("only one scene, got '" + scenes[0] + "' and '" + scenes[1] + "'");
+  o.scene = scenes.front();
   return o;
 }
 
@@ -222,13 +193,13 @@ nlohmann::json plan_json(const Scene& scene, const std::string& source, const Mo
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Options o = parse_arguments(argc, argv);
+  const Options o = apps::parse_command_line(argc, argv, "amrrt_motion", kUsage, parse_arguments);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);  // OMPL's progress messages would drown the summary
   try {
     const Scene scene = load_scene(o.scene);
     MotionPlannerConfig config = load_motion_planner_config(o.scene);
-    if (o.seed) config.path.seed = static_cast<std::uint32_t>(*o.seed);
-    if (o.iterations) config.path.iterations = static_cast<unsigned>(*o.iterations);
+    if (o.seed) config.path.seed = *o.seed;
+    if (o.iterations) config.path.iterations = *o.iterations;
     if (!o.optimize) config.optimize = false;
     MotionPlanner planner(config);
     const MotionPlan plan = planner.plan(scene);

@@ -22,6 +22,7 @@
 #include "amrrt/scene/input_error.hpp"
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/visualization/svg.hpp"
+#include "command_line.hpp"
 #include "planner_registry.hpp"
 
 namespace {
@@ -58,61 +59,50 @@ struct Options {
   bool verbose = false;
 };
 
-std::string planner_list() {
-  std::string list;
-  for (const auto& n : amrrt::apps::planner_names()) list += (list.empty() ? "" : ", ") + n;
-  return list;
+std::string usage() {
+  std::string planners;
+  for (const auto& n : amrrt::apps::planner_names()) planners += (planners.empty() ? "" : ", ") + n;
+  std::string text = kUsage;
+  return text.replace(text.find("%s"), 2, planners);
 }
 
-void print_usage() { std::printf(kUsage, planner_list().c_str()); }
-
-// Returns nullopt when --help was given.
-std::optional<Options> parse_arguments(int argc, char** argv) {
+Options parse_arguments(amrrt::apps::CommandLine& args) {
   Options options;
   std::optional<unsigned> iterations;
   std::optional<double> time_limit;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw ArgumentError(arg + ": missing value");
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") return std::nullopt;
-    if (arg == "--planner") {
-      options.request.planner = value();
+  while (args.next()) {
+    if (args.is("--planner")) {
+      options.request.planner = args.value();
       amrrt::apps::require_known_planner(options.request.planner);
-    } else if (arg == "--seed") {
-      options.request.seed = amrrt::apps::parse_seed(value(), arg);
-    } else if (arg == "--iterations") {
-      iterations = static_cast<unsigned>(amrrt::apps::parse_unsigned(value(), arg, 1, 4'000'000'000u));
-    } else if (arg == "--time") {
-      time_limit = amrrt::apps::parse_positive_seconds(value(), arg);
-    } else if (arg == "--clock") {
-      const std::string clock = value();
-      if (clock != "cpu" && clock != "wall")
-        throw ArgumentError("--clock: '" + clock + "' is not wall or cpu");
-      options.request.cpu_clock = clock == "cpu";
-    } else if (arg == "--svg") {
-      options.svg_file = value();
-    } else if (arg == "--json") {
-      options.json_file = value();
-    } else if (arg == "--param") {
-      const std::string assignment = value();
+    } else if (args.is("--seed")) {
+      options.request.seed = args.seed_value();
+    } else if (args.is("--iterations")) {
+      iterations = static_cast<unsigned>(args.unsigned_value(1, 4'000'000'000u));
+    } else if (args.is("--time")) {
+      time_limit = args.seconds_value();
+    } else if (args.is("--clock")) {
+      options.request.cpu_clock = args.choice_value({"wall", "cpu"}) == "cpu";
+    } else if (args.is("--svg")) {
+      options.svg_file = args.value();
+    } else if (args.is("--json")) {
+      options.json_file = args.value();
+    } else if (args.is("--param")) {
+      const std::string assignment = args.value();
       const auto eq = assignment.find('=');
       if (eq == std::string::npos || eq == 0)
         throw ArgumentError("--param: expected NAME=VALUE, got '" + assignment + "'");
       options.request.params.emplace_back(assignment.substr(0, eq), assignment.substr(eq + 1));
-    } else if (arg == "--verbose") {
+    } else if (args.is("--verbose")) {
       options.verbose = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      throw ArgumentError("unknown option '" + arg + "'");
-    } else if (options.scene_file.empty()) {
-      options.scene_file = arg;
     } else {
-      throw ArgumentError("unexpected argument '" + arg + "' (only one scene file is planned)");
+      args.collect_positional();
     }
   }
-  if (options.scene_file.empty()) throw ArgumentError("missing the scene file");
+  if (args.positionals().empty()) throw ArgumentError("missing the scene file");
+  if (args.positionals().size() > 1)
+    throw ArgumentError("unexpected argument '" + args.positionals()[1] +
+                        "' (only one scene file is planned)");
+  options.scene_file = args.positionals().front();
   if (iterations && time_limit) throw ArgumentError("give either --iterations or --time, not both");
   options.request.iterations = time_limit ? 0u : iterations.value_or(10000u);
   options.request.time_limit_s = time_limit.value_or(0.0);
@@ -209,14 +199,10 @@ int run(const Options& options) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const Options options = amrrt::apps::parse_command_line(argc, argv, "amrrt_plan", usage(), parse_arguments);
   try {
-    const auto options = parse_arguments(argc, argv);
-    if (!options) {
-      print_usage();
-      return 0;
-    }
-    return run(*options);
-  } catch (const ArgumentError& e) {
+    return run(options);
+  } catch (const ArgumentError& e) {  // a --param the planner does not have shows only now
     std::fprintf(stderr, "amrrt_plan: %s\n(see amrrt_plan --help)\n", e.what());
   } catch (const amrrt::InputError& e) {
     std::fprintf(stderr, "amrrt_plan: %s\n", e.what());

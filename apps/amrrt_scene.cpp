@@ -4,12 +4,12 @@
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/visualization/svg.hpp"
+#include "command_line.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -38,47 +38,20 @@ struct Options {
   double tolerance = 1e-3;
 };
 
-[[noreturn]] void usage_error(const std::string& message) {
-  std::cerr << "amrrt_scene: " << message << "\n\n" << kUsage;
-  std::exit(2);
-}
-
-Options parse_arguments(int argc, char** argv) {
+Options parse_arguments(amrrt::apps::CommandLine& args) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage_error(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (arg == "--svg") {
-      o.svg = value();
-    } else if (arg == "--json") {
-      o.json = value();
-    } else if (arg == "--out-dir") {
-      o.out_dir = value();
-    } else if (arg == "--tolerance") {
-      const std::string v = value();
-      try {
-        size_t used = 0;
-        o.tolerance = std::stod(v, &used);
-        if (used != v.size()) throw std::invalid_argument(v);
-      } catch (const std::exception&) {
-        usage_error("--tolerance must be a number, got '" + v + "'");
-      }
-      if (!(o.tolerance > 0.0 && o.tolerance < 0.1)) usage_error("--tolerance must be in (0, 0.1)");
-    } else if (!arg.empty() && arg[0] == '-') {
-      usage_error("unknown option '" + arg + "'");
-    } else {
-      o.scenes.push_back(arg);
-    }
+  while (args.next()) {
+    if (args.is("--svg")) o.svg = args.value();
+    else if (args.is("--json")) o.json = args.value();
+    else if (args.is("--out-dir")) o.out_dir = args.value();
+    else if (args.is("--tolerance"))
+      o.tolerance = args.number_value(amrrt::apps::NumberRange::open(0.0, 0.1));
+    else args.collect_positional();
   }
-  if (o.scenes.empty()) usage_error("no scene file given");
+  o.scenes = args.positionals();
+  if (o.scenes.empty()) throw amrrt::apps::ArgumentError("no scene file given");
   if (o.scenes.size() > 1 && (!o.svg.empty() || !o.json.empty()))
-    usage_error("--svg and --json take one scene; use --out-dir for several");
+    throw amrrt::apps::ArgumentError("--svg and --json take one scene; use --out-dir for several");
   return o;
 }
 
@@ -97,7 +70,7 @@ void write_text(const std::string& path, const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Options options = parse_arguments(argc, argv);
+  const Options options = amrrt::apps::parse_command_line(argc, argv, "amrrt_scene", kUsage, parse_arguments);
   int status = 0;
   for (const std::string& file : options.scenes) {
     try {

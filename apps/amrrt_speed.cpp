@@ -6,11 +6,13 @@
 #include "amrrt/speed_planning/speed_scenarios.hpp"
 #include "amrrt/speed_planning/st_rrt.hpp"
 #include "amrrt/visualization/svg.hpp"
+#include "command_line.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
-#include <cstdlib>
+#include <cstdint>
+#include <limits>
 #include <exception>
 #include <fstream>
 #include <iostream>
@@ -41,45 +43,19 @@ struct Options {
   std::uint64_t seed = 1;
 };
 
-[[noreturn]] void usage_error(const std::string& message) {
-  std::cerr << "amrrt_speed: " << message << "\n\n" << kUsage;
-  std::exit(2);
-}
-
-Options parse_arguments(int argc, char** argv) {
+Options parse_arguments(apps::CommandLine& args) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage_error(arg + " needs a value");
-      return argv[++i];
-    };
-    try {
-      if (arg == "--help") {
-        std::cout << kUsage;
-        std::exit(0);
-      } else if (arg == "--initial-speed") {
-        o.initial_speed = std::stod(value());
-      } else if (arg == "--seed") {
-        o.seed = std::stoull(value());
-      } else if (arg == "--st-svg") {
-        o.st_svg = value();
-      } else if (arg == "--vt-svg") {
-        o.vt_svg = value();
-      } else if (arg == "--json") {
-        o.json = value();
-      } else if (!arg.empty() && arg[0] == '-') {
-        usage_error("unknown option " + arg);
-      } else if (o.scene.empty()) {
-        o.scene = arg;
-      } else {
-        usage_error("only one scene");
-      }
-    } catch (const std::logic_error&) {
-      usage_error("bad number for " + arg);
-    }
+  while (args.next()) {
+    if (args.is("--initial-speed")) o.initial_speed = args.number_value(apps::NumberRange::at_least(0.0));
+    else if (args.is("--seed")) o.seed = args.unsigned_value(0, std::numeric_limits<std::uint64_t>::max());
+    else if (args.is("--st-svg")) o.st_svg = args.value();
+    else if (args.is("--vt-svg")) o.vt_svg = args.value();
+    else if (args.is("--json")) o.json = args.value();
+    else args.collect_positional();
   }
-  if (o.scene.empty()) usage_error("no scene given");
+  if (args.positionals().empty()) throw apps::ArgumentError("no scene given");
+  if (args.positionals().size() > 1) throw apps::ArgumentError("only one scene");
+  o.scene = args.positionals().front();
   return o;
 }
 
@@ -174,7 +150,7 @@ nlohmann::json profile_json(const SpeedProfile& p, double plan_ms) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Options o = parse_arguments(argc, argv);
+  const Options o = apps::parse_command_line(argc, argv, "amrrt_speed", kUsage, parse_arguments);
   try {
     const Scene scene = load_scene(o.scene);
     const SpeedScenario sc = speed_scenario_from_scene(scene, o.initial_speed);

@@ -136,6 +136,32 @@ double parse_positive_seconds(const std::string& text, const std::string& option
   return value;
 }
 
+bool NumberRange::contains(double x) const {
+  if (!std::isfinite(x)) return false;
+  return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+}
+
+std::string NumberRange::to_string() const {
+  const auto end = [](double x) {
+    if (std::isinf(x)) return std::string(x < 0 ? "-inf" : "inf");
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%.15g", x);
+    return std::string(buffer);
+  };
+  return (lo_open ? "(" : "[") + end(lo) + ", " + end(hi) + (hi_open ? ")" : "]");
+}
+
+double parse_number(const std::string& text, const std::string& option, const NumberRange& range) {
+  double value = std::numeric_limits<double>::quiet_NaN();
+  try {
+    value = text.empty() ? value : parse_double_field(text);
+  } catch (const std::invalid_argument&) {
+  }
+  if (!range.contains(value))
+    throw ArgumentError(option + ": " + quoted(text) + " is not a finite number in " + range.to_string());
+  return value;
+}
+
 std::uint32_t parse_seed(const std::string& text, const std::string& option) {
   return static_cast<std::uint32_t>(
       parse_unsigned(text, option, 1, std::numeric_limits<std::uint32_t>::max()));

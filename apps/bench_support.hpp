@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -68,6 +69,30 @@ std::uint64_t parse_unsigned(const std::string& text, const std::string& option,
 /// Parses a whole string as a finite number of seconds > 0.
 /// @throws ArgumentError naming `option` otherwise.
 double parse_positive_seconds(const std::string& text, const std::string& option);
+
+/// An interval of real numbers a numeric option accepts; each end closed or open, and an end
+/// may be infinite (then it is open). Build one with the named constructors.
+struct NumberRange {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = true;
+  bool hi_open = true;
+
+  static NumberRange closed(double lo, double hi) { return {lo, hi, false, false}; }  ///< [lo, hi]
+  static NumberRange open(double lo, double hi) { return {lo, hi, true, true}; }      ///< (lo, hi)
+  static NumberRange at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, true}; }
+  static NumberRange above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, true}; }
+
+  /// True for a finite x inside the interval (NaN and infinities are never inside).
+  bool contains(double x) const;
+  /// The interval in the usual notation, for example "(0, 0.1)" or "[0, inf)".
+  std::string to_string() const;
+};
+
+/// Parses a whole string as a finite number (std::strtod syntax) that lies in `range`.
+/// @throws ArgumentError naming `option` for anything else (empty, trailing text, NaN,
+/// infinities, overflow, out of range).
+double parse_number(const std::string& text, const std::string& option, const NumberRange& range);
 
 /// Parses a run seed: an integer in [1, 2^32 - 1]. OMPL replaces seed 0 by 1, so 0 is refused
 /// rather than silently aliased. @throws ArgumentError naming `option` otherwise.

@@ -3,16 +3,15 @@
 // cycle (speed replanning along the next 25 m with the predicted lead car; the drive's own
 // per-cycle timing, path replans included, is printed by amrrt_drive).
 // Manual time = wall time of one plan; the CPU column is the benchmark thread's CPU time.
-#include "drive_simulation.hpp"
-
-#include "amrrt/pipeline/motion_planner.hpp"
-#include "amrrt/scene/scene_io.hpp"
-
 #include <benchmark/benchmark.h>
 #include <ompl/util/Console.h>
 
 #include <chrono>
 #include <string>
+
+#include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/scene/scene_io.hpp"
+#include "drive_simulation.hpp"
 
 namespace {
 
@@ -28,13 +27,18 @@ void BM_PipelineNormalScene(benchmark::State& state) {
     const auto start = std::chrono::steady_clock::now();
     const MotionPlan plan = planner.plan(scene);
     state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    if (plan.status != MotionPlanStatus::Ok) state.SkipWithError(("status " + to_string(plan.status)).c_str());
+    if (plan.status != MotionPlanStatus::Ok)
+      state.SkipWithError(("status " + to_string(plan.status)).c_str());
     state.counters["path_ms_cpu"] = plan.path_planning_time.cpu_ms;
     state.counters["smooth_ms_cpu"] = plan.optimization_time.cpu_ms;
     state.counters["speed_ms_cpu"] = plan.speed_planning_time.cpu_ms;
   }
 }
-BENCHMARK(BM_PipelineNormalScene)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(21)
+BENCHMARK(BM_PipelineNormalScene)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(21)
     ->ReportAggregatesOnly(false);
 
 // One speed replanning cycle of the drive while following: 25 m of lane ahead, the lead car
@@ -63,7 +67,11 @@ void BM_DriveSpeedCycle(benchmark::State& state) {
     state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
 }
-BENCHMARK(BM_DriveSpeedCycle)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(101)
+BENCHMARK(BM_DriveSpeedCycle)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(101)
     ->ReportAggregatesOnly(false);
 
 }  // namespace

@@ -13,15 +13,6 @@
 //
 // With --gbench it instead times one optimization per iteration with Google Benchmark.
 
-#include "amrrt/path_optimization/bspline_optimizer.hpp"
-#include "amrrt/path_optimization/path_metrics.hpp"
-#include "amrrt/path_planning/amrrt_star.hpp"
-#include "amrrt/path_planning/ompl_validity.hpp"
-#include "amrrt/scene/scene_io.hpp"
-#include "amrrt/visualization/svg.hpp"
-#include "child_process.hpp"
-#include "command_line.hpp"
-
 #include <benchmark/benchmark.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
@@ -31,7 +22,6 @@
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
-
 
 #include <algorithm>
 #include <chrono>
@@ -46,6 +36,15 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "amrrt/path_optimization/bspline_optimizer.hpp"
+#include "amrrt/path_optimization/path_metrics.hpp"
+#include "amrrt/path_planning/amrrt_star.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt/scene/scene_io.hpp"
+#include "amrrt/visualization/svg.hpp"
+#include "child_process.hpp"
+#include "command_line.hpp"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
@@ -107,24 +106,42 @@ Options parse_arguments(amrrt::apps::CommandLine& args) {
   const auto non_negative = amrrt::apps::NumberRange::at_least(0.0);
   Options o;
   while (args.next()) {
-    if (args.is("--scenes")) o.scenes = args.list_value();
-    else if (args.is("--scenes-dir")) o.scenes_dir = args.value();
-    else if (args.is("--seeds")) o.seeds = static_cast<int>(args.unsigned_value(1, 100000));
-    else if (args.is("--fig4-seeds")) o.fig4_seeds = static_cast<int>(args.unsigned_value(1, 100000));
-    else if (args.is("--iterations")) o.iterations = static_cast<unsigned>(args.unsigned_value(1, 100000000));
-    else if (args.is("--planner")) o.planner = args.choice_value({"AMRRTstar", "RRTstar"});
-    else if (args.is("--lambdas")) o.lambdas = number_list(args, non_negative);
-    else if (args.is("--default-lambda")) o.default_lambda = args.number_value(non_negative);
-    else if (args.is("--influence")) o.optimizer.influence_distance = args.number_value(non_negative);
-    else if (args.is("--spacing")) o.optimizer.control_point_spacing = args.number_value(non_negative);
-    else if (args.is("--keep-nodes")) o.optimizer.equal_control_spacing = false;
-    else if (args.is("--kappa-max")) o.optimizer.max_curvature = args.number_value(non_negative);
-    else if (args.is("--kappa-weight")) o.optimizer.curvature_weight = args.number_value(non_negative);
-    else if (args.is("--solvers")) o.solvers = true;
-    else if (args.is("--out-dir")) o.out_dir = args.value();
-    else if (args.is("--gbench")) o.gbench = true;
-    else if (args.starts_with("--benchmark_")) o.gbench_args.push_back(args.argument());
-    else args.collect_positional();
+    if (args.is("--scenes"))
+      o.scenes = args.list_value();
+    else if (args.is("--scenes-dir"))
+      o.scenes_dir = args.value();
+    else if (args.is("--seeds"))
+      o.seeds = static_cast<int>(args.unsigned_value(1, 100000));
+    else if (args.is("--fig4-seeds"))
+      o.fig4_seeds = static_cast<int>(args.unsigned_value(1, 100000));
+    else if (args.is("--iterations"))
+      o.iterations = static_cast<unsigned>(args.unsigned_value(1, 100000000));
+    else if (args.is("--planner"))
+      o.planner = args.choice_value({"AMRRTstar", "RRTstar"});
+    else if (args.is("--lambdas"))
+      o.lambdas = number_list(args, non_negative);
+    else if (args.is("--default-lambda"))
+      o.default_lambda = args.number_value(non_negative);
+    else if (args.is("--influence"))
+      o.optimizer.influence_distance = args.number_value(non_negative);
+    else if (args.is("--spacing"))
+      o.optimizer.control_point_spacing = args.number_value(non_negative);
+    else if (args.is("--keep-nodes"))
+      o.optimizer.equal_control_spacing = false;
+    else if (args.is("--kappa-max"))
+      o.optimizer.max_curvature = args.number_value(non_negative);
+    else if (args.is("--kappa-weight"))
+      o.optimizer.curvature_weight = args.number_value(non_negative);
+    else if (args.is("--solvers"))
+      o.solvers = true;
+    else if (args.is("--out-dir"))
+      o.out_dir = args.value();
+    else if (args.is("--gbench"))
+      o.gbench = true;
+    else if (args.starts_with("--benchmark_"))
+      o.gbench_args.push_back(args.argument());
+    else
+      args.collect_positional();
   }
   if (!args.positionals().empty())
     throw amrrt::apps::ArgumentError("unexpected argument '" + args.positionals().front() + "'");
@@ -149,7 +166,8 @@ std::vector<Vec2> planar_states(const ob::StateSpace& space, og::PathGeometric& 
   return points;
 }
 
-PlannedPath plan_in_this_process(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
+PlannedPath plan_in_this_process(const amrrt::Scene& scene,
+                                 const std::shared_ptr<const amrrt::CollisionWorld>& world,
                                  const Options& options, std::uint32_t seed) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ompl::RNG::setSeed(seed);
@@ -184,16 +202,17 @@ PlannedPath plan_in_this_process(const amrrt::Scene& scene, const std::shared_pt
   og::PathGeometric smoothed(*path);
   og::PathSimplifier simplifier(si);
   const auto t0 = std::chrono::steady_clock::now();
-  simplifier.shortcutPath(smoothed);     // defaults: maxSteps = states, maxEmptySteps = states,
-                                         // rangeRatio 0.33, snapToVertex 0.005
-  simplifier.smoothBSpline(smoothed);    // defaults: maxSteps 5, minChange machine epsilon
+  simplifier.shortcutPath(smoothed);   // defaults: maxSteps = states, maxEmptySteps = states,
+                                       // rangeRatio 0.33, snapToVertex 0.005
+  simplifier.smoothBSpline(smoothed);  // defaults: maxSteps 5, minChange machine epsilon
   out.ompl_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.ompl_smoothed = planar_states(space, smoothed);
   return out;
 }
 
-PlannedPath plan_in_child(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
-                          const Options& options, std::uint32_t seed) {
+PlannedPath plan_in_child(const amrrt::Scene& scene,
+                          const std::shared_ptr<const amrrt::CollisionWorld>& world, const Options& options,
+                          std::uint32_t seed) {
   const auto message = amrrt::apps::run_in_child_process(
       [&] {
         const PlannedPath p = plan_in_this_process(scene, world, options, seed);
@@ -203,7 +222,8 @@ PlannedPath plan_in_child(const amrrt::Scene& scene, const std::shared_ptr<const
       },
       "seed " + std::to_string(seed));
   PlannedPath p;
-  if (message && !amrrt::apps::ChildMessageReader(*message).get(p.solved, p.raw, p.ompl_smoothed, p.ompl_time_s))
+  if (message &&
+      !amrrt::apps::ChildMessageReader(*message).get(p.solved, p.raw, p.ompl_smoothed, p.ompl_time_s))
     p.solved = false;
   return p;
 }
@@ -222,7 +242,8 @@ bool polyline_collides(const amrrt::CollisionWorld& world, const std::vector<Vec
   for (size_t i = 1; i < path.size(); ++i) {
     const Vec2 d = path[i] - path[i - 1];
     const double heading = std::atan2(d.y(), d.x());
-    if (!world.is_motion_valid({path[i - 1].x(), path[i - 1].y(), heading}, {path[i].x(), path[i].y(), heading}))
+    if (!world.is_motion_valid({path[i - 1].x(), path[i - 1].y(), heading},
+                               {path[i].x(), path[i].y(), heading}))
       return true;
   }
   return false;
@@ -313,8 +334,8 @@ void write_table(std::ostream& out, const std::vector<Row>& rows) {
     }
     const bool ours = row.method.rfind("B-spline", 0) == 0;
     out << "| " << row.method << " | " << fmt(median(len), 3) << " | " << fmt(median(clr), 3) << " | "
-        << fmt(median(kap), 2) << " | " << fmt(median(ms), 2) << " | " << colliding << "/" << row.samples.size()
-        << " | "
+        << fmt(median(kap), 2) << " | " << fmt(median(ms), 2) << " | " << colliding << "/"
+        << row.samples.size() << " | "
         << (ours ? std::to_string(outcomes[0]) + " / " + std::to_string(outcomes[1]) + " / " +
                        std::to_string(outcomes[2])
                  : std::string("-"))
@@ -335,8 +356,10 @@ SceneData plan_scene(const std::string& name, const Options& options, int seeds)
   d.world = std::make_shared<amrrt::CollisionWorld>(d.scene);
   for (int seed = 1; seed <= seeds; ++seed) {
     PlannedPath p = plan_in_child(d.scene, d.world, options, static_cast<std::uint32_t>(seed));
-    if (p.solved) d.paths.push_back(std::move(p));
-    else ++d.unsolved;
+    if (p.solved)
+      d.paths.push_back(std::move(p));
+    else
+      ++d.unsolved;
   }
   return d;
 }
@@ -358,10 +381,13 @@ struct SceneSummary {
 
 void write_summary(std::ostream& out, const std::vector<SceneSummary>& summaries) {
   out << "\n### Default (lambda = " << label(g_default_lambda)
-      << ") against OMPL PathSimplifier (target: lower max curvature, higher min clearance, length <= 1.05 x; "
+      << ") against OMPL PathSimplifier (target: lower max curvature, higher min clearance, length <= 1.05 "
+         "x; "
          "medians over seeds)\n\n"
-         "| scene | seeds | length ratio (of medians) | median per-seed length ratio | max curvature (1/m) B-spline / "
-         "OMPL | min clearance (m) B-spline / OMPL | colliding | target |\n|---|---|---|---|---|---|---|---|\n";
+         "| scene | seeds | length ratio (of medians) | median per-seed length ratio | max curvature (1/m) "
+         "B-spline / "
+         "OMPL | min clearance (m) B-spline / OMPL | colliding | target "
+         "|\n|---|---|---|---|---|---|---|---|\n";
   int met = 0;
   for (const SceneSummary& s : summaries) {
     std::vector<double> len_b, len_o, ratio, kap_b, kap_o, clr_b, clr_o;
@@ -402,14 +428,16 @@ std::vector<Row> smoothing_rows(const SceneData& d, const std::vector<double>& l
   Row ompl{"OMPL PathSimplifier", {}};
   for (size_t i = 0; i < n; ++i) {
     raw.samples.push_back(measure_polyline(*d.world, d.paths[i].raw, 0.0));
-    ompl.samples.push_back(measure_polyline(*d.world, d.paths[i].ompl_smoothed, 1e3 * d.paths[i].ompl_time_s));
+    ompl.samples.push_back(
+        measure_polyline(*d.world, d.paths[i].ompl_smoothed, 1e3 * d.paths[i].ompl_time_s));
   }
   rows.push_back(raw);
   rows.push_back(ompl);
   for (double lambda : lambdas) {
     const amrrt::BSplineOptimizer optimizer(d.world, optimizer_options(lambda));
     Row row{row_name(lambda), {}};
-    for (size_t i = 0; i < n; ++i) row.samples.push_back(optimize_and_measure(optimizer, *d.world, d.paths[i].raw));
+    for (size_t i = 0; i < n; ++i)
+      row.samples.push_back(optimize_and_measure(optimizer, *d.world, d.paths[i].raw));
     rows.push_back(std::move(row));
   }
   return rows;
@@ -426,21 +454,24 @@ void draw_fig4(const SceneData& d, const std::vector<double>& lambdas, const std
     const amrrt::BSplineOptimizer optimizer(d.world, optimizer_options(lambdas[i]));
     const auto r = optimizer.optimize(d.paths[0].raw);
     const std::vector<Vec2> curve = r.spline ? r.spline->resample(0.01) : r.path;
-    canvas.draw_path(curve, amrrt::SvgStyle::line(colours[i % colours.size()], 2.0),
-                     "B-spline, lambda = " + label(lambdas[i]) + (lambdas[i] == g_default_lambda ? " (default)" : ""));
+    canvas.draw_path(
+        curve, amrrt::SvgStyle::line(colours[i % colours.size()], 2.0),
+        "B-spline, lambda = " + label(lambdas[i]) + (lambdas[i] == g_default_lambda ? " (default)" : ""));
   }
   const std::string svg = out_dir + "/fig4.svg", png = out_dir + "/fig4.png";
   canvas.write(svg);
   const std::string command = "rsvg-convert -o '" + png + "' '" + svg + "'";
-  if (std::system(command.c_str()) != 0) std::cerr << "note: rsvg-convert failed; only " << svg << " written\n";
+  if (std::system(command.c_str()) != 0)
+    std::cerr << "note: rsvg-convert failed; only " << svg << " written\n";
 }
 
 void compare_solvers(std::ostream& out, const SceneData& d, size_t max_paths) {
-  out << "\n### NLopt solver comparison (normal scene, lambda = " << label(g_default_lambda) << ", " << std::min(max_paths, d.paths.size())
+  out << "\n### NLopt solver comparison (normal scene, lambda = " << label(g_default_lambda) << ", "
+      << std::min(max_paths, d.paths.size())
       << " raw paths)\n\n| solver | median time (ms) | median final E | median evaluations | verified |\n"
          "|---|---|---|---|---|\n";
-  for (auto solver : {amrrt::BSplineSolver::Lbfgs, amrrt::BSplineSolver::TruncatedNewton, amrrt::BSplineSolver::Mma,
-                      amrrt::BSplineSolver::Slsqp}) {
+  for (auto solver : {amrrt::BSplineSolver::Lbfgs, amrrt::BSplineSolver::TruncatedNewton,
+                      amrrt::BSplineSolver::Mma, amrrt::BSplineSolver::Slsqp}) {
     amrrt::BSplineOptimizerOptions o = optimizer_options(g_default_lambda);
     o.solver = solver;
     o.max_attempts = 1;
@@ -468,19 +499,20 @@ void register_benchmarks(const std::vector<SceneData>& scenes, size_t max_paths)
     auto optimizer = std::make_shared<amrrt::BSplineOptimizer>(d.world, optimizer_options(g_default_lambda));
     std::vector<std::vector<Vec2>> raws;
     for (size_t i = 0; i < std::min(max_paths, d.paths.size()); ++i) raws.push_back(d.paths[i].raw);
-    benchmark::RegisterBenchmark(("BSplineOptimize/" + d.scene.name + "/lambda" + label(g_default_lambda)).c_str(),
-                                 [optimizer, raws](benchmark::State& state) {
-                                   size_t next = 0;
-                                   double control_points = 0.0;
-                                   for (auto _ : state) {
-                                     auto r = optimizer->optimize(raws[next]);
-                                     benchmark::DoNotOptimize(r);
-                                     if (r.spline) control_points += r.spline->control_points().size();
-                                     next = (next + 1) % raws.size();
-                                   }
-                                   state.counters["control_points"] =
-                                       benchmark::Counter(control_points, benchmark::Counter::kAvgIterations);
-                                 })
+    benchmark::RegisterBenchmark(
+        ("BSplineOptimize/" + d.scene.name + "/lambda" + label(g_default_lambda)).c_str(),
+        [optimizer, raws](benchmark::State& state) {
+          size_t next = 0;
+          double control_points = 0.0;
+          for (auto _ : state) {
+            auto r = optimizer->optimize(raws[next]);
+            benchmark::DoNotOptimize(r);
+            if (r.spline) control_points += r.spline->control_points().size();
+            next = (next + 1) % raws.size();
+          }
+          state.counters["control_points"] =
+              benchmark::Counter(control_points, benchmark::Counter::kAvgIterations);
+        })
         ->Unit(benchmark::kMillisecond)
         ->Iterations(static_cast<benchmark::IterationCount>(raws.size()))
         ->Repetitions(5)
@@ -503,7 +535,8 @@ int main(int argc, char** argv) {
       scenes.push_back(plan_scene(name, options, options.gbench ? options.fig4_seeds : options.seeds));
       std::cerr << name << ": " << scenes.back().paths.size() << " solved, " << scenes.back().unsolved
                 << " unsolved, planning took "
-                << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1) << " s\n";
+                << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1)
+                << " s\n";
     }
 
     if (options.gbench) {
@@ -536,7 +569,8 @@ int main(int argc, char** argv) {
     }
     std::vector<SceneSummary> summaries;
     for (const SceneData& d : scenes) {
-      out << "\n### " << d.scene.name << ": " << d.paths.size() << " solved seeds of " << options.seeds << "\n\n";
+      out << "\n### " << d.scene.name << ": " << d.paths.size() << " solved seeds of " << options.seeds
+          << "\n\n";
       const std::vector<Row> rows = smoothing_rows(d, options.lambdas, d.paths.size());
       write_table(out, rows);
       summaries.push_back({d.scene.name, rows[1], *std::find_if(rows.begin(), rows.end(), [](const Row& r) {

@@ -8,14 +8,6 @@
 // re-simulated continuously from the start), measures it, checks it with an independent dense
 // pose check, and writes medians and interquartile ranges as markdown, plus the Fig. 3 picture.
 
-#include "amrrt/path_optimization/path_metrics.hpp"
-#include "amrrt/path_planning/ompl_validity.hpp"
-#include "amrrt/path_planning/vehicle_planning.hpp"
-#include "amrrt/scene/scene_io.hpp"
-#include "amrrt/visualization/svg.hpp"
-#include "child_process.hpp"
-#include "command_line.hpp"
-
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
@@ -31,7 +23,6 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
-
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -48,6 +39,14 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "amrrt/path_optimization/path_metrics.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt/path_planning/vehicle_planning.hpp"
+#include "amrrt/scene/scene_io.hpp"
+#include "amrrt/visualization/svg.hpp"
+#include "child_process.hpp"
+#include "command_line.hpp"
 
 namespace ob = ompl::base;
 namespace oc = ompl::control;
@@ -151,7 +150,8 @@ RunResult run_amrrt(const amrrt::Scene& scene, const std::shared_ptr<const amrrt
   const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
   out.solved = path != nullptr;
   if (path)
-    for (const ob::State* s : path->getStates()) out.states.push_back(amrrt::to_pose(*si->getStateSpace(), s));
+    for (const ob::State* s : path->getStates())
+      out.states.push_back(amrrt::to_pose(*si->getStateSpace(), s));
   return out;
 }
 
@@ -164,7 +164,8 @@ class PoseGoal : public ob::GoalSampleableRegion {
   }
   double distanceGoal(const ob::State* state) const override {
     const Pose2 p = pose_of(state);
-    return (p.position() - goal_.position()).norm() + 0.5 * std::abs(amrrt::wrap_angle(p.heading - goal_.heading));
+    return (p.position() - goal_.position()).norm() +
+           0.5 * std::abs(amrrt::wrap_angle(p.heading - goal_.heading));
   }
   void sampleGoal(ob::State* state) const override {
     si_->getStateSpace()->copyFromReals(state, std::vector<double>(si_->getStateDimension(), 0.0));
@@ -192,7 +193,8 @@ class PoseGoal : public ob::GoalSampleableRegion {
 };
 
 RunResult run_control(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
-                      const amrrt::VehiclePlanningOptions& v, const std::string& planner_name, double seconds) {
+                      const amrrt::VehiclePlanningOptions& v, const std::string& planner_name,
+                      double seconds) {
   const bool dynamic = v.model == VehicleModelKind::Dynamic;
   ob::RealVectorBounds bounds(2);
   bounds.setLow(0, scene.bounds.min.x());
@@ -221,13 +223,15 @@ RunResult run_control(const amrrt::Scene& scene, const std::shared_ptr<const amr
     const auto* s = PoseGoal::se2(const_cast<ob::State*>(state), dynamic);
     return Pose2{s->getX(), s->getY(), s->getYaw()};
   };
-  si->setStateValidityChecker(
-      [world, pose_of, &si](const ob::State* s) { return si->satisfiesBounds(s) && world->is_valid(pose_of(s)); });
+  si->setStateValidityChecker([world, pose_of, &si](const ob::State* s) {
+    return si->satisfiesBounds(s) && world->is_valid(pose_of(s));
+  });
   const double speed = v.speed;
   oc::ODESolver::ODE ode;
   if (dynamic) {
     const amrrt::DynamicBicycleParams p = v.dynamic;
-    ode = [p, speed](const oc::ODESolver::StateType& q, const oc::Control* c, oc::ODESolver::StateType& qdot) {
+    ode = [p, speed](const oc::ODESolver::StateType& q, const oc::Control* c,
+                     oc::ODESolver::StateType& qdot) {
       const double steering = c->as<oc::RealVectorControlSpace::ControlType>()->values[0];
       const amrrt::DynamicState d =
           amrrt::dynamic_derivative(p, amrrt::DynamicState{q[0], q[1], q[2], q[3], q[4]}, speed, steering);
@@ -235,18 +239,19 @@ RunResult run_control(const amrrt::Scene& scene, const std::shared_ptr<const amr
     };
   } else {
     const amrrt::KinematicBicycleParams p = v.kinematic;
-    ode = [p, speed](const oc::ODESolver::StateType& q, const oc::Control* c, oc::ODESolver::StateType& qdot) {
+    ode = [p, speed](const oc::ODESolver::StateType& q, const oc::Control* c,
+                     oc::ODESolver::StateType& qdot) {
       const double steering = c->as<oc::RealVectorControlSpace::ControlType>()->values[0];
       const Pose2 d = amrrt::kinematic_derivative(p, Pose2{q[0], q[1], q[2]}, speed, steering);
       qdot = {d.x, d.y, d.heading};
     };
   }
   auto solver = std::make_shared<oc::ODEBasicSolver<>>(si, ode);
-  si->setStatePropagator(oc::ODESolver::getStatePropagator(solver, [dynamic](const ob::State*, const oc::Control*,
-                                                                             double, ob::State* result) {
-    auto* s = PoseGoal::se2(result, dynamic);
-    s->setYaw(amrrt::wrap_angle(s->getYaw()));
-  }));
+  si->setStatePropagator(oc::ODESolver::getStatePropagator(
+      solver, [dynamic](const ob::State*, const oc::Control*, double, ob::State* result) {
+        auto* s = PoseGoal::se2(result, dynamic);
+        s->setYaw(amrrt::wrap_angle(s->getYaw()));
+      }));
   si->setPropagationStepSize(0.02);  // 2 cm at 1 m/s
   si->setMinMaxControlDuration(1, 25);
   si->setup();
@@ -325,8 +330,8 @@ bool dense_collision_free(const amrrt::CollisionWorld& world, const std::vector<
   return poses.empty() || world.is_valid(poses.back());
 }
 
-Measured measure(const amrrt::CollisionWorld& world, const amrrt::VehiclePlanningOptions& v, const RunResult& r,
-                 bool drive_tree_states, double angle_spacing) {
+Measured measure(const amrrt::CollisionWorld& world, const amrrt::VehiclePlanningOptions& v,
+                 const RunResult& r, bool drive_tree_states, double angle_spacing) {
   Measured m;
   m.time_s = r.time_s;
   m.nodes = r.nodes;
@@ -342,7 +347,7 @@ Measured measure(const amrrt::CollisionWorld& world, const amrrt::VehiclePlannin
     m.feasible = driven.feasible;
     m.collision_free = driven.collision_free;
   } else {
-    poses = r.states;  // control planners: the propagated states are the drive
+    poses = r.states;   // control planners: the propagated states are the drive
     m.feasible = true;  // controls are within their bounds by construction
     m.collision_free = amrrt::check_pose_polyline(world, poses, v.max_chord_margin);
   }
@@ -351,14 +356,16 @@ Measured measure(const amrrt::CollisionWorld& world, const amrrt::VehiclePlannin
   if (!m.feasible) return m;
   for (const Pose2& p : poses) m.positions.push_back(p.position());
   const amrrt::PathMetrics angle = amrrt::compute_path_metrics(m.positions, nullptr, angle_spacing);
-  const amrrt::PathMetrics curvature = amrrt::compute_path_metrics(m.positions, nullptr, amrrt::kDefaultMetricSpacing);
+  const amrrt::PathMetrics curvature =
+      amrrt::compute_path_metrics(m.positions, nullptr, amrrt::kDefaultMetricSpacing);
   m.length = angle.length;
   m.max_angle_deg = angle.max_heading_change * 180.0 / M_PI;
   m.max_curvature = curvature.max_curvature;
   // The planned path (AM-RRT*: the Dubins edges; control planners: the propagated states) must
   // stay within the model's limit; 2% allows for the resampling of a polyline.
-  m.within_limit = std::isfinite(m.planned_curvature) ? m.planned_curvature <= curvature_limit(v) * (1.0 + 1e-9)
-                                                      : m.max_curvature <= curvature_limit(v) * 1.02;
+  m.within_limit = std::isfinite(m.planned_curvature)
+                       ? m.planned_curvature <= curvature_limit(v) * (1.0 + 1e-9)
+                       : m.max_curvature <= curvature_limit(v) * 1.02;
   return m;
 }
 
@@ -397,7 +404,8 @@ struct Row {
 };
 
 int count(const std::vector<Measured>& runs, bool Measured::*flag) {
-  return static_cast<int>(std::count_if(runs.begin(), runs.end(), [flag](const Measured& m) { return m.*flag; }));
+  return static_cast<int>(
+      std::count_if(runs.begin(), runs.end(), [flag](const Measured& m) { return m.*flag; }));
 }
 
 std::string machine() {
@@ -410,25 +418,38 @@ std::string machine() {
       break;
     }
   ::uname(&u);
-  return cpu + ", " + std::to_string(::sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " + u.sysname + " " + u.release;
+  return cpu + ", " + std::to_string(::sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " + u.sysname + " " +
+         u.release;
 }
 
 Options parse_arguments(amrrt::apps::CommandLine& args) {
   using amrrt::apps::NumberRange;
   Options o;
   while (args.next()) {
-    if (args.is("--scene")) o.scene = args.value();
-    else if (args.is("--seeds")) o.seeds = static_cast<int>(args.unsigned_value(1, 100000));
-    else if (args.is("--iterations")) o.iterations = static_cast<unsigned>(args.unsigned_value(1, 100000000));
-    else if (args.is("--speed")) o.speed = args.number_value(NumberRange::above(0.0));
-    else if (args.is("--wheelbase")) o.wheelbase = args.number_value(NumberRange::above(0.0));
-    else if (args.is("--angle-spacing")) o.angle_spacing = args.number_value(NumberRange::above(0.0));
-    else if (args.is("--control-seeds")) o.control_seeds = static_cast<int>(args.unsigned_value(0, 100000));
-    else if (args.is("--control-time")) o.control_time = args.seconds_value();
-    else if (args.is("--markdown")) o.markdown = args.value();
-    else if (args.is("--svg")) o.svg = args.value();
-    else if (args.is("--command")) o.command = args.value();
-    else args.collect_positional();
+    if (args.is("--scene"))
+      o.scene = args.value();
+    else if (args.is("--seeds"))
+      o.seeds = static_cast<int>(args.unsigned_value(1, 100000));
+    else if (args.is("--iterations"))
+      o.iterations = static_cast<unsigned>(args.unsigned_value(1, 100000000));
+    else if (args.is("--speed"))
+      o.speed = args.number_value(NumberRange::above(0.0));
+    else if (args.is("--wheelbase"))
+      o.wheelbase = args.number_value(NumberRange::above(0.0));
+    else if (args.is("--angle-spacing"))
+      o.angle_spacing = args.number_value(NumberRange::above(0.0));
+    else if (args.is("--control-seeds"))
+      o.control_seeds = static_cast<int>(args.unsigned_value(0, 100000));
+    else if (args.is("--control-time"))
+      o.control_time = args.seconds_value();
+    else if (args.is("--markdown"))
+      o.markdown = args.value();
+    else if (args.is("--svg"))
+      o.svg = args.value();
+    else if (args.is("--command"))
+      o.command = args.value();
+    else
+      args.collect_positional();
   }
   if (!args.positionals().empty())
     throw amrrt::apps::ArgumentError("unexpected argument '" + args.positionals().front() + "'");
@@ -451,9 +472,10 @@ int main(int argc, char** argv) {
                                          [&] { return run_amrrt(scene, world, row.vehicle, o.iterations); });
         row.runs.push_back(measure(*world, row.vehicle, r, true, o.angle_spacing));
         const Measured& m = row.runs.back();
-        std::cerr << row.method << " seed " << seed << ": " << (m.solved ? "solved" : "UNSOLVED") << " t=" << m.time_s
-                  << " s nodes=" << m.nodes << " length=" << m.length << " angle=" << m.max_angle_deg
-                  << " kappa=" << m.max_curvature << (m.collision_free && m.dense_free ? "" : " COLLIDING")
+        std::cerr << row.method << " seed " << seed << ": " << (m.solved ? "solved" : "UNSOLVED")
+                  << " t=" << m.time_s << " s nodes=" << m.nodes << " length=" << m.length
+                  << " angle=" << m.max_angle_deg << " kappa=" << m.max_curvature
+                  << (m.collision_free && m.dense_free ? "" : " COLLIDING")
                   << (m.feasible ? "" : " INFEASIBLE") << "\n";
       }
       rows.push_back(std::move(row));
@@ -491,22 +513,30 @@ int main(int argc, char** argv) {
        << "Measured " << date << " on " << machine() << ", Release build.\n\n"
        << "Command: `" << (o.command.empty() ? "amrrt_bench_vehicle" : o.command) << "`\n\n"
        << "Scene `" << scene.name << "` (" << scene.bounds.width() << " x " << scene.bounds.height()
-       << " m, disk robot r = " << scene.robot.radius << " m), speed " << o.speed << " m/s, kinematic wheelbase "
-       << o.wheelbase << " m, dynamic model `DynamicBicycleParams::scale_car()`. AM-RRT*: " << o.iterations
+       << " m, disk robot r = " << scene.robot.radius << " m), speed " << o.speed
+       << " m/s, kinematic wheelbase " << o.wheelbase
+       << " m, dynamic model `DynamicBicycleParams::scale_car()`. AM-RRT*: " << o.iterations
        << " iterations, seeds 1.." << o.seeds << ". OMPL control planners: " << o.control_time
        << " s per run, seeds 1.." << o.control_seeds << ".\n\n"
-       << "Each cell: median [first quartile, third quartile] over the solved runs. Time: wall time of solve(). "
+       << "Each cell: median [first quartile, third quartile] over the solved runs. Time: wall time of "
+          "solve(). "
        << "Nodes: tree size at the end. Length, maximum angle and maximum curvature are measured on the path "
-       << "as driven by the model (kinematic: the Dubins edges; dynamic: the RK4 track re-simulated end to end; "
-       << "control planners: their propagated states). Maximum angle: largest heading change between consecutive "
-       << "segments of the path resampled every " << o.angle_spacing << " m; maximum curvature: largest Menger "
+       << "as driven by the model (kinematic: the Dubins edges; dynamic: the RK4 track re-simulated end to "
+          "end; "
+       << "control planners: their propagated states). Maximum angle: largest heading change between "
+          "consecutive "
+       << "segments of the path resampled every " << o.angle_spacing
+       << " m; maximum curvature: largest Menger "
        << "curvature of the path resampled every " << amrrt::kDefaultMetricSpacing << " m "
-       << "(path_metrics.hpp). Planned curvature: largest |kappa| of the Dubins edges. Limit: tan(delta_max)/L "
+       << "(path_metrics.hpp). Planned curvature: largest |kappa| of the Dubins edges. Limit: "
+          "tan(delta_max)/L "
        << "for the kinematic model, the rear axle's steady-state curvature at delta_max for the dynamic one "
-       << "(smaller than tan(delta_max)/L). The last column checks the planned curvature (AM-RRT*) or the driven "
+       << "(smaller than tan(delta_max)/L). The last column checks the planned curvature (AM-RRT*) or the "
+          "driven "
        << "one (control planners, 2% resampling tolerance) against the limit.\n\n"
        << "| Method | Time (s) | Nodes | Path length (m) | Max angle (deg) | Max curvature, driven (1/m) | "
-          "Max curvature, planned (1/m) | Limit (1/m) | Planning radius (m) | Solved | Feasible, collision-free | "
+          "Max curvature, planned (1/m) | Limit (1/m) | Planning radius (m) | Solved | Feasible, "
+          "collision-free | "
           "Curvature within limit (of feasible) |\n"
        << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Row& row : rows) {
@@ -523,29 +553,34 @@ int main(int argc, char** argv) {
          << cell(stat_of(row.runs, &Measured::max_angle_deg, true), 1) << " | "
          << cell(stat_of(row.runs, &Measured::max_curvature, true), 3) << " | "
          << cell(stat_of(row.runs, &Measured::planned_curvature, true), 3) << " | " << limit.str() << " | "
-         << (tree ? radius.str() : "-") << " | " << count(row.runs, &Measured::solved) << "/" << row.runs.size()
-         << " | " << ok << "/" << count(row.runs, &Measured::solved) << " | "
+         << (tree ? radius.str() : "-") << " | " << count(row.runs, &Measured::solved) << "/"
+         << row.runs.size() << " | " << ok << "/" << count(row.runs, &Measured::solved) << " | "
          << count(row.runs, &Measured::within_limit) << "/" << count(row.runs, &Measured::feasible) << " |\n";
     }
     // The must-show comparisons, computed from the AM-RRT* rows.
-    const auto median_of = [&](std::size_t i, double Measured::*f) { return stat_of(rows[i].runs, f, true).median; };
+    const auto median_of = [&](std::size_t i, double Measured::*f) {
+      return stat_of(rows[i].runs, f, true).median;
+    };
     md << "\nChecks (AM-RRT* rows, medians):\n\n"
        << "- 30 deg max angle below 45 deg: kinematic " << median_of(2, &Measured::max_angle_deg) << " < "
        << median_of(0, &Measured::max_angle_deg) << ": "
        << (median_of(2, &Measured::max_angle_deg) < median_of(0, &Measured::max_angle_deg) ? "yes" : "NO")
-       << "; dynamic " << median_of(3, &Measured::max_angle_deg) << " < " << median_of(1, &Measured::max_angle_deg)
-       << ": " << (median_of(3, &Measured::max_angle_deg) < median_of(1, &Measured::max_angle_deg) ? "yes" : "NO")
+       << "; dynamic " << median_of(3, &Measured::max_angle_deg) << " < "
+       << median_of(1, &Measured::max_angle_deg) << ": "
+       << (median_of(3, &Measured::max_angle_deg) < median_of(1, &Measured::max_angle_deg) ? "yes" : "NO")
        << ".\n";
     for (const std::size_t k : {0u, 2u}) {
       const double ratio = median_of(k + 1, &Measured::length) / median_of(k, &Measured::length);
-      md << "- dynamic / kinematic median length at " << kConfigs[k].steering_deg << " deg: " << std::setprecision(4)
-         << ratio << (ratio <= 1.1 ? " (<= 1.1)" : " (ABOVE 1.1)") << ".\n";
+      md << "- dynamic / kinematic median length at " << kConfigs[k].steering_deg
+         << " deg: " << std::setprecision(4) << ratio << (ratio <= 1.1 ? " (<= 1.1)" : " (ABOVE 1.1)")
+         << ".\n";
     }
     int all = 0, within = 0;
     for (std::size_t i = 0; i < 4; ++i)
       all += count(rows[i].runs, &Measured::feasible), within += count(rows[i].runs, &Measured::within_limit);
     md << "- planned maximum curvature within the model's limit: " << within << " of " << all
-       << " planned paths whose drive completed (runs whose end-to-end re-simulation left the tracking bound are "
+       << " planned paths whose drive completed (runs whose end-to-end re-simulation left the tracking bound "
+          "are "
           "not measured; see the Feasible column).\n";
     std::cout << md.str();
     if (!o.markdown.empty()) {
@@ -561,7 +596,8 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < 4 && i < rows.size(); ++i) {
         const Row& row = rows[i];
         if (row.runs.empty() || !row.runs[row.median_run].solved) continue;
-        canvas.draw_path(row.runs[row.median_run].positions, amrrt::SvgStyle::line(colours[i], 2.0, dashes[i]),
+        canvas.draw_path(row.runs[row.median_run].positions,
+                         amrrt::SvgStyle::line(colours[i], 2.0, dashes[i]),
                          kConfigs[i].name + " (seed " + std::to_string(row.median_run + 1) + ")");
       }
       canvas.write(o.svg);

@@ -1,13 +1,6 @@
 // amrrt_drive: the paper's on-site drive (Fig. 6-7) as a closed-loop simulation with replanning
 // at 10 Hz (drive_simulation.hpp). Writes the speed-over-time plot with the stages marked, the
 // driven trajectory over the map, and a JSON log; exits 1 unless the drive met every check.
-#include "command_line.hpp"
-#include "drive_simulation.hpp"
-
-#include "amrrt/scene/scene_io.hpp"
-#include "amrrt/visualization/svg.hpp"
-
-#include <nlohmann/json.hpp>
 #include <ompl/util/Console.h>
 
 #include <algorithm>
@@ -16,8 +9,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "amrrt/scene/scene_io.hpp"
+#include "amrrt/visualization/svg.hpp"
+#include "command_line.hpp"
+#include "drive_simulation.hpp"
 
 namespace {
 
@@ -45,18 +44,24 @@ options:
 
 struct Options {
   std::string course = "scenes/drive_course.yaml";
-  std::string fig7 = "docs/images/fig7_speed.svg", fig6 = "docs/images/fig6_drive.svg", log = "docs/drive-log.json";
+  std::string fig7 = "docs/images/fig7_speed.svg", fig6 = "docs/images/fig6_drive.svg",
+              log = "docs/drive-log.json";
   std::uint32_t seed = 1;
 };
 
 Options parse_arguments(apps::CommandLine& args) {
   Options o;
   while (args.next()) {
-    if (args.is("--fig7")) o.fig7 = args.value();
-    else if (args.is("--fig6")) o.fig6 = args.value();
-    else if (args.is("--log")) o.log = args.value();
-    else if (args.is("--seed")) o.seed = args.seed_value();
-    else args.collect_positional();
+    if (args.is("--fig7"))
+      o.fig7 = args.value();
+    else if (args.is("--fig6"))
+      o.fig6 = args.value();
+    else if (args.is("--log"))
+      o.log = args.value();
+    else if (args.is("--seed"))
+      o.seed = args.seed_value();
+    else
+      args.collect_positional();
   }
   if (args.positionals().size() > 1) throw apps::ArgumentError("only one course");
   if (!args.positionals().empty()) o.course = args.positionals().front();
@@ -65,11 +70,16 @@ Options parse_arguments(apps::CommandLine& args) {
 
 const char* phase_colour(Phase p) {
   switch (p) {
-    case Phase::Cruise: return "#cfe8cf";
-    case Phase::Follow: return "#f6d6a8";
-    case Phase::Overtake: return "#c9d8f0";
-    case Phase::Turn: return "#e6cdee";
-    case Phase::Stop: return "#f2c4c4";
+    case Phase::Cruise:
+      return "#cfe8cf";
+    case Phase::Follow:
+      return "#f6d6a8";
+    case Phase::Overtake:
+      return "#c9d8f0";
+    case Phase::Turn:
+      return "#e6cdee";
+    case Phase::Stop:
+      return "#f2c4c4";
   }
   return "#ffffff";
 }
@@ -91,13 +101,13 @@ void write_fig7(const std::string& file, const DriveResult& r, const DriveConfig
     const double a = r.cycles[i].t, b = j + 1 < r.cycles.size() ? r.cycles[j + 1].t : r.time;
     const Phase p = r.cycles[i].phase;
     const auto id = static_cast<size_t>(p);
-    plot.add_polygon({Vec2(a, 0), Vec2(b, 0), Vec2(b, v_top), Vec2(a, v_top)}, SvgStyle::filled(phase_colour(p), 0.8),
-                     labelled[id] ? "" : "stage: " + to_string(p));
+    plot.add_polygon({Vec2(a, 0), Vec2(b, 0), Vec2(b, v_top), Vec2(a, v_top)},
+                     SvgStyle::filled(phase_colour(p), 0.8), labelled[id] ? "" : "stage: " + to_string(p));
     labelled[id] = true;
     i = j + 1;
   }
-  plot.add_polyline({Vec2(0, c.speed_limit * 3.6), Vec2(t1, c.speed_limit * 3.6)}, SvgStyle::line("#555555", 1.0, "2 3"),
-                    "v_max 8 km/h");
+  plot.add_polyline({Vec2(0, c.speed_limit * 3.6), Vec2(t1, c.speed_limit * 3.6)},
+                    SvgStyle::line("#555555", 1.0, "2 3"), "v_max 8 km/h");
   plot.add_polyline({Vec2(0, c.target_speed * 3.6), Vec2(t1, c.target_speed * 3.6)},
                     SvgStyle::line("#2ca02c", 1.0, "6 3"), "target 7 km/h");
   std::vector<Vec2> v, lead_v, planned;
@@ -120,7 +130,8 @@ void write_fig6(const std::string& file, const Scene& course, const DriveResult&
   canvas.draw_scene(course, 0.0, 0.0);
   canvas.draw_path(r.route, SvgStyle::line("#2ca02c", 1.0, "6 4"), "route (driving lane)");
   for (size_t i = 0; i < r.planned_paths.size(); ++i)
-    canvas.draw_path(r.planned_paths[i], SvgStyle::line("#1f77b4", 1.2, "3 2"), i == 0 ? "replanned paths" : "");
+    canvas.draw_path(r.planned_paths[i], SvgStyle::line("#1f77b4", 1.2, "3 2"),
+                     i == 0 ? "replanned paths" : "");
   std::vector<Vec2> ego, lead;
   for (const CycleRecord& c : r.cycles) ego.push_back(c.ego.position()), lead.push_back(c.lead.position());
   canvas.draw_path(lead, SvgStyle::line("#7f7f7f", 2.0), "other car (driven)");
@@ -130,8 +141,8 @@ void write_fig6(const std::string& file, const Scene& course, const DriveResult&
     canvas.draw_shape(course.robot.at(r.cycles[i].ego), SvgStyle::filled("#d62728", 0.35, "#d62728", 0.8));
     canvas.draw_shape(course.dynamic_obstacles[0].footprint.at(r.cycles[i].lead),
                       SvgStyle::filled("#7f7f7f", 0.35, "#555555", 0.8));
-    canvas.draw_text(r.cycles[i].ego.position() + Vec2(-1.0, 2.6), std::to_string(static_cast<int>(r.cycles[i].t)) + " s",
-                     10.0, "#d62728");
+    canvas.draw_text(r.cycles[i].ego.position() + Vec2(-1.0, 2.6),
+                     std::to_string(static_cast<int>(r.cycles[i].t)) + " s", 10.0, "#d62728");
   }
   canvas.write(file);
 }
@@ -155,28 +166,31 @@ int main(int argc, char** argv) {
     const DriveResult r = run_drive(course, config);
 
     std::vector<double> wall, cpu;
-    for (const CycleRecord& c : r.cycles) wall.push_back(c.planning.wall_ms), cpu.push_back(c.planning.cpu_ms);
+    for (const CycleRecord& c : r.cycles)
+      wall.push_back(c.planning.wall_ms), cpu.push_back(c.planning.cpu_ms);
     double follow_min = 1e9, follow_sum = 0.0;
     int follow_n = 0;
     for (const CycleRecord& c : r.cycles)
-      if (c.phase == Phase::Follow && c.t > 3.0) follow_min = std::min(follow_min, c.v), follow_sum += c.v, ++follow_n;
+      if (c.phase == Phase::Follow && c.t > 3.0)
+        follow_min = std::min(follow_min, c.v), follow_sum += c.v, ++follow_n;
     std::vector<std::string> order;
     for (const CycleRecord& c : r.cycles)
       if (order.empty() || order.back() != to_string(c.phase)) order.push_back(to_string(c.phase));
     const bool gap_ok = r.min_gap >= config.danger_distance;
     const bool speed_ok = r.max_speed <= config.speed_limit + 1e-6;
-    std::cout << o.course << ": " << (r.reached_goal ? "goal reached" : "goal NOT reached") << " after " << r.time
-              << " s; collision: " << (r.collision ? "YES" : "no") << "; min gap to the other car " << r.min_gap
-              << " m (d_danger " << config.danger_distance << " m" << (gap_ok ? "" : ", VIOLATED") << "); max speed "
-              << r.max_speed * 3.6 << " km/h (limit " << config.speed_limit * 3.6 << (speed_ok ? "" : ", VIOLATED")
-              << ")\n  stages:";
+    std::cout << o.course << ": " << (r.reached_goal ? "goal reached" : "goal NOT reached") << " after "
+              << r.time << " s; collision: " << (r.collision ? "YES" : "no") << "; min gap to the other car "
+              << r.min_gap << " m (d_danger " << config.danger_distance << " m"
+              << (gap_ok ? "" : ", VIOLATED") << "); max speed " << r.max_speed * 3.6 << " km/h (limit "
+              << config.speed_limit * 3.6 << (speed_ok ? "" : ", VIOLATED") << ")\n  stages:";
     for (const std::string& s : order) std::cout << " " << s;
     std::cout << "\n  following speed: mean " << (follow_n ? follow_sum / follow_n * 3.6 : 0.0) << " km/h\n"
-              << "  path replans " << r.path_replans << " (overtaking attempts " << r.overtake_attempts << ")\n"
+              << "  path replans " << r.path_replans << " (overtaking attempts " << r.overtake_attempts
+              << ")\n"
               << "  replanning cycle: " << r.cycles.size() << " cycles, wall median " << percentile(wall, 0.5)
-              << " ms, p95 " << percentile(wall, 0.95) << " ms, max " << percentile(wall, 1.0) << " ms; CPU median "
-              << percentile(cpu, 0.5) << " ms, p95 " << percentile(cpu, 0.95) << " ms, max " << percentile(cpu, 1.0)
-              << " ms\n";
+              << " ms, p95 " << percentile(wall, 0.95) << " ms, max " << percentile(wall, 1.0)
+              << " ms; CPU median " << percentile(cpu, 0.5) << " ms, p95 " << percentile(cpu, 0.95)
+              << " ms, max " << percentile(cpu, 1.0) << " ms\n";
 
     ensure_parent(o.fig7);
     write_fig7(o.fig7, r, config);
@@ -188,10 +202,17 @@ int main(int argc, char** argv) {
       if (c.t + 1e-9 < next) continue;
       next += 0.5;
       const auto round3 = [](double x) { return std::round(x * 1000.0) / 1000.0; };
-      samples.push_back({{"t", round3(c.t)}, {"x", round3(c.ego.x)}, {"y", round3(c.ego.y)},
-                         {"heading", round3(c.ego.heading)}, {"v", round3(c.v)}, {"steering", round3(c.steering)},
-                         {"other_x", round3(c.lead.x)}, {"other_y", round3(c.lead.y)}, {"gap", round3(c.gap)},
-                         {"phase", to_string(c.phase)}, {"planning_ms", round3(c.planning.wall_ms)}});
+      samples.push_back({{"t", round3(c.t)},
+                         {"x", round3(c.ego.x)},
+                         {"y", round3(c.ego.y)},
+                         {"heading", round3(c.ego.heading)},
+                         {"v", round3(c.v)},
+                         {"steering", round3(c.steering)},
+                         {"other_x", round3(c.lead.x)},
+                         {"other_y", round3(c.lead.y)},
+                         {"gap", round3(c.gap)},
+                         {"phase", to_string(c.phase)},
+                         {"planning_ms", round3(c.planning.wall_ms)}});
     }
     nlohmann::json log{{"course", o.course},
                        {"reached_goal", r.reached_goal},

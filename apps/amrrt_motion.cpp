@@ -1,24 +1,24 @@
 // amrrt_motion: the whole pipeline on one scene (AM-RRT*, B-spline optimization, s-t speed
 // planning) through amrrt::MotionPlanner; writes the pictures and a JSON result.
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/speed_planning/reference_line.hpp"
 #include "amrrt/speed_planning/st_obstacle_space.hpp"
 #include "amrrt/visualization/svg.hpp"
 #include "command_line.hpp"
-
-#include <nlohmann/json.hpp>
-#include <ompl/util/Console.h>
-
-#include <cmath>
-#include <cstdint>
-#include <optional>
-#include <exception>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <string>
-#include <vector>
 
 namespace {
 
@@ -54,11 +54,16 @@ struct Options {
 Options parse_arguments(apps::CommandLine& args) {
   Options o;
   while (args.next()) {
-    if (args.is("--out-dir")) o.out_dir = args.value();
-    else if (args.is("--seed")) o.seed = args.seed_value();
-    else if (args.is("--iterations")) o.iterations = static_cast<unsigned>(args.unsigned_value(1, 100000000));
-    else if (args.is("--no-optimize")) o.optimize = false;
-    else args.collect_positional();
+    if (args.is("--out-dir"))
+      o.out_dir = args.value();
+    else if (args.is("--seed"))
+      o.seed = args.seed_value();
+    else if (args.is("--iterations"))
+      o.iterations = static_cast<unsigned>(args.unsigned_value(1, 100000000));
+    else if (args.is("--no-optimize"))
+      o.optimize = false;
+    else
+      args.collect_positional();
   }
   const auto& scenes = args.positionals();
   if (scenes.empty()) throw apps::ArgumentError("no scene given");
@@ -72,8 +77,10 @@ void write_path_picture(const std::string& file, const Scene& scene, const Motio
   SvgCanvas canvas(scene.bounds, 100.0);
   canvas.draw_scene(scene);
   canvas.draw_tree(plan.tree_edges);
-  canvas.add_legend("AM-RRT* tree (" + std::to_string(plan.tree_nodes) + " nodes)", SvgStyle::line("#b4b4b4", 0.6));
-  if (!plan.raw_path.empty()) canvas.draw_path(plan.raw_path, SvgStyle::line("#1f77b4", 1.5, "5 3"), "raw path");
+  canvas.add_legend("AM-RRT* tree (" + std::to_string(plan.tree_nodes) + " nodes)",
+                    SvgStyle::line("#b4b4b4", 0.6));
+  if (!plan.raw_path.empty())
+    canvas.draw_path(plan.raw_path, SvgStyle::line("#1f77b4", 1.5, "5 3"), "raw path");
   if (!plan.control_points.empty()) {
     canvas.draw_path(plan.control_points, SvgStyle::line("#9467bd", 0.8, "2 2"));
     canvas.draw_points(plan.control_points, 3.0, SvgStyle::filled("#9467bd"));
@@ -116,14 +123,16 @@ void write_st_picture(const std::string& file, const Scene& scene, const MotionP
     sc.s_end = plan.optimized_path_length;
     sc.s_step = config.speed.s_step;
     sc.danger_distance = config.speed.danger_distance;
-    const StObstacleSpace space(ReferenceLine(plan.optimized_path), scene.robot, {}, scene.dynamic_obstacles, sc);
+    const StObstacleSpace space(ReferenceLine(plan.optimized_path), scene.robot, {}, scene.dynamic_obstacles,
+                                sc);
     bool labelled = false;
     for (int k = 0; k < space.slice_count(); ++k) {
       const double t = space.slice_time(k);
       for (const auto& in : space.obstacle_intervals(k)) {
         plot.add_polygon({Vec2(std::max(t0, t - 0.05), in.s_lo), Vec2(std::min(t1, t + 0.05), in.s_lo),
                           Vec2(std::min(t1, t + 0.05), in.s_hi), Vec2(std::max(t0, t - 0.05), in.s_hi)},
-                         SvgStyle::filled("#4a78c2", 0.5), labelled ? "" : "within d_danger of a dynamic obstacle");
+                         SvgStyle::filled("#4a78c2", 0.5),
+                         labelled ? "" : "within d_danger of a dynamic obstacle");
         labelled = true;
       }
     }
@@ -131,7 +140,8 @@ void write_st_picture(const std::string& file, const Scene& scene, const MotionP
   bool first = true;
   for (const auto& node : plan.st_tree.nodes) {
     if (node.parent < 0) continue;
-    plot.add_polyline(st_curve(node.edge.pieces), SvgStyle::line("#9a9a9a", 0.6), first ? "s-t RRT tree (first horizon)" : "");
+    plot.add_polyline(st_curve(node.edge.pieces), SvgStyle::line("#9a9a9a", 0.6),
+                      first ? "s-t RRT tree (first horizon)" : "");
     first = false;
   }
   plot.add_polyline(st_curve(profile.pieces), SvgStyle::line("#d62728", 2.4), "profile s(t)");
@@ -142,11 +152,13 @@ void write_vt_picture(const std::string& file, const Scene& scene, const MotionP
                       const MotionPlannerConfig& config) {
   const SpeedLimits& limits = config.speed.st_rrt.limits;
   const double t0 = plan.trajectory.front().t, t1 = std::max(plan.trajectory.back().t, t0 + 1.0);
-  SvgPlot plot({t0, t1}, {std::min(limits.a_min, 0.0) - 0.2, limits.v_max + 0.5}, "t (s)", "v (m/s), a (m/s^2)",
-               "speed and acceleration: " + scene.name, 720, 400);
-  plot.add_polyline({Vec2(t0, limits.v_max), Vec2(t1, limits.v_max)}, SvgStyle::line("#555555", 1.0, "2 3"), "v_max");
+  SvgPlot plot({t0, t1}, {std::min(limits.a_min, 0.0) - 0.2, limits.v_max + 0.5}, "t (s)",
+               "v (m/s), a (m/s^2)", "speed and acceleration: " + scene.name, 720, 400);
+  plot.add_polyline({Vec2(t0, limits.v_max), Vec2(t1, limits.v_max)}, SvgStyle::line("#555555", 1.0, "2 3"),
+                    "v_max");
   const double expected = config.speed.st_rrt.cost.expected_speed;
-  plot.add_polyline({Vec2(t0, expected), Vec2(t1, expected)}, SvgStyle::line("#2ca02c", 1.0, "6 3"), "expected speed");
+  plot.add_polyline({Vec2(t0, expected), Vec2(t1, expected)}, SvgStyle::line("#2ca02c", 1.0, "6 3"),
+                    "expected speed");
   std::vector<Vec2> v, a;
   for (const TrajectoryPoint& p : plan.trajectory) v.emplace_back(p.t, p.v), a.emplace_back(p.t, p.a);
   plot.add_polyline(a, SvgStyle::line("#ff7f0e", 1.2), "a(t)");
@@ -166,8 +178,13 @@ nlohmann::json plan_json(const Scene& scene, const std::string& source, const Mo
                          const MotionPlannerConfig& config) {
   nlohmann::json trajectory = nlohmann::json::array();
   for (const TrajectoryPoint& p : plan.trajectory)
-    trajectory.push_back({{"t", p.t}, {"x", p.x}, {"y", p.y}, {"heading", p.heading}, {"curvature", p.curvature},
-                          {"v", p.v}, {"a", p.a}});
+    trajectory.push_back({{"t", p.t},
+                          {"x", p.x},
+                          {"y", p.y},
+                          {"heading", p.heading},
+                          {"curvature", p.curvature},
+                          {"v", p.v},
+                          {"a", p.a}});
   return {{"scene", scene.name},
           {"source", source},
           {"status", to_string(plan.status)},
@@ -204,17 +221,18 @@ int main(int argc, char** argv) {
     MotionPlanner planner(config);
     const MotionPlan plan = planner.plan(scene);
 
-    std::cout << scene.name << ": " << to_string(plan.status) << "\n  path planning  " << plan.path_planning_time.wall_ms
-              << " ms wall / " << plan.path_planning_time.cpu_ms << " ms CPU, " << plan.planner_iterations
-              << " iterations, raw path " << plan.raw_path_length << " m\n  optimization   "
-              << plan.optimization_time.wall_ms << " ms wall / " << plan.optimization_time.cpu_ms << " ms CPU, "
-              << to_string(plan.smoothing_outcome) << ", path " << plan.optimized_path_length << " m\n  speed planning "
-              << plan.speed_planning_time.wall_ms << " ms wall / " << plan.speed_planning_time.cpu_ms << " ms CPU, "
-              << plan.speed_segments << " horizon(s)\n  total          " << plan.total_time.wall_ms << " ms wall / "
-              << plan.total_time.cpu_ms << " ms CPU\n";
+    std::cout << scene.name << ": " << to_string(plan.status) << "\n  path planning  "
+              << plan.path_planning_time.wall_ms << " ms wall / " << plan.path_planning_time.cpu_ms
+              << " ms CPU, " << plan.planner_iterations << " iterations, raw path " << plan.raw_path_length
+              << " m\n  optimization   " << plan.optimization_time.wall_ms << " ms wall / "
+              << plan.optimization_time.cpu_ms << " ms CPU, " << to_string(plan.smoothing_outcome)
+              << ", path " << plan.optimized_path_length << " m\n  speed planning "
+              << plan.speed_planning_time.wall_ms << " ms wall / " << plan.speed_planning_time.cpu_ms
+              << " ms CPU, " << plan.speed_segments << " horizon(s)\n  total          "
+              << plan.total_time.wall_ms << " ms wall / " << plan.total_time.cpu_ms << " ms CPU\n";
     if (!plan.trajectory.empty())
-      std::cout << "  trajectory: " << plan.trajectory.size() << " points, arrives at t = " << plan.trajectory.back().t
-                << " s\n";
+      std::cout << "  trajectory: " << plan.trajectory.size()
+                << " points, arrives at t = " << plan.trajectory.back().t << " s\n";
 
     std::filesystem::create_directories(o.out_dir);
     const std::string base = (std::filesystem::path(o.out_dir) / scene.name).string();

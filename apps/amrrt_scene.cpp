@@ -1,19 +1,18 @@
 // amrrt_scene: loads scenes, computes each one's reference shortest path (the true optimum
 // every planner is measured against), prints its length, and writes an SVG and a JSON file.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
 #include "amrrt/path_planning/reference_shortest_path.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/visualization/svg.hpp"
 #include "command_line.hpp"
-
-#include <nlohmann/json.hpp>
-
-#include <chrono>
-#include <cstdio>
-#include <fstream>
-#include <iostream>
-#include <string>
-#include <vector>
 
 namespace {
 
@@ -41,12 +40,16 @@ struct Options {
 Options parse_arguments(amrrt::apps::CommandLine& args) {
   Options o;
   while (args.next()) {
-    if (args.is("--svg")) o.svg = args.value();
-    else if (args.is("--json")) o.json = args.value();
-    else if (args.is("--out-dir")) o.out_dir = args.value();
+    if (args.is("--svg"))
+      o.svg = args.value();
+    else if (args.is("--json"))
+      o.json = args.value();
+    else if (args.is("--out-dir"))
+      o.out_dir = args.value();
     else if (args.is("--tolerance"))
       o.tolerance = args.number_value(amrrt::apps::NumberRange::open(0.0, 0.1));
-    else args.collect_positional();
+    else
+      args.collect_positional();
   }
   o.scenes = args.positionals();
   if (o.scenes.empty()) throw amrrt::apps::ArgumentError("no scene file given");
@@ -81,10 +84,12 @@ int main(int argc, char** argv) {
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
       if (ref.found)
-        std::printf("%-10s reference shortest path %.4f m (lower bound %.4f m; %zu nodes, %zu edges; %.3f s)\n",
-                    scene.name.c_str(), ref.length, ref.lower_bound, ref.graph_nodes, ref.graph_edges, seconds);
+        std::printf(
+            "%-10s reference shortest path %.4f m (lower bound %.4f m; %zu nodes, %zu edges; %.3f s)\n",
+            scene.name.c_str(), ref.length, ref.lower_bound, ref.graph_nodes, ref.graph_edges, seconds);
       else
-        std::printf("%-10s no collision-free path from start to goal (%.3f s)\n", scene.name.c_str(), seconds);
+        std::printf("%-10s no collision-free path from start to goal (%.3f s)\n", scene.name.c_str(),
+                    seconds);
 
       nlohmann::json result = {{"scene", scene.name},
                                {"source", scene.source},
@@ -107,10 +112,10 @@ int main(int argc, char** argv) {
                          "reference optimum " + std::to_string(ref.length).substr(0, 6) + " m",
                          amrrt::SvgLayer::Reference);
 
-      const std::string svg_path = !options.svg.empty() ? options.svg
+      const std::string svg_path = !options.svg.empty()       ? options.svg
                                    : !options.out_dir.empty() ? options.out_dir + "/" + scene.name + ".svg"
                                                               : "";
-      const std::string json_path = !options.json.empty() ? options.json
+      const std::string json_path = !options.json.empty()      ? options.json
                                     : !options.out_dir.empty() ? options.out_dir + "/" + scene.name + ".json"
                                                                : "";
       if (!svg_path.empty()) canvas.write(svg_path);

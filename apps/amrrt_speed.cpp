@@ -1,23 +1,22 @@
 // amrrt_speed: speed planning along a scene's road (straight from start to goal) with the
 // s-t RRT and the DP baseline; writes the s-t picture of Fig. 5 (obstacle regions, the
 // unreachable region, the RRT tree, the chosen profile), a v(t) plot and a JSON result.
+#include <chrono>
+#include <cstdint>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/speed_planning/dp_speed.hpp"
 #include "amrrt/speed_planning/speed_scenarios.hpp"
 #include "amrrt/speed_planning/st_rrt.hpp"
 #include "amrrt/visualization/svg.hpp"
 #include "command_line.hpp"
-
-#include <nlohmann/json.hpp>
-
-#include <chrono>
-#include <cstdint>
-#include <limits>
-#include <exception>
-#include <fstream>
-#include <iostream>
-#include <string>
-#include <vector>
 
 namespace {
 
@@ -46,12 +45,18 @@ struct Options {
 Options parse_arguments(apps::CommandLine& args) {
   Options o;
   while (args.next()) {
-    if (args.is("--initial-speed")) o.initial_speed = args.number_value(apps::NumberRange::at_least(0.0));
-    else if (args.is("--seed")) o.seed = args.unsigned_value(0, std::numeric_limits<std::uint64_t>::max());
-    else if (args.is("--st-svg")) o.st_svg = args.value();
-    else if (args.is("--vt-svg")) o.vt_svg = args.value();
-    else if (args.is("--json")) o.json = args.value();
-    else args.collect_positional();
+    if (args.is("--initial-speed"))
+      o.initial_speed = args.number_value(apps::NumberRange::at_least(0.0));
+    else if (args.is("--seed"))
+      o.seed = args.unsigned_value(0, std::numeric_limits<std::uint64_t>::max());
+    else if (args.is("--st-svg"))
+      o.st_svg = args.value();
+    else if (args.is("--vt-svg"))
+      o.vt_svg = args.value();
+    else if (args.is("--json"))
+      o.json = args.value();
+    else
+      args.collect_positional();
   }
   if (args.positionals().empty()) throw apps::ArgumentError("no scene given");
   if (args.positionals().size() > 1) throw apps::ArgumentError("only one scene");
@@ -98,11 +103,13 @@ void write_st_picture(const std::string& file, const StObstacleSpace& space, con
   for (int i = 0; i <= 100; ++i) {
     const double u = (t1 - t0) * i / 100.0;
     const double accel_time = (limits.v_max - start.v) / limits.a_max;
-    const double s_hi = start.s + (u < accel_time ? start.v * u + 0.5 * limits.a_max * u * u
-                                                  : start.v * accel_time + 0.5 * limits.a_max * accel_time * accel_time +
-                                                        limits.v_max * (u - accel_time));
+    const double s_hi =
+        start.s + (u < accel_time ? start.v * u + 0.5 * limits.a_max * u * u
+                                  : start.v * accel_time + 0.5 * limits.a_max * accel_time * accel_time +
+                                        limits.v_max * (u - accel_time));
     const double stop_time = start.v / -limits.a_min;
-    const double s_lo = start.s + (u < stop_time ? start.v * u + 0.5 * limits.a_min * u * u : start.v * stop_time / 2.0);
+    const double s_lo =
+        start.s + (u < stop_time ? start.v * u + 0.5 * limits.a_min * u * u : start.v * stop_time / 2.0);
     above.emplace_back(t0 + u, std::min(s_hi, s_top));
     below.emplace_back(t0 + u, s_lo);
   }
@@ -116,34 +123,48 @@ void write_st_picture(const std::string& file, const StObstacleSpace& space, con
     plot.add_polyline(st_curve(node.edge.pieces), SvgStyle::line("#9a9a9a", 0.6), first ? "RRT tree" : "");
     first = false;
   }
-  if (dp.status == SpeedStatus::Ok) plot.add_polyline(st_curve(dp.pieces), SvgStyle::line("#1f4fb4", 1.6, "6 4"), "DP baseline");
-  plot.add_polyline(st_curve(rrt.profile.pieces), SvgStyle::line("#d62728", 2.4),
-                    rrt.profile.status == SpeedStatus::Ok ? "s-t RRT profile" : "braking profile (NoSafeProfile)");
+  if (dp.status == SpeedStatus::Ok)
+    plot.add_polyline(st_curve(dp.pieces), SvgStyle::line("#1f4fb4", 1.6, "6 4"), "DP baseline");
+  plot.add_polyline(
+      st_curve(rrt.profile.pieces), SvgStyle::line("#d62728", 2.4),
+      rrt.profile.status == SpeedStatus::Ok ? "s-t RRT profile" : "braking profile (NoSafeProfile)");
   plot.write(file);
 }
 
-void write_vt_plot(const std::string& file, const SpeedProfile& rrt, const SpeedProfile& dp, const SpeedLimits& limits,
-                   double expected, const std::string& title) {
+void write_vt_plot(const std::string& file, const SpeedProfile& rrt, const SpeedProfile& dp,
+                   const SpeedLimits& limits, double expected, const std::string& title) {
   SvgPlot plot({rrt.t_begin(), rrt.t_end()}, {0.0, limits.v_max + 0.5}, "t (s)", "v (m/s)", title, 720, 360);
-  plot.add_polyline({Vec2(rrt.t_begin(), limits.v_max), Vec2(rrt.t_end(), limits.v_max)}, SvgStyle::line("#555555", 1.0, "2 3"), "v_max");
-  plot.add_polyline({Vec2(rrt.t_begin(), expected), Vec2(rrt.t_end(), expected)}, SvgStyle::line("#2ca02c", 1.0, "6 3"), "expected speed");
+  plot.add_polyline({Vec2(rrt.t_begin(), limits.v_max), Vec2(rrt.t_end(), limits.v_max)},
+                    SvgStyle::line("#555555", 1.0, "2 3"), "v_max");
+  plot.add_polyline({Vec2(rrt.t_begin(), expected), Vec2(rrt.t_end(), expected)},
+                    SvgStyle::line("#2ca02c", 1.0, "6 3"), "expected speed");
   auto curve = [](const SpeedProfile& p) {
     std::vector<Vec2> points;
     for (double t = p.t_begin(); t <= p.t_end() + 1e-9; t += 0.02) points.emplace_back(t, p.v_at(t));
     return points;
   };
-  if (dp.status == SpeedStatus::Ok) plot.add_polyline(curve(dp), SvgStyle::line("#1f4fb4", 1.6, "6 4"), "DP baseline");
-  plot.add_polyline(curve(rrt), SvgStyle::line("#d62728", 2.4), rrt.status == SpeedStatus::Ok ? "s-t RRT" : "braking (NoSafeProfile)");
+  if (dp.status == SpeedStatus::Ok)
+    plot.add_polyline(curve(dp), SvgStyle::line("#1f4fb4", 1.6, "6 4"), "DP baseline");
+  plot.add_polyline(curve(rrt), SvgStyle::line("#d62728", 2.4),
+                    rrt.status == SpeedStatus::Ok ? "s-t RRT" : "braking (NoSafeProfile)");
   plot.write(file);
 }
 
 nlohmann::json profile_json(const SpeedProfile& p, double plan_ms) {
   nlohmann::json samples = nlohmann::json::array();
   for (const SpeedSample& x : p.samples)
-    samples.push_back({{"t", x.t}, {"s", x.s}, {"v", x.v}, {"a", x.a}, {"x", x.pose.x}, {"y", x.pose.y}, {"heading", x.pose.heading}});
+    samples.push_back({{"t", x.t},
+                       {"s", x.s},
+                       {"v", x.v},
+                       {"a", x.a},
+                       {"x", x.pose.x},
+                       {"y", x.pose.y},
+                       {"heading", x.pose.heading}});
   nlohmann::json j{{"status", to_string(p.status)}, {"plan_ms", plan_ms}, {"samples", samples}};
-  if (p.status == SpeedStatus::Ok) j["cost"] = p.cost;
-  else if (!std::isnan(p.first_conflict_time)) j["first_conflict_time"] = p.first_conflict_time;
+  if (p.status == SpeedStatus::Ok)
+    j["cost"] = p.cost;
+  else if (!std::isnan(p.first_conflict_time))
+    j["first_conflict_time"] = p.first_conflict_time;
   return j;
 }
 
@@ -171,22 +192,28 @@ int main(int argc, char** argv) {
     std::cout << scene.name << ": obstacle space " << space_ms << " ms (" << space.precompute_queries()
               << " FCL queries)\n  s-t RRT: " << to_string(rrt.profile.status) << ", " << rrt_ms << " ms, "
               << rrt.tree.nodes.size() << " nodes, s(5) = " << rrt.profile.s_at(space.t_end())
-              << " m, v(5) = " << rrt.profile.v_at(space.t_end()) << " m/s\n  DP:      " << to_string(dp.profile.status)
-              << ", " << dp_ms << " ms, s(5) = " << dp.profile.s_at(space.t_end()) << " m, v(5) = "
-              << dp.profile.v_at(space.t_end()) << " m/s\n";
+              << " m, v(5) = " << rrt.profile.v_at(space.t_end())
+              << " m/s\n  DP:      " << to_string(dp.profile.status) << ", " << dp_ms
+              << " ms, s(5) = " << dp.profile.s_at(space.t_end())
+              << " m, v(5) = " << dp.profile.v_at(space.t_end()) << " m/s\n";
 
     std::vector<std::string> names;
     for (const auto& d : sc.dynamic_obstacles) names.push_back(d.name.empty() ? "dynamic" : d.name);
     for (const auto& s : sc.obstacles) names.push_back(s.name.empty() ? "static" : s.name);
     const std::string title = "speed planning: " + scene.name;
     if (!o.st_svg.empty()) write_st_picture(o.st_svg, space, rrt, dp.profile, sc.start, limits, title, names);
-    if (!o.vt_svg.empty()) write_vt_plot(o.vt_svg, rrt.profile, dp.profile, limits, rrt_config.cost.expected_speed, title);
+    if (!o.vt_svg.empty())
+      write_vt_plot(o.vt_svg, rrt.profile, dp.profile, limits, rrt_config.cost.expected_speed, title);
     if (!o.json.empty()) {
       std::ofstream f(o.json);
       if (!f) throw std::runtime_error("cannot write " + o.json);
-      nlohmann::json j{{"scene", scene.name}, {"source", o.scene}, {"initial_speed", o.initial_speed},
-                       {"danger_distance", space.config().danger_distance}, {"space_ms", space_ms},
-                       {"rrt", profile_json(rrt.profile, rrt_ms)}, {"dp", profile_json(dp.profile, dp_ms)}};
+      nlohmann::json j{{"scene", scene.name},
+                       {"source", o.scene},
+                       {"initial_speed", o.initial_speed},
+                       {"danger_distance", space.config().danger_distance},
+                       {"space_ms", space_ms},
+                       {"rrt", profile_json(rrt.profile, rrt_ms)},
+                       {"dp", profile_json(dp.profile, dp_ms)}};
       j["rrt"]["tree_nodes"] = rrt.tree.nodes.size();
       f << j.dump(2) << "\n";
     }

@@ -80,7 +80,9 @@ struct NumberRange {
 
   static NumberRange closed(double lo, double hi) { return {lo, hi, false, false}; }  ///< [lo, hi]
   static NumberRange open(double lo, double hi) { return {lo, hi, true, true}; }      ///< (lo, hi)
-  static NumberRange at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, true}; }
+  static NumberRange at_least(double lo) {
+    return {lo, std::numeric_limits<double>::infinity(), false, true};
+  }
   static NumberRange above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, true}; }
 
   /// True for a finite x inside the interval (NaN and infinities are never inside).

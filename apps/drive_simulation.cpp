@@ -1,15 +1,15 @@
 #include "drive_simulation.hpp"
 
-#include "amrrt/scene/collision_world.hpp"
-
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <memory>
 #include <stdexcept>
+
+#include "amrrt/scene/collision_world.hpp"
 
 namespace amrrt::drive {
 
@@ -27,7 +27,9 @@ std::vector<Vec2> sample_line(const ReferenceLine& line, double s0, double s1, d
   return points;
 }
 
-double lateral_error(const ReferenceLine& line, const Vec2& p) { return (line.point_at(line.project(p)) - p).norm(); }
+double lateral_error(const ReferenceLine& line, const Vec2& p) {
+  return (line.point_at(line.project(p)) - p).norm();
+}
 
 // v and a of a trajectory at time t (linear between samples; held outside).
 std::pair<double, double> reference_at(const std::vector<TrajectoryPoint>& traj, double t) {
@@ -60,17 +62,22 @@ bool boxes_overlap(const std::array<Vec2, 4>& a, const std::array<Vec2, 4>& b) {
 
 std::string to_string(Phase phase) {
   switch (phase) {
-    case Phase::Cruise: return "cruise";
-    case Phase::Follow: return "follow";
-    case Phase::Overtake: return "overtake";
-    case Phase::Turn: return "turn";
-    case Phase::Stop: return "stop";
+    case Phase::Cruise:
+      return "cruise";
+    case Phase::Follow:
+      return "follow";
+    case Phase::Overtake:
+      return "overtake";
+    case Phase::Turn:
+      return "turn";
+    case Phase::Stop:
+      return "stop";
   }
   return "unknown";
 }
 
-CarState step_car(const DynamicBicycleParams& car, const CarState& state, double acceleration, double steering,
-                  double dt, double v_max, double min_dynamic_speed) {
+CarState step_car(const DynamicBicycleParams& car, const CarState& state, double acceleration,
+                  double steering, double dt, double v_max, double min_dynamic_speed) {
   CarState next = state;
   const double delta = std::clamp(steering, -car.max_steering, car.max_steering);
   if (state.v >= min_dynamic_speed) {
@@ -101,8 +108,8 @@ double pure_pursuit_steering(const DynamicBicycleParams& car, const Pose2& cg_po
   return std::clamp(steering, -car.max_steering, car.max_steering);
 }
 
-DynamicObstacle predict_constant_velocity(const std::string& name, const Footprint& footprint, const Pose2& observed,
-                                          const Vec2& velocity, double t) {
+DynamicObstacle predict_constant_velocity(const std::string& name, const Footprint& footprint,
+                                          const Pose2& observed, const Vec2& velocity, double t) {
   DynamicObstacle o;
   o.name = name;
   o.footprint = footprint;
@@ -117,8 +124,7 @@ double footprint_gap(const Footprint& a, const Pose2& pa, const Footprint& b, co
   const auto box = [](const Footprint& f, const Pose2& p) {
     return OrientedBox{p.to_world(f.center_offset), f.length, f.width, p.heading}.corners();
   };
-  if (a.is_disk() || b.is_disk())
-    throw std::invalid_argument("footprint_gap: rectangles only");
+  if (a.is_disk() || b.is_disk()) throw std::invalid_argument("footprint_gap: rectangles only");
   const auto ca = box(a, pa), cb = box(b, pb);
   if (boxes_overlap(ca, cb)) return 0.0;
   double gap = kInf;
@@ -136,14 +142,17 @@ class Drive {
  public:
   Drive(const Scene& course, const DriveConfig& config)
       : course_(course), c_(config), car_(DynamicBicycleParams::passenger_car()), world_(course) {
-    if (course.dynamic_obstacles.empty()) throw std::invalid_argument("run_drive: the course has no lead car");
+    if (course.dynamic_obstacles.empty())
+      throw std::invalid_argument("run_drive: the course has no lead car");
     if (course.robot.is_disk()) throw std::invalid_argument("run_drive: the ego must be a rectangle");
     lead_ = course.dynamic_obstacles.front();
     std::vector<Vec2> lane;
     for (const auto& w : lead_.trajectory.waypoints) lane.push_back(w.pose.position());
-    if (lane.size() < 2) throw std::invalid_argument("run_drive: the lead car needs waypoints along its lane");
+    if (lane.size() < 2)
+      throw std::invalid_argument("run_drive: the lead car needs waypoints along its lane");
     const ReferenceLine lane_line(lane);
-    const double s0 = lane_line.project(course.start.position()), s1 = lane_line.project(course.goal.position());
+    const double s0 = lane_line.project(course.start.position()),
+                 s1 = lane_line.project(course.goal.position());
     route_ = std::make_unique<ReferenceLine>(sample_line(lane_line, s0, s1, 0.25));
     path_ = std::make_unique<ReferenceLine>(*route_);
 
@@ -217,8 +226,8 @@ class Drive {
       // Drive one cycle.
       for (int k = 0; k < steps_per_cycle; ++k) {
         const auto [v_ref, a_ref] = reference_at(plan.trajectory, t);
-        const double a = std::clamp(a_ref + c_.speed_gain * (v_ref - state_.v), -c_.max_deceleration,
-                                    c_.max_acceleration);
+        const double a =
+            std::clamp(a_ref + c_.speed_gain * (v_ref - state_.v), -c_.max_deceleration, c_.max_acceleration);
         const double lookahead = std::max(c_.lookahead_min, c_.lookahead_time * state_.v);
         rec.steering = pure_pursuit_steering(car_, state_.body.pose(), *path_, lookahead);
         state_ = step_car(car_, state_, a, rec.steering, c_.sim_step, c_.speed_limit, c_.dynamic_min_speed);
@@ -228,7 +237,8 @@ class Drive {
         if (k % 2 == 1) {  // safety checks every 10 ms
           const Pose2 ego = state_.body.pose();
           if (!world_.is_valid(ego)) r.collision = true;
-          r.min_gap = std::min(r.min_gap, footprint_gap(course_.robot, ego, lead_.footprint, lead_.trajectory.pose_at(t)));
+          r.min_gap = std::min(
+              r.min_gap, footprint_gap(course_.robot, ego, lead_.footprint, lead_.trajectory.pose_at(t)));
           r.max_speed = std::max(r.max_speed, std::hypot(state_.v, state_.body.vy));
         }
       }
@@ -267,7 +277,8 @@ class Drive {
 
   double ego_s() const { return path_->project(state_.body.pose().position()); }
 
-  void plan_speed(double t, double applied_a, const std::vector<DynamicObstacle>& predicted, MotionPlan& plan) {
+  void plan_speed(double t, double applied_a, const std::vector<DynamicObstacle>& predicted,
+                  MotionPlan& plan) {
     const double s = ego_s();
     const std::vector<Vec2> window = sample_line(*path_, s, s + c_.speed_window, 0.25);
     if ((window.back() - window.front()).norm() < 0.3) {  // at the end of the path: stay at rest
@@ -338,13 +349,15 @@ class Drive {
     window.max = window.max.cwiseMin(course_.bounds.max);
     std::vector<StaticObstacle> obstacles = course_.obstacles;
     obstacles.push_back(blocker);
-    auto world = std::make_shared<const CollisionWorld>(window, Footprint::disk(c_.planning_radius), obstacles);
+    auto world =
+        std::make_shared<const CollisionWorld>(window, Footprint::disk(c_.planning_radius), obstacles);
     const Pose2 start = state_.body.pose();
     const Pose2 goal = route_->pose_at(s_merge);
     if (!world->is_valid(start) || !world->is_valid(goal)) return false;
     const MotionPlan overtake = path_planner_->plan(world, start, goal, 0.5, {}, t, state_.v);
     // Only the path matters here (NoSafeSpeed still has one): the speed is replanned on it next.
-    if (overtake.status != MotionPlanStatus::Ok && overtake.status != MotionPlanStatus::NoSafeSpeed) return false;
+    if (overtake.status != MotionPlanStatus::Ok && overtake.status != MotionPlanStatus::NoSafeSpeed)
+      return false;
     std::vector<Vec2> points = overtake.optimized_path;
     for (const Vec2& q : sample_line(*route_, route_->project(points.back()) + 0.5, route_->length(), 0.25))
       points.push_back(q);

@@ -22,40 +22,40 @@
 /// (starting and stopping) the kinematic bicycle about the centre of gravity is used.
 /// Units: metres, seconds, radians, m/s.
 
+#include <cstdint>
+#include <string>
+#include <vector>
+
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/scene.hpp"
 #include "amrrt/speed_planning/reference_line.hpp"
 #include "amrrt/vehicle/vehicle_model.hpp"
 
-#include <cstdint>
-#include <string>
-#include <vector>
-
 namespace amrrt::drive {
 
 struct DriveConfig {
-  double target_speed = 7.0 / 3.6;      ///< m/s, the expected speed of the speed planner
-  double speed_limit = 8.0 / 3.6;       ///< m/s, v_max
-  double max_acceleration = 1.0;        ///< m/s^2
-  double max_deceleration = 1.5;        ///< m/s^2 (> 0)
+  double target_speed = 7.0 / 3.6;  ///< m/s, the expected speed of the speed planner
+  double speed_limit = 8.0 / 3.6;   ///< m/s, v_max
+  double max_acceleration = 1.0;    ///< m/s^2
+  double max_deceleration = 1.5;    ///< m/s^2 (> 0)
   /// d_danger, m: the gap to the lead car must stay above it. Cars in adjacent lanes (3.5 m lanes,
   /// 1.8 m wide cars) pass at a 1.7 m gap, so d_danger plus the margin must stay below that.
   double danger_distance = 0.8;
-  double planning_margin = 0.4;         ///< m added to d_danger when planning (tracking error)
-  double cycle = 0.1;                   ///< s between replanning cycles (10 Hz)
-  double sim_step = 0.005;              ///< s, RK4 step
-  double dynamic_min_speed = 1.0;       ///< m/s: the dynamic model below it would be stiff
-  double lookahead_min = 3.0;           ///< m, pure pursuit
-  double lookahead_time = 1.5;          ///< s: lookahead = max(lookahead_min, lookahead_time * v)
-  double speed_gain = 2.0;              ///< 1/s, speed controller feedback on v_ref - v
-  double speed_window = 25.0;           ///< m of path ahead given to the speed planner
-  double off_track = 1.0;               ///< m of lateral error that triggers path replanning
-  double blocked_ratio = 0.85;          ///< planned speed below this share of the target: blocked
-  double overtake_attempt_period = 1.0; ///< s between overtaking path plans while blocked
-  double overtake_ahead = 50.0;         ///< m ahead of the lead car where the overtaking path rejoins
-  double planning_radius = 1.1;         ///< m, disk of the ego in overtaking path planning
-  double max_time = 150.0;              ///< s of simulated time before giving up
-  std::uint32_t seed = 1;               ///< AM-RRT* seed of the path plans
+  double planning_margin = 0.4;          ///< m added to d_danger when planning (tracking error)
+  double cycle = 0.1;                    ///< s between replanning cycles (10 Hz)
+  double sim_step = 0.005;               ///< s, RK4 step
+  double dynamic_min_speed = 1.0;        ///< m/s: the dynamic model below it would be stiff
+  double lookahead_min = 3.0;            ///< m, pure pursuit
+  double lookahead_time = 1.5;           ///< s: lookahead = max(lookahead_min, lookahead_time * v)
+  double speed_gain = 2.0;               ///< 1/s, speed controller feedback on v_ref - v
+  double speed_window = 25.0;            ///< m of path ahead given to the speed planner
+  double off_track = 1.0;                ///< m of lateral error that triggers path replanning
+  double blocked_ratio = 0.85;           ///< planned speed below this share of the target: blocked
+  double overtake_attempt_period = 1.0;  ///< s between overtaking path plans while blocked
+  double overtake_ahead = 50.0;          ///< m ahead of the lead car where the overtaking path rejoins
+  double planning_radius = 1.1;          ///< m, disk of the ego in overtaking path planning
+  double max_time = 150.0;               ///< s of simulated time before giving up
+  std::uint32_t seed = 1;                ///< AM-RRT* seed of the path plans
 };
 
 /// The driving stages of Fig. 7.
@@ -70,8 +70,8 @@ struct CarState {
 
 /// One step of `dt`: speed v + a dt (clamped to [0, v_max]), the dynamic model at
 /// v >= min_dynamic_speed, else the kinematic bicycle about the CG.
-CarState step_car(const DynamicBicycleParams& car, const CarState& state, double acceleration, double steering,
-                  double dt, double v_max, double min_dynamic_speed);
+CarState step_car(const DynamicBicycleParams& car, const CarState& state, double acceleration,
+                  double steering, double dt, double v_max, double min_dynamic_speed);
 
 /// Pure pursuit from the rear axle (CG - L_r along the heading) to the point of `path`
 /// `lookahead` metres beyond the rear axle's projection; clamped to +-car.max_steering.
@@ -79,8 +79,8 @@ double pure_pursuit_steering(const DynamicBicycleParams& car, const Pose2& cg_po
                              double lookahead);
 
 /// The constant-velocity prediction from an observed pose and world-frame velocity at time `t`.
-DynamicObstacle predict_constant_velocity(const std::string& name, const Footprint& footprint, const Pose2& observed,
-                                          const Vec2& velocity, double t);
+DynamicObstacle predict_constant_velocity(const std::string& name, const Footprint& footprint,
+                                          const Pose2& observed, const Vec2& velocity, double t);
 
 /// Gap between two footprints placed at poses, metres (0 when they overlap).
 double footprint_gap(const Footprint& a, const Pose2& pa, const Footprint& b, const Pose2& pb);
@@ -89,27 +89,27 @@ double footprint_gap(const Footprint& a, const Pose2& pa, const Footprint& b, co
 struct CycleRecord {
   double t = 0.0;
   Pose2 ego;
-  double v = 0.0;          ///< m/s
-  double steering = 0.0;   ///< rad
+  double v = 0.0;         ///< m/s
+  double steering = 0.0;  ///< rad
   Pose2 lead;
-  double gap = 0.0;        ///< m, footprint gap to the lead car
+  double gap = 0.0;  ///< m, footprint gap to the lead car
   Phase phase = Phase::Cruise;
   double planned_v = 0.0;  ///< m/s, v_ref of the new plan one cycle ahead
   bool path_replanned = false;
-  StageTime planning;      ///< this cycle's planning time (speed, and path when replanned)
+  StageTime planning;  ///< this cycle's planning time (speed, and path when replanned)
 };
 
 struct DriveResult {
   bool reached_goal = false;
-  bool collision = false;          ///< the ego's rectangle touched a static obstacle or the walls
-  double min_gap = 0.0;            ///< m, smallest gap to the lead car (checked every 10 ms)
-  double max_speed = 0.0;          ///< m/s
-  double time = 0.0;               ///< s simulated
-  int path_replans = 0;            ///< accepted path plans (overtaking or rejoining)
+  bool collision = false;  ///< the ego's rectangle touched a static obstacle or the walls
+  double min_gap = 0.0;    ///< m, smallest gap to the lead car (checked every 10 ms)
+  double max_speed = 0.0;  ///< m/s
+  double time = 0.0;       ///< s simulated
+  int path_replans = 0;    ///< accepted path plans (overtaking or rejoining)
   int overtake_attempts = 0;
   std::vector<CycleRecord> cycles;
-  std::vector<Vec2> route;                      ///< the lane route
-  std::vector<std::vector<Vec2>> planned_paths; ///< each accepted replanned path
+  std::vector<Vec2> route;                       ///< the lane route
+  std::vector<std::vector<Vec2>> planned_paths;  ///< each accepted replanned path
 };
 
 /// Runs the drive on `course` (its robot must be a rectangle; dynamic_obstacles[0] is the lead

@@ -185,7 +185,8 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
         planner->params().getParamNames(names);
         std::string list;
         for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-        throw ArgumentError("--param: " + request.planner + " has no parameter '" + name + "'; it has: " + list);
+        throw ArgumentError("--param: " + request.planner + " has no parameter '" + name +
+                            "'; it has: " + list);
       }
       if (!planner->params().setParam(name, value))
         throw ArgumentError("--param: " + request.planner + " rejected " + name + "=" + value);

@@ -2,16 +2,16 @@
 // Scenes built in code for the planner tests (the shapes of the paper's five scenes: Bug,
 // Simple, Normal, Obstacle, Hard), plus helpers to pose an OMPL problem on them.
 
-#include "amrrt/path_planning/ompl_validity.hpp"
-#include "amrrt/scene/collision_world.hpp"
-#include "amrrt/scene/scene.hpp"
-
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
 
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/scene.hpp"
 
 namespace amrrt::test {
 
@@ -35,8 +35,8 @@ inline Scene bug_scene() {
   Scene s = base_scene("bug", 12.0, 0.2);
   s.start = {4.0, 6.0, 0.0};
   s.goal = {10.5, 6.0, 0.0};
-  s.obstacles.push_back(polygon({{2.5, 3.0}, {6.0, 3.0}, {6.0, 9.0}, {2.5, 9.0}, {2.5, 8.4}, {5.4, 8.4},
-                                 {5.4, 3.6}, {2.5, 3.6}}));
+  s.obstacles.push_back(polygon(
+      {{2.5, 3.0}, {6.0, 3.0}, {6.0, 9.0}, {2.5, 9.0}, {2.5, 8.4}, {5.4, 8.4}, {5.4, 3.6}, {2.5, 3.6}}));
   s.obstacles.push_back(disk(8.5, 4.0, 0.8));
   return s;
 }
@@ -67,9 +67,10 @@ inline Scene obstacle_scene() {
   Scene s = base_scene("obstacle", 12.0, 0.2);
   s.start = {1.0, 1.0, 0.0};
   s.goal = {11.0, 11.0, 0.0};
-  const double spots[][4] = {{3, 3, 0.3, 1.6},   {6, 2.5, 1.1, 1.2},  {9, 3.5, 0.2, 1.4}, {2.5, 6.5, 1.4, 1.0},
-                             {5.5, 6, 0.8, 2.0}, {6.5, 6.8, 0.0, 1.0}, {9, 7, 0.5, 1.8},  {3.5, 9.5, 0.9, 1.5},
-                             {7, 10, 0.2, 1.3},  {10, 9.8, 1.3, 1.0}};
+  const double spots[][4] = {{3, 3, 0.3, 1.6},     {6, 2.5, 1.1, 1.2},   {9, 3.5, 0.2, 1.4},
+                             {2.5, 6.5, 1.4, 1.0}, {5.5, 6, 0.8, 2.0},   {6.5, 6.8, 0.0, 1.0},
+                             {9, 7, 0.5, 1.8},     {3.5, 9.5, 0.9, 1.5}, {7, 10, 0.2, 1.3},
+                             {10, 9.8, 1.3, 1.0}};
   for (const auto& p : spots) s.obstacles.push_back(box(p[0], p[1], 2.0 * p[3], 0.8 * p[3], p[2]));
   return s;
 }
@@ -80,7 +81,8 @@ inline Scene hard_scene() {
   s.start = {1.0, 1.0, 0.0};
   s.goal = {15.0, 15.0, 0.0};
   s.obstacles = {box(5.0, 6.0, 10.0, 0.4), box(11.0, 10.0, 10.0, 0.4), box(5.0, 13.0, 10.0, 0.4),
-                 box(13.0, 3.0, 0.4, 6.0), disk(8.0, 2.5, 1.0), disk(3.0, 9.0, 1.2), disk(12.0, 13.5, 0.9)};
+                 box(13.0, 3.0, 0.4, 6.0), disk(8.0, 2.5, 1.0),        disk(3.0, 9.0, 1.2),
+                 disk(12.0, 13.5, 0.9)};
   return s;
 }
 

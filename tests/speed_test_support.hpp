@@ -1,15 +1,15 @@
 #pragma once
 // Independent checks for the speed-planning tests: exact 2-D distances between footprints
 // (no FCL) and a checker that walks a profile every 0.01 s.
-#include "amrrt/scene/geometry.hpp"
-#include "amrrt/speed_planning/speed_profile.hpp"
-#include "amrrt/speed_planning/speed_scenarios.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
+
+#include "amrrt/scene/geometry.hpp"
+#include "amrrt/speed_planning/speed_profile.hpp"
+#include "amrrt/speed_planning/speed_scenarios.hpp"
 
 namespace amrrt::speed_test {
 
@@ -21,7 +21,8 @@ inline double shape_distance(const Shape& a, const Shape& b) {
   auto polygon_point = [](const std::vector<Vec2>& v, const Vec2& p) {
     if (polygon_contains(v, p)) return 0.0;
     double d = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < v.size(); ++i) d = std::min(d, point_segment_distance(p, v[i], v[(i + 1) % v.size()]));
+    for (size_t i = 0; i < v.size(); ++i)
+      d = std::min(d, point_segment_distance(p, v[i], v[(i + 1) % v.size()]));
     return d;
   };
   if (ca || cb) {
@@ -43,7 +44,8 @@ inline double shape_distance(const Shape& a, const Shape& b) {
 inline double exact_distance(const SpeedScenario& sc, double s, double t) {
   const Shape robot = sc.robot.at(sc.path.pose_at(s));
   double d = std::numeric_limits<double>::infinity();
-  for (const auto& o : sc.dynamic_obstacles) d = std::min(d, shape_distance(robot, o.footprint.at(o.trajectory.pose_at(t))));
+  for (const auto& o : sc.dynamic_obstacles)
+    d = std::min(d, shape_distance(robot, o.footprint.at(o.trajectory.pose_at(t))));
   for (const auto& o : sc.obstacles) d = std::min(d, shape_distance(robot, o.shape));
   return d;
 }
@@ -69,7 +71,8 @@ inline ProfileCheck check_profile(const SpeedProfile& profile, const SpeedScenar
     if (std::abs(p.t1() - q.t0) > tol || std::abs(p.s1() - q.s0) > tol || std::abs(p.v1() - q.v0) > tol)
       flag("discontinuous pieces", q.t0);
   }
-  if (std::abs(profile.t_begin() - sc.start.t) > tol || std::abs(profile.s_at(sc.start.t) - sc.start.s) > tol ||
+  if (std::abs(profile.t_begin() - sc.start.t) > tol ||
+      std::abs(profile.s_at(sc.start.t) - sc.start.s) > tol ||
       std::abs(profile.v_at(sc.start.t) - sc.start.v) > tol)
     flag("does not start at the start state", sc.start.t);
   if (profile.t_end() < t_end - tol) flag("ends before the horizon", profile.t_end());

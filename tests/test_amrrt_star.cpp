@@ -1,21 +1,18 @@
-#include "amrrt/path_planning/amrrt_star.hpp"
-
-#include "planner_test_scenes.hpp"
-
+#include <gtest/gtest.h>
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/objectives/MaximizeMinClearanceObjective.h>
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
-
-#include <gtest/gtest.h>
-
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <stdexcept>
 #include <string>
+
+#include "amrrt/path_planning/amrrt_star.hpp"
+#include "planner_test_scenes.hpp"
 
 namespace amrrt {
 namespace {
@@ -39,11 +36,13 @@ void expect_valid_path(const test::Problem& p, const og::PathGeometric& path) {
   const auto& space = *p.si->getStateSpace();
   ASSERT_GE(path.getStateCount(), 2u);
   for (std::size_t i = 0; i + 1 < path.getStateCount(); ++i)
-    ASSERT_TRUE(p.world->is_motion_valid(to_pose(space, path.getState(i)), to_pose(space, path.getState(i + 1))))
+    ASSERT_TRUE(
+        p.world->is_motion_valid(to_pose(space, path.getState(i)), to_pose(space, path.getState(i + 1))))
         << p.scene.name << " edge " << i;
   EXPECT_LT((to_pose(space, path.getState(0)).position() - p.scene.start.position()).norm(), 1e-12);
-  EXPECT_LT((to_pose(space, path.getState(path.getStateCount() - 1)).position() - p.scene.goal.position()).norm(),
-            p.scene.goal_tolerance + 1e-9);
+  EXPECT_LT(
+      (to_pose(space, path.getState(path.getStateCount() - 1)).position() - p.scene.goal.position()).norm(),
+      p.scene.goal_tolerance + 1e-9);
 }
 
 TEST(AMRRTstar, SolutionsAreCollisionFreeOnEveryScene) {
@@ -59,7 +58,8 @@ TEST(AMRRTstar, SolutionsAreCollisionFreeOnEveryScene) {
       EXPECT_NEAR(path->length(), planner->best_cost(), 1e-9 * path->length());
       EXPECT_EQ(planner->iterations(), 3000u);
       // Never shorter than the straight line.
-      EXPECT_GE(path->length(), (scene.start.position() - scene.goal.position()).norm() - scene.goal_tolerance);
+      EXPECT_GE(path->length(),
+                (scene.start.position() - scene.goal.position()).norm() - scene.goal_tolerance);
     }
   }
 }
@@ -96,7 +96,8 @@ TEST(AMRRTstar, BestCostNeverIncreases) {
         reported.push_back(cost.value());
         progress.push_back(std::stod(properties.at("best cost REAL")()));
         double length = 0.0;
-        for (std::size_t i = 0; i + 1 < states.size(); ++i) length += p.si->distance(states[i], states[i + 1]);
+        for (std::size_t i = 0; i + 1 < states.size(); ++i)
+          length += p.si->distance(states[i], states[i + 1]);
         EXPECT_NEAR(length, cost.value(), 1e-9 * length);
       });
   planner->setProblemDefinition(p.pdef);
@@ -153,8 +154,10 @@ TEST(AMRRTstar, InvalidStartIsReported) {
 TEST(AMRRTstar, WalledOffGoalGivesNoExactSolution) {
   Scene scene = test::simple_scene();
   const Vec2 g = scene.goal.position();
-  for (const auto& [dx, dy, l, w] : {std::array<double, 4>{0, 0.8, 2.0, 0.2}, {0, -0.8, 2.0, 0.2},
-                                     {0.8, 0, 0.2, 2.0}, {-0.8, 0, 0.2, 2.0}})
+  for (const auto& [dx, dy, l, w] : {std::array<double, 4>{0, 0.8, 2.0, 0.2},
+                                     {0, -0.8, 2.0, 0.2},
+                                     {0.8, 0, 0.2, 2.0},
+                                     {-0.8, 0, 0.2, 2.0}})
     scene.obstacles.push_back(test::box(g.x() + dx, g.y() + dy, l, w));
   const test::Problem p = test::make_problem(scene);
   auto planner = make_planner(p);
@@ -179,8 +182,9 @@ TEST(AMRRTstar, RejectsNonPathLengthObjectivesAndBadParameters) {
   bad.attraction_probability = 1.0;
   EXPECT_THROW(planner->set_potential_params(bad), std::invalid_argument);
   EXPECT_THROW(AMRRTstar(p.si, nullptr), std::invalid_argument);
-  for (const char* name : {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability", "k_goal",
-                           "k_vor", "step_length", "max_steps", "voronoi_mode", "prune_threshold", "clearance_margin"})
+  for (const char* name :
+       {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability", "k_goal", "k_vor",
+        "step_length", "max_steps", "voronoi_mode", "prune_threshold", "clearance_margin"})
     EXPECT_TRUE(planner->params().hasParam(name)) << name;
   p.pdef->setOptimizationObjective(std::make_shared<ob::MaximizeMinClearanceObjective>(p.si));
   planner->setProblemDefinition(p.pdef);
@@ -200,7 +204,8 @@ class NoClearanceChecker : public ob::StateValidityChecker {
 
 /// The solution path's coordinates from a fresh process seeded with `seed`; on `scene`, with
 /// or without the safety certificates (an EXACT clearance).
-std::string path_in_child(std::uint32_t seed, const Scene& scene = test::bug_scene(), bool certificates = true) {
+std::string path_in_child(std::uint32_t seed, const Scene& scene = test::bug_scene(),
+                          bool certificates = true) {
   int fds[2];
   if (pipe(fds) != 0) return "pipe failed";
   const pid_t pid = fork();
@@ -224,7 +229,8 @@ std::string path_in_child(std::uint32_t seed, const Scene& scene = test::bug_sce
   close(fds[1]);
   std::string out;
   char buffer[4096];
-  for (ssize_t n; (n = read(fds[0], buffer, sizeof buffer)) > 0;) out.append(buffer, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = read(fds[0], buffer, sizeof buffer)) > 0;)
+    out.append(buffer, static_cast<std::size_t>(n));
   close(fds[0]);
   int status = 0;
   waitpid(pid, &status, 0);

@@ -1,10 +1,10 @@
-#include "amrrt/path_optimization/bspline.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+
+#include "amrrt/path_optimization/bspline.hpp"
 
 namespace amrrt {
 namespace {
@@ -135,7 +135,8 @@ TEST(UniformCubicBSpline, ArcLengthResamplingIsEvenlySpaced) {
   const int samples = 200000;
   for (int i = 1; i <= samples; ++i)
     polyline += (spline.position(spline.max_parameter() * i / samples) -
-                 spline.position(spline.max_parameter() * (i - 1) / samples)).norm();
+                 spline.position(spline.max_parameter() * (i - 1) / samples))
+                    .norm();
   EXPECT_NEAR(spline.arc_length(), polyline, 1e-6 * polyline);
 
   const auto points = spline.resample(spacing);
@@ -173,7 +174,8 @@ TEST(ClampedControlPoints, CurveInterpolatesStartAndGoal) {
   const ClampedControlPoints cp = clamped_control_points(path, options);
   // The nodes are control points.
   for (const Vec& node : path)
-    EXPECT_TRUE(std::any_of(cp.points.begin(), cp.points.end(), [&](const Vec& p) { return (p - node).norm() < 1e-12; }));
+    EXPECT_TRUE(std::any_of(cp.points.begin(), cp.points.end(),
+                            [&](const Vec& p) { return (p - node).norm() < 1e-12; }));
   const BSpline2d spline(cp.points);
   EXPECT_LT((spline.position(0.0) - path.front()).norm(), 1e-12);
   EXPECT_LT((spline.position(spline.max_parameter()) - path.back()).norm(), 1e-12);

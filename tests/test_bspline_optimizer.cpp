@@ -1,11 +1,10 @@
-#include "amrrt/path_optimization/bspline_optimizer.hpp"
-
-#include "amrrt/path_optimization/path_metrics.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+
+#include "amrrt/path_optimization/bspline_optimizer.hpp"
+#include "amrrt/path_optimization/path_metrics.hpp"
 
 namespace amrrt {
 namespace {
@@ -93,7 +92,8 @@ TEST(BSplineOptimizer, PotentialIsC1AtTheCutoffsAndDecreasing) {
 // (h = 1e-6 m): the truncation error is ~h^2 * |E'''| and the roundoff ~1e-16 |E| / h.
 constexpr double kGradientTolerance = 1e-4;
 
-void expect_gradient_matches(const BSplineOptimizer& optimizer, const std::vector<Vec2>& points, double lambda) {
+void expect_gradient_matches(const BSplineOptimizer& optimizer, const std::vector<Vec2>& points,
+                             double lambda) {
   // A reference length near the random curves' length keeps both terms of E comparable.
   const double reference_length = 20.0;
   std::vector<Vec2> gradient;
@@ -219,7 +219,8 @@ TEST(BSplineOptimizer, ScaledSceneAndPathGiveTheScaledCurve) {
     double worst = 0.0;
     for (size_t i = 0; i < cp.size(); ++i) worst = std::max(worst, (cp[i] / scale - cp1[i]).norm());
     EXPECT_LT(worst, 0.001) << "scale " << scale;
-    EXPECT_NEAR(r.final_energy.total, r1.final_energy.total, 1e-4 * r1.final_energy.total) << "scale " << scale;
+    EXPECT_NEAR(r.final_energy.total, r1.final_energy.total, 1e-4 * r1.final_energy.total)
+        << "scale " << scale;
   }
   // The unnormalised energy of the paper would make lambda act 1 / scale^2 as strongly: the
   // curve's shape would change with the scale. A control: lambda x 9 at scale 1 moves the curve.
@@ -228,7 +229,8 @@ TEST(BSplineOptimizer, ScaledSceneAndPathGiveTheScaledCurve) {
   const BSplineOptimizationResult r9 = BSplineOptimizer(scaled_mixed_world(1.0), stronger).optimize(raw);
   ASSERT_TRUE(r9.spline.has_value());
   double moved = 0.0;
-  for (size_t i = 0; i < cp1.size(); ++i) moved = std::max(moved, (r9.spline->control_points()[i] - cp1[i]).norm());
+  for (size_t i = 0; i < cp1.size(); ++i)
+    moved = std::max(moved, (r9.spline->control_points()[i] - cp1[i]).norm());
   EXPECT_GT(moved, 0.05);
 }
 
@@ -250,12 +252,14 @@ TEST(BSplineOptimizer, OptimizedCurveIsCollisionFreePerAnIndependentDenseCheck) 
   EXPECT_LT((r.spline->position(r.spline->max_parameter()) - raw.back()).norm(), 1e-9);
   // The returned polyline's chords are collision-free too.
   for (size_t i = 1; i < r.path.size(); ++i)
-    EXPECT_TRUE(world->is_motion_valid({r.path[i - 1].x(), r.path[i - 1].y(), 0.0}, {r.path[i].x(), r.path[i].y(), 0.0}));
+    EXPECT_TRUE(world->is_motion_valid({r.path[i - 1].x(), r.path[i - 1].y(), 0.0},
+                                       {r.path[i].x(), r.path[i].y(), 0.0}));
 }
 
 TEST(BSplineOptimizer, LargerLambdaDoesNotReduceMinimumClearance) {
-  const auto world = std::make_shared<CollisionWorld>(Bounds2{{0, 0}, {10, 10}}, Footprint::disk(0.1),
-                                                      std::vector<StaticObstacle>{{Circle{{5.0, 5.0}, 1.0}, "disk"}});
+  const auto world =
+      std::make_shared<CollisionWorld>(Bounds2{{0, 0}, {10, 10}}, Footprint::disk(0.1),
+                                       std::vector<StaticObstacle>{{Circle{{5.0, 5.0}, 1.0}, "disk"}});
   const std::vector<Vec2> raw{{2.0, 5.0}, {5.0, 6.3}, {8.0, 5.0}};  // passes 9 cm from the disk
   double previous_clearance = -1.0, previous_length = 0.0;
   for (double lambda : {0.1, 1.0, 10.0}) {

@@ -1,5 +1,3 @@
-#include "amrrt/scene/collision_world.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +8,8 @@
 #include <stdexcept>
 #include <thread>
 #include <vector>
+
+#include "amrrt/scene/collision_world.hpp"
 
 namespace amrrt {
 namespace {
@@ -28,9 +28,7 @@ StaticObstacle box(Vec2 c, double length, double width, double heading) {
 StaticObstacle polygon(std::vector<Vec2> v) { return {Polygon{std::move(v)}, "polygon"}; }
 
 // A U open upwards: outer [2, 8] x [2, 8], notch [4, 6] x [4, 8].
-StaticObstacle u_shape() {
-  return polygon({{2, 2}, {8, 2}, {8, 8}, {6, 8}, {6, 4}, {4, 4}, {4, 8}, {2, 8}});
-}
+StaticObstacle u_shape() { return polygon({{2, 2}, {8, 2}, {8, 8}, {6, 8}, {6, 4}, {4, 4}, {4, 8}, {2, 8}}); }
 
 // ---- independent reference geometry (geometry.hpp predicates only) -----------------------
 
@@ -39,7 +37,8 @@ double reference_point_distance(const Shape& shape, const Vec2& p) {
   if (const auto* c = std::get_if<Circle>(&shape)) return (p - c->center).norm() - c->radius;
   const std::vector<Vec2> v = shape_vertices(shape);
   double d = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < v.size(); ++i) d = std::min(d, point_segment_distance(p, v[i], v[(i + 1) % v.size()]));
+  for (size_t i = 0; i < v.size(); ++i)
+    d = std::min(d, point_segment_distance(p, v[i], v[(i + 1) % v.size()]));
   return polygon_contains(v, p) ? -d : d;
 }
 
@@ -96,12 +95,13 @@ Pose2 interpolate(const Pose2& a, const Pose2& b, double t) {
 // obstacles a sample with clearance c lets the next one be c / 2 away, as all points between
 // then keep clearance >= c / 2. Returns the least sampled clearance (stopping at the first
 // colliding sample).
-double reference_motion_clearance(const Bounds2& b, const std::vector<StaticObstacle>& obs, const Footprint& f,
-                                  const Pose2& from, const Pose2& to) {
+double reference_motion_clearance(const Bounds2& b, const std::vector<StaticObstacle>& obs,
+                                  const Footprint& f, const Pose2& from, const Pose2& to) {
   const double rho = f.bounding_radius();
-  const double sweep = (to.position() - from.position()).norm() + rho * std::abs(wrap_angle(to.heading - from.heading));
+  const double sweep =
+      (to.position() - from.position()).norm() + rho * std::abs(wrap_angle(to.heading - from.heading));
   double least = std::numeric_limits<double>::infinity();
-  for (double t = 0.0;; ) {
+  for (double t = 0.0;;) {
     const double c = reference_clearance(b, obs, f, interpolate(from, to, t));
     least = std::min(least, c);
     if (t >= 1.0 || sweep == 0.0 || c < -kExact) break;  // a colliding sample settles it
@@ -130,7 +130,7 @@ TEST(CollisionWorld, DiskBoxClearanceMatchesRectangleDistance) {
   auto world_point = [&](double u, double v) -> Vec2 {
     return Vec2(10, 10) + u * heading_vector(heading) + v * heading_vector(heading + M_PI / 2);
   };
-  const Vec2 beside = world_point(0.5, 1.0 + 2.0);       // 2 m off the long side
+  const Vec2 beside = world_point(0.5, 1.0 + 2.0);        // 2 m off the long side
   const Vec2 corner = world_point(2.0 + 0.3, 1.0 + 0.4);  // 0.5 m off a corner
   EXPECT_NEAR(world.clearance({beside.x(), beside.y(), 0.0}), 2.0 - 0.5, kGjk);
   EXPECT_NEAR(world.clearance({corner.x(), corner.y(), 0.0}), 0.5 - 0.5, kGjk);
@@ -151,7 +151,8 @@ TEST(CollisionWorld, CapsuleMotionPassesCircleAtExactDistance) {
     EXPECT_FALSE(world.is_motion_valid({5, 10.0 + 1.5 - offset, 0}, {15, 10.0 + 1.5 - offset, 0})) << offset;
     // Margins fold into the capsule radius.
     EXPECT_TRUE(world.is_motion_valid({5, y + 0.2, 0}, {15, y + 0.2, 0}, 0.2)) << offset;
-    EXPECT_FALSE(world.is_motion_valid({5, y + 0.2 - 2 * offset, 0}, {15, y + 0.2 - 2 * offset, 0}, 0.2)) << offset;
+    EXPECT_FALSE(world.is_motion_valid({5, y + 0.2 - 2 * offset, 0}, {15, y + 0.2 - 2 * offset, 0}, 0.2))
+        << offset;
   }
   // Stopping short: the end cap decides (distance from (8.5 - d, 10) to the circle is 1.5 + d).
   EXPECT_TRUE(world.is_motion_valid({2, 10, 0}, {8.5 - 1e-9, 10, 0}));
@@ -189,10 +190,10 @@ TEST(CollisionWorld, PointClearanceIsExactSignedDistance) {
   const CollisionWorld world(bounds, Footprint::disk(0.1), obs);
   EXPECT_NEAR(world.point_clearance({14, 10.5}), 0.5, 1e-12);
   EXPECT_NEAR(world.point_clearance({14, 9.25}), -0.75, 1e-12);
-  EXPECT_NEAR(world.point_clearance({19.5, 11}), 0.5, 1e-12);      // right wall
-  EXPECT_NEAR(world.point_clearance({21, 6}), -1.0, 1e-12);        // outside the bounds
-  EXPECT_NEAR(world.point_clearance({5, 7}), 1.0, 1e-12);          // in the U's notch
-  EXPECT_NEAR(world.point_clearance({5, 3.5}), -0.5, 1e-12);       // in the U's base
+  EXPECT_NEAR(world.point_clearance({19.5, 11}), 0.5, 1e-12);              // right wall
+  EXPECT_NEAR(world.point_clearance({21, 6}), -1.0, 1e-12);                // outside the bounds
+  EXPECT_NEAR(world.point_clearance({5, 7}), 1.0, 1e-12);                  // in the U's notch
+  EXPECT_NEAR(world.point_clearance({5, 3.5}), -0.5, 1e-12);               // in the U's base
   EXPECT_NEAR(world.point_clearance({3, 6}), -std::min(1.0, 2.0), 1e-12);  // in the U's left arm
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> ux(-1, 21), uy(-1, 13);
@@ -231,9 +232,9 @@ TEST(CollisionWorld, WallsBoundTheWholeFootprint) {
 
 TEST(CollisionWorld, NonConvexPolygonNotchIsFree) {
   const CollisionWorld world(kBounds, Footprint::disk(0.4), {u_shape()});
-  EXPECT_TRUE(world.is_valid({5, 6, 0}));    // in the notch
-  EXPECT_FALSE(world.is_valid({5, 3, 0}));   // in the base
-  EXPECT_FALSE(world.is_valid({3, 6, 0}));   // in the left arm
+  EXPECT_TRUE(world.is_valid({5, 6, 0}));     // in the notch
+  EXPECT_FALSE(world.is_valid({5, 3, 0}));    // in the base
+  EXPECT_FALSE(world.is_valid({3, 6, 0}));    // in the left arm
   EXPECT_FALSE(world.is_valid({5, 4.3, 0}));  // disk overlapping the notch floor
   EXPECT_NEAR(world.clearance({5, 6, 0}), 1.0 - 0.4, kGjk);
   // Above the notch the nearest points are the arms' inner top corners (4, 8) and (6, 8).
@@ -275,14 +276,17 @@ TEST(CollisionWorld, RectangleTranslationSweepsTheHull) {
 TEST(CollisionWorld, InvalidInputThrows) {
   EXPECT_THROW(CollisionWorld(kBounds, Footprint::disk(0.0), {}), std::invalid_argument);
   EXPECT_THROW(CollisionWorld(kBounds, Footprint::rectangle(1.0, -1.0), {}), std::invalid_argument);
-  EXPECT_THROW(CollisionWorld(Bounds2{Vec2(0, 0), Vec2(0, 5)}, Footprint::disk(1.0), {}), std::invalid_argument);
+  EXPECT_THROW(CollisionWorld(Bounds2{Vec2(0, 0), Vec2(0, 5)}, Footprint::disk(1.0), {}),
+               std::invalid_argument);
   EXPECT_THROW(CollisionWorld(kBounds, Footprint::disk(1.0), {circle({1, 1}, -1.0)}), std::invalid_argument);
-  EXPECT_THROW(CollisionWorld(kBounds, Footprint::disk(1.0), {box({1, 1}, 1.0, 0.0, 0.0)}), std::invalid_argument);
+  EXPECT_THROW(CollisionWorld(kBounds, Footprint::disk(1.0), {box({1, 1}, 1.0, 0.0, 0.0)}),
+               std::invalid_argument);
   // A bow tie is not simple.
   EXPECT_THROW(CollisionWorld(kBounds, Footprint::disk(1.0), {polygon({{0, 0}, {2, 2}, {2, 0}, {0, 2}})}),
                std::invalid_argument);
   try {
-    CollisionWorld(kBounds, Footprint::disk(1.0), {circle({1, 1}, 1.0), {Polygon{{{0, 0}, {1, 1}}}, "wedge"}});
+    CollisionWorld(kBounds, Footprint::disk(1.0),
+                   {circle({1, 1}, 1.0), {Polygon{{{0, 0}, {1, 1}}}, "wedge"}});
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("obstacle 1 ('wedge')"), std::string::npos) << e.what();
@@ -331,7 +335,8 @@ TEST(CollisionWorld, ConcurrentQueriesAgreeWithSerialOnes) {
   std::vector<std::pair<Pose2, Pose2>> motions(2000);
   for (auto& m : motions) m = {{u(rng), u(rng), 0}, {u(rng), u(rng), 0}};
   std::vector<char> serial(motions.size());
-  for (size_t i = 0; i < motions.size(); ++i) serial[i] = world.is_motion_valid(motions[i].first, motions[i].second);
+  for (size_t i = 0; i < motions.size(); ++i)
+    serial[i] = world.is_motion_valid(motions[i].first, motions[i].second);
   std::vector<char> parallel(motions.size());
   std::vector<double> clear_serial(motions.size()), clear_parallel(motions.size());
   for (size_t i = 0; i < motions.size(); ++i) clear_serial[i] = world.clearance(motions[i].first);
@@ -359,8 +364,12 @@ std::vector<StaticObstacle> random_obstacles(std::mt19937_64& rng) {
   for (int i = 0; i < 16; ++i) {
     const Vec2 c(pos(rng), pos(rng));
     switch (i % 4) {
-      case 0: obs.push_back(circle(c, size(rng))); break;
-      case 1: obs.push_back(box(c, 2 * size(rng), size(rng), angle(rng))); break;
+      case 0:
+        obs.push_back(circle(c, size(rng)));
+        break;
+      case 1:
+        obs.push_back(box(c, 2 * size(rng), size(rng), angle(rng)));
+        break;
       case 2: {  // convex: points on a circle at sorted random angles
         std::vector<double> a(6);
         for (double& x : a) x = angle(rng);
@@ -374,7 +383,8 @@ std::vector<StaticObstacle> random_obstacles(std::mt19937_64& rng) {
       default: {  // star-shaped: evenly spaced angles, random radii
         std::vector<Vec2> v;
         const double r = size(rng);
-        for (int k = 0; k < 7; ++k) v.push_back(c + r * (0.35 + 0.65 * unit(rng)) * heading_vector(2 * M_PI * k / 7));
+        for (int k = 0; k < 7; ++k)
+          v.push_back(c + r * (0.35 + 0.65 * unit(rng)) * heading_vector(2 * M_PI * k / 7));
         obs.push_back(polygon(v));
       }
     }
@@ -414,11 +424,13 @@ void cross_check_poses(const Footprint& robot, uint64_t seed) {
 
 // exact valid => every dense sample valid; dense samples clear by more than `sure_margin`
 // => exact valid.
-void cross_check_motions(const Footprint& robot, double max_turn, double sure_margin, uint64_t seed, int motions) {
+void cross_check_motions(const Footprint& robot, double max_turn, double sure_margin, uint64_t seed,
+                         int motions) {
   std::mt19937_64 rng(seed);
   const auto obs = random_obstacles(rng);
   const CollisionWorld world(kBounds, robot, obs);
-  std::uniform_real_distribution<double> pos(0.0, 20.0), step(-2.5, 2.5), angle(-M_PI, M_PI), turn(-max_turn, max_turn);
+  std::uniform_real_distribution<double> pos(0.0, 20.0), step(-2.5, 2.5), angle(-M_PI, M_PI),
+      turn(-max_turn, max_turn);
   CrossCheckCounts counts;
   int sure = 0;
   for (int i = 0; i < motions; ++i) {
@@ -441,11 +453,15 @@ void cross_check_motions(const Footprint& robot, double max_turn, double sure_ma
 }
 
 TEST(CollisionWorldCrossCheck, DiskPoses) { cross_check_poses(Footprint::disk(0.45), 1); }
-TEST(CollisionWorldCrossCheck, RectanglePoses) { cross_check_poses(Footprint::rectangle(1.2, 0.7, {0.3, 0.0}), 2); }
+TEST(CollisionWorldCrossCheck, RectanglePoses) {
+  cross_check_poses(Footprint::rectangle(1.2, 0.7, {0.3, 0.0}), 2);
+}
 
 // Samples with clearance c leave up to min(c / 2, 1e-4) unseen, so "clear by 2e-3" means the
 // true clearance is at least 1e-3.
-TEST(CollisionWorldCrossCheck, DiskMotions) { cross_check_motions(Footprint::disk(0.45), 0.0, 2e-3, 3, 1500); }
+TEST(CollisionWorldCrossCheck, DiskMotions) {
+  cross_check_motions(Footprint::disk(0.45), 0.0, 2e-3, 3, 1500);
+}
 TEST(CollisionWorldCrossCheck, RectangleTranslations) {
   cross_check_motions(Footprint::rectangle(1.2, 0.7, {0.3, 0.0}), 0.0, 2e-3, 4, 800);
 }

@@ -1,12 +1,11 @@
-#include "amrrt/speed_planning/dp_speed.hpp"
-
-#include "speed_test_support.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "amrrt/speed_planning/dp_speed.hpp"
+#include "speed_test_support.hpp"
 
 namespace amrrt {
 namespace {
@@ -30,7 +29,8 @@ TEST(DpSpeed, FreeRoadApproachesTheExpectedSpeed) {
 }
 
 TEST(DpSpeed, FigureFiveScenarios) {
-  for (const SpeedScenario& sc : {speed_test::follow_scenario(), speed_test::crossing_scenario(), speed_test::static_scenario()}) {
+  for (const SpeedScenario& sc :
+       {speed_test::follow_scenario(), speed_test::crossing_scenario(), speed_test::static_scenario()}) {
     const StObstacleSpace space = make_st_obstacle_space(sc, SpeedLimits{});
     expect_safe(plan_speed_dp(space, sc.start, DpSpeedConfig{}).profile, sc, space);
   }
@@ -74,13 +74,19 @@ TEST(DpSpeed, TwoColumnsMatchBruteForce) {
     auto e1 = connect_speed_states(sc.start, 1.0, 0.1 * j1, config.limits, sc.path, stop_by);
     if (!e1 || !edge_is_free(*e1, space)) continue;
     double c1 = 0.0, prev = sc.start.a;
-    for (const auto& p : e1->pieces) { c1 += piece_cost(p, prev, config.cost, space); prev = p.a; }
+    for (const auto& p : e1->pieces) {
+      c1 += piece_cost(p, prev, config.cost, space);
+      prev = p.a;
+    }
     const SpeedState mid{1.0, 0.1 * j1, std::max(0.0, e1->end_v()), e1->end_a()};
     for (int j2 = j1; j2 <= 120; ++j2) {
       auto e2 = connect_speed_states(mid, 2.0, 0.1 * j2, config.limits, sc.path, stop_by);
       if (!e2 || !edge_is_free(*e2, space)) continue;
       double c2 = c1, prev2 = mid.a;
-      for (const auto& p : e2->pieces) { c2 += piece_cost(p, prev2, config.cost, space); prev2 = p.a; }
+      for (const auto& p : e2->pieces) {
+        c2 += piece_cost(p, prev2, config.cost, space);
+        prev2 = p.a;
+      }
       if (can_stop_safely({2.0, 0.1 * j2, std::max(0.0, e2->end_v()), e2->end_a()}, config.limits, space)) {
         best = std::min(best, c2);
       }

@@ -1,12 +1,11 @@
 // The drive simulation's parts (apps/drive_simulation.hpp): car model steps, pure pursuit
 // tracking, constant-velocity prediction, the footprint gap, and a shortened drive.
-#include "../apps/drive_simulation.hpp"
-
-#include "amrrt/scene/scene_io.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "../apps/drive_simulation.hpp"
+#include "amrrt/scene/scene_io.hpp"
 
 namespace amrrt::drive {
 namespace {
@@ -59,7 +58,9 @@ TEST(Drive, PurePursuitConvergesToAStraightLaneWithTheDynamicModel) {
 TEST(Drive, PurePursuitTracksTheLaneArcOfTheCourse) {
   // A 5.25 m radius quarter arc (the course's corner) at 7 km/h: the car stays near it.
   std::vector<Vec2> arc{Vec2(-20, -5.25)};
-  for (int k = 0; k <= 90; ++k) arc.emplace_back(5.25 * std::cos(-M_PI / 2 + k * M_PI / 180), 5.25 * std::sin(-M_PI / 2 + k * M_PI / 180));
+  for (int k = 0; k <= 90; ++k)
+    arc.emplace_back(5.25 * std::cos(-M_PI / 2 + k * M_PI / 180),
+                     5.25 * std::sin(-M_PI / 2 + k * M_PI / 180));
   arc.emplace_back(5.25, 20.0);
   const ReferenceLine lane(arc);
   CarState s;
@@ -70,7 +71,8 @@ TEST(Drive, PurePursuitTracksTheLaneArcOfTheCourse) {
   for (int i = 0; i < 12000 && s.body.y < 15.0; ++i) {
     const double steering = pure_pursuit_steering(kCar, s.body.pose(), lane, std::max(3.0, 1.5 * s.v));
     s = step_car(kCar, s, 0.0, steering, 0.005, 3.0, 1.0);
-    max_error = std::max(max_error, (lane.point_at(lane.project(s.body.pose().position())) - s.body.pose().position()).norm());
+    max_error = std::max(
+        max_error, (lane.point_at(lane.project(s.body.pose().position())) - s.body.pose().position()).norm());
   }
   EXPECT_GT(s.body.y, 15.0) << "the car went round the corner";
   EXPECT_LT(max_error, 0.6) << "pure pursuit cuts the corner by less than 0.6 m";

@@ -1,10 +1,10 @@
-#include "amrrt/scene/geometry.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <limits>
 #include <random>
+
+#include "amrrt/scene/geometry.hpp"
 
 namespace amrrt {
 namespace {
@@ -82,7 +82,7 @@ TEST(Geometry, OrientedBoxCornersAreCounterClockwiseAndSized) {
   const auto t = turned.corners();
   const std::vector<Vec2> v(t.begin(), t.end());
   EXPECT_NEAR(signed_area2(v), 2.0 * 3.0 * 1.0, 1e-12);  // CCW, area length * width
-  EXPECT_NEAR((t[1] - t[0]).norm(), 3.0, 1e-12);           // first edge runs along the heading
+  EXPECT_NEAR((t[1] - t[0]).norm(), 3.0, 1e-12);         // first edge runs along the heading
   EXPECT_NEAR(((t[1] - t[0]).normalized() - heading_vector(0.7)).norm(), 0.0, 1e-12);
   EXPECT_NEAR((t[2] - t[1]).norm(), 1.0, 1e-12);
   EXPECT_NEAR((0.25 * (t[0] + t[1] + t[2] + t[3]) - turned.center).norm(), 0.0, 1e-12);
@@ -105,25 +105,25 @@ TEST(Geometry, SignedAreaSignFollowsOrientation) {
 
 TEST(Geometry, SegmentsIntersectProperCrossingAndDisjoint) {
   EXPECT_TRUE(segments_intersect({0, 0}, {2, 2}, {0, 2}, {2, 0}));
-  EXPECT_FALSE(segments_intersect({0, 0}, {1, 0}, {0, 1}, {1, 1}));     // parallel apart
-  EXPECT_FALSE(segments_intersect({0, 0}, {1, 1}, {2, 0}, {3, -5}));    // lines cross outside
+  EXPECT_FALSE(segments_intersect({0, 0}, {1, 0}, {0, 1}, {1, 1}));        // parallel apart
+  EXPECT_FALSE(segments_intersect({0, 0}, {1, 1}, {2, 0}, {3, -5}));       // lines cross outside
   EXPECT_FALSE(segments_intersect({0, 0}, {1, 0}, {0.5, 0.1}, {0.5, 2}));  // stops just short
 }
 
 TEST(Geometry, SegmentsIntersectTouchingCounts) {
-  EXPECT_TRUE(segments_intersect({0, 0}, {1, 0}, {1, 0}, {1, 1}));     // shared endpoint
-  EXPECT_TRUE(segments_intersect({0, 0}, {2, 0}, {1, 0}, {1, 3}));     // T: endpoint on interior
-  EXPECT_TRUE(segments_intersect({1, -1}, {1, 1}, {0, 0}, {1, 0}));    // endpoint on the other's interior
-  EXPECT_TRUE(segments_intersect({0, 0}, {0, 0}, {-1, 0}, {1, 0}));    // a point on a segment
+  EXPECT_TRUE(segments_intersect({0, 0}, {1, 0}, {1, 0}, {1, 1}));   // shared endpoint
+  EXPECT_TRUE(segments_intersect({0, 0}, {2, 0}, {1, 0}, {1, 3}));   // T: endpoint on interior
+  EXPECT_TRUE(segments_intersect({1, -1}, {1, 1}, {0, 0}, {1, 0}));  // endpoint on the other's interior
+  EXPECT_TRUE(segments_intersect({0, 0}, {0, 0}, {-1, 0}, {1, 0}));  // a point on a segment
 }
 
 TEST(Geometry, SegmentsIntersectCollinearCases) {
-  EXPECT_TRUE(segments_intersect({0, 0}, {2, 0}, {1, 0}, {3, 0}));     // overlapping
-  EXPECT_TRUE(segments_intersect({0, 0}, {3, 0}, {1, 0}, {2, 0}));     // contained
-  EXPECT_TRUE(segments_intersect({0, 0}, {1, 1}, {1, 1}, {2, 2}));     // collinear, touching at an end
-  EXPECT_FALSE(segments_intersect({0, 0}, {1, 0}, {2, 0}, {3, 0}));    // collinear, gap
+  EXPECT_TRUE(segments_intersect({0, 0}, {2, 0}, {1, 0}, {3, 0}));   // overlapping
+  EXPECT_TRUE(segments_intersect({0, 0}, {3, 0}, {1, 0}, {2, 0}));   // contained
+  EXPECT_TRUE(segments_intersect({0, 0}, {1, 1}, {1, 1}, {2, 2}));   // collinear, touching at an end
+  EXPECT_FALSE(segments_intersect({0, 0}, {1, 0}, {2, 0}, {3, 0}));  // collinear, gap
   EXPECT_FALSE(segments_intersect({0, 0}, {1, 1}, {1.5, 1.5}, {3, 3}));
-  EXPECT_FALSE(segments_intersect({0, 0}, {0, 1}, {0, 2}, {0, 5}));    // vertical collinear, gap
+  EXPECT_FALSE(segments_intersect({0, 0}, {0, 1}, {0, 2}, {0, 5}));  // vertical collinear, gap
 }
 
 TEST(Geometry, SegmentsIntersectIsSymmetricOnRandomSegments) {
@@ -136,8 +136,8 @@ TEST(Geometry, SegmentsIntersectIsSymmetricOnRandomSegments) {
     EXPECT_EQ(hit, segments_intersect(c, d, a, b));
     EXPECT_EQ(hit, segments_intersect(b, a, d, c));
     // Brute force in general position: a proper crossing iff the endpoints straddle both lines.
-    const bool straddle = (orient(c, d, a) > 0) != (orient(c, d, b) > 0) &&
-                          (orient(a, b, c) > 0) != (orient(a, b, d) > 0);
+    const bool straddle =
+        (orient(c, d, a) > 0) != (orient(c, d, b) > 0) && (orient(a, b, c) > 0) != (orient(a, b, d) > 0);
     EXPECT_EQ(hit, straddle);
     crossings += hit;
   }
@@ -170,8 +170,8 @@ TEST(Geometry, SimplePolygonRejectsDegenerateShapes) {
 
 TEST(Geometry, ConvexPolygonDetectsReflexVertices) {
   EXPECT_TRUE(is_convex_polygon({{0, 0}, {1, 0}, {1, 1}, {0, 1}}));
-  EXPECT_TRUE(is_convex_polygon({{0, 0}, {0, 1}, {1, 1}, {1, 0}}));  // clockwise
-  EXPECT_TRUE(is_convex_polygon({{0, 0}, {1, 0}, {2, 0}, {2, 2}, {0, 2}}));  // collinear allowed
+  EXPECT_TRUE(is_convex_polygon({{0, 0}, {0, 1}, {1, 1}, {1, 0}}));             // clockwise
+  EXPECT_TRUE(is_convex_polygon({{0, 0}, {1, 0}, {2, 0}, {2, 2}, {0, 2}}));     // collinear allowed
   EXPECT_FALSE(is_convex_polygon({{0, 0}, {2, 0}, {1, 0.5}, {2, 2}, {0, 2}}));  // dent
   EXPECT_FALSE(is_convex_polygon({{0, 0}, {3, 0}, {3, 3}, {2, 3}, {2, 1}, {1, 1}, {1, 3}, {0, 3}}));
   EXPECT_FALSE(is_convex_polygon({{0, 0}, {1, 0}}));

@@ -1,9 +1,9 @@
-#include "amrrt/scene/input_error.hpp"
-
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 #include <string>
+
+#include "amrrt/scene/input_error.hpp"
 
 namespace amrrt {
 namespace {
@@ -18,7 +18,8 @@ TEST(InputError, MessageNamesFileLineFieldAndProblem) {
 }
 
 TEST(InputError, UnknownLineAndWholeFileProblemsAreLeftOut) {
-  EXPECT_EQ(std::string(InputError("m.pgm", "image", 0, "truncated").what()), "m.pgm: field 'image': truncated");
+  EXPECT_EQ(std::string(InputError("m.pgm", "image", 0, "truncated").what()),
+            "m.pgm: field 'image': truncated");
   EXPECT_EQ(std::string(InputError("m.pgm", "", 0, "cannot be read").what()), "m.pgm: cannot be read");
   EXPECT_EQ(std::string(InputError("m.map", "", 3, "bad header").what()), "m.map:3: bad header");
 }

@@ -13,13 +13,13 @@
 #error "motion_planner.hpp includes NLopt"
 #endif
 
-#include "amrrt/scene/scene_io.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <thread>
 #include <vector>
+
+#include "amrrt/scene/scene_io.hpp"
 
 namespace amrrt {
 namespace {
@@ -88,8 +88,9 @@ TEST(MotionPlanner, NormalSceneGivesATimedCollisionFreeTrajectoryFromStartToGoal
   EXPECT_NEAR((plan.raw_path.front() - scene.start.position()).norm(), 0.0, 1e-9);
   EXPECT_LE((plan.raw_path.back() - scene.goal.position()).norm(), scene.goal_tolerance + 1e-9);
   for (size_t i = 1; i < plan.optimized_path.size(); ++i)
-    ASSERT_TRUE(world.is_motion_valid(Pose2{plan.optimized_path[i - 1].x(), plan.optimized_path[i - 1].y(), 0.0},
-                                      Pose2{plan.optimized_path[i].x(), plan.optimized_path[i].y(), 0.0}))
+    ASSERT_TRUE(
+        world.is_motion_valid(Pose2{plan.optimized_path[i - 1].x(), plan.optimized_path[i - 1].y(), 0.0},
+                              Pose2{plan.optimized_path[i].x(), plan.optimized_path[i].y(), 0.0}))
         << "optimized path segment " << i;
   EXPECT_NE(plan.smoothing_outcome, SmoothingOutcome::ReturnedInput);
   // The optimizer trades length for clearance (lambda), but not much of it.

@@ -1,14 +1,14 @@
 // The `planner:` block of a scene file: values reach the config, and every malformed field is
 // an InputError naming the file, the field and the line.
-#include "amrrt/pipeline/motion_planner.hpp"
-#include "amrrt/scene/input_error.hpp"
-#include "amrrt/scene/scene_io.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
 #include <string>
+
+#include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/scene/input_error.hpp"
+#include "amrrt/scene/scene_io.hpp"
 
 namespace amrrt {
 namespace {
@@ -33,16 +33,17 @@ TEST(MotionPlannerConfig, NoPlannerBlockGivesTheDefaults) {
 }
 
 TEST(MotionPlannerConfig, EveryBlockReachesTheConfig) {
-  const std::string text = kScene +
-                           "planner:\n"
-                           "  path: {iterations: 123, time_limit: 0.5, seed: 7, range: 0.8, goal_bias: 0.1,\n"
-                           "         rewire_factor: 1.5, k_goal: 2, k_vor: 3, step_length: 0.1, max_steps: 2,\n"
-                           "         attraction_probability: 0.3, clearance_margin: 0.05, voronoi: literal}\n"
-                           "  optimize: false\n"
-                           "  smoothing: {lambda: 20, influence_distance: 0.4, max_curvature: 0.25, solver: mma}\n"
-                           "  speed: {v_max: 3, a_min: -2, a_max: 0.5, omega_max: 0.7, expected_speed: 1.9,\n"
-                           "          iterations: 99, seed: 5, horizon: 12, danger_distance: 1.5}\n"
-                           "vehicle: {model: kinematic, wheelbase: 2.7, max_steering: 0.6}\n";
+  const std::string text =
+      kScene +
+      "planner:\n"
+      "  path: {iterations: 123, time_limit: 0.5, seed: 7, range: 0.8, goal_bias: 0.1,\n"
+      "         rewire_factor: 1.5, k_goal: 2, k_vor: 3, step_length: 0.1, max_steps: 2,\n"
+      "         attraction_probability: 0.3, clearance_margin: 0.05, voronoi: literal}\n"
+      "  optimize: false\n"
+      "  smoothing: {lambda: 20, influence_distance: 0.4, max_curvature: 0.25, solver: mma}\n"
+      "  speed: {v_max: 3, a_min: -2, a_max: 0.5, omega_max: 0.7, expected_speed: 1.9,\n"
+      "          iterations: 99, seed: 5, horizon: 12, danger_distance: 1.5}\n"
+      "vehicle: {model: kinematic, wheelbase: 2.7, max_steering: 0.6}\n";
   const MotionPlannerConfig c = parse_motion_planner_config(text, "t.yaml");
   EXPECT_EQ(c.path.iterations, 123u);
   EXPECT_EQ(c.path.time_limit, 0.5);
@@ -135,26 +136,33 @@ TEST_P(MalformedPlannerField, IsAnInputErrorWithFileFieldAndLine) {
 const BadField kBadFields[] = {
     {"BlockNotAMapping", "planner: [1, 2]\n", "planner", 7, "expected a mapping"},
     {"UnknownBlockKey", "planner:\n  paths: {}\n", "planner.paths", 8, "unknown key 'paths'"},
-    {"DuplicateKey", "planner:\n  optimize: true\n  optimize: false\n", "planner.optimize", 9, "duplicate key"},
+    {"DuplicateKey", "planner:\n  optimize: true\n  optimize: false\n", "planner.optimize", 9,
+     "duplicate key"},
     {"UnknownPathKey", "planner:\n  path: {iteration: 5}\n", "planner.path.iteration", 8, "unknown key"},
-    {"ZeroIterations", "planner:\n  path:\n    iterations: 0\n", "planner.path.iterations", 9, "integer in [1,"},
+    {"ZeroIterations", "planner:\n  path:\n    iterations: 0\n", "planner.path.iterations", 9,
+     "integer in [1,"},
     {"QuotedIterations", "planner:\n  path: {iterations: \"100\"}\n", "planner.path.iterations", 8,
      "quoted string"},
     {"FractionalIterations", "planner:\n  path: {iterations: 2.5}\n", "planner.path.iterations", 8,
      "expected an integer"},
-    {"NegativeTimeLimit", "planner:\n  path: {time_limit: -1}\n", "planner.path.time_limit", 8, "must be > 0"},
+    {"NegativeTimeLimit", "planner:\n  path: {time_limit: -1}\n", "planner.path.time_limit", 8,
+     "must be > 0"},
     {"ZeroSeed", "planner:\n  path: {seed: 0}\n", "planner.path.seed", 8, "integer in [1,"},
     {"GoalBiasAboveOne", "planner:\n  path: {goal_bias: 1.5}\n", "planner.path.goal_bias", 8, "in [0, 1]"},
-    {"RewireFactorBelowOne", "planner:\n  path: {rewire_factor: 0.5}\n", "planner.path.rewire_factor", 8, ">= 1"},
+    {"RewireFactorBelowOne", "planner:\n  path: {rewire_factor: 0.5}\n", "planner.path.rewire_factor", 8,
+     ">= 1"},
     {"AttractionProbabilityOne", "planner:\n  path: {attraction_probability: 1}\n",
      "planner.path.attraction_probability", 8, "in [0, 1)"},
-    {"NegativeMaxSteps", "planner:\n  path: {max_steps: -1}\n", "planner.path.max_steps", 8, "integer in [0,"},
-    {"UnknownVoronoiMode", "planner:\n  path: {voronoi: fancy}\n", "planner.path.voronoi", 8, "unknown value 'fancy'"},
+    {"NegativeMaxSteps", "planner:\n  path: {max_steps: -1}\n", "planner.path.max_steps", 8,
+     "integer in [0,"},
+    {"UnknownVoronoiMode", "planner:\n  path: {voronoi: fancy}\n", "planner.path.voronoi", 8,
+     "unknown value 'fancy'"},
     {"OptimizeNotBoolean", "planner:\n  optimize: maybe\n", "planner.optimize", 8, "expected a boolean"},
     {"NegativeLambda", "planner:\n  smoothing: {lambda: -1}\n", "planner.smoothing.lambda", 8, ">= 0"},
     {"ZeroMaxCurvature", "planner:\n  smoothing: {max_curvature: 0}\n", "planner.smoothing.max_curvature", 8,
      "> 0"},
-    {"UnknownSolver", "planner:\n  smoothing: {solver: newton}\n", "planner.smoothing.solver", 8, "unknown value"},
+    {"UnknownSolver", "planner:\n  smoothing: {solver: newton}\n", "planner.smoothing.solver", 8,
+     "unknown value"},
     {"ZeroVmax", "planner:\n  speed: {v_max: 0}\n", "planner.speed.v_max", 8, "> 0"},
     {"PositiveAmin", "planner:\n  speed: {a_min: 0.5}\n", "planner.speed.a_min", 8, "in [-inf, 0)"},
     {"NanDangerDistance", "planner:\n  speed: {danger_distance: .nan}\n", "planner.speed.danger_distance", 8,
@@ -162,8 +170,8 @@ const BadField kBadFields[] = {
     {"ExpectedAboveVmax", "planner:\n  speed:\n    v_max: 2\n    expected_speed: 3\n",
      "planner.speed.expected_speed", 10, "exceeds v_max"},
     {"SpeedNotAMapping", "planner:\n  speed: 3\n", "planner.speed", 8, "expected a mapping"},
-    {"VehicleInsidePlannerBlock", "planner:\n  vehicle: {wheelbase: 2.7, max_steering: 0.6}\n", "planner.vehicle",
-     8, "unknown key"},
+    {"VehicleInsidePlannerBlock", "planner:\n  vehicle: {wheelbase: 2.7, max_steering: 0.6}\n",
+     "planner.vehicle", 8, "unknown key"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Fields, MalformedPlannerField, ::testing::ValuesIn(kBadFields),

@@ -1,5 +1,3 @@
-#include "amrrt/path_planning/ompl_validity.hpp"
-
 #include <gtest/gtest.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
@@ -12,6 +10,8 @@
 
 #include <cmath>
 #include <random>
+
+#include "amrrt/path_planning/ompl_validity.hpp"
 
 namespace amrrt {
 namespace {

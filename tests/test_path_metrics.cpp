@@ -1,8 +1,8 @@
-#include "amrrt/path_optimization/path_metrics.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "amrrt/path_optimization/path_metrics.hpp"
 
 namespace amrrt {
 namespace {

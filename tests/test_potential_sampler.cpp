@@ -1,17 +1,15 @@
-#include "amrrt/path_planning/potential_sampler.hpp"
-
-#include "planner_test_scenes.hpp"
-
+#include <gtest/gtest.h>
 #include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 
-#include <gtest/gtest.h>
-
 #include <random>
 #include <stdexcept>
+
+#include "amrrt/path_planning/potential_sampler.hpp"
+#include "planner_test_scenes.hpp"
 
 namespace amrrt {
 namespace {
@@ -19,7 +17,8 @@ namespace {
 namespace ob = ompl::base;
 using Mode = PotentialParams::VoronoiMode;
 
-std::shared_ptr<PotentialInformedSampler> make_sampler(const test::Problem& p, const PotentialParams& params) {
+std::shared_ptr<PotentialInformedSampler> make_sampler(const test::Problem& p,
+                                                       const PotentialParams& params) {
   const double min_clearance = p.world->robot().bounding_radius() + params.clearance_margin;
   auto graph = std::make_shared<const VoronoiGraph>(voronoi_graph(*p.world, min_clearance));
   p.pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(p.si));
@@ -41,8 +40,11 @@ void expect_gradient_matches_finite_differences(Mode mode, double max_cost) {
   for (int i = 0; i < 200; ++i) {
     const Vec2 x(coord(rng), coord(rng));
     const Vec2 g = sampler->potential_gradient(x, max_cost);
-    const Vec2 fd((sampler->potential(x + Vec2(h, 0), max_cost) - sampler->potential(x - Vec2(h, 0), max_cost)) / (2 * h),
-                  (sampler->potential(x + Vec2(0, h), max_cost) - sampler->potential(x - Vec2(0, h), max_cost)) / (2 * h));
+    const Vec2 fd(
+        (sampler->potential(x + Vec2(h, 0), max_cost) - sampler->potential(x - Vec2(h, 0), max_cost)) /
+            (2 * h),
+        (sampler->potential(x + Vec2(0, h), max_cost) - sampler->potential(x - Vec2(0, h), max_cost)) /
+            (2 * h));
     EXPECT_NEAR((g - fd).norm(), 0.0, 1e-4 * std::max(1.0, g.norm())) << "x = " << x.transpose();
   }
 }
@@ -159,7 +161,8 @@ void expect_valid_solution(const test::Problem& p) {
   const auto& space = *p.si->getStateSpace();
   ASSERT_GE(path->getStateCount(), 2u);
   for (std::size_t i = 0; i + 1 < path->getStateCount(); ++i)
-    EXPECT_TRUE(p.world->is_motion_valid(to_pose(space, path->getState(i)), to_pose(space, path->getState(i + 1))));
+    EXPECT_TRUE(
+        p.world->is_motion_valid(to_pose(space, path->getState(i)), to_pose(space, path->getState(i + 1))));
   EXPECT_LT((to_pose(space, path->getStates().back()).position() - p.scene.goal.position()).norm(),
             p.scene.goal_tolerance + 1e-9);
 }

@@ -1,10 +1,10 @@
-#include "amrrt/speed_planning/reference_line.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <stdexcept>
+
+#include "amrrt/speed_planning/reference_line.hpp"
 
 namespace amrrt {
 namespace {
@@ -90,8 +90,10 @@ TEST(ReferenceLine, DuplicatesAreDroppedAndBadInputThrows) {
   EXPECT_THROW(ReferenceLine({Vec2(1, 1)}), std::invalid_argument);
   EXPECT_THROW(ReferenceLine({Vec2(0, 0), Vec2(1, 0)}, 0.0), std::invalid_argument);
   EXPECT_THROW(ReferenceLine({Vec2(0, 0), Vec2(NAN, 0)}), std::invalid_argument);
-  EXPECT_THROW(ReferenceLine::from_curve([](double u) { return Vec2(u, 0); }, 0, 1, 1), std::invalid_argument);
-  EXPECT_THROW(ReferenceLine::from_curve([](double u) { return Vec2(u, 0); }, 1, 1, 5), std::invalid_argument);
+  EXPECT_THROW(ReferenceLine::from_curve([](double u) { return Vec2(u, 0); }, 0, 1, 1),
+               std::invalid_argument);
+  EXPECT_THROW(ReferenceLine::from_curve([](double u) { return Vec2(u, 0); }, 1, 1, 5),
+               std::invalid_argument);
 }
 
 TEST(ReferenceLine, CornerNearTheEndKeepsTheTotalTurn) {

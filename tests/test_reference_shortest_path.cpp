@@ -1,5 +1,3 @@
-#include "amrrt/path_planning/reference_shortest_path.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +5,8 @@
 #include <queue>
 #include <random>
 #include <stdexcept>
+
+#include "amrrt/path_planning/reference_shortest_path.hpp"
 
 namespace amrrt {
 namespace {
@@ -23,7 +23,8 @@ Scene make_scene(Vec2 start, Vec2 goal, std::vector<Shape> shapes, double robot_
   scene.start = Pose2{start.x(), start.y(), 0.0};
   scene.goal = Pose2{goal.x(), goal.y(), 0.0};
   scene.goal_tolerance = 0.1;
-  for (size_t i = 0; i < shapes.size(); ++i) scene.obstacles.push_back({shapes[i], "obstacle" + std::to_string(i)});
+  for (size_t i = 0; i < shapes.size(); ++i)
+    scene.obstacles.push_back({shapes[i], "obstacle" + std::to_string(i)});
   return scene;
 }
 
@@ -44,7 +45,8 @@ void expect_consistent(const Scene& scene, const CollisionWorld& world, const Re
   EXPECT_EQ(path.waypoints.front(), scene.start.position());
   EXPECT_EQ(path.waypoints.back(), scene.goal.position());
   for (size_t i = 1; i < path.waypoints.size(); ++i)
-    EXPECT_TRUE(world.is_motion_valid(pose(path.waypoints[i - 1]), pose(path.waypoints[i]))) << "segment " << i;
+    EXPECT_TRUE(world.is_motion_valid(pose(path.waypoints[i - 1]), pose(path.waypoints[i])))
+        << "segment " << i;
   EXPECT_NEAR(path.length, polyline_length(path.waypoints), 1e-9);
   EXPECT_LE(path.lower_bound, path.length);
   EXPECT_LE(path.length, path.lower_bound * (1.0 + tolerance));
@@ -170,7 +172,8 @@ TEST(ReferenceShortestPath, UShapeOpeningTowardStartIsWrappedLikeItsHull) {
   const double hull_wrap = two_corner_wrap({-4, 0}, {-1, 1}, 2.0, kRobotRadius);
   EXPECT_GE(path.length, hull_wrap - 1e-9);
   EXPECT_LE(path.length, hull_wrap * (1.0 + kTol));
-  for (const Vec2& p : path.waypoints) EXPECT_FALSE(std::abs(p.x()) < 1.0 && std::abs(p.y()) < 1.0) << "entered the U";
+  for (const Vec2& p : path.waypoints)
+    EXPECT_FALSE(std::abs(p.x()) < 1.0 && std::abs(p.y()) < 1.0) << "entered the U";
   // The start inside the notch: the path must first leave it through the mouth.
   const Scene inside = make_scene({-0.2, 0}, {4, 0}, {u_shape}, 0.3);
   const CollisionWorld inside_world(inside);
@@ -300,8 +303,8 @@ Scene random_scene(uint64_t seed, int count) {
     const Vec2 c(coord(rng), coord(rng));
     const double s = size(rng);
     const double wall_reach = 10.0 - 2.0 * kRobotRadius - 0.2;
-    bool ok = (c - start).norm() > s + 1.0 && (c - goal).norm() > s + 1.0 && std::abs(c.x()) + s < wall_reach &&
-              std::abs(c.y()) + s < wall_reach;
+    bool ok = (c - start).norm() > s + 1.0 && (c - goal).norm() > s + 1.0 &&
+              std::abs(c.x()) + s < wall_reach && std::abs(c.y()) + s < wall_reach;
     for (const auto& [other, radius] : disks) {
       const double gap = (c - other).norm() - s - radius;
       if (gap < 2.0 * kRobotRadius + 0.2) ok = false;
@@ -315,7 +318,8 @@ Scene random_scene(uint64_t seed, int count) {
     } else if (kind == 2) {
       Polygon triangle;
       const double a = angle(rng);
-      for (int k = 0; k < 3; ++k) triangle.vertices.push_back(c + s * heading_vector(a + 2.0 * M_PI * k / 3.0));
+      for (int k = 0; k < 3; ++k)
+        triangle.vertices.push_back(c + s * heading_vector(a + 2.0 * M_PI * k / 3.0));
       shapes.push_back(triangle);
     } else {
       Polygon arrow;  // non-convex, clockwise
@@ -335,8 +339,10 @@ double grid_path_length(const CollisionWorld& world, const Vec2& start, const Ve
   const Bounds2& b = world.bounds();
   const int nx = static_cast<int>(std::floor(b.width() / cell)) + 1;
   const int ny = static_cast<int>(std::floor(b.height() / cell)) + 1;
-  auto point = [&](int k) { return k < nx * ny ? Vec2(b.min.x() + (k % nx) * cell, b.min.y() + (k / nx) * cell)
-                                               : (k == nx * ny ? start : goal); };
+  auto point = [&](int k) {
+    return k < nx * ny ? Vec2(b.min.x() + (k % nx) * cell, b.min.y() + (k / nx) * cell)
+                       : (k == nx * ny ? start : goal);
+  };
   const int n = nx * ny + 2, s = nx * ny, g = nx * ny + 1;
   auto nearest = [&](const Vec2& p) {
     const int i = static_cast<int>(std::lround((p.x() - b.min.x()) / cell));
@@ -353,12 +359,14 @@ double grid_path_length(const CollisionWorld& world, const Vec2& start, const Ve
     if (d > dist[k]) continue;
     if (k == g) return d;
     std::vector<int> next;
-    if (k == s) next = {nearest(start)};
+    if (k == s)
+      next = {nearest(start)};
     else {
       const int i = k % nx, j = k / nx;
       for (int di = -1; di <= 1; ++di)
         for (int dj = -1; dj <= 1; ++dj)
-          if ((di || dj) && i + di >= 0 && i + di < nx && j + dj >= 0 && j + dj < ny) next.push_back((j + dj) * nx + i + di);
+          if ((di || dj) && i + di >= 0 && i + di < nx && j + dj >= 0 && j + dj < ny)
+            next.push_back((j + dj) * nx + i + di);
       if (k == nearest(goal)) next.push_back(g);
     }
     for (int m : next) {

@@ -1,9 +1,5 @@
 // Properties of the five benchmark scenes in scenes/: sizes, robots, valid start and goal,
 // blocked straight lines, and each scene's defining feature (trap, clutter, narrow passages).
-#include "amrrt/path_planning/reference_shortest_path.hpp"
-#include "amrrt/scene/collision_world.hpp"
-#include "amrrt/scene/scene_io.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,10 +9,16 @@
 #include <string>
 #include <vector>
 
+#include "amrrt/path_planning/reference_shortest_path.hpp"
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/scene_io.hpp"
+
 namespace amrrt {
 namespace {
 
-Scene load(const std::string& name) { return load_scene(std::string(AMRRT_SCENES_DIR) + "/" + name + ".yaml"); }
+Scene load(const std::string& name) {
+  return load_scene(std::string(AMRRT_SCENES_DIR) + "/" + name + ".yaml");
+}
 
 const StaticObstacle& named(const Scene& scene, const std::string& name) {
   for (const auto& obstacle : scene.obstacles)
@@ -29,7 +31,8 @@ double point_shape_distance(const Vec2& p, const Shape& shape) {
   const auto v = shape_vertices(shape);
   if (polygon_contains(v, p)) return 0.0;
   double d = INFINITY;
-  for (size_t i = 0; i < v.size(); ++i) d = std::min(d, point_segment_distance(p, v[i], v[(i + 1) % v.size()]));
+  for (size_t i = 0; i < v.size(); ++i)
+    d = std::min(d, point_segment_distance(p, v[i], v[(i + 1) % v.size()]));
   return d;
 }
 
@@ -62,7 +65,8 @@ double bounds_distance(const Shape& shape, const Bounds2& bounds) {
   }
   double d = INFINITY;
   for (const Vec2& p : points)
-    d = std::min({d, p.x() - bounds.min.x(), bounds.max.x() - p.x(), p.y() - bounds.min.y(), bounds.max.y() - p.y()});
+    d = std::min(
+        {d, p.x() - bounds.min.x(), bounds.max.x() - p.x(), p.y() - bounds.min.y(), bounds.max.y() - p.y()});
   return std::max(0.0, d - inflate);
 }
 
@@ -88,8 +92,11 @@ struct Expected {
   double size_m;
   double robot_radius_m;
 };
-const std::map<std::string, Expected> kScenes = {
-    {"bug", {12.0, 0.2}}, {"simple", {16.0, 0.2}}, {"normal", {6.0, 0.1}}, {"obstacle", {12.0, 0.2}}, {"hard", {16.0, 0.2}}};
+const std::map<std::string, Expected> kScenes = {{"bug", {12.0, 0.2}},
+                                                 {"simple", {16.0, 0.2}},
+                                                 {"normal", {6.0, 0.1}},
+                                                 {"obstacle", {12.0, 0.2}},
+                                                 {"hard", {16.0, 0.2}}};
 
 class BenchmarkScene : public testing::TestWithParam<std::string> {};
 
@@ -132,7 +139,8 @@ TEST_P(BenchmarkScene, HasCertifiedReferenceShortestPath) {
         << "segment " << i;
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, BenchmarkScene, testing::Values("bug", "simple", "normal", "obstacle", "hard"),
+INSTANTIATE_TEST_SUITE_P(Scenes, BenchmarkScene,
+                         testing::Values("bug", "simple", "normal", "obstacle", "hard"),
                          [](const testing::TestParamInfo<std::string>& info) { return info.param; });
 
 TEST(SceneNormal, NarrowGapsAndTemptingShortcut) {
@@ -184,7 +192,8 @@ TEST(SceneBug, StartIsInsideTrapThatOpensAwayFromGoal) {
     if ((a + 1) % n == b || (b + 1) % n == a) continue;
     ++mouths;
     const Vec2 mouth = 0.5 * (hull[i] + hull[(i + 1) % hull.size()]);
-    EXPECT_GT((mouth - scene.goal.position()).norm(), (scene.start.position() - scene.goal.position()).norm());
+    EXPECT_GT((mouth - scene.goal.position()).norm(),
+              (scene.start.position() - scene.goal.position()).norm());
   }
   EXPECT_EQ(mouths, 1);
   EXPECT_GE(scene.obstacles.size(), 3u);  // the trap and a few others
@@ -199,7 +208,8 @@ TEST(SceneSimple, FewLargeObstaclesOfEachKind) {
     if (const auto* c = std::get_if<Circle>(&obstacle.shape)) circles += c->radius >= 1.0;
     if (const auto* b = std::get_if<OrientedBox>(&obstacle.shape))
       rotated_boxes += std::abs(std::sin(2.0 * b->heading)) > 0.1 && b->length >= 3.0;
-    if (const auto* p = std::get_if<Polygon>(&obstacle.shape)) convex_polygons += is_convex_polygon(p->vertices);
+    if (const auto* p = std::get_if<Polygon>(&obstacle.shape))
+      convex_polygons += is_convex_polygon(p->vertices);
   }
   EXPECT_GE(circles, 1);
   EXPECT_GE(rotated_boxes, 1);
@@ -234,7 +244,8 @@ TEST(SceneHard, DoorsAreNarrowAndEveryRouteSqueezesThroughOne) {
   for (const auto& piece : scene.obstacles) {
     const size_t underscore = piece.name.rfind('_');
     if (piece.name.rfind("baffle", 0) == 0 || underscore == std::string::npos) continue;
-    const std::string next = piece.name.substr(0, underscore + 1) + std::to_string(std::stoi(piece.name.substr(underscore + 1)) + 1);
+    const std::string next = piece.name.substr(0, underscore + 1) +
+                             std::to_string(std::stoi(piece.name.substr(underscore + 1)) + 1);
     for (const auto& other : scene.obstacles) {
       if (other.name != next) continue;
       const double width = shape_distance(piece.shape, other.shape);
@@ -246,7 +257,8 @@ TEST(SceneHard, DoorsAreNarrowAndEveryRouteSqueezesThroughOne) {
   EXPECT_GE(doors, 12);
   int rotated = 0;
   for (const auto& obstacle : scene.obstacles)
-    if (const auto* b = std::get_if<OrientedBox>(&obstacle.shape)) rotated += std::abs(std::sin(2.0 * b->heading)) > 0.1;
+    if (const auto* b = std::get_if<OrientedBox>(&obstacle.shape))
+      rotated += std::abs(std::sin(2.0 * b->heading)) > 0.1;
   EXPECT_GE(rotated, 2);
 
   // No route from start to goal keeps more than 1.5 diameters of point clearance everywhere, i.e.
@@ -258,7 +270,8 @@ TEST(SceneHard, DoorsAreNarrowAndEveryRouteSqueezesThroughOne) {
   const double threshold = 1.5 * diameter - h / std::sqrt(2.0);
   const int n = static_cast<int>(std::round(scene.bounds.width() / h));
   auto cell_of = [&](const Vec2& p) {
-    return std::clamp(static_cast<int>(p.x() / h), 0, n - 1) * n + std::clamp(static_cast<int>(p.y() / h), 0, n - 1);
+    return std::clamp(static_cast<int>(p.x() / h), 0, n - 1) * n +
+           std::clamp(static_cast<int>(p.y() / h), 0, n - 1);
   };
   auto open = [&](int cell) {
     return world.point_clearance({(cell / n + 0.5) * h, (cell % n + 0.5) * h}) > threshold;

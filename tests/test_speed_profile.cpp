@@ -1,7 +1,5 @@
 // Tests of the shared speed-planning pieces: edges between (t, s) states, limit checks,
 // the braking fallback, sampling, validation.
-#include "amrrt/speed_planning/speed_profile.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "amrrt/speed_planning/speed_profile.hpp"
 
 namespace amrrt {
 namespace {
@@ -21,8 +21,10 @@ ReferenceLine straight_road(double length) { return ReferenceLine({Vec2(0.0, 0.0
 // from the ends, where the curvature window is clipped).
 ReferenceLine arc_road(double radius, double length) {
   return ReferenceLine::from_curve(
-      [radius](double s) { return Vec2(radius * std::sin(s / radius), radius * (1.0 - std::cos(s / radius))); }, 0.0,
-      length, static_cast<int>(length / 0.05) + 1);
+      [radius](double s) {
+        return Vec2(radius * std::sin(s / radius), radius * (1.0 - std::cos(s / radius)));
+      },
+      0.0, length, static_cast<int>(length / 0.05) + 1);
 }
 
 StObstacleSpace empty_space(const ReferenceLine& path, double horizon) {
@@ -127,13 +129,13 @@ TEST(ConnectSpeedStates, RandomTargetsLandExactlyAndKeepLimits) {
 TEST(PieceWithinLimits, RejectsEachViolatedLimit) {
   const ReferenceLine road = straight_road(100.0);
   const SpeedLimits limits;
-  EXPECT_TRUE(piece_within_limits({0.0, 0.0, 2.0, 0.5, 2.0}, limits, road));          // ends at 3 m/s
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 3.9, 0.5, 1.0}, limits, road));         // ends at 4.4 > v_max
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 1.0, 1.5, 0.5}, limits, road));         // a > a_max
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 3.0, -1.5, 0.5}, limits, road));        // a < a_min
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 1.0, -1.0, 2.0}, limits, road));        // reverses to -1 m/s
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 1.0, 0.0, -0.1}, limits, road));        // negative duration
-  EXPECT_TRUE(piece_within_limits({0.0, 0.0, 4.0, -1.0, 4.0}, limits, road));         // v_max to rest at a_min
+  EXPECT_TRUE(piece_within_limits({0.0, 0.0, 2.0, 0.5, 2.0}, limits, road));    // ends at 3 m/s
+  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 3.9, 0.5, 1.0}, limits, road));   // ends at 4.4 > v_max
+  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 1.0, 1.5, 0.5}, limits, road));   // a > a_max
+  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 3.0, -1.5, 0.5}, limits, road));  // a < a_min
+  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 1.0, -1.0, 2.0}, limits, road));  // reverses to -1 m/s
+  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 1.0, 0.0, -0.1}, limits, road));  // negative duration
+  EXPECT_TRUE(piece_within_limits({0.0, 0.0, 4.0, -1.0, 4.0}, limits, road));   // v_max to rest at a_min
 }
 
 TEST(PieceWithinLimits, YawRateOnCurvedRoad) {
@@ -214,7 +216,8 @@ TEST(SamplePieces, EveryStepWithConsistentDerivatives) {
 
 TEST(Validate, AcceptsDefaultsAndRejectsEachBadField) {
   EXPECT_NO_THROW(validate(SpeedLimits{}, SpeedCostWeights{}));
-  auto expect_rejects = [](const SpeedLimits& limits, const SpeedCostWeights& weights, const std::string& field) {
+  auto expect_rejects = [](const SpeedLimits& limits, const SpeedCostWeights& weights,
+                           const std::string& field) {
     try {
       validate(limits, weights);
       ADD_FAILURE() << "expected std::invalid_argument naming " << field;

@@ -1,12 +1,11 @@
 // Tests of speed-planning problems built from scenes and from seeds.
-#include "amrrt/speed_planning/speed_scenarios.hpp"
-
-#include "amrrt/scene/scene_io.hpp"
-
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 #include <string>
+
+#include "amrrt/scene/scene_io.hpp"
+#include "amrrt/speed_planning/speed_scenarios.hpp"
 
 namespace amrrt {
 namespace {
@@ -50,13 +49,15 @@ TEST(RandomSpeedScenario, DeterministicPerSeedAndInRange) {
     EXPECT_EQ(a.name, b.name);
     EXPECT_DOUBLE_EQ(a.path.length(), b.path.length());
     ASSERT_EQ(a.path.vertices().size(), b.path.vertices().size());
-    for (size_t i = 0; i < a.path.vertices().size(); ++i) EXPECT_EQ(a.path.vertices()[i], b.path.vertices()[i]);
+    for (size_t i = 0; i < a.path.vertices().size(); ++i)
+      EXPECT_EQ(a.path.vertices()[i], b.path.vertices()[i]);
     EXPECT_DOUBLE_EQ(a.start.v, b.start.v);
     EXPECT_EQ(a.robot.kind, b.robot.kind);
     EXPECT_DOUBLE_EQ(a.robot.bounding_radius(), b.robot.bounding_radius());
     ASSERT_EQ(a.dynamic_obstacles.size(), b.dynamic_obstacles.size());
     for (size_t i = 0; i < a.dynamic_obstacles.size(); ++i) {
-      const Pose2 pa = a.dynamic_obstacles[i].trajectory.pose_at(1.3), pb = b.dynamic_obstacles[i].trajectory.pose_at(1.3);
+      const Pose2 pa = a.dynamic_obstacles[i].trajectory.pose_at(1.3),
+                  pb = b.dynamic_obstacles[i].trajectory.pose_at(1.3);
       EXPECT_DOUBLE_EQ(pa.x, pb.x);
       EXPECT_DOUBLE_EQ(pa.y, pb.y);
     }
@@ -87,7 +88,8 @@ TEST(MakeStObstacleSpace, ObstacleAtTimeZeroIsOccupied) {
   EXPECT_GE(space.t_end(), 5.0 - 1e-9);
   EXPECT_GE(space.s_end(), limits.v_max * 5.0);  // everything reachable within the horizon
   // The car's centre at t = 0 is x = 9, i.e. s = 7 on the road starting at x = 2.
-  const double car_s = scenario.path.project(scenario.dynamic_obstacles[0].trajectory.pose_at(0.0).position());
+  const double car_s =
+      scenario.path.project(scenario.dynamic_obstacles[0].trajectory.pose_at(0.0).position());
   EXPECT_NEAR(car_s, 7.0, 1e-9);
   EXPECT_FALSE(space.is_free(car_s, 0.0));
   EXPECT_DOUBLE_EQ(space.distance(car_s, 0.0), 0.0);

@@ -1,13 +1,12 @@
-#include "amrrt/speed_planning/st_obstacle_space.hpp"
-
-#include "amrrt/speed_planning/speed_scenarios.hpp"
-#include "speed_test_support.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <stdexcept>
+
+#include "amrrt/speed_planning/speed_scenarios.hpp"
+#include "amrrt/speed_planning/st_obstacle_space.hpp"
+#include "speed_test_support.hpp"
 
 namespace amrrt {
 namespace {
@@ -23,7 +22,8 @@ TEST(StObstacleSpace, StaticDiskOnAStraightRoadClosedForm) {
   // Disk robot r = 0.5 and disk obstacle r = 1 at x = 10 on the road: distance < 0.5 exactly
   // for |s - 10| < 2. The occupied set contains that and exceeds it by at most s_step.
   const ReferenceLine road({Vec2(0, 0), Vec2(30, 0)});
-  const StObstacleSpace space(road, Footprint::disk(0.5), {{Circle{Vec2(10, 0), 1.0}, "c"}}, {}, config_for(25.0));
+  const StObstacleSpace space(road, Footprint::disk(0.5), {{Circle{Vec2(10, 0), 1.0}, "c"}}, {},
+                              config_for(25.0));
   for (double t : {0.0, 1.3, 5.0}) {
     for (double s = 0.0; s <= 25.0; s += 0.01) {
       const bool truly_occupied = std::abs(s - 10.0) < 2.0;
@@ -90,17 +90,20 @@ TEST(StObstacleSpace, AgreesWithDirectQueriesOnRandomScenarios) {
       const double r = o.footprint.bounding_radius();
       for (double t = 0.0; t < 6.0; t += 0.01) {
         const Pose2 a = o.trajectory.pose_at(t), b = o.trajectory.pose_at(t + 0.01);
-        obstacle_speed = std::max(obstacle_speed, ((b.position() - a.position()).norm() +
-                                                   r * std::abs(wrap_angle(b.heading - a.heading))) / 0.01);
+        obstacle_speed = std::max(
+            obstacle_speed,
+            ((b.position() - a.position()).norm() + r * std::abs(wrap_angle(b.heading - a.heading))) / 0.01);
       }
     }
-    const double slack = 1e-3 + obstacle_speed * 0.5 * space.config().time_step +
-                         0.5 * space.config().s_step * (1.0 + sc.robot.bounding_radius() * sc.path.max_abs_curvature()) + 1e-6;
+    const double slack =
+        1e-3 + obstacle_speed * 0.5 * space.config().time_step +
+        0.5 * space.config().s_step * (1.0 + sc.robot.bounding_radius() * sc.path.max_abs_curvature()) + 1e-6;
     for (int i = 0; i < 400; ++i) {
       const double s = us(rng), t = ut(rng);
       const double fcl = space.distance(s, t);
       const double exact = speed_test::exact_distance(sc, s, t);
-      ASSERT_NEAR(std::min(fcl, 1e3), std::min(exact, 1e3), 1e-4) << "seed " << seed << " s=" << s << " t=" << t;
+      ASSERT_NEAR(std::min(fcl, 1e3), std::min(exact, 1e3), 1e-4)
+          << "seed " << seed << " s=" << s << " t=" << t;
       if (space.is_free(s, t)) {
         EXPECT_GE(exact, d) << "reported free within d_danger: seed " << seed << " s=" << s << " t=" << t;
       } else {
@@ -139,7 +142,8 @@ TEST(StObstacleSpace, MotionChecksMatchDenseSampling) {
       const double s1 = s0 + 4.0 * u(rng), t1 = t0 + duration;
       const bool seg_free = space.is_segment_free(s0, t0, s1, t1);
       bool seg_sampled = true;
-      for (int k = 0; k <= 200; ++k) seg_sampled = seg_sampled && space.is_free(s0 + (s1 - s0) * k / 200.0, t0 + duration * k / 200.0);
+      for (int k = 0; k <= 200; ++k)
+        seg_sampled = seg_sampled && space.is_free(s0 + (s1 - s0) * k / 200.0, t0 + duration * k / 200.0);
       if (seg_free) {
         EXPECT_TRUE(seg_sampled);
       }

@@ -1,12 +1,11 @@
-#include "amrrt/speed_planning/st_rrt.hpp"
-
-#include "amrrt/speed_planning/dp_speed.hpp"
-#include "speed_test_support.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
+
+#include "amrrt/speed_planning/dp_speed.hpp"
+#include "amrrt/speed_planning/st_rrt.hpp"
+#include "speed_test_support.hpp"
 
 namespace amrrt {
 namespace {
@@ -124,8 +123,9 @@ TEST(StRrt, SameSeedSameResult) {
 TEST(StRrt, YawRateLimitHoldsOnATightCurve) {
   // Radius 2 m: with omega_max = 1 rad/s the robot may not exceed 2 m/s on the arc.
   SpeedScenario sc = speed_test::free_scenario();
-  sc.path = ReferenceLine::from_curve([](double u) { return Vec2(2.0 * std::sin(u), 2.0 * (1.0 - std::cos(u))); },
-                                      0.0, 2.0 * M_PI, 1201, 0.3);
+  sc.path =
+      ReferenceLine::from_curve([](double u) { return Vec2(2.0 * std::sin(u), 2.0 * (1.0 - std::cos(u))); },
+                                0.0, 2.0 * M_PI, 1201, 0.3);
   sc.start.v = 1.5;
   const StObstacleSpace space = make_st_obstacle_space(sc, SpeedLimits{});
   StRrtConfig config;

@@ -1,5 +1,3 @@
-#include "amrrt/visualization/svg.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "amrrt/visualization/svg.hpp"
 
 namespace amrrt {
 namespace {
@@ -65,8 +65,10 @@ size_t longest_fraction(const std::string& text) {
   size_t longest = 0;
   for (size_t pos = text.find('.'); pos != std::string::npos; pos = text.find('.', pos + 1)) {
     size_t digits = 0;
-    while (pos + 1 + digits < text.size() && std::isdigit(static_cast<unsigned char>(text[pos + 1 + digits]))) ++digits;
-    if (pos > 0 && std::isdigit(static_cast<unsigned char>(text[pos - 1]))) longest = std::max(longest, digits);
+    while (pos + 1 + digits < text.size() && std::isdigit(static_cast<unsigned char>(text[pos + 1 + digits])))
+      ++digits;
+    if (pos > 0 && std::isdigit(static_cast<unsigned char>(text[pos - 1])))
+      longest = std::max(longest, digits);
   }
   return longest;
 }
@@ -120,7 +122,8 @@ TEST(SvgCanvas, FullPictureIsBalancedAndLayersStackInFixedOrder) {
   canvas.draw_text({0.2, 2.8}, "label");
   canvas.draw_path({{0.5, 0.5}, {2.0, 2.5}, {3.5, 2.5}}, SvgStyle::line("#1f77b4", 2.0), "AM-RRT*");
   canvas.draw_tree({{{0.5, 0.5}, {1.0, 0.7}}, {{1.0, 0.7}, {1.2, 1.4}}});
-  canvas.draw_path({{0.5, 0.5}, {3.5, 2.5}}, SvgStyle::line("black", 1.0, "4 2"), "reference", SvgLayer::Reference);
+  canvas.draw_path({{0.5, 0.5}, {3.5, 2.5}}, SvgStyle::line("black", 1.0, "4 2"), "reference",
+                   SvgLayer::Reference);
   canvas.draw_points({{1.0, 0.7}}, 2.0, SvgStyle::filled("red"));
   canvas.draw_scene(scene);
   const std::string svg = canvas.str();
@@ -157,7 +160,8 @@ TEST(SvgCanvas, EachStaticObstacleIsOneElementWithExactGeometry) {
   EXPECT_EQ(count(svg, "class=\"obstacle\""), scene.obstacles.size());
   // Circle at (2, 1.5) r 0.5 in a 3 m tall view: (10 + 200, 10 + 150), r 50.
   EXPECT_NE(svg.find("<circle class=\"obstacle\" cx=\"210\" cy=\"160\" r=\"50\""), std::string::npos);
-  EXPECT_NE(svg.find("<polygon class=\"obstacle\" points=\"310,290 390,290 390,210 350,260\""), std::string::npos);
+  EXPECT_NE(svg.find("<polygon class=\"obstacle\" points=\"310,290 390,290 390,210 350,260\""),
+            std::string::npos);
   EXPECT_EQ(count(svg, "class=\"dynamic-obstacle\""), 1u);
   EXPECT_EQ(count(svg, "class=\"robot\""), 2u);
   EXPECT_EQ(count(svg, "class=\"goal-tolerance\""), 1u);

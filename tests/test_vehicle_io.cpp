@@ -1,10 +1,10 @@
-#include "amrrt/scene/input_error.hpp"
-#include "amrrt/scene/scene_io.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
+
+#include "amrrt/scene/input_error.hpp"
+#include "amrrt/scene/scene_io.hpp"
 
 namespace amrrt {
 namespace {
@@ -39,11 +39,13 @@ void expect_error(const std::string& block, const std::string& field, int line, 
   }
 }
 
-TEST(VehicleBlock, AbsentGivesNothing) { EXPECT_FALSE(parse_vehicle(scene_with(""), "car.yaml").has_value()); }
+TEST(VehicleBlock, AbsentGivesNothing) {
+  EXPECT_FALSE(parse_vehicle(scene_with(""), "car.yaml").has_value());
+}
 
 TEST(VehicleBlock, KinematicReadsItsFields) {
-  const auto v = parse_vehicle(scene_with("vehicle: {model: kinematic, wheelbase: 0.4, max_steering: 0.5, speed: 2}\n"),
-                               "car.yaml");
+  const auto v = parse_vehicle(
+      scene_with("vehicle: {model: kinematic, wheelbase: 0.4, max_steering: 0.5, speed: 2}\n"), "car.yaml");
   ASSERT_TRUE(v);
   EXPECT_EQ(v->model, VehicleConfig::Model::Kinematic);
   EXPECT_EQ(v->kinematic.wheelbase, 0.4);
@@ -52,7 +54,8 @@ TEST(VehicleBlock, KinematicReadsItsFields) {
 }
 
 TEST(VehicleBlock, KinematicDefaultsComeFromThePreset) {
-  const auto v = parse_vehicle(scene_with("vehicle: {model: kinematic, preset: passenger_car}\n"), "car.yaml");
+  const auto v =
+      parse_vehicle(scene_with("vehicle: {model: kinematic, preset: passenger_car}\n"), "car.yaml");
   ASSERT_TRUE(v);
   EXPECT_DOUBLE_EQ(v->kinematic.wheelbase, 2.7);
   EXPECT_EQ(v->kinematic.max_steering, 0.6);
@@ -72,7 +75,8 @@ TEST(VehicleBlock, DynamicTakesThePresetAndOverrides) {
   EXPECT_EQ(v->speed, 10.0);
   const auto scale = parse_vehicle(scene_with("vehicle: {model: dynamic}\n"), "car.yaml");
   ASSERT_TRUE(scale);
-  EXPECT_EQ(scale->dynamic.front_cornering_stiffness, DynamicBicycleParams::scale_car().front_cornering_stiffness);
+  EXPECT_EQ(scale->dynamic.front_cornering_stiffness,
+            DynamicBicycleParams::scale_car().front_cornering_stiffness);
 }
 
 TEST(VehicleBlockErrors, NotAMapping) { expect_error("vehicle: 3\n", "vehicle", 6, "expected a mapping"); }
@@ -97,7 +101,9 @@ TEST(VehicleBlockErrors, DynamicSteeringNotANumber) {
 TEST(VehicleBlockErrors, ZeroSpeed) {
   expect_error("vehicle:\n  model: dynamic\n  speed: 0\n", "vehicle.speed", 8, "must be > 0");
 }
-TEST(VehicleBlockErrors, ZeroMass) { expect_error("vehicle:\n  model: dynamic\n  mass: 0\n", "vehicle.mass", 8, "> 0"); }
+TEST(VehicleBlockErrors, ZeroMass) {
+  expect_error("vehicle:\n  model: dynamic\n  mass: 0\n", "vehicle.mass", 8, "> 0");
+}
 TEST(VehicleBlockErrors, NegativeYawInertia) {
   expect_error("vehicle:\n  model: dynamic\n  yaw_inertia: -1\n", "vehicle.yaw_inertia", 8, "> 0");
 }
@@ -108,18 +114,19 @@ TEST(VehicleBlockErrors, ZeroCgToRear) {
   expect_error("vehicle:\n  model: dynamic\n  cg_to_rear: 0\n", "vehicle.cg_to_rear", 8, "> 0");
 }
 TEST(VehicleBlockErrors, NegativeFrontCorneringStiffness) {
-  expect_error("vehicle:\n  model: dynamic\n  front_cornering_stiffness: -94\n", "vehicle.front_cornering_stiffness",
-               8, "> 0");
+  expect_error("vehicle:\n  model: dynamic\n  front_cornering_stiffness: -94\n",
+               "vehicle.front_cornering_stiffness", 8, "> 0");
 }
 TEST(VehicleBlockErrors, NanRearCorneringStiffness) {
-  expect_error("vehicle:\n  model: dynamic\n  rear_cornering_stiffness: .nan\n", "vehicle.rear_cornering_stiffness",
-               8, "finite");
+  expect_error("vehicle:\n  model: dynamic\n  rear_cornering_stiffness: .nan\n",
+               "vehicle.rear_cornering_stiffness", 8, "finite");
 }
 TEST(VehicleBlockErrors, DynamicFieldOnAKinematicCar) {
   expect_error("vehicle:\n  model: kinematic\n  mass: 3\n", "vehicle.mass", 8, "unknown key 'mass'");
 }
 TEST(VehicleBlockErrors, WheelbaseOnADynamicCar) {
-  expect_error("vehicle:\n  model: dynamic\n  wheelbase: 0.3\n", "vehicle.wheelbase", 8, "unknown key 'wheelbase'");
+  expect_error("vehicle:\n  model: dynamic\n  wheelbase: 0.3\n", "vehicle.wheelbase", 8,
+               "unknown key 'wheelbase'");
 }
 
 }  // namespace

@@ -1,9 +1,9 @@
-#include "amrrt/vehicle/vehicle_model.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
+
+#include "amrrt/vehicle/vehicle_model.hpp"
 
 namespace amrrt {
 namespace {
@@ -48,7 +48,8 @@ double steady_yaw_rate(const DynamicBicycleParams& p, double vx, double delta) {
 }
 
 TEST(DynamicBicycle, SteadyStateYawRateMatchesLinearBicycleGain) {
-  for (const DynamicBicycleParams& p : {DynamicBicycleParams::scale_car(), DynamicBicycleParams::passenger_car()}) {
+  for (const DynamicBicycleParams& p :
+       {DynamicBicycleParams::scale_car(), DynamicBicycleParams::passenger_car()}) {
     for (double vx : {0.5, 2.0, 4.0}) {
       const double delta = 0.01;  // small angle: cos(delta) = 1 - 5e-5
       const double expected = p.steady_state_yaw_rate_gain(vx) * delta;

@@ -1,16 +1,9 @@
-#include "amrrt/path_planning/vehicle_planning.hpp"
-
-#include "amrrt/path_optimization/path_metrics.hpp"
-#include "amrrt/path_planning/ompl_validity.hpp"
-#include "amrrt/scene/scene_io.hpp"
-
 #include <gtest/gtest.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
-
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,6 +12,11 @@
 #include <random>
 #include <stdexcept>
 #include <vector>
+
+#include "amrrt/path_optimization/path_metrics.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt/path_planning/vehicle_planning.hpp"
+#include "amrrt/scene/scene_io.hpp"
 
 namespace amrrt {
 namespace {
@@ -102,7 +100,8 @@ TEST(DynamicSteadyState, CurvatureIncreasesWithSteeringUpToTheLimits) {
     EXPECT_GT(curvature, previous) << k * 1e-3;
     previous = curvature;
   }
-  EXPECT_NEAR(dynamic_steady_state_curvature(p, 1.0, -0.3), -dynamic_steady_state_curvature(p, 1.0, 0.3), 1e-12);
+  EXPECT_NEAR(dynamic_steady_state_curvature(p, 1.0, -0.3), -dynamic_steady_state_curvature(p, 1.0, 0.3),
+              1e-12);
 }
 
 TEST(PlanningTurningRadius, KinematicIsLOverTanDeltaAndDynamicReachesItsSteadyTurn) {
@@ -212,9 +211,11 @@ TEST(CheckPosePolyline, AgreesWithADenseCheck) {
 TEST(TrackArcPath, FollowsAnArcAtThePlanningRadiusWithinTheLimits) {
   const VehiclePlanningOptions o = dynamic_options(30);
   const double radius = planning_turning_radius(o);
-  const ArcPath path = {{Pose2{0, 0, 0}, 0.0, 0.5}, {Pose2{0.5, 0, 0}, 1.0 / radius, radius * M_PI},
+  const ArcPath path = {{Pose2{0, 0, 0}, 0.0, 0.5},
+                        {Pose2{0.5, 0, 0}, 1.0 / radius, radius * M_PI},
                         {Pose2{0.5, 2 * radius, M_PI}, 0.0, 0.5}};
-  const TrackedDrive drive = track_arc_path(o, path, dynamic_state_at_rear_axle(o.dynamic, o.speed, {}, 0, 0));
+  const TrackedDrive drive =
+      track_arc_path(o, path, dynamic_state_at_rear_axle(o.dynamic, o.speed, {}, 0, 0));
   ASSERT_TRUE(drive.feasible());
   for (const double steering : drive.steering) EXPECT_LE(std::abs(steering), o.dynamic.max_steering);
   EXPECT_LT(drive.max_tracking_error, 0.02);
@@ -283,7 +284,8 @@ Plan plan_normal(const VehiclePlanningOptions& o, unsigned iterations) {
   planner->setProblemDefinition(pdef);
   planner->setup();
   Plan out;
-  out.solved = planner->solve(ob::IterationTerminationCondition(iterations)) == ob::PlannerStatus::EXACT_SOLUTION;
+  out.solved =
+      planner->solve(ob::IterationTerminationCondition(iterations)) == ob::PlannerStatus::EXACT_SOLUTION;
   if (out.solved)
     for (const ob::State* s : pdef->getSolutionPath()->as<ompl::geometric::PathGeometric>()->getStates())
       out.states.push_back(to_pose(*si->getStateSpace(), s));
@@ -323,8 +325,8 @@ class PlannedPath : public ::testing::TestWithParam<std::pair<VehicleModelKind, 
 
 TEST_P(PlannedPath, RespectsTheSteeringLimitAndIsCollisionFreeAsDriven) {
   const auto [model, steering_deg] = GetParam();
-  const VehiclePlanningOptions o = model == VehicleModelKind::Kinematic ? kinematic_options(steering_deg)
-                                                                        : dynamic_options(steering_deg);
+  const VehiclePlanningOptions o =
+      model == VehicleModelKind::Kinematic ? kinematic_options(steering_deg) : dynamic_options(steering_deg);
   // Dynamic edges cost a simulation each: fewer iterations keep the test fast.
   const Plan plan = plan_in_child(o, model == VehicleModelKind::Kinematic ? 1500 : 600, 3);
   ASSERT_TRUE(plan.solved);
@@ -336,8 +338,8 @@ TEST_P(PlannedPath, RespectsTheSteeringLimitAndIsCollisionFreeAsDriven) {
   EXPECT_TRUE(dense_free(world, driven.poses));
   // Every Dubins edge of the planned path within tan(delta_max) / L (the dynamic planning radius
   // is larger still).
-  const double limit = std::tan(o.max_steering()) / (model == VehicleModelKind::Kinematic ? o.kinematic.wheelbase
-                                                                                          : o.dynamic.wheelbase());
+  const double limit = std::tan(o.max_steering()) /
+                       (model == VehicleModelKind::Kinematic ? o.kinematic.wheelbase : o.dynamic.wheelbase());
   for (const ArcSegment& piece : driven.reference) EXPECT_LE(std::abs(piece.curvature), limit + 1e-9);
   if (model == VehicleModelKind::Kinematic) {
     EXPECT_LE(driven.max_abs_steering, o.max_steering() + 1e-9);

@@ -1,12 +1,11 @@
-#include "amrrt/path_planning/voronoi_points.hpp"
-
-#include "planner_test_scenes.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 #include <stdexcept>
+
+#include "amrrt/path_planning/voronoi_points.hpp"
+#include "planner_test_scenes.hpp"
 
 namespace amrrt {
 namespace {
@@ -26,7 +25,8 @@ std::vector<double> element_distances(const Scene& scene, const Vec2& p) {
       continue;
     }
     const std::vector<Vec2> v = shape_vertices(o.shape);
-    for (std::size_t i = 0; i < v.size(); ++i) d.push_back(point_segment_distance(p, v[i], v[(i + 1) % v.size()]));
+    for (std::size_t i = 0; i < v.size(); ++i)
+      d.push_back(point_segment_distance(p, v[i], v[(i + 1) % v.size()]));
   }
   std::sort(d.begin(), d.end());
   return d;
@@ -77,7 +77,8 @@ TEST(VoronoiGraph, VerticesOfThePaperScenesAreFreeAndEquidistant) {
 
 TEST(VoronoiGraph, OverlappingObstaclesAreMerged) {
   Scene scene = test::base_scene("overlap", 10.0, 0.2);
-  scene.obstacles = {test::disk(4.0, 5.0, 1.5), test::box(5.5, 5.0, 3.0, 1.0, 0.3), test::disk(5.0, 6.0, 1.0)};
+  scene.obstacles = {test::disk(4.0, 5.0, 1.5), test::box(5.5, 5.0, 3.0, 1.0, 0.3),
+                     test::disk(5.0, 6.0, 1.0)};
   expect_generalized_voronoi_properties(scene, 0.1);
 }
 
@@ -102,7 +103,8 @@ TEST(VoronoiGraph, HigherClearanceKeepsASubset) {
   const std::vector<Vec2> strict = voronoi_vertices(world, 0.5);
   EXPECT_LT(strict.size(), loose.size());
   for (const Vec2& s : strict)
-    EXPECT_TRUE(std::any_of(loose.begin(), loose.end(), [&](const Vec2& l) { return (l - s).norm() < 1e-12; }));
+    EXPECT_TRUE(
+        std::any_of(loose.begin(), loose.end(), [&](const Vec2& l) { return (l - s).norm() < 1e-12; }));
 }
 
 TEST(VoronoiGraph, RejectsNegativeClearance) {
@@ -115,7 +117,8 @@ Vec2 circumcentre(const Vec2& a, const Vec2& b, const Vec2& c) {
   const double d = 2.0 * cross(b - a, c - a);
   const Vec2 ab = b - a, ac = c - a;
   return a + Vec2(ac.y() * ab.squaredNorm() - ab.y() * ac.squaredNorm(),
-                  ab.x() * ac.squaredNorm() - ac.x() * ab.squaredNorm()) / d;
+                  ab.x() * ac.squaredNorm() - ac.x() * ab.squaredNorm()) /
+                 d;
 }
 
 TEST(DelaunayCircumcentres, ThreeObstaclesGiveTheirCircumcentre) {
@@ -144,14 +147,17 @@ TEST(DelaunayCircumcentres, MatchesBruteForceEmptyCircumcircles) {
       for (std::size_t k = j + 1; k < centres.size(); ++k) {
         const Vec2 c = circumcentre(centres[i], centres[j], centres[k]);
         const double r = (c - centres[i]).norm();
-        const bool empty = std::none_of(centres.begin(), centres.end(), [&](const Vec2& p) { return (p - c).norm() < r - 1e-6; });
-        if (empty && scene.bounds.contains(c) && world.point_clearance(c) >= min_clearance) expected.push_back(c);
+        const bool empty = std::none_of(centres.begin(), centres.end(),
+                                        [&](const Vec2& p) { return (p - c).norm() < r - 1e-6; });
+        if (empty && scene.bounds.contains(c) && world.point_clearance(c) >= min_clearance)
+          expected.push_back(c);
       }
   const VoronoiGraph graph = delaunay_circumcentres(world, min_clearance);
   ASSERT_EQ(graph.vertices.size(), expected.size());
   for (const Vec2& v : graph.vertices)
-    EXPECT_TRUE(std::any_of(expected.begin(), expected.end(), [&](const Vec2& e) { return (e - v).norm() < 1e-3; }))
-        << v.transpose();
+    EXPECT_TRUE(std::any_of(expected.begin(), expected.end(), [&](const Vec2& e) {
+      return (e - v).norm() < 1e-3;
+    })) << v.transpose();
 }
 
 }  // namespace

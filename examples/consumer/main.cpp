@@ -2,7 +2,6 @@
 // (AM-RRT*, B-spline optimization, s-t speed planning) and print the timed trajectory.
 #include <amrrt/pipeline/motion_planner.hpp>
 #include <amrrt/scene/scene_io.hpp>
-
 #include <cstdio>
 #include <exception>
 
@@ -21,7 +20,8 @@ int main(int argc, char** argv) {
     std::printf("%8s %8s %8s %9s %9s %7s %7s\n", "t[s]", "x[m]", "y[m]", "head[rad]", "kappa[1/m]", "v[m/s]",
                 "a[m/s2]");
     for (const amrrt::TrajectoryPoint& p : plan.trajectory)
-      std::printf("%8.2f %8.3f %8.3f %9.3f %9.3f %7.3f %7.3f\n", p.t, p.x, p.y, p.heading, p.curvature, p.v, p.a);
+      std::printf("%8.2f %8.3f %8.3f %9.3f %9.3f %7.3f %7.3f\n", p.t, p.x, p.y, p.heading, p.curvature, p.v,
+                  p.a);
     return plan.status == amrrt::MotionPlanStatus::Ok ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());

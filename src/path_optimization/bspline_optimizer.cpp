@@ -1,11 +1,10 @@
 #include "amrrt/path_optimization/bspline_optimizer.hpp"
 
-#include <nlopt.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <nlopt.hpp>
 #include <stdexcept>
 #include <utility>
 
@@ -54,10 +53,14 @@ Pose2 pose_on(const BSpline2d& spline, double u) {
 
 nlopt::algorithm to_nlopt(BSplineSolver solver) {
   switch (solver) {
-    case BSplineSolver::Lbfgs: return nlopt::LD_LBFGS;
-    case BSplineSolver::TruncatedNewton: return nlopt::LD_TNEWTON_PRECOND_RESTART;
-    case BSplineSolver::Mma: return nlopt::LD_MMA;
-    case BSplineSolver::Slsqp: return nlopt::LD_SLSQP;
+    case BSplineSolver::Lbfgs:
+      return nlopt::LD_LBFGS;
+    case BSplineSolver::TruncatedNewton:
+      return nlopt::LD_TNEWTON_PRECOND_RESTART;
+    case BSplineSolver::Mma:
+      return nlopt::LD_MMA;
+    case BSplineSolver::Slsqp:
+      return nlopt::LD_SLSQP;
   }
   throw std::invalid_argument("unknown BSplineSolver");
 }
@@ -79,7 +82,8 @@ struct Problem {
   std::vector<Vec2> gradient;  // scratch, one per control point
 
   void unpack(const double* x) {
-    for (size_t k = 0; k < free_index.size(); ++k) control->points[free_index[k]] = Vec2(x[2 * k], x[2 * k + 1]);
+    for (size_t k = 0; k < free_index.size(); ++k)
+      control->points[free_index[k]] = Vec2(x[2 * k], x[2 * k + 1]);
     control->update_phantoms();
   }
 };
@@ -88,9 +92,8 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   auto& problem = *static_cast<Problem*>(data);
   ++problem.evaluations;
   problem.unpack(x);
-  const BSplineEnergy e =
-      problem.optimizer->energy(problem.control->points, problem.lambda, problem.reference_length,
-                                grad ? &problem.gradient : nullptr);
+  const BSplineEnergy e = problem.optimizer->energy(
+      problem.control->points, problem.lambda, problem.reference_length, grad ? &problem.gradient : nullptr);
   if (grad) {
     // The phantoms P_0 = 2 P_1 - P_2 and P_{n-1} = 2 P_{n-2} - P_{n-3} follow their neighbours.
     std::vector<Vec2>& g = problem.gradient;
@@ -172,19 +175,26 @@ double ObstacleDistanceField::distance(const Vec2& p, Vec2* gradient) const {
 
 std::string to_string(BSplineSolver solver) {
   switch (solver) {
-    case BSplineSolver::Lbfgs: return "LD_LBFGS";
-    case BSplineSolver::TruncatedNewton: return "LD_TNEWTON_PRECOND_RESTART";
-    case BSplineSolver::Mma: return "LD_MMA";
-    case BSplineSolver::Slsqp: return "LD_SLSQP";
+    case BSplineSolver::Lbfgs:
+      return "LD_LBFGS";
+    case BSplineSolver::TruncatedNewton:
+      return "LD_TNEWTON_PRECOND_RESTART";
+    case BSplineSolver::Mma:
+      return "LD_MMA";
+    case BSplineSolver::Slsqp:
+      return "LD_SLSQP";
   }
   return "unknown";
 }
 
 std::string to_string(SmoothingOutcome outcome) {
   switch (outcome) {
-    case SmoothingOutcome::Optimized: return "optimized";
-    case SmoothingOutcome::OptimizedAfterRetry: return "optimized_after_retry";
-    case SmoothingOutcome::ReturnedInput: return "returned_input";
+    case SmoothingOutcome::Optimized:
+      return "optimized";
+    case SmoothingOutcome::OptimizedAfterRetry:
+      return "optimized_after_retry";
+    case SmoothingOutcome::ReturnedInput:
+      return "returned_input";
   }
   return "unknown";
 }
@@ -197,7 +207,8 @@ const BSplineOptimizerOptions& checked(const BSplineOptimizerOptions& o) {
     if (!ok) throw std::invalid_argument(std::string("BSplineOptimizerOptions: ") + what);
   };
   require(o.lambda >= 0.0 && std::isfinite(o.lambda), "lambda must be >= 0 and finite");
-  require(o.influence_distance > 0.0 && std::isfinite(o.influence_distance), "influence_distance must be > 0");
+  require(o.influence_distance > 0.0 && std::isfinite(o.influence_distance),
+          "influence_distance must be > 0");
   require(o.control_point_spacing > 0.0 && std::isfinite(o.control_point_spacing),
           "control_point_spacing must be > 0");
   require(o.heading_lead > 0.0 && std::isfinite(o.heading_lead), "heading_lead must be > 0");
@@ -217,7 +228,8 @@ const BSplineOptimizerOptions& checked(const BSplineOptimizerOptions& o) {
 }
 }  // namespace
 
-BSplineOptimizer::BSplineOptimizer(std::shared_ptr<const CollisionWorld> world, BSplineOptimizerOptions options)
+BSplineOptimizer::BSplineOptimizer(std::shared_ptr<const CollisionWorld> world,
+                                   BSplineOptimizerOptions options)
     : world_(world ? std::move(world) : throw std::invalid_argument("BSplineOptimizer: the world is null")),
       options_(checked(options)),
       field_(*world_, options_.distance_field_resolution),
@@ -244,7 +256,8 @@ double BSplineOptimizer::potential(double clearance, double* derivative) const {
     } else {
       // Second-order Taylor continuation at x_c: finite, convex and C^2 inside obstacles.
       const double rc = 1.0 / xc - 1.0, xc2 = xc * xc;
-      const double phi_c = rc * rc, dphi_c = -2.0 * rc / xc2, ddphi_c = 2.0 / (xc2 * xc2) + 4.0 * rc / (xc2 * xc);
+      const double phi_c = rc * rc, dphi_c = -2.0 * rc / xc2,
+                   ddphi_c = 2.0 / (xc2 * xc2) + 4.0 * rc / (xc2 * xc);
       const double delta = x - xc;
       phi = phi_c + dphi_c * delta + 0.5 * ddphi_c * delta * delta;
       dphi_dx = dphi_c + ddphi_c * delta;
@@ -278,7 +291,8 @@ BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambd
       // L: |dC/ds|^2 = N^2 |dC/du|^2 integrated over ds = du / N.
       e.length += n_seg * w * velocity.squaredNorm();
       Vec2 distance_gradient = Vec2::Zero();
-      const double clearance = field_.distance(point, gradient ? &distance_gradient : nullptr) - robot_radius_;
+      const double clearance =
+          field_.distance(point, gradient ? &distance_gradient : nullptr) - robot_radius_;
       double dphi = 0.0;
       e.potential += w / n_seg * potential(clearance, gradient ? &dphi : nullptr);
 
@@ -316,7 +330,8 @@ BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambd
       }
     }
   }
-  e.total = length_weight * e.length + lambda * e.potential + (with_curvature ? options_.curvature_weight * e.curvature : 0.0);
+  e.total = length_weight * e.length + lambda * e.potential +
+            (with_curvature ? options_.curvature_weight * e.curvature : 0.0);
   return e;
 }
 
@@ -329,12 +344,13 @@ bool BSplineOptimizer::verify(const BSpline2d& spline, std::vector<Vec2>* chord_
 
   // Checks the chord over [ua, ub] of a segment whose |C''| is at most m2; splits it when the
   // heading bound of a turning rectangle needs a shorter chord.
-  std::function<bool(double, double, double, int)> chord_ok = [&](double ua, double ub, double m2, int depth) {
+  std::function<bool(double, double, double, int)> chord_ok = [&](double ua, double ub, double m2,
+                                                                  int depth) {
     const double du = ub - ua;
     double margin = du * du * m2 / 8.0;
     if (turn_radius > 0.0) {
-      const double slowest = std::min(spline.first_derivative(ua).norm(), spline.first_derivative(ub).norm()) -
-                             0.5 * du * m2;
+      const double slowest =
+          std::min(spline.first_derivative(ua).norm(), spline.first_derivative(ub).norm()) - 0.5 * du * m2;
       const double turn_bound = slowest > 0.0 ? du * m2 / slowest : std::numeric_limits<double>::infinity();
       if (turn_bound > 0.25) {
         if (depth >= 12) return false;
@@ -367,12 +383,14 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
   {
     std::vector<Vec2> nodes;
     for (const Vec2& p : path) {
-      if (!p.allFinite()) throw std::invalid_argument("BSplineOptimizer::optimize: a path point is not finite");
+      if (!p.allFinite())
+        throw std::invalid_argument("BSplineOptimizer::optimize: a path point is not finite");
       if (nodes.empty() || (p - nodes.back()).norm() > 1e-9) nodes.push_back(p);
     }
     if (nodes.size() < 2)
       throw std::invalid_argument("BSplineOptimizer::optimize: the path needs at least two distinct points");
-    double previous_heading = start_heading.value_or(std::atan2(nodes[1].y() - nodes[0].y(), nodes[1].x() - nodes[0].x()));
+    double previous_heading =
+        start_heading.value_or(std::atan2(nodes[1].y() - nodes[0].y(), nodes[1].x() - nodes[0].x()));
     for (size_t i = 1; i < nodes.size(); ++i) {
       const Vec2 d = nodes[i] - nodes[i - 1];
       const double heading = std::atan2(d.y(), d.x());
@@ -437,7 +455,8 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
       problem.unpack(x.data());
       // A failed solve may leave x anywhere; then fall back to the initial control points,
       // which verify may still accept.
-      if (!std::isfinite(energy(control.points, lambda, reference_length).total)) control.points = initial_points;
+      if (!std::isfinite(energy(control.points, lambda, reference_length).total))
+        control.points = initial_points;
     }
     result.attempts = attempt + 1;
     result.evaluations += problem.evaluations;

@@ -33,14 +33,16 @@ std::vector<Vec2> resample_polyline(const std::vector<Vec2>& polyline, double sp
       ++edge;
       edge_length = (polyline[edge] - polyline[edge - 1]).norm();
     }
-    const double fraction = edge_length > 0.0 ? std::clamp((target - edge_start) / edge_length, 0.0, 1.0) : 0.0;
+    const double fraction =
+        edge_length > 0.0 ? std::clamp((target - edge_start) / edge_length, 0.0, 1.0) : 0.0;
     out.push_back(polyline[edge - 1] + fraction * (polyline[edge] - polyline[edge - 1]));
   }
   out.push_back(polyline.back());
   return out;
 }
 
-PathMetrics compute_path_metrics(const std::vector<Vec2>& polyline, const CollisionWorld* world, double spacing) {
+PathMetrics compute_path_metrics(const std::vector<Vec2>& polyline, const CollisionWorld* world,
+                                 double spacing) {
   const std::vector<Vec2> points = resample_polyline(polyline, spacing);
   PathMetrics m;
   m.spacing = spacing;

@@ -2,8 +2,6 @@
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
-#include "amrrt/path_planning/ompl_validity.hpp"
-
 #include <ompl/datastructures/NearestNeighbors.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/tools/config/SelfConfig.h>
@@ -16,6 +14,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "amrrt/path_planning/ompl_validity.hpp"
 
 namespace amrrt {
 
@@ -31,8 +31,8 @@ struct AMRRTstar::Motion {
   ob::State* state = nullptr;
   Vec2 position = Vec2::Zero();  // of the state, metres (for the grid)
   Motion* parent = nullptr;
-  double cost = 0.0;        // cost-to-come through the tree, metres
-  double cost_to_go = 0.0;  // admissible heuristic to the goal region, metres
+  double cost = 0.0;                // cost-to-come through the tree, metres
+  double cost_to_go = 0.0;          // admissible heuristic to the goal region, metres
   double cost_to_come_bound = 0.0;  // admissible heuristic from the nearest start, metres
   bool keep = false;                // scratch flag of prune()
   double clearance = 0.0;           // distance to the nearest invalid state, metres (0: unknown)
@@ -52,7 +52,9 @@ struct AMRRTstar::Neighbour {
 /// sum is larger), because rings of cells are searched outwards until no closer motion can remain.
 class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
  public:
-  MotionGrid(const Bounds2& bounds, bool planar_distance) : bounds_(bounds), planar_(planar_distance) { regrid(); }
+  MotionGrid(const Bounds2& bounds, bool planar_distance) : bounds_(bounds), planar_(planar_distance) {
+    regrid();
+  }
 
   bool reportsSortedResults() const override { return true; }
   void clear() override {
@@ -75,7 +77,8 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
   }
   bool remove(Motion* const& motion) override {
     auto& cell = cells_[cell_of(motion->position)];
-    const auto it = std::find_if(cell.begin(), cell.end(), [motion](const Entry& e) { return e.motion == motion; });
+    const auto it =
+        std::find_if(cell.begin(), cell.end(), [motion](const Entry& e) { return e.motion == motion; });
     if (it == cell.end()) return false;
     *it = cell.back();
     cell.pop_back();
@@ -132,7 +135,8 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
         std::size_t within = 0;
         for (const Candidate& c : candidates_) within += c.first <= bound;
         if (within >= k) {
-          std::partition(candidates_.begin(), candidates_.end(), [bound](const Candidate& c) { return c.first <= bound; });
+          std::partition(candidates_.begin(), candidates_.end(),
+                         [bound](const Candidate& c) { return c.first <= bound; });
           holding = within;
           break;
         }
@@ -145,7 +149,8 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
       std::nth_element(candidates_.begin(), candidates_.begin() + (count - 1), candidates_.begin() + holding,
                        [](const Candidate& a, const Candidate& b) { return a.first < b.first; });
     for (std::size_t i = 0; i < count; ++i)
-      result.emplace_back(planar_ ? std::sqrt(candidates_[i].first) : candidates_[i].first, candidates_[i].second);
+      result.emplace_back(planar_ ? std::sqrt(candidates_[i].first) : candidates_[i].first,
+                          candidates_[i].second);
   }
   void nearestR(Motion* const& query, double radius, std::vector<Motion*>& result) const override {
     candidates_.clear();
@@ -159,7 +164,8 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
           const double d = key(query, e);
           if (d <= key_of_length(radius)) candidates_.emplace_back(d, e.motion);
         }
-    std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) { return a.first < b.first; });
+    std::sort(candidates_.begin(), candidates_.end(),
+              [](const Candidate& a, const Candidate& b) { return a.first < b.first; });
     for (const Candidate& c : candidates_) result.push_back(c.second);
   }
   std::size_t size() const override { return size_; }
@@ -171,7 +177,9 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
   }
 
   /// The space's distance between two motions (inline in R^2).
-  double distance(Motion* a, Motion* b) const { return planar_ ? (a->position - b->position).norm() : distFun_(a, b); }
+  double distance(Motion* a, Motion* b) const {
+    return planar_ ? (a->position - b->position).norm() : distFun_(a, b);
+  }
 
  private:
   // Positions are stored next to the pointers so that scanning a cell touches no Motion.
@@ -187,7 +195,9 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
     return planar_ ? (query->position - e.position).squaredNorm() : distFun_(e.motion, query);
   }
   double key_of_length(double length) const { return planar_ ? length * length : length; }
-  int column(double x) const { return std::clamp(static_cast<int>((x - bounds_.min.x()) / cell_), 0, nx_ - 1); }
+  int column(double x) const {
+    return std::clamp(static_cast<int>((x - bounds_.min.x()) / cell_), 0, nx_ - 1);
+  }
   int row(double y) const { return std::clamp(static_cast<int>((y - bounds_.min.y()) / cell_), 0, ny_ - 1); }
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
   std::size_t cell_of(const Vec2& p) const { return index(column(p.x()), row(p.y())); }
@@ -224,7 +234,9 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
 };
 
 AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world)
-    : ob::Planner(si, "AMRRTstar"), world_(std::move(world)), attraction_(std::make_shared<VoronoiGraph>()),
+    : ob::Planner(si, "AMRRTstar"),
+      world_(std::move(world)),
+      attraction_(std::make_shared<VoronoiGraph>()),
       best_cost_(kInf) {
   if (!world_) throw std::invalid_argument("AMRRTstar: world must not be null");
   specs_.approximateSolutions = true;
@@ -260,7 +272,8 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const Co
   params_.declareParam<int>(
       "voronoi_mode",
       [this](int mode) {
-        if (mode != 0 && mode != 1) throw std::invalid_argument("AMRRTstar voronoi_mode must be 0 (Literal) or 1 (Local)");
+        if (mode != 0 && mode != 1)
+          throw std::invalid_argument("AMRRTstar voronoi_mode must be 0 (Literal) or 1 (Local)");
         PotentialParams p = potential_;
         p.mode = mode == 0 ? PotentialParams::VoronoiMode::Literal : PotentialParams::VoronoiMode::Local;
         set_potential_params(p);
@@ -279,15 +292,18 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const Co
 AMRRTstar::~AMRRTstar() { free_tree(); }
 
 void AMRRTstar::set_range(double range) {
-  if (!(range > 0.0) || !std::isfinite(range)) throw std::invalid_argument("AMRRTstar range must be finite and > 0");
+  if (!(range > 0.0) || !std::isfinite(range))
+    throw std::invalid_argument("AMRRTstar range must be finite and > 0");
   range_ = range;
 }
 void AMRRTstar::set_goal_bias(double goal_bias) {
-  if (!(goal_bias >= 0.0 && goal_bias <= 1.0)) throw std::invalid_argument("AMRRTstar goal_bias must be in [0, 1]");
+  if (!(goal_bias >= 0.0 && goal_bias <= 1.0))
+    throw std::invalid_argument("AMRRTstar goal_bias must be in [0, 1]");
   goal_bias_ = goal_bias;
 }
 void AMRRTstar::set_rewire_factor(double factor) {
-  if (!(factor > 0.0) || !std::isfinite(factor)) throw std::invalid_argument("AMRRTstar rewire_factor must be > 0");
+  if (!(factor > 0.0) || !std::isfinite(factor))
+    throw std::invalid_argument("AMRRTstar rewire_factor must be > 0");
   rewire_factor_ = factor;
 }
 void AMRRTstar::set_prune_threshold(double fraction) {
@@ -316,7 +332,8 @@ void AMRRTstar::setup() {
     if (!pdef_->hasOptimizationObjective()) {
       pdef_->setOptimizationObjective(
           std::make_shared<PotentialInformedObjective>(si_, world_, attraction_, potential_));
-    } else if (!std::dynamic_pointer_cast<ob::PathLengthOptimizationObjective>(pdef_->getOptimizationObjective())) {
+    } else if (!std::dynamic_pointer_cast<ob::PathLengthOptimizationObjective>(
+                   pdef_->getOptimizationObjective())) {
       setup_ = false;
       throw std::invalid_argument("AMRRTstar: the optimization objective must be path length, got '" +
                                   pdef_->getOptimizationObjective()->getDescription() + "'");
@@ -325,7 +342,8 @@ void AMRRTstar::setup() {
   if (!nn_) {
     const bool planar = si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR;
     nn_ = std::make_shared<MotionGrid>(world_->bounds(), planar);
-    nn_->setDistanceFunction([this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
+    nn_->setDistanceFunction(
+        [this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
   }
   // Certificates need straight planar motions and a clearance that is the exact distance to
   // the nearest invalid state (OMPL's contract for an EXACT clearance).
@@ -454,7 +472,8 @@ bool AMRRTstar::motion_valid(const Motion* from, const Motion* to) const {
   // sampling-based motion planning via safety certificates", IJRR 2016): every state within a
   // node's clearance is valid, so a segment shorter than the two clearances together lies in
   // the union of the two free balls and needs no check.
-  if (use_certificates_ && (from->position - to->position).norm() < from->clearance + to->clearance) return true;
+  if (use_certificates_ && (from->position - to->position).norm() < from->clearance + to->clearance)
+    return true;
   return si_->checkMotion(from->state, to->state);
 }
 
@@ -521,7 +540,8 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
       target = steered;
     }
     double clearance = 0.0;
-    if (!(use_certificates_ ? si_->getStateValidityChecker()->isValid(target, clearance) : si_->isValid(target)))
+    if (!(use_certificates_ ? si_->getStateValidityChecker()->isValid(target, clearance)
+                            : si_->isValid(target)))
       continue;
 
     Motion* motion = new_motion();
@@ -535,7 +555,8 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     const auto costlier = [](const Neighbour& a, const Neighbour& b) { return a.cost > b.cost; };
     Neighbour* parent = nullptr;
     if (!neighbours_.empty())
-      std::iter_swap(std::max_element(neighbours_.begin(), neighbours_.end(), costlier), neighbours_.end() - 1);
+      std::iter_swap(std::max_element(neighbours_.begin(), neighbours_.end(), costlier),
+                     neighbours_.end() - 1);
     for (auto heap_end = neighbours_.end(); heap_end != neighbours_.begin(); --heap_end) {
       if (heap_end == neighbours_.end() - 1) std::make_heap(neighbours_.begin(), heap_end, costlier);
       if (heap_end != neighbours_.end()) std::pop_heap(neighbours_.begin(), heap_end, costlier);
@@ -558,8 +579,8 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     motion->cost_to_go = objective->costToGo(motion->state, goal).value();
     motion->cost_to_come_bound = kInf;
     for (const Motion* start : start_motions_)
-      motion->cost_to_come_bound = std::min(motion->cost_to_come_bound,
-                                            objective->motionCostHeuristic(start->state, motion->state).value());
+      motion->cost_to_come_bound = std::min(
+          motion->cost_to_come_bound, objective->motionCostHeuristic(start->state, motion->state).value());
     parent->motion->children.push_back(motion);
     nn_->add(motion);
 
@@ -569,7 +590,8 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
       goal_motions_.push_back(motion);
       solution_may_improve = true;
     }
-    if (goal_distance < approximate_distance_) approximate_motion_ = motion, approximate_distance_ = goal_distance;
+    if (goal_distance < approximate_distance_)
+      approximate_motion_ = motion, approximate_distance_ = goal_distance;
 
     // Rewire: neighbours that get cheaper through the new node. With a symmetric distance the
     // choose-parent distances and checks (neighbour -> new) serve for new -> neighbour too;
@@ -580,8 +602,7 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
       const double through_new = motion->cost + distance;
       if (!(through_new < nb.motion->cost)) continue;
       if (symmetric && nb.check == Neighbour::Check::Invalid) continue;
-      if ((!symmetric || nb.check == Neighbour::Check::Unknown) && !motion_valid(motion, nb.motion))
-        continue;
+      if ((!symmetric || nb.check == Neighbour::Check::Unknown) && !motion_valid(motion, nb.motion)) continue;
       Motion* child = nb.motion;
       auto& siblings = child->parent->children;
       siblings.erase(std::find(siblings.begin(), siblings.end(), child));

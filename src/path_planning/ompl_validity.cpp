@@ -51,10 +51,12 @@ ob::StateSpacePtr make_state_space(const Scene& scene) {
   return space;
 }
 
-ob::SpaceInformationPtr make_space_information(const Scene& scene, std::shared_ptr<const CollisionWorld> world) {
+ob::SpaceInformationPtr make_space_information(const Scene& scene,
+                                               std::shared_ptr<const CollisionWorld> world) {
   require_world(world);
   if (world->robot().is_disk() != scene.robot.is_disk())
-    throw std::invalid_argument("amrrt OMPL bridge: the scene's robot footprint kind differs from the world's");
+    throw std::invalid_argument(
+        "amrrt OMPL bridge: the scene's robot footprint kind differs from the world's");
   auto si = std::make_shared<ob::SpaceInformation>(make_state_space(scene));
   si->setStateValidityChecker(std::make_shared<WorldValidityChecker>(si, world));
   si->setMotionValidator(std::make_shared<WorldMotionValidator>(si, world));
@@ -85,7 +87,8 @@ void from_pose(const ob::StateSpace& space, const Pose2& pose, ob::State* state)
   s->setYaw(wrap_angle(pose.heading));
 }
 
-WorldValidityChecker::WorldValidityChecker(const ob::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world)
+WorldValidityChecker::WorldValidityChecker(const ob::SpaceInformationPtr& si,
+                                           std::shared_ptr<const CollisionWorld> world)
     : ob::StateValidityChecker(si), world_(require_world(std::move(world))) {
   require_supported(*si->getStateSpace());
   specs_.clearanceComputationType = ob::StateValidityCheckerSpecs::EXACT;
@@ -99,7 +102,8 @@ double WorldValidityChecker::clearance(const ob::State* state) const {
   return world_->clearance(to_pose(*si_->getStateSpace(), state));
 }
 
-WorldMotionValidator::WorldMotionValidator(const ob::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world)
+WorldMotionValidator::WorldMotionValidator(const ob::SpaceInformationPtr& si,
+                                           std::shared_ptr<const CollisionWorld> world)
     : ob::MotionValidator(si), world_(require_world(std::move(world))) {
   require_supported(*si->getStateSpace());
 }

@@ -1,7 +1,5 @@
 #include "amrrt/path_planning/potential_sampler.hpp"
 
-#include "amrrt/path_planning/ompl_validity.hpp"
-
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
 
@@ -9,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "amrrt/path_planning/ompl_validity.hpp"
 
 namespace amrrt {
 
@@ -30,7 +30,8 @@ void PotentialParams::validate() const {
           "finite and >= 0");
 }
 
-PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPtr& problem, unsigned int max_calls,
+PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPtr& problem,
+                                                   unsigned int max_calls,
                                                    std::shared_ptr<const CollisionWorld> world,
                                                    std::shared_ptr<const VoronoiGraph> attraction,
                                                    const PotentialParams& params)
@@ -40,7 +41,8 @@ PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPt
       params_(params),
       uniform_(space_->allocDefaultStateSampler()) {
   if (!world_) throw std::invalid_argument("PotentialInformedSampler: world must not be null");
-  if (!attraction_) throw std::invalid_argument("PotentialInformedSampler: attraction graph must not be null");
+  if (!attraction_)
+    throw std::invalid_argument("PotentialInformedSampler: attraction graph must not be null");
   params_.validate();
   const std::vector<Vec2>& points = attraction_->vertices;
   if (!points.empty()) {
@@ -60,7 +62,8 @@ bool PotentialInformedSampler::ensure_wrapped() {
   if (probDefn_->getStartStateCount() == 0 || !probDefn_->getGoal()) return false;
   const auto* goal = dynamic_cast<const ob::GoalSampleableRegion*>(probDefn_->getGoal().get());
   if (goal == nullptr || !goal->canSample())
-    throw std::invalid_argument("PotentialInformedSampler: the goal must be a GoalSampleableRegion with states");
+    throw std::invalid_argument(
+        "PotentialInformedSampler: the goal must be a GoalSampleableRegion with states");
   start_ = to_pose(*space_, probDefn_->getStartState(0)).position();
   ob::State* goal_state = space_->allocState();
   goal->sampleGoal(goal_state);
@@ -74,7 +77,8 @@ bool PotentialInformedSampler::sampleUniform(ob::State* state, const ob::Cost& m
   return sampleUniform(state, ob::Cost(0.0), max_cost);
 }
 
-bool PotentialInformedSampler::sampleUniform(ob::State* state, const ob::Cost& min_cost, const ob::Cost& max_cost) {
+bool PotentialInformedSampler::sampleUniform(ob::State* state, const ob::Cost& min_cost,
+                                             const ob::Cost& max_cost) {
   const bool have_problem = ensure_wrapped();
   if (!std::isfinite(max_cost.value()) || !have_problem) {
     uniform_->sampleUniform(state);
@@ -86,7 +90,9 @@ bool PotentialInformedSampler::sampleUniform(ob::State* state, const ob::Cost& m
   return true;
 }
 
-bool PotentialInformedSampler::hasInformedMeasure() const { return wrapped_ ? wrapped_->hasInformedMeasure() : true; }
+bool PotentialInformedSampler::hasInformedMeasure() const {
+  return wrapped_ ? wrapped_->hasInformedMeasure() : true;
+}
 
 double PotentialInformedSampler::getInformedMeasure(const ob::Cost& current_cost) const {
   return wrapped_ ? wrapped_->getInformedMeasure(current_cost) : space_->getMeasure();
@@ -96,7 +102,9 @@ ob::Cost PotentialInformedSampler::heuristicSolnCost(const ob::State* state) con
   return wrapped_ ? wrapped_->heuristicSolnCost(state) : ob::InformedSampler::heuristicSolnCost(state);
 }
 
-double PotentialInformedSampler::ellipse_cost(const Vec2& x) const { return (x - start_).norm() + (x - goal_).norm(); }
+double PotentialInformedSampler::ellipse_cost(const Vec2& x) const {
+  return (x - start_).norm() + (x - goal_).norm();
+}
 
 void PotentialInformedSampler::refresh_local_candidates(double max_cost) const {
   if (max_cost == candidates_cost_) return;
@@ -209,7 +217,8 @@ PotentialInformedObjective::PotentialInformedObjective(const ob::SpaceInformatio
       attraction_(std::move(attraction)),
       params_(params) {
   if (!world_) throw std::invalid_argument("PotentialInformedObjective: world must not be null");
-  if (!attraction_) throw std::invalid_argument("PotentialInformedObjective: attraction graph must not be null");
+  if (!attraction_)
+    throw std::invalid_argument("PotentialInformedObjective: attraction graph must not be null");
   params_.validate();
   description_ = "Path length with AM-RRT* potential-informed sampling";
 }
@@ -219,8 +228,8 @@ void PotentialInformedObjective::set_params(const PotentialParams& params) {
   params_ = params;
 }
 
-ob::InformedSamplerPtr PotentialInformedObjective::allocInformedStateSampler(const ob::ProblemDefinitionPtr& problem,
-                                                                             unsigned int max_calls) const {
+ob::InformedSamplerPtr PotentialInformedObjective::allocInformedStateSampler(
+    const ob::ProblemDefinitionPtr& problem, unsigned int max_calls) const {
   return std::make_shared<PotentialInformedSampler>(problem, max_calls, world_, attraction_, params_);
 }
 

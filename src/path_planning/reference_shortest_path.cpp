@@ -143,10 +143,14 @@ void add_polygon(std::vector<Vec2> v, double robot_radius, int resolution, Chain
     for (size_t i = 0; i < m; ++i) {
       const size_t j = next(i);
       std::vector<Vec2> points{v[i], v[j]};
-      if (convex[i]) points.insert(points.end(), chain[i].begin(), chain[i].end());
-      else points.push_back(chain[i].back());
-      if (convex[j]) points.insert(points.end(), chain[j].begin(), chain[j].end());
-      else points.push_back(chain[j].front());
+      if (convex[i])
+        points.insert(points.end(), chain[i].begin(), chain[i].end());
+      else
+        points.push_back(chain[i].back());
+      if (convex[j])
+        points.insert(points.end(), chain[j].begin(), chain[j].end());
+      else
+        points.push_back(chain[j].front());
       out.pieces.push_back(make_piece(points));
     }
   }
@@ -192,8 +196,10 @@ bool segment_enters_piece(const Vec2& p, const Vec2& q, const ConvexPiece& piece
       continue;
     }
     const double t = -a / b;
-    if (b > 0.0) t_out = std::min(t_out, t);
-    else t_in = std::max(t_in, t);
+    if (b > 0.0)
+      t_out = std::min(t_out, t);
+    else
+      t_in = std::max(t_in, t);
     if (t_in >= t_out) return false;
   }
   return true;
@@ -205,7 +211,8 @@ struct RelaxedWorld {
   const std::vector<ConvexPiece>* pieces;
 
   bool point_free(const Vec2& p) const {
-    if ((p.array() < lo.array() - kRelaxedSlack).any() || (p.array() > hi.array() + kRelaxedSlack).any()) return false;
+    if ((p.array() < lo.array() - kRelaxedSlack).any() || (p.array() > hi.array() + kRelaxedSlack).any())
+      return false;
     for (const ConvexPiece& piece : *pieces)
       if (point_inside_piece(p, piece)) return false;
     return true;
@@ -236,7 +243,8 @@ struct SearchResult {
 
 /// A* from node 0 (start) to node 1 (goal) over the lazily built tangent visibility graph.
 /// Nodes from index 2 on are chain vertices with pruning neighbours `before`/`after`.
-SearchResult search(const std::vector<Vec2>& points, const std::vector<Vec2>& before, const std::vector<Vec2>& after,
+SearchResult search(const std::vector<Vec2>& points, const std::vector<Vec2>& before,
+                    const std::vector<Vec2>& after,
                     const std::function<bool(const Vec2&, const Vec2&)>& segment_free) {
   const size_t n = points.size();
   const Vec2& goal = points[1];
@@ -302,7 +310,8 @@ int initial_resolution(double relative_tolerance) {
 
 }  // namespace
 
-ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& world, double relative_tolerance) {
+ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& world,
+                                      double relative_tolerance) {
   if (!scene.robot.is_disk() || !world.robot().is_disk())
     throw std::invalid_argument(
         "reference_shortest_path: the robot footprint must be a disk (a rectangle footprint has no "
@@ -323,7 +332,9 @@ ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& 
   }
 
   const double r = world.robot().radius;
-  const auto motion_free = [&](const Vec2& p, const Vec2& q) { return world.is_motion_valid(pose(p), pose(q)); };
+  const auto motion_free = [&](const Vec2& p, const Vec2& q) {
+    return world.is_motion_valid(pose(p), pose(q));
+  };
   const auto pose_free = [&](const Vec2& p) { return world.is_valid(pose(p)); };
 
   double best_lower = 0.0;

@@ -1,11 +1,8 @@
 #include "amrrt/path_planning/vehicle_planning.hpp"
 
-#include "amrrt/path_planning/ompl_validity.hpp"
-
 #include <ompl/base/spaces/RealVectorBounds.h>
 
 #include <Eigen/Dense>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -13,6 +10,8 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+
+#include "amrrt/path_planning/ompl_validity.hpp"
 
 namespace amrrt {
 namespace ob = ompl::base;
@@ -47,7 +46,7 @@ double mod_two_pi(double angle) {
 // Every candidate is verified by integrating it to its end pose, so a numerically degenerate
 // word can never be returned.
 struct DubinsWord {
-  int turn[3];  // +1 left, 0 straight, -1 right
+  int turn[3];     // +1 left, 0 straight, -1 right
   double t, p, q;  // normalized piece lengths (radius 1)
   double length() const { return t + p + q; }
 };
@@ -117,7 +116,8 @@ std::optional<DubinsWord> shortest_dubins_word(const Pose2& from, const Pose2& t
     const double pieces[3] = {w.t, w.p, w.q};
     for (int j = 0; j < 3; ++j)
       if (pieces[j] > 0.0) at = ArcSegment{at, w.turn[j] / radius, pieces[j] * radius}.end();
-    if ((at.position() - to.position()).norm() <= tolerance && std::abs(wrap_angle(at.heading - to.heading)) <= 1e-6)
+    if ((at.position() - to.position()).norm() <= tolerance &&
+        std::abs(wrap_angle(at.heading - to.heading)) <= 1e-6)
       return w;
   }
   return std::nullopt;
@@ -195,15 +195,16 @@ double run_margin(const std::vector<Pose2>& poses, std::size_t i, std::size_t j,
     heading += wrap_angle(poses[k].heading - poses[k - 1].heading);
     const double u = static_cast<double>(k - i) / static_cast<double>(j - i);
     const Vec2 on_chord = (1.0 - u) * a.position() + u * b.position();
-    const double deviation = (poses[k].position() - on_chord).norm() +
-                             lever * std::abs(heading - (a.heading + u * turn));
+    const double deviation =
+        (poses[k].position() - on_chord).norm() + lever * std::abs(heading - (a.heading + u * turn));
     margin = std::max(margin, deviation);
   }
   return margin;
 }
 
 // Index of the pose where the first invalid chord starts, or -1 when the polyline is valid.
-long first_invalid_pose(const CollisionWorld& world, const std::vector<Pose2>& poses, double max_chord_margin) {
+long first_invalid_pose(const CollisionWorld& world, const std::vector<Pose2>& poses,
+                        double max_chord_margin) {
   if (poses.empty()) return -1;
   if (poses.size() == 1) return world.is_valid(poses.front()) ? -1 : 0;
   // A disk is unchanged by rotation about its centre: the heading error does not move it.
@@ -227,11 +228,13 @@ long first_invalid_pose(const CollisionWorld& world, const std::vector<Pose2>& p
 }  // namespace
 
 void VehiclePlanningOptions::validate() const {
-  require(kinematic.wheelbase > 0.0 && std::isfinite(kinematic.wheelbase), "kinematic.wheelbase", "must be > 0");
+  require(kinematic.wheelbase > 0.0 && std::isfinite(kinematic.wheelbase), "kinematic.wheelbase",
+          "must be > 0");
   require(kinematic.max_steering > 0.0 && kinematic.max_steering < M_PI / 2.0, "kinematic.max_steering",
           "must be in (0, pi/2)");
-  require(dynamic.mass > 0.0 && dynamic.yaw_inertia > 0.0 && dynamic.cg_to_front > 0.0 && dynamic.cg_to_rear > 0.0 &&
-              dynamic.front_cornering_stiffness > 0.0 && dynamic.rear_cornering_stiffness > 0.0,
+  require(dynamic.mass > 0.0 && dynamic.yaw_inertia > 0.0 && dynamic.cg_to_front > 0.0 &&
+              dynamic.cg_to_rear > 0.0 && dynamic.front_cornering_stiffness > 0.0 &&
+              dynamic.rear_cornering_stiffness > 0.0,
           "dynamic", "must have positive mass, inertia, axle distances and cornering stiffnesses");
   require(dynamic.max_steering > 0.0 && dynamic.max_steering < M_PI / 2.0, "dynamic.max_steering",
           "must be in (0, pi/2)");
@@ -254,8 +257,8 @@ Vec2 dynamic_steady_state(const DynamicBicycleParams& p, double vx, double steer
   const double c = std::cos(steering), a = p.cg_to_front, b = p.cg_to_rear;
   const double cf = p.front_cornering_stiffness, cr = p.rear_cornering_stiffness;
   Eigen::Matrix2d A;
-  A << -(c * cf + cr) / vx, -(c * cf * a - cr * b) / vx - p.mass * vx,
-      -(a * c * cf - b * cr) / vx, -(a * a * c * cf + b * b * cr) / vx;
+  A << -(c * cf + cr) / vx, -(c * cf * a - cr * b) / vx - p.mass * vx, -(a * c * cf - b * cr) / vx,
+      -(a * a * c * cf + b * b * cr) / vx;
   const Eigen::Vector2d rhs(-c * cf * steering, -a * c * cf * steering);
   return A.partialPivLu().solve(rhs);
 }
@@ -306,14 +309,16 @@ double planning_turning_radius(const VehiclePlanningOptions& options) {
 
 Pose2 ArcSegment::pose_at(double s) const {
   const double h = start.heading;
-  if (std::abs(curvature) < kStraightCurvature) return {start.x + s * std::cos(h), start.y + s * std::sin(h), h};
+  if (std::abs(curvature) < kStraightCurvature)
+    return {start.x + s * std::cos(h), start.y + s * std::sin(h), h};
   const double h1 = h + curvature * s;
-  return {start.x + (std::sin(h1) - std::sin(h)) / curvature, start.y - (std::cos(h1) - std::cos(h)) / curvature,
-          wrap_angle(h1)};
+  return {start.x + (std::sin(h1) - std::sin(h)) / curvature,
+          start.y - (std::cos(h1) - std::cos(h)) / curvature, wrap_angle(h1)};
 }
 
 ArcPath dubins_arc_path(const Pose2& from, const Pose2& to, double radius) {
-  if (!(radius > 0.0) || !std::isfinite(radius)) throw std::invalid_argument("dubins_arc_path: radius must be > 0");
+  if (!(radius > 0.0) || !std::isfinite(radius))
+    throw std::invalid_argument("dubins_arc_path: radius must be > 0");
   return shortest_dubins(from, to, radius);
 }
 
@@ -346,7 +351,8 @@ double arc_path_curvature_at(const ArcPath& path, double s) {
 }
 
 std::vector<Pose2> sample_arc_path(const ArcPath& path, double spacing) {
-  if (!(spacing > 0.0) || !std::isfinite(spacing)) throw std::invalid_argument("sample_arc_path: spacing must be > 0");
+  if (!(spacing > 0.0) || !std::isfinite(spacing))
+    throw std::invalid_argument("sample_arc_path: spacing must be > 0");
   std::vector<Pose2> poses;
   if (path.empty()) return poses;
   for (const ArcSegment& piece : path) {
@@ -361,7 +367,8 @@ bool check_arc_path(const CollisionWorld& world, const ArcPath& path, double max
   return first_invalid_arc_length(world, path, max_chord_margin) < 0.0;
 }
 
-bool check_pose_polyline(const CollisionWorld& world, const std::vector<Pose2>& poses, double max_chord_margin) {
+bool check_pose_polyline(const CollisionWorld& world, const std::vector<Pose2>& poses,
+                         double max_chord_margin) {
   return first_invalid_pose(world, poses, max_chord_margin) < 0;
 }
 
@@ -431,7 +438,8 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
     drive.track.push_back(state);
     drive.poses.push_back(rear_axle_pose(p, state));
     // Curvature of the tracked point's path over the step: course change over distance.
-    const double moved = (drive.poses.back().position() - drive.poses[drive.poses.size() - 2].position()).norm();
+    const double moved =
+        (drive.poses.back().position() - drive.poses[drive.poses.size() - 2].position()).norm();
     const double turned = std::abs(wrap_angle(rear_axle_course(p, vx, state) - course_before));
     drive.max_curvature = std::max(drive.max_curvature, moved > 0.0 ? turned / moved : 0.0);
   }
@@ -449,7 +457,8 @@ double VehicleStateSpace::distance(const ob::State* state1, const ob::State* sta
   return word ? word->length() * rho_ : 0.0;
 }
 
-void VehicleStateSpace::interpolate(const ob::State* from, const ob::State* to, double t, ob::State* state) const {
+void VehicleStateSpace::interpolate(const ob::State* from, const ob::State* to, double t,
+                                    ob::State* state) const {
   const ArcPath path = shortest_dubins(pose_of(from), pose_of(to), rho_);
   const Pose2 p = arc_path_pose_at(path, std::clamp(t, 0.0, 1.0) * arc_path_length(path));
   auto* out = state->as<ob::SE2StateSpace::StateType>();
@@ -491,7 +500,8 @@ VehicleMotionValidator::VehicleMotionValidator(const ob::SpaceInformationPtr& si
   if (!world_) throw std::invalid_argument("VehicleMotionValidator: world must not be null");
   options_.validate();
   const auto* space = dynamic_cast<const VehicleStateSpace*>(si->getStateSpace().get());
-  if (space == nullptr) throw std::invalid_argument("VehicleMotionValidator: the state space must be a VehicleStateSpace");
+  if (space == nullptr)
+    throw std::invalid_argument("VehicleMotionValidator: the state space must be a VehicleStateSpace");
   radius_ = space->turning_radius();
 }
 
@@ -561,7 +571,8 @@ void VehicleMotionValidator::commit_edge(const ob::State* parent, ob::State* chi
   c->yaw_rate = tracked.track.back().yaw_rate;
 }
 
-ob::SpaceInformationPtr make_vehicle_space_information(const Scene& scene, std::shared_ptr<const CollisionWorld> world,
+ob::SpaceInformationPtr make_vehicle_space_information(const Scene& scene,
+                                                       std::shared_ptr<const CollisionWorld> world,
                                                        const VehiclePlanningOptions& options) {
   if (!world) throw std::invalid_argument("make_vehicle_space_information: world must not be null");
   auto space = std::make_shared<VehicleStateSpace>(planning_turning_radius(options));
@@ -581,7 +592,9 @@ ob::SpaceInformationPtr make_vehicle_space_information(const Scene& scene, std::
 std::shared_ptr<AMRRTstar> make_vehicle_amrrt_star(const ob::SpaceInformationPtr& si,
                                                    std::shared_ptr<const CollisionWorld> world) {
   auto validator = std::dynamic_pointer_cast<const VehicleMotionValidator>(si->getMotionValidator());
-  if (!validator) throw std::invalid_argument("make_vehicle_amrrt_star: the motion validator must be a VehicleMotionValidator");
+  if (!validator)
+    throw std::invalid_argument(
+        "make_vehicle_amrrt_star: the motion validator must be a VehicleMotionValidator");
   auto planner = std::make_shared<AMRRTstar>(si, std::move(world));
   planner->set_edge_committed_callback(
       [validator](const ob::State* parent, ob::State* child) { validator->commit_edge(parent, child); });
@@ -599,14 +612,18 @@ DrivenPath drive_path(const CollisionWorld& world, const VehiclePlanningOptions&
   }
   if (options.model == VehicleModelKind::Kinematic) {
     double max_curvature = 0.0;
-    for (const ArcSegment& piece : out.reference) max_curvature = std::max(max_curvature, std::abs(piece.curvature));
+    for (const ArcSegment& piece : out.reference)
+      max_curvature = std::max(max_curvature, std::abs(piece.curvature));
     out.max_abs_steering = std::atan(options.kinematic.wheelbase * max_curvature);
     out.feasible = out.max_abs_steering <= options.kinematic.max_steering * (1.0 + 1e-9);
-    out.poses = out.reference.empty() ? states : sample_arc_path(out.reference, options.speed * options.simulation_step);
+    out.poses = out.reference.empty()
+                    ? states
+                    : sample_arc_path(out.reference, options.speed * options.simulation_step);
     out.collision_free = check_arc_path(world, out.reference, options.max_chord_margin);
   } else {
     DynamicState start;
-    if (!states.empty()) start = dynamic_state_at_rear_axle(options.dynamic, options.speed, states.front(), 0.0, 0.0);
+    if (!states.empty())
+      start = dynamic_state_at_rear_axle(options.dynamic, options.speed, states.front(), 0.0, 0.0);
     const TrackedDrive tracked = track_arc_path(options, out.reference, start);
     out.poses = tracked.poses;
     out.max_abs_steering = tracked.max_abs_steering;

@@ -1,9 +1,8 @@
 #include "amrrt/path_planning/voronoi_points.hpp"
 
+#include <algorithm>
 #include <boost/polygon/polygon.hpp>
 #include <boost/polygon/voronoi.hpp>
-
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -16,9 +15,9 @@ using IntPoint = bp::point_data<int>;
 using IntSegment = bp::segment_data<int>;
 using IntPolygon = bp::polygon_data<int>;
 
-constexpr double kUnitsPerMetre = 1e4;          // Boost.Polygon input resolution: 0.1 mm
-constexpr double kCircleChordError = 1e-3;      // metres, max gap between a circle and its polygon
-constexpr double kOnCircleTolerance = 3e-4;     // metres, rounding slack for "lies on the circle"
+constexpr double kUnitsPerMetre = 1e4;       // Boost.Polygon input resolution: 0.1 mm
+constexpr double kCircleChordError = 1e-3;   // metres, max gap between a circle and its polygon
+constexpr double kOnCircleTolerance = 3e-4;  // metres, rounding slack for "lies on the circle"
 
 IntPoint to_int(const Vec2& p) {
   return {static_cast<int>(std::lround(p.x() * kUnitsPerMetre)),
@@ -173,7 +172,8 @@ VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance) {
   };
   for (const auto& region : regions) {
     add_ring(region.begin(), region.end());
-    for (auto hole = region.begin_holes(); hole != region.end_holes(); ++hole) add_ring(hole->begin(), hole->end());
+    for (auto hole = region.begin_holes(); hole != region.end_holes(); ++hole)
+      add_ring(hole->begin(), hole->end());
   }
 
   // Which circle (if any) each segment comes from, to drop vertices made by one circle alone.
@@ -227,14 +227,16 @@ VoronoiGraph delaunay_circumcentres(const CollisionWorld& world, double min_clea
     } else {
       const std::vector<Vec2>& v = std::get<Polygon>(obstacle.shape).vertices;
       Vec2 weighted = Vec2::Zero();
-      for (std::size_t i = 0, n = v.size(); i < n; ++i) weighted += cross(v[i], v[(i + 1) % n]) * (v[i] + v[(i + 1) % n]);
+      for (std::size_t i = 0, n = v.size(); i < n; ++i)
+        weighted += cross(v[i], v[(i + 1) % n]) * (v[i] + v[(i + 1) % n]);
       centre = weighted / (3.0 * signed_area2(v));
     }
     centres.push_back(to_int(centre));
   }
   // Boost's point Voronoi diagram needs distinct sites.
-  std::sort(centres.begin(), centres.end(),
-            [](const IntPoint& a, const IntPoint& b) { return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y(); });
+  std::sort(centres.begin(), centres.end(), [](const IntPoint& a, const IntPoint& b) {
+    return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
+  });
   centres.erase(std::unique(centres.begin(), centres.end()), centres.end());
 
   bp::voronoi_diagram<double> vd;

@@ -1,9 +1,5 @@
 #include "amrrt/pipeline/motion_planner.hpp"
 
-#include "amrrt/path_planning/amrrt_star.hpp"
-#include "amrrt/path_planning/ompl_validity.hpp"
-#include "amrrt/speed_planning/reference_line.hpp"
-
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
@@ -21,6 +17,10 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+
+#include "amrrt/path_planning/amrrt_star.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt/speed_planning/reference_line.hpp"
 
 namespace amrrt {
 
@@ -69,7 +69,9 @@ void require(bool ok, const std::string& field, const std::string& rule) {
   if (!ok) throw std::invalid_argument("MotionPlannerConfig." + field + ": must be " + rule);
 }
 
-bool finite_pose(const Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.heading); }
+bool finite_pose(const Pose2& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.heading);
+}
 
 double polyline_length(const std::vector<Vec2>& points) {
   double length = 0.0;
@@ -93,11 +95,16 @@ PotentialParams potential_params(const MotionPlannerConfig::PathPlanning& c) {
 
 std::string to_string(MotionPlanStatus status) {
   switch (status) {
-    case MotionPlanStatus::Ok: return "ok";
-    case MotionPlanStatus::InvalidStart: return "invalid_start";
-    case MotionPlanStatus::InvalidGoal: return "invalid_goal";
-    case MotionPlanStatus::NoPath: return "no_path";
-    case MotionPlanStatus::NoSafeSpeed: return "no_safe_speed";
+    case MotionPlanStatus::Ok:
+      return "ok";
+    case MotionPlanStatus::InvalidStart:
+      return "invalid_start";
+    case MotionPlanStatus::InvalidGoal:
+      return "invalid_goal";
+    case MotionPlanStatus::NoPath:
+      return "no_path";
+    case MotionPlanStatus::NoSafeSpeed:
+      return "no_safe_speed";
   }
   return "unknown";
 }
@@ -108,7 +115,8 @@ void MotionPlannerConfig::validate() const {
   require(path.seed >= 1, "path.seed", ">= 1");
   require(std::isfinite(path.range) && path.range >= 0.0, "path.range", "finite and >= 0");
   require(path.goal_bias >= 0.0 && path.goal_bias <= 1.0, "path.goal_bias", "in [0, 1]");
-  require(std::isfinite(path.rewire_factor) && path.rewire_factor >= 1.0, "path.rewire_factor", "finite and >= 1");
+  require(std::isfinite(path.rewire_factor) && path.rewire_factor >= 1.0, "path.rewire_factor",
+          "finite and >= 1");
   try {
     potential_params(path).validate();
   } catch (const std::invalid_argument& e) {
@@ -122,14 +130,16 @@ void MotionPlannerConfig::validate() const {
   require(std::isfinite(speed.time_step) && speed.time_step > 0.0, "speed.time_step", "finite and > 0");
   require(std::isfinite(speed.s_step) && speed.s_step > 0.0, "speed.s_step", "finite and > 0");
   require(std::isfinite(speed.sample_step) && speed.sample_step > 0.0, "speed.sample_step", "finite and > 0");
-  require(std::isfinite(speed.path_spacing) && speed.path_spacing > 0.0, "speed.path_spacing", "finite and > 0");
+  require(std::isfinite(speed.path_spacing) && speed.path_spacing > 0.0, "speed.path_spacing",
+          "finite and > 0");
   try {
     amrrt::validate(speed.st_rrt.limits, speed.st_rrt.cost);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("MotionPlannerConfig.speed: ") + e.what());
   }
   if (vehicle) {
-    require(std::isfinite(vehicle->wheelbase) && vehicle->wheelbase > 0.0, "vehicle.wheelbase", "finite and > 0");
+    require(std::isfinite(vehicle->wheelbase) && vehicle->wheelbase > 0.0, "vehicle.wheelbase",
+            "finite and > 0");
     require(vehicle->max_steering > 0.0 && vehicle->max_steering < M_PI / 2.0, "vehicle.max_steering",
             "in (0, pi/2)");
   }
@@ -201,7 +211,8 @@ void MotionPlanner::Impl::plan_path(const std::shared_ptr<const CollisionWorld>&
   for (unsigned int i = 0; i < data.numVertices(); ++i) {
     data.getEdges(i, targets);
     const Vec2 from = to_pose(space, data.getVertex(i).getState()).position();
-    for (unsigned int j : targets) plan.tree_edges.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
+    for (unsigned int j : targets)
+      plan.tree_edges.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
   }
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
     plan.status = MotionPlanStatus::NoPath;
@@ -277,20 +288,24 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
   plan.optimization_time = optimization_clock.elapsed();
 
   const double v0 = std::clamp(start_speed, 0.0, impl_->config.speed.st_rrt.limits.v_max);
-  plan_speed(plan.optimized_path, world->robot(), SpeedPlanStart{start_time, 0.0, v0, 0.0}, dynamic_obstacles, plan);
+  plan_speed(plan.optimized_path, world->robot(), SpeedPlanStart{start_time, 0.0, v0, 0.0}, dynamic_obstacles,
+             plan);
   plan.total_time = total.elapsed();
   return plan;
 }
 
-void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const Footprint& robot, const SpeedPlanStart& start,
-                               const std::vector<DynamicObstacle>& dynamic_obstacles, MotionPlan& plan) const {
+void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const Footprint& robot,
+                               const SpeedPlanStart& start,
+                               const std::vector<DynamicObstacle>& dynamic_obstacles,
+                               MotionPlan& plan) const {
   const Stopwatch clock;
   const MotionPlannerConfig::SpeedPlanning& c = impl_->config.speed;
   const SpeedLimits& limits = c.st_rrt.limits;
   const ReferenceLine line(path);
   if (!(start.s >= 0.0 && start.s <= line.length()) || !(start.v >= 0.0 && start.v <= limits.v_max) ||
       !std::isfinite(start.t) || !std::isfinite(start.a))
-    throw std::invalid_argument("MotionPlanner::plan_speed: start needs s in [0, path length], v in [0, v_max]");
+    throw std::invalid_argument(
+        "MotionPlanner::plan_speed: start needs s in [0, path length], v in [0, v_max]");
 
   StSpaceConfig space_config;
   space_config.horizon = c.horizon;

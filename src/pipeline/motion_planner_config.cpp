@@ -1,12 +1,11 @@
 // The `planner:` block of a scene file (docs/scene-format.md, "planner").
-#include "amrrt/pipeline/motion_planner.hpp"
-#include "amrrt/scene/scene_io.hpp"
-
-#include "../scene/yaml_fields.hpp"
-
 #include <cmath>
 #include <limits>
 #include <string>
+
+#include "../scene/yaml_fields.hpp"
+#include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/scene/scene_io.hpp"
 
 namespace amrrt {
 
@@ -23,12 +22,14 @@ class BlockReader {
   BlockReader(const YamlReader& reader, const YNode& block) : r_(reader), block_(block) {}
 
   // A real in [lo, hi] (closed unless the flags say open).
-  void real(const char* key, double& target, double lo, double hi, bool lo_open = false, bool hi_open = false) const {
+  void real(const char* key, double& target, double lo, double hi, bool lo_open = false,
+            bool hi_open = false) const {
     const auto node = r_.optional(block_, key);
     if (!node) return;
     const double v = r_.number(*node);
     const bool ok = (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-    if (!ok) r_.fail(*node, "must be " + range_text(lo, hi, lo_open, hi_open) + ", got " + node->node.Scalar());
+    if (!ok)
+      r_.fail(*node, "must be " + range_text(lo, hi, lo_open, hi_open) + ", got " + node->node.Scalar());
     target = v;
   }
   void positive(const char* key, double& target) const { real(key, target, 0.0, kInf, true, false); }
@@ -59,15 +60,17 @@ class BlockReader {
   }
   static std::string range_text(double lo, double hi, bool lo_open, bool hi_open) {
     if (std::isinf(hi)) return std::string(lo_open ? "> " : ">= ") + number_text(lo);
-    return std::string(lo_open ? "in (" : "in [") + number_text(lo) + ", " + number_text(hi) + (hi_open ? ")" : "]");
+    return std::string(lo_open ? "in (" : "in [") + number_text(lo) + ", " + number_text(hi) +
+           (hi_open ? ")" : "]");
   }
   const YamlReader& r_;
   const YNode& block_;
 };
 
 void parse_path(const YamlReader& r, const YNode& n, MotionPlannerConfig::PathPlanning& c) {
-  r.require_map(n, {"iterations", "time_limit", "seed", "range", "goal_bias", "rewire_factor", "k_goal", "k_vor",
-                    "step_length", "max_steps", "attraction_probability", "clearance_margin", "voronoi"});
+  r.require_map(n,
+                {"iterations", "time_limit", "seed", "range", "goal_bias", "rewire_factor", "k_goal", "k_vor",
+                 "step_length", "max_steps", "attraction_probability", "clearance_margin", "voronoi"});
   const BlockReader b(r, n);
   b.integer("iterations", c.iterations, 1, 100000000);
   b.positive("time_limit", c.time_limit);
@@ -85,8 +88,9 @@ void parse_path(const YamlReader& r, const YNode& n, MotionPlannerConfig::PathPl
 }
 
 void parse_smoothing(const YamlReader& r, const YNode& n, BSplineOptimizerOptions& o) {
-  r.require_map(n, {"lambda", "influence_distance", "control_point_spacing", "max_curvature", "curvature_weight",
-                    "max_evaluations", "max_attempts", "distance_field_resolution", "solver"});
+  r.require_map(n,
+                {"lambda", "influence_distance", "control_point_spacing", "max_curvature", "curvature_weight",
+                 "max_evaluations", "max_attempts", "distance_field_resolution", "solver"});
   const BlockReader b(r, n);
   b.non_negative("lambda", o.lambda);
   b.positive("influence_distance", o.influence_distance);
@@ -102,10 +106,10 @@ void parse_smoothing(const YamlReader& r, const YNode& n, BSplineOptimizerOption
   b.positive("distance_field_resolution", o.distance_field_resolution);
   if (const auto s = b.child("solver")) {
     const std::string name = r.choice(*s, {"lbfgs", "truncated_newton", "mma", "slsqp"});
-    o.solver = name == "lbfgs" ? BSplineSolver::Lbfgs
+    o.solver = name == "lbfgs"              ? BSplineSolver::Lbfgs
                : name == "truncated_newton" ? BSplineSolver::TruncatedNewton
-               : name == "mma" ? BSplineSolver::Mma
-                               : BSplineSolver::Slsqp;
+               : name == "mma"              ? BSplineSolver::Mma
+                                            : BSplineSolver::Slsqp;
   }
 }
 
@@ -129,14 +133,15 @@ void parse_speed(const YamlReader& r, const YNode& n, MotionPlannerConfig::Speed
   b.positive("path_spacing", c.path_spacing);
   if (c.st_rrt.cost.expected_speed > c.st_rrt.limits.v_max) {
     const auto at = r.optional(n, "expected_speed");
-    r.fail(at ? *at : n, "expected_speed " + std::to_string(c.st_rrt.cost.expected_speed) + " exceeds v_max " +
-                             std::to_string(c.st_rrt.limits.v_max));
+    r.fail(at ? *at : n, "expected_speed " + std::to_string(c.st_rrt.cost.expected_speed) +
+                             " exceeds v_max " + std::to_string(c.st_rrt.limits.v_max));
   }
 }
 
 }  // namespace
 
-MotionPlannerConfig parse_motion_planner_config(const std::string& yaml_text, const std::string& source_name) {
+MotionPlannerConfig parse_motion_planner_config(const std::string& yaml_text,
+                                                const std::string& source_name) {
   const YamlReader r(source_name);
   const YNode root = r.parse(yaml_text);
   MotionPlannerConfig config;

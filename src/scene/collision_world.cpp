@@ -7,9 +7,8 @@
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 
-#include <boost/container/small_vector.hpp>
-
 #include <atomic>
+#include <boost/container/small_vector.hpp>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -58,14 +57,14 @@ struct Box2 {
     lo.array() -= by;
     hi.array() += by;
   }
-  double distance_to(const Vec2& p) const {
-    return (lo - p).cwiseMax(p - hi).cwiseMax(Vec2::Zero()).norm();
-  }
+  double distance_to(const Vec2& p) const { return (lo - p).cwiseMax(p - hi).cwiseMax(Vec2::Zero()).norm(); }
 };
 
 /// Obstacles must keep strictly positive distance when no margin is asked; with a margin
 /// they must keep at least that distance.
-bool keeps_distance(double distance, double margin) { return margin > 0.0 ? distance >= margin : distance > 0.0; }
+bool keeps_distance(double distance, double margin) {
+  return margin > 0.0 ? distance >= margin : distance > 0.0;
+}
 
 /// Convex hull (counter-clockwise, no collinear or repeated vertices) by Andrew's monotone chain.
 std::vector<Vec2> convex_hull(std::vector<Vec2> points) {
@@ -148,7 +147,8 @@ double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::
     const Vec2& q = ccw[(i + 1) % n];
     if (segments_intersect(a, b, p, q)) return 0.0;
     if (orient(p, q, a) < 0.0) a_inside = false;
-    d = std::min({d, point_segment_distance(a, p, q), point_segment_distance(b, p, q), point_segment_distance(p, a, b)});
+    d = std::min({d, point_segment_distance(a, p, q), point_segment_distance(b, p, q),
+                  point_segment_distance(p, a, b)});
   }
   return a_inside ? 0.0 : d;
 }
@@ -180,7 +180,8 @@ double shape_signed_distance(const Shape& shape, const Vec2& p) {
   }
   const auto& v = std::get<Polygon>(shape).vertices;
   double nearest = std::numeric_limits<double>::infinity();
-  for (size_t i = 0, n = v.size(); i < n; ++i) nearest = std::min(nearest, point_segment_distance(p, v[i], v[(i + 1) % n]));
+  for (size_t i = 0, n = v.size(); i < n; ++i)
+    nearest = std::min(nearest, point_segment_distance(p, v[i], v[(i + 1) % n]));
   return polygon_contains(v, p) ? -nearest : nearest;
 }
 
@@ -338,7 +339,7 @@ struct QueryRegion {
   bool is_capsule = true;
   Vec2 a = Vec2::Zero(), b = Vec2::Zero();
   double radius = 0.0;
-  std::vector<Vec2> polygon;  // counter-clockwise
+  std::vector<Vec2> polygon;        // counter-clockwise
   std::optional<Pose2> robot_pose;  // set when the polygon is the robot rectangle at this pose
 
   Box2 bounding_box() const {
@@ -403,8 +404,9 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
   if (robot.is_disk()) {
     require(std::isfinite(robot.radius) && robot.radius > 0.0, "disk footprint radius must be > 0");
   } else {
-    require(std::isfinite(robot.length) && robot.length > 0.0 && std::isfinite(robot.width) && robot.width > 0.0,
-            "rectangle footprint length and width must be > 0");
+    require(
+        std::isfinite(robot.length) && robot.length > 0.0 && std::isfinite(robot.width) && robot.width > 0.0,
+        "rectangle footprint length and width must be > 0");
     require(finite(robot.center_offset), "rectangle footprint center_offset must be finite");
   }
 
@@ -504,7 +506,8 @@ CollisionWorld::Impl::RegionGeometry CollisionWorld::Impl::robot_box_geometry(co
   return g;
 }
 
-double CollisionWorld::Impl::piece_signed_distance(const ObstaclePiece& piece, const QueryRegion& region) const {
+double CollisionWorld::Impl::piece_signed_distance(const ObstaclePiece& piece,
+                                                   const QueryRegion& region) const {
   if (piece.circle) {
     const Circle& c = *piece.circle;
     if (region.is_capsule) return (c.center - region.a).norm() - region.radius - c.radius;
@@ -514,16 +517,18 @@ double CollisionWorld::Impl::piece_signed_distance(const ObstaclePiece& piece, c
   return convex_polygons_signed_distance(region.polygon, piece.polygon);
 }
 
-bool CollisionWorld::Impl::piece_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region, double required,
-                                             std::optional<RegionGeometry>& geometry) const {
+bool CollisionWorld::Impl::piece_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region,
+                                             double required, std::optional<RegionGeometry>& geometry) const {
   if (piece.circle) {
     const Circle& c = *piece.circle;
-    const double d = region.is_capsule ? point_segment_distance(c.center, region.a, region.b) - region.radius - c.radius
-                                       : convex_polygon_signed_distance(region.polygon, c.center) - c.radius;
+    const double d = region.is_capsule
+                         ? point_segment_distance(c.center, region.a, region.b) - region.radius - c.radius
+                         : convex_polygon_signed_distance(region.polygon, c.center) - c.radius;
     return keeps_distance(d, required);
   }
   if (region.is_capsule)
-    return keeps_distance(segment_convex_polygon_distance(region.a, region.b, piece.polygon) - region.radius, required);
+    return keeps_distance(segment_convex_polygon_distance(region.a, region.b, piece.polygon) - region.radius,
+                          required);
   // FCL decides the robot box at a pose; motion covers and margins go closed-form (building
   // an FCL convex per cover made rectangle motion checks 2-3x slower than separating axes).
   if (required > 0.0 || !region.robot_pose)
@@ -531,8 +536,8 @@ bool CollisionWorld::Impl::piece_keeps_clear(const ObstaclePiece& piece, const Q
   if (!geometry) geometry = robot_box_geometry(*region.robot_pose);
   fcl::CollisionRequestd request;
   fcl::CollisionResultd result;
-  return fcl::collide(geometry->shape.get(), geometry->transform, piece.geometry.get(), piece.transform, request,
-                      result) == 0;
+  return fcl::collide(geometry->shape.get(), geometry->transform, piece.geometry.get(), piece.transform,
+                      request, result) == 0;
 }
 
 bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin) const {
@@ -564,7 +569,8 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
   thread_local std::pair<std::uint64_t, std::size_t> last_blocker{0, 0};
   if (last_blocker.first == serial) {
     const ObstaclePiece& piece = pieces[last_blocker.second];
-    if (overlaps(piece.object->getAABB()) && !piece_keeps_clear(piece, query, required, geometry)) return false;
+    if (overlaps(piece.object->getAABB()) && !piece_keeps_clear(piece, query, required, geometry))
+      return false;
   }
   using Node = fcl::detail::NodeBase<fcl::AABBd>;
   boost::container::small_vector<const Node*, 64> stack;
@@ -649,7 +655,8 @@ bool CollisionWorld::Impl::rectangle_motion_valid(const Pose2& a, const Pose2& b
 
 // ---- CollisionWorld ------------------------------------------------------------------------
 
-CollisionWorld::CollisionWorld(const Scene& scene) : CollisionWorld(scene.bounds, scene.robot, scene.obstacles) {}
+CollisionWorld::CollisionWorld(const Scene& scene)
+    : CollisionWorld(scene.bounds, scene.robot, scene.obstacles) {}
 
 CollisionWorld::CollisionWorld(const Bounds2& bounds, const Footprint& robot,
                                const std::vector<StaticObstacle>& obstacles)
@@ -681,11 +688,14 @@ bool CollisionWorld::is_motion_valid(const Pose2& a, const Pose2& b, double marg
   return impl_->region_valid(capsule, margin);
 }
 
-double CollisionWorld::clearance(const Pose2& pose) const { return impl_->region_clearance(impl_->pose_region(pose)); }
+double CollisionWorld::clearance(const Pose2& pose) const {
+  return impl_->region_clearance(impl_->pose_region(pose));
+}
 
 double CollisionWorld::point_clearance(const Vec2& point) const {
   const Bounds2& b = impl_->bounds;
-  double best = std::min({point.x() - b.min.x(), point.y() - b.min.y(), b.max.x() - point.x(), b.max.y() - point.y()});
+  double best =
+      std::min({point.x() - b.min.x(), point.y() - b.min.y(), b.max.x() - point.x(), b.max.y() - point.y()});
   for (size_t i = 0; i < impl_->obstacles.size(); ++i) {
     // A point outside an obstacle's box is outside the obstacle, at least that far away.
     if (impl_->obstacle_boxes[i].distance_to(point) > std::max(best, 0.0)) continue;

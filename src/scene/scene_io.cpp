@@ -180,7 +180,8 @@ class SceneChecker {
 double steering_limit(const YamlReader& r, const YNode& n) {
   const double value = r.number(n);
   if (!(value > 0.0 && value < M_PI / 2.0))
-    r.fail(n, "must be in (0, pi/2) radians (1.5708), got " + n.node.Scalar() + " (degrees are not accepted)");
+    r.fail(n,
+           "must be in (0, pi/2) radians (1.5708), got " + n.node.Scalar() + " (degrees are not accepted)");
   return value;
 }
 
@@ -190,7 +191,8 @@ VehicleConfig parse_vehicle_block(const YamlReader& r, const YNode& n) {
   const std::string model = r.choice(r.required(n, "model"), {"kinematic", "dynamic"});
   std::string preset = "scale_car";
   if (auto p = r.optional(n, "preset")) preset = r.choice(*p, {"scale_car", "passenger_car"});
-  v.dynamic = preset == "scale_car" ? DynamicBicycleParams::scale_car() : DynamicBicycleParams::passenger_car();
+  v.dynamic =
+      preset == "scale_car" ? DynamicBicycleParams::scale_car() : DynamicBicycleParams::passenger_car();
   // A kinematic car takes the preset's wheelbase and steering limit unless given.
   v.kinematic.wheelbase = v.dynamic.wheelbase();
   v.kinematic.max_steering = v.dynamic.max_steering;
@@ -201,13 +203,14 @@ VehicleConfig parse_vehicle_block(const YamlReader& r, const YNode& n) {
     if (auto d = r.optional(n, "max_steering")) v.kinematic.max_steering = steering_limit(r, *d);
   } else {
     v.model = VehicleConfig::Model::Dynamic;
-    r.require_map(n, {"model", "preset", "max_steering", "speed", "mass", "yaw_inertia", "cg_to_front", "cg_to_rear",
-                      "front_cornering_stiffness", "rear_cornering_stiffness"});
+    r.require_map(n, {"model", "preset", "max_steering", "speed", "mass", "yaw_inertia", "cg_to_front",
+                      "cg_to_rear", "front_cornering_stiffness", "rear_cornering_stiffness"});
     DynamicBicycleParams& p = v.dynamic;
-    for (const auto& [key, field] : {std::pair{"mass", &p.mass}, std::pair{"yaw_inertia", &p.yaw_inertia},
-                                     std::pair{"cg_to_front", &p.cg_to_front}, std::pair{"cg_to_rear", &p.cg_to_rear},
-                                     std::pair{"front_cornering_stiffness", &p.front_cornering_stiffness},
-                                     std::pair{"rear_cornering_stiffness", &p.rear_cornering_stiffness}})
+    for (const auto& [key, field] :
+         {std::pair{"mass", &p.mass}, std::pair{"yaw_inertia", &p.yaw_inertia},
+          std::pair{"cg_to_front", &p.cg_to_front}, std::pair{"cg_to_rear", &p.cg_to_rear},
+          std::pair{"front_cornering_stiffness", &p.front_cornering_stiffness},
+          std::pair{"rear_cornering_stiffness", &p.rear_cornering_stiffness}})
       if (auto value = r.optional(n, key)) *field = r.positive(*value);
     if (auto d = r.optional(n, "max_steering")) p.max_steering = steering_limit(r, *d);
   }
@@ -237,9 +240,8 @@ class SceneParser {
   Scene parse(const YNode& root, const std::string& source_name) const {
     if (root.node.IsNull())
       r_.fail("", 1, "the scene is empty (expected a mapping with robot, start, goal, ...)");
-    r_.require_map(root,
-                   {"name", "bounds", "robot", "start", "goal", "obstacles", "map", "dynamic_obstacles", "planner",
-                    "vehicle"});
+    r_.require_map(root, {"name", "bounds", "robot", "start", "goal", "obstacles", "map", "dynamic_obstacles",
+                          "planner", "vehicle"});
     if (auto vehicle = r_.optional(root, "vehicle")) parse_vehicle_block(r_, *vehicle);
     Scene scene;
     scene.source = source_name;

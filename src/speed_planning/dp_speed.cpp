@@ -8,7 +8,8 @@
 
 namespace amrrt {
 
-DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& start, const DpSpeedConfig& config) {
+DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& start,
+                            const DpSpeedConfig& config) {
   validate(config.limits, config.cost);
   if (!(config.time_step > 0.0)) throw std::invalid_argument("DpSpeedConfig: time_step must be > 0");
   if (!(config.s_step > 0.0)) throw std::invalid_argument("DpSpeedConfig: s_step must be > 0");
@@ -19,7 +20,8 @@ DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& star
   const double t_end = space.t_end();
   const double stop_by = path.length();
   const int columns = static_cast<int>(std::ceil((t_end - start.t) / config.time_step - 1e-9));
-  const int rows = static_cast<int>(std::floor((std::min(space.s_end(), stop_by) - start.s) / config.s_step + 1e-9)) + 1;
+  const int rows =
+      static_cast<int>(std::floor((std::min(space.s_end(), stop_by) - start.s) / config.s_step + 1e-9)) + 1;
   auto column_time = [&](int i) { return i == columns ? t_end : start.t + i * config.time_step; };
 
   struct Cell {
@@ -28,7 +30,8 @@ DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& star
     int parent_row = -1;
     SpeedEdge edge;
   };
-  std::vector<std::vector<Cell>> grid(static_cast<size_t>(columns) + 1, std::vector<Cell>(static_cast<size_t>(rows)));
+  std::vector<std::vector<Cell>> grid(static_cast<size_t>(columns) + 1,
+                                      std::vector<Cell>(static_cast<size_t>(rows)));
   DpSpeedResult result;
   if (space.is_free(start.s, start.t)) grid[0][0] = {0.0, start.v, start.a, -1, {}};
 
@@ -66,7 +69,8 @@ DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& star
   const auto& last = grid[static_cast<size_t>(columns)];
   for (int j = 0; j < rows; ++j) {
     const Cell& cell = last[static_cast<size_t>(j)];
-    if (!std::isfinite(cell.cost) || (best >= 0 && cell.cost >= last[static_cast<size_t>(best)].cost)) continue;
+    if (!std::isfinite(cell.cost) || (best >= 0 && cell.cost >= last[static_cast<size_t>(best)].cost))
+      continue;
     if (can_stop_safely({t_end, start.s + j * config.s_step, cell.v, cell.a}, limits, space)) best = j;
   }
   if (best < 0) {

@@ -43,8 +43,7 @@ ReferenceLine::ReferenceLine(const std::vector<Vec2>& points, double curvature_w
     events.emplace_back(lo, density);
     events.emplace_back(hi, -density);
   }
-  std::sort(events.begin(), events.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(events.begin(), events.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   breakpoints_.push_back(0.0);
   step_curvature_.push_back(0.0);
   double kappa = 0.0;
@@ -67,8 +66,8 @@ ReferenceLine::ReferenceLine(const std::vector<Vec2>& points, double curvature_w
   }
 }
 
-ReferenceLine ReferenceLine::from_curve(const std::function<Vec2(double)>& curve, double u_begin, double u_end,
-                                        int samples, double curvature_window_m) {
+ReferenceLine ReferenceLine::from_curve(const std::function<Vec2(double)>& curve, double u_begin,
+                                        double u_end, int samples, double curvature_window_m) {
   if (samples < 2) throw std::invalid_argument("ReferenceLine::from_curve: needs at least 2 samples");
   if (!(u_end > u_begin)) throw std::invalid_argument("ReferenceLine::from_curve: needs u_end > u_begin");
   std::vector<Vec2> points;
@@ -108,7 +107,9 @@ Pose2 ReferenceLine::pose_at(double s) const {
   return {p.x(), p.y(), heading_at(s)};
 }
 
-double ReferenceLine::curvature_at(double s) const { return step_curvature_[step_index(std::clamp(s, 0.0, length()))]; }
+double ReferenceLine::curvature_at(double s) const {
+  return step_curvature_[step_index(std::clamp(s, 0.0, length()))];
+}
 
 double ReferenceLine::max_abs_curvature(double s0, double s1) const {
   double m = 0.0;

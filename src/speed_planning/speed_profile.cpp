@@ -14,7 +14,8 @@ std::string to_string(SpeedStatus status) { return status == SpeedStatus::Ok ? "
 
 const SpeedPiece& SpeedProfile::piece_at(double t) const {
   if (pieces.empty()) throw std::logic_error("SpeedProfile::piece_at: empty profile");
-  const auto it = std::upper_bound(pieces.begin(), pieces.end(), t, [](double x, const SpeedPiece& p) { return x < p.t0; });
+  const auto it = std::upper_bound(pieces.begin(), pieces.end(), t,
+                                   [](double x, const SpeedPiece& p) { return x < p.t0; });
   return it == pieces.begin() ? pieces.front() : *std::prev(it);
 }
 
@@ -28,8 +29,9 @@ void validate(const SpeedLimits& limits, const SpeedCostWeights& weights) {
   require(limits.omega_max > 0.0, "limits.omega_max", "must be > 0");
   require(weights.expected_speed >= 0.0 && weights.expected_speed <= limits.v_max, "cost.expected_speed",
           "must be in [0, v_max]");
-  require(weights.speed >= 0.0 && weights.acceleration >= 0.0 && weights.jerk >= 0.0 && weights.proximity >= 0.0,
-          "cost weights", "must be >= 0");
+  require(
+      weights.speed >= 0.0 && weights.acceleration >= 0.0 && weights.jerk >= 0.0 && weights.proximity >= 0.0,
+      "cost weights", "must be >= 0");
   require(weights.comfort_gap > 0.0, "cost.comfort_gap", "must be > 0");
 }
 
@@ -47,7 +49,8 @@ bool piece_within_limits(const SpeedPiece& p, const SpeedLimits& limits, const R
   if (!(p.duration >= 0.0)) return false;
   if (p.a < limits.a_min - kTolerance || p.a > limits.a_max + kTolerance) return false;
   const double v1 = p.v1();
-  if (p.v0 < -kTolerance || v1 < -kTolerance || p.v0 > limits.v_max + kTolerance || v1 > limits.v_max + kTolerance)
+  if (p.v0 < -kTolerance || v1 < -kTolerance || p.v0 > limits.v_max + kTolerance ||
+      v1 > limits.v_max + kTolerance)
     return false;
   if (path.max_abs_curvature() == 0.0) return true;
   // v is monotone along the piece, so on each constant-curvature stretch it peaks at an end;
@@ -62,7 +65,8 @@ bool piece_within_limits(const SpeedPiece& p, const SpeedLimits& limits, const R
 }
 
 std::optional<SpeedEdge> connect_speed_states(const SpeedState& from, double t_to, double s_to,
-                                              const SpeedLimits& limits, const ReferenceLine& path, double stop_by_s) {
+                                              const SpeedLimits& limits, const ReferenceLine& path,
+                                              double stop_by_s) {
   const double tau = t_to - from.t;
   const double ds = s_to - from.s;
   if (!(tau > 0.0) || ds < 0.0) return std::nullopt;
@@ -95,11 +99,14 @@ bool can_stop_safely(const SpeedState& end, const SpeedLimits& limits, const StO
   return space.is_segment_free(end.s, space.t_end(), std::max(end.s, stop_s), space.t_end());
 }
 
-double piece_cost(const SpeedPiece& p, double previous_a, const SpeedCostWeights& w, const StObstacleSpace& space) {
+double piece_cost(const SpeedPiece& p, double previous_a, const SpeedCostWeights& w,
+                  const StObstacleSpace& space) {
   const double tau = p.duration;
   const bool resting_at_end = p.v0 == 0.0 && p.a == 0.0 && p.s0 >= space.path().length() - 1e-6;
   const double e0 = p.v0 - w.expected_speed;
-  double cost = resting_at_end ? 0.0 : w.speed * (e0 * e0 * tau + e0 * p.a * tau * tau + p.a * p.a * tau * tau * tau / 3.0);
+  double cost = resting_at_end
+                    ? 0.0
+                    : w.speed * (e0 * e0 * tau + e0 * p.a * tau * tau + p.a * p.a * tau * tau * tau / 3.0);
   cost += w.acceleration * p.a * p.a * tau + w.jerk * (p.a - previous_a) * (p.a - previous_a);
   if (w.proximity > 0.0 && tau > 0.0) {
     const int n = std::max(1, static_cast<int>(std::ceil(tau / 0.25)));
@@ -114,7 +121,8 @@ double piece_cost(const SpeedPiece& p, double previous_a, const SpeedCostWeights
   return cost;
 }
 
-std::vector<SpeedSample> sample_pieces(const std::vector<SpeedPiece>& pieces, const ReferenceLine& path, double step) {
+std::vector<SpeedSample> sample_pieces(const std::vector<SpeedPiece>& pieces, const ReferenceLine& path,
+                                       double step) {
   std::vector<SpeedSample> samples;
   if (pieces.empty()) return samples;
   const double t_begin = pieces.front().t0, t_end = pieces.back().t1();
@@ -139,7 +147,8 @@ double first_conflict_time(const std::vector<SpeedPiece>& pieces, const StObstac
     // Walk the piece in sub-windows no longer than a slice so the first failing one dates the conflict.
     for (double ta = p.t0; ta < p.t1();) {
       const double tb = std::min(p.t1(), ta + 0.5 * dt);
-      if (!space.is_constant_acceleration_free(ta, p.s_at(ta), std::max(0.0, p.v_at(ta)), p.a, tb - ta)) return ta;
+      if (!space.is_constant_acceleration_free(ta, p.s_at(ta), std::max(0.0, p.v_at(ta)), p.a, tb - ta))
+        return ta;
       ta = tb;
     }
   }
@@ -156,7 +165,8 @@ SpeedProfile braking_profile(const SpeedState& start, double t_end, const SpeedL
     if (brake > 0.0) pieces.push_back({start.t, start.s, start.v, a, brake});
     const double t_rest = start.t + std::max(0.0, brake);
     if (t_end > t_rest || pieces.empty())
-      pieces.push_back({t_rest, pieces.empty() ? start.s : pieces.back().s1(), 0.0, 0.0, std::max(0.0, t_end - t_rest)});
+      pieces.push_back(
+          {t_rest, pieces.empty() ? start.s : pieces.back().s1(), 0.0, 0.0, std::max(0.0, t_end - t_rest)});
     const double conflict = first_conflict_time(pieces, space);
     const auto later = [](double x, double y) { return std::isnan(y) ? false : (std::isnan(x) || x > y); };
     if (best.pieces.empty() || later(conflict, best.first_conflict_time)) {

@@ -10,7 +10,8 @@ namespace amrrt {
 
 SpeedScenario speed_scenario_from_scene(const Scene& scene, double initial_speed) {
   if ((scene.goal.position() - scene.start.position()).norm() <= 0.0)
-    throw std::invalid_argument("speed_scenario_from_scene: scene '" + scene.name + "': start and goal coincide");
+    throw std::invalid_argument("speed_scenario_from_scene: scene '" + scene.name +
+                                "': start and goal coincide");
   return {scene.name,
           ReferenceLine({scene.start.position(), scene.goal.position()}),
           scene.robot,
@@ -66,8 +67,9 @@ SpeedScenario random_speed_scenario(std::uint64_t seed) {
       points.emplace_back(radius * std::sin(angle), radius * (1.0 - std::cos(angle)));
     }
   }
-  SpeedScenario scenario{"random_" + std::to_string(seed), ReferenceLine(points, 0.5),
-                         random_footprint(rng, 2.0, 1.0), {}, {}, {0.0, 0.0, uniform(0.0, 4.0), 0.0}};
+  SpeedScenario scenario{
+      "random_" + std::to_string(seed),  ReferenceLine(points, 0.5), random_footprint(rng, 2.0, 1.0), {}, {},
+      {0.0, 0.0, uniform(0.0, 4.0), 0.0}};
   const ReferenceLine& path = scenario.path;
 
   const int count = static_cast<int>(std::floor(uniform(0.0, 4.0)));
@@ -85,7 +87,8 @@ SpeedScenario random_speed_scenario(std::uint64_t seed) {
     } else {  // crossing: at rho(s_cross) at t_cross, heading 45-135 degrees off the road
       const double s_cross = uniform(4.0, 20.0), t_cross = uniform(0.0, 5.0), speed = uniform(1.0, 6.0);
       const Pose2 at = path.pose_at(s_cross);
-      const double heading = wrap_angle(at.heading + uniform(0.25 * M_PI, 0.75 * M_PI) * (unit(rng) < 0.5 ? 1.0 : -1.0));
+      const double heading =
+          wrap_angle(at.heading + uniform(0.25 * M_PI, 0.75 * M_PI) * (unit(rng) < 0.5 ? 1.0 : -1.0));
       Trajectory& trajectory = obstacle.trajectory;
       trajectory.kind = Trajectory::Kind::ConstantVelocity;
       trajectory.velocity = speed * heading_vector(heading);
@@ -97,20 +100,22 @@ SpeedScenario random_speed_scenario(std::uint64_t seed) {
   if (unit(rng) < 0.25) {
     const Pose2 at = path.pose_at(uniform(6.0, 25.0));
     const Vec2 centre = at.position() + uniform(-2.0, 2.0) * heading_vector(at.heading + 0.5 * M_PI);
-    scenario.obstacles.push_back({OrientedBox{centre, uniform(0.5, 2.0), uniform(0.5, 2.0), uniform(-M_PI, M_PI)}, "box"});
+    scenario.obstacles.push_back(
+        {OrientedBox{centre, uniform(0.5, 2.0), uniform(0.5, 2.0), uniform(-M_PI, M_PI)}, "box"});
   }
   return scenario;
 }
 
-StObstacleSpace make_st_obstacle_space(const SpeedScenario& scenario, const SpeedLimits& limits, double horizon,
-                                       double danger_distance) {
+StObstacleSpace make_st_obstacle_space(const SpeedScenario& scenario, const SpeedLimits& limits,
+                                       double horizon, double danger_distance) {
   StSpaceConfig config;
   config.t_begin = scenario.start.t;
   config.horizon = horizon;
   config.s_begin = scenario.start.s;
   config.s_end = scenario.start.s + limits.v_max * (horizon + config.time_step) + config.s_step;
   config.danger_distance = danger_distance;
-  return StObstacleSpace(scenario.path, scenario.robot, scenario.obstacles, scenario.dynamic_obstacles, config);
+  return StObstacleSpace(scenario.path, scenario.robot, scenario.obstacles, scenario.dynamic_obstacles,
+                         config);
 }
 
 }  // namespace amrrt

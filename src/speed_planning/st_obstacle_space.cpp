@@ -38,7 +38,8 @@ fcl::Transform3d planar_transform(const Pose2& pose, const Vec2& body_offset) {
 Body footprint_body(const Footprint& f, const std::string& what) {
   Body b;
   if (f.is_disk()) {
-    if (!(f.radius > 0.0)) throw std::invalid_argument("StObstacleSpace: " + what + " disk radius must be > 0");
+    if (!(f.radius > 0.0))
+      throw std::invalid_argument("StObstacleSpace: " + what + " disk radius must be > 0");
     b.geometry = std::make_shared<fcl::Cylinderd>(f.radius, 1.0);
     b.inner_radius = f.radius;
   } else {
@@ -67,7 +68,8 @@ std::vector<std::array<size_t, 3>> triangulate(const std::vector<Vec2>& v) {
       bool empty = true;
       for (size_t m : idx) {
         if (m == a || m == b || m == c) continue;
-        if (orient(v[a], v[b], v[m]) >= 0.0 && orient(v[b], v[c], v[m]) >= 0.0 && orient(v[c], v[a], v[m]) >= 0.0) {
+        if (orient(v[a], v[b], v[m]) >= 0.0 && orient(v[b], v[c], v[m]) >= 0.0 &&
+            orient(v[c], v[a], v[m]) >= 0.0) {
           empty = false;
           break;
         }
@@ -89,7 +91,8 @@ std::vector<std::array<size_t, 3>> triangulate(const std::vector<Vec2>& v) {
       if (!clipped) throw std::invalid_argument("StObstacleSpace: polygon obstacle is not simple");
     }
   }
-  if (idx.size() == 3 && orient(v[idx[0]], v[idx[1]], v[idx[2]]) > 0.0) triangles.push_back({idx[0], idx[1], idx[2]});
+  if (idx.size() == 3 && orient(v[idx[0]], v[idx[1]], v[idx[2]]) > 0.0)
+    triangles.push_back({idx[0], idx[1], idx[2]});
   return triangles;
 }
 
@@ -98,7 +101,8 @@ Body static_body(const StaticObstacle& obstacle, size_t index, Pose2& pose) {
   const std::string what = "obstacles[" + std::to_string(index) + "]";
   Body b;
   if (const auto* circle = std::get_if<Circle>(&obstacle.shape)) {
-    if (!(circle->radius > 0.0)) throw std::invalid_argument("StObstacleSpace: " + what + " radius must be > 0");
+    if (!(circle->radius > 0.0))
+      throw std::invalid_argument("StObstacleSpace: " + what + " radius must be > 0");
     b.geometry = std::make_shared<fcl::Cylinderd>(circle->radius, 1.0);
     b.outer_radius = b.inner_radius = circle->radius;
     pose = {circle->center.x(), circle->center.y(), 0.0};
@@ -111,7 +115,8 @@ Body static_body(const StaticObstacle& obstacle, size_t index, Pose2& pose) {
     pose = {box->center.x(), box->center.y(), box->heading};
   } else {
     const auto& vertices = std::get<Polygon>(obstacle.shape).vertices;
-    if (!is_simple_polygon(vertices)) throw std::invalid_argument("StObstacleSpace: " + what + " polygon is not simple");
+    if (!is_simple_polygon(vertices))
+      throw std::invalid_argument("StObstacleSpace: " + what + " polygon is not simple");
     Vec2 centre = Vec2::Zero();
     for (const Vec2& p : vertices) centre += p;
     centre /= static_cast<double>(vertices.size());
@@ -147,7 +152,8 @@ double max_displacement(const Trajectory& trajectory, double r, double t_ref, do
   for (double t : times) {
     if (t < t_lo || t > t_hi) continue;
     const Pose2 p = trajectory.pose_at(t);
-    worst = std::max(worst, (p.position() - ref.position()).norm() + r * std::abs(wrap_angle(p.heading - ref.heading)));
+    worst = std::max(
+        worst, (p.position() - ref.position()).norm() + r * std::abs(wrap_angle(p.heading - ref.heading)));
   }
   return worst;
 }
@@ -188,7 +194,9 @@ struct StObstacleSpace::Impl {
   explicit Impl(const ReferenceLine& p) : path(p) {}
 
   double sample_s(int j) const { return config.s_begin + j * config.s_step; }
-  int slice_of(double t) const { return static_cast<int>(std::floor((t - config.t_begin) / config.time_step + 0.5)); }
+  int slice_of(double t) const {
+    return static_cast<int>(std::floor((t - config.t_begin) / config.time_step + 0.5));
+  }
   double slice_t(int k) const { return config.t_begin + k * config.time_step; }
 
   // Marks the occupied samples of one body placed at `pose` (inflated by `extra`) and appends
@@ -212,8 +220,8 @@ struct StObstacleSpace::Impl {
         continue;
       }
       if (body.inner_radius >= 0.0) {
-        const double upper =
-            std::max(0.0, (rp.to_world(robot.inner_offset) - inner).norm() - robot.inner_radius - body.inner_radius);
+        const double upper = std::max(
+            0.0, (rp.to_world(robot.inner_offset) - inner).norm() - robot.inner_radius - body.inner_radius);
         if (upper < th_min) {
           const int run = 1 + static_cast<int>(std::floor((th_min - upper) / step_length - 1e-9));
           for (int m = 0; m < run && j + m < samples; ++m) occupied[static_cast<size_t>(j + m)] = 1;
@@ -260,7 +268,8 @@ struct StObstacleSpace::Impl {
 
 StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& robot,
                                  const std::vector<StaticObstacle>& obstacles,
-                                 const std::vector<DynamicObstacle>& dynamic_obstacles, const StSpaceConfig& config)
+                                 const std::vector<DynamicObstacle>& dynamic_obstacles,
+                                 const StSpaceConfig& config)
     : impl_(std::make_unique<Impl>(path)) {
   Impl& m = *impl_;
   auto require = [](bool ok, const std::string& what) {
@@ -270,7 +279,8 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
   require(config.horizon > 0.0 && std::isfinite(config.horizon), "horizon must be > 0");
   require(config.time_step > 0.0 && config.time_step <= config.horizon, "time_step must be in (0, horizon]");
   require(config.s_step > 0.0 && std::isfinite(config.s_step), "s_step must be > 0");
-  require(config.danger_distance >= 0.0 && std::isfinite(config.danger_distance), "danger_distance must be >= 0");
+  require(config.danger_distance >= 0.0 && std::isfinite(config.danger_distance),
+          "danger_distance must be >= 0");
   require(config.s_begin >= 0.0 && config.s_begin < path.length(), "s_begin must be in [0, path length)");
   require(config.s_end > config.s_begin, "s_end must be > s_begin");
   m.config = config;
@@ -280,7 +290,8 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
   m.robot = footprint_body(robot, "robot");
   m.lipschitz = 1.0 + m.robot.outer_radius * path.max_abs_curvature();
   for (size_t i = 0; i < dynamic_obstacles.size(); ++i)
-    m.dynamic_bodies.push_back(footprint_body(dynamic_obstacles[i].footprint, "dynamic_obstacles[" + std::to_string(i) + "]"));
+    m.dynamic_bodies.push_back(
+        footprint_body(dynamic_obstacles[i].footprint, "dynamic_obstacles[" + std::to_string(i) + "]"));
   m.dynamic = dynamic_obstacles;
   for (size_t i = 0; i < obstacles.size(); ++i) {
     Pose2 pose;
@@ -294,12 +305,14 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
     const Pose2 pose = path.pose_at(s);
     m.robot_poses.push_back(pose);
     m.robot_transforms.push_back(planar_transform(pose, m.robot.shape_offset));
-    m.robot_inflation.push_back(0.5 * ds * (1.0 + m.robot.outer_radius * path.max_abs_curvature(s - 0.5 * ds, s + 0.5 * ds)));
+    m.robot_inflation.push_back(
+        0.5 * ds * (1.0 + m.robot.outer_radius * path.max_abs_curvature(s - 0.5 * ds, s + 0.5 * ds)));
   }
 
   std::vector<Interval> static_intervals;
   for (size_t i = 0; i < m.static_bodies.size(); ++i)
-    m.sweep(m.static_bodies[i], m.static_poses[i], 0.0, static_cast<int>(dynamic_obstacles.size() + i), static_intervals);
+    m.sweep(m.static_bodies[i], m.static_poses[i], 0.0, static_cast<int>(dynamic_obstacles.size() + i),
+            static_intervals);
 
   m.per_obstacle.resize(static_cast<size_t>(m.slices));
   m.merged.resize(static_cast<size_t>(m.slices));
@@ -308,8 +321,8 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
     const double t = m.slice_t(k);
     for (size_t i = 0; i < m.dynamic.size(); ++i) {
       const Trajectory& trajectory = m.dynamic[i].trajectory;
-      const double extra = max_displacement(trajectory, m.dynamic_bodies[i].outer_radius, t, t - 0.5 * config.time_step,
-                                            t + 0.5 * config.time_step);
+      const double extra = max_displacement(trajectory, m.dynamic_bodies[i].outer_radius, t,
+                                            t - 0.5 * config.time_step, t + 0.5 * config.time_step);
       m.sweep(m.dynamic_bodies[i], trajectory.pose_at(t), extra, static_cast<int>(i), list);
     }
     list.insert(list.end(), static_intervals.begin(), static_intervals.end());
@@ -338,11 +351,14 @@ double StObstacleSpace::slice_time(int k) const { return impl_->slice_t(k); }
 std::size_t StObstacleSpace::precompute_queries() const { return impl_->queries; }
 
 const std::vector<StObstacleSpace::Interval>& StObstacleSpace::obstacle_intervals(int k) const {
-  if (k < 0 || k >= impl_->slices) throw std::out_of_range("StObstacleSpace::obstacle_intervals: slice " + std::to_string(k));
+  if (k < 0 || k >= impl_->slices)
+    throw std::out_of_range("StObstacleSpace::obstacle_intervals: slice " + std::to_string(k));
   return impl_->per_obstacle[static_cast<size_t>(k)];
 }
 
-bool StObstacleSpace::is_free(double s, double t) const { return impl_->range_free(impl_->slice_of(t), s, s); }
+bool StObstacleSpace::is_free(double s, double t) const {
+  return impl_->range_free(impl_->slice_of(t), s, s);
+}
 
 bool StObstacleSpace::is_segment_free(double s0, double t0, double s1, double t1) const {
   if (t1 < t0) {
@@ -361,7 +377,8 @@ bool StObstacleSpace::is_segment_free(double s0, double t0, double s1, double t1
   return true;
 }
 
-bool StObstacleSpace::is_constant_acceleration_free(double t0, double s0, double v0, double a, double duration) const {
+bool StObstacleSpace::is_constant_acceleration_free(double t0, double s0, double v0, double a,
+                                                    double duration) const {
   const Impl& m = *impl_;
   const double half = 0.5 * m.config.time_step;
   const double t1 = t0 + duration;
@@ -385,7 +402,8 @@ double StObstacleSpace::distance(double s, double t) const {
                                        planar_transform(obstacle, m.dynamic_bodies[i].shape_offset)));
   }
   for (size_t i = 0; i < m.static_bodies.size(); ++i)
-    best = std::min(best, fcl_distance(m.robot, robot_tf, m.static_bodies[i], planar_transform(m.static_poses[i], Vec2::Zero())));
+    best = std::min(best, fcl_distance(m.robot, robot_tf, m.static_bodies[i],
+                                       planar_transform(m.static_poses[i], Vec2::Zero())));
   return best;
 }
 
@@ -394,7 +412,8 @@ double StObstacleSpace::s_gap(double s, double t) const {
   const int k = m.slice_of(t);
   if (k < 0 || k >= m.slices) return kInfinity;
   const auto& list = m.merged[static_cast<size_t>(k)];
-  const auto it = std::lower_bound(list.begin(), list.end(), s, [](const Interval& in, double x) { return in.s_hi < x; });
+  const auto it =
+      std::lower_bound(list.begin(), list.end(), s, [](const Interval& in, double x) { return in.s_hi < x; });
   double gap = kInfinity;
   if (it != list.end()) gap = std::max(0.0, it->s_lo - s);
   if (it != list.begin()) gap = std::min(gap, s - std::prev(it)->s_hi);

@@ -17,8 +17,12 @@ using Node = StRrtTree::Node;
 class Search {
  public:
   Search(const StObstacleSpace& space, const SpeedState& start, const StRrtConfig& config)
-      : space_(space), path_(space.path()), config_(config), rng_(config.seed),
-        t_end_(space.t_end()), stop_by_(space.path().length()) {
+      : space_(space),
+        path_(space.path()),
+        config_(config),
+        rng_(config.seed),
+        t_end_(space.t_end()),
+        stop_by_(space.path().length()) {
     tree_.nodes.push_back({start, -1, 0.0, {}, 0});
   }
 
@@ -30,11 +34,13 @@ class Search {
       std::uniform_real_distribution<double> unit(0.0, 1.0);
       std::normal_distribution<double> around(0.0, config_.refine_spread);
       for (int i = 0; i < config_.iterations; ++i) {
-        const double t = unit(rng_) < config_.goal_bias ? t_end_ : root.t + (t_end_ - root.t) * (1.0 - unit(rng_));
+        const double t =
+            unit(rng_) < config_.goal_bias ? t_end_ : root.t + (t_end_ - root.t) * (1.0 - unit(rng_));
         const auto [s_lo, s_hi] = reachable_s(t);
         if (s_hi < s_lo) continue;
         const bool refine = best_goal_ >= 0 && unit(rng_) < config_.refine_bias;
-        const double s = refine ? std::clamp(best_s_at(t) + around(rng_), s_lo, s_hi) : s_lo + (s_hi - s_lo) * unit(rng_);
+        const double s =
+            refine ? std::clamp(best_s_at(t) + around(rng_), s_lo, s_hi) : s_lo + (s_hi - s_lo) * unit(rng_);
         if (!space_.is_free(s, t)) continue;
         const int added = extend(t, s);
         if (added < 0) continue;
@@ -47,7 +53,8 @@ class Search {
     for (size_t i = 0; i < tree_.nodes.size(); ++i) {
       if (!is_valid_goal(static_cast<int>(i))) continue;
       ++result.goal_nodes;
-      if (best < 0 || tree_.nodes[i].cost < tree_.nodes[static_cast<size_t>(best)].cost) best = static_cast<int>(i);
+      if (best < 0 || tree_.nodes[i].cost < tree_.nodes[static_cast<size_t>(best)].cost)
+        best = static_cast<int>(i);
     }
     if (best < 0) {
       result.profile = braking_profile(root, t_end_, config_.limits, space_);
@@ -88,7 +95,9 @@ class Search {
   // Records node n as the best goal when it is a valid, cheaper one.
   void consider_goal(int n) {
     if (!is_goal(tree_.nodes[static_cast<size_t>(n)])) return;
-    if (best_goal_ >= 0 && tree_.nodes[static_cast<size_t>(n)].cost >= tree_.nodes[static_cast<size_t>(best_goal_)].cost) return;
+    if (best_goal_ >= 0 &&
+        tree_.nodes[static_cast<size_t>(n)].cost >= tree_.nodes[static_cast<size_t>(best_goal_)].cost)
+      return;
     if (!is_valid_goal(n)) return;
     best_goal_ = n;
     best_pieces_ = pieces_to(n);
@@ -103,9 +112,10 @@ class Search {
     const double stop_time = r.v / -l.a_min;
     const double s_lo = r.s + (u < stop_time ? r.v * u + 0.5 * l.a_min * u * u : r.v * stop_time / 2.0);
     const double accel_time = (l.v_max - r.v) / l.a_max;
-    const double s_hi_free = r.s + (u < accel_time ? r.v * u + 0.5 * l.a_max * u * u
-                                                   : r.v * accel_time + 0.5 * l.a_max * accel_time * accel_time +
-                                                         l.v_max * (u - accel_time));
+    const double s_hi_free =
+        r.s + (u < accel_time
+                   ? r.v * u + 0.5 * l.a_max * u * u
+                   : r.v * accel_time + 0.5 * l.a_max * accel_time * accel_time + l.v_max * (u - accel_time));
     return {s_lo, std::min({s_hi_free, space_.s_end(), stop_by_})};
   }
 
@@ -130,9 +140,11 @@ class Search {
     std::vector<std::pair<double, int>>& candidates = candidates_;
     candidates.clear();
     for (size_t i = 0; i < tree_.nodes.size(); ++i)
-      if (eligible(tree_.nodes[i])) candidates.emplace_back(metric(tree_.nodes[i].state, t, s), static_cast<int>(i));
+      if (eligible(tree_.nodes[i]))
+        candidates.emplace_back(metric(tree_.nodes[i].state, t, s), static_cast<int>(i));
     count = std::min(count, candidates.size());
-    std::partial_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(count), candidates.end());
+    std::partial_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(count),
+                      candidates.end());
     std::vector<int> out;
     for (size_t i = 0; i < count; ++i) out.push_back(candidates[i].second);
     return out;
@@ -232,7 +244,8 @@ class Search {
     const double kappa_ahead = path_.max_abs_curvature(start.s, start.s + l.v_max * (t_end_ - start.t));
     const double yaw_cap = kappa_ahead > 0.0 ? l.omega_max / kappa_ahead : l.v_max;
     std::vector<double> targets;
-    for (double target : {std::min(config_.cost.expected_speed, yaw_cap), start.v, 0.0, std::min(l.v_max, yaw_cap)})
+    for (double target :
+         {std::min(config_.cost.expected_speed, yaw_cap), start.v, 0.0, std::min(l.v_max, yaw_cap)})
       if (std::find(targets.begin(), targets.end(), target) == targets.end()) targets.push_back(target);
     for (double target : targets) {
       const SpeedState& from = start;
@@ -250,8 +263,8 @@ class Search {
       for (const SpeedPiece& piece : pieces) {
         SpeedEdge edge{{piece}};
         const double v1 = std::max(0.0, piece.v1());
-        if (!piece_within_limits(piece, l, path_) || piece.s1() + v1 * v1 / (2.0 * -l.a_min) > stop_by_ + 1e-9 ||
-            !edge_is_free(edge, space_))
+        if (!piece_within_limits(piece, l, path_) ||
+            piece.s1() + v1 * v1 / (2.0 * -l.a_min) > stop_by_ + 1e-9 || !edge_is_free(edge, space_))
           break;
         const Node& p = tree_.nodes[static_cast<size_t>(parent)];
         parent = add_node(parent, edge, p.cost + edge_cost(edge, p.state.a));
@@ -273,7 +286,8 @@ class Search {
 
 }  // namespace
 
-StRrtResult plan_speed_st_rrt(const StObstacleSpace& space, const SpeedState& start, const StRrtConfig& config) {
+StRrtResult plan_speed_st_rrt(const StObstacleSpace& space, const SpeedState& start,
+                              const StRrtConfig& config) {
   validate(config.limits, config.cost);
   auto require = [](bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("StRrtConfig: " + what);

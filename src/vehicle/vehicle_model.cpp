@@ -48,19 +48,22 @@ State rk4(const State& s, double dt, const Derivative& f) {
 
 }  // namespace
 
-Pose2 kinematic_derivative(const KinematicBicycleParams& p, const KinematicState& s, double v, double steering) {
+Pose2 kinematic_derivative(const KinematicBicycleParams& p, const KinematicState& s, double v,
+                           double steering) {
   return {v * std::cos(s.heading), v * std::sin(s.heading), v * std::tan(steering) / p.wheelbase};
 }
 
-KinematicState kinematic_step(const KinematicBicycleParams& p, const KinematicState& s, double v, double steering,
-                              double dt) {
+KinematicState kinematic_step(const KinematicBicycleParams& p, const KinematicState& s, double v,
+                              double steering, double dt) {
   const double delta = std::clamp(steering, -p.max_steering, p.max_steering);
-  KinematicState out = rk4(s, dt, [&](const KinematicState& x) { return kinematic_derivative(p, x, v, delta); });
+  KinematicState out =
+      rk4(s, dt, [&](const KinematicState& x) { return kinematic_derivative(p, x, v, delta); });
   out.heading = wrap_angle(out.heading);
   return out;
 }
 
-DynamicState dynamic_derivative(const DynamicBicycleParams& p, const DynamicState& s, double vx, double steering) {
+DynamicState dynamic_derivative(const DynamicBicycleParams& p, const DynamicState& s, double vx,
+                                double steering) {
   const double slip_front = steering - (s.vy + p.cg_to_front * s.yaw_rate) / vx;
   const double slip_rear = -(s.vy - p.cg_to_rear * s.yaw_rate) / vx;
   const double fy_front = p.front_cornering_stiffness * slip_front;
@@ -77,7 +80,8 @@ DynamicState dynamic_derivative(const DynamicBicycleParams& p, const DynamicStat
 
 DynamicState dynamic_step(const DynamicBicycleParams& p, const DynamicState& s, double vx, double steering,
                           double dt) {
-  if (!(vx > 0.0)) throw std::invalid_argument("dynamic_step: longitudinal speed must be > 0, got " + std::to_string(vx));
+  if (!(vx > 0.0))
+    throw std::invalid_argument("dynamic_step: longitudinal speed must be > 0, got " + std::to_string(vx));
   const double delta = std::clamp(steering, -p.max_steering, p.max_steering);
   DynamicState out = rk4(s, dt, [&](const DynamicState& x) { return dynamic_derivative(p, x, vx, delta); });
   out.yaw = wrap_angle(out.yaw);

@@ -33,11 +33,21 @@ std::string escape_xml(const std::string& text) {
   out.reserve(text.size());
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
       default:
         // XML 1.0 forbids most control characters even when escaped.
         out += (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n') ? ' ' : c;
@@ -49,12 +59,15 @@ std::string escape_xml(const std::string& text) {
 std::string attr(const char* name, const std::string& value) {
   return std::string(" ") + name + "=\"" + escape_xml(value) + "\"";
 }
-std::string attr(const char* name, double value) { return std::string(" ") + name + "=\"" + num(value) + "\""; }
+std::string attr(const char* name, double value) {
+  return std::string(" ") + name + "=\"" + num(value) + "\"";
+}
 
 std::string style_attrs(const SvgStyle& style) {
   if (!(style.stroke_width_px >= 0.0) || !std::isfinite(style.stroke_width_px))
     throw std::invalid_argument("svg: stroke width must be finite and >= 0");
-  if (!(style.opacity >= 0.0 && style.opacity <= 1.0)) throw std::invalid_argument("svg: opacity must be in [0, 1]");
+  if (!(style.opacity >= 0.0 && style.opacity <= 1.0))
+    throw std::invalid_argument("svg: opacity must be in [0, 1]");
   std::string s = attr("fill", style.fill) + attr("stroke", style.stroke);
   if (style.stroke != "none") s += attr("stroke-width", style.stroke_width_px);
   if (!style.dash.empty()) s += attr("stroke-dasharray", style.dash);
@@ -77,8 +90,8 @@ std::string close_element(const char* tag, const std::string& tooltip) {
   return "><title>" + escape_xml(tooltip) + "</title></" + tag + ">\n";
 }
 
-std::string text_element(const Vec2& pixel, const std::string& text, double font_px, const std::string& colour,
-                         const char* anchor = "start") {
+std::string text_element(const Vec2& pixel, const std::string& text, double font_px,
+                         const std::string& colour, const char* anchor = "start") {
   std::string s = "<text" + attr("x", pixel.x()) + attr("y", pixel.y()) + attr("font-size", font_px) +
                   attr("fill", colour);
   if (std::strcmp(anchor, "start") != 0) s += attr("text-anchor", anchor);
@@ -103,8 +116,8 @@ std::string legend_rows(const std::vector<std::pair<std::string, SvgStyle>>& ent
   std::string s;
   for (const auto& [label, style] : entries) {
     if (style.fill != "none") {
-      s += "<rect" + attr("x", x) + attr("y", y - 5.0) + attr("width", kLegendSamplePx) + attr("height", 10.0) +
-           style_attrs(style) + "/>\n";
+      s += "<rect" + attr("x", x) + attr("y", y - 5.0) + attr("width", kLegendSamplePx) +
+           attr("height", 10.0) + style_attrs(style) + "/>\n";
     } else {
       s += "<line" + attr("x1", x) + attr("y1", y) + attr("x2", x + kLegendSamplePx) + attr("y2", y) +
            style_attrs(style) + "/>\n";
@@ -152,7 +165,8 @@ std::vector<double> trajectory_breakpoints(const Trajectory& trajectory, double 
 
 SvgCanvas::SvgCanvas(const Bounds2& view, double pixels_per_metre, double margin_px)
     : view_(view), pixels_per_metre_(pixels_per_metre), margin_px_(margin_px) {
-  if (!(view.width() > 0.0 && view.height() > 0.0)) throw std::invalid_argument("SvgCanvas: empty view rectangle");
+  if (!(view.width() > 0.0 && view.height() > 0.0))
+    throw std::invalid_argument("SvgCanvas: empty view rectangle");
   if (!(pixels_per_metre > 0.0) || !std::isfinite(pixels_per_metre))
     throw std::invalid_argument("SvgCanvas: pixels_per_metre must be finite and > 0");
   if (!(margin_px >= 0.0) || !std::isfinite(margin_px))
@@ -187,14 +201,17 @@ std::string SvgCanvas::shape_element(const Shape& shape, const SvgStyle& style, 
   if (const auto* circle = std::get_if<Circle>(&shape)) {
     const Vec2 c = to_pixels(circle->center);
     return "<circle" + class_attr + attr("cx", c.x()) + attr("cy", c.y()) +
-           attr("r", circle->radius * pixels_per_metre_) + style_attrs(style) + close_element("circle", tooltip);
+           attr("r", circle->radius * pixels_per_metre_) + style_attrs(style) +
+           close_element("circle", tooltip);
   }
   std::vector<Vec2> pixels;
   for (const Vec2& v : shape_vertices(shape)) pixels.push_back(to_pixels(v));
-  return "<polygon" + class_attr + points_attr(pixels) + style_attrs(style) + close_element("polygon", tooltip);
+  return "<polygon" + class_attr + points_attr(pixels) + style_attrs(style) +
+         close_element("polygon", tooltip);
 }
 
-void SvgCanvas::draw_shape(const Shape& shape, const SvgStyle& style, SvgLayer layer, const std::string& tooltip) {
+void SvgCanvas::draw_shape(const Shape& shape, const SvgStyle& style, SvgLayer layer,
+                           const std::string& tooltip) {
   append(layer, shape_element(shape, style, "", tooltip));
 }
 
@@ -220,13 +237,13 @@ void SvgCanvas::draw_scene(const Scene& scene, double time_s, double horizon_s) 
       track.push_back(to_pixels(dynamic.trajectory.pose_at(t).position()));
     append(SvgLayer::Scene, "<polyline class=\"trajectory\"" + points_attr(track) +
                                 style_attrs(SvgStyle::line("#b45309", 1.5, "6 4")) + "/>\n");
-    append(SvgLayer::Scene, shape_element(dynamic.footprint.at(dynamic.trajectory.pose_at(time_s)), dynamic_style,
-                                          "dynamic-obstacle", dynamic.name));
+    append(SvgLayer::Scene, shape_element(dynamic.footprint.at(dynamic.trajectory.pose_at(time_s)),
+                                          dynamic_style, "dynamic-obstacle", dynamic.name));
   }
 
   // Arrows long enough to read beside the footprint, but not dominating a small robot.
-  const double arrow_m =
-      std::max(2.5 * scene.robot.bounding_radius(), 0.03 * std::min(scene.bounds.width(), scene.bounds.height()));
+  const double arrow_m = std::max(2.5 * scene.robot.bounding_radius(),
+                                  0.03 * std::min(scene.bounds.width(), scene.bounds.height()));
   auto draw_pose = [&](const Pose2& pose, const SvgStyle& style, const std::string& name) {
     append(SvgLayer::Scene, shape_element(scene.robot.at(pose), style, "robot", name));
     const Vec2 base = pose.position();
@@ -234,8 +251,8 @@ void SvgCanvas::draw_scene(const Scene& scene, double time_s, double horizon_s) 
     const Vec2 left = tip - 0.35 * arrow_m * heading_vector(pose.heading + 0.45);
     const Vec2 right = tip - 0.35 * arrow_m * heading_vector(pose.heading - 0.45);
     const Vec2 b = to_pixels(base), t = to_pixels(tip);
-    append(SvgLayer::Scene, "<line" + attr("x1", b.x()) + attr("y1", b.y()) + attr("x2", t.x()) + attr("y2", t.y()) +
-                                style_attrs(SvgStyle::line(style.stroke, 2.0)) + "/>\n");
+    append(SvgLayer::Scene, "<line" + attr("x1", b.x()) + attr("y1", b.y()) + attr("x2", t.x()) +
+                                attr("y2", t.y()) + style_attrs(SvgStyle::line(style.stroke, 2.0)) + "/>\n");
     append(SvgLayer::Scene, "<polygon" + points_attr({t, to_pixels(left), to_pixels(right)}) +
                                 style_attrs(SvgStyle::filled(style.stroke)) + "/>\n");
   };
@@ -274,8 +291,8 @@ void SvgCanvas::draw_points(const std::vector<Vec2>& points, double radius_px, c
   if (!(radius_px > 0.0)) throw std::invalid_argument("SvgCanvas::draw_points: radius must be > 0");
   for (const Vec2& p : points) {
     const Vec2 c = to_pixels(p);
-    append(layer, "<circle" + attr("cx", c.x()) + attr("cy", c.y()) + attr("r", radius_px) + style_attrs(style) +
-                      "/>\n");
+    append(layer, "<circle" + attr("cx", c.x()) + attr("cy", c.y()) + attr("r", radius_px) +
+                      style_attrs(style) + "/>\n");
   }
 }
 
@@ -304,7 +321,8 @@ std::string SvgCanvas::str() const {
     s += layers_[i];
     if (static_cast<SvgLayer>(i) == SvgLayer::Labels && !legend_.empty())
       s += "<g id=\"legend\">\n" +
-           legend_rows(legend_, 2.0 * margin_px_ + view_.width() * pixels_per_metre_, margin_px_ + 10.0) + "</g>\n";
+           legend_rows(legend_, 2.0 * margin_px_ + view_.width() * pixels_per_metre_, margin_px_ + 10.0) +
+           "</g>\n";
     s += "</g>\n";
   }
   return s + "</svg>\n";
@@ -346,8 +364,13 @@ std::string tick_label(double value) {
 
 SvgPlot::SvgPlot(std::pair<double, double> x_range, std::pair<double, double> y_range, std::string x_label,
                  std::string y_label, std::string title, double width_px, double height_px)
-    : x_range_(x_range), y_range_(y_range), x_label_(std::move(x_label)), y_label_(std::move(y_label)),
-      title_(std::move(title)), width_px_(width_px), height_px_(height_px) {
+    : x_range_(x_range),
+      y_range_(y_range),
+      x_label_(std::move(x_label)),
+      y_label_(std::move(y_label)),
+      title_(std::move(title)),
+      width_px_(width_px),
+      height_px_(height_px) {
   auto valid_range = [](const std::pair<double, double>& r) {
     return std::isfinite(r.first) && std::isfinite(r.second) && r.second > r.first;
   };
@@ -388,26 +411,31 @@ std::string SvgPlot::str() const {
   std::string grid, ticks, labels;
   for (double x : nice_ticks(x_range_.first, x_range_.second)) {
     const double px = to_pixels({x, y_range_.first}).x();
-    grid += "<line" + attr("x1", px) + attr("y1", top_left.y()) + attr("x2", px) + attr("y2", bottom_right.y()) + "/>\n";
+    grid += "<line" + attr("x1", px) + attr("y1", top_left.y()) + attr("x2", px) +
+            attr("y2", bottom_right.y()) + "/>\n";
     ticks += "<line" + attr("x1", px) + attr("y1", bottom_right.y()) + attr("x2", px) +
              attr("y2", bottom_right.y() + 5.0) + "/>\n";
-    labels += text_element({px, bottom_right.y() + 8.0 + kTickFontPx}, tick_label(x), kTickFontPx, "black", "middle");
+    labels += text_element({px, bottom_right.y() + 8.0 + kTickFontPx}, tick_label(x), kTickFontPx, "black",
+                           "middle");
   }
   for (double y : nice_ticks(y_range_.first, y_range_.second)) {
     const double py = to_pixels({x_range_.first, y}).y();
-    grid += "<line" + attr("x1", top_left.x()) + attr("y1", py) + attr("x2", bottom_right.x()) + attr("y2", py) + "/>\n";
+    grid += "<line" + attr("x1", top_left.x()) + attr("y1", py) + attr("x2", bottom_right.x()) +
+            attr("y2", py) + "/>\n";
     ticks += "<line" + attr("x1", top_left.x() - 5.0) + attr("y1", py) + attr("x2", top_left.x()) +
              attr("y2", py) + "/>\n";
-    labels += text_element({top_left.x() - 8.0, py + 0.35 * kTickFontPx}, tick_label(y), kTickFontPx, "black", "end");
+    labels += text_element({top_left.x() - 8.0, py + 0.35 * kTickFontPx}, tick_label(y), kTickFontPx, "black",
+                           "end");
   }
   ticks += "<rect" + attr("x", top_left.x()) + attr("y", top_left.y()) + attr("width", plot_w) +
            attr("height", plot_h) + " fill=\"none\"/>\n";
   labels += text_element({top_left.x() + 0.5 * plot_w, height_px_ - 10.0}, x_label_, 14.0, "black", "middle");
   labels += "<text transform=\"translate(" + num(16.0) + "," + num(top_left.y() + 0.5 * plot_h) +
-          ") rotate(-90)\" font-size=\"14\" fill=\"black\" text-anchor=\"middle\">" + escape_xml(y_label_) +
-          "</text>\n";
+            ") rotate(-90)\" font-size=\"14\" fill=\"black\" text-anchor=\"middle\">" + escape_xml(y_label_) +
+            "</text>\n";
   if (!title_.empty())
-    labels += text_element({0.5 * width_px_, kPlotTopPx + 0.5 * kPlotTitlePx}, title_, 16.0, "black", "middle");
+    labels +=
+        text_element({0.5 * width_px_, kPlotTopPx + 0.5 * kPlotTitlePx}, title_, 16.0, "black", "middle");
 
   std::string s = svg_open(width_px_, height_px_);
   s += clip_path_def("plot-area", top_left.x(), top_left.y(), plot_w, plot_h);
@@ -419,8 +447,8 @@ std::string SvgPlot::str() const {
     const double box_w = legend_text_width(legend_) + 16.0;
     const double box_h = static_cast<double>(legend_.size()) * kLegendRowPx + 8.0;
     const double x = bottom_right.x() - box_w - 8.0, y = top_left.y() + 8.0;
-    s += "<g id=\"legend\">\n<rect" + attr("x", x) + attr("y", y) + attr("width", box_w) + attr("height", box_h) +
-         " fill=\"white\" fill-opacity=\"0.85\" stroke=\"#9ca3af\"/>\n" +
+    s += "<g id=\"legend\">\n<rect" + attr("x", x) + attr("y", y) + attr("width", box_w) +
+         attr("height", box_h) + " fill=\"white\" fill-opacity=\"0.85\" stroke=\"#9ca3af\"/>\n" +
          legend_rows(legend_, x + 8.0, y + 4.0 + 0.5 * kLegendRowPx) + "</g>\n";
   }
   return s + "</svg>\n";

@@ -18,7 +18,6 @@
 /// differentiation type; `BSpline2d` is the double instance every stage uses.
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -60,14 +59,16 @@ class UniformCubicBSpline {
   using Point = Eigen::Matrix<Scalar, 2, 1>;
 
   /// @throws std::invalid_argument for fewer than 4 control points or a non-finite coordinate.
-  explicit UniformCubicBSpline(std::vector<Point> control_points) : control_points_(std::move(control_points)) {
+  explicit UniformCubicBSpline(std::vector<Point> control_points)
+      : control_points_(std::move(control_points)) {
     if (control_points_.size() < 4)
       throw std::invalid_argument("UniformCubicBSpline: needs at least 4 control points, got " +
                                   std::to_string(control_points_.size()));
     for (size_t i = 0; i < control_points_.size(); ++i) {
       using std::isfinite;
       if (!isfinite(control_points_[i].x()) || !isfinite(control_points_[i].y()))
-        throw std::invalid_argument("UniformCubicBSpline: control point " + std::to_string(i) + " is not finite");
+        throw std::invalid_argument("UniformCubicBSpline: control point " + std::to_string(i) +
+                                    " is not finite");
     }
   }
 
@@ -89,7 +90,9 @@ class UniformCubicBSpline {
   /// C(u), metres. u is clamped to the domain.
   Point position(const Scalar& u) const { return combine(u, CubicBSplineBasis<Scalar>::values); }
   /// dC/du, metres per unit parameter.
-  Point first_derivative(const Scalar& u) const { return combine(u, CubicBSplineBasis<Scalar>::first_derivatives); }
+  Point first_derivative(const Scalar& u) const {
+    return combine(u, CubicBSplineBasis<Scalar>::first_derivatives);
+  }
   /// d^2C/du^2, metres per unit parameter squared.
   Point second_derivative(const Scalar& u) const {
     return combine(u, CubicBSplineBasis<Scalar>::second_derivatives);
@@ -132,7 +135,8 @@ class UniformCubicBSpline {
   /// (relative error about 1e-9 on smooth stretches; larger, up to about 1e-6, where the curve
   /// is nearly stationary, because |dC/du| is not smooth there).
   Scalar arc_length(const Scalar& u0, const Scalar& u1) const {
-    const Scalar a = std::clamp(u0, Scalar(0), max_parameter()), b = std::clamp(u1, Scalar(0), max_parameter());
+    const Scalar a = std::clamp(u0, Scalar(0), max_parameter()),
+                 b = std::clamp(u1, Scalar(0), max_parameter());
     if (!(b > a)) return Scalar(0);
     using std::ceil;
     const int pieces = std::max(1, static_cast<int>(ceil((b - a) * Scalar(kPiecesPerSegment))));
@@ -153,7 +157,8 @@ class UniformCubicBSpline {
   std::vector<Scalar> arc_length_parameters(const Scalar& spacing) const {
     using std::isfinite;
     if (!(spacing > Scalar(0)) || !isfinite(spacing))
-      throw std::invalid_argument("UniformCubicBSpline::arc_length_parameters: spacing must be positive and finite");
+      throw std::invalid_argument(
+          "UniformCubicBSpline::arc_length_parameters: spacing must be positive and finite");
     // Cumulative arc length at the quarter-segment knots gives a bracket for every target.
     const int pieces = num_segments() * kPiecesPerSegment;
     const Scalar h = max_parameter() / Scalar(pieces);
@@ -167,13 +172,17 @@ class UniformCubicBSpline {
       const Scalar target = Scalar(k) * spacing;
       if (!(target < total - Scalar(1e-9))) break;
       const int piece = static_cast<int>(std::upper_bound(knot_length.begin(), knot_length.end(), target) -
-                                         knot_length.begin()) - 1;
+                                         knot_length.begin()) -
+                        1;
       Scalar lo = Scalar(piece) * h, hi = Scalar(piece + 1) * h;
       const Scalar piece_start = lo, base = knot_length[piece];
       Scalar u = lo + (hi - lo) * (target - base) / (knot_length[piece + 1] - base);
       for (int iter = 0; iter < 60; ++iter) {
         const Scalar error = base + speed_integral(piece_start, u) - target;
-        if (error > Scalar(0)) hi = u; else lo = u;
+        if (error > Scalar(0))
+          hi = u;
+        else
+          lo = u;
         using std::abs;
         if (abs(error) < Scalar(1e-10)) break;
         const Scalar speed = first_derivative(u).norm();
@@ -210,10 +219,10 @@ class UniformCubicBSpline {
   // Integral of |dC/du| over [a, b] by 8-point Gauss-Legendre. Used on sub-intervals of at most
   // a quarter segment, where the integrand is smooth unless the curve has a cusp.
   Scalar speed_integral(const Scalar& a, const Scalar& b) const {
-    static constexpr std::array<double, 4> nodes = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
-                                                    0.9602898564975363};
-    static constexpr std::array<double, 4> weights = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
-                                                      0.1012285362903763};
+    static constexpr std::array<double, 4> nodes = {0.1834346424956498, 0.5255324099163290,
+                                                    0.7966664774136267, 0.9602898564975363};
+    static constexpr std::array<double, 4> weights = {0.3626837833783620, 0.3137066458778873,
+                                                      0.2223810344533745, 0.1012285362903763};
     const Scalar mid = (a + b) / Scalar(2), half = (b - a) / Scalar(2);
     Scalar sum(0);
     for (size_t i = 0; i < nodes.size(); ++i) {
@@ -286,7 +295,8 @@ inline ClampedControlPoints clamped_control_points(const std::vector<Eigen::Vect
   std::vector<Vec> nodes;
   for (size_t i = 0; i < path.size(); ++i) {
     if (!path[i].allFinite())
-      throw std::invalid_argument("clamped_control_points: path node " + std::to_string(i) + " is not finite");
+      throw std::invalid_argument("clamped_control_points: path node " + std::to_string(i) +
+                                  " is not finite");
     if (nodes.empty() || (path[i] - nodes.back()).norm() > 1e-9) nodes.push_back(path[i]);
   }
   if (nodes.size() < 2)

@@ -35,14 +35,14 @@
 ///
 /// Units: metres, radians, 1/metres. World frame. NLopt stays in the .cpp.
 
-#include "amrrt/path_optimization/bspline.hpp"
-#include "amrrt/scene/collision_world.hpp"
-
 #include <array>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "amrrt/path_optimization/bspline.hpp"
+#include "amrrt/scene/collision_world.hpp"
 
 namespace amrrt {
 
@@ -86,11 +86,11 @@ struct BSplineOptimizerOptions {
   /// is the largest of {0.1, 0.25, 0.5, 1, 2} whose curves are at most 1.05 x the length of OMPL's
   /// PathSimplifier output on all five benchmark scenes (docs/path-optimization.md).
   double lambda = 0.25;
-  double influence_distance = 0.3;    ///< d0: clearance beyond which obstacles do not repel, > 0
-  double control_point_spacing = 0.5; ///< ControlPointOptions::max_spacing of the first attempt, > 0
-  bool equal_control_spacing = true;  ///< ControlPointOptions::equal_spacing
-  double heading_lead = 0.25;         ///< ControlPointOptions::heading_lead, > 0
-  int quadrature_points = 4;          ///< Gauss-Legendre nodes per segment, 2..8
+  double influence_distance = 0.3;          ///< d0: clearance beyond which obstacles do not repel, > 0
+  double control_point_spacing = 0.5;       ///< ControlPointOptions::max_spacing of the first attempt, > 0
+  bool equal_control_spacing = true;        ///< ControlPointOptions::equal_spacing
+  double heading_lead = 0.25;               ///< ControlPointOptions::heading_lead, > 0
+  int quadrature_points = 4;                ///< Gauss-Legendre nodes per segment, 2..8
   double distance_field_resolution = 0.05;  ///< grid spacing of the ObstacleDistanceField, > 0
   /// kappa_max, 1/m, > 0: curvature above it is penalised (term K); none disables the term.
   std::optional<double> max_curvature;
@@ -98,14 +98,14 @@ struct BSplineOptimizerOptions {
   /// w_kappa / 2 times the input length of extra length.
   double curvature_weight = 1.0;
   BSplineSolver solver = BSplineSolver::Lbfgs;
-  int max_evaluations = 300;          ///< NLopt maxeval per attempt, >= 1
-  double relative_tolerance = 1e-5;   ///< NLopt ftol_rel on E
+  int max_evaluations = 300;         ///< NLopt maxeval per attempt, >= 1
+  double relative_tolerance = 1e-5;  ///< NLopt ftol_rel on E
   /// Largest chord-versus-curve deviation allowed in verify, metres (> 0); it is also the
   /// clearance the verified curve keeps at least.
   double verification_tolerance = 0.002;
-  int max_attempts = 3;               ///< optimizations tried before returning the input, >= 1
-  double lambda_growth = 4.0;         ///< lambda factor per retry, >= 1
-  double spacing_shrink = 0.5;        ///< control spacing factor per retry, in (0, 1]
+  int max_attempts = 3;         ///< optimizations tried before returning the input, >= 1
+  double lambda_growth = 4.0;   ///< lambda factor per retry, >= 1
+  double spacing_shrink = 0.5;  ///< control spacing factor per retry, in (0, 1]
 };
 
 /// Which result BSplineOptimizer::optimize returned.
@@ -134,9 +134,9 @@ struct BSplineOptimizationResult {
   /// A collision-free polyline: the verified chord end points on the curve (each chord was
   /// checked exactly with CollisionWorld::is_motion_valid), or the input path.
   std::vector<Vec2> path;
-  int attempts = 0;            ///< optimizations run
-  int evaluations = 0;         ///< objective evaluations over all attempts
-  double lambda = 0.0;         ///< lambda of the returned curve (of the last attempt otherwise)
+  int attempts = 0;              ///< optimizations run
+  int evaluations = 0;           ///< objective evaluations over all attempts
+  double lambda = 0.0;           ///< lambda of the returned curve (of the last attempt otherwise)
   BSplineEnergy initial_energy;  ///< E of the last attempt's initial control points
   BSplineEnergy final_energy;    ///< E of the last attempt's optimized control points
   std::string solver_status;     ///< NLopt's result of the last attempt, e.g. "FTOL_REACHED"

@@ -13,10 +13,10 @@
 ///
 /// Units: metres, radians, 1/metres. World frame.
 
-#include "amrrt/scene/collision_world.hpp"
-
 #include <optional>
 #include <vector>
+
+#include "amrrt/scene/collision_world.hpp"
 
 namespace amrrt {
 
@@ -32,14 +32,14 @@ std::vector<Vec2> resample_polyline(const std::vector<Vec2>& polyline, double sp
 
 /// Path-quality figures of one path.
 struct PathMetrics {
-  double length = 0.0;                ///< metres, of the given polyline (not of the resampling)
-  double max_curvature = 0.0;         ///< 1/m, largest |kappa| at a non-cusp vertex of the resampling
-  double mean_curvature = 0.0;        ///< 1/m, mean |kappa| over the non-cusp interior vertices
-  double max_heading_change = 0.0;    ///< radians in [0, pi], largest turn at one resampled vertex
-  double angle_over_length = 0.0;     ///< rad/m, total |turn| over the resampling divided by length
-  int cusps = 0;                      ///< resampled vertices turning by more than pi/2
-  std::optional<double> min_clearance;   ///< metres, CollisionWorld::clearance, when a world was given
-  std::optional<double> mean_clearance;  ///< metres, mean over the resampled points, when a world was given
+  double length = 0.0;                     ///< metres, of the given polyline (not of the resampling)
+  double max_curvature = 0.0;              ///< 1/m, largest |kappa| at a non-cusp vertex of the resampling
+  double mean_curvature = 0.0;             ///< 1/m, mean |kappa| over the non-cusp interior vertices
+  double max_heading_change = 0.0;         ///< radians in [0, pi], largest turn at one resampled vertex
+  double angle_over_length = 0.0;          ///< rad/m, total |turn| over the resampling divided by length
+  int cusps = 0;                           ///< resampled vertices turning by more than pi/2
+  std::optional<double> min_clearance;     ///< metres, CollisionWorld::clearance, when a world was given
+  std::optional<double> mean_clearance;    ///< metres, mean over the resampled points, when a world was given
   double spacing = kDefaultMetricSpacing;  ///< metres, the resampling spacing used
 };
 

@@ -29,13 +29,9 @@
 /// none) and a GoalSampleableRegion goal. Works on the R^2 and SE(2) spaces of
 /// make_state_space() and on SE(2) spaces with an asymmetric distance such as Dubins
 /// (vehicle_planning.hpp): neighbours are the nearest by distance from the tree node, and
-/// rewiring recomputes distance and motion check in its own direction. Deterministic for a given ompl::RNG::setSeed and an iteration-count
-/// termination condition. Units: metres (costs are path lengths).
+/// rewiring recomputes distance and motion check in its own direction. Deterministic for a given
+/// ompl::RNG::setSeed and an iteration-count termination condition. Units: metres (costs are path lengths).
 /// This header includes OMPL: include it only where OMPL is used.
-
-#include "amrrt/path_planning/potential_sampler.hpp"
-#include "amrrt/path_planning/voronoi_points.hpp"
-#include "amrrt/scene/collision_world.hpp"
 
 #include <ompl/base/Planner.h>
 #include <ompl/util/RandomNumbers.h>
@@ -45,6 +41,10 @@
 #include <functional>
 #include <memory>
 #include <vector>
+
+#include "amrrt/path_planning/potential_sampler.hpp"
+#include "amrrt/path_planning/voronoi_points.hpp"
+#include "amrrt/scene/collision_world.hpp"
 
 namespace amrrt {
 
@@ -94,7 +94,8 @@ class AMRRTstar : public ompl::base::Planner {
   /// (insertion and rewiring), so that state carried along edges (for example the dynamic
   /// vehicle's lateral speed and yaw rate, vehicle_planning.hpp) can be updated. The child's
   /// descendants are not revisited. Empty (the default): no call.
-  void set_edge_committed_callback(std::function<void(const ompl::base::State*, ompl::base::State*)> callback) {
+  void set_edge_committed_callback(
+      std::function<void(const ompl::base::State*, ompl::base::State*)> callback) {
     edge_committed_ = std::move(callback);
   }
 

@@ -10,13 +10,13 @@
 ///
 /// This header includes OMPL: include it only where OMPL is used.
 
-#include "amrrt/scene/collision_world.hpp"
-
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateValidityChecker.h>
 
 #include <memory>
+
+#include "amrrt/scene/collision_world.hpp"
 
 namespace amrrt {
 
@@ -36,7 +36,8 @@ void from_pose(const ompl::base::StateSpace& space, const Pose2& pose, ompl::bas
 /// State validity: CollisionWorld::is_valid; clearance: CollisionWorld::clearance.
 class WorldValidityChecker : public ompl::base::StateValidityChecker {
  public:
-  WorldValidityChecker(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world);
+  WorldValidityChecker(const ompl::base::SpaceInformationPtr& si,
+                       std::shared_ptr<const CollisionWorld> world);
   bool isValid(const ompl::base::State* state) const override;
   double clearance(const ompl::base::State* state) const override;
 
@@ -50,7 +51,8 @@ class WorldValidityChecker : public ompl::base::StateValidityChecker {
 /// exact check, to within 1e-3 of the motion.
 class WorldMotionValidator : public ompl::base::MotionValidator {
  public:
-  WorldMotionValidator(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world);
+  WorldMotionValidator(const ompl::base::SpaceInformationPtr& si,
+                       std::shared_ptr<const CollisionWorld> world);
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
                    std::pair<ompl::base::State*, double>& last_valid) const override;

@@ -17,9 +17,6 @@
 /// The potential acts on the position (x, y) of R^2 and SE(2) states, metres, world frame.
 /// This header includes OMPL: include it only where OMPL is used.
 
-#include "amrrt/path_planning/voronoi_points.hpp"
-#include "amrrt/scene/collision_world.hpp"
-
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
@@ -28,6 +25,9 @@
 
 #include <memory>
 #include <vector>
+
+#include "amrrt/path_planning/voronoi_points.hpp"
+#include "amrrt/scene/collision_world.hpp"
 
 namespace amrrt {
 
@@ -139,10 +139,11 @@ class PotentialInformedObjective : public ompl::base::PathLengthOptimizationObje
  public:
   /// Uses voronoi_graph(*world, robot bounding radius + params.clearance_margin).
   /// @throws std::invalid_argument for a null world or invalid params.
-  PotentialInformedObjective(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world,
-                             const PotentialParams& params = {});
+  PotentialInformedObjective(const ompl::base::SpaceInformationPtr& si,
+                             std::shared_ptr<const CollisionWorld> world, const PotentialParams& params = {});
   /// Uses the given attraction graph (for example delaunay_circumcentres()).
-  PotentialInformedObjective(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world,
+  PotentialInformedObjective(const ompl::base::SpaceInformationPtr& si,
+                             std::shared_ptr<const CollisionWorld> world,
                              std::shared_ptr<const VoronoiGraph> attraction, const PotentialParams& params);
 
   ompl::base::InformedSamplerPtr allocInformedStateSampler(const ompl::base::ProblemDefinitionPtr& problem,

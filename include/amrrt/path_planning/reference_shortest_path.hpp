@@ -61,11 +61,11 @@
 /// worst) and checks each surviving candidate once. Measured: 30-270 ms for 40-50 mixed
 /// obstacles (3000-4500 nodes per search) on this project's 2-core machines, Release.
 
-#include "amrrt/scene/collision_world.hpp"
-#include "amrrt/scene/scene.hpp"
-
 #include <cstddef>
 #include <vector>
+
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/scene.hpp"
 
 namespace amrrt {
 

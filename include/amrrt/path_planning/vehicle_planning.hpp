@@ -20,8 +20,8 @@
 /// source and in docs/vehicle-planning.md).
 ///
 /// Dynamic model (5-DOF, Eq. 5-6): the tree state (x, y, heading, v_y, omega) adds the body-frame
-/// lateral speed v_y (of the centre of gravity) and the yaw rate omega to (x, y, heading), where (x, y) is the rear axle,
-/// as for the kinematic model, and heading the direction of its velocity (yaw + rear slip
+/// lateral speed v_y (of the centre of gravity) and the yaw rate omega to (x, y, heading), where (x, y) is
+/// the rear axle, as for the kinematic model, and heading the direction of its velocity (yaw + rear slip
 /// angle), which is what the Dubins edge prescribes; the CG of Eq. 5 sits L_r ahead of it. Why the
 /// rear axle and not the CG: the CG's velocity turns by its side-slip angle beta (about
 /// L_r kappa, 0.2 rad in the tightest turns of the 1:10 car) within a few centimetres whenever
@@ -55,10 +55,6 @@
 /// Units: metres, seconds, radians. World frame of geometry.hpp.
 /// This header includes OMPL: include it only where OMPL is used.
 
-#include "amrrt/path_planning/amrrt_star.hpp"
-#include "amrrt/scene/collision_world.hpp"
-#include "amrrt/vehicle/vehicle_model.hpp"
-
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/DubinsStateSpace.h>
@@ -66,6 +62,10 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "amrrt/path_planning/amrrt_star.hpp"
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/vehicle/vehicle_model.hpp"
 
 namespace amrrt {
 
@@ -75,16 +75,16 @@ enum class VehicleModelKind { Kinematic, Dynamic };
 /// The vehicle, its speed, and the tolerances of edge checking and tracking.
 struct VehiclePlanningOptions {
   VehicleModelKind model = VehicleModelKind::Kinematic;
-  KinematicBicycleParams kinematic;   ///< used when model is Kinematic
+  KinematicBicycleParams kinematic;                                  ///< used when model is Kinematic
   DynamicBicycleParams dynamic = DynamicBicycleParams::scale_car();  ///< used when model is Dynamic
-  double speed = 1.0;                 ///< m/s, > 0: the constant (longitudinal) speed
+  double speed = 1.0;  ///< m/s, > 0: the constant (longitudinal) speed
   /// Largest chord margin, metres (> 0): arcs are split so that R theta^2 / 8 stays below it.
   double max_chord_margin = 0.002;
   /// Dynamic: fraction of delta_max whose steady-state turn sets the planning radius, (0, 1].
   double planning_steering_fraction = 0.85;
-  double simulation_step = 0.01;      ///< Dynamic: RK4 step, seconds, > 0
-  double lateral_gain = 5.0;          ///< Dynamic: steering per metre of lateral error, rad/m, >= 0
-  double heading_gain = 1.0;          ///< Dynamic: steering per radian of heading error, >= 0
+  double simulation_step = 0.01;  ///< Dynamic: RK4 step, seconds, > 0
+  double lateral_gain = 5.0;      ///< Dynamic: steering per metre of lateral error, rad/m, >= 0
+  double heading_gain = 1.0;      ///< Dynamic: steering per radian of heading error, >= 0
   /// Dynamic: largest distance between the simulated rear axle and the reference, metres (> 0).
   double max_tracking_error = 0.03;
 
@@ -138,7 +138,8 @@ double arc_path_length(const ArcPath& path);
 Pose2 arc_path_pose_at(const ArcPath& path, double s);
 /// Curvature (1/m) at arc length s (the later piece at a junction).
 double arc_path_curvature_at(const ArcPath& path, double s);
-/// Poses at arc length 0, spacing, 2 spacing, ... and the end. @throws std::invalid_argument for spacing <= 0.
+/// Poses at arc length 0, spacing, 2 spacing, ... and the end. @throws std::invalid_argument for spacing <=
+/// 0.
 std::vector<Pose2> sample_arc_path(const ArcPath& path, double spacing);
 
 /// Exact-conservative collision check of an arc path: each arc is split into chords that turn
@@ -151,7 +152,8 @@ bool check_arc_path(const CollisionWorld& world, const ArcPath& path, double max
 /// turning the shortest way between consecutive poses): consecutive runs are merged into
 /// chords whose margin (the largest deviation of the run's poses from the chord's own
 /// interpolation, position plus bounding radius x heading) stays below max_chord_margin.
-bool check_pose_polyline(const CollisionWorld& world, const std::vector<Pose2>& poses, double max_chord_margin);
+bool check_pose_polyline(const CollisionWorld& world, const std::vector<Pose2>& poses,
+                         double max_chord_margin);
 
 /// Rear-axle pose (position, heading = yaw) of a dynamic state.
 Pose2 rear_axle_pose(const DynamicBicycleParams& p, const DynamicState& s);
@@ -180,7 +182,8 @@ struct TrackedDrive {
 /// Drives the dynamic bicycle (options.dynamic at options.speed) along `reference` from `start`
 /// until the rear axle's projection reaches the reference's end, with steps of options.simulation_step.
 /// The last sample is the first one whose projection reaches the end.
-TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference, const DynamicState& start);
+TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
+                            const DynamicState& start);
 
 /// The tree state of the dynamic model: SE(2) (rear-axle position and velocity direction) plus v_y and omega.
 /// A DubinsStateSpace whose states carry the two extra numbers; distance and interpolation are
@@ -217,8 +220,8 @@ DynamicState to_dynamic_state(const VehiclePlanningOptions& options, const ompl:
 class VehicleMotionValidator : public ompl::base::MotionValidator {
  public:
   /// @throws std::invalid_argument if si's space is not a VehicleStateSpace or world is null.
-  VehicleMotionValidator(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world,
-                         const VehiclePlanningOptions& options);
+  VehicleMotionValidator(const ompl::base::SpaceInformationPtr& si,
+                         std::shared_ptr<const CollisionWorld> world, const VehiclePlanningOptions& options);
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
   /// Reports the start of the first invalid chord (kinematic) or sample (dynamic) as the last valid state.
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
@@ -258,14 +261,14 @@ std::shared_ptr<AMRRTstar> make_vehicle_amrrt_star(const ompl::base::SpaceInform
 /// A planned path as the vehicle drives it, end to end (the tree's per-edge (v_y, omega) are
 /// re-simulated continuously from the start at rest laterally, so nothing approximate remains).
 struct DrivenPath {
-  ArcPath reference;              ///< the Dubins edges concatenated
-  std::vector<Pose2> poses;       ///< the driven rear axle: kinematic: the reference sampled every
-                                  ///< speed x simulation_step; dynamic: the RK4 track (heading = yaw)
-  std::vector<Vec2> positions;    ///< positions of `poses`
-  double max_abs_steering = 0.0;  ///< radians, largest command (kinematic: atan(L |kappa|))
+  ArcPath reference;                ///< the Dubins edges concatenated
+  std::vector<Pose2> poses;         ///< the driven rear axle: kinematic: the reference sampled every
+                                    ///< speed x simulation_step; dynamic: the RK4 track (heading = yaw)
+  std::vector<Vec2> positions;      ///< positions of `poses`
+  double max_abs_steering = 0.0;    ///< radians, largest command (kinematic: atan(L |kappa|))
   double max_tracking_error = 0.0;  ///< metres (0 for the kinematic model)
-  bool feasible = false;          ///< steering and tracking within the limits
-  bool collision_free = false;    ///< check_pose_polyline / check_arc_path on what was driven
+  bool feasible = false;            ///< steering and tracking within the limits
+  bool collision_free = false;      ///< check_pose_polyline / check_arc_path on what was driven
 };
 
 /// Drives the path of tree states `states` (start first, in the space of

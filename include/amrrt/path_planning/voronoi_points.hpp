@@ -15,11 +15,11 @@
 ///
 /// Units: metres, world frame. Boost.Polygon works on integers: inputs are rounded to 0.1 mm.
 
-#include "amrrt/scene/collision_world.hpp"
-
 #include <cstddef>
 #include <utility>
 #include <vector>
+
+#include "amrrt/scene/collision_world.hpp"
 
 namespace amrrt {
 

@@ -25,18 +25,18 @@
 /// Units: metres, seconds, radians, m/s, m/s^2, 1/m. World frame of geometry.hpp.
 /// OMPL, FCL and NLopt stay out of this header.
 
-#include "amrrt/path_optimization/bspline_optimizer.hpp"
-#include "amrrt/scene/collision_world.hpp"
-#include "amrrt/scene/scene.hpp"
-#include "amrrt/speed_planning/st_rrt.hpp"
-#include "amrrt/vehicle/vehicle_model.hpp"
-
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "amrrt/path_optimization/bspline_optimizer.hpp"
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/scene.hpp"
+#include "amrrt/speed_planning/st_rrt.hpp"
+#include "amrrt/vehicle/vehicle_model.hpp"
 
 namespace amrrt {
 
@@ -51,11 +51,11 @@ struct MotionPlannerConfig {
     /// Iterations of AM-RRT*, >= 1. 2000 (about 20 ms CPU on the normal scene) already gives a
     /// path within a few per cent of the reference optimum there; the optimizer does the rest.
     unsigned iterations = 2000;
-    double time_limit = 1.0;         ///< seconds of wall time, > 0: a cap on top of the iterations
-    std::uint32_t seed = 1;          ///< >= 1 (OMPL replaces 0 by 1)
-    double range = 0.0;              ///< metres, >= 0; 0 keeps AM-RRT*'s default (0.2 x map extent)
-    double goal_bias = 0.05;         ///< [0, 1]
-    double rewire_factor = 1.1;      ///< >= 1
+    double time_limit = 1.0;     ///< seconds of wall time, > 0: a cap on top of the iterations
+    std::uint32_t seed = 1;      ///< >= 1 (OMPL replaces 0 by 1)
+    double range = 0.0;          ///< metres, >= 0; 0 keeps AM-RRT*'s default (0.2 x map extent)
+    double goal_bias = 0.05;     ///< [0, 1]
+    double rewire_factor = 1.1;  ///< >= 1
     // The attractive potential (PotentialParams in potential_sampler.hpp; same meaning and defaults).
     double k_goal = 1.0;                  ///< 1/m^2, >= 0
     double k_vor = 1.0;                   ///< 1/m^2, >= 0
@@ -78,10 +78,10 @@ struct MotionPlannerConfig {
     int segments = 0;
     /// The danger distance d_danger to dynamic obstacles, metres, >= 0 (StSpaceConfig).
     double danger_distance = StSpaceConfig{}.danger_distance;
-    double time_step = 0.05;      ///< s-t slice spacing, seconds, > 0
-    double s_step = 0.05;         ///< s-t sample spacing, metres, > 0
-    double sample_step = 0.1;     ///< trajectory sample spacing, seconds, > 0
-    double path_spacing = 0.02;   ///< spacing of the optimized path's polyline, metres, > 0
+    double time_step = 0.05;     ///< s-t slice spacing, seconds, > 0
+    double s_step = 0.05;        ///< s-t sample spacing, metres, > 0
+    double sample_step = 0.1;    ///< trajectory sample spacing, seconds, > 0
+    double path_spacing = 0.02;  ///< spacing of the optimized path's polyline, metres, > 0
   };
 
   PathPlanning path;
@@ -102,11 +102,11 @@ struct MotionPlannerConfig {
 
 /// Outcome of plan().
 enum class MotionPlanStatus {
-  Ok,               ///< a collision-free path and a speed profile keeping d_danger
-  InvalidStart,     ///< the start pose is in collision or out of bounds
-  InvalidGoal,      ///< the goal pose is in collision or out of bounds
-  NoPath,           ///< AM-RRT* found no path into the goal region in its budget
-  NoSafeSpeed,      ///< a path exists, but the trajectory is the braking profile: NOT safe
+  Ok,            ///< a collision-free path and a speed profile keeping d_danger
+  InvalidStart,  ///< the start pose is in collision or out of bounds
+  InvalidGoal,   ///< the goal pose is in collision or out of bounds
+  NoPath,        ///< AM-RRT* found no path into the goal region in its budget
+  NoSafeSpeed,   ///< a path exists, but the trajectory is the braking profile: NOT safe
 };
 /// Name of a status, e.g. "ok", "no_path".
 std::string to_string(MotionPlanStatus status);

@@ -13,10 +13,10 @@
 /// Units: metres and radians, world frame. FCL stays out of this header (pimpl).
 /// Thread safety: all const member functions may be called concurrently.
 
-#include "amrrt/scene/scene.hpp"
-
 #include <memory>
 #include <vector>
+
+#include "amrrt/scene/scene.hpp"
 
 namespace amrrt {
 

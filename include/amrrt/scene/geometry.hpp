@@ -8,7 +8,6 @@
 /// x to the right, y up, headings counter-clockwise from +x.
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <array>
 #include <cmath>

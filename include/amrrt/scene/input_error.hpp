@@ -15,7 +15,10 @@ class InputError : public std::runtime_error {
  public:
   InputError(std::string file, std::string field, int line, std::string message)
       : std::runtime_error(format(file, field, line, message)),
-        file_(std::move(file)), field_(std::move(field)), line_(line), message_(std::move(message)) {}
+        file_(std::move(file)),
+        field_(std::move(field)),
+        line_(line),
+        message_(std::move(message)) {}
 
   const std::string& file() const { return file_; }
   const std::string& field() const { return field_; }

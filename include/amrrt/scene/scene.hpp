@@ -7,11 +7,11 @@
 /// Units: metres, seconds, radians. Frame: world frame of geometry.hpp.
 /// Loading and validation live in scene_io.hpp; this header has no I/O.
 
-#include "amrrt/scene/geometry.hpp"
-
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "amrrt/scene/geometry.hpp"
 
 namespace amrrt {
 
@@ -23,10 +23,10 @@ namespace amrrt {
 struct Footprint {
   enum class Kind { Disk, Rectangle };
   Kind kind = Kind::Disk;
-  double radius = 0.0;                    ///< Disk: metres, > 0
-  double length = 0.0;                    ///< Rectangle: metres along x, > 0
-  double width = 0.0;                     ///< Rectangle: metres along y, > 0
-  Vec2 center_offset = Vec2::Zero();      ///< Rectangle: centre in the body frame, metres
+  double radius = 0.0;                ///< Disk: metres, > 0
+  double length = 0.0;                ///< Rectangle: metres along x, > 0
+  double width = 0.0;                 ///< Rectangle: metres along y, > 0
+  Vec2 center_offset = Vec2::Zero();  ///< Rectangle: centre in the body frame, metres
 
   static Footprint disk(double radius_m) {
     Footprint f;
@@ -92,13 +92,13 @@ struct DynamicObstacle {
 
 /// Everything a planning problem needs to know about the world.
 struct Scene {
-  std::string name;            ///< scene name (the file's `name:` or its stem)
-  std::string source;          ///< file it was loaded from, empty when built in code
-  Bounds2 bounds;              ///< the map; its edges are walls for the robot's footprint
-  Footprint robot;             ///< robot footprint about its reference point
-  Pose2 start;                 ///< start pose
-  Pose2 goal;                  ///< goal pose
-  double goal_tolerance = 0.0; ///< metres: a path ends within this distance of goal.position()
+  std::string name;             ///< scene name (the file's `name:` or its stem)
+  std::string source;           ///< file it was loaded from, empty when built in code
+  Bounds2 bounds;               ///< the map; its edges are walls for the robot's footprint
+  Footprint robot;              ///< robot footprint about its reference point
+  Pose2 start;                  ///< start pose
+  Pose2 goal;                   ///< goal pose
+  double goal_tolerance = 0.0;  ///< metres: a path ends within this distance of goal.position()
   std::vector<StaticObstacle> obstacles;
   std::vector<DynamicObstacle> dynamic_obstacles;
 };

@@ -11,12 +11,11 @@
 /// footprints leaving the bounds or touching a static obstacle (decided exactly on the shapes,
 /// touching counts), waypoint times that do not increase, and errors in referenced map files.
 
+#include <optional>
 #include <string>
 
 #include "amrrt/scene/scene.hpp"
 #include "amrrt/vehicle/vehicle_model.hpp"
-
-#include <optional>
 
 namespace amrrt {
 

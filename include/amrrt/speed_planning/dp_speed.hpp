@@ -34,6 +34,7 @@ struct DpSpeedResult {
 
 /// Plans along space.path() from `start` to space.t_end(). Preconditions as plan_speed_st_rrt.
 /// @throws std::invalid_argument for a violated precondition or a config value out of range.
-DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& start, const DpSpeedConfig& config);
+DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& start,
+                            const DpSpeedConfig& config);
 
 }  // namespace amrrt

@@ -22,10 +22,10 @@
 /// Units: metres, radians, 1/m for curvature (positive turning left). World frame.
 /// Thread safety: all const member functions may be called concurrently.
 
-#include "amrrt/scene/geometry.hpp"
-
 #include <functional>
 #include <vector>
+
+#include "amrrt/scene/geometry.hpp"
 
 namespace amrrt {
 

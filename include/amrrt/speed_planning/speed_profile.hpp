@@ -10,12 +10,12 @@
 ///
 /// Units: metres, seconds, m/s, m/s^2, rad/s.
 
-#include "amrrt/speed_planning/reference_line.hpp"
-#include "amrrt/speed_planning/st_obstacle_space.hpp"
-
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "amrrt/speed_planning/reference_line.hpp"
+#include "amrrt/speed_planning/st_obstacle_space.hpp"
 
 namespace amrrt {
 
@@ -30,12 +30,12 @@ struct SpeedLimits {
 
 /// Weights of the profile cost (documented in full at piece_cost()).
 struct SpeedCostWeights {
-  double expected_speed = 2.5;   ///< m/s, the speed the robot should drive at (paper: 2.5)
-  double speed = 1.0;            ///< per (m/s)^2 s of deviation from expected_speed
-  double acceleration = 0.2;     ///< per (m/s^2)^2 s
-  double jerk = 0.2;             ///< per (m/s^2)^2 of acceleration change at a joint
-  double proximity = 4.0;        ///< per s spent with the nearest obstacle region at the comfort gap
-  double comfort_gap = 4.0;      ///< metres along s: closer than this to an obstacle region costs
+  double expected_speed = 2.5;  ///< m/s, the speed the robot should drive at (paper: 2.5)
+  double speed = 1.0;           ///< per (m/s)^2 s of deviation from expected_speed
+  double acceleration = 0.2;    ///< per (m/s^2)^2 s
+  double jerk = 0.2;            ///< per (m/s^2)^2 of acceleration change at a joint
+  double proximity = 4.0;       ///< per s spent with the nearest obstacle region at the comfort gap
+  double comfort_gap = 4.0;     ///< metres along s: closer than this to an obstacle region costs
 };
 
 /// A constant-acceleration motion along the path.
@@ -47,7 +47,10 @@ struct SpeedPiece {
   double duration = 0.0;  ///< s, >= 0
 
   double t1() const { return t0 + duration; }
-  double s_at(double t) const { const double u = t - t0; return s0 + v0 * u + 0.5 * a * u * u; }
+  double s_at(double t) const {
+    const double u = t - t0;
+    return s0 + v0 * u + 0.5 * a * u * u;
+  }
   double v_at(double t) const { return v0 + a * (t - t0); }
   double s1() const { return s_at(t1()); }
   double v1() const { return v_at(t1()); }
@@ -105,7 +108,8 @@ struct SpeedEdge {
 /// would be broken anywhere along the edge, or when the end state could not stop before
 /// `stop_by_s` (the end of the path) at a_min.
 std::optional<SpeedEdge> connect_speed_states(const SpeedState& from, double t_to, double s_to,
-                                              const SpeedLimits& limits, const ReferenceLine& path, double stop_by_s);
+                                              const SpeedLimits& limits, const ReferenceLine& path,
+                                              double stop_by_s);
 
 /// True when the piece keeps a_min <= a <= a_max, 0 <= v <= v_max and v * |kappa(s)| <=
 /// omega_max everywhere along it (exact: v is monotone on each constant-curvature stretch).

@@ -5,14 +5,14 @@
 ///
 /// Units: metres, seconds, radians.
 
+#include <cstdint>
+#include <string>
+#include <vector>
+
 #include "amrrt/scene/scene.hpp"
 #include "amrrt/speed_planning/reference_line.hpp"
 #include "amrrt/speed_planning/speed_profile.hpp"
 #include "amrrt/speed_planning/st_obstacle_space.hpp"
-
-#include <cstdint>
-#include <string>
-#include <vector>
 
 namespace amrrt {
 
@@ -39,7 +39,8 @@ SpeedScenario random_speed_scenario(std::uint64_t seed);
 
 /// The obstacle space of a scenario: from its start over `horizon` seconds, s up to what
 /// v_max allows within the horizon (plus a slice's worth), default resolutions.
-StObstacleSpace make_st_obstacle_space(const SpeedScenario& scenario, const SpeedLimits& limits, double horizon = 5.0,
+StObstacleSpace make_st_obstacle_space(const SpeedScenario& scenario, const SpeedLimits& limits,
+                                       double horizon = 5.0,
                                        double danger_distance = StSpaceConfig{}.danger_distance);
 
 }  // namespace amrrt

@@ -20,30 +20,30 @@
 /// where D_k is the largest displacement of any point of the obstacle over [t_k - dt/2,
 /// t_k + dt/2] and R_j = s_step/2 * (1 + r_robot * max|kappa| near s_j) bounds the
 /// displacement of any point of the robot's footprint over half an s-step (r_robot: its
-/// bounding radius; the millimetre covers GJK's convergence tolerance). Hence a point (s, t) reported free truly keeps danger_distance; a point
-/// reported occupied may be free by up to D_k + R_j (about 0.2 m for a 5 m/s obstacle with the
-/// defaults).
+/// bounding radius; the millimetre covers GJK's convergence tolerance). Hence a point (s, t) reported free
+/// truly keeps danger_distance; a point reported occupied may be free by up to D_k + R_j (about 0.2 m for a 5
+/// m/s obstacle with the defaults).
 ///
 /// Units: metres and seconds. Thread safety: all const member functions may be called
 /// concurrently. FCL stays out of this header.
-
-#include "amrrt/scene/scene.hpp"
-#include "amrrt/speed_planning/reference_line.hpp"
 
 #include <cstddef>
 #include <memory>
 #include <vector>
 
+#include "amrrt/scene/scene.hpp"
+#include "amrrt/speed_planning/reference_line.hpp"
+
 namespace amrrt {
 
 /// Extent and resolution of an StObstacleSpace.
 struct StSpaceConfig {
-  double t_begin = 0.0;          ///< seconds, first slice time (the planning start)
-  double horizon = 5.0;          ///< seconds covered after t_begin, > 0
-  double time_step = 0.05;       ///< seconds between slices, > 0
-  double s_begin = 0.0;          ///< metres, first s sample (the robot's start on the path)
-  double s_end = 20.0;           ///< metres, last s considered, > s_begin (clamped to the path's length)
-  double s_step = 0.05;          ///< metres between s samples, > 0
+  double t_begin = 0.0;     ///< seconds, first slice time (the planning start)
+  double horizon = 5.0;     ///< seconds covered after t_begin, > 0
+  double time_step = 0.05;  ///< seconds between slices, > 0
+  double s_begin = 0.0;     ///< metres, first s sample (the robot's start on the path)
+  double s_end = 20.0;      ///< metres, last s considered, > s_begin (clamped to the path's length)
+  double s_step = 0.05;     ///< metres between s samples, > 0
   /// The danger distance d_danger of Eq. 16, metres, >= 0. The paper gives no value; 0.5 m
   /// leaves room for tracking error of a robot driving at 2-4 m/s.
   double danger_distance = 0.5;
@@ -61,7 +61,8 @@ class StObstacleSpace {
   /// Precomputes the occupied intervals of every slice.
   /// @throws std::invalid_argument for a config value out of range or a footprint or
   ///         obstacle with non-positive size.
-  StObstacleSpace(const ReferenceLine& path, const Footprint& robot, const std::vector<StaticObstacle>& obstacles,
+  StObstacleSpace(const ReferenceLine& path, const Footprint& robot,
+                  const std::vector<StaticObstacle>& obstacles,
                   const std::vector<DynamicObstacle>& dynamic_obstacles, const StSpaceConfig& config);
   ~StObstacleSpace();
   StObstacleSpace(StObstacleSpace&&) noexcept;

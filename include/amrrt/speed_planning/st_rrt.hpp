@@ -34,24 +34,24 @@
 /// Deterministic: the same inputs and seed give the same result (std::mt19937_64, a fixed
 /// iteration count, no clocks). Units: metres, seconds.
 
-#include "amrrt/speed_planning/speed_profile.hpp"
-
 #include <cstdint>
 #include <vector>
+
+#include "amrrt/speed_planning/speed_profile.hpp"
 
 namespace amrrt {
 
 struct StRrtConfig {
   SpeedLimits limits;
   SpeedCostWeights cost;
-  int iterations = 250;           ///< samples drawn, >= 0
-  double goal_bias = 0.15;        ///< probability of sampling on the horizon, in [0, 1]
-  double max_edge_duration = 1.5; ///< s, > 0: longest edge of a sampled connection
+  int iterations = 250;            ///< samples drawn, >= 0
+  double goal_bias = 0.15;         ///< probability of sampling on the horizon, in [0, 1]
+  double max_edge_duration = 1.5;  ///< s, > 0: longest edge of a sampled connection
   /// Probability of sampling near the best profile found so far (refinement), in [0, 1].
   double refine_bias = 0.3;
-  double refine_spread = 1.0;     ///< m: standard deviation of s around the best profile, > 0
-  int neighbours = 10;            ///< candidates for choose-parent and rewiring, >= 1
-  double metric_speed = 4.0;      ///< m/s: the s-t metric is hypot(ds, metric_speed * dt), > 0
+  double refine_spread = 1.0;  ///< m: standard deviation of s around the best profile, > 0
+  int neighbours = 10;         ///< candidates for choose-parent and rewiring, >= 1
+  double metric_speed = 4.0;   ///< m/s: the s-t metric is hypot(ds, metric_speed * dt), > 0
   std::uint64_t seed = 1;
 };
 
@@ -59,9 +59,9 @@ struct StRrtConfig {
 struct StRrtTree {
   struct Node {
     SpeedState state;
-    int parent = -1;     ///< -1 for the root
-    double cost = 0.0;   ///< cost from the root
-    SpeedEdge edge;      ///< from the parent (empty for the root)
+    int parent = -1;    ///< -1 for the root
+    double cost = 0.0;  ///< cost from the root
+    SpeedEdge edge;     ///< from the parent (empty for the root)
     int children = 0;
   };
   std::vector<Node> nodes;
@@ -77,6 +77,7 @@ struct StRrtResult {
 /// Preconditions: start.t == space.config().t_begin (within 1e-9), start.s in
 /// [s_begin, s_end], 0 <= start.v <= v_max.
 /// @throws std::invalid_argument for a violated precondition or a config value out of range.
-StRrtResult plan_speed_st_rrt(const StObstacleSpace& space, const SpeedState& start, const StRrtConfig& config);
+StRrtResult plan_speed_st_rrt(const StObstacleSpace& space, const SpeedState& start,
+                              const StRrtConfig& config);
 
 }  // namespace amrrt

@@ -12,12 +12,12 @@
 ///
 /// Numbers are written rounded to 0.01 px; text and attribute values are escaped for XML.
 
-#include "amrrt/scene/scene.hpp"
-
 #include <array>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "amrrt/scene/scene.hpp"
 
 namespace amrrt {
 

@@ -125,7 +125,7 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
     // Grow the square until it holds k motions closer than anything outside it: those include
     // the k nearest. Counting is a branch-free pass; one selection at the end (a selection per
-    // ring cost a third of the run time).
+    // ring was a fifth of the run time on `simple`, perf).
     int ring = 0;
     gather_ring(ring);
     std::size_t holding = 0;  // the k nearest are among the first `holding` candidates (0: all)
@@ -549,9 +549,9 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     motion->clearance = clearance;
     motion->position = to_pose(space, motion->state).position();
     compute_neighbours(motion);
-    // Lazy choose-parent: the cheapest candidate whose motion is valid. A heap, not a sort:
-    // the first or second candidate usually is valid, and k is in the hundreds.
-    // The cheapest is found by a scan and tried first; the rest is heap-ordered only when it is blocked.
+    // Lazy choose-parent: the cheapest candidate whose motion is valid. k is in the hundreds and
+    // the cheapest is usually valid, so it is found by a scan and tried first; only when it is
+    // blocked are the others heap-ordered.
     const auto costlier = [](const Neighbour& a, const Neighbour& b) { return a.cost > b.cost; };
     Neighbour* parent = nullptr;
     if (!neighbours_.empty())

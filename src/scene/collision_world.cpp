@@ -555,7 +555,8 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
 
   // Candidates come from FCL's broadphase tree, descended here with the planar box of the
   // region plus the required distance: FCL's collide() needs a query CollisionObject, and
-  // building one per call cost as much as the descent itself (perf, 10k AM-RRT* iterations).
+  // building one per call, with FCL's generic traversal, made disk motion checks ~1.5x slower
+  // (10k AM-RRT* iterations on `hard`: 0.47 s against 0.30 s).
   Box2 reach = query.bounding_box();
   if (!query.is_capsule) reach.inflate(margin);
   std::optional<RegionGeometry> geometry;

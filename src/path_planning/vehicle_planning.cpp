@@ -106,9 +106,11 @@ std::optional<DubinsWord> shortest_dubins_word(const Pose2& from, const Pose2& t
     const double t = mod_two_pi(-alpha - std::atan2(ca - cb, d + sa - sb) + p / 2.0);
     push({{1, -1, 1}, t, p, mod_two_pi(beta - alpha - t + p)});
   }
-  // Shortest first; the first word that integrates to `to` wins (usually the first).
-  std::sort(words.begin(), words.begin() + count,
-            [](const DubinsWord& a, const DubinsWord& b) { return a.length() < b.length(); });
+  // Shortest first; the first word that integrates to `to` wins (usually the first). Insertion
+  // sort of at most six: std::sort here trips GCC 12's -Warray-bounds in the sanitizer build.
+  for (std::size_t i = 1; i < count; ++i)
+    for (std::size_t j = i; j > 0 && words[j].length() < words[j - 1].length(); --j)
+      std::swap(words[j], words[j - 1]);
   const double tolerance = 1e-6 * std::max(1.0, radius);
   for (std::size_t i = 0; i < count; ++i) {
     const DubinsWord& w = words[i];

@@ -2,7 +2,7 @@
 # runner shared by the apps, compiled once (the registry includes most of OMPL's planners; an
 # app that does not use it does not link it in).
 add_library(amrrt_app_support STATIC
-  planner_registry.cpp bench_support.cpp command_line.cpp child_process.cpp)
+  planner_registry.cpp bench_support.cpp command_line.cpp child_process.cpp st_plot.cpp)
 target_link_libraries(amrrt_app_support PUBLIC amrrt PRIVATE amrrt_warnings nlohmann_json::nlohmann_json)
 
 function(amrrt_add_app name)

@@ -19,6 +19,7 @@
 #include "amrrt/speed_planning/st_obstacle_space.hpp"
 #include "amrrt/visualization/svg.hpp"
 #include "command_line.hpp"
+#include "st_plot.hpp"
 
 namespace {
 
@@ -97,18 +98,6 @@ void write_path_picture(const std::string& file, const Scene& scene, const Motio
   canvas.write(file);
 }
 
-std::vector<Vec2> st_curve(const std::vector<SpeedPiece>& pieces) {
-  std::vector<Vec2> points;
-  for (const SpeedPiece& p : pieces) {
-    const int n = std::max(1, static_cast<int>(std::ceil(p.duration / 0.05)));
-    for (int i = 0; i <= n; ++i) {
-      const double t = p.t0 + p.duration * i / n;
-      points.emplace_back(t, p.s_at(t));
-    }
-  }
-  return points;
-}
-
 void write_st_picture(const std::string& file, const Scene& scene, const MotionPlan& plan,
                       const MotionPlannerConfig& config) {
   const SpeedProfile& profile = plan.speed_profile;
@@ -140,11 +129,11 @@ void write_st_picture(const std::string& file, const Scene& scene, const MotionP
   bool first = true;
   for (const auto& node : plan.st_tree.nodes) {
     if (node.parent < 0) continue;
-    plot.add_polyline(st_curve(node.edge.pieces), SvgStyle::line("#9a9a9a", 0.6),
+    plot.add_polyline(apps::st_curve(node.edge.pieces), SvgStyle::line("#9a9a9a", 0.6),
                       first ? "s-t RRT tree (first horizon)" : "");
     first = false;
   }
-  plot.add_polyline(st_curve(profile.pieces), SvgStyle::line("#d62728", 2.4), "profile s(t)");
+  plot.add_polyline(apps::st_curve(profile.pieces), SvgStyle::line("#d62728", 2.4), "profile s(t)");
   plot.write(file);
 }
 

@@ -17,6 +17,7 @@
 #include "amrrt/speed_planning/st_rrt.hpp"
 #include "amrrt/visualization/svg.hpp"
 #include "command_line.hpp"
+#include "st_plot.hpp"
 
 namespace {
 
@@ -64,18 +65,6 @@ Options parse_arguments(apps::CommandLine& args) {
   return o;
 }
 
-std::vector<Vec2> st_curve(const std::vector<SpeedPiece>& pieces) {
-  std::vector<Vec2> points;
-  for (const SpeedPiece& p : pieces) {
-    const int n = std::max(1, static_cast<int>(std::ceil(p.duration / 0.05)));
-    for (int i = 0; i <= n; ++i) {
-      const double t = p.t0 + p.duration * i / n;
-      points.emplace_back(t, p.s_at(t));
-    }
-  }
-  return points;
-}
-
 const char* kColours[] = {"#4a78c2", "#3d9a5b", "#b05fc0", "#c28a2c", "#5aa6b0"};
 
 void write_st_picture(const std::string& file, const StObstacleSpace& space, const StRrtResult& rrt,
@@ -120,13 +109,14 @@ void write_st_picture(const std::string& file, const StObstacleSpace& space, con
   bool first = true;
   for (const auto& node : rrt.tree.nodes) {
     if (node.parent < 0) continue;
-    plot.add_polyline(st_curve(node.edge.pieces), SvgStyle::line("#9a9a9a", 0.6), first ? "RRT tree" : "");
+    plot.add_polyline(apps::st_curve(node.edge.pieces), SvgStyle::line("#9a9a9a", 0.6),
+                      first ? "RRT tree" : "");
     first = false;
   }
   if (dp.status == SpeedStatus::Ok)
-    plot.add_polyline(st_curve(dp.pieces), SvgStyle::line("#1f4fb4", 1.6, "6 4"), "DP baseline");
+    plot.add_polyline(apps::st_curve(dp.pieces), SvgStyle::line("#1f4fb4", 1.6, "6 4"), "DP baseline");
   plot.add_polyline(
-      st_curve(rrt.profile.pieces), SvgStyle::line("#d62728", 2.4),
+      apps::st_curve(rrt.profile.pieces), SvgStyle::line("#d62728", 2.4),
       rrt.profile.status == SpeedStatus::Ok ? "s-t RRT profile" : "braking profile (NoSafeProfile)");
   plot.write(file);
 }

@@ -206,7 +206,7 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
   // a solution exists the tree lives in the informed ellipse, often a small part of the map.
   void regrid() {
     constexpr double kMotionsPerCell = 4.0;
-    constexpr double kMaxCells = 1 << 20;
+    constexpr double kMaxCells = 1 << 18;  // 6 MiB of empty cells at most
     std::vector<Motion*> all;
     list(all);
     Vec2 lo = bounds_.max, hi = bounds_.min;

@@ -221,5 +221,32 @@ TEST(Geometry, ShapeVerticesPerKind) {
   EXPECT_EQ(shape_vertices(Shape{poly}), poly.vertices);
 }
 
+TEST(Geometry, ConvexHullOfASquareWithInnerAndEdgePoints) {
+  const std::vector<Vec2> hull =
+      convex_hull({{1, 1}, {0, 0}, {2, 0}, {1, 0}, {2, 2}, {0, 2}, {0.5, 1.5}, {2, 1}, {0, 0}});
+  const std::vector<Vec2> expected = {{0, 0}, {2, 0}, {2, 2}, {0, 2}};  // no collinear, no repeat
+  EXPECT_EQ(hull, expected);
+  EXPECT_EQ(convex_hull({{3, 1}, {1, 2}}), (std::vector<Vec2>{{1, 2}, {3, 1}}));
+  EXPECT_EQ(convex_hull({{2, 2}, {0, 0}, {1, 1}, {3, 3}}), (std::vector<Vec2>{{0, 0}, {3, 3}}));
+}
+
+TEST(Geometry, ConvexHullContainsEveryPointAndIsStrictlyConvex) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<Vec2> points(3 + trial % 40);
+    for (Vec2& p : points) p = {u(rng), u(rng)};
+    const std::vector<Vec2> hull = convex_hull(points);
+    ASSERT_GE(hull.size(), 3u);
+    EXPECT_GT(signed_area2(hull), 0.0) << trial;  // counter-clockwise
+    for (size_t i = 0; i < hull.size(); ++i) {
+      const Vec2 &a = hull[i], &b = hull[(i + 1) % hull.size()], &c = hull[(i + 2) % hull.size()];
+      EXPECT_GT(orient(a, b, c), 0.0) << trial;  // strictly convex: no collinear vertex
+      for (const Vec2& p : points) EXPECT_GE(orient(a, b, p), -1e-12) << trial;      // p inside or on
+      EXPECT_NE(std::find(points.begin(), points.end(), a), points.end()) << trial;  // an input point
+    }
+  }
+}
+
 }  // namespace
 }  // namespace amrrt

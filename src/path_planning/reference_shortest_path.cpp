@@ -47,25 +47,6 @@ double chain_distance(double rho, double step, ChainKind kind) {
   return kind == ChainKind::Inner ? rho : rho / std::cos(0.5 * step) + kContactClearance;
 }
 
-/// Convex hull, counter-clockwise, collinear points dropped (Andrew's monotone chain).
-std::vector<Vec2> convex_hull(std::vector<Vec2> points) {
-  std::sort(points.begin(), points.end(),
-            [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  if (points.size() < 3) return points;
-  std::vector<Vec2> hull(2 * points.size());
-  size_t k = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    while (k >= 2 && orient(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
-    hull[k++] = points[i];
-  }
-  for (size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {
-    while (k >= lower && orient(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
-    hull[k++] = points[i];
-  }
-  hull.resize(k - 1);
-  return hull;
-}
-
 ConvexPiece make_piece(const std::vector<Vec2>& points) {
   const std::vector<Vec2> hull = convex_hull(points);
   ConvexPiece piece;

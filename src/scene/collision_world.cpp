@@ -66,25 +66,6 @@ bool keeps_distance(double distance, double margin) {
   return margin > 0.0 ? distance >= margin : distance > 0.0;
 }
 
-/// Convex hull (counter-clockwise, no collinear or repeated vertices) by Andrew's monotone chain.
-std::vector<Vec2> convex_hull(std::vector<Vec2> points) {
-  std::sort(points.begin(), points.end(),
-            [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  if (points.size() < 3) return points;
-  std::vector<Vec2> hull(2 * points.size());
-  size_t k = 0;
-  for (const Vec2& p : points) {  // lower chain
-    while (k >= 2 && orient(hull[k - 2], hull[k - 1], p) <= 0.0) --k;
-    hull[k++] = p;
-  }
-  for (size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {  // upper chain
-    while (k >= lower && orient(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
-    hull[k++] = points[i];
-  }
-  hull.resize(k - 1);  // the last point repeats the first
-  return hull;
-}
-
 /// A counter-clockwise convex polygon whose edges are those of `ccw` pushed out by `offset`:
 /// it contains `ccw` thickened by a disk of radius `offset` (its edges are tangent to that
 /// rounded shape). With interior angles >= 90 degrees a vertex moves at most sqrt(2) offset.

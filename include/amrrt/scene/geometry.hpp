@@ -145,6 +145,27 @@ inline bool is_convex_polygon(const std::vector<Vec2>& v) {
   return true;
 }
 
+/// Convex hull of `points` by Andrew's monotone chain: counter-clockwise, without collinear or
+/// repeated vertices, starting at the lowest-x (then lowest-y) point. Fewer than 3 points come
+/// back sorted, unchanged otherwise; all-collinear input gives its two extreme points.
+inline std::vector<Vec2> convex_hull(std::vector<Vec2> points) {
+  std::sort(points.begin(), points.end(),
+            [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (points.size() < 3) return points;
+  std::vector<Vec2> hull(2 * points.size());
+  size_t k = 0;
+  for (const Vec2& p : points) {  // lower chain
+    while (k >= 2 && orient(hull[k - 2], hull[k - 1], p) <= 0.0) --k;
+    hull[k++] = p;
+  }
+  for (size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {  // upper chain
+    while (k >= lower && orient(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);  // the last point repeats the first
+  return hull;
+}
+
 /// Distance from point p to the closed segment [a, b].
 inline double point_segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
   const Vec2 ab = b - a;

@@ -19,9 +19,8 @@
 /// each chord is checked with margin R theta^2 / 8 (proof at first_invalid_arc_length in the
 /// source and in docs/vehicle-planning.md).
 ///
-/// Dynamic model (5-DOF, Eq. 5-6): the tree state (x, y, heading, v_y, omega) adds the body-frame
-/// lateral speed v_y (of the centre of gravity) and the yaw rate omega to (x, y, heading), where (x, y) is
-/// the rear axle, as for the kinematic model, and heading the direction of its velocity (yaw + rear slip
+/// Dynamic model (5-DOF, Eq. 5-6): the tree state (x, y, heading) is the reference pose: (x, y) the
+/// rear axle, as for the kinematic model, and heading the direction of its velocity (yaw + rear slip
 /// angle), which is what the Dubins edge prescribes; the CG of Eq. 5 sits L_r ahead of it. Why the
 /// rear axle and not the CG: the CG's velocity turns by its side-slip angle beta (about
 /// L_r kappa, 0.2 rad in the tightest turns of the 1:10 car) within a few centimetres whenever
@@ -29,23 +28,33 @@
 /// reference, beyond tan(delta_max)/L; the rear axle's velocity deviates from the body axis only
 /// by the rear tyre's slip angle (a few hundredths of a radian).
 ///
-/// An edge is the dynamic bicycle's response at constant v_x while a tracking controller
-/// follows the Dubins edge (feed-forward: the steady-state steering of the model for the
-/// reference curvature; feedback on the lateral error and on the heading error of the yaw plus
-/// that steady turn's rear slip angle), starting from the parent
-/// node's (v_y, omega); the steering command saturates at +-delta_max. It is rejected when a
-/// piece's steady turn would need more than delta_max, when the reference does not keep
-/// `max_tracking_error` from every obstacle and wall, when this edge's drive strays more than
-/// half of `max_tracking_error` from the reference, or when the simulated track (the polyline of
-/// the RK4 samples) touches an obstacle. The planning radius is that of the model's steady-state
-/// turn at `planning_steering_fraction` x delta_max, which leaves the rest of the steering range
-/// to the feedback.
+/// Each tree node also carries the vehicle's driven state there (VehicleStateSpace::StateType):
+/// the body-frame lateral speed v_y of the CG, the yaw rate omega, and how far the driven rear
+/// axle's position and course are off the node's reference pose. An edge is the dynamic bicycle's
+/// response at constant v_x while a tracking controller follows the Dubins edge (feed-forward: the
+/// steady-state steering of the model for the reference curvature; feedback on the lateral error
+/// and on the heading error of the yaw plus that steady turn's rear slip angle), starting from the
+/// parent node's carried driven state; the steering command saturates at +-delta_max. The drive of
+/// an edge ends at its first RK4 sample whose projection reaches the edge's end, and that sample
+/// becomes the child's carried state. So the carried state of every node is what driving its tree
+/// path continuously from the root (at rest laterally, on the start pose) gives, and the drive of a
+/// tree path is the concatenation of its edges' drives. An edge is rejected when a piece's steady
+/// turn would need more than delta_max, when the reference does not keep `max_tracking_error` from
+/// every obstacle and wall, when the drive strays more than `max_tracking_error` (less a 1e-4
+/// relative slack, see VehicleMotionValidator) from the reference, or when the simulated track (the
+/// polyline of the RK4 samples) touches an obstacle. The planning radius is that of the model's
+/// steady-state turn at `planning_steering_fraction` x delta_max, which leaves the rest of the
+/// steering range to the feedback.
 ///
-/// What is approximate: each edge is driven from its parent node's exact pose with the carried
-/// (v_y, omega), and under rewiring a node's descendants keep the states their edges were checked
-/// from. drive_path therefore re-simulates the final path end to end from the start and checks
-/// the bound and collisions again; the half-bound per edge and the clearance of the reference
-/// make that re-simulation pass in most runs (the benchmark counts those that do not).
+/// Rewiring changes a node's parent, hence its carried state, hence the drives of all its
+/// descendants' edges. The validator therefore checks a motion that ends at a tree node with
+/// descendants (a rewiring candidate) together with the re-simulation of that node's subtree from
+/// its new carried state, and is valid only if every re-simulated edge still meets the bounds;
+/// commit_edge then stores the re-simulated states. Descendants whose re-simulated state differs
+/// from the stored one by less than 1e-9 (m, rad, m/s, rad/s, per component) end the
+/// re-simulation of their branch: the controlled drive damps such differences, so the stored
+/// states stay within about that tolerance of an exact re-simulation (tests: at most 4e-14). drive_path
+/// re-drives a final path end to end independently of the stored states.
 ///
 /// The driven track's curvature is reported, not limited: the model's steering has no rate
 /// limit, so at every curvature step of the Dubins reference (arc to line, left to right) the
@@ -185,18 +194,36 @@ struct TrackedDrive {
 TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
                             const DynamicState& start);
 
-/// The tree state of the dynamic model: SE(2) (rear-axle position and velocity direction) plus v_y and omega.
-/// A DubinsStateSpace whose states carry the two extra numbers; distance and interpolation are
-/// the Dubins ones, through dubins_arc_path rather than OMPL's DubinsStateSpace::dubins (whose
-/// internal asserts, compiled into Debian's libompl, abort on rare valid inputs). The extra
-/// numbers do not enter them; interpolate leaves them as they were in the output state;
-/// copyState copies them.
+/// The tree state of the vehicle models: SE(2) (the reference pose: rear-axle position and velocity
+/// direction) plus the dynamic model's carried driven state (file comment). A DubinsStateSpace
+/// whose states carry the extra numbers; distance and interpolation are the Dubins ones, through
+/// dubins_arc_path rather than OMPL's DubinsStateSpace::dubins (whose internal asserts, compiled
+/// into Debian's libompl, abort on rare valid inputs). The extra numbers do not enter them;
+/// interpolate leaves them as they were in the output state; copyState copies them (not the tree
+/// links). freeState unlinks a state from the tree links VehicleMotionValidator::commit_edge made.
 class VehicleStateSpace : public ompl::base::DubinsStateSpace {
  public:
   class StateType : public ompl::base::SE2StateSpace::StateType {
    public:
     double lateral_speed = 0.0;  ///< v_y, m/s, body frame
     double yaw_rate = 0.0;       ///< omega, rad/s
+    /// Driven rear-axle position minus the reference position (x, y), metres, world frame.
+    double axle_offset_x = 0.0;
+    double axle_offset_y = 0.0;  ///< see axle_offset_x
+    /// Driven rear-axle course minus the reference heading, radians, in [-pi, pi).
+    double course_offset = 0.0;
+
+    /// The tree parent set by commit_edge, or null (a root, or not in a tree).
+    const StateType* tree_parent() const { return tree_parent_; }
+    /// The tree children set by commit_edge, in the order they were attached.
+    const std::vector<StateType*>& tree_children() const { return tree_children_; }
+
+   private:
+    friend class VehicleStateSpace;
+    friend class VehicleMotionValidator;
+    // Tree bookkeeping, not part of the state's value: a const parent still lists its children.
+    const StateType* tree_parent_ = nullptr;
+    mutable std::vector<StateType*> tree_children_;
   };
   /// @param turning_radius metres, > 0.
   explicit VehicleStateSpace(double turning_radius);
@@ -212,24 +239,41 @@ class VehicleStateSpace : public ompl::base::DubinsStateSpace {
   void copyState(ompl::base::State* destination, const ompl::base::State* source) const override;
 };
 
-/// The dynamic state of a tree state (dynamic_state_at_rear_axle).
+/// The dynamic state of a tree state: dynamic_state_at_rear_axle at the reference pose moved by the
+/// carried offsets, with the carried v_y and omega.
 DynamicState to_dynamic_state(const VehiclePlanningOptions& options, const ompl::base::State* state);
 
 /// Motion validator for VehicleStateSpace edges (see the file comment). checkMotion also counts
-/// valid and invalid motions like OMPL's validators. Thread-compatible (const calls only read).
+/// valid and invalid motions like OMPL's validators. Thread-compatible: the validator's const calls
+/// do not change the validator; commit_edge writes the states of one tree, which must then not be
+/// used from other threads at the same time.
+///
+/// Dynamic model: a motion s1 -> s2 is driven from s1's carried state. When s2 is a tree node with
+/// children (linked by commit_edge), the motion is valid only if, in addition, every edge of s2's
+/// subtree re-driven from the carried state s2 would get stays within the tracking bound and
+/// collision-free (its reference clearance does not depend on the carried state). The per-edge
+/// bound is max_tracking_error (1 - 1e-4): the slack (3 um at 3 cm) covers the difference between
+/// drives of single edges and drive_path's drive over the concatenated reference (whose projection
+/// on the reference crosses a node without restarting; at most 1.3e-10 m apart in the tests) and
+/// the re-simulation tolerance of the file comment.
 class VehicleMotionValidator : public ompl::base::MotionValidator {
  public:
   /// @throws std::invalid_argument if si's space is not a VehicleStateSpace or world is null.
   VehicleMotionValidator(const ompl::base::SpaceInformationPtr& si,
                          std::shared_ptr<const CollisionWorld> world, const VehiclePlanningOptions& options);
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
-  /// Reports the start of the first invalid chord (kinematic) or sample (dynamic) as the last valid state.
+  /// Reports the start of the first invalid chord (kinematic) or sample (dynamic) as the last valid
+  /// state; s2 itself (fraction 1) when only s2's subtree fails.
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
                    std::pair<ompl::base::State*, double>& last_valid) const override;
-  /// The edge's dynamic drive from s1's (v_y, omega) (dynamic model only).
+  /// The edge's dynamic drive from s1's carried state, at the full tracking bound (dynamic model only).
   TrackedDrive drive(const ompl::base::State* s1, const ompl::base::State* s2) const;
-  /// Sets `child`'s (v_y, omega) to the end of the drive from `parent` (dynamic model; no-op
-  /// for the kinematic one). Planners call it whenever `child` gets `parent` as its tree parent.
+  /// Makes `parent` the tree parent of `child` (both VehicleStateSpace states; the link replaces
+  /// child's previous parent) and sets child's carried state to the end of the drive from
+  /// parent, then re-simulates child's subtree from it and stores the new states (file comment).
+  /// Planners call it whenever `child` gets `parent` as its tree parent, after checkMotion(parent,
+  /// child) passed. No-op for the kinematic model.
+  /// @throws std::invalid_argument if parent is child or one of its descendants.
   void commit_edge(const ompl::base::State* parent, ompl::base::State* child) const;
 
   const VehiclePlanningOptions& options() const { return options_; }
@@ -251,15 +295,16 @@ ompl::base::SpaceInformationPtr make_vehicle_space_information(const Scene& scen
                                                                const VehiclePlanningOptions& options);
 
 /// AM-RRT* on a space of make_vehicle_space_information, with its edge-committed callback set to
-/// VehicleMotionValidator::commit_edge, so that each node carries the (v_y, omega) its current
-/// parent edge ends in. Under rewiring the descendants of a rewired node keep their states
-/// (their edges were checked from the old ones): drive_path re-simulates the final path.
+/// VehicleMotionValidator::commit_edge, so that each node carries the driven state of its tree path
+/// (rewiring re-simulates the rewired node's subtree, and is refused if a descendant's edge would
+/// then fail; file comment).
 /// @throws std::invalid_argument if si's motion validator is not a VehicleMotionValidator.
 std::shared_ptr<AMRRTstar> make_vehicle_amrrt_star(const ompl::base::SpaceInformationPtr& si,
                                                    std::shared_ptr<const CollisionWorld> world);
 
-/// A planned path as the vehicle drives it, end to end (the tree's per-edge (v_y, omega) are
-/// re-simulated continuously from the start at rest laterally, so nothing approximate remains).
+/// A planned path as the vehicle drives it, end to end: the dynamic model is simulated continuously
+/// from the start at rest laterally along the concatenated reference, independently of the tree's
+/// carried states.
 struct DrivenPath {
   ArcPath reference;                ///< the Dubins edges concatenated
   std::vector<Pose2> poses;         ///< the driven rear axle: kinematic: the reference sampled every

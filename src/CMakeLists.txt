@@ -30,3 +30,6 @@ target_link_libraries(amrrt
   PRIVATE $<BUILD_INTERFACE:amrrt_warnings> fcl yaml-cpp nlohmann_json::nlohmann_json PNG::PNG
           Boost::headers ${NLOPT_LIBRARIES})
 set_target_properties(amrrt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+# Square roots inline as one instruction (no errno path; nothing here reads errno): the distance
+# loops of the planners' neighbour queries are the hottest in a run.
+target_compile_options(amrrt PRIVATE -fno-math-errno)

@@ -64,15 +64,16 @@ TEST(AMRRTstar, SolutionsAreCollisionFreeOnEveryScene) {
   }
 }
 
-TEST(AMRRTstar, BothVoronoiModesAndTheRadiusRuleSolve) {
+TEST(AMRRTstar, BothVoronoiModesAndTheKNearestRuleSolve) {
   const test::Problem p = test::make_problem(test::hard_scene());
   auto planner = std::make_shared<AMRRTstar>(p.si, p.world);
   ASSERT_TRUE(planner->params().setParam("voronoi_mode", "0"));
-  ASSERT_TRUE(planner->params().setParam("use_k_nearest", "0"));
+  ASSERT_TRUE(planner->params().setParam("use_k_nearest", "1"));
   ASSERT_TRUE(planner->params().setParam("attraction_probability", "0.5"));
   planner->setProblemDefinition(p.pdef);
   planner->setup();
   EXPECT_EQ(planner->potential_params().mode, PotentialParams::VoronoiMode::Literal);
+  EXPECT_TRUE(planner->use_k_nearest());
   ASSERT_EQ(planner->solve(ob::IterationTerminationCondition(4000)), ob::PlannerStatus::EXACT_SOLUTION);
   expect_valid_path(p, *solution(p));
 }

@@ -462,6 +462,57 @@ TEST(CollisionWorldCrossCheck, RectanglePoses) {
 TEST(CollisionWorldCrossCheck, DiskMotions) {
   cross_check_motions(Footprint::disk(0.45), 0.0, 2e-3, 3, 1500);
 }
+// Thin walls and a small robot: the cells wholly inside the grown walls decide most blocked
+// motions without an exact test, so wrong cells would show here as motions rejected although
+// every sample clears (or accepted although one collides).
+TEST(CollisionWorldCrossCheck, DiskMotionsAmongThinWalls) {
+  for (const double radius : {0.2, 0.05}) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> pos(1.0, 19.0), thickness(0.02, 0.2), length(1.0, 8.0),
+        angle(-M_PI, M_PI);
+    std::vector<StaticObstacle> walls;
+    for (int i = 0; i < 14; ++i)
+      walls.push_back(box({pos(rng), pos(rng)}, length(rng), thickness(rng), angle(rng)));
+    walls.push_back(circle({10, 10}, 0.3));
+    const CollisionWorld world(kBounds, Footprint::disk(radius), walls);
+    std::uniform_real_distribution<double> start(0.0, 20.0), step(-3.0, 3.0);
+    int valid = 0, sure = 0;
+    for (int i = 0; i < 1500; ++i) {
+      const Pose2 a{start(rng), start(rng), 0.0};
+      const Pose2 b{a.x + step(rng), a.y + step(rng), 0.0};
+      const bool exact = world.is_motion_valid(a, b);
+      const double ref = reference_motion_clearance(kBounds, walls, Footprint::disk(radius), a, b);
+      if (exact) {
+        EXPECT_GT(ref, -kExact) << "r " << radius << " motion " << i;
+      }
+      if (ref > 2e-3) {
+        ++sure;
+        EXPECT_TRUE(exact) << "r " << radius << " motion " << i << " clears by " << ref;
+      }
+      valid += exact;
+    }
+    EXPECT_GT(valid, 150);
+    EXPECT_LT(valid, 1350);
+    EXPECT_GT(sure, 150);
+  }
+}
+
+// Motions along a wall, just outside and just inside the robot's reach of it: they pass next
+// to (and, inside, through) the cells deep in the grown wall.
+TEST(CollisionWorld, MotionsGrazingAWallAreDecidedExactly) {
+  const double r = 0.2;
+  const CollisionWorld world(kBounds, Footprint::disk(r), {box({10, 10}, 8.0, 0.2, 0.0)});
+  for (const double gap : {1e-7, -1e-7}) {
+    for (int i = 0; i <= 20; ++i) {
+      const double y = 10.1 + r + gap;  // the wall's top face is at y = 10.1
+      const Pose2 a{6.0 + 0.05 * i, y, 0.0}, b{14.0 - 0.05 * i, y, 0.0};
+      EXPECT_EQ(world.is_motion_valid(a, b), gap > 0) << "gap " << gap << " i " << i;
+      // Across the wall: always blocked.
+      EXPECT_FALSE(world.is_motion_valid(Pose2{7.0 + 0.3 * i, 8.0, 0.0}, Pose2{7.5 + 0.2 * i, 12.0, 0.0}));
+    }
+  }
+}
+
 TEST(CollisionWorldCrossCheck, RectangleTranslations) {
   cross_check_motions(Footprint::rectangle(1.2, 0.7, {0.3, 0.0}), 0.0, 2e-3, 4, 800);
 }

@@ -9,7 +9,9 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <cmath>
+#include <memory>
 #include <random>
+#include <vector>
 
 #include "amrrt/path_planning/ompl_validity.hpp"
 
@@ -98,6 +100,88 @@ TEST(OmplValidity, ValidityCheckerAgreesWithWorld) {
     EXPECT_LT(valid, 1900);
     si->freeState(s);
   }
+}
+
+TEST(OmplValidity, ValidityWithClearanceIsOneConsistentQuery) {
+  for (const Footprint& robot : {Footprint::disk(0.4), Footprint::rectangle(1.0, 0.6, {0.2, 0.0})}) {
+    const Scene scene = make_scene(robot);
+    const auto world = std::make_shared<const CollisionWorld>(scene);
+    const auto si = make_space_information(scene, world);
+    const auto& checker = *si->getStateValidityChecker();
+    ob::State* s = si->allocState();
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> x(-1, 21), y(-1, 11), h(-M_PI, M_PI);
+    std::vector<Pose2> poses;
+    for (int i = 0; i < 2000; ++i) poses.push_back({x(rng), y(rng), robot.is_disk() ? 0.0 : h(rng)});
+    // On the boundary of the post (circle of radius 1 at (5, 5)), within round-off either side.
+    for (int i = 0; i < 200; ++i) {
+      const double a = 2 * M_PI * i / 200, d = 1.0 + 0.4 + (i % 3 - 1) * 1e-12;
+      poses.push_back({5 + d * std::cos(a), 5 + d * std::sin(a), 0.0});
+    }
+    for (const Pose2& p : poses) {
+      from_pose(*si->getStateSpace(), p, s);
+      double dist = 0.0;
+      EXPECT_EQ(checker.isValid(s, dist), checker.isValid(s)) << p.x << " " << p.y;
+      EXPECT_EQ(dist, checker.clearance(s));
+    }
+    si->freeState(s);
+  }
+}
+
+// A checker with a constraint of its own: the motion validator must still ask it about the end.
+class NoEastChecker : public ob::StateValidityChecker {
+ public:
+  NoEastChecker(const ob::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world)
+      : ob::StateValidityChecker(si), world_(std::move(world)) {}
+  bool isValid(const ob::State* state) const override {
+    const Pose2 p = to_pose(*si_->getStateSpace(), state);
+    return p.x < 15.0 && world_->is_valid(p);
+  }
+
+ private:
+  std::shared_ptr<const CollisionWorld> world_;
+};
+
+TEST(OmplValidity, MotionValidatorAsksAnotherCheckerAboutTheEnd) {
+  const Scene scene = make_scene(Footprint::disk(0.4));
+  const auto world = std::make_shared<const CollisionWorld>(scene);
+  const auto si = make_space_information(scene, world);
+  si->setStateValidityChecker(std::make_shared<NoEastChecker>(si, world));
+  ob::State* a = si->allocState();
+  ob::State* b = si->allocState();
+  from_pose(*si->getStateSpace(), Pose2{12, 5, 0}, a);
+  from_pose(*si->getStateSpace(), Pose2{16, 5, 0}, b);
+  EXPECT_TRUE(world->is_motion_valid(Pose2{12, 5, 0}, Pose2{16, 5, 0}));
+  EXPECT_FALSE(si->checkMotion(a, b));
+  from_pose(*si->getStateSpace(), Pose2{14, 5, 0}, b);
+  EXPECT_TRUE(si->checkMotion(a, b));
+  si->freeState(a);
+  si->freeState(b);
+}
+
+TEST(OmplValidity, PlanarMotionCheckAgreesAndCounts) {
+  const Scene scene = make_scene(Footprint::disk(0.4));
+  const auto world = std::make_shared<const CollisionWorld>(scene);
+  const auto si = make_space_information(scene, world);
+  const auto& validator = dynamic_cast<const WorldMotionValidator&>(*si->getMotionValidator());
+  ob::State* a = si->allocState();
+  ob::State* b = si->allocState();
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> x(0, 20), y(0, 10);
+  unsigned valid = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const Vec2 pa(x(rng), y(rng)), pb(x(rng), y(rng));
+    from_pose(*si->getStateSpace(), Pose2{pa.x(), pa.y(), 0}, a);
+    from_pose(*si->getStateSpace(), Pose2{pb.x(), pb.y(), 0}, b);
+    const bool expected = validator.checkMotion(a, b);
+    EXPECT_EQ(validator.check_planar_motion(pa, pb), expected) << i;
+    valid += expected;
+  }
+  EXPECT_EQ(validator.getValidMotionCount(), 2 * valid);
+  EXPECT_EQ(validator.getInvalidMotionCount(), 2 * (1000 - valid));
+  EXPECT_GT(valid, 50u);
+  si->freeState(a);
+  si->freeState(b);
 }
 
 TEST(OmplValidity, MotionValidatorAgreesAndCounts) {

@@ -2,7 +2,6 @@
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
-#include <ompl/datastructures/NearestNeighbors.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/tools/config/SelfConfig.h>
 #include <ompl/util/Exception.h>
@@ -14,6 +13,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <typeinfo>
 
 #include "amrrt/path_planning/ompl_validity.hpp"
 
@@ -31,82 +31,97 @@ struct AMRRTstar::Motion {
   ob::State* state = nullptr;
   Vec2 position = Vec2::Zero();  // of the state, metres (for the grid)
   Motion* parent = nullptr;
-  double cost = 0.0;                // cost-to-come through the tree, metres
-  double cost_to_go = 0.0;          // admissible heuristic to the goal region, metres
-  double cost_to_come_bound = 0.0;  // admissible heuristic from the nearest start, metres
-  bool keep = false;                // scratch flag of prune()
-  double clearance = 0.0;           // distance to the nearest invalid state, metres (0: unknown)
+  double cost = 0.0;                           // cost-to-come through the tree, metres (set through set_cost)
+  double cost_to_go = 0.0;                     // admissible heuristic to the goal region, metres
+  double cost_to_come_bound = 0.0;             // admissible heuristic from the nearest start, metres
+  bool keep = false;                           // scratch flag of prune()
+  double clearance = 0.0;                      // distance to the nearest invalid state, metres (0: unknown)
+  std::uint32_t grid_cell = 0, grid_slot = 0;  // where the grid keeps this motion's entry
   std::vector<Motion*> children;
 };
 
 struct AMRRTstar::Neighbour {
   Motion* motion;
-  double distance;  // to the new node
-  double cost;      // motion->cost + distance
-  enum class Check : std::uint8_t { Unknown, Valid, Invalid } check;
+  double distance;     // to the new node
+  double parent_cost;  // motion->cost when the neighbours were gathered (it can only drop later)
+  double cost;         // parent_cost + distance
 };
 
-/// Nearest-neighbour queries over a uniform grid of square cells covering the bounds, about
-/// two motions per cell (regridded as the tree grows). Exact for any distance that is at least
-/// the planar distance between positions (R^2: equal, computed inline; SE(2): OMPL's weighted
-/// sum is larger), because rings of cells are searched outwards until no closer motion can remain.
-class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
+/// Nearest-neighbour queries over a uniform grid of square cells covering the bounds (regridded
+/// as the tree grows). Exact for any distance that is at least the planar distance between
+/// positions (R^2: equal, computed inline; SE(2): OMPL's weighted sum is larger), because rings
+/// of cells are searched outwards until no closer motion can remain.
+///
+/// Each entry holds a copy of its motion's position and cost-to-come, so that a query and the
+/// choose-parent ordering read only the cells: reading the cost from the scattered Motion
+/// objects was ~70 % of building the neighbour list (cache misses, perf).
+class AMRRTstar::MotionGrid {
  public:
-  MotionGrid(const Bounds2& bounds, bool planar_distance) : bounds_(bounds), planar_(planar_distance) {
+  struct Entry {
+    Vec2 position;
+    double cost;
+    Motion* motion;
+  };
+  struct Candidate {
+    double key;  // distance (after a query) or its ordering key (during one)
+    const Entry* entry;
+  };
+
+  MotionGrid(const Bounds2& bounds, bool planar_distance, std::function<double(Motion*, Motion*)> distance)
+      : bounds_(bounds), planar_(planar_distance), distance_(std::move(distance)) {
     regrid();
   }
 
-  bool reportsSortedResults() const override { return true; }
-  void clear() override {
+  void clear() {
     for (auto& cell : cells_) cell.clear();
     size_ = 0;
   }
-  void add(Motion* const& motion) override {
-    cells_[cell_of(motion->position)].push_back({motion->position, motion});
+  void add(Motion* motion) {
+    place(motion);
     if (++size_ > 2 * regridded_at_) regrid();
-  }
-  void add(const std::vector<Motion*>& motions) override {
-    for (Motion* m : motions) add(m);
   }
   /// Replaces the contents (after pruning) and resizes the cells to the new spread.
   void rebuild(const std::vector<Motion*>& motions) {
     clear();
-    for (Motion* m : motions) cells_[cell_of(m->position)].push_back({m->position, m});
+    for (Motion* m : motions) place(m);
     size_ = motions.size();
     regrid();
   }
-  bool remove(Motion* const& motion) override {
-    auto& cell = cells_[cell_of(motion->position)];
-    const auto it =
-        std::find_if(cell.begin(), cell.end(), [motion](const Entry& e) { return e.motion == motion; });
-    if (it == cell.end()) return false;
-    *it = cell.back();
-    cell.pop_back();
-    --size_;
-    return true;
+  /// Sets a motion's cost-to-come and its entry's copy.
+  void set_cost(Motion* motion, double cost) const {
+    motion->cost = cost;
+    cells_[motion->grid_cell][motion->grid_slot].cost = cost;
   }
-  Motion* nearest(Motion* const& query) const override {
-    nearest_k_unordered(query, 1, nearest_buffer_);
-    return nearest_buffer_.empty() ? nullptr : nearest_buffer_.front().second;
+  Motion* nearest(Motion* query) const {
+    const Candidates one = nearest_k(query, 1);
+    return one.empty() ? nullptr : one.begin()->entry->motion;
   }
-  void nearestK(Motion* const& query, std::size_t k, std::vector<Motion*>& result) const override {
-    nearest_k_unordered(query, k, nearest_buffer_);
-    std::sort(nearest_buffer_.begin(), nearest_buffer_.end(),
-              [](const Candidate& a, const Candidate& b) { return a.first < b.first; });
-    result.clear();
-    for (const Candidate& c : nearest_buffer_) result.push_back(c.second);
-  }
-  using Candidate = std::pair<double, Motion*>;
+  /// A range of candidates, valid until the next query or change.
+  struct Candidates {
+    const Candidate* first;
+    const Candidate* last;
+    const Candidate* begin() const { return first; }
+    const Candidate* end() const { return last; }
+    bool empty() const { return first == last; }
+  };
   /// The k nearest with their distances (from the motion to the query), in no particular order.
-  void nearest_k_unordered(Motion* const& query, std::size_t k, std::vector<Candidate>& result) const {
-    candidates_.clear();
-    result.clear();
-    if (k == 0 || size_ == 0) return;
+  Candidates nearest_k(Motion* query, std::size_t k) const {
+    std::vector<Candidate>& result = result_;
+    if (k == 0 || size_ == 0) return {nullptr, nullptr};
     const Vec2& q = query->position;
     const int cx = column(q.x()), cy = row(q.y());
+    // Written field by field into a resized vector: building each Candidate on the stack and
+    // pushing it stalled on store forwarding (a quarter of the query, perf).
+    // The buffer holds every motion, so gathering never reallocates (growing it per cell was a
+    // quarter of the query on `hard`).
+    if (result.size() < size_) result.resize(2 * size_);
+    std::size_t gathered = 0;
     const auto gather = [&](int x, int y) {
       if (x < 0 || x >= nx_ || y < 0 || y >= ny_) return;
-      for (const Entry& e : cells_[index(x, y)]) candidates_.emplace_back(key(query, e), e.motion);
+      for (const Entry& e : cells_[index(x, y)]) {
+        result[gathered].key = key(query, e);
+        result[gathered++].entry = &e;
+      }
     };
     const auto gather_ring = [&](int ring) {
       if (ring == 0) return gather(cx, cy);
@@ -129,31 +144,33 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
     int ring = 0;
     gather_ring(ring);
     std::size_t holding = 0;  // the k nearest are among the first `holding` candidates (0: all)
+    const auto begin = result.begin();
     while (ring < last_ring) {
-      if (candidates_.size() >= k) {
+      // A circle holds at most pi/4 of its square: count only once that many could be within.
+      if (4 * gathered >= 5 * k) {
         const double bound = key_of_length(outside_distance(ring));
         std::size_t within = 0;
-        for (const Candidate& c : candidates_) within += c.first <= bound;
+        for (auto c = begin; c != begin + gathered; ++c) within += c->key <= bound;
         if (within >= k) {
-          std::partition(candidates_.begin(), candidates_.end(),
-                         [bound](const Candidate& c) { return c.first <= bound; });
+          std::partition(begin, begin + gathered, [bound](const Candidate& c) { return c.key <= bound; });
           holding = within;
           break;
         }
       }
       gather_ring(++ring);
     }
-    if (holding == 0) holding = candidates_.size();
+    if (holding == 0) holding = gathered;
     const std::size_t count = std::min(k, holding);
     if (count < holding)
-      std::nth_element(candidates_.begin(), candidates_.begin() + (count - 1), candidates_.begin() + holding,
-                       [](const Candidate& a, const Candidate& b) { return a.first < b.first; });
-    for (std::size_t i = 0; i < count; ++i)
-      result.emplace_back(planar_ ? std::sqrt(candidates_[i].first) : candidates_[i].first,
-                          candidates_[i].second);
+      std::nth_element(begin, begin + (count - 1), begin + holding,
+                       [](const Candidate& a, const Candidate& b) { return a.key < b.key; });
+    if (planar_)
+      for (auto c = begin; c != begin + count; ++c) c->key = std::sqrt(c->key);
+    return {result.data(), result.data() + count};
   }
-  void nearestR(Motion* const& query, double radius, std::vector<Motion*>& result) const override {
-    candidates_.clear();
+  /// The motions within `radius` with their distances, in no particular order.
+  Candidates within_radius(Motion* query, double radius) const {
+    std::vector<Candidate>& result = radius_result_;
     result.clear();
     const Vec2& q = query->position;
     const int x0 = column(q.x() - radius), x1 = column(q.x() + radius);
@@ -162,37 +179,24 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
       for (int x = x0; x <= x1; ++x)
         for (const Entry& e : cells_[index(x, y)]) {
           const double d = key(query, e);
-          if (d <= key_of_length(radius)) candidates_.emplace_back(d, e.motion);
+          if (d <= key_of_length(radius)) result.push_back({planar_ ? std::sqrt(d) : d, &e});
         }
-    std::sort(candidates_.begin(), candidates_.end(),
-              [](const Candidate& a, const Candidate& b) { return a.first < b.first; });
-    for (const Candidate& c : candidates_) result.push_back(c.second);
+    return {result.data(), result.data() + result.size()};
   }
-  std::size_t size() const override { return size_; }
-  void list(std::vector<Motion*>& motions) const override {
+  std::size_t size() const { return size_; }
+  void list(std::vector<Motion*>& motions) const {
     motions.clear();
     motions.reserve(size_);
     for (const auto& cell : cells_)
       for (const Entry& e : cell) motions.push_back(e.motion);
   }
 
-  /// The space's distance between two motions (inline in R^2).
-  double distance(Motion* a, Motion* b) const {
-    return planar_ ? (a->position - b->position).norm() : distFun_(a, b);
-  }
-
  private:
-  // Positions are stored next to the pointers so that scanning a cell touches no Motion.
-  struct Entry {
-    Vec2 position;
-    Motion* motion;
-  };
-
   // Ordering key of a distance: its square in R^2 (no square root), the distance in SE(2).
   double key(Motion* query, const Entry& e) const {
     // From the tree node to the query: the direction of the edge a parent would get (matters
     // for asymmetric distances such as Dubins path length).
-    return planar_ ? (query->position - e.position).squaredNorm() : distFun_(e.motion, query);
+    return planar_ ? (query->position - e.position).squaredNorm() : distance_(e.motion, query);
   }
   double key_of_length(double length) const { return planar_ ? length * length : length; }
   int column(double x) const {
@@ -200,12 +204,17 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
   }
   int row(double y) const { return std::clamp(static_cast<int>((y - bounds_.min.y()) / cell_), 0, ny_ - 1); }
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
-  std::size_t cell_of(const Vec2& p) const { return index(column(p.x()), row(p.y())); }
+  void place(Motion* m) {
+    const std::size_t cell = index(column(m->position.x()), row(m->position.y()));
+    m->grid_cell = static_cast<std::uint32_t>(cell);
+    m->grid_slot = static_cast<std::uint32_t>(cells_[cell].size());
+    cells_[cell].push_back({m->position, m->cost, m});
+  }
 
   // Cells sized for kMotionsPerCell over the bounding box of the motions, not of the map: once
   // a solution exists the tree lives in the informed ellipse, often a small part of the map.
   void regrid() {
-    constexpr double kMotionsPerCell = 4.0;
+    constexpr double kMotionsPerCell = 2.0;
     constexpr double kMaxCells = 1 << 18;  // 6 MiB of empty cells at most
     std::vector<Motion*> all;
     list(all);
@@ -218,19 +227,20 @@ class AMRRTstar::MotionGrid : public ompl::NearestNeighbors<Motion*> {
     nx_ = std::max(1, static_cast<int>(std::ceil(bounds_.width() / cell_)));
     ny_ = std::max(1, static_cast<int>(std::ceil(bounds_.height() / cell_)));
     cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
-    for (Motion* m : all) cells_[cell_of(m->position)].push_back({m->position, m});
+    for (Motion* m : all) place(m);
     regridded_at_ = std::max<std::size_t>(all.size(), 16);
   }
 
   Bounds2 bounds_;
   bool planar_;
+  std::function<double(Motion*, Motion*)> distance_;
   double cell_ = 1.0;
   int nx_ = 1, ny_ = 1;
-  std::vector<std::vector<Entry>> cells_;
+  mutable std::vector<std::vector<Entry>> cells_;  // mutable: set_cost edits a copy, not the structure
   std::size_t size_ = 0;
   std::size_t regridded_at_ = 16;  // size at the last regrid
-  mutable std::vector<Candidate> candidates_;
-  mutable std::vector<Candidate> nearest_buffer_;
+  // Of the last query, reused so that queries do not allocate.
+  mutable std::vector<Candidate> result_, radius_result_;
 };
 
 AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world)
@@ -341,9 +351,9 @@ void AMRRTstar::setup() {
   }
   if (!nn_) {
     const bool planar = si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR;
-    nn_ = std::make_shared<MotionGrid>(world_->bounds(), planar);
-    nn_->setDistanceFunction(
-        [this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
+    nn_ = std::make_shared<MotionGrid>(world_->bounds(), planar, [this](const Motion* a, const Motion* b) {
+      return si_->distance(a->state, b->state);
+    });
   }
   // Certificates need straight planar motions and a clearance that is the exact distance to
   // the nearest invalid state (OMPL's contract for an EXACT clearance).
@@ -351,6 +361,12 @@ void AMRRTstar::setup() {
                       si_->getStateDimension() == 2 && si_->getStateValidityChecker() &&
                       si_->getStateValidityChecker()->getSpecs().clearanceComputationType ==
                           ob::StateValidityCheckerSpecs::EXACT;
+  const ob::MotionValidator* validator = si_->getMotionValidator().get();
+  planar_validator_ = si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR &&
+                              validator != nullptr && typeid(*validator) == typeid(WorldMotionValidator) &&
+                              &static_cast<const WorldMotionValidator*>(validator)->world() == world_.get()
+                          ? static_cast<const WorldMotionValidator*>(validator)
+                          : nullptr;
   const double d = static_cast<double>(si_->getStateDimension());
   k_rrt_ = rewire_factor_ * std::pow(2.0, d + 1.0) * boost::math::constants::e<double>() * (1.0 + 1.0 / d);
   const double unit_ball = std::pow(M_PI, d / 2.0) / std::tgamma(d / 2.0 + 1.0);
@@ -395,19 +411,21 @@ AMRRTstar::Motion* AMRRTstar::new_motion() {
 
 void AMRRTstar::compute_neighbours(Motion* motion) {
   const double n = static_cast<double>(nn_->size() + 1);
-  if (use_k_nearest_) {
-    const auto k = static_cast<std::size_t>(std::ceil(k_rrt_ * std::log(n)));
-    nn_->nearest_k_unordered(motion, k, neighbour_candidates_);
-  } else {
-    const double d = static_cast<double>(si_->getStateDimension());
-    const double radius = std::min(range_, r_rrt_ * std::pow(std::log(n) / n, 1.0 / d));
-    nn_->nearestR(motion, radius, neighbour_motions_);
-    neighbour_candidates_.clear();
-    for (Motion* m : neighbour_motions_) neighbour_candidates_.emplace_back(nn_->distance(m, motion), m);
+  const double d = static_cast<double>(si_->getStateDimension());
+  const MotionGrid::Candidates candidates =
+      use_k_nearest_
+          ? nn_->nearest_k(motion, static_cast<std::size_t>(std::ceil(k_rrt_ * std::log(n))))
+          : nn_->within_radius(motion, std::min(range_, r_rrt_ * std::pow(std::log(n) / n, 1.0 / d)));
+  // Field by field, for the same store-forwarding reason as in MotionGrid::nearest_k.
+  neighbours_.resize(static_cast<std::size_t>(candidates.end() - candidates.begin()));
+  Neighbour* nb = neighbours_.data();
+  for (const MotionGrid::Candidate& c : candidates) {
+    nb->motion = c.entry->motion;
+    nb->distance = c.key;
+    nb->parent_cost = c.entry->cost;
+    nb->cost = c.entry->cost + c.key;
+    ++nb;
   }
-  neighbours_.clear();
-  for (const auto& [distance, m] : neighbour_candidates_)
-    neighbours_.push_back({m, distance, m->cost + distance, Neighbour::Check::Unknown});
 }
 
 void AMRRTstar::propagate_cost(Motion* motion, double delta) {
@@ -415,7 +433,7 @@ void AMRRTstar::propagate_cost(Motion* motion, double delta) {
   while (!stack_.empty()) {
     Motion* m = stack_.back();
     stack_.pop_back();
-    m->cost += delta;
+    nn_->set_cost(m, m->cost + delta);
     stack_.insert(stack_.end(), m->children.begin(), m->children.end());
   }
 }
@@ -474,6 +492,10 @@ bool AMRRTstar::motion_valid(const Motion* from, const Motion* to) const {
   // the union of the two free balls and needs no check.
   if (use_certificates_ && (from->position - to->position).norm() < from->clearance + to->clearance)
     return true;
+  // Tree states are valid, so the validator's end-state check is implied (the state
+  // conversions of checkMotion were a third of the cost of a check).
+  if (planar_validator_ != nullptr)
+    return planar_validator_->check_planar_motion(from->position, to->position);
   return si_->checkMotion(from->state, to->state);
 }
 
@@ -550,23 +572,32 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     motion->position = to_pose(space, motion->state).position();
     compute_neighbours(motion);
     // Lazy choose-parent: the cheapest candidate whose motion is valid. k is in the hundreds and
-    // the cheapest is usually valid, so it is found by a scan and tried first; only when it is
-    // blocked are the others heap-ordered.
-    const auto costlier = [](const Neighbour& a, const Neighbour& b) { return a.cost > b.cost; };
-    Neighbour* parent = nullptr;
-    if (!neighbours_.empty())
-      std::iter_swap(std::max_element(neighbours_.begin(), neighbours_.end(), costlier),
-                     neighbours_.end() - 1);
-    for (auto heap_end = neighbours_.end(); heap_end != neighbours_.begin(); --heap_end) {
-      if (heap_end == neighbours_.end() - 1) std::make_heap(neighbours_.begin(), heap_end, costlier);
-      if (heap_end != neighbours_.end()) std::pop_heap(neighbours_.begin(), heap_end, costlier);
-      Neighbour& nb = *(heap_end - 1);
-      if (motion_valid(nb.motion, motion)) {
-        nb.check = Neighbour::Check::Valid;
-        parent = &nb;
-        break;
+    // the cheapest is often valid, so it is found by a scan and tried first; only when it is
+    // blocked are the others ordered, by a heap of (cost, index) pairs (a heap of the
+    // neighbours themselves was a sixth of the run time on `hard`, where most are blocked).
+    const Neighbour* parent = nullptr;
+    if (!neighbours_.empty()) {
+      const auto cheapest =
+          std::min_element(neighbours_.begin(), neighbours_.end(),
+                           [](const Neighbour& a, const Neighbour& b) { return a.cost < b.cost; });
+      if (motion_valid(cheapest->motion, motion)) {
+        parent = &*cheapest;
+      } else {
+        parent_order_.clear();
+        for (std::size_t i = 0; i < neighbours_.size(); ++i)
+          if (neighbours_.begin() + i != cheapest) parent_order_.emplace_back(neighbours_[i].cost, i);
+        const auto costlier = [](const auto& a, const auto& b) { return a.first > b.first; };
+        std::make_heap(parent_order_.begin(), parent_order_.end(), costlier);
+        while (!parent_order_.empty()) {
+          std::pop_heap(parent_order_.begin(), parent_order_.end(), costlier);
+          const Neighbour& nb = neighbours_[parent_order_.back().second];
+          parent_order_.pop_back();
+          if (motion_valid(nb.motion, motion)) {
+            parent = &nb;
+            break;
+          }
+        }
       }
-      nb.check = Neighbour::Check::Invalid;
     }
     if (parent == nullptr) {
       si_->freeState(motion->state);
@@ -594,15 +625,27 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
       approximate_motion_ = motion, approximate_distance_ = goal_distance;
 
     // Rewire: neighbours that get cheaper through the new node. With a symmetric distance the
-    // choose-parent distances and checks (neighbour -> new) serve for new -> neighbour too;
-    // otherwise (Dubins) both are recomputed in the rewiring direction.
+    // choose-parent distances serve for new -> neighbour too; otherwise (Dubins) they are
+    // recomputed in the rewiring direction. No neighbour checked in choose-parent can get
+    // cheaper (it was no costlier than the parent), so no check is repeated.
+    //
+    // A rewire is skipped when no solution through the new edge can beat the best cost: the new
+    // node's or the neighbour's cost-to-come through it, plus its admissible cost-to-go, is not
+    // below the best. Every later solution through the neighbour or its subtree at that cost
+    // would be no better, so the nodes that can still matter get the same costs as without the
+    // skip; only checks are saved (a third to a half of the rewiring checks, fewer on `hard`).
+    const double best_before = best_cost_.load();
+    const bool may_rewire = motion->cost + motion->cost_to_go < best_before;
     for (Neighbour& nb : neighbours_) {
+      if (!may_rewire) break;
       if (nb.motion == motion->parent) continue;
       const double distance = symmetric ? nb.distance : si_->distance(motion->state, nb.motion->state);
       const double through_new = motion->cost + distance;
-      if (!(through_new < nb.motion->cost)) continue;
-      if (symmetric && nb.check == Neighbour::Check::Invalid) continue;
-      if ((!symmetric || nb.check == Neighbour::Check::Unknown) && !motion_valid(motion, nb.motion)) continue;
+      // The gathered cost first: a neighbour's cost only drops during this loop.
+      if (!(through_new < nb.parent_cost) || !(through_new < nb.motion->cost) ||
+          through_new + nb.motion->cost_to_go >= best_before)
+        continue;
+      if (!motion_valid(motion, nb.motion)) continue;
       Motion* child = nb.motion;
       auto& siblings = child->parent->children;
       siblings.erase(std::find(siblings.begin(), siblings.end(), child));
@@ -610,7 +653,7 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
       motion->children.push_back(child);
       if (edge_committed_) edge_committed_(motion->state, child->state);
       const double delta = through_new - child->cost;
-      child->cost = through_new;
+      nn_->set_cost(child, through_new);
       propagate_cost(child, delta);
       solution_may_improve = true;
     }

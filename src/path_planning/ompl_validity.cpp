@@ -4,6 +4,7 @@
 #include <ompl/base/spaces/SE2StateSpace.h>
 
 #include <stdexcept>
+#include <typeinfo>
 #include <utility>
 
 namespace amrrt {
@@ -98,6 +99,16 @@ bool WorldValidityChecker::isValid(const ob::State* state) const {
   return si_->satisfiesBounds(state) && world_->is_valid(to_pose(*si_->getStateSpace(), state));
 }
 
+bool WorldValidityChecker::isValid(const ob::State* state, double& dist) const {
+  const Pose2 pose = to_pose(*si_->getStateSpace(), state);
+  dist = world_->clearance(pose);
+  if (!si_->satisfiesBounds(state)) return false;
+  constexpr double kDecisive = 1e-9;  // metres; the two queries round differently only nearer zero
+  if (dist > kDecisive) return true;
+  if (dist < -kDecisive) return false;
+  return world_->is_valid(pose);
+}
+
 double WorldValidityChecker::clearance(const ob::State* state) const {
   return world_->clearance(to_pose(*si_->getStateSpace(), state));
 }
@@ -108,10 +119,28 @@ WorldMotionValidator::WorldMotionValidator(const ob::SpaceInformationPtr& si,
   require_supported(*si->getStateSpace());
 }
 
+bool WorldMotionValidator::end_state_valid(const ob::State* s2) const {
+  // The motion check covers the end placement in this world (half of all queries were this
+  // redundant state check); another checker may add constraints of its own.
+  const ob::StateValidityChecker* checker = si_->getStateValidityChecker().get();
+  if (checker != nullptr && typeid(*checker) == typeid(WorldValidityChecker) &&
+      &static_cast<const WorldValidityChecker*>(checker)->world() == world_.get())
+    return si_->satisfiesBounds(s2);
+  return si_->isValid(s2);
+}
+
 bool WorldMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2) const {
   const ob::StateSpace& space = *si_->getStateSpace();
-  // Like OMPL's validators, the end state must itself be valid (this also enforces the space bounds).
-  const bool valid = si_->isValid(s2) && world_->is_motion_valid(to_pose(space, s1), to_pose(space, s2));
+  const bool valid = end_state_valid(s2) && world_->is_motion_valid(to_pose(space, s1), to_pose(space, s2));
+  if (valid)
+    ++valid_;
+  else
+    ++invalid_;
+  return valid;
+}
+
+bool WorldMotionValidator::check_planar_motion(const Vec2& a, const Vec2& b) const {
+  const bool valid = world_->is_motion_valid(Pose2{a.x(), a.y(), 0.0}, Pose2{b.x(), b.y(), 0.0});
   if (valid)
     ++valid_;
   else
@@ -123,7 +152,7 @@ bool WorldMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2,
                                        std::pair<ob::State*, double>& last_valid) const {
   const ob::StateSpacePtr& space = si_->getStateSpace();
   const Pose2 start = to_pose(*space, s1);
-  if (si_->isValid(s2) && world_->is_motion_valid(start, to_pose(*space, s2))) {
+  if (end_state_valid(s2) && world_->is_motion_valid(start, to_pose(*space, s2))) {
     ++valid_;
     return true;
   }

@@ -336,6 +336,50 @@ struct QueryRegion {
   }
 };
 
+/// Cells of a square grid over the bounds that lie wholly inside the configuration-space
+/// obstacle of a disk robot: every centre in such a cell puts the robot in contact with one
+/// piece. A motion of the disk with a sample point in such a cell is in collision, for any
+/// margin >= 0 (a margin only grows the obstacles), so blocked motions are usually decided by
+/// a few bit tests. Planners mostly ask about blocked motions (nine in ten on the maze `hard`),
+/// and the exact test of a capsule against its candidate pieces cost ~150 ns where a few bit
+/// tests cost ~20 ns. A "no" from here is final; anything else goes on to the exact test.
+class SolidCells {
+ public:
+  SolidCells() = default;
+  /// Cells of `cell` metres; a cell is marked when its four corners lie in the same piece grown
+  /// by `radius`, that grown piece being convex. Segments are sampled every `radius` metres: a
+  /// grown piece is at least 2 radius thick, its marked core (cells >= 2 sqrt(2) cell = 0.7
+  /// radius from its boundary lie in it) at least 1.3 radius, so a segment crossing it
+  /// squarely has a sample in the core.
+  SolidCells(const Bounds2& bounds, double cell, double radius, const std::vector<ObstaclePiece>& pieces);
+
+  /// True when a sample of the segment [a, b] lies in a marked cell.
+  bool blocks(const Vec2& a, const Vec2& b) const {
+    if (words_.empty()) return false;
+    // In cell units; samples of a segment whose ends are on the grid are all on it (the grid is
+    // convex), so only the ends are tested against its extent.
+    const double ax = (a.x() - origin_.x()) * inverse_cell_, ay = (a.y() - origin_.y()) * inverse_cell_;
+    const double bx = (b.x() - origin_.x()) * inverse_cell_, by = (b.y() - origin_.y()) * inverse_cell_;
+    if (!(ax >= 0.0 && ay >= 0.0 && ax < nx_ && ay < ny_ && bx >= 0.0 && by >= 0.0 && bx < nx_ && by < ny_))
+      return false;
+    const int samples = 1 + static_cast<int>((b - a).norm() * inverse_spacing_);
+    const double sx = (bx - ax) / samples, sy = (by - ay) / samples;
+    double x = ax + 0.5 * sx, y = ay + 0.5 * sy;
+    for (int i = 0; i < samples; ++i, x += sx, y += sy) {
+      const std::size_t cell = static_cast<std::size_t>(y) * nx_ + static_cast<std::size_t>(x);
+      if ((words_[cell >> 6] >> (cell & 63)) & 1u) return true;
+    }
+    return false;
+  }
+
+ private:
+  Vec2 origin_ = Vec2::Zero();
+  double inverse_cell_ = 0.0;
+  double inverse_spacing_ = 0.0;
+  int nx_ = 0, ny_ = 0;
+  std::vector<std::uint64_t> words_;
+};
+
 struct CollisionWorld::Impl {
   Bounds2 bounds;
   Footprint robot;
@@ -343,6 +387,7 @@ struct CollisionWorld::Impl {
   std::vector<Box2> obstacle_boxes;  // for pruning point_clearance
   std::vector<ObstaclePiece> pieces;
   fcl::DynamicAABBTreeCollisionManagerd manager;
+  SolidCells solid;          // disk robots only (a rectangle's obstacle depends on its heading)
   double half_height = 1.0;  // prism half-height, metres (see the note at the top of this file)
   // Unique per world in the process (from 1), for the per-thread cache of region_valid.
   const std::uint64_t serial = next_serial();
@@ -376,6 +421,53 @@ struct CollisionWorld::Impl {
   bool piece_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region, double required,
                          std::optional<RegionGeometry>& geometry) const;
 };
+
+SolidCells::SolidCells(const Bounds2& bounds, double cell, double radius,
+                       const std::vector<ObstaclePiece>& pieces)
+    : origin_(bounds.min),
+      inverse_cell_(1.0 / cell),
+      inverse_spacing_(1.0 / radius),
+      nx_(static_cast<int>(std::ceil(bounds.width() / cell))),
+      ny_(static_cast<int>(std::ceil(bounds.height() / cell))),
+      words_((static_cast<std::size_t>(nx_) * ny_ + 63) / 64, 0) {
+  // Strictly inside the grown piece (a corner exactly on its boundary also touches), with
+  // room for the round-off of the corner coordinates.
+  const double inside = radius - 1e-9 * (1.0 + radius);
+  std::vector<char> corner_in;
+  for (const ObstaclePiece& piece : pieces) {
+    Box2 box;
+    if (piece.circle) {
+      box.add(piece.circle->center);
+      box.inflate(piece.circle->radius);
+    } else {
+      for (const Vec2& v : piece.polygon) box.add(v);
+    }
+    box.inflate(radius);
+    const int x0 = std::max(0, static_cast<int>(std::floor((box.lo.x() - origin_.x()) * inverse_cell_)));
+    const int y0 = std::max(0, static_cast<int>(std::floor((box.lo.y() - origin_.y()) * inverse_cell_)));
+    const int x1 = std::min(nx_, static_cast<int>(std::ceil((box.hi.x() - origin_.x()) * inverse_cell_)));
+    const int y1 = std::min(ny_, static_cast<int>(std::ceil((box.hi.y() - origin_.y()) * inverse_cell_)));
+    if (x1 <= x0 || y1 <= y0) continue;
+    // Corner (i, j) of the box's cells is the grid vertex (x0 + i, y0 + j).
+    const int w = x1 - x0 + 1, h = y1 - y0 + 1;
+    corner_in.assign(static_cast<std::size_t>(w) * h, 0);
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i) {
+        const Vec2 p = origin_ + Vec2(x0 + i, y0 + j) * cell;
+        const double d = piece.circle ? (p - piece.circle->center).norm() - piece.circle->radius
+                                      : convex_polygon_signed_distance(piece.polygon, p);
+        corner_in[static_cast<std::size_t>(j) * w + i] = d < inside;
+      }
+    for (int j = 0; j + 1 < h; ++j)
+      for (int i = 0; i + 1 < w; ++i) {
+        const std::size_t c = static_cast<std::size_t>(j) * w + i;
+        if (corner_in[c] && corner_in[c + 1] && corner_in[c + w] && corner_in[c + w + 1]) {
+          const std::size_t k = static_cast<std::size_t>(y0 + j) * nx_ + (x0 + i);
+          words_[k >> 6] |= std::uint64_t{1} << (k & 63);
+        }
+      }
+  }
+}
 
 CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs)
     : bounds(b), robot(r), obstacles(obs) {
@@ -454,6 +546,13 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
   }
   manager.registerObjects(objects);
   manager.setup();
+  // A quarter of the robot radius: the narrowest obstacle in the scenes (0.2 m walls, r = 0.2 m)
+  // keeps a marked core 0.46 m thick; at most 2^20 cells (128 KiB).
+  if (robot.is_disk() && !pieces.empty()) {
+    const double cell = std::max(robot.radius / 4.0,
+                                 std::sqrt(bounds.width() * bounds.height() / static_cast<double>(1 << 20)));
+    solid = SolidCells(bounds, cell, robot.radius, pieces);
+  }
 }
 
 QueryRegion CollisionWorld::Impl::pose_region(const Pose2& pose) const {
@@ -524,6 +623,7 @@ bool CollisionWorld::Impl::piece_keeps_clear(const ObstaclePiece& piece, const Q
 bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin) const {
   if (wall_clearance(region) < margin) return false;
   if (pieces.empty()) return true;
+  if (region.is_capsule && solid.blocks(region.a, region.b)) return false;
 
   // A capsule absorbs the margin exactly into its radius (a capsule thickened by m is a
   // capsule of radius r + m), so disk queries stay boolean collision tests.

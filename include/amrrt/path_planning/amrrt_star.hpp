@@ -10,15 +10,23 @@
 /// RRTstar cannot take another sampler.
 ///
 /// One iteration: sample (goal-biased until a goal state is in the tree); steer from the
-/// nearest node by at most `range`; choose the parent among the k nearest
-/// (k = ceil(rewire_factor * 2^(d+1) * e * (1 + 1/d) * log n), the k-nearest constant of OMPL's
-/// RRT* and Informed RRT*, Gammell et al., T-RO 2018) or within the RRT* radius, trying
-/// candidates by increasing cost-to-come and checking motions only until the first valid one;
-/// rewire the neighbours that get cheaper through the new node; update the best solution (the
-/// cheapest node in the goal region). When the best cost has dropped by more than
-/// `prune_threshold` (a fraction) since the last pruning, nodes that cannot lie on a better
-/// solution (admissible cost-to-come from the start plus admissible cost-to-go above the best
-/// cost, i.e. outside the informed set) are removed unless a descendant stays, as in OMPL's
+/// nearest node by at most `range`; choose the parent among the neighbours, trying candidates by
+/// increasing cost-to-come and checking motions only until the first valid one; rewire the
+/// neighbours that get cheaper through the new node, unless no solution through the new edge
+/// could beat the best cost (admissible cost-to-go); update the best solution (the cheapest
+/// node in the goal region).
+///
+/// Neighbours (both rules keep asymptotic optimality for rewire_factor >= 1): by default those
+/// within the RRT* radius r = min(range, gamma (log n / n)^(1/d)), gamma = rewire_factor * 2 *
+/// ((1 + 1/d) mu(X) / zeta_d)^(1/d) (Karaman & Frazzoli, IJRR 2011, Thm. 34, with the space's
+/// measure mu(X) >= mu(X_free)); or the k nearest, k = ceil(rewire_factor * 2^(d+1) e (1 + 1/d)
+/// log n), the constant of OMPL's RRT* and Informed RRT*. In the plane the radius holds ~60
+/// nodes on the maze `hard` where k is ~310: 10000 iterations took 3-4x less time for the same
+/// median path length on the five scenes (docs/benchmarks.md), hence the default.
+///
+/// When the best cost has dropped by more than `prune_threshold` (a fraction) since the last pruning, nodes
+/// that cannot lie on a better solution (admissible cost-to-come from the start plus admissible cost-to-go
+/// above the best cost, i.e. outside the informed set) are removed unless a descendant stays, as in OMPL's
 /// Informed RRT*.
 ///
 /// In R^2 with an EXACT state clearance (WorldValidityChecker) each node keeps its clearance
@@ -48,6 +56,8 @@
 
 namespace amrrt {
 
+class WorldMotionValidator;
+
 class AMRRTstar : public ompl::base::Planner {
  public:
   /// @param si a set-up space information (for example make_space_information()).
@@ -76,11 +86,11 @@ class AMRRTstar : public ompl::base::Planner {
   /// Probability of sampling the goal while no goal state is in the tree, [0, 1]. Default 0.05.
   void set_goal_bias(double goal_bias);
   double goal_bias() const { return goal_bias_; }
-  /// Multiplies the k-nearest constant 2^(d+1) e (1 + 1/d) (or the radius constant) of RRT*;
-  /// >= 1 keeps asymptotic optimality. Default 1.1 (OMPL's).
+  /// Multiplies the radius constant gamma (or the k-nearest constant 2^(d+1) e (1 + 1/d)) of
+  /// RRT*; >= 1 keeps asymptotic optimality. Default 1.1 (OMPL's).
   void set_rewire_factor(double factor);
   double rewire_factor() const { return rewire_factor_; }
-  /// k-nearest neighbours (true, default) or the RRT* radius (false).
+  /// k-nearest neighbours (true) or the RRT* radius (false, default); see the class comment.
   void set_use_k_nearest(bool use) { use_k_nearest_ = use; }
   bool use_k_nearest() const { return use_k_nearest_; }
   /// Fractional improvement of the best cost that triggers pruning, [0, 1]; 1 never prunes. Default 0.05.
@@ -129,11 +139,13 @@ class AMRRTstar : public ompl::base::Planner {
   double range_ = 0.0;
   double goal_bias_ = 0.05;
   double rewire_factor_ = 1.1;
-  bool use_k_nearest_ = true;
+  bool use_k_nearest_ = false;
   bool use_certificates_ = false;  // set in setup(): see motion_valid()
+  // Set in setup() when the space's motion validator is a planar WorldMotionValidator on world_.
+  const WorldMotionValidator* planar_validator_ = nullptr;
   double prune_threshold_ = 0.05;
 
-  // A uniform grid over the bounds: with NearestNeighborsGNATNoThreadSafety the k-nearest
+  // A uniform grid over the bounds: with NearestNeighborsGNATNoThreadSafety the neighbour
   // queries took about half of the run time of 10k iterations (perf); the grid cut a run by ~2.5x.
   std::shared_ptr<MotionGrid> nn_;
   std::shared_ptr<PotentialInformedSampler> sampler_;
@@ -147,9 +159,8 @@ class AMRRTstar : public ompl::base::Planner {
   double k_rrt_ = 0.0;
   double r_rrt_ = 0.0;
   // Reused per iteration so the loop does not allocate.
-  std::vector<Motion*> neighbour_motions_;
-  std::vector<std::pair<double, Motion*>> neighbour_candidates_;  // (distance to the new node, motion)
   std::vector<Neighbour> neighbours_;
+  std::vector<std::pair<double, std::size_t>> parent_order_;  // (cost through, index in neighbours_)
   std::vector<Motion*> stack_;
 
   std::function<void(const ompl::base::State*, ompl::base::State*)> edge_committed_;

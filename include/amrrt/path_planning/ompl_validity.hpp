@@ -33,31 +33,44 @@ Pose2 to_pose(const ompl::base::StateSpace& space, const ompl::base::State* stat
 /// Writes a pose into a state of an R^2 (heading dropped) or SE(2) space.
 void from_pose(const ompl::base::StateSpace& space, const Pose2& pose, ompl::base::State* state);
 
-/// State validity: CollisionWorld::is_valid; clearance: CollisionWorld::clearance.
-class WorldValidityChecker : public ompl::base::StateValidityChecker {
+/// State validity: CollisionWorld::is_valid; clearance: CollisionWorld::clearance (EXACT).
+class WorldValidityChecker final : public ompl::base::StateValidityChecker {
  public:
   WorldValidityChecker(const ompl::base::SpaceInformationPtr& si,
                        std::shared_ptr<const CollisionWorld> world);
   bool isValid(const ompl::base::State* state) const override;
+  /// Validity and clearance (metres) in one query: the clearance decides validity unless it is
+  /// within 1e-9 m of zero, where is_valid does (same answer as isValid, one query instead of two).
+  bool isValid(const ompl::base::State* state, double& dist) const override;
   double clearance(const ompl::base::State* state) const override;
+  const CollisionWorld& world() const { return *world_; }
 
  private:
   std::shared_ptr<const CollisionWorld> world_;
 };
 
 /// Exact motion validation through CollisionWorld::is_motion_valid (no state sampling).
+/// Like OMPL's validators it also requires the end state to be valid under the space's
+/// validity checker; when that is a WorldValidityChecker on the same world, the swept region
+/// (which contains the end placement) already decides it and only the space bounds are checked.
 /// The two-argument checkMotion counts checks and invalid motions like OMPL's validators;
 /// the three-argument form reports the last valid state and fraction by bisection on the
 /// exact check, to within 1e-3 of the motion.
-class WorldMotionValidator : public ompl::base::MotionValidator {
+class WorldMotionValidator final : public ompl::base::MotionValidator {
  public:
   WorldMotionValidator(const ompl::base::SpaceInformationPtr& si,
                        std::shared_ptr<const CollisionWorld> world);
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
+  /// checkMotion for an R^2 space (a disk robot) between two positions, metres, without state
+  /// conversions, counted like checkMotion. Precondition: the end state satisfies the space
+  /// bounds (for example a state the planner already validated); the answer is then the same.
+  bool check_planar_motion(const Vec2& a, const Vec2& b) const;
+  const CollisionWorld& world() const { return *world_; }
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
                    std::pair<ompl::base::State*, double>& last_valid) const override;
 
  private:
+  bool end_state_valid(const ompl::base::State* s2) const;
   std::shared_ptr<const CollisionWorld> world_;
 };
 

@@ -45,6 +45,22 @@ const std::vector<std::pair<std::string, PlannerFactory>>& registry() {
       {"InformedRRTstar",
        [](const auto& si, const auto&) { return std::make_shared<og::InformedRRTstar>(si); }},
       {"AMRRTstar", [](const auto& si, const auto& world) { return std::make_shared<AMRRTstar>(si, world); }},
+      // Ablations of the neighbourhood rule: AM-RRT* with OMPL's k-nearest neighbours (the
+      // default of RRTstar and InformedRRTstar), and Informed RRT* with its radius rule.
+      {"AMRRTstarKNN",
+       [](const auto& si, const auto& world) {
+         auto planner = std::make_shared<AMRRTstar>(si, world);
+         planner->set_use_k_nearest(true);
+         planner->setName("AMRRTstarKNN");
+         return planner;
+       }},
+      {"InformedRRTstarRadius",
+       [](const auto& si, const auto&) {
+         auto planner = std::make_shared<og::InformedRRTstar>(si);
+         planner->setKNearest(false);
+         planner->setName("InformedRRTstarRadius");
+         return planner;
+       }},
       {"SORRTstar", [](const auto& si, const auto&) { return std::make_shared<og::SORRTstar>(si); }},
       {"RRTsharp", [](const auto& si, const auto&) { return std::make_shared<og::RRTsharp>(si); }},
       {"BITstar",
@@ -160,7 +176,7 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
     pdef->setGoal(goal);
   }
   // AM-RRT* installs its PotentialInformedObjective (path length) in setup().
-  if (request.planner != "AMRRTstar")
+  if (request.planner.rfind("AMRRTstar", 0) != 0)
     pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
 
   ob::PlannerPtr planner;

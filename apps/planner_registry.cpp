@@ -45,6 +45,21 @@ const std::vector<std::pair<std::string, PlannerFactory>>& registry() {
       {"InformedRRTstar",
        [](const auto& si, const auto&) { return std::make_shared<og::InformedRRTstar>(si); }},
       {"AMRRTstar", [](const auto& si, const auto& world) { return std::make_shared<AMRRTstar>(si, world); }},
+      {"SORRTstar", [](const auto& si, const auto&) { return std::make_shared<og::SORRTstar>(si); }},
+      {"RRTsharp", [](const auto& si, const auto&) { return std::make_shared<og::RRTsharp>(si); }},
+      {"BITstar",
+       [](const auto& si, const auto&) {
+         auto planner = std::make_shared<og::BITstar>(si);
+         planner->setUseKNearest(false);  // else it renames itself kBITstar
+         return planner;
+       }},
+      {"ABITstar",
+       [](const auto& si, const auto&) {
+         auto planner = std::make_shared<og::ABITstar>(si);
+         planner->setUseKNearest(false);  // else it renames itself kABITstar
+         return planner;
+       }},
+      {"AITstar", [](const auto& si, const auto&) { return std::make_shared<og::AITstar>(si); }},
       // Ablations of the neighbourhood rule: AM-RRT* with OMPL's k-nearest neighbours (the
       // default of RRTstar and InformedRRTstar), and Informed RRT* with its radius rule.
       {"AMRRTstarKNN",
@@ -61,21 +76,6 @@ const std::vector<std::pair<std::string, PlannerFactory>>& registry() {
          planner->setName("InformedRRTstarRadius");
          return planner;
        }},
-      {"SORRTstar", [](const auto& si, const auto&) { return std::make_shared<og::SORRTstar>(si); }},
-      {"RRTsharp", [](const auto& si, const auto&) { return std::make_shared<og::RRTsharp>(si); }},
-      {"BITstar",
-       [](const auto& si, const auto&) {
-         auto planner = std::make_shared<og::BITstar>(si);
-         planner->setUseKNearest(false);  // else it renames itself kBITstar
-         return planner;
-       }},
-      {"ABITstar",
-       [](const auto& si, const auto&) {
-         auto planner = std::make_shared<og::ABITstar>(si);
-         planner->setUseKNearest(false);  // else it renames itself kABITstar
-         return planner;
-       }},
-      {"AITstar", [](const auto& si, const auto&) { return std::make_shared<og::AITstar>(si); }},
   };
   return planners;
 }

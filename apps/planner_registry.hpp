@@ -34,7 +34,9 @@
 namespace amrrt::apps {
 
 /// Registry names, in the order tables list them: RRT, RRTstar, InformedRRTstar, AMRRTstar,
-/// SORRTstar, RRTsharp, BITstar, ABITstar, AITstar.
+/// SORRTstar, RRTsharp, BITstar, ABITstar, AITstar, and two ablations of the neighbourhood rule:
+/// AMRRTstarKNN (AM-RRT* with OMPL's k-nearest) and InformedRRTstarRadius (Informed RRT* with
+/// its radius rule).
 const std::vector<std::string>& planner_names();
 
 /// @throws ArgumentError "unknown planner 'X'; valid planners: ..." for a name not registered.

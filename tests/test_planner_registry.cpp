@@ -276,7 +276,7 @@ double disk_scene_optimum_to_goal() {
 
 TEST(Registry, NamesAndUnknownPlannerMessage) {
   const auto& names = planner_names();
-  EXPECT_EQ(names.size(), 9u);
+  EXPECT_EQ(names.size(), 11u);
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
   EXPECT_EQ(names[3], "AMRRTstar");
   try {

@@ -53,8 +53,7 @@ struct AMRRTstar::Neighbour {
 /// of cells are searched outwards until no closer motion can remain.
 ///
 /// Each entry holds a copy of its motion's position and cost-to-come, so that a query and the
-/// choose-parent ordering read only the cells: reading the cost from the scattered Motion
-/// objects was ~70 % of building the neighbour list (cache misses, perf).
+/// choose-parent ordering read only the cells, not the Motion objects scattered over the heap.
 class AMRRTstar::MotionGrid {
  public:
   struct Entry {
@@ -110,10 +109,9 @@ class AMRRTstar::MotionGrid {
     if (k == 0 || size_ == 0) return {nullptr, nullptr};
     const Vec2& q = query->position;
     const int cx = column(q.x()), cy = row(q.y());
-    // Written field by field into a resized vector: building each Candidate on the stack and
-    // pushing it stalled on store forwarding (a quarter of the query, perf).
-    // The buffer holds every motion, so gathering never reallocates (growing it per cell was a
-    // quarter of the query on `hard`).
+    // Written field by field into a buffer that holds every motion: pushing Candidates built on
+    // the stack stalled on store forwarding, and growing the buffer per cell cost a quarter of
+    // the query on `hard` (perf, cachegrind).
     if (result.size() < size_) result.resize(2 * size_);
     std::size_t gathered = 0;
     const auto gather = [&](int x, int y) {
@@ -161,9 +159,11 @@ class AMRRTstar::MotionGrid {
     }
     if (holding == 0) holding = gathered;
     const std::size_t count = std::min(k, holding);
-    if (count < holding)
-      std::nth_element(begin, begin + (count - 1), begin + holding,
-                       [](const Candidate& a, const Candidate& b) { return a.key < b.key; });
+    const auto closer = [](const Candidate& a, const Candidate& b) { return a.key < b.key; };
+    if (count == 1)  // nearest(), every iteration: a scan, not a selection
+      std::iter_swap(begin, std::min_element(begin, begin + holding, closer));
+    else if (count < holding)
+      std::nth_element(begin, begin + (count - 1), begin + holding, closer);
     if (planar_)
       for (auto c = begin; c != begin + count; ++c) c->key = std::sqrt(c->key);
     return {result.data(), result.data() + count};
@@ -171,17 +171,23 @@ class AMRRTstar::MotionGrid {
   /// The motions within `radius` with their distances, in no particular order.
   Candidates within_radius(Motion* query, double radius) const {
     std::vector<Candidate>& result = radius_result_;
-    result.clear();
+    if (result.size() < size_) result.resize(2 * size_);  // as in nearest_k
     const Vec2& q = query->position;
     const int x0 = column(q.x() - radius), x1 = column(q.x() + radius);
     const int y0 = row(q.y() - radius), y1 = row(q.y() + radius);
+    const double bound = key_of_length(radius);
+    std::size_t found = 0;
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x)
         for (const Entry& e : cells_[index(x, y)]) {
-          const double d = key(query, e);
-          if (d <= key_of_length(radius)) result.push_back({planar_ ? std::sqrt(d) : d, &e});
+          // Written always, kept when within: no branch on the outcome.
+          result[found].key = key(query, e);
+          result[found].entry = &e;
+          found += result[found].key <= bound;
         }
-    return {result.data(), result.data() + result.size()};
+    if (planar_)
+      for (std::size_t i = 0; i < found; ++i) result[i].key = std::sqrt(result[i].key);
+    return {result.data(), result.data() + found};
   }
   std::size_t size() const { return size_; }
   void list(std::vector<Motion*>& motions) const {
@@ -633,7 +639,8 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     // node's or the neighbour's cost-to-come through it, plus its admissible cost-to-go, is not
     // below the best. Every later solution through the neighbour or its subtree at that cost
     // would be no better, so the nodes that can still matter get the same costs as without the
-    // skip; only checks are saved (a third to a half of the rewiring checks, fewer on `hard`).
+    // skip; only checks are saved (with k-nearest neighbours, seed 1: 24-45 % of the rewiring
+    // checks on the open scenes, 12 % on `hard`).
     const double best_before = best_cost_.load();
     const bool may_rewire = motion->cost + motion->cost_to_go < best_before;
     for (Neighbour& nb : neighbours_) {

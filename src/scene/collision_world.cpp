@@ -347,10 +347,10 @@ class SolidCells {
  public:
   SolidCells() = default;
   /// Cells of `cell` metres; a cell is marked when its four corners lie in the same piece grown
-  /// by `radius`, that grown piece being convex. Segments are sampled every `radius` metres: a
-  /// grown piece is at least 2 radius thick, its marked core (cells >= 2 sqrt(2) cell = 0.7
-  /// radius from its boundary lie in it) at least 1.3 radius, so a segment crossing it
-  /// squarely has a sample in the core.
+  /// by `radius`, that grown piece being convex. Segments are sampled at most `radius` metres
+  /// apart: a grown piece is at least 2 radius thick and every point deeper than sqrt(2) cell in
+  /// it lies in a marked cell, so with cells of radius / 4 its marked core is at least 1.3
+  /// radius thick and a segment crossing it squarely has a sample there.
   SolidCells(const Bounds2& bounds, double cell, double radius, const std::vector<ObstaclePiece>& pieces);
 
   /// True when a sample of the segment [a, b] lies in a marked cell.
@@ -623,7 +623,8 @@ bool CollisionWorld::Impl::piece_keeps_clear(const ObstaclePiece& piece, const Q
 bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin) const {
   if (wall_clearance(region) < margin) return false;
   if (pieces.empty()) return true;
-  if (region.is_capsule && solid.blocks(region.a, region.b)) return false;
+  // The cells are those of the robot's own radius; a larger region only collides more.
+  if (region.is_capsule && region.radius >= robot.radius && solid.blocks(region.a, region.b)) return false;
 
   // A capsule absorbs the margin exactly into its radius (a capsule thickened by m is a
   // capsule of radius r + m), so disk queries stay boolean collision tests.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 #include <set>
 
@@ -343,6 +344,30 @@ TEST(Registry, EveryPlannerSolvesWithValidPathsNoShorterThanTheOptimum) {
     }
     EXPECT_FALSE(r.settings.empty());
   }
+}
+
+// The two ablation entries differ from their planners in the neighbourhood rule only.
+TEST(Registry, AblationsSwapTheNeighbourhoodRule) {
+  const Scene scene = disk_scene();
+  const auto world = std::make_shared<const CollisionWorld>(scene);
+  const auto settings_of = [&](const std::string& name) {
+    RunRequest request;
+    request.planner = name;
+    request.iterations = 200;
+    const RunResult r = run_planner(scene, world, request);
+    return std::map<std::string, std::string>(r.settings.begin(), r.settings.end());
+  };
+  for (const auto& [planner, ablation] : {std::pair<std::string, std::string>{"AMRRTstar", "AMRRTstarKNN"},
+                                          {"InformedRRTstar", "InformedRRTstarRadius"}}) {
+    SCOPED_TRACE(planner);
+    auto a = settings_of(planner), b = settings_of(ablation);
+    ASSERT_EQ(a.count("use_k_nearest"), 1u);
+    EXPECT_NE(a["use_k_nearest"], b["use_k_nearest"]);
+    a.erase("use_k_nearest");
+    b.erase("use_k_nearest");
+    EXPECT_EQ(a, b);
+  }
+  EXPECT_EQ(settings_of("AMRRTstar")["use_k_nearest"], "0");
 }
 
 TEST(Registry, IterationCountsOfTheRrtFamily) {

@@ -577,8 +577,8 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     motion->clearance = clearance;
     motion->position = to_pose(space, motion->state).position();
     compute_neighbours(motion);
-    // Lazy choose-parent: the cheapest candidate whose motion is valid. k is in the hundreds and
-    // the cheapest is often valid, so it is found by a scan and tried first; only when it is
+    // Lazy choose-parent: the cheapest candidate whose motion is valid. There are tens to hundreds
+    // and the cheapest is often valid, so it is found by a scan and tried first; only when it is
     // blocked are the others ordered, by a heap of (cost, index) pairs (a heap of the
     // neighbours themselves was a sixth of the run time on `hard`, where most are blocked).
     const Neighbour* parent = nullptr;
@@ -642,27 +642,27 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     // skip; only checks are saved (with k-nearest neighbours, seed 1: 24-45 % of the rewiring
     // checks on the open scenes, 12 % on `hard`).
     const double best_before = best_cost_.load();
-    const bool may_rewire = motion->cost + motion->cost_to_go < best_before;
-    for (Neighbour& nb : neighbours_) {
-      if (!may_rewire) break;
-      if (nb.motion == motion->parent) continue;
-      const double distance = symmetric ? nb.distance : si_->distance(motion->state, nb.motion->state);
-      const double through_new = motion->cost + distance;
-      // The gathered cost first: a neighbour's cost only drops during this loop.
-      if (!(through_new < nb.parent_cost) || !(through_new < nb.motion->cost) ||
-          through_new + nb.motion->cost_to_go >= best_before)
-        continue;
-      if (!motion_valid(motion, nb.motion)) continue;
-      Motion* child = nb.motion;
-      auto& siblings = child->parent->children;
-      siblings.erase(std::find(siblings.begin(), siblings.end(), child));
-      child->parent = motion;
-      motion->children.push_back(child);
-      if (edge_committed_) edge_committed_(motion->state, child->state);
-      const double delta = through_new - child->cost;
-      nn_->set_cost(child, through_new);
-      propagate_cost(child, delta);
-      solution_may_improve = true;
+    if (motion->cost + motion->cost_to_go < best_before) {
+      for (Neighbour& nb : neighbours_) {
+        if (nb.motion == motion->parent) continue;
+        const double distance = symmetric ? nb.distance : si_->distance(motion->state, nb.motion->state);
+        const double through_new = motion->cost + distance;
+        // The gathered cost first: a neighbour's cost only drops during this loop.
+        if (!(through_new < nb.parent_cost) || !(through_new < nb.motion->cost) ||
+            through_new + nb.motion->cost_to_go >= best_before)
+          continue;
+        if (!motion_valid(motion, nb.motion)) continue;
+        Motion* child = nb.motion;
+        auto& siblings = child->parent->children;
+        siblings.erase(std::find(siblings.begin(), siblings.end(), child));
+        child->parent = motion;
+        motion->children.push_back(child);
+        if (edge_committed_) edge_committed_(motion->state, child->state);
+        const double delta = through_new - child->cost;
+        nn_->set_cost(child, through_new);
+        propagate_cost(child, delta);
+        solution_may_improve = true;
+      }
     }
 
     if (solution_may_improve && update_best_solution()) {

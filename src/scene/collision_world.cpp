@@ -341,8 +341,8 @@ struct QueryRegion {
 /// piece. A motion of the disk with a sample point in such a cell is in collision, for any
 /// margin >= 0 (a margin only grows the obstacles), so blocked motions are usually decided by
 /// a few bit tests. Planners mostly ask about blocked motions (nine in ten on the maze `hard`),
-/// and the exact test of a capsule against its candidate pieces cost ~150 ns where a few bit
-/// tests cost ~20 ns. A "no" from here is final; anything else goes on to the exact test.
+/// and the exact test of a capsule against its candidate pieces cost ~150 ns (perf), many times
+/// a few bit tests. A "no" from here is final; anything else goes on to the exact test.
 class SolidCells {
  public:
   SolidCells() = default;

@@ -20,9 +20,9 @@
 /// within the RRT* radius r = min(range, gamma (log n / n)^(1/d)), gamma = rewire_factor * 2 *
 /// ((1 + 1/d) mu(X) / zeta_d)^(1/d) (Karaman & Frazzoli, IJRR 2011, Thm. 34, with the space's
 /// measure mu(X) >= mu(X_free)); or the k nearest, k = ceil(rewire_factor * 2^(d+1) e (1 + 1/d)
-/// log n), the constant of OMPL's RRT* and Informed RRT*. In the plane the radius holds ~60
-/// nodes on the maze `hard` where k is ~310: 10000 iterations took 2-4x less time for the same
-/// median path length on the five scenes (docs/benchmarks.md), hence the default.
+/// log n), the constant of OMPL's RRT* and Informed RRT*. In the plane the radius holds an
+/// estimated ~60 nodes on the maze `hard` where k is ~310: 10000 iterations took 2-4x less time
+/// for the same median path length on the five scenes (docs/benchmarks.md), hence the default.
 ///
 /// When the best cost has dropped by more than `prune_threshold` (a fraction) since the last pruning, nodes
 /// that cannot lie on a better solution (admissible cost-to-come from the start plus admissible cost-to-go

@@ -526,9 +526,8 @@ INSTANTIATE_TEST_SUITE_P(Models, PlannedPath,
                                            std::make_pair(VehicleModelKind::Dynamic, 45.0),
                                            std::make_pair(VehicleModelKind::Dynamic, 30.0)));
 
-TEST(PlannedPath, IsDeterministicPerSeed) {
-  const VehiclePlanningOptions o = kinematic_options(30);
-  const Plan a = plan_in_child(o, 800, 11), b = plan_in_child(o, 800, 11);
+void expect_same_plan_twice(const VehiclePlanningOptions& o, unsigned iterations, std::uint32_t seed) {
+  const Plan a = plan_in_child(o, iterations, seed), b = plan_in_child(o, iterations, seed);
   ASSERT_TRUE(a.solved);
   ASSERT_EQ(a.states.size(), b.states.size());
   for (std::size_t i = 0; i < a.states.size(); ++i) {
@@ -538,17 +537,9 @@ TEST(PlannedPath, IsDeterministicPerSeed) {
   }
 }
 
-TEST(PlannedPath, DynamicIsDeterministicPerSeed) {
-  const VehiclePlanningOptions o = dynamic_options(45);
-  const Plan a = plan_in_child(o, 300, 5), b = plan_in_child(o, 300, 5);
-  ASSERT_TRUE(a.solved);
-  ASSERT_EQ(a.states.size(), b.states.size());
-  for (std::size_t i = 0; i < a.states.size(); ++i) {
-    EXPECT_EQ(a.states[i].x, b.states[i].x);
-    EXPECT_EQ(a.states[i].y, b.states[i].y);
-    EXPECT_EQ(a.states[i].heading, b.states[i].heading);
-  }
-}
+TEST(PlannedPath, IsDeterministicPerSeed) { expect_same_plan_twice(kinematic_options(30), 800, 11); }
+
+TEST(PlannedPath, DynamicIsDeterministicPerSeed) { expect_same_plan_twice(dynamic_options(45), 300, 5); }
 
 // Seeds whose dynamic 45 deg path left the 3 cm bound when re-driven end to end while rewiring
 // left descendants with the carried state of an edge they no longer followed (3.07-3.11 cm).

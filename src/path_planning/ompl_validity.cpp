@@ -129,34 +129,25 @@ bool WorldMotionValidator::end_state_valid(const ob::State* s2) const {
   return si_->isValid(s2);
 }
 
-bool WorldMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2) const {
-  const ob::StateSpace& space = *si_->getStateSpace();
-  const bool valid = end_state_valid(s2) && world_->is_motion_valid(to_pose(space, s1), to_pose(space, s2));
-  if (valid)
-    ++valid_;
-  else
-    ++invalid_;
+bool WorldMotionValidator::counted(bool valid) const {
+  ++(valid ? valid_ : invalid_);
   return valid;
 }
 
+bool WorldMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2) const {
+  const ob::StateSpace& space = *si_->getStateSpace();
+  return counted(end_state_valid(s2) && world_->is_motion_valid(to_pose(space, s1), to_pose(space, s2)));
+}
+
 bool WorldMotionValidator::check_planar_motion(const Vec2& a, const Vec2& b) const {
-  const bool valid = world_->is_motion_valid(Pose2{a.x(), a.y(), 0.0}, Pose2{b.x(), b.y(), 0.0});
-  if (valid)
-    ++valid_;
-  else
-    ++invalid_;
-  return valid;
+  return counted(world_->is_motion_valid(Pose2{a.x(), a.y(), 0.0}, Pose2{b.x(), b.y(), 0.0}));
 }
 
 bool WorldMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2,
                                        std::pair<ob::State*, double>& last_valid) const {
   const ob::StateSpacePtr& space = si_->getStateSpace();
   const Pose2 start = to_pose(*space, s1);
-  if (end_state_valid(s2) && world_->is_motion_valid(start, to_pose(*space, s2))) {
-    ++valid_;
-    return true;
-  }
-  ++invalid_;
+  if (counted(end_state_valid(s2) && world_->is_motion_valid(start, to_pose(*space, s2)))) return true;
   // The prefix s1 -> interpolate(s1, s2, t) follows the same path as the motion, so its
   // validity is monotone in t: bisect for the largest valid t.
   ob::State* probe = si_->allocState();

@@ -71,6 +71,7 @@ class WorldMotionValidator final : public ompl::base::MotionValidator {
 
  private:
   bool end_state_valid(const ompl::base::State* s2) const;
+  bool counted(bool valid) const;  // adds to OMPL's valid or invalid motion count, returns valid
   std::shared_ptr<const CollisionWorld> world_;
 };
 

@@ -73,6 +73,7 @@
 #include <vector>
 
 #include "amrrt/path_planning/amrrt_star.hpp"
+#include "amrrt/path_planning/arc_path.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/vehicle/vehicle_model.hpp"
 
@@ -122,47 +123,6 @@ double dynamic_steady_state_steering(const DynamicBicycleParams& p, double vx, d
 /// The Dubins turning radius the planner uses, metres: L / tan(delta_max) for the kinematic
 /// model; 1 / dynamic_steady_state_curvature(fraction x delta_max) for the dynamic one.
 double planning_turning_radius(const VehiclePlanningOptions& options);
-
-/// A piece of constant curvature (a straight line when curvature is 0).
-struct ArcSegment {
-  Pose2 start;             ///< pose where the piece begins (heading: tangent direction)
-  double curvature = 0.0;  ///< 1/m, positive turning left
-  double length = 0.0;     ///< metres, >= 0
-  /// Pose at arc length s in [0, length] from the start.
-  Pose2 pose_at(double s) const;
-  Pose2 end() const { return pose_at(length); }
-};
-
-/// A forward path of constant-curvature pieces, start to end (G1: each piece starts where
-/// the previous ended).
-using ArcPath = std::vector<ArcSegment>;
-
-/// The shortest forward Dubins path from `from` to `to` with turning radius `radius` (> 0): the
-/// best of the six Dubins words, each verified to end at `to` (1e-6). Zero-length pieces are
-/// dropped. @throws std::invalid_argument for a radius that is not positive and finite.
-ArcPath dubins_arc_path(const Pose2& from, const Pose2& to, double radius);
-/// Total length, metres.
-double arc_path_length(const ArcPath& path);
-/// Pose at arc length s (clamped to [0, length]) along the path.
-Pose2 arc_path_pose_at(const ArcPath& path, double s);
-/// Curvature (1/m) at arc length s (the later piece at a junction).
-double arc_path_curvature_at(const ArcPath& path, double s);
-/// Poses at arc length 0, spacing, 2 spacing, ... and the end. @throws std::invalid_argument for spacing <=
-/// 0.
-std::vector<Pose2> sample_arc_path(const ArcPath& path, double spacing);
-
-/// Exact-conservative collision check of an arc path: each arc is split into chords that turn
-/// by theta with R theta^2 / 8 <= max_chord_margin, and each chord is checked with
-/// CollisionWorld::is_motion_valid at margin R theta^2 / 8 (straight pieces at margin 0).
-/// True means the footprint sweeping the true arcs touches nothing.
-bool check_arc_path(const CollisionWorld& world, const ArcPath& path, double max_chord_margin);
-
-/// Exact-conservative collision check of a polyline of poses (positions linear, headings
-/// turning the shortest way between consecutive poses): consecutive runs are merged into
-/// chords whose margin (the largest deviation of the run's poses from the chord's own
-/// interpolation, position plus bounding radius x heading) stays below max_chord_margin.
-bool check_pose_polyline(const CollisionWorld& world, const std::vector<Pose2>& poses,
-                         double max_chord_margin);
 
 /// Rear-axle pose (position, heading = yaw) of a dynamic state.
 Pose2 rear_axle_pose(const DynamicBicycleParams& p, const DynamicState& s);

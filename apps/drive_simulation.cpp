@@ -282,7 +282,7 @@ class Drive {
     const double s = ego_s();
     const std::vector<Vec2> window = sample_line(*path_, s, s + c_.speed_window, 0.25);
     if ((window.back() - window.front()).norm() < 0.3) {  // at the end of the path: stay at rest
-      plan.trajectory = {TrajectoryPoint{t, window.back().x(), window.back().y(), 0.0, 0.0, 0.0, 0.0}};
+      plan.trajectory = {TrajectoryPoint{t, 0.0, window.back().x(), window.back().y(), 0.0, 0.0, 0.0, 0.0}};
       return;
     }
     const double v = std::min(state_.v, c_.speed_limit);

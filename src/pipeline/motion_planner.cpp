@@ -14,12 +14,15 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 
 #include "amrrt/path_planning/amrrt_star.hpp"
+#include "amrrt/path_planning/guided_dubins_path.hpp"
 #include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt/path_planning/vehicle_planning.hpp"
 #include "amrrt/speed_planning/reference_line.hpp"
 
 namespace amrrt {
@@ -28,6 +31,20 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
 namespace {
+
+// OMPL's goal threshold for a goal tolerance of 0 (its test is distance < threshold).
+constexpr double kExactGoalThreshold = 1e-9;
+// A time limit is capped here (seconds), so that the deadline's arithmetic cannot overflow.
+constexpr double kLongestBudget = 1e6;
+// The car's guide proxy: a disk of this share of the room that half the car's width leaves.
+constexpr double kProxyShrink = 0.999;
+// Relative slack on kappa_max for a sampled curve (round-off of the sampled curvature).
+constexpr double kCurvatureTolerance = 1e-6;
+// A rectangle footprint without a vehicle: a kinematic bicycle of passenger-car proportions.
+constexpr double kAssumedWheelbaseShare = 0.6;
+constexpr double kAssumedMaxSteering = 0.6;
+// Length of the constant-curvature pieces the tracking check drives, metres.
+constexpr double kTrackingPiece = 0.25;
 
 // Wall and thread-CPU stopwatch for StageTime.
 class Stopwatch {
@@ -93,6 +110,18 @@ PotentialParams potential_params(const MotionPlannerConfig::PathPlanning& c) {
 
 }  // namespace
 
+std::string to_string(PathSource source) {
+  switch (source) {
+    case PathSource::Spline:
+      return "spline";
+    case PathSource::CurvatureBoundedArcs:
+      return "curvature-bounded arcs";
+    case PathSource::RawPolyline:
+      return "raw polyline";
+  }
+  return "unknown";
+}
+
 std::string to_string(MotionPlanStatus status) {
   switch (status) {
     case MotionPlanStatus::Ok:
@@ -105,6 +134,8 @@ std::string to_string(MotionPlanStatus status) {
       return "no_path";
     case MotionPlanStatus::NoSafeSpeed:
       return "no_safe_speed";
+    case MotionPlanStatus::Failed:
+      return "failed";
   }
   return "unknown";
 }
@@ -147,24 +178,50 @@ void MotionPlannerConfig::validate() const {
 
 struct MotionPlanner::Impl {
   MotionPlannerConfig config;
-  BSplineOptimizerOptions smoothing;  // config.smoothing with the vehicle's curvature limit applied
+  BSplineOptimizerOptions smoothing;  // config.smoothing, with the vehicle's curvature limit applied per plan
   std::shared_ptr<const CollisionWorld> cached_world;
+  std::optional<double> cached_curvature_limit;
   std::unique_ptr<BSplineOptimizer> optimizer;
+  // The disk proxy of a car for the guide (same obstacles), cached per world and radius.
+  std::shared_ptr<const CollisionWorld> proxy_of;
+  double proxy_radius = 0.0;
+  std::shared_ptr<const CollisionWorld> proxy_world;
 
-  const BSplineOptimizer& optimizer_for(const std::shared_ptr<const CollisionWorld>& world) {
-    if (world != cached_world || !optimizer) {
-      optimizer = std::make_unique<BSplineOptimizer>(world, smoothing);
+  const BSplineOptimizer& optimizer_for(const std::shared_ptr<const CollisionWorld>& world,
+                                        std::optional<double> curvature_limit) {
+    if (world != cached_world || !optimizer || curvature_limit != cached_curvature_limit) {
+      BSplineOptimizerOptions options = smoothing;
+      if (!options.max_curvature) options.max_curvature = curvature_limit;
+      optimizer = std::make_unique<BSplineOptimizer>(world, options);
       cached_world = world;
+      cached_curvature_limit = curvature_limit;
     }
     return *optimizer;
   }
 
-  void plan_path(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start, const Pose2& goal,
-                 double goal_tolerance, MotionPlan& plan) const;
+  std::shared_ptr<const CollisionWorld> disk_proxy(const std::shared_ptr<const CollisionWorld>& world,
+                                                   double radius) {
+    if (world != proxy_of || radius != proxy_radius || !proxy_world) {
+      proxy_world = std::make_shared<const CollisionWorld>(world->bounds(), Footprint::disk(radius),
+                                                           world->obstacles());
+      proxy_of = world;
+      proxy_radius = radius;
+    }
+    return proxy_world;
+  }
+
+  // AM-RRT* in R^2 for `world`'s disk robot (a car's proxy) from start to the goal region; the
+  // polyline, or empty. `deadline` caps it on top of the configured time limit.
+  std::vector<Vec2> plan_polyline(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start,
+                                  const Pose2& goal, double goal_tolerance,
+                                  std::chrono::steady_clock::time_point deadline, MotionPlan& plan) const;
 };
 
-void MotionPlanner::Impl::plan_path(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start,
-                                    const Pose2& goal, double goal_tolerance, MotionPlan& plan) const {
+std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const CollisionWorld>& world,
+                                                     const Pose2& start, const Pose2& goal,
+                                                     double goal_tolerance,
+                                                     std::chrono::steady_clock::time_point deadline,
+                                                     MotionPlan& plan) const {
   Scene problem;  // make_space_information reads the space's kind and bounds from a scene
   problem.bounds = world->bounds();
   problem.robot = world->robot();
@@ -187,7 +244,9 @@ void MotionPlanner::Impl::plan_path(const std::shared_ptr<const CollisionWorld>&
     pdef->addStartState(start_state);
     auto goal_region = std::make_shared<ob::GoalState>(si);
     goal_region->setState(goal_state);
-    goal_region->setThreshold(goal_tolerance);
+    // OMPL's goal test is strict (distance < threshold): a tolerance of 0 means "on the goal",
+    // which the goal-biased samples reach exactly.
+    goal_region->setThreshold(std::max(goal_tolerance, kExactGoalThreshold));
     pdef->setGoal(goal_region);
     planner = std::make_shared<AMRRTstar>(si, world);
     if (config.path.range > 0.0) planner->set_range(config.path.range);
@@ -199,7 +258,8 @@ void MotionPlanner::Impl::plan_path(const std::shared_ptr<const CollisionWorld>&
   }
   ob::IterationTerminationCondition iteration_limit(config.path.iterations);
   const ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
-      iteration_limit, ob::timedPlannerTerminationCondition(config.path.time_limit));
+      iteration_limit,
+      ob::PlannerTerminationCondition([deadline] { return std::chrono::steady_clock::now() > deadline; }));
   const ob::PlannerStatus status = planner->solve(ptc);
 
   plan.planner_iterations = planner->iterations();
@@ -214,25 +274,20 @@ void MotionPlanner::Impl::plan_path(const std::shared_ptr<const CollisionWorld>&
     for (unsigned int j : targets)
       plan.tree_edges.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
   }
-  if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-    plan.status = MotionPlanStatus::NoPath;
-    return;
-  }
+  std::vector<Vec2> polyline;
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) return polyline;
   const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
   for (const ob::State* state : path->getStates()) {
     const Vec2 p = to_pose(space, state).position();
-    if (plan.raw_path.empty() || (p - plan.raw_path.back()).norm() > 1e-9) plan.raw_path.push_back(p);
+    if (polyline.empty() || (p - polyline.back()).norm() > 1e-9) polyline.push_back(p);
   }
-  plan.raw_path_length = polyline_length(plan.raw_path);
-  plan.status = MotionPlanStatus::Ok;
+  return polyline;
 }
 
 MotionPlanner::MotionPlanner(MotionPlannerConfig config) : impl_(std::make_unique<Impl>()) {
   config.validate();
   impl_->config = std::move(config);
   impl_->smoothing = impl_->config.smoothing;
-  if (impl_->config.vehicle && !impl_->smoothing.max_curvature)
-    impl_->smoothing.max_curvature = impl_->config.vehicle->max_curvature();
 }
 MotionPlanner::~MotionPlanner() = default;
 MotionPlanner::MotionPlanner(MotionPlanner&&) noexcept = default;
@@ -240,58 +295,263 @@ MotionPlanner& MotionPlanner::operator=(MotionPlanner&&) noexcept = default;
 
 const MotionPlannerConfig& MotionPlanner::config() const { return impl_->config; }
 
+std::optional<KinematicBicycleParams> MotionPlanner::vehicle_for(const Footprint& robot) const {
+  if (impl_->config.vehicle) return impl_->config.vehicle;
+  if (robot.is_disk()) return std::nullopt;
+  return KinematicBicycleParams{kAssumedWheelbaseShare * robot.length, kAssumedMaxSteering};
+}
+
 MotionPlan MotionPlanner::plan(const Scene& scene) {
-  return plan(std::make_shared<const CollisionWorld>(scene), scene.start, scene.goal, scene.goal_tolerance,
-              scene.dynamic_obstacles);
+  MotionRequest request;
+  request.start = scene.start;
+  request.goal = scene.goal;
+  request.goal_tolerance = scene.goal_tolerance;
+  request.goal_heading_constrained = scene.goal_heading_constrained;
+  request.dynamic_obstacles = scene.dynamic_obstacles;
+  return plan(std::make_shared<const CollisionWorld>(scene), request);
 }
 
 MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start,
                                const Pose2& goal, double goal_tolerance,
                                const std::vector<DynamicObstacle>& dynamic_obstacles, double start_time,
                                double start_speed) {
-  if (!world) throw std::invalid_argument("MotionPlanner::plan: world must not be null");
-  if (!finite_pose(start) || !finite_pose(goal) || !std::isfinite(start_time) || !std::isfinite(start_speed))
-    throw std::invalid_argument("MotionPlanner::plan: start, goal, start time and speed must be finite");
-  if (!(goal_tolerance > 0.0) || !std::isfinite(goal_tolerance))
-    throw std::invalid_argument("MotionPlanner::plan: goal tolerance must be finite and > 0");
-  const Stopwatch total;
-  MotionPlan plan;
-  if (!world->is_valid(start)) {
-    plan.status = MotionPlanStatus::InvalidStart;
-  } else if (!world->is_valid(goal)) {
-    plan.status = MotionPlanStatus::InvalidGoal;
-  } else {
-    const Stopwatch path_clock;
-    impl_->plan_path(world, start, goal, goal_tolerance, plan);
-    plan.path_planning_time = path_clock.elapsed();
-  }
-  if (plan.status != MotionPlanStatus::Ok) {
-    plan.total_time = total.elapsed();
-    return plan;
-  }
+  MotionRequest request;
+  request.start = start;
+  request.start_time = start_time;
+  request.start_speed = start_speed;
+  request.goal = goal;
+  request.goal_tolerance = goal_tolerance;
+  request.dynamic_obstacles = dynamic_obstacles;
+  return plan(world, request);
+}
 
-  const Stopwatch optimization_clock;
-  plan.optimized_path = plan.raw_path;
-  if (impl_->config.optimize) {
-    const BSplineOptimizationResult smoothed =
-        impl_->optimizer_for(world).optimize(plan.raw_path, start.heading, goal.heading);
-    plan.smoothing_outcome = smoothed.outcome;
-    if (smoothed.spline) {
-      const auto& cp = smoothed.spline->control_points();
-      plan.control_points.assign(cp.begin(), cp.end());
-      // The verified curve itself, sampled densely: it is collision-free everywhere (verify()).
-      const auto samples = smoothed.spline->resample(impl_->config.speed.path_spacing);
-      plan.optimized_path.assign(samples.begin(), samples.end());
+namespace {
+
+// The followed curve as points with their own curvature.
+struct SampledCurve {
+  std::vector<Vec2> points;
+  std::vector<double> curvature;  // empty for a raw polyline
+};
+
+SampledCurve sample_spline(const BSpline2d& spline, double spacing) {
+  SampledCurve out;
+  for (const double u : spline.arc_length_parameters(spacing)) {
+    out.points.push_back(spline.position(u));
+    out.curvature.push_back(spline.curvature(u));
+  }
+  return out;
+}
+
+SampledCurve sample_arcs(const ArcPath& path, double spacing) {
+  SampledCurve out;
+  for (const ArcSegment& piece : path) {
+    if (piece.length <= 0.0) continue;
+    const int steps = std::max(1, static_cast<int>(std::ceil(piece.length / spacing)));
+    if (out.points.empty()) {
+      out.points.push_back(piece.start.position());
+      out.curvature.push_back(piece.curvature);
+    }
+    for (int i = 1; i <= steps; ++i) {
+      out.points.push_back(piece.pose_at(piece.length * i / steps).position());
+      out.curvature.push_back(piece.curvature);
     }
   }
-  plan.optimized_path_length = polyline_length(plan.optimized_path);
-  plan.optimization_time = optimization_clock.elapsed();
+  return out;
+}
 
-  const double v0 = std::clamp(start_speed, 0.0, impl_->config.speed.st_rrt.limits.v_max);
-  plan_speed(plan.optimized_path, world->robot(), SpeedPlanStart{start_time, 0.0, v0, 0.0}, dynamic_obstacles,
-             plan);
-  plan.total_time = total.elapsed();
-  return plan;
+double max_abs(const std::vector<double>& values) {
+  double m = 0.0;
+  for (const double v : values) m = std::max(m, std::abs(v));
+  return m;
+}
+
+// The dynamic bicycle that drives a car of this wheelbase in the tracking check: the preset of
+// its size class with the car's steering limit.
+DynamicBicycleParams tracking_model(const KinematicBicycleParams& car) {
+  DynamicBicycleParams p =
+      car.wheelbase >= 1.0 ? DynamicBicycleParams::passenger_car() : DynamicBicycleParams::scale_car();
+  p.max_steering = car.max_steering;
+  return p;
+}
+
+// Largest distance between `curve` and the rear axle of the dynamic bicycle driving it at
+// `speed` (m/s), or none when the drive is infeasible (a steady turn beyond the steering limit).
+std::optional<double> tracking_error(const SampledCurve& curve, const KinematicBicycleParams& car,
+                                     double speed) {
+  if (curve.points.size() < 2 || !(speed > 0.0)) return 0.0;
+  VehiclePlanningOptions options;
+  options.model = VehicleModelKind::Dynamic;
+  options.dynamic = tracking_model(car);
+  options.speed = speed;
+  options.max_tracking_error = std::numeric_limits<double>::infinity();
+  // Gains per metre scale with the car: the presets' gains were tuned for the 1:10 car.
+  const double scale = options.dynamic.wheelbase() / DynamicBicycleParams::scale_car().wheelbase();
+  options.lateral_gain /= scale;
+  // The reference: one constant-curvature piece per stretch of kTrackingPiece metres, anchored
+  // at the curve's points (the curvature of the stretch's first point).
+  ArcPath reference;
+  Vec2 previous = curve.points.front();
+  double heading = std::atan2(curve.points[1].y() - previous.y(), curve.points[1].x() - previous.x());
+  for (std::size_t i = 1; i < curve.points.size(); ++i) {
+    const Vec2 step = curve.points[i] - previous;
+    if (step.norm() < kTrackingPiece && i + 1 < curve.points.size()) continue;
+    const double chord_heading = std::atan2(step.y(), step.x());
+    // An arc from `previous` whose chord is `step`: heading turns by twice the chord angle.
+    const double turn = 2.0 * wrap_angle(chord_heading - heading);
+    const double length =
+        std::abs(turn) < 1e-9 ? step.norm() : step.norm() * turn / (2.0 * std::sin(turn / 2.0));
+    reference.push_back(ArcSegment{Pose2{previous.x(), previous.y(), heading}, turn / length, length});
+    heading = wrap_angle(heading + turn);
+    previous = curve.points[i];
+  }
+  const DynamicState start =
+      dynamic_state_at_rear_axle(options.dynamic, speed, reference.front().start, 0.0, 0.0);
+  const TrackedDrive drive = track_arc_path(options, reference, start);
+  if (drive.steering_exceeded) return std::nullopt;
+  return drive.max_tracking_error;
+}
+
+}  // namespace
+
+MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& world,
+                               const MotionRequest& request) {
+  if (!world) throw std::invalid_argument("MotionPlanner::plan: world must not be null");
+  const SpeedLimits& limits = impl_->config.speed.st_rrt.limits;
+  if (!finite_pose(request.start)) throw std::invalid_argument("MotionPlanner::plan: start must be finite");
+  if (!finite_pose(request.goal)) throw std::invalid_argument("MotionPlanner::plan: goal must be finite");
+  if (!std::isfinite(request.start_time))
+    throw std::invalid_argument("MotionPlanner::plan: start_time must be finite");
+  if (!(request.start_speed >= 0.0 && request.start_speed <= limits.v_max))
+    throw std::invalid_argument("MotionPlanner::plan: start_speed must be in [0, v_max]");
+  if (!(request.goal_tolerance >= 0.0) || !std::isfinite(request.goal_tolerance))
+    throw std::invalid_argument("MotionPlanner::plan: goal_tolerance must be finite and >= 0");
+  const Stopwatch total;
+  MotionPlan plan;
+  const std::optional<KinematicBicycleParams> vehicle = vehicle_for(world->robot());
+  if (vehicle) plan.curvature_limit = vehicle->max_curvature();
+  const auto finish = [&](MotionPlanStatus status, std::string message) {
+    plan.status = status;
+    plan.message = std::move(message);
+    plan.total_time = total.elapsed();
+    return plan;
+  };
+  if (!world->is_valid(request.start))
+    return finish(MotionPlanStatus::InvalidStart, "the start pose collides");
+  if (!world->is_valid(request.goal)) return finish(MotionPlanStatus::InvalidGoal, "the goal pose collides");
+
+  // Stage 1: the path. A car's is a curvature-bounded path along a guide planned for its disk proxy.
+  std::string stage = "path planning";
+  ArcPath arcs;
+  try {
+    const Stopwatch path_clock;
+    const auto deadline =
+        std::chrono::steady_clock::now() +
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+            std::chrono::duration<double>(std::min(impl_->config.path.time_limit, kLongestBudget)));
+    std::shared_ptr<const CollisionWorld> guide_world = world;
+    if (vehicle && !world->robot().is_disk()) {
+      // Half the car's width, but no more than the start and goal leave room for.
+      const double radius =
+          std::min({0.5 * world->robot().width, world->point_clearance(request.start.position()),
+                    world->point_clearance(request.goal.position())});
+      if (radius <= 0.0)
+        return finish(MotionPlanStatus::InvalidStart, "no room for the car's guide at start or goal");
+      guide_world = impl_->disk_proxy(world, kProxyShrink * radius);
+    }
+    plan.raw_path = impl_->plan_polyline(guide_world, request.start, request.goal, request.goal_tolerance,
+                                         deadline, plan);
+    if (plan.raw_path.empty()) {
+      plan.path_planning_time = path_clock.elapsed();
+      return finish(MotionPlanStatus::NoPath, "AM-RRT* found no path into the goal region within its budget");
+    }
+    if (vehicle) {
+      GuidedDubinsOptions options;
+      options.max_curvature = *plan.curvature_limit;
+      options.deadline = deadline;
+      const Vec2 goal_position =
+          request.goal_tolerance > 0.0 ? plan.raw_path.back() : request.goal.position();
+      const GuidedDubinsResult guided = plan_guided_dubins_path(
+          *world, plan.raw_path, request.start, goal_position,
+          request.goal_heading_constrained ? std::optional<double>(request.goal.heading) : std::nullopt,
+          options);
+      plan.path_planning_time = path_clock.elapsed();
+      if (!guided.found)
+        return finish(MotionPlanStatus::NoPath,
+                      "AM-RRT* found a guide, but " + guided.message + " within kappa_max");
+      arcs = guided.path;
+      const SampledCurve coarse = sample_arcs(arcs, impl_->smoothing.control_point_spacing);
+      plan.raw_path = coarse.points;
+    }
+    plan.raw_path_length = polyline_length(plan.raw_path);
+    plan.path_planning_time = path_clock.elapsed();
+
+    // Stage 2: the B-spline, kept only when verified and within kappa_max.
+    stage = "path optimization";
+    const Stopwatch optimization_clock;
+    const double spacing = impl_->config.speed.path_spacing;
+    SampledCurve curve;
+    if (vehicle) {
+      curve = sample_arcs(arcs, spacing);
+      plan.path_source = PathSource::CurvatureBoundedArcs;
+    } else {
+      curve.points = plan.raw_path;
+      plan.path_source = PathSource::RawPolyline;
+    }
+    std::string fallback_reason = "the B-spline stage is off";
+    if (impl_->config.optimize) {
+      const std::optional<double> start_heading =
+          vehicle ? std::optional<double>(request.start.heading) : std::nullopt;
+      const std::optional<double> goal_heading = vehicle && request.goal_heading_constrained
+                                                     ? std::optional<double>(request.goal.heading)
+                                                     : std::nullopt;
+      const BSplineOptimizationResult smoothed = impl_->optimizer_for(world, plan.curvature_limit)
+                                                     .optimize(plan.raw_path, start_heading, goal_heading);
+      plan.smoothing_outcome = smoothed.outcome;
+      if (smoothed.spline) {
+        const auto& cp = smoothed.spline->control_points();
+        plan.control_points.assign(cp.begin(), cp.end());
+        SampledCurve smooth = sample_spline(*smoothed.spline, spacing);
+        const double peak = max_abs(smooth.curvature);
+        if (plan.curvature_limit && peak > *plan.curvature_limit * (1.0 + kCurvatureTolerance)) {
+          fallback_reason = "the verified B-spline exceeds kappa_max (" + std::to_string(peak) + " 1/m)";
+        } else {
+          curve = std::move(smooth);
+          plan.path_source = PathSource::Spline;
+        }
+      } else {
+        fallback_reason = "no B-spline attempt verified collision-free";
+      }
+    }
+    if (plan.path_source != PathSource::Spline)
+      plan.message = "followed the " + to_string(plan.path_source) + ": " + fallback_reason;
+    plan.optimized_path = curve.points;
+    plan.optimized_path_curvature = curve.curvature;
+    plan.optimized_path_length = polyline_length(plan.optimized_path);
+    plan.max_curvature = max_abs(curve.curvature);
+    plan.optimization_time = optimization_clock.elapsed();
+
+    // Stage 3: the speed along the followed curve.
+    stage = "speed planning";
+    plan_speed(plan.optimized_path, world->robot(),
+               SpeedPlanStart{request.start_time, 0.0, request.start_speed, 0.0}, request.dynamic_obstacles,
+               plan);
+
+    if (vehicle && !plan.trajectory.empty()) {
+      stage = "the tracking check";
+      double top_speed = 0.0;
+      for (const TrajectoryPoint& p : plan.trajectory) top_speed = std::max(top_speed, p.v);
+      plan.tracking_error = tracking_error(curve, *vehicle, top_speed);
+    }
+  } catch (const std::exception& e) {
+    plan.trajectory.clear();
+    return finish(MotionPlanStatus::Failed, stage + " failed: " + e.what());
+  }
+  const MotionPlanStatus status = plan.status;
+  std::string message = plan.message;
+  if (status == MotionPlanStatus::NoSafeSpeed)
+    message = (message.empty() ? "" : message + "; ") +
+              "no safe speed profile: the trajectory is the braking profile";
+  return finish(status, message);
 }
 
 void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const Footprint& robot,
@@ -349,7 +609,7 @@ void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const Footprint& r
   for (const SpeedSample& x : plan.speed_profile.samples) {
     const bool at_rest = x.v < 1e-9;
     plan.trajectory.push_back(
-        {x.t, x.pose.x, x.pose.y, x.pose.heading, line.curvature_at(x.s), std::max(0.0, x.v), x.a});
+        {x.t, x.s, x.pose.x, x.pose.y, x.pose.heading, line.curvature_at(x.s), std::max(0.0, x.v), x.a});
     if (at_rest && x.s >= line.length() - kAtEnd) break;
   }
   plan.status = safe ? MotionPlanStatus::Ok : MotionPlanStatus::NoSafeSpeed;

@@ -259,8 +259,10 @@ class SceneParser {
     if (start) scene.start = parse_pose(*start, {"x", "y", "heading"});
     const auto goal = r_.optional(root, "goal");
     if (goal) {
-      scene.goal = parse_pose(*goal, {"x", "y", "heading", "tolerance"});
+      scene.goal = parse_pose(*goal, {"x", "y", "heading", "tolerance", "heading_constrained"});
       if (auto tolerance = r_.optional(*goal, "tolerance")) scene.goal_tolerance = r_.number(*tolerance);
+      if (auto constrained = r_.optional(*goal, "heading_constrained"))
+        scene.goal_heading_constrained = r_.boolean(*constrained);
     }
 
     if (auto obstacles = r_.optional(root, "obstacles"))

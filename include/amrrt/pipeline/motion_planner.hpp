@@ -100,24 +100,35 @@ struct MotionPlannerConfig {
   void validate() const;
 };
 
-/// Outcome of plan().
+/// Outcome of plan(). MotionPlan::message says more.
 enum class MotionPlanStatus {
-  Ok,            ///< a collision-free path and a speed profile keeping d_danger
+  Ok,            ///< a collision-free path within the vehicle's limits and a speed profile keeping d_danger
   InvalidStart,  ///< the start pose is in collision or out of bounds
   InvalidGoal,   ///< the goal pose is in collision or out of bounds
-  NoPath,        ///< AM-RRT* found no path into the goal region in its budget
+  NoPath,        ///< no path into the goal region (for a car: none within its curvature limit) in the budget
   NoSafeSpeed,   ///< a path exists, but the trajectory is the braking profile: NOT safe
+  Failed,        ///< a stage failed on an unexpected error; no trajectory (message names the stage)
 };
 /// Name of a status, e.g. "ok", "no_path".
 std::string to_string(MotionPlanStatus status);
 
+/// Which curve the trajectory follows.
+enum class PathSource {
+  Spline,                ///< the optimized B-spline (stage 2 succeeded, within the limits)
+  CurvatureBoundedArcs,  ///< a car's curvature-bounded Dubins path (stage 2 failed or was skipped)
+  RawPolyline,  ///< the planner's polyline (a robot without a vehicle; stage 2 failed or was skipped)
+};
+/// Name of a path source, e.g. "spline".
+std::string to_string(PathSource source);
+
 /// One trajectory sample.
 struct TrajectoryPoint {
   double t = 0.0;          ///< seconds
+  double s = 0.0;          ///< metres of arc length along MotionPlan::optimized_path from its start
   double x = 0.0;          ///< metres
   double y = 0.0;          ///< metres
-  double heading = 0.0;    ///< radians, the path's tangent direction
-  double curvature = 0.0;  ///< 1/m, positive turning left
+  double heading = 0.0;    ///< radians, the path's tangent direction (the direction of travel)
+  double curvature = 0.0;  ///< 1/m, positive turning left: the followed curve's own curvature
   double v = 0.0;          ///< m/s along the path, >= 0
   double a = 0.0;          ///< m/s^2 along the path
 };
@@ -132,6 +143,8 @@ struct StageTime {
 /// What plan() returns: the trajectory, and what the stages produced on the way (for pictures).
 struct MotionPlan {
   MotionPlanStatus status = MotionPlanStatus::NoPath;
+  /// What happened, in a sentence or two (why a stage failed, which fallback was taken).
+  std::string message;
   std::vector<TrajectoryPoint> trajectory;  ///< empty unless the path stage succeeded
 
   StageTime path_planning_time;
@@ -150,8 +163,20 @@ struct MotionPlan {
   /// the raw path).
   std::vector<Vec2> control_points;
   std::vector<Vec2> optimized_path;
+  /// The followed curve's own curvature at each point of optimized_path (1/m; empty for a raw
+  /// polyline, whose curvature the speed stage box-filters).
+  std::vector<double> optimized_path_curvature;
   double optimized_path_length = 0.0;  ///< metres
   SmoothingOutcome smoothing_outcome = SmoothingOutcome::ReturnedInput;
+  PathSource path_source = PathSource::RawPolyline;
+  /// For a vehicle: its curvature limit kappa_max (1/m) and the largest |curvature| of the
+  /// followed curve (optimized_path_curvature); max_curvature is 0 for a raw polyline.
+  std::optional<double> curvature_limit;
+  double max_curvature = 0.0;
+  /// For a vehicle: the largest distance (metres) between the followed curve and the rear axle
+  /// of the 5-DOF dynamic bicycle (vehicle_model.hpp) driving it with the tracking controller of
+  /// vehicle_planning.hpp (track_arc_path) at the trajectory's top speed; none when not checked.
+  std::optional<double> tracking_error;
   /// Stage 3: the profile s(t) along optimized_path (the horizons chained) and the first
   /// horizon's s-t RRT tree.
   SpeedProfile speed_profile;
@@ -178,6 +203,19 @@ MotionPlannerConfig load_motion_planner_config(const std::string& scene_path);
 /// As load_motion_planner_config for YAML text in memory; `source_name` names it in errors.
 MotionPlannerConfig parse_motion_planner_config(const std::string& yaml_text, const std::string& source_name);
 
+/// One planning request in the world frame: where the robot is, where it should go, and what moves.
+struct MotionRequest {
+  Pose2 start;               ///< the robot's pose; a car leaves in its heading
+  double start_time = 0.0;   ///< seconds, the time frame of the dynamic obstacles' trajectories
+  double start_speed = 0.0;  ///< m/s, in [0, v_max]
+  Pose2 goal;
+  /// Metres, >= 0: the path ends within this distance of goal.position() (0: on it).
+  double goal_tolerance = 0.0;
+  /// True when the path must arrive in goal.heading (a car parking); otherwise the heading is free.
+  bool goal_heading_constrained = false;
+  std::vector<DynamicObstacle> dynamic_obstacles;
+};
+
 class MotionPlanner {
  public:
   /// @throws std::invalid_argument from config.validate().
@@ -190,18 +228,33 @@ class MotionPlanner {
 
   const MotionPlannerConfig& config() const;
 
-  /// Plans the scene: its world, start, goal, goal tolerance and dynamic obstacles, from rest at t = 0.
+  /// Plans the scene: its world, start, goal, goal tolerance, goal-heading constraint and dynamic
+  /// obstacles, from rest at t = 0.
   MotionPlan plan(const Scene& scene);
 
-  /// Plans from `start` (at time `start_time`, driving at `start_speed`, clamped to v_max) to
-  /// the goal region (`goal_tolerance` metres about goal.position(), > 0) in `world`, keeping
-  /// d_danger from `dynamic_obstacles` along the way. The start's heading is the direction the
-  /// optimized curve leaves in; the goal's heading the one it arrives in. The world is reused
-  /// between calls (its distance field is cached while the same world is passed).
-  /// @throws std::invalid_argument for a null world or a non-finite input.
+  /// Plans `request` in `world`, keeping d_danger from its dynamic obstacles along the way.
+  ///
+  /// A robot with a vehicle (config().vehicle, or a rectangle footprint: see vehicle_for) is a
+  /// car: AM-RRT* plans a guide for a disk of half the car's width, plan_guided_dubins_path
+  /// turns it into a curvature-bounded path for the real footprint that leaves in the start
+  /// heading (and arrives in the goal heading when constrained), and the optimized B-spline
+  /// replaces it only when it is verified collision-free for the oriented footprint and within
+  /// kappa_max. A robot without a vehicle (a disk) turns on the spot: its curve's end headings
+  /// are free. The world is reused between calls (its distance field is cached while the same
+  /// world is passed).
+  /// @throws std::invalid_argument for a null world, a non-finite input, a negative goal
+  /// tolerance or a start speed outside [0, v_max]. Every other outcome is a status.
+  MotionPlan plan(const std::shared_ptr<const CollisionWorld>& world, const MotionRequest& request);
+
+  /// plan(world, request) with the goal heading free.
   MotionPlan plan(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start, const Pose2& goal,
                   double goal_tolerance, const std::vector<DynamicObstacle>& dynamic_obstacles,
                   double start_time = 0.0, double start_speed = 0.0);
+
+  /// The vehicle plan() uses for `robot`: config().vehicle when set; otherwise, for a rectangle
+  /// footprint, a kinematic bicycle of passenger-car proportions (wheelbase 0.6 x length,
+  /// max steering 0.6 rad); none for a disk.
+  std::optional<KinematicBicycleParams> vehicle_for(const Footprint& robot) const;
 
   /// Stage 3 alone, for replanning the speed along a path already planned (the robot's
   /// footprint `robot` at distance `start.s` along `path`): fills `plan`'s speed_profile,

@@ -99,6 +99,8 @@ struct Scene {
   Pose2 start;                  ///< start pose
   Pose2 goal;                   ///< goal pose
   double goal_tolerance = 0.0;  ///< metres: a path ends within this distance of goal.position()
+  /// True when a path must arrive in goal.heading (a car parking); otherwise the heading is free.
+  bool goal_heading_constrained = false;
   std::vector<StaticObstacle> obstacles;
   std::vector<DynamicObstacle> dynamic_obstacles;
 };

@@ -168,15 +168,36 @@ nlohmann::json plan_json(const Scene& scene, const std::string& source, const Mo
   nlohmann::json trajectory = nlohmann::json::array();
   for (const TrajectoryPoint& p : plan.trajectory)
     trajectory.push_back({{"t", p.t},
+                          {"s", p.s},
                           {"x", p.x},
                           {"y", p.y},
                           {"heading", p.heading},
                           {"curvature", p.curvature},
                           {"v", p.v},
                           {"a", p.a}});
+  const SpeedLimits& limits = config.speed.st_rrt.limits;
+  nlohmann::json planned_under = {{"v_max", limits.v_max},
+                                  {"a_min", limits.a_min},
+                                  {"a_max", limits.a_max},
+                                  {"omega_max", limits.omega_max},
+                                  {"d_danger", config.speed.danger_distance},
+                                  {"goal_tolerance", scene.goal_tolerance},
+                                  {"goal_heading_constrained", scene.goal_heading_constrained}};
+  planned_under["kappa_max"] =
+      plan.curvature_limit ? nlohmann::json(*plan.curvature_limit) : nlohmann::json();
+  const double goal_distance = plan.trajectory.empty() ? NAN
+                                                       : std::hypot(plan.trajectory.back().x - scene.goal.x,
+                                                                    plan.trajectory.back().y - scene.goal.y);
   return {{"scene", scene.name},
           {"source", source},
           {"status", to_string(plan.status)},
+          {"message", plan.message},
+          {"limits", planned_under},
+          {"path_source", to_string(plan.path_source)},
+          {"max_curvature", plan.max_curvature},
+          {"tracking_error", plan.tracking_error ? nlohmann::json(*plan.tracking_error) : nlohmann::json()},
+          {"reaches_goal", std::isfinite(goal_distance) && goal_distance <= scene.goal_tolerance + 1e-6},
+          {"goal_distance", std::isfinite(goal_distance) ? nlohmann::json(goal_distance) : nlohmann::json()},
           {"seed", config.path.seed},
           {"iterations", plan.planner_iterations},
           {"tree_nodes", plan.tree_nodes},
@@ -219,9 +240,22 @@ int main(int argc, char** argv) {
               << plan.speed_planning_time.wall_ms << " ms wall / " << plan.speed_planning_time.cpu_ms
               << " ms CPU, " << plan.speed_segments << " horizon(s)\n  total          "
               << plan.total_time.wall_ms << " ms wall / " << plan.total_time.cpu_ms << " ms CPU\n";
-    if (!plan.trajectory.empty())
-      std::cout << "  trajectory: " << plan.trajectory.size()
-                << " points, arrives at t = " << plan.trajectory.back().t << " s\n";
+    if (!plan.message.empty()) std::cout << "  " << plan.message << "\n";
+    if (plan.curvature_limit)
+      std::cout << "  curvature: max " << plan.max_curvature << " 1/m against kappa_max "
+                << *plan.curvature_limit << " 1/m; dynamic-bicycle tracking error "
+                << (plan.tracking_error ? std::to_string(*plan.tracking_error) + " m" : std::string("n/a"))
+                << "\n";
+    if (!plan.trajectory.empty()) {
+      const TrajectoryPoint& last = plan.trajectory.back();
+      const double short_by = std::hypot(last.x - scene.goal.x, last.y - scene.goal.y);
+      std::cout << "  trajectory: " << plan.trajectory.size() << " points, "
+                << (short_by <= scene.goal_tolerance + 1e-6
+                        ? "arrives at t = " + std::to_string(last.t) + " s"
+                        : "stops " + std::to_string(short_by) +
+                              " m short of the goal at t = " + std::to_string(last.t) + " s")
+                << "\n";
+    }
 
     std::filesystem::create_directories(o.out_dir);
     const std::string base = (std::filesystem::path(o.out_dir) / scene.name).string();

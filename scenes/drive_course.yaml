@@ -10,6 +10,12 @@ name: drive_course
 bounds: {min: [0, 0], max: [130, 40]}
 robot:
   footprint: {type: rectangle, length: 4.4, width: 1.8, center_offset: [-0.2, 0.0]}
+# The ego car for MotionPlanner (amrrt_motion): a kinematic bicycle with the passenger-car preset's
+# wheelbase (1.08 + 1.62 m) and steering limit, kappa_max = tan(0.6) / 2.7 = 0.253 1/m.
+vehicle: {model: kinematic, wheelbase: 2.7, max_steering: 0.6, speed: 5.0}
+planner:
+  smoothing: {control_point_spacing: 2.0, influence_distance: 1.0, distance_field_resolution: 0.1}
+  speed: {v_max: 8.0, expected_speed: 5.0, a_min: -3.0, a_max: 2.0, omega_max: 0.6, danger_distance: 1.0}
 start: {x: 10.0, y: 1.75, heading: 0.0}
 goal: {x: 128.25, y: 24.0, heading: 1.5708, tolerance: 0.5}
 obstacles:

@@ -113,29 +113,42 @@ double planning_turning_radius(const VehiclePlanningOptions& options) {
 
 TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
                             const DynamicState& start) {
+  const double vx = options.speed;
+  const double reachable = dynamic_steady_state_curvature(options.dynamic, vx, options.dynamic.max_steering);
+  for (const ArcSegment& piece : reference)
+    if (std::abs(piece.curvature) > reachable) {  // even the steady turn would need more than delta_max
+      TrackedDrive drive;
+      drive.track.push_back(start);
+      drive.poses.push_back(rear_axle_pose(options.dynamic, start));
+      drive.steering_exceeded = true;
+      return drive;
+    }
+  return track_arc_path(
+      options, reference, start, [vx](double) { return vx; }, vx);
+}
+
+TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
+                            const DynamicState& start, const std::function<double(double)>& speed_at,
+                            double min_speed) {
   const DynamicBicycleParams& p = options.dynamic;
-  const double vx = options.speed, dt = options.simulation_step;
+  const double dt = options.simulation_step;
   TrackedDrive drive;
   drive.track.push_back(start);
   drive.poses.push_back(rear_axle_pose(p, start));
   const double length = arc_path_length(reference);
   if (reference.empty() || length <= 0.0) return drive;
-  // Feed-forward steering per piece: the model's steady-state steering for its curvature.
-  const double reachable = dynamic_steady_state_curvature(p, vx, p.max_steering);
-  // Feed-forward steering per piece, and the tracked point's course minus yaw in that steady turn.
-  std::vector<double> feed_forward, steady_slip;
-  for (const ArcSegment& piece : reference) {
-    if (std::abs(piece.curvature) > reachable) {
-      drive.steering_exceeded = true;  // even the steady turn would need more than delta_max
-      return drive;
-    }
-    feed_forward.push_back(dynamic_steady_state_steering(p, vx, piece.curvature));
-    const Vec2 steady = dynamic_steady_state(p, vx, feed_forward.back());
-    steady_slip.push_back(std::atan2(steady.x() - p.cg_to_rear * steady.y(), vx));
-  }
+  // Feed-forward steering at the current speed: the model's steady-state steering for the piece's
+  // curvature, and the tracked point's course minus yaw in that steady turn.
+  const auto steady_turn = [&p](double vx, double curvature, double* feed_forward, double* slip) {
+    if (std::abs(curvature) > dynamic_steady_state_curvature(p, vx, p.max_steering)) return false;
+    *feed_forward = dynamic_steady_state_steering(p, vx, curvature);
+    const Vec2 steady = dynamic_steady_state(p, vx, *feed_forward);
+    *slip = std::atan2(steady.x() - p.cg_to_rear * steady.y(), vx);
+    return true;
+  };
 
-  // Generous step budget: the CG moves at least vx per second along its heading.
-  const auto max_steps = static_cast<std::size_t>(std::ceil(3.0 * length / (vx * dt))) + 100;
+  // Generous step budget: the CG moves at least min_speed per second along its heading.
+  const auto max_steps = static_cast<std::size_t>(std::ceil(3.0 * length / (min_speed * dt))) + 100;
   double s = 0.0;  // arc length of the tracked point's projection on the reference
   DynamicState state = start;
   for (std::size_t step = 0;; ++step) {
@@ -163,11 +176,17 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
     std::size_t piece = 0;
     for (double rest = s; piece + 1 < reference.size() && rest >= reference[piece].length; ++piece)
       rest -= reference[piece].length;
+    const double vx = std::max(min_speed, speed_at(s));
+    double feed_forward = 0.0, steady_slip = 0.0;
+    if (!steady_turn(vx, reference[piece].curvature, &feed_forward, &steady_slip)) {
+      drive.steering_exceeded = true;  // even the steady turn would need more than delta_max
+      break;
+    }
     // Heading error from the yaw plus the piece's steady slip, not from the course itself: the
     // course moves with the slip angle while the turn builds up, the yaw is smooth.
-    const double heading_error = wrap_angle(state.yaw + steady_slip[piece] - ref.heading);
+    const double heading_error = wrap_angle(state.yaw + steady_slip - ref.heading);
     const double demand =
-        feed_forward[piece] - options.lateral_gain * lateral_error - options.heading_gain * heading_error;
+        feed_forward - options.lateral_gain * lateral_error - options.heading_gain * heading_error;
     drive.max_abs_steering = std::max(drive.max_abs_steering, std::abs(demand));
     // The actuator saturates at delta_max; the tracking-error bound decides whether that was acceptable.
     const double steering = std::clamp(demand, -p.max_steering, p.max_steering);

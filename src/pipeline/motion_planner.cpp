@@ -45,6 +45,11 @@ constexpr double kAssumedWheelbaseShare = 0.6;
 constexpr double kAssumedMaxSteering = 0.6;
 // Length of the constant-curvature pieces the tracking check drives, metres.
 constexpr double kTrackingPiece = 0.25;
+// Share of the steering range a car's planned curvature may use (vehicle_planning.hpp uses the same).
+constexpr double kPlanningSteeringShare = 0.85;
+// The tracking check drives at least this share of the trajectory's top speed (the dynamic
+// bicycle is singular at rest).
+constexpr double kTrackingMinSpeedShare = 0.2;
 
 // Wall and thread-CPU stopwatch for StageTime.
 class Stopwatch {
@@ -374,39 +379,66 @@ DynamicBicycleParams tracking_model(const KinematicBicycleParams& car) {
   return p;
 }
 
-// Largest distance between `curve` and the rear axle of the dynamic bicycle driving it at
-// `speed` (m/s), or none when the drive is infeasible (a steady turn beyond the steering limit).
+// The curvature a car's path is planned within: its kinematic limit tan(delta_max) / L, and no
+// more than the dynamic bicycle reaches in a steady turn at kPlanningSteeringShare x delta_max at
+// the speed of its tightest turn under the yaw-rate limit (linear tyres reach less than tan; the
+// rest of the steering range is left to the tracking controller's feedback).
+double planning_curvature_limit(const KinematicBicycleParams& car, const SpeedLimits& limits) {
+  const double kinematic = car.max_curvature();
+  const double turn_speed = std::min(limits.v_max, limits.omega_max / kinematic);
+  const DynamicBicycleParams model = tracking_model(car);
+  return std::min(kinematic, dynamic_steady_state_curvature(model, turn_speed,
+                                                            kPlanningSteeringShare * model.max_steering));
+}
+
+// Largest distance between `curve` and the rear axle of the dynamic bicycle driving it at the
+// trajectory's speed v(s), or none when the drive is infeasible (a steady turn beyond the
+// steering limit at that speed).
 std::optional<double> tracking_error(const SampledCurve& curve, const KinematicBicycleParams& car,
-                                     double speed) {
-  if (curve.points.size() < 2 || !(speed > 0.0)) return 0.0;
+                                     const std::vector<TrajectoryPoint>& trajectory) {
+  if (curve.points.size() < 2 || trajectory.size() < 2) return 0.0;
   VehiclePlanningOptions options;
   options.model = VehicleModelKind::Dynamic;
   options.dynamic = tracking_model(car);
-  options.speed = speed;
   options.max_tracking_error = std::numeric_limits<double>::infinity();
-  // Gains per metre scale with the car: the presets' gains were tuned for the 1:10 car.
-  const double scale = options.dynamic.wheelbase() / DynamicBicycleParams::scale_car().wheelbase();
-  options.lateral_gain /= scale;
-  // The reference: one constant-curvature piece per stretch of kTrackingPiece metres, anchored
-  // at the curve's points (the curvature of the stretch's first point).
+  // The controller's gain per metre of lateral error scales with the car (tuned for the 1:10 car).
+  options.lateral_gain *= DynamicBicycleParams::scale_car().wheelbase() / options.dynamic.wheelbase();
+  // The reference: one constant-curvature piece per stretch of about kTrackingPiece metres whose
+  // chord is the stretch, so that the pieces join the curve's points with continuous heading.
   ArcPath reference;
   Vec2 previous = curve.points.front();
   double heading = std::atan2(curve.points[1].y() - previous.y(), curve.points[1].x() - previous.x());
   for (std::size_t i = 1; i < curve.points.size(); ++i) {
     const Vec2 step = curve.points[i] - previous;
     if (step.norm() < kTrackingPiece && i + 1 < curve.points.size()) continue;
-    const double chord_heading = std::atan2(step.y(), step.x());
-    // An arc from `previous` whose chord is `step`: heading turns by twice the chord angle.
-    const double turn = 2.0 * wrap_angle(chord_heading - heading);
+    const double turn = 2.0 * wrap_angle(std::atan2(step.y(), step.x()) - heading);
     const double length =
-        std::abs(turn) < 1e-9 ? step.norm() : step.norm() * turn / (2.0 * std::sin(turn / 2.0));
+        std::abs(turn) < 1e-9 ? step.norm() : step.norm() * (0.5 * turn) / std::sin(0.5 * turn);
     reference.push_back(ArcSegment{Pose2{previous.x(), previous.y(), heading}, turn / length, length});
     heading = wrap_angle(heading + turn);
     previous = curve.points[i];
   }
+  // v(s) from the trajectory (its s is arc length along the same curve).
+  const auto speed_at = [&trajectory](double s) {
+    const auto it = std::lower_bound(trajectory.begin(), trajectory.end(), s,
+                                     [](const TrajectoryPoint& p, double value) { return p.s < value; });
+    return it == trajectory.end() ? trajectory.back().v : it->v;
+  };
+  const double min_speed =
+      kTrackingMinSpeedShare *
+      std::max_element(trajectory.begin(), trajectory.end(),
+                       [](const TrajectoryPoint& a, const TrajectoryPoint& b) { return a.v < b.v; })
+          ->v;
+  if (!(min_speed > 0.0)) return 0.0;  // it never moves
+  // RK4 on the tyre dynamics is stable for steps below about 2.8 tyre time constants m v / (C_f + C_r).
+  const DynamicBicycleParams& model = options.dynamic;
+  options.simulation_step = std::min(
+      options.simulation_step,
+      0.5 * model.mass * min_speed / (model.front_cornering_stiffness + model.rear_cornering_stiffness));
   const DynamicState start =
-      dynamic_state_at_rear_axle(options.dynamic, speed, reference.front().start, 0.0, 0.0);
-  const TrackedDrive drive = track_arc_path(options, reference, start);
+      dynamic_state_at_rear_axle(options.dynamic, speed_at(0.0) > min_speed ? speed_at(0.0) : min_speed,
+                                 reference.front().start, 0.0, 0.0);
+  const TrackedDrive drive = track_arc_path(options, reference, start, speed_at, min_speed);
   if (drive.steering_exceeded) return std::nullopt;
   return drive.max_tracking_error;
 }
@@ -428,7 +460,7 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
   const Stopwatch total;
   MotionPlan plan;
   const std::optional<KinematicBicycleParams> vehicle = vehicle_for(world->robot());
-  if (vehicle) plan.curvature_limit = vehicle->max_curvature();
+  if (vehicle) plan.curvature_limit = planning_curvature_limit(*vehicle, limits);
   const auto finish = [&](MotionPlanStatus status, std::string message) {
     plan.status = status;
     plan.message = std::move(message);
@@ -504,8 +536,13 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       const std::optional<double> goal_heading = vehicle && request.goal_heading_constrained
                                                      ? std::optional<double>(request.goal.heading)
                                                      : std::nullopt;
-      const BSplineOptimizationResult smoothed = impl_->optimizer_for(world, plan.curvature_limit)
-                                                     .optimize(plan.raw_path, start_heading, goal_heading);
+      BSplineOptimizationResult smoothed;
+      try {
+        smoothed = impl_->optimizer_for(world, plan.curvature_limit)
+                       .optimize(plan.raw_path, start_heading, goal_heading);
+      } catch (const std::invalid_argument& e) {  // an input the optimizer cannot take: keep the path
+        fallback_reason = e.what();
+      }
       plan.smoothing_outcome = smoothed.outcome;
       if (smoothed.spline) {
         const auto& cp = smoothed.spline->control_points();
@@ -518,7 +555,7 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
           curve = std::move(smooth);
           plan.path_source = PathSource::Spline;
         }
-      } else {
+      } else if (smoothed.attempts > 0) {
         fallback_reason = "no B-spline attempt verified collision-free";
       }
     }
@@ -538,9 +575,7 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
 
     if (vehicle && !plan.trajectory.empty()) {
       stage = "the tracking check";
-      double top_speed = 0.0;
-      for (const TrajectoryPoint& p : plan.trajectory) top_speed = std::max(top_speed, p.v);
-      plan.tracking_error = tracking_error(curve, *vehicle, top_speed);
+      plan.tracking_error = tracking_error(curve, *vehicle, plan.trajectory);
     }
   } catch (const std::exception& e) {
     plan.trajectory.clear();

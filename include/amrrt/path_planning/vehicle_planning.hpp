@@ -68,6 +68,7 @@
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/DubinsStateSpace.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -153,6 +154,13 @@ struct TrackedDrive {
 /// The last sample is the first one whose projection reaches the end.
 TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
                             const DynamicState& start);
+
+/// As track_arc_path, but the longitudinal speed follows `speed_at(s)` (m/s, s the projection's
+/// arc length on the reference), held at least `min_speed` (> 0: the model is singular at rest);
+/// the feed-forward steering is the steady turn at the current speed.
+TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
+                            const DynamicState& start, const std::function<double(double)>& speed_at,
+                            double min_speed);
 
 /// The tree state of the vehicle models: SE(2) (the reference pose: rear-axle position and velocity
 /// direction) plus the dynamic model's carried driven state (file comment). A DubinsStateSpace

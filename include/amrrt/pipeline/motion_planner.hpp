@@ -169,13 +169,18 @@ struct MotionPlan {
   double optimized_path_length = 0.0;  ///< metres
   SmoothingOutcome smoothing_outcome = SmoothingOutcome::ReturnedInput;
   PathSource path_source = PathSource::RawPolyline;
-  /// For a vehicle: its curvature limit kappa_max (1/m) and the largest |curvature| of the
-  /// followed curve (optimized_path_curvature); max_curvature is 0 for a raw polyline.
+  /// For a vehicle: the curvature limit its path is planned within (1/m): its kinematic
+  /// kappa_max = tan(delta_max) / L, lowered to what the dynamic bicycle (the preset of its size,
+  /// vehicle_model.hpp) reaches in a steady turn at 0.85 delta_max at the speed of its tightest
+  /// turn under omega_max. max_curvature is the largest |curvature| of the followed curve
+  /// (optimized_path_curvature), 0 for a raw polyline.
   std::optional<double> curvature_limit;
   double max_curvature = 0.0;
   /// For a vehicle: the largest distance (metres) between the followed curve and the rear axle
   /// of the 5-DOF dynamic bicycle (vehicle_model.hpp) driving it with the tracking controller of
-  /// vehicle_planning.hpp (track_arc_path) at the trajectory's top speed; none when not checked.
+  /// vehicle_planning.hpp (track_arc_path) at the trajectory's speed v(s) (at least a fifth of its top
+  /// speed: the model is singular at rest); none when not checked or when a steady turn at that
+  /// speed needs more than the steering limit.
   std::optional<double> tracking_error;
   /// Stage 3: the profile s(t) along optimized_path (the horizons chained) and the first
   /// horizon's s-t RRT tree.

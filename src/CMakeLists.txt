@@ -3,6 +3,7 @@ add_library(amrrt
   scene/scene_io.cpp
   scene/grid_map.cpp
   scene/collision_world.cpp
+  scene/footprint_cover.cpp
   path_planning/ompl_validity.cpp
   path_planning/reference_shortest_path.cpp
   path_planning/voronoi_points.cpp
@@ -11,6 +12,7 @@ add_library(amrrt
   path_planning/vehicle_planning.cpp
   vehicle/vehicle_model.cpp
   path_optimization/path_metrics.cpp
+  path_optimization/obstacle_distance_field.cpp
   path_optimization/bspline_optimizer.cpp
   visualization/svg.cpp
   speed_planning/reference_line.cpp

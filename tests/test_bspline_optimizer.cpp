@@ -297,11 +297,29 @@ TEST(BSplineOptimizer, ReturnsTheInputWhenNoSmoothCurveFits) {
   EXPECT_EQ(r.path, raw);
 }
 
-TEST(BSplineOptimizer, RejectsCollidingInputAndBadOptions) {
+TEST(BSplineOptimizer, CollidingInputIsAStatusAndMalformedInputThrows) {
   const auto world = mixed_world();
   const BSplineOptimizer optimizer(world);
-  EXPECT_THROW(optimizer.optimize({{1.0, 5.0}, {9.0, 5.0}}), std::invalid_argument);  // through the disk
+  // Straight through the disk: the input collides, but the potential pushes the curve around it.
+  const BSplineOptimizationResult around = optimizer.optimize({{1.0, 5.0}, {9.0, 5.0}});
+  EXPECT_FALSE(around.input_collision_free);
+  ASSERT_TRUE(around.spline.has_value());
+  bool all_valid = false;
+  dense_min_clearance(*world, *around.spline, &all_valid);
+  EXPECT_TRUE(all_valid);
+  // Through a wall across the map: nothing collision-free exists.
+  const BSplineOptimizer walled(std::make_shared<CollisionWorld>(
+      Bounds2{{0, 0}, {10, 10}}, Footprint::disk(0.2), std::vector<StaticObstacle>{box(4.5, 0, 5.5, 10)}));
+  const BSplineOptimizationResult r = walled.optimize({{1.0, 5.0}, {9.0, 5.0}});
+  EXPECT_EQ(r.outcome, SmoothingOutcome::InputInCollision);
+  EXPECT_FALSE(r.input_collision_free);
+  EXPECT_FALSE(r.spline.has_value());
+  EXPECT_TRUE(r.path.empty());
+  EXPECT_EQ(to_string(r.outcome), "input_in_collision");
   EXPECT_THROW(optimizer.optimize({{1.0, 1.0}}), std::invalid_argument);
+  EXPECT_THROW(optimizer.optimize({{1.0, 1.0}, {1.0, 1.0}}), std::invalid_argument);
+  EXPECT_THROW(optimizer.optimize({{1.0, 1.0}, {2.0, NAN}}), std::invalid_argument);
+  EXPECT_THROW(optimizer.optimize({{1.0, 1.0}, {2.0, 1.0}}, INFINITY), std::invalid_argument);
   BSplineOptimizerOptions bad;
   bad.quadrature_points = 1;
   EXPECT_THROW(BSplineOptimizer(world, bad), std::invalid_argument);

@@ -1,6 +1,7 @@
 #include "amrrt/path_optimization/bspline_optimizer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -10,18 +11,6 @@
 
 namespace amrrt {
 namespace {
-
-// Catmull-Rom weights of the four nodes around a cell (at -1, 0, 1, 2) for local t in [0, 1].
-std::array<double, 4> catmull_rom(double t) {
-  const double t2 = t * t, t3 = t2 * t;
-  return {0.5 * (-t3 + 2.0 * t2 - t), 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0), 0.5 * (-3.0 * t3 + 4.0 * t2 + t),
-          0.5 * (t3 - t2)};
-}
-std::array<double, 4> catmull_rom_derivative(double t) {
-  const double t2 = t * t;
-  return {0.5 * (-3.0 * t2 + 4.0 * t - 1.0), 0.5 * (9.0 * t2 - 10.0 * t), 0.5 * (-9.0 * t2 + 8.0 * t + 1.0),
-          0.5 * (3.0 * t2 - 2.0 * t)};
-}
 
 // Gauss-Legendre nodes and weights on [0, 1], by Newton's method on the Legendre polynomial.
 void gauss_legendre(int n, std::vector<double>& nodes, std::vector<double>& weights) {
@@ -70,14 +59,16 @@ std::string nlopt_result_name(nlopt::result r) {
   return name ? name : "UNKNOWN";
 }
 
-// What the NLopt objective needs: the optimizer, the clamped control points being moved and
-// which of them the variables are.
+// What the NLopt objective and constraints need: the optimizer, the clamped control points being
+// moved and which of them the variables are.
 struct Problem {
-  const BSplineOptimizer* optimizer;
-  ClampedControlPoints* control;
+  const BSplineOptimizer* optimizer = nullptr;
+  ClampedControlPoints* control = nullptr;
   std::vector<size_t> free_index;
-  double lambda;
-  double reference_length;
+  std::vector<int> variable_of;  // per control point: its index in free_index, or -1
+  double lambda = 0.0;
+  double reference_length = 0.0;
+  double curvature_bound = 0.0;  // the constraint's |kappa| limit, 1/m
   int evaluations = 0;
   std::vector<Vec2> gradient;  // scratch, one per control point
 
@@ -85,6 +76,21 @@ struct Problem {
     for (size_t k = 0; k < free_index.size(); ++k)
       control->points[free_index[k]] = Vec2(x[2 * k], x[2 * k + 1]);
     control->update_phantoms();
+  }
+  // Adds a gradient with respect to control point i to the free variables' gradient `grad`:
+  // the phantoms P_0 = 2 P_1 - P_2 and P_{n-1} = 2 P_{n-2} - P_{n-3} follow their neighbours
+  // (P_1 and P_{n-2} are fixed).
+  void add_gradient(size_t i, const Vec2& g, double* grad) const {
+    const size_t last = variable_of.size() - 1;
+    Vec2 chained = g;
+    if (i == 0 || i == last) {
+      i = i == 0 ? 2 : last - 2;
+      chained = -g;
+    }
+    const int v = variable_of[i];
+    if (v < 0) return;
+    grad[2 * v] += chained.x();
+    grad[2 * v + 1] += chained.y();
   }
 };
 
@@ -95,81 +101,55 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   const BSplineEnergy e = problem.optimizer->energy(
       problem.control->points, problem.lambda, problem.reference_length, grad ? &problem.gradient : nullptr);
   if (grad) {
-    // The phantoms P_0 = 2 P_1 - P_2 and P_{n-1} = 2 P_{n-2} - P_{n-3} follow their neighbours.
-    std::vector<Vec2>& g = problem.gradient;
-    const size_t last = g.size() - 1;
-    std::vector<Vec2> chained = g;
-    chained[2] -= g[0];
-    chained[last - 2] -= g[last];
-    for (size_t k = 0; 2 * k < n; ++k) {
-      grad[2 * k] = chained[problem.free_index[k]].x();
-      grad[2 * k + 1] = chained[problem.free_index[k]].y();
-    }
+    std::fill(grad, grad + n, 0.0);
+    for (size_t i = 0; i < problem.gradient.size(); ++i) problem.add_gradient(i, problem.gradient[i], grad);
   }
   return e.total;
 }
 
-}  // namespace
+constexpr int kConstraintsPerSegment = 4;
 
-// ---- ObstacleDistanceField ---------------------------------------------------------------
-
-ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double resolution_m)
-    : resolution_(resolution_m) {
-  if (!(resolution_m > 0.0) || !std::isfinite(resolution_m))
-    throw std::invalid_argument("ObstacleDistanceField: resolution must be positive and finite");
-  constexpr int kPadding = 2;
-  const Bounds2& b = world.bounds();
-  const double cells_x = std::ceil(b.width() / resolution_m), cells_y = std::ceil(b.height() / resolution_m);
-  if ((cells_x + 2 * kPadding + 1) * (cells_y + 2 * kPadding + 1) > 4e7)
-    throw std::invalid_argument("ObstacleDistanceField: resolution too fine for the bounds (over 4e7 nodes)");
-  nx_ = static_cast<int>(cells_x) + 2 * kPadding + 1;
-  ny_ = static_cast<int>(cells_y) + 2 * kPadding + 1;
-  origin_ = b.min - Vec2::Constant(kPadding * resolution_m);
-  values_.resize(static_cast<size_t>(nx_) * ny_);
-  for (int iy = 0; iy < ny_; ++iy)
-    for (int ix = 0; ix < nx_; ++ix)
-      values_[static_cast<size_t>(iy) * nx_ + ix] =
-          world.point_clearance(origin_ + resolution_m * Vec2(ix, iy));
+unsigned num_curvature_constraints(size_t control_points) {
+  return static_cast<unsigned>((control_points - 3) * kConstraintsPerSegment + 1);
 }
 
-double ObstacleDistanceField::distance(const Vec2& p, Vec2* gradient) const {
-  // Cells whose four-node stencil lies inside the grid: local coordinates [1, n - 2].
-  const Vec2 local = (p - origin_) / resolution_;
-  const Vec2 clamped(std::clamp(local.x(), 1.0, nx_ - 2.0), std::clamp(local.y(), 1.0, ny_ - 2.0));
-  const int cx = std::min(static_cast<int>(clamped.x()), nx_ - 3);
-  const int cy = std::min(static_cast<int>(clamped.y()), ny_ - 3);
-  const double tx = clamped.x() - cx, ty = clamped.y() - cy;
-  const auto wx = catmull_rom(tx), wy = catmull_rom(ty);
-  double value = 0.0;
-  Vec2 grad = Vec2::Zero();
-  if (gradient) {
-    const auto dwx = catmull_rom_derivative(tx), dwy = catmull_rom_derivative(ty);
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) {
-        const double v = node(cx - 1 + i, cy - 1 + j);
-        value += wx[i] * wy[j] * v;
-        grad.x() += dwx[i] * wy[j] * v;
-        grad.y() += wx[i] * dwy[j] * v;
+// |kappa| / bound - 1 <= 0 at t = 0, 1/4, 2/4, 3/4 of every segment and at the curve's end.
+// (Not smooth where kappa = 0, where the constraint is far from active.)
+void curvature_constraints(unsigned m, double* result, unsigned n, const double* x, double* grad,
+                           void* data) {
+  auto& problem = *static_cast<Problem*>(data);
+  problem.unpack(x);
+  const std::vector<Vec2>& cp = problem.control->points;
+  if (grad) std::fill(grad, grad + static_cast<size_t>(m) * n, 0.0);
+  const int segments = static_cast<int>(cp.size()) - 3;
+  unsigned i = 0;
+  for (int j = 0; j < segments; ++j)
+    for (int k = 0; k <= kConstraintsPerSegment; ++k) {
+      if (k == kConstraintsPerSegment && j + 1 < segments) break;  // the next segment's start
+      const double t = static_cast<double>(k) / kConstraintsPerSegment;
+      const auto f1 = CubicBSplineBasis<double>::first_derivatives(t);
+      const auto f2 = CubicBSplineBasis<double>::second_derivatives(t);
+      Vec2 v = Vec2::Zero(), a = Vec2::Zero();
+      for (int q = 0; q < 4; ++q) {
+        v += f1[q] * cp[j + q];
+        a += f2[q] * cp[j + q];
       }
-    grad /= resolution_;
-  } else {
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) value += wx[i] * wy[j] * node(cx - 1 + i, cy - 1 + j);
-  }
-  // Beyond the grid: the value at the nearest grid point minus the distance to it.
-  const Vec2 outside = (local - clamped) * resolution_;
-  const double beyond = outside.norm();
-  if (beyond > 0.0) {
-    value -= beyond;
-    if (gradient) {
-      if (local.x() != clamped.x()) grad.x() = 0.0;
-      if (local.y() != clamped.y()) grad.y() = 0.0;
-      grad -= outside / beyond;
+      const double speed2 = std::max(v.squaredNorm(), 1e-18);
+      const double c = cross(v, a), kappa = c / std::pow(speed2, 1.5);
+      result[i] = std::abs(kappa) / problem.curvature_bound - 1.0;
+      if (grad) {
+        const double sign = (kappa >= 0.0 ? 1.0 : -1.0) / problem.curvature_bound;
+        const Vec2 dk_dv = Vec2(a.y(), -a.x()) / std::pow(speed2, 1.5) - 3.0 * c / std::pow(speed2, 2.5) * v;
+        const Vec2 dk_da = Vec2(-v.y(), v.x()) / std::pow(speed2, 1.5);
+        for (int q = 0; q < 4; ++q)
+          problem.add_gradient(j + q, sign * (f1[q] * dk_dv + f2[q] * dk_da),
+                               grad + static_cast<size_t>(i) * n);
+      }
+      ++i;
     }
-  }
-  if (gradient) *gradient = grad;
-  return value;
 }
+
+}  // namespace
 
 // ---- names -------------------------------------------------------------------------------
 
@@ -187,14 +167,32 @@ std::string to_string(BSplineSolver solver) {
   return "unknown";
 }
 
+std::string to_string(BSplineConstrainedSolver solver) {
+  switch (solver) {
+    case BSplineConstrainedSolver::AugmentedLagrangianLbfgs:
+      return "AUGLAG+LD_LBFGS";
+    case BSplineConstrainedSolver::Slsqp:
+      return "LD_SLSQP";
+    case BSplineConstrainedSolver::Mma:
+      return "LD_MMA";
+  }
+  return "unknown";
+}
+
 std::string to_string(SmoothingOutcome outcome) {
   switch (outcome) {
     case SmoothingOutcome::Optimized:
       return "optimized";
     case SmoothingOutcome::OptimizedAfterRetry:
       return "optimized_after_retry";
+    case SmoothingOutcome::CurvatureLimitNotMet:
+      return "curvature_limit_not_met";
     case SmoothingOutcome::ReturnedInput:
       return "returned_input";
+    case SmoothingOutcome::InputInCollision:
+      return "input_in_collision";
+    case SmoothingOutcome::TimeLimitReached:
+      return "time_limit_reached";
   }
   return "unknown";
 }
@@ -214,9 +212,11 @@ const BSplineOptimizerOptions& checked(const BSplineOptimizerOptions& o) {
   require(o.heading_lead > 0.0 && std::isfinite(o.heading_lead), "heading_lead must be > 0");
   require(o.quadrature_points >= 2 && o.quadrature_points <= 8, "quadrature_points must be in 2..8");
   require(o.distance_field_resolution > 0.0, "distance_field_resolution must be > 0");
+  require(o.footprint_disks >= 0 && o.footprint_disks <= 1000, "footprint_disks must be in 0..1000");
   require(!o.max_curvature || (*o.max_curvature > 0.0 && std::isfinite(*o.max_curvature)),
           "max_curvature must be > 0 and finite");
   require(o.curvature_weight >= 0.0 && std::isfinite(o.curvature_weight), "curvature_weight must be >= 0");
+  require(o.curvature_margin >= 0.0 && o.curvature_margin < 0.5, "curvature_margin must be in [0, 0.5)");
   require(o.max_evaluations >= 1, "max_evaluations must be >= 1");
   require(o.relative_tolerance >= 0.0, "relative_tolerance must be >= 0");
   require(o.verification_tolerance > 0.0 && std::isfinite(o.verification_tolerance),
@@ -224,7 +224,16 @@ const BSplineOptimizerOptions& checked(const BSplineOptimizerOptions& o) {
   require(o.max_attempts >= 1, "max_attempts must be >= 1");
   require(o.lambda_growth >= 1.0 && std::isfinite(o.lambda_growth), "lambda_growth must be >= 1");
   require(o.spacing_shrink > 0.0 && o.spacing_shrink <= 1.0, "spacing_shrink must be in (0, 1]");
+  require(o.time_limit > 0.0, "time_limit must be > 0");
   return o;
+}
+
+// The distance beyond which the field's values do not matter: the potential is 0 once every
+// disk's clearance exceeds d0; the interpolation stencil reaches two cells further.
+double field_band(const BSplineOptimizerOptions& o, const std::vector<CoverDisk>& cover) {
+  double radius = 0.0;
+  for (const CoverDisk& disk : cover) radius = std::max(radius, disk.radius);
+  return o.influence_distance + radius + 3.0 * o.distance_field_resolution;
 }
 }  // namespace
 
@@ -232,8 +241,8 @@ BSplineOptimizer::BSplineOptimizer(std::shared_ptr<const CollisionWorld> world,
                                    BSplineOptimizerOptions options)
     : world_(world ? std::move(world) : throw std::invalid_argument("BSplineOptimizer: the world is null")),
       options_(checked(options)),
-      field_(*world_, options_.distance_field_resolution),
-      robot_radius_(world_->robot().bounding_radius()) {
+      cover_(footprint_cover(world_->robot(), options_.footprint_disks)),
+      field_(*world_, options_.distance_field_resolution, field_band(options_, cover_)) {
   std::vector<double> nodes;
   gauss_legendre(options_.quadrature_points, nodes, quadrature_weights_);
   for (double t : nodes) {
@@ -242,7 +251,6 @@ BSplineOptimizer::BSplineOptimizer(std::shared_ptr<const CollisionWorld> world,
     basis_d2_.push_back(CubicBSplineBasis<double>::second_derivatives(t));
   }
 }
-
 double BSplineOptimizer::potential(double clearance, double* derivative) const {
   // phi = (d0 / d - 1)^2 in the relative clearance x = d / d0: phi = (1/x - 1)^2.
   const double d0 = options_.influence_distance, xc = 0.1;
@@ -290,14 +298,16 @@ BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambd
 
       // L: |dC/ds|^2 = N^2 |dC/du|^2 integrated over ds = du / N.
       e.length += n_seg * w * velocity.squaredNorm();
-      Vec2 distance_gradient = Vec2::Zero();
-      const double clearance =
-          field_.distance(point, gradient ? &distance_gradient : nullptr) - robot_radius_;
+      Vec2 clearance_gradient = Vec2::Zero(), clearance_velocity_gradient = Vec2::Zero();
+      const double clearance = cover_clearance(point, velocity, gradient ? &clearance_gradient : nullptr,
+                                               gradient ? &clearance_velocity_gradient : nullptr);
       double dphi = 0.0;
       e.potential += w / n_seg * potential(clearance, gradient ? &dphi : nullptr);
 
-      Vec2 grad_velocity = length_weight * 2.0 * n_seg * w * velocity;
-      const Vec2 grad_point = lambda * w / n_seg * dphi * distance_gradient;
+      const double potential_scale = lambda * w / n_seg * dphi;
+      Vec2 grad_velocity =
+          length_weight * 2.0 * n_seg * w * velocity + potential_scale * clearance_velocity_gradient;
+      const Vec2 grad_point = potential_scale * clearance_gradient;
       Vec2 grad_acceleration = Vec2::Zero();
 
       if (with_curvature) {
@@ -335,30 +345,70 @@ BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambd
   return e;
 }
 
+double BSplineOptimizer::cover_clearance(const Vec2& point, const Vec2& velocity, Vec2* gradient_point,
+                                         Vec2* gradient_velocity) const {
+  const bool want_gradient = gradient_point || gradient_velocity;
+  const double speed = velocity.norm();
+  // Body axes at the curve's heading (heading 0 where the curve is stationary).
+  const Vec2 forward = speed > 0.0 ? Vec2(velocity / speed) : Vec2(1.0, 0.0);
+  const Vec2 left(-forward.y(), forward.x());
+  double best = std::numeric_limits<double>::infinity();
+  Vec2 best_gradient = Vec2::Zero(), best_turn = Vec2::Zero();
+  for (const CoverDisk& disk : cover_) {
+    const Vec2 offset = disk.center.x() * forward + disk.center.y() * left;
+    Vec2 g = Vec2::Zero();
+    const double d = field_.distance(point + offset, want_gradient ? &g : nullptr) - disk.radius;
+    if (d < best) {
+      best = d;
+      best_gradient = g;
+      best_turn = disk.center.x() * left - disk.center.y() * forward;  // d offset / d theta
+    }
+  }
+  if (gradient_point) *gradient_point = best_gradient;
+  if (gradient_velocity) {
+    // theta = atan2(v): d theta / d v = left / |v|.
+    *gradient_velocity = speed > 0.0 ? Vec2(best_gradient.dot(best_turn) / speed * left) : Vec2::Zero();
+  }
+  return best;
+}
+
+double BSplineOptimizer::peak_curvature(const BSpline2d& spline, int samples_per_segment) {
+  double peak = 0.0;
+  const int samples = spline.num_segments() * std::max(1, samples_per_segment);
+  for (int i = 0; i <= samples; ++i)
+    peak = std::max(peak, std::abs(spline.curvature(spline.max_parameter() * i / samples)));
+  return peak;
+}
+
 bool BSplineOptimizer::verify(const BSpline2d& spline, std::vector<Vec2>* chord_points) const {
   const Footprint& robot = world_->robot();
   // A disk centred on the reference point does not change when it turns.
-  const double turn_radius = robot.is_disk() ? 0.0 : robot.bounding_radius();
+  const double rho = robot.is_disk() ? 0.0 : robot.bounding_radius();
   const double tolerance = options_.verification_tolerance;
+  const std::vector<Vec2>& cp = spline.control_points();
   if (chord_points) chord_points->assign(1, spline.position(0.0));
 
-  // Checks the chord over [ua, ub] of a segment whose |C''| is at most m2; splits it when the
-  // heading bound of a turning rectangle needs a shorter chord.
-  std::function<bool(double, double, double, int)> chord_ok = [&](double ua, double ub, double m2,
-                                                                  int depth) {
+  // Checks the chord over [ua, ub] of a segment with |C''| <= m2 and |C'''| <= m3; halves it
+  // while the heading's deviation from the chord's uniform turn moves the footprint too far.
+  std::function<bool(double, double, double, double, int)> chord_ok = [&](double ua, double ub, double m2,
+                                                                          double m3, int depth) {
     const double du = ub - ua;
     double margin = du * du * m2 / 8.0;
-    if (turn_radius > 0.0) {
+    if (rho > 0.0) {
+      // |C'| >= slowest on the chord; theta'' = cross(C', C''') / |C'|^2 - 2 cross(C', C'') (C'.C'')
+      // / |C'|^4, so |theta''| <= m3 / slowest + 2 m2^2 / slowest^2, and the heading differs from
+      // its linear interpolation by at most du^2 / 8 times that.
       const double slowest =
           std::min(spline.first_derivative(ua).norm(), spline.first_derivative(ub).norm()) - 0.5 * du * m2;
-      const double turn_bound = slowest > 0.0 ? du * m2 / slowest : std::numeric_limits<double>::infinity();
-      if (turn_bound > 0.25) {
+      const double heading_error = slowest > 0.0
+                                       ? du * du / 8.0 * (m3 / slowest + 2.0 * m2 * m2 / (slowest * slowest))
+                                       : std::numeric_limits<double>::infinity();
+      if (rho * heading_error > tolerance) {
         if (depth >= 12) return false;
         const double mid = 0.5 * (ua + ub);
-        return chord_ok(ua, mid, m2, depth + 1) && chord_ok(mid, ub, m2, depth + 1);
+        return chord_ok(ua, mid, m2, m3, depth + 1) && chord_ok(mid, ub, m2, m3, depth + 1);
       }
-      // The interpolated heading stays within 2 * turn_bound of the curve's.
-      margin += 2.0 * turn_bound * turn_radius;
+      margin += rho * heading_error;  // a body point within rho of the reference moves that far
     }
     if (!world_->is_motion_valid(pose_on(spline, ua), pose_on(spline, ub), margin)) return false;
     if (chord_points) chord_points->push_back(spline.position(ub));
@@ -367,49 +417,76 @@ bool BSplineOptimizer::verify(const BSpline2d& spline, std::vector<Vec2>* chord_
 
   for (int j = 0; j < spline.num_segments(); ++j) {
     const double m2 = spline.max_second_derivative_on_segment(j);
+    const double m3 = (cp[j + 3] - 3.0 * cp[j + 2] + 3.0 * cp[j + 1] - cp[j]).norm();
     const int chords = std::max(1, static_cast<int>(std::ceil(std::sqrt(m2 / (8.0 * tolerance)))));
     for (int k = 0; k < chords; ++k)
-      if (!chord_ok(j + static_cast<double>(k) / chords, j + static_cast<double>(k + 1) / chords, m2, 0))
+      if (!chord_ok(j + static_cast<double>(k) / chords, j + static_cast<double>(k + 1) / chords, m2, m3, 0))
         return false;
   }
   return true;
 }
 
+namespace {
+
+// The input as the fallback is driven: each edge at its own heading, turning in place at the
+// nodes (from the start heading, when given, at the first).
+bool polyline_collision_free(const CollisionWorld& world, const std::vector<Vec2>& nodes,
+                             std::optional<double> start_heading) {
+  double previous_heading =
+      start_heading.value_or(std::atan2(nodes[1].y() - nodes[0].y(), nodes[1].x() - nodes[0].x()));
+  for (size_t i = 1; i < nodes.size(); ++i) {
+    const Vec2 d = nodes[i] - nodes[i - 1];
+    const double heading = std::atan2(d.y(), d.x());
+    const Pose2 turned{nodes[i - 1].x(), nodes[i - 1].y(), heading};
+    if (!world.is_motion_valid({nodes[i - 1].x(), nodes[i - 1].y(), previous_heading}, turned) ||
+        !world.is_motion_valid(turned, {nodes[i].x(), nodes[i].y(), heading}))
+      return false;
+    previous_heading = heading;
+  }
+  return true;
+}
+
+}  // namespace
+
 BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& path,
                                                      std::optional<double> start_heading,
                                                      std::optional<double> goal_heading) const {
-  // The input must be safe to fall back on: each edge at its own heading, turning in place at nodes.
-  double reference_length = 0.0;  // the input's length: L / reference_length^2 is scale-free
-  {
-    std::vector<Vec2> nodes;
-    for (const Vec2& p : path) {
-      if (!p.allFinite())
-        throw std::invalid_argument("BSplineOptimizer::optimize: a path point is not finite");
-      if (nodes.empty() || (p - nodes.back()).norm() > 1e-9) nodes.push_back(p);
-    }
-    if (nodes.size() < 2)
-      throw std::invalid_argument("BSplineOptimizer::optimize: the path needs at least two distinct points");
-    double previous_heading =
-        start_heading.value_or(std::atan2(nodes[1].y() - nodes[0].y(), nodes[1].x() - nodes[0].x()));
-    for (size_t i = 1; i < nodes.size(); ++i) {
-      const Vec2 d = nodes[i] - nodes[i - 1];
-      const double heading = std::atan2(d.y(), d.x());
-      const Pose2 turned{nodes[i - 1].x(), nodes[i - 1].y(), heading};
-      if (!world_->is_motion_valid({nodes[i - 1].x(), nodes[i - 1].y(), previous_heading}, turned) ||
-          !world_->is_motion_valid(turned, {nodes[i].x(), nodes[i].y(), heading}))
-        throw std::invalid_argument("BSplineOptimizer::optimize: the input path collides on edge " +
-                                    std::to_string(i - 1) + " (nothing safe to return)");
-      previous_heading = heading;
-      reference_length += d.norm();
-    }
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point started = Clock::now();
+  auto remaining = [&] {
+    return options_.time_limit - std::chrono::duration<double>(Clock::now() - started).count();
+  };
+  std::vector<Vec2> nodes;
+  for (const Vec2& p : path) {
+    if (!p.allFinite()) throw std::invalid_argument("BSplineOptimizer::optimize: a path point is not finite");
+    if (nodes.empty() || (p - nodes.back()).norm() > 1e-9) nodes.push_back(p);
   }
+  if (nodes.size() < 2)
+    throw std::invalid_argument("BSplineOptimizer::optimize: the path needs at least two distinct points");
+  for (const auto& h : {start_heading, goal_heading})
+    if (h && !std::isfinite(*h))
+      throw std::invalid_argument("BSplineOptimizer::optimize: a heading is not finite");
+  double reference_length = 0.0;  // the input's length: L / reference_length^2 is scale-free
+  for (size_t i = 1; i < nodes.size(); ++i) reference_length += (nodes[i] - nodes[i - 1]).norm();
 
   BSplineOptimizationResult result;
+  result.input_collision_free = polyline_collision_free(*world_, nodes, start_heading);
+  const std::optional<double> kappa_max = options_.max_curvature;
+  std::optional<BSpline2d> best;  // collision-free but over the curvature limit, smallest peak
+  std::vector<Vec2> best_chords;
+  double best_peak = std::numeric_limits<double>::infinity(), best_lambda = 0.0;
+
   double spacing = options_.control_point_spacing, lambda = options_.lambda;
+  double margin = options_.curvature_margin;
   for (int attempt = 0; attempt < options_.max_attempts; ++attempt) {
+    if (remaining() <= 0.0) {
+      result.time_limit_reached = true;
+      break;
+    }
     if (attempt > 0) {
       spacing *= options_.spacing_shrink;
       lambda *= options_.lambda_growth;
+      margin = std::min(0.5, std::max(2.0 * margin, 0.01));
     }
     ControlPointOptions cp_options;
     cp_options.max_spacing = spacing;
@@ -417,12 +494,19 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
     cp_options.start_heading = start_heading;
     cp_options.goal_heading = goal_heading;
     cp_options.heading_lead = options_.heading_lead;
-    ClampedControlPoints control = clamped_control_points(path, cp_options);
+    ClampedControlPoints control = clamped_control_points(nodes, cp_options);
 
-    Problem problem{this, &control, {}, lambda, reference_length, 0, {}};
+    Problem problem;
+    problem.optimizer = this;
+    problem.control = &control;
+    problem.lambda = lambda;
+    problem.reference_length = reference_length;
+    problem.curvature_bound = kappa_max.value_or(0.0) * (1.0 - margin);
+    problem.variable_of.assign(control.points.size(), -1);
     std::vector<double> x;
     for (size_t i = 0; i < control.points.size(); ++i)
       if (control.free[i]) {
+        problem.variable_of[i] = static_cast<int>(problem.free_index.size());
         problem.free_index.push_back(i);
         x.push_back(control.points[i].x());
         x.push_back(control.points[i].y());
@@ -431,8 +515,26 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
     result.initial_energy = energy(initial_points, lambda, reference_length);
     result.solver_status = "NO_FREE_POINTS";
     if (!x.empty()) {
-      nlopt::opt solver(to_nlopt(options_.solver), static_cast<unsigned>(x.size()));
-      if (options_.solver == BSplineSolver::Lbfgs) solver.set_vector_storage(10);
+      const unsigned n = static_cast<unsigned>(x.size());
+      const double time_left = std::max(remaining(), 1e-6);
+      const bool constrained = kappa_max.has_value();
+      nlopt::opt solver;
+      if (!constrained) {
+        solver = nlopt::opt(to_nlopt(options_.solver), n);
+        if (options_.solver == BSplineSolver::Lbfgs) solver.set_vector_storage(10);
+      } else if (options_.constrained_solver == BSplineConstrainedSolver::AugmentedLagrangianLbfgs) {
+        solver = nlopt::opt(nlopt::AUGLAG, n);
+        nlopt::opt local(nlopt::LD_LBFGS, n);
+        local.set_vector_storage(10);
+        local.set_maxeval(options_.max_evaluations);
+        local.set_ftol_rel(options_.relative_tolerance);
+        local.set_maxtime(time_left);
+        solver.set_local_optimizer(local);
+      } else {
+        solver = nlopt::opt(
+            options_.constrained_solver == BSplineConstrainedSolver::Slsqp ? nlopt::LD_SLSQP : nlopt::LD_MMA,
+            n);
+      }
       const Bounds2& b = world_->bounds();
       std::vector<double> lower(x.size()), upper(x.size());
       for (size_t k = 0; k < x.size(); k += 2) {
@@ -442,11 +544,20 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
       solver.set_lower_bounds(lower);
       solver.set_upper_bounds(upper);
       solver.set_min_objective(objective, &problem);
-      solver.set_maxeval(options_.max_evaluations);
+      if (constrained) {
+        const std::vector<double> tolerances(num_curvature_constraints(control.points.size()), 1e-6);
+        solver.add_inequality_mconstraint(curvature_constraints, &problem, tolerances);
+      }
+      const bool nested =
+          constrained && options_.constrained_solver == BSplineConstrainedSolver::AugmentedLagrangianLbfgs;
+      solver.set_maxeval(nested ? 10 * options_.max_evaluations : options_.max_evaluations);
       solver.set_ftol_rel(options_.relative_tolerance);
-      double best = 0.0;
+      solver.set_maxtime(time_left);
+      double value = 0.0;
       try {
-        result.solver_status = nlopt_result_name(solver.optimize(x, best));
+        const nlopt::result status = solver.optimize(x, value);
+        result.solver_status = nlopt_result_name(status);
+        if (status == nlopt::MAXTIME_REACHED) result.time_limit_reached = true;
       } catch (const nlopt::roundoff_limited&) {
         result.solver_status = "ROUNDOFF_LIMITED";  // x holds the best point found
       } catch (const std::exception& error) {
@@ -465,15 +576,36 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
 
     BSpline2d spline(control.points);
     std::vector<Vec2> chords;
-    if (verify(spline, &chords)) {
+    if (!verify(spline, &chords)) continue;
+    const double peak = peak_curvature(spline);
+    if (!kappa_max || peak <= *kappa_max) {
       result.outcome = attempt == 0 ? SmoothingOutcome::Optimized : SmoothingOutcome::OptimizedAfterRetry;
       result.spline = std::move(spline);
       result.path = std::move(chords);
+      result.peak_curvature = peak;
+      result.within_curvature_limit = true;
       return result;
     }
+    if (peak < best_peak) {
+      best = std::move(spline);
+      best_chords = std::move(chords);
+      best_peak = peak;
+      best_lambda = lambda;
+    }
   }
-  result.outcome = SmoothingOutcome::ReturnedInput;
-  result.path = path;
+  if (best) {
+    result.outcome = result.time_limit_reached ? SmoothingOutcome::TimeLimitReached
+                                               : SmoothingOutcome::CurvatureLimitNotMet;
+    result.spline = std::move(best);
+    result.path = std::move(best_chords);
+    result.peak_curvature = best_peak;
+    result.lambda = best_lambda;
+    return result;
+  }
+  result.outcome = result.time_limit_reached     ? SmoothingOutcome::TimeLimitReached
+                   : result.input_collision_free ? SmoothingOutcome::ReturnedInput
+                                                 : SmoothingOutcome::InputInCollision;
+  if (result.input_collision_free) result.path = path;
   return result;
 }
 

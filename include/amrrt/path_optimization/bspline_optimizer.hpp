@@ -21,63 +21,59 @@
 /// 2 delta / l, and a metre of curve at potential phi costs lambda phi / l: the trade-off lambda
 /// sets is the same on a short path and on a long one (with the unnormalised L of the paper it
 /// weakens as 1 / length^2). All integrals use Gauss-Legendre quadrature on every segment (not
-/// just the control points, which would let segments cut corners). d is the robot's clearance
-/// estimated from an obstacle distance field (ObstacleDistanceField) minus the robot's bounding
-/// radius, and the repulsive potential is the dimensionless
+/// just the control points, which would let segments cut corners).
+///
+/// Clearance d: the robot is covered by disks (footprint_cover.hpp; one disk for a disk robot,
+/// n disks along the axis of a rectangle) placed at the curve's position and heading, and
+/// d = min_k (field(C(u) + R(theta(u)) c_k) - r_k), with field the ObstacleDistanceField and
+/// theta(u) = atan2(C'(u)); its gradient includes the heading's dependence on C'(u). The
+/// repulsive potential is the dimensionless
 ///
 ///     phi(d) = (d0 / d - 1)^2   for d_c <= d < d0,   0 for d >= d0,
 ///
 /// continued below d_c = d0 / 10 by its second-order Taylor polynomial at d_c, so that it stays
 /// finite, convex and C^2 inside obstacles (where the initial curve may start). Gradients are
-/// analytic. After optimizing, the curve is verified exactly (BSplineOptimizer::verify); if
-/// that fails the optimization is repeated with a larger lambda and denser control points, and
-/// as a last resort the input path is returned. A colliding curve is never returned.
+/// analytic.
 ///
-/// Units: metres, radians, 1/metres. World frame. NLopt stays in the .cpp.
+/// Curvature limit: with max_curvature set, |kappa| <= kappa_max (1 - curvature_margin) is a
+/// hard inequality constraint at four points per segment (NLopt AUGLAG with LD_LBFGS as local
+/// solver by default, chosen by measurement, see docs/path-optimization.md), besides the
+/// penalty K; the result's curvature is measured afterwards on 20 samples per segment.
+///
+/// After optimizing, the curve is verified exactly (BSplineOptimizer::verify) and its curvature
+/// measured; if either fails the optimization is repeated with a larger lambda, denser control
+/// points and a larger curvature margin. A colliding curve is never returned, and one over the
+/// curvature limit only with an outcome that says so.
+///
+/// Units: metres, radians, 1/metres, seconds. World frame. NLopt stays in the .cpp.
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "amrrt/path_optimization/bspline.hpp"
+#include "amrrt/path_optimization/obstacle_distance_field.hpp"
 #include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/footprint_cover.hpp"
 
 namespace amrrt {
 
-/// A Euclidean distance field of a collision world: CollisionWorld::point_clearance sampled on a
-/// square grid over the bounds (plus two cells of padding) and interpolated by bicubic
-/// Catmull-Rom splines, so that the value is continuous with a continuous gradient. Exact at
-/// the grid nodes; between them the error is of the order of the resolution squared times
-/// the curvature of the distance function (larger at concave corners and on the medial axis).
-/// Outside the grid the value decreases with the distance from the grid.
-class ObstacleDistanceField {
- public:
-  /// Samples the world at `resolution_m` spacing (> 0).
-  /// @throws std::invalid_argument for a non-positive resolution or one giving over 4e7 nodes.
-  ObstacleDistanceField(const CollisionWorld& world, double resolution_m);
-
-  /// Interpolated signed point clearance at p, metres; writes its gradient when asked.
-  double distance(const Vec2& p, Vec2* gradient = nullptr) const;
-
-  double resolution() const { return resolution_; }
-
- private:
-  double node(int ix, int iy) const { return values_[static_cast<size_t>(iy) * nx_ + ix]; }
-
-  Vec2 origin_;  // world position of node (0, 0)
-  double resolution_;
-  int nx_ = 0, ny_ = 0;
-  std::vector<double> values_;  // row-major, y rows
-};
-
-/// The NLopt gradient algorithms the optimizer can use (all unconstrained, the energy has no
-/// constraints). The default was chosen by measurement, see docs/path-optimization.md.
+/// The NLopt gradient algorithms for the unconstrained energy (no curvature limit). The default
+/// was chosen by measurement, see docs/path-optimization.md.
 enum class BSplineSolver { Lbfgs, TruncatedNewton, Mma, Slsqp };
 
 /// Name of a solver, e.g. "LD_LBFGS".
 std::string to_string(BSplineSolver solver);
+
+/// The NLopt algorithms for the energy under the hard curvature constraint: AUGLAG (augmented
+/// Lagrangian) around LD_LBFGS, or LD_SLSQP / LD_MMA with the constraints directly.
+enum class BSplineConstrainedSolver { AugmentedLagrangianLbfgs, Slsqp, Mma };
+
+/// Name of a constrained solver, e.g. "AUGLAG+LD_LBFGS".
+std::string to_string(BSplineConstrainedSolver solver);
 
 /// Settings of BSplineOptimizer. Lengths in metres.
 struct BSplineOptimizerOptions {
@@ -92,13 +88,22 @@ struct BSplineOptimizerOptions {
   double heading_lead = 0.25;               ///< ControlPointOptions::heading_lead, > 0
   int quadrature_points = 4;                ///< Gauss-Legendre nodes per segment, 2..8
   double distance_field_resolution = 0.05;  ///< grid spacing of the ObstacleDistanceField, > 0
-  /// kappa_max, 1/m, > 0: curvature above it is penalised (term K); none disables the term.
+  /// Covering disks of a rectangle robot (footprint_cover's n, 0 derives it, at most 1000).
+  int footprint_disks = 0;
+  /// kappa_max, 1/m, > 0: a hard limit on |kappa| (constraint) plus the penalty K above it;
+  /// none: curvature is free.
   std::optional<double> max_curvature;
   /// w_kappa, dimensionless, >= 0: the whole curve at 2 kappa_max costs w_kappa, about as much as
   /// w_kappa / 2 times the input length of extra length.
   double curvature_weight = 1.0;
-  BSplineSolver solver = BSplineSolver::Lbfgs;
-  int max_evaluations = 300;         ///< NLopt maxeval per attempt, >= 1
+  /// The constraint is |kappa| <= kappa_max (1 - curvature_margin) at four points per segment,
+  /// so that the curve's peaks between them stay within kappa_max; in [0, 0.5). Each retry
+  /// doubles it (up to 0.5).
+  double curvature_margin = 0.03;
+  BSplineSolver solver = BSplineSolver::Lbfgs;  ///< without a curvature limit
+  /// With a curvature limit.
+  BSplineConstrainedSolver constrained_solver = BSplineConstrainedSolver::AugmentedLagrangianLbfgs;
+  int max_evaluations = 300;         ///< NLopt maxeval per attempt (per inner solve for AUGLAG), >= 1
   double relative_tolerance = 1e-5;  ///< NLopt ftol_rel on E
   /// Largest chord-versus-curve deviation allowed in verify, metres (> 0); it is also the
   /// clearance the verified curve keeps at least.
@@ -106,13 +111,26 @@ struct BSplineOptimizerOptions {
   int max_attempts = 3;         ///< optimizations tried before returning the input, >= 1
   double lambda_growth = 4.0;   ///< lambda factor per retry, >= 1
   double spacing_shrink = 0.5;  ///< control spacing factor per retry, in (0, 1]
+  /// Wall-clock budget of one optimize call over all attempts and their verification, seconds
+  /// (> 0; infinity: none). NLopt stops at it, and no attempt starts after it.
+  double time_limit = std::numeric_limits<double>::infinity();
 };
 
 /// Which result BSplineOptimizer::optimize returned.
 enum class SmoothingOutcome {
-  Optimized,            ///< the first optimization verified collision-free
-  OptimizedAfterRetry,  ///< a later attempt (larger lambda, more control points) verified
-  ReturnedInput,        ///< no attempt verified: the input path is returned unchanged
+  Optimized,            ///< the first attempt verified collision-free (and within the curvature limit)
+  OptimizedAfterRetry,  ///< a later attempt (larger lambda, more control points) verified so
+  /// Collision-free curves were found but each exceeds max_curvature somewhere: the one with the
+  /// smallest peak |kappa| is returned (peak_curvature says by how much).
+  CurvatureLimitNotMet,
+  ReturnedInput,  ///< no attempt verified collision-free: the (collision-free) input is returned
+  /// No attempt verified and the input polyline itself collides (each edge at its own heading,
+  /// turning in place at the nodes): nothing safe to return, the path is empty.
+  InputInCollision,
+  /// The time limit ran out before an attempt met every requirement: the best collision-free
+  /// curve so far (over the curvature limit) when there is one, else the input, or nothing when
+  /// the input collides (see input_collision_free).
+  TimeLimitReached,
 };
 
 /// Name of an outcome, e.g. "optimized".
@@ -129,33 +147,44 @@ struct BSplineEnergy {
 /// What optimize returns.
 struct BSplineOptimizationResult {
   SmoothingOutcome outcome = SmoothingOutcome::ReturnedInput;
-  /// The verified curve; empty when the input was returned.
+  /// The verified (collision-free) curve; empty when none was found.
   std::optional<BSpline2d> spline;
   /// A collision-free polyline: the verified chord end points on the curve (each chord was
-  /// checked exactly with CollisionWorld::is_motion_valid), or the input path.
+  /// checked exactly with CollisionWorld::is_motion_valid), or the input path; empty when
+  /// neither is collision-free.
   std::vector<Vec2> path;
-  int attempts = 0;              ///< optimizations run
-  int evaluations = 0;           ///< objective evaluations over all attempts
-  double lambda = 0.0;           ///< lambda of the returned curve (of the last attempt otherwise)
-  BSplineEnergy initial_energy;  ///< E of the last attempt's initial control points
-  BSplineEnergy final_energy;    ///< E of the last attempt's optimized control points
-  std::string solver_status;     ///< NLopt's result of the last attempt, e.g. "FTOL_REACHED"
+  /// Largest |kappa| of the returned curve on 20 samples per segment (analytic), 1/m; 0 without one.
+  double peak_curvature = 0.0;
+  /// A curve is returned and no curvature limit is set or peak_curvature <= max_curvature.
+  bool within_curvature_limit = false;
+  bool input_collision_free = false;  ///< the input passed the polyline check of InputInCollision
+  bool time_limit_reached = false;    ///< the time limit stopped a solve or prevented an attempt
+  int attempts = 0;                   ///< optimizations run
+  int evaluations = 0;                ///< objective evaluations over all attempts
+  double lambda = 0.0;                ///< lambda of the returned curve (of the last attempt otherwise)
+  BSplineEnergy initial_energy;       ///< E of the last attempt's initial control points
+  BSplineEnergy final_energy;         ///< E of the last attempt's optimized control points
+  std::string solver_status;          ///< NLopt's result of the last attempt, e.g. "FTOL_REACHED"
 };
 
 /// The optimizer of one collision world. Thread safety: const members may run concurrently.
 class BSplineOptimizer {
  public:
-  /// Builds the distance field of `world` (which must outlive the optimizer).
+  /// Builds the distance field of `world` (which must outlive the optimizer), exact within
+  /// influence_distance + the largest cover radius (+ 3 cells) of the obstacles.
   /// @throws std::invalid_argument for an option out of its documented range.
   BSplineOptimizer(std::shared_ptr<const CollisionWorld> world, BSplineOptimizerOptions options = {});
 
   const BSplineOptimizerOptions& options() const { return options_; }
   const ObstacleDistanceField& distance_field() const { return field_; }
+  /// The disks the clearance of the potential is measured with (body frame).
+  const std::vector<CoverDisk>& cover() const { return cover_; }
 
-  /// Smooths a collision-free path (start first, goal last). Headings, when given, are the
-  /// directions the curve leaves the start and arrives at the goal with.
-  /// @throws std::invalid_argument for a path of fewer than two distinct points, a non-finite
-  /// value, or an input path that is itself not collision-free (then nothing safe can be returned).
+  /// Smooths a path (start first, goal last). Headings, when given, are the directions the
+  /// curve leaves the start and arrives at the goal with; each is optional on its own, and a
+  /// free end keeps the direction of the path's first (last) edge. Never throws on a path that
+  /// collides: the outcome says what was returned.
+  /// @throws std::invalid_argument for a path of fewer than two distinct points or a non-finite value.
   BSplineOptimizationResult optimize(const std::vector<Vec2>& path, std::optional<double> start_heading = {},
                                      std::optional<double> goal_heading = {}) const;
 
@@ -167,24 +196,36 @@ class BSplineOptimizer {
   BSplineEnergy energy(const std::vector<Vec2>& control_points, double lambda, double reference_length,
                        std::vector<Vec2>* gradient = nullptr) const;
 
+  /// The clearance of the cover at the pose the curve gives at position `point` with velocity
+  /// `velocity` (= C'(u), heading atan2(velocity)): min_k field(point + R c_k) - r_k, metres,
+  /// with its gradients in the point and the velocity when asked. @pre velocity != 0 for a
+  /// rectangle robot.
+  double cover_clearance(const Vec2& point, const Vec2& velocity, Vec2* gradient_point = nullptr,
+                         Vec2* gradient_velocity = nullptr) const;
+
   /// The dimensionless repulsive potential phi(d) and its derivative d phi / d d (1/m) at
   /// clearance d (metres).
   double potential(double clearance, double* derivative = nullptr) const;
+
+  /// Largest |kappa| of the curve on `samples_per_segment` evenly spaced parameters per
+  /// segment (ends included), from its analytic curvature, 1/m.
+  static double peak_curvature(const BSpline2d& spline, int samples_per_segment = 20);
 
   /// True when the curve is collision-free: every segment is cut into chords short enough
   /// that the curve stays within options().verification_tolerance of each chord (the chord
   /// interpolation error is at most (du)^2 / 8 * max|C''|), and each chord is checked exactly
   /// with CollisionWorld::is_motion_valid, keeping a margin of that deviation bound (plus, for
-  /// a rectangle robot, its bounding radius times a bound on the heading deviation). The robot
-  /// heading at each chord end is the curve's heading. When `chord_points` is not null it
-  /// receives the chord end points (the curve's start first).
+  /// a rectangle robot, its bounding radius times the bound (du)^2 / 8 * max|theta''| on the
+  /// heading's deviation from the chord's uniformly turning one). The robot heading at each
+  /// chord end is the curve's heading. When `chord_points` is not null it receives the chord
+  /// end points (the curve's start first).
   bool verify(const BSpline2d& spline, std::vector<Vec2>* chord_points = nullptr) const;
 
  private:
   std::shared_ptr<const CollisionWorld> world_;
   BSplineOptimizerOptions options_;
+  std::vector<CoverDisk> cover_;
   ObstacleDistanceField field_;
-  double robot_radius_;  // bounding radius of the footprint, subtracted from the point clearance
   // Gauss-Legendre rule on [0, 1] with the basis and its derivatives at its nodes.
   std::vector<double> quadrature_weights_;
   std::vector<std::array<double, 4>> basis_, basis_d1_, basis_d2_;

@@ -1,0 +1,52 @@
+#pragma once
+/// @file
+/// A Euclidean distance field of a collision world for gradient-based path optimization.
+
+#include <limits>
+#include <vector>
+
+#include "amrrt/scene/collision_world.hpp"
+
+namespace amrrt {
+
+/// CollisionWorld::point_clearance sampled on a square grid over the bounds (plus two cells of
+/// padding) and interpolated by bicubic Catmull-Rom splines, so that the value is continuous with
+/// a continuous gradient. Between nodes the error is of the order of the resolution squared times
+/// the curvature of the distance function (larger at concave corners and on the medial axis).
+/// Outside the grid the value decreases with the distance from the grid.
+///
+/// Narrow band: the world is first sampled every 8 nodes; in an 8 x 8-cell block whose corner
+/// values show (the distance being 1-Lipschitz) that every node of the block is farther than
+/// `band` from the obstacle boundary, the nodes take the bilinear interpolation of the corner
+/// values, which has the true sign and a magnitude above `band`. Every other node is exact. A
+/// caller that only needs values up to some distance D sets band >= D + 3 resolutions (the
+/// interpolation stencil reaches two cells), and the build then costs queries on a band around
+/// the obstacles and walls instead of on the whole map.
+class ObstacleDistanceField {
+ public:
+  /// Samples the world at `resolution_m` spacing (> 0), exactly within `band_m` (> 0, metres,
+  /// infinity: every node) of the obstacle boundary.
+  /// @throws std::invalid_argument for a non-positive resolution or band, or a resolution giving
+  /// over 4e7 nodes.
+  ObstacleDistanceField(const CollisionWorld& world, double resolution_m,
+                        double band_m = std::numeric_limits<double>::infinity());
+
+  /// Interpolated signed point clearance at p, metres; writes its gradient when asked.
+  double distance(const Vec2& p, Vec2* gradient = nullptr) const;
+
+  double resolution() const { return resolution_; }
+  /// Number of grid nodes, and how many of them were sampled exactly (the build's queries).
+  size_t num_nodes() const { return values_.size(); }
+  size_t num_exact_nodes() const { return exact_nodes_; }
+
+ private:
+  double node(int ix, int iy) const { return values_[static_cast<size_t>(iy) * nx_ + ix]; }
+
+  Vec2 origin_ = Vec2::Zero();  // world position of node (0, 0)
+  double resolution_ = 0.0;
+  int nx_ = 0, ny_ = 0;
+  size_t exact_nodes_ = 0;
+  std::vector<double> values_;  // row-major, y rows
+};
+
+}  // namespace amrrt

@@ -107,6 +107,16 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   return e.total;
 }
 
+// Signed curvature kappa = cross(v, a) / |v|^3 of a curve with velocity v and acceleration a,
+// with d kappa / d v and d kappa / d a when asked. @pre |v| > 0.
+double curvature_of(const Vec2& v, const Vec2& a, Vec2* dk_dv = nullptr, Vec2* dk_da = nullptr) {
+  const double speed2 = v.squaredNorm(), inv3 = 1.0 / (speed2 * std::sqrt(speed2));
+  const double c = cross(v, a), kappa = c * inv3;
+  if (dk_dv) *dk_dv = Vec2(a.y(), -a.x()) * inv3 - 3.0 * kappa / speed2 * v;
+  if (dk_da) *dk_da = Vec2(-v.y(), v.x()) * inv3;
+  return kappa;
+}
+
 constexpr int kConstraintsPerSegment = 4;
 
 unsigned num_curvature_constraints(size_t control_points) {
@@ -134,13 +144,12 @@ void curvature_constraints(unsigned m, double* result, unsigned n, const double*
         v += f1[q] * cp[j + q];
         a += f2[q] * cp[j + q];
       }
-      const double speed2 = std::max(v.squaredNorm(), 1e-18);
-      const double c = cross(v, a), kappa = c / std::pow(speed2, 1.5);
+      if (v.squaredNorm() < 1e-18) v = Vec2(1e-9, 0.0);  // a cusp: the constraint is violated anyway
+      Vec2 dk_dv, dk_da;
+      const double kappa = curvature_of(v, a, grad ? &dk_dv : nullptr, grad ? &dk_da : nullptr);
       result[i] = std::abs(kappa) / problem.curvature_bound - 1.0;
       if (grad) {
         const double sign = (kappa >= 0.0 ? 1.0 : -1.0) / problem.curvature_bound;
-        const Vec2 dk_dv = Vec2(a.y(), -a.x()) / std::pow(speed2, 1.5) - 3.0 * c / std::pow(speed2, 2.5) * v;
-        const Vec2 dk_da = Vec2(-v.y(), v.x()) / std::pow(speed2, 1.5);
         for (int q = 0; q < 4; ++q)
           problem.add_gradient(j + q, sign * (f1[q] * dk_dv + f2[q] * dk_da),
                                grad + static_cast<size_t>(i) * n);
@@ -313,20 +322,16 @@ BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambd
       if (with_curvature) {
         const auto& f2 = basis_d2_[q];
         const Vec2 acceleration = f2[0] * cp[j] + f2[1] * cp[j + 1] + f2[2] * cp[j + 2] + f2[3] * cp[j + 3];
-        const double speed2 = velocity.squaredNorm();
-        if (speed2 > 1e-12) {
-          const double c = cross(velocity, acceleration);
-          const double kappa = c / std::pow(speed2, 1.5);
+        if (velocity.squaredNorm() > 1e-12) {
+          Vec2 dk_dv, dk_da;
+          const double kappa =
+              curvature_of(velocity, acceleration, gradient ? &dk_dv : nullptr, gradient ? &dk_da : nullptr);
           const double excess = std::abs(kappa) / kappa_max - 1.0;  // relative: K is scale-free
           if (excess > 0.0) {
             e.curvature += w / n_seg * excess * excess;
             if (gradient) {
-              // d kappa / d velocity and d kappa / d acceleration for kappa = c / |v|^3.
               const double scale =
                   options_.curvature_weight * w / n_seg * 2.0 * excess * (kappa > 0 ? 1.0 : -1.0) / kappa_max;
-              const Vec2 dc_dv(acceleration.y(), -acceleration.x()), dc_da(-velocity.y(), velocity.x());
-              const Vec2 dk_dv = dc_dv / std::pow(speed2, 1.5) - 3.0 * c / std::pow(speed2, 2.5) * velocity;
-              const Vec2 dk_da = dc_da / std::pow(speed2, 1.5);
               grad_velocity += scale * dk_dv;
               grad_acceleration = scale * dk_da;
             }

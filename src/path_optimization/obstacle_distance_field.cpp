@@ -96,17 +96,20 @@ double ObstacleDistanceField::distance(const Vec2& p, Vec2* gradient) const {
   Vec2 grad = Vec2::Zero();
   if (gradient) {
     const auto dwx = catmull_rom_derivative(tx), dwy = catmull_rom_derivative(ty);
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) {
-        const double v = node(cx - 1 + i, cy - 1 + j);
-        value += wx[i] * wy[j] * v;
-        grad.x() += dwx[i] * wy[j] * v;
-        grad.y() += wx[i] * dwy[j] * v;
-      }
+    for (int j = 0; j < 4; ++j) {
+      const double* row = &values_[static_cast<size_t>(cy - 1 + j) * nx_ + (cx - 1)];
+      const double along = wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3];
+      const double slope = dwx[0] * row[0] + dwx[1] * row[1] + dwx[2] * row[2] + dwx[3] * row[3];
+      value += wy[j] * along;
+      grad.x() += wy[j] * slope;
+      grad.y() += dwy[j] * along;
+    }
     grad /= resolution_;
   } else {
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) value += wx[i] * wy[j] * node(cx - 1 + i, cy - 1 + j);
+    for (int j = 0; j < 4; ++j) {
+      const double* row = &values_[static_cast<size_t>(cy - 1 + j) * nx_ + (cx - 1)];
+      value += wy[j] * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
+    }
   }
   // Beyond the grid: the value at the nearest grid point minus the distance to it.
   const Vec2 outside = (local - clamped) * resolution_;

@@ -40,8 +40,6 @@ class ObstacleDistanceField {
   size_t num_exact_nodes() const { return exact_nodes_; }
 
  private:
-  double node(int ix, int iy) const { return values_[static_cast<size_t>(iy) * nx_ + ix]; }
-
   Vec2 origin_ = Vec2::Zero();  // world position of node (0, 0)
   double resolution_ = 0.0;
   int nx_ = 0, ny_ = 0;

@@ -5,6 +5,7 @@
 
 #include "amrrt/path_optimization/bspline_optimizer.hpp"
 #include "amrrt/path_optimization/path_metrics.hpp"
+#include "amrrt/scene/scene_io.hpp"
 
 namespace amrrt {
 namespace {
@@ -336,6 +337,87 @@ TEST(BSplineOptimizer, GivenHeadingsAreKept) {
   ASSERT_TRUE(r.spline.has_value());
   EXPECT_NEAR(r.spline->heading(0.0), 0.0, 1e-9);
   EXPECT_NEAR(r.spline->heading(r.spline->max_parameter()), M_PI / 2, 1e-9);
+}
+
+// scenes/bug.yaml: the start lies in a trap open to the west, so the route leaves westward.
+std::vector<Vec2> bug_route() {
+  return {{4.2, 6.0}, {2.2, 6.0}, {2.0, 8.4}, {6.4, 8.4}, {9.6, 7.6}, {10.6, 5.2}};
+}
+
+TEST(BSplineOptimizer, WithoutHeadingsTheCurveNeverReversesNearItsEnds) {
+  const auto world =
+      std::make_shared<CollisionWorld>(load_scene(std::string(AMRRT_SCENES_DIR) + "/bug.yaml"));
+  const BSplineOptimizer optimizer(world);
+  const std::vector<Vec2> route = bug_route();
+  const BSplineOptimizationResult r = optimizer.optimize(route);
+  ASSERT_TRUE(r.input_collision_free);
+  ASSERT_TRUE(r.spline.has_value()) << to_string(r.outcome);
+  // Points 1 cm apart along the curve: consecutive steps never turn by more than 0.1 rad (a
+  // cusp turns by pi), and the first and last half metre head along the route's end edges.
+  const std::vector<Vec2> points = r.spline->resample(0.01);
+  double largest_turn = 0.0;
+  for (size_t i = 2; i < points.size(); ++i) {
+    const Vec2 a = points[i - 1] - points[i - 2], b = points[i] - points[i - 1];
+    largest_turn = std::max(largest_turn, std::abs(std::atan2(cross(a, b), a.dot(b))));
+  }
+  EXPECT_LT(largest_turn, 0.1);
+  const Vec2 first_edge = (route[1] - route[0]).normalized();
+  const Vec2 last_edge = (route.back() - route[route.size() - 2]).normalized();
+  for (size_t i = 1; i <= 50; ++i) {
+    EXPECT_GT((points[i] - points[i - 1]).normalized().dot(first_edge), 0.9) << i;
+    EXPECT_GT((points[points.size() - i] - points[points.size() - i - 1]).normalized().dot(last_edge), 0.9)
+        << i;
+  }
+}
+
+TEST(BSplineOptimizer, OnlyAStartHeadingLeavesTheEndFree) {
+  const auto world = mixed_world();
+  const BSplineOptimizer optimizer(world);
+  const std::vector<Vec2> raw{{1.0, 1.0}, {4.0, 2.0}, {8.0, 6.0}};
+  const BSplineOptimizationResult start_only = optimizer.optimize(raw, 0.3, std::nullopt);
+  ASSERT_TRUE(start_only.spline.has_value());
+  EXPECT_NEAR(start_only.spline->heading(0.0), 0.3, 1e-9);
+  // The free end arrives roughly along the last edge (45 degrees), not at a heading it was never given.
+  const double free_end = start_only.spline->heading(start_only.spline->max_parameter());
+  EXPECT_NEAR(free_end, M_PI / 4, 0.3);
+  const BSplineOptimizationResult forced = optimizer.optimize(raw, 0.3, M_PI / 2);
+  ASSERT_TRUE(forced.spline.has_value());
+  EXPECT_NEAR(forced.spline->heading(forced.spline->max_parameter()), M_PI / 2, 1e-9);
+  EXPECT_GT(std::abs(M_PI / 2 - free_end), 0.4);
+  // And only a goal heading leaves the start free.
+  const BSplineOptimizationResult goal_only = optimizer.optimize(raw, std::nullopt, M_PI / 2);
+  ASSERT_TRUE(goal_only.spline.has_value());
+  EXPECT_NEAR(goal_only.spline->heading(0.0), std::atan2(1.0, 3.0), 0.3);
+  EXPECT_GT(std::abs(goal_only.spline->heading(0.0) - 0.3), 0.1);
+  EXPECT_NEAR(goal_only.spline->heading(goal_only.spline->max_parameter()), M_PI / 2, 1e-9);
+}
+
+TEST(ObstacleDistanceField, NarrowBandIsExactWithinTheBandAndBoundedBeyond) {
+  // A large sparse map: most nodes are far from the two obstacles and the walls.
+  const auto world = std::make_shared<CollisionWorld>(
+      Bounds2{{0, 0}, {60, 40}}, Footprint::disk(0.2),
+      std::vector<StaticObstacle>{{Circle{{20.0, 20.0}, 3.0}, "disk"}, box(35, 10, 45, 30)});
+  const double band = 1.0;
+  const ObstacleDistanceField full(*world, 0.1), banded(*world, 0.1, band);
+  EXPECT_EQ(full.num_exact_nodes(), full.num_nodes());
+  EXPECT_LT(banded.num_exact_nodes(), banded.num_nodes() / 3);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> x(-0.2, 60.2), y(-0.2, 40.2);
+  int near = 0;
+  for (int i = 0; i < 20000; ++i) {
+    // Grid nodes (the grid starts two cells outside the bounds at -0.2).
+    const Vec2 node(-0.2 + 0.1 * std::round((x(rng) + 0.2) / 0.1),
+                    -0.2 + 0.1 * std::round((y(rng) + 0.2) / 0.1));
+    const double exact = world->point_clearance(node), value = banded.distance(node);
+    if (std::abs(exact) <= band) {
+      ++near;
+      EXPECT_NEAR(value, exact, 1e-9) << node.transpose();
+    } else {
+      EXPECT_GT(value * exact, 0.0) << node.transpose();  // same sign
+      EXPECT_GT(std::abs(value), band - 1e-9) << node.transpose();
+    }
+  }
+  EXPECT_GT(near, 500);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "../apps/drive_simulation.hpp"
 #include "amrrt/scene/scene_io.hpp"
@@ -107,15 +108,17 @@ TEST(Drive, ShortenedDriveAcceleratesToTheTargetAndFollowsSafely) {
   EXPECT_LE(r.max_speed, config.speed_limit + 1e-9);
   EXPECT_NEAR(r.cycles.size(), 200u, 1u);  // 10 Hz for 20 s
   // The ego reaches about 7 km/h, then slows down behind the 4 km/h car (the adjacent lane is closed).
-  double peak = 0.0;
+  // (It may start overtaking before 20 s, once the path past the roadworks is clear.)
+  double peak = 0.0, slowest_following = std::numeric_limits<double>::infinity();
   bool followed = false;
   for (const CycleRecord& c : r.cycles) {
     peak = std::max(peak, c.v);
     followed = followed || c.phase == Phase::Follow;
+    if (c.phase == Phase::Follow) slowest_following = std::min(slowest_following, c.v);
   }
   EXPECT_GT(peak, 0.9 * config.target_speed);
   EXPECT_TRUE(followed);
-  EXPECT_LT(r.cycles.back().v, 0.8 * config.target_speed) << "following the slower car";
+  EXPECT_LT(slowest_following, 0.8 * config.target_speed) << "following the slower car";
 }
 
 }  // namespace

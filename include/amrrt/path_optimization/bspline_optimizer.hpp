@@ -36,9 +36,11 @@
 /// analytic.
 ///
 /// Curvature limit: with max_curvature set, |kappa| <= kappa_max (1 - curvature_margin) is a
-/// hard inequality constraint at four points per segment (NLopt AUGLAG with LD_LBFGS as local
-/// solver by default, chosen by measurement, see docs/path-optimization.md), besides the
-/// penalty K; the result's curvature is measured afterwards on 20 samples per segment.
+/// hard inequality constraint at four points per segment, besides the penalty K. The default
+/// solver, NLopt AUGLAG with LD_LBFGS as local solver, was chosen by measurement: on a car lane
+/// it met the limit as LD_SLSQP and LD_MMA did, in far less time (their dense subproblems grow
+/// with constraints x variables). The result's curvature is measured afterwards on 20 samples
+/// per segment.
 ///
 /// After optimizing, the curve is verified exactly (BSplineOptimizer::verify) and its curvature
 /// measured; if either fails the optimization is repeated with a larger lambda, denser control

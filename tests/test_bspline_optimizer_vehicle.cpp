@@ -204,5 +204,28 @@ TEST(BSplineOptimizerVehicle, TimeLimitReturnsTheInputAndSaysSo) {
   EXPECT_EQ(to_string(r.outcome), "time_limit_reached");
 }
 
+TEST(BSplineOptimizerVehicle, CurvatureLimitHoldsAsAConstraintWithoutThePenalty) {
+  // A disk robot on a zig-zag raw path: without a limit the curve bends at over 0.5 1/m.
+  const auto world =
+      std::make_shared<CollisionWorld>(Bounds2{{0, 0}, {10, 10}}, Footprint::disk(0.2),
+                                       std::vector<StaticObstacle>{{Circle{{5.0, 5.0}, 1.0}, ""}});
+  const std::vector<Vec2> raw{{1.0, 1.0}, {3.0, 3.2}, {2.2, 4.0}, {3.0, 6.5}, {5.0, 7.0}, {9.0, 8.5}};
+  BSplineOptimizerOptions free;
+  free.lambda = 2.0;
+  const BSplineOptimizationResult unlimited = BSplineOptimizer(world, free).optimize(raw);
+  ASSERT_TRUE(unlimited.spline.has_value());
+  ASSERT_GT(dense_check(*world, *unlimited.spline).max_fd_curvature, 0.5);
+  BSplineOptimizerOptions limited = free;
+  limited.max_curvature = 0.4;
+  limited.curvature_weight = 0.0;  // the constraint alone
+  const BSplineOptimizationResult r = BSplineOptimizer(world, limited).optimize(raw);
+  ASSERT_TRUE(r.outcome == SmoothingOutcome::Optimized || r.outcome == SmoothingOutcome::OptimizedAfterRetry)
+      << to_string(r.outcome);
+  const DenseCheck check = dense_check(*world, *r.spline);
+  EXPECT_EQ(check.invalid_poses, 0);
+  EXPECT_LE(check.max_fd_curvature, 0.4 * 1.001);
+  EXPECT_TRUE(r.within_curvature_limit);
+}
+
 }  // namespace
 }  // namespace amrrt

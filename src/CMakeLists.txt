@@ -13,6 +13,7 @@ add_library(amrrt
   vehicle/vehicle_model.cpp
   path_optimization/path_metrics.cpp
   path_optimization/obstacle_distance_field.cpp
+  path_optimization/control_point_solver.cpp
   path_optimization/bspline_optimizer.cpp
   visualization/svg.cpp
   speed_planning/reference_line.cpp

@@ -5,9 +5,10 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <nlopt.hpp>
 #include <stdexcept>
 #include <utility>
+
+#include "control_point_solver.hpp"
 
 namespace amrrt {
 namespace {
@@ -38,124 +39,6 @@ void gauss_legendre(int n, std::vector<double>& nodes, std::vector<double>& weig
 Pose2 pose_on(const BSpline2d& spline, double u) {
   const Vec2 p = spline.position(u);
   return {p.x(), p.y(), spline.heading(u)};
-}
-
-nlopt::algorithm to_nlopt(BSplineSolver solver) {
-  switch (solver) {
-    case BSplineSolver::Lbfgs:
-      return nlopt::LD_LBFGS;
-    case BSplineSolver::TruncatedNewton:
-      return nlopt::LD_TNEWTON_PRECOND_RESTART;
-    case BSplineSolver::Mma:
-      return nlopt::LD_MMA;
-    case BSplineSolver::Slsqp:
-      return nlopt::LD_SLSQP;
-  }
-  throw std::invalid_argument("unknown BSplineSolver");
-}
-
-std::string nlopt_result_name(nlopt::result r) {
-  const char* name = nlopt_result_to_string(static_cast<nlopt_result>(r));
-  return name ? name : "UNKNOWN";
-}
-
-// What the NLopt objective and constraints need: the optimizer, the clamped control points being
-// moved and which of them the variables are.
-struct Problem {
-  const BSplineOptimizer* optimizer = nullptr;
-  ClampedControlPoints* control = nullptr;
-  std::vector<size_t> free_index;
-  std::vector<int> variable_of;  // per control point: its index in free_index, or -1
-  double lambda = 0.0;
-  double reference_length = 0.0;
-  double curvature_bound = 0.0;  // the constraint's |kappa| limit, 1/m
-  int evaluations = 0;
-  std::vector<Vec2> gradient;  // scratch, one per control point
-
-  void unpack(const double* x) {
-    for (size_t k = 0; k < free_index.size(); ++k)
-      control->points[free_index[k]] = Vec2(x[2 * k], x[2 * k + 1]);
-    control->update_phantoms();
-  }
-  // Adds a gradient with respect to control point i to the free variables' gradient `grad`:
-  // the phantoms P_0 = 2 P_1 - P_2 and P_{n-1} = 2 P_{n-2} - P_{n-3} follow their neighbours
-  // (P_1 and P_{n-2} are fixed).
-  void add_gradient(size_t i, const Vec2& g, double* grad) const {
-    const size_t last = variable_of.size() - 1;
-    Vec2 chained = g;
-    if (i == 0 || i == last) {
-      i = i == 0 ? 2 : last - 2;
-      chained = -g;
-    }
-    const int v = variable_of[i];
-    if (v < 0) return;
-    grad[2 * v] += chained.x();
-    grad[2 * v + 1] += chained.y();
-  }
-};
-
-double objective(unsigned n, const double* x, double* grad, void* data) {
-  auto& problem = *static_cast<Problem*>(data);
-  ++problem.evaluations;
-  problem.unpack(x);
-  const BSplineEnergy e = problem.optimizer->energy(
-      problem.control->points, problem.lambda, problem.reference_length, grad ? &problem.gradient : nullptr);
-  if (grad) {
-    std::fill(grad, grad + n, 0.0);
-    for (size_t i = 0; i < problem.gradient.size(); ++i) problem.add_gradient(i, problem.gradient[i], grad);
-  }
-  return e.total;
-}
-
-// Signed curvature kappa = cross(v, a) / |v|^3 of a curve with velocity v and acceleration a,
-// with d kappa / d v and d kappa / d a when asked. @pre |v| > 0.
-double curvature_of(const Vec2& v, const Vec2& a, Vec2* dk_dv = nullptr, Vec2* dk_da = nullptr) {
-  const double speed2 = v.squaredNorm(), inv3 = 1.0 / (speed2 * std::sqrt(speed2));
-  const double c = cross(v, a), kappa = c * inv3;
-  if (dk_dv) *dk_dv = Vec2(a.y(), -a.x()) * inv3 - 3.0 * kappa / speed2 * v;
-  if (dk_da) *dk_da = Vec2(-v.y(), v.x()) * inv3;
-  return kappa;
-}
-
-constexpr int kConstraintsPerSegment = 4;
-
-unsigned num_curvature_constraints(size_t control_points) {
-  return static_cast<unsigned>((control_points - 3) * kConstraintsPerSegment + 1);
-}
-
-// |kappa| / bound - 1 <= 0 at t = 0, 1/4, 2/4, 3/4 of every segment and at the curve's end.
-// (Not smooth where kappa = 0, where the constraint is far from active.)
-void curvature_constraints(unsigned m, double* result, unsigned n, const double* x, double* grad,
-                           void* data) {
-  auto& problem = *static_cast<Problem*>(data);
-  problem.unpack(x);
-  const std::vector<Vec2>& cp = problem.control->points;
-  if (grad) std::fill(grad, grad + static_cast<size_t>(m) * n, 0.0);
-  const int segments = static_cast<int>(cp.size()) - 3;
-  unsigned i = 0;
-  for (int j = 0; j < segments; ++j)
-    for (int k = 0; k <= kConstraintsPerSegment; ++k) {
-      if (k == kConstraintsPerSegment && j + 1 < segments) break;  // the next segment's start
-      const double t = static_cast<double>(k) / kConstraintsPerSegment;
-      const auto f1 = CubicBSplineBasis<double>::first_derivatives(t);
-      const auto f2 = CubicBSplineBasis<double>::second_derivatives(t);
-      Vec2 v = Vec2::Zero(), a = Vec2::Zero();
-      for (int q = 0; q < 4; ++q) {
-        v += f1[q] * cp[j + q];
-        a += f2[q] * cp[j + q];
-      }
-      if (v.squaredNorm() < 1e-18) v = Vec2(1e-9, 0.0);  // a cusp: the constraint is violated anyway
-      Vec2 dk_dv, dk_da;
-      const double kappa = curvature_of(v, a, grad ? &dk_dv : nullptr, grad ? &dk_da : nullptr);
-      result[i] = std::abs(kappa) / problem.curvature_bound - 1.0;
-      if (grad) {
-        const double sign = (kappa >= 0.0 ? 1.0 : -1.0) / problem.curvature_bound;
-        for (int q = 0; q < 4; ++q)
-          problem.add_gradient(j + q, sign * (f1[q] * dk_dv + f2[q] * dk_da),
-                               grad + static_cast<size_t>(i) * n);
-      }
-      ++i;
-    }
 }
 
 }  // namespace
@@ -324,8 +207,8 @@ BSplineEnergy BSplineOptimizer::energy(const std::vector<Vec2>& cp, double lambd
         const Vec2 acceleration = f2[0] * cp[j] + f2[1] * cp[j + 1] + f2[2] * cp[j + 2] + f2[3] * cp[j + 3];
         if (velocity.squaredNorm() > 1e-12) {
           Vec2 dk_dv, dk_da;
-          const double kappa =
-              curvature_of(velocity, acceleration, gradient ? &dk_dv : nullptr, gradient ? &dk_da : nullptr);
+          const double kappa = detail::curvature_of(velocity, acceleration, gradient ? &dk_dv : nullptr,
+                                                    gradient ? &dk_da : nullptr);
           const double excess = std::abs(kappa) / kappa_max - 1.0;  // relative: K is scale-free
           if (excess > 0.0) {
             e.curvature += w / n_seg * excess * excess;
@@ -501,81 +384,14 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
     cp_options.heading_lead = options_.heading_lead;
     ClampedControlPoints control = clamped_control_points(nodes, cp_options);
 
-    Problem problem;
-    problem.optimizer = this;
-    problem.control = &control;
-    problem.lambda = lambda;
-    problem.reference_length = reference_length;
-    problem.curvature_bound = kappa_max.value_or(0.0) * (1.0 - margin);
-    problem.variable_of.assign(control.points.size(), -1);
-    std::vector<double> x;
-    for (size_t i = 0; i < control.points.size(); ++i)
-      if (control.free[i]) {
-        problem.variable_of[i] = static_cast<int>(problem.free_index.size());
-        problem.free_index.push_back(i);
-        x.push_back(control.points[i].x());
-        x.push_back(control.points[i].y());
-      }
-    const std::vector<Vec2> initial_points = control.points;
-    result.initial_energy = energy(initial_points, lambda, reference_length);
-    result.solver_status = "NO_FREE_POINTS";
-    if (!x.empty()) {
-      const unsigned n = static_cast<unsigned>(x.size());
-      const double time_left = std::max(remaining(), 1e-6);
-      const bool constrained = kappa_max.has_value();
-      nlopt::opt solver;
-      if (!constrained) {
-        solver = nlopt::opt(to_nlopt(options_.solver), n);
-        if (options_.solver == BSplineSolver::Lbfgs) solver.set_vector_storage(10);
-      } else if (options_.constrained_solver == BSplineConstrainedSolver::AugmentedLagrangianLbfgs) {
-        solver = nlopt::opt(nlopt::AUGLAG, n);
-        nlopt::opt local(nlopt::LD_LBFGS, n);
-        local.set_vector_storage(10);
-        local.set_maxeval(options_.max_evaluations);
-        local.set_ftol_rel(options_.relative_tolerance);
-        local.set_maxtime(time_left);
-        solver.set_local_optimizer(local);
-      } else {
-        solver = nlopt::opt(
-            options_.constrained_solver == BSplineConstrainedSolver::Slsqp ? nlopt::LD_SLSQP : nlopt::LD_MMA,
-            n);
-      }
-      const Bounds2& b = world_->bounds();
-      std::vector<double> lower(x.size()), upper(x.size());
-      for (size_t k = 0; k < x.size(); k += 2) {
-        lower[k] = b.min.x(), lower[k + 1] = b.min.y();
-        upper[k] = b.max.x(), upper[k + 1] = b.max.y();
-      }
-      solver.set_lower_bounds(lower);
-      solver.set_upper_bounds(upper);
-      solver.set_min_objective(objective, &problem);
-      if (constrained) {
-        const std::vector<double> tolerances(num_curvature_constraints(control.points.size()), 1e-6);
-        solver.add_inequality_mconstraint(curvature_constraints, &problem, tolerances);
-      }
-      const bool nested =
-          constrained && options_.constrained_solver == BSplineConstrainedSolver::AugmentedLagrangianLbfgs;
-      solver.set_maxeval(nested ? 10 * options_.max_evaluations : options_.max_evaluations);
-      solver.set_ftol_rel(options_.relative_tolerance);
-      solver.set_maxtime(time_left);
-      double value = 0.0;
-      try {
-        const nlopt::result status = solver.optimize(x, value);
-        result.solver_status = nlopt_result_name(status);
-        if (status == nlopt::MAXTIME_REACHED) result.time_limit_reached = true;
-      } catch (const nlopt::roundoff_limited&) {
-        result.solver_status = "ROUNDOFF_LIMITED";  // x holds the best point found
-      } catch (const std::exception& error) {
-        result.solver_status = std::string("FAILED: ") + error.what();
-      }
-      problem.unpack(x.data());
-      // A failed solve may leave x anywhere; then fall back to the initial control points,
-      // which verify may still accept.
-      if (!std::isfinite(energy(control.points, lambda, reference_length).total))
-        control.points = initial_points;
-    }
+    result.initial_energy = energy(control.points, lambda, reference_length);
+    const detail::ControlPointSolve solve =
+        detail::solve_control_points(*this, world_->bounds(), control, lambda, reference_length,
+                                     kappa_max.value_or(0.0) * (1.0 - margin), std::max(remaining(), 1e-6));
+    result.solver_status = solve.status;
+    result.time_limit_reached = result.time_limit_reached || solve.time_limit_reached;
     result.attempts = attempt + 1;
-    result.evaluations += problem.evaluations;
+    result.evaluations += solve.evaluations;
     result.lambda = lambda;
     result.final_energy = energy(control.points, lambda, reference_length);
 

@@ -215,16 +215,21 @@ TEST(BSplineOptimizerVehicle, CurvatureLimitHoldsAsAConstraintWithoutThePenalty)
   const BSplineOptimizationResult unlimited = BSplineOptimizer(world, free).optimize(raw);
   ASSERT_TRUE(unlimited.spline.has_value());
   ASSERT_GT(dense_check(*world, *unlimited.spline).max_fd_curvature, 0.5);
-  BSplineOptimizerOptions limited = free;
-  limited.max_curvature = 0.4;
-  limited.curvature_weight = 0.0;  // the constraint alone
-  const BSplineOptimizationResult r = BSplineOptimizer(world, limited).optimize(raw);
-  ASSERT_TRUE(r.outcome == SmoothingOutcome::Optimized || r.outcome == SmoothingOutcome::OptimizedAfterRetry)
-      << to_string(r.outcome);
-  const DenseCheck check = dense_check(*world, *r.spline);
-  EXPECT_EQ(check.invalid_poses, 0);
-  EXPECT_LE(check.max_fd_curvature, 0.4 * 1.001);
-  EXPECT_TRUE(r.within_curvature_limit);
+  for (BSplineConstrainedSolver solver :
+       {BSplineConstrainedSolver::AugmentedLagrangianLbfgs, BSplineConstrainedSolver::Slsqp}) {
+    BSplineOptimizerOptions limited = free;
+    limited.max_curvature = 0.4;
+    limited.curvature_weight = 0.0;  // the constraint alone
+    limited.constrained_solver = solver;
+    const BSplineOptimizationResult r = BSplineOptimizer(world, limited).optimize(raw);
+    ASSERT_TRUE(r.outcome == SmoothingOutcome::Optimized ||
+                r.outcome == SmoothingOutcome::OptimizedAfterRetry)
+        << to_string(r.outcome) << " " << to_string(solver);
+    const DenseCheck check = dense_check(*world, *r.spline);
+    EXPECT_EQ(check.invalid_poses, 0) << to_string(solver);
+    EXPECT_LE(check.max_fd_curvature, 0.4 * 1.001) << to_string(solver);
+    EXPECT_TRUE(r.within_curvature_limit) << to_string(solver);
+  }
 }
 
 }  // namespace

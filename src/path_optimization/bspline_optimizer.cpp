@@ -62,11 +62,9 @@ std::string to_string(BSplineSolver solver) {
 std::string to_string(BSplineConstrainedSolver solver) {
   switch (solver) {
     case BSplineConstrainedSolver::AugmentedLagrangianLbfgs:
-      return "AUGLAG+LD_LBFGS";
+      return "augmented_lagrangian+LD_LBFGS";
     case BSplineConstrainedSolver::Slsqp:
       return "LD_SLSQP";
-    case BSplineConstrainedSolver::Mma:
-      return "LD_MMA";
   }
   return "unknown";
 }

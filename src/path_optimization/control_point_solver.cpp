@@ -126,7 +126,7 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   return e.total;
 }
 
-// NLopt's dense constraint interface (LD_SLSQP, LD_MMA): m x n gradient rows.
+// NLopt's dense constraint interface (LD_SLSQP): m x n gradient rows.
 void curvature_constraints(unsigned m, double* result, unsigned n, const double* x, double* grad,
                            void* data) {
   auto& problem = *static_cast<Problem*>(data);
@@ -225,9 +225,7 @@ ControlPointSolve solve_control_points(const BSplineOptimizer& optimizer, const 
       solver.set_min_objective(objective, &problem);
       run(solver, x, report);
     } else if (o.constrained_solver != BSplineConstrainedSolver::AugmentedLagrangianLbfgs) {
-      nlopt::opt solver =
-          make(o.constrained_solver == BSplineConstrainedSolver::Slsqp ? nlopt::LD_SLSQP : nlopt::LD_MMA,
-               o.max_evaluations, time_left);
+      nlopt::opt solver = make(nlopt::LD_SLSQP, o.max_evaluations, time_left);
       solver.set_min_objective(objective, &problem);
       solver.add_inequality_mconstraint(curvature_constraints, &problem,
                                         std::vector<double>(problem.num_constraints(), 1e-6));

@@ -37,10 +37,11 @@
 ///
 /// Curvature limit: with max_curvature set, |kappa| <= kappa_max (1 - curvature_margin) is a
 /// hard inequality constraint at four points per segment, besides the penalty K. The default
-/// solver, NLopt AUGLAG with LD_LBFGS as local solver, was chosen by measurement: on a car lane
-/// it met the limit as LD_SLSQP and LD_MMA did, in far less time (their dense subproblems grow
-/// with constraints x variables). The result's curvature is measured afterwards on 20 samples
-/// per segment.
+/// solver is an augmented Lagrangian (the PHR method of NLopt's AUGLAG, with sparse constraint
+/// gradients) around NLopt's LD_LBFGS, chosen by measurement: on a car lane it met the limit as
+/// LD_SLSQP and LD_MMA did, in far less time (those, and NLopt's own AUGLAG, take dense
+/// constraints x variables gradients; LD_MMA was the slowest and is not offered). The result's
+/// curvature is measured afterwards on 20 samples per segment.
 ///
 /// After optimizing, the curve is verified exactly (BSplineOptimizer::verify) and its curvature
 /// measured; if either fails the optimization is repeated with a larger lambda, denser control
@@ -70,11 +71,12 @@ enum class BSplineSolver { Lbfgs, TruncatedNewton, Mma, Slsqp };
 /// Name of a solver, e.g. "LD_LBFGS".
 std::string to_string(BSplineSolver solver);
 
-/// The NLopt algorithms for the energy under the hard curvature constraint: AUGLAG (augmented
-/// Lagrangian) around LD_LBFGS, or LD_SLSQP / LD_MMA with the constraints directly.
-enum class BSplineConstrainedSolver { AugmentedLagrangianLbfgs, Slsqp, Mma };
+/// The solvers of the energy under the hard curvature constraint: an augmented Lagrangian
+/// (outer multiplier updates as NLopt's AUGLAG) around NLopt's LD_LBFGS, or NLopt's LD_SLSQP
+/// with the constraints directly.
+enum class BSplineConstrainedSolver { AugmentedLagrangianLbfgs, Slsqp };
 
-/// Name of a constrained solver, e.g. "AUGLAG+LD_LBFGS".
+/// Name of a constrained solver, e.g. "augmented_lagrangian+LD_LBFGS".
 std::string to_string(BSplineConstrainedSolver solver);
 
 /// Settings of BSplineOptimizer. Lengths in metres.
@@ -105,7 +107,9 @@ struct BSplineOptimizerOptions {
   BSplineSolver solver = BSplineSolver::Lbfgs;  ///< without a curvature limit
   /// With a curvature limit.
   BSplineConstrainedSolver constrained_solver = BSplineConstrainedSolver::AugmentedLagrangianLbfgs;
-  int max_evaluations = 300;         ///< NLopt maxeval per attempt (per inner solve for AUGLAG), >= 1
+  /// Objective evaluations per attempt, >= 1 (the augmented Lagrangian: per inner solve, and ten
+  /// times this over all of them).
+  int max_evaluations = 300;
   double relative_tolerance = 1e-5;  ///< NLopt ftol_rel on E
   /// Largest chord-versus-curve deviation allowed in verify, metres (> 0); it is also the
   /// clearance the verified curve keeps at least.

@@ -16,6 +16,7 @@ add_library(amrrt
   speed_planning/reference_line.cpp
   speed_planning/st_obstacle_space.cpp
   speed_planning/speed_profile.cpp
+  speed_planning/speed_envelope.cpp
   speed_planning/st_rrt.cpp
   speed_planning/dp_speed.cpp
   speed_planning/speed_scenarios.cpp

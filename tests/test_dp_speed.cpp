@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "amrrt/speed_planning/dp_speed.hpp"
+#include "amrrt/speed_planning/speed_envelope.hpp"
 #include "speed_test_support.hpp"
 
 namespace amrrt {
@@ -69,9 +70,9 @@ TEST(DpSpeed, TwoColumnsMatchBruteForce) {
   const auto dp = plan_speed_dp(space, sc.start, config);
   ASSERT_EQ(dp.profile.status, SpeedStatus::Ok);
   double best = std::numeric_limits<double>::infinity();
-  const double stop_by = sc.path.length();
+  const SpeedEnvelope envelope(sc.path, config.limits);
   for (int j1 = 0; j1 <= 120; ++j1) {
-    auto e1 = connect_speed_states(sc.start, 1.0, 0.1 * j1, config.limits, sc.path, stop_by);
+    auto e1 = connect_speed_states(sc.start, 1.0, 0.1 * j1, envelope);
     if (!e1 || !edge_is_free(*e1, space)) continue;
     double c1 = 0.0, prev = sc.start.a;
     for (const auto& p : e1->pieces) {
@@ -80,7 +81,7 @@ TEST(DpSpeed, TwoColumnsMatchBruteForce) {
     }
     const SpeedState mid{1.0, 0.1 * j1, std::max(0.0, e1->end_v()), e1->end_a()};
     for (int j2 = j1; j2 <= 120; ++j2) {
-      auto e2 = connect_speed_states(mid, 2.0, 0.1 * j2, config.limits, sc.path, stop_by);
+      auto e2 = connect_speed_states(mid, 2.0, 0.1 * j2, envelope);
       if (!e2 || !edge_is_free(*e2, space)) continue;
       double c2 = c1, prev2 = mid.a;
       for (const auto& p : e2->pieces) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include "amrrt/speed_planning/reference_line.hpp"
 
@@ -94,6 +95,65 @@ TEST(ReferenceLine, DuplicatesAreDroppedAndBadInputThrows) {
                std::invalid_argument);
   EXPECT_THROW(ReferenceLine::from_curve([](double u) { return Vec2(u, 0); }, 1, 1, 5),
                std::invalid_argument);
+}
+
+// A clothoid-like curve with known curvature: kappa(u) = 0.3 + sin(u), sampled in arc length u
+// (heading = integral of kappa) every 0.02 m by fine numerical integration.
+struct KnownCurve {
+  std::vector<Vec2> points;
+  std::vector<double> curvatures, headings;
+};
+KnownCurve known_curve() {
+  KnownCurve c;
+  Vec2 p(0.0, 0.0);
+  double heading = 0.2;
+  const int substeps = 200;
+  for (int i = 0; i <= 400; ++i) {
+    const double u = 0.02 * i;
+    c.points.push_back(p);
+    c.curvatures.push_back(0.3 + std::sin(u));
+    c.headings.push_back(heading);
+    for (int k = 0; k < substeps; ++k) {  // midpoint rule over the next 0.02 m
+      const double h = 0.02 / substeps, um = u + (k + 0.5) * h;
+      const double mid_heading = heading + 0.5 * h * (0.3 + std::sin(um - 0.5 * h));
+      p += h * Vec2(std::cos(mid_heading), std::sin(mid_heading));
+      heading += h * (0.3 + std::sin(um));
+    }
+  }
+  return c;
+}
+
+TEST(ReferenceLine, GivenCurvatureIsTheCurvesOwnAndConservative) {
+  const KnownCurve c = known_curve();
+  const ReferenceLine line(c.points, c.curvatures);
+  EXPECT_EQ(line.curvature_window(), 0.0);
+  EXPECT_NEAR(line.length(), 8.0, 1e-4);
+  for (size_t i = 0; i + 1 < c.points.size(); ++i) {
+    const double s = 0.02 * static_cast<double>(i) + 0.01;  // chord i's middle (arc ~ chord here)
+    const double expected =
+        std::abs(c.curvatures[i]) >= std::abs(c.curvatures[i + 1]) ? c.curvatures[i] : c.curvatures[i + 1];
+    EXPECT_NEAR(line.curvature_at(s), expected, 1e-12) << "s = " << s;
+    // Never below the curve's own |kappa| on the chord (sampled analytically).
+    for (double f = 0.0; f <= 1.0; f += 0.25)
+      EXPECT_GE(std::abs(line.curvature_at(s)) + 1e-4, std::abs(0.3 + std::sin(0.02 * (i + f))));
+  }
+  EXPECT_NEAR(line.max_abs_curvature(), 1.3, 1e-3);
+  EXPECT_NEAR(line.max_abs_curvature(0.0, 0.49), 0.3 + std::sin(0.5), 1e-3);  // the chord [0.48, 0.5]
+  // Headings: the curve's tangent, to O(spacing^2).
+  for (size_t i = 0; i < c.points.size(); i += 7)
+    EXPECT_NEAR(wrap_angle(line.heading_at(0.02 * static_cast<double>(i)) - c.headings[i]), 0.0, 1e-3) << i;
+  EXPECT_NEAR(wrap_angle(line.heading_at(line.length()) - c.headings.back()), 0.0, 1e-3);
+}
+
+TEST(ReferenceLine, GivenCurvatureBadInputThrows) {
+  const std::vector<Vec2> points = {Vec2(0, 0), Vec2(1, 0), Vec2(2, 0)};
+  EXPECT_THROW(ReferenceLine(points, std::vector<double>{0.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(ReferenceLine(points, std::vector<double>{0.0, NAN, 0.0}), std::invalid_argument);
+  EXPECT_THROW(ReferenceLine({Vec2(0, 0), Vec2(0, 0)}, std::vector<double>{1.0, 1.0}), std::invalid_argument);
+  // A repeated sample is dropped with its curvature.
+  const ReferenceLine line({Vec2(0, 0), Vec2(0, 0), Vec2(1, 0)}, std::vector<double>{5.0, 0.5, 0.1});
+  EXPECT_EQ(line.vertices().size(), 2u);
+  EXPECT_NEAR(line.curvature_at(0.5), 5.0, 1e-12);
 }
 
 TEST(ReferenceLine, CornerNearTheEndKeepsTheTotalTurn) {

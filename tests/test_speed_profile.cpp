@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "amrrt/speed_planning/speed_envelope.hpp"
 #include "amrrt/speed_planning/speed_profile.hpp"
 
 namespace amrrt {
@@ -37,7 +38,7 @@ StObstacleSpace empty_space(const ReferenceLine& path, double horizon) {
 TEST(ConnectSpeedStates, ClosedFormConstantAcceleration) {
   const ReferenceLine road = straight_road(100.0);
   // From v = 1 m/s, reaching s = 4 m at t = 2 s needs a = 2 (4 - 1 * 2) / 2^2 = 1 m/s^2.
-  const auto edge = connect_speed_states({0.0, 0.0, 1.0, 0.0}, 2.0, 4.0, SpeedLimits{}, road, 100.0);
+  const auto edge = connect_speed_states({0.0, 0.0, 1.0, 0.0}, 2.0, 4.0, SpeedEnvelope(road, SpeedLimits{}));
   ASSERT_TRUE(edge.has_value());
   ASSERT_EQ(edge->pieces.size(), 1u);
   EXPECT_NEAR(edge->pieces[0].a, 1.0, kExact);
@@ -50,7 +51,7 @@ TEST(ConnectSpeedStates, BrakesToRestInsteadOfReversing) {
   const ReferenceLine road = straight_road(100.0);
   // Constant acceleration to (4 s, 2.5 m) from 2 m/s would reverse; braking over 2 * 2.5 / 2 =
   // 2.5 s at -0.8 m/s^2 stops exactly at 2.5 m, then it waits 1.5 s.
-  const auto edge = connect_speed_states({0.0, 0.0, 2.0, 0.0}, 4.0, 2.5, SpeedLimits{}, road, 100.0);
+  const auto edge = connect_speed_states({0.0, 0.0, 2.0, 0.0}, 4.0, 2.5, SpeedEnvelope(road, SpeedLimits{}));
   ASSERT_TRUE(edge.has_value());
   ASSERT_EQ(edge->pieces.size(), 2u);
   EXPECT_NEAR(edge->pieces[0].a, -0.8, kExact);
@@ -70,24 +71,33 @@ TEST(ConnectSpeedStates, NulloptWhenInfeasible) {
   strong.a_max = 10.0;  // so only the speed limit can fail below
   strong.a_min = -10.0;
   // v_max: from 3 m/s, 3.9 m in 1 s needs a = 1.8 and ends at 4.8 m/s > 4 m/s.
-  EXPECT_FALSE(connect_speed_states({0.0, 0.0, 3.0, 0.0}, 1.0, 3.9, strong, road, 100.0).has_value());
+  EXPECT_FALSE(connect_speed_states({0.0, 0.0, 3.0, 0.0}, 1.0, 3.9, SpeedEnvelope(road, strong)).has_value());
   // Even at v_max from t = 0 the robot covers only 4 m/s * 2 s = 8 m.
-  EXPECT_FALSE(connect_speed_states({0.0, 0.0, 4.0, 0.0}, 2.0, 8.5, strong, road, 100.0).has_value());
+  EXPECT_FALSE(connect_speed_states({0.0, 0.0, 4.0, 0.0}, 2.0, 8.5, SpeedEnvelope(road, strong)).has_value());
   // a_max (default 1): from rest, 4.5 m in 2 s needs 2.25 m/s^2.
-  EXPECT_FALSE(connect_speed_states({0.0, 0.0, 0.0, 0.0}, 2.0, 4.5, SpeedLimits{}, road, 100.0).has_value());
+  EXPECT_FALSE(
+      connect_speed_states({0.0, 0.0, 0.0, 0.0}, 2.0, 4.5, SpeedEnvelope(road, SpeedLimits{})).has_value());
   // a_min (default -1): stopping at 1 m from 2 m/s needs -2 m/s^2.
-  EXPECT_FALSE(connect_speed_states({0.0, 0.0, 2.0, 0.0}, 4.0, 1.0, SpeedLimits{}, road, 100.0).has_value());
+  EXPECT_FALSE(
+      connect_speed_states({0.0, 0.0, 2.0, 0.0}, 4.0, 1.0, SpeedEnvelope(road, SpeedLimits{})).has_value());
   // Backwards in s or not forward in time.
-  EXPECT_FALSE(connect_speed_states({0.0, 5.0, 1.0, 0.0}, 1.0, 4.0, SpeedLimits{}, road, 100.0).has_value());
-  EXPECT_FALSE(connect_speed_states({1.0, 0.0, 1.0, 0.0}, 1.0, 1.0, SpeedLimits{}, road, 100.0).has_value());
-  // stop_by_s: ending at s = 3 with 3 m/s needs 4.5 m more to stop at -1 m/s^2.
-  EXPECT_FALSE(connect_speed_states({0.0, 0.0, 3.0, 0.0}, 1.0, 3.0, SpeedLimits{}, road, 7.4).has_value());
-  EXPECT_TRUE(connect_speed_states({0.0, 0.0, 3.0, 0.0}, 1.0, 3.0, SpeedLimits{}, road, 7.6).has_value());
+  EXPECT_FALSE(
+      connect_speed_states({0.0, 5.0, 1.0, 0.0}, 1.0, 4.0, SpeedEnvelope(road, SpeedLimits{})).has_value());
+  EXPECT_FALSE(
+      connect_speed_states({1.0, 0.0, 1.0, 0.0}, 1.0, 1.0, SpeedEnvelope(road, SpeedLimits{})).has_value());
+  // The path's end: ending at s = 3 with 3 m/s needs 4.5 m more to stop at -1 m/s^2.
+  EXPECT_FALSE(
+      connect_speed_states({0.0, 0.0, 3.0, 0.0}, 1.0, 3.0, SpeedEnvelope(straight_road(7.4), SpeedLimits{}))
+          .has_value());
+  EXPECT_TRUE(
+      connect_speed_states({0.0, 0.0, 3.0, 0.0}, 1.0, 3.0, SpeedEnvelope(straight_road(7.6), SpeedLimits{}))
+          .has_value());
 }
 
 TEST(ConnectSpeedStates, RandomTargetsLandExactlyAndKeepLimits) {
   const ReferenceLine road = arc_road(8.0, 40.0);
   SpeedLimits limits;
+  const SpeedEnvelope envelope(road, limits);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   int feasible = 0;
@@ -95,7 +105,7 @@ TEST(ConnectSpeedStates, RandomTargetsLandExactlyAndKeepLimits) {
     const SpeedState from{0.0, 5.0 * unit(rng), 4.0 * unit(rng), 0.0};
     const double t_to = 0.2 + 2.0 * unit(rng);
     const double s_to = from.s + 8.0 * unit(rng);
-    const auto edge = connect_speed_states(from, t_to, s_to, limits, road, road.length());
+    const auto edge = connect_speed_states(from, t_to, s_to, envelope);
     if (!edge) continue;
     ++feasible;
     ASSERT_FALSE(edge->pieces.empty());
@@ -106,7 +116,7 @@ TEST(ConnectSpeedStates, RandomTargetsLandExactlyAndKeepLimits) {
     EXPECT_NEAR(edge->pieces.back().s1(), s_to, 1e-8);
     for (size_t k = 0; k < edge->pieces.size(); ++k) {
       const SpeedPiece& p = edge->pieces[k];
-      EXPECT_TRUE(piece_within_limits(p, limits, road));
+      EXPECT_TRUE(envelope.admits(p));
       if (k > 0) {  // contiguous in t, s and v
         EXPECT_NEAR(p.t0, edge->pieces[k - 1].t1(), kExact);
         EXPECT_NEAR(p.s0, edge->pieces[k - 1].s1(), 1e-8);
@@ -126,30 +136,30 @@ TEST(ConnectSpeedStates, RandomTargetsLandExactlyAndKeepLimits) {
   EXPECT_GT(feasible, 20);  // the sweep must exercise accepted edges
 }
 
-TEST(PieceWithinLimits, RejectsEachViolatedLimit) {
-  const ReferenceLine road = straight_road(100.0);
-  const SpeedLimits limits;
-  EXPECT_TRUE(piece_within_limits({0.0, 0.0, 2.0, 0.5, 2.0}, limits, road));    // ends at 3 m/s
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 3.9, 0.5, 1.0}, limits, road));   // ends at 4.4 > v_max
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 1.0, 1.5, 0.5}, limits, road));   // a > a_max
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 3.0, -1.5, 0.5}, limits, road));  // a < a_min
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 1.0, -1.0, 2.0}, limits, road));  // reverses to -1 m/s
-  EXPECT_FALSE(piece_within_limits({0.0, 0.0, 1.0, 0.0, -0.1}, limits, road));  // negative duration
-  EXPECT_TRUE(piece_within_limits({0.0, 0.0, 4.0, -1.0, 4.0}, limits, road));   // v_max to rest at a_min
+TEST(EnvelopeAdmits, RejectsEachViolatedLimit) {
+  const SpeedEnvelope envelope(straight_road(100.0), SpeedLimits{});
+  EXPECT_TRUE(envelope.admits({0.0, 0.0, 2.0, 0.5, 2.0}));    // ends at 3 m/s
+  EXPECT_FALSE(envelope.admits({0.0, 0.0, 3.9, 0.5, 1.0}));   // ends at 4.4 > v_max
+  EXPECT_FALSE(envelope.admits({0.0, 0.0, 1.0, 1.5, 0.5}));   // a > a_max
+  EXPECT_FALSE(envelope.admits({0.0, 0.0, 3.0, -1.5, 0.5}));  // a < a_min
+  EXPECT_FALSE(envelope.admits({0.0, 0.0, 1.0, -1.0, 2.0}));  // reverses to -1 m/s
+  EXPECT_FALSE(envelope.admits({0.0, 0.0, 1.0, 0.0, -0.1}));  // negative duration
+  EXPECT_TRUE(envelope.admits({0.0, 0.0, 4.0, -1.0, 4.0}));   // v_max to rest at a_min
 }
 
-TEST(PieceWithinLimits, YawRateOnCurvedRoad) {
+TEST(EnvelopeAdmits, YawRateOnCurvedRoad) {
   // Radius 5 m: kappa = 0.2 1/m; omega_max = 0.5 rad/s allows 2.5 m/s on the arc.
   const ReferenceLine road = arc_road(5.0, 15.0);
   ASSERT_NEAR(road.curvature_at(7.5), 0.2, 0.01);
   SpeedLimits limits;
   limits.omega_max = 0.5;
-  EXPECT_TRUE(piece_within_limits({0.0, 3.0, 2.0, 0.0, 2.0}, limits, road));   // 0.4 rad/s
-  EXPECT_FALSE(piece_within_limits({0.0, 3.0, 3.0, 0.0, 2.0}, limits, road));  // 0.6 rad/s
+  const SpeedEnvelope envelope(road, limits);
+  EXPECT_TRUE(envelope.admits({0.0, 3.0, 2.0, 0.0, 2.0}));   // 0.4 rad/s
+  EXPECT_FALSE(envelope.admits({0.0, 3.0, 3.0, 0.0, 2.0}));  // 0.6 rad/s
   // Starts at 2 m/s (fine) but accelerates to 3 m/s on the arc.
-  EXPECT_FALSE(piece_within_limits({0.0, 3.0, 2.0, 0.5, 2.0}, limits, road));
+  EXPECT_FALSE(envelope.admits({0.0, 3.0, 2.0, 0.5, 2.0}));
   // The same 3 m/s piece is fine on a straight road.
-  EXPECT_TRUE(piece_within_limits({0.0, 3.0, 3.0, 0.0, 2.0}, limits, straight_road(100.0)));
+  EXPECT_TRUE(SpeedEnvelope(straight_road(100.0), limits).admits({0.0, 3.0, 3.0, 0.0, 2.0}));
 }
 
 TEST(BrakingProfile, BrakesAtAMinToRestAndStays) {

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -89,6 +90,29 @@ PotentialParams potential_params(const MotionPlannerConfig::PathPlanning& c) {
   p.clearance_margin = c.clearance_margin;
   p.mode = c.local_voronoi ? PotentialParams::VoronoiMode::Local : PotentialParams::VoronoiMode::Literal;
   return p;
+}
+
+// The reference line of stage 3. A path sampled at most `spacing` metres apart is taken as
+// the samples of a smooth curve (the optimized B-spline is resampled so): the circle through
+// each sample's neighbours (at least half a spacing away) gives the curve's own curvature there,
+// to O(spacing^2), so the yaw-rate limit holds on the curve rather than on a smoothed stand-in.
+// A coarser polyline (the planner's raw path) keeps ReferenceLine's box filter.
+ReferenceLine speed_reference_line(const std::vector<Vec2>& path, double spacing) {
+  bool dense = path.size() >= 3;
+  for (size_t i = 1; dense && i < path.size(); ++i) dense = (path[i] - path[i - 1]).norm() <= 1.01 * spacing;
+  if (!dense) return ReferenceLine(path);
+  const size_t n = path.size();
+  std::vector<double> curvature(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t middle = std::clamp<size_t>(i, 1, n - 2);  // the ends take their neighbour's circle
+    size_t before = middle - 1, after = middle + 1;
+    while (before > 0 && (path[middle] - path[before]).norm() < 0.5 * spacing) --before;
+    while (after + 1 < n && (path[after] - path[middle]).norm() < 0.5 * spacing) ++after;
+    const Vec2 a = path[middle] - path[before], b = path[after] - path[middle];
+    const double chords = a.norm() * b.norm() * (path[after] - path[before]).norm();
+    curvature[i] = chords > 0.0 ? 2.0 * cross(a, b) / chords : 0.0;
+  }
+  return ReferenceLine(path, curvature);
 }
 
 }  // namespace
@@ -301,7 +325,7 @@ void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const Footprint& r
   const Stopwatch clock;
   const MotionPlannerConfig::SpeedPlanning& c = impl_->config.speed;
   const SpeedLimits& limits = c.st_rrt.limits;
-  const ReferenceLine line(path);
+  const ReferenceLine line = speed_reference_line(path, c.path_spacing);
   if (!(start.s >= 0.0 && start.s <= line.length()) || !(start.v >= 0.0 && start.v <= limits.v_max) ||
       !std::isfinite(start.t) || !std::isfinite(start.a))
     throw std::invalid_argument(
@@ -318,7 +342,11 @@ void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const Footprint& r
   std::vector<SpeedPiece> pieces;
   SpeedState state{start.t, start.s, start.v, start.a};
   bool safe = true;
+  double cost = 0.0;
   plan.speed_segments = 0;
+  // Each horizon starts where the previous one ended. Every edge of the s-t RRT keeps below the
+  // braking envelope (speed_envelope.hpp), so every horizon ends in a state from which the rest
+  // of the path can be driven within the limits; without moving obstacles each horizon has a safe profile.
   while (plan.speed_segments < max_segments) {
     space_config.t_begin = state.t;
     space_config.s_begin = std::min(state.s, line.length() - 0.5 * c.s_step);
@@ -334,24 +362,31 @@ void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const Footprint& r
       plan.speed_profile.first_conflict_time = profile.first_conflict_time;
       break;
     }
+    cost += profile.cost;
     const bool arrived = end.s >= line.length() - kAtEnd && end.v < 1e-9;
     const bool stuck = end.s - state.s < kAtEnd && end.v < 1e-9 && dynamic_obstacles.empty();
     state = end;
     if (arrived || stuck) break;
   }
+  // The last horizon waits at the end of the path until it ends; profile and trajectory end on arrival.
+  for (size_t i = 0; i < pieces.size(); ++i) {
+    if (pieces[i].s0 >= line.length() - kAtEnd && std::abs(pieces[i].v0) < 1e-9 && pieces[i].a == 0.0 &&
+        i > 0) {
+      pieces.resize(i);
+      break;
+    }
+  }
   plan.speed_profile.status = safe ? SpeedStatus::Ok : SpeedStatus::NoSafeProfile;
   plan.speed_profile.pieces = std::move(pieces);
   plan.speed_profile.samples = sample_pieces(plan.speed_profile.pieces, line, c.sample_step);
-  plan.speed_profile.cost = 0.0;  // costs of separate horizons do not add up to one figure
+  // The horizons' costs (piece_cost summed over each horizon's profile, the wait at the end included);
+  // NaN when a horizon found no safe profile.
+  plan.speed_profile.cost = safe ? cost : std::numeric_limits<double>::quiet_NaN();
 
-  // The last horizon waits at the goal until it ends; the trajectory ends on arrival.
   plan.trajectory.clear();
-  for (const SpeedSample& x : plan.speed_profile.samples) {
-    const bool at_rest = x.v < 1e-9;
+  for (const SpeedSample& x : plan.speed_profile.samples)
     plan.trajectory.push_back(
         {x.t, x.pose.x, x.pose.y, x.pose.heading, line.curvature_at(x.s), std::max(0.0, x.v), x.a});
-    if (at_rest && x.s >= line.length() - kAtEnd) break;
-  }
   plan.status = safe ? MotionPlanStatus::Ok : MotionPlanStatus::NoSafeSpeed;
   plan.speed_planning_time = clock.elapsed();
 }

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "amrrt/speed_planning/speed_envelope.hpp"
+
 namespace amrrt {
 
 DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& start,
@@ -19,6 +21,7 @@ DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& star
   const ReferenceLine& path = space.path();
   const double t_end = space.t_end();
   const double stop_by = path.length();
+  const SpeedEnvelope envelope(path, limits);
   const int columns = static_cast<int>(std::ceil((t_end - start.t) / config.time_step - 1e-9));
   const int rows =
       static_cast<int>(std::floor((std::min(space.s_end(), stop_by) - start.s) / config.s_step + 1e-9)) + 1;
@@ -51,7 +54,7 @@ DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& star
       const int hi = std::min(rows - 1, j + static_cast<int>(std::floor(ds_hi / config.s_step + 1e-9)));
       for (int k = lo; k <= hi; ++k) {
         ++result.edges_evaluated;
-        auto edge = connect_speed_states(from, t + tau, start.s + k * config.s_step, limits, path, stop_by);
+        auto edge = connect_speed_states(from, t + tau, start.s + k * config.s_step, envelope);
         if (!edge) continue;
         double cost = cell.cost, previous_a = cell.a;
         for (const SpeedPiece& p : edge->pieces) {

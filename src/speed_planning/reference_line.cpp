@@ -22,9 +22,7 @@ ReferenceLine::ReferenceLine(const std::vector<Vec2>& points, double curvature_w
     throw std::invalid_argument("ReferenceLine: needs at least two distinct points, got " +
                                 std::to_string(vertices_.size()));
 
-  cumulative_s_.assign(1, 0.0);
-  for (size_t i = 1; i < vertices_.size(); ++i)
-    cumulative_s_.push_back(cumulative_s_.back() + (vertices_[i] - vertices_[i - 1]).norm());
+  set_arc_lengths();
   const double total = cumulative_s_.back();
   const Vec2 first = vertices_[1] - vertices_[0];
   initial_heading_ = std::atan2(first.y(), first.x());
@@ -58,6 +56,50 @@ ReferenceLine::ReferenceLine(const std::vector<Vec2>& points, double curvature_w
     }
   }
   breakpoints_.push_back(total);
+  finish_steps();
+}
+
+ReferenceLine::ReferenceLine(const std::vector<Vec2>& points, const std::vector<double>& curvatures) {
+  if (points.size() != curvatures.size())
+    throw std::invalid_argument("ReferenceLine: " + std::to_string(points.size()) + " points but " +
+                                std::to_string(curvatures.size()) + " curvatures");
+  std::vector<double> kappa;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) throw std::invalid_argument("ReferenceLine: a point is not finite");
+    if (!std::isfinite(curvatures[i]))
+      throw std::invalid_argument("ReferenceLine: a curvature is not finite");
+    if (vertices_.empty() || (points[i] - vertices_.back()).norm() > 1e-12) {
+      vertices_.push_back(points[i]);
+      kappa.push_back(curvatures[i]);
+    }
+  }
+  if (vertices_.size() < 2)
+    throw std::invalid_argument("ReferenceLine: needs at least two distinct points, got " +
+                                std::to_string(vertices_.size()));
+  set_arc_lengths();
+  const size_t n = vertices_.size();
+  auto direction = [](const Vec2& d) { return std::atan2(d.y(), d.x()); };
+  vertex_heading_.resize(n);
+  for (size_t i = 1; i + 1 < n; ++i) vertex_heading_[i] = direction(vertices_[i + 1] - vertices_[i - 1]);
+  // A chord's direction is the tangent's at its middle; the ends are turned back by half a chord.
+  const double first_chord = cumulative_s_[1], last_chord = cumulative_s_[n - 1] - cumulative_s_[n - 2];
+  vertex_heading_[0] = direction(vertices_[1] - vertices_[0]) - 0.5 * kappa[0] * first_chord;
+  vertex_heading_[n - 1] = direction(vertices_[n - 1] - vertices_[n - 2]) + 0.5 * kappa[n - 1] * last_chord;
+  for (size_t i = 1; i < n; ++i)
+    vertex_heading_[i] = vertex_heading_[i - 1] + wrap_angle(vertex_heading_[i] - vertex_heading_[i - 1]);
+  breakpoints_ = cumulative_s_;
+  for (size_t i = 0; i + 1 < n; ++i)
+    step_curvature_.push_back(std::abs(kappa[i]) >= std::abs(kappa[i + 1]) ? kappa[i] : kappa[i + 1]);
+  finish_steps();
+}
+
+void ReferenceLine::set_arc_lengths() {
+  cumulative_s_.assign(1, 0.0);
+  for (size_t i = 1; i < vertices_.size(); ++i)
+    cumulative_s_.push_back(cumulative_s_.back() + (vertices_[i] - vertices_[i - 1]).norm());
+}
+
+void ReferenceLine::finish_steps() {
   heading_at_break_.assign(1, 0.0);
   for (size_t k = 0; k < step_curvature_.size(); ++k) {
     heading_at_break_.push_back(heading_at_break_.back() +
@@ -98,6 +140,11 @@ Vec2 ReferenceLine::point_at(double s) const {
 
 double ReferenceLine::heading_at(double s) const {
   s = std::clamp(s, 0.0, length());
+  if (!vertex_heading_.empty()) {
+    const size_t i = segment_index(s);
+    const double u = (s - cumulative_s_[i]) / (cumulative_s_[i + 1] - cumulative_s_[i]);
+    return wrap_angle(vertex_heading_[i] + u * (vertex_heading_[i + 1] - vertex_heading_[i]));
+  }
   const size_t k = step_index(s);
   return wrap_angle(initial_heading_ + heading_at_break_[k] + step_curvature_[k] * (s - breakpoints_[k]));
 }

@@ -5,11 +5,9 @@
 #include <limits>
 #include <stdexcept>
 
-namespace amrrt {
-namespace {
-constexpr double kTolerance = 1e-9;
-}
+#include "amrrt/speed_planning/speed_envelope.hpp"
 
+namespace amrrt {
 std::string to_string(SpeedStatus status) { return status == SpeedStatus::Ok ? "Ok" : "NoSafeProfile"; }
 
 const SpeedPiece& SpeedProfile::piece_at(double t) const {
@@ -45,28 +43,8 @@ void validate_speed_start(const StObstacleSpace& space, const SpeedState& start,
     throw std::invalid_argument(planner + ": start.v must be in [0, v_max]");
 }
 
-bool piece_within_limits(const SpeedPiece& p, const SpeedLimits& limits, const ReferenceLine& path) {
-  if (!(p.duration >= 0.0)) return false;
-  if (p.a < limits.a_min - kTolerance || p.a > limits.a_max + kTolerance) return false;
-  const double v1 = p.v1();
-  if (p.v0 < -kTolerance || v1 < -kTolerance || p.v0 > limits.v_max + kTolerance ||
-      v1 > limits.v_max + kTolerance)
-    return false;
-  if (path.max_abs_curvature() == 0.0) return true;
-  // v is monotone along the piece, so on each constant-curvature stretch it peaks at an end;
-  // v(s)^2 = v0^2 + 2 a (s - s0).
-  auto speed_at_s = [&](double s) { return std::sqrt(std::max(0.0, p.v0 * p.v0 + 2.0 * p.a * (s - p.s0))); };
-  for (const auto& step : path.curvature_steps(p.s0, p.s1())) {
-    if (step.curvature == 0.0) continue;
-    const double v = std::max(speed_at_s(step.s_begin), speed_at_s(step.s_end));
-    if (v * std::abs(step.curvature) > limits.omega_max + kTolerance) return false;
-  }
-  return true;
-}
-
 std::optional<SpeedEdge> connect_speed_states(const SpeedState& from, double t_to, double s_to,
-                                              const SpeedLimits& limits, const ReferenceLine& path,
-                                              double stop_by_s) {
+                                              const SpeedEnvelope& envelope) {
   const double tau = t_to - from.t;
   const double ds = s_to - from.s;
   if (!(tau > 0.0) || ds < 0.0) return std::nullopt;
@@ -81,9 +59,7 @@ std::optional<SpeedEdge> connect_speed_states(const SpeedState& from, double t_t
     edge.pieces.push_back({from.t + brake_time, s_to, 0.0, 0.0, tau - brake_time});
   }
   for (const SpeedPiece& p : edge.pieces)
-    if (!piece_within_limits(p, limits, path)) return std::nullopt;
-  const double v_end = std::max(0.0, edge.end_v());
-  if (s_to + v_end * v_end / (2.0 * -limits.a_min) > stop_by_s + kTolerance) return std::nullopt;
+    if (!envelope.admits(p)) return std::nullopt;
   return edge;
 }
 
@@ -157,6 +133,7 @@ double first_conflict_time(const std::vector<SpeedPiece>& pieces, const StObstac
 
 SpeedProfile braking_profile(const SpeedState& start, double t_end, const SpeedLimits& limits,
                              const StObstacleSpace& space) {
+  const SpeedEnvelope envelope(space.path(), limits);
   SpeedProfile best;
   for (double fraction : {1.0, 0.75, 0.5, 0.25}) {
     std::vector<SpeedPiece> pieces;
@@ -167,6 +144,9 @@ SpeedProfile braking_profile(const SpeedState& start, double t_end, const SpeedL
     if (t_end > t_rest || pieces.empty())
       pieces.push_back(
           {t_rest, pieces.empty() ? start.s : pieces.back().s1(), 0.0, 0.0, std::max(0.0, t_end - t_rest)});
+    const bool within =
+        std::all_of(pieces.begin(), pieces.end(), [&](const SpeedPiece& p) { return envelope.admits(p); });
+    if (fraction < 1.0 && !within) continue;
     const double conflict = first_conflict_time(pieces, space);
     const auto later = [](double x, double y) { return std::isnan(y) ? false : (std::isnan(x) || x > y); };
     if (best.pieces.empty() || later(conflict, best.first_conflict_time)) {

@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include "amrrt/speed_planning/speed_envelope.hpp"
+
 namespace amrrt {
 
 namespace {
@@ -22,7 +24,9 @@ class Search {
         config_(config),
         rng_(config.seed),
         t_end_(space.t_end()),
-        stop_by_(space.path().length()) {
+        stop_by_(space.path().length()),
+        envelope_(space.path(), config.limits),
+        cruise_envelope_(space.path(), config.limits, 0.0, std::max(config.cost.expected_speed, 1e-3)) {
     tree_.nodes.push_back({start, -1, 0.0, {}, 0});
   }
 
@@ -175,7 +179,7 @@ class Search {
     std::optional<SpeedEdge> best_edge;
     for (int p : parents) {
       const Node& parent = tree_.nodes[static_cast<size_t>(p)];
-      auto edge = connect_speed_states(parent.state, t, s, config_.limits, path_, stop_by_);
+      auto edge = connect_speed_states(parent.state, t, s, envelope_);
       if (!edge || !edge_is_free(*edge, space_)) continue;
       const double cost = parent.cost + edge_cost(*edge, parent.state.a);
       if (cost < best_cost) {
@@ -200,11 +204,7 @@ class Search {
     if (a > 0.0) tau = std::min(tau, (l.v_max - from.v) / a);
     if (tau < 1e-3) return -1;
     SpeedEdge edge{{{from.t, from.s, from.v, a, tau}}};
-    const SpeedPiece& piece = edge.pieces.front();
-    const double v1 = std::max(0.0, piece.v1());
-    if (!piece_within_limits(piece, l, path_) || piece.s1() + v1 * v1 / (2.0 * -l.a_min) > stop_by_ + 1e-9 ||
-        !edge_is_free(edge, space_))
-      return -1;
+    if (!envelope_.admits(edge.pieces.front()) || !edge_is_free(edge, space_)) return -1;
     const double cost = tree_.nodes[static_cast<size_t>(p)].cost + edge_cost(edge, from.a);
     return add_node(p, std::move(edge), cost);
   }
@@ -219,7 +219,7 @@ class Search {
     });
     for (int x : near) {
       Node& node = tree_.nodes[static_cast<size_t>(x)];
-      auto edge = connect_speed_states(from, node.state.t, node.state.s, config_.limits, path_, stop_by_);
+      auto edge = connect_speed_states(from, node.state.t, node.state.s, envelope_);
       if (!edge) continue;
       const double cost = base + edge_cost(*edge, from.a);
       if (cost >= node.cost || !edge_is_free(*edge, space_)) continue;
@@ -262,14 +262,30 @@ class Search {
       int parent = n;
       for (const SpeedPiece& piece : pieces) {
         SpeedEdge edge{{piece}};
-        const double v1 = std::max(0.0, piece.v1());
-        if (!piece_within_limits(piece, l, path_) ||
-            piece.s1() + v1 * v1 / (2.0 * -l.a_min) > stop_by_ + 1e-9 || !edge_is_free(edge, space_))
-          break;
+        if (!envelope_.admits(piece) || !edge_is_free(edge, space_)) break;
         const Node& p = tree_.nodes[static_cast<size_t>(parent)];
         parent = add_node(parent, edge, p.cost + edge_cost(edge, p.state.a));
       }
     }
+    for (const SpeedEnvelope* envelope : {&cruise_envelope_, &envelope_}) try_fastest_motion(n, *envelope);
+  }
+
+  // The time-optimal motion from node n under `envelope` to the horizon (waiting at the
+  // path's end if it arrives before), as one edge.
+  void try_fastest_motion(int n, const SpeedEnvelope& envelope) {
+    const SpeedState from = tree_.nodes[static_cast<size_t>(n)].state;
+    SpeedEdge edge{envelope.fastest_motion(from, t_end_)};
+    if (edge.pieces.empty()) return;
+    const SpeedPiece& last = edge.pieces.back();
+    if (last.t1() < t_end_ - 1e-9) {
+      if (last.s1() < stop_by_ - 1e-6 || std::abs(last.v1()) > 1e-6) return;  // stopped short
+      edge.pieces.push_back({last.t1(), stop_by_, 0.0, 0.0, t_end_ - last.t1()});
+    }
+    for (const SpeedPiece& piece : edge.pieces)
+      if (!envelope_.admits(piece)) return;
+    if (!edge_is_free(edge, space_)) return;
+    const double cost = tree_.nodes[static_cast<size_t>(n)].cost + edge_cost(edge, from.a);
+    add_node(n, std::move(edge), cost);
   }
 
   const StObstacleSpace& space_;
@@ -278,6 +294,8 @@ class Search {
   std::mt19937_64 rng_;
   double t_end_;
   double stop_by_;
+  SpeedEnvelope envelope_;         // the limits: every edge keeps below it
+  SpeedEnvelope cruise_envelope_;  // the same, capped also at the expected speed
   StRrtTree tree_;
   mutable std::vector<std::pair<double, int>> candidates_;  // scratch of nearest()
   int best_goal_ = -1;                                      // cheapest valid goal so far

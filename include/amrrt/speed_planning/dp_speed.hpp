@@ -10,9 +10,9 @@
 /// best predecessor, so the search is greedy in speed rather than exact). Column i+1 is
 /// reached from each finite point of column i through connect_speed_states() (constant
 /// acceleration landing on the grid point, or braking to rest there) to every row the limits
-/// allow; edges must be free in the StObstacleSpace. The cheapest point of the last column,
-/// by the summed piece_cost(), gives the profile; none reachable gives NoSafeProfile with
-/// braking_profile().
+/// and the path's braking envelope (speed_envelope.hpp) allow; edges must be free in the StObstacleSpace. The
+/// cheapest point of the last column, by the summed piece_cost(), gives the profile; none reachable gives
+/// NoSafeProfile with braking_profile().
 ///
 /// Deterministic, no randomness. Units: metres, seconds.
 

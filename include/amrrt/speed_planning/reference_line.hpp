@@ -5,10 +5,19 @@
 /// point onto it.
 ///
 /// The path is stored as a polyline. Any sampled curve (a B-spline, for example) becomes one
-/// through from_curve(); sample it densely (spacing well below the curvature window).
+/// through from_curve(); sample it densely (spacing well below the curvature window). A smooth
+/// curve whose curvature is known at its samples is best given with it (the two-vector
+/// constructor): the line then carries the curve's own curvature.
 ///
-/// Curvature. A polyline's true curvature is a sum of Dirac impulses (the turning angle at
-/// each vertex). Here every vertex's turning angle is spread uniformly over an arc-length
+/// Curvature of a curve given with its curvature. On the chord between samples i and i + 1,
+/// kappa is the one of kappa_i, kappa_{i+1} with the larger magnitude: piecewise constant and,
+/// on a densely sampled curve, never below the curve's own |kappa| at the samples (conservative
+/// for the yaw-rate limit). heading(s) is interpolated linearly between the samples' tangent
+/// directions (central chord directions; at the two ends the end chord's, turned back by half
+/// its sample's curvature times the chord).
+///
+/// Curvature of a polyline without curvature. A polyline's true curvature is a sum of Dirac impulses (the
+/// turning angle at each vertex). Here every vertex's turning angle is spread uniformly over an arc-length
 /// window of `curvature_window` metres centred on the vertex (clipped to the path's ends and
 /// renormalized, so the total turn is kept): kappa(s) is a box-filtered discrete curvature, a
 /// piecewise-constant function of s. For a densely sampled smooth curve (spacing h) this is the
@@ -43,6 +52,13 @@ class ReferenceLine {
   ///         finite, or `curvature_window_m` is not positive.
   explicit ReferenceLine(const std::vector<Vec2>& points, double curvature_window_m = 0.5);
 
+  /// Builds the path through the samples `points` of a smooth curve with the curve's signed
+  /// curvature `curvatures[i]` (1/m) at each sample. A sample that repeats its predecessor is
+  /// dropped with its curvature. curvature_window() is 0.
+  /// @throws std::invalid_argument when the sizes differ, fewer than two distinct points remain,
+  ///         or a point or curvature is not finite.
+  ReferenceLine(const std::vector<Vec2>& points, const std::vector<double>& curvatures);
+
   /// Samples `curve(u)` at `samples` (>= 2) evenly spaced parameters in [u_begin, u_end] and
   /// builds the path through the samples. @throws std::invalid_argument as the constructor,
   /// or for samples < 2 or u_end <= u_begin.
@@ -53,6 +69,7 @@ class ReferenceLine {
   double length() const { return cumulative_s_.back(); }
   /// The polyline's vertices (after dropping duplicates).
   const std::vector<Vec2>& vertices() const { return vertices_; }
+  /// The box filter's window, metres; 0 for a line built with its curvature.
   double curvature_window() const { return window_; }
 
   /// Position at arc length s; s is clamped to [0, length()].
@@ -77,10 +94,14 @@ class ReferenceLine {
   size_t segment_index(double s) const;  // segment containing s (clamped)
   size_t step_index(double s) const;     // curvature step containing s (clamped)
 
+  void set_arc_lengths();  // cumulative_s_ from vertices_
+  void finish_steps();     // heading_at_break_ and max_abs_curvature_ from the steps
+
   std::vector<Vec2> vertices_;
   std::vector<double> cumulative_s_;  // arc length at each vertex
-  double window_;
-  double initial_heading_;
+  double window_ = 0.0;
+  double initial_heading_ = 0.0;
+  std::vector<double> vertex_heading_;    // unwrapped tangent at each vertex; empty for the box filter
   std::vector<double> breakpoints_;       // curvature steps: [breakpoints_[k], breakpoints_[k+1])
   std::vector<double> step_curvature_;    // kappa on step k
   std::vector<double> heading_at_break_;  // integral of kappa from 0 to breakpoints_[k], unwrapped

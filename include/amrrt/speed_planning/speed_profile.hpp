@@ -102,18 +102,15 @@ struct SpeedEdge {
   double end_a() const { return pieces.back().a; }
 };
 
+class SpeedEnvelope;  // speed_envelope.hpp
+
 /// The edge from `from` to the point (t_to, s_to), t_to > from.t, s_to >= from.s: the
 /// constant acceleration that lands there, or, if that would reverse, braking to rest exactly
-/// at s_to and waiting there. nullopt when the acceleration, the speed or the yaw-rate limit
-/// would be broken anywhere along the edge, or when the end state could not stop before
-/// `stop_by_s` (the end of the path) at a_min.
+/// at s_to and waiting there. nullopt unless `envelope` admits every piece (the acceleration
+/// limits, v >= 0 and v <= v_env(s), which keeps v_max and the yaw-rate limit and leaves a way
+/// to the path's end within them).
 std::optional<SpeedEdge> connect_speed_states(const SpeedState& from, double t_to, double s_to,
-                                              const SpeedLimits& limits, const ReferenceLine& path,
-                                              double stop_by_s);
-
-/// True when the piece keeps a_min <= a <= a_max, 0 <= v <= v_max and v * |kappa(s)| <=
-/// omega_max everywhere along it (exact: v is monotone on each constant-curvature stretch).
-bool piece_within_limits(const SpeedPiece& piece, const SpeedLimits& limits, const ReferenceLine& path);
+                                              const SpeedEnvelope& envelope);
 
 /// True when every piece of the edge is free in the obstacle space.
 bool edge_is_free(const SpeedEdge& edge, const StObstacleSpace& space);
@@ -139,8 +136,11 @@ std::vector<SpeedSample> sample_pieces(const std::vector<SpeedPiece>& pieces, co
                                        double step = 0.1);
 
 /// The fallback when no safe profile exists: among constant decelerations a_min, 3/4, 1/2
-/// and 1/4 of a_min (each to rest, then waiting until `t_end`), the one that enters the
-/// obstacle space latest (strongest braking on ties). Status NoSafeProfile, never Ok.
+/// and 1/4 of a_min (each to rest, then waiting until `t_end`) that keep below the braking
+/// envelope of space.path() (SpeedEnvelope, end speed 0), the one that enters the obstacle
+/// space latest (strongest braking on ties). Braking at a_min from below the envelope stays
+/// below it, so from such a start the profile keeps every limit; from above it, braking at
+/// a_min is all that is left. Status NoSafeProfile, never Ok.
 SpeedProfile braking_profile(const SpeedState& start, double t_end, const SpeedLimits& limits,
                              const StObstacleSpace& space);
 

@@ -9,11 +9,13 @@
 ///   (a tighter set than Eq. 17's cone s - s0 <= v_max (t - t0), which it lies inside), and
 ///   below the last point from which the robot can still stop before the end of the path.
 /// - Each edge is connect_speed_states(): the constant acceleration that lands exactly on the
-///   sample (or braking to rest there and waiting), kept only when a_min <= a <= a_max,
-///   0 <= v <= v_max and v |kappa| <= omega_max hold along the whole edge, the end state can
-///   still stop before the path's end, and the edge is free in the StObstacleSpace (exact per
-///   slice window). When no neighbour lands on a sample, the nearest one steers toward it
-///   with its acceleration clamped to the limits (kinodynamic RRT extension).
+///   sample (or braking to rest there and waiting), kept only when a_min <= a <= a_max and
+///   0 <= v <= v_env(s) hold along the whole edge (v_env: the braking envelope of the whole
+///   path, speed_envelope.hpp, which keeps v_max and v |kappa| <= omega_max and leaves a way
+///   to rest at the path's end within them, however far beyond the horizon the next curve is),
+///   and the edge is free in the StObstacleSpace (exact per slice window). When no neighbour
+///   lands on a sample, the nearest one steers toward it with its acceleration clamped to the
+///   limits (kinodynamic RRT extension).
 /// - RRT* where it pays: the new node takes the cheapest of its `neighbours` nearest feasible
 ///   parents; neighbours later in time that have no children are rewired through it when that
 ///   is cheaper (nodes with children keep their parent, because rewiring would change their
@@ -21,15 +23,20 @@
 /// - Goal connection: from the root and from every new node closing manoeuvres are tried:
 ///   change speed at the full limit to a target and hold it to the horizon, for the targets
 ///   expected speed and v_max (both capped by the yaw-rate limit on the stretch ahead), the
-///   current speed, and rest (brake at a_min and wait, which covers "the end of the path,
-///   arriving at rest").
+///   current speed, and rest (brake at a_min and wait); and the time-optimal motion from the
+///   node (SpeedEnvelope::fastest_motion), once under the envelope capped at the expected speed
+///   and once under the envelope itself, waiting at the path's end if it arrives there. On a
+///   road without moving obstacles the first of these makes the chained profile nearly
+///   time-optimal (docs/speed-planning.md gives the figures).
 /// - Refinement: once a goal is reached, a share `refine_bias` of the samples is drawn near
 ///   the best profile so far (s ~ N(s_best(t), refine_spread)), where rewiring pays most.
 /// - Goal nodes must also be able to brake to rest before the obstacle region of the last
 ///   slice (can_stop_safely()).
 /// - Goal: a node at the horizon t_end. Among goal nodes the cheapest by the summed
 ///   piece_cost() (speed deviation, acceleration, jerk, obstacle proximity) is the profile.
-/// - No goal node: status NoSafeProfile with braking_profile(), never presented as safe.
+/// - No goal node: status NoSafeProfile with braking_profile(), never presented as safe. From
+///   a start below the envelope the time-optimal motion is always within the limits, so
+///   without obstacles in the s-t space there is always a goal node.
 ///
 /// Deterministic: the same inputs and seed give the same result (std::mt19937_64, a fixed
 /// iteration count, no clocks). Units: metres, seconds.

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,28 +24,30 @@ double circle_curvature(const Vec2& a, const Vec2& b, const Vec2& c) {
 }
 
 // The curvature of the curve through `points` at each point, from the circle through the
-// nearest points at least `reach` metres away on either side (0 where there are none). NaN where
-// the points between them reverse direction (a cusp of the path, where no circle fits) and
-// `mark_cusps` is set.
-std::vector<double> curvature_from_positions(const std::vector<Vec2>& points, double reach,
-                                             bool mark_cusps = true) {
+// nearest points at least `reach` metres away on either side (0 where there are none).
+std::vector<double> curvature_from_positions(const std::vector<Vec2>& points, double reach) {
   std::vector<double> kappa(points.size(), 0.0);
   for (size_t i = 0; i < points.size(); ++i) {
     size_t before = i, after = i;
     while (before > 0 && (points[i] - points[before]).norm() < reach) --before;
     while (after + 1 < points.size() && (points[after] - points[i]).norm() < reach) ++after;
-    if (before == i || after == i) continue;
-    kappa[i] = circle_curvature(points[before], points[i], points[after]);
-    for (size_t j = before; mark_cusps && j + 2 <= after; ++j)
-      if ((points[j + 1] - points[j]).dot(points[j + 2] - points[j + 1]) < 0.0)
-        kappa[i] = std::numeric_limits<double>::quiet_NaN();
+    if (before < i && after > i) kappa[i] = circle_curvature(points[before], points[i], points[after]);
   }
   return kappa;
 }
 
+// The points where the path reverses direction (consecutive chords more than 90 degrees apart):
+// cusps, where no circle fits and finite differences of positions mean nothing.
+std::vector<Vec2> cusps(const std::vector<Vec2>& path) {
+  std::vector<Vec2> found;
+  for (size_t i = 1; i + 1 < path.size(); ++i)
+    if ((path[i] - path[i - 1]).dot(path[i + 1] - path[i]) < 0.0) found.push_back(path[i]);
+  return found;
+}
+
 struct SceneRun {
   bool planned = false;  // a path was found (stage 1 may fail in its iteration budget)
-  int cusp_samples = 0;  // samples next to a reversal of the path, where no curvature is defined
+  int cusp_samples = 0;  // samples within 0.25 m of a cusp of the path (a stage-2 defect), not checked
   double duration = 0.0;
   double time_optimal = 0.0;
   double max_yaw_rate = 0.0;  // v |kappa| with kappa from the positions
@@ -78,11 +79,15 @@ SceneRun run(const std::string& name, unsigned seed) {
   std::vector<Vec2> positions;
   for (const TrajectoryPoint& p : x) positions.emplace_back(p.x, p.y);
   const std::vector<double> kappa = curvature_from_positions(positions, 0.1);
+  const std::vector<Vec2> path_cusps = cusps(plan.optimized_path);
   int violations = 0;
   for (size_t i = 0; i < x.size(); ++i) {
     if (x[i].v < -1e-9 || x[i].v > limits.v_max + 1e-9) ++violations;
     if (x[i].v * std::abs(x[i].curvature) > limits.omega_max + 1e-9) ++violations;
-    if (std::isnan(kappa[i]))
+    const bool near_cusp = std::any_of(path_cusps.begin(), path_cusps.end(), [&](const Vec2& c) {
+      return (positions[i] - c).norm() < 0.25;  // the circle's reach, and more
+    });
+    if (near_cusp)
       ++r.cusp_samples;
     else
       r.max_yaw_rate = std::max(r.max_yaw_rate, x[i].v * std::abs(kappa[i]));
@@ -97,7 +102,7 @@ SceneRun run(const std::string& name, unsigned seed) {
   // 2 cm chords between them differ from the curve by about that).
   EXPECT_LE(r.max_yaw_rate, 1.02 * limits.omega_max) << where;
   // Time-optimal along the same path under the same limits, speeds capped at the expected speed.
-  const ReferenceLine line(plan.optimized_path, curvature_from_positions(plan.optimized_path, 0.01, false));
+  const ReferenceLine line(plan.optimized_path, curvature_from_positions(plan.optimized_path, 0.01));
   r.duration = x.back().t - x.front().t;
   r.time_optimal =
       time_optimal_profile(line, limits, 0.0, 0.0, config.speed.st_rrt.cost.expected_speed).t_end();

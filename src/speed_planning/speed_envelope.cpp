@@ -1,9 +1,11 @@
 #include "amrrt/speed_planning/speed_envelope.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace amrrt {
 namespace {
@@ -134,15 +136,17 @@ std::vector<SpeedPiece> SpeedEnvelope::fastest_motion(const SpeedState& from, do
     const double slope[3] = {(k.cap2_end - k.cap2_begin) / (k.s_end - k.s_begin), -brake, accelerate};
     const double at_x0[3] = {k.cap2(x0), k.end2 + brake * (k.s_end - x0), v2_from};
     auto line = [&](int m, double x) { return at_x0[m] + slope[m] * (x - x0); };
-    std::vector<double> marks = {x0, k.s_end};
+    std::array<double, 5> marks{x0, k.s_end};
+    size_t count = 2;
     for (int m = 0; m < 3; ++m)
       for (int n = m + 1; n < 3; ++n) {
         if (slope[m] == slope[n]) continue;
         const double x = x0 + (at_x0[n] - at_x0[m]) / (slope[m] - slope[n]);
-        if (x > x0 && x < k.s_end) marks.push_back(x);
+        if (x > x0 && x < k.s_end) marks[count++] = x;
       }
-    std::sort(marks.begin(), marks.end());
-    for (size_t j = 0; j + 1 < marks.size(); ++j) {
+    for (size_t a = 1; a < count; ++a)  // insertion sort of at most five marks
+      for (size_t b = a; b > 0 && marks[b] < marks[b - 1]; --b) std::swap(marks[b], marks[b - 1]);
+    for (size_t j = 0; j + 1 < count; ++j) {
       if (marks[j + 1] - marks[j] <= 1e-12) continue;
       const double middle = 0.5 * (marks[j] + marks[j + 1]);
       int lowest = 0;

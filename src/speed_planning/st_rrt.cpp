@@ -53,13 +53,11 @@ class Search {
       }
     }
     // Rewiring may have lowered a goal's cost after it was recorded: pick the best afresh.
-    int best = -1;
-    for (size_t i = 0; i < tree_.nodes.size(); ++i) {
-      if (!is_valid_goal(static_cast<int>(i))) continue;
-      ++result.goal_nodes;
-      if (best < 0 || tree_.nodes[i].cost < tree_.nodes[static_cast<size_t>(best)].cost)
-        best = static_cast<int>(i);
-    }
+    std::vector<std::pair<double, int>> goals;
+    for (size_t i = 0; i < tree_.nodes.size(); ++i)
+      if (is_valid_goal(static_cast<int>(i))) goals.emplace_back(tree_.nodes[i].cost, static_cast<int>(i));
+    result.goal_nodes = static_cast<int>(goals.size());
+    const int best = cheapest_with_continuation(goals);
     if (best < 0) {
       result.profile = braking_profile(root, t_end_, config_.limits, space_);
     } else {
@@ -81,12 +79,39 @@ class Search {
   }
 
   std::vector<SpeedPiece> pieces_to(int n) const {
+    std::vector<int> chain;
+    for (; n > 0; n = tree_.nodes[static_cast<size_t>(n)].parent) chain.push_back(n);
     std::vector<SpeedPiece> pieces;
-    for (; n > 0; n = tree_.nodes[static_cast<size_t>(n)].parent) {
-      const auto& edge = tree_.nodes[static_cast<size_t>(n)].edge.pieces;
-      pieces.insert(pieces.begin(), edge.begin(), edge.end());
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      const auto& edge = tree_.nodes[static_cast<size_t>(*it)].edge.pieces;
+      pieces.insert(pieces.end(), edge.begin(), edge.end());
     }
     return pieces;
+  }
+
+  // Among the kContinued cheapest goals, the one whose cost plus that of its continuation is
+  // lowest. A horizon's cost alone is myopic: a profile that leaves the braking for the end of
+  // the path to the next horizon looks cheaper than one that brakes now and arrives sooner. The
+  // continuation is the time-optimal motion under the cruise envelope for one more horizon
+  // (piece_cost, so the same units; what lies beyond the s-t space is taken as free).
+  int cheapest_with_continuation(std::vector<std::pair<double, int>>& goals) const {
+    constexpr size_t kContinued = 16;
+    const size_t count = std::min(kContinued, goals.size());
+    std::partial_sort(goals.begin(), goals.begin() + static_cast<std::ptrdiff_t>(count), goals.end());
+    int best = -1;
+    double best_total = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < count; ++i) {
+      const SpeedState& end = tree_.nodes[static_cast<size_t>(goals[i].second)].state;
+      const double look_ahead = t_end_ + (t_end_ - tree_.nodes.front().state.t);
+      auto continuation = cruise_envelope_.fastest_motion(end, look_ahead);
+      if (continuation.empty()) continuation = envelope_.fastest_motion(end, look_ahead);
+      const double total = goals[i].first + edge_cost(SpeedEdge{continuation}, end.a);
+      if (total < best_total) {
+        best_total = total;
+        best = goals[i].second;
+      }
+    }
+    return best;
   }
 
   // s of the best profile found so far at time t.
@@ -235,17 +260,14 @@ class Search {
   }
 
   // Tries the closing manoeuvres from node n: change speed at the full limit to a target
-  // and hold it to the horizon. Targets: the expected speed, capped by the yaw-rate limit on
-  // the stretch ahead; the current speed; rest (brake at a_min, then wait); v_max, capped
-  // the same way (to pass before an obstacle).
+  // and hold it to the horizon, for the targets expected speed, current speed, rest (brake at
+  // a_min, then wait) and v_max (to pass before an obstacle), each kept only as far as it
+  // stays below the envelope; then the time-optimal motions, which follow the curves.
   void try_closing_manoeuvres(int n) {
     const SpeedLimits& l = config_.limits;
     const SpeedState start = tree_.nodes[static_cast<size_t>(n)].state;
-    const double kappa_ahead = path_.max_abs_curvature(start.s, start.s + l.v_max * (t_end_ - start.t));
-    const double yaw_cap = kappa_ahead > 0.0 ? l.omega_max / kappa_ahead : l.v_max;
     std::vector<double> targets;
-    for (double target :
-         {std::min(config_.cost.expected_speed, yaw_cap), start.v, 0.0, std::min(l.v_max, yaw_cap)})
+    for (double target : {config_.cost.expected_speed, start.v, 0.0, l.v_max})
       if (std::find(targets.begin(), targets.end(), target) == targets.end()) targets.push_back(target);
     for (double target : targets) {
       const SpeedState& from = start;

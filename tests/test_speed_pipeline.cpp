@@ -12,6 +12,8 @@
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/speed_planning/speed_envelope.hpp"
+#include "amrrt/speed_planning/speed_scenarios.hpp"
+#include "speed_test_support.hpp"
 
 namespace amrrt {
 namespace {
@@ -133,6 +135,34 @@ TEST(SpeedPipeline, StaticScenesArriveWithinTheLimitsNearTimeOptimal) {
         "cusps); stage 3 CPU median %.1f ms\n",
         name.c_str(), ratios.size(), median(ratios), *std::max_element(ratios.begin(), ratios.end()),
         *std::max_element(yaw.begin(), yaw.end()), cusps, median(cpu));
+  }
+}
+
+// The Fig. 5 speed scenes through stage 3 alone: the horizons chained along the scene's road from
+// 2.5 m/s until the robot is at rest at its end, d_danger kept from the moving obstacles at every
+// 0.01 s (exact geometry), the limits by finite differences. Static obstacles are the path's
+// business in the pipeline, so they are left out here.
+TEST(SpeedPipeline, SpeedScenesChainToTheEndSafely) {
+  for (const std::string name : {"speed_free", "speed_follow", "speed_crossing", "speed_static"}) {
+    const std::string file = std::string(AMRRT_SCENES_DIR) + "/" + name + ".yaml";
+    const Scene scene = load_scene(file);
+    SpeedScenario sc = speed_scenario_from_scene(scene, 2.5);
+    sc.obstacles.clear();
+    const MotionPlannerConfig config = load_motion_planner_config(file);
+    const MotionPlanner planner(config);
+    MotionPlan plan;
+    planner.plan_speed({scene.start.position(), scene.goal.position()}, scene.robot, {0.0, 0.0, 2.5, 0.0},
+                       scene.dynamic_obstacles, plan);
+    ASSERT_EQ(plan.status, MotionPlanStatus::Ok) << name;
+    const SpeedProfile& profile = plan.speed_profile;
+    // The checker walks 0.01 s steps up to the time given: the last one at or before arrival.
+    const double t_checked = 0.01 * std::floor(profile.t_end() / 0.01);
+    const auto check = speed_test::check_profile(profile, sc, config.speed.st_rrt.limits, t_checked);
+    EXPECT_EQ(check.limit_violations, 0) << name << ": " << check.first_problem;
+    EXPECT_GE(check.min_distance, config.speed.danger_distance) << name;
+    EXPECT_NEAR(profile.s_at(profile.t_end()), sc.path.length(), 1e-3) << name;
+    EXPECT_NEAR(plan.trajectory.back().v, 0.0, 1e-9) << name;
+    EXPECT_TRUE(std::isfinite(profile.cost) && profile.cost > 0.0) << name;
   }
 }
 

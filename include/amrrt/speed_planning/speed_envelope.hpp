@@ -3,24 +3,27 @@
 /// The look-ahead braking envelope of a reference path and the time-optimal speed profile
 /// under it.
 ///
-/// The speed cap of a path point is c(s) = min(v_max, speed_cap, omega_max / |kappa(s)|) on the
-/// path's curvature steps (ReferenceLine::curvature_steps; kappa = 0 leaves v_max and speed_cap).
-/// The envelope is the backward pass of the caps at the braking limit a_min from `end_speed` at
-/// the path's end:
+/// The speed cap of a curvature step (ReferenceLine::curvature_steps) is
+/// min(v_max, speed_cap, omega_max / |kappa|) (kappa = 0 leaves v_max and speed_cap). The cap
+/// c(s)^2 used here is continuous and piecewise linear in s, never above the steps' caps: at each
+/// joint the lower of the two caps, linear in between; a step longer than 0.1 m keeps its own cap
+/// between 5 cm ramps at its ends. (Under the staircase itself the time-optimal profile would
+/// alternate full acceleration and full braking at every short step.) The envelope is the
+/// backward pass of the cap at the braking limit a_min from `end_speed` at the path's end L:
 ///   v_env(s)^2 = min( end_speed^2 + 2 |a_min| (L - s),  min over s' >= s of c(s')^2 + 2 |a_min| (s' - s) ),
-/// the highest speed at s from which the rest of the path can still be driven within v_max, the
-/// yaw-rate limit and a_min, arriving at the end no faster than end_speed. A motion that keeps
+/// a speed at s from which the rest of the path can still be driven within v_max, the yaw-rate
+/// limit and a_min, arriving at the end no faster than end_speed. A motion that keeps
 /// v <= v_env everywhere can always be continued within the limits (braking at a_min from below
 /// the envelope stays below it), so a chain of horizons that each keep it never gets stuck.
 ///
-/// On each curvature step, v_env^2 is the minimum of a constant and a line in s; a constant-
-/// acceleration piece has v^2 linear in s; so admits() is exact by checking each step's ends.
+/// On each step v_env^2 is the minimum of two lines in s and a constant-acceleration piece has
+/// v^2 linear in s, so admits() is exact by checking the ends of each step it overlaps.
 ///
 /// The time-optimal profile is the forward pass from the start speed at a_max under the
-/// envelope, v(s) = min(v_env(s), forward-accelerated speed): on every step it accelerates at
-/// a_max, cruises at the cap and brakes at a_min (some of the three may be empty), so it is a
-/// chain of exact constant-acceleration pieces. It is the fastest motion along the path within
-/// the limits and the caps (the classical forward-backward pass).
+/// envelope, v(s) = min(v_env(s), forward-accelerated speed): on every step the lowest of three
+/// lines in v^2 (cap, braking, acceleration), so it is a chain of exact constant-acceleration
+/// pieces, the fastest motion along the path within the limits and the cap (the classical
+/// forward-backward pass).
 ///
 /// Units: metres, seconds, m/s, m/s^2. Thread safety: const member functions may be called concurrently.
 

@@ -32,8 +32,11 @@
 ///   the best profile so far (s ~ N(s_best(t), refine_spread)), where rewiring pays most.
 /// - Goal nodes must also be able to brake to rest before the obstacle region of the last
 ///   slice (can_stop_safely()).
-/// - Goal: a node at the horizon t_end. Among goal nodes the cheapest by the summed
-///   piece_cost() (speed deviation, acceleration, jerk, obstacle proximity) is the profile.
+/// - Goal: a node at the horizon t_end. Cost: the summed piece_cost() (speed deviation,
+///   acceleration, jerk, obstacle proximity). Among the 16 cheapest goal nodes, the profile is
+///   the one whose cost plus that of its continuation (the time-optimal motion under the envelope
+///   capped at the expected speed, for one more horizon) is lowest: the horizon's cost alone
+///   prefers profiles that leave the braking for the path's end to the next horizon.
 /// - No goal node: status NoSafeProfile with braking_profile(), never presented as safe. From
 ///   a start below the envelope the time-optimal motion is always within the limits, so
 ///   without obstacles in the s-t space there is always a goal node.

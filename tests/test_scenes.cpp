@@ -1,5 +1,6 @@
 // Properties of the five benchmark scenes in scenes/: sizes, robots, valid start and goal,
-// blocked straight lines, and each scene's defining feature (trap, clutter, narrow passages).
+// blocked straight lines, and each scene's defining feature (trap, clutter, narrow passages); and of the
+// three car scenes: the car, its limits, and a curvature-feasible collision-free route (so they are fair).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,8 +11,11 @@
 #include <vector>
 
 #include "amrrt/path_planning/reference_shortest_path.hpp"
+#include "amrrt/path_planning/vehicle_planning.hpp"
+#include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene_io.hpp"
+#include "drivability_oracle.hpp"
 
 namespace amrrt {
 namespace {
@@ -300,6 +304,102 @@ TEST(SceneHard, DoorsAreNarrowAndEveryRouteSqueezesThroughOne) {
   EXPECT_FALSE(reached_goal);
   EXPECT_GT(reached, 100u);  // the fill did explore the start room
 }
+
+// The car scenes: a passenger car (4.5 x 1.8 m about its rear axle, wheelbase 2.7 m, steering 0.6 rad)
+// and, for each, a route of Dubins pieces through hand-chosen poses (turning radius given per scene, at
+// least the car's 3.95 m) that the car can drive forward and that keeps its footprint clear.
+struct CarScene {
+  std::string name;
+  double route_radius_m;
+  std::vector<Pose2> via;  // between start and goal
+};
+const std::vector<CarScene> kCarScenes = {
+    // Swing to the aisle's north side, then one right turn at the minimum radius and straight into the bay.
+    {"car_parking", 3.95, {{15.925, 10.45, 0.0}, {23.875, 6.5, -M_PI / 2}}},
+    // Round the parked car in the left lane, the bend inside the cones on 19 m, round the van.
+    {"car_two_lane",
+     3.95,
+     {{9.0, 4.3, 0.0},
+      {18.5, 4.3, 0.0},
+      {25.0, 4.0, 0.0},
+      {34.5, 6.55, M_PI / 6},
+      {41.45, 13.5, M_PI / 3},
+      {44.0, 23.0, M_PI / 2},
+      {43.8, 25.0, M_PI / 2},
+      {43.8, 33.6, M_PI / 2}}},
+    // Left into road C on 6 m, up C past the parked car, left into road B on 6 m, past its parked car.
+    {"car_grid",
+     6.0,
+     {{24.3, 9.5, 0.0},
+      {30.8, 16.0, M_PI / 2},
+      {30.8, 32.5, M_PI / 2},
+      {24.3, 39.0, M_PI},
+      {13.0, 39.0, M_PI}}},
+};
+
+class CarSceneTest : public testing::TestWithParam<CarScene> {};
+
+TEST_P(CarSceneTest, IsAPassengerCarWithItsLimits) {
+  const std::string path = std::string(AMRRT_SCENES_DIR) + "/" + GetParam().name + ".yaml";
+  const Scene scene = load_scene(path);
+  EXPECT_EQ(scene.name, GetParam().name);
+  ASSERT_FALSE(scene.robot.is_disk());
+  EXPECT_DOUBLE_EQ(scene.robot.length, 4.5);
+  EXPECT_DOUBLE_EQ(scene.robot.width, 1.8);
+  EXPECT_EQ(scene.robot.center_offset, Vec2(1.35, 0.0));  // 0.9 m rear overhang
+  EXPECT_DOUBLE_EQ(scene.goal_tolerance, 0.5);
+  EXPECT_TRUE(scene.dynamic_obstacles.empty());
+  const MotionPlannerConfig config = load_motion_planner_config(path);
+  ASSERT_TRUE(config.vehicle.has_value());
+  EXPECT_NEAR(config.vehicle->max_curvature(), 0.2534, 1e-4);
+  EXPECT_NEAR(config.vehicle->min_turning_radius(), 3.946, 1e-3);
+  const SpeedLimits& limits = config.speed.st_rrt.limits;
+  EXPECT_EQ(limits.v_max, 8.0);
+  EXPECT_EQ(limits.a_min, -3.0);
+  EXPECT_EQ(limits.a_max, 2.0);
+  EXPECT_EQ(limits.omega_max, 0.5);
+  EXPECT_EQ(config.speed.st_rrt.cost.expected_speed, 5.0);
+
+  const CollisionWorld world(scene);
+  EXPECT_TRUE(world.is_valid(scene.start));
+  EXPECT_TRUE(world.is_valid(scene.goal));
+  EXPECT_EQ(oracle::check_static_poses(scene, {scene.start, scene.goal}).violations, 0u);
+  // Not a single Dubins manoeuvre: the shortest one from start to goal hits something.
+  EXPECT_FALSE(
+      check_arc_path(world, dubins_arc_path(scene.start, scene.goal, GetParam().route_radius_m), 0.002));
+}
+
+TEST_P(CarSceneTest, HasACurvatureFeasibleCollisionFreeRoute) {
+  const CarScene& car = GetParam();
+  const std::string path = std::string(AMRRT_SCENES_DIR) + "/" + car.name + ".yaml";
+  const Scene scene = load_scene(path);
+  const double kappa_max = load_motion_planner_config(path).vehicle->max_curvature();
+  ASSERT_GE(car.route_radius_m * kappa_max, 1.0 - 1e-3) << "the route may not turn tighter than the car";
+  std::vector<Pose2> poses{scene.start};
+  poses.insert(poses.end(), car.via.begin(), car.via.end());
+  poses.push_back(scene.goal);
+  ArcPath route;
+  for (size_t i = 0; i + 1 < poses.size(); ++i) {
+    const ArcPath leg = dubins_arc_path(poses[i], poses[i + 1], car.route_radius_m);
+    route.insert(route.end(), leg.begin(), leg.end());
+  }
+  for (const ArcSegment& piece : route) EXPECT_LE(std::abs(piece.curvature), kappa_max * (1.0 + 1e-9));
+  const Pose2 end = arc_path_pose_at(route, arc_path_length(route));
+  EXPECT_LE(std::hypot(end.x - scene.goal.x, end.y - scene.goal.y), 1e-6);
+  EXPECT_LE(std::abs(wrap_angle(end.heading - scene.goal.heading)), 1e-6);
+
+  const CollisionWorld world(scene);
+  EXPECT_TRUE(check_arc_path(world, route, 0.002));
+  // The independent check: the footprint every centimetre of the route (0.0025 rad of heading at most).
+  const oracle::Check check = oracle::check_static_poses(scene, sample_arc_path(route, 0.01));
+  EXPECT_EQ(check.violations, 0u) << "deepest " << check.worst << " m into " << check.what;
+  EXPECT_LT(check.worst, -0.05) << "the route keeps 5 cm: the scene is not a knife edge";
+  std::printf("%s: route %.1f m, smallest clearance %.3f m (near %s)\n", car.name.c_str(),
+              arc_path_length(route), -check.worst, check.what.c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(Cars, CarSceneTest, testing::ValuesIn(kCarScenes),
+                         [](const testing::TestParamInfo<CarScene>& info) { return info.param.name; });
 
 }  // namespace
 }  // namespace amrrt

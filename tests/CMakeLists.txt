@@ -2,13 +2,19 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One GoogleTest executable per test file; AMRRT_TEST_DATA_DIR and AMRRT_SCENES_DIR locate fixtures.
+# Optional LABELS <label...> label the discovered tests (ctest -L / -LE); other arguments are extra sources.
 function(amrrt_add_test name)
-  add_executable(${name} ${name}.cpp ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
+  add_executable(${name} ${name}.cpp ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE amrrt amrrt_warnings GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     AMRRT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     AMRRT_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(arg_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${arg_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 amrrt_add_test(test_geometry)
@@ -43,3 +49,9 @@ amrrt_add_test(test_drive ${PROJECT_SOURCE_DIR}/apps/drive_simulation.cpp)
 amrrt_add_test(test_vehicle_io)
 amrrt_add_test(test_input_error)
 amrrt_add_test(test_drivability_oracle drivability_oracle.cpp)
+# Every scene x 20 seeds through the pipeline, judged by the oracle; 3 seeds under the sanitizers (slow).
+# Label `drivable`: issue 12's acceptance check (ctest -L drivable runs it alone).
+amrrt_add_test(test_pipeline_drivable drivability_oracle.cpp LABELS drivable)
+if(AMRRT_SANITIZE)
+  target_compile_definitions(test_pipeline_drivable PRIVATE AMRRT_DRIVABLE_SEEDS=3)
+endif()

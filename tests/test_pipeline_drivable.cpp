@@ -1,0 +1,167 @@
+// The whole pipeline judged by the independent drivability oracle (drivability_oracle.hpp): for every
+// scene file in scenes/ and AMRRT_DRIVABLE_SEEDS seeds, MotionPlanner::plan with the scene's own planner
+// configuration must return a trajectory that is collision-free for the real footprint (static and moving
+// obstacles), within the curvature (cars), yaw-rate, acceleration and speed limits, heading along its
+// path without cusps, reaching the goal; it must not throw, must find a path (every scene is solvable)
+// and must not answer no_safe_speed where nothing moves. One summary line per scene goes to stdout.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/scene/scene_io.hpp"
+#include "drivability_oracle.hpp"
+
+#ifndef AMRRT_DRIVABLE_SEEDS
+#define AMRRT_DRIVABLE_SEEDS 20
+#endif
+
+namespace amrrt {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Every scene file directly in the scenes folder (map files live in subfolders), sorted.
+std::vector<std::string> scene_files() {
+  std::vector<std::string> files;
+  for (const fs::directory_entry& entry : fs::directory_iterator(AMRRT_SCENES_DIR))
+    if (entry.is_regular_file() && entry.path().extension() == ".yaml")
+      files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// Runs with at least one violation of a check, and the worst value over those runs.
+struct Tally {
+  int runs = 0;
+  double worst = 0.0;
+  void add(const oracle::Check& check) {
+    if (check.violations == 0) return;
+    worst = runs++ == 0 ? check.worst : std::max(worst, check.worst);
+  }
+};
+
+struct SceneTally {
+  int runs = 0, ok = 0, throws = 0, no_path = 0, no_safe_speed = 0;
+  Tally collision, dynamic, curvature, yaw_rate, acceleration, speed, speed_consistency, off_path, heading,
+      start_heading, cusp, end;
+  std::vector<double> cpu_ms;
+  std::string first_error;
+};
+
+std::string format(const char* name, const Tally& t) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, " %s %d", name, t.runs);
+  std::string out = buf;
+  if (t.runs) {
+    std::snprintf(buf, sizeof buf, " (%.3g)", t.worst);
+    out += buf;
+  }
+  return out;
+}
+
+class PipelineDrivable : public testing::TestWithParam<std::string> {};
+
+TEST_P(PipelineDrivable, EverySeedGivesADrivableTrajectory) {
+  const std::string& path = GetParam();
+  const Scene scene = load_scene(path);
+  const MotionPlannerConfig base = load_motion_planner_config(path);
+  const oracle::Limits limits = oracle::limits_of(base);
+  const bool moving = !scene.dynamic_obstacles.empty();
+  SceneTally s;
+  for (std::uint32_t seed = 1; seed <= AMRRT_DRIVABLE_SEEDS; ++seed) {
+    ++s.runs;
+    MotionPlannerConfig config = base;
+    config.path.seed = seed;
+    config.speed.st_rrt.seed = seed;
+    MotionPlan plan;
+    try {
+      MotionPlanner planner(config);
+      plan = planner.plan(scene);
+    } catch (const std::exception& e) {
+      if (s.throws++ == 0) s.first_error = "seed " + std::to_string(seed) + ": " + e.what();
+      continue;
+    }
+    s.cpu_ms.push_back(plan.total_time.cpu_ms);
+    if (plan.status != MotionPlanStatus::Ok && plan.status != MotionPlanStatus::NoSafeSpeed) {
+      ++s.no_path;  // also an invalid start or goal, which these scenes do not have
+      continue;
+    }
+    const bool braking = plan.status == MotionPlanStatus::NoSafeSpeed;
+    s.no_safe_speed += braking;
+    if (plan.trajectory.empty()) {
+      ++s.end.runs;
+      continue;
+    }
+    // A braking fallback is reported as unsafe: it need not avoid the moving obstacles nor arrive, but it
+    // must keep the static obstacles and the limits.
+    oracle::CheckOptions options;
+    options.dynamic_obstacles = !braking;
+    options.end = !braking;
+    const oracle::DrivabilityReport r =
+        oracle::check_motion(scene, plan.optimized_path, plan.trajectory, limits, options);
+    s.collision.add(r.static_collision);
+    s.dynamic.add(r.dynamic_collision);
+    s.curvature.add(r.curvature);
+    s.yaw_rate.add(r.yaw_rate);
+    s.acceleration.add(r.acceleration);
+    s.speed.add(r.speed);
+    s.speed_consistency.add(r.speed_consistency);
+    s.off_path.add(r.off_path);
+    s.heading.add(r.heading);
+    s.start_heading.add(r.start_heading);
+    s.cusp.add(r.cusp);
+    s.end.add(r.end);
+    const bool car_heading_ok = !limits.max_curvature || r.start_heading.violations == 0;
+    if (!braking && r.ok() && car_heading_ok) ++s.ok;
+  }
+
+  std::vector<double> cpu = s.cpu_ms;
+  std::sort(cpu.begin(), cpu.end());
+  const double median = cpu.empty() ? 0.0 : cpu[cpu.size() / 2];
+  const double max = cpu.empty() ? 0.0 : cpu.back();
+  std::string line = "drivable " + scene.name + ": runs " + std::to_string(s.runs) + " ok " +
+                     std::to_string(s.ok) + " throws " + std::to_string(s.throws) + " no_path " +
+                     std::to_string(s.no_path) + " no_safe_speed " + std::to_string(s.no_safe_speed) + " |";
+  line += format("collision", s.collision) + format("dynamic", s.dynamic) + format("kappa", s.curvature) +
+          format("yaw_rate", s.yaw_rate) + format("accel", s.acceleration) + format("speed", s.speed) +
+          format("speed_consistency", s.speed_consistency) + format("off_path", s.off_path) +
+          format("heading", s.heading) + format("start_heading", s.start_heading) + format("cusp", s.cusp) +
+          format("end", s.end);
+  char timing[96];
+  std::snprintf(timing, sizeof timing, " | cpu ms median %.1f max %.1f", median, max);
+  std::printf("%s%s\n", line.c_str(), timing);
+
+  EXPECT_EQ(s.throws, 0) << s.first_error;
+  EXPECT_EQ(s.no_path, 0) << "every scene is solvable (tests/test_scenes.cpp)";
+  if (!moving) {
+    EXPECT_EQ(s.no_safe_speed, 0) << "nothing moves in " << scene.name;
+  }
+  EXPECT_EQ(s.collision.runs, 0) << "static collisions, deepest " << s.collision.worst << " m";
+  EXPECT_EQ(s.dynamic.runs, 0) << "collisions with moving obstacles, deepest " << s.dynamic.worst << " m";
+  EXPECT_EQ(s.curvature.runs, 0) << "curvature up to " << s.curvature.worst << " 1/m";
+  EXPECT_EQ(s.yaw_rate.runs, 0) << "yaw rate up to " << s.yaw_rate.worst << " rad/s";
+  EXPECT_EQ(s.acceleration.runs, 0) << "acceleration beyond its limits by " << s.acceleration.worst;
+  EXPECT_EQ(s.speed.runs, 0) << "speed beyond [0, v_max] by " << s.speed.worst;
+  EXPECT_EQ(s.speed_consistency.runs, 0) << "speeds off the motion by " << s.speed_consistency.worst;
+  EXPECT_EQ(s.off_path.runs, 0) << "samples off the path by " << s.off_path.worst << " m";
+  EXPECT_EQ(s.heading.runs, 0) << "heading off the direction of travel by " << s.heading.worst << " rad";
+  EXPECT_EQ(s.cusp.runs, 0) << "cusps (turn of " << s.cusp.worst << " rad)";
+  EXPECT_EQ(s.end.runs, 0) << "ends short of the goal by up to " << s.end.worst << " m";
+  if (limits.max_curvature) {
+    EXPECT_EQ(s.start_heading.runs, 0) << "a car starts in its own heading";
+  }
+  EXPECT_EQ(s.ok, s.runs);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, PipelineDrivable, testing::ValuesIn(scene_files()),
+                         [](const testing::TestParamInfo<std::string>& info) {
+                           return fs::path(info.param).stem().string();
+                         });
+
+}  // namespace
+}  // namespace amrrt

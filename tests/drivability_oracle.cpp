@@ -13,9 +13,6 @@ namespace amrrt::oracle {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Obstacles whose bounding disk is farther than this from the footprint's are skipped, so reported
-// clearances are capped here.
-constexpr double kClearanceCap = 0.5;
 // Curvature reported for a fold back onto itself (three points on one line, the middle one outside).
 constexpr double kFoldCurvature = 1e9;
 

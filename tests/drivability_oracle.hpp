@@ -59,6 +59,9 @@ inline constexpr double kHeadingTolerance = 0.05;          ///< rad
 inline constexpr double kCuspAngle = 1.5707963267948966;   ///< rad (pi / 2)
 inline constexpr double kCuspWindow = 0.05;                ///< m of arc
 inline constexpr double kEndTolerance = 0.01;              ///< m beyond the goal tolerance
+/// m: clearances are computed up to this (obstacles whose bounding disk is farther are skipped), so a
+/// reported smallest clearance above it reads as this value.
+inline constexpr double kClearanceCap = 0.5;
 
 /// The limits a motion is judged against.
 struct Limits {

@@ -78,6 +78,8 @@ TEST_P(PipelineDrivable, EverySeedGivesADrivableTrajectory) {
     MotionPlannerConfig config = base;
     config.path.seed = seed;
     config.speed.st_rrt.seed = seed;
+    // The iteration budget decides, not the wall clock: the counts must not depend on the machine's load.
+    config.path.time_limit = 30.0;
     MotionPlan plan;
     try {
       MotionPlanner planner(config);

@@ -14,7 +14,7 @@ robot:
   footprint: {type: rectangle, length: 4.5, width: 1.8, center_offset: [1.35, 0.0]}
 vehicle: {model: kinematic, wheelbase: 2.7, max_steering: 0.6, speed: 2.0}
 start: {x: 3.0, y: 8.5, heading: 0.0}
-goal: {x: 23.875, y: 3.9, heading: -1.5708, tolerance: 0.5}
+goal: {x: 23.875, y: 3.9, heading: -1.5708, tolerance: 0.5, heading_constrained: true}
 planner:
   speed: {v_max: 8, expected_speed: 5, a_min: -3, a_max: 2, omega_max: 0.5}
 obstacles:

@@ -80,6 +80,11 @@ TEST_P(PipelineDrivable, EverySeedGivesADrivableTrajectory) {
     config.speed.st_rrt.seed = seed;
     // The iteration budget decides, not the wall clock: the counts must not depend on the machine's load.
     config.path.time_limit = 30.0;
+    // The oracle takes v^2 as linear in s between trajectory samples; a profile whose
+    // acceleration changes between two samples (braking into a curve, accelerating out of it)
+    // breaks that by up to a_max x dt, so the trajectory is sampled finely enough (5 ms) that
+    // this stays well inside the oracle's 1 % tolerance.
+    config.speed.sample_step = 0.005;
     MotionPlan plan;
     try {
       MotionPlanner planner(config);

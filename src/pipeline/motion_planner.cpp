@@ -5,7 +5,6 @@
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalState.h>
-#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
@@ -288,10 +287,13 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     planner->setProblemDefinition(pdef);
     planner->setup();  // creates the last of the run's generators (the sampler's)
   }
-  ob::IterationTerminationCondition iteration_limit(config.path.iterations);
-  const ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
-      iteration_limit,
-      ob::PlannerTerminationCondition([deadline] { return std::chrono::steady_clock::now() > deadline; }));
+  // The iteration budget once a path into the goal region exists; until then the time limit.
+  const AMRRTstar* tree = planner.get();
+  const std::uint64_t budget = config.path.iterations;
+  const ob::PlannerTerminationCondition ptc([tree, budget, deadline] {
+    return std::chrono::steady_clock::now() > deadline ||
+           (tree->iterations() >= budget && std::isfinite(tree->best_cost()));
+  });
   const ob::PlannerStatus status = planner->solve(ptc);
 
   plan.planner_iterations = planner->iterations();
@@ -529,10 +531,15 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       options.deadline = deadline;
       const Vec2 goal_position =
           request.goal_tolerance > 0.0 ? plan.raw_path.back() : request.goal.position();
-      const GuidedDubinsResult guided = plan_guided_dubins_path(
+      GuidedDubinsResult guided = plan_guided_dubins_path(
           *world, plan.raw_path, request.start, goal_position,
           request.goal_heading_constrained ? std::optional<double>(request.goal.heading) : std::nullopt,
           options);
+      // A free goal heading near the guide's end may leave no room (a bay entered at an angle):
+      // the goal pose itself, which was checked free, is the fallback.
+      if (!guided.found && !guided.timed_out && !request.goal_heading_constrained)
+        guided = plan_guided_dubins_path(*world, plan.raw_path, request.start, request.goal.position(),
+                                         request.goal.heading, options);
       plan.path_planning_time = path_clock.elapsed();
       if (!guided.found)
         return finish(MotionPlanStatus::NoPath,

@@ -48,13 +48,14 @@ inline constexpr int kMaxSpeedSegments = 200;
 struct MotionPlannerConfig {
   /// Stage 1, AM-RRT*.
   struct PathPlanning {
-    /// Iterations of AM-RRT*, >= 1. 2000 (about 20 ms CPU on the normal scene) already gives a
+    /// Iterations of AM-RRT*, >= 1, once a path into the goal region exists (without one it
+    /// goes on until time_limit). 2000 (about 20 ms CPU on the normal scene) already gives a
     /// path within a few per cent of the reference optimum there; the optimizer does the rest.
     unsigned iterations = 2000;
-    double time_limit = 1.0;     ///< seconds of wall time, > 0: a cap on top of the iterations
-    std::uint32_t seed = 1;      ///< >= 1 (OMPL replaces 0 by 1)
-    double range = 0.0;          ///< metres, >= 0; 0 keeps AM-RRT*'s default (0.2 x map extent)
-    double goal_bias = 0.05;     ///< [0, 1]
+    double time_limit = 1.0;  ///< seconds of wall time of the path stage, > 0: a cap on top of the iterations
+    std::uint32_t seed = 1;   ///< >= 1 (OMPL replaces 0 by 1)
+    double range = 0.0;       ///< metres, >= 0; 0 keeps AM-RRT*'s default (0.2 x map extent)
+    double goal_bias = 0.05;  ///< [0, 1]
     double rewire_factor = 1.1;  ///< >= 1
     // The attractive potential (PotentialParams in potential_sampler.hpp; same meaning and defaults).
     double k_goal = 1.0;                  ///< 1/m^2, >= 0

@@ -31,7 +31,7 @@ std::vector<TrajectoryPoint> drive(const std::vector<Vec2>& path, double v, doub
     while (k + 2 < path.size() && s[k + 1] < arc) ++k;
     const Vec2 d = path[k + 1] - path[k];
     const Vec2 q = path[k] + d * ((arc - s[k]) / (s[k + 1] - s[k]));
-    out.push_back({dt * i, q.x(), q.y(), std::atan2(d.y(), d.x()), 0.0, v, 0.0});
+    out.push_back({dt * i, arc, q.x(), q.y(), std::atan2(d.y(), d.x()), 0.0, v, 0.0});
     if (arc >= s.back()) break;
   }
   return out;
@@ -190,7 +190,7 @@ TEST(DrivabilityOracle, AccelerationStepAndSpeedLimit) {
     std::vector<TrajectoryPoint> traj;
     double s = 0.0, v = 1.0;
     for (int i = 0; i <= 40 && s < 20.0; ++i) {
-      traj.push_back({0.1 * i, s, 0.0, 0.0, 0.0, v, 0.0});
+      traj.push_back({0.1 * i, s, s, 0.0, 0.0, 0.0, v, 0.0});
       const double v_next = i == 10 ? v + dv : v;  // the step: one interval of dv / 0.1 s
       s += 0.1 * 0.5 * (v + v_next);
       v = v_next;

@@ -11,6 +11,7 @@ endif()
 option(AMRRT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AMRRT_BUILD_APPS "Build the command-line tools and benchmarks" ON)
 option(AMRRT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AMRRT_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; ASan + UBSan)" OFF)
 option(BUILD_SHARED_LIBS "Build libamrrt as a shared library" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -34,7 +35,17 @@ if(AMRRT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(AMRRT_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(src)
+
+if(AMRRT_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 if(AMRRT_BUILD_APPS)
   add_subdirectory(apps)

@@ -626,7 +626,7 @@ std::vector<fs::path> write_ompl_logs(const std::vector<RunResult>& results,
       if (runs.empty()) continue;
       const std::string mode = anytime ? fixed(runs.front()->time_limit_s, 2) + "s-budget"
                                        : std::to_string(runs.front()->iteration_limit) + "-iterations";
-      const std::string experiment = entry.scene.name + "-" + mode;
+      const std::string experiment = amrrt::safe_file_stem(entry.scene.name) + "-" + mode;
       const std::string setup = "scene " + entry.scene.name + " (" + entry.file + ")\n" + "goal tolerance " +
                                 fixed(entry.scene.goal_tolerance, 3) + " m, goal-region optimum " +
                                 fixed(entry.optimum, 4) + " m\n" + "objective: path length; " +
@@ -754,7 +754,8 @@ std::string make_fig2(const std::vector<RunResult>& results, const std::vector<S
     rows.emplace_back();
     for (size_t i = 0; i < jobs.size(); ++i)
       if (jobs[i].scene == s) rows.back().push_back(draw_panel(scenes[s], reruns[i]));
-    const fs::path file = fs::path(o.fig2_dir) / ("fig2_" + scenes[s].scene.name + ".svg");
+    const fs::path file =
+        fs::path(o.fig2_dir) / ("fig2_" + amrrt::safe_file_stem(scenes[s].scene.name) + ".svg");
     write_text(file, compose_grid({rows.back()}));
     write_png(file);
   }

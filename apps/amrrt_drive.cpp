@@ -31,8 +31,7 @@ at 7 km/h behind a slower car (4 km/h, predicted at constant velocity), follows 
 adjacent lane is closed, overtakes when it is free, returns to the target speed, turns and stops
 at the goal. Speed is replanned every 0.1 s, the path when blocked or off track.
 
-Checks (exit 1 if one fails): goal reached, no collision, gap to the other car >= d_danger,
-speed <= v_max.
+Checks: goal reached, no collision, gap to the other car >= d_danger, speed <= v_max.
 
 options:
   --fig7 FILE     speed over time with the stages marked (default docs/images/fig7_speed.svg)
@@ -40,6 +39,9 @@ options:
   --log FILE      JSON log, decimated to 0.5 s (default docs/drive-log.json)
   --seed N        AM-RRT* / s-t RRT seed, >= 1 (default 1)
   --help          this text
+
+exit status: 0 solved (every check met), 1 no solution or unsafe (a check failed),
+2 bad arguments or input (or another error)
 )";
 
 struct Options {
@@ -159,7 +161,7 @@ double percentile(std::vector<double> values, double q) {
 int main(int argc, char** argv) {
   const Options o = apps::parse_command_line(argc, argv, "amrrt_drive", kUsage, parse_arguments);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);  // OMPL's progress messages would drown the summary
-  try {
+  return apps::run_tool("amrrt_drive", [&] {
     const Scene course = load_scene(o.course);
     DriveConfig config;
     config.seed = o.seed;
@@ -236,9 +238,6 @@ int main(int argc, char** argv) {
     if (!f) throw std::runtime_error("cannot write " + o.log);
     f << log.dump(1) << "\n";
     std::cout << "  wrote " << o.fig7 << ", " << o.fig6 << ", " << o.log << "\n";
-    return r.reached_goal && !r.collision && gap_ok && speed_ok ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::cerr << "amrrt_drive: " << e.what() << "\n";
-    return 1;
-  }
+    return r.reached_goal && !r.collision && gap_ok && speed_ok ? apps::kExitSolved : apps::kExitNoSolution;
+  });
 }

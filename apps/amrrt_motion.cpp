@@ -35,7 +35,6 @@ writes, in the output directory:
   NAME_st.svg     s-t diagram: dynamic-obstacle regions, first horizon's s-t RRT tree, profile s(t)
   NAME_vt.svg     v(t) and a(t) of the trajectory with the speed limit and the expected speed
   NAME.json       status, stage times, lengths, paths and the trajectory
-Exit status: 0 planned, 1 no path / no safe speed / bad scene, 2 bad arguments.
 
 options:
   --out-dir DIR      output directory (default out), created if missing
@@ -43,6 +42,9 @@ options:
   --iterations N     AM-RRT* iterations, >= 1 (default: the scene's or 2000)
   --no-optimize      skip the B-spline optimization
   --help             this text
+
+exit status: 0 solved, 1 no solution or unsafe (no path, no safe speed),
+2 bad arguments or input (or another error)
 )";
 
 struct Options {
@@ -201,7 +203,7 @@ nlohmann::json plan_json(const Scene& scene, const std::string& source, const Mo
 int main(int argc, char** argv) {
   const Options o = apps::parse_command_line(argc, argv, "amrrt_motion", kUsage, parse_arguments);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);  // OMPL's progress messages would drown the summary
-  try {
+  return apps::run_tool("amrrt_motion", [&] {
     const Scene scene = load_scene(o.scene);
     MotionPlannerConfig config = load_motion_planner_config(o.scene);
     if (o.seed) config.path.seed = *o.seed;
@@ -224,7 +226,7 @@ int main(int argc, char** argv) {
                 << " points, arrives at t = " << plan.trajectory.back().t << " s\n";
 
     std::filesystem::create_directories(o.out_dir);
-    const std::string base = (std::filesystem::path(o.out_dir) / scene.name).string();
+    const std::string base = apps::output_path(o.out_dir, scene.name, "");
     write_path_picture(base + "_path.svg", scene, plan);
     if (!plan.trajectory.empty()) {
       write_st_picture(base + "_st.svg", scene, plan, config);
@@ -235,9 +237,6 @@ int main(int argc, char** argv) {
     json << plan_json(scene, o.scene, plan, config).dump(1) << "\n";
     std::cout << "  wrote " << base << "{_path.svg" << (plan.trajectory.empty() ? "" : ", _st.svg, _vt.svg")
               << ", .json}\n";
-    return plan.status == MotionPlanStatus::Ok ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::cerr << "amrrt_motion: " << e.what() << "\n";
-    return 1;
-  }
+    return plan.status == MotionPlanStatus::Ok ? apps::kExitSolved : apps::kExitNoSolution;
+  });
 }

@@ -48,7 +48,8 @@ options:
   --verbose           let OMPL print its informational messages
   --help              print this help
 
-exit status: 0 exact solution found, 1 no exact solution, 2 bad arguments or input
+exit status: 0 solved (an exact solution), 1 no solution or unsafe (none, or only an
+approximate one), 2 bad arguments or input (or another error)
 )";
 
 struct Options {
@@ -157,6 +158,16 @@ void write_json(const Options& options, const amrrt::ReferencePath* reference,
 int run(const Options& options) {
   ompl::msg::setLogLevel(options.verbose ? ompl::msg::LOG_INFO : ompl::msg::LOG_WARN);
   const amrrt::Scene scene = amrrt::load_scene(options.scene_file);
+  // OMPL's goal test is strict (distance < tolerance), so a start on the goal would never count as
+  // solved; the answer is known without planning.
+  const double start_to_goal = (scene.start.position() - scene.goal.position()).norm();
+  if (start_to_goal <= scene.goal_tolerance) {
+    std::printf(
+        "%s: the start lies in the goal region (%.4g m from the goal, tolerance %.4g m): solved "
+        "without planning, path length 0 m (no files written)\n",
+        scene.name.c_str(), start_to_goal, scene.goal_tolerance);
+    return 0;
+  }
   const auto world = std::make_shared<const amrrt::CollisionWorld>(scene);
   std::optional<amrrt::ReferencePath> reference;
   std::string reference_note;
@@ -182,9 +193,12 @@ int run(const Options& options) {
     std::printf("no solution (%s)", result.status.c_str());
   else
     std::printf("%s solution, length %.4f m", result.exact ? "exact" : "approximate", result.path_length);
-  if (result.exact && reference)
+  // A goal region reaching the start has optimum 0 m: no ratio then.
+  if (result.exact && reference && result.reference_length > 0.0)
     std::printf(" (%.4f x reference optimum %.4f m)", result.path_length / result.reference_length,
                 result.reference_length);
+  else if (result.exact && reference)
+    std::printf(" (reference optimum 0 m: the start lies in the goal region)");
   else if (!reference_note.empty())
     std::printf(" (%s)", reference_note.c_str());
   std::printf(", %zu nodes, %llu iterations, %.3f s (CPU %.3f s)\n", result.nodes,

@@ -2,6 +2,7 @@
 // every planner is measured against), prints its length, and writes an SVG and a JSON file.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -26,9 +27,13 @@ several, --out-dir writes NAME.svg and NAME.json for each.
 options:
   --svg FILE         write the scene and its reference path as SVG (one scene only)
   --json FILE        write the result as JSON (one scene only)
-  --out-dir DIR      write DIR/NAME.svg and DIR/NAME.json for every scene
-  --tolerance REL    relative length tolerance of the reference path (default 0.001)
+  --out-dir DIR      write DIR/NAME.svg and DIR/NAME.json for every scene (DIR is created if
+                     missing; NAME is the scene name made safe as a file name)
+  --tolerance REL    relative length tolerance of the reference path, in [1e-6, 0.1) (default 0.001)
   --help             this text
+
+exit status: 0 solved, 1 no solution or unsafe, 2 bad arguments or input (or another error);
+with several scenes, the largest of theirs
 )";
 
 struct Options {
@@ -47,7 +52,7 @@ Options parse_arguments(amrrt::apps::CommandLine& args) {
     else if (args.is("--out-dir"))
       o.out_dir = args.value();
     else if (args.is("--tolerance"))
-      o.tolerance = args.number_value(amrrt::apps::NumberRange::open(0.0, 0.1));
+      o.tolerance = args.number_value({1e-6, 0.1, false, true});  // finer: resolution past an int
     else
       args.collect_positional();
   }
@@ -75,6 +80,7 @@ void write_text(const std::string& path, const std::string& text) {
 int main(int argc, char** argv) {
   const Options options = amrrt::apps::parse_command_line(argc, argv, "amrrt_scene", kUsage, parse_arguments);
   int status = 0;
+  if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
   for (const std::string& file : options.scenes) {
     try {
       const amrrt::Scene scene = amrrt::load_scene(file);
@@ -112,18 +118,20 @@ int main(int argc, char** argv) {
                          "reference optimum " + std::to_string(ref.length).substr(0, 6) + " m",
                          amrrt::SvgLayer::Reference);
 
-      const std::string svg_path = !options.svg.empty()       ? options.svg
-                                   : !options.out_dir.empty() ? options.out_dir + "/" + scene.name + ".svg"
-                                                              : "";
-      const std::string json_path = !options.json.empty()      ? options.json
-                                    : !options.out_dir.empty() ? options.out_dir + "/" + scene.name + ".json"
-                                                               : "";
+      const std::string svg_path = !options.svg.empty() ? options.svg
+                                   : !options.out_dir.empty()
+                                       ? amrrt::apps::output_path(options.out_dir, scene.name, ".svg")
+                                       : "";
+      const std::string json_path = !options.json.empty() ? options.json
+                                    : !options.out_dir.empty()
+                                        ? amrrt::apps::output_path(options.out_dir, scene.name, ".json")
+                                        : "";
       if (!svg_path.empty()) canvas.write(svg_path);
       if (!json_path.empty()) write_text(json_path, result.dump(2) + "\n");
-      if (!ref.found) status = 1;
+      if (!ref.found) status = std::max(status, amrrt::apps::kExitNoSolution);
     } catch (const std::exception& e) {
       std::cerr << "amrrt_scene: " << e.what() << "\n";
-      status = 1;
+      status = amrrt::apps::kExitBadInput;
     }
   }
   return status;

@@ -35,6 +35,9 @@ options:
   --vt-svg FILE       write the v(t) plot
   --json FILE         write both profiles (samples every 0.1 s with timed poses) as JSON
   --help              this text
+
+exit status: 0 solved (the s-t RRT or the DP found a safe profile), 1 no solution or unsafe
+(both NoSafeProfile), 2 bad arguments or input (or another error)
 )";
 
 struct Options {
@@ -162,7 +165,7 @@ nlohmann::json profile_json(const SpeedProfile& p, double plan_ms) {
 
 int main(int argc, char** argv) {
   const Options o = apps::parse_command_line(argc, argv, "amrrt_speed", kUsage, parse_arguments);
-  try {
+  return apps::run_tool("amrrt_speed", [&] {
     const Scene scene = load_scene(o.scene);
     const SpeedScenario sc = speed_scenario_from_scene(scene, o.initial_speed);
     const SpeedLimits limits;
@@ -207,9 +210,7 @@ int main(int argc, char** argv) {
       j["rrt"]["tree_nodes"] = rrt.tree.nodes.size();
       f << j.dump(2) << "\n";
     }
-  } catch (const std::exception& e) {
-    std::cerr << "amrrt_speed: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    const bool safe = rrt.profile.status == SpeedStatus::Ok || dp.profile.status == SpeedStatus::Ok;
+    return safe ? apps::kExitSolved : apps::kExitNoSolution;
+  });
 }

@@ -1,7 +1,10 @@
 #include "command_line.hpp"
 
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
+
+#include "amrrt/scene/scene_io.hpp"
 
 namespace amrrt::apps {
 
@@ -60,6 +63,10 @@ void CommandLine::fail(const std::string& message) const {
   std::cerr << program_ << ": " << message << "\n\n" << usage_;
   std::cerr.flush();
   std::exit(2);
+}
+
+std::string output_path(const std::string& dir, const std::string& name, const std::string& suffix) {
+  return (std::filesystem::path(dir) / (safe_file_stem(name) + suffix)).string();
 }
 
 }  // namespace amrrt::apps

@@ -5,7 +5,8 @@
 /// the option), collects the positional arguments, and handles --help; parse_command_line
 /// runs an app's parse function and turns any ArgumentError into the usage error every app
 /// reports the same way: "PROGRAM: message", a blank line and the usage text on stderr, exit
-/// status 2.
+/// status 2. run_tool and the kExit* statuses give every tool the same exit-status convention,
+/// output_path the same safe output file names.
 ///
 /// An app's parse function reads top to bottom:
 /// @code
@@ -29,6 +30,8 @@
 /// Units are those of the option (the parse functions of bench_support.hpp do the parsing).
 
 #include <cstdint>
+#include <exception>
+#include <iostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -112,6 +115,30 @@ class CommandLine {
   std::string program_;
   std::string usage_;
 };
+
+/// The exit statuses of every amrrt tool; each --help states them (kExitStatusHelp).
+inline constexpr int kExitSolved = 0;      ///< solved: a path, a safe profile, a successful drive
+inline constexpr int kExitNoSolution = 1;  ///< no solution, or the result is unsafe
+inline constexpr int kExitBadInput = 2;    ///< bad arguments or input, or any error that stops the tool
+/// The paragraph each tool's --help ends with.
+inline constexpr const char* kExitStatusHelp =
+    "exit status: 0 solved, 1 no solution or unsafe, 2 bad arguments or input (or another error)\n";
+
+/// DIR/STEM + suffix, STEM being amrrt::safe_file_stem(name): a scene name never places a file
+/// outside `dir` (no separator, no "..", never absolute).
+std::string output_path(const std::string& dir, const std::string& name, const std::string& suffix);
+
+/// Runs `body` (a callable returning the tool's exit status). Any exception it throws is printed
+/// as "PROGRAM: what" on stderr and gives kExitBadInput.
+template <class Body>
+int run_tool(const std::string& program, Body&& body) {
+  try {
+    return std::forward<Body>(body)();
+  } catch (const std::exception& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+  }
+  return kExitBadInput;
+}
 
 /// Runs `parse` (a callable taking CommandLine& and returning the app's options) over argv and
 /// returns what it returns. An ArgumentError thrown by `parse` or by the CommandLine becomes a

@@ -1,6 +1,7 @@
 add_library(amrrt
   scene/scene.cpp
   scene/scene_io.cpp
+  scene/input_limits.cpp
   scene/grid_map.cpp
   scene/collision_world.cpp
   path_planning/ompl_validity.cpp

@@ -42,3 +42,14 @@ amrrt_add_test(test_vehicle_planning)
 amrrt_add_test(test_drive ${PROJECT_SOURCE_DIR}/apps/drive_simulation.cpp)
 amrrt_add_test(test_vehicle_io)
 amrrt_add_test(test_input_error)
+amrrt_add_test(test_hostile_input)
+
+# The tools' exit statuses and output names, from the built binaries.
+if(AMRRT_BUILD_APPS)
+  amrrt_add_test(test_tool_exit_codes)
+  target_compile_definitions(test_tool_exit_codes PRIVATE
+    AMRRT_PLAN_BIN="$<TARGET_FILE:amrrt_plan>" AMRRT_SCENE_BIN="$<TARGET_FILE:amrrt_scene>"
+    AMRRT_SPEED_BIN="$<TARGET_FILE:amrrt_speed>" AMRRT_MOTION_BIN="$<TARGET_FILE:amrrt_motion>"
+    AMRRT_DRIVE_BIN="$<TARGET_FILE:amrrt_drive>")
+  add_dependencies(test_tool_exit_codes amrrt_plan amrrt_scene amrrt_speed amrrt_motion amrrt_drive)
+endif()

@@ -622,7 +622,8 @@ TEST(SceneError, TabIndentation) {
   expect_error(scene_error(with_line(6, "obstacles:\n\t- 1")), "", 7, "invalid YAML");
 }
 TEST(SceneError, TwoDocuments) {
-  expect_error(scene_error(join(kBase) + "---\nname: second\n"), "", 22,
+  // Reported at the `---` that starts it.
+  expect_error(scene_error(join(kBase) + "---\nname: second\n"), "", 21,
                "a second YAML document starts here");
 }
 TEST(SceneError, EmptyDocument) { expect_error(scene_error(""), "", 1, "the scene is empty"); }

@@ -5,6 +5,8 @@
 
 #include "../scene/yaml_fields.hpp"
 #include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/pipeline/planner_limits.hpp"
+#include "amrrt/scene/input_limits.hpp"
 #include "amrrt/scene/scene_io.hpp"
 
 namespace amrrt {
@@ -72,18 +74,18 @@ void parse_path(const YamlReader& r, const YNode& n, MotionPlannerConfig::PathPl
                 {"iterations", "time_limit", "seed", "range", "goal_bias", "rewire_factor", "k_goal", "k_vor",
                  "step_length", "max_steps", "attraction_probability", "clearance_margin", "voronoi"});
   const BlockReader b(r, n);
-  b.integer("iterations", c.iterations, 1, 100000000);
-  b.positive("time_limit", c.time_limit);
+  b.integer("iterations", c.iterations, 1, kMaxPathIterations);
+  b.real("time_limit", c.time_limit, 0.0, kMaxPathTimeLimit, true);
   b.integer("seed", c.seed, 1, 4294967295LL);
-  b.non_negative("range", c.range);
+  b.real("range", c.range, 0.0, limits::kMaxDistance);
   b.real("goal_bias", c.goal_bias, 0.0, 1.0);
   b.real("rewire_factor", c.rewire_factor, 1.0, kInf);
   b.non_negative("k_goal", c.k_goal);
   b.non_negative("k_vor", c.k_vor);
-  b.positive("step_length", c.step_length);
+  b.real("step_length", c.step_length, limits::kMinSize, limits::kMaxSize);
   b.integer("max_steps", c.max_steps, 0, 1000);
   b.real("attraction_probability", c.attraction_probability, 0.0, 1.0, false, true);
-  b.non_negative("clearance_margin", c.clearance_margin);
+  b.real("clearance_margin", c.clearance_margin, 0.0, limits::kMaxDistance);
   if (const auto v = b.child("voronoi")) c.local_voronoi = r.choice(*v, {"local", "literal"}) == "local";
 }
 
@@ -117,20 +119,20 @@ void parse_speed(const YamlReader& r, const YNode& n, MotionPlannerConfig::Speed
   r.require_map(n, {"v_max", "a_min", "a_max", "omega_max", "expected_speed", "iterations", "seed", "horizon",
                     "segments", "danger_distance", "time_step", "s_step", "sample_step", "path_spacing"});
   const BlockReader b(r, n);
-  b.positive("v_max", c.st_rrt.limits.v_max);
-  b.real("a_min", c.st_rrt.limits.a_min, -kInf, 0.0, false, true);
-  b.positive("a_max", c.st_rrt.limits.a_max);
-  b.positive("omega_max", c.st_rrt.limits.omega_max);
-  b.positive("expected_speed", c.st_rrt.cost.expected_speed);
-  b.integer("iterations", c.st_rrt.iterations, 0, 1000000);
+  b.real("v_max", c.st_rrt.limits.v_max, 0.0, kMaxSpeedLimit, true);
+  b.real("a_min", c.st_rrt.limits.a_min, -kMaxSpeedLimit, 0.0, false, true);
+  b.real("a_max", c.st_rrt.limits.a_max, 0.0, kMaxSpeedLimit, true);
+  b.real("omega_max", c.st_rrt.limits.omega_max, 0.0, kMaxSpeedLimit, true);
+  b.real("expected_speed", c.st_rrt.cost.expected_speed, 0.0, kMaxSpeedLimit, true);
+  b.integer("iterations", c.st_rrt.iterations, 0, kMaxSpeedIterations);
   b.integer("seed", c.st_rrt.seed, 0, std::numeric_limits<long long>::max());
-  b.positive("horizon", c.horizon);
+  b.real("horizon", c.horizon, 0.0, kMaxSpeedHorizon, true);
   b.integer("segments", c.segments, 0, kMaxSpeedSegments);
-  b.non_negative("danger_distance", c.danger_distance);
+  b.real("danger_distance", c.danger_distance, 0.0, limits::kMaxDistance);
   b.positive("time_step", c.time_step);
-  b.positive("s_step", c.s_step);
-  b.positive("sample_step", c.sample_step);
-  b.positive("path_spacing", c.path_spacing);
+  b.real("s_step", c.s_step, kMinSpeedStep, limits::kMaxSize);
+  b.real("sample_step", c.sample_step, kMinSpeedStep, kMaxSpeedHorizon);
+  b.real("path_spacing", c.path_spacing, kMinSpeedStep, limits::kMaxSize);
   if (c.st_rrt.cost.expected_speed > c.st_rrt.limits.v_max) {
     const auto at = r.optional(n, "expected_speed");
     r.fail(at ? *at : n, "expected_speed " + std::to_string(c.st_rrt.cost.expected_speed) +
@@ -165,6 +167,14 @@ MotionPlannerConfig parse_motion_planner_config(const std::string& yaml_text,
   try {
     config.validate();  // every field was range-checked above; this guards combinations
   } catch (const std::invalid_argument& e) {
+    // "MotionPlannerConfig.FIELD: ..." is reported at planner.FIELD when the file gives it.
+    const std::string what = e.what(), prefix = "MotionPlannerConfig.";
+    const size_t colon = what.find(':');
+    if (what.rfind(prefix, 0) == 0 && colon != std::string::npos) {
+      const std::string field = block->path + "." + what.substr(prefix.size(), colon - prefix.size());
+      const int line = r.line_of_path(field);
+      r.fail(field, line > 0 ? line : block->line, what.substr(colon + 2));
+    }
     r.fail(block->path, block->line, e.what());
   }
   return config;

@@ -18,6 +18,8 @@
 #include <string>
 #include <utility>
 
+#include "amrrt/scene/input_limits.hpp"
+
 // What FCL is asked, and what is computed in the plane:
 //
 // Every obstacle piece is a vertical prism over its 2-D shape, z in [-H, H] (a circle a
@@ -300,6 +302,17 @@ std::string obstacle_label(size_t index, const StaticObstacle& obstacle) {
 
 bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
 
+// The documented ranges (amrrt/scene/input_limits.hpp): beyond them FCL's broadphase build crashes
+// (coordinates near 1e155 m) and the cell grids overflow their indices.
+void require_in_range(const Bounds2& bounds, const Footprint& robot,
+                      const std::vector<StaticObstacle>& obstacles) {
+  std::optional<limits::RangeViolation> violation = limits::range_violation(bounds, "bounds");
+  if (!violation) violation = limits::range_violation(robot, "robot.footprint");
+  for (size_t i = 0; i < obstacles.size() && !violation; ++i)
+    violation = limits::range_violation(obstacles[i].shape, "obstacles[" + std::to_string(i) + "]");
+  if (violation) require(false, violation->field + " " + violation->message);
+}
+
 }  // namespace
 
 /// One convex part of an obstacle: a circle or a convex polygon. Every piece sits in the
@@ -362,7 +375,10 @@ class SolidCells {
     const double bx = (b.x() - origin_.x()) * inverse_cell_, by = (b.y() - origin_.y()) * inverse_cell_;
     if (!(ax >= 0.0 && ay >= 0.0 && ax < nx_ && ay < ny_ && bx >= 0.0 && by >= 0.0 && bx < nx_ && by < ny_))
       return false;
-    const int samples = 1 + static_cast<int>((b - a).norm() * inverse_spacing_);
+    // Beyond a million samples the exact test is cheaper; also keeps the count within an int.
+    const double spacings = (b - a).norm() * inverse_spacing_;
+    if (!(spacings < 1e6)) return false;
+    const int samples = 1 + static_cast<int>(spacings);
     const double sx = (bx - ax) / samples, sy = (by - ay) / samples;
     double x = ax + 0.5 * sx, y = ay + 0.5 * sy;
     for (int i = 0; i < samples; ++i, x += sx, y += sy) {
@@ -443,10 +459,14 @@ SolidCells::SolidCells(const Bounds2& bounds, double cell, double radius,
       for (const Vec2& v : piece.polygon) box.add(v);
     }
     box.inflate(radius);
-    const int x0 = std::max(0, static_cast<int>(std::floor((box.lo.x() - origin_.x()) * inverse_cell_)));
-    const int y0 = std::max(0, static_cast<int>(std::floor((box.lo.y() - origin_.y()) * inverse_cell_)));
-    const int x1 = std::min(nx_, static_cast<int>(std::ceil((box.hi.x() - origin_.x()) * inverse_cell_)));
-    const int y1 = std::min(ny_, static_cast<int>(std::ceil((box.hi.y() - origin_.y()) * inverse_cell_)));
+    // Clamped to the grid before the conversion: a piece far outside the bounds must not overflow an int.
+    const auto grid_index = [](double cells, int count) {
+      return static_cast<int>(std::clamp(cells, 0.0, static_cast<double>(count)));
+    };
+    const int x0 = grid_index(std::floor((box.lo.x() - origin_.x()) * inverse_cell_), nx_);
+    const int y0 = grid_index(std::floor((box.lo.y() - origin_.y()) * inverse_cell_), ny_);
+    const int x1 = grid_index(std::ceil((box.hi.x() - origin_.x()) * inverse_cell_), nx_);
+    const int y1 = grid_index(std::ceil((box.hi.y() - origin_.y()) * inverse_cell_), ny_);
     if (x1 <= x0 || y1 <= y0) continue;
     // Corner (i, j) of the box's cells is the grid vertex (x0 + i, y0 + j).
     const int w = x1 - x0 + 1, h = y1 - y0 + 1;
@@ -505,6 +525,7 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
     }
     obstacle_boxes.push_back(box);
   }
+  require_in_range(bounds, robot, obstacles);
   half_height = robot.bounding_radius();
 
   for (size_t i = 0; i < obstacles.size(); ++i) {
@@ -547,10 +568,12 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
   manager.registerObjects(objects);
   manager.setup();
   // A quarter of the robot radius: the narrowest obstacle in the scenes (0.2 m walls, r = 0.2 m)
-  // keeps a marked core 0.46 m thick; at most 2^20 cells (128 KiB).
+  // keeps a marked core 0.46 m thick; at most 2^20 cells (128 KiB), and at most 2^20 along either
+  // axis for elongated bounds (so the counts fit an int).
   if (robot.is_disk() && !pieces.empty()) {
-    const double cell = std::max(robot.radius / 4.0,
-                                 std::sqrt(bounds.width() * bounds.height() / static_cast<double>(1 << 20)));
+    const double max_cells = static_cast<double>(1 << 20);
+    const double cell = std::max({robot.radius / 4.0, std::sqrt(bounds.width() * bounds.height() / max_cells),
+                                  bounds.width() / max_cells, bounds.height() / max_cells});
     solid = SolidCells(bounds, cell, robot.radius, pieces);
   }
 }

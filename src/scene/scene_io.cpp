@@ -1,11 +1,13 @@
 #include "amrrt/scene/scene_io.hpp"
 
+#include <cctype>
 #include <filesystem>
 #include <functional>
 #include <sstream>
 
 #include "amrrt/scene/grid_map.hpp"
 #include "amrrt/scene/input_error.hpp"
+#include "amrrt/scene/input_limits.hpp"
 #include "yaml_fields.hpp"
 
 namespace amrrt {
@@ -79,6 +81,7 @@ class SceneChecker {
       obstacle(scene.obstacles[i], "obstacles[" + std::to_string(i) + "]");
     for (size_t i = 0; i < scene.dynamic_obstacles.size(); ++i)
       dynamic_obstacle(scene.dynamic_obstacles[i], "dynamic_obstacles[" + std::to_string(i) + "]");
+    ranges(scene);
     placement(scene, scene.start, "start");
     placement(scene, scene.goal, "goal");
   }
@@ -102,6 +105,22 @@ class SceneChecker {
     finite(p.x, field + ".x");
     finite(p.y, field + ".y");
     finite(p.heading, field + ".heading");
+  }
+  void in_range(const std::optional<limits::RangeViolation>& violation) const {
+    if (violation) fail(violation->field, violation->message);
+  }
+  // The documented physical ranges, once every value is known to be finite and positive where needed.
+  void ranges(const Scene& scene) const {
+    in_range(limits::range_violation(scene.bounds, "bounds"));
+    in_range(limits::range_violation(scene.robot, "robot.footprint"));
+    in_range(limits::range_violation(scene.start, "start"));
+    in_range(limits::range_violation(scene.goal, "goal"));
+    in_range(limits::distance_violation(scene.goal_tolerance, "goal.tolerance"));
+    for (size_t i = 0; i < scene.obstacles.size(); ++i)
+      in_range(limits::range_violation(scene.obstacles[i].shape, "obstacles[" + std::to_string(i) + "]"));
+    for (size_t i = 0; i < scene.dynamic_obstacles.size(); ++i)
+      in_range(limits::range_violation(scene.dynamic_obstacles[i],
+                                       "dynamic_obstacles[" + std::to_string(i) + "]"));
   }
   void footprint(const Footprint& f, const std::string& field) const {
     if (f.is_disk()) {
@@ -199,7 +218,11 @@ VehicleConfig parse_vehicle_block(const YamlReader& r, const YNode& n) {
   if (model == "kinematic") {
     v.model = VehicleConfig::Model::Kinematic;
     r.require_map(n, {"model", "preset", "wheelbase", "max_steering", "speed"});
-    if (auto w = r.optional(n, "wheelbase")) v.kinematic.wheelbase = r.positive(*w);
+    if (auto w = r.optional(n, "wheelbase")) {
+      v.kinematic.wheelbase = r.positive(*w);
+      if (const auto violation = limits::size_violation(v.kinematic.wheelbase, w->path))
+        r.fail(*w, violation->message);
+    }
     if (auto d = r.optional(n, "max_steering")) v.kinematic.max_steering = steering_limit(r, *d);
   } else {
     v.model = VehicleConfig::Model::Dynamic;
@@ -214,7 +237,14 @@ VehicleConfig parse_vehicle_block(const YamlReader& r, const YNode& n) {
       if (auto value = r.optional(n, key)) *field = r.positive(*value);
     if (auto d = r.optional(n, "max_steering")) p.max_steering = steering_limit(r, *d);
   }
-  if (auto speed = r.optional(n, "speed")) v.speed = r.positive(*speed);
+  if (auto speed = r.optional(n, "speed")) {
+    v.speed = r.positive(*speed);
+    // Slower than 1 mm/s, the tracking simulation's step counts would pass any integer.
+    if (v.speed < 1e-3)
+      r.fail(*speed, "is out of range: " + speed->node.Scalar() + " m/s is below 0.001 m/s");
+    if (const auto violation = limits::speed_violation(v.speed, speed->path))
+      r.fail(*speed, violation->message);
+  }
   return v;
 }
 
@@ -247,6 +277,11 @@ class SceneParser {
     scene.source = source_name;
     const auto name = r_.optional(root, "name");
     scene.name = name ? r_.nonempty_string(*name) : std::filesystem::path(source_name).stem().string();
+    if (name && !is_safe_file_stem(scene.name))
+      r_.fail(*name,
+              "'" + scene.name +
+                  "' cannot name output files: use letters, digits, '_', '-' and '.', not starting with "
+                  "'.', at most 100 characters");
 
     const auto bounds = r_.optional(root, "bounds");
     if (bounds) scene.bounds = parse_bounds(*bounds);
@@ -376,7 +411,11 @@ class SceneParser {
     }
     spec.file_field = r_.required(n, "file");
     spec.file = detail::resolve_path(base_dir_, r_.nonempty_string(spec.file_field));
-    if (auto resolution = r_.optional(n, "resolution")) spec.resolution = r_.positive(*resolution);
+    if (auto resolution = r_.optional(n, "resolution")) {
+      spec.resolution = r_.positive(*resolution);
+      if (const auto violation = limits::size_violation(spec.resolution, resolution->path))
+        r_.fail(*resolution, violation->message);
+    }
     if (auto origin = r_.optional(n, "origin")) spec.origin = r_.vec2(*origin);
     if (auto scenario = r_.optional(n, "scenario")) {
       r_.require_map(*scenario, {"file", "index"});
@@ -401,7 +440,11 @@ class SceneParser {
     const OccupancyGrid grid = spec.type == "ros"
                                    ? load_ros_map(spec.file)
                                    : load_movingai_map(spec.file, spec.resolution, spec.origin);
-    if (bounds_from_map) scene.bounds = grid.extent();
+    const Bounds2 extent = grid.extent();
+    if (const auto violation = limits::range_violation(extent, "extent"))
+      r_.fail(spec.file_field, "the map '" + spec.file + "' " + violation->field + " " + violation->message +
+                                   " (check its origin and resolution)");
+    if (bounds_from_map) scene.bounds = extent;
     for (const OrientedBox& box : merge_occupied_cells(grid)) scene.obstacles.push_back({box, "map"});
     if (!spec.scenario_file_field) return;
 
@@ -467,6 +510,21 @@ std::optional<VehicleConfig> parse_vehicle(const std::string& yaml_text, const s
 
 std::optional<VehicleConfig> load_vehicle(const std::string& path) {
   return parse_vehicle(detail::read_file_or_throw(path), path);
+}
+
+bool is_safe_file_stem(const std::string& name) {
+  if (name.empty() || name.size() > kMaxFileStemLength || name.front() == '.') return false;
+  for (const char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
+  return true;
+}
+
+std::string safe_file_stem(const std::string& name) {
+  std::string stem = name.substr(0, kMaxFileStemLength);
+  for (char& c : stem)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) c = '_';
+  if (stem.empty() || stem.front() == '.') stem.insert(0, "scene");
+  return stem.substr(0, kMaxFileStemLength);
 }
 
 void validate_scene(const Scene& scene) {

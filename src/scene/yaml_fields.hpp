@@ -2,8 +2,10 @@
 // Internal to the scene loaders: strict, path-aware access to YAML documents (every error is an
 // InputError naming the file, the dotted field path and the 1-based line) and file reading.
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -21,16 +23,26 @@
 
 namespace amrrt::detail {
 
-/// Reads a whole file as bytes. Returns an error description instead when it cannot.
+/// Largest input read (maps, scenes, scenarios), bytes: a pipe need not end.
+inline constexpr std::size_t kMaxInputFileBytes = std::size_t{256} << 20;
+
+/// Reads a whole file as bytes. Returns an error description instead when it cannot, when it is a
+/// device (/dev/zero never ends), or when it holds more than kMaxInputFileBytes.
 inline std::optional<std::string> try_read_file(const std::string& path, std::string* contents) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return std::string("is a directory");
+  if (std::filesystem::is_character_file(path, ec) || std::filesystem::is_block_file(path, ec))
+    return std::string("is a device, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::string(std::strerror(errno));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
+  std::string data;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    data.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (data.size() > kMaxInputFileBytes) return std::string("larger than 256 MiB");
+  }
   if (in.bad()) return std::string("read error");
-  *contents = buffer.str();
+  *contents = std::move(data);
   return std::nullopt;
 }
 
@@ -72,20 +84,16 @@ class YamlReader {
   }
 
   /// Parses the text, which must hold at most one document (an empty text gives a null root);
-  /// YAML syntax errors become InputError at the parser's line.
+  /// YAML syntax errors become InputError at the parser's line. Runs in time linear in the text.
   YNode parse(const std::string& text) const {
-    std::vector<YAML::Node> documents;
+    YAML::Node root;
     try {
-      documents = YAML::LoadAll(text);
+      check_document_count(text);
+      root = YAML::Load(text);
     } catch (const YAML::Exception& e) {
       fail("", e.mark.line >= 0 ? e.mark.line + 1 : 0, "invalid YAML: " + e.msg);
     }
-    if (documents.size() > 1)
-      fail("", line_of(documents[1], 0),
-           "a second YAML document starts here, but one is expected (a sequence and a mapping mixed at the "
-           "top "
-           "level also read as two documents)");
-    return {documents.empty() ? YAML::Node() : documents[0], "", 1};
+    return {root, "", 1};
   }
 
   /// Checks that `map` is a mapping with plain-string keys, none repeated.
@@ -243,6 +251,48 @@ class YamlReader {
   void record_line(const std::string& path, int line) const { lines_[path] = line; }
 
  private:
+  // Records where each document starts; the documents' content is read by YAML::Load.
+  class DocumentStarts : public YAML::EventHandler {
+   public:
+    YAML::Mark start;
+    void OnDocumentStart(const YAML::Mark& mark) override { start = mark; }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                         YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                    YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+  };
+
+  // Fails unless `text` holds at most one document. yaml-cpp 0.7's LoadAll never returns when a token
+  // that cannot start a node (`,`) stands where a document would begin: the parser reports an empty
+  // document without consuming the token, forever (fixed upstream after 0.7). So the documents are
+  // counted here with at most three parser calls, and a document that consumed nothing is a stray token.
+  void check_document_count(const std::string& text) const {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    std::vector<YAML::Mark> starts;
+    DocumentStarts handler;
+    while (starts.size() < 3 && parser.HandleNextDocument(handler)) starts.push_back(handler.start);
+    const auto stray = [&](const YAML::Mark& at) {
+      const size_t pos = static_cast<size_t>(std::max(at.pos, 0));
+      const std::string token = pos < text.size() ? text.substr(pos, 1) : std::string();
+      fail("", at.line + 1,
+           "invalid YAML: unexpected '" + token + "' at column " + std::to_string(at.column + 1) +
+               " (it cannot start a value; a flow sequence needs [ ] and a flow mapping { })");
+    };
+    if (starts.size() >= 2 && starts[1].pos == starts[0].pos) stray(starts[0]);
+    if (starts.size() == 3 && starts[2].pos == starts[1].pos) stray(starts[1]);
+    if (starts.size() >= 2)
+      fail("", starts[1].line + 1,
+           "a second YAML document starts here, but one is expected (a sequence and a mapping mixed at the "
+           "top level also read as two documents)");
+  }
+
   static std::string join(const std::string& parent, const std::string& key) {
     return parent.empty() ? key : parent + "." + key;
   }

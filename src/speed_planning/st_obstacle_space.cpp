@@ -5,8 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "amrrt/scene/input_limits.hpp"
 
 namespace amrrt {
 namespace {
@@ -97,6 +101,24 @@ std::vector<std::array<size_t, 3>> triangulate(const std::vector<Vec2>& v) {
 }
 
 // A static obstacle as a Body posed at `pose` (its reference point).
+std::string text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// The documented ranges (amrrt/scene/input_limits.hpp): beyond them sample counts overflow.
+void check_ranges(const Footprint& robot, const std::vector<StaticObstacle>& obstacles,
+                  const std::vector<DynamicObstacle>& dynamic_obstacles) {
+  std::optional<limits::RangeViolation> violation = limits::range_violation(robot, "robot");
+  for (size_t i = 0; i < obstacles.size() && !violation; ++i)
+    violation = limits::range_violation(obstacles[i].shape, "obstacles[" + std::to_string(i) + "]");
+  for (size_t i = 0; i < dynamic_obstacles.size() && !violation; ++i)
+    violation = limits::range_violation(dynamic_obstacles[i], "dynamic_obstacles[" + std::to_string(i) + "]");
+  if (violation)
+    throw std::invalid_argument("StObstacleSpace: " + violation->field + " " + violation->message);
+}
+
 Body static_body(const StaticObstacle& obstacle, size_t index, Pose2& pose) {
   const std::string what = "obstacles[" + std::to_string(index) + "]";
   Body b;
@@ -198,6 +220,11 @@ struct StObstacleSpace::Impl {
     return static_cast<int>(std::floor((t - config.t_begin) / config.time_step + 0.5));
   }
   double slice_t(int k) const { return config.t_begin + k * config.time_step; }
+  // A count of samples to step over, as an int: clamped before the conversion, since a far obstacle
+  // or a huge velocity would overflow it (NaN steps to the end too).
+  int samples_in(double count) const {
+    return count < static_cast<double>(samples) ? static_cast<int>(count) : samples;
+  }
 
   // Marks the occupied samples of one body placed at `pose` (inflated by `extra`) and appends
   // its intervals.
@@ -216,14 +243,14 @@ struct StObstacleSpace::Impl {
       const Pose2& rp = robot_poses[static_cast<size_t>(j)];
       const double lower = (rp.position() - reference).norm() - robot.outer_radius - body.outer_radius;
       if (lower >= th_max) {
-        j += 1 + static_cast<int>(std::floor((lower - th_max) / step_length));
+        j += 1 + samples_in(std::floor((lower - th_max) / step_length));
         continue;
       }
       if (body.inner_radius >= 0.0) {
         const double upper = std::max(
             0.0, (rp.to_world(robot.inner_offset) - inner).norm() - robot.inner_radius - body.inner_radius);
         if (upper < th_min) {
-          const int run = 1 + static_cast<int>(std::floor((th_min - upper) / step_length - 1e-9));
+          const int run = 1 + samples_in(std::floor((th_min - upper) / step_length - 1e-9));
           for (int m = 0; m < run && j + m < samples; ++m) occupied[static_cast<size_t>(j + m)] = 1;
           j += std::max(1, run);
           continue;
@@ -232,9 +259,9 @@ struct StObstacleSpace::Impl {
       const double d = fcl_distance(robot, robot_transforms[static_cast<size_t>(j)], body, tf);
       ++queries;
       if (d >= th_max) {
-        j += 1 + static_cast<int>(std::floor((d - th_max) / step_length));
+        j += 1 + samples_in(std::floor((d - th_max) / step_length));
       } else if (d < th_min) {
-        const int run = 1 + static_cast<int>(std::floor((th_min - d) / step_length - 1e-9));
+        const int run = 1 + samples_in(std::floor((th_min - d) / step_length - 1e-9));
         for (int m = 0; m < run && j + m < samples; ++m) occupied[static_cast<size_t>(j + m)] = 1;
         j += std::max(1, run);
       } else {
@@ -283,10 +310,29 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
           "danger_distance must be >= 0");
   require(config.s_begin >= 0.0 && config.s_begin < path.length(), "s_begin must be in [0, path length)");
   require(config.s_end > config.s_begin, "s_end must be > s_begin");
+  require(limits::within(config.t_begin, limits::kMaxTime),
+          "t_begin is out of range: |t_begin| must be <= 1e6 s");
+  // Memory and work grow with the slice and sample counts: estimated before anything is allocated.
+  const double s_end = std::min(config.s_end, path.length());
+  const double slices = std::ceil(config.horizon / config.time_step - 1e-9) + 1.0;
+  const double samples = std::ceil((s_end - config.s_begin) / config.s_step - 1e-9) + 1.0;
+  require(slices <= kMaxStSlices, "time_step " + text(config.time_step) + " s over the horizon " +
+                                      text(config.horizon) + " s gives " + text(slices) +
+                                      " slices (at most " + text(kMaxStSlices) +
+                                      "): raise time_step or shorten horizon");
+  require(samples <= kMaxStSamples, "s_step " + text(config.s_step) + " m over " +
+                                        text(s_end - config.s_begin) + " m of path gives " + text(samples) +
+                                        " s samples (at most " + text(kMaxStSamples) +
+                                        "): raise s_step or lower s_end");
+  require(slices * samples <= kMaxStCells,
+          "time_step and s_step give " + text(slices) + " slices x " + text(samples) +
+              " s samples (at most " + text(kMaxStCells) +
+              " in all): raise s_step or time_step, or shorten the horizon or s_end");
+  check_ranges(robot, obstacles, dynamic_obstacles);
   m.config = config;
-  m.s_end = std::min(config.s_end, path.length());
-  m.slices = static_cast<int>(std::ceil(config.horizon / config.time_step - 1e-9)) + 1;
-  m.samples = static_cast<int>(std::ceil((m.s_end - config.s_begin) / config.s_step - 1e-9)) + 1;
+  m.s_end = s_end;
+  m.slices = static_cast<int>(slices);
+  m.samples = static_cast<int>(samples);
   m.robot = footprint_body(robot, "robot");
   m.lipschitz = 1.0 + m.robot.outer_radius * path.max_abs_curvature();
   for (size_t i = 0; i < dynamic_obstacles.size(); ++i)

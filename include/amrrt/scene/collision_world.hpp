@@ -25,8 +25,9 @@ class CollisionWorld {
   /// Builds the world from the scene's bounds, robot footprint and static obstacles.
   explicit CollisionWorld(const Scene& scene);
   /// Builds the world from parts. @throws std::invalid_argument for a non-positive footprint size,
-  /// bounds with max <= min, or an invalid obstacle (non-positive size, non-simple polygon; the
-  /// message names the obstacle's index and name).
+  /// bounds with max <= min, an invalid obstacle (non-positive size, non-simple polygon; the
+  /// message names the obstacle's index and name), or a value outside the ranges of
+  /// amrrt/scene/input_limits.hpp (the message names the field, e.g. `obstacles[1].center`).
   CollisionWorld(const Bounds2& bounds, const Footprint& robot, const std::vector<StaticObstacle>& obstacles);
   ~CollisionWorld();
   CollisionWorld(CollisionWorld&&) noexcept;

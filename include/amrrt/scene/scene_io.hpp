@@ -9,8 +9,12 @@
 /// wrong types (a quoted string is never a number), NaN and infinities, non-positive sizes,
 /// polygons that are not simple, bounds with min >= max, a negative goal tolerance, start or goal
 /// footprints leaving the bounds or touching a static obstacle (decided exactly on the shapes,
-/// touching counts), waypoint times that do not increase, and errors in referenced map files.
+/// touching counts), waypoint times that do not increase, errors in referenced map files, values
+/// outside the physical ranges of amrrt/scene/input_limits.hpp, and a `name` unusable as a file stem.
+/// Parsing takes time linear in the text (yaml-cpp 0.7's multi-document loop, which can hang, is
+/// not used).
 
+#include <cstddef>
 #include <optional>
 #include <string>
 
@@ -42,10 +46,25 @@ std::optional<VehicleConfig> load_vehicle(const std::string& path);
 /// As load_vehicle, for YAML held in memory (`source_name` is used in messages).
 std::optional<VehicleConfig> parse_vehicle(const std::string& yaml_text, const std::string& source_name);
 
-/// Applies the semantic checks of the loader to a scene built in code: finite values, positive
-/// sizes, simple polygons, bounds min < max, goal tolerance >= 0, start and goal footprints inside
-/// the bounds and clear of every static obstacle, valid dynamic obstacles.
+/// Applies the semantic checks of the loader to a scene built in code: finite values within the
+/// ranges of amrrt/scene/input_limits.hpp (coordinates, sizes, angles, times, speeds), simple
+/// polygons, bounds min < max, goal tolerance >= 0, start and goal footprints inside the bounds and
+/// clear of every static obstacle, valid dynamic obstacles. The name is not checked (nothing here
+/// writes files: see safe_file_stem()).
 /// @throws InputError with file "<scene>", the field path of the offending value, line 0.
 void validate_scene(const Scene& scene);
+
+/// Longest scene name usable as a file stem.
+inline constexpr std::size_t kMaxFileStemLength = 100;
+
+/// True when `name` can name a file inside an output folder on its own: 1-100 characters, each a
+/// letter, digit, '_', '-' or '.', the first not '.' (so no separator, no "..", never absolute).
+/// The loaders reject an explicit `name:` that is not.
+bool is_safe_file_stem(const std::string& name);
+
+/// `name` made safe as a file stem: every other character becomes '_', a name that is empty or
+/// starts with '.' gets the prefix "scene", and it is cut to kMaxFileStemLength characters.
+/// Every tool names its output files with this.
+std::string safe_file_stem(const std::string& name);
 
 }  // namespace amrrt

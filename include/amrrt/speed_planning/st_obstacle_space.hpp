@@ -49,6 +49,12 @@ struct StSpaceConfig {
   double danger_distance = 0.5;
 };
 
+/// Caps on the precomputation's size (memory about 160 bytes per s sample and 50 per slice; work
+/// about one distance query per slice, obstacle and sample in the worst case).
+inline constexpr double kMaxStSlices = 1e5;   ///< horizon / time_step + 1
+inline constexpr double kMaxStSamples = 1e5;  ///< (s_end - s_begin) / s_step + 1, s_end clamped to the path
+inline constexpr double kMaxStCells = 1e7;    ///< slices x samples
+
 class StObstacleSpace {
  public:
   /// An occupied s-interval of one obstacle in one slice (closed).
@@ -59,8 +65,10 @@ class StObstacleSpace {
   };
 
   /// Precomputes the occupied intervals of every slice.
-  /// @throws std::invalid_argument for a config value out of range or a footprint or
-  ///         obstacle with non-positive size.
+  /// @throws std::invalid_argument for a config value out of range, slice or sample counts above
+  ///         the caps kMaxStSlices, kMaxStSamples, kMaxStCells (the message says which field to
+  ///         change), a footprint or obstacle with non-positive size, or a value outside the ranges
+  ///         of amrrt/scene/input_limits.hpp (the message names the field).
   StObstacleSpace(const ReferenceLine& path, const Footprint& robot,
                   const std::vector<StaticObstacle>& obstacles,
                   const std::vector<DynamicObstacle>& dynamic_obstacles, const StSpaceConfig& config);

@@ -359,6 +359,8 @@ TEST(MemoryCaps, SpeedStepsTooFineNameTheField) {
   EXPECT_THAT(config_error("time_step: 1e-9"), HasSubstr("planner.speed.time_step|2|"));
   EXPECT_THAT(config_error("horizon: 1e9"), HasSubstr("planner.speed.horizon|2|"));
   EXPECT_THAT(config_error("iterations: 1000000"), HasSubstr("planner.speed.iterations|2|"));
+  EXPECT_THAT(config_error("iterations: 20000"),
+              HasSubstr("planner.speed.iterations|2|must be an integer in [0, 10000]"));
   EXPECT_THAT(config_error("horizon: 1000, sample_step: 0.001"), HasSubstr("planner.speed.sample_step|2|"));
 }
 TEST(MemoryCaps, ConfigBuiltInCodeIsCheckedToo) {

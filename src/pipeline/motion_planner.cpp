@@ -145,7 +145,7 @@ void MotionPlannerConfig::validate() const {
   require(std::isfinite(speed.path_spacing) && speed.path_spacing >= kMinSpeedStep, "speed.path_spacing",
           ">= 1e-3 m");
   require(speed.st_rrt.iterations >= 0 && speed.st_rrt.iterations <= kMaxSpeedIterations, "speed.iterations",
-          "in [0, 1e5]");
+          "in [0, 1e4]");
   try {
     amrrt::validate(speed.st_rrt.limits, speed.st_rrt.cost);
   } catch (const std::invalid_argument& e) {

@@ -14,8 +14,9 @@ inline constexpr double kMinSpeedStep = 1e-3;
 /// Most samples of the output trajectory: segments x horizon / sample_step (segments 0 counts as
 /// kMaxSpeedSegments).
 inline constexpr double kMaxTrajectorySamples = 1e6;
-/// Most s-t RRT samples per horizon (speed.iterations).
-inline constexpr int kMaxSpeedIterations = 100000;
+/// Most s-t RRT samples per horizon (speed.iterations); the cost grows faster than linearly
+/// (docs/reliability.md).
+inline constexpr int kMaxSpeedIterations = 10000;
 /// Largest speed (v_max, expected_speed, m/s), acceleration (|a_min|, a_max, m/s^2) and yaw rate
 /// (omega_max, rad/s) of the speed planner.
 inline constexpr double kMaxSpeedLimit = 1e3;

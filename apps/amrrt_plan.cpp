@@ -42,6 +42,9 @@ options:
   --clock wall|cpu    clock of --time and of the improvement times (default wall; cpu is the
                       process CPU time)
   --svg FILE          write the scene, the search tree, the path and the reference optimum
+  --no-reference      skip the reference shortest path (no "x reference optimum" figure)
+  --reference-time S  time limit of the reference shortest path, seconds (default 10); past it
+                      the run goes on without one
   --json FILE         write the result as JSON
   --param NAME=VALUE  set a planner parameter by its OMPL name (repeatable), e.g.
                       --param range=0.5 --param attraction_probability=0
@@ -57,6 +60,8 @@ struct Options {
   std::string svg_file;
   std::string json_file;
   bool verbose = false;
+  bool reference = true;
+  double reference_time_s = 10.0;
 };
 
 std::string usage() {
@@ -92,6 +97,10 @@ Options parse_arguments(amrrt::apps::CommandLine& args) {
       if (eq == std::string::npos || eq == 0)
         throw ArgumentError("--param: expected NAME=VALUE, got '" + assignment + "'");
       options.request.params.emplace_back(assignment.substr(0, eq), assignment.substr(eq + 1));
+    } else if (args.is("--no-reference")) {
+      options.reference = false;
+    } else if (args.is("--reference-time")) {
+      options.reference_time_s = args.seconds_value();
     } else if (args.is("--verbose")) {
       options.verbose = true;
     } else {
@@ -160,10 +169,16 @@ int run(const Options& options) {
   const auto world = std::make_shared<const amrrt::CollisionWorld>(scene);
   std::optional<amrrt::ReferencePath> reference;
   std::string reference_note;
-  if (scene.robot.is_disk()) {
-    reference = amrrt::reference_shortest_path(scene, *world);
+  if (!options.reference) {
+    reference_note = "reference skipped";
+  } else if (scene.robot.is_disk()) {
+    amrrt::ReferenceOptions reference_options;
+    reference_options.time_limit_s = options.reference_time_s;
+    reference = amrrt::reference_shortest_path(scene, *world, reference_options);
     if (!reference->found) {
-      reference_note = "no reference path";
+      char note[96];
+      std::snprintf(note, sizeof note, "no reference path within %g s", options.reference_time_s);
+      reference_note = reference->timed_out ? note : "no reference path";
       reference.reset();
     }
   } else {

@@ -1,5 +1,6 @@
 // amrrt_scene: loads scenes, computes each one's reference shortest path (the true optimum
 // every planner is measured against), prints its length, and writes an SVG and a JSON file.
+// Scenes with a rectangle robot, and every scene with --no-reference, are drawn without one.
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -18,16 +19,19 @@ namespace {
 
 constexpr const char* kUsage = R"(usage: amrrt_scene SCENE.yaml [SCENE.yaml ...] [options]
 
-Loads each scene, computes its reference shortest path for the disk robot (a tangent graph
-over the obstacles inflated by the robot radius, within the relative tolerance), and prints
-its length. With one scene, --svg and --json write that scene's picture and result; with
-several, --out-dir writes NAME.svg and NAME.json for each.
+Loads each scene, computes its reference shortest path for a disk robot (a tangent graph
+over the obstacles inflated by the robot radius, within the relative tolerance; on large maps
+an any-angle grid search, an upper bound), and prints its length. A rectangle robot has no
+reference path: its scene is only drawn. With one scene, --svg and --json write that scene's
+picture and result; with several, --out-dir writes NAME.svg and NAME.json for each.
 
 options:
   --svg FILE         write the scene and its reference path as SVG (one scene only)
   --json FILE        write the result as JSON (one scene only)
   --out-dir DIR      write DIR/NAME.svg and DIR/NAME.json for every scene
   --tolerance REL    relative length tolerance of the reference path (default 0.001)
+  --no-reference     load and draw the scenes only
+  --time-limit S     time limit of each reference path, seconds (default 10)
   --help             this text
 )";
 
@@ -35,6 +39,8 @@ struct Options {
   std::vector<std::string> scenes;
   std::string svg, json, out_dir;
   double tolerance = 1e-3;
+  bool reference = true;
+  double time_limit_s = 10.0;
 };
 
 Options parse_arguments(amrrt::apps::CommandLine& args) {
@@ -48,6 +54,10 @@ Options parse_arguments(amrrt::apps::CommandLine& args) {
       o.out_dir = args.value();
     else if (args.is("--tolerance"))
       o.tolerance = args.number_value(amrrt::apps::NumberRange::open(0.0, 0.1));
+    else if (args.is("--no-reference"))
+      o.reference = false;
+    else if (args.is("--time-limit"))
+      o.time_limit_s = args.seconds_value();
     else
       args.collect_positional();
   }
@@ -79,31 +89,46 @@ int main(int argc, char** argv) {
     try {
       const amrrt::Scene scene = amrrt::load_scene(file);
       const amrrt::CollisionWorld world(scene);
-      const auto t0 = std::chrono::steady_clock::now();
-      const amrrt::ReferencePath ref = amrrt::reference_shortest_path(scene, world, options.tolerance);
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-      if (ref.found)
-        std::printf(
-            "%-10s reference shortest path %.4f m (lower bound %.4f m; %zu nodes, %zu edges; %.3f s)\n",
-            scene.name.c_str(), ref.length, ref.lower_bound, ref.graph_nodes, ref.graph_edges, seconds);
-      else
-        std::printf("%-10s no collision-free path from start to goal (%.3f s)\n", scene.name.c_str(),
-                    seconds);
-
       nlohmann::json result = {{"scene", scene.name},
                                {"source", scene.source},
                                {"obstacles", scene.obstacles.size()},
                                {"robot_radius", scene.robot.bounding_radius()},
-                               {"reference",
-                                {{"found", ref.found},
-                                 {"length", ref.length},
-                                 {"lower_bound", ref.lower_bound},
-                                 {"relative_tolerance", options.tolerance},
-                                 {"path", to_json(ref.waypoints)},
-                                 {"graph_nodes", ref.graph_nodes},
-                                 {"graph_edges", ref.graph_edges},
-                                 {"time_s", seconds}}}};
+                               {"reference", nullptr}};
+      amrrt::ReferencePath ref;
+      if (!options.reference || !scene.robot.is_disk()) {
+        std::printf("%-10s %zu obstacles, no reference path (%s)\n", scene.name.c_str(),
+                    scene.obstacles.size(), options.reference ? "rectangle robot" : "--no-reference");
+      } else {
+        amrrt::ReferenceOptions reference_options;
+        reference_options.relative_tolerance = options.tolerance;
+        reference_options.time_limit_s = options.time_limit_s;
+        const auto t0 = std::chrono::steady_clock::now();
+        ref = amrrt::reference_shortest_path(scene, world, reference_options);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const bool grid = ref.method == amrrt::ReferenceMethod::Grid;
+        if (ref.found)
+          std::printf("%-10s reference shortest path %.4f m (%s %.4f m; %zu nodes, %zu edges; %.3f s)\n",
+                      scene.name.c_str(), ref.length,
+                      grid ? "grid search, an upper bound; lower bound" : "lower bound", ref.lower_bound,
+                      ref.graph_nodes, ref.graph_edges, seconds);
+        else if (ref.timed_out)
+          std::printf("%-10s reference path not computed within %g s\n", scene.name.c_str(),
+                      options.time_limit_s);
+        else
+          std::printf("%-10s no collision-free path from start to goal (%.3f s)\n", scene.name.c_str(),
+                      seconds);
+        result["reference"] = {{"found", ref.found},
+                               {"timed_out", ref.timed_out},
+                               {"method", grid ? "grid" : "tangent_graph"},
+                               {"length", ref.length},
+                               {"lower_bound", ref.lower_bound},
+                               {"relative_tolerance", options.tolerance},
+                               {"path", to_json(ref.waypoints)},
+                               {"graph_nodes", ref.graph_nodes},
+                               {"graph_edges", ref.graph_edges},
+                               {"time_s", seconds}};
+        if (!ref.found) status = 1;
+      }
 
       amrrt::SvgCanvas canvas(scene.bounds, 600.0 / std::max(scene.bounds.width(), scene.bounds.height()));
       canvas.draw_scene(scene);
@@ -120,7 +145,6 @@ int main(int argc, char** argv) {
                                                                : "";
       if (!svg_path.empty()) canvas.write(svg_path);
       if (!json_path.empty()) write_text(json_path, result.dump(2) + "\n");
-      if (!ref.found) status = 1;
     } catch (const std::exception& e) {
       std::cerr << "amrrt_scene: " << e.what() << "\n";
       status = 1;

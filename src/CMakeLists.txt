@@ -3,8 +3,10 @@ add_library(amrrt
   scene/scene_io.cpp
   scene/grid_map.cpp
   scene/collision_world.cpp
+  scene/convex_decomposition.cpp
   path_planning/ompl_validity.cpp
   path_planning/reference_shortest_path.cpp
+  path_planning/reference_grid_search.cpp
   path_planning/voronoi_points.cpp
   path_planning/potential_sampler.cpp
   path_planning/amrrt_star.cpp

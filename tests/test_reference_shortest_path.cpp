@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -400,6 +402,154 @@ TEST(ReferenceShortestPath, RandomScenesAreValidBracketedAndBeatAGridPath) {
     EXPECT_LE(coarse.lower_bound, path.length);
     EXPECT_LE(path.lower_bound, coarse.length);
   }
+}
+
+}  // namespace
+}  // namespace amrrt
+
+namespace amrrt {
+namespace {
+
+/// Independent of CollisionWorld: the disk of radius r at p is inside the bounds and at least
+/// r (minus `slack`) from every obstacle, by closed-form distances.
+bool disk_clear(const Scene& scene, const Vec2& p, double r, double slack) {
+  if (p.x() - r < scene.bounds.min.x() - slack || p.y() - r < scene.bounds.min.y() - slack ||
+      p.x() + r > scene.bounds.max.x() + slack || p.y() + r > scene.bounds.max.y() + slack)
+    return false;
+  for (const StaticObstacle& o : scene.obstacles) {
+    if (const auto* c = std::get_if<Circle>(&o.shape)) {
+      if ((p - c->center).norm() < c->radius + r - slack) return false;
+      continue;
+    }
+    const std::vector<Vec2> v = shape_vertices(o.shape);
+    if (polygon_contains(v, p)) return false;
+    for (size_t i = 0; i < v.size(); ++i)
+      if (point_segment_distance(p, v[i], v[(i + 1) % v.size()]) < r - slack) return false;
+  }
+  return true;
+}
+
+/// Every point of the polyline, sampled every 5 mm, passes disk_clear.
+void expect_polyline_clear(const Scene& scene, const std::vector<Vec2>& points) {
+  for (size_t i = 1; i < points.size(); ++i) {
+    const int samples = 1 + static_cast<int>((points[i] - points[i - 1]).norm() / 0.005);
+    for (int k = 0; k <= samples; ++k) {
+      const Vec2 p = points[i - 1] + (points[i] - points[i - 1]) * (static_cast<double>(k) / samples);
+      ASSERT_TRUE(disk_clear(scene, p, scene.robot.radius, 1e-9))
+          << "segment " << i << " at " << p.transpose();
+    }
+  }
+}
+
+ReferenceOptions grid_options() {
+  ReferenceOptions options;
+  options.method = ReferenceMethod::Grid;
+  return options;
+}
+
+TEST(ReferenceShortestPath, GridMethodIsACollisionFreeUpperBoundNearTheOptimum) {
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Scene scene = random_scene(seed, 18);
+    const CollisionWorld world(scene);
+    const ReferencePath exact = reference_shortest_path(scene, world, kTol);
+    const ReferencePath grid = reference_shortest_path(scene, world, grid_options());
+    ASSERT_TRUE(exact.found);
+    ASSERT_TRUE(grid.found);
+    EXPECT_EQ(grid.method, ReferenceMethod::Grid);
+    EXPECT_EQ(grid.waypoints.front(), scene.start.position());
+    EXPECT_EQ(grid.waypoints.back(), scene.goal.position());
+    expect_polyline_clear(scene, grid.waypoints);
+    EXPECT_NEAR(grid.length, polyline_length(grid.waypoints), 1e-9);
+    EXPECT_GE(grid.length, exact.lower_bound - 1e-9);  // an upper bound of the true optimum
+    EXPECT_LE(grid.length, 1.03 * exact.length);       // any-angle: close to it
+    EXPECT_DOUBLE_EQ(grid.lower_bound, (scene.goal.position() - scene.start.position()).norm());
+    EXPECT_DOUBLE_EQ(grid.grid_cell, kRobotRadius / 4.0);
+  }
+}
+
+TEST(ReferenceShortestPath, GridMethodFindsANarrowDoorAndReportsAClosedOne) {
+  // A wall across the map with a door 0.25 m wider than the robot (two cells of r / 4): no cell
+  // in the door is wholly free, so only the exact checks of its Near cells can pass it.
+  const auto wall_with_door = [](double door) {
+    const double half = 0.5 * door;
+    return std::vector<Shape>{OrientedBox{Vec2(0, -5.0 - half), 0.4, 10.0, 0.0},
+                              OrientedBox{Vec2(0, 5.0 + half), 0.4, 10.0, 0.0}};
+  };
+  const Scene open = make_scene({-5, -3}, {5, 3}, wall_with_door(2 * kRobotRadius + 0.25));
+  const CollisionWorld open_world(open);
+  const ReferencePath through = reference_shortest_path(open, open_world, grid_options());
+  ASSERT_TRUE(through.found);
+  expect_polyline_clear(open, through.waypoints);
+  const ReferencePath exact = reference_shortest_path(open, open_world, kTol);
+  EXPECT_LE(through.length, 1.02 * exact.length);
+
+  const Scene closed = make_scene({-5, -3}, {5, 3}, wall_with_door(2 * kRobotRadius - 0.01));
+  const CollisionWorld closed_world(closed);
+  const ReferencePath none = reference_shortest_path(closed, closed_world, grid_options());
+  EXPECT_FALSE(none.found);
+  EXPECT_FALSE(none.timed_out);
+  EXPECT_TRUE(std::isfinite(none.lower_bound));
+}
+
+TEST(ReferenceShortestPath, AutomaticSwitchesToTheGridAboveTheNodeLimit) {
+  const Scene scene = random_scene(3, 10);
+  const CollisionWorld world(scene);
+  ReferenceOptions options;
+  EXPECT_EQ(reference_shortest_path(scene, world, options).method, ReferenceMethod::TangentGraph);
+  options.max_tangent_nodes = 0;
+  EXPECT_EQ(reference_shortest_path(scene, world, options).method, ReferenceMethod::Grid);
+}
+
+/// Many disks on a long map: minutes for the tangent graph, a large grid for the grid method.
+Scene crowded_scene(int disks) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> x(2.0, 398.0), y(2.0, 98.0);
+  std::vector<Shape> shapes;
+  for (int k = 0; k < disks; ++k) shapes.push_back(Circle{Vec2(x(rng), y(rng)), 0.3});
+  Scene scene = make_scene({0.5, 0.5}, {399.5, 99.5}, shapes, 0.2, Bounds2{Vec2(0, 0), Vec2(400, 100)});
+  scene.obstacles.erase(std::remove_if(scene.obstacles.begin(), scene.obstacles.end(),
+                                       [](const StaticObstacle& o) {
+                                         const Vec2 c = std::get<Circle>(o.shape).center;
+                                         return (c - Vec2(0.5, 0.5)).norm() < 1.0 ||
+                                                (c - Vec2(399.5, 99.5)).norm() < 1.0;
+                                       }),
+                        scene.obstacles.end());
+  return scene;
+}
+
+TEST(ReferenceShortestPath, TimeLimitEndsBothMethodsWithTimedOut) {
+  const Scene scene = crowded_scene(3000);
+  const CollisionWorld world(scene);
+  for (const ReferenceMethod method : {ReferenceMethod::TangentGraph, ReferenceMethod::Grid}) {
+    SCOPED_TRACE(method == ReferenceMethod::Grid ? "grid" : "tangent graph");
+    ReferenceOptions options;
+    options.method = method;
+    options.time_limit_s = 0.05;
+    options.grid_cell = 0.1;  // 4e6 cells: far more than 0.05 s of search
+    const auto t0 = std::chrono::steady_clock::now();
+    const ReferencePath path = reference_shortest_path(scene, world, options);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_TRUE(path.timed_out);
+    EXPECT_FALSE(path.found);
+    EXPECT_TRUE(path.waypoints.empty());
+    // The limit plus allocating the grid's arrays and one look at the clock's worth of work.
+    EXPECT_LT(seconds, 0.05 + 1.0);
+  }
+}
+
+TEST(ReferenceShortestPath, RejectsBadOptions) {
+  const Scene scene = random_scene(1, 4);
+  const CollisionWorld world(scene);
+  ReferenceOptions options;
+  options.time_limit_s = 0.0;
+  EXPECT_THROW(reference_shortest_path(scene, world, options), std::invalid_argument);
+  options = ReferenceOptions{};
+  options.grid_cell = -1.0;
+  EXPECT_THROW(reference_shortest_path(scene, world, options), std::invalid_argument);
+  options.grid_cell = 1e-3;  // 4e8 cells
+  options.method = ReferenceMethod::Grid;
+  EXPECT_THROW(reference_shortest_path(scene, world, options), std::invalid_argument);
 }
 
 }  // namespace

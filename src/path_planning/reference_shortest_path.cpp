@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include "reference_grid_search.hpp"
+
 namespace amrrt {
 namespace {
 
@@ -217,6 +219,7 @@ bool keeps_one_side(const Vec2& x, const Vec2& y, const Vec2& a, const Vec2& b) 
 
 struct SearchResult {
   bool found = false;
+  bool timed_out = false;
   std::vector<Vec2> waypoints;
   double length = kInf;
   size_t nodes = 0, edges = 0;
@@ -226,7 +229,8 @@ struct SearchResult {
 /// Nodes from index 2 on are chain vertices with pruning neighbours `before`/`after`.
 SearchResult search(const std::vector<Vec2>& points, const std::vector<Vec2>& before,
                     const std::vector<Vec2>& after,
-                    const std::function<bool(const Vec2&, const Vec2&)>& segment_free) {
+                    const std::function<bool(const Vec2&, const Vec2&)>& segment_free,
+                    const detail::Deadline& deadline) {
   const size_t n = points.size();
   const Vec2& goal = points[1];
   std::vector<double> g(n, kInf);
@@ -238,7 +242,12 @@ SearchResult search(const std::vector<Vec2>& points, const std::vector<Vec2>& be
   open.push({(goal - points[0]).norm(), 0});
   SearchResult result;
   result.nodes = n;
+  // Each expansion scans every node: a look at the clock per expansion costs nothing.
   while (!open.empty()) {
+    if (deadline.passed()) {
+      result.timed_out = true;
+      return result;
+    }
     const size_t x = open.top().second;
     open.pop();
     if (closed[x]) continue;
@@ -272,15 +281,21 @@ SearchResult search(const std::vector<Vec2>& points, const std::vector<Vec2>& be
 /// Start, goal, then the chain vertices that pass `node_free`.
 SearchResult search_chains(const ChainSet& chains, const Vec2& start, const Vec2& goal,
                            const std::function<bool(const Vec2&)>& node_free,
-                           const std::function<bool(const Vec2&, const Vec2&)>& segment_free) {
+                           const std::function<bool(const Vec2&, const Vec2&)>& segment_free,
+                           const detail::Deadline& deadline) {
   std::vector<Vec2> points{start, goal}, before{start, goal}, after{start, goal};
   for (size_t k = 0; k < chains.nodes.size(); ++k) {
+    if (k % 256 == 0 && deadline.passed()) {
+      SearchResult late;
+      late.timed_out = true;
+      return late;
+    }
     if (!node_free(chains.nodes[k])) continue;
     points.push_back(chains.nodes[k]);
     before.push_back(chains.before[k]);
     after.push_back(chains.after[k]);
   }
-  return search(points, before, after, segment_free);
+  return search(points, before, after, segment_free, deadline);
 }
 
 /// Smallest n >= 8 with 1/cos(pi/n) - 1 <= tolerance / 2.
@@ -289,36 +304,34 @@ int initial_resolution(double relative_tolerance) {
   return std::max(8, static_cast<int>(std::ceil(M_PI / max_half_step)));
 }
 
-}  // namespace
+/// Chain vertices build_chains() makes at this resolution (start and goal not counted).
+std::size_t estimated_chain_nodes(const CollisionWorld& world, int resolution) {
+  std::size_t nodes = 0;
+  for (const StaticObstacle& obstacle : world.obstacles()) {
+    if (std::holds_alternative<Circle>(obstacle.shape)) {
+      nodes += static_cast<std::size_t>(resolution);
+      continue;
+    }
+    // A polygon turns by 2 pi in all; each vertex adds at most one node beyond its share.
+    const std::size_t vertices = shape_vertices(obstacle.shape).size();
+    nodes += static_cast<std::size_t>(resolution) + 2 * vertices;
+  }
+  return nodes;
+}
 
-ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& world,
-                                      double relative_tolerance) {
-  if (!scene.robot.is_disk() || !world.robot().is_disk())
-    throw std::invalid_argument(
-        "reference_shortest_path: the robot footprint must be a disk (a rectangle footprint has no "
-        "tangent-graph shortest path)");
-  if (!(relative_tolerance > 0.0 && relative_tolerance <= 0.5))
-    throw std::invalid_argument("reference_shortest_path: relative_tolerance must be in (0, 0.5], got " +
-                                std::to_string(relative_tolerance));
-  const Vec2 start = scene.start.position(), goal = scene.goal.position();
+ReferencePath tangent_graph_path(const Vec2& start, const Vec2& goal, const CollisionWorld& world,
+                                 double relative_tolerance, const detail::Deadline& deadline) {
   auto pose = [](const Vec2& p) { return Pose2{p.x(), p.y(), 0.0}; };
-
   ReferencePath out;
   out.length = kInf;
-  out.lower_bound = kInf;
-  if (!world.is_valid(pose(start)) || !world.is_valid(pose(goal))) return out;
-  if (start == goal) {
-    out = ReferencePath{true, {start, goal}, 0.0, 0.0, true, 0, 2, 0};
-    return out;
-  }
-
+  out.lower_bound = (goal - start).norm();
   const double r = world.robot().radius;
   const auto motion_free = [&](const Vec2& p, const Vec2& q) {
     return world.is_motion_valid(pose(p), pose(q));
   };
   const auto pose_free = [&](const Vec2& p) { return world.is_valid(pose(p)); };
 
-  double best_lower = 0.0;
+  double best_lower = out.lower_bound;
   int resolution = initial_resolution(relative_tolerance);
   for (int attempt = 0; attempt <= kMaxRefinements; ++attempt, resolution *= 2) {
     const ChainSet inner = build_chains(world, resolution, ChainKind::Inner);
@@ -326,7 +339,11 @@ ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& 
                                &inner.pieces};
     const SearchResult lower = search_chains(
         inner, start, goal, [&](const Vec2& p) { return relaxed.point_free(p); },
-        [&](const Vec2& p, const Vec2& q) { return relaxed.segment_free(p, q); });
+        [&](const Vec2& p, const Vec2& q) { return relaxed.segment_free(p, q); }, deadline);
+    if (lower.timed_out) {
+      out.timed_out = !out.found;
+      return out;
+    }
     if (!lower.found) {  // even the relaxed problem has no path: none exists
       out = ReferencePath{};
       out.length = out.lower_bound = kInf;
@@ -335,8 +352,8 @@ ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& 
     best_lower = std::max(best_lower, lower.length);
     out.lower_bound = best_lower;
 
-    const SearchResult upper =
-        search_chains(build_chains(world, resolution, ChainKind::Outer), start, goal, pose_free, motion_free);
+    const SearchResult upper = search_chains(build_chains(world, resolution, ChainKind::Outer), start, goal,
+                                             pose_free, motion_free, deadline);
     if (upper.found && upper.length < out.length) {
       out.found = true;
       out.waypoints = upper.waypoints;
@@ -346,9 +363,80 @@ ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& 
       out.graph_edges = upper.edges;
     }
     out.within_tolerance = out.found && out.length <= (1.0 + relative_tolerance) * out.lower_bound;
+    if (upper.timed_out) {
+      out.timed_out = !out.found;
+      return out;
+    }
     if (out.within_tolerance) break;
   }
   return out;
+}
+
+// Largest grid the grid method allocates: 14 bytes per cell, 117 MB. The automatic cell size
+// keeps to half of it.
+constexpr double kMaxGridCells = 1 << 23;
+
+/// Grid cells: a quarter of the robot radius, coarser when that would exceed kMaxGridCells / 2.
+double grid_cell_size(const CollisionWorld& world, double requested) {
+  if (requested > 0.0) return requested;
+  const Bounds2& b = world.bounds();
+  return std::max(world.robot().radius / 4.0, std::sqrt(b.width() * b.height() / (0.5 * kMaxGridCells)));
+}
+
+}  // namespace
+
+ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& world,
+                                      const ReferenceOptions& options) {
+  if (!scene.robot.is_disk() || !world.robot().is_disk())
+    throw std::invalid_argument(
+        "reference_shortest_path: the robot footprint must be a disk (a rectangle footprint has no "
+        "tangent-graph shortest path)");
+  if (!(options.relative_tolerance > 0.0 && options.relative_tolerance <= 0.5))
+    throw std::invalid_argument("reference_shortest_path: relative_tolerance must be in (0, 0.5], got " +
+                                std::to_string(options.relative_tolerance));
+  if (!(options.time_limit_s > 0.0))
+    throw std::invalid_argument("reference_shortest_path: time_limit_s must be > 0, got " +
+                                std::to_string(options.time_limit_s));
+  if (!(options.grid_cell >= 0.0 && std::isfinite(options.grid_cell)))
+    throw std::invalid_argument("reference_shortest_path: grid_cell must be finite and >= 0, got " +
+                                std::to_string(options.grid_cell));
+  const Vec2 start = scene.start.position(), goal = scene.goal.position();
+  auto pose = [](const Vec2& p) { return Pose2{p.x(), p.y(), 0.0}; };
+  const detail::Deadline deadline(options.time_limit_s);
+
+  ReferenceMethod method = options.method;
+  if (method == ReferenceMethod::Automatic)
+    method = estimated_chain_nodes(world, initial_resolution(options.relative_tolerance)) <=
+                     options.max_tangent_nodes
+                 ? ReferenceMethod::TangentGraph
+                 : ReferenceMethod::Grid;
+  const double cell = grid_cell_size(world, options.grid_cell);
+  if (method == ReferenceMethod::Grid &&
+      std::ceil(world.bounds().width() / cell) * std::ceil(world.bounds().height() / cell) > kMaxGridCells)
+    throw std::invalid_argument("reference_shortest_path: grid_cell " + std::to_string(cell) +
+                                " m gives more than 2^23 cells");
+
+  ReferencePath out;
+  out.method = method;
+  out.length = kInf;
+  out.lower_bound = kInf;
+  if (!world.is_valid(pose(start)) || !world.is_valid(pose(goal))) return out;
+  if (start == goal) {
+    out.found = out.within_tolerance = true;
+    out.waypoints = {start, goal};
+    out.length = out.lower_bound = 0.0;
+    out.graph_nodes = 2;
+    return out;
+  }
+  if (method == ReferenceMethod::Grid) return detail::grid_reference_path(start, goal, world, cell, deadline);
+  return tangent_graph_path(start, goal, world, options.relative_tolerance, deadline);
+}
+
+ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& world,
+                                      double relative_tolerance) {
+  ReferenceOptions options;
+  options.relative_tolerance = relative_tolerance;
+  return reference_shortest_path(scene, world, options);
 }
 
 }  // namespace amrrt

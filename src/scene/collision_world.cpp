@@ -18,6 +18,8 @@
 #include <string>
 #include <utility>
 
+#include "convex_decomposition.hpp"
+
 // What FCL is asked, and what is computed in the plane:
 //
 // Every obstacle piece is a vertical prism over its 2-D shape, z in [-H, H] (a circle a
@@ -164,94 +166,6 @@ double shape_signed_distance(const Shape& shape, const Vec2& p) {
   for (size_t i = 0, n = v.size(); i < n; ++i)
     nearest = std::min(nearest, point_segment_distance(p, v[i], v[(i + 1) % n]));
   return polygon_contains(v, p) ? -nearest : nearest;
-}
-
-/// Counter-clockwise copy without vertices that lie on the line through their neighbours.
-std::vector<Vec2> ccw_without_collinear(std::vector<Vec2> v) {
-  if (signed_area2(v) < 0.0) std::reverse(v.begin(), v.end());
-  bool removed = true;
-  while (removed && v.size() > 3) {
-    removed = false;
-    for (size_t i = 0; i < v.size() && v.size() > 3; ++i) {
-      const size_t n = v.size();
-      if (orient(v[(i + n - 1) % n], v[i], v[(i + 1) % n]) == 0.0) {
-        v.erase(v.begin() + static_cast<std::ptrdiff_t>(i));
-        removed = true;
-      }
-    }
-  }
-  return v;
-}
-
-/// Merges the first pair of pieces (vertex-index loops, counter-clockwise) that share an
-/// edge and whose union is convex. Returns false when no pair qualifies.
-template <typename AsPoints>
-bool merge_one_pair(std::vector<std::vector<size_t>>& pieces, const AsPoints& as_points) {
-  for (size_t p = 0; p < pieces.size(); ++p) {
-    for (size_t q = p + 1; q < pieces.size(); ++q) {
-      const auto &A = pieces[p], &B = pieces[q];
-      for (size_t i = 0; i < A.size(); ++i) {
-        const size_t u = A[i], v = A[(i + 1) % A.size()];
-        for (size_t j = 0; j < B.size(); ++j) {
-          if (B[j] != v || B[(j + 1) % B.size()] != u) continue;
-          // A walked from v round to u, then B's vertices strictly between u and v.
-          std::vector<size_t> joined;
-          for (size_t k = 0; k < A.size(); ++k) joined.push_back(A[(i + 1 + k) % A.size()]);
-          for (size_t k = 2; k < B.size(); ++k) joined.push_back(B[(j + k) % B.size()]);
-          if (!is_convex_polygon(as_points(joined))) break;
-          pieces[p] = std::move(joined);
-          pieces.erase(pieces.begin() + static_cast<std::ptrdiff_t>(q));
-          return true;
-        }
-      }
-    }
-  }
-  return false;
-}
-
-/// Splits a simple counter-clockwise polygon into convex counter-clockwise pieces: ear
-/// clipping into triangles, then greedy merging of neighbours while the union stays convex
-/// (Hertel-Mehlhorn), which keeps the piece count small for the usual L, U and T shapes.
-/// @throws std::invalid_argument when no ear is found (a numerically degenerate polygon).
-std::vector<std::vector<Vec2>> convex_decomposition(const std::vector<Vec2>& ccw, const std::string& what) {
-  std::vector<std::vector<size_t>> pieces;
-  std::vector<size_t> remaining(ccw.size());
-  for (size_t i = 0; i < ccw.size(); ++i) remaining[i] = i;
-  while (remaining.size() > 3) {
-    const size_t n = remaining.size();
-    bool clipped = false;
-    for (size_t i = 0; i < n && !clipped; ++i) {
-      const size_t ia = remaining[(i + n - 1) % n], ib = remaining[i], ic = remaining[(i + 1) % n];
-      const Vec2 &a = ccw[ia], &b = ccw[ib], &c = ccw[ic];
-      if (orient(a, b, c) <= 0.0) continue;  // reflex or flat: not an ear
-      bool blocked = false;
-      for (size_t j : remaining) {
-        if (j == ia || j == ib || j == ic) continue;
-        const Vec2& p = ccw[j];
-        if (orient(a, b, p) >= 0.0 && orient(b, c, p) >= 0.0 && orient(c, a, p) >= 0.0) {
-          blocked = true;
-          break;
-        }
-      }
-      if (blocked) continue;
-      pieces.push_back({ia, ib, ic});
-      remaining.erase(remaining.begin() + static_cast<std::ptrdiff_t>(i));
-      clipped = true;
-    }
-    if (!clipped) throw std::invalid_argument(what + ": polygon is too degenerate to triangulate");
-  }
-  pieces.push_back(remaining);
-
-  auto as_points = [&](const std::vector<size_t>& idx) {
-    std::vector<Vec2> pts;
-    for (size_t i : idx) pts.push_back(ccw[i]);
-    return pts;
-  };
-  // Merge two pieces across a shared edge when the union is convex; repeat until none merges.
-  while (merge_one_pair(pieces, as_points)) continue;
-  std::vector<std::vector<Vec2>> out;
-  for (const auto& piece : pieces) out.push_back(ccw_without_collinear(as_points(piece)));
-  return out;
 }
 
 /// A counter-clockwise convex polygon extruded to z in [-half_height, half_height], in world coordinates.
@@ -524,12 +438,12 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
       piece.transform = planar_transform(obox->center, obox->heading);
       pieces.push_back(std::move(piece));
     } else {
-      const std::vector<Vec2> ccw = ccw_without_collinear(std::get<Polygon>(shape).vertices);
+      const std::vector<Vec2> ccw = detail::ccw_without_collinear(std::get<Polygon>(shape).vertices);
       std::vector<std::vector<Vec2>> parts;
       if (is_convex_polygon(ccw))
         parts.push_back(ccw);
       else
-        parts = convex_decomposition(ccw, obstacle_label(i, obstacles[i]));
+        parts = detail::convex_decomposition(ccw, obstacle_label(i, obstacles[i]));
       for (const auto& part : parts) {
         ObstaclePiece piece;
         piece.polygon = part;

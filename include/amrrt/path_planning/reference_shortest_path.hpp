@@ -57,17 +57,56 @@
 ///    lower_bound, which implies length <= (1 + relative_tolerance) * L_true.
 ///
 /// Cost: n nodes per circle and about n/2π per radian of polygon turn; each search expands
-/// nodes in A* order, scans all nodes for tangent candidates (O(nodes^2) cheap tests at
-/// worst) and checks each surviving candidate once. Measured: 30-270 ms for 40-50 mixed
-/// obstacles (3000-4500 nodes per search) on this project's 2-core machines, Release.
+/// nodes in A* order and scans all nodes for tangent candidates (O(nodes^2) cheap tests at
+/// worst), so it is meant for tens of obstacles, not for building maps.
+///
+/// ## The grid method (large scenes)
+/// Above ReferenceOptions::max_tangent_nodes chain vertices (estimated before building them),
+/// ReferenceMethod::Automatic uses an any-angle grid search instead: Theta* (Nash, Daniel,
+/// Koenig & Felner, AAAI 2007) over square cells of `grid_cell` metres, each cell decided
+/// lazily when the search reaches it. A cell is *free* when the disk of radius r plus half the
+/// cell's diagonal at its centre is collision-free (then the robot may be anywhere in it); a
+/// line of sight through free cells only needs no further check, one through a cell whose
+/// centre is merely valid is decided by CollisionWorld::is_motion_valid, one through a cell
+/// whose centre is in collision is refused. The path found is shortened greedily by exact
+/// motion checks. Guarantee: `length` is an UPPER bound on L_true (every segment is accepted
+/// by is_motion_valid); `lower_bound` is only the straight-line distance from start to goal.
+/// A passage narrower than about one cell beyond the robot may be missed: `found` is then
+/// false with a finite lower bound.
+///
+/// ## Time limit
+/// ReferenceOptions::time_limit_s bounds the whole computation (steady clock, checked every
+/// few hundred search steps and between stages): past it the result is `timed_out`, not found.
 
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene.hpp"
 
 namespace amrrt {
+
+/// How the reference path is computed (see the file comment).
+enum class ReferenceMethod {
+  Automatic,     ///< TangentGraph up to max_tangent_nodes chain vertices, else Grid
+  TangentGraph,  ///< certified bracket lower_bound <= L_true <= length
+  Grid,          ///< any-angle grid search: length is an upper bound only
+};
+
+/// Parameters of reference_shortest_path().
+struct ReferenceOptions {
+  /// TangentGraph: target for length / lower_bound - 1, in (0, 0.5].
+  double relative_tolerance = 1e-3;
+  /// Seconds (steady clock) for the whole computation, > 0; infinity: no limit.
+  double time_limit_s = std::numeric_limits<double>::infinity();
+  ReferenceMethod method = ReferenceMethod::Automatic;
+  /// Automatic: the largest estimated chain vertex count still solved by TangentGraph, >= 0.
+  std::size_t max_tangent_nodes = 8000;
+  /// Grid: cell side, metres, giving at most 2^23 cells; 0 picks robot radius / 4, coarsened to
+  /// at most 2^22 cells.
+  double grid_cell = 0.0;
+};
 
 /// The reference shortest path and its bounds.
 struct ReferencePath {
@@ -88,11 +127,19 @@ struct ReferencePath {
   bool within_tolerance = false;
   /// Polygon chain resolution used by the returned path: vertices per full turn.
   int chain_resolution = 0;
-  /// Nodes of the returned path's graph (valid chain vertices plus start and goal).
+  /// Nodes of the returned path's graph (valid chain vertices plus start and goal; Grid: the
+  /// cells the search decided).
   std::size_t graph_nodes = 0;
   /// Graph edges found collision-free during that search (the graph is built lazily, so
-  /// edges the search never needed are not counted).
+  /// edges the search never needed are not counted; Grid: the cells expanded).
   std::size_t graph_edges = 0;
+  /// True when the time limit ended the computation first (then found is false and both
+  /// bounds are those known so far: lower_bound at least the straight-line distance).
+  bool timed_out = false;
+  /// The method that produced this result (never Automatic).
+  ReferenceMethod method = ReferenceMethod::TangentGraph;
+  /// Grid: the cell side used, metres; 0 for TangentGraph.
+  double grid_cell = 0.0;
 };
 
 /// Clearance added to outer chain vertices, metres: larger than the collision world's
@@ -108,10 +155,12 @@ inline constexpr int kMaxRefinements = 2;
 /// @param scene  start and goal; its robot must be a disk.
 /// @param world  the collision world built from `scene` (its bounds, robot and static
 ///               obstacles define the geometry and decide every motion).
-/// @param relative_tolerance  target for length / lower_bound - 1, in (0, 0.5].
-/// @throws std::invalid_argument when the scene's or the world's robot is not a disk, when
-///         relative_tolerance is outside (0, 0.5], or when a polygon obstacle has fewer than
-///         three vertices.
+/// @throws std::invalid_argument when the scene's or the world's robot is not a disk, when an
+///         option is out of range, or when a polygon obstacle has fewer than three vertices.
+ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& world,
+                                      const ReferenceOptions& options);
+
+/// reference_shortest_path() with the default options and the given relative_tolerance.
 ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& world,
                                       double relative_tolerance = 1e-3);
 

@@ -121,10 +121,20 @@ class AMRRTstar::MotionGrid {
         result[gathered++].entry = &e;
       }
     };
+    // Only the ring's cells inside the grid are visited: on elongated bounds most of a ring lies
+    // outside, and walking it cost time quadratic in the number of rings.
     const auto gather_ring = [&](int ring) {
       if (ring == 0) return gather(cx, cy);
-      for (int x = cx - ring; x <= cx + ring; ++x) gather(x, cy - ring), gather(x, cy + ring);
-      for (int y = cy - ring + 1; y <= cy + ring - 1; ++y) gather(cx - ring, y), gather(cx + ring, y);
+      const int x0 = std::max(0, cx - ring), x1 = std::min(nx_ - 1, cx + ring);
+      const int y0 = std::max(0, cy - ring + 1), y1 = std::min(ny_ - 1, cy + ring - 1);
+      if (cy - ring >= 0)
+        for (int x = x0; x <= x1; ++x) gather(x, cy - ring);
+      if (cy + ring < ny_)
+        for (int x = x0; x <= x1; ++x) gather(x, cy + ring);
+      if (cx - ring >= 0)
+        for (int y = y0; y <= y1; ++y) gather(cx - ring, y);
+      if (cx + ring < nx_)
+        for (int y = y0; y <= y1; ++y) gather(cx + ring, y);
     };
     // Distance from q to the nearest cell outside the gathered square of `ring` rings (sides on
     // the grid's edge have none beyond them).

@@ -15,9 +15,10 @@ using IntPoint = bp::point_data<int>;
 using IntSegment = bp::segment_data<int>;
 using IntPolygon = bp::polygon_data<int>;
 
-constexpr double kUnitsPerMetre = 1e4;       // Boost.Polygon input resolution: 0.1 mm
-constexpr double kCircleChordError = 1e-3;   // metres, max gap between a circle and its polygon
-constexpr double kOnCircleTolerance = 3e-4;  // metres, rounding slack for "lies on the circle"
+constexpr double kUnitsPerMetre = 1e4;        // Boost.Polygon input resolution: 0.1 mm
+constexpr double kCircleChordError = 1e-3;    // metres, max gap between a circle and its polygon
+constexpr double kMaxCircleChords = 1 << 14;  // chords of all circles together, when 1 mm needs more
+constexpr double kOnCircleTolerance = 3e-4;   // metres, rounding slack for "lies on the circle"
 
 IntPoint to_int(const Vec2& p) {
   return {static_cast<int>(std::lround(p.x() * kUnitsPerMetre)),
@@ -32,14 +33,25 @@ void check_clearance(double min_clearance) {
                                 std::to_string(min_clearance));
 }
 
-/// Number of chords of the inscribed polygon that approximates a circle within kCircleChordError.
-int circle_chord_count(double radius) {
-  if (radius <= kCircleChordError) return 8;
-  return std::max(8, static_cast<int>(std::ceil(M_PI / std::acos(1.0 - kCircleChordError / radius))));
+/// Number of chords of the inscribed polygon that approximates a circle within `chord_error`.
+int circle_chord_count(double radius, double chord_error) {
+  if (radius <= chord_error) return 8;
+  return std::max(8, static_cast<int>(std::ceil(M_PI / std::acos(1.0 - chord_error / radius))));
 }
 
-std::vector<Vec2> circle_polygon(const Circle& c) {
-  const int n = circle_chord_count(c.radius);
+/// kCircleChordError, or the error at which the world's circles need about kMaxCircleChords
+/// chords in all if that is larger: a circle of radius r needs about pi sqrt(r / (2 e)) chords.
+double chord_error_for(const CollisionWorld& world) {
+  double sum_sqrt_radius = 0.0;
+  for (const StaticObstacle& obstacle : world.obstacles())
+    if (const auto* circle = std::get_if<Circle>(&obstacle.shape))
+      sum_sqrt_radius += std::sqrt(circle->radius);
+  const double budget_error = 0.5 * std::pow(M_PI * sum_sqrt_radius / kMaxCircleChords, 2.0);
+  return std::max(kCircleChordError, budget_error);
+}
+
+std::vector<Vec2> circle_polygon(const Circle& c, double chord_error) {
+  const int n = circle_chord_count(c.radius, chord_error);
   std::vector<Vec2> ring;
   ring.reserve(n);
   for (int i = 0; i < n; ++i) ring.push_back(c.center + c.radius * heading_vector(2.0 * M_PI * i / n));
@@ -56,14 +68,74 @@ IntPolygon to_int_polygon(std::vector<Vec2> ring) {
   return poly;
 }
 
-/// True when the segment's end points lie on circle `c`'s inscribed polygon (between the
-/// chord distance and the radius from the centre).
-bool on_circle_boundary(const Circle& c, const Vec2& a, const Vec2& b) {
-  const double inner = c.radius * std::cos(M_PI / circle_chord_count(c.radius)) - kOnCircleTolerance;
-  const double outer = c.radius + kOnCircleTolerance;
-  const double da = (a - c.center).norm(), db = (b - c.center).norm(), dm = (0.5 * (a + b) - c.center).norm();
-  return da >= inner && da <= outer && db >= inner && db <= outer && dm >= inner && dm <= outer;
-}
+/// Circle `c` with the band of distances from its centre in which the points of its inscribed
+/// polygon lie (the chord distance to the radius, widened by the rounding slack).
+struct CircleBand {
+  Circle circle;
+  double inner, outer;
+
+  CircleBand(const Circle& c, double chord_error)
+      : circle(c),
+        inner(c.radius * std::cos(M_PI / circle_chord_count(c.radius, chord_error)) - kOnCircleTolerance),
+        outer(c.radius + kOnCircleTolerance) {}
+
+  /// True when the segment's end points and midpoint lie in the band.
+  bool holds(const Vec2& a, const Vec2& b) const {
+    const auto in = [this](const Vec2& p) {
+      const double d = (p - circle.center).norm();
+      return d >= inner && d <= outer;
+    };
+    return in(a) && in(b) && in(0.5 * (a + b));
+  }
+};
+
+/// The circles in a uniform grid of about one circle per cell (each listed in every cell its
+/// bounding box meets), to find the circle a boundary segment comes from in constant time.
+class CircleIndex {
+ public:
+  explicit CircleIndex(const std::vector<CircleBand>& circles) : circles_(circles) {
+    if (circles.empty()) return;
+    lo_ = circles.front().circle.center, hi_ = lo_;
+    for (const CircleBand& c : circles) {
+      lo_ = lo_.cwiseMin(c.circle.center - Vec2::Constant(c.outer));
+      hi_ = hi_.cwiseMax(c.circle.center + Vec2::Constant(c.outer));
+    }
+    const Vec2 size = hi_ - lo_;
+    const double n = static_cast<double>(circles.size()), cell = std::sqrt(size.x() * size.y() / n);
+    nx_ = static_cast<int>(std::clamp(std::ceil(size.x() / cell), 1.0, n));
+    ny_ = static_cast<int>(std::clamp(std::ceil(size.y() / cell), 1.0, n));
+    inverse_ = Vec2(nx_ / size.x(), ny_ / size.y());
+    cells_.resize(static_cast<std::size_t>(nx_) * ny_);
+    for (std::size_t k = 0; k < circles.size(); ++k) {
+      const Vec2 reach = Vec2::Constant(circles[k].outer);
+      const Vec2& centre = circles[k].circle.center;
+      for (int y = row(centre.y() - reach.y()); y <= row(centre.y() + reach.y()); ++y)
+        for (int x = column(centre.x() - reach.x()); x <= column(centre.x() + reach.x()); ++x)
+          cells_[static_cast<std::size_t>(y) * nx_ + x].push_back(static_cast<int>(k));
+    }
+  }
+
+  /// Index of a circle whose band holds the segment, or -1. A segment on a circle's polygon has
+  /// its midpoint inside that circle's bounding box.
+  int circle_of(const Vec2& a, const Vec2& b) const {
+    if (cells_.empty()) return -1;
+    const Vec2 mid = 0.5 * (a + b);
+    for (int k : cells_[static_cast<std::size_t>(row(mid.y())) * nx_ + column(mid.x())])
+      if (circles_[k].holds(a, b)) return k;
+    return -1;
+  }
+
+ private:
+  int column(double x) const {
+    return std::clamp(static_cast<int>((x - lo_.x()) * inverse_.x()), 0, nx_ - 1);
+  }
+  int row(double y) const { return std::clamp(static_cast<int>((y - lo_.y()) * inverse_.y()), 0, ny_ - 1); }
+
+  const std::vector<CircleBand>& circles_;
+  Vec2 lo_ = Vec2::Zero(), hi_ = Vec2::Zero(), inverse_ = Vec2::Ones();
+  int nx_ = 0, ny_ = 0;
+  std::vector<std::vector<int>> cells_;
+};
 
 bool has_clearance(const CollisionWorld& world, const Vec2& p, double min_clearance) {
   return world.bounds().contains(p) && world.point_clearance(p) >= min_clearance;
@@ -145,11 +217,12 @@ VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance) {
   // The free space: the bounds minus the union of the obstacles. Its boundary edges never
   // cross, which Boost's segment Voronoi diagram requires even when obstacles overlap.
   bp::polygon_set_data<int> obstacles;
-  std::vector<Circle> circles;
+  std::vector<CircleBand> circles;
+  const double chord_error = chord_error_for(world);
   for (const StaticObstacle& obstacle : world.obstacles()) {
     if (const auto* circle = std::get_if<Circle>(&obstacle.shape)) {
-      circles.push_back(*circle);
-      obstacles.insert(to_int_polygon(circle_polygon(*circle)));
+      circles.emplace_back(*circle, chord_error);
+      obstacles.insert(to_int_polygon(circle_polygon(*circle, chord_error)));
     } else {
       obstacles.insert(to_int_polygon(shape_vertices(obstacle.shape)));
     }
@@ -177,15 +250,11 @@ VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance) {
   }
 
   // Which circle (if any) each segment comes from, to drop vertices made by one circle alone.
+  const CircleIndex circle_index(circles);
   std::vector<int> circle_of_segment(segments.size(), -1);
-  for (std::size_t s = 0; s < segments.size(); ++s) {
-    const Vec2 a = to_metres(segments[s].low()), b = to_metres(segments[s].high());
-    for (std::size_t c = 0; c < circles.size(); ++c)
-      if (on_circle_boundary(circles[c], a, b)) {
-        circle_of_segment[s] = static_cast<int>(c);
-        break;
-      }
-  }
+  for (std::size_t s = 0; s < segments.size(); ++s)
+    circle_of_segment[s] =
+        circle_index.circle_of(to_metres(segments[s].low()), to_metres(segments[s].high()));
 
   bp::voronoi_diagram<double> vd;
   bp::construct_voronoi(segments.begin(), segments.end(), &vd);

@@ -59,7 +59,6 @@ struct Box2 {
     lo.array() -= by;
     hi.array() += by;
   }
-  double distance_to(const Vec2& p) const { return (lo - p).cwiseMax(p - hi).cwiseMax(Vec2::Zero()).norm(); }
 };
 
 /// Obstacles must keep strictly positive distance when no margin is asked; with a margin
@@ -224,6 +223,7 @@ struct ObstaclePiece {
   std::shared_ptr<fcl::CollisionGeometryd> geometry;
   fcl::Transform3d transform = fcl::Transform3d::Identity();
   std::unique_ptr<fcl::CollisionObjectd> object;
+  std::size_t obstacle = 0;  // index of the static obstacle it is part of
 };
 
 /// The swept (or placed) robot region a query asks about, in the plane.
@@ -298,7 +298,6 @@ struct CollisionWorld::Impl {
   Bounds2 bounds;
   Footprint robot;
   std::vector<StaticObstacle> obstacles;
-  std::vector<Box2> obstacle_boxes;  // for pruning point_clearance
   std::vector<ObstaclePiece> pieces;
   fcl::DynamicAABBTreeCollisionManagerd manager;
   SolidCells solid;          // disk robots only (a rectangle's obstacle depends on its heading)
@@ -336,6 +335,54 @@ struct CollisionWorld::Impl {
                          std::optional<RegionGeometry>& geometry) const;
 };
 
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+/// What a horizontal line y = const sees of a counter-clockwise convex polygon: the chord
+/// [chord_lo, chord_hi] it cuts (empty: lo > hi), and the x range [reach_lo, reach_hi] that holds
+/// every point of the line within `grow` of the polygon (the polygon's part within `grow` of the
+/// line, widened by `grow`; empty when none is).
+struct PolygonRow {
+  double reach_lo, reach_hi, chord_lo, chord_hi;
+};
+
+PolygonRow polygon_row(const std::vector<Vec2>& ccw, double y, double grow) {
+  PolygonRow row{kInfinity, -kInfinity, kInfinity, -kInfinity};
+  for (size_t k = 0, n = ccw.size(); k < n; ++k) {
+    const Vec2 &a = ccw[k], &b = ccw[(k + 1) % n];
+    // The edge clipped to the slab |y' - y| <= grow, by its parameter range.
+    const double dy = b.y() - a.y();
+    double t0 = 0.0, t1 = 1.0;
+    if (dy != 0.0) {
+      const double ta = (y - grow - a.y()) / dy, tb = (y + grow - a.y()) / dy;
+      t0 = std::max(t0, std::min(ta, tb));
+      t1 = std::min(t1, std::max(ta, tb));
+    } else if (std::abs(a.y() - y) > grow) {
+      continue;
+    }
+    if (t0 <= t1) {
+      const double xa = a.x() + t0 * (b.x() - a.x()), xb = a.x() + t1 * (b.x() - a.x());
+      row.reach_lo = std::min({row.reach_lo, xa - grow, xb - grow});
+      row.reach_hi = std::max({row.reach_hi, xa + grow, xb + grow});
+    }
+    // The chord: where the edge crosses the line (a horizontal edge on the line is the chord).
+    if ((a.y() <= y && b.y() >= y) || (a.y() >= y && b.y() <= y)) {
+      if (dy == 0.0) {
+        row.chord_lo = std::min({row.chord_lo, a.x(), b.x()});
+        row.chord_hi = std::max({row.chord_hi, a.x(), b.x()});
+      } else {
+        const double x = a.x() + (y - a.y()) / dy * (b.x() - a.x());
+        row.chord_lo = std::min(row.chord_lo, x);
+        row.chord_hi = std::max(row.chord_hi, x);
+      }
+    }
+  }
+  return row;
+}
+
+}  // namespace
+
 SolidCells::SolidCells(const Bounds2& bounds, double cell, double radius,
                        const std::vector<ObstaclePiece>& pieces)
     : origin_(bounds.min),
@@ -365,13 +412,29 @@ SolidCells::SolidCells(const Bounds2& bounds, double cell, double radius,
     // Corner (i, j) of the box's cells is the grid vertex (x0 + i, y0 + j).
     const int w = x1 - x0 + 1, h = y1 - y0 + 1;
     corner_in.assign(static_cast<std::size_t>(w) * h, 0);
-    for (int j = 0; j < h; ++j)
+    for (int j = 0; j < h; ++j) {
+      const double y = origin_.y() + (y0 + j) * cell;
+      // A polygon's corners are decided by the row: outside its slab reach (the polygon within
+      // `radius` of this row, grown by `radius`) out, on its own chord in, the exact distance in
+      // between. Long thin pieces and pieces with many vertices then cost their area, not their
+      // bounding box times their vertex count.
+      PolygonRow row{-kInfinity, kInfinity, kInfinity, -kInfinity};
+      if (!piece.circle) {
+        row = polygon_row(piece.polygon, y, radius);
+        if (!(row.reach_lo <= row.reach_hi)) continue;
+      }
       for (int i = 0; i < w; ++i) {
         const Vec2 p = origin_ + Vec2(x0 + i, y0 + j) * cell;
-        const double d = piece.circle ? (p - piece.circle->center).norm() - piece.circle->radius
-                                      : convex_polygon_signed_distance(piece.polygon, p);
-        corner_in[static_cast<std::size_t>(j) * w + i] = d < inside;
+        bool in = false;
+        if (piece.circle)
+          in = (p - piece.circle->center).norm() - piece.circle->radius < inside;
+        else if (p.x() >= row.chord_lo && p.x() <= row.chord_hi)
+          in = true;
+        else if (p.x() >= row.reach_lo && p.x() <= row.reach_hi)
+          in = convex_polygon_signed_distance(piece.polygon, p) < inside;
+        corner_in[static_cast<std::size_t>(j) * w + i] = in;
       }
+    }
     for (int j = 0; j + 1 < h; ++j)
       for (int i = 0; i + 1 < w; ++i) {
         const std::size_t c = static_cast<std::size_t>(j) * w + i;
@@ -400,24 +463,18 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
   for (size_t i = 0; i < obstacles.size(); ++i) {
     const Shape& shape = obstacles[i].shape;
     const std::string what = obstacle_label(i, obstacles[i]);
-    Box2 box;
     if (const auto* circle = std::get_if<Circle>(&shape)) {
       require(finite(circle->center) && std::isfinite(circle->radius) && circle->radius > 0.0,
               what + ": circle needs a finite centre and radius > 0");
-      box.add(circle->center);
-      box.inflate(circle->radius);
     } else if (const auto* obox = std::get_if<OrientedBox>(&shape)) {
       require(finite(obox->center) && std::isfinite(obox->heading) && std::isfinite(obox->length) &&
                   obox->length > 0.0 && std::isfinite(obox->width) && obox->width > 0.0,
               what + ": box needs a finite centre and heading, length > 0 and width > 0");
-      for (const Vec2& c : obox->corners()) box.add(c);
     } else {
       const auto& v = std::get<Polygon>(shape).vertices;
       for (const Vec2& p : v) require(finite(p), what + ": polygon vertices must be finite");
       require(is_simple_polygon(v), what + ": polygon must be simple (>= 3 vertices, no self-intersection)");
-      for (const Vec2& p : v) box.add(p);
     }
-    obstacle_boxes.push_back(box);
   }
   half_height = robot.bounding_radius();
 
@@ -425,6 +482,7 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
     const Shape& shape = obstacles[i].shape;
     if (const auto* circle = std::get_if<Circle>(&shape)) {
       ObstaclePiece piece;
+      piece.obstacle = i;
       piece.circle = *circle;
       // The cylinder only gives the broadphase its bounding box; the narrow phase is closed-form.
       piece.geometry = std::make_shared<fcl::Cylinderd>(circle->radius, 2.0 * half_height);
@@ -432,6 +490,7 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
       pieces.push_back(std::move(piece));
     } else if (const auto* obox = std::get_if<OrientedBox>(&shape)) {
       ObstaclePiece piece;
+      piece.obstacle = i;
       const auto corners = obox->corners();
       piece.polygon.assign(corners.begin(), corners.end());
       piece.geometry = std::make_shared<fcl::Boxd>(obox->length, obox->width, 2.0 * half_height);
@@ -446,6 +505,7 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
         parts = detail::convex_decomposition(ccw, obstacle_label(i, obstacles[i]));
       for (const auto& part : parts) {
         ObstaclePiece piece;
+        piece.obstacle = i;
         piece.polygon = part;
         piece.geometry = convex_prism(part, half_height);
         pieces.push_back(std::move(piece));
@@ -693,10 +753,35 @@ double CollisionWorld::point_clearance(const Vec2& point) const {
   const Bounds2& b = impl_->bounds;
   double best =
       std::min({point.x() - b.min.x(), point.y() - b.min.y(), b.max.x() - point.x(), b.max.y() - point.y()});
-  for (size_t i = 0; i < impl_->obstacles.size(); ++i) {
-    // A point outside an obstacle's box is outside the obstacle, at least that far away.
-    if (impl_->obstacle_boxes[i].distance_to(point) > std::max(best, 0.0)) continue;
-    best = std::min(best, shape_signed_distance(impl_->obstacles[i].shape, point));
+  // Down the broadphase tree, nearer child first: a point outside a box is outside everything in
+  // it, at least that far away, so a box farther than the best so far (or than 0 once inside
+  // an obstacle, where only obstacles containing the point can be deeper) is skipped. Each
+  // obstacle is measured whole, once per run of its pieces.
+  using Node = fcl::detail::NodeBase<fcl::AABBd>;
+  const auto box_distance = [&point](const Node* node) {
+    const fcl::AABBd& bv = node->bv;
+    const double dx = std::max({bv.min_.x() - point.x(), point.x() - bv.max_.x(), 0.0});
+    const double dy = std::max({bv.min_.y() - point.y(), point.y() - bv.max_.y(), 0.0});
+    return std::sqrt(dx * dx + dy * dy);
+  };
+  boost::container::small_vector<const Node*, 64> stack;
+  if (const Node* root = impl_->manager.getTree().getRoot()) stack.push_back(root);
+  std::size_t last_measured = impl_->obstacles.size();
+  while (!stack.empty()) {
+    const Node* node = stack.back();
+    stack.pop_back();
+    if (box_distance(node) > std::max(best, 0.0)) continue;
+    if (!node->isLeaf()) {
+      const bool left_nearer = box_distance(node->children[0]) <= box_distance(node->children[1]);
+      stack.push_back(node->children[left_nearer ? 1 : 0]);
+      stack.push_back(node->children[left_nearer ? 0 : 1]);
+      continue;
+    }
+    const auto* object = static_cast<const fcl::CollisionObjectd*>(node->data);
+    const std::size_t obstacle = static_cast<const ObstaclePiece*>(object->getUserData())->obstacle;
+    if (obstacle == last_measured) continue;
+    last_measured = obstacle;
+    best = std::min(best, shape_signed_distance(impl_->obstacles[obstacle].shape, point));
   }
   return best;
 }

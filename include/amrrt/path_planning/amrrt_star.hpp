@@ -74,7 +74,9 @@ class AMRRTstar : public ompl::base::Planner {
   /// Drops the tree and the solution; the next solve() starts afresh.
   void clear() override;
   /// Installs a PotentialInformedObjective if the problem has no objective and computes the
-  /// Voronoi graph. @throws std::invalid_argument if the objective is not path length.
+  /// Voronoi graph: near n log n in the obstacles' vertices, with circles held to about 2^14
+  /// chords in all (voronoi_points.hpp). That is its own bound: solve()'s termination condition
+  /// starts after it. @throws std::invalid_argument if the objective is not path length.
   void setup() override;
   /// All tree nodes and edges; starts and the nodes in the goal region are marked.
   void getPlannerData(ompl::base::PlannerData& data) const override;

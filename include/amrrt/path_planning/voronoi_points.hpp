@@ -41,10 +41,12 @@ inline constexpr double kVoronoiSegmentSpacing = 0.25;
 ///
 /// Overlapping obstacles are merged first (the diagram is built on the boundary of the free
 /// space, clipped to the bounds). Circles are replaced by inscribed polygons with a chord
-/// error of at most 1 mm. A vertex is kept only if it is equidistant to at least three
-/// boundary elements (a wall or polygon edge each count as one element, a whole circle counts
-/// as one), so the many points where consecutive chords of one circle meet another boundary
-/// are not reported as vertices: they are artefacts of the discretisation and lie on edges.
+/// error of at most 1 mm, or, when that would take more than 2^14 chords for all circles
+/// together, the error that keeps them to about 2^14 (at least 8 per circle): the work is then
+/// bounded by the polygon edges plus 2^14 chords (or 8 per circle). A vertex is kept only if it is
+/// equidistant to at least three boundary elements (a wall or polygon edge each count as one element, a whole
+/// circle counts as one), so the many points where consecutive chords of one circle meet another boundary are
+/// not reported as vertices: they are artefacts of the discretisation and lie on edges.
 /// @throws std::invalid_argument if `min_clearance` is negative or not finite.
 VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance);
 

@@ -111,26 +111,67 @@ inline bool segments_intersect(const Vec2& a, const Vec2& b, const Vec2& c, cons
 }
 
 /// True when no two non-adjacent edges meet, no adjacent edges overlap, and the area is non-zero.
-/// O(n^2), which is fine for hand-written obstacles.
+/// Edges are only compared when they pass through a common cell of a grid of about one cell per
+/// vertex (each edge is listed in every cell it comes within a rounding slack of), so the cost
+/// is near linear unless many edges crowd the same cells.
 inline bool is_simple_polygon(const std::vector<Vec2>& v) {
   const size_t n = v.size();
   if (n < 3 || std::abs(signed_area2(v)) <= 0.0) return false;
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i = 0; i < n; ++i)
+    if (!v[i].allFinite() || v[i] == v[(i + 1) % n]) return false;
+  Vec2 lo = v[0], hi = v[0];
+  for (const Vec2& p : v) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Vec2 size = hi - lo;  // both > 0: the area is non-zero
+  const double count = static_cast<double>(n), cell = std::sqrt(size.x() * size.y() / count);
+  const int nx = static_cast<int>(std::clamp(std::ceil(size.x() / cell), 1.0, count));
+  const int ny = static_cast<int>(std::clamp(std::ceil(size.y() / cell), 1.0, count));
+  const double cw = size.x() / nx, ch = size.y() / ny, slack = 1e-9 * (cw + ch);
+  const auto column = [&](double x) {
+    return std::clamp(static_cast<int>(std::floor((x - lo.x()) / cw)), 0, nx - 1);
+  };
+  const auto row = [&](double y) {
+    return std::clamp(static_cast<int>(std::floor((y - lo.y()) / ch)), 0, ny - 1);
+  };
+  // Calls visit(cell) for the cells edge i passes (row by row: the edge clipped to the row's band).
+  const auto for_each_cell = [&](size_t i, const auto& visit) {
     const Vec2 &a = v[i], &b = v[(i + 1) % n];
-    if (a == b) return false;
-    for (size_t j = i + 1; j < n; ++j) {
-      const Vec2 &c = v[j], &d = v[(j + 1) % n];
-      const bool adjacent = (j == i + 1) || (i == 0 && j == n - 1);
-      if (adjacent) {
-        // Adjacent edges share one vertex; they are degenerate only if they fold back on each other.
-        const Vec2& shared = (j == i + 1) ? b : a;
-        const Vec2& p = (j == i + 1) ? a : b;
-        const Vec2& q = (j == i + 1) ? d : c;
-        if (orient(p, shared, q) == 0.0 && (p - shared).dot(q - shared) > 0.0) return false;
-        continue;
+    for (int r = row(std::min(a.y(), b.y()) - slack); r <= row(std::max(a.y(), b.y()) + slack); ++r) {
+      double t0 = 0.0, t1 = 1.0;
+      if (a.y() != b.y()) {
+        const double y0 = lo.y() + r * ch - slack, y1 = lo.y() + (r + 1) * ch + slack;
+        const double ta = (y0 - a.y()) / (b.y() - a.y()), tb = (y1 - a.y()) / (b.y() - a.y());
+        t0 = std::max(0.0, std::min(ta, tb));
+        t1 = std::min(1.0, std::max(ta, tb));
+        if (t0 > t1) continue;
       }
-      if (segments_intersect(a, b, c, d)) return false;
+      const double x0 = a.x() + t0 * (b.x() - a.x()), x1 = a.x() + t1 * (b.x() - a.x());
+      for (int c = column(std::min(x0, x1) - slack); c <= column(std::max(x0, x1) + slack); ++c)
+        visit(static_cast<size_t>(r) * nx + c);
     }
+  };
+  std::vector<std::vector<size_t>> cells(static_cast<size_t>(nx) * ny);
+  for (size_t i = 0; i < n; ++i) for_each_cell(i, [&](size_t c) { cells[c].push_back(i); });
+  std::vector<size_t> compared_with(n, n);  // the last edge i that edge j was compared with
+  for (size_t i = 0; i < n; ++i) {
+    bool simple = true;
+    for_each_cell(i, [&](size_t c) {
+      for (size_t j : cells[c]) {
+        if (j <= i || compared_with[j] == i || !simple) continue;
+        compared_with[j] = i;
+        const Vec2 &a = v[i], &b = v[(i + 1) % n], &cj = v[j], &d = v[(j + 1) % n];
+        const bool adjacent = (j == i + 1) || (i == 0 && j == n - 1);
+        if (adjacent) {
+          // Adjacent edges share one vertex; they are degenerate only if they fold back on each other.
+          const Vec2& shared = (j == i + 1) ? b : a;
+          const Vec2& p = (j == i + 1) ? a : b;
+          const Vec2& q = (j == i + 1) ? d : cj;
+          if (orient(p, shared, q) == 0.0 && (p - shared).dot(q - shared) > 0.0) simple = false;
+        } else if (segments_intersect(a, b, cj, d)) {
+          simple = false;
+        }
+      }
+    });
+    if (!simple) return false;
   }
   return true;
 }

@@ -1,0 +1,194 @@
+// amrrt_bench_scaling: Google Benchmark of how the pipeline scales with the map.
+//  - BM_Disks/N: N random disks (radius 0.5 m, seed N) in a 100 x 100 m map, disk robot 0.25 m.
+//  - BM_Grid/N: an N x N cell ROS map at 0.1 m per cell, tiled from scenes/office_map.pgm.
+// Per run: "load" (scene into CollisionWorld; for grids the merge of the occupied cells), the
+// path stage of MotionPlanner (AM-RRT* with --time as its limit, iterations unbounded, its
+// Voronoi setup included), the smoothing stage, and the path stage's wall and CPU time over
+// the limit (time_ratio_*: 1.0 is exactly on time). The reference shortest path is timed alone
+// (reference_ms, 10 s limit). Manual time = wall time of load + plan.
+// Usage: amrrt_bench_scaling [--time SECONDS] [Google Benchmark flags]   (default --time 0.5)
+#include <benchmark/benchmark.h>
+#include <ompl/util/Console.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <memory>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "amrrt/path_planning/reference_shortest_path.hpp"
+#include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/scene/grid_map.hpp"
+
+namespace {
+
+using namespace amrrt;
+
+double g_time_limit = 0.5;  // seconds, --time
+constexpr double kRobotRadius = 0.25;
+
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+struct Stopwatch {
+  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
+  double cpu = thread_cpu_seconds();
+  double wall_s() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count();
+  }
+  double cpu_s() const { return thread_cpu_seconds() - cpu; }
+};
+
+Scene disk_scene(int disks) {
+  Scene scene;
+  scene.name = "disks" + std::to_string(disks);
+  scene.bounds = {Vec2(0, 0), Vec2(100, 100)};
+  scene.robot = Footprint::disk(kRobotRadius);
+  scene.start = {1.0, 1.0, 0.0};
+  scene.goal = {99.0, 99.0, 0.0};
+  scene.goal_tolerance = 0.5;
+  std::mt19937_64 rng(static_cast<std::uint64_t>(disks));
+  std::uniform_real_distribution<double> coord(0.0, 100.0);
+  while (static_cast<int>(scene.obstacles.size()) < disks) {
+    const Vec2 c(coord(rng), coord(rng));
+    if ((c - scene.start.position()).norm() < 1.5 || (c - scene.goal.position()).norm() < 1.5) continue;
+    StaticObstacle disk;
+    disk.shape = Circle{c, 0.5};
+    disk.name = "disk";
+    scene.obstacles.push_back(std::move(disk));
+  }
+  return scene;
+}
+
+/// The office map tiled to n x n cells.
+OccupancyGrid tiled_office(int n) {
+  static const OccupancyGrid office = load_ros_map(std::string(AMRRT_SCENES_DIR) + "/office_map.yaml");
+  OccupancyGrid grid;
+  grid.width = grid.height = n;
+  grid.resolution = office.resolution;
+  grid.occupied.resize(static_cast<std::size_t>(n) * n);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      grid.occupied[static_cast<std::size_t>(y) * n + x] =
+          office.is_occupied(x % office.width, y % office.height);
+  return grid;
+}
+
+/// The first valid pose scanning from `from` along the diagonal towards `towards`.
+Pose2 free_pose_near(const CollisionWorld& world, const Vec2& from, const Vec2& towards) {
+  for (double t = 0.0; t <= 1.0; t += 1e-4) {
+    const Vec2 p = from + t * (towards - from);
+    if (world.is_valid({p.x(), p.y(), 0.0}, 0.1)) return {p.x(), p.y(), 0.0};
+  }
+  return {from.x(), from.y(), 0.0};
+}
+
+void plan_and_report(benchmark::State& state, const Scene& scene,
+                     const std::shared_ptr<const CollisionWorld>& world, double load_wall_s,
+                     double load_cpu_s) {
+  MotionPlannerConfig config;
+  config.path.iterations = 4'000'000'000u;  // the time limit ends the path stage
+  config.path.time_limit = g_time_limit;
+  MotionPlanner planner(config);
+  const Stopwatch plan_clock;
+  const MotionPlan plan = planner.plan(world, scene.start, scene.goal, scene.goal_tolerance, {});
+  state.SetIterationTime(load_wall_s + plan_clock.wall_s());
+
+  ReferenceOptions reference_options;
+  reference_options.time_limit_s = 10.0;
+  const Stopwatch reference_clock;
+  const ReferencePath reference = reference_shortest_path(scene, *world, reference_options);
+  state.counters["reference_ms"] = 1e3 * reference_clock.wall_s();
+  state.counters["reference_m"] = reference.found ? reference.length : -1.0;
+
+  state.counters["obstacles"] = static_cast<double>(scene.obstacles.size());
+  state.counters["load_ms"] = 1e3 * load_wall_s;
+  state.counters["load_ms_cpu"] = 1e3 * load_cpu_s;
+  state.counters["path_ms"] = plan.path_planning_time.wall_ms;
+  state.counters["path_ms_cpu"] = plan.path_planning_time.cpu_ms;
+  state.counters["smooth_ms"] = plan.optimization_time.wall_ms;
+  state.counters["smooth_ms_cpu"] = plan.optimization_time.cpu_ms;
+  state.counters["time_ratio_wall"] = plan.path_planning_time.wall_ms / (1e3 * g_time_limit);
+  state.counters["time_ratio_cpu"] = plan.path_planning_time.cpu_ms / (1e3 * g_time_limit);
+  state.counters["iterations"] = static_cast<double>(plan.planner_iterations);
+  state.counters["solved"] =
+      plan.status == MotionPlanStatus::Ok || plan.status == MotionPlanStatus::NoSafeSpeed;
+  state.counters["path_m"] = plan.optimized_path_length;
+}
+
+void BM_Disks(benchmark::State& state) {
+  for (auto _ : state) {
+    const Stopwatch load_clock;
+    const Scene scene = disk_scene(static_cast<int>(state.range(0)));
+    const auto world = std::make_shared<const CollisionWorld>(scene);
+    plan_and_report(state, scene, world, load_clock.wall_s(), load_clock.cpu_s());
+  }
+}
+BENCHMARK(BM_Disks)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(5000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+void BM_Grid(benchmark::State& state) {
+  const OccupancyGrid grid = tiled_office(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    const Stopwatch load_clock;
+    Scene scene;
+    scene.name = "grid" + std::to_string(state.range(0));
+    scene.bounds = grid.extent();
+    scene.robot = Footprint::disk(kRobotRadius);
+    for (const OrientedBox& box : merge_occupied_cells(grid)) scene.obstacles.push_back({box, "map"});
+    const auto world = std::make_shared<const CollisionWorld>(scene);
+    const double load_wall = load_clock.wall_s(), load_cpu = load_clock.cpu_s();
+    const Vec2 lo = scene.bounds.min + Vec2(1.0, 1.0), hi = scene.bounds.max - Vec2(1.0, 1.0);
+    scene.start = free_pose_near(*world, lo, hi);
+    scene.goal = free_pose_near(*world, hi, lo);
+    scene.goal_tolerance = 0.5;
+    plan_and_report(state, scene, world, load_wall, load_cpu);
+  }
+}
+BENCHMARK(BM_Grid)
+    ->Arg(256)
+    ->Arg(512)
+    ->Arg(1024)
+    ->Arg(2048)
+    ->Arg(4096)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--time") == 0 && i + 1 < argc) {
+      g_time_limit = std::atof(argv[++i]);
+      if (!(g_time_limit > 0.0)) {
+        std::fprintf(stderr, "amrrt_bench_scaling: --time must be > 0\n");
+        return 2;
+      }
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  int count = static_cast<int>(rest.size());
+  benchmark::Initialize(&count, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(count, rest.data())) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

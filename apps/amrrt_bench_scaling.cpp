@@ -68,9 +68,20 @@ Scene disk_scene(int disks) {
   return scene;
 }
 
-/// The office map tiled to n x n cells.
+/// The office map tiled to n x n cells, with its outer wall opened where the corridors meet it
+/// (x 28.8-31.2 m, y 17-19.4 m and 35-37.4 m), so that the tiles connect.
 OccupancyGrid tiled_office(int n) {
-  static const OccupancyGrid office = load_ros_map(std::string(AMRRT_SCENES_DIR) + "/office_map.yaml");
+  static const OccupancyGrid office = [] {
+    OccupancyGrid map = load_ros_map(std::string(AMRRT_SCENES_DIR) + "/office_map.yaml");
+    const auto in = [](int v, int lo, int hi) { return v >= lo && v < hi; };
+    for (int y = 0; y < map.height; ++y)
+      for (int x = 0; x < map.width; ++x) {
+        const bool outer_wall = x < 3 || y < 3 || x >= map.width - 3 || y >= map.height - 3;
+        const bool corridor = in(x, 290, 310) || in(y, 172, 192) || in(y, 352, 372);
+        if (outer_wall && corridor) map.occupied[static_cast<std::size_t>(y) * map.width + x] = 0;
+      }
+    return map;
+  }();
   OccupancyGrid grid;
   grid.width = grid.height = n;
   grid.resolution = office.resolution;

@@ -349,8 +349,13 @@ void AMRRTstar::setup() {
   ob::Planner::setup();
   if (range_ <= 0.0) range_ = 0.2 * si_->getMaximumExtent();
   if (potential_.clearance_margin != attraction_margin_) {
+    std::size_t vertices = 0;
+    for (const StaticObstacle& obstacle : world_->obstacles())
+      vertices += std::holds_alternative<Circle>(obstacle.shape) ? 8 : shape_vertices(obstacle.shape).size();
     attraction_ = std::make_shared<VoronoiGraph>(
-        voronoi_graph(*world_, world_->robot().bounding_radius() + potential_.clearance_margin));
+        vertices > kMaxVoronoiObstacleVertices
+            ? VoronoiGraph{}
+            : voronoi_graph(*world_, world_->robot().bounding_radius() + potential_.clearance_margin));
     attraction_margin_ = potential_.clearance_margin;
     sampler_.reset();
   }

@@ -58,6 +58,10 @@ namespace amrrt {
 
 class WorldMotionValidator;
 
+/// Obstacle vertices above which AMRRTstar::setup() builds no Voronoi graph (setup times at
+/// and around this size: docs/scaling.md).
+inline constexpr std::size_t kMaxVoronoiObstacleVertices = std::size_t{1} << 15;
+
 class AMRRTstar : public ompl::base::Planner {
  public:
   /// @param si a set-up space information (for example make_space_information()).
@@ -75,8 +79,10 @@ class AMRRTstar : public ompl::base::Planner {
   void clear() override;
   /// Installs a PotentialInformedObjective if the problem has no objective and computes the
   /// Voronoi graph: near n log n in the obstacles' vertices, with circles held to about 2^14
-  /// chords in all (voronoi_points.hpp). That is its own bound: solve()'s termination condition
-  /// starts after it. @throws std::invalid_argument if the objective is not path length.
+  /// chords in all (voronoi_points.hpp). Its own bound, since solve()'s termination condition
+  /// starts after it: above kMaxVoronoiObstacleVertices obstacle vertices (a circle counts 8)
+  /// the graph stays empty and sampling has no Voronoi attraction.
+  /// @throws std::invalid_argument if the objective is not path length.
   void setup() override;
   /// All tree nodes and edges; starts and the nodes in the goal region are marked.
   void getPlannerData(ompl::base::PlannerData& data) const override;

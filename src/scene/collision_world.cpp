@@ -755,8 +755,7 @@ double CollisionWorld::point_clearance(const Vec2& point) const {
       std::min({point.x() - b.min.x(), point.y() - b.min.y(), b.max.x() - point.x(), b.max.y() - point.y()});
   // Down the broadphase tree, nearer child first: a point outside a box is outside everything in
   // it, at least that far away, so a box farther than the best so far (or than 0 once inside
-  // an obstacle, where only obstacles containing the point can be deeper) is skipped. Each
-  // obstacle is measured whole, once per run of its pieces.
+  // an obstacle, where only obstacles containing the point can be deeper) is skipped.
   using Node = fcl::detail::NodeBase<fcl::AABBd>;
   const auto box_distance = [&point](const Node* node) {
     const fcl::AABBd& bv = node->bv;
@@ -778,10 +777,17 @@ double CollisionWorld::point_clearance(const Vec2& point) const {
       continue;
     }
     const auto* object = static_cast<const fcl::CollisionObjectd*>(node->data);
-    const std::size_t obstacle = static_cast<const ObstaclePiece*>(object->getUserData())->obstacle;
-    if (obstacle == last_measured) continue;
-    last_measured = obstacle;
-    best = std::min(best, shape_signed_distance(impl_->obstacles[obstacle].shape, point));
+    const auto* piece = static_cast<const ObstaclePiece*>(object->getUserData());
+    // Outside every piece of an obstacle its distance is the least piece distance (the pieces'
+    // union is the obstacle); a piece holding the point calls for the whole shape's depth.
+    const double d = piece->circle ? (point - piece->circle->center).norm() - piece->circle->radius
+                                   : convex_polygon_signed_distance(piece->polygon, point);
+    if (d > 0.0) {
+      best = std::min(best, d);
+    } else if (piece->obstacle != last_measured) {
+      last_measured = piece->obstacle;
+      best = std::min(best, shape_signed_distance(impl_->obstacles[piece->obstacle].shape, point));
+    }
   }
   return best;
 }

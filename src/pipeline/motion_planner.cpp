@@ -93,10 +93,6 @@ void require(bool ok, const std::string& field, const std::string& rule) {
   if (!ok) throw std::invalid_argument("MotionPlannerConfig." + field + ": must be " + rule);
 }
 
-bool finite_pose(const Pose2& p) {
-  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.heading);
-}
-
 double polyline_length(const std::vector<Vec2>& points) {
   double length = 0.0;
   for (size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();

@@ -147,20 +147,35 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
     return true;
   };
 
+  // The piece holding arc length s (the later one at a junction), by bisection on the pieces' starts.
+  std::vector<double> piece_starts{0.0};
+  for (std::size_t i = 0; i + 1 < reference.size(); ++i)
+    piece_starts.push_back(piece_starts.back() + reference[i].length);
+  const auto piece_at = [&piece_starts](double at) {
+    const auto it = std::upper_bound(piece_starts.begin(), piece_starts.end(), at);
+    return static_cast<std::size_t>(std::max<std::ptrdiff_t>(it - piece_starts.begin() - 1, 0));
+  };
+  const auto pose_at = [&](double at) {
+    const std::size_t i = piece_at(at);
+    return reference[i].pose_at(std::clamp(at - piece_starts[i], 0.0, reference[i].length));
+  };
+
   // Generous step budget: the CG moves at least min_speed per second along its heading.
   const auto max_steps = static_cast<std::size_t>(std::ceil(3.0 * length / (min_speed * dt))) + 100;
   double s = 0.0;  // arc length of the tracked point's projection on the reference
   DynamicState state = start;
+  std::size_t turn_piece = reference.size();  // the piece and speed of the last steady-turn solve
+  double turn_speed = 0.0, feed_forward = 0.0, steady_slip = 0.0;
   for (std::size_t step = 0;; ++step) {
     // Project the tracked point on the reference (Gauss-Newton on the tangent, from the last projection).
     const Vec2 point = drive.poses.back().position();
     Pose2 ref{};
     for (int it = 0; it < 3; ++it) {
-      ref = arc_path_pose_at(reference, s);
+      ref = pose_at(s);
       const Vec2 tangent(std::cos(ref.heading), std::sin(ref.heading));
       s = std::clamp(s + tangent.dot(point - ref.position()), 0.0, length);
     }
-    ref = arc_path_pose_at(reference, s);
+    ref = pose_at(s);
     const Vec2 error = point - ref.position();
     drive.max_tracking_error = std::max(drive.max_tracking_error, error.norm());
     if (drive.max_tracking_error > options.max_tracking_error) {
@@ -173,14 +188,17 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
     }
     const Vec2 normal(-std::sin(ref.heading), std::cos(ref.heading));
     const double lateral_error = normal.dot(error);
-    std::size_t piece = 0;
-    for (double rest = s; piece + 1 < reference.size() && rest >= reference[piece].length; ++piece)
-      rest -= reference[piece].length;
+    const std::size_t piece = piece_at(s);
     const double vx = std::max(min_speed, speed_at(s));
-    double feed_forward = 0.0, steady_slip = 0.0;
-    if (!steady_turn(vx, reference[piece].curvature, &feed_forward, &steady_slip)) {
-      drive.steering_exceeded = true;  // even the steady turn would need more than delta_max
-      break;
+    // The steady turn is solved again only for a new piece or a speed 1 % away from the last
+    // solve's (the feedback takes up the difference; solving costs a bisection).
+    if (piece != turn_piece || std::abs(vx - turn_speed) > 0.01 * turn_speed) {
+      if (!steady_turn(vx, reference[piece].curvature, &feed_forward, &steady_slip)) {
+        drive.steering_exceeded = true;  // even the steady turn would need more than delta_max
+        break;
+      }
+      turn_piece = piece;
+      turn_speed = vx;
     }
     // Heading error from the yaw plus the piece's steady slip, not from the course itself: the
     // course moves with the slip angle while the turn builds up, the yaw is smooth.

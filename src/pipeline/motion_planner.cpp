@@ -449,20 +449,19 @@ std::optional<double> tracking_error(const SampledCurve& curve, const KinematicB
   options.max_tracking_error = std::numeric_limits<double>::infinity();
   // The controller's gain per metre of lateral error scales with the car (tuned for the 1:10 car).
   options.lateral_gain *= DynamicBicycleParams::scale_car().wheelbase() / options.dynamic.wheelbase();
-  // The reference: one constant-curvature piece per stretch of about kTrackingPiece metres whose
-  // chord is the stretch, so that the pieces join the curve's points with continuous heading.
+  // The reference: one piece of the curve's own curvature per stretch of about kTrackingPiece
+  // metres, starting on the curve in its tangent direction (central differences of the samples).
   ArcPath reference;
-  Vec2 previous = curve.points.front();
-  double heading = std::atan2(curve.points[1].y() - previous.y(), curve.points[1].x() - previous.x());
-  for (std::size_t i = 1; i < curve.points.size(); ++i) {
-    const Vec2 step = curve.points[i] - previous;
-    if (step.norm() < kTrackingPiece && i + 1 < curve.points.size()) continue;
-    const double turn = 2.0 * wrap_angle(std::atan2(step.y(), step.x()) - heading);
-    const double length =
-        std::abs(turn) < 1e-9 ? step.norm() : step.norm() * (0.5 * turn) / std::sin(0.5 * turn);
-    reference.push_back(ArcSegment{Pose2{previous.x(), previous.y(), heading}, turn / length, length});
-    heading = wrap_angle(heading + turn);
-    previous = curve.points[i];
+  const std::vector<Vec2>& q = curve.points;
+  std::size_t i = 0;
+  while (i + 1 < q.size()) {
+    std::size_t j = i + 1;
+    while (j + 1 < q.size() && (q[j] - q[i]).norm() < kTrackingPiece) ++j;
+    const Vec2 tangent = q[std::min(i + 1, q.size() - 1)] - q[i > 0 ? i - 1 : 0];
+    const double kappa = curve.curvature.empty() ? 0.0 : curve.curvature[i];
+    reference.push_back(ArcSegment{Pose2{q[i].x(), q[i].y(), std::atan2(tangent.y(), tangent.x())}, kappa,
+                                   (q[j] - q[i]).norm()});
+    i = j;
   }
   // v(s) from the trajectory (its s is arc length along the same curve).
   const auto speed_at = [&trajectory](double s) {

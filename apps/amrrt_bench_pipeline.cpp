@@ -1,13 +1,18 @@
 // amrrt_bench_pipeline: Google Benchmark of the whole pipeline (MotionPlanner on the normal
-// scene: world, AM-RRT*, B-spline, chained s-t RRT horizons) and of the drive's replanning
+// scene: world, AM-RRT*, B-spline, chained s-t RRT horizons; and for the passenger car on
+// drive_course and the three car scenes, with median and p95) and of the drive's replanning
 // cycle (speed replanning along the next 25 m with the predicted lead car; the drive's own
 // per-cycle timing, path replans included, is printed by amrrt_drive).
 // Manual time = wall time of one plan; the CPU column is the benchmark thread's CPU time.
 #include <benchmark/benchmark.h>
 #include <ompl/util/Console.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/scene_io.hpp"
@@ -40,6 +45,36 @@ BENCHMARK(BM_PipelineNormalScene)
     ->Iterations(1)
     ->Repetitions(21)
     ->ReportAggregatesOnly(false);
+
+// The 95th percentile of a benchmark's repetitions (nearest rank).
+double percentile95(const std::vector<double>& values) {
+  std::vector<double> v = values;
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size()))) - 1];
+}
+
+// The whole pipeline for a passenger car (scene argument): a new seed per repetition; the
+// trajectory's peak curvature and the dynamic bicycle's tracking error beside the times.
+void BM_PipelineCar(benchmark::State& state, const std::string& scene_name) {
+  const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/" + scene_name + ".yaml");
+  static std::uint32_t seed = 1;
+  for (auto _ : state) {
+    MotionPlannerConfig config = load_motion_planner_config(scene.source);
+    config.path.seed = seed++;
+    MotionPlanner planner(config);
+    const auto start = std::chrono::steady_clock::now();
+    const MotionPlan plan = planner.plan(scene);
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (plan.status != MotionPlanStatus::Ok)
+      state.SkipWithError(("status " + to_string(plan.status)).c_str());
+    state.counters["total_ms_cpu"] = plan.total_time.cpu_ms;
+    state.counters["path_ms_cpu"] = plan.path_planning_time.cpu_ms;
+    state.counters["smooth_ms_cpu"] = plan.optimization_time.cpu_ms;
+    state.counters["speed_ms_cpu"] = plan.speed_planning_time.cpu_ms;
+    state.counters["tracking_error_m"] = plan.tracking_error ? *plan.tracking_error : NAN;
+    state.counters["max_curvature"] = plan.max_curvature;
+  }
+}
 
 // One speed replanning cycle of the drive while following: 25 m of lane ahead, the lead car
 // 6 m ahead at 4 km/h predicted at constant velocity, the ego at 5 km/h.
@@ -78,6 +113,15 @@ BENCHMARK(BM_DriveSpeedCycle)
 
 int main(int argc, char** argv) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  for (const char* scene : {"drive_course", "car_parking", "car_two_lane", "car_grid"})
+    benchmark::RegisterBenchmark(("BM_PipelineCar/" + std::string(scene)).c_str(), BM_PipelineCar,
+                                 std::string(scene))
+        ->UseManualTime()
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->Repetitions(21)
+        ->ComputeStatistics("p95", percentile95)
+        ->ReportAggregatesOnly(true);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   benchmark::RunSpecifiedBenchmarks();

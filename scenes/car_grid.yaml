@@ -13,5 +13,6 @@ vehicle: {model: kinematic, wheelbase: 2.7, max_steering: 0.6, speed: 5.0}
 start: {x: 3.0, y: 9.5, heading: 0.0}
 goal: {x: 8.0, y: 39.5, heading: 3.1416, tolerance: 0.5}
 planner:
+  smoothing: {control_point_spacing: 2.0, influence_distance: 1.0, distance_field_resolution: 0.1}
   speed: {v_max: 8, expected_speed: 5, a_min: -3, a_max: 2, omega_max: 0.5}
 map: {type: ros, file: maps/car_grid.yaml}

@@ -16,6 +16,7 @@ vehicle: {model: kinematic, wheelbase: 2.7, max_steering: 0.6, speed: 2.0}
 start: {x: 3.0, y: 8.5, heading: 0.0}
 goal: {x: 23.875, y: 3.9, heading: -1.5708, tolerance: 0.5, heading_constrained: true}
 planner:
+  smoothing: {control_point_spacing: 2.0, influence_distance: 1.0, distance_field_resolution: 0.1}
   speed: {v_max: 8, expected_speed: 5, a_min: -3, a_max: 2, omega_max: 0.5}
 obstacles:
   - {type: rectangle, name: parked_s0, center: [7.475, 2.600], length: 4.5, width: 1.8, heading: 1.5708}

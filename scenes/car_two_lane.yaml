@@ -14,6 +14,7 @@ vehicle: {model: kinematic, wheelbase: 2.7, max_steering: 0.6, speed: 5.0}
 start: {x: 3.0, y: 2.75, heading: 0.0}
 goal: {x: 45.25, y: 41.0, heading: 1.5708, tolerance: 0.5}
 planner:
+  smoothing: {control_point_spacing: 2.0, influence_distance: 1.0, distance_field_resolution: 0.1}
   speed: {v_max: 8, expected_speed: 5, a_min: -3, a_max: 2, omega_max: 0.5}
 obstacles:
   - type: polygon

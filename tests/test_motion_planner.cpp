@@ -153,6 +153,28 @@ TEST(MotionPlanner, ReportsAStartOrGoalInCollision) {
   EXPECT_TRUE(plan.trajectory.empty());
 }
 
+// A start already in the goal region is an answer, not OMPL's "transformation is not up to date".
+TEST(MotionPlanner, AStartInTheGoalRegionIsAnAnswer) {
+  for (const double tolerance : {0.0, 0.05}) {
+    Scene scene = normal_scene();
+    scene.goal = scene.start;
+    scene.goal_tolerance = tolerance;
+    const MotionPlan plan = MotionPlanner(small_config()).plan(scene);
+    EXPECT_EQ(plan.status, MotionPlanStatus::Ok) << plan.message;
+    ASSERT_EQ(plan.trajectory.size(), 1u);
+    EXPECT_EQ(plan.trajectory[0].x, scene.start.x);
+    EXPECT_EQ(plan.trajectory[0].v, 0.0);
+  }
+  Scene car = load_scene(std::string(AMRRT_SCENES_DIR) + "/car_two_lane.yaml");
+  car.goal = car.start;
+  car.goal.heading = car.start.heading + 0.1;
+  car.goal_heading_constrained = true;
+  const MotionPlan turn = MotionPlanner(load_motion_planner_config(car.source)).plan(car);
+  EXPECT_EQ(turn.status, MotionPlanStatus::NoPath);
+  EXPECT_FALSE(turn.message.empty());
+  EXPECT_TRUE(turn.trajectory.empty());
+}
+
 TEST(MotionPlanner, KeepsTheDangerDistanceFromACrossingObstacle) {
   Scene scene;
   scene.name = "crossing";

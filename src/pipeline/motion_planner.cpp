@@ -521,6 +521,23 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
   if (!world->is_valid(request.start))
     return finish(MotionPlanStatus::InvalidStart, "the start pose collides");
   if (!world->is_valid(request.goal)) return finish(MotionPlanStatus::InvalidGoal, "the goal pose collides");
+  // Already in the goal region: nothing to plan (AM-RRT*'s informed set is empty then).
+  const bool heading_reached = !request.goal_heading_constrained || !vehicle ||
+                               std::abs(wrap_angle(request.goal.heading - request.start.heading)) <= 1e-9;
+  if ((request.goal.position() - request.start.position()).norm() <=
+      std::max(request.goal_tolerance, kExactGoalThreshold)) {
+    if (!heading_reached)
+      return finish(MotionPlanStatus::NoPath,
+                    "the start is on the goal but a car cannot turn there on the spot");
+    if (request.start_speed > 0.0)
+      return finish(MotionPlanStatus::NoPath,
+                    "the start is in the goal region, but moving: no path to stop along");
+    plan.path_source = vehicle ? PathSource::CurvatureBoundedArcs : PathSource::RawPolyline;
+    plan.trajectory.push_back(TrajectoryPoint{request.start_time, 0.0, request.start.x, request.start.y,
+                                              request.start.heading, 0.0, 0.0, 0.0});
+    return finish(MotionPlanStatus::Ok,
+                  "the start is in the goal region: the trajectory is the start, at rest");
+  }
 
   // Stage 1: the path. A car's is a curvature-bounded path along a guide planned for its disk proxy.
   std::string stage = "path planning";

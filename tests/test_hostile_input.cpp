@@ -34,8 +34,8 @@ using ::testing::HasSubstr;
 
 const std::string kData = AMRRT_TEST_DATA_DIR;
 
-// Runs `work` in a child process limited to 1 GiB of address space. Returns what it returned, or
-// "exception: WHAT" for an exception; std::nullopt when it did not end within `seconds` (it is
+// Runs `work` in a child process limited to 1 GiB of address space (not under ASan). Returns what it
+// returned, or "exception: WHAT" for an exception; std::nullopt when it did not end within `seconds` (it is
 // killed then) or died from a signal.
 std::optional<std::string> run_with_deadline(const std::function<std::string()>& work,
                                              double seconds = 10.0) {
@@ -44,8 +44,12 @@ std::optional<std::string> run_with_deadline(const std::function<std::string()>&
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);
+#ifndef __SANITIZE_ADDRESS__
+    // Not under AddressSanitizer, whose shadow memory needs terabytes of address space (the
+    // deadline still ends a runaway allocation there).
     const rlimit cap{1ull << 30, 1ull << 30};
     setrlimit(RLIMIT_AS, &cap);
+#endif
     std::string result;
     try {
       result = work();

@@ -192,7 +192,9 @@ ReferencePath grid_reference_path(const Vec2& start, const Vec2& goal, const Col
       out.graph_nodes = cells.decided() + 2;
       return out;
     }
-    const auto [f, x] = open.top();
+    // Named copies, not a structured binding: the relaxation lambda below captures x (C++17).
+    const double f = open.top().first;
+    const std::size_t x = open.top().second;
     open.pop();
     if (closed[x] || f > g[x] + (goal - position(x)).norm()) continue;  // stale entry
     int ci = 0, cj = 0;

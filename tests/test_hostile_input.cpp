@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <thread>
@@ -421,6 +422,29 @@ TEST(OutputNames, SafeStemStaysInTheFolder) {
     EXPECT_EQ(file.filename().string(), stem + ".json") << name;
   }
   EXPECT_EQ(safe_file_stem("normal"), "normal");
+}
+
+// Inputs the fuzz targets (fuzz/) found crashing, each replayed as the target does: parse, and build
+// the world of what parses. Under UBSan (the CI's sanitizer run) undefined behaviour kills the child.
+TEST(FuzzRegressions, EachFoundCrashEndsCleanly) {
+  int replayed = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(kData + "/fuzz_regressions")) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto outcome = run_with_deadline([&text] {
+      try {
+        const Scene scene = parse_scene(text, "fuzz.yaml", kData);
+        const CollisionWorld world(scene);
+        return std::string(world.is_valid(scene.start) ? "built" : "start invalid");
+      } catch (const InputError& e) {
+        return std::string("input error: ") + e.what();
+      }
+    });
+    ASSERT_TRUE(outcome.has_value()) << entry.path() << " crashed or hung";
+    EXPECT_EQ(outcome->rfind("exception", 0), std::string::npos) << entry.path() << ": " << *outcome;
+    ++replayed;
+  }
+  EXPECT_GE(replayed, 1);
 }
 
 }  // namespace

@@ -126,12 +126,12 @@ inline bool is_simple_polygon(const std::vector<Vec2>& v) {
   const int nx = static_cast<int>(std::clamp(std::ceil(size.x() / cell), 1.0, count));
   const int ny = static_cast<int>(std::clamp(std::ceil(size.y() / cell), 1.0, count));
   const double cw = size.x() / nx, ch = size.y() / ny, slack = 1e-9 * (cw + ch);
-  const auto column = [&](double x) {
-    return std::clamp(static_cast<int>(std::floor((x - lo.x()) / cw)), 0, nx - 1);
+  // Clamped in floating point before the cast: a far or non-finite value must not overflow an int.
+  const auto cell_index = [](double at, int cells) {
+    return at >= 0.0 ? (at < cells - 1 ? static_cast<int>(at) : cells - 1) : 0;
   };
-  const auto row = [&](double y) {
-    return std::clamp(static_cast<int>(std::floor((y - lo.y()) / ch)), 0, ny - 1);
-  };
+  const auto column = [&](double x) { return cell_index(std::floor((x - lo.x()) / cw), nx); };
+  const auto row = [&](double y) { return cell_index(std::floor((y - lo.y()) / ch), ny); };
   // Calls visit(cell) for the cells edge i passes (row by row: the edge clipped to the row's band).
   const auto for_each_cell = [&](size_t i, const auto& visit) {
     const Vec2 &a = v[i], &b = v[(i + 1) % n];

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,22 +23,27 @@ namespace {
 
 using namespace amrrt;
 
+// One timed plan of `scene` with its own planner config, with the stage CPU times as counters. Each
+// repetition is a fresh call of the benchmark function (Iterations(1)), so the seed is counted per
+// scene here: repetitions k = 1, 2, ... plan with seed k.
+MotionPlan timed_plan(benchmark::State& state, const Scene& scene) {
+  static std::map<std::string, std::uint32_t> next_seed;
+  MotionPlannerConfig config = load_motion_planner_config(scene.source);
+  config.path.seed = ++next_seed[scene.name];
+  MotionPlanner planner(config);
+  const auto start = std::chrono::steady_clock::now();
+  MotionPlan plan = planner.plan(scene);
+  state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  if (plan.status != MotionPlanStatus::Ok) state.SkipWithError(("status " + to_string(plan.status)).c_str());
+  state.counters["path_ms_cpu"] = plan.path_planning_time.cpu_ms;
+  state.counters["smooth_ms_cpu"] = plan.optimization_time.cpu_ms;
+  state.counters["speed_ms_cpu"] = plan.speed_planning_time.cpu_ms;
+  return plan;
+}
+
 void BM_PipelineNormalScene(benchmark::State& state) {
   const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/normal.yaml");
-  std::uint32_t seed = 1;
-  for (auto _ : state) {
-    MotionPlannerConfig config = load_motion_planner_config(scene.source);
-    config.path.seed = seed++;
-    MotionPlanner planner(config);
-    const auto start = std::chrono::steady_clock::now();
-    const MotionPlan plan = planner.plan(scene);
-    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    if (plan.status != MotionPlanStatus::Ok)
-      state.SkipWithError(("status " + to_string(plan.status)).c_str());
-    state.counters["path_ms_cpu"] = plan.path_planning_time.cpu_ms;
-    state.counters["smooth_ms_cpu"] = plan.optimization_time.cpu_ms;
-    state.counters["speed_ms_cpu"] = plan.speed_planning_time.cpu_ms;
-  }
+  for (auto _ : state) timed_plan(state, scene);
 }
 BENCHMARK(BM_PipelineNormalScene)
     ->UseManualTime()
@@ -57,20 +63,9 @@ double percentile95(const std::vector<double>& values) {
 // trajectory's peak curvature and the dynamic bicycle's tracking error beside the times.
 void BM_PipelineCar(benchmark::State& state, const std::string& scene_name) {
   const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/" + scene_name + ".yaml");
-  static std::uint32_t seed = 1;
   for (auto _ : state) {
-    MotionPlannerConfig config = load_motion_planner_config(scene.source);
-    config.path.seed = seed++;
-    MotionPlanner planner(config);
-    const auto start = std::chrono::steady_clock::now();
-    const MotionPlan plan = planner.plan(scene);
-    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    if (plan.status != MotionPlanStatus::Ok)
-      state.SkipWithError(("status " + to_string(plan.status)).c_str());
+    const MotionPlan plan = timed_plan(state, scene);
     state.counters["total_ms_cpu"] = plan.total_time.cpu_ms;
-    state.counters["path_ms_cpu"] = plan.path_planning_time.cpu_ms;
-    state.counters["smooth_ms_cpu"] = plan.optimization_time.cpu_ms;
-    state.counters["speed_ms_cpu"] = plan.speed_planning_time.cpu_ms;
     state.counters["tracking_error_m"] = plan.tracking_error ? *plan.tracking_error : NAN;
     state.counters["max_curvature"] = plan.max_curvature;
   }

@@ -1,5 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# One ctest entry per test case (the default: failures are named, -R selects cases) or one per test
+# executable: the sanitizer runs in CI use the latter, since each process start costs ~0.2 s under ASan.
+option(AMRRT_TESTS_PER_CASE "Register every GoogleTest case as its own ctest test" ON)
 
 # One GoogleTest executable per test file; AMRRT_TEST_DATA_DIR and AMRRT_SCENES_DIR locate fixtures.
 # Optional LABELS <label...> label the discovered tests (ctest -L / -LE); other arguments are extra sources.
@@ -10,7 +13,12 @@ function(amrrt_add_test name)
   target_compile_definitions(${name} PRIVATE
     AMRRT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     AMRRT_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
-  if(arg_LABELS)
+  if(NOT AMRRT_TESTS_PER_CASE)
+    add_test(NAME ${name} COMMAND ${name})
+    if(arg_LABELS)
+      set_tests_properties(${name} PROPERTIES LABELS "${arg_LABELS}")
+    endif()
+  elseif(arg_LABELS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${arg_LABELS}")
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)

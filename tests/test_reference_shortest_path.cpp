@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -527,14 +526,12 @@ TEST(ReferenceShortestPath, TimeLimitEndsBothMethodsWithTimedOut) {
     options.method = method;
     options.time_limit_s = 0.05;
     options.grid_cell = 0.1;  // 4e6 cells: far more than 0.05 s of search
-    const auto t0 = std::chrono::steady_clock::now();
+    // How far past the limit a call ends is a measurement (amrrt_bench_scaling), not a unit test:
+    // under a sanitizer the same work takes ten times as long.
     const ReferencePath path = reference_shortest_path(scene, world, options);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_TRUE(path.timed_out);
     EXPECT_FALSE(path.found);
     EXPECT_TRUE(path.waypoints.empty());
-    // The limit plus allocating the grid's arrays and one look at the clock's worth of work.
-    EXPECT_LT(seconds, 0.05 + 1.0);
   }
 }
 

@@ -58,7 +58,7 @@ endif()
 
 # ---- install and package export ---------------------------------------------------------
 install(DIRECTORY include/amrrt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS amrrt EXPORT amrrtTargets
+install(TARGETS amrrt amrrt_io amrrt_svg EXPORT amrrtTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

@@ -3,11 +3,11 @@
 # app that does not use it does not link it in).
 add_library(amrrt_app_support STATIC
   planner_registry.cpp bench_support.cpp command_line.cpp child_process.cpp st_plot.cpp)
-target_link_libraries(amrrt_app_support PUBLIC amrrt PRIVATE amrrt_warnings nlohmann_json::nlohmann_json)
+target_link_libraries(amrrt_app_support PUBLIC amrrt amrrt_io amrrt_svg PRIVATE amrrt_warnings nlohmann_json::nlohmann_json)
 
 function(amrrt_add_app name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE amrrt_app_support amrrt amrrt_warnings nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE amrrt_app_support amrrt amrrt_io amrrt_svg amrrt_warnings nlohmann_json::nlohmann_json)
 endfunction()
 
 amrrt_add_app(amrrt_scene)

@@ -6,7 +6,7 @@ endif()
 
 foreach(name fuzz_scene fuzz_ros_map fuzz_movingai fuzz_planner_config fuzz_collision_world)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE amrrt amrrt_warnings)
+  target_link_libraries(${name} PRIVATE amrrt amrrt_io amrrt_warnings)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(${name} PRIVATE AMRRT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 endforeach()

@@ -1,8 +1,10 @@
+# Three targets, so that a vehicle stack links the planner without file formats or pictures:
+#  amrrt      (amrrt::amrrt) geometry, scenes, the three stages and the pipeline, built in code;
+#  amrrt_io   (amrrt::io)    scene / ROS map / Moving AI / planner-config files (yaml-cpp, libpng);
+#  amrrt_svg  (amrrt::svg)   SVG pictures of scenes, paths and s-t plots.
 add_library(amrrt
   scene/scene.cpp
-  scene/scene_io.cpp
   scene/input_limits.cpp
-  scene/grid_map.cpp
   scene/collision_world.cpp
   scene/footprint_cover.cpp
   scene/convex_decomposition.cpp
@@ -20,7 +22,6 @@ add_library(amrrt
   path_optimization/obstacle_distance_field.cpp
   path_optimization/control_point_solver.cpp
   path_optimization/bspline_optimizer.cpp
-  visualization/svg.cpp
   speed_planning/reference_line.cpp
   speed_planning/st_obstacle_space.cpp
   speed_planning/speed_profile.cpp
@@ -28,7 +29,7 @@ add_library(amrrt
   speed_planning/st_rrt.cpp
   speed_planning/dp_speed.cpp
   speed_planning/speed_scenarios.cpp
-  pipeline/motion_planner.cpp pipeline/motion_planner_config.cpp
+  pipeline/motion_planner.cpp
 )
 add_library(amrrt::amrrt ALIAS amrrt)
 target_include_directories(amrrt PUBLIC
@@ -36,9 +37,21 @@ target_include_directories(amrrt PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(amrrt
   PUBLIC Eigen3::Eigen ompl::ompl
-  PRIVATE $<BUILD_INTERFACE:amrrt_warnings> fcl yaml-cpp nlohmann_json::nlohmann_json PNG::PNG
-          Boost::headers ${NLOPT_LIBRARIES})
-set_target_properties(amrrt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  PRIVATE $<BUILD_INTERFACE:amrrt_warnings> fcl Boost::headers ${NLOPT_LIBRARIES})
+
+add_library(amrrt_io scene/scene_io.cpp scene/grid_map.cpp pipeline/motion_planner_config.cpp)
+add_library(amrrt::io ALIAS amrrt_io)
+target_link_libraries(amrrt_io PUBLIC amrrt PRIVATE $<BUILD_INTERFACE:amrrt_warnings> yaml-cpp PNG::PNG)
+
+add_library(amrrt_svg visualization/svg.cpp)
+add_library(amrrt::svg ALIAS amrrt_svg)
+target_link_libraries(amrrt_svg PUBLIC amrrt PRIVATE $<BUILD_INTERFACE:amrrt_warnings>)
+
+foreach(target amrrt amrrt_io amrrt_svg)
+  set_target_properties(${target} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+endforeach()
+set_target_properties(amrrt_io PROPERTIES EXPORT_NAME io)
+set_target_properties(amrrt_svg PROPERTIES EXPORT_NAME svg)
 # Square roots inline as one instruction (no errno path; nothing here reads errno): the distance
 # loops of the planners' neighbour queries are the hottest in a run.
 target_compile_options(amrrt PRIVATE -fno-math-errno)

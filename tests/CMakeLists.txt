@@ -9,7 +9,7 @@ option(AMRRT_TESTS_PER_CASE "Register every GoogleTest case as its own ctest tes
 function(amrrt_add_test name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
   add_executable(${name} ${name}.cpp ${arg_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE amrrt amrrt_warnings GTest::gtest GTest::gmock GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE amrrt amrrt_io amrrt_svg amrrt_warnings GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     AMRRT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     AMRRT_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

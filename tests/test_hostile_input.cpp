@@ -33,6 +33,18 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
+// GCC defines __SANITIZE_ADDRESS__, clang answers __has_feature.
+#if defined(__SANITIZE_ADDRESS__)
+#define AMRRT_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define AMRRT_UNDER_ASAN 1
+#endif
+#endif
+#ifndef AMRRT_UNDER_ASAN
+#define AMRRT_UNDER_ASAN 0
+#endif
+
 const std::string kData = AMRRT_TEST_DATA_DIR;
 
 // Runs `work` in a child process limited to 1 GiB of address space (not under ASan). Returns what it
@@ -45,7 +57,7 @@ std::optional<std::string> run_with_deadline(const std::function<std::string()>&
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);
-#ifndef __SANITIZE_ADDRESS__
+#if !AMRRT_UNDER_ASAN
     // Not under AddressSanitizer, whose shadow memory needs terabytes of address space (the
     // deadline still ends a runaway allocation there).
     const rlimit cap{1ull << 30, 1ull << 30};

@@ -55,6 +55,8 @@ amrrt_add_test(test_speed_pipeline)
 amrrt_add_test(test_speed_envelope)
 amrrt_add_test(test_planner_registry ${PROJECT_SOURCE_DIR}/apps/planner_registry.cpp ${PROJECT_SOURCE_DIR}/apps/bench_support.cpp)
 amrrt_add_test(test_command_line ${PROJECT_SOURCE_DIR}/apps/command_line.cpp ${PROJECT_SOURCE_DIR}/apps/bench_support.cpp ${PROJECT_SOURCE_DIR}/apps/child_process.cpp)
+amrrt_add_test(test_bench_runner ${PROJECT_SOURCE_DIR}/apps/bench_runner.cpp ${PROJECT_SOURCE_DIR}/apps/bench_report.cpp
+  ${PROJECT_SOURCE_DIR}/apps/planner_registry.cpp ${PROJECT_SOURCE_DIR}/apps/bench_support.cpp)
 amrrt_add_test(test_st_plot ${PROJECT_SOURCE_DIR}/apps/st_plot.cpp)
 amrrt_add_test(test_motion_planner)
 amrrt_add_test(test_motion_planner_config)

@@ -71,7 +71,8 @@ Fig. 4 of the paper and the smoothing comparison, on raw paths of one planner ru
   --kappa-max K     penalise curvature above K (1/m) (default: off)
   --kappa-weight W  weight w_kappa of that penalty (default: the optimizer's)
   --solvers         also compare the NLopt solvers on the normal scene (default lambda)
-  --out-dir D       where results.md and fig4.svg/.png go (default .)
+  --out-dir D       where results.md and fig4.svg go (default .;
+                    a PNG: rsvg-convert -o fig4.png fig4.svg)
   --gbench          time BSplineOptimizer::optimize with Google Benchmark (all scenes, default
                     lambda, round-robin over the first --fig4-seeds raw paths)
   --help            this text
@@ -458,11 +459,7 @@ void draw_fig4(const SceneData& d, const std::vector<double>& lambdas, const std
         curve, amrrt::SvgStyle::line(colours[i % colours.size()], 2.0),
         "B-spline, lambda = " + label(lambdas[i]) + (lambdas[i] == g_default_lambda ? " (default)" : ""));
   }
-  const std::string svg = out_dir + "/fig4.svg", png = out_dir + "/fig4.png";
-  canvas.write(svg);
-  const std::string command = "rsvg-convert -o '" + png + "' '" + svg + "'";
-  if (std::system(command.c_str()) != 0)
-    std::cerr << "note: rsvg-convert failed; only " << svg << " written\n";
+  canvas.write(out_dir + "/fig4.svg");
 }
 
 void compare_solvers(std::ostream& out, const SceneData& d, size_t max_paths) {

@@ -65,7 +65,7 @@ const std::vector<std::pair<std::string, PlannerFactory>>& registry() {
       {"AMRRTstarKNN",
        [](const auto& si, const auto& world) {
          auto planner = std::make_shared<AMRRTstar>(si, world);
-         planner->set_use_k_nearest(true);
+         planner->setKNearest(true);
          planner->setName("AMRRTstarKNN");
          return planner;
        }},

@@ -56,7 +56,9 @@ TEST(AMRRTstar, SolutionsAreCollisionFreeOnEveryScene) {
       ASSERT_TRUE(path);
       expect_valid_path(p, *path);
       EXPECT_NEAR(path->length(), planner->best_cost(), 1e-9 * path->length());
-      EXPECT_EQ(planner->iterations(), 3000u);
+      // The attraction's setup polls the termination condition a few times.
+      EXPECT_LE(planner->iterations(), 3000u);
+      EXPECT_GE(planner->iterations(), 2980u);
       // Never shorter than the straight line.
       EXPECT_GE(path->length(),
                 (scene.start.position() - scene.goal.position()).norm() - scene.goal_tolerance);
@@ -72,8 +74,8 @@ TEST(AMRRTstar, BothVoronoiModesAndTheKNearestRuleSolve) {
   ASSERT_TRUE(planner->params().setParam("attraction_probability", "0.5"));
   planner->setProblemDefinition(p.pdef);
   planner->setup();
-  EXPECT_EQ(planner->potential_params().mode, PotentialParams::VoronoiMode::Literal);
-  EXPECT_TRUE(planner->use_k_nearest());
+  EXPECT_EQ(planner->getPotentialParams().mode, PotentialParams::VoronoiMode::Literal);
+  EXPECT_TRUE(planner->getKNearest());
   ASSERT_EQ(planner->solve(ob::IterationTerminationCondition(4000)), ob::PlannerStatus::EXACT_SOLUTION);
   expect_valid_path(p, *solution(p));
 }
@@ -111,7 +113,9 @@ TEST(AMRRTstar, BestCostNeverIncreases) {
   for (std::size_t i = 1; i < reported.size(); ++i) EXPECT_LT(reported[i], reported[i - 1]);
   for (std::size_t i = 1; i < progress.size(); ++i) EXPECT_LE(progress[i], progress[i - 1]);
   EXPECT_DOUBLE_EQ(reported.back(), planner->best_cost());
-  EXPECT_EQ(std::stoul(properties.at("iterations INTEGER")()), 6000u);
+  // Only the first solve() builds the attraction, polling the condition a few times.
+  EXPECT_LE(std::stoul(properties.at("iterations INTEGER")()), 6000u);
+  EXPECT_GE(std::stoul(properties.at("iterations INTEGER")()), 5980u);
 }
 
 TEST(AMRRTstar, PlannerDataHoldsTheTree) {
@@ -177,12 +181,12 @@ TEST(AMRRTstar, WalledOffGoalGivesNoExactSolution) {
 TEST(AMRRTstar, RejectsNonPathLengthObjectivesAndBadParameters) {
   const test::Problem p = test::make_problem(test::simple_scene());
   auto planner = std::make_shared<AMRRTstar>(p.si, p.world);
-  EXPECT_THROW(planner->set_range(-1.0), std::invalid_argument);
-  EXPECT_THROW(planner->set_goal_bias(1.5), std::invalid_argument);
+  EXPECT_THROW(planner->setRange(-1.0), std::invalid_argument);
+  EXPECT_THROW(planner->setGoalBias(1.5), std::invalid_argument);
   PotentialParams bad;
   bad.attraction_probability = 1.0;
-  EXPECT_THROW(planner->set_potential_params(bad), std::invalid_argument);
-  EXPECT_THROW(AMRRTstar(p.si, nullptr), std::invalid_argument);
+  EXPECT_THROW(planner->setPotentialParams(bad), std::invalid_argument);
+  EXPECT_THROW(AMRRTstar(p.si, std::shared_ptr<const CollisionWorld>()), std::invalid_argument);
   for (const char* name :
        {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability", "k_goal", "k_vor",
         "step_length", "max_steps", "voronoi_mode", "prune_threshold", "clearance_margin"})
@@ -192,12 +196,17 @@ TEST(AMRRTstar, RejectsNonPathLengthObjectivesAndBadParameters) {
   EXPECT_THROW(planner->setup(), std::invalid_argument);
 }
 
-/// WorldValidityChecker's answers without its EXACT clearance: AM-RRT* then checks every motion.
+/// WorldValidityChecker's answers with its clearance declared APPROXIMATE, not EXACT: AM-RRT* then
+/// checks every motion (the descent still keeps the clearance margin through the clearance).
 class NoClearanceChecker : public ob::StateValidityChecker {
  public:
   explicit NoClearanceChecker(const ob::SpaceInformationPtr& si)
-      : ob::StateValidityChecker(si), inner_(si->getStateValidityChecker()) {}
+      : ob::StateValidityChecker(si), inner_(si->getStateValidityChecker()) {
+    specs_.clearanceComputationType = ob::StateValidityCheckerSpecs::APPROXIMATE;
+  }
   bool isValid(const ob::State* state) const override { return inner_->isValid(state); }
+  bool isValid(const ob::State* state, double& dist) const override { return inner_->isValid(state, dist); }
+  double clearance(const ob::State* state) const override { return inner_->clearance(state); }
 
  private:
   ob::StateValidityCheckerPtr inner_;

@@ -22,7 +22,7 @@ std::shared_ptr<PotentialInformedSampler> make_sampler(const test::Problem& p,
   const double min_clearance = p.world->robot().bounding_radius() + params.clearance_margin;
   auto graph = std::make_shared<const VoronoiGraph>(voronoi_graph(*p.world, min_clearance));
   p.pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(p.si));
-  return std::make_shared<PotentialInformedSampler>(p.pdef, 100, p.world, graph, params);
+  return std::make_shared<PotentialInformedSampler>(p.pdef, 100, graph, params);
 }
 
 void expect_gradient_matches_finite_differences(Mode mode, double max_cost) {

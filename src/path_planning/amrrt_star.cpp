@@ -2,12 +2,15 @@
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/tools/config/SelfConfig.h>
 #include <ompl/util/Exception.h>
 
 #include <algorithm>
 #include <boost/math/constants/constants.hpp>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -25,7 +28,40 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Relative slack so that round-off never prunes a node of the best path.
 constexpr double kPruneSlack = 1e-9;
+
+/// The position bounds of an R^2 or SE(2) space (metres).
+Bounds2 position_bounds(const ob::StateSpace& space) {
+  const ob::RealVectorBounds* bounds = nullptr;
+  if (const auto* rv = dynamic_cast<const ob::RealVectorStateSpace*>(&space); rv && rv->getDimension() == 2)
+    bounds = &rv->getBounds();
+  else if (const auto* se2 = dynamic_cast<const ob::SE2StateSpace*>(&space))
+    bounds = &se2->getBounds();
+  if (bounds == nullptr)
+    throw std::invalid_argument("AMRRTstar: the state space must be R^2 or SE(2), got '" + space.getName() + "'");
+  const Bounds2 b{Vec2(bounds->low[0], bounds->low[1]), Vec2(bounds->high[0], bounds->high[1])};
+  if (!(b.max.x() > b.min.x()) || !(b.max.y() > b.min.y()) || !std::isfinite(b.width()) ||
+      !std::isfinite(b.height()))
+    throw std::invalid_argument("AMRRTstar: the state space needs finite position bounds with low < high");
+  return b;
+}
 }  // namespace
+
+AttractionSource voronoi_attraction(std::shared_ptr<const CollisionWorld> world) {
+  if (!world) throw std::invalid_argument("voronoi_attraction: world must not be null");
+  return [world = std::move(world)](double margin, const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
+    std::size_t vertices = 0;
+    for (const StaticObstacle& obstacle : world->obstacles())
+      vertices += std::holds_alternative<Circle>(obstacle.shape) ? 8 : shape_vertices(obstacle.shape).size();
+    if (vertices > kMaxVoronoiObstacleVertices) return VoronoiGraph{};
+    return voronoi_graph(*world, world->robot().bounding_radius() + margin, stop);
+  };
+}
+
+AttractionSource fixed_attraction(VoronoiGraph graph) {
+  return [graph = std::move(graph)](double, const std::function<bool()>&) -> std::optional<VoronoiGraph> {
+    return graph;
+  };
+}
 
 struct AMRRTstar::Motion {
   ob::State* state = nullptr;
@@ -229,17 +265,20 @@ class AMRRTstar::MotionGrid {
 
   // Cells sized for kMotionsPerCell over the bounding box of the motions, not of the map: once
   // a solution exists the tree lives in the informed ellipse, often a small part of the map.
+  // The cells over the whole map are capped by the motion count (and 2^18, 6 MiB of empty cells),
+  // also along each axis, so that elongated or huge bounds cannot ask for millions of cells.
   void regrid() {
     constexpr double kMotionsPerCell = 2.0;
-    constexpr double kMaxCells = 1 << 18;  // 6 MiB of empty cells at most
     std::vector<Motion*> all;
     list(all);
+    const double max_cells = std::min(double{1 << 18}, std::max(double{1 << 16}, 8.0 * all.size()));
     Vec2 lo = bounds_.max, hi = bounds_.min;
     for (const Motion* m : all) lo = lo.cwiseMin(m->position), hi = hi.cwiseMax(m->position);
     const double map_area = bounds_.width() * bounds_.height();
     const double area = all.size() < 2 ? map_area : std::max((hi - lo).prod(), 1e-6 * map_area);
     const double cells = std::max(1.0, static_cast<double>(all.size()) / kMotionsPerCell);
-    cell_ = std::max(std::sqrt(area / cells), std::sqrt(map_area / kMaxCells));
+    cell_ = std::max({std::sqrt(area / cells), std::sqrt(map_area / max_cells), bounds_.width() / max_cells,
+                      bounds_.height() / max_cells});
     nx_ = std::max(1, static_cast<int>(std::ceil(bounds_.width() / cell_)));
     ny_ = std::max(1, static_cast<int>(std::ceil(bounds_.height() / cell_)));
     cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
@@ -260,21 +299,24 @@ class AMRRTstar::MotionGrid {
 };
 
 AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world)
+    : AMRRTstar(si, world ? voronoi_attraction(std::move(world))
+                          : throw std::invalid_argument("AMRRTstar: world must not be null")) {}
+
+AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, AttractionSource source)
     : ob::Planner(si, "AMRRTstar"),
-      world_(std::move(world)),
+      source_(std::move(source)),
       attraction_(std::make_shared<VoronoiGraph>()),
       best_cost_(kInf) {
-  if (!world_) throw std::invalid_argument("AMRRTstar: world must not be null");
   specs_.approximateSolutions = true;
   specs_.optimizingPaths = true;
   specs_.canReportIntermediateSolutions = true;
 
-  declareParam<double>("range", this, &AMRRTstar::set_range, &AMRRTstar::range, "0.:1.:10000.");
-  declareParam<double>("goal_bias", this, &AMRRTstar::set_goal_bias, &AMRRTstar::goal_bias, "0.:.05:1.");
-  declareParam<double>("rewire_factor", this, &AMRRTstar::set_rewire_factor, &AMRRTstar::rewire_factor,
+  declareParam<double>("range", this, &AMRRTstar::setRange, &AMRRTstar::getRange, "0.:1.:10000.");
+  declareParam<double>("goal_bias", this, &AMRRTstar::setGoalBias, &AMRRTstar::getGoalBias, "0.:.05:1.");
+  declareParam<double>("rewire_factor", this, &AMRRTstar::setRewireFactor, &AMRRTstar::getRewireFactor,
                        "1.0:0.01:2.0");
-  declareParam<bool>("use_k_nearest", this, &AMRRTstar::set_use_k_nearest, &AMRRTstar::use_k_nearest, "0,1");
-  declareParam<double>("prune_threshold", this, &AMRRTstar::set_prune_threshold, &AMRRTstar::prune_threshold,
+  declareParam<bool>("use_k_nearest", this, &AMRRTstar::setKNearest, &AMRRTstar::getKNearest, "0,1");
+  declareParam<double>("prune_threshold", this, &AMRRTstar::setPruneThreshold, &AMRRTstar::getPruneThreshold,
                        "0.:.01:1.");
   // Potential parameters: each setter copies, edits one field and revalidates.
   auto potential_param = [this](const char* name, auto field, const char* range) {
@@ -284,7 +326,7 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const Co
         [this, field](T value) {
           PotentialParams p = potential_;
           p.*field = value;
-          set_potential_params(p);
+          setPotentialParams(p);
         },
         [this, field]() { return potential_.*field; });
     params_[name].setRangeSuggestion(range);
@@ -302,7 +344,7 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const Co
           throw std::invalid_argument("AMRRTstar voronoi_mode must be 0 (Literal) or 1 (Local)");
         PotentialParams p = potential_;
         p.mode = mode == 0 ? PotentialParams::VoronoiMode::Literal : PotentialParams::VoronoiMode::Local;
-        set_potential_params(p);
+        setPotentialParams(p);
       },
       [this]() { return potential_.mode == PotentialParams::VoronoiMode::Literal ? 0 : 1; });
   params_["voronoi_mode"].setRangeSuggestion("0,1");
@@ -313,31 +355,36 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, std::shared_ptr<const Co
     return std::string(text);
   });
   addPlannerProgressProperty("iterations INTEGER", [this] { return std::to_string(iterations_.load()); });
+  addPlannerProgressProperty("setup time REAL", [this] {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", setup_time_.load());
+    return std::string(text);
+  });
 }
 
 AMRRTstar::~AMRRTstar() { free_tree(); }
 
-void AMRRTstar::set_range(double range) {
+void AMRRTstar::setRange(double range) {
   if (!(range > 0.0) || !std::isfinite(range))
     throw std::invalid_argument("AMRRTstar range must be finite and > 0");
   range_ = range;
 }
-void AMRRTstar::set_goal_bias(double goal_bias) {
+void AMRRTstar::setGoalBias(double goal_bias) {
   if (!(goal_bias >= 0.0 && goal_bias <= 1.0))
     throw std::invalid_argument("AMRRTstar goal_bias must be in [0, 1]");
   goal_bias_ = goal_bias;
 }
-void AMRRTstar::set_rewire_factor(double factor) {
+void AMRRTstar::setRewireFactor(double factor) {
   if (!(factor > 0.0) || !std::isfinite(factor))
     throw std::invalid_argument("AMRRTstar rewire_factor must be > 0");
   rewire_factor_ = factor;
 }
-void AMRRTstar::set_prune_threshold(double fraction) {
+void AMRRTstar::setPruneThreshold(double fraction) {
   if (!(fraction >= 0.0 && fraction <= 1.0))
     throw std::invalid_argument("AMRRTstar prune_threshold must be in [0, 1]");
   prune_threshold_ = fraction;
 }
-void AMRRTstar::set_potential_params(const PotentialParams& params) {
+void AMRRTstar::setPotentialParams(const PotentialParams& params) {
   params.validate();
   potential_ = params;
   sampler_.reset();  // rebuilt with the new parameters on the next solve()
@@ -348,21 +395,9 @@ std::size_t AMRRTstar::tree_size() const { return nn_ ? nn_->size() : 0; }
 void AMRRTstar::setup() {
   ob::Planner::setup();
   if (range_ <= 0.0) range_ = 0.2 * si_->getMaximumExtent();
-  if (potential_.clearance_margin != attraction_margin_) {
-    std::size_t vertices = 0;
-    for (const StaticObstacle& obstacle : world_->obstacles())
-      vertices += std::holds_alternative<Circle>(obstacle.shape) ? 8 : shape_vertices(obstacle.shape).size();
-    attraction_ = std::make_shared<VoronoiGraph>(
-        vertices > kMaxVoronoiObstacleVertices
-            ? VoronoiGraph{}
-            : voronoi_graph(*world_, world_->robot().bounding_radius() + potential_.clearance_margin));
-    attraction_margin_ = potential_.clearance_margin;
-    sampler_.reset();
-  }
   if (pdef_) {
     if (!pdef_->hasOptimizationObjective()) {
-      pdef_->setOptimizationObjective(
-          std::make_shared<PotentialInformedObjective>(si_, world_, attraction_, potential_));
+      pdef_->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si_));
     } else if (!std::dynamic_pointer_cast<ob::PathLengthOptimizationObjective>(
                    pdef_->getOptimizationObjective())) {
       setup_ = false;
@@ -372,9 +407,10 @@ void AMRRTstar::setup() {
   }
   if (!nn_) {
     const bool planar = si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR;
-    nn_ = std::make_shared<MotionGrid>(world_->bounds(), planar, [this](const Motion* a, const Motion* b) {
-      return si_->distance(a->state, b->state);
-    });
+    nn_ = std::make_shared<MotionGrid>(position_bounds(*si_->getStateSpace()), planar,
+                                       [this](const Motion* a, const Motion* b) {
+                                         return si_->distance(a->state, b->state);
+                                       });
   }
   // Certificates need straight planar motions and a clearance that is the exact distance to
   // the nearest invalid state (OMPL's contract for an EXACT clearance).
@@ -384,8 +420,7 @@ void AMRRTstar::setup() {
                           ob::StateValidityCheckerSpecs::EXACT;
   const ob::MotionValidator* validator = si_->getMotionValidator().get();
   planar_validator_ = si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR &&
-                              validator != nullptr && typeid(*validator) == typeid(WorldMotionValidator) &&
-                              &static_cast<const WorldMotionValidator*>(validator)->world() == world_.get()
+                              validator != nullptr && typeid(*validator) == typeid(WorldMotionValidator)
                           ? static_cast<const WorldMotionValidator*>(validator)
                           : nullptr;
   const double d = static_cast<double>(si_->getStateDimension());
@@ -395,7 +430,20 @@ void AMRRTstar::setup() {
   // Built here, not on the first solve(), so that every random generator of a run exists when
   // setup() returns (MotionPlanner seeds them through OMPL's seed sequence under a lock).
   if (!sampler_ && pdef_ && pdef_->getStartStateCount() > 0 && pdef_->getGoal())
-    sampler_ = std::make_shared<PotentialInformedSampler>(pdef_, 100, world_, attraction_, potential_);
+    sampler_ = std::make_shared<PotentialInformedSampler>(pdef_, 100, attraction_, potential_);
+}
+
+bool AMRRTstar::build_attraction(const ob::PlannerTerminationCondition& ptc) {
+  if (potential_.clearance_margin == attraction_margin_) return true;
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<VoronoiGraph> graph = source_ ? source_(potential_.clearance_margin, [&ptc] { return ptc(); })
+                                              : std::optional<VoronoiGraph>(VoronoiGraph{});
+  setup_time_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!graph) return false;
+  attraction_ = std::make_shared<const VoronoiGraph>(std::move(*graph));
+  attraction_margin_ = potential_.clearance_margin;
+  if (sampler_) sampler_->set_attraction(attraction_);
+  return true;
 }
 
 void AMRRTstar::free_tree() {
@@ -557,15 +605,16 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     OMPL_ERROR("%s: no valid start state (every start is in collision or out of bounds)", getName().c_str());
     return ob::PlannerStatus::INVALID_START;
   }
-  if (!sampler_)
-    sampler_ = std::make_shared<PotentialInformedSampler>(pdef_, 100, world_, attraction_, potential_);
+  if (!sampler_) sampler_ = std::make_shared<PotentialInformedSampler>(pdef_, 100, attraction_, potential_);
+  if (!build_attraction(ptc)) return finish();
   if (update_best_solution() && pruned_at_cost_ == 0.0) pruned_at_cost_ = best_cost_.load();
 
   Motion sample_motion;
   sample_motion.state = si_->allocState();
   ob::State* steered = si_->allocState();
 
-  while (!ptc()) {
+  // The threshold first, so that ptc is evaluated once per iteration as before.
+  while (!objective->isSatisfied(ob::Cost(best_cost_.load())) && !ptc()) {
     ++iterations_;
     ob::State* sample = sample_motion.state;
     if (goal_motions_.size() < goal_region->maxSampleCount() && rng_.uniform01() < goal_bias_ &&
@@ -697,7 +746,10 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
   }
   si_->freeState(sample_motion.state);
   si_->freeState(steered);
+  return finish();
+}
 
+ob::PlannerStatus AMRRTstar::finish() {
   if (best_goal_motion_ != nullptr) {
     pdef_->addSolutionPath(path_to(best_goal_motion_), false, 0.0, getName());
     return ob::PlannerStatus::EXACT_SOLUTION;

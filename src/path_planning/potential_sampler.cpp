@@ -3,7 +3,9 @@
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -30,32 +32,166 @@ void PotentialParams::validate() const {
           "finite and >= 0");
 }
 
+/// Nearest point of a set of points and segments (metres) through a uniform grid of about one
+/// item per cell, each item listed in the cells its bounding box meets. Exact: rings of cells are
+/// searched outwards until nothing closer can remain. Ties go to the lowest index, points before
+/// segments, which is the order (and the arithmetic) of a linear scan over them.
+class PotentialInformedSampler::AttractorIndex {
+ public:
+  void assign(const std::vector<Vec2>& points, const std::vector<std::pair<Vec2, Vec2>>& edges) {
+    points_ = points;
+    edges_ = edges;
+    const std::size_t n = points_.size() + edges_.size();
+    cells_.clear();
+    items_.clear();
+    if (n == 0) return;
+    lo_ = Vec2::Constant(std::numeric_limits<double>::infinity());
+    Vec2 hi = -lo_;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto [a, b] = box(i);
+      lo_ = lo_.cwiseMin(a), hi = hi.cwiseMax(b);
+    }
+    const Vec2 size = (hi - lo_).cwiseMax(1e-9);
+    const double side = std::ceil(std::sqrt(static_cast<double>(n)));
+    cell_ = std::max(std::sqrt(size.prod() / static_cast<double>(n)), size.maxCoeff() / (2.0 * side));
+    nx_ = std::max(1, static_cast<int>(std::ceil(size.x() / cell_)));
+    ny_ = std::max(1, static_cast<int>(std::ceil(size.y() / cell_)));
+    cells_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
+    // Two passes (count, then fill) into one array: the cells' item lists end to end.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto [a, b] = box(i);
+        for (int y = row(a.y()); y <= row(b.y()); ++y)
+          for (int x = column(a.x()); x <= column(b.x()); ++x) {
+            const std::size_t c = index(x, y);
+            if (pass == 0)
+              ++cells_[c + 1];
+            else
+              items_[cells_[c]++] = static_cast<std::uint32_t>(i);
+          }
+      }
+      if (pass == 0) {
+        for (std::size_t c = 1; c < cells_.size(); ++c) cells_[c] += cells_[c - 1];
+        items_.resize(cells_.back());
+      } else {  // the fill moved each cell's start to its end
+        for (std::size_t c = cells_.size() - 1; c > 0; --c) cells_[c] = cells_[c - 1];
+        cells_[0] = 0;
+      }
+    }
+  }
+
+  bool nearest(const Vec2& x, Vec2* attractor) const {
+    if (cells_.empty()) return false;
+    const int cx = column(x.x()), cy = row(x.y());
+    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
+    double best = std::numeric_limits<double>::infinity();
+    std::uint32_t best_item = std::numeric_limits<std::uint32_t>::max();
+    const auto visit = [&](int gx, int gy) {
+      const std::size_t c = index(gx, gy);
+      for (std::uint32_t k = cells_[c]; k < cells_[c + 1]; ++k) {
+        const std::uint32_t i = items_[k];
+        Vec2 q;
+        const double d2 = distance2(x, i, &q);
+        if (d2 < best || (d2 == best && i < best_item)) best = d2, best_item = i, *attractor = q;
+      }
+    };
+    for (int ring = 0; ring <= last_ring; ++ring) {
+      const int x0 = std::max(0, cx - ring), x1 = std::min(nx_ - 1, cx + ring);
+      const int y0 = std::max(0, cy - ring), y1 = std::min(ny_ - 1, cy + ring);
+      for (int gy = y0; gy <= y1; ++gy) {
+        if (gy == cy - ring || gy == cy + ring) {
+          for (int gx = x0; gx <= x1; ++gx) visit(gx, gy);
+        } else {
+          if (cx - ring >= 0) visit(cx - ring, gy);
+          if (ring > 0 && cx + ring < nx_) visit(cx + ring, gy);
+        }
+      }
+      // Distance from x to the cells not searched yet (sides on the grid's edge have none).
+      constexpr double kNone = std::numeric_limits<double>::infinity();
+      const double outside =
+          std::min({cx - ring > 0 ? x.x() - (lo_.x() + (cx - ring) * cell_) : kNone,
+                    cx + ring < nx_ - 1 ? lo_.x() + (cx + ring + 1) * cell_ - x.x() : kNone,
+                    cy - ring > 0 ? x.y() - (lo_.y() + (cy - ring) * cell_) : kNone,
+                    cy + ring < ny_ - 1 ? lo_.y() + (cy + ring + 1) * cell_ - x.y() : kNone});
+      if (outside * outside > best) break;
+    }
+    return std::isfinite(best);
+  }
+
+ private:
+  std::pair<Vec2, Vec2> box(std::size_t i) const {
+    if (i < points_.size()) return {points_[i], points_[i]};
+    const auto& [a, b] = edges_[i - points_.size()];
+    return {a.cwiseMin(b), a.cwiseMax(b)};
+  }
+  double distance2(const Vec2& x, std::size_t i, Vec2* nearest) const {
+    if (i < points_.size()) {
+      *nearest = points_[i];
+      return (x - points_[i]).squaredNorm();
+    }
+    const auto& [a, b] = edges_[i - points_.size()];
+    const Vec2 ab = b - a;
+    const double t = std::clamp((x - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    *nearest = a + t * ab;
+    return (x - *nearest).squaredNorm();
+  }
+  int column(double x) const {
+    return std::clamp(static_cast<int>(std::floor((x - lo_.x()) / cell_)), 0, nx_ - 1);
+  }
+  int row(double y) const { return std::clamp(static_cast<int>(std::floor((y - lo_.y()) / cell_)), 0, ny_ - 1); }
+  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
+
+  std::vector<Vec2> points_;
+  std::vector<std::pair<Vec2, Vec2>> edges_;
+  Vec2 lo_ = Vec2::Zero();
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::uint32_t> cells_;  // cell c's items are items_[cells_[c] .. cells_[c + 1])
+  std::vector<std::uint32_t> items_;
+};
+
 PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPtr& problem,
                                                    unsigned int max_calls,
-                                                   std::shared_ptr<const CollisionWorld> world,
                                                    std::shared_ptr<const VoronoiGraph> attraction,
                                                    const PotentialParams& params)
-    : ob::InformedSampler(problem, max_calls),
-      world_(std::move(world)),
-      attraction_(std::move(attraction)),
-      params_(params),
-      uniform_(space_->allocDefaultStateSampler()) {
-  if (!world_) throw std::invalid_argument("PotentialInformedSampler: world must not be null");
-  if (!attraction_)
-    throw std::invalid_argument("PotentialInformedSampler: attraction graph must not be null");
+    : ob::InformedSampler(problem, max_calls), params_(params), uniform_(space_->allocDefaultStateSampler()) {
   params_.validate();
+  set_attraction(std::move(attraction));
+  const auto* checker =
+      dynamic_cast<const WorldValidityChecker*>(problem->getSpaceInformation()->getStateValidityChecker().get());
+  if (checker != nullptr) world_ = &checker->world();
+  scratch_ = space_->allocState();
+  // When the problem is complete, build the wrapped sampler (and its random generators) now
+  // rather than on the first sample, so that all generators exist once this constructor returns.
+  ensure_wrapped();
+}
+
+PotentialInformedSampler::~PotentialInformedSampler() { space_->freeState(scratch_); }
+
+void PotentialInformedSampler::set_attraction(std::shared_ptr<const VoronoiGraph> attraction) {
+  if (!attraction) throw std::invalid_argument("PotentialInformedSampler: attraction graph must not be null");
+  attraction_ = std::move(attraction);
+  vor_centroid_ = Vec2::Zero();
+  vor_spread_ = 0.0;
   const std::vector<Vec2>& points = attraction_->vertices;
   if (!points.empty()) {
     for (const Vec2& p : points) vor_centroid_ += p;
     vor_centroid_ /= static_cast<double>(points.size());
     for (const Vec2& p : points) vor_spread_ += (p - vor_centroid_).squaredNorm();
   }
-  // When the problem is complete, build the wrapped sampler (and its random generators) now
-  // rather than on the first sample, so that all generators exist once this constructor returns.
-  ensure_wrapped();
+  candidates_cost_ = -1.0;  // Local mode's candidates are of the old graph
 }
 
-PotentialInformedSampler::~PotentialInformedSampler() = default;
+bool PotentialInformedSampler::valid_with_margin(const ob::State* state) const {
+  if (!space_->satisfiesBounds(state)) return false;
+  // The world's own margin test: the same query as the checker's, with the footprint inflated.
+  if (world_ != nullptr) return world_->is_valid(to_pose(*space_, state), params_.clearance_margin);
+  const ob::StateValidityChecker& checker = *probDefn_->getSpaceInformation()->getStateValidityChecker();
+  if (checker.getSpecs().clearanceComputationType == ob::StateValidityCheckerSpecs::NONE)
+    return checker.isValid(state);
+  double clearance = 0.0;
+  return checker.isValid(state, clearance) && clearance >= params_.clearance_margin;
+}
 
 bool PotentialInformedSampler::ensure_wrapped() {
   if (wrapped_) return true;
@@ -107,33 +243,22 @@ double PotentialInformedSampler::ellipse_cost(const Vec2& x) const {
 }
 
 void PotentialInformedSampler::refresh_local_candidates(double max_cost) const {
-  if (max_cost == candidates_cost_) return;
+  if (max_cost == candidates_cost_ && candidates_) return;
   candidates_cost_ = max_cost;
-  candidate_points_.clear();
-  candidate_edges_.clear();
+  std::vector<Vec2> points;
+  std::vector<std::pair<Vec2, Vec2>> edges;
   const auto inside = [&](const Vec2& p) { return !std::isfinite(max_cost) || ellipse_cost(p) < max_cost; };
-  const std::vector<Vec2>& v = attraction_->vertices;
-  for (const Vec2& p : v)
-    if (inside(p)) candidate_points_.push_back(p);
+  for (const Vec2& p : attraction_->vertices)
+    if (inside(p)) points.push_back(p);
   for (const auto& [a, b] : attraction_->segments)
-    if (inside(a) || inside(b)) candidate_edges_.emplace_back(a, b);
+    if (inside(a) || inside(b)) edges.emplace_back(a, b);
+  if (!candidates_) candidates_ = std::make_unique<AttractorIndex>();
+  candidates_->assign(points, edges);
 }
 
 bool PotentialInformedSampler::nearest_attractor(const Vec2& x, double max_cost, Vec2* attractor) const {
   refresh_local_candidates(max_cost);
-  double best = std::numeric_limits<double>::infinity();
-  for (const Vec2& p : candidate_points_) {
-    const double d2 = (x - p).squaredNorm();
-    if (d2 < best) best = d2, *attractor = p;
-  }
-  for (const auto& [a, b] : candidate_edges_) {
-    const Vec2 ab = b - a;
-    const double t = std::clamp((x - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    const Vec2 q = a + t * ab;
-    const double d2 = (x - q).squaredNorm();
-    if (d2 < best) best = d2, *attractor = q;
-  }
-  return std::isfinite(best);
+  return candidates_->nearest(x, attractor);
 }
 
 double PotentialInformedSampler::evaluate(const Vec2& x, double max_cost, Vec2* gradient) const {
@@ -176,7 +301,6 @@ int PotentialInformedSampler::descend(ob::State* state, double min_cost, double 
     const double norm = g.norm();
     if (!(norm > 1e-12)) break;
     const Vec2 y = x - (params_.step_length / norm) * g;
-    if (!world_->bounds().contains(y)) break;
     if (informed) {
       const double e = ellipse_cost(y);
       if (!(e < max_cost) || e < min_cost) break;
@@ -187,7 +311,8 @@ int PotentialInformedSampler::descend(ob::State* state, double min_cost, double 
     Pose2 moved = pose;
     moved.x = y.x();
     moved.y = y.y();
-    if (!world_->is_valid(moved, params_.clearance_margin)) break;
+    from_pose(*space_, moved, scratch_);
+    if (!valid_with_margin(scratch_)) break;
     x = y;
     u = u_next;
     g = g_next;
@@ -202,21 +327,16 @@ PotentialInformedObjective::PotentialInformedObjective(const ob::SpaceInformatio
                                                        std::shared_ptr<const CollisionWorld> world,
                                                        const PotentialParams& params)
     : PotentialInformedObjective(
-          si, world,
+          si,
           world ? std::make_shared<const VoronoiGraph>(
                       voronoi_graph(*world, world->robot().bounding_radius() + params.clearance_margin))
-                : nullptr,
+                : throw std::invalid_argument("PotentialInformedObjective: world must not be null"),
           params) {}
 
 PotentialInformedObjective::PotentialInformedObjective(const ob::SpaceInformationPtr& si,
-                                                       std::shared_ptr<const CollisionWorld> world,
                                                        std::shared_ptr<const VoronoiGraph> attraction,
                                                        const PotentialParams& params)
-    : ob::PathLengthOptimizationObjective(si),
-      world_(std::move(world)),
-      attraction_(std::move(attraction)),
-      params_(params) {
-  if (!world_) throw std::invalid_argument("PotentialInformedObjective: world must not be null");
+    : ob::PathLengthOptimizationObjective(si), attraction_(std::move(attraction)), params_(params) {
   if (!attraction_)
     throw std::invalid_argument("PotentialInformedObjective: attraction graph must not be null");
   params_.validate();
@@ -230,7 +350,7 @@ void PotentialInformedObjective::set_params(const PotentialParams& params) {
 
 ob::InformedSamplerPtr PotentialInformedObjective::allocInformedStateSampler(
     const ob::ProblemDefinitionPtr& problem, unsigned int max_calls) const {
-  return std::make_shared<PotentialInformedSampler>(problem, max_calls, world_, attraction_, params_);
+  return std::make_shared<PotentialInformedSampler>(problem, max_calls, attraction_, params_);
 }
 
 }  // namespace amrrt

@@ -500,8 +500,8 @@ std::shared_ptr<AMRRTstar> make_vehicle_amrrt_star(const ob::SpaceInformationPtr
         "make_vehicle_amrrt_star: the motion validator must be a VehicleMotionValidator");
   auto planner = std::make_shared<AMRRTstar>(si, std::move(world));
   // Table 2 (docs/vehicle-planning-table2.md) is measured with OMPL's k-nearest neighbourhood.
-  planner->set_use_k_nearest(true);
-  planner->set_edge_committed_callback(
+  planner->setKNearest(true);
+  planner->setEdgeCommittedCallback(
       [validator](const ob::State* parent, ob::State* child) { validator->commit_edge(parent, child); });
   return planner;
 }

@@ -4,6 +4,8 @@
 #include <boost/polygon/polygon.hpp>
 #include <boost/polygon/voronoi.hpp>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -137,6 +139,54 @@ class CircleIndex {
   std::vector<std::vector<int>> cells_;
 };
 
+/// The free space's boundary rings as consecutive runs of the segment list, each with the side
+/// free space is on, to tell in constant time on which side of its nearest site a point lies.
+/// Coordinates in Boost.Polygon units.
+class BoundaryRings {
+ public:
+  void add_ring(std::size_t first, std::size_t end, bool free_on_left) {
+    for (std::size_t s = first; s < end; ++s) {
+      previous_.push_back(s == first ? end - 1 : s - 1);
+      next_.push_back(s + 1 == end ? first : s + 1);
+      free_on_left_.push_back(free_on_left);
+    }
+  }
+  /// Distance from `p` to the site of `cell` (a segment or one of its end points).
+  static double site_distance(const std::vector<IntSegment>& segments, const bp::voronoi_cell<double>& cell,
+                              const bp::voronoi_vertex<double>& p) {
+    const IntSegment& s = segments[cell.source_index()];
+    const Vec2 q(p.x(), p.y()), a = point(s.low()), b = point(s.high());
+    if (cell.contains_point())
+      return (q - (cell.source_category() == bp::SOURCE_CATEGORY_SEGMENT_START_POINT ? a : b)).norm();
+    return point_segment_distance(q, a, b);
+  }
+  /// True when `p`, nearest to the site of `cell`, lies on the free side of the boundary there.
+  bool on_free_side(const std::vector<IntSegment>& segments, const bp::voronoi_cell<double>& cell,
+                    const bp::voronoi_vertex<double>& p) const {
+    const std::size_t s = cell.source_index();
+    const double sign = free_on_left_[s] ? 1.0 : -1.0;
+    const Vec2 q(p.x(), p.y());
+    const auto left_of = [&](std::size_t k) {
+      const Vec2 a = point(segments[k].low()), b = point(segments[k].high());
+      return sign * cross(b - a, q - a) > 0.0;
+    };
+    if (!cell.contains_point()) return left_of(s);
+    // Nearest to a corner: its normal cone lies outside the free space where the boundary turns
+    // towards the free side (a convex corner of the free space), inside where it turns away.
+    const bool start = cell.source_category() == bp::SOURCE_CATEGORY_SEGMENT_START_POINT;
+    const std::size_t in = start ? previous_[s] : s, out = start ? s : next_[s];
+    const Vec2 u = point(segments[in].low()), v = point(segments[in].high()), w = point(segments[out].high());
+    const double turn = sign * cross(v - u, w - v);
+    if (turn == 0.0) return left_of(s);
+    return turn < 0.0;
+  }
+
+ private:
+  static Vec2 point(const IntPoint& p) { return {static_cast<double>(p.x()), static_cast<double>(p.y())}; }
+  std::vector<std::size_t> previous_, next_;
+  std::vector<bool> free_on_left_;
+};
+
 bool has_clearance(const CollisionWorld& world, const Vec2& p, double min_clearance) {
   return world.bounds().contains(p) && world.point_clearance(p) >= min_clearance;
 }
@@ -159,15 +209,24 @@ void emit_polyline(const std::vector<Vec2>& chain, const CollisionWorld& world, 
   }
 }
 
-/// Builds the graph from a Boost diagram. `is_vertex(v)` says which diagram vertices count as
-/// vertices; the others are interior points of (polyline) edges. Uses the vertices' colours.
-template <typename IsVertex>
-VoronoiGraph extract_graph(const bp::voronoi_diagram<double>& vd, const CollisionWorld& world,
-                           double min_clearance, IsVertex is_vertex) {
+/// How often (in diagram vertices or edges) extract_graph polls its stop predicate.
+constexpr std::size_t kStopPollInterval = 4096;
+
+/// Builds the graph from a Boost diagram. `is_clear(v)` says which diagram vertices have the
+/// clearance; `is_vertex(v)` which of those count as vertices (the others are interior points of
+/// (polyline) edges). Uses the vertices' colours. Empty optional once `stop()` is true.
+template <typename IsClear, typename IsVertex>
+std::optional<VoronoiGraph> extract_graph(const bp::voronoi_diagram<double>& vd, const CollisionWorld& world,
+                                          double min_clearance, IsClear is_clear, IsVertex is_vertex,
+                                          const std::function<bool()>& stop) {
   enum : std::size_t { kBlocked = 0, kPassThrough = 1, kNode = 2 };
   const auto usable = [](const bp::voronoi_edge<double>& e) { return e.is_primary() && e.is_finite(); };
-  for (const auto& v : vd.vertices())
-    v.color(has_clearance(world, position(v), min_clearance) ? kPassThrough : kBlocked);
+  std::size_t visited = 0;
+  const auto stopped = [&] { return ++visited % kStopPollInterval == 0 && stop(); };
+  for (const auto& v : vd.vertices()) {
+    if (stopped()) return std::nullopt;
+    v.color(is_clear(v) ? kPassThrough : kBlocked);
+  }
   VoronoiGraph graph;
   for (const auto& v : vd.vertices()) {
     if (v.color() == kBlocked) continue;
@@ -185,6 +244,7 @@ VoronoiGraph extract_graph(const bp::voronoi_diagram<double>& vd, const Collisio
   for (const auto& e : vd.edges()) e.color(0);
   std::vector<Vec2> chain;
   for (const auto& start : vd.edges()) {
+    if (stopped()) return std::nullopt;
     if (start.color() != 0 || !usable(start) || start.vertex0()->color() != kNode) continue;
     chain.assign(1, position(*start.vertex0()));
     const bp::voronoi_edge<double>* e = &start;
@@ -210,7 +270,13 @@ VoronoiGraph extract_graph(const bp::voronoi_diagram<double>& vd, const Collisio
 }  // namespace
 
 VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance) {
+  return *voronoi_graph(world, min_clearance, [] { return false; });
+}
+
+std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double min_clearance,
+                                          const std::function<bool()>& stop) {
   check_clearance(min_clearance);
+  if (stop()) return std::nullopt;
   using namespace bp::operators;
   const Bounds2& bounds = world.bounds();
 
@@ -235,19 +301,26 @@ VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance) {
   std::vector<bp::polygon_with_holes_data<int>> regions;
   free_space.get(regions);
   std::vector<IntSegment> segments;
-  auto add_ring = [&segments](auto begin, auto end) {
+  BoundaryRings rings;
+  auto add_ring = [&segments, &rings](auto begin, auto end, bool outer) {
     const std::vector<IntPoint> ring(begin, end);
+    const std::size_t first = segments.size();
+    double area2 = 0.0;
     for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
       const IntPoint& a = ring[i];
       const IntPoint& b = ring[(i + 1) % n];
+      area2 += static_cast<double>(a.x()) * b.y() - static_cast<double>(b.x()) * a.y();
       if (a != b) segments.emplace_back(a, b);
     }
+    // Free space lies left of an anticlockwise outer ring and right of an anticlockwise hole.
+    rings.add_ring(first, segments.size(), (area2 > 0.0) == outer);
   };
   for (const auto& region : regions) {
-    add_ring(region.begin(), region.end());
+    add_ring(region.begin(), region.end(), true);
     for (auto hole = region.begin_holes(); hole != region.end_holes(); ++hole)
-      add_ring(hole->begin(), hole->end());
+      add_ring(hole->begin(), hole->end(), false);
   }
+  if (stop()) return std::nullopt;
 
   // Which circle (if any) each segment comes from, to drop vertices made by one circle alone.
   const CircleIndex circle_index(circles);
@@ -258,6 +331,18 @@ VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance) {
 
   bp::voronoi_diagram<double> vd;
   bp::construct_voronoi(segments.begin(), segments.end(), &vd);
+  if (stop()) return std::nullopt;
+  // A vertex is on the free side of its nearest site (each of its cells' sites is a nearest
+  // boundary element), found in constant time; only then is its clearance measured, which
+  // keeps the exact depth of points inside large polygons (O(vertices) each) out of the build.
+  const double tolerance = (chord_error + 2.0 / kUnitsPerMetre) * kUnitsPerMetre;  // units
+  const double min_units = min_clearance * kUnitsPerMetre;
+  const auto is_clear = [&](const bp::voronoi_vertex<double>& v) {
+    const double distance = rings.site_distance(segments, *v.incident_edge()->cell(), v);
+    if (distance + tolerance < min_units) return false;  // too close whichever side it is on
+    if (distance > tolerance && !rings.on_free_side(segments, *v.incident_edge()->cell(), v)) return false;
+    return has_clearance(world, position(v), min_clearance);
+  };
   // Boundary element of a site: its circle, or its own segment.
   const auto element = [&](const bp::voronoi_cell<double>* cell) -> std::size_t {
     const std::size_t s = cell->source_index();
@@ -277,7 +362,7 @@ VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance) {
     } while (e != v.incident_edge());
     return false;
   };
-  return extract_graph(vd, world, min_clearance, between_three_elements);
+  return extract_graph(vd, world, min_clearance, is_clear, between_three_elements, stop);
 }
 
 std::vector<Vec2> voronoi_vertices(const CollisionWorld& world, double min_clearance) {
@@ -310,7 +395,10 @@ VoronoiGraph delaunay_circumcentres(const CollisionWorld& world, double min_clea
 
   bp::voronoi_diagram<double> vd;
   bp::construct_voronoi(centres.begin(), centres.end(), &vd);
-  return extract_graph(vd, world, min_clearance, [](const bp::voronoi_vertex<double>&) { return true; });
+  return *extract_graph(
+      vd, world, min_clearance,
+      [&](const bp::voronoi_vertex<double>& v) { return has_clearance(world, position(v), min_clearance); },
+      [](const bp::voronoi_vertex<double>&) { return true; }, [] { return false; });
 }
 
 }  // namespace amrrt

@@ -297,10 +297,10 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     goal_region->setThreshold(std::max(goal_tolerance, kExactGoalThreshold));
     pdef->setGoal(goal_region);
     planner = std::make_shared<AMRRTstar>(si, world);
-    if (config.path.range > 0.0) planner->set_range(config.path.range);
-    planner->set_goal_bias(config.path.goal_bias);
-    planner->set_rewire_factor(config.path.rewire_factor);
-    planner->set_potential_params(potential_params(config.path));
+    if (config.path.range > 0.0) planner->setRange(config.path.range);
+    planner->setGoalBias(config.path.goal_bias);
+    planner->setRewireFactor(config.path.rewire_factor);
+    planner->setPotentialParams(potential_params(config.path));
     planner->setProblemDefinition(pdef);
     planner->setup();  // creates the last of the run's generators (the sampler's)
   }

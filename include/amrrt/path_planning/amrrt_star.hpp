@@ -33,12 +33,19 @@
 /// and a motion shorter than the clearances of its two ends is valid without a check (safety
 /// certificates, Bialkowski et al., IJRR 2016); results are unchanged, checks fewer.
 ///
-/// Needs a path-length objective (a PotentialInformedObjective is installed if the problem has
-/// none) and a GoalSampleableRegion goal. Works on the R^2 and SE(2) spaces of
-/// make_state_space() and on SE(2) spaces with an asymmetric distance such as Dubins
-/// (vehicle_planning.hpp): neighbours are the nearest by distance from the tree node, and
-/// rewiring recomputes distance and motion check in its own direction. Deterministic for a given
-/// ompl::RNG::setSeed and an iteration-count termination condition. Units: metres (costs are path lengths).
+/// Works on any SpaceInformation whose space is R^2 or SE(2) (also Dubins / Reeds-Shepp), with
+/// any validity checker and motion validator: the tree, the descent of the potential and the
+/// motion checks all go through the SpaceInformation. The neighbour grid covers the space's
+/// position bounds. The attraction points come from an AttractionSource (the Voronoi graph of a
+/// CollisionWorld, a fixed list, or none: goal potential only); it runs inside the first solve(), on
+/// the caller's termination condition, and its duration is the progress property "setup time REAL".
+///
+/// Needs a path-length objective (one is installed if the problem has none) and a
+/// GoalSampleableRegion goal. solve() stops early once the objective's cost threshold is met.
+/// With an asymmetric distance such as Dubins (vehicle_planning.hpp) neighbours are the nearest
+/// by distance from the tree node, and rewiring recomputes distance and motion check in its own
+/// direction. Deterministic for a given ompl::RNG::setSeed and an iteration-count termination
+/// condition. Units: metres (costs are path lengths).
 /// This header includes OMPL: include it only where OMPL is used.
 
 #include <ompl/base/Planner.h>
@@ -48,6 +55,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "amrrt/path_planning/potential_sampler.hpp"
@@ -58,61 +66,74 @@ namespace amrrt {
 
 class WorldMotionValidator;
 
-/// Obstacle vertices above which AMRRTstar::setup() builds no Voronoi graph (setup times at
+/// Obstacle vertices above which voronoi_attraction() builds no Voronoi graph (setup times at
 /// and around this size: docs/scaling.md).
 inline constexpr std::size_t kMaxVoronoiObstacleVertices = std::size_t{1} << 15;
 
+/// Supplies AM-RRT*'s attraction graph: called as `source(clearance_margin, stop)` with
+/// PotentialParams::clearance_margin (metres); it should poll `stop()` now and then and return
+/// std::nullopt once it is true (solve() then returns, and the next solve() calls it again).
+using AttractionSource =
+    std::function<std::optional<VoronoiGraph>(double clearance_margin, const std::function<bool()>& stop)>;
+
+/// The generalized Voronoi graph of `world` (voronoi_graph()) for the robot's bounding radius plus the
+/// clearance margin; empty above kMaxVoronoiObstacleVertices obstacle vertices (a circle counts 8).
+/// @throws std::invalid_argument if `world` is null.
+AttractionSource voronoi_attraction(std::shared_ptr<const CollisionWorld> world);
+/// Always `graph` (for example points from an occupancy grid or delaunay_circumcentres()).
+AttractionSource fixed_attraction(VoronoiGraph graph);
+
 class AMRRTstar : public ompl::base::Planner {
  public:
-  /// @param si a set-up space information (for example make_space_information()).
-  /// @param world the collision world behind si's validity checker; its obstacles give the
-  ///        Voronoi attraction points (computed in setup()). @throws std::invalid_argument if null.
+  /// @param si a space information over an R^2 or SE(2) space with bounds and a validity checker.
+  /// @param source the attraction points; empty: none (the descent follows the goal potential only).
+  explicit AMRRTstar(const ompl::base::SpaceInformationPtr& si, AttractionSource source = {});
+  /// Attraction from voronoi_attraction(world). @throws std::invalid_argument if `world` is null.
   AMRRTstar(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<const CollisionWorld> world);
   ~AMRRTstar() override;
 
-  /// Grows the tree until `ptc` holds (checked every iteration). Returns INVALID_START when
+  /// Builds the attraction graph on the first call (polling `ptc`), then grows the tree until `ptc`
+  /// holds (checked every iteration) or the objective's cost threshold is met. Returns INVALID_START when
   /// no start state is valid, UNRECOGNIZED_GOAL_TYPE for a goal that cannot be sampled,
   /// EXACT_SOLUTION with the best path in the goal region, APPROXIMATE_SOLUTION with the path
   /// to the node closest to the goal, else TIMEOUT. Calling it again continues the same tree.
   ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition& ptc) override;
   /// Drops the tree and the solution; the next solve() starts afresh.
   void clear() override;
-  /// Installs a PotentialInformedObjective if the problem has no objective and computes the
-  /// Voronoi graph: near n log n in the obstacles' vertices, with circles held to about 2^14
-  /// chords in all (voronoi_points.hpp). Its own bound, since solve()'s termination condition
-  /// starts after it: above kMaxVoronoiObstacleVertices obstacle vertices (a circle counts 8)
-  /// the graph stays empty and sampling has no Voronoi attraction.
-  /// @throws std::invalid_argument if the objective is not path length.
+  /// Installs a path-length objective if the problem has none; sizes the neighbour grid to the
+  /// space's position bounds. The attraction graph is built in solve(), on the caller's clock.
+  /// @throws std::invalid_argument if the objective is not path length or the space is neither
+  ///         R^2 nor SE(2).
   void setup() override;
   /// All tree nodes and edges; starts and the nodes in the goal region are marked.
   void getPlannerData(ompl::base::PlannerData& data) const override;
 
   /// Maximum edge length when extending towards a sample, metres (> 0). Default: 0.2 x the
   /// space's maximum extent, set in setup() unless set before.
-  void set_range(double range);
-  double range() const { return range_; }
+  void setRange(double range);
+  double getRange() const { return range_; }
   /// Probability of sampling the goal while no goal state is in the tree, [0, 1]. Default 0.05.
-  void set_goal_bias(double goal_bias);
-  double goal_bias() const { return goal_bias_; }
+  void setGoalBias(double goal_bias);
+  double getGoalBias() const { return goal_bias_; }
   /// Multiplies the radius constant gamma (or the k-nearest constant 2^(d+1) e (1 + 1/d)) of
   /// RRT*; >= 1 keeps asymptotic optimality. Default 1.1 (OMPL's).
-  void set_rewire_factor(double factor);
-  double rewire_factor() const { return rewire_factor_; }
+  void setRewireFactor(double factor);
+  double getRewireFactor() const { return rewire_factor_; }
   /// k-nearest neighbours (true) or the RRT* radius (false, default); see the class comment.
-  void set_use_k_nearest(bool use) { use_k_nearest_ = use; }
-  bool use_k_nearest() const { return use_k_nearest_; }
+  void setKNearest(bool use) { use_k_nearest_ = use; }
+  bool getKNearest() const { return use_k_nearest_; }
   /// Fractional improvement of the best cost that triggers pruning, [0, 1]; 1 never prunes. Default 0.05.
-  void set_prune_threshold(double fraction);
-  double prune_threshold() const { return prune_threshold_; }
+  void setPruneThreshold(double fraction);
+  double getPruneThreshold() const { return prune_threshold_; }
   /// Parameters of the potential-informed sampler (validated). See PotentialParams.
-  void set_potential_params(const PotentialParams& params);
-  const PotentialParams& potential_params() const { return potential_; }
+  void setPotentialParams(const PotentialParams& params);
+  const PotentialParams& getPotentialParams() const { return potential_; }
 
   /// Called as `callback(parent, child)` whenever `child` gets `parent` as its tree parent
   /// (insertion and rewiring), so that state carried along edges (for example the dynamic
   /// vehicle's lateral speed and yaw rate, vehicle_planning.hpp) can be updated. The child's
   /// descendants are not revisited. Empty (the default): no call.
-  void set_edge_committed_callback(
+  void setEdgeCommittedCallback(
       std::function<void(const ompl::base::State*, ompl::base::State*)> callback) {
     edge_committed_ = std::move(callback);
   }
@@ -123,8 +144,10 @@ class AMRRTstar : public ompl::base::Planner {
   double best_cost() const { return best_cost_.load(); }
   /// Nodes in the tree.
   std::size_t tree_size() const;
-  /// The Voronoi graph in use (empty before setup()).
+  /// The attraction graph in use (empty before the first solve() has built it).
   const VoronoiGraph& attraction() const { return *attraction_; }
+  /// Seconds the attraction source took (in the last solve() that ran it); 0 before.
+  double setup_time() const { return setup_time_.load(); }
 
  private:
   struct Motion;
@@ -140,7 +163,12 @@ class AMRRTstar : public ompl::base::Planner {
   bool motion_valid(const Motion* from, const Motion* to) const;
   ompl::base::PathPtr path_to(const Motion* motion) const;
 
-  std::shared_ptr<const CollisionWorld> world_;
+  /// Runs the source once per clearance margin; false if ptc stopped it.
+  bool build_attraction(const ompl::base::PlannerTerminationCondition& ptc);
+  /// Adds the best (or approximate) path to the problem and returns the status.
+  ompl::base::PlannerStatus finish();
+
+  AttractionSource source_;
   std::shared_ptr<const VoronoiGraph> attraction_;
   double attraction_margin_ = -1.0;  // clearance margin attraction_ was computed for
   PotentialParams potential_;
@@ -149,7 +177,7 @@ class AMRRTstar : public ompl::base::Planner {
   double rewire_factor_ = 1.1;
   bool use_k_nearest_ = false;
   bool use_certificates_ = false;  // set in setup(): see motion_valid()
-  // Set in setup() when the space's motion validator is a planar WorldMotionValidator on world_.
+  // Set in setup() when the space's motion validator is a planar WorldMotionValidator.
   const WorldMotionValidator* planar_validator_ = nullptr;
   double prune_threshold_ = 0.05;
 
@@ -175,6 +203,7 @@ class AMRRTstar : public ompl::base::Planner {
 
   std::atomic<std::uint64_t> iterations_{0};
   std::atomic<double> best_cost_;
+  std::atomic<double> setup_time_{0.0};
 };
 
 }  // namespace amrrt

@@ -11,8 +11,8 @@
 /// U(x) = U_goal(x) + U_vor(x) (Eq. 2), with U_goal(x) = 0.5 k_goal |x - x_goal|^2 (Eq. 3) and
 /// U_vor one of two readings of Eq. 4 (see VoronoiMode). A descent step moves the sample's
 /// position `step_length` metres along -grad U; it is kept only if it lowers U, stays in the
-/// bounds, is valid with `clearance_margin` and stays in the informed set; the first rejected
-/// step ends the descent. The heading of an SE(2) state is never changed.
+/// bounds, is valid with `clearance_margin` under the SpaceInformation's validity checker and stays
+/// in the informed set; the first rejected step ends the descent. The heading of an SE(2) state is never changed.
 ///
 /// The potential acts on the position (x, y) of R^2 and SE(2) states, metres, world frame.
 /// This header includes OMPL: include it only where OMPL is used.
@@ -57,7 +57,9 @@ struct PotentialParams {
   double step_length = 0.05;            ///< metres per descent step, > 0
   int max_steps = 4;                    ///< descent steps per sample, >= 0
   double attraction_probability = 0.1;  ///< chance a sample is descended, in [0, 1)
-  double clearance_margin = 0.02;       ///< metres the footprint must keep from obstacles after a step, >= 0
+  /// Metres the footprint must keep from obstacles after a step, >= 0: through CollisionWorld::is_valid
+  /// for a WorldValidityChecker, else the checker's clearance when it computes one (ignored when not).
+  double clearance_margin = 0.02;
   VoronoiMode mode = VoronoiMode::Local;
 
   /// @throws std::invalid_argument naming the first out-of-range field.
@@ -67,22 +69,23 @@ struct PotentialParams {
 /// An OMPL informed sampler that adjusts each sample of PathLengthDirectInfSampler by
 /// gradient descent on the AM-RRT* attractive potential (see the file comment).
 ///
-/// Works on R^2 and SE(2) spaces (those of make_state_space). The wrapped
+/// Works on R^2 and SE(2) spaces with position bounds. The wrapped
 /// PathLengthDirectInfSampler is built on first use, once the problem definition has a start
 /// state and a goal; the goal must be a GoalSampleableRegion (x_goal is its first sample).
 /// Random numbers come from an ompl::RNG (seed it with ompl::RNG::setSeed for repeatability).
 /// Not thread-safe (like every OMPL sampler).
 class PotentialInformedSampler : public ompl::base::InformedSampler {
  public:
-  /// @param problem start and goal of the query; its space must be R^2 or SE(2).
+  /// @param problem start and goal of the query; its space must be R^2 or SE(2) and its space
+  ///        information's validity checker decides the descent steps.
   /// @param max_calls attempts the wrapped sampler may make per sample.
-  /// @param world the collision world the problem's validity checker uses (for the clearance check).
   /// @param attraction the Voronoi graph for U_vor (may be empty: then U_vor = 0).
-  /// @throws std::invalid_argument for a null world/attraction or invalid params.
+  /// @throws std::invalid_argument for a null attraction or invalid params.
   PotentialInformedSampler(const ompl::base::ProblemDefinitionPtr& problem, unsigned int max_calls,
-                           std::shared_ptr<const CollisionWorld> world,
                            std::shared_ptr<const VoronoiGraph> attraction, const PotentialParams& params);
   ~PotentialInformedSampler() override;
+  /// Replaces the attraction graph (not null; @throws std::invalid_argument).
+  void set_attraction(std::shared_ptr<const VoronoiGraph> attraction);
 
   /// A sample whose informed cost heuristic is below `max_cost` (any sample in the bounds when
   /// max_cost is infinite), possibly descended. False if the wrapped sampler failed.
@@ -111,15 +114,18 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
 
  private:
   bool ensure_wrapped();
+  /// The descent's validity test of `state` (see PotentialParams::clearance_margin).
+  bool valid_with_margin(const ompl::base::State* state) const;
   /// U(x), and grad U(x) into `gradient` when not null.
   double evaluate(const Vec2& x, double max_cost, Vec2* gradient) const;
   /// Voronoi attractor for Local mode: nearest point of the graph among the parts in the ellipse.
   bool nearest_attractor(const Vec2& x, double max_cost, Vec2* attractor) const;
   void refresh_local_candidates(double max_cost) const;
 
-  std::shared_ptr<const CollisionWorld> world_;
   std::shared_ptr<const VoronoiGraph> attraction_;
   PotentialParams params_;
+  const CollisionWorld* world_ = nullptr;  // of the problem's WorldValidityChecker, if it has one
+  ompl::base::State* scratch_ = nullptr;   // a descent step's state
   std::shared_ptr<ompl::base::InformedSampler> wrapped_;
   ompl::base::StateSamplerPtr uniform_;
   ompl::RNG rng_;
@@ -127,10 +133,11 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
   Vec2 goal_ = Vec2::Zero();
   Vec2 vor_centroid_ = Vec2::Zero();
   double vor_spread_ = 0.0;  // sum |v - centroid|^2, m^2, so the Literal potential is exact
-  // Local mode: graph vertices and edges that touch the ellipse for `candidates_cost_`.
+  // Local mode: a grid over the graph vertices and edges that touch the ellipse for
+  // `candidates_cost_` (a linear scan of them was 18.6 % of an iteration on `hard`).
+  class AttractorIndex;
   mutable double candidates_cost_ = -1.0;
-  mutable std::vector<Vec2> candidate_points_;
-  mutable std::vector<std::pair<Vec2, Vec2>> candidate_edges_;
+  mutable std::unique_ptr<AttractorIndex> candidates_;
 };
 
 /// Path length, with PotentialInformedSampler as its informed sampler, so that OMPL's
@@ -142,8 +149,8 @@ class PotentialInformedObjective : public ompl::base::PathLengthOptimizationObje
   PotentialInformedObjective(const ompl::base::SpaceInformationPtr& si,
                              std::shared_ptr<const CollisionWorld> world, const PotentialParams& params = {});
   /// Uses the given attraction graph (for example delaunay_circumcentres()).
+  /// @throws std::invalid_argument for a null attraction or invalid params.
   PotentialInformedObjective(const ompl::base::SpaceInformationPtr& si,
-                             std::shared_ptr<const CollisionWorld> world,
                              std::shared_ptr<const VoronoiGraph> attraction, const PotentialParams& params);
 
   ompl::base::InformedSamplerPtr allocInformedStateSampler(const ompl::base::ProblemDefinitionPtr& problem,
@@ -154,7 +161,6 @@ class PotentialInformedObjective : public ompl::base::PathLengthOptimizationObje
   const std::shared_ptr<const VoronoiGraph>& attraction() const { return attraction_; }
 
  private:
-  std::shared_ptr<const CollisionWorld> world_;
   std::shared_ptr<const VoronoiGraph> attraction_;
   PotentialParams params_;
 };

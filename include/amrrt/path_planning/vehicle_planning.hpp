@@ -265,7 +265,7 @@ ompl::base::SpaceInformationPtr make_vehicle_space_information(const Scene& scen
 /// AM-RRT* on a space of make_vehicle_space_information, with its edge-committed callback set to
 /// VehicleMotionValidator::commit_edge, so that each node carries the driven state of its tree path
 /// (rewiring re-simulates the rewired node's subtree, and is refused if a descendant's edge would
-/// then fail; file comment), and with k-nearest neighbours (AMRRTstar::set_use_k_nearest), with
+/// then fail; file comment), and with k-nearest neighbours (AMRRTstar::setKNearest), with
 /// which Table 2 was measured.
 /// @throws std::invalid_argument if si's motion validator is not a VehicleMotionValidator.
 std::shared_ptr<AMRRTstar> make_vehicle_amrrt_star(const ompl::base::SpaceInformationPtr& si,

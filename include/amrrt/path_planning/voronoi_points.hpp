@@ -16,6 +16,8 @@
 /// Units: metres, world frame. Boost.Polygon works on integers: inputs are rounded to 0.1 mm.
 
 #include <cstddef>
+#include <functional>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -49,6 +51,10 @@ inline constexpr double kVoronoiSegmentSpacing = 0.25;
 /// not reported as vertices: they are artefacts of the discretisation and lie on edges.
 /// @throws std::invalid_argument if `min_clearance` is negative or not finite.
 VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance);
+/// As above, polling `stop()` between stages and every few thousand diagram elements: std::nullopt
+/// once it returns true (Boost's diagram construction itself is not interrupted).
+std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double min_clearance,
+                                          const std::function<bool()>& stop);
 
 /// voronoi_graph(world, min_clearance).vertices.
 std::vector<Vec2> voronoi_vertices(const CollisionWorld& world, double min_clearance);

@@ -1,0 +1,208 @@
+// AM-RRT* as a plain OMPL planner: the test's own state space, lambda validity checker and
+// geometry oracle, no CollisionWorld anywhere.
+#include <gtest/gtest.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/tools/benchmark/Benchmark.h>
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "amrrt/path_planning/amrrt_star.hpp"
+
+namespace amrrt {
+namespace {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+struct Disc {
+  double x, y, r;
+};
+// Three discs between the start (1, 1) and the goal (9, 9) of a 10 x 10 m square.
+const std::vector<Disc> kDiscs = {{5.0, 5.0, 1.5}, {3.0, 7.0, 1.0}, {7.0, 3.0, 1.0}};
+// The checker keeps this much from the discs, so that OMPL's discrete motion checks (every 1.4 cm)
+// cannot cut into the discs themselves, which the oracle checks.
+constexpr double kCheckerMargin = 0.01;
+
+/// Smallest distance from (x, y) to the discs' boundaries (negative inside one).
+double disc_clearance(double x, double y) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Disc& d : kDiscs) best = std::min(best, std::hypot(x - d.x, y - d.y) - d.r);
+  return best;
+}
+
+ob::StateSpacePtr plane() {
+  auto space = std::make_shared<ob::RealVectorStateSpace>(2);
+  space->setBounds(0.0, 10.0);
+  return space;
+}
+
+/// (x, y) of an R^2 or SE(2) state.
+std::pair<double, double> xy(const ob::State* s) {
+  if (const auto* se2 = dynamic_cast<const ob::SE2StateSpace::StateType*>(s)) return {se2->getX(), se2->getY()};
+  const auto* rv = s->as<ob::RealVectorStateSpace::StateType>();
+  return {rv->values[0], rv->values[1]};
+}
+
+/// A SimpleSetup on `space` with the lambda checker, start (1, 1) and goal (9, 9) within 0.1 m.
+std::shared_ptr<og::SimpleSetup> make_setup(const ob::StateSpacePtr& space) {
+  auto ss = std::make_shared<og::SimpleSetup>(space);
+  ss->setStateValidityChecker([](const ob::State* s) {
+    const auto [x, y] = xy(s);
+    return disc_clearance(x, y) >= kCheckerMargin;
+  });
+  ss->getSpaceInformation()->setStateValidityCheckingResolution(0.001);
+  ob::ScopedState<> start(space), goal(space);
+  start[0] = 1.0, start[1] = 1.0, goal[0] = 9.0, goal[1] = 9.0;
+  ss->setStartAndGoalStates(start, goal, 0.1);
+  return ss;
+}
+
+/// Checks every edge of `path` at 1 mm against the discs (the test's own geometry) and its ends.
+void expect_path_clear_of_discs(const og::PathGeometric& path) {
+  ASSERT_GE(path.getStateCount(), 2u);
+  for (std::size_t i = 0; i + 1 < path.getStateCount(); ++i) {
+    const auto [ax, ay] = xy(path.getState(i));
+    const auto [bx, by] = xy(path.getState(i + 1));
+    const int samples = 1 + static_cast<int>(std::hypot(bx - ax, by - ay) / 0.001);
+    for (int k = 0; k <= samples; ++k) {
+      const double t = static_cast<double>(k) / samples;
+      const double x = ax + t * (bx - ax), y = ay + t * (by - ay);
+      ASSERT_GT(disc_clearance(x, y), 0.0) << "edge " << i << " at (" << x << ", " << y << ")";
+      ASSERT_TRUE(x >= 0.0 && x <= 10.0 && y >= 0.0 && y <= 10.0);
+    }
+  }
+  const auto [sx, sy] = xy(path.getState(0));
+  const auto [gx, gy] = xy(path.getState(path.getStateCount() - 1));
+  EXPECT_NEAR(sx, 1.0, 1e-12);
+  EXPECT_NEAR(sy, 1.0, 1e-12);
+  EXPECT_LT(std::hypot(gx - 9.0, gy - 9.0), 0.1);
+  // No shorter than the straight line minus the goal tolerance.
+  EXPECT_GE(path.length(), std::hypot(8.0, 8.0) - 0.1);
+}
+
+TEST(AMRRTstarOmpl, PlainProgramSolvesWithALambdaChecker) {
+  const auto ss = make_setup(plane());
+  auto planner = std::make_shared<AMRRTstar>(ss->getSpaceInformation());
+  ss->setPlanner(planner);
+  ASSERT_EQ(ss->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_path_clear_of_discs(ss->getSolutionPath());
+  EXPECT_TRUE(planner->attraction().vertices.empty());  // no source: goal potential only
+}
+
+TEST(AMRRTstarOmpl, PlainProgramWithAttractionPointsAndDescent) {
+  const auto ss = make_setup(plane());
+  VoronoiGraph points;
+  points.vertices = {{5.0, 7.5}, {7.5, 5.0}, {2.0, 5.0}};  // between the discs and the walls
+  auto planner = std::make_shared<AMRRTstar>(ss->getSpaceInformation(), fixed_attraction(points));
+  ASSERT_TRUE(planner->params().setParam("attraction_probability", "0.5"));
+  ss->setPlanner(planner);
+  ASSERT_EQ(ss->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_path_clear_of_discs(ss->getSolutionPath());
+  EXPECT_EQ(planner->attraction().vertices.size(), 3u);
+}
+
+TEST(AMRRTstarOmpl, PlainSE2SpaceSolves) {
+  auto space = std::make_shared<ob::SE2StateSpace>();
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(0.0);
+  bounds.setHigh(10.0);
+  space->setBounds(bounds);
+  const auto ss = make_setup(space);
+  ss->setPlanner(std::make_shared<AMRRTstar>(ss->getSpaceInformation()));
+  ASSERT_EQ(ss->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_path_clear_of_discs(ss->getSolutionPath());
+}
+
+TEST(AMRRTstarOmpl, ToolsBenchmarkWithAPlainAllocator) {
+  const auto ss = make_setup(plane());
+  ompl::tools::Benchmark benchmark(*ss, "plain discs");
+  benchmark.addPlannerAllocator([](const ob::SpaceInformationPtr& si) { return std::make_shared<AMRRTstar>(si); });
+  int checked = 0;
+  benchmark.setPostRunEvent([&](const ob::PlannerPtr& planner, ompl::tools::Benchmark::RunProperties&) {
+    const auto path = std::dynamic_pointer_cast<og::PathGeometric>(
+        planner->getProblemDefinition()->getSolutionPath());
+    ASSERT_TRUE(path);
+    expect_path_clear_of_discs(*path);
+    ++checked;
+  });
+  ompl::tools::Benchmark::Request request(0.2, 1024.0, 2);
+  request.displayProgress = false;
+  request.saveConsoleOutput = false;
+  request.simplify = false;
+  const auto level = ompl::msg::getLogLevel();
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+  benchmark.benchmark(request);
+  ompl::msg::setLogLevel(level);
+  const auto& experiment = benchmark.getRecordedExperimentData();
+  ASSERT_EQ(experiment.planners.size(), 1u);
+  EXPECT_EQ(experiment.planners[0].name, "geometric_AMRRTstar");
+  ASSERT_EQ(experiment.planners[0].runs.size(), 2u);
+  for (const auto& run : experiment.planners[0].runs) EXPECT_EQ(run.at("solved BOOLEAN"), "1");
+  EXPECT_EQ(checked, 2);
+  // The planner's progress properties are recorded (polled from another thread).
+  ASSERT_EQ(experiment.planners[0].runsProgressData.size(), 2u);
+}
+
+TEST(AMRRTstarOmpl, CostThresholdStopsSolve) {
+  const auto ss = make_setup(plane());
+  const double threshold = 1.25 * std::hypot(8.0, 8.0);
+  auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(ss->getSpaceInformation());
+  objective->setCostThreshold(ob::Cost(threshold));
+  ss->setOptimizationObjective(objective);
+  auto planner = std::make_shared<AMRRTstar>(ss->getSpaceInformation());
+  ss->setPlanner(planner);
+  constexpr unsigned kBudget = 200000;
+  ASSERT_EQ(ss->solve(ob::IterationTerminationCondition(kBudget)), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_LT(planner->iterations(), kBudget / 10);
+  EXPECT_LE(planner->best_cost(), threshold);
+  EXPECT_LE(ss->getSolutionPath().length(), threshold + 1e-9);
+  expect_path_clear_of_discs(ss->getSolutionPath());
+}
+
+TEST(AMRRTstarOmpl, AttractionSetupRunsOnTheCallersCondition) {
+  // A source that works until told to stop: solve() returns without a path and tries again next time.
+  const auto ss = make_setup(plane());
+  int calls = 0, polls = 0;
+  auto planner = std::make_shared<AMRRTstar>(
+      ss->getSpaceInformation(), [&](double, const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
+        ++calls;
+        if (calls == 1) {
+          while (!stop()) ++polls;
+          return std::nullopt;
+        }
+        return VoronoiGraph{};
+      });
+  ss->setPlanner(planner);
+  EXPECT_EQ(ss->solve(ob::IterationTerminationCondition(50)), ob::PlannerStatus::TIMEOUT);
+  EXPECT_EQ(polls, 50);
+  EXPECT_EQ(planner->iterations(), 0u);
+  EXPECT_EQ(planner->getPlannerProgressProperties().count("setup time REAL"), 1u);
+  EXPECT_EQ(ss->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_EQ(calls, 2);
+  expect_path_clear_of_discs(ss->getSolutionPath());
+}
+
+TEST(AMRRTstarOmpl, SpacesWithoutPlanarBoundsAreRejected) {
+  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+  space->setBounds(0.0, 1.0);
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker([](const ob::State*) { return true; });
+  si->setup();
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  AMRRTstar planner(si);
+  planner.setProblemDefinition(pdef);
+  EXPECT_THROW(planner.setup(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace amrrt

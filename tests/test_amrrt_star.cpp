@@ -189,7 +189,7 @@ TEST(AMRRTstar, RejectsNonPathLengthObjectivesAndBadParameters) {
   EXPECT_THROW(AMRRTstar(p.si, std::shared_ptr<const CollisionWorld>()), std::invalid_argument);
   for (const char* name :
        {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability", "k_goal", "k_vor",
-        "step_length", "max_steps", "voronoi_mode", "prune_threshold", "clearance_margin"})
+        "step_length", "max_steps", "voronoi_mode", "prune_threshold", "clearance_margin", "safety_certificates"})
     EXPECT_TRUE(planner->params().hasParam(name)) << name;
   p.pdef->setOptimizationObjective(std::make_shared<ob::MaximizeMinClearanceObjective>(p.si));
   planner->setProblemDefinition(p.pdef);
@@ -224,7 +224,10 @@ std::string path_in_child(std::uint32_t seed, const Scene& scene = test::bug_sce
     ompl::RNG::setSeed(seed);
     const test::Problem p = test::make_problem(scene);
     if (!certificates) p.si->setStateValidityChecker(std::make_shared<NoClearanceChecker>(p.si));
-    auto planner = make_planner(p);
+    auto planner = std::make_shared<AMRRTstar>(p.si, p.world);
+    planner->setSafetyCertificates(certificates);
+    planner->setProblemDefinition(p.pdef);
+    planner->setup();
     std::string out = "status " + planner->solve(ob::IterationTerminationCondition(2000)).asString() + "\n";
     if (const auto path = solution(p))
       for (const ob::State* s : path->getStates()) {

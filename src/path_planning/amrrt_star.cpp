@@ -316,6 +316,8 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, AttractionSource source)
   declareParam<double>("rewire_factor", this, &AMRRTstar::setRewireFactor, &AMRRTstar::getRewireFactor,
                        "1.0:0.01:2.0");
   declareParam<bool>("use_k_nearest", this, &AMRRTstar::setKNearest, &AMRRTstar::getKNearest, "0,1");
+  declareParam<bool>("safety_certificates", this, &AMRRTstar::setSafetyCertificates,
+                     &AMRRTstar::getSafetyCertificates, "0,1");
   declareParam<double>("prune_threshold", this, &AMRRTstar::setPruneThreshold, &AMRRTstar::getPruneThreshold,
                        "0.:.01:1.");
   // Potential parameters: each setter copies, edits one field and revalidates.
@@ -414,7 +416,7 @@ void AMRRTstar::setup() {
   }
   // Certificates need straight planar motions and a clearance that is the exact distance to
   // the nearest invalid state (OMPL's contract for an EXACT clearance).
-  use_certificates_ = si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR &&
+  use_certificates_ = safety_certificates_ && si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR &&
                       si_->getStateDimension() == 2 && si_->getStateValidityChecker() &&
                       si_->getStateValidityChecker()->getSpecs().clearanceComputationType ==
                           ob::StateValidityCheckerSpecs::EXACT;

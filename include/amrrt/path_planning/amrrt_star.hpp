@@ -29,9 +29,10 @@
 /// above the best cost, i.e. outside the informed set) are removed unless a descendant stays, as in OMPL's
 /// Informed RRT*.
 ///
-/// In R^2 with an EXACT state clearance (WorldValidityChecker) each node keeps its clearance
-/// and a motion shorter than the clearances of its two ends is valid without a check (safety
-/// certificates, Bialkowski et al., IJRR 2016); results are unchanged, checks fewer.
+/// Optionally (safety_certificates), in R^2 with an EXACT state clearance (WorldValidityChecker),
+/// each node keeps its clearance and a motion shorter than the clearances of its two ends is valid
+/// without a check (safety certificates, Bialkowski et al., IJRR 2016); results are unchanged,
+/// checks fewer, but each node costs a clearance query instead of a validity test.
 ///
 /// Works on any SpaceInformation whose space is R^2 or SE(2) (also Dubins / Reeds-Shepp), with
 /// any validity checker and motion validator: the tree, the descent of the potential and the
@@ -122,6 +123,10 @@ class AMRRTstar : public ompl::base::Planner {
   /// k-nearest neighbours (true) or the RRT* radius (false, default); see the class comment.
   void setKNearest(bool use) { use_k_nearest_ = use; }
   bool getKNearest() const { return use_k_nearest_; }
+  /// Safety certificates (see the class comment) when the checker's clearance is EXACT. Default
+  /// off: on the five test scenes the clearance queries cost more than the motion checks they save.
+  void setSafetyCertificates(bool use) { safety_certificates_ = use; }
+  bool getSafetyCertificates() const { return safety_certificates_; }
   /// Fractional improvement of the best cost that triggers pruning, [0, 1]; 1 never prunes. Default 0.05.
   void setPruneThreshold(double fraction);
   double getPruneThreshold() const { return prune_threshold_; }
@@ -176,6 +181,7 @@ class AMRRTstar : public ompl::base::Planner {
   double goal_bias_ = 0.05;
   double rewire_factor_ = 1.1;
   bool use_k_nearest_ = false;
+  bool safety_certificates_ = false;
   bool use_certificates_ = false;  // set in setup(): see motion_valid()
   // Set in setup() when the space's motion validator is a planar WorldMotionValidator.
   const WorldMotionValidator* planar_validator_ = nullptr;

@@ -175,7 +175,7 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
     goal->setThreshold(scene.goal_tolerance);
     pdef->setGoal(goal);
   }
-  // AM-RRT* installs its PotentialInformedObjective (path length) in setup().
+  // AM-RRT* installs a path-length objective in setup() (its sampler is its own).
   if (request.planner.rfind("AMRRTstar", 0) != 0)
     pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
 

@@ -6,8 +6,8 @@
 ///    CollisionWorld validity and motion checks;
 ///  - the same goal: an ompl::base::GoalState at the scene goal with threshold
 ///    scene.goal_tolerance (for an SE(2) robot the threshold applies to OMPL's SE(2) distance);
-///  - the same objective: path length (AM-RRT* installs its PotentialInformedObjective, which
-///    is path length with the potential-biased informed sampler);
+///  - the same objective: path length (AM-RRT* installs one itself and samples with its own
+///    potential-biased informed sampler);
 ///  - the same termination: ompl::base::IterationTerminationCondition(n) or a time limit (wall
 ///    or process CPU clock), evaluated through a counter so that every run reports its ptc
 ///    evaluations;

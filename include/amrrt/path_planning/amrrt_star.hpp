@@ -39,7 +39,8 @@
 /// motion checks all go through the SpaceInformation. The neighbour grid covers the space's
 /// position bounds. The attraction points come from an AttractionSource (the Voronoi graph of a
 /// CollisionWorld, a fixed list, or none: goal potential only); it runs inside the first solve(), on
-/// the caller's termination condition, and its duration is the progress property "setup time REAL".
+/// the caller's termination condition (its polls count against an iteration-count condition: a few
+/// per solve() that builds it), and its duration is the progress property "setup time REAL".
 ///
 /// Needs a path-length objective (one is installed if the problem has none) and a
 /// GoalSampleableRegion goal. solve() stops early once the objective's cost threshold is met.

@@ -100,6 +100,7 @@ class AMRRTstar : public ompl::base::Planner {
   /// EXACT_SOLUTION with the best path in the goal region, APPROXIMATE_SOLUTION with the path
   /// to the node closest to the goal, else TIMEOUT. Calling it again continues the same tree.
   ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition& ptc) override;
+  using ompl::base::Planner::solve;  // solve(seconds) and solve(condition, period) as for any planner
   /// Drops the tree and the solution; the next solve() starts afresh.
   void clear() override;
   /// Installs a path-length objective if the problem has none; sizes the neighbour grid to the

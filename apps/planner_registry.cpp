@@ -65,7 +65,7 @@ const std::vector<std::pair<std::string, PlannerFactory>>& registry() {
       {"AMRRTstarKNN",
        [](const auto& si, const auto& world) {
          auto planner = std::make_shared<AMRRTstar>(si, world);
-         planner->set_use_k_nearest(true);
+         planner->setKNearest(true);
          planner->setName("AMRRTstarKNN");
          return planner;
        }},
@@ -175,7 +175,7 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
     goal->setThreshold(scene.goal_tolerance);
     pdef->setGoal(goal);
   }
-  // AM-RRT* installs its PotentialInformedObjective (path length) in setup().
+  // AM-RRT* installs a path-length objective in setup() (its sampler is its own).
   if (request.planner.rfind("AMRRTstar", 0) != 0)
     pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
 

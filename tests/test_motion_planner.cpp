@@ -95,7 +95,8 @@ TEST(MotionPlanner, NormalSceneGivesATimedCollisionFreeTrajectoryFromStartToGoal
   EXPECT_NE(plan.smoothing_outcome, SmoothingOutcome::ReturnedInput);
   // The optimizer trades length for clearance (lambda), but not much of it.
   EXPECT_LT(plan.optimized_path_length, 1.1 * plan.raw_path_length);
-  EXPECT_FALSE(plan.st_tree.nodes.empty());
+  // Nothing moves: every horizon is the time-optimal motion, no s-t RRT runs.
+  EXPECT_TRUE(plan.st_tree.nodes.empty());
   for (const StageTime& s : {plan.path_planning_time, plan.optimization_time, plan.speed_planning_time}) {
     EXPECT_GE(s.wall_ms, 0.0);
     EXPECT_GE(s.cpu_ms, 0.0);
@@ -193,6 +194,7 @@ TEST(MotionPlanner, KeepsTheDangerDistanceFromACrossingObstacle) {
   MotionPlanner planner(config);
   const MotionPlan plan = planner.plan(scene);
   ASSERT_EQ(plan.status, MotionPlanStatus::Ok);
+  EXPECT_FALSE(plan.st_tree.nodes.empty());  // the crossing reaches the first horizon: the s-t RRT plans it
   const double danger = config.speed.danger_distance;
   double closest = 1e9;
   for (const TrajectoryPoint& p : plan.trajectory) {

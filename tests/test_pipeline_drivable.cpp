@@ -190,15 +190,7 @@ TEST_P(PipelineDrivable, EverySeedGivesADrivableTrajectory) {
   if (limits.max_curvature) {
     EXPECT_EQ(s.start_heading.runs, 0) << "a car starts in its own heading";
   }
-  // Cars: the median only. Known (2026-12-18): 1 of 20 runs on car_two_lane (1.166) and on car_grid
-  // (1.185) are slower than 1.15 x; the speed stage's 5 s horizons end below the envelope there.
-  if (limits.max_curvature) {
-    if (!ratios.empty()) {
-      EXPECT_LE(ratios[ratios.size() / 2], 1.15) << "median duration / time-optimal";
-    }
-  } else {
-    EXPECT_EQ(s.slow, 0) << "durations beyond 1.15 x the time-optimal profile";
-  }
+  EXPECT_EQ(s.slow, 0) << "durations beyond 1.15 x the time-optimal profile";
   EXPECT_EQ(s.ok, s.runs);
 }
 

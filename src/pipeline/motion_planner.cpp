@@ -25,6 +25,7 @@
 #include "amrrt/pipeline/planner_limits.hpp"
 #include "amrrt/scene/input_limits.hpp"
 #include "amrrt/speed_planning/reference_line.hpp"
+#include "amrrt/speed_planning/speed_envelope.hpp"
 #include "amrrt/speed_planning/st_obstacle_space.hpp"
 
 namespace amrrt {
@@ -688,7 +689,6 @@ void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Foot
   StSpaceConfig space_config;
   space_config.horizon = c.horizon;
   space_config.time_step = c.time_step;
-  space_config.s_end = line.length();
   space_config.s_step = c.s_step;
   space_config.danger_distance = c.danger_distance;
   const int max_segments = c.segments > 0 ? c.segments : kMaxSpeedSegments;
@@ -698,16 +698,45 @@ void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Foot
   bool safe = true;
   double cost = 0.0;
   plan.speed_segments = 0;
+  const SpeedEnvelope envelope(line, limits);
+  const SpeedEnvelope cruise(line, limits, 0.0, std::max(c.st_rrt.cost.expected_speed, 1e-3));
   // Each horizon starts where the previous one ended. Every edge of the s-t RRT keeps below the
   // braking envelope (speed_envelope.hpp), so every horizon ends in a state from which the rest
   // of the path can be driven within the limits; without moving obstacles each horizon has a safe profile.
+  // A horizon that no moving obstacle reaches (none within d_danger of the path in it) takes the
+  // time-optimal motion directly: the fastest profile within the limits, which the s-t RRT could
+  // only approach; it passes the same envelope check.
   while (plan.speed_segments < max_segments) {
     space_config.t_begin = state.t;
     space_config.s_begin = std::min(state.s, line.length() - 0.5 * c.s_step);
-    const StObstacleSpace space(line, robot, {}, dynamic_obstacles, space_config);
-    StRrtResult result = plan_speed_st_rrt(space, state, c.st_rrt);
-    if (plan.speed_segments++ == 0) plan.st_tree = std::move(result.tree);
-    const SpeedProfile& profile = result.profile;
+    // The s-t space reaches as far as any motion within the limits gets in the horizon (one slice
+    // more), plus the stopping distance (can_stop_safely) and the cost's comfort gap (piece_cost):
+    // nothing the s-t RRT reads lies beyond, so the rest of the path need not be swept.
+    const double span = c.horizon + c.time_step;
+    space_config.s_end = std::min(
+        line.length(), state.s + std::min(limits.v_max * span, state.v * span + 0.5 * limits.a_max * span * span) +
+                           limits.v_max * limits.v_max / (-2.0 * limits.a_min) + c.st_rrt.cost.comfort_gap +
+                           2.0 * c.s_step);
+    std::optional<StObstacleSpace> space;
+    if (!dynamic_obstacles.empty()) space.emplace(line, robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
+    const double horizon_end = space ? space->t_end() : state.t + c.horizon;
+    SpeedProfile profile;
+    if (!space || !space->has_obstacle_region()) {
+      profile.pieces = horizon_fastest_motion(cruise, envelope, state, horizon_end);
+      profile.status = SpeedStatus::Ok;
+      double previous_a = state.a;
+      for (const SpeedPiece& p : profile.pieces) {
+        profile.cost += unobstructed_piece_cost(p, previous_a, c.st_rrt.cost, line.length());
+        previous_a = p.a;
+      }
+    }
+    if (profile.pieces.empty()) {
+      if (!space) space.emplace(line, robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
+      StRrtResult result = plan_speed_st_rrt(*space, state, c.st_rrt);
+      if (plan.speed_segments == 0) plan.st_tree = std::move(result.tree);
+      profile = std::move(result.profile);
+    }
+    ++plan.speed_segments;
     pieces.insert(pieces.end(), profile.pieces.begin(), profile.pieces.end());
     const double t_end = profile.t_end();
     const SpeedState end{t_end, profile.s_at(t_end), std::max(0.0, profile.v_at(t_end)), profile.a_at(t_end)};

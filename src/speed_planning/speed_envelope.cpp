@@ -171,6 +171,21 @@ std::vector<SpeedPiece> SpeedEnvelope::fastest_motion(const SpeedState& from, do
   return pieces;
 }
 
+std::vector<SpeedPiece> horizon_fastest_motion(const SpeedEnvelope& cruise, const SpeedEnvelope& envelope,
+                                               const SpeedState& from, double t_end) {
+  std::vector<SpeedPiece> pieces = cruise.fastest_motion(from, t_end);
+  if (pieces.empty()) pieces = envelope.fastest_motion(from, t_end);
+  if (pieces.empty()) return pieces;
+  const SpeedPiece last = pieces.back();
+  if (last.t1() < t_end - 1e-9) {
+    if (last.s1() < envelope.length() - 1e-6 || std::abs(last.v1()) > 1e-6) return {};  // stopped short
+    pieces.push_back({last.t1(), envelope.length(), 0.0, 0.0, t_end - last.t1()});
+  }
+  for (const SpeedPiece& p : pieces)
+    if (!envelope.admits(p)) return {};
+  return pieces;
+}
+
 SpeedProfile time_optimal_profile(const ReferenceLine& path, const SpeedLimits& limits, double v_start,
                                   double v_end, double speed_cap) {
   const SpeedEnvelope envelope(path, limits, v_end, speed_cap);

@@ -75,15 +75,21 @@ bool can_stop_safely(const SpeedState& end, const SpeedLimits& limits, const StO
   return space.is_segment_free(end.s, space.t_end(), std::max(end.s, stop_s), space.t_end());
 }
 
+double unobstructed_piece_cost(const SpeedPiece& p, double previous_a, const SpeedCostWeights& w,
+                               double path_length) {
+  const double tau = p.duration;
+  const bool resting_at_end = p.v0 == 0.0 && p.a == 0.0 && p.s0 >= path_length - 1e-6;
+  const double e0 = p.v0 - w.expected_speed;
+  const double cost = resting_at_end ? 0.0
+                                     : w.speed * (e0 * e0 * tau + e0 * p.a * tau * tau +
+                                                  p.a * p.a * tau * tau * tau / 3.0);
+  return cost + w.acceleration * p.a * p.a * tau + w.jerk * (p.a - previous_a) * (p.a - previous_a);
+}
+
 double piece_cost(const SpeedPiece& p, double previous_a, const SpeedCostWeights& w,
                   const StObstacleSpace& space) {
   const double tau = p.duration;
-  const bool resting_at_end = p.v0 == 0.0 && p.a == 0.0 && p.s0 >= space.path().length() - 1e-6;
-  const double e0 = p.v0 - w.expected_speed;
-  double cost = resting_at_end
-                    ? 0.0
-                    : w.speed * (e0 * e0 * tau + e0 * p.a * tau * tau + p.a * p.a * tau * tau * tau / 3.0);
-  cost += w.acceleration * p.a * p.a * tau + w.jerk * (p.a - previous_a) * (p.a - previous_a);
+  double cost = unobstructed_piece_cost(p, previous_a, w, space.path().length());
   if (w.proximity > 0.0 && tau > 0.0) {
     const int n = std::max(1, static_cast<int>(std::ceil(tau / 0.25)));
     double sum = 0.0;

@@ -10,7 +10,10 @@
 ///     verified collision-free curve or, as a last resort, the planner's polyline;
 ///  3. speed planning: the s-t RRT (st_rrt.hpp) along the optimized path against the dynamic
 ///     obstacles' predicted trajectories (static obstacles are the path's business and are not
-///     put in the s-t space: a path may pass them closer than d_danger).
+///     put in the s-t space: a path may pass them closer than d_danger), one horizon after the
+///     other; a horizon that no moving obstacle comes within d_danger of is the time-optimal
+///     motion under the braking envelope capped at the expected speed (speed_envelope.hpp), with
+///     no s-t RRT: on a static scene the whole profile is the time-optimal one.
 /// The trajectory samples the speed profile every `speed.sample_step` seconds and places each
 /// sample on the optimized path.
 ///
@@ -183,8 +186,9 @@ struct MotionPlan {
   /// speed: the model is singular at rest); none when not checked or when a steady turn at that
   /// speed needs more than the steering limit.
   std::optional<double> tracking_error;
-  /// Stage 3: the profile s(t) along optimized_path (the horizons chained) and the first
-  /// horizon's s-t RRT tree.
+  /// Stage 3: the profile s(t) along optimized_path (the horizons chained) and the s-t RRT tree
+  /// of the first horizon (empty when no moving obstacle reaches it: that horizon is then the
+  /// time-optimal motion, see plan()).
   SpeedProfile speed_profile;
   int speed_segments = 0;  ///< horizons planned
   StRrtTree st_tree;

@@ -76,6 +76,15 @@ class SpeedEnvelope {
   std::vector<Step> steps_;
 };
 
+/// One horizon of the time-optimal motion from `from` up to `t_end`: cruise.fastest_motion (the
+/// envelope capped at the expected speed), or envelope.fastest_motion when `from` is above the
+/// cruise envelope, followed by a wait at rest when it arrives at the path's end before t_end.
+/// Where nothing obstructs the horizon this is the fastest motion within the limits, so a chain
+/// of such horizons is the time-optimal profile itself. Empty unless `envelope` admits every
+/// piece (it must be the envelope of the limits with end speed 0; cruise the same path's).
+std::vector<SpeedPiece> horizon_fastest_motion(const SpeedEnvelope& cruise, const SpeedEnvelope& envelope,
+                                               const SpeedState& from, double t_end);
+
 /// The time-optimal profile along `path` from s = 0, t = 0 at `v_start` to the end at
 /// `v_end` (capped as SpeedEnvelope's end_speed) under `limits` and `speed_cap` (the issue's
 /// bound uses the expected speed): status Ok, samples every 0.1 s, cost NaN (not a planned

@@ -130,6 +130,11 @@ bool can_stop_safely(const SpeedState& end, const SpeedLimits& limits, const StO
 double piece_cost(const SpeedPiece& piece, double previous_a, const SpeedCostWeights& weights,
                   const StObstacleSpace& space);
 
+/// piece_cost where no obstacle region is near (the proximity term 0); resting counts as at the
+/// end of the path from `path_length` (metres) on.
+double unobstructed_piece_cost(const SpeedPiece& piece, double previous_a, const SpeedCostWeights& weights,
+                               double path_length);
+
 /// Builds the samples (every `step` seconds from the first piece's start to the last's end,
 /// the end always included) with poses from the path.
 std::vector<SpeedSample> sample_pieces(const std::vector<SpeedPiece>& pieces, const ReferenceLine& path,

@@ -106,6 +106,8 @@ class StObstacleSpace {
   double slice_time(int k) const;
   /// Occupied intervals of slice k, per obstacle (for pictures), sorted by s_lo.
   const std::vector<Interval>& obstacle_intervals(int k) const;
+  /// True when some slice has an occupied interval (an obstacle comes within danger_distance).
+  bool has_obstacle_region() const;
   /// Number of FCL distance queries the precomputation made (a cost figure).
   std::size_t precompute_queries() const;
 

@@ -195,6 +195,44 @@ TEST(BrakingProfile, AlreadyAtRestStaysPut) {
   }
 }
 
+// Issue 15: a car parked on the robot (a dynamic obstacle at rest overlapping the start). Every
+// profile conflicts at t = 0. At rest the braking profile stays put; moving at 2.5 m/s it brakes at
+// a_min, the shortest stop within the limits (2.5^2 / 2 = 3.125 m at -1 m/s^2): no weaker braking,
+// no speed above the start's, the limits kept throughout (checked every 0.01 s).
+TEST(BrakingProfile, ObstacleParkedOnTheRobot) {
+  const ReferenceLine road = straight_road(28.0);
+  StSpaceConfig config;
+  config.horizon = 5.0;
+  config.s_end = road.length();
+  DynamicObstacle parked;
+  parked.footprint = Footprint::disk(0.5);
+  parked.trajectory.start = Pose2{0.5, 0.0, 0.0};
+  parked.trajectory.velocity = Vec2(0.0, 0.0);
+  const StObstacleSpace space(road, Footprint::disk(0.5), {}, {parked}, config);
+  ASSERT_FALSE(space.is_free(0.0, 0.0));
+  const SpeedLimits limits;  // a_min = -1, v_max = 4
+  const SpeedProfile at_rest = braking_profile({0.0, 0.0, 0.0, 0.0}, space.t_end(), limits, space);
+  EXPECT_EQ(at_rest.status, SpeedStatus::NoSafeProfile);
+  for (int i = 0; i <= 500; ++i) {
+    EXPECT_EQ(at_rest.s_at(0.01 * i), 0.0);
+    EXPECT_EQ(at_rest.v_at(0.01 * i), 0.0);
+  }
+  const SpeedProfile moving = braking_profile({0.0, 0.0, 2.5, 0.0}, space.t_end(), limits, space);
+  EXPECT_EQ(moving.status, SpeedStatus::NoSafeProfile);
+  EXPECT_NEAR(moving.first_conflict_time, 0.0, 1e-12);
+  double previous_s = 0.0;
+  for (int i = 0; i <= 500; ++i) {
+    const double t = 0.01 * i;
+    EXPECT_GE(moving.a_at(t), limits.a_min - 1e-12) << "t = " << t;
+    EXPECT_GE(moving.v_at(t), -1e-12) << "t = " << t;
+    EXPECT_LE(moving.v_at(t), 2.5 + 1e-12) << "t = " << t;
+    EXPECT_GE(moving.s_at(t), previous_s - 1e-12) << "t = " << t;  // never reverses
+    previous_s = moving.s_at(t);
+  }
+  EXPECT_NEAR(moving.s_at(space.t_end()), 3.125, 1e-9);
+  EXPECT_NEAR(moving.v_at(space.t_end()), 0.0, 1e-12);
+}
+
 TEST(SamplePieces, EveryStepWithConsistentDerivatives) {
   const ReferenceLine road = arc_road(20.0, 30.0);
   const SpeedPiece first{0.0, 1.0, 1.0, 1.0, 2.0};

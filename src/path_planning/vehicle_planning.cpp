@@ -47,6 +47,7 @@ void VehiclePlanningOptions::validate() const {
   require(planning_steering_fraction > 0.0 && planning_steering_fraction <= 1.0, "planning_steering_fraction",
           "must be in (0, 1]");
   require(simulation_step > 0.0 && std::isfinite(simulation_step), "simulation_step", "must be > 0");
+  require(tyre_step_share >= 0.0 && std::isfinite(tyre_step_share), "tyre_step_share", "must be >= 0");
   require(lateral_gain >= 0.0 && std::isfinite(lateral_gain), "lateral_gain", "must be >= 0");
   require(heading_gain >= 0.0 && std::isfinite(heading_gain), "heading_gain", "must be >= 0");
   require(max_tracking_error > 0.0 && std::isfinite(max_tracking_error), "max_tracking_error", "must be > 0");
@@ -131,7 +132,13 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
                             const DynamicState& start, const std::function<double(double)>& speed_at,
                             double min_speed) {
   const DynamicBicycleParams& p = options.dynamic;
-  const double dt = options.simulation_step;
+  const double tyre_time_per_speed = p.mass / (p.front_cornering_stiffness + p.rear_cornering_stiffness);
+  const auto step_at = [&](double vx) {
+    return options.tyre_step_share > 0.0
+               ? std::min(options.simulation_step, options.tyre_step_share * tyre_time_per_speed * vx)
+               : options.simulation_step;
+  };
+  const double dt = step_at(min_speed);  // the shortest step
   TrackedDrive drive;
   drive.track.push_back(start);
   drive.poses.push_back(rear_axle_pose(p, start));
@@ -210,7 +217,7 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
     const double steering = std::clamp(demand, -p.max_steering, p.max_steering);
     drive.steering.push_back(steering);
     const double course_before = rear_axle_course(p, vx, state);
-    state = dynamic_step(p, state, vx, steering, dt);
+    state = dynamic_step(p, state, vx, steering, step_at(vx));
     drive.track.push_back(state);
     drive.poses.push_back(rear_axle_pose(p, state));
     // Curvature of the tracked point's path over the step: course change over distance.

@@ -53,6 +53,9 @@ constexpr double kPlanningSteeringShare = 0.85;
 // The tracking check drives at least this share of the trajectory's top speed (the dynamic
 // bicycle is singular at rest).
 constexpr double kTrackingMinSpeedShare = 0.2;
+// RK4 step of the tracking check in tyre time constants m v / (C_f + C_r) (docs/pipeline.md: the
+// tracking error against 0.5 of them).
+constexpr double kTrackingTyreSteps = 0.5;
 
 // Wall and thread-CPU stopwatch for StageTime.
 class Stopwatch {
@@ -476,11 +479,8 @@ std::optional<double> tracking_error(const SampledCurve& curve, const KinematicB
                        [](const TrajectoryPoint& a, const TrajectoryPoint& b) { return a.v < b.v; })
           ->v;
   if (!(min_speed > 0.0)) return 0.0;  // it never moves
-  // RK4 on the tyre dynamics is stable for steps below about 2.8 tyre time constants m v / (C_f + C_r).
-  const DynamicBicycleParams& model = options.dynamic;
-  options.simulation_step = std::min(
-      options.simulation_step,
-      0.5 * model.mass * min_speed / (model.front_cornering_stiffness + model.rear_cornering_stiffness));
+  // Steps of kTrackingTyreSteps tyre time constants at each step's own speed (RK4 is stable below 2.8).
+  options.tyre_step_share = kTrackingTyreSteps;
   const DynamicState start =
       dynamic_state_at_rear_axle(options.dynamic, speed_at(0.0) > min_speed ? speed_at(0.0) : min_speed,
                                  reference.front().start, 0.0, 0.0);

@@ -94,6 +94,11 @@ struct VehiclePlanningOptions {
   /// Dynamic: fraction of delta_max whose steady-state turn sets the planning radius, (0, 1].
   double planning_steering_fraction = 0.85;
   double simulation_step = 0.01;  ///< Dynamic: RK4 step, seconds, > 0
+  /// Dynamic, with a speed profile (the speed_at overload of track_arc_path), >= 0: when > 0, each
+  /// RK4 step is also at most this many tyre time constants m vx / (C_f + C_r) at that step's
+  /// speed vx (RK4 on the tyre dynamics is stable below about 2.8), so that fast stretches take
+  /// longer steps than the slowest one needs; 0: every step is simulation_step.
+  double tyre_step_share = 0.0;
   double lateral_gain = 5.0;      ///< Dynamic: steering per metre of lateral error, rad/m, >= 0
   double heading_gain = 1.0;      ///< Dynamic: steering per radian of heading error, >= 0
   /// Dynamic: largest distance between the simulated rear axle and the reference, metres (> 0).
@@ -157,7 +162,8 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
 
 /// As track_arc_path, but the longitudinal speed follows `speed_at(s)` (m/s, s the projection's
 /// arc length on the reference), held at least `min_speed` (> 0: the model is singular at rest);
-/// the feed-forward steering is the steady turn at the current speed.
+/// the feed-forward steering is the steady turn at the current speed; steps as
+/// options.tyre_step_share says.
 TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
                             const DynamicState& start, const std::function<double(double)>& speed_at,
                             double min_speed);

@@ -145,7 +145,9 @@ std::vector<SpeedSample> sample_pieces(const std::vector<SpeedPiece>& pieces, co
 /// envelope of space.path() (SpeedEnvelope, end speed 0), the one that enters the obstacle
 /// space latest (strongest braking on ties). Braking at a_min from below the envelope stays
 /// below it, so from such a start the profile keeps every limit; from above it, braking at
-/// a_min is all that is left. Status NoSafeProfile, never Ok.
+/// a_min is all that is left. A robot at rest stays at rest (it never moves into an obstacle); a
+/// moving one that every candidate takes into the obstacle space (one parked on it) stops in the
+/// shortest distance within the limits, v^2 / (2 |a_min|). Status NoSafeProfile, never Ok.
 SpeedProfile braking_profile(const SpeedState& start, double t_end, const SpeedLimits& limits,
                              const StObstacleSpace& space);
 

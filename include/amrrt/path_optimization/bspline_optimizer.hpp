@@ -102,8 +102,9 @@ struct BSplineOptimizerOptions {
   double curvature_weight = 1.0;
   /// The constraint is |kappa| <= kappa_max (1 - curvature_margin) at four points per segment,
   /// so that the curve's peaks between them stay within kappa_max; in [0, 0.5). Each retry
-  /// doubles it (up to 0.5).
-  double curvature_margin = 0.03;
+  /// doubles it (up to 0.5). The default is what a car's first attempt needs at 2 m control
+  /// spacing (docs/pipeline.md).
+  double curvature_margin = 0.06;
   BSplineSolver solver = BSplineSolver::Lbfgs;  ///< without a curvature limit
   /// With a curvature limit.
   BSplineConstrainedSolver constrained_solver = BSplineConstrainedSolver::AugmentedLagrangianLbfgs;

@@ -198,7 +198,12 @@ struct StObstacleSpace::Impl {
   double s_end = 0.0;
   int slices = 0;
   int samples = 0;
-  double lipschitz = 1.0;  // bound on |d distance / d s| for the robot moving along the path
+  // |d distance / d s| <= 1 + r_robot |kappa| for the robot moving along the path: r_robot, and
+  // per sample the largest |kappa| within half an s-step of it, as a sparse table of range maxima
+  // (level l holds the maxima of 2^l samples from each one), so that a skip over straight road
+  // is not shortened by a curve elsewhere on the path.
+  double robot_radius = 0.0;
+  std::vector<std::vector<double>> curvature_max;
   Body robot;
   std::vector<Body> dynamic_bodies;
   std::vector<DynamicObstacle> dynamic;
@@ -226,6 +231,25 @@ struct StObstacleSpace::Impl {
     return count < static_cast<double>(samples) ? static_cast<int>(count) : samples;
   }
 
+  // Largest |kappa| over samples [a, b] (a <= b < samples).
+  double curvature_between(int a, int b) const {
+    int level = 0;
+    while ((2 << level) <= b - a + 1) ++level;
+    const std::vector<double>& row = curvature_max[static_cast<size_t>(level)];
+    return std::max(row[static_cast<size_t>(a)], row[static_cast<size_t>(b - (1 << level) + 1)]);
+  }
+  // Samples after j over which the distance to a body cannot change by `margin` (metres, >= 0): the
+  // largest n with n s_step (1 + r_robot max|kappa| over samples j..j+n) <= margin (found from the
+  // curvature over the most samples any n can span).
+  int samples_within(int j, double margin) const {
+    const double ds = config.s_step;
+    const int widest = samples_in(std::floor(margin / ds));  // the distance may change 1 m per metre
+    if (widest <= 0) return 0;
+    const int last = std::min(samples - 1, j + widest);
+    const double lipschitz = 1.0 + robot_radius * curvature_between(j, last);
+    return samples_in(std::floor(margin / (lipschitz * ds) - 1e-9));
+  }
+
   // Marks the occupied samples of one body placed at `pose` (inflated by `extra`) and appends
   // its intervals.
   void sweep(const Body& body, const Pose2& pose, double extra, int obstacle, std::vector<Interval>& out) {
@@ -236,21 +260,20 @@ struct StObstacleSpace::Impl {
     const double base = config.danger_distance + kGjkMargin + extra;
     const double th_min = base + 0.5 * ds;
     const double th_max = base + *std::max_element(robot_inflation.begin(), robot_inflation.end());
-    const double step_length = lipschitz * ds;
     std::vector<char> occupied(static_cast<size_t>(samples), 0);
     int j = 0;
     while (j < samples) {
       const Pose2& rp = robot_poses[static_cast<size_t>(j)];
       const double lower = (rp.position() - reference).norm() - robot.outer_radius - body.outer_radius;
       if (lower >= th_max) {
-        j += 1 + samples_in(std::floor((lower - th_max) / step_length));
+        j += 1 + samples_within(j, lower - th_max);
         continue;
       }
       if (body.inner_radius >= 0.0) {
         const double upper = std::max(
             0.0, (rp.to_world(robot.inner_offset) - inner).norm() - robot.inner_radius - body.inner_radius);
         if (upper < th_min) {
-          const int run = 1 + samples_in(std::floor((th_min - upper) / step_length - 1e-9));
+          const int run = 1 + samples_within(j, th_min - upper);
           for (int m = 0; m < run && j + m < samples; ++m) occupied[static_cast<size_t>(j + m)] = 1;
           j += std::max(1, run);
           continue;
@@ -259,9 +282,9 @@ struct StObstacleSpace::Impl {
       const double d = fcl_distance(robot, robot_transforms[static_cast<size_t>(j)], body, tf);
       ++queries;
       if (d >= th_max) {
-        j += 1 + samples_in(std::floor((d - th_max) / step_length));
+        j += 1 + samples_within(j, d - th_max);
       } else if (d < th_min) {
-        const int run = 1 + samples_in(std::floor((th_min - d) / step_length - 1e-9));
+        const int run = 1 + samples_within(j, th_min - d);
         for (int m = 0; m < run && j + m < samples; ++m) occupied[static_cast<size_t>(j + m)] = 1;
         j += std::max(1, run);
       } else {
@@ -334,7 +357,7 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
   m.slices = static_cast<int>(slices);
   m.samples = static_cast<int>(samples);
   m.robot = footprint_body(robot, "robot");
-  m.lipschitz = 1.0 + m.robot.outer_radius * path.max_abs_curvature();
+  m.robot_radius = m.robot.outer_radius;
   for (size_t i = 0; i < dynamic_obstacles.size(); ++i)
     m.dynamic_bodies.push_back(
         footprint_body(dynamic_obstacles[i].footprint, "dynamic_obstacles[" + std::to_string(i) + "]"));
@@ -351,8 +374,16 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
     const Pose2 pose = path.pose_at(s);
     m.robot_poses.push_back(pose);
     m.robot_transforms.push_back(planar_transform(pose, m.robot.shape_offset));
-    m.robot_inflation.push_back(
-        0.5 * ds * (1.0 + m.robot.outer_radius * path.max_abs_curvature(s - 0.5 * ds, s + 0.5 * ds)));
+    const double kappa = path.max_abs_curvature(s - 0.5 * ds, s + 0.5 * ds);
+    m.robot_inflation.push_back(0.5 * ds * (1.0 + m.robot.outer_radius * kappa));
+    if (j == 0) m.curvature_max.emplace_back();
+    m.curvature_max.front().push_back(kappa);
+  }
+  for (size_t width = 2; width <= static_cast<size_t>(m.samples); width *= 2) {
+    const std::vector<double>& below = m.curvature_max.back();
+    std::vector<double> row(static_cast<size_t>(m.samples) - width + 1);
+    for (size_t i = 0; i < row.size(); ++i) row[i] = std::max(below[i], below[i + width / 2]);
+    m.curvature_max.push_back(std::move(row));
   }
 
   std::vector<Interval> static_intervals;

@@ -57,6 +57,7 @@ amrrt_add_test(test_planner_registry ${PROJECT_SOURCE_DIR}/apps/planner_registry
 amrrt_add_test(test_command_line ${PROJECT_SOURCE_DIR}/apps/command_line.cpp ${PROJECT_SOURCE_DIR}/apps/bench_support.cpp ${PROJECT_SOURCE_DIR}/apps/child_process.cpp)
 amrrt_add_test(test_st_plot ${PROJECT_SOURCE_DIR}/apps/st_plot.cpp)
 amrrt_add_test(test_motion_planner)
+amrrt_add_test(test_replanner)
 amrrt_add_test(test_motion_planner_config)
 amrrt_add_test(test_vehicle_planning)
 amrrt_add_test(test_drive ${PROJECT_SOURCE_DIR}/apps/drive_simulation.cpp)

@@ -162,6 +162,8 @@ std::string to_string(MotionPlanStatus status) {
       return "no_safe_speed";
     case MotionPlanStatus::Failed:
       return "failed";
+    case MotionPlanStatus::Cancelled:
+      return "cancelled";
   }
   return "unknown";
 }
@@ -262,13 +264,15 @@ struct MotionPlanner::Impl {
   // polyline, or empty. `deadline` caps it on top of the configured time limit.
   std::vector<Vec2> plan_polyline(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start,
                                   const Pose2& goal, double goal_tolerance,
-                                  std::chrono::steady_clock::time_point deadline, MotionPlan& plan) const;
+                                  std::chrono::steady_clock::time_point deadline,
+                                  const std::atomic<bool>* cancel, MotionPlan& plan) const;
 };
 
 std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const CollisionWorld>& world,
                                                      const Pose2& start, const Pose2& goal,
                                                      double goal_tolerance,
                                                      std::chrono::steady_clock::time_point deadline,
+                                                     const std::atomic<bool>* cancel,
                                                      MotionPlan& plan) const {
   Scene problem;  // make_space_information reads the space's kind and bounds from a scene
   problem.bounds = world->bounds();
@@ -307,8 +311,9 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
   // The iteration budget once a path into the goal region exists; until then the time limit.
   const AMRRTstar* tree = planner.get();
   const std::uint64_t budget = config.path.iterations;
-  const ob::PlannerTerminationCondition ptc([tree, budget, deadline] {
+  const ob::PlannerTerminationCondition ptc([tree, budget, deadline, cancel] {
     return std::chrono::steady_clock::now() > deadline ||
+           (cancel && cancel->load(std::memory_order_relaxed)) ||
            (tree->iterations() >= budget && std::isfinite(tree->best_cost()));
   });
   const ob::PlannerStatus status = planner->solve(ptc);
@@ -505,6 +510,11 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
     throw std::invalid_argument("MotionPlanner::plan: request.start_speed must be in [0, v_max]");
   if (!(request.goal_tolerance >= 0.0 && request.goal_tolerance <= limits::kMaxDistance))
     throw std::invalid_argument("MotionPlanner::plan: request.goal_tolerance must be in [0, 1e5] m");
+  if (!(std::abs(request.start_acceleration) <= kMaxSpeedLimit))
+    throw std::invalid_argument(
+        "MotionPlanner::plan: request.start_acceleration must be finite, |a| <= 1e3 m/s^2");
+  if (!(request.stage_reserve >= 0.0 && request.stage_reserve < 1.0))
+    throw std::invalid_argument("MotionPlanner::plan: request.stage_reserve must be in [0, 1)");
   for (std::size_t i = 0; i < request.dynamic_obstacles.size(); ++i)
     reject(limits::range_violation(request.dynamic_obstacles[i],
                                    "dynamic_obstacles[" + std::to_string(i) + "]"));
@@ -518,6 +528,10 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
     plan.total_time = total.elapsed();
     return plan;
   };
+  const auto cancelled = [&request] {
+    return request.cancel && request.cancel->load(std::memory_order_relaxed);
+  };
+  if (cancelled()) return finish(MotionPlanStatus::Cancelled, "cancelled before planning");
   if (!world->is_valid(request.start))
     return finish(MotionPlanStatus::InvalidStart, "the start pose collides");
   if (!world->is_valid(request.goal)) return finish(MotionPlanStatus::InvalidGoal, "the goal pose collides");
@@ -534,7 +548,7 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
                     "the start is in the goal region, but moving: no path to stop along");
     plan.path_source = vehicle ? PathSource::CurvatureBoundedArcs : PathSource::RawPolyline;
     plan.trajectory.push_back(TrajectoryPoint{request.start_time, 0.0, request.start.x, request.start.y,
-                                              request.start.heading, 0.0, 0.0, 0.0});
+                                              request.start.heading, 0.0, 0.0, 0.0, 0.0, 0.0});
     return finish(MotionPlanStatus::Ok,
                   "the start is in the goal region: the trajectory is the start, at rest");
   }
@@ -544,10 +558,20 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
   ArcPath arcs;
   try {
     const Stopwatch path_clock;
-    const auto deadline =
-        std::chrono::steady_clock::now() +
+    const auto path_start = std::chrono::steady_clock::now();
+    auto deadline =
+        path_start +
         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
             std::chrono::duration<double>(std::min(impl_->config.path.time_limit, kLongestBudget)));
+    // The whole-call deadline keeps stage_reserve of what is left for stages 2 and 3.
+    std::chrono::steady_clock::duration reserve{0};
+    bool deadline_bounds_path = false;
+    if (request.deadline) {
+      const auto left = std::max(*request.deadline - path_start, std::chrono::steady_clock::duration{0});
+      reserve = std::chrono::duration_cast<std::chrono::steady_clock::duration>(left * request.stage_reserve);
+      deadline_bounds_path = *request.deadline - reserve < deadline;
+      deadline = std::min(deadline, *request.deadline - reserve);
+    }
     std::shared_ptr<const CollisionWorld> guide_world = world;
     if (vehicle && !world->robot().is_disk()) {
       // Half the car's width, but no more than the start and goal leave room for.
@@ -559,7 +583,13 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       guide_world = impl_->disk_proxy(world, kProxyShrink * radius);
     }
     plan.raw_path = impl_->plan_polyline(guide_world, request.start, request.goal, request.goal_tolerance,
-                                         deadline, plan);
+                                         deadline, request.cancel, plan);
+    if (cancelled()) {
+      plan.raw_path.clear();
+      plan.path_planning_time = path_clock.elapsed();
+      return finish(MotionPlanStatus::Cancelled, "cancelled in path planning");
+    }
+    plan.deadline_cut = deadline_bounds_path && std::chrono::steady_clock::now() >= deadline;
     if (plan.raw_path.empty()) {
       plan.path_planning_time = path_clock.elapsed();
       return finish(MotionPlanStatus::NoPath, "AM-RRT* found no path into the goal region within its budget");
@@ -580,6 +610,7 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
         guided = plan_guided_dubins_path(*world, plan.raw_path, request.start, request.goal.position(),
                                          request.goal.heading, options);
       plan.path_planning_time = path_clock.elapsed();
+      if (cancelled()) return finish(MotionPlanStatus::Cancelled, "cancelled in path planning");
       if (!guided.found)
         return finish(MotionPlanStatus::NoPath,
                       "AM-RRT* found a guide, but " + guided.message + " within kappa_max");
@@ -603,7 +634,14 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       plan.path_source = PathSource::RawPolyline;
     }
     std::string fallback_reason = "the B-spline stage is off";
-    if (impl_->config.optimize) {
+    // Stage 2 runs only while at least half the reserve is left before the deadline.
+    const bool optimize_in_time =
+        !request.deadline || *request.deadline - std::chrono::steady_clock::now() >= reserve / 2;
+    if (impl_->config.optimize && !optimize_in_time) {
+      fallback_reason = "the B-spline stage was cut by the deadline";
+      plan.deadline_cut = true;
+    }
+    if (impl_->config.optimize && optimize_in_time) {
       const std::optional<double> start_heading =
           vehicle ? std::optional<double>(request.start.heading) : std::nullopt;
       const std::optional<double> goal_heading = vehicle && request.goal_heading_constrained
@@ -640,14 +678,19 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
     plan.max_curvature = max_abs(curve.curvature);
     plan.optimization_time = optimization_clock.elapsed();
 
+    if (cancelled()) {
+      plan.optimization_time = optimization_clock.elapsed();
+      return finish(MotionPlanStatus::Cancelled, "cancelled after path optimization");
+    }
     // Stage 3: the speed along the followed curve.
     stage = "speed planning";
     const ReferenceLine line = curve.curvature.empty()
                                    ? speed_reference_line(curve.points, impl_->config.speed.path_spacing)
                                    : ReferenceLine(curve.points, curve.curvature);
-    impl_->plan_speed_along(line, world->robot(),
-                            SpeedPlanStart{request.start_time, 0.0, request.start_speed, 0.0},
-                            request.dynamic_obstacles, plan);
+    impl_->plan_speed_along(
+        line, world->robot(),
+        SpeedPlanStart{request.start_time, 0.0, request.start_speed, request.start_acceleration},
+        request.dynamic_obstacles, plan);
 
     if (vehicle && !plan.trajectory.empty()) {
       stage = "the tracking check";
@@ -671,6 +714,15 @@ void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const Footprint& r
                                MotionPlan& plan) const {
   impl_->plan_speed_along(speed_reference_line(path, impl_->config.speed.path_spacing), robot, start,
                           dynamic_obstacles, plan);
+}
+
+void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const std::vector<double>& curvature,
+                               const Footprint& robot, const SpeedPlanStart& start,
+                               const std::vector<DynamicObstacle>& dynamic_obstacles,
+                               MotionPlan& plan) const {
+  if (curvature.size() != path.size())
+    throw std::invalid_argument("MotionPlanner::plan_speed: one curvature per path point is needed");
+  impl_->plan_speed_along(ReferenceLine(path, curvature), robot, start, dynamic_obstacles, plan);
 }
 
 void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Footprint& robot,
@@ -738,9 +790,15 @@ void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Foot
   plan.speed_profile.cost = safe ? cost : std::numeric_limits<double>::quiet_NaN();
 
   plan.trajectory.clear();
+  // dkappa/ds by central differences over one path spacing (one-sided at the ends).
+  const double h = c.path_spacing;
+  const auto dkappa_at = [&line, h](double s) {
+    const double lo = std::max(0.0, s - h), hi = std::min(line.length(), s + h);
+    return hi > lo ? (line.curvature_at(hi) - line.curvature_at(lo)) / (hi - lo) : 0.0;
+  };
   for (const SpeedSample& x : plan.speed_profile.samples)
-    plan.trajectory.push_back(
-        {x.t, x.s, x.pose.x, x.pose.y, x.pose.heading, line.curvature_at(x.s), std::max(0.0, x.v), x.a});
+    plan.trajectory.push_back({x.t, x.s, x.pose.x, x.pose.y, x.pose.heading, line.curvature_at(x.s),
+                               std::max(0.0, x.v), x.a, dkappa_at(x.s), x.t - start.t});
   plan.status = safe ? MotionPlanStatus::Ok : MotionPlanStatus::NoSafeSpeed;
   plan.speed_planning_time = clock.elapsed();
 }

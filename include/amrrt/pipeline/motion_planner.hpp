@@ -25,6 +25,8 @@
 /// Units: metres, seconds, radians, m/s, m/s^2, 1/m. World frame of geometry.hpp.
 /// OMPL, FCL and NLopt stay out of this header.
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -109,6 +111,7 @@ enum class MotionPlanStatus {
   NoPath,        ///< no path into the goal region (for a car: none within its curvature limit) in the budget
   NoSafeSpeed,   ///< a path exists, but the trajectory is the braking profile: NOT safe
   Failed,        ///< a stage failed on an unexpected error; no trajectory (message names the stage)
+  Cancelled,     ///< MotionRequest::cancel was set; no trajectory
 };
 /// Name of a status, e.g. "ok", "no_path".
 std::string to_string(MotionPlanStatus status);
@@ -132,6 +135,9 @@ struct TrajectoryPoint {
   double curvature = 0.0;  ///< 1/m, positive turning left: the followed curve's own curvature
   double v = 0.0;          ///< m/s along the path, >= 0
   double a = 0.0;          ///< m/s^2 along the path
+  double dkappa = 0.0;     ///< 1/m^2, d curvature / ds of the followed curve
+  /// Seconds since the plan's start time (MotionRequest::start_time; a replanning cycle's ego time).
+  double relative_time = 0.0;
 };
 
 /// Time a stage took: wall clock and the planning thread's CPU clock (on a loaded machine the
@@ -188,6 +194,8 @@ struct MotionPlan {
   SpeedProfile speed_profile;
   int speed_segments = 0;  ///< horizons planned
   StRrtTree st_tree;
+  /// MotionRequest::deadline stopped stage 1 or skipped stage 2 (message says which).
+  bool deadline_cut = false;
 };
 
 /// The robot's state when a speed replanning starts.
@@ -220,6 +228,16 @@ struct MotionRequest {
   /// True when the path must arrive in goal.heading (a car parking); otherwise the heading is free.
   bool goal_heading_constrained = false;
   std::vector<DynamicObstacle> dynamic_obstacles;
+  double start_acceleration = 0.0;  ///< m/s^2, finite: the speed profile starts with it (jerk cost)
+  /// Whole-call deadline: stage 1 stops at the earlier of it and path.time_limit, keeping
+  /// `stage_reserve` of what remains for stages 2 and 3; stage 2 is skipped (message says so) when
+  /// less than its share is left. Stage 3 always runs (its iterations bound it). None: no deadline.
+  std::optional<std::chrono::steady_clock::time_point> deadline;
+  /// Share of the time to the deadline kept for stages 2 and 3 when stage 1 starts, in [0, 1).
+  double stage_reserve = 0.4;
+  /// Polled by every stage; once true, plan() returns MotionPlanStatus::Cancelled (may be set
+  /// from another thread; must outlive the call). Null: not cancellable.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 class MotionPlanner {
@@ -272,6 +290,14 @@ class MotionPlanner {
   /// outside [0, path length] x [0, v_max].
   void plan_speed(const std::vector<Vec2>& path, const Footprint& robot, const SpeedPlanStart& start,
                   const std::vector<DynamicObstacle>& dynamic_obstacles, MotionPlan& plan) const;
+
+  /// plan_speed along a curve sampled with its own curvature (1/m, one per point, e.g.
+  /// MotionPlan::optimized_path_curvature): the yaw-rate limit and the trajectory's curvature
+  /// are the curve's, not a box-filtered estimate. @throws std::invalid_argument also when the
+  /// sizes differ.
+  void plan_speed(const std::vector<Vec2>& path, const std::vector<double>& curvature, const Footprint& robot,
+                  const SpeedPlanStart& start, const std::vector<DynamicObstacle>& dynamic_obstacles,
+                  MotionPlan& plan) const;
 
  private:
   struct Impl;

@@ -1,0 +1,103 @@
+// amrrt_bench_replan: Google Benchmark of the 10 Hz replanning cycle (amrrt::Replanner). One
+// repetition drives 5 s: 50 cycles, each from the ego state the previous trajectory gives 0.1 s
+// later (perfect tracking), with the scene's dynamic obstacles as predictions and a whole-call
+// deadline of `deadline_ms` (the benchmark's argument). Scenes: corridor_lead_car (a 4.5 x 1.8 m car
+// behind a lead car at 1 m/s) and drive_course (the passenger car behind the 4 km/h lead car); one
+// s-t horizon per cycle (speed.segments = 1). Counters per repetition: median, p95 and max CPU ms
+// of a cycle (the thread's CPU clock), the largest wall-time overshoot of the deadline (ms, <= 0 when
+// kept), full replans, cycles with a reused path, and cycles that ended without an Ok trajectory.
+// Repetition k plans with seed k.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "amrrt/pipeline/logging.hpp"
+#include "amrrt/pipeline/replanner.hpp"
+#include "amrrt/scene/scene_io.hpp"
+
+namespace {
+
+using namespace amrrt;
+
+constexpr double kCycle = 0.1;  // seconds between cycles (10 Hz)
+constexpr int kCycles = 50;     // 5 s
+
+double nearest_rank(std::vector<double> values, double share) {
+  std::sort(values.begin(), values.end());
+  if (values.empty()) return 0.0;
+  const auto rank = static_cast<std::size_t>(std::ceil(share * static_cast<double>(values.size())));
+  return values[std::max<std::size_t>(rank, 1) - 1];
+}
+
+// The ego after perfect tracking: the trajectory's state at time t.
+EgoState ego_on(const std::vector<TrajectoryPoint>& trajectory, double t) {
+  const TrajectoryPoint p = trajectory_point_at(trajectory, t);
+  return EgoState{p.x, p.y, p.heading, p.curvature, std::max(0.0, p.v), p.a, t};
+}
+
+void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
+  static std::map<std::string, std::uint32_t> next_seed;
+  set_log_level(LogLevel::Warning);
+  const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/" + scene_name + ".yaml");
+  ReplannerConfig config;
+  config.planner = load_motion_planner_config(scene.source);
+  config.planner.speed.segments = 1;
+  config.planner.path.seed = ++next_seed[scene_name + std::to_string(state.range(0))];
+  const auto deadline_budget = std::chrono::milliseconds(state.range(0));
+  std::vector<double> cpu_ms;
+  double overshoot_ms = -1e9;
+  int full = 0, reused = 0, not_ok = 0;
+  for (auto _ : state) {
+    Replanner replanner(config, scene);
+    ReplanRequest request;
+    request.predictions = scene.dynamic_obstacles;
+    request.ego = EgoState{scene.start.x, scene.start.y, scene.start.heading, 0.0, 0.0, 0.0, 0.0};
+    for (int k = 0; k < kCycles; ++k) {
+      const auto start = std::chrono::steady_clock::now();
+      request.deadline = start + deadline_budget;
+      const ReplanResult result = replanner.cycle(request);
+      const auto end = std::chrono::steady_clock::now();
+      cpu_ms.push_back(result.total_time.cpu_ms);
+      overshoot_ms =
+          std::max(overshoot_ms, std::chrono::duration<double, std::milli>(end - *request.deadline).count());
+      full += result.full_plan.has_value();
+      reused += result.path_reused;
+      not_ok += result.status != ReplanStatus::Ok;
+      if (result.trajectory.empty()) {
+        state.SkipWithError(
+            ("cycle " + std::to_string(k) + ": " + to_string(result.status) + ": " + result.message).c_str());
+        break;
+      }
+      request.ego = ego_on(result.trajectory, request.ego.t + kCycle);
+    }
+  }
+  state.counters["cpu_median_ms"] = nearest_rank(cpu_ms, 0.5);
+  state.counters["cpu_p95_ms"] = nearest_rank(cpu_ms, 0.95);
+  state.counters["cpu_max_ms"] = nearest_rank(cpu_ms, 1.0);
+  state.counters["overshoot_max_ms"] = overshoot_ms;
+  state.counters["full_replans"] = full;
+  state.counters["reused"] = reused;
+  state.counters["not_ok"] = not_ok;
+}
+
+BENCHMARK_CAPTURE(BM_ReplanCycle, corridor_lead_car, std::string("corridor_lead_car"))
+    ->Arg(100)
+    ->Arg(20)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(5);
+BENCHMARK_CAPTURE(BM_ReplanCycle, drive_course, std::string("drive_course"))
+    ->Arg(100)
+    ->Arg(20)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(5);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,172 @@
+#pragma once
+/// @file
+/// Replanning inside a vehicle stack: a persistent planner called once per control cycle
+/// (typically 10 Hz) with the ego state and fresh predictions of the moving obstacles.
+///
+/// It owns the per-world data (the collision world and, through its MotionPlanner, the distance
+/// field and the car's guide world), built once and rebuilt only when set_obstacles() changes the
+/// static obstacles. Each cycle:
+///  1. stitches onto the previous trajectory as Apollo's trajectory stitcher does: the new
+///     trajectory begins with the previous one's points from the ego time t to t + latency
+///     (the stitch time), and planning starts from the previous trajectory's state there, so
+///     position, heading, speed, acceleration and curvature continue. When the ego has deviated
+///     from the previous trajectory (at its time) by more than the thresholds, or there is none,
+///     planning starts from the ego state at t instead;
+///  2. reuses the previous path from the stitch point on when it is still collision-free in the
+///     current world (re-checked with the exact checker, pose by pose and motion by motion) and
+///     the goal is unchanged: only the speed stage is replanned, against the new predictions;
+///  3. otherwise (or when the reused path has no safe speed) runs the whole pipeline
+///     (MotionPlanner::plan) from the stitch state, within what is left of the deadline.
+/// The call keeps a whole-call deadline and returns the best result it has by then; a caller's
+/// atomic flag cancels it from another thread.
+///
+/// Time: seconds in the frame of the predictions' trajectories. Units and frame: motion_planner.hpp.
+/// Thread safety: one instance per thread (cycle() keeps state); the cancel flag may be set from any thread.
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "amrrt/pipeline/motion_planner.hpp"
+
+namespace amrrt {
+
+/// Settings of a Replanner.
+struct ReplannerConfig {
+  MotionPlannerConfig planner;  ///< the pipeline of a full replan (speed.segments 1 suits a cycle)
+  /// Seconds from the ego time to the stitch time, >= 0 (the stack's planning + actuation delay).
+  double latency = 0.1;
+  /// The ego continues the previous trajectory while it is within these of the previous
+  /// trajectory's point at its time: metres of position, radians of heading, m/s of speed (>= 0).
+  double max_position_deviation = 0.5;
+  double max_heading_deviation = 0.3;
+  double max_speed_deviation = 1.0;
+  /// Seconds of wall time a cycle may take when the request sets no deadline, > 0.
+  double cycle_budget = 0.1;
+  /// @throws std::invalid_argument naming the first field out of range (planner fields as
+  /// MotionPlannerConfig).
+  void validate() const;
+};
+
+/// The vehicle's state at the start of a cycle (rear axle or the footprint's reference point).
+struct EgoState {
+  double x = 0.0;        ///< metres
+  double y = 0.0;        ///< metres
+  double heading = 0.0;  ///< radians
+  double kappa = 0.0;    ///< 1/m, positive turning left
+  double v = 0.0;        ///< m/s, >= 0
+  double a = 0.0;        ///< m/s^2
+  double t = 0.0;        ///< seconds, the predictions' time frame
+};
+
+/// Where to go.
+struct ReplanGoal {
+  Pose2 pose;
+  double tolerance = 0.0;            ///< metres, >= 0
+  bool heading_constrained = false;  ///< arrive in pose.heading
+};
+
+/// One cycle's input.
+struct ReplanRequest {
+  EgoState ego;
+  std::vector<DynamicObstacle> predictions;  ///< the moving obstacles' predicted trajectories
+  std::optional<ReplanGoal> goal;            ///< a new goal; none keeps the current one
+  /// Whole-call deadline; none: now + ReplannerConfig::cycle_budget.
+  std::optional<std::chrono::steady_clock::time_point> deadline;
+  /// Cancels the cycle once true (may be set from another thread; must outlive the call).
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+/// Outcome of a cycle.
+enum class ReplanStatus {
+  Ok,           ///< a new trajectory, safe against the predictions
+  NoSafeSpeed,  ///< a new trajectory along a valid path, but it is the braking profile: NOT safe
+  /// The deadline passed before a new trajectory was found: the trajectory is the previous one from
+  /// the ego time on (empty without one), not re-checked.
+  DeadlineExceeded,
+  Cancelled,     ///< the cancel flag was seen: the trajectory is the previous one from the ego time on
+  NoPath,        ///< no path in the budget and nothing to fall back on; the trajectory is the previous one
+  InvalidStart,  ///< the stitch (or ego) pose collides or is out of bounds
+  InvalidGoal,   ///< the goal collides or is out of bounds
+  Failed,        ///< a stage failed on an unexpected error (message names it)
+};
+/// Name of a status, e.g. "ok", "deadline_exceeded".
+std::string to_string(ReplanStatus status);
+
+/// Where the cycle planned from.
+enum class StitchMode {
+  Previous,  ///< the previous trajectory at the stitch time (it starts with that trajectory's points)
+  Ego,       ///< the ego state: first cycle, previous trajectory ended, or deviation over a threshold
+};
+
+/// What a cycle returns.
+struct ReplanResult {
+  ReplanStatus status = ReplanStatus::NoPath;
+  std::string message;  ///< what happened: why it replanned from the ego, what was reused or cut
+  /// From the ego time on: the stitched prefix (previous points in [t, stitch time)), then the
+  /// new plan from the stitch time. Every point's relative_time is measured from ego.t, its s along
+  /// `path` from the stitch point (negative on the prefix).
+  std::vector<TrajectoryPoint> trajectory;
+  StitchMode stitch_mode = StitchMode::Ego;
+  double stitch_time = 0.0;   ///< seconds: where the new plan starts
+  bool path_reused = false;   ///< only the speed was replanned, along the previous path
+  bool deadline_cut = false;  ///< the deadline stopped or skipped a stage (message names it)
+  /// The followed path from the stitch point and its curvature (1/m per point).
+  std::vector<Vec2> path;
+  std::vector<double> path_curvature;
+  /// The full pipeline's plan when one ran this cycle (stage times, tree, raw path); else default.
+  std::optional<MotionPlan> full_plan;
+  StageTime total_time;
+};
+
+/// The trajectory's state at time t (seconds): linear between its samples in every field, the
+/// heading turning the shorter way; the first or last point outside its span (t and
+/// relative_time shifted to t). @throws std::invalid_argument for an empty trajectory.
+TrajectoryPoint trajectory_point_at(const std::vector<TrajectoryPoint>& trajectory, double t);
+
+class Replanner {
+ public:
+  /// A replanner for a robot of footprint `robot` among `obstacles` inside `bounds`, heading for `goal`.
+  /// @throws std::invalid_argument from config.validate(), from CollisionWorld's constructor for
+  /// invalid geometry, and for a goal out of range.
+  Replanner(ReplannerConfig config, const Bounds2& bounds, const Footprint& robot,
+            const std::vector<StaticObstacle>& obstacles, const ReplanGoal& goal);
+  /// The scene's bounds, robot, static obstacles and goal (its dynamic obstacles are the caller's
+  /// predictions).
+  Replanner(ReplannerConfig config, const Scene& scene);
+  ~Replanner();
+  Replanner(Replanner&&) noexcept;
+  Replanner& operator=(Replanner&&) noexcept;
+  Replanner(const Replanner&) = delete;
+  Replanner& operator=(const Replanner&) = delete;
+
+  const ReplannerConfig& config() const;
+  const std::shared_ptr<const CollisionWorld>& world() const;
+  const ReplanGoal& goal() const;
+
+  /// Replaces the static obstacles. The world (and the data cached for it: distance field, guide
+  /// world) is rebuilt only when they differ from the current ones; the next cycle re-checks the
+  /// previous path in the new world. @throws std::invalid_argument as CollisionWorld's constructor
+  /// (the replanner is unchanged then).
+  void set_obstacles(const std::vector<StaticObstacle>& obstacles);
+
+  /// Forgets the previous trajectory: the next cycle plans from the ego state.
+  void reset();
+
+  /// One planning cycle (see the file comment). @throws std::invalid_argument for a non-finite or
+  /// out-of-range ego state, goal or prediction (the message names the field). Every other outcome is a
+  /// status.
+  ReplanResult cycle(const ReplanRequest& request);
+
+  /// The trajectory the last cycle returned (empty before the first and after reset()).
+  const std::vector<TrajectoryPoint>& previous_trajectory() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace amrrt

@@ -1,0 +1,434 @@
+#include "amrrt/pipeline/replanner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <stdexcept>
+#include <utility>
+
+#include "amrrt/pipeline/planner_limits.hpp"
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/input_limits.hpp"
+
+namespace amrrt {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Metres of path left that count as arrived (MotionPlanner's speed stage uses the same).
+constexpr double kAtEnd = 1e-3;
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+void require(bool ok, const std::string& field, const std::string& rule) {
+  if (!ok) throw std::invalid_argument("ReplannerConfig." + field + ": must be " + rule);
+}
+
+void check_goal(const ReplanGoal& g) {
+  if (auto v = limits::range_violation(g.pose, "goal.pose"))
+    throw std::invalid_argument("Replanner: " + v->field + ": " + v->message);
+  if (!(g.tolerance >= 0.0 && g.tolerance <= limits::kMaxDistance))
+    throw std::invalid_argument("Replanner: goal.tolerance must be in [0, 1e5] m");
+}
+
+bool same_shape(const Shape& a, const Shape& b) {
+  if (a.index() != b.index()) return false;
+  if (const auto* c = std::get_if<Circle>(&a)) {
+    const auto& d = std::get<Circle>(b);
+    return c->center == d.center && c->radius == d.radius;
+  }
+  if (const auto* c = std::get_if<OrientedBox>(&a)) {
+    const auto& d = std::get<OrientedBox>(b);
+    return c->center == d.center && c->length == d.length && c->width == d.width && c->heading == d.heading;
+  }
+  return std::get<Polygon>(a).vertices == std::get<Polygon>(b).vertices;
+}
+
+bool same_obstacles(const std::vector<StaticObstacle>& a, const std::vector<StaticObstacle>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].name != b[i].name || !same_shape(a[i].shape, b[i].shape)) return false;
+  return true;
+}
+
+// `path` (with `curvature`, possibly empty) from arc length s on; the first point interpolated.
+void trim_path(const std::vector<Vec2>& path, const std::vector<double>& curvature, double s,
+               std::vector<Vec2>& out, std::vector<double>& out_curvature) {
+  out.clear();
+  out_curvature.clear();
+  double along = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double piece = (path[i] - path[i - 1]).norm();
+    if (out.empty() && along + piece > s) {
+      const double w = piece > 0.0 ? (s - along) / piece : 0.0;
+      out.push_back(path[i - 1] + w * (path[i] - path[i - 1]));
+      if (!curvature.empty())
+        out_curvature.push_back(curvature[i - 1] + w * (curvature[i] - curvature[i - 1]));
+    }
+    if (!out.empty() && (path[i] - out.back()).norm() > 1e-9) {
+      out.push_back(path[i]);
+      if (!curvature.empty()) out_curvature.push_back(curvature[i]);
+    }
+    along += piece;
+  }
+}
+
+// True when the footprint following `path` (heading along its tangent, `start_heading` at its
+// first point) never collides: every motion between consecutive points by the exact checker.
+bool path_still_valid(const CollisionWorld& world, const std::vector<Vec2>& path, double start_heading) {
+  Pose2 previous{path.front().x(), path.front().y(), start_heading};
+  if (!world.is_valid(previous)) return false;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Vec2 tangent = path[std::min(i + 1, path.size() - 1)] - path[i - 1];
+    const Pose2 pose{path[i].x(), path[i].y(), std::atan2(tangent.y(), tangent.x())};
+    if (!world.is_motion_valid(previous, pose)) return false;
+    previous = pose;
+  }
+  return true;
+}
+
+}  // namespace
+
+TrajectoryPoint trajectory_point_at(const std::vector<TrajectoryPoint>& trajectory, double t) {
+  if (trajectory.empty()) throw std::invalid_argument("trajectory_point_at: the trajectory is empty");
+  const auto after = std::lower_bound(trajectory.begin(), trajectory.end(), t,
+                                      [](const TrajectoryPoint& p, double value) { return p.t < value; });
+  if (after == trajectory.begin() || after == trajectory.end()) {
+    TrajectoryPoint end = after == trajectory.end() ? trajectory.back() : trajectory.front();
+    end.relative_time += t - end.t;
+    end.t = t;
+    return end;
+  }
+  const TrajectoryPoint& p = *(after - 1);
+  const TrajectoryPoint& q = *after;
+  const double w = (t - p.t) / (q.t - p.t);
+  const auto mix = [w](double a, double b) { return a + w * (b - a); };
+  return {t,
+          mix(p.s, q.s),
+          mix(p.x, q.x),
+          mix(p.y, q.y),
+          wrap_angle(p.heading + w * wrap_angle(q.heading - p.heading)),
+          mix(p.curvature, q.curvature),
+          mix(p.v, q.v),
+          mix(p.a, q.a),
+          mix(p.dkappa, q.dkappa),
+          mix(p.relative_time, q.relative_time)};
+}
+
+std::string to_string(ReplanStatus status) {
+  switch (status) {
+    case ReplanStatus::Ok:
+      return "ok";
+    case ReplanStatus::NoSafeSpeed:
+      return "no_safe_speed";
+    case ReplanStatus::DeadlineExceeded:
+      return "deadline_exceeded";
+    case ReplanStatus::Cancelled:
+      return "cancelled";
+    case ReplanStatus::NoPath:
+      return "no_path";
+    case ReplanStatus::InvalidStart:
+      return "invalid_start";
+    case ReplanStatus::InvalidGoal:
+      return "invalid_goal";
+    case ReplanStatus::Failed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+void ReplannerConfig::validate() const {
+  planner.validate();
+  require(std::isfinite(latency) && latency >= 0.0 && latency <= kMaxSpeedHorizon, "latency",
+          "in [0, 1e4] s");
+  require(std::isfinite(max_position_deviation) && max_position_deviation >= 0.0, "max_position_deviation",
+          "finite and >= 0");
+  require(std::isfinite(max_heading_deviation) && max_heading_deviation >= 0.0, "max_heading_deviation",
+          "finite and >= 0");
+  require(std::isfinite(max_speed_deviation) && max_speed_deviation >= 0.0, "max_speed_deviation",
+          "finite and >= 0");
+  require(std::isfinite(cycle_budget) && cycle_budget > 0.0 && cycle_budget <= kMaxPathTimeLimit,
+          "cycle_budget", "in (0, 86400] s");
+}
+
+struct Replanner::Impl {
+  ReplannerConfig config;
+  MotionPlanner planner;
+  std::shared_ptr<const CollisionWorld> world;
+  ReplanGoal goal;
+  // The previous cycle's result and what it was planned for.
+  std::vector<TrajectoryPoint> trajectory;
+  std::vector<Vec2> path;
+  std::vector<double> path_curvature;
+  bool path_checked_in_world = false;  // the path was planned or re-checked in the current world
+  bool path_for_goal = false;          // the path leads to the current goal
+
+  Impl(ReplannerConfig c, std::shared_ptr<const CollisionWorld> w, const ReplanGoal& g)
+      : config(std::move(c)), planner(config.planner), world(std::move(w)), goal(g) {}
+
+  void set_goal(const ReplanGoal& g) {
+    if (g.pose.x == goal.pose.x && g.pose.y == goal.pose.y && g.pose.heading == goal.pose.heading &&
+        g.tolerance == goal.tolerance && g.heading_constrained == goal.heading_constrained)
+      return;
+    check_goal(g);
+    goal = g;
+    path_for_goal = false;
+  }
+
+  // The previous trajectory from time t on (its first point interpolated at t), relative to t.
+  std::vector<TrajectoryPoint> remainder(double t) const {
+    std::vector<TrajectoryPoint> out;
+    if (trajectory.empty() || t > trajectory.back().t) return out;
+    out.push_back(trajectory_point_at(trajectory, t));
+    for (const TrajectoryPoint& p : trajectory)
+      if (p.t > t) out.push_back(p);
+    for (TrajectoryPoint& p : out) p.relative_time = p.t - t;
+    return out;
+  }
+
+  ReplanResult cycle(const ReplanRequest& request);
+};
+
+Replanner::Replanner(ReplannerConfig config, const Bounds2& bounds, const Footprint& robot,
+                     const std::vector<StaticObstacle>& obstacles, const ReplanGoal& goal) {
+  config.validate();
+  check_goal(goal);
+  impl_ = std::make_unique<Impl>(std::move(config),
+                                 std::make_shared<const CollisionWorld>(bounds, robot, obstacles), goal);
+}
+
+Replanner::Replanner(ReplannerConfig config, const Scene& scene)
+    : Replanner(std::move(config), scene.bounds, scene.robot, scene.obstacles,
+                ReplanGoal{scene.goal, scene.goal_tolerance, scene.goal_heading_constrained}) {}
+
+Replanner::~Replanner() = default;
+Replanner::Replanner(Replanner&&) noexcept = default;
+Replanner& Replanner::operator=(Replanner&&) noexcept = default;
+
+const ReplannerConfig& Replanner::config() const { return impl_->config; }
+const std::shared_ptr<const CollisionWorld>& Replanner::world() const { return impl_->world; }
+const ReplanGoal& Replanner::goal() const { return impl_->goal; }
+const std::vector<TrajectoryPoint>& Replanner::previous_trajectory() const { return impl_->trajectory; }
+
+void Replanner::set_obstacles(const std::vector<StaticObstacle>& obstacles) {
+  if (same_obstacles(obstacles, impl_->world->obstacles())) return;
+  impl_->world =
+      std::make_shared<const CollisionWorld>(impl_->world->bounds(), impl_->world->robot(), obstacles);
+  impl_->path_checked_in_world = false;
+}
+
+void Replanner::reset() {
+  impl_->trajectory.clear();
+  impl_->path.clear();
+  impl_->path_curvature.clear();
+}
+
+ReplanResult Replanner::cycle(const ReplanRequest& request) { return impl_->cycle(request); }
+
+ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
+  const auto wall_start = Clock::now();
+  const double cpu_start = thread_cpu_ms();
+  const EgoState& ego = request.ego;
+  const SpeedLimits& speed_limits = config.planner.speed.st_rrt.limits;
+  if (auto v = limits::range_violation(Pose2{ego.x, ego.y, ego.heading}, "ego"))
+    throw std::invalid_argument("Replanner::cycle: request." + v->field + ": " + v->message);
+  if (!limits::within(ego.t, limits::kMaxTime))
+    throw std::invalid_argument("Replanner::cycle: request.ego.t must be finite, |t| <= 1e6 s");
+  if (!(std::abs(ego.kappa) <= limits::kMaxDistance))
+    throw std::invalid_argument("Replanner::cycle: request.ego.kappa must be finite");
+  if (!(ego.v >= 0.0 && ego.v <= kMaxSpeedLimit))
+    throw std::invalid_argument("Replanner::cycle: request.ego.v must be in [0, 1e3] m/s");
+  if (!(std::abs(ego.a) <= kMaxSpeedLimit))
+    throw std::invalid_argument("Replanner::cycle: request.ego.a must be finite, |a| <= 1e3 m/s^2");
+  for (std::size_t i = 0; i < request.predictions.size(); ++i)
+    if (auto v = limits::range_violation(request.predictions[i], "predictions[" + std::to_string(i) + "]"))
+      throw std::invalid_argument("Replanner::cycle: request." + v->field + ": " + v->message);
+  if (request.goal) set_goal(*request.goal);
+
+  const Clock::time_point deadline =
+      request.deadline ? *request.deadline
+                       : wall_start + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(config.cycle_budget));
+  const auto cancelled = [&request] {
+    return request.cancel && request.cancel->load(std::memory_order_relaxed);
+  };
+
+  ReplanResult result;
+  const auto finish = [&](ReplanStatus status, std::string message) {
+    result.status = status;
+    result.message = std::move(message);
+    if (!result.trajectory.empty()) {
+      trajectory = result.trajectory;
+      path = result.path;
+      path_curvature = result.path_curvature;
+    }
+    result.total_time = {std::chrono::duration<double, std::milli>(Clock::now() - wall_start).count(),
+                         thread_cpu_ms() - cpu_start};
+    return result;
+  };
+  // The fallback of a cut cycle: the previous trajectory from the ego time on, along the previous path.
+  const auto fall_back = [&](ReplanStatus status, std::string message) {
+    result.trajectory = remainder(ego.t);
+    result.path = path;
+    result.path_curvature = path_curvature;
+    result.stitch_mode = StitchMode::Previous;
+    result.stitch_time = ego.t;
+    return finish(status, std::move(message));
+  };
+  if (cancelled()) return fall_back(ReplanStatus::Cancelled, "cancelled before planning");
+  if (Clock::now() >= deadline)
+    return fall_back(ReplanStatus::DeadlineExceeded,
+                     "the deadline had passed: the previous trajectory from the ego time on");
+
+  // 1. The stitch state: the previous trajectory at t + latency, unless the ego left it.
+  std::vector<TrajectoryPoint> prefix;
+  TrajectoryPoint stitch{
+      ego.t, 0.0, ego.x, ego.y, ego.heading, ego.kappa, std::min(ego.v, speed_limits.v_max), ego.a, 0.0, 0.0};
+  std::string why_ego = "no previous trajectory";
+  if (!trajectory.empty() && ego.t >= trajectory.front().t && ego.t <= trajectory.back().t) {
+    const TrajectoryPoint matched = trajectory_point_at(trajectory, ego.t);
+    const double position_error = std::hypot(ego.x - matched.x, ego.y - matched.y);
+    const double heading_error = std::abs(wrap_angle(ego.heading - matched.heading));
+    const double speed_error = std::abs(ego.v - matched.v);
+    if (position_error <= config.max_position_deviation && heading_error <= config.max_heading_deviation &&
+        speed_error <= config.max_speed_deviation) {
+      result.stitch_mode = StitchMode::Previous;
+      const double stitch_time = std::min(ego.t + config.latency, trajectory.back().t);
+      stitch = trajectory_point_at(trajectory, stitch_time);
+      prefix.push_back(matched);
+      for (const TrajectoryPoint& p : trajectory)
+        if (p.t > ego.t && p.t < stitch_time) prefix.push_back(p);
+    } else {
+      why_ego = "the ego deviates from the previous trajectory (" + std::to_string(position_error) + " m, " +
+                std::to_string(heading_error) + " rad, " + std::to_string(speed_error) + " m/s)";
+    }
+  } else if (!trajectory.empty()) {
+    why_ego = "the ego time is outside the previous trajectory";
+  }
+  result.stitch_time = stitch.t;
+  // The new plan's points follow the prefix, with s from the stitch point and time relative to the ego's.
+  const auto compose = [&](const std::vector<TrajectoryPoint>& planned, const std::vector<Vec2>& new_path,
+                           const std::vector<double>& new_curvature) {
+    result.trajectory.clear();
+    for (TrajectoryPoint p : prefix) {
+      p.s -= stitch.s;
+      result.trajectory.push_back(p);
+    }
+    for (const TrajectoryPoint& p : planned)
+      if (p.t >= stitch.t) result.trajectory.push_back(p);
+    for (TrajectoryPoint& p : result.trajectory) p.relative_time = p.t - ego.t;
+    result.path = new_path;
+    result.path_curvature = new_curvature;
+  };
+  const std::string from = result.stitch_mode == StitchMode::Previous
+                               ? "stitched at t + " + std::to_string(stitch.t - ego.t) + " s"
+                               : "planned from the ego state: " + why_ego;
+
+  // 2. The previous path from the stitch point, when it is still valid: the speed stage only.
+  std::optional<ReplanResult> braking;  // a reused path's braking profile, the fallback of a full replan
+  if (result.stitch_mode == StitchMode::Previous && path_for_goal && path.size() >= 2) {
+    std::vector<Vec2> rest;
+    std::vector<double> rest_curvature;
+    trim_path(path, path_curvature, stitch.s, rest, rest_curvature);
+    double rest_length = 0.0;
+    for (std::size_t i = 1; i < rest.size(); ++i) rest_length += (rest[i] - rest[i - 1]).norm();
+    const bool valid = rest.size() >= 2 && rest_length > kAtEnd &&
+                       (path_checked_in_world || path_still_valid(*world, rest, stitch.heading));
+    if (valid) {
+      path_checked_in_world = true;
+      MotionPlan speed;
+      const SpeedPlanStart start{stitch.t, 0.0, std::clamp(stitch.v, 0.0, speed_limits.v_max), stitch.a};
+      try {
+        if (rest_curvature.empty())
+          planner.plan_speed(rest, world->robot(), start, request.predictions, speed);
+        else
+          planner.plan_speed(rest, rest_curvature, world->robot(), start, request.predictions, speed);
+      } catch (const std::exception& e) {
+        return fall_back(ReplanStatus::Failed,
+                         std::string("speed planning along the previous path failed: ") + e.what());
+      }
+      compose(speed.trajectory, rest, rest_curvature);
+      result.path_reused = true;
+      if (speed.status == MotionPlanStatus::Ok)
+        return finish(ReplanStatus::Ok, from + "; previous path reused, speed replanned");
+      result.status = ReplanStatus::NoSafeSpeed;
+      result.message = from + "; previous path reused, but it has no safe speed profile (braking)";
+      braking = result;
+      result = ReplanResult{};
+      result.stitch_mode = StitchMode::Previous;
+      result.stitch_time = stitch.t;
+    } else if (rest_length <= kAtEnd && stitch.v <= 1e-9) {
+      // Arrived: hold the end of the path.
+      TrajectoryPoint hold = stitch;
+      hold.v = hold.a = 0.0;
+      compose({hold}, path, path_curvature);
+      return finish(ReplanStatus::Ok, from + "; at the end of the path, at rest");
+    }
+  }
+  const auto keep_braking = [&](const std::string& why) {
+    result = *braking;
+    result.message += "; " + why;
+    return finish(ReplanStatus::NoSafeSpeed, result.message);
+  };
+  if (cancelled()) return fall_back(ReplanStatus::Cancelled, from + "; cancelled after the speed stage");
+  if (Clock::now() >= deadline) {
+    result.deadline_cut = true;
+    return braking
+               ? keep_braking("the deadline stopped a full replan")
+               : fall_back(ReplanStatus::DeadlineExceeded, from + "; the deadline passed before a new plan");
+  }
+
+  // 3. The whole pipeline from the stitch state.
+  MotionRequest full;
+  full.start = Pose2{stitch.x, stitch.y, stitch.heading};
+  full.start_time = stitch.t;
+  full.start_speed = std::clamp(stitch.v, 0.0, speed_limits.v_max);
+  full.start_acceleration = stitch.a;
+  full.goal = goal.pose;
+  full.goal_tolerance = goal.tolerance;
+  full.goal_heading_constrained = goal.heading_constrained;
+  full.dynamic_obstacles = request.predictions;
+  full.deadline = deadline;
+  full.cancel = request.cancel;
+  MotionPlan plan = planner.plan(world, full);
+  result.deadline_cut = plan.deadline_cut;
+  const std::string cut = plan.deadline_cut ? " (the deadline cut a stage: " + plan.message + ")" : "";
+  if (plan.status == MotionPlanStatus::Ok || plan.status == MotionPlanStatus::NoSafeSpeed) {
+    if (plan.status == MotionPlanStatus::NoSafeSpeed && braking) {
+      return keep_braking("a full replan found no safe speed either");
+    }
+    compose(plan.trajectory, plan.optimized_path, plan.optimized_path_curvature);
+    path_checked_in_world = true;
+    path_for_goal = true;
+    const bool ok = plan.status == MotionPlanStatus::Ok;
+    result.full_plan = std::move(plan);
+    return finish(ok ? ReplanStatus::Ok : ReplanStatus::NoSafeSpeed,
+                  from + "; full replan" + cut + (ok ? "" : ": no safe speed profile (braking)"));
+  }
+  const std::string why = plan.message;
+  const MotionPlanStatus status = plan.status;
+  result.full_plan = std::move(plan);
+  if (braking && status != MotionPlanStatus::Cancelled)
+    return keep_braking("a full replan ended " + to_string(status));
+  switch (status) {
+    case MotionPlanStatus::Cancelled:
+      return fall_back(ReplanStatus::Cancelled, from + "; " + why);
+    case MotionPlanStatus::InvalidStart:
+      return finish(ReplanStatus::InvalidStart, from + "; " + why);
+    case MotionPlanStatus::InvalidGoal:
+      return finish(ReplanStatus::InvalidGoal, from + "; " + why);
+    case MotionPlanStatus::Failed:
+      return finish(ReplanStatus::Failed, from + "; " + why);
+    default:
+      break;
+  }
+  if (result.deadline_cut) return fall_back(ReplanStatus::DeadlineExceeded, from + "; " + why + cut);
+  return fall_back(ReplanStatus::NoPath, from + "; " + why);
+}
+
+}  // namespace amrrt

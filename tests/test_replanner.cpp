@@ -1,0 +1,312 @@
+// Replanner: stitching continuity (the test's own interpolation and finite differences), path
+// reuse and its re-check, deadline and cancellation (statuses only, no wall-clock asserts),
+// obstacle updates against a fresh world, input errors.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <thread>
+#include <vector>
+
+#include "amrrt/pipeline/logging.hpp"
+#include "amrrt/pipeline/replanner.hpp"
+#include "amrrt/scene/scene_io.hpp"
+
+namespace amrrt {
+namespace {
+
+Scene corridor() { return load_scene(std::string(AMRRT_SCENES_DIR) + "/corridor_lead_car.yaml"); }
+
+ReplannerConfig corridor_config(const Scene& scene) {
+  ReplannerConfig config;
+  config.planner = load_motion_planner_config(scene.source);
+  config.planner.path.iterations = 500;  // keeps the test fast under the sanitizers
+  config.cycle_budget = 30.0;            // the deadline tests set their own
+  return config;
+}
+
+EgoState ego_at(const Scene& scene, double v, double t = 0.0) {
+  return EgoState{scene.start.x, scene.start.y, scene.start.heading, 0.0, v, 0.0, t};
+}
+
+// The test's own linear interpolation of a trajectory at time t (heading the shorter way).
+TrajectoryPoint at_time(const std::vector<TrajectoryPoint>& trajectory, double t) {
+  for (std::size_t i = 1; i < trajectory.size(); ++i) {
+    const TrajectoryPoint& p = trajectory[i - 1];
+    const TrajectoryPoint& q = trajectory[i];
+    if (t < p.t || t > q.t) continue;
+    const double w = (t - p.t) / (q.t - p.t);
+    TrajectoryPoint r = p;
+    r.t = t;
+    r.x += w * (q.x - p.x);
+    r.y += w * (q.y - p.y);
+    r.heading += w * std::remainder(q.heading - p.heading, 2.0 * M_PI);
+    r.curvature += w * (q.curvature - p.curvature);
+    r.v += w * (q.v - p.v);
+    r.a += w * (q.a - p.a);
+    return r;
+  }
+  ADD_FAILURE() << "t = " << t << " outside the trajectory";
+  return {};
+}
+
+// Finite differences along a trajectory agree with its own fields: speed with the displacement,
+// heading with the chord direction, curvature with the heading change, speed change with the
+// acceleration limits. This finds any jump at the stitch (position, heading, speed, curvature).
+void expect_consistent(const std::vector<TrajectoryPoint>& trajectory, const SpeedLimits& limits) {
+  ASSERT_GE(trajectory.size(), 3u);
+  for (std::size_t i = 1; i < trajectory.size(); ++i) {
+    const TrajectoryPoint& p = trajectory[i - 1];
+    const TrajectoryPoint& q = trajectory[i];
+    const double dt = q.t - p.t;
+    ASSERT_GT(dt, 0.0) << "point " << i;
+    const double ds = std::hypot(q.x - p.x, q.y - p.y);
+    // The chord is at most the arc; the mean of the end speeds is exact for constant acceleration.
+    EXPECT_NEAR(ds / dt, 0.5 * (p.v + q.v), 0.05 + 0.5 * std::abs(q.a - p.a) * dt) << "point " << i;
+    EXPECT_LE(std::abs(q.v - p.v), std::max(limits.a_max, -limits.a_min) * dt + 1e-6) << "point " << i;
+    if (ds > 0.05) {
+      const double chord = std::atan2(q.y - p.y, q.x - p.x);
+      const double mean_heading = p.heading + 0.5 * std::remainder(q.heading - p.heading, 2.0 * M_PI);
+      EXPECT_LT(std::abs(std::remainder(chord - mean_heading, 2.0 * M_PI)), 0.02) << "point " << i;
+      const double turn = std::remainder(q.heading - p.heading, 2.0 * M_PI) / ds;
+      EXPECT_NEAR(turn, 0.5 * (p.curvature + q.curvature), 0.03) << "point " << i;
+    }
+  }
+}
+
+class ReplannerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    set_log_level(LogLevel::Warning);
+    request.ego = ego_at(scene, 2.0);
+  }
+  // A cycle that must succeed.
+  ReplanResult ok_cycle(Replanner& replanner) {
+    ReplanResult result = replanner.cycle(request);
+    EXPECT_EQ(result.status, ReplanStatus::Ok) << result.message;
+    return result;
+  }
+  // The ego after driving `trajectory` exactly until t (the test's own interpolation).
+  TrajectoryPoint drive_to(const std::vector<TrajectoryPoint>& trajectory, double t) {
+    const TrajectoryPoint p = at_time(trajectory, t);
+    request.ego = EgoState{p.x, p.y, p.heading, p.curvature, p.v, p.a, p.t};
+    return p;
+  }
+  const Scene scene = corridor();
+  ReplanRequest request;
+};
+
+TEST_F(ReplannerTest, LogLevelSwitchRoundTrips) {
+  for (LogLevel level :
+       {LogLevel::Debug, LogLevel::Info, LogLevel::Warning, LogLevel::Error, LogLevel::None}) {
+    set_log_level(level);
+    EXPECT_EQ(log_level(), level);
+  }
+}
+
+// (a) The second cycle begins with the first cycle's trajectory at the ego time and continues it.
+TEST_F(ReplannerTest, CycleContinuesThePreviousTrajectory) {
+  Replanner replanner(corridor_config(scene), scene);
+  const ReplanResult first = ok_cycle(replanner);
+  EXPECT_EQ(first.stitch_mode, StitchMode::Ego);
+  const SpeedLimits& limits = replanner.config().planner.speed.st_rrt.limits;
+  expect_consistent(first.trajectory, limits);
+
+  // The ego drove the first trajectory exactly for 0.1 s (the test's own interpolation).
+  const TrajectoryPoint truth = drive_to(first.trajectory, 0.1);
+  const ReplanResult second = replanner.cycle(request);
+  ASSERT_EQ(second.status, ReplanStatus::Ok) << second.message;
+  EXPECT_EQ(second.stitch_mode, StitchMode::Previous);
+  EXPECT_TRUE(second.path_reused) << second.message;
+  EXPECT_NEAR(second.stitch_time, 0.2, 1e-12);
+  const TrajectoryPoint& start = second.trajectory.front();
+  // Tolerances: round-off of the interpolation.
+  EXPECT_NEAR(start.t, truth.t, 1e-12);
+  EXPECT_NEAR(start.x, truth.x, 1e-9);
+  EXPECT_NEAR(start.y, truth.y, 1e-9);
+  EXPECT_NEAR(std::remainder(start.heading - truth.heading, 2.0 * M_PI), 0.0, 1e-9);
+  EXPECT_NEAR(start.v, truth.v, 1e-9);
+  EXPECT_NEAR(start.a, truth.a, 1e-9);
+  EXPECT_NEAR(start.curvature, truth.curvature, 1e-9);
+  EXPECT_NEAR(start.relative_time, 0.0, 1e-12);
+  // At the stitch time the new plan starts in the previous trajectory's state (the chord between
+  // 0.1 s samples and the path differ by millimetres).
+  const TrajectoryPoint before = at_time(first.trajectory, second.stitch_time);
+  const TrajectoryPoint after = at_time(second.trajectory, second.stitch_time);
+  EXPECT_LT(std::hypot(after.x - before.x, after.y - before.y), 0.01);
+  EXPECT_NEAR(after.v, before.v, 1e-6);
+  EXPECT_NEAR(after.curvature, before.curvature, 0.01);
+  expect_consistent(second.trajectory, limits);
+}
+
+TEST_F(ReplannerTest, DeviatedEgoReplansFromItsOwnState) {
+  Replanner replanner(corridor_config(scene), scene);
+  ok_cycle(replanner);
+  request.ego = EgoState{scene.start.x + 0.2, scene.start.y + 1.0, 0.1, 0.0, 2.0, 0.0, 0.1};  // 1 m off
+  const ReplanResult result = replanner.cycle(request);
+  ASSERT_EQ(result.status, ReplanStatus::Ok) << result.message;
+  EXPECT_EQ(result.stitch_mode, StitchMode::Ego);
+  EXPECT_FALSE(result.path_reused);
+  EXPECT_NEAR(result.trajectory.front().x, request.ego.x, 1e-9);
+  EXPECT_NEAR(result.trajectory.front().y, request.ego.y, 1e-9);
+  // The heading of a sampled path is its chord's: within kappa_max x path spacing of the tangent.
+  EXPECT_NEAR(result.trajectory.front().heading, request.ego.heading, 0.26 * 0.02);
+  EXPECT_NEAR(result.trajectory.front().v, request.ego.v, 1e-9);
+}
+
+// Two oriented rectangles overlap (separating axis test on their four edge normals).
+bool boxes_overlap(const OrientedBox& a, const OrientedBox& b) {
+  const auto ca = a.corners(), cb = b.corners();
+  for (double heading : {a.heading, a.heading + M_PI / 2, b.heading, b.heading + M_PI / 2}) {
+    const Vec2 axis(std::cos(heading), std::sin(heading));
+    double amin = 1e9, amax = -1e9, bmin = 1e9, bmax = -1e9;
+    for (const Vec2& p : ca) amin = std::min(amin, p.dot(axis)), amax = std::max(amax, p.dot(axis));
+    for (const Vec2& p : cb) bmin = std::min(bmin, p.dot(axis)), bmax = std::max(bmax, p.dot(axis));
+    if (amax < bmin || bmax < amin) return false;
+  }
+  return true;
+}
+
+TEST_F(ReplannerTest, NewObstacleOnThePathForcesANewPath) {
+  Replanner replanner(corridor_config(scene), scene);
+  const ReplanResult first = ok_cycle(replanner);
+  // A box across the right lane ahead, on the first path.
+  const OrientedBox box{Vec2(17.0, 2.0), 1.0, 4.0, 0.0};
+  replanner.set_obstacles({StaticObstacle{box, "box"}});
+  drive_to(first.trajectory, 0.1);
+  const ReplanResult second = replanner.cycle(request);
+  ASSERT_EQ(second.status, ReplanStatus::Ok) << second.message;
+  EXPECT_FALSE(second.path_reused) << second.message;
+  EXPECT_EQ(second.stitch_mode, StitchMode::Previous);
+  // The new path's footprint, densely along it, never touches the box (the test's own geometry).
+  const Footprint& robot = scene.robot;
+  ASSERT_GE(second.path.size(), 2u);
+  for (std::size_t i = 1; i < second.path.size(); ++i) {
+    const Vec2 d = second.path[i] - second.path[i - 1];
+    const Pose2 pose{second.path[i].x(), second.path[i].y(), std::atan2(d.y(), d.x())};
+    const auto footprint = std::get<OrientedBox>(robot.at(pose));
+    ASSERT_FALSE(boxes_overlap(footprint, box)) << "path point " << i;
+  }
+}
+
+// (b) Cancellation and deadlines: statuses and fallbacks.
+TEST_F(ReplannerTest, CancelSetBeforeTheCallReturnsCancelled) {
+  Replanner replanner(corridor_config(scene), scene);
+  std::atomic<bool> cancel{true};
+  request.cancel = &cancel;
+  const ReplanResult result = replanner.cycle(request);
+  EXPECT_EQ(result.status, ReplanStatus::Cancelled);
+  EXPECT_TRUE(result.trajectory.empty());  // nothing planned before
+  EXPECT_FALSE(result.full_plan.has_value());
+}
+
+TEST_F(ReplannerTest, CancelFromAnotherThreadStopsTheSearch) {
+  ReplannerConfig config = corridor_config(scene);
+  config.planner.path.iterations = 100000000;  // the path stage would run for hours
+  config.planner.path.time_limit = 86400.0;
+  config.cycle_budget = 86400.0;
+  Replanner replanner(config, scene);
+  std::atomic<bool> cancel{false};
+  request.cancel = &cancel;
+  std::thread canceller([&cancel] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    cancel = true;
+  });
+  const ReplanResult result = replanner.cycle(request);
+  canceller.join();
+  EXPECT_EQ(result.status, ReplanStatus::Cancelled) << result.message;
+  ASSERT_TRUE(result.full_plan.has_value());
+  EXPECT_EQ(result.full_plan->status, MotionPlanStatus::Cancelled);
+}
+
+TEST_F(ReplannerTest, PastDeadlineReturnsTheStitchedPreviousTrajectory) {
+  Replanner replanner(corridor_config(scene), scene);
+  const ReplanResult first = ok_cycle(replanner);
+  const TrajectoryPoint truth = drive_to(first.trajectory, 0.1);
+  request.deadline = std::chrono::steady_clock::now() - std::chrono::milliseconds(1);
+  const ReplanResult late = replanner.cycle(request);
+  EXPECT_EQ(late.status, ReplanStatus::DeadlineExceeded);
+  ASSERT_FALSE(late.trajectory.empty());
+  EXPECT_NEAR(late.trajectory.front().x, truth.x, 1e-9);
+  EXPECT_NEAR(late.trajectory.front().y, truth.y, 1e-9);
+  EXPECT_NEAR(late.trajectory.front().v, truth.v, 1e-9);
+  // The rest is the previous trajectory itself, timed as before.
+  std::size_t matched = 0;
+  for (const TrajectoryPoint& p : late.trajectory) {
+    if (p.t <= truth.t) continue;
+    const TrajectoryPoint q = at_time(first.trajectory, p.t);
+    EXPECT_NEAR(p.x, q.x, 1e-9);
+    EXPECT_NEAR(p.y, q.y, 1e-9);
+    EXPECT_NEAR(p.relative_time, p.t - truth.t, 1e-12);
+    ++matched;
+  }
+  EXPECT_GT(matched, 10u);
+  EXPECT_EQ(late.trajectory.back().t, first.trajectory.back().t);
+
+  // Without a previous trajectory there is nothing to return.
+  Replanner fresh(corridor_config(scene), scene);
+  request.ego = ego_at(scene, 2.0);
+  const ReplanResult nothing = fresh.cycle(request);
+  EXPECT_EQ(nothing.status, ReplanStatus::DeadlineExceeded);
+  EXPECT_TRUE(nothing.trajectory.empty());
+}
+
+// (d) Obstacles replaced in a replanner give the same plan as a replanner built with them.
+TEST_F(ReplannerTest, UpdatedObstaclesPlanAsAFreshWorld) {
+  const std::vector<StaticObstacle> blocked{{OrientedBox{Vec2(15.0, 2.0), 1.0, 4.0, 0.0}, "box"},
+                                            {Circle{Vec2(22.0, 8.0), 0.8}, "cone"}};
+  Replanner updated(corridor_config(scene), scene);
+  const ReplanResult before = ok_cycle(updated);  // caches the empty corridor's data
+  const auto old_world = updated.world();
+  updated.set_obstacles(scene.obstacles);  // unchanged: the world is kept
+  EXPECT_EQ(updated.world(), old_world);
+  updated.set_obstacles(blocked);
+  EXPECT_NE(updated.world(), old_world);
+  updated.reset();
+  const ReplanResult after = updated.cycle(request);
+
+  Scene blocked_scene = scene;
+  blocked_scene.obstacles = blocked;
+  Replanner fresh(corridor_config(scene), blocked_scene);
+  const ReplanResult reference = fresh.cycle(request);
+  ASSERT_EQ(reference.status, ReplanStatus::Ok) << reference.message;
+  ASSERT_EQ(after.status, reference.status) << after.message;
+  ASSERT_EQ(after.trajectory.size(), reference.trajectory.size());
+  for (std::size_t i = 0; i < after.trajectory.size(); ++i) {
+    const TrajectoryPoint &p = after.trajectory[i], &q = reference.trajectory[i];
+    EXPECT_EQ(p.x, q.x) << i;
+    EXPECT_EQ(p.y, q.y) << i;
+    EXPECT_EQ(p.heading, q.heading) << i;
+    EXPECT_EQ(p.v, q.v) << i;
+    EXPECT_EQ(p.t, q.t) << i;
+  }
+  // The update mattered: the box moved the path out of the right lane.
+  double max_y_before = 0.0, max_y_after = 0.0;
+  for (const TrajectoryPoint& p : before.trajectory) max_y_before = std::max(max_y_before, p.y);
+  for (const TrajectoryPoint& p : after.trajectory) max_y_after = std::max(max_y_after, p.y);
+  EXPECT_GT(max_y_after, max_y_before + 1.0);
+}
+
+TEST_F(ReplannerTest, InputErrorsNameTheField) {
+  Replanner replanner(corridor_config(scene), scene);
+  request.ego.v = -1.0;
+  EXPECT_THROW(
+      {
+        try {
+          replanner.cycle(request);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("ego.v"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::invalid_argument);
+  request.ego = ego_at(scene, 2.0);
+  request.ego.x = std::nan("");
+  EXPECT_THROW(replanner.cycle(request), std::invalid_argument);
+  ReplannerConfig bad = corridor_config(scene);
+  bad.latency = -0.1;
+  EXPECT_THROW(Replanner(bad, scene), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace amrrt

@@ -1,11 +1,11 @@
 // amrrt_bench_replan: Google Benchmark of the 10 Hz replanning cycle (amrrt::Replanner). One
 // repetition drives 5 s: 50 cycles, each from the ego state the previous trajectory gives 0.1 s
 // later (perfect tracking), with the scene's dynamic obstacles as predictions and a whole-call
-// deadline of `deadline_ms` (the benchmark's argument). Scenes: corridor_lead_car (a 4.5 x 1.8 m car
-// behind a lead car at 1 m/s) and drive_course (the passenger car behind the 4 km/h lead car); one
-// s-t horizon per cycle (speed.segments = 1). Counters per repetition: median, p95 and max CPU ms
-// of a cycle (the thread's CPU clock), the largest wall-time overshoot of the deadline (ms, <= 0 when
-// kept), full replans, cycles with a reused path, and cycles that ended without an Ok trajectory.
+// deadline of `deadline_ms` (the benchmark's argument; the first cycle, the initial plan, gets 1 s). Scenes:
+// corridor_lead_car (a 4.5 x 1.8 m car behind a lead car at 1 m/s) and drive_course (the passenger car behind
+// the 4 km/h lead car); one s-t horizon per cycle (speed.segments = 1). Counters per repetition: median, p95
+// and max CPU ms of a cycle (the thread's CPU clock), the largest wall-time overshoot of the deadline (ms, <=
+// 0 when kept), full replans, cycles with a reused path, and cycles that ended without an Ok trajectory.
 // Repetition k plans with seed k.
 #include <benchmark/benchmark.h>
 
@@ -26,6 +26,9 @@ using namespace amrrt;
 
 constexpr double kCycle = 0.1;  // seconds between cycles (10 Hz)
 constexpr int kCycles = 50;     // 5 s
+// The first cycle (from rest, nothing to stitch or reuse) is the initial plan: it gets this deadline
+// and its CPU time is reported alone (first_cpu_ms); the statistics are over the other 49 cycles.
+constexpr auto kFirstDeadline = std::chrono::milliseconds(1000);
 
 double nearest_rank(std::vector<double> values, double share) {
   std::sort(values.begin(), values.end());
@@ -50,24 +53,28 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
   config.planner.path.seed = ++next_seed[scene_name + std::to_string(state.range(0))];
   const auto deadline_budget = std::chrono::milliseconds(state.range(0));
   std::vector<double> cpu_ms;
-  double overshoot_ms = -1e9;
+  double first_cpu_ms = 0.0, overshoot_ms = -1e9;
   int full = 0, reused = 0, not_ok = 0;
   for (auto _ : state) {
-    Replanner replanner(config, scene);
+    Replanner replanner(config, scene);  // builds the world and its distance field
     ReplanRequest request;
     request.predictions = scene.dynamic_obstacles;
     request.ego = EgoState{scene.start.x, scene.start.y, scene.start.heading, 0.0, 0.0, 0.0, 0.0};
     for (int k = 0; k < kCycles; ++k) {
       const auto start = std::chrono::steady_clock::now();
-      request.deadline = start + deadline_budget;
+      request.deadline = start + (k == 0 ? kFirstDeadline : deadline_budget);
       const ReplanResult result = replanner.cycle(request);
       const auto end = std::chrono::steady_clock::now();
-      cpu_ms.push_back(result.total_time.cpu_ms);
-      overshoot_ms =
-          std::max(overshoot_ms, std::chrono::duration<double, std::milli>(end - *request.deadline).count());
-      full += result.full_plan.has_value();
-      reused += result.path_reused;
-      not_ok += result.status != ReplanStatus::Ok;
+      if (k == 0) {
+        first_cpu_ms = result.total_time.cpu_ms;
+      } else {
+        cpu_ms.push_back(result.total_time.cpu_ms);
+        overshoot_ms = std::max(overshoot_ms,
+                                std::chrono::duration<double, std::milli>(end - *request.deadline).count());
+        full += result.full_plan.has_value();
+        reused += result.path_reused;
+        not_ok += result.status != ReplanStatus::Ok;
+      }
       if (result.trajectory.empty()) {
         state.SkipWithError(
             ("cycle " + std::to_string(k) + ": " + to_string(result.status) + ": " + result.message).c_str());
@@ -76,6 +83,7 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
       request.ego = ego_on(result.trajectory, request.ego.t + kCycle);
     }
   }
+  state.counters["first_cpu_ms"] = first_cpu_ms;
   state.counters["cpu_median_ms"] = nearest_rank(cpu_ms, 0.5);
   state.counters["cpu_p95_ms"] = nearest_rank(cpu_ms, 0.95);
   state.counters["cpu_max_ms"] = nearest_rank(cpu_ms, 1.0);

@@ -3,6 +3,7 @@
 // obstacle updates against a fresh world, input errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <thread>
@@ -22,6 +23,7 @@ ReplannerConfig corridor_config(const Scene& scene) {
   config.planner = load_motion_planner_config(scene.source);
   config.planner.path.iterations = 500;  // keeps the test fast under the sanitizers
   config.cycle_budget = 30.0;            // the deadline tests set their own
+  config.around_budget = 1.0;            // the search for a way around ends by its iterations
   return config;
 }
 
@@ -187,6 +189,95 @@ TEST_F(ReplannerTest, NewObstacleOnThePathForcesANewPath) {
     const auto footprint = std::get<OrientedBox>(robot.at(pose));
     ASSERT_FALSE(boxes_overlap(footprint, box)) << "path point " << i;
   }
+}
+
+// The speed stage's danger distance (StSpaceConfig's default; the corridor keeps it), less a
+// millimetre of round-off: the trajectory's footprint keeps it from the lead car at every sample.
+constexpr double kDanger = 0.5 - 1e-3;
+
+// The scene's lead car, stopped at x = 12 m in the right lane for good.
+DynamicObstacle stopped_lead_car(const Scene& scene) {
+  DynamicObstacle car = scene.dynamic_obstacles.at(0);
+  car.trajectory.start = Pose2{12.0, 2.5, 0.0};
+  car.trajectory.velocity = Vec2::Zero();
+  return car;
+}
+
+// The smallest distance between the ego's footprint and the lead car's at the same time, along
+// the trajectory (the test's own geometry: corner-to-edge distances of two boxes, 0 when they overlap).
+double box_distance(const OrientedBox& a, const OrientedBox& b) {
+  if (boxes_overlap(a, b)) return 0.0;
+  const auto segment_distance = [](const Vec2& p, const Vec2& u, const Vec2& v) {
+    const Vec2 d = v - u;
+    const double w = std::clamp((p - u).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    return (p - (u + w * d)).norm();
+  };
+  double best = 1e9;
+  const auto ca = a.corners(), cb = b.corners();
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      best = std::min(best, segment_distance(ca[i], cb[j], cb[(j + 1) % 4]));
+      best = std::min(best, segment_distance(cb[i], ca[j], ca[(j + 1) % 4]));
+    }
+  return best;
+}
+
+double closest_approach(const Scene& scene, const std::vector<TrajectoryPoint>& trajectory,
+                        const DynamicObstacle& other) {
+  double closest = 1e9;
+  for (const TrajectoryPoint& p : trajectory) {
+    const auto ego = std::get<OrientedBox>(scene.robot.at(Pose2{p.x, p.y, p.heading}));
+    const auto car = std::get<OrientedBox>(other.footprint.at(other.trajectory.pose_at(p.t)));
+    closest = std::min(closest, box_distance(ego, car));
+  }
+  return closest;
+}
+
+// (c) A lead car stopped in the lane: a path around it through the free left lane; with the left
+// lane closed, a stop behind it.
+TEST_F(ReplannerTest, StoppedLeadCarIsPassedWhenTheOtherLaneIsFree) {
+  Replanner replanner(corridor_config(scene), scene);
+  const DynamicObstacle lead = stopped_lead_car(scene);
+  request.ego = ego_at(scene, 3.0);
+  request.predictions = {lead};
+  ReplanResult result = ok_cycle(replanner);
+  double max_y = 0.0, max_x = 0.0;
+  for (int k = 0; k < 70 && !result.trajectory.empty(); ++k) {  // 7 s at 10 Hz, tracking exactly
+    for (const TrajectoryPoint& p : result.trajectory) max_y = std::max(max_y, p.y);
+    EXPECT_GT(closest_approach(scene, result.trajectory, lead), kDanger)
+        << "cycle " << k << ": " << result.message;
+    drive_to(result.trajectory, request.ego.t + 0.1);
+    max_x = request.ego.x;
+    result = ok_cycle(replanner);
+  }
+  EXPECT_GT(max_y, 5.0);         // into the left lane
+  EXPECT_GT(max_x, 12.0 + 4.5);  // the rear axle past the lead car's front
+}
+
+TEST_F(ReplannerTest, StoppedLeadCarGivesASafeStopWhenTheOtherLaneIsClosed) {
+  Scene closed = scene;
+  closed.obstacles.push_back(StaticObstacle{OrientedBox{Vec2(14.0, 7.5), 8.0, 5.0, 0.0}, "left_lane_works"});
+  ReplannerConfig config = corridor_config(closed);
+  config.planner.path.time_limit = 0.2;  // the search for a way around finds none and runs to its limit
+  Replanner replanner(config, closed);
+  const DynamicObstacle lead = stopped_lead_car(closed);
+  request.ego = ego_at(closed, 3.0);
+  request.predictions = {lead};
+  ReplanResult result = replanner.cycle(request);
+  for (int k = 0; k < 60; ++k) {  // 6 s at 10 Hz
+    ASSERT_FALSE(result.trajectory.empty()) << result.message;
+    EXPECT_FALSE(result.full_plan && result.full_plan->status == MotionPlanStatus::Ok &&
+                 std::any_of(result.trajectory.begin(), result.trajectory.end(),
+                             [](const TrajectoryPoint& p) { return p.y > 5.0; }))
+        << "cycle " << k << ": a path into the closed lane";
+    EXPECT_GT(closest_approach(closed, result.trajectory, lead), kDanger)
+        << "cycle " << k << ": " << result.message;
+    drive_to(result.trajectory, request.ego.t + 0.1);
+    result = replanner.cycle(request);
+  }
+  // Stopped (the s-t RRT's profiles from rest may creep at a few cm/s) behind the lead car.
+  EXPECT_LT(request.ego.v, 0.1);
+  EXPECT_LT(request.ego.x, 12.0);
 }
 
 // (b) Cancellation and deadlines: statuses and fallbacks.

@@ -495,6 +495,17 @@ std::optional<double> tracking_error(const SampledCurve& curve, const KinematicB
 
 }  // namespace
 
+void MotionPlanner::prepare(const std::shared_ptr<const CollisionWorld>& world) {
+  if (!world) throw std::invalid_argument("MotionPlanner::prepare: world must not be null");
+  const std::optional<KinematicBicycleParams> vehicle = vehicle_for(world->robot());
+  const std::optional<double> curvature_limit =
+      vehicle ? std::optional<double>(planning_curvature_limit(*vehicle, impl_->config.speed.st_rrt.limits))
+              : std::nullopt;
+  if (impl_->config.optimize) impl_->optimizer_for(world, curvature_limit);
+  if (vehicle && !world->robot().is_disk())
+    impl_->disk_proxy(world, kProxyShrink * 0.5 * world->robot().width);
+}
+
 MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& world,
                                const MotionRequest& request) {
   if (!world) throw std::invalid_argument("MotionPlanner::plan: world must not be null");
@@ -611,6 +622,7 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
                                          request.goal.heading, options);
       plan.path_planning_time = path_clock.elapsed();
       if (cancelled()) return finish(MotionPlanStatus::Cancelled, "cancelled in path planning");
+      if (guided.timed_out && deadline_bounds_path) plan.deadline_cut = true;
       if (!guided.found)
         return finish(MotionPlanStatus::NoPath,
                       "AM-RRT* found a guide, but " + guided.message + " within kappa_max");

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "amrrt/pipeline/planner_limits.hpp"
+#include "amrrt/pipeline/predicted_occupancy.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/input_limits.hpp"
 
@@ -18,6 +19,8 @@ using Clock = std::chrono::steady_clock;
 
 // Metres of path left that count as arrived (MotionPlanner's speed stage uses the same).
 constexpr double kAtEnd = 1e-3;
+// Metres between the poses that test a path against predicted occupancy (well below a car's width).
+constexpr double kProbeSpacing = 0.25;
 
 double thread_cpu_ms() {
   timespec ts{};
@@ -27,6 +30,12 @@ double thread_cpu_ms() {
 
 void require(bool ok, const std::string& field, const std::string& rule) {
   if (!ok) throw std::invalid_argument("ReplannerConfig." + field + ": must be " + rule);
+}
+
+MotionPlannerConfig cycle_config(const ReplannerConfig& config) {
+  MotionPlannerConfig c = config.planner;
+  c.speed.segments = config.speed_segments;
+  return c;
 }
 
 void check_goal(const ReplanGoal& g) {
@@ -49,10 +58,17 @@ bool same_shape(const Shape& a, const Shape& b) {
   return std::get<Polygon>(a).vertices == std::get<Polygon>(b).vertices;
 }
 
-bool same_obstacles(const std::vector<StaticObstacle>& a, const std::vector<StaticObstacle>& b) {
+bool same_shapes(const std::vector<StaticObstacle>& a, const std::vector<StaticObstacle>& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (a[i].name != b[i].name || !same_shape(a[i].shape, b[i].shape)) return false;
+    if (!same_shape(a[i].shape, b[i].shape)) return false;
+  return true;
+}
+
+bool same_obstacles(const std::vector<StaticObstacle>& a, const std::vector<StaticObstacle>& b) {
+  if (!same_shapes(a, b)) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].name != b[i].name) return false;
   return true;
 }
 
@@ -88,6 +104,21 @@ bool path_still_valid(const CollisionWorld& world, const std::vector<Vec2>& path
     const Pose2 pose{path[i].x(), path[i].y(), std::atan2(tangent.y(), tangent.x())};
     if (!world.is_motion_valid(previous, pose)) return false;
     previous = pose;
+  }
+  return true;
+}
+
+// True when the footprint is free at poses along `path` about every kProbeSpacing metres (heading along
+// the tangent): the test of whether predicted occupancy blocks a path (a decision, not a safety check).
+bool poses_free(const CollisionWorld& world, const std::vector<Vec2>& path, double start_heading) {
+  if (!world.is_valid(Pose2{path.front().x(), path.front().y(), start_heading})) return false;
+  double since = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    since += (path[i] - path[i - 1]).norm();
+    if (since < kProbeSpacing && i + 1 < path.size()) continue;
+    since = 0.0;
+    const Vec2 tangent = path[i] - path[i - 1];
+    if (!world.is_valid(Pose2{path[i].x(), path[i].y(), std::atan2(tangent.y(), tangent.x())})) return false;
   }
   return true;
 }
@@ -144,6 +175,7 @@ std::string to_string(ReplanStatus status) {
 
 void ReplannerConfig::validate() const {
   planner.validate();
+  require(speed_segments >= 1 && speed_segments <= kMaxSpeedSegments, "speed_segments", "in [1, 200]");
   require(std::isfinite(latency) && latency >= 0.0 && latency <= kMaxSpeedHorizon, "latency",
           "in [0, 1e4] s");
   require(std::isfinite(max_position_deviation) && max_position_deviation >= 0.0, "max_position_deviation",
@@ -154,6 +186,14 @@ void ReplannerConfig::validate() const {
           "finite and >= 0");
   require(std::isfinite(cycle_budget) && cycle_budget > 0.0 && cycle_budget <= kMaxPathTimeLimit,
           "cycle_budget", "in (0, 86400] s");
+  require(slow_obstacle_speed >= 0.0 && slow_obstacle_speed <= kMaxSpeedLimit, "slow_obstacle_speed",
+          "in [0, 1e3] m/s");
+  require(
+      std::isfinite(occupancy_step) && occupancy_step > 0.0 && planner.speed.horizon / occupancy_step <= 1e4,
+      "occupancy_step", "> 0 s, at most 1e4 steps per speed horizon");
+  require(std::isfinite(occupancy_margin) && occupancy_margin >= 0.0, "occupancy_margin", "finite and >= 0");
+  require(std::isfinite(around_budget) && around_budget > 0.0 && around_budget <= kMaxPathTimeLimit,
+          "around_budget", "in (0, 86400] s");
 }
 
 struct Replanner::Impl {
@@ -167,9 +207,38 @@ struct Replanner::Impl {
   std::vector<double> path_curvature;
   bool path_checked_in_world = false;  // the path was planned or re-checked in the current world
   bool path_for_goal = false;          // the path leads to the current goal
+  // The path stage's world with the slow obstacles' predicted occupancy (cached while it is unchanged),
+  // its planner (its own distance field cache), and the last such world no path was found in.
+  MotionPlanner around_planner;
+  std::vector<StaticObstacle> occupancy;
+  std::shared_ptr<const CollisionWorld> occupancy_world, occupancy_of, failed_blocked_world;
 
   Impl(ReplannerConfig c, std::shared_ptr<const CollisionWorld> w, const ReplanGoal& g)
-      : config(std::move(c)), planner(config.planner), world(std::move(w)), goal(g) {}
+      : config(std::move(c)),
+        planner(cycle_config(config)),
+        world(std::move(w)),
+        goal(g),
+        around_planner(cycle_config(config)) {}
+
+  // The static world with the predicted occupancy of the slow obstacles at t; null without any.
+  std::shared_ptr<const CollisionWorld> occupied_world(const std::vector<DynamicObstacle>& predictions,
+                                                       double t) {
+    if (!config.avoid_slow_obstacles) return nullptr;
+    OccupancyOptions options;
+    options.horizon = config.planner.speed.horizon;
+    options.step = config.occupancy_step;
+    options.max_speed = config.slow_obstacle_speed;
+    options.inflation = config.planner.speed.danger_distance + config.occupancy_margin;
+    std::vector<StaticObstacle> now = predicted_occupancy(predictions, t, options);
+    if (now.empty()) return nullptr;
+    if (occupancy_world && occupancy_of == world && same_shapes(now, occupancy)) return occupancy_world;
+    std::vector<StaticObstacle> all = world->obstacles();
+    all.insert(all.end(), now.begin(), now.end());
+    occupancy_world = std::make_shared<const CollisionWorld>(world->bounds(), world->robot(), all);
+    occupancy_of = world;
+    occupancy = std::move(now);
+    return occupancy_world;
+  }
 
   void set_goal(const ReplanGoal& g) {
     if (g.pose.x == goal.pose.x && g.pose.y == goal.pose.y && g.pose.heading == goal.pose.heading &&
@@ -200,6 +269,7 @@ Replanner::Replanner(ReplannerConfig config, const Bounds2& bounds, const Footpr
   check_goal(goal);
   impl_ = std::make_unique<Impl>(std::move(config),
                                  std::make_shared<const CollisionWorld>(bounds, robot, obstacles), goal);
+  impl_->planner.prepare(impl_->world);
 }
 
 Replanner::Replanner(ReplannerConfig config, const Scene& scene)
@@ -217,8 +287,10 @@ const std::vector<TrajectoryPoint>& Replanner::previous_trajectory() const { ret
 
 void Replanner::set_obstacles(const std::vector<StaticObstacle>& obstacles) {
   if (same_obstacles(obstacles, impl_->world->obstacles())) return;
-  impl_->world =
+  auto world =
       std::make_shared<const CollisionWorld>(impl_->world->bounds(), impl_->world->robot(), obstacles);
+  impl_->planner.prepare(world);
+  impl_->world = std::move(world);
   impl_->path_checked_in_world = false;
 }
 
@@ -329,39 +401,21 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
                                ? "stitched at t + " + std::to_string(stitch.t - ego.t) + " s"
                                : "planned from the ego state: " + why_ego;
 
-  // 2. The previous path from the stitch point, when it is still valid: the speed stage only.
-  std::optional<ReplanResult> braking;  // a reused path's braking profile, the fallback of a full replan
+  // Slow obstacles' predicted occupancy: the world the path stage avoids them in (null without any).
+  const std::shared_ptr<const CollisionWorld> blocked_world = occupied_world(request.predictions, stitch.t);
+
+  // 2. The previous path from the stitch point, when it is still valid in the static world.
+  std::optional<std::pair<std::vector<Vec2>, std::vector<double>>> rest;
   if (result.stitch_mode == StitchMode::Previous && path_for_goal && path.size() >= 2) {
-    std::vector<Vec2> rest;
-    std::vector<double> rest_curvature;
-    trim_path(path, path_curvature, stitch.s, rest, rest_curvature);
+    std::vector<Vec2> points;
+    std::vector<double> curvature;
+    trim_path(path, path_curvature, stitch.s, points, curvature);
     double rest_length = 0.0;
-    for (std::size_t i = 1; i < rest.size(); ++i) rest_length += (rest[i] - rest[i - 1]).norm();
-    const bool valid = rest.size() >= 2 && rest_length > kAtEnd &&
-                       (path_checked_in_world || path_still_valid(*world, rest, stitch.heading));
-    if (valid) {
+    for (std::size_t i = 1; i < points.size(); ++i) rest_length += (points[i] - points[i - 1]).norm();
+    if (points.size() >= 2 && rest_length > kAtEnd &&
+        (path_checked_in_world || path_still_valid(*world, points, stitch.heading))) {
       path_checked_in_world = true;
-      MotionPlan speed;
-      const SpeedPlanStart start{stitch.t, 0.0, std::clamp(stitch.v, 0.0, speed_limits.v_max), stitch.a};
-      try {
-        if (rest_curvature.empty())
-          planner.plan_speed(rest, world->robot(), start, request.predictions, speed);
-        else
-          planner.plan_speed(rest, rest_curvature, world->robot(), start, request.predictions, speed);
-      } catch (const std::exception& e) {
-        return fall_back(ReplanStatus::Failed,
-                         std::string("speed planning along the previous path failed: ") + e.what());
-      }
-      compose(speed.trajectory, rest, rest_curvature);
-      result.path_reused = true;
-      if (speed.status == MotionPlanStatus::Ok)
-        return finish(ReplanStatus::Ok, from + "; previous path reused, speed replanned");
-      result.status = ReplanStatus::NoSafeSpeed;
-      result.message = from + "; previous path reused, but it has no safe speed profile (braking)";
-      braking = result;
-      result = ReplanResult{};
-      result.stitch_mode = StitchMode::Previous;
-      result.stitch_time = stitch.t;
+      rest.emplace(std::move(points), std::move(curvature));
     } else if (rest_length <= kAtEnd && stitch.v <= 1e-9) {
       // Arrived: hold the end of the path.
       TrajectoryPoint hold = stitch;
@@ -370,46 +424,119 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       return finish(ReplanStatus::Ok, from + "; at the end of the path, at rest");
     }
   }
+  const bool rest_blocked = rest && blocked_world && !poses_free(*blocked_world, rest->first, stitch.heading);
+  // The speed stage along the previous path: true when safe (result holds it); otherwise its
+  // braking profile is kept as the fallback of the full replans.
+  std::optional<ReplanResult> braking;
+  const auto speed_along_rest = [&](const std::string& note) {
+    MotionPlan speed;
+    const SpeedPlanStart start{stitch.t, 0.0, std::clamp(stitch.v, 0.0, speed_limits.v_max), stitch.a};
+    if (rest->second.empty())
+      planner.plan_speed(rest->first, world->robot(), start, request.predictions, speed);
+    else
+      planner.plan_speed(rest->first, rest->second, world->robot(), start, request.predictions, speed);
+    compose(speed.trajectory, rest->first, rest->second);
+    result.path_reused = true;
+    result.message = from + note;
+    if (speed.status == MotionPlanStatus::Ok) return true;
+    result.status = ReplanStatus::NoSafeSpeed;
+    result.message += ", but it has no safe speed profile (braking)";
+    braking = result;
+    result = ReplanResult{};
+    result.stitch_mode = StitchMode::Previous;
+    result.stitch_time = stitch.t;
+    return false;
+  };
+  try {
+    if (rest && !rest_blocked && speed_along_rest("; previous path reused, speed replanned"))
+      return finish(ReplanStatus::Ok, result.message);
+  } catch (const std::exception& e) {
+    return fall_back(ReplanStatus::Failed,
+                     std::string("speed planning along the previous path failed: ") + e.what());
+  }
   const auto keep_braking = [&](const std::string& why) {
     result = *braking;
     result.message += "; " + why;
     return finish(ReplanStatus::NoSafeSpeed, result.message);
   };
-  if (cancelled()) return fall_back(ReplanStatus::Cancelled, from + "; cancelled after the speed stage");
-  if (Clock::now() >= deadline) {
+  const auto out_of_time = [&]() -> std::optional<ReplanResult> {
+    if (cancelled()) return fall_back(ReplanStatus::Cancelled, from + "; cancelled between stages");
+    if (Clock::now() < deadline) return std::nullopt;
     result.deadline_cut = true;
     return braking
                ? keep_braking("the deadline stopped a full replan")
                : fall_back(ReplanStatus::DeadlineExceeded, from + "; the deadline passed before a new plan");
-  }
+  };
+  if (auto cut = out_of_time()) return *cut;
 
-  // 3. The whole pipeline from the stitch state.
-  MotionRequest full;
-  full.start = Pose2{stitch.x, stitch.y, stitch.heading};
-  full.start_time = stitch.t;
-  full.start_speed = std::clamp(stitch.v, 0.0, speed_limits.v_max);
-  full.start_acceleration = stitch.a;
-  full.goal = goal.pose;
-  full.goal_tolerance = goal.tolerance;
-  full.goal_heading_constrained = goal.heading_constrained;
-  full.dynamic_obstacles = request.predictions;
-  full.deadline = deadline;
-  full.cancel = request.cancel;
-  MotionPlan plan = planner.plan(world, full);
-  result.deadline_cut = plan.deadline_cut;
-  const std::string cut = plan.deadline_cut ? " (the deadline cut a stage: " + plan.message + ")" : "";
-  if (plan.status == MotionPlanStatus::Ok || plan.status == MotionPlanStatus::NoSafeSpeed) {
-    if (plan.status == MotionPlanStatus::NoSafeSpeed && braking) {
-      return keep_braking("a full replan found no safe speed either");
-    }
+  // 3. The whole pipeline from the stitch state, in `in` until `until`.
+  const auto full_plan = [&](MotionPlanner& with, const std::shared_ptr<const CollisionWorld>& in,
+                             Clock::time_point until) {
+    MotionRequest full;
+    full.start = Pose2{stitch.x, stitch.y, stitch.heading};
+    full.start_time = stitch.t;
+    full.start_speed = std::clamp(stitch.v, 0.0, speed_limits.v_max);
+    full.start_acceleration = stitch.a;
+    full.goal = goal.pose;
+    full.goal_tolerance = goal.tolerance;
+    full.goal_heading_constrained = goal.heading_constrained;
+    full.dynamic_obstacles = request.predictions;
+    full.deadline = until;
+    full.cancel = request.cancel;
+    return with.plan(in, full);
+  };
+  const auto take = [&](MotionPlan plan, const std::string& note) {
     compose(plan.trajectory, plan.optimized_path, plan.optimized_path_curvature);
-    path_checked_in_world = true;
+    path_checked_in_world = true;  // a path free of the occupancy is free of the static obstacles
     path_for_goal = true;
+    result.deadline_cut = plan.deadline_cut;
     const bool ok = plan.status == MotionPlanStatus::Ok;
+    const std::string cut = plan.deadline_cut ? " (the deadline cut a stage: " + plan.message + ")" : "";
     result.full_plan = std::move(plan);
     return finish(ok ? ReplanStatus::Ok : ReplanStatus::NoSafeSpeed,
-                  from + "; full replan" + cut + (ok ? "" : ": no safe speed profile (braking)"));
+                  from + note + cut + (ok ? "" : ": no safe speed profile (braking)"));
+  };
+  // a) Behind the slow obstacles along the previous path (follow, or stop): the fallback, first.
+  std::optional<ReplanResult> follow;
+  try {
+    if (rest && rest_blocked && speed_along_rest("; previous path reused behind a slow obstacle")) {
+      follow = result;
+      result = ReplanResult{};
+      result.stitch_mode = StitchMode::Previous;
+      result.stitch_time = stitch.t;
+    }
+  } catch (const std::exception& e) {
+    return fall_back(ReplanStatus::Failed,
+                     std::string("speed planning along the previous path failed: ") + e.what());
   }
+  // b) Around them (a lane decision), when they block the way, within around_budget; tried again
+  // only once their sampled occupancy changes.
+  std::string around_note;
+  if (blocked_world && blocked_world != failed_blocked_world && (!rest || rest_blocked) && !cancelled()) {
+    const auto now = Clock::now();
+    const auto budget =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.around_budget));
+    MotionPlan around =
+        full_plan(around_planner, blocked_world, now + std::min(budget, (deadline - now) / 2));
+    if (around.status == MotionPlanStatus::Ok)
+      return take(std::move(around), "; full replan around slow obstacles");
+    if (around.status == MotionPlanStatus::Cancelled)
+      return fall_back(ReplanStatus::Cancelled, from + "; cancelled");
+    // A way around that exists but is too sharp at this speed is tried again next cycle.
+    if (around.status != MotionPlanStatus::NoSafeSpeed) failed_blocked_world = blocked_world;
+    around_note =
+        "; no way around the slow obstacles (" + to_string(around.status) + ": " + around.message + ")";
+  }
+  if (follow) {
+    result = *follow;
+    return finish(ReplanStatus::Ok, result.message + around_note);
+  }
+  if (auto cut = out_of_time()) return *cut;
+  // c) In the static world.
+  MotionPlan plan = full_plan(planner, world, deadline);
+  if (plan.status == MotionPlanStatus::Ok || (plan.status == MotionPlanStatus::NoSafeSpeed && !braking))
+    return take(std::move(plan), around_note + "; full replan");
+  result.deadline_cut = plan.deadline_cut;
   const std::string why = plan.message;
   const MotionPlanStatus status = plan.status;
   result.full_plan = std::move(plan);
@@ -427,7 +554,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     default:
       break;
   }
-  if (result.deadline_cut) return fall_back(ReplanStatus::DeadlineExceeded, from + "; " + why + cut);
+  if (result.deadline_cut) return fall_back(ReplanStatus::DeadlineExceeded, from + "; " + why);
   return fall_back(ReplanStatus::NoPath, from + "; " + why);
 }
 

@@ -270,6 +270,11 @@ class MotionPlanner {
   /// tolerance or a start speed outside [0, v_max]. Every other outcome is a status.
   MotionPlan plan(const std::shared_ptr<const CollisionWorld>& world, const MotionRequest& request);
 
+  /// Builds now what plan() caches for `world` (the optimizer and its distance field; a car's
+  /// guide world for half its width), so that the next plan(world, ...) does not pay for it.
+  /// @throws std::invalid_argument for a null world or optimizer options the world rejects.
+  void prepare(const std::shared_ptr<const CollisionWorld>& world);
+
   /// plan(world, request) with the goal heading free.
   MotionPlan plan(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start, const Pose2& goal,
                   double goal_tolerance, const std::vector<DynamicObstacle>& dynamic_obstacles,

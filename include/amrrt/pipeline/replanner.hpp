@@ -17,6 +17,10 @@
 ///     the goal is unchanged: only the speed stage is replanned, against the new predictions;
 ///  3. otherwise (or when the reused path has no safe speed) runs the whole pipeline
 ///     (MotionPlanner::plan) from the stitch state, within what is left of the deadline.
+/// Slow dynamic obstacles (a lead car crawling or stopped in the lane) are a path decision: when
+/// their predicted occupancy over the horizon blocks the way, the path is planned around it
+/// (ReplannerConfig::around_budget); without a way around, the speed stage follows or stops behind them.
+/// That attempt is repeated only when their sampled occupancy changes (ReplannerConfig::occupancy_step).
 /// The call keeps a whole-call deadline and returns the best result it has by then; a caller's
 /// atomic flag cancels it from another thread.
 ///
@@ -36,7 +40,11 @@ namespace amrrt {
 
 /// Settings of a Replanner.
 struct ReplannerConfig {
-  MotionPlannerConfig planner;  ///< the pipeline of a full replan (speed.segments 1 suits a cycle)
+  /// The pipeline of a full replan; its speed.segments is replaced by speed_segments.
+  MotionPlannerConfig planner;
+  /// Speed horizons a cycle plans, >= 1 (the trajectory covers about speed_segments x speed.horizon
+  /// seconds; the next cycles extend it). Chaining to the end of a long path costs a horizon each.
+  int speed_segments = 1;
   /// Seconds from the ego time to the stitch time, >= 0 (the stack's planning + actuation delay).
   double latency = 0.1;
   /// The ego continues the previous trajectory while it is within these of the previous
@@ -46,6 +54,18 @@ struct ReplannerConfig {
   double max_speed_deviation = 1.0;
   /// Seconds of wall time a cycle may take when the request sets no deadline, > 0.
   double cycle_budget = 0.1;
+  /// Dynamic obstacles predicted no faster than slow_obstacle_speed (m/s, >= 0; mean over the speed
+  /// horizon) also enter the path stage: their footprints, sampled every occupancy_step seconds
+  /// (> 0) over the horizon and grown by speed.danger_distance + occupancy_margin (metres, >= 0),
+  /// are obstacles of a world the path is planned around (predicted_occupancy.hpp) when they block
+  /// the way. Without a way around, the car follows or stops behind them on its path.
+  bool avoid_slow_obstacles = true;
+  double slow_obstacle_speed = 2.0;
+  double occupancy_step = 1.0;
+  double occupancy_margin = 0.1;
+  /// Seconds of wall time, > 0, the search for a way around slow obstacles may take in a cycle
+  /// (at most half of what is left; the path along behind them is planned first, as the fallback).
+  double around_budget = 0.012;
   /// @throws std::invalid_argument naming the first field out of range (planner fields as
   /// MotionPlannerConfig).
   void validate() const;
@@ -148,7 +168,7 @@ class Replanner {
   const ReplanGoal& goal() const;
 
   /// Replaces the static obstacles. The world (and the data cached for it: distance field, guide
-  /// world) is rebuilt only when they differ from the current ones; the next cycle re-checks the
+  /// world, built here) are rebuilt only when they differ from the current ones; the next cycle re-checks the
   /// previous path in the new world. @throws std::invalid_argument as CollisionWorld's constructor
   /// (the replanner is unchanged then).
   void set_obstacles(const std::vector<StaticObstacle>& obstacles);

@@ -54,7 +54,8 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
   const auto deadline_budget = std::chrono::milliseconds(state.range(0));
   std::vector<double> cpu_ms;
   double first_cpu_ms = 0.0, overshoot_ms = -1e9;
-  int full = 0, reused = 0, not_ok = 0;
+  int full = 0, reused = 0, not_ok = 0, around = 0;
+  double max_y = 0.0;
   for (auto _ : state) {
     Replanner replanner(config, scene);  // builds the world and its distance field
     ReplanRequest request;
@@ -74,6 +75,7 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
         full += result.full_plan.has_value();
         reused += result.path_reused;
         not_ok += result.status != ReplanStatus::Ok;
+        around += result.message.find("full replan around") != std::string::npos;
       }
       if (result.trajectory.empty()) {
         state.SkipWithError(
@@ -81,6 +83,7 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
         break;
       }
       request.ego = ego_on(result.trajectory, request.ego.t + kCycle);
+      max_y = std::max(max_y, request.ego.y);
     }
   }
   state.counters["first_cpu_ms"] = first_cpu_ms;
@@ -91,6 +94,8 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
   state.counters["full_replans"] = full;
   state.counters["reused"] = reused;
   state.counters["not_ok"] = not_ok;
+  state.counters["around"] = around;
+  state.counters["ego_max_y"] = max_y;
 }
 
 BENCHMARK_CAPTURE(BM_ReplanCycle, corridor_lead_car, std::string("corridor_lead_car"))

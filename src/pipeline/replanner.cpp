@@ -38,6 +38,24 @@ MotionPlannerConfig cycle_config(const ReplannerConfig& config) {
   return c;
 }
 
+bool same_pose(const Pose2& a, const Pose2& b) { return a.x == b.x && a.y == b.y && a.heading == b.heading; }
+
+bool same_predictions(const std::vector<DynamicObstacle>& a, const std::vector<DynamicObstacle>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Footprint &f = a[i].footprint, &g = b[i].footprint;
+    const Trajectory &p = a[i].trajectory, &q = b[i].trajectory;
+    if (f.kind != g.kind || f.radius != g.radius || f.length != g.length || f.width != g.width ||
+        f.center_offset != g.center_offset || p.kind != q.kind || p.start_time != q.start_time ||
+        !same_pose(p.start, q.start) || p.velocity != q.velocity || p.waypoints.size() != q.waypoints.size())
+      return false;
+    for (std::size_t k = 0; k < p.waypoints.size(); ++k)
+      if (p.waypoints[k].t != q.waypoints[k].t || !same_pose(p.waypoints[k].pose, q.waypoints[k].pose))
+        return false;
+  }
+  return true;
+}
+
 void check_goal(const ReplanGoal& g) {
   if (auto v = limits::range_violation(g.pose, "goal.pose"))
     throw std::invalid_argument("Replanner: " + v->field + ": " + v->message);
@@ -205,13 +223,16 @@ struct Replanner::Impl {
   std::vector<TrajectoryPoint> trajectory;
   std::vector<Vec2> path;
   std::vector<double> path_curvature;
-  bool path_checked_in_world = false;  // the path was planned or re-checked in the current world
-  bool path_for_goal = false;          // the path leads to the current goal
+  bool trajectory_safe = false;              // its status was Ok
+  std::vector<DynamicObstacle> predictions;  // what it was planned against
+  bool path_checked_in_world = false;        // the path was planned or re-checked in the current world
+  bool path_for_goal = false;                // the path leads to the current goal
   // The path stage's world with the slow obstacles' predicted occupancy (cached while it is unchanged),
-  // its planner (its own distance field cache), and the last such world no path was found in.
+  // its planner (its own distance field cache), and the last sampled occupancy no way around was found in.
   MotionPlanner around_planner;
   std::vector<StaticObstacle> occupancy;
-  std::shared_ptr<const CollisionWorld> occupancy_world, occupancy_of, failed_blocked_world;
+  std::shared_ptr<const CollisionWorld> occupancy_world, occupancy_of;
+  std::optional<std::vector<StaticObstacle>> failed_occupancy;  // sampled when no way around was found
 
   Impl(ReplannerConfig c, std::shared_ptr<const CollisionWorld> w, const ReplanGoal& g)
       : config(std::move(c)),
@@ -220,23 +241,30 @@ struct Replanner::Impl {
         goal(g),
         around_planner(cycle_config(config)) {}
 
-  // The static world with the predicted occupancy of the slow obstacles at t; null without any.
+  // The static world with the predicted occupancy of the slow obstacles at t, less the samples the
+  // footprint at `start` overlaps (the car already close behind one: the speed stage keeps its
+  // distance); null without any. `sampled` is the occupancy before that (the retry key).
   std::shared_ptr<const CollisionWorld> occupied_world(const std::vector<DynamicObstacle>& predictions,
-                                                       double t) {
+                                                       double t, const Pose2& start,
+                                                       std::vector<StaticObstacle>& sampled) {
+    sampled.clear();
     if (!config.avoid_slow_obstacles) return nullptr;
     OccupancyOptions options;
     options.horizon = config.planner.speed.horizon;
     options.step = config.occupancy_step;
     options.max_speed = config.slow_obstacle_speed;
     options.inflation = config.planner.speed.danger_distance + config.occupancy_margin;
-    std::vector<StaticObstacle> now = predicted_occupancy(predictions, t, options);
-    if (now.empty()) return nullptr;
-    if (occupancy_world && occupancy_of == world && same_shapes(now, occupancy)) return occupancy_world;
+    sampled = predicted_occupancy(predictions, t, options);
+    std::vector<StaticObstacle> kept;
+    for (const StaticObstacle& piece : sampled)
+      if (CollisionWorld(world->bounds(), world->robot(), {piece}).is_valid(start)) kept.push_back(piece);
+    if (kept.empty()) return nullptr;
+    if (occupancy_world && occupancy_of == world && same_shapes(kept, occupancy)) return occupancy_world;
     std::vector<StaticObstacle> all = world->obstacles();
-    all.insert(all.end(), now.begin(), now.end());
+    all.insert(all.end(), kept.begin(), kept.end());
     occupancy_world = std::make_shared<const CollisionWorld>(world->bounds(), world->robot(), all);
     occupancy_of = world;
-    occupancy = std::move(now);
+    occupancy = std::move(kept);
     return occupancy_world;
   }
 
@@ -261,6 +289,20 @@ struct Replanner::Impl {
   }
 
   ReplanResult cycle(const ReplanRequest& request);
+
+  // A sampling speed planner's profiles differ from cycle to cycle; replacing a safe profile by
+  // one that gets less far makes a receding-horizon drive crawl. The previous profile is kept when
+  // it was safe, against the same predictions, still covers half a horizon after the stitch, and
+  // gets at least as far by its end as `planned` does.
+  bool keeps_previous_profile(const std::vector<TrajectoryPoint>& planned, const TrajectoryPoint& stitch,
+                              const std::vector<DynamicObstacle>& now) const {
+    if (!trajectory_safe || planned.empty() || trajectory.empty() || !same_predictions(now, predictions))
+      return false;
+    const double end = trajectory.back().t;
+    if (end - stitch.t < 0.5 * config.planner.speed.horizon) return false;
+    const double new_s = end <= planned.back().t ? trajectory_point_at(planned, end).s : planned.back().s;
+    return trajectory.back().s - stitch.s >= new_s;
+  }
 };
 
 Replanner::Replanner(ReplannerConfig config, const Bounds2& bounds, const Footprint& robot,
@@ -338,6 +380,8 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       trajectory = result.trajectory;
       path = result.path;
       path_curvature = result.path_curvature;
+      trajectory_safe = status == ReplanStatus::Ok;
+      predictions = request.predictions;
     }
     result.total_time = {std::chrono::duration<double, std::milli>(Clock::now() - wall_start).count(),
                          thread_cpu_ms() - cpu_start};
@@ -402,7 +446,10 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
                                : "planned from the ego state: " + why_ego;
 
   // Slow obstacles' predicted occupancy: the world the path stage avoids them in (null without any).
-  const std::shared_ptr<const CollisionWorld> blocked_world = occupied_world(request.predictions, stitch.t);
+  std::vector<StaticObstacle> sampled;
+  const std::shared_ptr<const CollisionWorld> blocked_world =
+      occupied_world(request.predictions, stitch.t, Pose2{stitch.x, stitch.y, stitch.heading}, sampled);
+  const bool tried = failed_occupancy && same_shapes(sampled, *failed_occupancy);
 
   // 2. The previous path from the stitch point, when it is still valid in the static world.
   std::optional<std::pair<std::vector<Vec2>, std::vector<double>>> rest;
@@ -435,9 +482,20 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       planner.plan_speed(rest->first, world->robot(), start, request.predictions, speed);
     else
       planner.plan_speed(rest->first, rest->second, world->robot(), start, request.predictions, speed);
-    compose(speed.trajectory, rest->first, rest->second);
     result.path_reused = true;
     result.message = from + note;
+    if (speed.status == MotionPlanStatus::Ok &&
+        keeps_previous_profile(speed.trajectory, stitch, request.predictions)) {
+      // The previous profile, from the stitch point on (s along the rest of the path).
+      std::vector<TrajectoryPoint> kept{stitch};
+      for (const TrajectoryPoint& p : trajectory)
+        if (p.t > stitch.t) kept.push_back(p);
+      for (TrajectoryPoint& p : kept) p.s -= stitch.s;
+      compose(kept, rest->first, rest->second);
+      result.message += "; the previous speed profile kept (the new one gets less far)";
+      return true;
+    }
+    compose(speed.trajectory, rest->first, rest->second);
     if (speed.status == MotionPlanStatus::Ok) return true;
     result.status = ReplanStatus::NoSafeSpeed;
     result.message += ", but it has no safe speed profile (braking)";
@@ -509,21 +567,22 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     return fall_back(ReplanStatus::Failed,
                      std::string("speed planning along the previous path failed: ") + e.what());
   }
-  // b) Around them (a lane decision), when they block the way, within around_budget; tried again
-  // only once their sampled occupancy changes.
+  // b) Around them (a lane decision), when they block the way, within around_budget when (a) gave a
+  // fallback, else within half the time left; tried again only once their sampled occupancy changes.
   std::string around_note;
-  if (blocked_world && blocked_world != failed_blocked_world && (!rest || rest_blocked) && !cancelled()) {
+  if (blocked_world && !tried && (!rest || rest_blocked) && !cancelled()) {
     const auto now = Clock::now();
     const auto budget =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.around_budget));
     MotionPlan around =
-        full_plan(around_planner, blocked_world, now + std::min(budget, (deadline - now) / 2));
+        full_plan(around_planner, blocked_world,
+                  now + (follow ? std::min(budget, (deadline - now) / 2) : (deadline - now) / 2));
     if (around.status == MotionPlanStatus::Ok)
       return take(std::move(around), "; full replan around slow obstacles");
     if (around.status == MotionPlanStatus::Cancelled)
       return fall_back(ReplanStatus::Cancelled, from + "; cancelled");
     // A way around that exists but is too sharp at this speed is tried again next cycle.
-    if (around.status != MotionPlanStatus::NoSafeSpeed) failed_blocked_world = blocked_world;
+    if (around.status != MotionPlanStatus::NoSafeSpeed) failed_occupancy = sampled;
     around_note =
         "; no way around the slow obstacles (" + to_string(around.status) + ": " + around.message + ")";
   }

@@ -63,8 +63,9 @@ struct ReplannerConfig {
   double slow_obstacle_speed = 2.0;
   double occupancy_step = 1.0;
   double occupancy_margin = 0.1;
-  /// Seconds of wall time, > 0, the search for a way around slow obstacles may take in a cycle
-  /// (at most half of what is left; the path along behind them is planned first, as the fallback).
+  /// Seconds of wall time, > 0, the search for a way around slow obstacles may take in a cycle that
+  /// already has the fallback of following them along the previous path (at most half of what is
+  /// left; without that fallback, half of what is left).
   double around_budget = 0.012;
   /// @throws std::invalid_argument naming the first field out of range (planner fields as
   /// MotionPlannerConfig).

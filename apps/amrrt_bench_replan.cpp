@@ -5,7 +5,9 @@
 // corridor_lead_car (a 4.5 x 1.8 m car behind a lead car at 1 m/s) and drive_course (the passenger car behind
 // the 4 km/h lead car); one s-t horizon per cycle (speed.segments = 1). Counters per repetition: median, p95
 // and max CPU ms of a cycle (the thread's CPU clock), the largest wall-time overshoot of the deadline (ms, <=
-// 0 when kept), full replans, cycles with a reused path, and cycles that ended without an Ok trajectory.
+// 0 when kept), full replans, cycles with a reused path, cycles that ended without an Ok trajectory,
+// cycles that took a path around a slow obstacle (around) and the ego's largest y (ego_max_y: its lane).
+// The first cycle is reported alone (first_cpu_ms); the other counters are over the other 49.
 // Repetition k plans with seed k.
 #include <benchmark/benchmark.h>
 

@@ -14,7 +14,9 @@
 ///     planning starts from the ego state at t instead;
 ///  2. reuses the previous path from the stitch point on when it is still collision-free in the
 ///     current world (re-checked with the exact checker, pose by pose and motion by motion) and
-///     the goal is unchanged: only the speed stage is replanned, against the new predictions;
+///     the goal is unchanged: only the speed stage is replanned, against the new predictions
+///     (the previous speed profile is kept when it was safe against the same predictions, covers
+///     half a horizon more, and the new profile gets less far by its end);
 ///  3. otherwise (or when the reused path has no safe speed) runs the whole pipeline
 ///     (MotionPlanner::plan) from the stitch state, within what is left of the deadline.
 /// Slow dynamic obstacles (a lead car crawling or stopped in the lane) are a path decision: when
@@ -138,7 +140,8 @@ struct ReplanResult {
   /// The followed path from the stitch point and its curvature (1/m per point).
   std::vector<Vec2> path;
   std::vector<double> path_curvature;
-  /// The full pipeline's plan when one ran this cycle (stage times, tree, raw path); else default.
+  /// The full pipeline's plan when the trajectory came from it, or a failed full replan's (stage times,
+  /// tree, raw path, status); else none.
   std::optional<MotionPlan> full_plan;
   StageTime total_time;
 };

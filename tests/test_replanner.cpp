@@ -54,7 +54,8 @@ TrajectoryPoint at_time(const std::vector<TrajectoryPoint>& trajectory, double t
 
 // Finite differences along a trajectory agree with its own fields: speed with the displacement,
 // heading with the chord direction, curvature with the heading change, speed change with the
-// acceleration limits. This finds any jump at the stitch (position, heading, speed, curvature).
+// acceleration limits, dkappa/ds with the curvature change. This finds any jump at the stitch
+// (position, heading, speed, curvature).
 void expect_consistent(const std::vector<TrajectoryPoint>& trajectory, const SpeedLimits& limits) {
   ASSERT_GE(trajectory.size(), 3u);
   for (std::size_t i = 1; i < trajectory.size(); ++i) {
@@ -71,7 +72,14 @@ void expect_consistent(const std::vector<TrajectoryPoint>& trajectory, const Spe
       const double mean_heading = p.heading + 0.5 * std::remainder(q.heading - p.heading, 2.0 * M_PI);
       EXPECT_LT(std::abs(std::remainder(chord - mean_heading, 2.0 * M_PI)), 0.02) << "point " << i;
       const double turn = std::remainder(q.heading - p.heading, 2.0 * M_PI) / ds;
-      EXPECT_NEAR(turn, 0.5 * (p.curvature + q.curvature), 0.03) << "point " << i;
+      // The mean curvature over the step lies between its ends' (a join of arcs is a step).
+      EXPECT_GT(turn, std::min(p.curvature, q.curvature) - 0.03) << "point " << i;
+      EXPECT_LT(turn, std::max(p.curvature, q.curvature) + 0.03) << "point " << i;
+      // dkappa/ds on smooth stretches: where both ends' dkappa agree (at a step of the curvature, a
+      // join of arcs, the field is the step over two path spacings at the samples next to it).
+      if (std::abs(q.dkappa - p.dkappa) < 0.02) {
+        EXPECT_NEAR((q.curvature - p.curvature) / ds, 0.5 * (p.dkappa + q.dkappa), 0.05) << "point " << i;
+      }
     }
   }
 }
@@ -107,7 +115,11 @@ TEST_F(ReplannerTest, LogLevelSwitchRoundTrips) {
 }
 
 // (a) The second cycle begins with the first cycle's trajectory at the ego time and continues it.
-TEST_F(ReplannerTest, CycleContinuesThePreviousTrajectory) {
+// The second cycle's predictions: the same as the first's (the previous speed profile may be kept),
+// or a parked disk far from the path (a new one must be planned).
+class ReplannerStitchTest : public ReplannerTest, public ::testing::WithParamInterface<bool> {};
+
+TEST_P(ReplannerStitchTest, CycleContinuesThePreviousTrajectory) {
   Replanner replanner(corridor_config(scene), scene);
   const ReplanResult first = ok_cycle(replanner);
   EXPECT_EQ(first.stitch_mode, StitchMode::Ego);
@@ -116,10 +128,20 @@ TEST_F(ReplannerTest, CycleContinuesThePreviousTrajectory) {
 
   // The ego drove the first trajectory exactly for 0.1 s (the test's own interpolation).
   const TrajectoryPoint truth = drive_to(first.trajectory, 0.1);
+  if (GetParam()) {
+    DynamicObstacle parked;
+    parked.name = "parked";
+    parked.footprint = Footprint::disk(0.3);
+    parked.trajectory.start = Pose2{28.0, 9.0, 0.0};
+    request.predictions = {parked};
+  }
   const ReplanResult second = replanner.cycle(request);
   ASSERT_EQ(second.status, ReplanStatus::Ok) << second.message;
   EXPECT_EQ(second.stitch_mode, StitchMode::Previous);
   EXPECT_TRUE(second.path_reused) << second.message;
+  if (GetParam()) {
+    EXPECT_EQ(second.message.find("kept"), std::string::npos) << second.message;
+  }
   EXPECT_NEAR(second.stitch_time, 0.2, 1e-12);
   const TrajectoryPoint& start = second.trajectory.front();
   // Tolerances: round-off of the interpolation.
@@ -130,7 +152,7 @@ TEST_F(ReplannerTest, CycleContinuesThePreviousTrajectory) {
   EXPECT_NEAR(start.v, truth.v, 1e-9);
   EXPECT_NEAR(start.a, truth.a, 1e-9);
   EXPECT_NEAR(start.curvature, truth.curvature, 1e-9);
-  EXPECT_NEAR(start.relative_time, 0.0, 1e-12);
+  for (const TrajectoryPoint& p : second.trajectory) EXPECT_NEAR(p.relative_time, p.t - truth.t, 1e-12);
   // At the stitch time the new plan starts in the previous trajectory's state (the chord between
   // 0.1 s samples and the path differ by millimetres).
   const TrajectoryPoint before = at_time(first.trajectory, second.stitch_time);
@@ -140,6 +162,7 @@ TEST_F(ReplannerTest, CycleContinuesThePreviousTrajectory) {
   EXPECT_NEAR(after.curvature, before.curvature, 0.01);
   expect_consistent(second.trajectory, limits);
 }
+INSTANTIATE_TEST_SUITE_P(Predictions, ReplannerStitchTest, ::testing::Bool());
 
 TEST_F(ReplannerTest, DeviatedEgoReplansFromItsOwnState) {
   Replanner replanner(corridor_config(scene), scene);
@@ -244,6 +267,8 @@ TEST_F(ReplannerTest, StoppedLeadCarIsPassedWhenTheOtherLaneIsFree) {
   double max_y = 0.0, max_x = 0.0;
   for (int k = 0; k < 70 && !result.trajectory.empty(); ++k) {  // 7 s at 10 Hz, tracking exactly
     for (const TrajectoryPoint& p : result.trajectory) max_y = std::max(max_y, p.y);
+    SCOPED_TRACE("cycle " + std::to_string(k));
+    expect_consistent(result.trajectory, replanner.config().planner.speed.st_rrt.limits);
     EXPECT_GT(closest_approach(scene, result.trajectory, lead), kDanger)
         << "cycle " << k << ": " << result.message;
     drive_to(result.trajectory, request.ego.t + 0.1);

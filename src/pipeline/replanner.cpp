@@ -21,6 +21,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kAtEnd = 1e-3;
 // Metres between the poses that test a path against predicted occupancy (well below a car's width).
 constexpr double kProbeSpacing = 0.25;
+// Seconds within which two trajectory times are one (t + latency is not exactly a sample time).
+constexpr double kSameTime = 1e-9;
 
 double thread_cpu_ms() {
   timespec ts{};
@@ -283,7 +285,7 @@ struct Replanner::Impl {
     if (trajectory.empty() || t > trajectory.back().t) return out;
     out.push_back(trajectory_point_at(trajectory, t));
     for (const TrajectoryPoint& p : trajectory)
-      if (p.t > t) out.push_back(p);
+      if (p.t > t + kSameTime) out.push_back(p);
     for (TrajectoryPoint& p : out) p.relative_time = p.t - t;
     return out;
   }
@@ -418,7 +420,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       stitch = trajectory_point_at(trajectory, stitch_time);
       prefix.push_back(matched);
       for (const TrajectoryPoint& p : trajectory)
-        if (p.t > ego.t && p.t < stitch_time) prefix.push_back(p);
+        if (p.t > ego.t + kSameTime && p.t < stitch_time - kSameTime) prefix.push_back(p);
     } else {
       why_ego = "the ego deviates from the previous trajectory (" + std::to_string(position_error) + " m, " +
                 std::to_string(heading_error) + " rad, " + std::to_string(speed_error) + " m/s)";
@@ -489,7 +491,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       // The previous profile, from the stitch point on (s along the rest of the path).
       std::vector<TrajectoryPoint> kept{stitch};
       for (const TrajectoryPoint& p : trajectory)
-        if (p.t > stitch.t) kept.push_back(p);
+        if (p.t > stitch.t + kSameTime) kept.push_back(p);
       for (TrajectoryPoint& p : kept) p.s -= stitch.s;
       compose(kept, rest->first, rest->second);
       result.message += "; the previous speed profile kept (the new one gets less far)";

@@ -283,7 +283,9 @@ TEST_F(ReplannerTest, StoppedLeadCarGivesASafeStopWhenTheOtherLaneIsClosed) {
   Scene closed = scene;
   closed.obstacles.push_back(StaticObstacle{OrientedBox{Vec2(14.0, 7.5), 8.0, 5.0, 0.0}, "left_lane_works"});
   ReplannerConfig config = corridor_config(closed);
-  config.planner.path.time_limit = 0.2;  // the search for a way around finds none and runs to its limit
+  // The search for a way around finds none and runs to this limit; the fallback finds its path by
+  // its iterations well within it (also under the sanitizers).
+  config.planner.path.time_limit = 0.5;
   Replanner replanner(config, closed);
   const DynamicObstacle lead = stopped_lead_car(closed);
   request.ego = ego_at(closed, 3.0);

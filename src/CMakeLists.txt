@@ -29,7 +29,7 @@ add_library(amrrt
   speed_planning/dp_speed.cpp
   speed_planning/speed_scenarios.cpp
   pipeline/motion_planner.cpp pipeline/motion_planner_config.cpp
-  pipeline/logging.cpp pipeline/replanner.cpp pipeline/predicted_occupancy.cpp
+  pipeline/logging.cpp pipeline/replanner.cpp pipeline/replan_paths.cpp pipeline/predicted_occupancy.cpp
 )
 add_library(amrrt::amrrt ALIAS amrrt)
 target_include_directories(amrrt PUBLIC

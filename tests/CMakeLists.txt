@@ -60,6 +60,7 @@ amrrt_add_test(test_bench_runner ${PROJECT_SOURCE_DIR}/apps/bench_runner.cpp ${P
   ${PROJECT_SOURCE_DIR}/apps/planner_registry.cpp ${PROJECT_SOURCE_DIR}/apps/bench_support.cpp)
 amrrt_add_test(test_st_plot ${PROJECT_SOURCE_DIR}/apps/st_plot.cpp)
 amrrt_add_test(test_motion_planner)
+amrrt_add_test(test_replanner)
 amrrt_add_test(test_motion_planner_config)
 amrrt_add_test(test_vehicle_planning)
 amrrt_add_test(test_drive ${PROJECT_SOURCE_DIR}/apps/drive_simulation.cpp)

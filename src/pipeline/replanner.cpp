@@ -1,0 +1,506 @@
+#include "amrrt/pipeline/replanner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <stdexcept>
+#include <utility>
+
+#include "amrrt/pipeline/planner_limits.hpp"
+#include "amrrt/pipeline/predicted_occupancy.hpp"
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/input_limits.hpp"
+#include "replan_paths.hpp"
+
+namespace amrrt {
+
+namespace {
+
+using replan::path_still_valid;
+using replan::poses_free;
+using replan::same_obstacles;
+using replan::same_predictions;
+using replan::same_shapes;
+using replan::trim_path;
+
+using Clock = std::chrono::steady_clock;
+
+// Metres of path left that count as arrived (MotionPlanner's speed stage uses the same).
+constexpr double kAtEnd = 1e-3;
+// Seconds within which two trajectory times are one (t + latency is not exactly a sample time).
+constexpr double kSameTime = 1e-9;
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+void require(bool ok, const std::string& field, const std::string& rule) {
+  if (!ok) throw std::invalid_argument("ReplannerConfig." + field + ": must be " + rule);
+}
+
+MotionPlannerConfig cycle_config(const ReplannerConfig& config) {
+  MotionPlannerConfig c = config.planner;
+  c.speed.segments = config.speed_segments;
+  return c;
+}
+
+void check_goal(const ReplanGoal& g) {
+  if (auto v = limits::range_violation(g.pose, "goal.pose"))
+    throw std::invalid_argument("Replanner: " + v->field + ": " + v->message);
+  if (!(g.tolerance >= 0.0 && g.tolerance <= limits::kMaxDistance))
+    throw std::invalid_argument("Replanner: goal.tolerance must be in [0, 1e5] m");
+}
+
+}  // namespace
+
+std::string to_string(ReplanStatus status) {
+  switch (status) {
+    case ReplanStatus::Ok:
+      return "ok";
+    case ReplanStatus::NoSafeSpeed:
+      return "no_safe_speed";
+    case ReplanStatus::DeadlineExceeded:
+      return "deadline_exceeded";
+    case ReplanStatus::Cancelled:
+      return "cancelled";
+    case ReplanStatus::NoPath:
+      return "no_path";
+    case ReplanStatus::InvalidStart:
+      return "invalid_start";
+    case ReplanStatus::InvalidGoal:
+      return "invalid_goal";
+    case ReplanStatus::Failed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+void ReplannerConfig::validate() const {
+  planner.validate();
+  require(speed_segments >= 1 && speed_segments <= kMaxSpeedSegments, "speed_segments", "in [1, 200]");
+  require(std::isfinite(latency) && latency >= 0.0 && latency <= kMaxSpeedHorizon, "latency",
+          "in [0, 1e4] s");
+  require(std::isfinite(max_position_deviation) && max_position_deviation >= 0.0, "max_position_deviation",
+          "finite and >= 0");
+  require(std::isfinite(max_heading_deviation) && max_heading_deviation >= 0.0, "max_heading_deviation",
+          "finite and >= 0");
+  require(std::isfinite(max_speed_deviation) && max_speed_deviation >= 0.0, "max_speed_deviation",
+          "finite and >= 0");
+  require(std::isfinite(cycle_budget) && cycle_budget > 0.0 && cycle_budget <= kMaxPathTimeLimit,
+          "cycle_budget", "in (0, 86400] s");
+  require(slow_obstacle_speed >= 0.0 && slow_obstacle_speed <= kMaxSpeedLimit, "slow_obstacle_speed",
+          "in [0, 1e3] m/s");
+  require(
+      std::isfinite(occupancy_step) && occupancy_step > 0.0 && planner.speed.horizon / occupancy_step <= 1e4,
+      "occupancy_step", "> 0 s, at most 1e4 steps per speed horizon");
+  require(std::isfinite(occupancy_margin) && occupancy_margin >= 0.0, "occupancy_margin", "finite and >= 0");
+  require(std::isfinite(around_budget) && around_budget > 0.0 && around_budget <= kMaxPathTimeLimit,
+          "around_budget", "in (0, 86400] s");
+}
+
+struct Replanner::Impl {
+  ReplannerConfig config;
+  MotionPlanner planner;
+  std::shared_ptr<const CollisionWorld> world;
+  ReplanGoal goal;
+  // The previous cycle's result and what it was planned for.
+  std::vector<TrajectoryPoint> trajectory;
+  std::vector<Vec2> path;
+  std::vector<double> path_curvature;
+  bool trajectory_safe = false;              // its status was Ok
+  std::vector<DynamicObstacle> predictions;  // what it was planned against
+  bool path_checked_in_world = false;        // the path was planned or re-checked in the current world
+  bool path_for_goal = false;                // the path leads to the current goal
+  // The path stage's world with the slow obstacles' predicted occupancy (cached while it is unchanged),
+  // its planner (its own distance field cache), and the last sampled occupancy no way around was found in.
+  MotionPlanner around_planner;
+  std::vector<StaticObstacle> occupancy;
+  std::shared_ptr<const CollisionWorld> occupancy_world, occupancy_of;
+  std::optional<std::vector<StaticObstacle>> failed_occupancy;  // sampled when no way around was found
+
+  Impl(ReplannerConfig c, std::shared_ptr<const CollisionWorld> w, const ReplanGoal& g)
+      : config(std::move(c)),
+        planner(cycle_config(config)),
+        world(std::move(w)),
+        goal(g),
+        around_planner(cycle_config(config)) {}
+
+  // The static world with the predicted occupancy of the slow obstacles at t, less the samples the
+  // footprint at `start` overlaps (the car already close behind one: the speed stage keeps its
+  // distance); null without any. `sampled` is the occupancy before that (the retry key).
+  std::shared_ptr<const CollisionWorld> occupied_world(const std::vector<DynamicObstacle>& predictions,
+                                                       double t, const Pose2& start,
+                                                       std::vector<StaticObstacle>& sampled) {
+    sampled.clear();
+    if (!config.avoid_slow_obstacles) return nullptr;
+    OccupancyOptions options;
+    options.horizon = config.planner.speed.horizon;
+    options.step = config.occupancy_step;
+    options.max_speed = config.slow_obstacle_speed;
+    options.inflation = config.planner.speed.danger_distance + config.occupancy_margin;
+    sampled = predicted_occupancy(predictions, t, options);
+    std::vector<StaticObstacle> kept;
+    for (const StaticObstacle& piece : sampled)
+      if (CollisionWorld(world->bounds(), world->robot(), {piece}).is_valid(start)) kept.push_back(piece);
+    if (kept.empty()) return nullptr;
+    if (occupancy_world && occupancy_of == world && same_shapes(kept, occupancy)) return occupancy_world;
+    std::vector<StaticObstacle> all = world->obstacles();
+    all.insert(all.end(), kept.begin(), kept.end());
+    occupancy_world = std::make_shared<const CollisionWorld>(world->bounds(), world->robot(), all);
+    occupancy_of = world;
+    occupancy = std::move(kept);
+    return occupancy_world;
+  }
+
+  void set_goal(const ReplanGoal& g) {
+    if (g.pose.x == goal.pose.x && g.pose.y == goal.pose.y && g.pose.heading == goal.pose.heading &&
+        g.tolerance == goal.tolerance && g.heading_constrained == goal.heading_constrained)
+      return;
+    check_goal(g);
+    goal = g;
+    path_for_goal = false;
+  }
+
+  // The previous trajectory from time t on (its first point interpolated at t), relative to t.
+  std::vector<TrajectoryPoint> remainder(double t) const {
+    std::vector<TrajectoryPoint> out;
+    if (trajectory.empty() || t > trajectory.back().t) return out;
+    out.push_back(trajectory_point_at(trajectory, t));
+    for (const TrajectoryPoint& p : trajectory)
+      if (p.t > t + kSameTime) out.push_back(p);
+    for (TrajectoryPoint& p : out) p.relative_time = p.t - t;
+    return out;
+  }
+
+  ReplanResult cycle(const ReplanRequest& request);
+
+  // A sampling speed planner's profiles differ from cycle to cycle; replacing a safe profile by
+  // one that gets less far makes a receding-horizon drive crawl. The previous profile is kept when
+  // it was safe, against the same predictions, still covers half a horizon after the stitch, and
+  // gets at least as far by its end as `planned` does.
+  bool keeps_previous_profile(const std::vector<TrajectoryPoint>& planned, const TrajectoryPoint& stitch,
+                              const std::vector<DynamicObstacle>& now) const {
+    if (!trajectory_safe || planned.empty() || trajectory.empty() || !same_predictions(now, predictions))
+      return false;
+    const double end = trajectory.back().t;
+    if (end - stitch.t < 0.5 * config.planner.speed.horizon) return false;
+    const double new_s = end <= planned.back().t ? trajectory_point_at(planned, end).s : planned.back().s;
+    return trajectory.back().s - stitch.s >= new_s;
+  }
+};
+
+Replanner::Replanner(ReplannerConfig config, const Bounds2& bounds, const Footprint& robot,
+                     const std::vector<StaticObstacle>& obstacles, const ReplanGoal& goal) {
+  config.validate();
+  check_goal(goal);
+  impl_ = std::make_unique<Impl>(std::move(config),
+                                 std::make_shared<const CollisionWorld>(bounds, robot, obstacles), goal);
+  impl_->planner.prepare(impl_->world);
+}
+
+Replanner::Replanner(ReplannerConfig config, const Scene& scene)
+    : Replanner(std::move(config), scene.bounds, scene.robot, scene.obstacles,
+                ReplanGoal{scene.goal, scene.goal_tolerance, scene.goal_heading_constrained}) {}
+
+Replanner::~Replanner() = default;
+Replanner::Replanner(Replanner&&) noexcept = default;
+Replanner& Replanner::operator=(Replanner&&) noexcept = default;
+
+const ReplannerConfig& Replanner::config() const { return impl_->config; }
+const std::shared_ptr<const CollisionWorld>& Replanner::world() const { return impl_->world; }
+const ReplanGoal& Replanner::goal() const { return impl_->goal; }
+const std::vector<TrajectoryPoint>& Replanner::previous_trajectory() const { return impl_->trajectory; }
+
+void Replanner::set_obstacles(const std::vector<StaticObstacle>& obstacles) {
+  if (same_obstacles(obstacles, impl_->world->obstacles())) return;
+  auto world =
+      std::make_shared<const CollisionWorld>(impl_->world->bounds(), impl_->world->robot(), obstacles);
+  impl_->planner.prepare(world);
+  impl_->world = std::move(world);
+  impl_->path_checked_in_world = false;
+}
+
+void Replanner::reset() {
+  impl_->trajectory.clear();
+  impl_->path.clear();
+  impl_->path_curvature.clear();
+}
+
+ReplanResult Replanner::cycle(const ReplanRequest& request) { return impl_->cycle(request); }
+
+ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
+  const auto wall_start = Clock::now();
+  const double cpu_start = thread_cpu_ms();
+  const EgoState& ego = request.ego;
+  const SpeedLimits& speed_limits = config.planner.speed.st_rrt.limits;
+  if (auto v = limits::range_violation(Pose2{ego.x, ego.y, ego.heading}, "ego"))
+    throw std::invalid_argument("Replanner::cycle: request." + v->field + ": " + v->message);
+  if (!limits::within(ego.t, limits::kMaxTime))
+    throw std::invalid_argument("Replanner::cycle: request.ego.t must be finite, |t| <= 1e6 s");
+  if (!(std::abs(ego.kappa) <= limits::kMaxDistance))
+    throw std::invalid_argument("Replanner::cycle: request.ego.kappa must be finite");
+  if (!(ego.v >= 0.0 && ego.v <= kMaxSpeedLimit))
+    throw std::invalid_argument("Replanner::cycle: request.ego.v must be in [0, 1e3] m/s");
+  if (!(std::abs(ego.a) <= kMaxSpeedLimit))
+    throw std::invalid_argument("Replanner::cycle: request.ego.a must be finite, |a| <= 1e3 m/s^2");
+  for (std::size_t i = 0; i < request.predictions.size(); ++i)
+    if (auto v = limits::range_violation(request.predictions[i], "predictions[" + std::to_string(i) + "]"))
+      throw std::invalid_argument("Replanner::cycle: request." + v->field + ": " + v->message);
+  if (request.goal) set_goal(*request.goal);
+
+  const Clock::time_point deadline =
+      request.deadline ? *request.deadline
+                       : wall_start + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(config.cycle_budget));
+  const auto cancelled = [&request] {
+    return request.cancel && request.cancel->load(std::memory_order_relaxed);
+  };
+
+  ReplanResult result;
+  const auto finish = [&](ReplanStatus status, std::string message) {
+    result.status = status;
+    result.message = std::move(message);
+    if (!result.trajectory.empty()) {
+      trajectory = result.trajectory;
+      path = result.path;
+      path_curvature = result.path_curvature;
+      trajectory_safe = status == ReplanStatus::Ok;
+      predictions = request.predictions;
+    }
+    result.total_time = {std::chrono::duration<double, std::milli>(Clock::now() - wall_start).count(),
+                         thread_cpu_ms() - cpu_start};
+    return result;
+  };
+  // The fallback of a cut cycle: the previous trajectory from the ego time on, along the previous path.
+  const auto fall_back = [&](ReplanStatus status, std::string message) {
+    result.trajectory = remainder(ego.t);
+    result.path = path;
+    result.path_curvature = path_curvature;
+    result.stitch_mode = StitchMode::Previous;
+    result.stitch_time = ego.t;
+    return finish(status, std::move(message));
+  };
+  if (cancelled()) return fall_back(ReplanStatus::Cancelled, "cancelled before planning");
+  if (Clock::now() >= deadline)
+    return fall_back(ReplanStatus::DeadlineExceeded,
+                     "the deadline had passed: the previous trajectory from the ego time on");
+
+  // 1. The stitch state: the previous trajectory at t + latency, unless the ego left it.
+  std::vector<TrajectoryPoint> prefix;
+  TrajectoryPoint stitch{
+      ego.t, 0.0, ego.x, ego.y, ego.heading, ego.kappa, std::min(ego.v, speed_limits.v_max), ego.a, 0.0, 0.0};
+  std::string why_ego = "no previous trajectory";
+  if (!trajectory.empty() && ego.t >= trajectory.front().t && ego.t <= trajectory.back().t) {
+    const TrajectoryPoint matched = trajectory_point_at(trajectory, ego.t);
+    const double position_error = std::hypot(ego.x - matched.x, ego.y - matched.y);
+    const double heading_error = std::abs(wrap_angle(ego.heading - matched.heading));
+    const double speed_error = std::abs(ego.v - matched.v);
+    if (position_error <= config.max_position_deviation && heading_error <= config.max_heading_deviation &&
+        speed_error <= config.max_speed_deviation) {
+      result.stitch_mode = StitchMode::Previous;
+      const double stitch_time = std::min(ego.t + config.latency, trajectory.back().t);
+      stitch = trajectory_point_at(trajectory, stitch_time);
+      prefix.push_back(matched);
+      for (const TrajectoryPoint& p : trajectory)
+        if (p.t > ego.t + kSameTime && p.t < stitch_time - kSameTime) prefix.push_back(p);
+    } else {
+      why_ego = "the ego deviates from the previous trajectory (" + std::to_string(position_error) + " m, " +
+                std::to_string(heading_error) + " rad, " + std::to_string(speed_error) + " m/s)";
+    }
+  } else if (!trajectory.empty()) {
+    why_ego = "the ego time is outside the previous trajectory";
+  }
+  result.stitch_time = stitch.t;
+  // The new plan's points follow the prefix, with s from the stitch point and time relative to the ego's.
+  const auto compose = [&](const std::vector<TrajectoryPoint>& planned, const std::vector<Vec2>& new_path,
+                           const std::vector<double>& new_curvature) {
+    result.trajectory.clear();
+    for (TrajectoryPoint p : prefix) {
+      p.s -= stitch.s;
+      result.trajectory.push_back(p);
+    }
+    for (const TrajectoryPoint& p : planned)
+      if (p.t >= stitch.t) result.trajectory.push_back(p);
+    for (TrajectoryPoint& p : result.trajectory) p.relative_time = p.t - ego.t;
+    result.path = new_path;
+    result.path_curvature = new_curvature;
+  };
+  const std::string from = result.stitch_mode == StitchMode::Previous
+                               ? "stitched at t + " + std::to_string(stitch.t - ego.t) + " s"
+                               : "planned from the ego state: " + why_ego;
+
+  // Slow obstacles' predicted occupancy: the world the path stage avoids them in (null without any).
+  std::vector<StaticObstacle> sampled;
+  const std::shared_ptr<const CollisionWorld> blocked_world =
+      occupied_world(request.predictions, stitch.t, Pose2{stitch.x, stitch.y, stitch.heading}, sampled);
+  const bool tried = failed_occupancy && same_shapes(sampled, *failed_occupancy);
+
+  // 2. The previous path from the stitch point, when it is still valid in the static world.
+  std::optional<std::pair<std::vector<Vec2>, std::vector<double>>> rest;
+  if (result.stitch_mode == StitchMode::Previous && path_for_goal && path.size() >= 2) {
+    std::vector<Vec2> points;
+    std::vector<double> curvature;
+    trim_path(path, path_curvature, stitch.s, points, curvature);
+    double rest_length = 0.0;
+    for (std::size_t i = 1; i < points.size(); ++i) rest_length += (points[i] - points[i - 1]).norm();
+    if (points.size() >= 2 && rest_length > kAtEnd &&
+        (path_checked_in_world || path_still_valid(*world, points, stitch.heading))) {
+      path_checked_in_world = true;
+      rest.emplace(std::move(points), std::move(curvature));
+    } else if (rest_length <= kAtEnd && stitch.v <= 1e-9) {
+      // Arrived: hold the end of the path.
+      TrajectoryPoint hold = stitch;
+      hold.v = hold.a = 0.0;
+      compose({hold}, path, path_curvature);
+      return finish(ReplanStatus::Ok, from + "; at the end of the path, at rest");
+    }
+  }
+  const bool rest_blocked = rest && blocked_world && !poses_free(*blocked_world, rest->first, stitch.heading);
+  // The speed stage along the previous path: true when safe (result holds it); otherwise its
+  // braking profile is kept as the fallback of the full replans.
+  std::optional<ReplanResult> braking;
+  const auto speed_along_rest = [&](const std::string& note) {
+    MotionPlan speed;
+    const SpeedPlanStart start{stitch.t, 0.0, std::clamp(stitch.v, 0.0, speed_limits.v_max), stitch.a};
+    if (rest->second.empty())
+      planner.plan_speed(rest->first, world->robot(), start, request.predictions, speed);
+    else
+      planner.plan_speed(rest->first, rest->second, world->robot(), start, request.predictions, speed);
+    result.path_reused = true;
+    result.message = from + note;
+    if (speed.status == MotionPlanStatus::Ok &&
+        keeps_previous_profile(speed.trajectory, stitch, request.predictions)) {
+      // The previous profile, from the stitch point on (s along the rest of the path).
+      std::vector<TrajectoryPoint> kept{stitch};
+      for (const TrajectoryPoint& p : trajectory)
+        if (p.t > stitch.t + kSameTime) kept.push_back(p);
+      for (TrajectoryPoint& p : kept) p.s -= stitch.s;
+      compose(kept, rest->first, rest->second);
+      result.message += "; the previous speed profile kept (the new one gets less far)";
+      return true;
+    }
+    compose(speed.trajectory, rest->first, rest->second);
+    if (speed.status == MotionPlanStatus::Ok) return true;
+    result.status = ReplanStatus::NoSafeSpeed;
+    result.message += ", but it has no safe speed profile (braking)";
+    braking = result;
+    result = ReplanResult{};
+    result.stitch_mode = StitchMode::Previous;
+    result.stitch_time = stitch.t;
+    return false;
+  };
+  try {
+    if (rest && !rest_blocked && speed_along_rest("; previous path reused, speed replanned"))
+      return finish(ReplanStatus::Ok, result.message);
+  } catch (const std::exception& e) {
+    return fall_back(ReplanStatus::Failed,
+                     std::string("speed planning along the previous path failed: ") + e.what());
+  }
+  const auto keep_braking = [&](const std::string& why) {
+    result = *braking;
+    result.message += "; " + why;
+    return finish(ReplanStatus::NoSafeSpeed, result.message);
+  };
+  const auto out_of_time = [&]() -> std::optional<ReplanResult> {
+    if (cancelled()) return fall_back(ReplanStatus::Cancelled, from + "; cancelled between stages");
+    if (Clock::now() < deadline) return std::nullopt;
+    result.deadline_cut = true;
+    return braking
+               ? keep_braking("the deadline stopped a full replan")
+               : fall_back(ReplanStatus::DeadlineExceeded, from + "; the deadline passed before a new plan");
+  };
+  if (auto cut = out_of_time()) return *cut;
+
+  // 3. The whole pipeline from the stitch state, in `in` until `until`.
+  const auto full_plan = [&](MotionPlanner& with, const std::shared_ptr<const CollisionWorld>& in,
+                             Clock::time_point until) {
+    MotionRequest full;
+    full.start = Pose2{stitch.x, stitch.y, stitch.heading};
+    full.start_time = stitch.t;
+    full.start_speed = std::clamp(stitch.v, 0.0, speed_limits.v_max);
+    full.start_acceleration = stitch.a;
+    full.goal = goal.pose;
+    full.goal_tolerance = goal.tolerance;
+    full.goal_heading_constrained = goal.heading_constrained;
+    full.dynamic_obstacles = request.predictions;
+    full.deadline = until;
+    full.cancel = request.cancel;
+    return with.plan(in, full);
+  };
+  const auto take = [&](MotionPlan plan, const std::string& note) {
+    compose(plan.trajectory, plan.optimized_path, plan.optimized_path_curvature);
+    path_checked_in_world = true;  // a path free of the occupancy is free of the static obstacles
+    path_for_goal = true;
+    result.deadline_cut = plan.deadline_cut;
+    const bool ok = plan.status == MotionPlanStatus::Ok;
+    const std::string cut = plan.deadline_cut ? " (the deadline cut a stage: " + plan.message + ")" : "";
+    result.full_plan = std::move(plan);
+    return finish(ok ? ReplanStatus::Ok : ReplanStatus::NoSafeSpeed,
+                  from + note + cut + (ok ? "" : ": no safe speed profile (braking)"));
+  };
+  // a) Behind the slow obstacles along the previous path (follow, or stop): the fallback, first.
+  std::optional<ReplanResult> follow;
+  try {
+    if (rest && rest_blocked && speed_along_rest("; previous path reused behind a slow obstacle")) {
+      follow = result;
+      result = ReplanResult{};
+      result.stitch_mode = StitchMode::Previous;
+      result.stitch_time = stitch.t;
+    }
+  } catch (const std::exception& e) {
+    return fall_back(ReplanStatus::Failed,
+                     std::string("speed planning along the previous path failed: ") + e.what());
+  }
+  // b) Around them (a lane decision), when they block the way, within around_budget when (a) gave a
+  // fallback, else within half the time left; tried again only once their sampled occupancy changes.
+  std::string around_note;
+  if (blocked_world && !tried && (!rest || rest_blocked) && !cancelled()) {
+    const auto now = Clock::now();
+    const auto budget =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.around_budget));
+    MotionPlan around =
+        full_plan(around_planner, blocked_world,
+                  now + (follow ? std::min(budget, (deadline - now) / 2) : (deadline - now) / 2));
+    if (around.status == MotionPlanStatus::Ok)
+      return take(std::move(around), "; full replan around slow obstacles");
+    if (around.status == MotionPlanStatus::Cancelled)
+      return fall_back(ReplanStatus::Cancelled, from + "; cancelled");
+    // A way around that exists but is too sharp at this speed is tried again next cycle.
+    if (around.status != MotionPlanStatus::NoSafeSpeed) failed_occupancy = sampled;
+    around_note =
+        "; no way around the slow obstacles (" + to_string(around.status) + ": " + around.message + ")";
+  }
+  if (follow) {
+    result = *follow;
+    return finish(ReplanStatus::Ok, result.message + around_note);
+  }
+  if (auto cut = out_of_time()) return *cut;
+  // c) In the static world.
+  MotionPlan plan = full_plan(planner, world, deadline);
+  if (plan.status == MotionPlanStatus::Ok || (plan.status == MotionPlanStatus::NoSafeSpeed && !braking))
+    return take(std::move(plan), around_note + "; full replan");
+  result.deadline_cut = plan.deadline_cut;
+  const std::string why = plan.message;
+  const MotionPlanStatus status = plan.status;
+  result.full_plan = std::move(plan);
+  if (braking && status != MotionPlanStatus::Cancelled)
+    return keep_braking("a full replan ended " + to_string(status));
+  switch (status) {
+    case MotionPlanStatus::Cancelled:
+      return fall_back(ReplanStatus::Cancelled, from + "; " + why);
+    case MotionPlanStatus::InvalidStart:
+      return finish(ReplanStatus::InvalidStart, from + "; " + why);
+    case MotionPlanStatus::InvalidGoal:
+      return finish(ReplanStatus::InvalidGoal, from + "; " + why);
+    case MotionPlanStatus::Failed:
+      return finish(ReplanStatus::Failed, from + "; " + why);
+    default:
+      break;
+  }
+  if (result.deadline_cut) return fall_back(ReplanStatus::DeadlineExceeded, from + "; " + why);
+  return fall_back(ReplanStatus::NoPath, from + "; " + why);
+}
+
+}  // namespace amrrt

@@ -72,9 +72,11 @@ void expect_consistent(const std::vector<TrajectoryPoint>& trajectory, const Spe
       const double mean_heading = p.heading + 0.5 * std::remainder(q.heading - p.heading, 2.0 * M_PI);
       EXPECT_LT(std::abs(std::remainder(chord - mean_heading, 2.0 * M_PI)), 0.02) << "point " << i;
       const double turn = std::remainder(q.heading - p.heading, 2.0 * M_PI) / ds;
-      // The mean curvature over the step lies between its ends' (a join of arcs is a step).
-      EXPECT_GT(turn, std::min(p.curvature, q.curvature) - 0.03) << "point " << i;
-      EXPECT_LT(turn, std::max(p.curvature, q.curvature) + 0.03) << "point " << i;
+      // The mean curvature over the step lies between its ends' (a join of arcs is a step), give or
+      // take a peak inside the step, which the ends' curvature slopes bound over half the step.
+      const double peak = 0.5 * ds * std::max(std::abs(p.dkappa), std::abs(q.dkappa));
+      EXPECT_GT(turn, std::min(p.curvature, q.curvature) - 0.03 - peak) << "point " << i;
+      EXPECT_LT(turn, std::max(p.curvature, q.curvature) + 0.03 + peak) << "point " << i;
       // dkappa/ds on smooth stretches: where both ends' dkappa agree (at a step of the curvature, a
       // join of arcs, the field is the step over two path spacings at the samples next to it).
       if (std::abs(q.dkappa - p.dkappa) < 0.02) {

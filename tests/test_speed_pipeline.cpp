@@ -61,6 +61,7 @@ SceneRun run(const std::string& name, unsigned seed) {
   const Scene scene = load_scene(file);
   MotionPlannerConfig config = load_motion_planner_config(file);
   config.path.seed = seed;
+  config.path.time_limit = 30.0;  // the iteration count decides, even on a slow sanitizer build
   MotionPlanner planner(config);
   const MotionPlan plan = planner.plan(scene);
   const std::string where = name + " seed " + std::to_string(seed);

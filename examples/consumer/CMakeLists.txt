@@ -15,3 +15,6 @@ target_link_libraries(amrrt_consumer PRIVATE amrrt::amrrt amrrt::io)
 # Builds its scene in code: the planner only (no yaml-cpp, no libpng).
 add_executable(amrrt_core_consumer core_main.cpp)
 target_link_libraries(amrrt_core_consumer PRIVATE amrrt::amrrt)
+# The README's 10 Hz replanning loop.
+add_executable(amrrt_replan_consumer replan_main.cpp)
+target_link_libraries(amrrt_replan_consumer PRIVATE amrrt::amrrt amrrt::io)

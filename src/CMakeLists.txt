@@ -6,6 +6,8 @@ add_library(amrrt
   scene/collision_world.cpp
   scene/footprint_cover.cpp
   scene/convex_decomposition.cpp
+  scene/planar_distance.cpp
+  scene/grid_layer.cpp
   path_planning/ompl_validity.cpp
   path_planning/reference_shortest_path.cpp
   path_planning/reference_grid_search.cpp

@@ -140,6 +140,9 @@ void add_polygon(std::vector<Vec2> v, double robot_radius, int resolution, Chain
 }
 
 ChainSet build_chains(const CollisionWorld& world, int resolution, ChainKind kind) {
+  if (world.occupancy())
+    throw std::invalid_argument(
+        "reference_shortest_path: the tangent graph needs obstacles, not a grid layer: use the grid method");
   ChainSet out;
   const double r = world.robot().radius;
   for (size_t k = 0; k < world.obstacles().size(); ++k) {
@@ -406,8 +409,8 @@ ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& 
 
   ReferenceMethod method = options.method;
   if (method == ReferenceMethod::Automatic)
-    method = estimated_chain_nodes(world, initial_resolution(options.relative_tolerance)) <=
-                     options.max_tangent_nodes
+    method = !world.occupancy() && estimated_chain_nodes(world, initial_resolution(options.relative_tolerance)) <=
+                                       options.max_tangent_nodes
                  ? ReferenceMethod::TangentGraph
                  : ReferenceMethod::Grid;
   const double cell = grid_cell_size(world, options.grid_cell);

@@ -32,17 +32,12 @@ Pose2 pose_of(const ob::State* state) {
 }  // namespace
 
 void VehiclePlanningOptions::validate() const {
-  require(kinematic.wheelbase > 0.0 && std::isfinite(kinematic.wheelbase), "kinematic.wheelbase",
-          "must be > 0");
-  require(kinematic.max_steering > 0.0 && kinematic.max_steering < M_PI / 2.0, "kinematic.max_steering",
-          "must be in (0, pi/2)");
-  require(dynamic.mass > 0.0 && dynamic.yaw_inertia > 0.0 && dynamic.cg_to_front > 0.0 &&
-              dynamic.cg_to_rear > 0.0 && dynamic.front_cornering_stiffness > 0.0 &&
-              dynamic.rear_cornering_stiffness > 0.0,
-          "dynamic", "must have positive mass, inertia, axle distances and cornering stiffnesses");
-  require(dynamic.max_steering > 0.0 && dynamic.max_steering < M_PI / 2.0, "dynamic.max_steering",
-          "must be in (0, pi/2)");
-  require(speed > 0.0 && std::isfinite(speed), "speed", "must be > 0");
+  // The vehicle's own ranges (vehicle_model.hpp), for both models.
+  auto violation = limits::range_violation(kinematic, "kinematic");
+  if (!violation) violation = limits::range_violation(dynamic, "dynamic");
+  if (violation) require(false, violation->field, violation->message);
+  require(speed >= limits::kMinVehicleSpeed && speed <= limits::kMaxSpeed, "speed",
+          "must be in [1e-3, 1e3] m/s");
   require(max_chord_margin > 0.0 && std::isfinite(max_chord_margin), "max_chord_margin", "must be > 0");
   require(planning_steering_fraction > 0.0 && planning_steering_fraction <= 1.0, "planning_steering_fraction",
           "must be in (0, 1]");

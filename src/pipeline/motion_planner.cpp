@@ -212,12 +212,9 @@ void MotionPlannerConfig::validate() const {
   require(limits.a_max <= kMaxSpeedLimit, "speed.a_max", "<= 1e3 m/s^2");
   require(std::isfinite(limits.omega_max) && limits.omega_max <= kMaxSpeedLimit, "speed.omega_max",
           "<= 1e3 rad/s");
-  if (vehicle) {
-    require(std::isfinite(vehicle->wheelbase) && vehicle->wheelbase > 0.0, "vehicle.wheelbase",
-            "finite and > 0");
-    require(vehicle->max_steering > 0.0 && vehicle->max_steering < M_PI / 2.0, "vehicle.max_steering",
-            "in (0, pi/2)");
-  }
+  if (vehicle)
+    if (const auto violation = limits::range_violation(*vehicle, "vehicle"))
+      throw std::invalid_argument("MotionPlannerConfig." + violation->field + ": " + violation->message);
 }
 
 struct MotionPlanner::Impl {
@@ -247,7 +244,7 @@ struct MotionPlanner::Impl {
                                                    double radius) {
     if (world != proxy_of || radius != proxy_radius || !proxy_world) {
       proxy_world = std::make_shared<const CollisionWorld>(world->bounds(), Footprint::disk(radius),
-                                                           world->obstacles());
+                                                           world->obstacles(), world->occupancy());
       proxy_of = world;
       proxy_radius = radius;
     }

@@ -18,8 +18,11 @@
 #include <string>
 #include <utility>
 
+#include "amrrt/scene/grid_map.hpp"
 #include "amrrt/scene/input_limits.hpp"
 #include "convex_decomposition.hpp"
+#include "grid_layer.hpp"
+#include "planar_distance.hpp"
 
 // What FCL is asked, and what is computed in the plane:
 //
@@ -47,6 +50,10 @@
 
 namespace amrrt {
 namespace {
+
+using detail::convex_polygon_signed_distance;
+using detail::convex_polygons_signed_distance;
+using detail::segment_convex_polygon_distance;
 
 /// Axis-aligned 2-D box.
 struct Box2 {
@@ -84,70 +91,6 @@ std::vector<Vec2> offset_convex_polygon(const std::vector<Vec2>& ccw, double off
     out[i] = ccw[i] + offset * (n0 + n1) / (1.0 + n0.dot(n1));
   }
   return out;
-}
-
-/// Signed distance from p to a counter-clockwise convex polygon: negative inside.
-double convex_polygon_signed_distance(const std::vector<Vec2>& ccw, const Vec2& p) {
-  double nearest = std::numeric_limits<double>::infinity();
-  bool inside = true;
-  for (size_t i = 0, n = ccw.size(); i < n; ++i) {
-    const Vec2& a = ccw[i];
-    const Vec2& b = ccw[(i + 1) % n];
-    nearest = std::min(nearest, point_segment_distance(p, a, b));
-    if (orient(a, b, p) < 0.0) inside = false;
-  }
-  return inside ? -nearest : nearest;
-}
-
-/// Penetration depth (the shortest translation that separates them) of two counter-clockwise
-/// convex polygons; zero or negative (minus a gap along some axis) when they do not overlap.
-/// Their Minkowski difference is a convex polygon whose edge normals are those of `a` and the
-/// reversed ones of `b`; the depth is the origin's distance to its boundary, the least support
-/// value over those normals. Exact.
-double convex_penetration_depth(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
-  double depth = std::numeric_limits<double>::infinity();
-  auto consider = [&](const Vec2& n) {
-    double max_a = -std::numeric_limits<double>::infinity(), min_b = std::numeric_limits<double>::infinity();
-    for (const Vec2& p : a) max_a = std::max(max_a, p.dot(n));
-    for (const Vec2& p : b) min_b = std::min(min_b, p.dot(n));
-    depth = std::min(depth, max_a - min_b);
-  };
-  auto outward_normal = [](const std::vector<Vec2>& v, size_t i) {
-    const Vec2 e = v[(i + 1) % v.size()] - v[i];
-    return Vec2(e.y(), -e.x()).normalized();
-  };
-  for (size_t i = 0; i < a.size(); ++i) consider(outward_normal(a, i));
-  for (size_t i = 0; i < b.size(); ++i) consider(-outward_normal(b, i));
-  return depth;
-}
-
-/// Distance from the segment [a, b] to a counter-clockwise convex polygon (zero when they meet).
-double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::vector<Vec2>& ccw) {
-  bool a_inside = true;
-  double d = std::numeric_limits<double>::infinity();
-  for (size_t i = 0, n = ccw.size(); i < n; ++i) {
-    const Vec2& p = ccw[i];
-    const Vec2& q = ccw[(i + 1) % n];
-    if (segments_intersect(a, b, p, q)) return 0.0;
-    if (orient(p, q, a) < 0.0) a_inside = false;
-    d = std::min({d, point_segment_distance(a, p, q), point_segment_distance(b, p, q),
-                  point_segment_distance(p, a, b)});
-  }
-  return a_inside ? 0.0 : d;
-}
-
-/// Signed distance between two counter-clockwise convex polygons: minus the penetration depth
-/// when they overlap (the separating-axis test over all edge normals decides, exactly), else
-/// the least vertex-to-edge distance, which is exact for separated convex polygons.
-double convex_polygons_signed_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
-  const double depth = convex_penetration_depth(a, b);
-  if (depth > 0.0) return -depth;
-  double d = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < a.size(); ++i)
-    for (size_t j = 0; j < b.size(); ++j)
-      d = std::min({d, point_segment_distance(a[i], b[j], b[(j + 1) % b.size()]),
-                    point_segment_distance(b[j], a[i], a[(i + 1) % a.size()])});
-  return d;
 }
 
 /// Exact signed distance from a point to one obstacle shape (negative inside).
@@ -225,6 +168,17 @@ void require_in_range(const Bounds2& bounds, const Footprint& robot,
   if (violation) require(false, violation->field + " " + violation->message);
 }
 
+void require_consistent(const OccupancyGrid& grid) {
+  require(grid.width > 0 && grid.height > 0 &&
+              grid.occupied.size() == static_cast<std::size_t>(grid.width) * grid.height,
+          "occupancy must have width, height > 0 and width * height flags");
+  std::optional<limits::RangeViolation> violation = limits::size_violation(grid.resolution, "occupancy.resolution");
+  if (!violation && !(std::isfinite(grid.origin.x()) && std::isfinite(grid.origin.y())))
+    violation = limits::RangeViolation{"occupancy.origin", "must be finite"};
+  if (!violation) violation = limits::range_violation(grid.extent(), "occupancy.extent");
+  if (violation) require(false, violation->field + " " + violation->message);
+}
+
 }  // namespace
 
 /// One convex part of an obstacle: a circle or a convex polygon. Every piece sits in the
@@ -248,6 +202,13 @@ struct QueryRegion {
   double radius = 0.0;
   std::vector<Vec2> polygon;        // counter-clockwise
   std::optional<Pose2> robot_pose;  // set when the polygon is the robot rectangle at this pose
+
+  // What the grid layer is asked: the hull's points and the thickening radius.
+  std::vector<Vec2> hull() const {
+    if (!is_capsule) return polygon;
+    if (a == b) return {a};
+    return {a, b};
+  }
 
   Box2 bounding_box() const {
     Box2 box;
@@ -315,6 +276,8 @@ struct CollisionWorld::Impl {
   std::vector<StaticObstacle> obstacles;
   std::vector<ObstaclePiece> pieces;
   fcl::DynamicAABBTreeCollisionManagerd manager;
+  std::shared_ptr<const OccupancyGrid> occupancy;  // null without a grid layer
+  detail::GridLayer grid;
   SolidCells solid;          // disk robots only (a rectangle's obstacle depends on its heading)
   double half_height = 1.0;  // prism half-height, metres (see the note at the top of this file)
   // Unique per world in the process (from 1), for the per-thread cache of region_valid.
@@ -327,12 +290,15 @@ struct CollisionWorld::Impl {
   // Largest slack, metres, the cover of a turning rectangle may add (see rectangle_motion_valid).
   static constexpr double kTurnCoverTolerance = 1e-3;
 
-  Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs);
+  Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs,
+       std::shared_ptr<const OccupancyGrid> grid_layer);
 
   // ---- queries -------------------------------------------------------------------------
   double wall_clearance(const QueryRegion& region) const;
   bool region_valid(const QueryRegion& region, double margin) const;
   double region_clearance(const QueryRegion& region) const;
+  // True when the region keeps `margin` from every cell of the grid layer (see region_valid).
+  bool grid_clear(const QueryRegion& region, double margin) const;
   QueryRegion pose_region(const Pose2& pose) const;
   // Motion from a to b turning by `turn` (b.heading = a.heading + turn, not wrapped).
   bool rectangle_motion_valid(const Pose2& a, const Pose2& b, double turn, double margin) const;
@@ -465,8 +431,9 @@ SolidCells::SolidCells(const Bounds2& bounds, double cell, double radius,
   }
 }
 
-CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs)
-    : bounds(b), robot(r), obstacles(obs) {
+CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs,
+                           std::shared_ptr<const OccupancyGrid> grid_layer)
+    : bounds(b), robot(r), obstacles(obs), occupancy(std::move(grid_layer)) {
   require(finite(bounds.min) && finite(bounds.max) && bounds.max.x() > bounds.min.x() &&
               bounds.max.y() > bounds.min.y(),
           "bounds must be finite with max > min on both axes");
@@ -496,6 +463,10 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
     }
   }
   require_in_range(bounds, robot, obstacles);
+  if (occupancy) {
+    require_consistent(*occupancy);
+    grid = detail::GridLayer(*occupancy);
+  }
   half_height = robot.bounding_radius();
 
   for (size_t i = 0; i < obstacles.size(); ++i) {
@@ -618,7 +589,7 @@ bool CollisionWorld::Impl::piece_keeps_clear(const ObstaclePiece& piece, const Q
 
 bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin) const {
   if (wall_clearance(region) < margin) return false;
-  if (pieces.empty()) return true;
+  if (pieces.empty()) return grid_clear(region, margin);
   // The cells are those of the robot's own radius; a larger region only collides more.
   if (region.is_capsule && region.radius >= robot.radius && solid.blocks(region.a, region.b)) return false;
 
@@ -670,12 +641,19 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
       return false;
     }
   }
-  return true;
+  return grid_clear(region, margin);
+}
+
+bool CollisionWorld::Impl::grid_clear(const QueryRegion& region, double margin) const {
+  if (grid.empty()) return true;
+  // As for the pieces: a capsule absorbs the margin into its radius.
+  if (region.is_capsule) return grid.clear(region.hull(), region.radius + margin, 0.0);
+  return grid.clear(region.polygon, 0.0, margin);
 }
 
 double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {
   const double walls = wall_clearance(region);
-  if (pieces.empty()) return walls;
+  if (pieces.empty()) return grid.distance(region.hull(), region.is_capsule ? region.radius : 0.0, walls);
   const Box2 box = region.bounding_box();
   const Vec2 size = (box.hi - box.lo).cwiseMax(Vec2::Constant(1e-12));
   fcl::Boxd proxy_box(size.x(), size.y(), 1e-6);
@@ -696,7 +674,7 @@ double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {
                      prune = std::max(d->best, std::numeric_limits<double>::min());
                      return false;
                    });
-  return data.best;
+  return grid.distance(region.hull(), region.is_capsule ? region.radius : 0.0, data.best);
 }
 
 bool CollisionWorld::Impl::rectangle_motion_valid(const Pose2& a, const Pose2& b, double turn,
@@ -735,11 +713,12 @@ bool CollisionWorld::Impl::rectangle_motion_valid(const Pose2& a, const Pose2& b
 // ---- CollisionWorld ------------------------------------------------------------------------
 
 CollisionWorld::CollisionWorld(const Scene& scene)
-    : CollisionWorld(scene.bounds, scene.robot, scene.obstacles) {}
+    : CollisionWorld(scene.bounds, scene.robot, scene.obstacles, scene.occupancy) {}
 
 CollisionWorld::CollisionWorld(const Bounds2& bounds, const Footprint& robot,
-                               const std::vector<StaticObstacle>& obstacles)
-    : impl_(std::make_unique<Impl>(bounds, robot, obstacles)) {}
+                               const std::vector<StaticObstacle>& obstacles,
+                               std::shared_ptr<const OccupancyGrid> occupancy)
+    : impl_(std::make_unique<Impl>(bounds, robot, obstacles, std::move(occupancy))) {}
 
 CollisionWorld::~CollisionWorld() = default;
 CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
@@ -748,6 +727,7 @@ CollisionWorld& CollisionWorld::operator=(CollisionWorld&&) noexcept = default;
 const Bounds2& CollisionWorld::bounds() const { return impl_->bounds; }
 const Footprint& CollisionWorld::robot() const { return impl_->robot; }
 const std::vector<StaticObstacle>& CollisionWorld::obstacles() const { return impl_->obstacles; }
+const std::shared_ptr<const OccupancyGrid>& CollisionWorld::occupancy() const { return impl_->occupancy; }
 
 bool CollisionWorld::is_valid(const Pose2& pose, double margin) const {
   return impl_->region_valid(impl_->pose_region(pose), std::max(margin, 0.0));
@@ -811,7 +791,7 @@ double CollisionWorld::point_clearance(const Vec2& point) const {
       best = std::min(best, shape_signed_distance(impl_->obstacles[piece->obstacle].shape, point));
     }
   }
-  return best;
+  return impl_->grid.distance({point}, 0.0, best);
 }
 
 }  // namespace amrrt

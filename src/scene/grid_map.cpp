@@ -301,20 +301,26 @@ RosMode parse_mode(const std::string& mode) {
   throw std::invalid_argument("unknown map mode '" + mode + "' (expected trinary, scale or raw)");
 }
 
-// map_server's rule for one pixel, with unknown resolved to occupied.
-bool ros_cell_occupied(uint8_t value, uint8_t alpha, double occupied_thresh, double free_thresh, bool negate,
-                       RosMode mode) {
+enum class RosCell { Free, Occupied, Unknown };
+
+// map_server's rule for one pixel.
+RosCell ros_cell(uint8_t value, uint8_t alpha, double occupied_thresh, double free_thresh, bool negate,
+                 RosMode mode) {
   const int v = negate ? 255 - value : value;
-  if (mode == RosMode::Raw) return v > 100 || v > 100.0 * occupied_thresh;
+  if (mode == RosMode::Raw) {
+    if (v > 100) return RosCell::Unknown;
+    return v > 100.0 * occupied_thresh ? RosCell::Occupied : RosCell::Free;
+  }
   const double p = (255.0 - v) / 255.0;
-  if (p > occupied_thresh) return true;
-  if (p < free_thresh) return false;
-  if (mode == RosMode::Trinary) return true;  // unknown
-  return alpha < 255;                         // scale: unknown only when not opaque
+  if (p > occupied_thresh) return RosCell::Occupied;
+  if (p < free_thresh) return RosCell::Free;
+  if (mode == RosMode::Trinary) return RosCell::Unknown;
+  return alpha < 255 ? RosCell::Unknown : RosCell::Free;  // scale: unknown only when not opaque
 }
 
 OccupancyGrid grid_from_image(const MapImage& image, double resolution, const Vec2& origin,
-                              double occupied_thresh, double free_thresh, bool negate, RosMode mode) {
+                              double occupied_thresh, double free_thresh, bool negate, RosMode mode,
+                              UnknownCells unknown) {
   OccupancyGrid grid;
   grid.width = image.width;
   grid.height = image.height;
@@ -325,10 +331,15 @@ OccupancyGrid grid_from_image(const MapImage& image, double resolution, const Ve
     const int y = image.height - 1 - r;  // image row 0 is the top of the map
     for (int x = 0; x < image.width; ++x) {
       const size_t src = static_cast<size_t>(r) * image.width + x;
-      grid.occupied[static_cast<size_t>(y) * grid.width + x] =
-          ros_cell_occupied(image.value[src], image.alpha[src], occupied_thresh, free_thresh, negate, mode)
-              ? 1
-              : 0;
+      const size_t dst = static_cast<size_t>(y) * grid.width + x;
+      const RosCell cell =
+          ros_cell(image.value[src], image.alpha[src], occupied_thresh, free_thresh, negate, mode);
+      if (cell == RosCell::Unknown) {
+        if (grid.unknown.empty()) grid.unknown.assign(grid.occupied.size(), 0);
+        grid.unknown[dst] = 1;
+      }
+      grid.occupied[dst] =
+          cell == RosCell::Occupied || (cell == RosCell::Unknown && unknown == UnknownCells::Occupied) ? 1 : 0;
     }
   }
   return grid;
@@ -376,17 +387,17 @@ bool parse_whole(const std::string& text, T* value) {
 
 OccupancyGrid load_ros_map_image(const std::string& image_path, double resolution, const Vec2& origin,
                                  double occupied_thresh, double free_thresh, bool negate,
-                                 const std::string& mode) {
+                                 const std::string& mode, UnknownCells unknown) {
   check_grid_placement(resolution, origin);
   if (!(occupied_thresh >= 0.0 && occupied_thresh <= 1.0 && free_thresh >= 0.0 &&
         free_thresh <= occupied_thresh))
     throw std::invalid_argument("thresholds must satisfy 0 <= free_thresh <= occupied_thresh <= 1");
   const RosMode ros_mode = parse_mode(mode);
   const MapImage image = read_map_image(image_path, detail::read_file_or_throw(image_path));
-  return grid_from_image(image, resolution, origin, occupied_thresh, free_thresh, negate, ros_mode);
+  return grid_from_image(image, resolution, origin, occupied_thresh, free_thresh, negate, ros_mode, unknown);
 }
 
-OccupancyGrid load_ros_map(const std::string& yaml_path) {
+OccupancyGrid load_ros_map(const std::string& yaml_path, UnknownCells unknown) {
   const detail::YamlReader reader(yaml_path);
   const detail::YNode root = reader.parse(detail::read_file_or_throw(yaml_path));
   if (root.node.IsNull()) reader.fail("", 1, "the map file is empty");
@@ -423,7 +434,7 @@ OccupancyGrid load_ros_map(const std::string& yaml_path) {
   if (auto error = detail::try_read_file(image_path, &data))
     reader.fail(image_field, "cannot read image file '" + image_path + "': " + *error);
   return grid_from_image(read_map_image(image_path, data), resolution, {origin[0], origin[1]},
-                         occupied_thresh, free_thresh, negate, parse_mode(mode));
+                         occupied_thresh, free_thresh, negate, parse_mode(mode), unknown);
 }
 
 OccupancyGrid load_movingai_map(const std::string& path, double resolution, const Vec2& origin) {
@@ -549,7 +560,7 @@ Vec2 movingai_cell_center(const Vec2& cell, int map_height, double resolution, c
   return origin + resolution * Vec2(cell.x() + 0.5, (map_height - 1 - cell.y()) + 0.5);
 }
 
-std::vector<OrientedBox> merge_occupied_cells(const OccupancyGrid& grid) {
+std::vector<OrientedBox> merge_occupied_cells(const OccupancyGrid& grid, std::size_t max_boxes) {
   const int w = grid.width, h = grid.height;
   if (w < 0 || h < 0 || grid.occupied.size() != static_cast<size_t>(w) * h)
     throw std::invalid_argument("merge_occupied_cells: occupied must hold width * height flags");
@@ -575,6 +586,7 @@ std::vector<OrientedBox> merge_occupied_cells(const OccupancyGrid& grid) {
       const double r = grid.resolution;
       boxes.push_back(
           OrientedBox{grid.origin + r * Vec2(x + 0.5 * run, y + 0.5 * rows), run * r, rows * r, 0.0});
+      if (boxes.size() > max_boxes) return boxes;
       x += run - 1;
     }
   }

@@ -3,6 +3,8 @@
 #include <cctype>
 #include <filesystem>
 #include <functional>
+#include <limits>
+#include <tuple>
 #include <sstream>
 
 #include "amrrt/scene/grid_map.hpp"
@@ -52,6 +54,36 @@ bool shape_inside_bounds(const Shape& shape, const Bounds2& bounds) {
   return true;
 }
 
+/// The first cell (column, row from the bottom) of `grid` that `shape` overlaps (closed sets) and
+/// `take` accepts; the shape's bounding box bounds the cells tried.
+template <typename Take>
+std::optional<std::pair<int, int>> overlapped_cell(const OccupancyGrid& grid, const Shape& shape, Take take) {
+  Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  if (const auto* c = std::get_if<Circle>(&shape)) {
+    lo = c->center - Vec2::Constant(c->radius);
+    hi = c->center + Vec2::Constant(c->radius);
+  } else {
+    for (const Vec2& v : shape_vertices(shape)) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+  }
+  // Clamped in floating point before the int conversion.
+  const auto index = [](double cells, int count) {
+    return static_cast<int>(std::clamp(cells, 0.0, static_cast<double>(count - 1)));
+  };
+  const Vec2 a = (lo - grid.origin) / grid.resolution, b = (hi - grid.origin) / grid.resolution;
+  if (b.x() < 0.0 || b.y() < 0.0 || a.x() > grid.width || a.y() > grid.height) return std::nullopt;
+  for (int y = index(std::ceil(a.y()) - 1.0, grid.height); y <= index(std::floor(b.y()), grid.height); ++y)
+    for (int x = index(std::ceil(a.x()) - 1.0, grid.width); x <= index(std::floor(b.x()), grid.width); ++x) {
+      if (!take(x, y)) continue;
+      const double r = grid.resolution;
+      const OrientedBox cell{grid.origin + r * Vec2(x + 0.5, y + 0.5), r, r, 0.0};
+      if (shapes_overlap(shape, cell)) return std::pair{x, y};
+    }
+  return std::nullopt;
+}
+
 std::string format_point(const Vec2& p) {
   std::ostringstream s;
   s << "(" << p.x() << ", " << p.y() << ")";
@@ -82,6 +114,7 @@ class SceneChecker {
     for (size_t i = 0; i < scene.dynamic_obstacles.size(); ++i)
       dynamic_obstacle(scene.dynamic_obstacles[i], "dynamic_obstacles[" + std::to_string(i) + "]");
     ranges(scene);
+    if (scene.occupancy) occupancy(*scene.occupancy);
     placement(scene, scene.start, "start");
     placement(scene, scene.goal, "goal");
   }
@@ -187,6 +220,26 @@ class SceneChecker {
                       " overlaps static obstacle obstacles[" + std::to_string(i) + "]" +
                       (name.empty() ? std::string() : " ('" + name + "')"));
     }
+    if (!scene.occupancy) return;
+    const OccupancyGrid& grid = *scene.occupancy;
+    if (const auto cell = overlapped_cell(grid, placed, [&](int x, int y) { return grid.is_occupied(x, y); }))
+      fail(field, "the robot footprint at the " + field + " pose " + format_point(p.position()) + " overlaps " +
+                      (grid.is_unknown(cell->first, cell->second) ? "unknown" : "occupied") + " map cell (" +
+                      std::to_string(cell->first) + ", " + std::to_string(cell->second) + ")" +
+                      (grid.is_unknown(cell->first, cell->second)
+                           ? " (unknown cells are occupied: set map.unknown: free to plan through them)"
+                           : ""));
+  }
+  void occupancy(const OccupancyGrid& grid) const {
+    if (!(grid.width > 0 && grid.height > 0 &&
+          grid.occupied.size() == static_cast<size_t>(grid.width) * grid.height))
+      fail("occupancy", "needs width, height > 0 and width * height occupied flags");
+    if (!grid.unknown.empty() && grid.unknown.size() != grid.occupied.size())
+      fail("occupancy.unknown", "needs width * height flags or none");
+    positive(grid.resolution, "occupancy.resolution");
+    finite(grid.origin, "occupancy.origin");
+    in_range(limits::size_violation(grid.resolution, "occupancy.resolution"));
+    in_range(limits::range_violation(grid.extent(), "occupancy.extent"));
   }
 
   std::string file_;
@@ -245,6 +298,9 @@ VehicleConfig parse_vehicle_block(const YamlReader& r, const YNode& n) {
     if (const auto violation = limits::speed_violation(v.speed, speed->path))
       r.fail(*speed, violation->message);
   }
+  // The ranges a VehicleConfig built in code must meet too (vehicle_model.hpp), e.g. a mass of 1e300.
+  if (const auto violation = limits::range_violation(v, "vehicle"))
+    r.fail(violation->field, r.line_of_path(violation->field), violation->message);
   return v;
 }
 
@@ -261,6 +317,7 @@ struct MapSpec {
   std::string scenario_file;
   YNode scenario_index_field;
   long long scenario_index = 0;
+  UnknownCells unknown = UnknownCells::Occupied;
 };
 
 class SceneParser {
@@ -407,7 +464,10 @@ class SceneParser {
     MapSpec spec;
     spec.type = r_.choice(r_.required(n, "type"), {"ros", "movingai"});
     if (spec.type == "ros") {
-      r_.require_map(n, {"type", "file"});  // the ROS YAML carries resolution and origin
+      r_.require_map(n, {"type", "file", "unknown"});  // the ROS YAML carries resolution and origin
+      if (auto unknown = r_.optional(n, "unknown"))
+        spec.unknown = r_.choice(*unknown, {"occupied", "free"}) == "free" ? UnknownCells::Free
+                                                                           : UnknownCells::Occupied;
     } else {
       r_.require_map(n, {"type", "file", "resolution", "origin", "scenario"});
     }
@@ -439,16 +499,33 @@ class SceneParser {
   void apply_map(const MapSpec& spec, bool bounds_from_map, bool start_from_map, bool goal_from_map,
                  Scene& scene) const {
     require_readable(spec.file_field, spec.file, "map file");
-    const OccupancyGrid grid = spec.type == "ros"
-                                   ? load_ros_map(spec.file)
-                                   : load_movingai_map(spec.file, spec.resolution, spec.origin);
+    OccupancyGrid grid = spec.type == "ros" ? load_ros_map(spec.file, spec.unknown)
+                                            : load_movingai_map(spec.file, spec.resolution, spec.origin);
     const Bounds2 extent = grid.extent();
     if (const auto violation = limits::range_violation(extent, "extent"))
       r_.fail(spec.file_field, "the map '" + spec.file + "' " + violation->field + " " + violation->message +
                                    " (check its origin and resolution)");
     if (bounds_from_map) scene.bounds = extent;
-    for (const OrientedBox& box : merge_occupied_cells(grid)) scene.obstacles.push_back({box, "map"});
+    // A start or goal on unknown cells is named as such (the later placement check would only
+    // see a merged box).
+    for (const auto& [pose, field, given] : {std::tuple{scene.start, "start", !start_from_map},
+                                             std::tuple{scene.goal, "goal", !goal_from_map}}) {
+      if (!given || spec.unknown != UnknownCells::Occupied || grid.unknown.empty()) continue;
+      if (const auto cell = overlapped_cell(grid, scene.robot.at(pose),
+                                            [&](int x, int y) { return grid.is_unknown(x, y); }))
+        r_.fail(field, r_.line_of_path(field),
+                std::string("the robot footprint at the ") + field + " pose " + format_point(pose.position()) +
+                    " overlaps unknown cell (" + std::to_string(cell->first) + ", " +
+                    std::to_string(cell->second) + ") of the map '" + spec.file +
+                    "' (unknown cells are occupied by default: set map.unknown: free to plan through them)");
+    }
+    std::vector<OrientedBox> boxes = merge_occupied_cells(grid, kMaxMergedMapBoxes);
+    if (boxes.size() > kMaxMergedMapBoxes)
+      scene.occupancy = std::make_shared<const OccupancyGrid>(std::move(grid));
+    else
+      for (const OrientedBox& box : boxes) scene.obstacles.push_back({box, "map"});
     if (!spec.scenario_file_field) return;
+    const OccupancyGrid& map = scene.occupancy ? *scene.occupancy : grid;  // grid may be moved from
 
     require_readable(*spec.scenario_file_field, spec.scenario_file, "scenario file");
     const std::vector<MovingAiProblem> problems = load_movingai_scenarios(spec.scenario_file);
@@ -461,19 +538,19 @@ class SceneParser {
     if (std::filesystem::path(problem.map).filename().string() != map_name)
       r_.fail(spec.scenario_index_field, "problem " + std::to_string(spec.scenario_index) + " is for map '" +
                                              problem.map + "', not '" + map_name + "'");
-    if (problem.map_width != grid.width || problem.map_height != grid.height)
+    if (problem.map_width != map.width || problem.map_height != map.height)
       r_.fail(spec.scenario_index_field,
               "problem " + std::to_string(spec.scenario_index) + " is for a " +
                   std::to_string(problem.map_width) + " x " + std::to_string(problem.map_height) +
-                  " map, but the map is " + std::to_string(grid.width) + " x " + std::to_string(grid.height));
+                  " map, but the map is " + std::to_string(map.width) + " x " + std::to_string(map.height));
     // Derived start and goal are reported at the scenario's line.
     if (start_from_map) {
-      const Vec2 p = movingai_cell_center(problem.start_cell, grid.height, grid.resolution, grid.origin);
+      const Vec2 p = movingai_cell_center(problem.start_cell, map.height, map.resolution, map.origin);
       scene.start = {p.x(), p.y(), 0.0};
       r_.record_line("start", spec.scenario_index_field.line);
     }
     if (goal_from_map) {
-      const Vec2 p = movingai_cell_center(problem.goal_cell, grid.height, grid.resolution, grid.origin);
+      const Vec2 p = movingai_cell_center(problem.goal_cell, map.height, map.resolution, map.origin);
       scene.goal = {p.x(), p.y(), 0.0};
       scene.goal_tolerance = 0.0;
       r_.record_line("goal", spec.scenario_index_field.line);

@@ -1,6 +1,8 @@
 #include "amrrt/vehicle/vehicle_model.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace amrrt {
@@ -86,6 +88,68 @@ DynamicState dynamic_step(const DynamicBicycleParams& p, const DynamicState& s, 
   DynamicState out = rk4(s, dt, [&](const DynamicState& x) { return dynamic_derivative(p, x, vx, delta); });
   out.yaw = wrap_angle(out.yaw);
   return out;
+}
+
+namespace limits {
+namespace {
+
+std::string number(double value) {
+  std::ostringstream s;
+  s << value;
+  return s.str();
+}
+
+// value in (0, max] (finite), with its unit in the message.
+std::optional<RangeViolation> positive_at_most(double value, double max, const std::string& field,
+                                               const std::string& unit) {
+  if (value > 0.0 && value <= max) return std::nullopt;
+  return RangeViolation{field, "is out of range: " + number(value) + " " + unit + " is not in (0, " +
+                                   number(max) + "] " + unit + " (the documented physical range)"};
+}
+
+std::optional<RangeViolation> steering_violation(double value, const std::string& field) {
+  if (value > 0.0 && value < M_PI / 2.0) return std::nullopt;
+  return RangeViolation{field, "is out of range: " + number(value) + " rad is not in (0, pi/2) rad"};
+}
+
+}  // namespace
+
+std::optional<RangeViolation> range_violation(const KinematicBicycleParams& params, const std::string& field) {
+  if (auto v = size_violation(params.wheelbase, field + ".wheelbase")) return v;
+  return steering_violation(params.max_steering, field + ".max_steering");
+}
+
+std::optional<RangeViolation> range_violation(const DynamicBicycleParams& params, const std::string& field) {
+  if (auto v = positive_at_most(params.mass, kMaxMass, field + ".mass", "kg")) return v;
+  if (auto v = positive_at_most(params.yaw_inertia, kMaxYawInertia, field + ".yaw_inertia", "kg m^2")) return v;
+  if (auto v = size_violation(params.cg_to_front, field + ".cg_to_front")) return v;
+  if (auto v = size_violation(params.cg_to_rear, field + ".cg_to_rear")) return v;
+  if (auto v = positive_at_most(params.front_cornering_stiffness, kMaxCorneringStiffness,
+                                field + ".front_cornering_stiffness", "N/rad"))
+    return v;
+  if (auto v = positive_at_most(params.rear_cornering_stiffness, kMaxCorneringStiffness,
+                                field + ".rear_cornering_stiffness", "N/rad"))
+    return v;
+  return steering_violation(params.max_steering, field + ".max_steering");
+}
+
+std::optional<RangeViolation> range_violation(const VehicleConfig& config, const std::string& field) {
+  if (config.model != VehicleConfig::Model::Kinematic && config.model != VehicleConfig::Model::Dynamic)
+    return RangeViolation{field + ".model", "must be Kinematic or Dynamic"};
+  if (auto v = config.model == VehicleConfig::Model::Kinematic ? range_violation(config.kinematic, field)
+                                                               : range_violation(config.dynamic, field))
+    return v;
+  if (!(config.speed >= kMinVehicleSpeed))
+    return RangeViolation{field + ".speed", "is out of range: " + number(config.speed) + " m/s is below " +
+                                                number(kMinVehicleSpeed) + " m/s"};
+  return speed_violation(config.speed, field + ".speed");
+}
+
+}  // namespace limits
+
+void validate(const VehicleConfig& config) {
+  if (const auto violation = limits::range_violation(config, "vehicle"))
+    throw std::invalid_argument(violation->field + " " + violation->message);
 }
 
 }  // namespace amrrt

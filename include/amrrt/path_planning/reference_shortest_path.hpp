@@ -89,7 +89,7 @@ namespace amrrt {
 
 /// How the reference path is computed (see the file comment).
 enum class ReferenceMethod {
-  Automatic,     ///< TangentGraph up to max_tangent_nodes chain vertices, else Grid
+  Automatic,     ///< TangentGraph up to max_tangent_nodes chain vertices, else (or with a grid layer) Grid
   TangentGraph,  ///< certified bracket lower_bound <= L_true <= length
   Grid,          ///< any-angle grid search: length is an upper bound only
 };

@@ -9,6 +9,10 @@
 /// area is covered, conservatively, by an inflated convex hull (so a reported-valid motion is
 /// truly valid; a grazing one may be rejected).
 ///
+/// A grid layer (Scene::occupancy) holds large occupancy grids as a bitmap: queries visit only
+/// the cells the query region reaches, so a 4096^2 checkerboard costs its 2 MiB bitmap, not
+/// millions of boxes.
+///
 /// The map bounds are walls: a pose is valid only when the whole footprint lies inside them.
 /// Units: metres and radians, world frame. FCL stays out of this header (pimpl).
 /// Thread safety: all const member functions may be called concurrently.
@@ -22,13 +26,17 @@ namespace amrrt {
 
 class CollisionWorld {
  public:
-  /// Builds the world from the scene's bounds, robot footprint and static obstacles.
+  /// Builds the world from the scene's bounds, robot footprint, static obstacles and grid layer.
   explicit CollisionWorld(const Scene& scene);
-  /// Builds the world from parts. @throws std::invalid_argument for a non-positive footprint size,
+  /// Builds the world from parts. `occupancy` (may be null) is a grid layer: every occupied cell
+  /// is a closed square obstacle, decided exactly like one box per cell (see Scene::occupancy).
+  /// @throws std::invalid_argument for a non-positive footprint size,
   /// bounds with max <= min, an invalid obstacle (non-positive size, non-simple polygon; the
-  /// message names the obstacle's index and name), or a value outside the ranges of
-  /// amrrt/scene/input_limits.hpp (the message names the field, e.g. `obstacles[1].center`).
-  CollisionWorld(const Bounds2& bounds, const Footprint& robot, const std::vector<StaticObstacle>& obstacles);
+  /// message names the obstacle's index and name), an inconsistent grid, or a value outside the
+  /// ranges of amrrt/scene/input_limits.hpp (the message names the field, e.g. `obstacles[1].center`,
+  /// `occupancy.extent.max[0]`).
+  CollisionWorld(const Bounds2& bounds, const Footprint& robot, const std::vector<StaticObstacle>& obstacles,
+                 std::shared_ptr<const OccupancyGrid> occupancy = nullptr);
   ~CollisionWorld();
   CollisionWorld(CollisionWorld&&) noexcept;
   CollisionWorld& operator=(CollisionWorld&&) noexcept;
@@ -37,7 +45,10 @@ class CollisionWorld {
 
   const Bounds2& bounds() const;
   const Footprint& robot() const;
+  /// The static obstacles; the grid layer's cells are not among them.
   const std::vector<StaticObstacle>& obstacles() const;
+  /// The grid layer, null when the world has none.
+  const std::shared_ptr<const OccupancyGrid>& occupancy() const;
 
   /// True when the footprint at `pose` lies inside the bounds and touches no obstacle.
   /// With `margin` > 0 (metres) the footprint must also keep that distance from obstacles and walls.
@@ -48,11 +59,13 @@ class CollisionWorld {
   bool is_motion_valid(const Pose2& a, const Pose2& b, double margin = 0.0) const;
 
   /// Signed clearance of the footprint at `pose`, metres: the distance to the nearest obstacle
-  /// or wall, negative (minus the penetration depth) when it overlaps one.
+  /// or wall, negative (minus the penetration depth) when it overlaps one (for the grid layer,
+/// the depth into the deepest overlapped cell).
   double clearance(const Pose2& pose) const;
 
   /// Signed distance from a point (no footprint) to the nearest obstacle or wall, metres;
-  /// negative inside an obstacle or outside the bounds.
+  /// negative inside an obstacle or outside the bounds (inside grid cells: minus the distance
+  /// to the boundary of the cell holding the point).
   double point_clearance(const Vec2& point) const;
 
  private:

@@ -15,7 +15,9 @@
 /// Every loader throws amrrt::InputError naming the file, the field (for example
 /// "resolution", "image", "row 37") and the 1-based line where known.
 
+#include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,8 +25,16 @@
 
 namespace amrrt {
 
+/// How a loader resolves the cells a map marks unknown (as Nav2's `allow_unknown`):
+/// Occupied (the default: a planner must not route through space no sensor has seen) or Free.
+enum class UnknownCells { Occupied, Free };
+
+/// Above this many merged boxes a scene keeps its map as a grid layer (Scene::occupancy)
+/// instead of boxes: a checkerboard of 4096^2 cells would be 8.4 million boxes.
+inline constexpr std::size_t kMaxMergedMapBoxes = std::size_t{1} << 16;
+
 /// A binary occupancy grid: each cell is either free or occupied (unknown cells are already
-/// resolved to occupied by the loaders, see load_ros_map()).
+/// resolved by the loaders, see load_ros_map(); `unknown` remembers which they were).
 struct OccupancyGrid {
   int width = 0;               ///< cells along x, > 0
   int height = 0;              ///< cells along y, > 0
@@ -32,9 +42,15 @@ struct OccupancyGrid {
   Vec2 origin = Vec2::Zero();  ///< world position of the lower-left corner of cell (0, 0), metres
   std::vector<uint8_t>
       occupied;  ///< width * height flags (1 occupied, 0 free), row-major, row 0 at the bottom
+  /// width * height flags (1: the map marks the cell unknown), same layout; empty when no cell is.
+  std::vector<uint8_t> unknown;
 
   /// True when cell (x, y) is occupied. Precondition: 0 <= x < width, 0 <= y < height.
   bool is_occupied(int x, int y) const { return occupied[static_cast<size_t>(y) * width + x] != 0; }
+  /// True when the map marks cell (x, y) unknown. Same precondition.
+  bool is_unknown(int x, int y) const {
+    return !unknown.empty() && unknown[static_cast<size_t>(y) * width + x] != 0;
+  }
   /// The map's extent in the world frame: origin to origin + (width, height) * resolution.
   Bounds2 extent() const { return {origin, origin + Vec2(width * resolution, height * resolution)}; }
 };
@@ -61,11 +77,12 @@ struct OccupancyGrid {
 ///   threshold, so free, unless its pixel is not fully opaque: then it is unknown;
 /// - raw: v is an occupancy in percent: occupied if v > 100 * occupied_thresh; v > 100
 ///   (conventionally 255) is unknown.
-/// Unknown cells are treated as OCCUPIED: a planner must not route through space no sensor has
-/// seen. Image row 0 is the top of the map.
+/// Unknown cells are occupied or free as `unknown` says (default occupied: a planner must not
+/// route through space no sensor has seen); OccupancyGrid::unknown records them either way.
+/// Image row 0 is the top of the map.
 ///
 /// @throws InputError for an unreadable or malformed YAML or image file.
-OccupancyGrid load_ros_map(const std::string& yaml_path);
+OccupancyGrid load_ros_map(const std::string& yaml_path, UnknownCells unknown = UnknownCells::Occupied);
 
 /// Reads a PGM (P2 or P5) or PNG image and applies the map_server rules of load_ros_map() with
 /// the given parameters. Exposed for tests and tools that have no YAML file.
@@ -74,7 +91,8 @@ OccupancyGrid load_ros_map(const std::string& yaml_path);
 ///         std::invalid_argument for invalid parameters (they come from code, not a file).
 OccupancyGrid load_ros_map_image(const std::string& image_path, double resolution, const Vec2& origin,
                                  double occupied_thresh, double free_thresh, bool negate,
-                                 const std::string& mode = "trinary");
+                                 const std::string& mode = "trinary",
+                                 UnknownCells unknown = UnknownCells::Occupied);
 
 /// Loads a MovingAI `.map` file: "type octile", "height H", "width W" (either order), "map",
 /// then H rows of exactly W characters, the first row being the top of the map (y = H - 1).
@@ -117,7 +135,9 @@ Vec2 movingai_cell_center(const Vec2& cell, int map_height, double resolution, c
 /// takes the longest run of uncovered occupied cells along a row, starting at the lowest
 /// leftmost uncovered cell, and grows upwards while the whole run stays occupied and uncovered.
 /// The union of the boxes is exactly the union of the occupied cells; linear time in the cells.
+/// Stops once it holds more than `max_boxes` boxes (the result then covers only part of the grid).
 /// @throws std::invalid_argument when `occupied` does not hold width * height flags.
-std::vector<OrientedBox> merge_occupied_cells(const OccupancyGrid& grid);
+std::vector<OrientedBox> merge_occupied_cells(const OccupancyGrid& grid,
+                                              std::size_t max_boxes = std::numeric_limits<std::size_t>::max());
 
 }  // namespace amrrt

@@ -7,6 +7,7 @@
 /// Units: metres, seconds, radians. Frame: world frame of geometry.hpp.
 /// Loading and validation live in scene_io.hpp; this header has no I/O.
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,8 @@
 #include "amrrt/scene/geometry.hpp"
 
 namespace amrrt {
+
+struct OccupancyGrid;  // amrrt/scene/grid_map.hpp
 
 /// The robot's (or a dynamic obstacle's) footprint in its body frame (x forward, y left).
 ///
@@ -102,6 +105,10 @@ struct Scene {
   /// True when a path must arrive in goal.heading (a car parking); otherwise the heading is free.
   bool goal_heading_constrained = false;
   std::vector<StaticObstacle> obstacles;
+  /// Static obstacles held as a grid (null when none): every occupied cell is a closed square
+  /// obstacle. The loader puts a map here instead of into `obstacles` when merging its cells
+  /// would give more than kMaxMergedMapBoxes boxes (a checkerboard cannot be merged).
+  std::shared_ptr<const OccupancyGrid> occupancy;
   std::vector<DynamicObstacle> dynamic_obstacles;
 };
 

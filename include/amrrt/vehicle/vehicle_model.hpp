@@ -9,9 +9,11 @@
 /// body frame x forward, y left. The kinematic model's reference point is the rear axle; the
 /// dynamic model's is the centre of gravity.
 
+#include <optional>
 #include <string>
 
 #include "amrrt/scene/geometry.hpp"
+#include "amrrt/scene/input_limits.hpp"
 
 namespace amrrt {
 
@@ -66,6 +68,28 @@ struct VehicleConfig {
   DynamicBicycleParams dynamic = DynamicBicycleParams::scale_car();  ///< used when model is Dynamic
   double speed = 1.0;                                                ///< m/s, > 0
 };
+
+/// Documented ranges of vehicle parameters (beyond them the models' numerics or step counts break),
+/// besides the sizes of input_limits.hpp (wheelbase and axle distances in [kMinSize, kMaxSize] m).
+namespace limits {
+inline constexpr double kMaxMass = 1e6;                ///< kg (a loaded truck is 4e4)
+inline constexpr double kMaxYawInertia = 1e8;          ///< kg m^2
+inline constexpr double kMaxCorneringStiffness = 1e8;  ///< N/rad (a truck axle is ~1e6)
+inline constexpr double kMinVehicleSpeed = 1e-3;       ///< m/s: slower, tracking step counts overflow
+
+/// The first parameter out of range ("FIELD.wheelbase", "FIELD.max_steering" in (0, pi/2) rad).
+std::optional<RangeViolation> range_violation(const KinematicBicycleParams& params, const std::string& field);
+/// "FIELD.mass" (0, kMaxMass], "FIELD.yaw_inertia", "FIELD.cg_to_front" ... "FIELD.max_steering".
+std::optional<RangeViolation> range_violation(const DynamicBicycleParams& params, const std::string& field);
+/// The model's parameters ("FIELD.wheelbase" for a kinematic car, "FIELD.mass" for a dynamic one:
+/// only the chosen model is checked, as in the scene file) and "FIELD.speed" in
+/// [kMinVehicleSpeed, kMaxSpeed] m/s.
+std::optional<RangeViolation> range_violation(const VehicleConfig& config, const std::string& field);
+}  // namespace limits
+
+/// Checks a VehicleConfig built in code against the ranges above.
+/// @throws std::invalid_argument "vehicle.FIELD ..." naming the first value out of range.
+void validate(const VehicleConfig& config);
 
 /// State of the kinematic bicycle: rear-axle pose.
 using KinematicState = Pose2;

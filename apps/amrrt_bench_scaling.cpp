@@ -1,6 +1,10 @@
 // amrrt_bench_scaling: Google Benchmark of how the pipeline scales with the map.
 //  - BM_Disks/N: N random disks (radius 0.5 m, seed N) in a 100 x 100 m map, disk robot 0.25 m.
 //  - BM_Grid/N: an N x N cell ROS map at 0.1 m per cell, tiled from scenes/maps/office_map.pgm.
+//  - BM_Checkerboard/N: an N x N cell ROS map (PGM, 0.05 m per cell) that is a checkerboard of single
+//    cells except a free 3 m band along its bottom and right edges; loaded by load_scene from a
+//    file written once before timing (a checkerboard cannot be merged: it becomes a grid layer).
+//    peak_rss_mb: the process's peak resident set after the row (run the row alone to read it).
 // Per run: "load" (scene into CollisionWorld; for grids the merge of the occupied cells), the
 // path stage of MotionPlanner (AM-RRT* with --time as its limit, iterations unbounded, its
 // Voronoi setup included), the smoothing stage, and the path stage's wall and CPU time over
@@ -10,11 +14,15 @@
 #include <benchmark/benchmark.h>
 #include <ompl/util/Console.h>
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <random>
 #include <string>
@@ -24,6 +32,7 @@
 #include "amrrt/path_planning/reference_shortest_path.hpp"
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/grid_map.hpp"
+#include "amrrt/scene/scene_io.hpp"
 
 namespace {
 
@@ -179,6 +188,51 @@ BENCHMARK(BM_Grid)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
+
+/// Writes the checkerboard map and a scene using it into a temporary directory; returns the scene path.
+std::string write_checkerboard(int n) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("amrrt_bench_checkerboard_" + std::to_string(n));
+  std::filesystem::create_directories(dir);
+  constexpr int kBand = 60;  // free cells: 3 m at 0.05 m
+  std::string pixels(static_cast<std::size_t>(n) * n, '\0');
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const int row_from_bottom = n - 1 - r;
+      const bool free_band = row_from_bottom < kBand || c >= n - kBand;
+      pixels[static_cast<std::size_t>(r) * n + c] = free_band || (r + c) % 2 ? static_cast<char>(254) : '\0';
+    }
+  std::ofstream(dir / "board.pgm", std::ios::binary) << "P5\n" << n << " " << n << "\n255\n" << pixels;
+  std::ofstream(dir / "board.yaml") << "image: board.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"
+                                       "occupied_thresh: 0.65\nfree_thresh: 0.196\nnegate: 0\n";
+  const double side = 0.05 * n;
+  std::ofstream(dir / "scene.yaml") << "robot: {footprint: {type: disk, radius: " << kRobotRadius << "}}\n"
+                                    << "start: {x: 1.5, y: 1.5, heading: 0}\n"
+                                    << "goal: {x: " << side - 1.5 << ", y: " << side - 1.5
+                                    << ", heading: 0, tolerance: 0.5}\n"
+                                    << "map: {type: ros, file: board.yaml}\n";
+  return (dir / "scene.yaml").string();
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // kilobytes on Linux
+}
+
+void BM_Checkerboard(benchmark::State& state) {
+  const std::string path = write_checkerboard(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    const Stopwatch load_clock;
+    const Scene scene = load_scene(path);
+    const auto world = std::make_shared<const CollisionWorld>(scene);
+    const double load_wall = load_clock.wall_s(), load_cpu = load_clock.cpu_s();
+    plan_and_report(state, scene, world, load_wall, load_cpu);
+    state.counters["grid_layer"] = scene.occupancy ? 1.0 : 0.0;
+    state.counters["peak_rss_mb"] = peak_rss_mb();
+  }
+}
+BENCHMARK(BM_Checkerboard)->Arg(4096)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <tuple>
 
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/input_error.hpp"
@@ -176,6 +177,21 @@ const BadField kBadFields[] = {
 
 INSTANTIATE_TEST_SUITE_P(Fields, MalformedPlannerField, ::testing::ValuesIn(kBadFields),
                          [](const ::testing::TestParamInfo<BadField>& info) { return info.param.name; });
+
+TEST(MotionPlannerConfigVehicle, ConstructorNamesAVehicleOutOfRange) {
+  for (const auto& [wheelbase, steering, field] :
+       {std::tuple{1e9, 0.5, "vehicle.wheelbase"}, std::tuple{2.7, 1.6, "vehicle.max_steering"}}) {
+    MotionPlannerConfig config;
+    config.vehicle = KinematicBicycleParams{wheelbase, steering};
+    try {
+      MotionPlanner planner(config);
+      ADD_FAILURE() << field << ": no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("MotionPlannerConfig.") + field), std::string::npos)
+          << e.what();
+    }
+  }
+}
 
 }  // namespace
 }  // namespace amrrt

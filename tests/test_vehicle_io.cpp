@@ -129,5 +129,13 @@ TEST(VehicleBlockErrors, WheelbaseOnADynamicCar) {
                "unknown key 'wheelbase'");
 }
 
+TEST(VehicleBlockErrors, HugeMassIsOutOfTheDocumentedRange) {
+  expect_error("vehicle:\n  model: dynamic\n  mass: 1e300\n", "vehicle.mass", 8, "out of range");
+}
+TEST(VehicleBlockErrors, HugeCorneringStiffnessIsOutOfTheDocumentedRange) {
+  expect_error("vehicle:\n  model: dynamic\n  rear_cornering_stiffness: 1e12\n", "vehicle.rear_cornering_stiffness", 8,
+               "out of range");
+}
+
 }  // namespace
 }  // namespace amrrt

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "amrrt/vehicle/vehicle_model.hpp"
 
@@ -86,6 +88,69 @@ TEST(DynamicBicycle, LowSpeedPathApproachesKinematicPath) {
 
 TEST(DynamicBicycle, RejectsNonPositiveLongitudinalSpeed) {
   EXPECT_THROW(dynamic_step(DynamicBicycleParams::scale_car(), {}, 0.0, 0.1, 0.01), std::invalid_argument);
+}
+
+// VehicleConfig built in code: each field out of its documented range is named (an independent
+// list of bad values per field, not the checker's own constants).
+TEST(VehicleConfigRanges, DefaultsAndPresetsAreInRange) {
+  VehicleConfig config;
+  EXPECT_FALSE(limits::range_violation(config, "vehicle"));
+  config.model = VehicleConfig::Model::Dynamic;
+  EXPECT_FALSE(limits::range_violation(config, "vehicle"));
+  config.dynamic = DynamicBicycleParams::passenger_car();
+  EXPECT_NO_THROW(validate(config));
+}
+
+template <typename Set>
+void expect_named(VehicleConfig::Model model, const std::string& field, Set set, std::vector<double> bad) {
+  for (const double value : bad) {
+    VehicleConfig config;
+    config.model = model;
+    set(config, value);
+    const auto violation = limits::range_violation(config, "vehicle");
+    ASSERT_TRUE(violation) << field << " = " << value;
+    EXPECT_EQ(violation->field, field) << value;
+    try {
+      validate(config);
+      ADD_FAILURE() << field << " = " << value << ": no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(field + " ", 0), 0u) << e.what();
+    }
+  }
+}
+
+TEST(VehicleConfigRanges, EachFieldOutOfRangeIsNamed) {
+  using M = VehicleConfig::Model;
+  const double nan = std::nan(""), inf = INFINITY;
+  expect_named(M::Kinematic, "vehicle.wheelbase", [](VehicleConfig& c, double v) { c.kinematic.wheelbase = v; },
+               {0.0, -1.0, 1e-9, 1e6, nan, inf});
+  expect_named(M::Kinematic, "vehicle.max_steering",
+               [](VehicleConfig& c, double v) { c.kinematic.max_steering = v; }, {0.0, -0.1, M_PI / 2, 30.0, nan});
+  expect_named(M::Kinematic, "vehicle.speed", [](VehicleConfig& c, double v) { c.speed = v; },
+               {0.0, -1.0, 1e-4, 1e4, nan, inf});
+  expect_named(M::Dynamic, "vehicle.mass", [](VehicleConfig& c, double v) { c.dynamic.mass = v; },
+               {0.0, -3.0, 1e7, nan, inf});
+  expect_named(M::Dynamic, "vehicle.yaw_inertia", [](VehicleConfig& c, double v) { c.dynamic.yaw_inertia = v; },
+               {0.0, -1.0, 1e9, nan});
+  expect_named(M::Dynamic, "vehicle.cg_to_front", [](VehicleConfig& c, double v) { c.dynamic.cg_to_front = v; },
+               {0.0, -0.1, 1e6, nan});
+  expect_named(M::Dynamic, "vehicle.cg_to_rear", [](VehicleConfig& c, double v) { c.dynamic.cg_to_rear = v; },
+               {0.0, 2e5, nan});
+  expect_named(M::Dynamic, "vehicle.front_cornering_stiffness",
+               [](VehicleConfig& c, double v) { c.dynamic.front_cornering_stiffness = v; }, {0.0, -5.0, 1e9, nan});
+  expect_named(M::Dynamic, "vehicle.rear_cornering_stiffness",
+               [](VehicleConfig& c, double v) { c.dynamic.rear_cornering_stiffness = v; }, {0.0, 1e9, inf});
+  expect_named(M::Dynamic, "vehicle.max_steering", [](VehicleConfig& c, double v) { c.dynamic.max_steering = v; },
+               {0.0, 2.0, nan});
+  expect_named(M::Dynamic, "vehicle.speed", [](VehicleConfig& c, double v) { c.speed = v; }, {0.0, 1e5});
+}
+
+TEST(VehicleConfigRanges, OnlyTheChosenModelIsChecked) {
+  VehicleConfig config;
+  config.dynamic.mass = -1.0;  // unused by a kinematic car, as in the scene file
+  EXPECT_FALSE(limits::range_violation(config, "vehicle"));
+  config.model = VehicleConfig::Model::Dynamic;
+  EXPECT_TRUE(limits::range_violation(config, "vehicle"));
 }
 
 }  // namespace

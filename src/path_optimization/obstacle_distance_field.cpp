@@ -3,7 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <type_traits>
+#include <variant>
+
+#include "amrrt/scene/grid_map.hpp"
 
 namespace amrrt {
 namespace {
@@ -20,7 +25,163 @@ std::array<double, 4> catmull_rom_derivative(double t) {
           0.5 * (3.0 * t2 - 2.0 * t)};
 }
 
-constexpr int kBlock = 8;  // nodes per coarse block edge
+// "Far" in squared node units for the transform (finite: the envelope arithmetic subtracts it).
+constexpr double kFar = 1e20;
+
+/// The one-dimensional squared Euclidean distance transform of Felzenszwalb and Huttenlocher
+/// ("Distance transforms of sampled functions", 2012): d[q] = min_p (q - p)^2 + f[p], in O(n)
+/// by the lower envelope of the parabolas rooted at each p. `v` and `z` are scratch (n, n + 1).
+void distance_transform_1d(const double* f, int n, double* d, std::vector<int>& v, std::vector<double>& z) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Where the parabola rooted at q starts to lie below the one rooted at p.
+  const auto meet = [f](int p, int q) {
+    return ((f[q] + static_cast<double>(q) * q) - (f[p] + static_cast<double>(p) * p)) / (2.0 * (q - p));
+  };
+  int k = 0;
+  v[0] = 0;
+  z[0] = -kInf;
+  z[1] = kInf;
+  for (int q = 1; q < n; ++q) {
+    double s = meet(v[k], q);
+    while (s <= z[k]) s = meet(v[--k], q);
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = kInf;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    const double dq = q - v[k];
+    d[q] = dq * dq + f[v[k]];
+  }
+}
+
+/// Exact signed distance from p to a circle or an oriented box (negative inside), as
+/// CollisionWorld::point_clearance computes it for one obstacle.
+double signed_distance(const Shape& shape, const Vec2& p) {
+  if (const auto* c = std::get_if<Circle>(&shape)) return (p - c->center).norm() - c->radius;
+  const auto& box = std::get<OrientedBox>(shape);
+  const Vec2 d = p - box.center;
+  const Vec2 u = heading_vector(box.heading);
+  const Vec2 local(std::abs(d.dot(u)), std::abs(cross(u, d)));
+  const Vec2 q = local - Vec2(0.5 * box.length, 0.5 * box.width);
+  return q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0);
+}
+
+/// Node classes of the rasterization: each node owns the square of one cell centred on it.
+struct Raster {
+  int nx = 0, ny = 0;
+  Vec2 origin = Vec2::Zero();
+  double h = 1.0;
+  std::vector<char> boundary;  // the node's square meets an obstacle's boundary
+  std::vector<char> inside;    // the node lies inside an obstacle (closed)
+
+  size_t index(int i, int j) const { return static_cast<size_t>(j) * nx + i; }
+  // Node index ranges whose squares meet [lo, hi] along an axis (clamped in floating point).
+  std::pair<int, int> span(double lo, double hi, double origin_axis, int count) const {
+    const double slack = 1e-9 * h;
+    const double a = std::ceil((lo - origin_axis) / h - 0.5 - slack / h);
+    const double b = std::floor((hi - origin_axis) / h + 0.5 + slack / h);
+    return {static_cast<int>(std::clamp(a, 0.0, static_cast<double>(count))),
+            static_cast<int>(std::clamp(b, -1.0, static_cast<double>(count - 1)))};
+  }
+  Vec2 node(int i, int j) const { return origin + h * Vec2(i, j); }
+
+  // Marks the nodes whose squares the segment [a, b] meets: per row of squares, the segment's
+  // part in the row's slab.
+  void mark_segment(const Vec2& a, const Vec2& b) {
+    const auto [j0, j1] = span(std::min(a.y(), b.y()), std::max(a.y(), b.y()), origin.y(), ny);
+    for (int j = j0; j <= j1; ++j) {
+      const double y_lo = origin.y() + (j - 0.5) * h, y_hi = y_lo + h;
+      double t0 = 0.0, t1 = 1.0;
+      const double dy = b.y() - a.y();
+      if (dy != 0.0) {
+        const double ta = (y_lo - a.y()) / dy, tb = (y_hi - a.y()) / dy;
+        t0 = std::max(t0, std::min(ta, tb));
+        t1 = std::min(t1, std::max(ta, tb));
+      }
+      if (t0 > t1) t0 = t1 = std::clamp(t0, 0.0, 1.0);  // grazing the slab: its nearest end
+      const double xa = a.x() + t0 * (b.x() - a.x()), xb = a.x() + t1 * (b.x() - a.x());
+      const auto [i0, i1] = span(std::min(xa, xb), std::max(xa, xb), origin.x(), nx);
+      for (int i = i0; i <= i1; ++i) boundary[index(i, j)] = 1;
+    }
+  }
+
+  // Marks the boundary of a simple polygon and the nodes inside it (even-odd crossings per node row).
+  void add_polygon(const std::vector<Vec2>& v) {
+    double y_lo = v[0].y(), y_hi = v[0].y();
+    for (size_t k = 0; k < v.size(); ++k) {
+      mark_segment(v[k], v[(k + 1) % v.size()]);
+      y_lo = std::min(y_lo, v[k].y());
+      y_hi = std::max(y_hi, v[k].y());
+    }
+    const int j0 = static_cast<int>(std::clamp(std::ceil((y_lo - origin.y()) / h), 0.0, double(ny)));
+    const int j1 = static_cast<int>(std::clamp(std::floor((y_hi - origin.y()) / h), -1.0, double(ny - 1)));
+    if (j1 < j0) return;
+    std::vector<std::vector<double>> crossings(static_cast<size_t>(j1 - j0 + 1));
+    for (size_t k = 0; k < v.size(); ++k) {
+      const Vec2& a = v[k];
+      const Vec2& b = v[(k + 1) % v.size()];
+      if (a.y() == b.y()) continue;
+      // Half-open in y, so a vertex on a row counts once.
+      const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
+      const int r0 = std::max(j0, static_cast<int>(std::clamp(std::ceil((lo - origin.y()) / h), 0.0, double(ny))));
+      const int r1 = std::min(j1, static_cast<int>(std::clamp(std::ceil((hi - origin.y()) / h) - 1, -1.0, double(ny - 1))));
+      for (int j = r0; j <= r1; ++j) {
+        const double y = origin.y() + j * h;
+        if (y < lo || y >= hi) continue;
+        crossings[static_cast<size_t>(j - j0)].push_back(a.x() + (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x()));
+      }
+    }
+    for (int j = j0; j <= j1; ++j) {
+      std::vector<double>& xs = crossings[static_cast<size_t>(j - j0)];
+      std::sort(xs.begin(), xs.end());
+      for (size_t k = 0; k + 1 < xs.size(); k += 2) {
+        const int i0 = static_cast<int>(std::clamp(std::ceil((xs[k] - origin.x()) / h), 0.0, double(nx)));
+        const int i1 = static_cast<int>(std::clamp(std::floor((xs[k + 1] - origin.x()) / h), -1.0, double(nx - 1)));
+        for (int i = i0; i <= i1; ++i) inside[index(i, j)] = 1;
+      }
+    }
+  }
+
+  void add_circle(const Circle& c) {
+    const auto [i0, i1] = span(c.center.x() - c.radius, c.center.x() + c.radius, origin.x(), nx);
+    const auto [j0, j1] = span(c.center.y() - c.radius, c.center.y() + c.radius, origin.y(), ny);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const Vec2 p = node(i, j);
+        // The square meets the circle when its nearest point is inside and its farthest outside.
+        const Vec2 d = (p - c.center).cwiseAbs();
+        const double nearest = (d - Vec2::Constant(0.5 * h)).cwiseMax(Vec2::Zero()).norm();
+        const double farthest = (d + Vec2::Constant(0.5 * h)).norm();
+        if (nearest <= c.radius * (1.0 + 1e-12) && farthest >= c.radius * (1.0 - 1e-12))
+          boundary[index(i, j)] = 1;
+        if (d.norm() <= c.radius) inside[index(i, j)] = 1;
+      }
+  }
+
+  // Every occupied cell of a grid layer is an obstacle of its own: its four edges are boundary,
+  // nodes strictly inside it are inside.
+  void add_grid(const OccupancyGrid& g) {
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        if (!g.is_occupied(x, y)) continue;
+        const Vec2 lo = g.origin + g.resolution * Vec2(x, y), hi = lo + Vec2::Constant(g.resolution);
+        const auto [i0, i1] = span(lo.x(), hi.x(), origin.x(), nx);
+        const auto [j0, j1] = span(lo.y(), hi.y(), origin.y(), ny);
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const Vec2 p = node(i, j);
+            const bool square_inside = p.x() - 0.5 * h > lo.x() && p.x() + 0.5 * h < hi.x() &&
+                                       p.y() - 0.5 * h > lo.y() && p.y() + 0.5 * h < hi.y();
+            if (!square_inside) boundary[index(i, j)] = 1;
+            if (p.x() >= lo.x() && p.x() <= hi.x() && p.y() >= lo.y() && p.y() <= hi.y())
+              inside[index(i, j)] = 1;
+          }
+      }
+  }
+};
 
 }  // namespace
 
@@ -37,54 +198,117 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   nx_ = static_cast<int>(cells_x) + 2 * kPadding + 1;
   ny_ = static_cast<int>(cells_y) + 2 * kPadding + 1;
   origin_ = b.min - Vec2::Constant(kPadding * resolution_m);
-  values_.assign(static_cast<size_t>(nx_) * ny_, 0.0);
-  auto exact = [&](int ix, int iy) {
-    ++exact_nodes_;
-    return world.point_clearance(origin_ + resolution_m * Vec2(ix, iy));
-  };
-  // Coarse corners every kBlock nodes (the last block may be shorter).
-  const int bx = (nx_ - 1 + kBlock - 1) / kBlock, by = (ny_ - 1 + kBlock - 1) / kBlock;
-  auto corner_index = [&](int k, int n) { return std::min(k * kBlock, n - 1); };
-  std::vector<double> corners(static_cast<size_t>(bx + 1) * (by + 1));
-  for (int j = 0; j <= by; ++j)
-    for (int i = 0; i <= bx; ++i)
-      corners[static_cast<size_t>(j) * (bx + 1) + i] = exact(corner_index(i, nx_), corner_index(j, ny_));
-  // Nodes of blocks near the boundary first (exactly), then those only in far blocks.
-  std::vector<char> done(values_.size(), 0);
-  for (int pass = 0; pass < 2; ++pass)
-    for (int j = 0; j < by; ++j)
-      for (int i = 0; i < bx; ++i) {
-        const int x0 = corner_index(i, nx_), x1 = corner_index(i + 1, nx_);
-        const int y0 = corner_index(j, ny_), y1 = corner_index(j + 1, ny_);
-        const double c00 = corners[static_cast<size_t>(j) * (bx + 1) + i],
-                     c10 = corners[static_cast<size_t>(j) * (bx + 1) + i + 1],
-                     c01 = corners[static_cast<size_t>(j + 1) * (bx + 1) + i],
-                     c11 = corners[static_cast<size_t>(j + 1) * (bx + 1) + i + 1];
-        // Every point of the block is within half its diagonal of a corner.
-        const double reach = 0.5 * resolution_m * std::hypot(x1 - x0, y1 - y0);
-        const bool far = std::min({c00, c10, c01, c11}) - reach > band_m ||
-                         std::max({c00, c10, c01, c11}) + reach < -band_m;
-        if (far != (pass == 1)) continue;
-        for (int iy = y0; iy <= y1; ++iy)
-          for (int ix = x0; ix <= x1; ++ix) {
-            const size_t index = static_cast<size_t>(iy) * nx_ + ix;
-            if (done[index]) continue;
-            done[index] = 1;
-            const bool corner = (ix == x0 || ix == x1) && (iy == y0 || iy == y1);
-            if (corner) {
-              values_[index] = ix == x0 ? (iy == y0 ? c00 : c01) : (iy == y0 ? c10 : c11);
-            } else if (far) {
-              const double tx = static_cast<double>(ix - x0) / (x1 - x0),
-                           ty = static_cast<double>(iy - y0) / (y1 - y0);
-              values_[index] = (1 - ty) * ((1 - tx) * c00 + tx * c10) + ty * ((1 - tx) * c01 + tx * c11);
-            } else {
-              values_[index] = exact(ix, iy);
+  const size_t nodes = static_cast<size_t>(nx_) * ny_;
+  values_.assign(nodes, 0.0);
+
+  // 1. Rasterize the obstacles: boundary squares and inside nodes, in time linear in their area.
+  Raster raster;
+  raster.nx = nx_;
+  raster.ny = ny_;
+  raster.origin = origin_;
+  raster.h = resolution_m;
+  raster.boundary.assign(nodes, 0);
+  raster.inside.assign(nodes, 0);
+  for (const StaticObstacle& obstacle : world.obstacles()) {
+    if (const auto* circle = std::get_if<Circle>(&obstacle.shape))
+      raster.add_circle(*circle);
+    else
+      raster.add_polygon(shape_vertices(obstacle.shape));
+  }
+  if (world.occupancy()) raster.add_grid(*world.occupancy());
+  // Boundaries beyond the grid are not rasterized: inside an obstacle reaching past the grid's
+  // outer ring the ring stands in for them (the depth is then capped at the distance to the ring).
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i)
+      if ((i == 0 || j == 0 || i == nx_ - 1 || j == ny_ - 1) && raster.inside[raster.index(i, j)])
+        raster.boundary[raster.index(i, j)] = 1;
+
+  // 2. Distance (in nodes) to the nearest boundary square: the exact squared transform of the
+  // boundary nodes, rows then columns.
+  std::vector<double>& d = values_;
+  for (size_t k = 0; k < nodes; ++k) d[k] = raster.boundary[k] ? 0.0 : kFar;
+  {
+    const int n = std::max(nx_, ny_);
+    std::vector<double> f(static_cast<size_t>(n)), out(static_cast<size_t>(n)), z(static_cast<size_t>(n) + 1);
+    std::vector<int> v(static_cast<size_t>(n));
+    for (int j = 0; j < ny_; ++j) {
+      double* row = &d[static_cast<size_t>(j) * nx_];
+      std::copy(row, row + nx_, f.begin());
+      distance_transform_1d(f.data(), nx_, row, v, z);
+    }
+    for (int i = 0; i < nx_; ++i) {
+      for (int j = 0; j < ny_; ++j) f[static_cast<size_t>(j)] = d[static_cast<size_t>(j) * nx_ + i];
+      distance_transform_1d(f.data(), ny_, out.data(), v, z);
+      for (int j = 0; j < ny_; ++j) d[static_cast<size_t>(j) * nx_ + i] = out[static_cast<size_t>(j)];
+    }
+  }
+
+  // 3. Every obstacle boundary point lies in a boundary square, within half a diagonal of its
+  // node, and every boundary square holds one: the transform D is within h / sqrt(2) of the
+  // distance to the nearest boundary. Nodes within the band get exact values: for circles and
+  // boxes by splatting each one's closed-form signed distance over the nodes of its bounding box
+  // grown by the band (any obstacle nearer than the band is then among those taken), otherwise
+  // (polygons, a grid layer) by point_clearance at the nodes D says may be within the band. The
+  // rest take +-D (the sign from the inside raster), kept beyond the band, or the exact wall
+  // distance when smaller.
+  const double half_diagonal = resolution_m / std::sqrt(2.0);
+  const bool splat = !world.occupancy() && std::none_of(world.obstacles().begin(), world.obstacles().end(),
+                                                       [](const StaticObstacle& o) {
+                                                         return std::holds_alternative<Polygon>(o.shape);
+                                                       });
+  std::vector<double> nearest;
+  if (splat) {
+    nearest.assign(nodes, std::numeric_limits<double>::infinity());
+    for (const StaticObstacle& obstacle : world.obstacles()) {
+      const Vec2 reach = std::visit(
+          [](const auto& shape) -> Vec2 {
+            using T = std::decay_t<decltype(shape)>;
+            if constexpr (std::is_same_v<T, Circle>) return Vec2::Constant(shape.radius);
+            if constexpr (std::is_same_v<T, OrientedBox>) {
+              const Vec2 u = heading_vector(shape.heading);
+              return Vec2(0.5 * (shape.length * std::abs(u.x()) + shape.width * std::abs(u.y())),
+                          0.5 * (shape.length * std::abs(u.y()) + shape.width * std::abs(u.x())));
             }
-          }
+            return Vec2::Zero();
+          },
+          obstacle.shape);
+      const Vec2 center = std::holds_alternative<Circle>(obstacle.shape)
+                              ? std::get<Circle>(obstacle.shape).center
+                              : std::get<OrientedBox>(obstacle.shape).center;
+      const auto range = [&](double lo, double hi, double o, int count) {
+        return std::pair{static_cast<int>(std::clamp(std::ceil((lo - o) / resolution_m), 0.0, double(count))),
+                         static_cast<int>(std::clamp(std::floor((hi - o) / resolution_m), -1.0, double(count - 1)))};
+      };
+      const auto [i0, i1] = range(center.x() - reach.x() - band_m, center.x() + reach.x() + band_m, origin_.x(), nx_);
+      const auto [j0, j1] = range(center.y() - reach.y() - band_m, center.y() + reach.y() + band_m, origin_.y(), ny_);
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          const Vec2 p = origin_ + resolution_m * Vec2(i, j);
+          double& best = nearest[static_cast<size_t>(j) * nx_ + i];
+          best = std::min(best, signed_distance(obstacle.shape, p));
+        }
+    }
+  }
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) {
+      const size_t k = static_cast<size_t>(j) * nx_ + i;
+      const Vec2 p = origin_ + resolution_m * Vec2(i, j);
+      const double walls = std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
+      const double boundary = d[k] >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(d[k]) * resolution_m;
+      if (splat ? std::min(walls, nearest[k]) <= band_m || std::abs(walls) <= band_m
+                : boundary - half_diagonal <= band_m || std::abs(walls) <= band_m) {
+        ++exact_nodes_;
+        d[k] = splat ? std::min(walls, nearest[k]) : world.point_clearance(p);
+      } else {
+        // Beyond the band (the exact value is), so is the value: the bound still holds.
+        const double far = std::max(boundary, std::nextafter(band_m, std::numeric_limits<double>::infinity()));
+        d[k] = std::min(walls, raster.inside[k] ? -far : far);
       }
+    }
 }
 
 double ObstacleDistanceField::distance(const Vec2& p, Vec2* gradient) const {
+
   // Cells whose four-node stencil lies inside the grid: local coordinates [1, n - 2].
   const Vec2 local = (p - origin_) / resolution_;
   const Vec2 clamped(std::clamp(local.x(), 1.0, nx_ - 2.0), std::clamp(local.y(), 1.0, ny_ - 2.0));

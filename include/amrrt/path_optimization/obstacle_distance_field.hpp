@@ -15,17 +15,24 @@ namespace amrrt {
 /// the curvature of the distance function (larger at concave corners and on the medial axis).
 /// Outside the grid the value decreases with the distance from the grid.
 ///
-/// Narrow band: the world is first sampled every 8 nodes; in an 8 x 8-cell block whose corner
-/// values show (the distance being 1-Lipschitz) that every node of the block is farther than
-/// `band` from the obstacle boundary, the nodes take the bilinear interpolation of the corner
-/// values, which has the true sign and a magnitude above `band`. Every other node is exact. A
+/// Built in time linear in the nodes: the obstacles (and the grid layer's cells) are rasterized
+/// onto the nodes, each node owning the square of one cell about it (boundary squares, inside
+/// nodes), and an exact Euclidean distance transform (Felzenszwalb-Huttenlocher) of the boundary
+/// squares gives every node D, within h / sqrt(2) (h the resolution) of its distance to the
+/// nearest obstacle boundary. Nodes with D - h / sqrt(2) <= `band` or within `band` of a wall
+/// are sampled exactly (point_clearance); every other node takes +-D (minus inside an obstacle)
+/// or its exact wall distance when smaller. Error bound at the nodes, against point_clearance:
+/// 0 within `band` of the obstacles; beyond it the sign is right, |value| > band, and
+/// |value - point_clearance| <= h / sqrt(2) (inside obstacles that overlap one another the depth
+/// may be underestimated further: the value is minus the distance to the nearest boundary, or to
+/// the grid's outer ring for an obstacle reaching beyond the grid). A
 /// caller that only needs values up to some distance D sets band >= D + 3 resolutions (the
-/// interpolation stencil reaches two cells), and the build then costs queries on a band around
-/// the obstacles and walls instead of on the whole map.
+/// interpolation stencil reaches two cells); the exact samples then cost queries on a band
+/// around the obstacles and walls only.
 class ObstacleDistanceField {
  public:
-  /// Samples the world at `resolution_m` spacing (> 0), exactly within `band_m` (> 0, metres,
-  /// infinity: every node) of the obstacle boundary.
+  /// Samples the world at `resolution_m` spacing (> 0, metres), exactly within `band_m` (> 0,
+  /// metres; infinity: every node) of the obstacle boundary. Frame: the world's.
   /// @throws std::invalid_argument for a non-positive resolution or band, or a resolution giving
   /// over 4e7 nodes.
   ObstacleDistanceField(const CollisionWorld& world, double resolution_m,

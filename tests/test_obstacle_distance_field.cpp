@@ -1,0 +1,122 @@
+// ObstacleDistanceField against brute-force exact distances on random scenes (disks, rotated boxes,
+// a grid layer): exact within the band, within h / sqrt(2) beyond it with the right sign.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "amrrt/path_optimization/obstacle_distance_field.hpp"
+#include "amrrt/scene/grid_map.hpp"
+
+namespace amrrt {
+namespace {
+
+double box_sdf(const OrientedBox& box, const Vec2& p) {
+  const Vec2 d = p - box.center;
+  const Vec2 u = heading_vector(box.heading);
+  const Vec2 local(std::abs(d.dot(u)), std::abs(cross(u, d)));
+  const Vec2 q = local - Vec2(0.5 * box.length, 0.5 * box.width);
+  return q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0);
+}
+
+double brute_clearance(const Bounds2& b, const std::vector<StaticObstacle>& obstacles,
+                       const OccupancyGrid* grid, const Vec2& p) {
+  double best = std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
+  for (const StaticObstacle& o : obstacles) {
+    if (const auto* c = std::get_if<Circle>(&o.shape))
+      best = std::min(best, (p - c->center).norm() - c->radius);
+    else
+      best = std::min(best, box_sdf(std::get<OrientedBox>(o.shape), p));
+  }
+  if (grid)
+    for (int y = 0; y < grid->height; ++y)
+      for (int x = 0; x < grid->width; ++x)
+        if (grid->is_occupied(x, y))
+          best = std::min(best, box_sdf({grid->origin + grid->resolution * Vec2(x + 0.5, y + 0.5),
+                                         grid->resolution, grid->resolution, 0.0},
+                                        p));
+  return best;
+}
+
+// Disjoint disks and rotated boxes (kept apart by their bounding circles) inside a 20 x 15 m map.
+std::vector<StaticObstacle> random_obstacles(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> x(0.0, 20.0), y(0.0, 15.0), size(0.2, 2.5), heading(-M_PI, M_PI);
+  std::vector<StaticObstacle> out;
+  std::vector<Circle> reach;
+  for (int tries = 0; tries < 200 && out.size() < 14; ++tries) {
+    const Vec2 c(x(rng), y(rng));
+    const bool disk = tries % 2 == 0;
+    const double a = size(rng), w = size(rng);
+    const double r = disk ? 0.5 * a : 0.5 * std::hypot(a, w);
+    // Inside the map (the bound holds for obstacles within the field's grid).
+    if (c.x() < r || c.y() < r || c.x() > 20.0 - r || c.y() > 15.0 - r) continue;
+    if (std::any_of(reach.begin(), reach.end(), [&](const Circle& o) { return (o.center - c).norm() < o.radius + r; }))
+      continue;
+    reach.push_back({c, r});
+    StaticObstacle o;
+    if (disk)
+      o.shape = Circle{c, 0.5 * a};
+    else
+      o.shape = OrientedBox{c, a, w, heading(rng)};
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+void expect_within_bound(const CollisionWorld& world, const std::vector<StaticObstacle>& obstacles,
+                         const OccupancyGrid* grid, double h, double band) {
+  const ObstacleDistanceField field(world, h, band);
+  EXPECT_LT(field.num_exact_nodes(), field.num_nodes());
+  const Bounds2& b = world.bounds();
+  int near = 0, far = 0;
+  // The nodes where the interpolation passes through them (the outermost ones are extrapolated).
+  const int nx = static_cast<int>(std::ceil(b.width() / h)) + 3, ny = static_cast<int>(std::ceil(b.height() / h)) + 3;
+  for (int j = 1; j < ny; ++j)
+    for (int i = 1; i < nx; ++i) {
+      const Vec2 p = b.min - Vec2::Constant(2 * h) + h * Vec2(i, j);
+      const double exact = brute_clearance(b, obstacles, grid, p), value = field.distance(p);
+      if (std::abs(exact) <= band + 1e-9) {
+        ++near;
+        ASSERT_NEAR(value, exact, 1e-9) << p.transpose();
+      } else {
+        ++far;
+        ASSERT_GT(value * exact, 0.0) << p.transpose();
+        ASSERT_GT(std::abs(value), band - 1e-9) << p.transpose();
+        ASSERT_LE(std::abs(value - exact), h / std::sqrt(2.0) + 1e-9) << p.transpose();
+      }
+    }
+  EXPECT_GT(near, 1000);
+  EXPECT_GT(far, 1000);
+}
+
+TEST(ObstacleDistanceField, BruteForceBoundOnRandomDisksAndBoxes) {
+  std::mt19937_64 rng(17);
+  for (int scene = 0; scene < 4; ++scene) {
+    const std::vector<StaticObstacle> obstacles = random_obstacles(rng);
+    const CollisionWorld world({{0, 0}, {20, 15}}, Footprint::disk(0.2), obstacles);
+    expect_within_bound(world, obstacles, nullptr, scene % 2 ? 0.1 : 0.07, 0.3);
+  }
+}
+
+TEST(ObstacleDistanceField, BruteForceBoundOnAGridLayer) {
+  std::mt19937_64 rng(23);
+  auto grid = std::make_shared<OccupancyGrid>();
+  grid->width = 40;
+  grid->height = 30;
+  grid->resolution = 0.5;
+  grid->occupied.assign(1200, 0);
+  std::bernoulli_distribution block(0.04);
+  // Sparse 2 x 2 blocks, so that free space far from every cell exists.
+  for (int y = 0; y + 1 < 30; y += 2)
+    for (int x = 0; x + 1 < 40; x += 2)
+      if (block(rng))
+        for (int k = 0; k < 4; ++k) grid->occupied[static_cast<size_t>(y + k / 2) * 40 + x + k % 2] = 1;
+  const CollisionWorld world({{0, 0}, {20, 15}}, Footprint::disk(0.2), {}, grid);
+  expect_within_bound(world, {}, grid.get(), 0.1, 0.3);
+}
+
+}  // namespace
+}  // namespace amrrt

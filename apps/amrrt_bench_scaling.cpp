@@ -115,7 +115,7 @@ void plan_and_report(benchmark::State& state, const Scene& scene,
                      const std::shared_ptr<const CollisionWorld>& world, double load_wall_s,
                      double load_cpu_s) {
   MotionPlannerConfig config;
-  config.path.iterations = 4'000'000'000u;  // the time limit ends the path stage
+  config.path.iterations = 100'000'000u;  // the documented maximum: the time limit ends the path stage
   config.path.time_limit = g_time_limit;
   MotionPlanner planner(config);
   const Stopwatch plan_clock;

@@ -247,15 +247,34 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   // node, and every boundary square holds one: the transform D is within h / sqrt(2) of the
   // distance to the nearest boundary. Nodes within the band get exact values: for circles and
   // boxes by splatting each one's closed-form signed distance over the nodes of its bounding box
-  // grown by the band (any obstacle nearer than the band is then among those taken), otherwise
-  // (polygons, a grid layer) by point_clearance at the nodes D says may be within the band. The
-  // rest take +-D (the sign from the inside raster), kept beyond the band, or the exact wall
-  // distance when smaller.
+  // grown by the band (any obstacle nearer than the band is then among those taken), for grid
+  // layer cells by the cells within D + h / sqrt(2) of the node (the nearest one is among them),
+  // and with polygons by point_clearance at the nodes D says may be within the band. A value so
+  // found within the band is exact (every obstacle that near was taken). The rest take +-D (the
+  // sign from the inside raster), kept beyond the band, or the exact wall distance when smaller.
   const double half_diagonal = resolution_m / std::sqrt(2.0);
-  const bool splat = !world.occupancy() && std::none_of(world.obstacles().begin(), world.obstacles().end(),
-                                                       [](const StaticObstacle& o) {
-                                                         return std::holds_alternative<Polygon>(o.shape);
-                                                       });
+  const bool splat = std::none_of(world.obstacles().begin(), world.obstacles().end(),
+                                  [](const StaticObstacle& o) { return std::holds_alternative<Polygon>(o.shape); });
+  const OccupancyGrid* grid = world.occupancy().get();
+  // Least signed distance from p to the grid layer's cells meeting the square of half-side `reach` about p.
+  const auto grid_nearest = [grid](const Vec2& p, double reach) {
+    double best = std::numeric_limits<double>::infinity();
+    const double r = grid->resolution;
+    const auto cell = [&](double v, double o, int count) {
+      return static_cast<int>(std::clamp(std::floor((v - o) / r), -1.0, static_cast<double>(count)));
+    };
+    const int i0 = std::max(0, cell(p.x() - reach, grid->origin.x(), grid->width));
+    const int i1 = std::min(grid->width - 1, cell(p.x() + reach, grid->origin.x(), grid->width));
+    const int j0 = std::max(0, cell(p.y() - reach, grid->origin.y(), grid->height));
+    const int j1 = std::min(grid->height - 1, cell(p.y() + reach, grid->origin.y(), grid->height));
+    for (int y = j0; y <= j1; ++y)
+      for (int x = i0; x <= i1; ++x) {
+        if (!grid->is_occupied(x, y)) continue;
+        const Vec2 q = (p - grid->origin - r * Vec2(x + 0.5, y + 0.5)).cwiseAbs() - Vec2::Constant(0.5 * r);
+        best = std::min(best, q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0));
+      }
+    return best;
+  };
   std::vector<double> nearest;
   if (splat) {
     nearest.assign(nodes, std::numeric_limits<double>::infinity());
@@ -295,10 +314,17 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
       const Vec2 p = origin_ + resolution_m * Vec2(i, j);
       const double walls = std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
       const double boundary = d[k] >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(d[k]) * resolution_m;
-      if (splat ? std::min(walls, nearest[k]) <= band_m || std::abs(walls) <= band_m
-                : boundary - half_diagonal <= band_m || std::abs(walls) <= band_m) {
+      const bool near = boundary - half_diagonal <= band_m;
+      double value = std::numeric_limits<double>::infinity();
+      if (!splat) {
+        if (near || std::abs(walls) <= band_m) value = world.point_clearance(p);
+      } else {
+        value = std::min(walls, nearest[k]);
+        if (grid && near) value = std::min(value, grid_nearest(p, boundary + half_diagonal));
+      }
+      if (value <= band_m || std::abs(walls) <= band_m) {
         ++exact_nodes_;
-        d[k] = splat ? std::min(walls, nearest[k]) : world.point_clearance(p);
+        d[k] = value;
       } else {
         // Beyond the band (the exact value is), so is the value: the bound still holds.
         const double far = std::max(boundary, std::nextafter(band_m, std::numeric_limits<double>::infinity()));

@@ -5,6 +5,8 @@
 //    cells except a free 3 m band along its bottom and right edges; loaded by load_scene from a
 //    file written once before timing (a checkerboard cannot be merged: it becomes a grid layer).
 //    peak_rss_mb: the process's peak resident set after the row (run the row alone to read it).
+//  - BM_DistanceField/K: one ObstacleDistanceField build at 0.05 m with the optimizer's band for a
+//    0.25 m disk (0.7 m) on scenes/normal.yaml (K = 0), scenes/office.yaml (1), the 1000 disks (2).
 // Per run: "load" (scene into CollisionWorld; for grids the merge of the occupied cells), the
 // path stage of MotionPlanner (AM-RRT* with --time as its limit, iterations unbounded, its
 // Voronoi setup included), the smoothing stage, and the path stage's wall and CPU time over
@@ -29,6 +31,7 @@
 #include <utility>
 #include <vector>
 
+#include "amrrt/path_optimization/obstacle_distance_field.hpp"
 #include "amrrt/path_planning/reference_shortest_path.hpp"
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/grid_map.hpp"
@@ -233,6 +236,19 @@ void BM_Checkerboard(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Checkerboard)->Arg(4096)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_DistanceField(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const Scene scene = which == 2 ? disk_scene(1000)
+                                 : load_scene(std::string(AMRRT_SCENES_DIR) + (which == 0 ? "/normal.yaml" : "/office.yaml"));
+  const CollisionWorld world(scene);
+  for (auto _ : state) {
+    const ObstacleDistanceField field(world, 0.05, 0.7);
+    state.counters["nodes"] = static_cast<double>(field.num_nodes());
+    state.counters["exact_nodes"] = static_cast<double>(field.num_exact_nodes());
+  }
+}
+BENCHMARK(BM_DistanceField)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -8,12 +8,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <random>
 #include <string>
 
+#include "amrrt/path_planning/reference_shortest_path.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/grid_map.hpp"
 #include "amrrt/scene/input_error.hpp"
@@ -158,6 +160,31 @@ TEST(GridLayer, InconsistentGridIsRejectedNamingTheField) {
   } catch (const std::invalid_argument& e) {
     EXPECT_THAT(e.what(), HasSubstr("occupancy.extent"));
   }
+}
+
+TEST(GridLayer, ReferencePathUsesTheGridSearchAndTheTangentGraphRefusesTheLayer) {
+  // A wall of cells across the map but its top row: the path must go over it, not through it.
+  auto grid = std::make_shared<OccupancyGrid>();
+  grid->width = 20;
+  grid->height = 10;
+  grid->resolution = 0.5;
+  grid->occupied.assign(200, 0);
+  for (int y = 0; y < 8; ++y) grid->occupied[static_cast<size_t>(y) * 20 + 10] = 1;
+  Scene scene;
+  scene.bounds = grid->extent();
+  scene.robot = Footprint::disk(0.2);
+  scene.start = {1.0, 1.0, 0.0};
+  scene.goal = {9.0, 1.0, 0.0};
+  scene.occupancy = grid;
+  const CollisionWorld world(scene);
+  const ReferencePath path = reference_shortest_path(scene, world, ReferenceOptions{});
+  ASSERT_TRUE(path.found);
+  EXPECT_EQ(path.method, ReferenceMethod::Grid);
+  // Over the wall's top (y = 4 m, plus the radius): far longer than the straight 8 m.
+  EXPECT_GT(path.length, 2.0 * std::hypot(4.0, 3.2) - 0.1);
+  ReferenceOptions tangent;
+  tangent.method = ReferenceMethod::TangentGraph;
+  EXPECT_THROW(reference_shortest_path(scene, world, tangent), std::invalid_argument);
 }
 
 std::string temp_dir() {

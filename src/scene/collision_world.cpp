@@ -299,6 +299,8 @@ struct CollisionWorld::Impl {
   double region_clearance(const QueryRegion& region) const;
   // True when the region keeps `margin` from every cell of the grid layer (see region_valid).
   bool grid_clear(const QueryRegion& region, double margin) const;
+  // min(bound, signed distance from the region to the grid layer's cells).
+  double grid_distance(const QueryRegion& region, double bound) const;
   QueryRegion pose_region(const Pose2& pose) const;
   // Motion from a to b turning by `turn` (b.heading = a.heading + turn, not wrapped).
   bool rectangle_motion_valid(const Pose2& a, const Pose2& b, double turn, double margin) const;
@@ -644,6 +646,12 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
   return grid_clear(region, margin);
 }
 
+double CollisionWorld::Impl::grid_distance(const QueryRegion& region, double bound) const {
+  // Checked first: without a layer no query pays for building the hull.
+  if (grid.empty()) return bound;
+  return grid.distance(region.hull(), region.is_capsule ? region.radius : 0.0, bound);
+}
+
 bool CollisionWorld::Impl::grid_clear(const QueryRegion& region, double margin) const {
   if (grid.empty()) return true;
   // As for the pieces: a capsule absorbs the margin into its radius.
@@ -653,7 +661,7 @@ bool CollisionWorld::Impl::grid_clear(const QueryRegion& region, double margin) 
 
 double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {
   const double walls = wall_clearance(region);
-  if (pieces.empty()) return grid.distance(region.hull(), region.is_capsule ? region.radius : 0.0, walls);
+  if (pieces.empty()) return grid_distance(region, walls);
   const Box2 box = region.bounding_box();
   const Vec2 size = (box.hi - box.lo).cwiseMax(Vec2::Constant(1e-12));
   fcl::Boxd proxy_box(size.x(), size.y(), 1e-6);
@@ -674,7 +682,7 @@ double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {
                      prune = std::max(d->best, std::numeric_limits<double>::min());
                      return false;
                    });
-  return grid.distance(region.hull(), region.is_capsule ? region.radius : 0.0, data.best);
+  return grid_distance(region, data.best);
 }
 
 bool CollisionWorld::Impl::rectangle_motion_valid(const Pose2& a, const Pose2& b, double turn,
@@ -791,7 +799,7 @@ double CollisionWorld::point_clearance(const Vec2& point) const {
       best = std::min(best, shape_signed_distance(impl_->obstacles[piece->obstacle].shape, point));
     }
   }
-  return impl_->grid.distance({point}, 0.0, best);
+  return impl_->grid.empty() ? best : impl_->grid.distance({point}, 0.0, best);
 }
 
 }  // namespace amrrt

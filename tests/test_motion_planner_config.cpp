@@ -41,7 +41,8 @@ TEST(MotionPlannerConfig, EveryBlockReachesTheConfig) {
       "         rewire_factor: 1.5, k_goal: 2, k_vor: 3, step_length: 0.1, max_steps: 2,\n"
       "         attraction_probability: 0.3, clearance_margin: 0.05, voronoi: literal}\n"
       "  optimize: false\n"
-      "  smoothing: {lambda: 20, influence_distance: 0.4, max_curvature: 0.25, solver: mma}\n"
+      "  smoothing: {lambda: 20, influence_distance: 0.4, max_curvature: 0.25, solver: mma,\n"
+      "              curvature_margin: 0.1, time_limit: 0.2}\n"
       "  speed: {v_max: 3, a_min: -2, a_max: 0.5, omega_max: 0.7, expected_speed: 1.9,\n"
       "          iterations: 99, seed: 5, horizon: 12, danger_distance: 1.5}\n"
       "vehicle: {model: kinematic, wheelbase: 2.7, max_steering: 0.6}\n";
@@ -59,6 +60,8 @@ TEST(MotionPlannerConfig, EveryBlockReachesTheConfig) {
   ASSERT_TRUE(c.smoothing.max_curvature.has_value());
   EXPECT_EQ(*c.smoothing.max_curvature, 0.25);
   EXPECT_EQ(c.smoothing.solver, BSplineSolver::Mma);
+  EXPECT_EQ(c.smoothing.curvature_margin, 0.1);
+  EXPECT_EQ(c.smoothing.time_limit, 0.2);
   EXPECT_EQ(c.speed.st_rrt.limits.v_max, 3.0);
   EXPECT_EQ(c.speed.st_rrt.limits.a_min, -2.0);
   EXPECT_EQ(c.speed.st_rrt.cost.expected_speed, 1.9);
@@ -162,6 +165,10 @@ const BadField kBadFields[] = {
     {"NegativeLambda", "planner:\n  smoothing: {lambda: -1}\n", "planner.smoothing.lambda", 8, ">= 0"},
     {"ZeroMaxCurvature", "planner:\n  smoothing: {max_curvature: 0}\n", "planner.smoothing.max_curvature", 8,
      "> 0"},
+    {"ZeroSmoothingTimeLimit", "planner:\n  smoothing: {time_limit: 0}\n", "planner.smoothing.time_limit", 8,
+     "in (0, 86400]"},
+    {"HalfCurvatureMargin", "planner:\n  smoothing: {curvature_margin: 0.5}\n",
+     "planner.smoothing.curvature_margin", 8, "in [0, 0.5)"},
     {"UnknownSolver", "planner:\n  smoothing: {solver: newton}\n", "planner.smoothing.solver", 8,
      "unknown value"},
     {"ZeroVmax", "planner:\n  speed: {v_max: 0}\n", "planner.speed.v_max", 8, "must be in (0, 1000]"},

@@ -92,7 +92,8 @@ void parse_path(const YamlReader& r, const YNode& n, MotionPlannerConfig::PathPl
 void parse_smoothing(const YamlReader& r, const YNode& n, BSplineOptimizerOptions& o) {
   r.require_map(n,
                 {"lambda", "influence_distance", "control_point_spacing", "max_curvature", "curvature_weight",
-                 "max_evaluations", "max_attempts", "distance_field_resolution", "solver"});
+                 "max_evaluations", "max_attempts", "distance_field_resolution", "solver", "curvature_margin",
+                 "time_limit"});
   const BlockReader b(r, n);
   b.non_negative("lambda", o.lambda);
   b.positive("influence_distance", o.influence_distance);
@@ -106,6 +107,8 @@ void parse_smoothing(const YamlReader& r, const YNode& n, BSplineOptimizerOption
   b.integer("max_evaluations", o.max_evaluations, 1, 1000000);
   b.integer("max_attempts", o.max_attempts, 1, 100);
   b.positive("distance_field_resolution", o.distance_field_resolution);
+  b.real("curvature_margin", o.curvature_margin, 0.0, 0.5, false, true);
+  b.real("time_limit", o.time_limit, 0.0, kMaxPathTimeLimit, true);
   if (const auto s = b.child("solver")) {
     const std::string name = r.choice(*s, {"lbfgs", "truncated_newton", "mma", "slsqp"});
     o.solver = name == "lbfgs"              ? BSplineSolver::Lbfgs

@@ -22,12 +22,30 @@ double box_sdf(const OrientedBox& box, const Vec2& p) {
   return q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0);
 }
 
+// Distance to the nearest edge, negative inside (even-odd crossings of a ray towards +x).
+double polygon_sdf(const std::vector<Vec2>& v, const Vec2& p) {
+  double distance = std::numeric_limits<double>::infinity();
+  bool inside = false;
+  for (size_t k = 0, n = v.size(); k < n; ++k) {
+    const Vec2& a = v[k];
+    const Vec2& b = v[(k + 1) % n];
+    const Vec2 ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    distance = std::min(distance, (a + t * ab - p).norm());
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < a.x() + (p.y() - a.y()) / (b.y() - a.y()) * ab.x())
+      inside = !inside;
+  }
+  return inside ? -distance : distance;
+}
+
 double brute_clearance(const Bounds2& b, const std::vector<StaticObstacle>& obstacles,
                        const OccupancyGrid* grid, const Vec2& p) {
   double best = std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
   for (const StaticObstacle& o : obstacles) {
     if (const auto* c = std::get_if<Circle>(&o.shape))
       best = std::min(best, (p - c->center).norm() - c->radius);
+    else if (const auto* polygon = std::get_if<Polygon>(&o.shape))
+      best = std::min(best, polygon_sdf(polygon->vertices, p));
     else
       best = std::min(best, box_sdf(std::get<OrientedBox>(o.shape), p));
   }
@@ -96,6 +114,31 @@ TEST(ObstacleDistanceField, BruteForceBoundOnRandomDisksAndBoxes) {
   std::mt19937_64 rng(17);
   for (int scene = 0; scene < 4; ++scene) {
     const std::vector<StaticObstacle> obstacles = random_obstacles(rng);
+    const CollisionWorld world({{0, 0}, {20, 15}}, Footprint::disk(0.2), obstacles);
+    expect_within_bound(world, obstacles, nullptr, scene % 2 ? 0.1 : 0.07, 0.3);
+  }
+}
+
+TEST(ObstacleDistanceField, BruteForceBoundOnRandomStarPolygons) {
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> x(0.0, 20.0), y(0.0, 15.0), radius(0.8, 3.0), share(0.35, 1.0);
+  for (int scene = 0; scene < 3; ++scene) {
+    std::vector<StaticObstacle> obstacles;
+    std::vector<Circle> reach;
+    for (int tries = 0; tries < 200 && obstacles.size() < 8; ++tries) {
+      const Vec2 c(x(rng), y(rng));
+      const double r = radius(rng);
+      if (c.x() < r || c.y() < r || c.x() > 20.0 - r || c.y() > 15.0 - r) continue;
+      if (std::any_of(reach.begin(), reach.end(), [&](const Circle& o) { return (o.center - c).norm() < o.radius + r; }))
+        continue;
+      reach.push_back({c, r});
+      // Non-convex: vertices at increasing angles, each at its own share of r.
+      Polygon polygon;
+      const int n = 5 + tries % 9;
+      for (int k = 0; k < n; ++k)
+        polygon.vertices.push_back(c + share(rng) * r * heading_vector(2.0 * M_PI * k / n));
+      obstacles.push_back({polygon, ""});
+    }
     const CollisionWorld world({{0, 0}, {20, 15}}, Footprint::disk(0.2), obstacles);
     expect_within_bound(world, obstacles, nullptr, scene % 2 ? 0.1 : 0.07, 0.3);
   }

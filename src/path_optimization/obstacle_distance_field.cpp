@@ -183,6 +183,54 @@ struct Raster {
   }
 };
 
+/// Lowers `nearest` (row-major over the nx x ny nodes at origin + h (i, j)) to the signed distance
+/// of a simple polygon wherever that is within `band`: each edge's exact distance over the nodes of
+/// its bounding box grown by the band, negative at the nodes the polygon's own raster has inside.
+/// Linear in the band's area along the boundary, not in nodes x vertices.
+void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, double h, int nx, int ny,
+                   std::vector<double>& nearest) {
+  Vec2 lo = v[0], hi = v[0];
+  for (const Vec2& p : v) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const auto range = [h](double a, double b, double o, int count) {
+    return std::pair{static_cast<int>(std::clamp(std::ceil((a - o) / h), 0.0, double(count))),
+                     static_cast<int>(std::clamp(std::floor((b - o) / h), -1.0, double(count - 1)))};
+  };
+  const auto [i0, i1] = range(lo.x() - band, hi.x() + band, origin.x(), nx);
+  const auto [j0, j1] = range(lo.y() - band, hi.y() + band, origin.y(), ny);
+  if (i1 < i0 || j1 < j0) return;
+  Raster local;  // the polygon alone, over its grown bounding box
+  local.nx = i1 - i0 + 1;
+  local.ny = j1 - j0 + 1;
+  local.origin = origin + h * Vec2(i0, j0);
+  local.h = h;
+  const size_t count = static_cast<size_t>(local.nx) * local.ny;
+  local.boundary.assign(count, 0);
+  local.inside.assign(count, 0);
+  local.add_polygon(v);
+  std::vector<double> distance(count, std::numeric_limits<double>::infinity());
+  for (size_t e = 0; e < v.size(); ++e) {
+    const Vec2& a = v[e];
+    const Vec2& b = v[(e + 1) % v.size()];
+    const auto [a0, a1] = range(std::min(a.x(), b.x()) - band, std::max(a.x(), b.x()) + band, local.origin.x(), local.nx);
+    const auto [b0, b1] = range(std::min(a.y(), b.y()) - band, std::max(a.y(), b.y()) + band, local.origin.y(), local.ny);
+    for (int j = b0; j <= b1; ++j)
+      for (int i = a0; i <= a1; ++i) {
+        double& d = distance[local.index(i, j)];
+        d = std::min(d, point_segment_distance(local.node(i, j), a, b));
+      }
+  }
+  for (int j = 0; j < local.ny; ++j)
+    for (int i = 0; i < local.nx; ++i) {
+      const size_t k = local.index(i, j);
+      if (distance[k] > band) continue;
+      double& best = nearest[static_cast<size_t>(j + j0) * nx + static_cast<size_t>(i + i0)];
+      best = std::min(best, local.inside[k] ? -distance[k] : distance[k]);
+    }
+}
+
 }  // namespace
 
 ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double resolution_m, double band_m)
@@ -249,12 +297,11 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   // boxes by splatting each one's closed-form signed distance over the nodes of its bounding box
   // grown by the band (any obstacle nearer than the band is then among those taken), for grid
   // layer cells by the cells within D + h / sqrt(2) of the node (the nearest one is among them),
-  // and with polygons by point_clearance at the nodes D says may be within the band. A value so
+  // and for polygons by splatting each edge's distance over its nodes within the band (signed by
+  // the polygon's own raster). A value so
   // found within the band is exact (every obstacle that near was taken). The rest take +-D (the
   // sign from the inside raster), kept beyond the band, or the exact wall distance when smaller.
   const double half_diagonal = resolution_m / std::sqrt(2.0);
-  const bool splat = std::none_of(world.obstacles().begin(), world.obstacles().end(),
-                                  [](const StaticObstacle& o) { return std::holds_alternative<Polygon>(o.shape); });
   const OccupancyGrid* grid = world.occupancy().get();
   // Least signed distance from p to the grid layer's cells meeting the square of half-side `reach` about p.
   const auto grid_nearest = [grid](const Vec2& p, double reach) {
@@ -276,9 +323,13 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
     return best;
   };
   std::vector<double> nearest;
-  if (splat) {
+  {
     nearest.assign(nodes, std::numeric_limits<double>::infinity());
     for (const StaticObstacle& obstacle : world.obstacles()) {
+      if (const auto* polygon = std::get_if<Polygon>(&obstacle.shape)) {
+        splat_polygon(polygon->vertices, band_m, origin_, resolution_m, nx_, ny_, nearest);
+        continue;
+      }
       const Vec2 reach = std::visit(
           [](const auto& shape) -> Vec2 {
             using T = std::decay_t<decltype(shape)>;
@@ -315,13 +366,8 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
       const double walls = std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
       const double boundary = d[k] >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(d[k]) * resolution_m;
       const bool near = boundary - half_diagonal <= band_m;
-      double value = std::numeric_limits<double>::infinity();
-      if (!splat) {
-        if (near || std::abs(walls) <= band_m) value = world.point_clearance(p);
-      } else {
-        value = std::min(walls, nearest[k]);
-        if (grid && near) value = std::min(value, grid_nearest(p, boundary + half_diagonal));
-      }
+      double value = std::min(walls, nearest[k]);
+      if (grid && near) value = std::min(value, grid_nearest(p, boundary + half_diagonal));
       if (value <= band_m || std::abs(walls) <= band_m) {
         ++exact_nodes_;
         d[k] = value;

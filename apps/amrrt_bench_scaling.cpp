@@ -15,7 +15,6 @@
 // Usage: amrrt_bench_scaling [--time SECONDS] [Google Benchmark flags]   (default --time 0.5)
 #include <benchmark/benchmark.h>
 #include <ompl/util/Console.h>
-
 #include <sys/resource.h>
 
 #include <chrono>
@@ -239,8 +238,9 @@ BENCHMARK(BM_Checkerboard)->Arg(4096)->UseManualTime()->Unit(benchmark::kMillise
 
 void BM_DistanceField(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
-  const Scene scene = which == 2 ? disk_scene(1000)
-                                 : load_scene(std::string(AMRRT_SCENES_DIR) + (which == 0 ? "/normal.yaml" : "/office.yaml"));
+  const Scene scene =
+      which == 2 ? disk_scene(1000)
+                 : load_scene(std::string(AMRRT_SCENES_DIR) + (which == 0 ? "/normal.yaml" : "/office.yaml"));
   const CollisionWorld world(scene);
   for (auto _ : state) {
     const ObstacleDistanceField field(world, 0.05, 0.7);

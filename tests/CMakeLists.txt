@@ -71,6 +71,7 @@ amrrt_add_test(test_input_error)
 amrrt_add_test(test_drivability_oracle drivability_oracle.cpp)
 # Every scene x 20 seeds through the pipeline, judged by the oracle; 3 seeds under the sanitizers (slow).
 # Label `drivable`: issue 12's acceptance check (ctest -L drivable runs it alone).
+amrrt_add_test(test_predicted_occupancy)
 amrrt_add_test(test_pipeline_drivable drivability_oracle.cpp LABELS drivable)
 if(AMRRT_SANITIZE)
   target_compile_definitions(test_pipeline_drivable PRIVATE AMRRT_DRIVABLE_SEEDS=3)

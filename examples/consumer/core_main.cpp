@@ -19,9 +19,9 @@ int main() {
     amrrt::MotionPlanner planner;
     const amrrt::MotionPlan plan = planner.plan(scene);
     if (!plan.message.empty()) std::printf("%s\n", plan.message.c_str());
-    std::printf("%s: %s, %zu trajectory points, max curvature %.3f of %.3f 1/m, %.1f ms\n", scene.name.c_str(),
-                amrrt::to_string(plan.status).c_str(), plan.trajectory.size(), plan.max_curvature,
-                plan.curvature_limit.value_or(0.0), plan.total_time.wall_ms);
+    std::printf("%s: %s, %zu trajectory points, max curvature %.3f of %.3f 1/m, %.1f ms\n",
+                scene.name.c_str(), amrrt::to_string(plan.status).c_str(), plan.trajectory.size(),
+                plan.max_curvature, plan.curvature_limit.value_or(0.0), plan.total_time.wall_ms);
     return plan.status == amrrt::MotionPlanStatus::Ok ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());

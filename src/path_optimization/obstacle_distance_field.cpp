@@ -126,12 +126,15 @@ struct Raster {
       if (a.y() == b.y()) continue;
       // Half-open in y, so a vertex on a row counts once.
       const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
-      const int r0 = std::max(j0, static_cast<int>(std::clamp(std::ceil((lo - origin.y()) / h), 0.0, double(ny))));
-      const int r1 = std::min(j1, static_cast<int>(std::clamp(std::ceil((hi - origin.y()) / h) - 1, -1.0, double(ny - 1))));
+      const int r0 =
+          std::max(j0, static_cast<int>(std::clamp(std::ceil((lo - origin.y()) / h), 0.0, double(ny))));
+      const int r1 = std::min(
+          j1, static_cast<int>(std::clamp(std::ceil((hi - origin.y()) / h) - 1, -1.0, double(ny - 1))));
       for (int j = r0; j <= r1; ++j) {
         const double y = origin.y() + j * h;
         if (y < lo || y >= hi) continue;
-        crossings[static_cast<size_t>(j - j0)].push_back(a.x() + (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x()));
+        crossings[static_cast<size_t>(j - j0)].push_back(a.x() +
+                                                         (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x()));
       }
     }
     for (int j = j0; j <= j1; ++j) {
@@ -139,7 +142,8 @@ struct Raster {
       std::sort(xs.begin(), xs.end());
       for (size_t k = 0; k + 1 < xs.size(); k += 2) {
         const int i0 = static_cast<int>(std::clamp(std::ceil((xs[k] - origin.x()) / h), 0.0, double(nx)));
-        const int i1 = static_cast<int>(std::clamp(std::floor((xs[k + 1] - origin.x()) / h), -1.0, double(nx - 1)));
+        const int i1 =
+            static_cast<int>(std::clamp(std::floor((xs[k + 1] - origin.x()) / h), -1.0, double(nx - 1)));
         for (int i = i0; i <= i1; ++i) inside[index(i, j)] = 1;
       }
     }
@@ -183,6 +187,13 @@ struct Raster {
   }
 };
 
+/// The nodes o + h k (k in [0, count)) that lie in [a, b], as an index range (empty when first > last),
+/// clamped in floating point before the int cast.
+std::pair<int, int> node_range(double a, double b, double o, double h, int count) {
+  return {static_cast<int>(std::clamp(std::ceil((a - o) / h), 0.0, double(count))),
+          static_cast<int>(std::clamp(std::floor((b - o) / h), -1.0, double(count - 1)))};
+}
+
 /// Lowers `nearest` (row-major over the nx x ny nodes at origin + h (i, j)) to the signed distance
 /// of a simple polygon wherever that is within `band`: each edge's exact distance over the nodes of
 /// its bounding box grown by the band, negative at the nodes the polygon's own raster has inside.
@@ -194,10 +205,7 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  const auto range = [h](double a, double b, double o, int count) {
-    return std::pair{static_cast<int>(std::clamp(std::ceil((a - o) / h), 0.0, double(count))),
-                     static_cast<int>(std::clamp(std::floor((b - o) / h), -1.0, double(count - 1)))};
-  };
+  const auto range = [h](double a, double b, double o, int count) { return node_range(a, b, o, h, count); };
   const auto [i0, i1] = range(lo.x() - band, hi.x() + band, origin.x(), nx);
   const auto [j0, j1] = range(lo.y() - band, hi.y() + band, origin.y(), ny);
   if (i1 < i0 || j1 < j0) return;
@@ -214,8 +222,10 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
   for (size_t e = 0; e < v.size(); ++e) {
     const Vec2& a = v[e];
     const Vec2& b = v[(e + 1) % v.size()];
-    const auto [a0, a1] = range(std::min(a.x(), b.x()) - band, std::max(a.x(), b.x()) + band, local.origin.x(), local.nx);
-    const auto [b0, b1] = range(std::min(a.y(), b.y()) - band, std::max(a.y(), b.y()) + band, local.origin.y(), local.ny);
+    const auto [a0, a1] =
+        range(std::min(a.x(), b.x()) - band, std::max(a.x(), b.x()) + band, local.origin.x(), local.nx);
+    const auto [b0, b1] =
+        range(std::min(a.y(), b.y()) - band, std::max(a.y(), b.y()) + band, local.origin.y(), local.ny);
     for (int j = b0; j <= b1; ++j)
       for (int i = a0; i <= a1; ++i) {
         double& d = distance[local.index(i, j)];
@@ -346,11 +356,12 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
                               ? std::get<Circle>(obstacle.shape).center
                               : std::get<OrientedBox>(obstacle.shape).center;
       const auto range = [&](double lo, double hi, double o, int count) {
-        return std::pair{static_cast<int>(std::clamp(std::ceil((lo - o) / resolution_m), 0.0, double(count))),
-                         static_cast<int>(std::clamp(std::floor((hi - o) / resolution_m), -1.0, double(count - 1)))};
+        return node_range(lo, hi, o, resolution_m, count);
       };
-      const auto [i0, i1] = range(center.x() - reach.x() - band_m, center.x() + reach.x() + band_m, origin_.x(), nx_);
-      const auto [j0, j1] = range(center.y() - reach.y() - band_m, center.y() + reach.y() + band_m, origin_.y(), ny_);
+      const auto [i0, i1] =
+          range(center.x() - reach.x() - band_m, center.x() + reach.x() + band_m, origin_.x(), nx_);
+      const auto [j0, j1] =
+          range(center.y() - reach.y() - band_m, center.y() + reach.y() + band_m, origin_.y(), ny_);
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) {
           const Vec2 p = origin_ + resolution_m * Vec2(i, j);
@@ -363,8 +374,10 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
     for (int i = 0; i < nx_; ++i) {
       const size_t k = static_cast<size_t>(j) * nx_ + i;
       const Vec2 p = origin_ + resolution_m * Vec2(i, j);
-      const double walls = std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
-      const double boundary = d[k] >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(d[k]) * resolution_m;
+      const double walls =
+          std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
+      const double boundary =
+          d[k] >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(d[k]) * resolution_m;
       const bool near = boundary - half_diagonal <= band_m;
       double value = std::min(walls, nearest[k]);
       if (grid && near) value = std::min(value, grid_nearest(p, boundary + half_diagonal));
@@ -373,14 +386,14 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
         d[k] = value;
       } else {
         // Beyond the band (the exact value is), so is the value: the bound still holds.
-        const double far = std::max(boundary, std::nextafter(band_m, std::numeric_limits<double>::infinity()));
+        const double far =
+            std::max(boundary, std::nextafter(band_m, std::numeric_limits<double>::infinity()));
         d[k] = std::min(walls, raster.inside[k] ? -far : far);
       }
     }
 }
 
 double ObstacleDistanceField::distance(const Vec2& p, Vec2* gradient) const {
-
   // Cells whose four-node stencil lies inside the grid: local coordinates [1, n - 2].
   const Vec2 local = (p - origin_) / resolution_;
   const Vec2 clamped(std::clamp(local.x(), 1.0, nx_ - 2.0), std::clamp(local.y(), 1.0, ny_ - 2.0));

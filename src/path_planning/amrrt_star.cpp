@@ -37,7 +37,8 @@ Bounds2 position_bounds(const ob::StateSpace& space) {
   else if (const auto* se2 = dynamic_cast<const ob::SE2StateSpace*>(&space))
     bounds = &se2->getBounds();
   if (bounds == nullptr)
-    throw std::invalid_argument("AMRRTstar: the state space must be R^2 or SE(2), got '" + space.getName() + "'");
+    throw std::invalid_argument("AMRRTstar: the state space must be R^2 or SE(2), got '" + space.getName() +
+                                "'");
   const Bounds2 b{Vec2(bounds->low[0], bounds->low[1]), Vec2(bounds->high[0], bounds->high[1])};
   if (!(b.max.x() > b.min.x()) || !(b.max.y() > b.min.y()) || !std::isfinite(b.width()) ||
       !std::isfinite(b.height()))
@@ -48,7 +49,8 @@ Bounds2 position_bounds(const ob::StateSpace& space) {
 
 AttractionSource voronoi_attraction(std::shared_ptr<const CollisionWorld> world) {
   if (!world) throw std::invalid_argument("voronoi_attraction: world must not be null");
-  return [world = std::move(world)](double margin, const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
+  return [world = std::move(world)](double margin,
+                                    const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
     std::size_t vertices = 0;
     for (const StaticObstacle& obstacle : world->obstacles())
       vertices += std::holds_alternative<Circle>(obstacle.shape) ? 8 : shape_vertices(obstacle.shape).size();
@@ -409,14 +411,14 @@ void AMRRTstar::setup() {
   }
   if (!nn_) {
     const bool planar = si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR;
-    nn_ = std::make_shared<MotionGrid>(position_bounds(*si_->getStateSpace()), planar,
-                                       [this](const Motion* a, const Motion* b) {
-                                         return si_->distance(a->state, b->state);
-                                       });
+    nn_ = std::make_shared<MotionGrid>(
+        position_bounds(*si_->getStateSpace()), planar,
+        [this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
   }
   // Certificates need straight planar motions and a clearance that is the exact distance to
   // the nearest invalid state (OMPL's contract for an EXACT clearance).
-  use_certificates_ = safety_certificates_ && si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR &&
+  use_certificates_ = safety_certificates_ &&
+                      si_->getStateSpace()->getType() == ob::STATE_SPACE_REAL_VECTOR &&
                       si_->getStateDimension() == 2 && si_->getStateValidityChecker() &&
                       si_->getStateValidityChecker()->getSpecs().clearanceComputationType ==
                           ob::StateValidityCheckerSpecs::EXACT;

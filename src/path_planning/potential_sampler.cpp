@@ -138,7 +138,9 @@ class PotentialInformedSampler::AttractorIndex {
   int column(double x) const {
     return std::clamp(static_cast<int>(std::floor((x - lo_.x()) / cell_)), 0, nx_ - 1);
   }
-  int row(double y) const { return std::clamp(static_cast<int>(std::floor((y - lo_.y()) / cell_)), 0, ny_ - 1); }
+  int row(double y) const {
+    return std::clamp(static_cast<int>(std::floor((y - lo_.y()) / cell_)), 0, ny_ - 1);
+  }
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
 
   std::vector<Vec2> points_;
@@ -157,8 +159,8 @@ PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPt
     : ob::InformedSampler(problem, max_calls), params_(params), uniform_(space_->allocDefaultStateSampler()) {
   params_.validate();
   set_attraction(std::move(attraction));
-  const auto* checker =
-      dynamic_cast<const WorldValidityChecker*>(problem->getSpaceInformation()->getStateValidityChecker().get());
+  const auto* checker = dynamic_cast<const WorldValidityChecker*>(
+      problem->getSpaceInformation()->getStateValidityChecker().get());
   if (checker != nullptr) world_ = &checker->world();
   scratch_ = space_->allocState();
   // When the problem is complete, build the wrapped sampler (and its random generators) now

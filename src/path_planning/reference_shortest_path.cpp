@@ -409,10 +409,11 @@ ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& 
 
   ReferenceMethod method = options.method;
   if (method == ReferenceMethod::Automatic)
-    method = !world.occupancy() && estimated_chain_nodes(world, initial_resolution(options.relative_tolerance)) <=
-                                       options.max_tangent_nodes
-                 ? ReferenceMethod::TangentGraph
-                 : ReferenceMethod::Grid;
+    method =
+        !world.occupancy() && estimated_chain_nodes(world, initial_resolution(options.relative_tolerance)) <=
+                                  options.max_tangent_nodes
+            ? ReferenceMethod::TangentGraph
+            : ReferenceMethod::Grid;
   const double cell = grid_cell_size(world, options.grid_cell);
   if (method == ReferenceMethod::Grid &&
       std::ceil(world.bounds().width() / cell) * std::ceil(world.bounds().height() / cell) > kMaxGridCells)

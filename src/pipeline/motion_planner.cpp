@@ -775,11 +775,12 @@ void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Foot
     // nothing the s-t RRT reads lies beyond, so the rest of the path need not be swept.
     const double span = c.horizon + c.time_step;
     space_config.s_end = std::min(
-        line.length(), state.s + std::min(limits.v_max * span, state.v * span + 0.5 * limits.a_max * span * span) +
-                           limits.v_max * limits.v_max / (-2.0 * limits.a_min) + c.st_rrt.cost.comfort_gap +
-                           2.0 * c.s_step);
+        line.length(),
+        state.s + std::min(limits.v_max * span, state.v * span + 0.5 * limits.a_max * span * span) +
+            limits.v_max * limits.v_max / (-2.0 * limits.a_min) + c.st_rrt.cost.comfort_gap + 2.0 * c.s_step);
     std::optional<StObstacleSpace> space;
-    if (!dynamic_obstacles.empty()) space.emplace(line, robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
+    if (!dynamic_obstacles.empty())
+      space.emplace(line, robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
     const double horizon_end = space ? space->t_end() : state.t + c.horizon;
     SpeedProfile profile;
     if (!space || !space->has_obstacle_region()) {

@@ -90,10 +90,9 @@ void parse_path(const YamlReader& r, const YNode& n, MotionPlannerConfig::PathPl
 }
 
 void parse_smoothing(const YamlReader& r, const YNode& n, BSplineOptimizerOptions& o) {
-  r.require_map(n,
-                {"lambda", "influence_distance", "control_point_spacing", "max_curvature", "curvature_weight",
-                 "max_evaluations", "max_attempts", "distance_field_resolution", "solver", "curvature_margin",
-                 "time_limit"});
+  r.require_map(n, {"lambda", "influence_distance", "control_point_spacing", "max_curvature",
+                    "curvature_weight", "max_evaluations", "max_attempts", "distance_field_resolution",
+                    "solver", "curvature_margin", "time_limit"});
   const BlockReader b(r, n);
   b.non_negative("lambda", o.lambda);
   b.positive("influence_distance", o.influence_distance);

@@ -172,7 +172,8 @@ void require_consistent(const OccupancyGrid& grid) {
   require(grid.width > 0 && grid.height > 0 &&
               grid.occupied.size() == static_cast<std::size_t>(grid.width) * grid.height,
           "occupancy must have width, height > 0 and width * height flags");
-  std::optional<limits::RangeViolation> violation = limits::size_violation(grid.resolution, "occupancy.resolution");
+  std::optional<limits::RangeViolation> violation =
+      limits::size_violation(grid.resolution, "occupancy.resolution");
   if (!violation && !(std::isfinite(grid.origin.x()) && std::isfinite(grid.origin.y())))
     violation = limits::RangeViolation{"occupancy.origin", "must be finite"};
   if (!violation) violation = limits::range_violation(grid.extent(), "occupancy.extent");

@@ -52,7 +52,8 @@ bool GridLayer::visit_cells(const std::vector<Vec2>& hull, double reach, Visit&&
     y_lo = std::min(y_lo, p.y());
     y_hi = std::max(y_hi, p.y());
   }
-  const double rows_lo = (y_lo - reach - origin_.y()) * inverse, rows_hi = (y_hi + reach - origin_.y()) * inverse;
+  const double rows_lo = (y_lo - reach - origin_.y()) * inverse,
+               rows_hi = (y_hi + reach - origin_.y()) * inverse;
   if (!(rows_hi >= 0.0 && rows_lo <= height_)) return false;
   const int j0 = first_cell(rows_lo, height_), j1 = last_cell(rows_hi, height_);
   const std::size_t n = hull.size();
@@ -61,7 +62,8 @@ bool GridLayer::visit_cells(const std::vector<Vec2>& hull, double reach, Visit&&
   for (int j = j0; j <= j1; ++j) {
     // The hull's x extent within the row's slab grown by `reach`: its part of the slab is a
     // convex polygon whose vertices lie on the edges clipped to the slab.
-    const double slab_lo = origin_.y() + j * resolution_ - reach, slab_hi = slab_lo + resolution_ + 2.0 * reach;
+    const double slab_lo = origin_.y() + j * resolution_ - reach,
+                 slab_hi = slab_lo + resolution_ + 2.0 * reach;
     double x_lo = kInfinity, x_hi = -kInfinity;
     for (std::size_t k = 0; k < edges; ++k) {
       const Vec2& a = hull[k];
@@ -81,7 +83,8 @@ bool GridLayer::visit_cells(const std::vector<Vec2>& hull, double reach, Visit&&
       x_hi = std::max({x_hi, xa, xb});
     }
     if (!(x_lo <= x_hi)) continue;
-    const double cols_lo = (x_lo - reach - origin_.x()) * inverse, cols_hi = (x_hi + reach - origin_.x()) * inverse;
+    const double cols_lo = (x_lo - reach - origin_.x()) * inverse,
+                 cols_hi = (x_hi + reach - origin_.x()) * inverse;
     if (!(cols_hi >= 0.0 && cols_lo <= width_)) continue;
     const int i0 = first_cell(cols_lo, width_), i1 = last_cell(cols_hi, width_);
     const std::uint64_t* row = &bits_[static_cast<std::size_t>(j) * words_per_row_];

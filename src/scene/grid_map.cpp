@@ -339,7 +339,8 @@ OccupancyGrid grid_from_image(const MapImage& image, double resolution, const Ve
         grid.unknown[dst] = 1;
       }
       grid.occupied[dst] =
-          cell == RosCell::Occupied || (cell == RosCell::Unknown && unknown == UnknownCells::Occupied) ? 1 : 0;
+          cell == RosCell::Occupied || (cell == RosCell::Unknown && unknown == UnknownCells::Occupied) ? 1
+                                                                                                       : 0;
     }
   }
   return grid;

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
-#include <tuple>
 #include <sstream>
+#include <tuple>
 
 #include "amrrt/scene/grid_map.hpp"
 #include "amrrt/scene/input_error.hpp"
@@ -223,9 +223,10 @@ class SceneChecker {
     if (!scene.occupancy) return;
     const OccupancyGrid& grid = *scene.occupancy;
     if (const auto cell = overlapped_cell(grid, placed, [&](int x, int y) { return grid.is_occupied(x, y); }))
-      fail(field, "the robot footprint at the " + field + " pose " + format_point(p.position()) + " overlaps " +
-                      (grid.is_unknown(cell->first, cell->second) ? "unknown" : "occupied") + " map cell (" +
-                      std::to_string(cell->first) + ", " + std::to_string(cell->second) + ")" +
+      fail(field, "the robot footprint at the " + field + " pose " + format_point(p.position()) +
+                      " overlaps " + (grid.is_unknown(cell->first, cell->second) ? "unknown" : "occupied") +
+                      " map cell (" + std::to_string(cell->first) + ", " + std::to_string(cell->second) +
+                      ")" +
                       (grid.is_unknown(cell->first, cell->second)
                            ? " (unknown cells are occupied: set map.unknown: free to plan through them)"
                            : ""));
@@ -466,8 +467,8 @@ class SceneParser {
     if (spec.type == "ros") {
       r_.require_map(n, {"type", "file", "unknown"});  // the ROS YAML carries resolution and origin
       if (auto unknown = r_.optional(n, "unknown"))
-        spec.unknown = r_.choice(*unknown, {"occupied", "free"}) == "free" ? UnknownCells::Free
-                                                                           : UnknownCells::Occupied;
+        spec.unknown =
+            r_.choice(*unknown, {"occupied", "free"}) == "free" ? UnknownCells::Free : UnknownCells::Occupied;
     } else {
       r_.require_map(n, {"type", "file", "resolution", "origin", "scenario"});
     }
@@ -514,9 +515,9 @@ class SceneParser {
       if (const auto cell = overlapped_cell(grid, scene.robot.at(pose),
                                             [&](int x, int y) { return grid.is_unknown(x, y); }))
         r_.fail(field, r_.line_of_path(field),
-                std::string("the robot footprint at the ") + field + " pose " + format_point(pose.position()) +
-                    " overlaps unknown cell (" + std::to_string(cell->first) + ", " +
-                    std::to_string(cell->second) + ") of the map '" + spec.file +
+                std::string("the robot footprint at the ") + field + " pose " +
+                    format_point(pose.position()) + " overlaps unknown cell (" + std::to_string(cell->first) +
+                    ", " + std::to_string(cell->second) + ") of the map '" + spec.file +
                     "' (unknown cells are occupied by default: set map.unknown: free to plan through them)");
     }
     std::vector<OrientedBox> boxes = merge_occupied_cells(grid, kMaxMergedMapBoxes);
@@ -539,10 +540,10 @@ class SceneParser {
       r_.fail(spec.scenario_index_field, "problem " + std::to_string(spec.scenario_index) + " is for map '" +
                                              problem.map + "', not '" + map_name + "'");
     if (problem.map_width != map.width || problem.map_height != map.height)
-      r_.fail(spec.scenario_index_field,
-              "problem " + std::to_string(spec.scenario_index) + " is for a " +
-                  std::to_string(problem.map_width) + " x " + std::to_string(problem.map_height) +
-                  " map, but the map is " + std::to_string(map.width) + " x " + std::to_string(map.height));
+      r_.fail(spec.scenario_index_field, "problem " + std::to_string(spec.scenario_index) + " is for a " +
+                                             std::to_string(problem.map_width) + " x " +
+                                             std::to_string(problem.map_height) + " map, but the map is " +
+                                             std::to_string(map.width) + " x " + std::to_string(map.height));
     // Derived start and goal are reported at the scenario's line.
     if (start_from_map) {
       const Vec2 p = movingai_cell_center(problem.start_cell, map.height, map.resolution, map.origin);

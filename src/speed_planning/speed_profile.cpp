@@ -80,9 +80,9 @@ double unobstructed_piece_cost(const SpeedPiece& p, double previous_a, const Spe
   const double tau = p.duration;
   const bool resting_at_end = p.v0 == 0.0 && p.a == 0.0 && p.s0 >= path_length - 1e-6;
   const double e0 = p.v0 - w.expected_speed;
-  const double cost = resting_at_end ? 0.0
-                                     : w.speed * (e0 * e0 * tau + e0 * p.a * tau * tau +
-                                                  p.a * p.a * tau * tau * tau / 3.0);
+  const double cost =
+      resting_at_end ? 0.0
+                     : w.speed * (e0 * e0 * tau + e0 * p.a * tau * tau + p.a * p.a * tau * tau * tau / 3.0);
   return cost + w.acceleration * p.a * p.a * tau + w.jerk * (p.a - previous_a) * (p.a - previous_a);
 }
 

@@ -427,7 +427,8 @@ int StObstacleSpace::slice_count() const { return impl_->slices; }
 double StObstacleSpace::slice_time(int k) const { return impl_->slice_t(k); }
 std::size_t StObstacleSpace::precompute_queries() const { return impl_->queries; }
 bool StObstacleSpace::has_obstacle_region() const {
-  return std::any_of(impl_->merged.begin(), impl_->merged.end(), [](const auto& slice) { return !slice.empty(); });
+  return std::any_of(impl_->merged.begin(), impl_->merged.end(),
+                     [](const auto& slice) { return !slice.empty(); });
 }
 
 const std::vector<StObstacleSpace::Interval>& StObstacleSpace::obstacle_intervals(int k) const {

@@ -114,14 +114,16 @@ std::optional<RangeViolation> steering_violation(double value, const std::string
 
 }  // namespace
 
-std::optional<RangeViolation> range_violation(const KinematicBicycleParams& params, const std::string& field) {
+std::optional<RangeViolation> range_violation(const KinematicBicycleParams& params,
+                                              const std::string& field) {
   if (auto v = size_violation(params.wheelbase, field + ".wheelbase")) return v;
   return steering_violation(params.max_steering, field + ".max_steering");
 }
 
 std::optional<RangeViolation> range_violation(const DynamicBicycleParams& params, const std::string& field) {
   if (auto v = positive_at_most(params.mass, kMaxMass, field + ".mass", "kg")) return v;
-  if (auto v = positive_at_most(params.yaw_inertia, kMaxYawInertia, field + ".yaw_inertia", "kg m^2")) return v;
+  if (auto v = positive_at_most(params.yaw_inertia, kMaxYawInertia, field + ".yaw_inertia", "kg m^2"))
+    return v;
   if (auto v = size_violation(params.cg_to_front, field + ".cg_to_front")) return v;
   if (auto v = size_violation(params.cg_to_rear, field + ".cg_to_rear")) return v;
   if (auto v = positive_at_most(params.front_cornering_stiffness, kMaxCorneringStiffness,

@@ -140,8 +140,7 @@ class AMRRTstar : public ompl::base::Planner {
   /// (insertion and rewiring), so that state carried along edges (for example the dynamic
   /// vehicle's lateral speed and yaw rate, vehicle_planning.hpp) can be updated. The child's
   /// descendants are not revisited. Empty (the default): no call.
-  void setEdgeCommittedCallback(
-      std::function<void(const ompl::base::State*, ompl::base::State*)> callback) {
+  void setEdgeCommittedCallback(std::function<void(const ompl::base::State*, ompl::base::State*)> callback) {
     edge_committed_ = std::move(callback);
   }
 

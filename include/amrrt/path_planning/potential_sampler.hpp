@@ -12,7 +12,8 @@
 /// U_vor one of two readings of Eq. 4 (see VoronoiMode). A descent step moves the sample's
 /// position `step_length` metres along -grad U; it is kept only if it lowers U, stays in the
 /// bounds, is valid with `clearance_margin` under the SpaceInformation's validity checker and stays
-/// in the informed set; the first rejected step ends the descent. The heading of an SE(2) state is never changed.
+/// in the informed set; the first rejected step ends the descent. The heading of an SE(2) state is never
+/// changed.
 ///
 /// The potential acts on the position (x, y) of R^2 and SE(2) states, metres, world frame.
 /// This header includes OMPL: include it only where OMPL is used.

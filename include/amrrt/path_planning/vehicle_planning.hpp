@@ -99,8 +99,8 @@ struct VehiclePlanningOptions {
   /// speed vx (RK4 on the tyre dynamics is stable below about 2.8), so that fast stretches take
   /// longer steps than the slowest one needs; 0: every step is simulation_step.
   double tyre_step_share = 0.0;
-  double lateral_gain = 5.0;      ///< Dynamic: steering per metre of lateral error, rad/m, >= 0
-  double heading_gain = 1.0;      ///< Dynamic: steering per radian of heading error, >= 0
+  double lateral_gain = 5.0;  ///< Dynamic: steering per metre of lateral error, rad/m, >= 0
+  double heading_gain = 1.0;  ///< Dynamic: steering per radian of heading error, >= 0
   /// Dynamic: largest distance between the simulated rear axle and the reference, metres (> 0).
   double max_tracking_error = 0.03;
 

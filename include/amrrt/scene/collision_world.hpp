@@ -60,7 +60,7 @@ class CollisionWorld {
 
   /// Signed clearance of the footprint at `pose`, metres: the distance to the nearest obstacle
   /// or wall, negative (minus the penetration depth) when it overlaps one (for the grid layer,
-/// the depth into the deepest overlapped cell).
+  /// the depth into the deepest overlapped cell).
   double clearance(const Pose2& pose) const;
 
   /// Signed distance from a point (no footprint) to the nearest obstacle or wall, metres;

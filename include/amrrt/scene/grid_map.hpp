@@ -137,7 +137,7 @@ Vec2 movingai_cell_center(const Vec2& cell, int map_height, double resolution, c
 /// The union of the boxes is exactly the union of the occupied cells; linear time in the cells.
 /// Stops once it holds more than `max_boxes` boxes (the result then covers only part of the grid).
 /// @throws std::invalid_argument when `occupied` does not hold width * height flags.
-std::vector<OrientedBox> merge_occupied_cells(const OccupancyGrid& grid,
-                                              std::size_t max_boxes = std::numeric_limits<std::size_t>::max());
+std::vector<OrientedBox> merge_occupied_cells(
+    const OccupancyGrid& grid, std::size_t max_boxes = std::numeric_limits<std::size_t>::max());
 
 }  // namespace amrrt

@@ -40,6 +40,10 @@ add_library(amrrt
   speed_planning/dp_speed.cpp
   speed_planning/speed_scenarios.cpp
   pipeline/motion_planner.cpp
+  pipeline/motion_planner_validation.cpp
+  pipeline/path_stage.cpp
+  pipeline/speed_stage.cpp
+  pipeline/followed_curve.cpp
   pipeline/logging.cpp pipeline/replanner.cpp pipeline/replan_paths.cpp pipeline/predicted_occupancy.cpp
 )
 add_library(amrrt::amrrt ALIAS amrrt)

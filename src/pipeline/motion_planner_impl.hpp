@@ -1,0 +1,91 @@
+#pragma once
+// MotionPlanner's private parts, shared by the files that implement its stages:
+// motion_planner.cpp (the call and its checks), path_stage.cpp (stage 1), speed_stage.cpp
+// (stage 3), followed_curve.cpp (the curve a stage hands to the next, the tracking check).
+#include <chrono>
+#include <ctime>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "amrrt/path_planning/potential_sampler.hpp"
+#include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/speed_planning/reference_line.hpp"
+
+namespace amrrt {
+
+// OMPL's goal threshold for a goal tolerance of 0 (its test is distance < threshold).
+inline constexpr double kExactGoalThreshold = 1e-9;
+
+// Wall and thread-CPU stopwatch for StageTime.
+class Stopwatch {
+ public:
+  Stopwatch() : wall_(std::chrono::steady_clock::now()), cpu_(thread_cpu_ms()) {}
+  StageTime elapsed() const {
+    return {std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall_).count(),
+            thread_cpu_ms() - cpu_};
+  }
+
+ private:
+  static double thread_cpu_ms() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+  }
+  std::chrono::steady_clock::time_point wall_;
+  double cpu_;
+};
+
+PotentialParams potential_params(const MotionPlannerConfig::PathPlanning& c);
+
+// The reference line of stage 3 for a path without curvature: the samples' own circles when it is
+// sampled at most `spacing` apart, ReferenceLine's box filter for a coarser polyline.
+ReferenceLine speed_reference_line(const std::vector<Vec2>& path, double spacing);
+
+struct MotionPlanner::Impl {
+  MotionPlannerConfig config;
+  BSplineOptimizerOptions smoothing;  // config.smoothing, with the vehicle's curvature limit applied per plan
+  std::shared_ptr<const CollisionWorld> cached_world;
+  std::optional<double> cached_curvature_limit;
+  std::unique_ptr<BSplineOptimizer> optimizer;
+  // The disk proxy of a car for the guide (same obstacles), cached per world and radius.
+  std::shared_ptr<const CollisionWorld> proxy_of;
+  double proxy_radius = 0.0;
+  std::shared_ptr<const CollisionWorld> proxy_world;
+
+  const BSplineOptimizer& optimizer_for(const std::shared_ptr<const CollisionWorld>& world,
+                                        std::optional<double> curvature_limit) {
+    if (world != cached_world || !optimizer || curvature_limit != cached_curvature_limit) {
+      BSplineOptimizerOptions options = smoothing;
+      if (!options.max_curvature) options.max_curvature = curvature_limit;
+      optimizer = std::make_unique<BSplineOptimizer>(world, options);
+      cached_world = world;
+      cached_curvature_limit = curvature_limit;
+    }
+    return *optimizer;
+  }
+
+  std::shared_ptr<const CollisionWorld> disk_proxy(const std::shared_ptr<const CollisionWorld>& world,
+                                                   double radius) {
+    if (world != proxy_of || radius != proxy_radius || !proxy_world) {
+      proxy_world = std::make_shared<const CollisionWorld>(world->bounds(), Footprint::disk(radius),
+                                                           world->obstacles(), world->occupancy());
+      proxy_of = world;
+      proxy_radius = radius;
+    }
+    return proxy_world;
+  }
+
+  // Stage 3 along `line` (MotionPlanner::plan_speed's contract).
+  void plan_speed_along(const ReferenceLine& line, const Footprint& robot, const SpeedPlanStart& start,
+                        const std::vector<DynamicObstacle>& dynamic_obstacles, MotionPlan& plan,
+                        const StopCondition& stop) const;
+
+  // AM-RRT* in R^2 for `world`'s disk robot (a car's proxy) from start to the goal region; the
+  // polyline, or empty. `stop` (its deadline: the stage's) caps it on top of the configured iterations.
+  std::vector<Vec2> plan_polyline(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start,
+                                  const Pose2& goal, double goal_tolerance, const StopCondition& stop,
+                                  MotionPlan& plan) const;
+};
+
+}  // namespace amrrt

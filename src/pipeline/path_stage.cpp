@@ -1,0 +1,114 @@
+// Stage 1 of MotionPlanner: AM-RRT* in R^2 through OMPL, seeded reproducibly.
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+
+#include "amrrt/path_planning/amrrt_star.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "motion_planner_impl.hpp"
+
+namespace amrrt {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace {
+
+// OMPL seeds every ompl::RNG it constructs from one process-wide seed sequence; re-seeding that
+// sequence and constructing all of a run's generators while holding this lock gives each run
+// the same generator seeds whatever other instances do on other threads.
+std::mutex& ompl_seed_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+// ompl::RNG::setSeed re-seeds the sequence on every call but logs an error after the first
+// (generators that already exist keep their seeds, which is what we want); silence it.
+void reseed_ompl(std::uint32_t seed) {
+  const auto level = ompl::msg::getLogLevel();
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(seed);
+  ompl::msg::setLogLevel(level);
+}
+
+}  // namespace
+
+std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const CollisionWorld>& world,
+                                                     const Pose2& start, const Pose2& goal,
+                                                     double goal_tolerance, const StopCondition& stop,
+                                                     MotionPlan& plan) const {
+  Scene problem;  // make_space_information reads the space's kind and bounds from a scene
+  problem.bounds = world->bounds();
+  problem.robot = world->robot();
+  problem.start = start;
+  problem.goal = goal;
+  problem.goal_tolerance = goal_tolerance;
+
+  ob::SpaceInformationPtr si;
+  ob::ProblemDefinitionPtr pdef;
+  std::shared_ptr<AMRRTstar> planner;
+  {
+    std::lock_guard<std::mutex> lock(ompl_seed_mutex());
+    reseed_ompl(config.path.seed);
+    si = make_space_information(problem, world);
+    const ob::StateSpace& space = *si->getStateSpace();
+    pdef = std::make_shared<ob::ProblemDefinition>(si);
+    ob::ScopedState<> start_state(si->getStateSpace()), goal_state(si->getStateSpace());
+    from_pose(space, start, start_state.get());
+    from_pose(space, goal, goal_state.get());
+    pdef->addStartState(start_state);
+    auto goal_region = std::make_shared<ob::GoalState>(si);
+    goal_region->setState(goal_state);
+    // OMPL's goal test is strict (distance < threshold): a tolerance of 0 means "on the goal",
+    // which the goal-biased samples reach exactly.
+    goal_region->setThreshold(std::max(goal_tolerance, kExactGoalThreshold));
+    pdef->setGoal(goal_region);
+    planner = std::make_shared<AMRRTstar>(si, world);
+    if (config.path.range > 0.0) planner->setRange(config.path.range);
+    planner->setGoalBias(config.path.goal_bias);
+    planner->setRewireFactor(config.path.rewire_factor);
+    planner->setPotentialParams(potential_params(config.path));
+    planner->setProblemDefinition(pdef);
+    planner->setup();  // creates the last of the run's generators (the sampler's)
+  }
+  // The iteration budget once a path into the goal region exists; until then the time limit.
+  const AMRRTstar* tree = planner.get();
+  const std::uint64_t budget = config.path.iterations;
+  const ob::PlannerTerminationCondition ptc([tree, budget, &stop] {
+    return stop.should_stop() ||
+           (tree->iterations() >= budget && std::isfinite(tree->best_cost()));
+  });
+  const ob::PlannerStatus status = planner->solve(ptc);
+
+  plan.planner_iterations = planner->iterations();
+  const ob::StateSpace& space = *si->getStateSpace();
+  ob::PlannerData data(si);
+  planner->getPlannerData(data);
+  plan.tree_nodes = data.numVertices();
+  std::vector<unsigned int> targets;
+  for (unsigned int i = 0; i < data.numVertices(); ++i) {
+    data.getEdges(i, targets);
+    const Vec2 from = to_pose(space, data.getVertex(i).getState()).position();
+    for (unsigned int j : targets)
+      plan.tree_edges.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
+  }
+  std::vector<Vec2> polyline;
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) return polyline;
+  const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
+  for (const ob::State* state : path->getStates()) {
+    const Vec2 p = to_pose(space, state).position();
+    if (polyline.empty() || (p - polyline.back()).norm() > 1e-9) polyline.push_back(p);
+  }
+  return polyline;
+}
+
+}  // namespace amrrt

@@ -47,7 +47,7 @@ if(AMRRT_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 
-if(AMRRT_BUILD_APPS)
+if(AMRRT_BUILD_APPS OR AMRRT_BUILD_TESTS)  # apps/ holds the tested tool support
   add_subdirectory(apps)
 endif()
 

@@ -4,12 +4,23 @@ include(GoogleTest)
 # executable: the sanitizer runs in CI use the latter, since each process start costs ~0.2 s under ASan.
 option(AMRRT_TESTS_PER_CASE "Register every GoogleTest case as its own ctest test" ON)
 
+# Extra compile options of the test files only (not the library they test): the sanitizer runs in
+# CI pass -O1, which halves the tests' compile time there while the library keeps -O2.
+set(AMRRT_TEST_COMPILE_OPTIONS "" CACHE STRING "Extra compile options for the test executables' own sources")
+
+# The independent drivability oracle, shared by the tests that judge trajectories.
+add_library(amrrt_test_oracle STATIC drivability_oracle.cpp)
+target_link_libraries(amrrt_test_oracle PUBLIC amrrt PRIVATE amrrt_warnings)
+target_compile_options(amrrt_test_oracle PRIVATE ${AMRRT_TEST_COMPILE_OPTIONS})
+
 # One GoogleTest executable per test file; AMRRT_TEST_DATA_DIR and AMRRT_SCENES_DIR locate fixtures.
-# Optional LABELS <label...> label the discovered tests (ctest -L / -LE); other arguments are extra sources.
+# Optional LABELS <label...> label the discovered tests (ctest -L / -LE); LINK <target...> are
+# extra libraries (the tools' support code, the oracle).
 function(amrrt_add_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS;LINK")
   add_executable(${name} ${name}.cpp ${arg_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE amrrt amrrt_io amrrt_svg amrrt_warnings GTest::gtest GTest::gmock GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${arg_LINK} amrrt amrrt_io amrrt_svg amrrt_warnings GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${AMRRT_TEST_COMPILE_OPTIONS})
   # The library's internal headers (the geometry core's primitives are tested one by one).
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
@@ -46,7 +57,7 @@ amrrt_add_test(test_ompl_validity)
 amrrt_add_test(test_reference_shortest_path)
 amrrt_add_test(test_guided_dubins_path)
 amrrt_add_test(test_svg)
-amrrt_add_test(test_scenes drivability_oracle.cpp)
+amrrt_add_test(test_scenes LINK amrrt_test_oracle)
 amrrt_add_test(test_vehicle_model)
 amrrt_add_test(test_voronoi_points)
 amrrt_add_test(test_potential_sampler)
@@ -64,30 +75,29 @@ amrrt_add_test(test_speed_profile)
 amrrt_add_test(test_speed_scenarios)
 amrrt_add_test(test_speed_pipeline)
 amrrt_add_test(test_speed_envelope)
-amrrt_add_test(test_planner_registry ${PROJECT_SOURCE_DIR}/apps/planner_registry.cpp ${PROJECT_SOURCE_DIR}/apps/bench_support.cpp)
-amrrt_add_test(test_command_line ${PROJECT_SOURCE_DIR}/apps/command_line.cpp ${PROJECT_SOURCE_DIR}/apps/bench_support.cpp ${PROJECT_SOURCE_DIR}/apps/child_process.cpp)
-amrrt_add_test(test_bench_runner ${PROJECT_SOURCE_DIR}/apps/bench_runner.cpp ${PROJECT_SOURCE_DIR}/apps/bench_report.cpp
-  ${PROJECT_SOURCE_DIR}/apps/planner_registry.cpp ${PROJECT_SOURCE_DIR}/apps/bench_support.cpp)
-amrrt_add_test(test_st_plot ${PROJECT_SOURCE_DIR}/apps/st_plot.cpp)
-amrrt_add_test(test_motion_planner drivability_oracle.cpp)
+amrrt_add_test(test_planner_registry LINK amrrt_app_support)
+amrrt_add_test(test_command_line LINK amrrt_app_support)
+amrrt_add_test(test_bench_runner LINK amrrt_app_support)
+amrrt_add_test(test_st_plot LINK amrrt_app_support)
+amrrt_add_test(test_motion_planner LINK amrrt_test_oracle)
 amrrt_add_test(test_replanner)
 amrrt_add_test(test_motion_planner_config)
 amrrt_add_test(test_vehicle_planning)
 amrrt_add_test(test_path_tracker)
-amrrt_add_test(test_drive ${PROJECT_SOURCE_DIR}/apps/drive_simulation.cpp)
+amrrt_add_test(test_drive LINK amrrt_app_support)
 amrrt_add_test(test_vehicle_io)
 amrrt_add_test(test_input_error)
-amrrt_add_test(test_drivability_oracle drivability_oracle.cpp)
+amrrt_add_test(test_drivability_oracle LINK amrrt_test_oracle)
 # Every scene x 20 seeds through the pipeline, judged by the oracle; 3 seeds under the sanitizers (slow).
 # Label `drivable`: issue 12's acceptance check (ctest -L drivable runs it alone).
 amrrt_add_test(test_predicted_occupancy)
-amrrt_add_test(test_pipeline_drivable drivability_oracle.cpp LABELS drivable)
+amrrt_add_test(test_pipeline_drivable LINK amrrt_test_oracle LABELS drivable)
 if(AMRRT_SANITIZE)
   target_compile_definitions(test_pipeline_drivable PRIVATE AMRRT_DRIVABLE_SEEDS=3 AMRRT_DRIVABLE_OFFICE_SEEDS=1)
 endif()
 # The Replanner in closed loop on every scene x 3 seeds, each cycle judged by the oracle; under the
 # sanitizers 1 seed of four short drives (a cycle costs ~50x more there).
-amrrt_add_test(test_replan_drivable drivability_oracle.cpp LABELS drivable)
+amrrt_add_test(test_replan_drivable LINK amrrt_test_oracle LABELS drivable)
 if(AMRRT_SANITIZE)
   target_compile_definitions(test_replan_drivable PRIVATE AMRRT_REPLAN_SEEDS=1
     AMRRT_REPLAN_SCENES="normal,bug,car_parking,speed_static")

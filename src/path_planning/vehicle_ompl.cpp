@@ -22,10 +22,6 @@ Pose2 pose_of(const ob::State* state) {
   return {s->getX(), s->getY(), s->getYaw()};
 }
 
-}  // namespace
-
-namespace {
-
 using TreeState = VehicleStateSpace::StateType;
 
 // Relative slack of the per-edge tracking bound (see VehicleMotionValidator in the header).
@@ -36,11 +32,8 @@ constexpr double kCarriedStateTolerance = 1e-9;
 
 // The carried numbers of a tree state, in one value.
 struct CarriedState {
-  double lateral_speed = 0.0;
-  double yaw_rate = 0.0;
-  double axle_offset_x = 0.0;
-  double axle_offset_y = 0.0;
-  double course_offset = 0.0;
+  double lateral_speed = 0.0, yaw_rate = 0.0;                            // m/s, rad/s
+  double axle_offset_x = 0.0, axle_offset_y = 0.0, course_offset = 0.0;  // m, m, rad
 };
 
 CarriedState carried_of(const TreeState& s) {
@@ -96,28 +89,30 @@ long first_unacceptable_sample(const CollisionWorld& world, const VehiclePlannin
 // clearance does not depend on the state and is not re-checked), else true. Otherwise every
 // edge is re-driven the same way (no checks) and the descendants' new states are appended to
 // `updates`, parents before children; nothing is written, so the comparisons see the old states.
-bool resimulate_subtree(const CollisionWorld& world, const VehiclePlanningOptions& edge_options,
-                        double radius, const TreeState& root, const CarriedState& root_state,
+bool resimulate_subtree(const CollisionWorld& world, const VehicleStateSpace& space,
+                        const VehiclePlanningOptions& edge_options, const ob::State* root,
+                        const CarriedState& root_state,
                         std::vector<std::pair<TreeState*, CarriedState>>* updates) {
-  if (root.tree_children().empty() || nearly_equal(root_state, carried_of(root))) return true;
-  std::vector<std::pair<const TreeState*, CarriedState>> pending{{&root, root_state}};
+  const auto carried = [](const ob::State* s) { return carried_of(*s->as<TreeState>()); };
+  if (space.tree_children(root).empty() || nearly_equal(root_state, carried(root))) return true;
+  std::vector<std::pair<const ob::State*, CarriedState>> pending{{root, root_state}};
   TrackedDrive drive;
   while (!pending.empty()) {
     const auto [node, state] = pending.back();
     pending.pop_back();
     const Pose2 at = pose_of(node);
     const DynamicState start = dynamic_state_of(edge_options, at, state);
-    for (TreeState* child : node->tree_children()) {
+    for (ob::State* child : space.tree_children(node)) {
       const Pose2 child_pose = pose_of(child);
-      const ArcPath reference = dubins_arc_path(at, child_pose, radius);
+      const ArcPath reference = dubins_arc_path(at, child_pose, space.turning_radius());
       if (updates == nullptr) {
         if (first_unacceptable_sample(world, edge_options, reference, start, drive) >= 0) return false;
       } else {
         drive = track_arc_path(edge_options, reference, start);
       }
       const CarriedState next = carried_at(edge_options, child_pose, drive.track.back());
-      if (updates != nullptr) updates->emplace_back(child, next);
-      if (!nearly_equal(next, carried_of(*child)) && !child->tree_children().empty())
+      if (updates != nullptr) updates->emplace_back(child->as<TreeState>(), next);
+      if (!nearly_equal(next, carried(child)) && !space.tree_children(child).empty())
         pending.emplace_back(child, next);
     }
   }
@@ -153,15 +148,60 @@ ob::State* VehicleStateSpace::allocState() const {
 }
 
 void VehicleStateSpace::freeState(ob::State* state) const {
+  unlink(state);
   auto* s = static_cast<StateType*>(state);
-  if (s->tree_parent_ != nullptr) {
-    auto& siblings = s->tree_parent_->tree_children_;
-    siblings.erase(std::find(siblings.begin(), siblings.end(), s));
-  }
-  for (StateType* child : s->tree_children_) child->tree_parent_ = nullptr;
   for (unsigned int i = 0; i < componentCount_; ++i) components_[i]->freeState(s->components[i]);
   delete[] s->components;
   delete s;
+}
+
+const ob::State* VehicleStateSpace::tree_parent(const ob::State* state) const {
+  const std::lock_guard<std::mutex> lock(links_mutex_);
+  const auto it = links_.find(state);
+  return it == links_.end() ? nullptr : it->second.parent;
+}
+
+const std::vector<ob::State*>& VehicleStateSpace::tree_children(const ob::State* state) const {
+  static const std::vector<ob::State*> kNone;
+  const std::lock_guard<std::mutex> lock(links_mutex_);
+  const auto it = links_.find(state);
+  // Entries are nodes of an unordered_map: the reference survives other states' insertions.
+  return it == links_.end() ? kNone : it->second.children;
+}
+
+void VehicleStateSpace::detach_from(const ob::State* parent, const ob::State* child) const {
+  const auto it = links_.find(parent);
+  auto& siblings = it->second.children;
+  siblings.erase(std::find(siblings.begin(), siblings.end(), child));
+  if (siblings.empty() && it->second.parent == nullptr) links_.erase(it);
+}
+
+void VehicleStateSpace::link(const ob::State* parent, ob::State* child) const {
+  const std::lock_guard<std::mutex> lock(links_mutex_);
+  for (const ob::State* ancestor = parent; ancestor != nullptr;) {
+    if (ancestor == child)
+      throw std::invalid_argument("VehicleMotionValidator::commit_edge: the parent is the child or below it");
+    const auto it = links_.find(ancestor);
+    ancestor = it == links_.end() ? nullptr : it->second.parent;
+  }
+  TreeLinks& child_links = links_[child];
+  if (child_links.parent != nullptr) detach_from(child_links.parent, child);
+  child_links.parent = parent;
+  links_[parent].children.push_back(child);
+}
+
+void VehicleStateSpace::unlink(const ob::State* state) const {
+  const std::lock_guard<std::mutex> lock(links_mutex_);
+  const auto it = links_.find(state);
+  if (it == links_.end()) return;
+  const TreeLinks links = std::move(it->second);
+  links_.erase(it);
+  if (links.parent != nullptr) detach_from(links.parent, state);
+  for (const ob::State* child : links.children) {
+    const auto c = links_.find(child);
+    c->second.parent = nullptr;
+    if (c->second.children.empty()) links_.erase(c);
+  }
 }
 
 void VehicleStateSpace::copyState(ob::State* destination, const ob::State* source) const {
@@ -184,6 +224,7 @@ VehicleMotionValidator::VehicleMotionValidator(const ob::SpaceInformationPtr& si
   const auto* space = dynamic_cast<const VehicleStateSpace*>(si->getStateSpace().get());
   if (space == nullptr)
     throw std::invalid_argument("VehicleMotionValidator: the state space must be a VehicleStateSpace");
+  space_ = space;
   radius_ = space->turning_radius();
 }
 
@@ -225,8 +266,7 @@ bool VehicleMotionValidator::check(const ob::State* s1, const ob::State* s2, dou
     return false;
   }
   // (4) A tree node as s2 (a rewiring candidate): its subtree, re-driven from the state s2 would get.
-  const auto& target = *static_cast<const TreeState*>(s2);
-  if (resimulate_subtree(*world_, edge_options, radius_, target,
+  if (resimulate_subtree(*world_, *space_, edge_options, s2,
                          carried_at(options_, pose_of(s2), tracked.track.back()), nullptr))
     return true;
   if (valid_fraction) *valid_fraction = 1.0;
@@ -253,17 +293,7 @@ bool VehicleMotionValidator::checkMotion(const ob::State* s1, const ob::State* s
 
 void VehicleMotionValidator::commit_edge(const ob::State* parent, ob::State* child) const {
   if (options_.model != VehicleModelKind::Dynamic) return;
-  const auto* p = static_cast<const TreeState*>(parent);
-  auto* c = static_cast<TreeState*>(child);
-  for (const TreeState* ancestor = p; ancestor != nullptr; ancestor = ancestor->tree_parent_)
-    if (ancestor == c)
-      throw std::invalid_argument("VehicleMotionValidator::commit_edge: the parent is the child or below it");
-  if (c->tree_parent_ != nullptr) {
-    auto& siblings = c->tree_parent_->tree_children_;
-    siblings.erase(std::find(siblings.begin(), siblings.end(), c));
-  }
-  c->tree_parent_ = p;
-  p->tree_children_.push_back(c);
+  space_->link(parent, child);
   // The same drives as check() made, so that what was checked is what is stored.
   const VehiclePlanningOptions edge_options = edge_drive_options(options_);
   const TrackedDrive tracked =
@@ -271,8 +301,8 @@ void VehicleMotionValidator::commit_edge(const ob::State* parent, ob::State* chi
                      to_dynamic_state(options_, parent));
   const CarriedState end = carried_at(options_, pose_of(child), tracked.track.back());
   std::vector<std::pair<TreeState*, CarriedState>> updates;
-  resimulate_subtree(*world_, edge_options, radius_, *c, end, &updates);
-  store_carried(end, c);
+  resimulate_subtree(*world_, *space_, edge_options, child, end, &updates);
+  store_carried(end, child->as<TreeState>());
   for (const auto& [node, state] : updates) store_carried(state, node);
 }
 

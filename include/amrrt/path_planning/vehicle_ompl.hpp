@@ -49,6 +49,8 @@
 #include <ompl/base/spaces/DubinsStateSpace.h>
 
 #include <memory>
+#include <mutex>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -64,8 +66,13 @@ namespace amrrt {
 /// whose states carry the extra numbers; distance and interpolation are the Dubins ones, through
 /// dubins_arc_path rather than OMPL's DubinsStateSpace::dubins (whose internal asserts, compiled
 /// into Debian's libompl, abort on rare valid inputs). The extra numbers do not enter them;
-/// interpolate leaves them as they were in the output state; copyState copies them (not the tree
-/// links). freeState unlinks a state from the tree links VehicleMotionValidator::commit_edge made.
+/// interpolate leaves them as they were in the output state; copyState copies them.
+///
+/// States hold values only. The tree links VehicleMotionValidator::commit_edge makes (parent,
+/// children) live in a side table of the space keyed by state, which freeState clears for the
+/// freed state (its children become roots). The table is guarded by a mutex, so trees of several
+/// planners may share one space across threads; one tree must not be changed (commit_edge,
+/// freeState of its states) while another thread reads it.
 class VehicleStateSpace : public ompl::base::DubinsStateSpace {
  public:
   class StateType : public ompl::base::SE2StateSpace::StateType {
@@ -77,18 +84,6 @@ class VehicleStateSpace : public ompl::base::DubinsStateSpace {
     double axle_offset_y = 0.0;  ///< see axle_offset_x
     /// Driven rear-axle course minus the reference heading, radians, in [-pi, pi).
     double course_offset = 0.0;
-
-    /// The tree parent set by commit_edge, or null (a root, or not in a tree).
-    const StateType* tree_parent() const { return tree_parent_; }
-    /// The tree children set by commit_edge, in the order they were attached.
-    const std::vector<StateType*>& tree_children() const { return tree_children_; }
-
-   private:
-    friend class VehicleStateSpace;
-    friend class VehicleMotionValidator;
-    // Tree bookkeeping, not part of the state's value: a const parent still lists its children.
-    const StateType* tree_parent_ = nullptr;
-    mutable std::vector<StateType*> tree_children_;
   };
   /// @param turning_radius metres, > 0. @throws std::invalid_argument otherwise.
   explicit VehicleStateSpace(double turning_radius);
@@ -100,8 +95,32 @@ class VehicleStateSpace : public ompl::base::DubinsStateSpace {
                    ompl::base::State* state) const override;
   using ompl::base::DubinsStateSpace::interpolate;
   ompl::base::State* allocState() const override;
+  /// Frees the state and removes it from the tree links (its parent's children, its children's parent).
   void freeState(ompl::base::State* state) const override;
   void copyState(ompl::base::State* destination, const ompl::base::State* source) const override;
+
+  /// The tree parent commit_edge gave `state`, or null (a root, or not in a tree).
+  const ompl::base::State* tree_parent(const ompl::base::State* state) const;
+  /// The tree children commit_edge gave `state`, in the order they were attached. The reference
+  /// stays valid until the state's links change or the state is freed.
+  const std::vector<ompl::base::State*>& tree_children(const ompl::base::State* state) const;
+
+ private:
+  friend class VehicleMotionValidator;
+  struct TreeLinks {
+    const ompl::base::State* parent = nullptr;
+    std::vector<ompl::base::State*> children;
+  };
+  // Makes `parent` the tree parent of `child`, replacing child's previous parent.
+  // @throws std::invalid_argument if parent is child or one of its descendants (nothing changes).
+  void link(const ompl::base::State* parent, ompl::base::State* child) const;
+  void unlink(const ompl::base::State* state) const;
+  // Removes child from the children of parent (an entry of links_, under the lock).
+  void detach_from(const ompl::base::State* parent, const ompl::base::State* child) const;
+
+  // Tree bookkeeping, not part of any state's value (freeState and commit_edge are const).
+  mutable std::mutex links_mutex_;
+  mutable std::unordered_map<const ompl::base::State*, TreeLinks> links_;
 };
 
 /// The dynamic state of a tree state: dynamic_state_at_rear_axle at the reference pose moved by the
@@ -110,8 +129,8 @@ DynamicState to_dynamic_state(const VehiclePlanningOptions& options, const ompl:
 
 /// Motion validator for VehicleStateSpace edges (see the file comment). checkMotion also counts
 /// valid and invalid motions like OMPL's validators. Thread-compatible: the validator's const calls
-/// do not change the validator; commit_edge writes the states of one tree, which must then not be
-/// used from other threads at the same time.
+/// do not change the validator; commit_edge writes the carried numbers of one tree's states and
+/// that tree's links (VehicleStateSpace), which must then not be used from other threads at the same time.
 ///
 /// Dynamic model: a motion s1 -> s2 is driven from s1's carried state. When s2 is a tree node with
 /// children (linked by commit_edge), the motion is valid only if, in addition, every edge of s2's
@@ -133,10 +152,10 @@ class VehicleMotionValidator : public ompl::base::MotionValidator {
                    std::pair<ompl::base::State*, double>& last_valid) const override;
   /// The edge's dynamic drive from s1's carried state, at the full tracking bound (dynamic model only).
   TrackedDrive drive(const ompl::base::State* s1, const ompl::base::State* s2) const;
-  /// Makes `parent` the tree parent of `child` (both VehicleStateSpace states; the link replaces
-  /// child's previous parent) and sets child's carried state to the end of the drive from
-  /// parent, then re-simulates child's subtree from it and stores the new states (file comment).
-  /// Planners call it whenever `child` gets `parent` as its tree parent, after checkMotion(parent,
+  /// Makes `parent` the tree parent of `child` (both VehicleStateSpace states; the link, kept in
+  /// the space's side table, replaces child's previous parent) and sets child's carried state to the end of
+  /// the drive from parent, then re-simulates child's subtree from it and stores the new states (file
+  /// comment). Planners call it whenever `child` gets `parent` as its tree parent, after checkMotion(parent,
   /// child) passed. No-op for the kinematic model.
   /// @throws std::invalid_argument if parent is child or one of its descendants.
   void commit_edge(const ompl::base::State* parent, ompl::base::State* child) const;
@@ -148,6 +167,7 @@ class VehicleMotionValidator : public ompl::base::MotionValidator {
 
   std::shared_ptr<const CollisionWorld> world_;
   VehiclePlanningOptions options_;
+  const VehicleStateSpace* space_;  // owned by si_
   double radius_;
 };
 

@@ -41,8 +41,9 @@ double arc_path_length(const ArcPath& path);
 Pose2 arc_path_pose_at(const ArcPath& path, double s);
 /// Curvature (1/m) at arc length s (the later piece at a junction).
 double arc_path_curvature_at(const ArcPath& path, double s);
-/// Poses at arc length 0, spacing, 2 spacing, ... and the end. @throws std::invalid_argument for spacing <=
-/// 0.
+/// Poses along the path: its start, then each piece in max(1, ceil(length / spacing)) equal steps, so
+/// consecutive poses are at most `spacing` (metres) apart and every piece's end is a sample (junctions
+/// once). Empty for an empty path. @throws std::invalid_argument for spacing <= 0 or not finite.
 std::vector<Pose2> sample_arc_path(const ArcPath& path, double spacing);
 
 /// A tracking reference through sampled points of a curve and their curvature (1/m; empty: straight):

@@ -26,9 +26,8 @@ double box_sdf(const OrientedBox& box, const Vec2& p) {
 double polygon_sdf(const std::vector<Vec2>& v, const Vec2& p) {
   double distance = std::numeric_limits<double>::infinity();
   bool inside = false;
-  for (size_t k = 0, n = v.size(); k < n; ++k) {
-    const Vec2& a = v[k];
-    const Vec2& b = v[(k + 1) % n];
+  for (size_t j = v.size() - 1, k = 0; k < v.size(); j = k++) {  // edge v[j] -> v[k]
+    const Vec2 &a = v[j], &b = v[k];
     const Vec2 ab = b - a;
     const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
     distance = std::min(distance, (a + t * ab - p).norm());

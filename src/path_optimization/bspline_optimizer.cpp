@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "control_point_solver.hpp"
+#include "support/enum_names.hpp"
 
 namespace amrrt {
 namespace {
@@ -45,46 +46,22 @@ Pose2 pose_on(const BSpline2d& spline, double u) {
 
 // ---- names -------------------------------------------------------------------------------
 
+// The names in the enumerators' declaration order (support::enum_name).
 std::string to_string(BSplineSolver solver) {
-  switch (solver) {
-    case BSplineSolver::Lbfgs:
-      return "LD_LBFGS";
-    case BSplineSolver::TruncatedNewton:
-      return "LD_TNEWTON_PRECOND_RESTART";
-    case BSplineSolver::Mma:
-      return "LD_MMA";
-    case BSplineSolver::Slsqp:
-      return "LD_SLSQP";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"LD_LBFGS", "LD_TNEWTON_PRECOND_RESTART", "LD_MMA", "LD_SLSQP"};
+  return support::enum_name(kNames, solver);
 }
 
 std::string to_string(BSplineConstrainedSolver solver) {
-  switch (solver) {
-    case BSplineConstrainedSolver::AugmentedLagrangianLbfgs:
-      return "augmented_lagrangian+LD_LBFGS";
-    case BSplineConstrainedSolver::Slsqp:
-      return "LD_SLSQP";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"augmented_lagrangian+LD_LBFGS", "LD_SLSQP"};
+  return support::enum_name(kNames, solver);
 }
 
 std::string to_string(SmoothingOutcome outcome) {
-  switch (outcome) {
-    case SmoothingOutcome::Optimized:
-      return "optimized";
-    case SmoothingOutcome::OptimizedAfterRetry:
-      return "optimized_after_retry";
-    case SmoothingOutcome::CurvatureLimitNotMet:
-      return "curvature_limit_not_met";
-    case SmoothingOutcome::ReturnedInput:
-      return "returned_input";
-    case SmoothingOutcome::InputInCollision:
-      return "input_in_collision";
-    case SmoothingOutcome::TimeLimitReached:
-      return "time_limit_reached";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {
+      "optimized",      "optimized_after_retry", "curvature_limit_not_met",
+      "returned_input", "input_in_collision",    "time_limit_reached"};
+  return support::enum_name(kNames, outcome);
 }
 
 // ---- BSplineOptimizer --------------------------------------------------------------------

@@ -90,6 +90,9 @@ void PRRTstar::setRGDObstacleDistance(double distance) {
     throw std::invalid_argument("PRRTstar rgd_obstacle_distance must be finite and >= 0");
   rgd_obstacle_distance_ = distance;
 }
+double PRRTstar::getRGDStep() const { return rgd_step_; }
+int PRRTstar::getRGDIterations() const { return rgd_iterations_; }
+double PRRTstar::getRGDObstacleDistance() const { return rgd_obstacle_distance_; }
 
 void PRRTstar::setup() {
   const auto& space = si_->getStateSpace();

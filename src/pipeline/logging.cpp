@@ -2,43 +2,32 @@
 
 #include <ompl/util/Console.h>
 
+#include <utility>
+
+#include "support/enum_names.hpp"
+
 namespace amrrt {
+namespace {
+
+// OMPL's level of each LogLevel, read in both directions.
+constexpr std::pair<LogLevel, ompl::msg::LogLevel> kOmplLevels[] = {{LogLevel::Debug, ompl::msg::LOG_DEBUG},
+                                                                    {LogLevel::Info, ompl::msg::LOG_INFO},
+                                                                    {LogLevel::Warning, ompl::msg::LOG_WARN},
+                                                                    {LogLevel::Error, ompl::msg::LOG_ERROR},
+                                                                    {LogLevel::None, ompl::msg::LOG_NONE}};
+
+}  // namespace
 
 void set_log_level(LogLevel level) {
-  switch (level) {
-    case LogLevel::Debug:
-      ompl::msg::setLogLevel(ompl::msg::LOG_DEBUG);
-      return;
-    case LogLevel::Info:
-      ompl::msg::setLogLevel(ompl::msg::LOG_INFO);
-      return;
-    case LogLevel::Warning:
-      ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-      return;
-    case LogLevel::Error:
-      ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
-      return;
-    case LogLevel::None:
-      ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
-      return;
-  }
+  ompl::msg::setLogLevel(support::lookup(kOmplLevels, level, ompl::msg::LOG_INFO));
 }
 
 LogLevel log_level() {
-  switch (ompl::msg::getLogLevel()) {
-    case ompl::msg::LOG_DEV2:
-    case ompl::msg::LOG_DEV1:
-    case ompl::msg::LOG_DEBUG:
-      return LogLevel::Debug;
-    case ompl::msg::LOG_INFO:
-      return LogLevel::Info;
-    case ompl::msg::LOG_WARN:
-      return LogLevel::Warning;
-    case ompl::msg::LOG_ERROR:
-      return LogLevel::Error;
-    case ompl::msg::LOG_NONE:
-      return LogLevel::None;
-  }
+  const ompl::msg::LogLevel ompl_level = ompl::msg::getLogLevel();
+  // OMPL's developer levels print at least what Debug does.
+  if (ompl_level <= ompl::msg::LOG_DEBUG) return LogLevel::Debug;
+  for (const auto& [level, ompl_value] : kOmplLevels)
+    if (ompl_value == ompl_level) return level;
   return LogLevel::Info;
 }
 

@@ -11,6 +11,7 @@
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/input_limits.hpp"
 #include "replan_paths.hpp"
+#include "support/enum_names.hpp"
 
 namespace amrrt {
 
@@ -57,25 +58,10 @@ void check_goal(const ReplanGoal& g) {
 }  // namespace
 
 std::string to_string(ReplanStatus status) {
-  switch (status) {
-    case ReplanStatus::Ok:
-      return "ok";
-    case ReplanStatus::NoSafeSpeed:
-      return "no_safe_speed";
-    case ReplanStatus::DeadlineExceeded:
-      return "deadline_exceeded";
-    case ReplanStatus::Cancelled:
-      return "cancelled";
-    case ReplanStatus::NoPath:
-      return "no_path";
-    case ReplanStatus::InvalidStart:
-      return "invalid_start";
-    case ReplanStatus::InvalidGoal:
-      return "invalid_goal";
-    case ReplanStatus::Failed:
-      return "failed";
-  }
-  return "unknown";
+  // In the enumerators' declaration order (support::enum_name).
+  static constexpr const char* kNames[] = {"ok",      "no_safe_speed", "deadline_exceeded", "cancelled",
+                                           "no_path", "invalid_start", "invalid_goal",      "failed"};
+  return support::enum_name(kNames, status);
 }
 
 void ReplannerConfig::validate() const {

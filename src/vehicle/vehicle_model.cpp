@@ -18,12 +18,10 @@ DynamicBicycleParams DynamicBicycleParams::scale_car() {
 
 DynamicBicycleParams DynamicBicycleParams::passenger_car() {
   DynamicBicycleParams p;
-  p.mass = 1462.0;
-  p.yaw_inertia = 2500.0;
-  p.cg_to_front = 1.08;
-  p.cg_to_rear = 1.62;
-  p.front_cornering_stiffness = 192000.0;
-  p.rear_cornering_stiffness = 203000.0;
+  // Pairs of one quantity: kg and kg m^2; metres; N/rad.
+  p.mass = 1462.0, p.yaw_inertia = 2500.0;
+  p.cg_to_front = 1.08, p.cg_to_rear = 1.62;
+  p.front_cornering_stiffness = 192000.0, p.rear_cornering_stiffness = 203000.0;
   p.max_steering = 0.6;
   return p;
 }

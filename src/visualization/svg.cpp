@@ -408,11 +408,11 @@ void SvgCanvas::write(const std::string& path) const { write_text_file(path, str
 
 namespace {
 
-constexpr double kPlotLeftPx = 64.0;
-constexpr double kPlotRightPx = 16.0;
-constexpr double kPlotBottomPx = 48.0;
-constexpr double kPlotTopPx = 16.0;
-constexpr double kPlotTitlePx = 24.0;
+// Margins around the plot area, pixels (title: the extra top margin of a titled plot).
+struct PlotMargins {
+  double left, right, bottom, top, title;
+};
+constexpr PlotMargins kPlotMargin{64.0, 16.0, 48.0, 16.0, 24.0};
 constexpr double kTickFontPx = 12.0;
 
 // Tick positions at a 1-2-5 step giving roughly six intervals over [lo, hi].
@@ -449,16 +449,17 @@ SvgPlot::SvgPlot(std::pair<double, double> x_range, std::pair<double, double> y_
   };
   if (!valid_range(x_range_) || !valid_range(y_range_))
     throw std::invalid_argument("SvgPlot: axis ranges must be finite with max > min");
-  const double top = kPlotTopPx + (title_.empty() ? 0.0 : kPlotTitlePx);
-  if (!(width_px_ > kPlotLeftPx + kPlotRightPx + 20.0) || !(height_px_ > top + kPlotBottomPx + 20.0))
+  const double top = kPlotMargin.top + (title_.empty() ? 0.0 : kPlotMargin.title);
+  if (!(width_px_ > kPlotMargin.left + kPlotMargin.right + 20.0) ||
+      !(height_px_ > top + kPlotMargin.bottom + 20.0))
     throw std::invalid_argument("SvgPlot: picture too small for its axes");
 }
 
 Vec2 SvgPlot::to_pixels(const Vec2& data) const {
-  const double top = kPlotTopPx + (title_.empty() ? 0.0 : kPlotTitlePx);
-  const double plot_w = width_px_ - kPlotLeftPx - kPlotRightPx;
-  const double plot_h = height_px_ - top - kPlotBottomPx;
-  return {kPlotLeftPx + (data.x() - x_range_.first) / (x_range_.second - x_range_.first) * plot_w,
+  const double top = kPlotMargin.top + (title_.empty() ? 0.0 : kPlotMargin.title);
+  const double plot_w = width_px_ - kPlotMargin.left - kPlotMargin.right;
+  const double plot_h = height_px_ - top - kPlotMargin.bottom;
+  return {kPlotMargin.left + (data.x() - x_range_.first) / (x_range_.second - x_range_.first) * plot_w,
           top + (y_range_.second - data.y()) / (y_range_.second - y_range_.first) * plot_h};
 }
 
@@ -507,8 +508,8 @@ std::string SvgPlot::str() const {
             ") rotate(-90)\" font-size=\"14\" fill=\"black\" text-anchor=\"middle\">" + escape_xml(y_label_) +
             "</text>\n";
   if (!title_.empty())
-    labels +=
-        text_element({0.5 * width_px_, kPlotTopPx + 0.5 * kPlotTitlePx}, title_, 16.0, "black", "middle");
+    labels += text_element({0.5 * width_px_, kPlotMargin.top + 0.5 * kPlotMargin.title}, title_, 16.0,
+                           "black", "middle");
 
   std::string s = svg_open(width_px_, height_px_);
   s += clip_path_def("plot-area", top_left.x(), top_left.y(), plot_w, plot_h);

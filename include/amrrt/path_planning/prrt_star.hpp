@@ -30,14 +30,16 @@ class PRRTstar : public ompl::geometric::RRTstar {
   void setup() override;
 
   /// Metres per descent step (lambda), > 0. Default 0.05.
+  /// @throws std::invalid_argument if step is not finite and > 0.
   void setRGDStep(double step);
-  double getRGDStep() const { return rgd_step_; }
-  /// Descent steps per sample (k), >= 0. Default 20.
+  double getRGDStep() const;
+  /// Descent steps per sample (k), >= 0. Default 20. @throws std::invalid_argument if negative.
   void setRGDIterations(int iterations);
-  int getRGDIterations() const { return rgd_iterations_; }
+  int getRGDIterations() const;
   /// Clearance (metres) at or below which the descent stops (d*_obs), >= 0. Default 0.1.
+  /// @throws std::invalid_argument if distance is not finite and >= 0.
   void setRGDObstacleDistance(double distance);
-  double getRGDObstacleDistance() const { return rgd_obstacle_distance_; }
+  double getRGDObstacleDistance() const;
 
  private:
   double rgd_step_ = 0.05;

@@ -20,9 +20,9 @@
 /// within the RRT* radius r = min(range, gamma (log n / n)^(1/d)), gamma = rewire_factor * 2 *
 /// ((1 + 1/d) mu(X) / zeta_d)^(1/d) (Karaman & Frazzoli, IJRR 2011, Thm. 34, with the space's
 /// measure mu(X) >= mu(X_free)); or the k nearest, k = ceil(rewire_factor * 2^(d+1) e (1 + 1/d)
-/// log n), the constant of OMPL's RRT* and Informed RRT*. In the plane the radius holds an
-/// estimated ~60 nodes on the maze `hard` where k is ~310: 10000 iterations took 2-4x less time
-/// for the same median path length on the five scenes (docs/benchmarks.md), hence the default.
+/// log n), the constant of OMPL's RRT* and Informed RRT*. The radius is the default: in the plane
+/// it holds fewer neighbours than k for about the same path length (docs/benchmarks.md, "The
+/// neighbourhood rule").
 ///
 /// When the best cost has dropped by more than `prune_threshold` (a fraction) since the last pruning, nodes
 /// that cannot lie on a better solution (admissible cost-to-come from the start plus admissible cost-to-go
@@ -113,13 +113,16 @@ class AMRRTstar : public ompl::base::Planner {
 
   /// Maximum edge length when extending towards a sample, metres (> 0). Default: 0.2 x the
   /// space's maximum extent, set in setup() unless set before.
+  /// @throws std::invalid_argument if range is not finite and > 0.
   void setRange(double range);
   double getRange() const { return range_; }
   /// Probability of sampling the goal while no goal state is in the tree, [0, 1]. Default 0.05.
+  /// @throws std::invalid_argument outside [0, 1].
   void setGoalBias(double goal_bias);
   double getGoalBias() const { return goal_bias_; }
   /// Multiplies the radius constant gamma (or the k-nearest constant 2^(d+1) e (1 + 1/d)) of
   /// RRT*; >= 1 keeps asymptotic optimality. Default 1.1 (OMPL's).
+  /// @throws std::invalid_argument if factor is not finite and > 0.
   void setRewireFactor(double factor);
   double getRewireFactor() const { return rewire_factor_; }
   /// k-nearest neighbours (true) or the RRT* radius (false, default); see the class comment.
@@ -130,9 +133,11 @@ class AMRRTstar : public ompl::base::Planner {
   void setSafetyCertificates(bool use) { safety_certificates_ = use; }
   bool getSafetyCertificates() const { return safety_certificates_; }
   /// Fractional improvement of the best cost that triggers pruning, [0, 1]; 1 never prunes. Default 0.05.
+  /// @throws std::invalid_argument outside [0, 1].
   void setPruneThreshold(double fraction);
   double getPruneThreshold() const { return prune_threshold_; }
-  /// Parameters of the potential-informed sampler (validated). See PotentialParams.
+  /// Parameters of the potential-informed sampler. See PotentialParams.
+  /// @throws std::invalid_argument naming the field (PotentialParams::validate).
   void setPotentialParams(const PotentialParams& params);
   const PotentialParams& getPotentialParams() const { return potential_; }
 

@@ -25,10 +25,12 @@ ompl::base::StateSpacePtr make_state_space(const Scene& scene);
 
 /// A set-up SpaceInformation over make_state_space(scene) with a WorldValidityChecker and a
 /// WorldMotionValidator on `world`. The world must outlive it (it is held by shared_ptr).
+/// @throws std::invalid_argument if world is null or its robot is not of the scene's kind (disk or not).
 ompl::base::SpaceInformationPtr make_space_information(const Scene& scene,
                                                        std::shared_ptr<const CollisionWorld> world);
 
 /// Reads a pose from a state of an R^2 (heading 0) or SE(2) space.
+/// @throws std::invalid_argument for any other space (likewise from_pose).
 Pose2 to_pose(const ompl::base::StateSpace& space, const ompl::base::State* state);
 /// Writes a pose into a state of an R^2 (heading dropped) or SE(2) space.
 void from_pose(const ompl::base::StateSpace& space, const Pose2& pose, ompl::base::State* state);
@@ -36,6 +38,7 @@ void from_pose(const ompl::base::StateSpace& space, const Pose2& pose, ompl::bas
 /// State validity: CollisionWorld::is_valid; clearance: CollisionWorld::clearance (EXACT).
 class WorldValidityChecker final : public ompl::base::StateValidityChecker {
  public:
+  /// @throws std::invalid_argument if world is null or si's space is neither R^2 nor SE(2).
   WorldValidityChecker(const ompl::base::SpaceInformationPtr& si,
                        std::shared_ptr<const CollisionWorld> world);
   bool isValid(const ompl::base::State* state) const override;
@@ -58,6 +61,7 @@ class WorldValidityChecker final : public ompl::base::StateValidityChecker {
 /// exact check, to within 1e-3 of the motion.
 class WorldMotionValidator final : public ompl::base::MotionValidator {
  public:
+  /// @throws std::invalid_argument if world is null or si's space is neither R^2 nor SE(2).
   WorldMotionValidator(const ompl::base::SpaceInformationPtr& si,
                        std::shared_ptr<const CollisionWorld> world);
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;

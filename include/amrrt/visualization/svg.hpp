@@ -91,11 +91,12 @@ class SvgCanvas {
   void draw_path(const std::vector<Vec2>& points, const SvgStyle& style, const std::string& label = "",
                  SvgLayer layer = SvgLayer::Paths);
 
-  /// Draws a dot of `radius_px` pixels at each world point.
+  /// Draws a dot of `radius_px` pixels at each world point. @throws std::invalid_argument if radius_px <= 0.
   void draw_points(const std::vector<Vec2>& points, double radius_px, const SvgStyle& style,
                    SvgLayer layer = SvgLayer::Paths);
 
   /// Writes text with its baseline starting at a world point, into the labels layer.
+  /// @throws std::invalid_argument if font_size_px <= 0.
   void draw_text(const Vec2& position, const std::string& text, double font_size_px = 14.0,
                  const std::string& colour = "black");
 

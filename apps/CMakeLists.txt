@@ -22,7 +22,7 @@ target_compile_definitions(amrrt_bench_smoothing PRIVATE AMRRT_SCENES_DIR="${PRO
 amrrt_add_app(amrrt_speed)
 amrrt_add_app(amrrt_bench_speed)
 target_link_libraries(amrrt_bench_speed PRIVATE fcl benchmark::benchmark)
-amrrt_add_app(amrrt_bench_vehicle)
+amrrt_add_app(amrrt_bench_vehicle vehicle_runs.cpp)
 target_compile_definitions(amrrt_bench_vehicle PRIVATE AMRRT_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 amrrt_add_app(amrrt_motion)
 amrrt_add_app(amrrt_drive drive_simulation.cpp)

@@ -8,19 +8,6 @@
 // re-simulated continuously from the start), measures it, checks it with an independent dense
 // pose check, and writes medians and interquartile ranges as markdown, plus the Fig. 3 picture.
 
-#include <ompl/base/goals/GoalSampleableRegion.h>
-#include <ompl/base/goals/GoalState.h>
-#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
-#include <ompl/base/spaces/RealVectorStateSpace.h>
-#include <ompl/base/spaces/SE2StateSpace.h>
-#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
-#include <ompl/control/ODESolver.h>
-#include <ompl/control/PathControl.h>
-#include <ompl/control/SpaceInformation.h>
-#include <ompl/control/planners/rrt/RRT.h>
-#include <ompl/control/planners/sst/SST.h>
-#include <ompl/control/spaces/RealVectorControlSpace.h>
-#include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 #include <sys/utsname.h>
@@ -49,16 +36,16 @@
 #include "amrrt/visualization/svg.hpp"
 #include "child_process.hpp"
 #include "command_line.hpp"
-
-namespace ob = ompl::base;
-namespace oc = ompl::control;
-namespace og = ompl::geometric;
+#include "vehicle_runs.hpp"
 
 namespace {
 
 using amrrt::Pose2;
 using amrrt::Vec2;
 using amrrt::VehicleModelKind;
+using amrrt::apps::run_vehicle_amrrt;
+using amrrt::apps::run_vehicle_control;
+using amrrt::apps::VehicleRun;
 
 const char* kUsage = R"(usage: amrrt_bench_vehicle [options]
 
@@ -80,13 +67,10 @@ Exit status: 0 done, 1 failure, 2 bad arguments.
 
 struct Options {
   std::string scene = std::string(AMRRT_SCENES_DIR) + "/normal.yaml";
-  int seeds = 20;
+  int seeds = 20, control_seeds = 10;  // AM-RRT* seeds, control-planner seeds
   unsigned iterations = 5000;
-  double speed = 1.0;
-  double wheelbase = 0.33;
-  double angle_spacing = 0.1;
-  int control_seeds = 10;
-  double control_time = 5.0;
+  double speed = 1.0, wheelbase = 0.33, angle_spacing = 0.1;  // m/s, m, m
+  double control_time = 5.0;                                  // s
   std::string markdown, svg, command;
 };
 
@@ -121,187 +105,20 @@ double curvature_limit(const amrrt::VehiclePlanningOptions& v) {
 
 // ---- one run, in a child process ------------------------------------------------------------
 
-struct RunResult {
-  bool solved = false;
-  double time_s = NAN;
-  double nodes = NAN;
-  std::vector<Pose2> states;  // AM-RRT*: tree states; control: the propagated states
-};
-
-RunResult run_amrrt(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
-                    const amrrt::VehiclePlanningOptions& v, unsigned iterations) {
-  const ob::SpaceInformationPtr si = amrrt::make_vehicle_space_information(scene, world, v);
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  ob::ScopedState<> start(si->getStateSpace()), goal_state(si->getStateSpace());
-  amrrt::from_pose(*si->getStateSpace(), scene.start, start.get());
-  amrrt::from_pose(*si->getStateSpace(), scene.goal, goal_state.get());
-  pdef->addStartState(start);
-  auto goal = std::make_shared<ob::GoalState>(si);
-  goal->setState(goal_state);
-  goal->setThreshold(scene.goal_tolerance);
-  pdef->setGoal(goal);
-  auto planner = amrrt::make_vehicle_amrrt_star(si, world);
-  planner->setProblemDefinition(pdef);
-  planner->setup();
-  RunResult out;
-  const auto t0 = std::chrono::steady_clock::now();
-  const ob::PlannerStatus status = planner->solve(ob::IterationTerminationCondition(iterations));
-  out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out.nodes = static_cast<double>(planner->tree_size());
-  if (status != ob::PlannerStatus::EXACT_SOLUTION) return out;
-  const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
-  out.solved = path != nullptr;
-  if (path)
-    for (const ob::State* s : path->getStates())
-      out.states.push_back(amrrt::to_pose(*si->getStateSpace(), s));
-  return out;
-}
-
-// Goal of the control-based planners: within 0.1 m of the goal position and about 0.2 rad of
-// its heading (distance |dp| + 0.5 |dpsi| below 0.2); a control tree cannot hit a pose exactly.
-class PoseGoal : public ob::GoalSampleableRegion {
- public:
-  PoseGoal(const ob::SpaceInformationPtr& si, const Pose2& goal) : ob::GoalSampleableRegion(si), goal_(goal) {
-    setThreshold(0.2);
-  }
-  double distanceGoal(const ob::State* state) const override {
-    const Pose2 p = pose_of(state);
-    return (p.position() - goal_.position()).norm() +
-           0.5 * std::abs(amrrt::wrap_angle(p.heading - goal_.heading));
-  }
-  void sampleGoal(ob::State* state) const override {
-    si_->getStateSpace()->copyFromReals(state, std::vector<double>(si_->getStateDimension(), 0.0));
-    set_pose(state, goal_);
-  }
-  unsigned int maxSampleCount() const override { return 1; }
-
-  static ob::SE2StateSpace::StateType* se2(ob::State* s, bool compound) {
-    return compound ? s->as<ob::CompoundState>()->as<ob::SE2StateSpace::StateType>(0)
-                    : s->as<ob::SE2StateSpace::StateType>();
-  }
-  Pose2 pose_of(const ob::State* state) const {
-    const auto* s = se2(const_cast<ob::State*>(state), compound());
-    return {s->getX(), s->getY(), s->getYaw()};
-  }
-  void set_pose(ob::State* state, const Pose2& p) const {
-    auto* s = se2(state, compound());
-    s->setXY(p.x, p.y);
-    s->setYaw(p.heading);
-  }
-
- private:
-  bool compound() const { return si_->getStateSpace()->getType() != ob::STATE_SPACE_SE2; }
-  Pose2 goal_;
-};
-
-RunResult run_control(const amrrt::Scene& scene, const std::shared_ptr<const amrrt::CollisionWorld>& world,
-                      const amrrt::VehiclePlanningOptions& v, const std::string& planner_name,
-                      double seconds) {
-  const bool dynamic = v.model == VehicleModelKind::Dynamic;
-  ob::RealVectorBounds bounds(2);
-  bounds.setLow(0, scene.bounds.min.x());
-  bounds.setLow(1, scene.bounds.min.y());
-  bounds.setHigh(0, scene.bounds.max.x());
-  bounds.setHigh(1, scene.bounds.max.y());
-  auto se2 = std::make_shared<ob::SE2StateSpace>();
-  se2->setBounds(bounds);
-  ob::StateSpacePtr space = se2;
-  if (dynamic) {
-    // (v_y, omega) enter the state but barely the distance (weight 0.01).
-    auto rates = std::make_shared<ob::RealVectorStateSpace>(2);
-    rates->setBounds(-10.0, 10.0);
-    auto compound = std::make_shared<ob::CompoundStateSpace>();
-    compound->addSubspace(se2, 1.0);
-    compound->addSubspace(rates, 0.01);
-    space = compound;
-  }
-  auto controls = std::make_shared<oc::RealVectorControlSpace>(space, 1);
-  ob::RealVectorBounds steering(1);
-  steering.setLow(-v.max_steering());
-  steering.setHigh(v.max_steering());
-  controls->setBounds(steering);
-  auto si = std::make_shared<oc::SpaceInformation>(space, controls);
-  const auto pose_of = [dynamic](const ob::State* state) {
-    const auto* s = PoseGoal::se2(const_cast<ob::State*>(state), dynamic);
-    return Pose2{s->getX(), s->getY(), s->getYaw()};
-  };
-  si->setStateValidityChecker([world, pose_of, &si](const ob::State* s) {
-    return si->satisfiesBounds(s) && world->is_valid(pose_of(s));
-  });
-  const double speed = v.speed;
-  oc::ODESolver::ODE ode;
-  if (dynamic) {
-    const amrrt::DynamicBicycleParams p = v.dynamic;
-    ode = [p, speed](const oc::ODESolver::StateType& q, const oc::Control* c,
-                     oc::ODESolver::StateType& qdot) {
-      const double steering = c->as<oc::RealVectorControlSpace::ControlType>()->values[0];
-      const amrrt::DynamicState d =
-          amrrt::dynamic_derivative(p, amrrt::DynamicState{q[0], q[1], q[2], q[3], q[4]}, speed, steering);
-      qdot = {d.x, d.y, d.yaw, d.vy, d.yaw_rate};
-    };
-  } else {
-    const amrrt::KinematicBicycleParams p = v.kinematic;
-    ode = [p, speed](const oc::ODESolver::StateType& q, const oc::Control* c,
-                     oc::ODESolver::StateType& qdot) {
-      const double steering = c->as<oc::RealVectorControlSpace::ControlType>()->values[0];
-      const Pose2 d = amrrt::kinematic_derivative(p, Pose2{q[0], q[1], q[2]}, speed, steering);
-      qdot = {d.x, d.y, d.heading};
-    };
-  }
-  auto solver = std::make_shared<oc::ODEBasicSolver<>>(si, ode);
-  si->setStatePropagator(oc::ODESolver::getStatePropagator(
-      solver, [dynamic](const ob::State*, const oc::Control*, double, ob::State* result) {
-        auto* s = PoseGoal::se2(result, dynamic);
-        s->setYaw(amrrt::wrap_angle(s->getYaw()));
-      }));
-  si->setPropagationStepSize(0.02);  // 2 cm at 1 m/s
-  si->setMinMaxControlDuration(1, 25);
-  si->setup();
-
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  ob::ScopedState<> start(space);
-  space->copyFromReals(start.get(), std::vector<double>(space->getDimension(), 0.0));
-  auto goal = std::make_shared<PoseGoal>(si, scene.goal);
-  goal->set_pose(start.get(), scene.start);
-  pdef->addStartState(start);
-  pdef->setGoal(goal);
-  pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
-  ob::PlannerPtr planner;
-  if (planner_name == "SST")
-    planner = std::make_shared<oc::SST>(si);
-  else
-    planner = std::make_shared<oc::RRT>(si);
-  planner->setProblemDefinition(pdef);
-  planner->setup();
-  RunResult out;
-  const auto t0 = std::chrono::steady_clock::now();
-  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(seconds));
-  out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ob::PlannerData data(si);
-  planner->getPlannerData(data);
-  out.nodes = data.numVertices();
-  if (status != ob::PlannerStatus::EXACT_SOLUTION) return out;
-  auto* path = pdef->getSolutionPath()->as<oc::PathControl>();
-  path->interpolate();  // one state per propagation step
-  out.solved = true;
-  for (const ob::State* s : path->getStates()) out.states.push_back(pose_of(s));
-  return out;
-}
-
-// Runs one seed of `run` (a callable returning a RunResult) in a child process.
+// Runs one seed of `run` (a callable returning a VehicleRun) in a child process.
 template <class Run>
-RunResult run_in_child(std::uint32_t seed, const Run& run) {
+VehicleRun run_in_child(std::uint32_t seed, const Run& run) {
   const auto message = amrrt::apps::run_in_child_process(
       [&] {
         ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
         ompl::RNG::setSeed(seed);
-        const RunResult r = run();
+        const VehicleRun r = run();
         amrrt::apps::ChildMessage m;
         m.put(r.solved, r.time_s, r.nodes, r.states);
         return m;
       },
       "seed " + std::to_string(seed));
-  RunResult r;
+  VehicleRun r;
   if (message && !amrrt::apps::ChildMessageReader(*message).get(r.solved, r.time_s, r.nodes, r.states))
     r.solved = false;
   return r;
@@ -333,7 +150,7 @@ bool dense_collision_free(const amrrt::CollisionWorld& world, const std::vector<
 }
 
 Measured measure(const amrrt::CollisionWorld& world, const amrrt::VehiclePlanningOptions& v,
-                 const RunResult& r, bool drive_tree_states, double angle_spacing) {
+                 const VehicleRun& r, bool drive_tree_states, double angle_spacing) {
   Measured m;
   m.time_s = r.time_s;
   m.nodes = r.nodes;
@@ -470,8 +287,9 @@ int main(int argc, char** argv) {
     for (const Config& c : kConfigs) {
       Row row{"AM-RRT* " + c.name, vehicle_options(o, c), {}, 0};
       for (int seed = 1; seed <= o.seeds; ++seed) {
-        const RunResult r = run_in_child(static_cast<std::uint32_t>(seed),
-                                         [&] { return run_amrrt(scene, world, row.vehicle, o.iterations); });
+        const VehicleRun r = run_in_child(static_cast<std::uint32_t>(seed), [&] {
+          return run_vehicle_amrrt(scene, world, row.vehicle, o.iterations);
+        });
         row.runs.push_back(measure(*world, row.vehicle, r, true, o.angle_spacing));
         const Measured& m = row.runs.back();
         std::cerr << row.method << " seed " << seed << ": " << (m.solved ? "solved" : "UNSOLVED")
@@ -487,8 +305,8 @@ int main(int argc, char** argv) {
       for (const Config& c : kConfigs) {
         Row row{"OMPL control " + planner + " " + c.name, vehicle_options(o, c), {}, 0};
         for (int seed = 1; seed <= o.control_seeds; ++seed) {
-          const RunResult r = run_in_child(static_cast<std::uint32_t>(seed), [&] {
-            return run_control(scene, world, row.vehicle, planner, o.control_time);
+          const VehicleRun r = run_in_child(static_cast<std::uint32_t>(seed), [&] {
+            return run_vehicle_control(scene, world, row.vehicle, planner, o.control_time);
           });
           row.runs.push_back(measure(*world, row.vehicle, r, false, o.angle_spacing));
           const Measured& m = row.runs.back();

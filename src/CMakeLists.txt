@@ -52,7 +52,7 @@ target_link_libraries(amrrt
   PUBLIC Eigen3::Eigen ompl::ompl
   PRIVATE $<BUILD_INTERFACE:amrrt_warnings> fcl Boost::headers ${NLOPT_LIBRARIES})
 
-add_library(amrrt_io scene/scene_io.cpp scene/grid_map.cpp pipeline/motion_planner_config.cpp)
+add_library(amrrt_io scene/scene_io.cpp scene/scene_checks.cpp scene/grid_map.cpp pipeline/motion_planner_config.cpp)
 add_library(amrrt::io ALIAS amrrt_io)
 target_link_libraries(amrrt_io PUBLIC amrrt PRIVATE $<BUILD_INTERFACE:amrrt_warnings> yaml-cpp PNG::PNG)
 

@@ -56,7 +56,7 @@ TEST(SampleArcPath, StepsEachPieceEquallyAtMostTheSpacing) {
     const Pose2& p = samples[4 + j];
     EXPECT_NEAR(p.x, 1.0 + 0.5 * std::sin(turn), 1e-12);
     EXPECT_NEAR(p.y, 0.5 - 0.5 * std::cos(turn), 1e-12);
-    EXPECT_NEAR(p.heading, turn, 1e-12);
+    EXPECT_NEAR(wrap_angle(p.heading - turn), 0.0, 1e-12);  // headings are wrapped to [-pi, pi)
   }
   for (std::size_t k = 1; k < samples.size(); ++k)
     EXPECT_LE((samples[k].position() - samples[k - 1].position()).norm(), 0.3);

@@ -491,21 +491,27 @@ TEST(VehicleOmpl, ConstructorsAndFactoriesRejectInvalidArguments) {
   EXPECT_THROW(make_vehicle_amrrt_star(plain, world), std::invalid_argument);
 }
 
-// The links live in the space's table, not in the states: two trees built and freed at the same
-// time in two threads on one space keep their own links (and TSan sees the table's lock).
+// The links live in the space's table, not in the states: two trees linked and freed at the same
+// time in two threads on one space keep their own links. Only commit_edge and the link queries
+// run in the threads (OMPL's motion validators count checks without a lock); every edge is a
+// translation of the straight 0.5 m edge checked first.
 TEST(VehicleStateSpace, TreesOfTwoThreadsOnOneSpaceKeepTheirLinks) {
   HandBuiltTree t;
-  const auto build_and_check = [&t](double dy, bool* ok) {
+  const auto space = t.si->getStateSpace();
+  {
+    ob::ScopedState<> from(space), to(space);
+    from_pose(*space, Pose2{-1.0, -1.0, 0.0}, from.get());
+    from_pose(*space, Pose2{-0.5, -1.0, 0.0}, to.get());
+    ASSERT_TRUE(t.si->checkMotion(from.get(), to.get()));
+  }
+  const auto build_and_check = [&t, &space](double y, bool* ok) {
     std::vector<ob::ScopedState<>> nodes;
     for (int k = 0; k < 4; ++k) {
-      nodes.emplace_back(t.si->getStateSpace());
-      from_pose(*t.si->getStateSpace(), Pose2{0.5 * k - 1.0, dy, 0.0}, nodes.back().get());
+      nodes.emplace_back(space);
+      from_pose(*space, Pose2{0.5 * k - 1.0, y, 0.0}, nodes.back().get());
     }
-    *ok = true;
-    for (int k = 0; k + 1 < 4; ++k) {
-      *ok = *ok && t.si->checkMotion(nodes[k].get(), nodes[k + 1].get());
-      t.validator->commit_edge(nodes[k].get(), nodes[k + 1].get());
-    }
+    for (int k = 0; k + 1 < 4; ++k) t.validator->commit_edge(nodes[k].get(), nodes[k + 1].get());
+    *ok = t.space().tree_parent(nodes[0].get()) == nullptr;
     for (int k = 0; k + 1 < 4; ++k) {
       *ok = *ok && t.space().tree_parent(nodes[k + 1].get()) == nodes[k].get();
       *ok = *ok && t.space().tree_children(nodes[k].get()) == std::vector<ob::State*>{nodes[k + 1].get()};

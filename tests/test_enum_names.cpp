@@ -53,6 +53,17 @@ TEST(EnumNames, EveryEnumeratorHasItsName) {
                               {ReplanStatus::InvalidStart, "invalid_start"},
                               {ReplanStatus::InvalidGoal, "invalid_goal"},
                               {ReplanStatus::Failed, "failed"}});
+  expect_names<PathSource>({{PathSource::Spline, "spline"},
+                            {PathSource::CurvatureBoundedArcs, "curvature-bounded arcs"},
+                            {PathSource::RawPolyline, "raw polyline"},
+                            {PathSource::RoundedPolyline, "rounded polyline"}});
+  expect_names<MotionPlanStatus>({{MotionPlanStatus::Ok, "ok"},
+                                  {MotionPlanStatus::InvalidStart, "invalid_start"},
+                                  {MotionPlanStatus::InvalidGoal, "invalid_goal"},
+                                  {MotionPlanStatus::NoPath, "no_path"},
+                                  {MotionPlanStatus::NoSafeSpeed, "no_safe_speed"},
+                                  {MotionPlanStatus::Failed, "failed"},
+                                  {MotionPlanStatus::Cancelled, "cancelled"}});
   // One past the last enumerator is not listed.
   EXPECT_EQ(to_string(static_cast<ReplanStatus>(static_cast<int>(ReplanStatus::Failed) + 1)), "unknown");
 }

@@ -7,6 +7,7 @@
 #include "amrrt/pipeline/planner_limits.hpp"
 #include "amrrt/scene/input_limits.hpp"
 #include "motion_planner_impl.hpp"
+#include "support/enum_names.hpp"
 
 namespace amrrt {
 
@@ -31,37 +32,15 @@ PotentialParams potential_params(const MotionPlannerConfig::PathPlanning& c) {
 }
 
 std::string to_string(PathSource source) {
-  switch (source) {
-    case PathSource::Spline:
-      return "spline";
-    case PathSource::CurvatureBoundedArcs:
-      return "curvature-bounded arcs";
-    case PathSource::RawPolyline:
-      return "raw polyline";
-    case PathSource::RoundedPolyline:
-      return "rounded polyline";
-  }
-  return "unknown";
+  // In the enumerators' declaration order (support::enum_name).
+  static const char* const kNames[] = {"spline", "curvature-bounded arcs", "raw polyline", "rounded polyline"};
+  return support::enum_name(kNames, source);
 }
 
 std::string to_string(MotionPlanStatus status) {
-  switch (status) {
-    case MotionPlanStatus::Ok:
-      return "ok";
-    case MotionPlanStatus::InvalidStart:
-      return "invalid_start";
-    case MotionPlanStatus::InvalidGoal:
-      return "invalid_goal";
-    case MotionPlanStatus::NoPath:
-      return "no_path";
-    case MotionPlanStatus::NoSafeSpeed:
-      return "no_safe_speed";
-    case MotionPlanStatus::Failed:
-      return "failed";
-    case MotionPlanStatus::Cancelled:
-      return "cancelled";
-  }
-  return "unknown";
+  static const char* const kNames[] = {"ok",      "invalid_start", "invalid_goal", "no_path",
+                                       "no_safe_speed", "failed",  "cancelled"};
+  return support::enum_name(kNames, status);
 }
 
 void MotionPlannerConfig::validate() const {

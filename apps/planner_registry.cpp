@@ -328,15 +328,7 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
   ob::PlannerData data(si);
   planner->getPlannerData(data);
   r.nodes = data.numVertices();
-  if (request.collect_tree) {
-    std::vector<unsigned int> targets;
-    for (unsigned int i = 0; i < data.numVertices(); ++i) {
-      data.getEdges(i, targets);
-      const Vec2 from = to_pose(space, data.getVertex(i).getState()).position();
-      for (unsigned int j : targets)
-        r.tree.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
-    }
-  }
+  if (request.collect_tree) r.tree = tree_segments(data);
   r.iterations = planner_iterations(*planner).value_or(r.ptc_evaluations);
   r.solve_setup_s =
       planner_setup_seconds(*planner) + (request.cpu_clock ? objective_cpu_s : objective_wall_s);

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <ompl/base/PlannerData.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -274,6 +275,33 @@ TEST(OmplValidity, RRTConnectPathIsValidPerWorld) {
       }
     }
     EXPECT_TRUE(through_gap);
+  }
+}
+
+TEST(OmplValidity, TreeSegmentsFollowThePlannerDataEdges) {
+  for (const Footprint& robot : {Footprint::disk(0.4), Footprint::rectangle(1.0, 0.6, {0.2, 0.0})}) {
+    const Scene scene = make_scene(robot);
+    const auto si = make_space_information(scene, std::make_shared<const CollisionWorld>(scene));
+    const ob::StateSpace& space = *si->getStateSpace();
+    ob::PlannerData data(si);
+    std::vector<ob::ScopedState<>> states;  // the vertices point into these: no reallocation
+    states.reserve(3);
+    const std::vector<Pose2> poses{{1.0, 2.0, 0.5}, {3.0, 4.0, -1.0}, {5.0, 1.5, 2.0}};
+    for (const Pose2& pose : poses) {
+      states.emplace_back(si);
+      from_pose(space, pose, states.back().get());
+      data.addVertex(ob::PlannerDataVertex(states.back().get()));
+    }
+    data.addEdge(0, 1);
+    data.addEdge(0, 2);
+    data.addEdge(2, 1);
+    const auto segments = tree_segments(data);
+    const std::vector<std::pair<int, int>> expected{{0, 1}, {0, 2}, {2, 1}};
+    ASSERT_EQ(segments.size(), expected.size());
+    for (size_t k = 0; k < expected.size(); ++k) {
+      EXPECT_EQ(segments[k].first, poses[expected[k].first].position()) << k;
+      EXPECT_EQ(segments[k].second, poses[expected[k].second].position()) << k;
+    }
   }
 }
 

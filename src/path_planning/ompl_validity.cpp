@@ -1,5 +1,7 @@
 #include "amrrt/path_planning/ompl_validity.hpp"
 
+#include <ompl/base/PlannerData.h>
+
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 
@@ -73,6 +75,18 @@ Pose2 to_pose(const ob::StateSpace& space, const ob::State* state) {
   }
   const auto* s = state->as<ob::SE2StateSpace::StateType>();
   return Pose2{s->getX(), s->getY(), s->getYaw()};
+}
+
+std::vector<std::pair<Vec2, Vec2>> tree_segments(const ob::PlannerData& data) {
+  const ob::StateSpace& space = *data.getSpaceInformation()->getStateSpace();
+  std::vector<std::pair<Vec2, Vec2>> segments;
+  std::vector<unsigned int> targets;
+  for (unsigned int i = 0; i < data.numVertices(); ++i) {
+    data.getEdges(i, targets);
+    const Vec2 from = to_pose(space, data.getVertex(i).getState()).position();
+    for (unsigned int j : targets) segments.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
+  }
+  return segments;
 }
 
 void from_pose(const ob::StateSpace& space, const Pose2& pose, ob::State* state) {

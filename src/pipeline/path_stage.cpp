@@ -94,13 +94,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
   ob::PlannerData data(si);
   planner->getPlannerData(data);
   plan.tree_nodes = data.numVertices();
-  std::vector<unsigned int> targets;
-  for (unsigned int i = 0; i < data.numVertices(); ++i) {
-    data.getEdges(i, targets);
-    const Vec2 from = to_pose(space, data.getVertex(i).getState()).position();
-    for (unsigned int j : targets)
-      plan.tree_edges.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
-  }
+  plan.tree_edges = tree_segments(data);
   std::vector<Vec2> polyline;
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return polyline;
   const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());

@@ -15,8 +15,14 @@
 #include <ompl/base/StateValidityChecker.h>
 
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "amrrt/scene/collision_world.hpp"
+
+namespace ompl::base {
+class PlannerData;
+}
 
 namespace amrrt {
 
@@ -34,6 +40,11 @@ ompl::base::SpaceInformationPtr make_space_information(const Scene& scene,
 Pose2 to_pose(const ompl::base::StateSpace& space, const ompl::base::State* state);
 /// Writes a pose into a state of an R^2 (heading dropped) or SE(2) space.
 void from_pose(const ompl::base::StateSpace& space, const Pose2& pose, ompl::base::State* state);
+
+/// A planner's graph (getPlannerData) as segments from each vertex's position to each of its
+/// edges' targets, in vertex order, for pictures and statistics.
+/// @throws std::invalid_argument if the data's space is neither R^2 nor SE(2) (as to_pose).
+std::vector<std::pair<Vec2, Vec2>> tree_segments(const ompl::base::PlannerData& data);
 
 /// State validity: CollisionWorld::is_valid; clearance: CollisionWorld::clearance (EXACT).
 class WorldValidityChecker final : public ompl::base::StateValidityChecker {

@@ -32,6 +32,7 @@
 
 #include "amrrt/path_optimization/obstacle_distance_field.hpp"
 #include "amrrt/path_planning/reference_shortest_path.hpp"
+#include "amrrt/path_planning/voronoi_points.hpp"
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/grid_map.hpp"
 #include "amrrt/scene/scene_io.hpp"
@@ -249,6 +250,51 @@ void BM_DistanceField(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DistanceField)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+/// A star polygon of 2 * `points` vertices between radii 20 and 60 m (angles jittered, seed 5)
+/// in a 140 x 140 m map: the 20,000-vertex polygon for points = 10,000.
+Scene star_scene(int points) {
+  Scene scene;
+  scene.name = "star" + std::to_string(2 * points);
+  scene.bounds = {Vec2(-70, -70), Vec2(70, 70)};
+  scene.robot = Footprint::disk(kRobotRadius);
+  scene.start = {-68.0, -68.0, 0.0};
+  scene.goal = {68.0, 68.0, 0.0};
+  scene.goal_tolerance = 0.5;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3), radius(0.6, 1.0);
+  Polygon star;
+  for (int k = 0; k < 2 * points; ++k) {
+    const double angle = M_PI * (k + jitter(rng)) / points;
+    star.vertices.push_back((k % 2 == 0 ? 60.0 * radius(rng) : 20.0) * heading_vector(angle));
+  }
+  scene.obstacles.push_back({star, "star"});
+  return scene;
+}
+
+void BM_Star(benchmark::State& state) {
+  for (auto _ : state) {
+    const Stopwatch load_clock;
+    const Scene scene = star_scene(static_cast<int>(state.range(0)) / 2);
+    const auto world = std::make_shared<const CollisionWorld>(scene);
+    plan_and_report(state, scene, world, load_clock.wall_s(), load_clock.cpu_s());
+  }
+}
+BENCHMARK(BM_Star)->Arg(20000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+
+/// The AM-RRT* setup alone: voronoi_graph() at the planner's clearance (robot radius + the default 0.02 m margin).
+/// K = 10, 100, 1000, 5000: that many disks; K = 20000: the 20,000-vertex star.
+void BM_VoronoiSetup(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  const Scene scene = k == 20000 ? star_scene(k / 2) : disk_scene(k);
+  const CollisionWorld world(scene);
+  for (auto _ : state) {
+    const VoronoiGraph graph = voronoi_graph(world, kRobotRadius + 0.02);
+    state.counters["vertices"] = static_cast<double>(graph.vertices.size());
+    state.counters["segments"] = static_cast<double>(graph.segments.size());
+  }
+}
+BENCHMARK(BM_VoronoiSetup)->Arg(10)->Arg(100)->Arg(1000)->Arg(5000)->Arg(20000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1,17 +1,21 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
+#include <memory>
 #include <random>
 #include <stdexcept>
 
 #include "amrrt/path_planning/voronoi_points.hpp"
+#include "amrrt/scene/grid_map.hpp"
 #include "planner_test_scenes.hpp"
 
 namespace amrrt {
 namespace {
 
-// Circles are discretised with a 1 mm chord error and inputs rounded to 0.1 mm.
-constexpr double kDistanceTolerance = 2e-3;
+// Circles are discretised with a 1 cm chord error (an inscribed polygon: a point's distance to
+// the circle is at most 1 cm below its distance to the polygon) and inputs rounded to 0.1 mm.
+constexpr double kDistanceTolerance = 1.1e-2;
 
 /// Distances from p to every boundary element of the scene: each wall, each circle, each
 /// edge of every box and polygon (edges apart, so that a vertex inside a concave polygon
@@ -84,7 +88,7 @@ TEST(VoronoiGraph, OverlappingObstaclesAreMerged) {
 
 TEST(VoronoiGraph, CircleChordsAddNoVertices) {
   // Three disks and no other obstacle: vertices are only where three elements meet, so their
-  // number does not grow with the ~40-70 chords per circle.
+  // number does not grow with the 20-25 chords per circle.
   Scene scene = test::base_scene("disks", 10.0, 0.2);
   scene.obstacles = {test::disk(3.0, 3.0, 1.0), test::disk(7.0, 3.5, 1.2), test::disk(5.0, 7.0, 0.8)};
   const CollisionWorld world(scene);
@@ -111,6 +115,107 @@ TEST(VoronoiGraph, RejectsNegativeClearance) {
   const CollisionWorld world(test::simple_scene());
   EXPECT_THROW(voronoi_graph(world, -0.1), std::invalid_argument);
   EXPECT_THROW(delaunay_circumcentres(world, std::nan("")), std::invalid_argument);
+}
+
+TEST(VoronoiGraph, StopsAtTheFirstTrueOfItsPredicate) {
+  const CollisionWorld world(test::normal_scene());
+  for (int k = 1; k <= 8; ++k) {
+    int calls = 0;
+    const auto graph = voronoi_graph(world, 0.25, [&] { return ++calls >= k; });
+    EXPECT_FALSE(graph.has_value()) << k;
+    EXPECT_EQ(calls, k);
+  }
+  int calls = 0;
+  EXPECT_TRUE(voronoi_graph(world, 0.25, [&] { return ++calls < 0; }).has_value());
+}
+
+/// Blobs of occupied cells (rectangles of cells, in cell coordinates [x0, x1) x [y0, y1)).
+struct CellBlob {
+  int x0, y0, x1, y1;
+};
+
+std::shared_ptr<OccupancyGrid> blob_grid(int width, int height, double resolution,
+                                         const std::vector<CellBlob>& blobs) {
+  auto grid = std::make_shared<OccupancyGrid>();
+  grid->width = width, grid->height = height, grid->resolution = resolution;
+  grid->occupied.assign(static_cast<std::size_t>(width) * height, 0);
+  for (const CellBlob& b : blobs)
+    for (int y = b.y0; y < b.y1; ++y)
+      for (int x = b.x0; x < b.x1; ++x) grid->occupied[static_cast<std::size_t>(y) * width + x] = 1;
+  return grid;
+}
+
+/// Distance from p to each blob (brute force over its occupied cells, each a closed square) and
+/// to each wall, sorted.
+std::vector<double> blob_distances(const OccupancyGrid& grid, const std::vector<CellBlob>& blobs,
+                                   const Bounds2& bounds, const Vec2& p) {
+  std::vector<double> d = {p.x() - bounds.min.x(), bounds.max.x() - p.x(), p.y() - bounds.min.y(),
+                           bounds.max.y() - p.y()};
+  for (const CellBlob& b : blobs) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int y = b.y0; y < b.y1; ++y)
+      for (int x = b.x0; x < b.x1; ++x) {
+        const Vec2 lo = grid.origin + grid.resolution * Vec2(x, y), hi = lo + Vec2::Constant(grid.resolution);
+        nearest = std::min(nearest, (p - p.cwiseMax(lo).cwiseMin(hi)).norm());
+      }
+    d.push_back(nearest);
+  }
+  std::sort(d.begin(), d.end());
+  return d;
+}
+
+TEST(VoronoiGraph, GridLayerCellsAreObstacles) {
+  // A grid-only scene: three blobs of cells, no obstacle. Vertices and segment ends must be as
+  // far from the nearest blob or wall as from a second one, by the brute-force distances.
+  const std::vector<CellBlob> blobs = {{30, 30, 50, 90}, {90, 20, 110, 60}, {140, 50, 170, 100}};
+  const auto grid = blob_grid(200, 120, 0.1, blobs);
+  const Bounds2 bounds{Vec2(0, 0), Vec2(20, 12)};
+  const CollisionWorld world(bounds, Footprint::disk(0.2), {}, grid);
+  const double min_clearance = 0.3, tolerance = 1e-3;
+  const VoronoiGraph graph = voronoi_graph(world, min_clearance);
+  int between_blobs = 0;
+  for (const Vec2& v : graph.vertices) {
+    const std::vector<double> d = blob_distances(*grid, blobs, bounds, v);
+    EXPECT_GE(d[0], min_clearance - tolerance) << v.transpose();
+    EXPECT_NEAR(d[1], d[0], tolerance) << v.transpose();
+    EXPECT_NEAR(world.point_clearance(v), d[0], tolerance) << v.transpose();
+    // Both nearest elements are blobs when the two nearest blobs are nearer than every wall.
+    std::vector<double> walls = {v.x() - bounds.min.x(), bounds.max.x() - v.x(), v.y() - bounds.min.y(),
+                                 bounds.max.y() - v.y()};
+    if (*std::min_element(walls.begin(), walls.end()) > d[1] + tolerance) ++between_blobs;
+  }
+  EXPECT_GE(between_blobs, 2);  // the gaps A-B and B-C hold at least one vertex each
+  ASSERT_FALSE(graph.segments.empty());
+  for (const auto& [a, b] : graph.segments)
+    for (const Vec2& p : {a, b}) {
+      const std::vector<double> d = blob_distances(*grid, blobs, bounds, p);
+      EXPECT_NEAR(d[1], d[0], tolerance) << p.transpose();
+    }
+  // Without the grid layer the same bounds have only the empty room's two vertices.
+  const CollisionWorld empty(bounds, Footprint::disk(0.2), {});
+  EXPECT_EQ(voronoi_graph(empty, min_clearance).vertices.size(), 2u);
+}
+
+TEST(VoronoiGraph, GridLayerTooFineToMergeIsCoarsenedAndCovered) {
+  // A 220 x 220 checkerboard of single cells (24,200 occupied) merges into more boxes than
+  // kMaxVoronoiGridBoxes: the coarsened blocks still cover every cell, so no vertex is nearer
+  // to an occupied cell than the clearance.
+  auto grid = std::make_shared<OccupancyGrid>();
+  grid->width = grid->height = 240, grid->resolution = 0.05;
+  grid->occupied.assign(240u * 240u, 0);
+  for (int y = 10; y < 230; ++y)
+    for (int x = 10; x < 230; ++x) grid->occupied[static_cast<std::size_t>(y) * 240 + x] = (x + y) % 2;
+  const Bounds2 bounds{Vec2(0, 0), Vec2(20, 20)};
+  const CollisionWorld world(bounds, Footprint::disk(0.2), {}, grid);
+  const VoronoiGraph graph = voronoi_graph(world, 0.25);
+  ASSERT_FALSE(graph.vertices.empty());
+  for (const Vec2& v : graph.vertices)
+    for (int y = 0; y < grid->height; ++y)
+      for (int x = 0; x < grid->width; ++x) {
+        if (!grid->is_occupied(x, y)) continue;
+        const Vec2 lo = grid->resolution * Vec2(x, y), hi = lo + Vec2::Constant(grid->resolution);
+        ASSERT_GE((v - v.cwiseMax(lo).cwiseMin(hi)).norm(), 0.25 - 1e-9) << v.transpose();
+      }
 }
 
 Vec2 circumcentre(const Vec2& a, const Vec2& b, const Vec2& c) {

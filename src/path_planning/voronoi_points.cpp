@@ -4,10 +4,13 @@
 #include <boost/polygon/polygon.hpp>
 #include <boost/polygon/voronoi.hpp>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
+
+#include "amrrt/scene/grid_map.hpp"  // OccupancyGrid
 
 namespace amrrt {
 namespace {
@@ -18,9 +21,13 @@ using IntSegment = bp::segment_data<int>;
 using IntPolygon = bp::polygon_data<int>;
 
 constexpr double kUnitsPerMetre = 1e4;        // Boost.Polygon input resolution: 0.1 mm
-constexpr double kCircleChordError = 1e-3;    // metres, max gap between a circle and its polygon
-constexpr double kMaxCircleChords = 1 << 14;  // chords of all circles together, when 1 mm needs more
+constexpr double kCircleChordError = 1e-2;    // metres, max gap between a circle and its polygon
+constexpr double kMaxCircleChords = 1 << 12;  // chords of all circles together, when 1 cm needs more
 constexpr double kOnCircleTolerance = 3e-4;   // metres, rounding slack for "lies on the circle"
+// How often (in diagram vertices or edges, or new edges of the sweep) the stop predicate is polled.
+constexpr std::size_t kStopPollInterval = 256;
+constexpr std::size_t kMaxRecheckedRing = 4096;  // vertices: larger rings skip the simplicity check
+constexpr double kMinLargeRingEdge = 10.0;       // units (1 mm): shortest edge of such a ring
 
 IntPoint to_int(const Vec2& p) {
   return {static_cast<int>(std::lround(p.x() * kUnitsPerMetre)),
@@ -60,14 +67,73 @@ std::vector<Vec2> circle_polygon(const Circle& c, double chord_error) {
   return ring;
 }
 
-IntPolygon to_int_polygon(std::vector<Vec2> ring) {
+/// An obstacle's outline in Boost.Polygon units, anticlockwise, and its bounding box.
+struct Outline {
+  std::vector<IntPoint> ring;
+  IntPoint lo, hi;
+  bool isolated = false;  // see mark_isolated
+};
+
+Outline make_outline(std::vector<Vec2> ring) {
   if (signed_area2(ring) < 0.0) std::reverse(ring.begin(), ring.end());
-  std::vector<IntPoint> pts;
-  pts.reserve(ring.size());
-  for (const Vec2& p : ring) pts.push_back(to_int(p));
-  IntPolygon poly;
-  poly.set(pts.begin(), pts.end());
-  return poly;
+  Outline outline;
+  for (const Vec2& p : ring)
+    if (const IntPoint q = to_int(p); outline.ring.empty() || q != outline.ring.back()) outline.ring.push_back(q);
+  while (outline.ring.size() > 1 && outline.ring.front() == outline.ring.back()) outline.ring.pop_back();
+  outline.lo = outline.hi = outline.ring.front();
+  for (const IntPoint& q : outline.ring) {
+    outline.lo = {std::min(outline.lo.x(), q.x()), std::min(outline.lo.y(), q.y())};
+    outline.hi = {std::max(outline.hi.x(), q.x()), std::max(outline.hi.y(), q.y())};
+  }
+  return outline;
+}
+
+/// Marks the outlines whose bounding box, grown by a unit, meets no other outline's nor grid
+/// box's, lies inside the bounds with a unit to spare, and whose rounded ring is still simple:
+/// such a ring is a boundary ring of the free space as it is. Only the others go through Boost's
+/// polygon boolean, whose scanline costs far more (about quadratic in the edges it crosses: 1.3 s
+/// for one 20,000-vertex star). Sort and sweep over the boxes' x ranges.
+void mark_isolated(std::vector<Outline>& outlines, const std::vector<bp::rectangle_data<int>>& boxes,
+                   const IntPoint& lo, const IntPoint& hi) {
+  struct Item {
+    std::int64_t x0, x1, y0, y1;
+    std::size_t index;  // outlines first, then boxes
+  };
+  std::vector<Item> items;
+  items.reserve(outlines.size() + boxes.size());
+  for (std::size_t k = 0; k < outlines.size(); ++k) {
+    const Outline& o = outlines[k];
+    items.push_back({o.lo.x() - 1LL, o.hi.x() + 1LL, o.lo.y() - 1LL, o.hi.y() + 1LL, k});
+  }
+  for (std::size_t k = 0; k < boxes.size(); ++k)
+    items.push_back({bp::xl(boxes[k]) - 1LL, bp::xh(boxes[k]) + 1LL, bp::yl(boxes[k]) - 1LL,
+                     bp::yh(boxes[k]) + 1LL, outlines.size() + k});
+  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.x0 < b.x0; });
+  std::vector<char> overlaps(items.size(), 0);
+  for (std::size_t i = 0; i < items.size(); ++i)
+    for (std::size_t j = i + 1; j < items.size() && items[j].x0 <= items[i].x1; ++j)
+      if (items[j].y0 <= items[i].y1 && items[i].y0 <= items[j].y1) overlaps[items[i].index] = overlaps[items[j].index] = 1;
+  for (std::size_t k = 0; k < outlines.size(); ++k) {
+    Outline& o = outlines[k];
+    if (overlaps[k] || o.ring.size() < 3 || o.lo.x() <= lo.x() || o.lo.y() <= lo.y() || o.hi.x() >= hi.x() ||
+        o.hi.y() >= hi.y())
+      continue;
+    // The world's polygons are simple (CollisionWorld checks); rounding to a unit can break that
+    // only where two edges come within about a unit. Small rings are checked again; for large
+    // ones (the check costs ~0.1 s on a 20,000-vertex star) edges of at least kMinLargeRingEdge
+    // units are taken as enough: non-adjacent edges of one polygon within 0.1 mm are assumed away.
+    if (o.ring.size() > kMaxRecheckedRing) {
+      bool long_edges = true;
+      for (std::size_t i = 0, n = o.ring.size(); i < n && long_edges; ++i)
+        long_edges = bp::euclidean_distance(o.ring[i], o.ring[(i + 1) % n]) >= kMinLargeRingEdge;
+      o.isolated = long_edges;
+      continue;
+    }
+    std::vector<Vec2> ring;
+    ring.reserve(o.ring.size());
+    for (const IntPoint& q : o.ring) ring.emplace_back(q.x(), q.y());
+    o.isolated = is_simple_polygon(ring);
+  }
 }
 
 /// Circle `c` with the band of distances from its centre in which the points of its inscribed
@@ -137,6 +203,88 @@ class CircleIndex {
   Vec2 lo_ = Vec2::Zero(), hi_ = Vec2::Zero(), inverse_ = Vec2::Ones();
   int nx_ = 0, ny_ = 0;
   std::vector<std::vector<int>> cells_;
+};
+
+/// The occupied cells of `grid` as rectangles in Boost.Polygon units: the row runs, each grown
+/// upwards while the rows above hold the same run (linear in the cells). Empty optional once
+/// there would be more than `max_boxes`.
+std::optional<std::vector<bp::rectangle_data<int>>> cell_rectangles(const OccupancyGrid& grid,
+                                                                    std::size_t max_boxes) {
+  struct Run {
+    int x0, x1, y0;
+  };
+  std::vector<bp::rectangle_data<int>> boxes;
+  const auto emit = [&](const Run& r, int y1) {
+    const IntPoint a = to_int(grid.origin + grid.resolution * Vec2(r.x0, r.y0));
+    const IntPoint b = to_int(grid.origin + grid.resolution * Vec2(r.x1, y1));
+    boxes.emplace_back(a.x(), a.y(), b.x(), b.y());
+  };
+  std::vector<Run> open, row;
+  for (int y = 0; y <= grid.height; ++y) {
+    row.clear();
+    for (int x = 0; y < grid.height && x < grid.width;) {
+      if (!grid.is_occupied(x, y)) {
+        ++x;
+        continue;
+      }
+      const int x0 = x;
+      while (x < grid.width && grid.is_occupied(x, y)) ++x;
+      row.push_back({x0, x, y});
+    }
+    // Both lists are sorted by x0: a run continues an open one with the same extent.
+    std::size_t k = 0;
+    for (const Run& r : open) {
+      while (k < row.size() && row[k].x0 < r.x0) ++k;
+      if (k < row.size() && row[k].x0 == r.x0 && row[k].x1 == r.x1)
+        row[k].y0 = r.y0;
+      else
+        emit(r, y);
+    }
+    if (boxes.size() + row.size() > max_boxes) return std::nullopt;
+    open.swap(row);
+  }
+  return boxes;
+}
+
+/// The grid layer's occupied cells as at most kMaxVoronoiGridBoxes rectangles (coarsened as the
+/// header says; each halving costs a quarter of the one before: linear in the cells in all).
+std::vector<bp::rectangle_data<int>> grid_layer_boxes(const CollisionWorld& world) {
+  if (!world.occupancy()) return {};
+  OccupancyGrid grid;
+  const OccupancyGrid* source = world.occupancy().get();
+  while (true) {
+    if (auto boxes = cell_rectangles(*source, kMaxVoronoiGridBoxes)) return std::move(*boxes);
+    OccupancyGrid coarse;
+    coarse.width = (source->width + 1) / 2;
+    coarse.height = (source->height + 1) / 2;
+    coarse.resolution = 2.0 * source->resolution;
+    coarse.origin = source->origin;
+    coarse.occupied.assign(static_cast<std::size_t>(coarse.width) * coarse.height, 0);
+    for (int y = 0; y < source->height; ++y)
+      for (int x = 0; x < source->width; ++x)
+        if (source->is_occupied(x, y)) coarse.occupied[static_cast<std::size_t>(y / 2) * coarse.width + x / 2] = 1;
+    grid = std::move(coarse);
+    source = &grid;
+  }
+}
+
+/// Thrown out of Boost's sweep when the stop predicate fires (the builder is discarded).
+struct SweepStopped {};
+
+/// A voronoi_diagram whose construction polls `stop` every kStopPollInterval new edges: Boost's
+/// builder calls these members of its output while sweeping, so the sweep can be abandoned.
+class StoppableDiagram : public bp::voronoi_diagram<double> {
+ public:
+  explicit StoppableDiagram(const std::function<bool()>& stop) : stop_(stop) {}
+  template <typename... Args>
+  std::pair<void*, void*> _insert_new_edge(const Args&... args) {
+    if (++edges_ % kStopPollInterval == 0 && stop_()) throw SweepStopped{};
+    return bp::voronoi_diagram<double>::_insert_new_edge(args...);
+  }
+
+ private:
+  const std::function<bool()>& stop_;
+  std::size_t edges_ = 0;
 };
 
 /// The free space's boundary rings as consecutive runs of the segment list, each with the side
@@ -209,9 +357,6 @@ void emit_polyline(const std::vector<Vec2>& chain, const CollisionWorld& world, 
   }
 }
 
-/// How often (in diagram vertices or edges) extract_graph polls its stop predicate.
-constexpr std::size_t kStopPollInterval = 4096;
-
 /// Builds the graph from a Boost diagram. `is_clear(v)` says which diagram vertices have the
 /// clearance; `is_vertex(v)` which of those count as vertices (the others are interior points of
 /// (polyline) edges). Uses the vertices' colours. Empty optional once `stop()` is true.
@@ -282,18 +427,29 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
 
   // The free space: the bounds minus the union of the obstacles. Its boundary edges never
   // cross, which Boost's segment Voronoi diagram requires even when obstacles overlap.
-  bp::polygon_set_data<int> obstacles;
+  std::vector<Outline> outlines;
   std::vector<CircleBand> circles;
   const double chord_error = chord_error_for(world);
   for (const StaticObstacle& obstacle : world.obstacles()) {
     if (const auto* circle = std::get_if<Circle>(&obstacle.shape)) {
       circles.emplace_back(*circle, chord_error);
-      obstacles.insert(to_int_polygon(circle_polygon(*circle, chord_error)));
+      outlines.push_back(make_outline(circle_polygon(*circle, chord_error)));
     } else {
-      obstacles.insert(to_int_polygon(shape_vertices(obstacle.shape)));
+      outlines.push_back(make_outline(shape_vertices(obstacle.shape)));
     }
   }
+  const std::vector<bp::rectangle_data<int>> boxes = grid_layer_boxes(world);
   const IntPoint lo = to_int(bounds.min), hi = to_int(bounds.max);
+  mark_isolated(outlines, boxes, lo, hi);
+  if (stop()) return std::nullopt;
+  bp::polygon_set_data<int> obstacles;
+  for (const Outline& outline : outlines)
+    if (!outline.isolated) {
+      IntPolygon polygon;
+      polygon.set(outline.ring.begin(), outline.ring.end());
+      obstacles.insert(polygon);
+    }
+  for (const auto& box : boxes) obstacles.insert(box);
   bp::polygon_set_data<int> free_space;
   free_space.insert(bp::rectangle_data<int>(lo.x(), lo.y(), hi.x(), hi.y()));
   free_space -= obstacles;
@@ -320,6 +476,8 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
     for (auto hole = region.begin_holes(); hole != region.end_holes(); ++hole)
       add_ring(hole->begin(), hole->end(), false);
   }
+  for (const Outline& outline : outlines)
+    if (outline.isolated) add_ring(outline.ring.begin(), outline.ring.end(), false);
   if (stop()) return std::nullopt;
 
   // Which circle (if any) each segment comes from, to drop vertices made by one circle alone.
@@ -329,8 +487,12 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
     circle_of_segment[s] =
         circle_index.circle_of(to_metres(segments[s].low()), to_metres(segments[s].high()));
 
-  bp::voronoi_diagram<double> vd;
-  bp::construct_voronoi(segments.begin(), segments.end(), &vd);
+  StoppableDiagram vd(stop);
+  try {
+    bp::construct_voronoi(segments.begin(), segments.end(), &vd);
+  } catch (const SweepStopped&) {
+    return std::nullopt;
+  }
   if (stop()) return std::nullopt;
   // A vertex is on the free side of its nearest site (each of its cells' sites is a nearest
   // boundary element), found in constant time; only then is its clearance measured, which

@@ -36,23 +36,31 @@ struct VoronoiGraph {
 /// Target length of the segments that approximate a curved Voronoi edge, metres.
 inline constexpr double kVoronoiSegmentSpacing = 0.25;
 
-/// The generalized Voronoi diagram of `world`'s static obstacles and walls, restricted to
+/// At most this many boxes stand for a world's grid layer in voronoi_graph(): a grid whose
+/// occupied cells merge into more is coarsened by 2 x 2 blocks (occupied when any cell is) until
+/// they fit, so the boxes still cover every occupied cell.
+inline constexpr std::size_t kMaxVoronoiGridBoxes = std::size_t{1} << 13;
+
+/// The generalized Voronoi diagram of `world`'s static obstacles, grid layer and walls, restricted to
 /// the part with CollisionWorld::point_clearance >= `min_clearance` (metres; pass the robot's
 /// bounding radius plus a safety margin): its vertices, and its edges as segments whose end
 /// points and midpoint have that clearance.
 ///
 /// Overlapping obstacles are merged first (the diagram is built on the boundary of the free
-/// space, clipped to the bounds). Circles are replaced by inscribed polygons with a chord
-/// error of at most 1 mm, or, when that would take more than 2^14 chords for all circles
-/// together, the error that keeps them to about 2^14 (at least 8 per circle): the work is then
-/// bounded by the polygon edges plus 2^14 chords (or 8 per circle). A vertex is kept only if it is
+/// space, clipped to the bounds); an obstacle whose bounding box meets no other one's and lies
+/// inside the bounds joins the boundary as it is. The grid layer's occupied cells count as
+/// obstacles (as kMaxVoronoiGridBoxes says). Circles are replaced by inscribed polygons with a
+/// chord error of at most 1 cm, or, when that would take more than 2^12 chords for all circles
+/// together, the error that keeps them to about 2^12 (at least 8 per circle): the work is then
+/// bounded by the polygon edges plus 2^12 chords (or 8 per circle). A vertex is kept only if it is
 /// equidistant to at least three boundary elements (a wall or polygon edge each count as one element, a whole
 /// circle counts as one), so the many points where consecutive chords of one circle meet another boundary are
 /// not reported as vertices: they are artefacts of the discretisation and lie on edges.
 /// @throws std::invalid_argument if `min_clearance` is negative or not finite.
 VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance);
-/// As above, polling `stop()` between stages and every few thousand diagram elements: std::nullopt
-/// once it returns true (Boost's diagram construction itself is not interrupted).
+/// As above, polling `stop()` between stages, every 256 new edges of Boost's sweep and every 256
+/// diagram elements afterwards: std::nullopt once it returns true. Not polled inside the merge of
+/// overlapping obstacles (Boost's polygon boolean).
 std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double min_clearance,
                                           const std::function<bool()>& stop);
 

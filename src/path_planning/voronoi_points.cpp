@@ -71,7 +71,7 @@ std::vector<Vec2> circle_polygon(const Circle& c, double chord_error) {
 struct Outline {
   std::vector<IntPoint> ring;
   IntPoint lo, hi;
-  bool isolated = false;  // see mark_isolated
+  bool isolated = false;  // see group_obstacles
 };
 
 Outline make_outline(std::vector<Vec2> ring) {
@@ -88,16 +88,24 @@ Outline make_outline(std::vector<Vec2> ring) {
   return outline;
 }
 
-/// Marks the outlines whose bounding box, grown by a unit, meets no other outline's nor grid
-/// box's, lies inside the bounds with a unit to spare, and whose rounded ring is still simple:
-/// such a ring is a boundary ring of the free space as it is. Only the others go through Boost's
-/// polygon boolean, whose scanline costs far more (about quadratic in the edges it crosses: 1.3 s
-/// for one 20,000-vertex star). Sort and sweep over the boxes' x ranges.
-void mark_isolated(std::vector<Outline>& outlines, const std::vector<bp::rectangle_data<int>>& boxes,
-                   const IntPoint& lo, const IntPoint& hi) {
+/// Obstacles (outlines, then grid boxes, by index) whose bounding boxes, grown by a unit,
+/// overlap, transitively: groups that can be merged apart from each other.
+struct ObstacleGroup {
+  std::vector<std::size_t> members;
+  bool at_bounds = false;  // a member's box reaches the bounds: merged with the walls
+};
+
+/// Groups the obstacles (sort and sweep over the boxes' x ranges, union-find), and marks the
+/// outlines alone in their group, inside the bounds, whose rounded ring is still simple: such a
+/// ring is a boundary ring of the free space as it is. Only the other groups go through Boost's
+/// polygon boolean, each on its own, since its scanline costs far more than the Voronoi sweep
+/// (about quadratic in the edges it crosses: 1.3 s for one 20,000-vertex star).
+std::vector<ObstacleGroup> group_obstacles(std::vector<Outline>& outlines,
+                                           const std::vector<bp::rectangle_data<int>>& boxes, const IntPoint& lo,
+                                           const IntPoint& hi) {
   struct Item {
     std::int64_t x0, x1, y0, y1;
-    std::size_t index;  // outlines first, then boxes
+    std::size_t index;
   };
   std::vector<Item> items;
   items.reserve(outlines.size() + boxes.size());
@@ -108,16 +116,32 @@ void mark_isolated(std::vector<Outline>& outlines, const std::vector<bp::rectang
   for (std::size_t k = 0; k < boxes.size(); ++k)
     items.push_back({bp::xl(boxes[k]) - 1LL, bp::xh(boxes[k]) + 1LL, bp::yl(boxes[k]) - 1LL,
                      bp::yh(boxes[k]) + 1LL, outlines.size() + k});
+  std::vector<std::size_t> parent(items.size());
+  for (std::size_t k = 0; k < parent.size(); ++k) parent[k] = k;
+  const auto root = [&parent](std::size_t k) {
+    while (parent[k] != k) k = parent[k] = parent[parent[k]];
+    return k;
+  };
+  std::vector<bool> at_bounds(items.size());
+  for (const Item& item : items)
+    at_bounds[item.index] = item.x0 <= lo.x() || item.y0 <= lo.y() || item.x1 >= hi.x() || item.y1 >= hi.y();
   std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.x0 < b.x0; });
-  std::vector<char> overlaps(items.size(), 0);
   for (std::size_t i = 0; i < items.size(); ++i)
     for (std::size_t j = i + 1; j < items.size() && items[j].x0 <= items[i].x1; ++j)
-      if (items[j].y0 <= items[i].y1 && items[i].y0 <= items[j].y1) overlaps[items[i].index] = overlaps[items[j].index] = 1;
-  for (std::size_t k = 0; k < outlines.size(); ++k) {
-    Outline& o = outlines[k];
-    if (overlaps[k] || o.ring.size() < 3 || o.lo.x() <= lo.x() || o.lo.y() <= lo.y() || o.hi.x() >= hi.x() ||
-        o.hi.y() >= hi.y())
-      continue;
+      if (items[j].y0 <= items[i].y1 && items[i].y0 <= items[j].y1)
+        parent[root(items[i].index)] = root(items[j].index);
+  std::vector<ObstacleGroup> groups;
+  std::vector<std::size_t> group_of(parent.size(), parent.size());
+  for (std::size_t k = 0; k < parent.size(); ++k) {
+    std::size_t& g = group_of[root(k)];
+    if (g == parent.size()) g = groups.size(), groups.emplace_back();
+    groups[g].members.push_back(k);
+    groups[g].at_bounds = groups[g].at_bounds || at_bounds[k];
+  }
+  for (const ObstacleGroup& group : groups) {
+    if (group.members.size() != 1 || group.at_bounds || group.members[0] >= outlines.size()) continue;
+    Outline& o = outlines[group.members[0]];
+    if (o.ring.size() < 3) continue;
     // The world's polygons are simple (CollisionWorld checks); rounding to a unit can break that
     // only where two edges come within about a unit. Small rings are checked again; for large
     // ones (the check costs ~0.1 s on a 20,000-vertex star) edges of at least kMinLargeRingEdge
@@ -134,6 +158,7 @@ void mark_isolated(std::vector<Outline>& outlines, const std::vector<bp::rectang
     for (const IntPoint& q : o.ring) ring.emplace_back(q.x(), q.y());
     o.isolated = is_simple_polygon(ring);
   }
+  return groups;
 }
 
 /// Circle `c` with the band of distances from its centre in which the points of its inscribed
@@ -425,7 +450,7 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
   using namespace bp::operators;
   const Bounds2& bounds = world.bounds();
 
-  // The free space: the bounds minus the union of the obstacles. Its boundary edges never
+  // The boundary of the free space (the bounds minus the union of the obstacles): its edges never
   // cross, which Boost's segment Voronoi diagram requires even when obstacles overlap.
   std::vector<Outline> outlines;
   std::vector<CircleBand> circles;
@@ -440,22 +465,9 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
   }
   const std::vector<bp::rectangle_data<int>> boxes = grid_layer_boxes(world);
   const IntPoint lo = to_int(bounds.min), hi = to_int(bounds.max);
-  mark_isolated(outlines, boxes, lo, hi);
+  const std::vector<ObstacleGroup> groups = group_obstacles(outlines, boxes, lo, hi);
   if (stop()) return std::nullopt;
-  bp::polygon_set_data<int> obstacles;
-  for (const Outline& outline : outlines)
-    if (!outline.isolated) {
-      IntPolygon polygon;
-      polygon.set(outline.ring.begin(), outline.ring.end());
-      obstacles.insert(polygon);
-    }
-  for (const auto& box : boxes) obstacles.insert(box);
-  bp::polygon_set_data<int> free_space;
-  free_space.insert(bp::rectangle_data<int>(lo.x(), lo.y(), hi.x(), hi.y()));
-  free_space -= obstacles;
 
-  std::vector<bp::polygon_with_holes_data<int>> regions;
-  free_space.get(regions);
   std::vector<IntSegment> segments;
   BoundaryRings rings;
   auto add_ring = [&segments, &rings](auto begin, auto end, bool outer) {
@@ -471,13 +483,51 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
     // Free space lies left of an anticlockwise outer ring and right of an anticlockwise hole.
     rings.add_ring(first, segments.size(), (area2 > 0.0) == outer);
   };
+  const auto insert = [&](bp::polygon_set_data<int>& set, std::size_t member) {
+    if (member >= outlines.size()) {
+      set.insert(boxes[member - outlines.size()]);
+    } else {
+      IntPolygon polygon;
+      polygon.set(outlines[member].ring.begin(), outlines[member].ring.end());
+      set.insert(polygon);
+    }
+  };
+  // A group away from the walls merges on its own: the outer rings of its union are holes of the
+  // free space, the holes of its union are free pockets.
+  bp::polygon_set_data<int> at_walls;
+  std::vector<bp::polygon_with_holes_data<int>> regions;
+  for (const ObstacleGroup& group : groups) {
+    if (group.members.size() == 1 && group.members[0] < outlines.size() && outlines[group.members[0]].isolated) {
+      const Outline& outline = outlines[group.members[0]];
+      add_ring(outline.ring.begin(), outline.ring.end(), false);
+      continue;
+    }
+    if (group.at_bounds) {
+      for (std::size_t member : group.members) insert(at_walls, member);
+      continue;
+    }
+    bp::polygon_set_data<int> merged;
+    for (std::size_t member : group.members) insert(merged, member);
+    regions.clear();
+    merged.get(regions);
+    for (const auto& region : regions) {
+      add_ring(region.begin(), region.end(), false);
+      for (auto hole = region.begin_holes(); hole != region.end_holes(); ++hole)
+        add_ring(hole->begin(), hole->end(), true);
+    }
+    if (stop()) return std::nullopt;
+  }
+  // The free space next to the walls: the bounds minus the groups that reach them.
+  bp::polygon_set_data<int> free_space;
+  free_space.insert(bp::rectangle_data<int>(lo.x(), lo.y(), hi.x(), hi.y()));
+  free_space -= at_walls;
+  regions.clear();
+  free_space.get(regions);
   for (const auto& region : regions) {
     add_ring(region.begin(), region.end(), true);
     for (auto hole = region.begin_holes(); hole != region.end_holes(); ++hole)
       add_ring(hole->begin(), hole->end(), false);
   }
-  for (const Outline& outline : outlines)
-    if (outline.isolated) add_ring(outline.ring.begin(), outline.ring.end(), false);
   if (stop()) return std::nullopt;
 
   // Which circle (if any) each segment comes from, to drop vertices made by one circle alone.

@@ -496,6 +496,16 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
   // free space, the holes of its union are free pockets.
   bp::polygon_set_data<int> at_walls;
   std::vector<bp::polygon_with_holes_data<int>> regions;
+  // The rings of `set`'s polygons: free space inside their outer rings when `free_inside`.
+  const auto add_regions = [&](const bp::polygon_set_data<int>& set, bool free_inside) {
+    regions.clear();
+    set.get(regions);
+    for (const auto& region : regions) {
+      add_ring(region.begin(), region.end(), free_inside);
+      for (auto hole = region.begin_holes(); hole != region.end_holes(); ++hole)
+        add_ring(hole->begin(), hole->end(), !free_inside);
+    }
+  };
   for (const ObstacleGroup& group : groups) {
     if (group.members.size() == 1 && group.members[0] < outlines.size() && outlines[group.members[0]].isolated) {
       const Outline& outline = outlines[group.members[0]];
@@ -508,26 +518,14 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
     }
     bp::polygon_set_data<int> merged;
     for (std::size_t member : group.members) insert(merged, member);
-    regions.clear();
-    merged.get(regions);
-    for (const auto& region : regions) {
-      add_ring(region.begin(), region.end(), false);
-      for (auto hole = region.begin_holes(); hole != region.end_holes(); ++hole)
-        add_ring(hole->begin(), hole->end(), true);
-    }
+    add_regions(merged, false);
     if (stop()) return std::nullopt;
   }
   // The free space next to the walls: the bounds minus the groups that reach them.
   bp::polygon_set_data<int> free_space;
   free_space.insert(bp::rectangle_data<int>(lo.x(), lo.y(), hi.x(), hi.y()));
   free_space -= at_walls;
-  regions.clear();
-  free_space.get(regions);
-  for (const auto& region : regions) {
-    add_ring(region.begin(), region.end(), true);
-    for (auto hole = region.begin_holes(); hole != region.end_holes(); ++hole)
-      add_ring(hole->begin(), hole->end(), false);
-  }
+  add_regions(free_space, true);
   if (stop()) return std::nullopt;
 
   // Which circle (if any) each segment comes from, to drop vertices made by one circle alone.

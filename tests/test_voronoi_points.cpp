@@ -173,24 +173,32 @@ TEST(VoronoiGraph, GridLayerCellsAreObstacles) {
   const CollisionWorld world(bounds, Footprint::disk(0.2), {}, grid);
   const double min_clearance = 0.3, tolerance = 1e-3;
   const VoronoiGraph graph = voronoi_graph(world, min_clearance);
-  int between_blobs = 0;
+  const auto wall_distance = [&](const Vec2& p) {
+    return std::min({p.x() - bounds.min.x(), bounds.max.x() - p.x(), p.y() - bounds.min.y(), bounds.max.y() - p.y()});
+  };
+  // Points of the graph whose two nearest elements are blobs (both nearer than every wall), by gap.
+  int in_gap_ab = 0, in_gap_bc = 0;
+  const auto count_between = [&](const Vec2& p, const std::vector<double>& d) {
+    if (wall_distance(p) <= d[1] + tolerance) return;
+    in_gap_ab += p.x() > 5.0 && p.x() < 9.0;
+    in_gap_bc += p.x() > 11.0 && p.x() < 14.0;
+  };
   for (const Vec2& v : graph.vertices) {
     const std::vector<double> d = blob_distances(*grid, blobs, bounds, v);
     EXPECT_GE(d[0], min_clearance - tolerance) << v.transpose();
     EXPECT_NEAR(d[1], d[0], tolerance) << v.transpose();
     EXPECT_NEAR(world.point_clearance(v), d[0], tolerance) << v.transpose();
-    // Both nearest elements are blobs when the two nearest blobs are nearer than every wall.
-    std::vector<double> walls = {v.x() - bounds.min.x(), bounds.max.x() - v.x(), v.y() - bounds.min.y(),
-                                 bounds.max.y() - v.y()};
-    if (*std::min_element(walls.begin(), walls.end()) > d[1] + tolerance) ++between_blobs;
+    count_between(v, d);
   }
-  EXPECT_GE(between_blobs, 2);  // the gaps A-B and B-C hold at least one vertex each
   ASSERT_FALSE(graph.segments.empty());
   for (const auto& [a, b] : graph.segments)
     for (const Vec2& p : {a, b}) {
       const std::vector<double> d = blob_distances(*grid, blobs, bounds, p);
       EXPECT_NEAR(d[1], d[0], tolerance) << p.transpose();
+      count_between(p, d);
     }
+  EXPECT_GT(in_gap_ab, 0);  // blobs A and B (x 5-9 m) have graph points between them
+  EXPECT_GT(in_gap_bc, 0);  // and B and C (x 11-14 m)
   // Without the grid layer the same bounds have only the empty room's two vertices.
   const CollisionWorld empty(bounds, Footprint::disk(0.2), {});
   EXPECT_EQ(voronoi_graph(empty, min_clearance).vertices.size(), 2u);

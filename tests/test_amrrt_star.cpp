@@ -4,14 +4,13 @@
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <stdexcept>
 #include <string>
 
 #include "amrrt/path_planning/amrrt_star.hpp"
+#include "child_output.hpp"
 #include "planner_test_scenes.hpp"
 
 namespace amrrt {
@@ -187,9 +186,9 @@ TEST(AMRRTstar, RejectsNonPathLengthObjectivesAndBadParameters) {
   bad.attraction_probability = 1.0;
   EXPECT_THROW(planner->setPotentialParams(bad), std::invalid_argument);
   EXPECT_THROW(AMRRTstar(p.si, std::shared_ptr<const CollisionWorld>()), std::invalid_argument);
-  for (const char* name :
-       {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability", "k_goal", "k_vor",
-        "step_length", "max_steps", "voronoi_mode", "prune_threshold", "clearance_margin", "safety_certificates"})
+  for (const char* name : {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability",
+                           "k_goal", "k_vor", "step_length", "max_steps", "voronoi_mode", "prune_threshold",
+                           "clearance_margin", "safety_certificates"})
     EXPECT_TRUE(planner->params().hasParam(name)) << name;
   p.pdef->setOptimizationObjective(std::make_shared<ob::MaximizeMinClearanceObjective>(p.si));
   planner->setProblemDefinition(p.pdef);
@@ -216,11 +215,7 @@ class NoClearanceChecker : public ob::StateValidityChecker {
 /// or without the safety certificates (an EXACT clearance).
 std::string path_in_child(std::uint32_t seed, const Scene& scene = test::bug_scene(),
                           bool certificates = true) {
-  int fds[2];
-  if (pipe(fds) != 0) return "pipe failed";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fds[0]);
+  return test::output_of_child([&] {
     ompl::RNG::setSeed(seed);
     const test::Problem p = test::make_problem(scene);
     if (!certificates) p.si->setStateValidityChecker(std::make_shared<NoClearanceChecker>(p.si));
@@ -241,18 +236,8 @@ std::string path_in_child(std::uint32_t seed, const Scene& scene = test::bug_sce
         std::snprintf(line, sizeof line, "%a %a\n", x.x(), x.y());
         out += line;
       }
-    const ssize_t written = write(fds[1], out.data(), out.size());
-    _exit(written == static_cast<ssize_t>(out.size()) ? 0 : 1);
-  }
-  close(fds[1]);
-  std::string out;
-  char buffer[4096];
-  for (ssize_t n; (n = read(fds[0], buffer, sizeof buffer)) > 0;)
-    out.append(buffer, static_cast<std::size_t>(n));
-  close(fds[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? out : "child failed";
+    return out;
+  });
 }
 
 TEST(AMRRTstar, SameSeedGivesTheSamePath) {

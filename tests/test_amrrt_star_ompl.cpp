@@ -1,22 +1,29 @@
 // AM-RRT* as a plain OMPL planner: the test's own state space, lambda validity checker and
 // geometry oracle, no CollisionWorld anywhere.
 #include <gtest/gtest.h>
+#include <ompl/base/PlannerData.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/datastructures/NearestNeighborsGNAT.h>
+#include <ompl/datastructures/NearestNeighborsLinear.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/tools/benchmark/Benchmark.h>
 #include <ompl/util/Console.h>
 
 #include <cmath>
+#include <cstdio>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "amrrt/path_planning/amrrt_star.hpp"
+#include "child_output.hpp"
 
 namespace amrrt {
 namespace {
@@ -29,6 +36,7 @@ struct Disc {
 };
 // Three discs between the start (1, 1) and the goal (9, 9) of a 10 x 10 m square.
 const std::vector<Disc> kDiscs = {{5.0, 5.0, 1.5}, {3.0, 7.0, 1.0}, {7.0, 3.0, 1.0}};
+std::vector<Disc> discs = kDiscs;  // what the checker and the oracle see (a test may add one)
 // The checker keeps this much from the discs, so that OMPL's discrete motion checks (every 1.4 cm)
 // cannot cut into the discs themselves, which the oracle checks.
 constexpr double kCheckerMargin = 0.01;
@@ -36,7 +44,7 @@ constexpr double kCheckerMargin = 0.01;
 /// Smallest distance from (x, y) to the discs' boundaries (negative inside one).
 double disc_clearance(double x, double y) {
   double best = std::numeric_limits<double>::infinity();
-  for (const Disc& d : kDiscs) best = std::min(best, std::hypot(x - d.x, y - d.y) - d.r);
+  for (const Disc& d : discs) best = std::min(best, std::hypot(x - d.x, y - d.y) - d.r);
   return best;
 }
 
@@ -46,9 +54,19 @@ ob::StateSpacePtr plane() {
   return space;
 }
 
+ob::StateSpacePtr se2_plane() {
+  auto space = std::make_shared<ob::SE2StateSpace>();
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(0.0);
+  bounds.setHigh(10.0);
+  space->setBounds(bounds);
+  return space;
+}
+
 /// (x, y) of an R^2 or SE(2) state.
 std::pair<double, double> xy(const ob::State* s) {
-  if (const auto* se2 = dynamic_cast<const ob::SE2StateSpace::StateType*>(s)) return {se2->getX(), se2->getY()};
+  if (const auto* se2 = dynamic_cast<const ob::SE2StateSpace::StateType*>(s))
+    return {se2->getX(), se2->getY()};
   const auto* rv = s->as<ob::RealVectorStateSpace::StateType>();
   return {rv->values[0], rv->values[1]};
 }
@@ -112,12 +130,7 @@ TEST(AMRRTstarOmpl, PlainProgramWithAttractionPointsAndDescent) {
 }
 
 TEST(AMRRTstarOmpl, PlainSE2SpaceSolves) {
-  auto space = std::make_shared<ob::SE2StateSpace>();
-  ob::RealVectorBounds bounds(2);
-  bounds.setLow(0.0);
-  bounds.setHigh(10.0);
-  space->setBounds(bounds);
-  const auto ss = make_setup(space);
+  const auto ss = make_setup(se2_plane());
   ss->setPlanner(std::make_shared<AMRRTstar>(ss->getSpaceInformation()));
   ASSERT_EQ(ss->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
   expect_path_clear_of_discs(ss->getSolutionPath());
@@ -126,11 +139,12 @@ TEST(AMRRTstarOmpl, PlainSE2SpaceSolves) {
 TEST(AMRRTstarOmpl, ToolsBenchmarkWithAPlainAllocator) {
   const auto ss = make_setup(plane());
   ompl::tools::Benchmark benchmark(*ss, "plain discs");
-  benchmark.addPlannerAllocator([](const ob::SpaceInformationPtr& si) { return std::make_shared<AMRRTstar>(si); });
+  benchmark.addPlannerAllocator(
+      [](const ob::SpaceInformationPtr& si) { return std::make_shared<AMRRTstar>(si); });
   int checked = 0;
   benchmark.setPostRunEvent([&](const ob::PlannerPtr& planner, ompl::tools::Benchmark::RunProperties&) {
-    const auto path = std::dynamic_pointer_cast<og::PathGeometric>(
-        planner->getProblemDefinition()->getSolutionPath());
+    const auto path =
+        std::dynamic_pointer_cast<og::PathGeometric>(planner->getProblemDefinition()->getSolutionPath());
     ASSERT_TRUE(path);
     expect_path_clear_of_discs(*path);
     ++checked;
@@ -174,7 +188,8 @@ TEST(AMRRTstarOmpl, AttractionSetupRunsOnTheCallersCondition) {
   const auto ss = make_setup(plane());
   int calls = 0, polls = 0;
   auto planner = std::make_shared<AMRRTstar>(
-      ss->getSpaceInformation(), [&](double, const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
+      ss->getSpaceInformation(),
+      [&](double, const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
         ++calls;
         if (calls == 1) {
           while (!stop()) ++polls;
@@ -190,6 +205,125 @@ TEST(AMRRTstarOmpl, AttractionSetupRunsOnTheCallersCondition) {
   EXPECT_EQ(ss->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
   EXPECT_EQ(calls, 2);
   expect_path_clear_of_discs(ss->getSolutionPath());
+}
+
+/// Status, tree size, best cost and path of a seeded run (hexadecimal floats: bit for bit).
+std::string seeded_run(std::uint32_t seed, const std::function<void(AMRRTstar&)>& configure) {
+  return test::output_of_child([&] {
+    ompl::RNG::setSeed(seed);
+    const auto ss = make_setup(plane());
+    auto planner = std::make_shared<AMRRTstar>(ss->getSpaceInformation());
+    configure(*planner);
+    ss->setPlanner(planner);
+    std::string out = ss->solve(ob::IterationTerminationCondition(2000)).asString();
+    char line[96];
+    std::snprintf(line, sizeof line, " nodes %zu cost %a\n", planner->tree_size(), planner->best_cost());
+    out += line;
+    for (const ob::State* state : ss->getSolutionPath().getStates()) {
+      const auto [x, y] = xy(state);
+      std::snprintf(line, sizeof line, "%a %a\n", x, y);
+      out += line;
+    }
+    return out;
+  });
+}
+
+TEST(AMRRTstarOmpl, GridNeighboursEqualALinearScan) {
+  // OMPL's brute-force NearestNeighborsLinear is the oracle of the grid's queries: the same
+  // seed must grow the same tree, for both neighbourhood rules.
+  for (const bool k_nearest : {false, true}) {
+    const auto rule = [k_nearest](AMRRTstar& planner) { planner.setKNearest(k_nearest); };
+    const std::string grid = seeded_run(11, rule);
+    const std::string linear = seeded_run(11, [&](AMRRTstar& planner) {
+      planner.setNearestNeighbors<ompl::NearestNeighborsLinear>();
+      rule(planner);
+    });
+    EXPECT_EQ(grid.rfind("Exact solution", 0), 0u) << grid;
+    EXPECT_EQ(grid, linear) << "k-nearest " << k_nearest;
+  }
+}
+
+TEST(AMRRTstarOmpl, OmplNearestNeighborsPlugIn) {
+  const auto ss = make_setup(plane());
+  auto planner = std::make_shared<AMRRTstar>(ss->getSpaceInformation());
+  planner->setNearestNeighbors<ompl::NearestNeighborsGNAT>();
+  ss->setPlanner(planner);
+  ASSERT_EQ(ss->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_path_clear_of_discs(ss->getSolutionPath());
+  ob::PlannerData data(ss->getSpaceInformation());
+  planner->getPlannerData(data);
+  EXPECT_EQ(data.numVertices(), planner->tree_size());
+}
+
+/// A path solved from scratch on the three discs.
+og::PathGeometric previous_solution() {
+  const auto ss = make_setup(plane());
+  ss->setPlanner(std::make_shared<AMRRTstar>(ss->getSpaceInformation()));
+  EXPECT_EQ(ss->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
+  return ss->getSolutionPath();
+}
+
+TEST(AMRRTstarOmpl, WarmStartWithAValidPathSolvesAtOnce) {
+  const og::PathGeometric previous = previous_solution();
+  const auto ss = make_setup(plane());
+  auto planner = std::make_shared<AMRRTstar>(ss->getSpaceInformation());
+  ss->setPlanner(planner);
+  ss->setup();
+  planner->setWarmStartPath(previous);
+  ASSERT_EQ(ss->solve(ob::IterationTerminationCondition(1)), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_LE(planner->iterations(), 1u);
+  EXPECT_EQ(planner->warmStartStates(), previous.getStateCount() - 1);  // all but the start itself
+  expect_path_clear_of_discs(ss->getSolutionPath());
+  EXPECT_LE(ss->getSolutionPath().length(), previous.length() + 1e-9);
+  // The tree goes on improving from there; the seed is used once.
+  ASSERT_EQ(ss->solve(ob::IterationTerminationCondition(500)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_path_clear_of_discs(ss->getSolutionPath());
+  EXPECT_LE(ss->getSolutionPath().length(), previous.length() + 1e-9);
+}
+
+TEST(AMRRTstarOmpl, WarmStartDropsTheInvalidatedPart) {
+  const og::PathGeometric previous = previous_solution();
+  ASSERT_GE(previous.getStateCount(), 3u);
+  // A new disc on a middle state of the old path.
+  const auto [mx, my] = xy(previous.getState(previous.getStateCount() / 2));
+  discs.push_back({mx, my, 0.3});
+  const auto ss = make_setup(plane());
+  auto planner = std::make_shared<AMRRTstar>(ss->getSpaceInformation());
+  ss->setPlanner(planner);
+  ss->setup();
+  planner->setWarmStartPath(previous);
+  const ob::PlannerStatus status = ss->solve(ob::IterationTerminationCondition(1));
+  EXPECT_LT(planner->warmStartStates(), previous.getStateCount() - 1);
+  if (status == ob::PlannerStatus::EXACT_SOLUTION) expect_path_clear_of_discs(ss->getSolutionPath());
+  ob::PlannerData data(ss->getSpaceInformation());
+  planner->getPlannerData(data);
+  // The tree holds no state and no edge in the new disc (the test's own geometry).
+  for (unsigned i = 0; i < data.numVertices(); ++i) {
+    std::vector<unsigned> out;
+    data.getEdges(i, out);
+    for (unsigned j : out) {  // every tree edge at 1 mm against the discs
+      const auto [ax, ay] = xy(data.getVertex(i).getState());
+      const auto [bx, by] = xy(data.getVertex(j).getState());
+      const int samples = 1 + static_cast<int>(std::hypot(bx - ax, by - ay) / 0.001);
+      for (int k = 0; k <= samples; ++k) {
+        const double t = static_cast<double>(k) / samples;
+        ASSERT_GT(disc_clearance(ax + t * (bx - ax), ay + t * (by - ay)), 0.0)
+            << "tree edge " << i << "-" << j;
+      }
+    }
+  }
+  // Planning on from the partial seed finds a path around the new disc.
+  ASSERT_EQ(ss->solve(ob::IterationTerminationCondition(3000)), ob::PlannerStatus::EXACT_SOLUTION);
+  expect_path_clear_of_discs(ss->getSolutionPath());
+  discs = kDiscs;
+}
+
+TEST(AMRRTstarOmpl, WarmStartRejectsAPathOfAnotherSpace) {
+  const auto other = make_setup(se2_plane());
+  const auto ss = make_setup(plane());
+  AMRRTstar planner(ss->getSpaceInformation());
+  og::PathGeometric path(other->getSpaceInformation());
+  EXPECT_THROW(planner.setWarmStartPath(path), std::invalid_argument);
 }
 
 TEST(AMRRTstarOmpl, SpacesWithoutPlanarBoundsAreRejected) {

@@ -36,11 +36,14 @@
 ///
 /// Works on any SpaceInformation whose space is R^2 or SE(2) (also Dubins / Reeds-Shepp), with
 /// any validity checker and motion validator: the tree, the descent of the potential and the
-/// motion checks all go through the SpaceInformation. The neighbour grid covers the space's
-/// position bounds. The attraction points come from an AttractionSource (the Voronoi graph of a
-/// CollisionWorld, a fixed list, or none: goal potential only); it runs inside the first solve(), on
-/// the caller's termination condition (its polls count against an iteration-count condition: a few
-/// per solve() that builds it), and its duration is the progress property "setup time REAL".
+/// motion checks all go through the SpaceInformation. Nearest neighbours come from an
+/// ompl::NearestNeighbors<Motion*>: by default a uniform grid over the space's position bounds
+/// (exact for any distance at least the planar distance of the positions), or any of OMPL's
+/// (setNearestNeighbors<ompl::NearestNeighborsGNAT>(), ...), which see only the space's distance. The
+/// attraction points come from an AttractionSource (the Voronoi graph of a CollisionWorld, a fixed list, or
+/// none: goal potential only); it runs inside the first solve(), on the caller's termination condition (its
+/// polls count against an iteration-count condition: a few per solve() that builds it), and its duration is
+/// the progress property "setup time REAL".
 ///
 /// Needs a path-length objective (one is installed if the problem has none) and a
 /// GoalSampleableRegion goal. solve() stops early once the objective's cost threshold is met.
@@ -51,6 +54,7 @@
 /// This header includes OMPL: include it only where OMPL is used.
 
 #include <ompl/base/Planner.h>
+#include <ompl/datastructures/NearestNeighbors.h>
 #include <ompl/util/RandomNumbers.h>
 
 #include <atomic>
@@ -63,6 +67,13 @@
 #include "amrrt/path_planning/potential_sampler.hpp"
 #include "amrrt/path_planning/voronoi_points.hpp"
 #include "amrrt/scene/collision_world.hpp"
+
+namespace ompl::base {
+class GoalSampleableRegion;
+}
+namespace ompl::geometric {
+class PathGeometric;
+}
 
 namespace amrrt {
 
@@ -136,6 +147,26 @@ class AMRRTstar : public ompl::base::Planner {
   void setPotentialParams(const PotentialParams& params);
   const PotentialParams& getPotentialParams() const { return potential_; }
 
+  /// Nearest neighbours from an OMPL structure, e.g. setNearestNeighbors<ompl::NearestNeighborsGNAT>()
+  /// (it gets the space's distance in setup()); the default is AM-RRT*'s grid. Drops the tree.
+  template <template <typename T> class NN>
+  void setNearestNeighbors() {
+    clear();  // also resets setup_, so that setup() installs the distance function
+    nn_ = std::make_shared<NN<Motion*>>();
+  }
+
+  /// Warm start: the next solve() first grows the tree along `path` (for example the previous
+  /// cycle's solution): from the tree's first start it links each state of the path in turn to the last
+  /// linked one, dropping a state that is invalid (the SpaceInformation's validity checker) or not reachable
+  /// by a valid motion (its motion validator) from the last linked one. When the last linked state is in
+  /// the goal region, solve() has a solution before its first iteration. The states are copied; clear()
+  /// and the next solve() drop them. A path in another space (dimension) is rejected.
+  /// @throws std::invalid_argument if a state of `path` is null or the path's SpaceInformation has
+  ///         another state space.
+  void setWarmStartPath(const ompl::geometric::PathGeometric& path);
+  /// States the last warm start linked into the tree (0 before any).
+  std::size_t warmStartStates() const { return warm_linked_; }
+
   /// Called as `callback(parent, child)` whenever `child` gets `parent` as its tree parent
   /// (insertion and rewiring), so that state carried along edges (for example the dynamic
   /// vehicle's lateral speed and yaw rate, vehicle_planning.hpp) can be updated. The child's
@@ -161,7 +192,31 @@ class AMRRTstar : public ompl::base::Planner {
   class MotionGrid;
 
   void free_tree();
+  void free_warm_start();
   Motion* new_motion();
+  void delete_motion(Motion* motion);
+  /// Adds the valid start states to the tree; false when there is none.
+  bool add_start_motions(const ompl::base::Goal* goal);
+  /// Links the warm-start states into the tree (setWarmStartPath).
+  void link_warm_start(const ompl::base::Goal* goal);
+  // The steps of one iteration, in order.
+  /// Draws a sample into `sample` (goal-biased until a goal state is in the tree); false: none this time.
+  bool sample(Motion& sample, ompl::base::GoalSampleableRegion& goal);
+  /// Steers from the nearest node towards the sample by at most range_; a new (unlinked) motion
+  /// at a valid target, else nullptr.
+  Motion* steer(Motion& sample, ompl::base::State* steered);
+  /// The cheapest neighbour of `motion` (gathered into neighbours_) with a valid motion to it, or nullptr.
+  const Neighbour* choose_parent(Motion* motion);
+  /// Links `motion` under `parent` and into the neighbour structure; true if it lies in the goal region.
+  bool insert(Motion* motion, const Neighbour& parent, const ompl::base::Goal* goal);
+  /// Links `motion` under `parent` at cost-to-come `cost` (heuristics, children, neighbour
+  /// structure, goal and approximate solution); true if it lies in the goal region.
+  bool link(Motion* motion, Motion* parent, double cost, const ompl::base::Goal* goal);
+  /// Gives neighbours that get cheaper through `motion` that parent; true if any did.
+  bool rewire(Motion* motion);
+  /// After a better solution: reports it and prunes when the cost dropped enough.
+  void solution_improved();
+  void set_cost(Motion* motion, double cost);
   void compute_neighbours(Motion* motion);
   void propagate_cost(Motion* motion, double delta);
   bool update_best_solution();
@@ -188,9 +243,14 @@ class AMRRTstar : public ompl::base::Planner {
   const WorldMotionValidator* planar_validator_ = nullptr;
   double prune_threshold_ = 0.05;
 
-  // A uniform grid over the bounds: with NearestNeighborsGNATNoThreadSafety the neighbour
-  // queries took about half of the run time of 10k iterations (perf); the grid cut a run by ~2.5x.
-  std::shared_ptr<MotionGrid> nn_;
+  // By default a uniform grid over the bounds: with NearestNeighborsGNATNoThreadSafety the
+  // neighbour queries took about half of the run time of 10k iterations (perf); the grid cut a run
+  // by ~2.5x. grid_ is nn_ when nn_ is the grid (its direct queries skip the interface's copies).
+  std::shared_ptr<ompl::NearestNeighbors<Motion*>> nn_;
+  MotionGrid* grid_ = nullptr;
+  std::vector<Motion*> found_;                  // results of nn_'s queries when it is not the grid
+  std::vector<ompl::base::State*> warm_start_;  // copies, for the next solve()
+  std::size_t warm_linked_ = 0;
   std::shared_ptr<PotentialInformedSampler> sampler_;
   ompl::RNG rng_;
   std::vector<Motion*> start_motions_;

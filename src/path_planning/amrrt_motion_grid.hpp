@@ -1,0 +1,253 @@
+#pragma once
+// AM-RRT*'s default nearest-neighbour structure (private to the planner's source files).
+
+#include <ompl/datastructures/NearestNeighbors.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "amrrt_star_motion.hpp"
+
+namespace amrrt {
+
+/// Nearest-neighbour queries over a uniform grid of square cells covering the bounds (regridded
+/// as the tree grows), keyed on Motion::position (the state's planar position). Exact for any distance that
+/// is at least the planar distance between positions (R^2: equal, computed inline; SE(2): OMPL's weighted sum
+/// is larger), because rings of cells are searched outwards until no closer motion can remain.
+///
+/// Each entry holds a copy of its motion's position and cost-to-come, so that a query and the
+/// choose-parent ordering read only the cells, not the Motion objects scattered over the heap.
+/// AM-RRT* calls nearest_k / within_radius / set_cost directly; the ompl::NearestNeighbors
+/// interface (its distance function: setDistanceFunction) is there for any other user.
+class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Motion*> {
+ public:
+  struct Entry {
+    Vec2 position;
+    double cost;
+    Motion* motion;
+  };
+  struct Candidate {
+    double key;  // distance (after a query) or its ordering key (during one)
+    const Entry* entry;
+  };
+
+  /// @param planar_distance true when the distance function is the planar distance of the positions.
+  MotionGrid(const Bounds2& bounds, bool planar_distance) : bounds_(bounds), planar_(planar_distance) {
+    regrid();
+  }
+
+  using ompl::NearestNeighbors<Motion*>::add;
+  bool reportsSortedResults() const override { return false; }
+  void clear() override {
+    for (auto& cell : cells_) cell.clear();
+    size_ = 0;
+  }
+  void add(Motion* const& motion) override {
+    place(motion);
+    if (++size_ > 2 * regridded_at_) regrid();
+  }
+  bool remove(Motion* const& motion) override {
+    if (motion->grid_cell >= cells_.size()) return false;
+    std::vector<Entry>& cell = cells_[motion->grid_cell];
+    if (motion->grid_slot >= cell.size() || cell[motion->grid_slot].motion != motion) return false;
+    cell[motion->grid_slot] = cell.back();
+    cell[motion->grid_slot].motion->grid_slot = motion->grid_slot;
+    cell.pop_back();
+    --size_;
+    return true;
+  }
+  void nearestK(Motion* const& query, std::size_t k, std::vector<Motion*>& found) const override {
+    copy(nearest_k(query, k), found);
+  }
+  void nearestR(Motion* const& query, double radius, std::vector<Motion*>& found) const override {
+    copy(within_radius(query, radius), found);
+  }
+  /// Replaces the contents (after pruning) and resizes the cells to the new spread.
+  void rebuild(const std::vector<Motion*>& motions) {
+    clear();
+    for (Motion* m : motions) place(m);
+    size_ = motions.size();
+    regrid();
+  }
+  /// Sets a motion's cost-to-come and its entry's copy.
+  void set_cost(Motion* motion, double cost) const {
+    motion->cost = cost;
+    cells_[motion->grid_cell][motion->grid_slot].cost = cost;
+  }
+  Motion* nearest(Motion* const& query) const override {
+    const Candidates one = nearest_k(query, 1);
+    return one.empty() ? nullptr : one.begin()->entry->motion;
+  }
+  /// A range of candidates, valid until the next query or change.
+  struct Candidates {
+    const Candidate* first;
+    const Candidate* last;
+    const Candidate* begin() const { return first; }
+    const Candidate* end() const { return last; }
+    bool empty() const { return first == last; }
+  };
+  /// The k nearest with their distances (from the motion to the query), in no particular order.
+  Candidates nearest_k(Motion* query, std::size_t k) const {
+    std::vector<Candidate>& result = result_;
+    if (k == 0 || size_ == 0) return {nullptr, nullptr};
+    const Vec2& q = query->position;
+    const int cx = column(q.x()), cy = row(q.y());
+    // Written field by field into a buffer that holds every motion: pushing Candidates built on
+    // the stack stalled on store forwarding, and growing the buffer per cell cost a quarter of
+    // the query on `hard` (perf, cachegrind).
+    if (result.size() < size_) result.resize(2 * size_);
+    std::size_t gathered = 0;
+    const auto gather = [&](int x, int y) {
+      if (x < 0 || x >= nx_ || y < 0 || y >= ny_) return;
+      for (const Entry& e : cells_[index(x, y)]) {
+        result[gathered].key = key(query, e);
+        result[gathered++].entry = &e;
+      }
+    };
+    // Only the ring's cells inside the grid are visited: on elongated bounds most of a ring lies
+    // outside, and walking it cost time quadratic in the number of rings.
+    const auto gather_ring = [&](int ring) {
+      if (ring == 0) return gather(cx, cy);
+      const int x0 = std::max(0, cx - ring), x1 = std::min(nx_ - 1, cx + ring);
+      const int y0 = std::max(0, cy - ring + 1), y1 = std::min(ny_ - 1, cy + ring - 1);
+      if (cy - ring >= 0)
+        for (int x = x0; x <= x1; ++x) gather(x, cy - ring);
+      if (cy + ring < ny_)
+        for (int x = x0; x <= x1; ++x) gather(x, cy + ring);
+      if (cx - ring >= 0)
+        for (int y = y0; y <= y1; ++y) gather(cx - ring, y);
+      if (cx + ring < nx_)
+        for (int y = y0; y <= y1; ++y) gather(cx + ring, y);
+    };
+    // Distance from q to the nearest cell outside the gathered square of `ring` rings (sides on
+    // the grid's edge have none beyond them).
+    const auto outside_distance = [&](int ring) {
+      constexpr double kNone = std::numeric_limits<double>::infinity();
+      const double x0 = bounds_.min.x() + (cx - ring) * cell_, x1 = bounds_.min.x() + (cx + ring + 1) * cell_;
+      const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
+      return std::min({cx - ring > 0 ? q.x() - x0 : kNone, cx + ring < nx_ - 1 ? x1 - q.x() : kNone,
+                       cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
+    };
+    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
+    // Grow the square until it holds k motions closer than anything outside it: those include
+    // the k nearest. Counting is a branch-free pass; one selection at the end (a selection per
+    // ring was a fifth of the run time on `simple`, perf).
+    int ring = 0;
+    gather_ring(ring);
+    std::size_t holding = 0;  // the k nearest are among the first `holding` candidates (0: all)
+    const auto begin = result.begin();
+    while (ring < last_ring) {
+      // A circle holds at most pi/4 of its square: count only once that many could be within.
+      if (4 * gathered >= 5 * k) {
+        const double bound = key_of_length(outside_distance(ring));
+        std::size_t within = 0;
+        for (auto c = begin; c != begin + gathered; ++c) within += c->key <= bound;
+        if (within >= k) {
+          std::partition(begin, begin + gathered, [bound](const Candidate& c) { return c.key <= bound; });
+          holding = within;
+          break;
+        }
+      }
+      gather_ring(++ring);
+    }
+    if (holding == 0) holding = gathered;
+    const std::size_t count = std::min(k, holding);
+    const auto closer = [](const Candidate& a, const Candidate& b) { return a.key < b.key; };
+    if (count == 1)  // nearest(), every iteration: a scan, not a selection
+      std::iter_swap(begin, std::min_element(begin, begin + holding, closer));
+    else if (count < holding)
+      std::nth_element(begin, begin + (count - 1), begin + holding, closer);
+    if (planar_)
+      for (auto c = begin; c != begin + count; ++c) c->key = std::sqrt(c->key);
+    return {result.data(), result.data() + count};
+  }
+  /// The motions within `radius` with their distances, in no particular order.
+  Candidates within_radius(Motion* query, double radius) const {
+    std::vector<Candidate>& result = radius_result_;
+    if (result.size() < size_) result.resize(2 * size_);  // as in nearest_k
+    const Vec2& q = query->position;
+    const int x0 = column(q.x() - radius), x1 = column(q.x() + radius);
+    const int y0 = row(q.y() - radius), y1 = row(q.y() + radius);
+    const double bound = key_of_length(radius);
+    std::size_t found = 0;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        for (const Entry& e : cells_[index(x, y)]) {
+          // Written always, kept when within: no branch on the outcome.
+          result[found].key = key(query, e);
+          result[found].entry = &e;
+          found += result[found].key <= bound;
+        }
+    if (planar_)
+      for (std::size_t i = 0; i < found; ++i) result[i].key = std::sqrt(result[i].key);
+    return {result.data(), result.data() + found};
+  }
+  std::size_t size() const override { return size_; }
+  void list(std::vector<Motion*>& motions) const override {
+    motions.clear();
+    motions.reserve(size_);
+    for (const auto& cell : cells_)
+      for (const Entry& e : cell) motions.push_back(e.motion);
+  }
+
+ private:
+  static void copy(const Candidates& candidates, std::vector<Motion*>& found) {
+    found.clear();
+    for (const Candidate& c : candidates) found.push_back(c.entry->motion);
+  }
+  // Ordering key of a distance: its square in R^2 (no square root), the distance in SE(2).
+  double key(Motion* query, const Entry& e) const {
+    // From the tree node to the query: the direction of the edge a parent would get (matters
+    // for asymmetric distances such as Dubins path length).
+    return planar_ ? (query->position - e.position).squaredNorm() : distFun_(e.motion, query);
+  }
+  double key_of_length(double length) const { return planar_ ? length * length : length; }
+  int column(double x) const {
+    return std::clamp(static_cast<int>((x - bounds_.min.x()) / cell_), 0, nx_ - 1);
+  }
+  int row(double y) const { return std::clamp(static_cast<int>((y - bounds_.min.y()) / cell_), 0, ny_ - 1); }
+  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
+  void place(Motion* m) {
+    const std::size_t cell = index(column(m->position.x()), row(m->position.y()));
+    m->grid_cell = static_cast<std::uint32_t>(cell);
+    m->grid_slot = static_cast<std::uint32_t>(cells_[cell].size());
+    cells_[cell].push_back({m->position, m->cost, m});
+  }
+
+  // Cells sized for kMotionsPerCell over the bounding box of the motions, not of the map: once
+  // a solution exists the tree lives in the informed ellipse, often a small part of the map.
+  // The cells over the whole map are capped by the motion count (and 2^18, 6 MiB of empty cells),
+  // also along each axis, so that elongated or huge bounds cannot ask for millions of cells.
+  void regrid() {
+    constexpr double kMotionsPerCell = 2.0;
+    std::vector<Motion*> all;
+    list(all);
+    const double max_cells = std::min(double{1 << 18}, std::max(double{1 << 16}, 8.0 * all.size()));
+    Vec2 lo = bounds_.max, hi = bounds_.min;
+    for (const Motion* m : all) lo = lo.cwiseMin(m->position), hi = hi.cwiseMax(m->position);
+    const double map_area = bounds_.width() * bounds_.height();
+    const double area = all.size() < 2 ? map_area : std::max((hi - lo).prod(), 1e-6 * map_area);
+    const double cells = std::max(1.0, static_cast<double>(all.size()) / kMotionsPerCell);
+    cell_ = std::max({std::sqrt(area / cells), std::sqrt(map_area / max_cells), bounds_.width() / max_cells,
+                      bounds_.height() / max_cells});
+    nx_ = std::max(1, static_cast<int>(std::ceil(bounds_.width() / cell_)));
+    ny_ = std::max(1, static_cast<int>(std::ceil(bounds_.height() / cell_)));
+    cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
+    for (Motion* m : all) place(m);
+    regridded_at_ = std::max<std::size_t>(all.size(), 16);
+  }
+
+  Bounds2 bounds_;
+  bool planar_;
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  mutable std::vector<std::vector<Entry>> cells_;  // mutable: set_cost edits a copy, not the structure
+  std::size_t size_ = 0;
+  std::size_t regridded_at_ = 16;  // size at the last regrid
+  // Of the last query, reused so that queries do not allocate.
+  mutable std::vector<Candidate> result_, radius_result_;
+};
+
+}  // namespace amrrt

@@ -1,0 +1,270 @@
+// The steps of one AM-RRT* iteration (sample, steer, choose parent, insert, rewire, update the
+// solution) and the tree operations they use.
+#include <ompl/base/goals/GoalSampleableRegion.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "amrrt/path_planning/amrrt_star.hpp"
+#include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt_motion_grid.hpp"
+
+namespace amrrt {
+
+namespace ob = ompl::base;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Relative slack so that round-off never prunes a node of the best path.
+constexpr double kPruneSlack = 1e-9;
+}  // namespace
+
+bool AMRRTstar::sample(Motion& sample, ob::GoalSampleableRegion& goal) {
+  ob::State* state = sample.state;
+  if (goal_motions_.size() < goal.maxSampleCount() && rng_.uniform01() < goal_bias_ && goal.canSample())
+    goal.sampleGoal(state);
+  else if (!sampler_->sampleUniform(state, ob::Cost(best_cost_.load())))
+    return false;
+  sample.position = to_pose(*si_->getStateSpace(), state).position();
+  return true;
+}
+
+AMRRTstar::Motion* AMRRTstar::steer(Motion& sample, ob::State* steered) {
+  Motion* nearest = grid_ != nullptr ? grid_->nearest(&sample) : nn_->nearest(&sample);
+  const ob::StateSpace& space = *si_->getStateSpace();
+  const double d = si_->distance(nearest->state, sample.state);
+  const ob::State* target = sample.state;
+  if (d > range_) {
+    space.interpolate(nearest->state, sample.state, range_ / d, steered);
+    target = steered;
+  }
+  double clearance = 0.0;
+  if (!(use_certificates_ ? si_->getStateValidityChecker()->isValid(target, clearance)
+                          : si_->isValid(target)))
+    return nullptr;
+  Motion* motion = new_motion();
+  si_->copyState(motion->state, target);
+  motion->clearance = clearance;
+  motion->position = to_pose(space, motion->state).position();
+  return motion;
+}
+
+const AMRRTstar::Neighbour* AMRRTstar::choose_parent(Motion* motion) {
+  compute_neighbours(motion);
+  if (neighbours_.empty()) return nullptr;
+  // Lazy: the cheapest candidate whose motion is valid. There are tens to hundreds and the
+  // cheapest is often valid, so it is found by a scan and tried first; only when it is blocked
+  // are the others ordered, by a heap of (cost, index) pairs (a heap of the neighbours
+  // themselves was a sixth of the run time on `hard`, where most are blocked).
+  const auto cheapest =
+      std::min_element(neighbours_.begin(), neighbours_.end(),
+                       [](const Neighbour& a, const Neighbour& b) { return a.cost < b.cost; });
+  if (motion_valid(cheapest->motion, motion)) return &*cheapest;
+  parent_order_.clear();
+  for (std::size_t i = 0; i < neighbours_.size(); ++i)
+    if (neighbours_.begin() + i != cheapest) parent_order_.emplace_back(neighbours_[i].cost, i);
+  const auto costlier = [](const auto& a, const auto& b) { return a.first > b.first; };
+  std::make_heap(parent_order_.begin(), parent_order_.end(), costlier);
+  while (!parent_order_.empty()) {
+    std::pop_heap(parent_order_.begin(), parent_order_.end(), costlier);
+    const Neighbour& nb = neighbours_[parent_order_.back().second];
+    parent_order_.pop_back();
+    if (motion_valid(nb.motion, motion)) return &nb;
+  }
+  return nullptr;
+}
+
+bool AMRRTstar::insert(Motion* motion, const Neighbour& parent, const ob::Goal* goal) {
+  return link(motion, parent.motion, parent.cost, goal);
+}
+
+bool AMRRTstar::link(Motion* motion, Motion* parent, double cost, const ob::Goal* goal) {
+  motion->parent = parent;
+  motion->cost = cost;
+  if (edge_committed_) edge_committed_(parent->state, motion->state);
+  const ob::OptimizationObjective& objective = *pdef_->getOptimizationObjective();
+  motion->cost_to_go = objective.costToGo(motion->state, goal).value();
+  motion->cost_to_come_bound = kInf;
+  for (const Motion* start : start_motions_)
+    motion->cost_to_come_bound = std::min(motion->cost_to_come_bound,
+                                          objective.motionCostHeuristic(start->state, motion->state).value());
+  parent->children.push_back(motion);
+  nn_->add(motion);
+  double goal_distance = kInf;
+  const bool in_goal = goal->isSatisfied(motion->state, &goal_distance);
+  if (in_goal) goal_motions_.push_back(motion);
+  if (goal_distance < approximate_distance_)
+    approximate_motion_ = motion, approximate_distance_ = goal_distance;
+  return in_goal;
+}
+
+bool AMRRTstar::rewire(Motion* motion) {
+  // Neighbours that get cheaper through the new node. With a symmetric distance the
+  // choose-parent distances serve for new -> neighbour too; otherwise (Dubins) they are
+  // recomputed in the rewiring direction. No neighbour checked in choose-parent can get
+  // cheaper (it was no costlier than the parent), so no check is repeated.
+  //
+  // A rewire is skipped when no solution through the new edge can beat the best cost: the new
+  // node's or the neighbour's cost-to-come through it, plus its admissible cost-to-go, is not
+  // below the best. Every later solution through the neighbour or its subtree at that cost
+  // would be no better, so the nodes that can still matter get the same costs as without the
+  // skip; only checks are saved (with k-nearest neighbours, seed 1: 24-45 % of the rewiring
+  // checks on the open scenes, 12 % on `hard`).
+  const double best_before = best_cost_.load();
+  if (!(motion->cost + motion->cost_to_go < best_before)) return false;
+  const bool symmetric = si_->getStateSpace()->hasSymmetricDistance();
+  bool rewired = false;
+  for (Neighbour& nb : neighbours_) {
+    if (nb.motion == motion->parent) continue;
+    const double distance = symmetric ? nb.distance : si_->distance(motion->state, nb.motion->state);
+    const double through_new = motion->cost + distance;
+    // The gathered cost first: a neighbour's cost only drops during this loop.
+    if (!(through_new < nb.parent_cost) || !(through_new < nb.motion->cost) ||
+        through_new + nb.motion->cost_to_go >= best_before)
+      continue;
+    if (!motion_valid(motion, nb.motion)) continue;
+    Motion* child = nb.motion;
+    auto& siblings = child->parent->children;
+    siblings.erase(std::find(siblings.begin(), siblings.end(), child));
+    child->parent = motion;
+    motion->children.push_back(child);
+    if (edge_committed_) edge_committed_(motion->state, child->state);
+    const double delta = through_new - child->cost;
+    set_cost(child, through_new);
+    propagate_cost(child, delta);
+    rewired = true;
+  }
+  return rewired;
+}
+
+void AMRRTstar::solution_improved() {
+  const double best = best_cost_.load();
+  if (const auto& callback = pdef_->getIntermediateSolutionCallback()) {
+    std::vector<const ob::State*> states;
+    for (const Motion* m = best_goal_motion_; m != nullptr; m = m->parent) states.push_back(m->state);
+    std::reverse(states.begin(), states.end());
+    callback(this, states, ob::Cost(best));
+  }
+  if (pruned_at_cost_ == 0.0) pruned_at_cost_ = best;
+  if (prune_threshold_ < 1.0 && best < (1.0 - prune_threshold_) * pruned_at_cost_) {
+    prune(best);
+    pruned_at_cost_ = best;
+  }
+}
+
+void AMRRTstar::set_cost(Motion* motion, double cost) {
+  if (grid_ != nullptr)
+    grid_->set_cost(motion, cost);
+  else
+    motion->cost = cost;
+}
+
+void AMRRTstar::compute_neighbours(Motion* motion) {
+  const double n = static_cast<double>(nn_->size() + 1);
+  const double d = static_cast<double>(si_->getStateDimension());
+  const auto k = static_cast<std::size_t>(std::ceil(k_rrt_ * std::log(n)));
+  const double radius = std::min(range_, r_rrt_ * std::pow(std::log(n) / n, 1.0 / d));
+  if (grid_ == nullptr) {  // another structure: the distances from the space
+    if (use_k_nearest_)
+      nn_->nearestK(motion, k, found_);
+    else
+      nn_->nearestR(motion, radius, found_);
+    neighbours_.resize(found_.size());
+    for (std::size_t i = 0; i < found_.size(); ++i) {
+      Motion* m = found_[i];
+      const double distance = si_->distance(m->state, motion->state);
+      neighbours_[i] = {m, distance, m->cost, m->cost + distance};
+    }
+    return;
+  }
+  const MotionGrid::Candidates candidates =
+      use_k_nearest_ ? grid_->nearest_k(motion, k) : grid_->within_radius(motion, radius);
+  // Field by field, for the same store-forwarding reason as in MotionGrid::nearest_k.
+  neighbours_.resize(static_cast<std::size_t>(candidates.end() - candidates.begin()));
+  Neighbour* nb = neighbours_.data();
+  for (const MotionGrid::Candidate& c : candidates) {
+    nb->motion = c.entry->motion;
+    nb->distance = c.key;
+    nb->parent_cost = c.entry->cost;
+    nb->cost = c.entry->cost + c.key;
+    ++nb;
+  }
+}
+
+void AMRRTstar::propagate_cost(Motion* motion, double delta) {
+  stack_.assign(motion->children.begin(), motion->children.end());
+  while (!stack_.empty()) {
+    Motion* m = stack_.back();
+    stack_.pop_back();
+    set_cost(m, m->cost + delta);
+    stack_.insert(stack_.end(), m->children.begin(), m->children.end());
+  }
+}
+
+bool AMRRTstar::update_best_solution() {
+  Motion* best = best_goal_motion_;
+  for (Motion* m : goal_motions_)
+    if (best == nullptr || m->cost < best->cost) best = m;
+  if (best == nullptr || best->cost >= best_cost_.load()) return false;
+  best_goal_motion_ = best;
+  best_cost_ = best->cost;
+  return true;
+}
+
+void AMRRTstar::prune(double best_cost) {
+  // A node stays while the informed set can still hold it (admissible cost-to-come plus cost-to-go
+  // within the best cost, like OMPL's Informed RRT*), or while a descendant stays. Pruning on the
+  // tree's current cost-to-come instead removed nodes that rewiring would later have made cheap:
+  // ~15 % fewer nodes and longer paths per iteration.
+  const double limit = best_cost * (1.0 + kPruneSlack);
+  std::vector<Motion*> order;  // pre-order from the starts: parents before children
+  order.reserve(nn_->size());
+  stack_.assign(start_motions_.begin(), start_motions_.end());
+  while (!stack_.empty()) {
+    Motion* m = stack_.back();
+    stack_.pop_back();
+    order.push_back(m);
+    stack_.insert(stack_.end(), m->children.begin(), m->children.end());
+  }
+  for (Motion* m : order) m->keep = m->parent == nullptr || m->cost_to_come_bound + m->cost_to_go <= limit;
+  for (auto it = order.rbegin(); it != order.rend(); ++it)
+    if ((*it)->keep && (*it)->parent != nullptr) (*it)->parent->keep = true;
+  if (std::all_of(order.begin(), order.end(), [](const Motion* m) { return m->keep; })) return;
+  std::vector<Motion*> kept;
+  kept.reserve(order.size());
+  for (Motion* m : order) {
+    if (m->keep) {
+      auto& ch = m->children;
+      ch.erase(std::remove_if(ch.begin(), ch.end(), [](const Motion* c) { return !c->keep; }), ch.end());
+      kept.push_back(m);
+      continue;
+    }
+    if (m == approximate_motion_) approximate_motion_ = nullptr;
+    goal_motions_.erase(std::remove(goal_motions_.begin(), goal_motions_.end(), m), goal_motions_.end());
+    delete_motion(m);
+  }
+  if (grid_ != nullptr) {
+    grid_->rebuild(kept);
+  } else {
+    nn_->clear();
+    nn_->add(kept);
+  }
+  if (approximate_motion_ == nullptr) approximate_motion_ = best_goal_motion_, approximate_distance_ = 0.0;
+}
+
+bool AMRRTstar::motion_valid(const Motion* from, const Motion* to) const {
+  // Safety certificate (Bialkowski, Karaman, Otte & Frazzoli, "Efficient collision checking in
+  // sampling-based motion planning via safety certificates", IJRR 2016): every state within a
+  // node's clearance is valid, so a segment shorter than the two clearances together lies in
+  // the union of the two free balls and needs no check.
+  if (use_certificates_ && (from->position - to->position).norm() < from->clearance + to->clearance)
+    return true;
+  // Tree states are valid, so the validator's end-state check is implied (the state
+  // conversions of checkMotion were a third of the cost of a check).
+  if (planar_validator_ != nullptr)
+    return planar_validator_->check_planar_motion(from->position, to->position);
+  return si_->checkMotion(from->state, to->state);
+}
+
+}  // namespace amrrt

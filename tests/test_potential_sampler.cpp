@@ -167,7 +167,8 @@ TEST(PotentialInformedSampler, EdgeSamplesFollowTheClearanceWeights) {
 // solution exists (its informed samples are descended, which lands on a segment with probability 0).
 TEST(PotentialInformedSampler, EdgeSamplesInTheInformedSet) {
   const test::Problem p = test::make_problem(test::normal_scene());
-  const auto graph = voronoi_graph(*p.world, p.world->robot().bounding_radius() + PotentialParams{}.clearance_margin);
+  const auto graph =
+      voronoi_graph(*p.world, p.world->robot().bounding_radius() + PotentialParams{}.clearance_margin);
   const auto on_graph = [&](const Vec2& x) {
     for (const auto& [a, b] : graph.segments) {
       const double t = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
@@ -196,6 +197,48 @@ TEST(PotentialInformedSampler, EdgeSamplesInTheInformedSet) {
       EXPECT_GT(informed_on_graph, 100);  // the ellipse holds part of the graph
     else
       EXPECT_EQ(informed_on_graph, 0);
+  }
+}
+
+TEST(PotentialInformedSampler, InformedSamplesAreUniformInTheEllipse) {
+  // Both the sampler's own ellipse sampling and OMPL's PathLengthDirectInfSampler against the
+  // ellipse's closed-form moments: start (1.5, 1.5), goal (14.5, 14.5) on the 16 x 16 m simple
+  // scene, so the centre is (8, 8) and the major axis the diagonal.
+  const Vec2 centre(8.0, 8.0), axis = Vec2(1.0, 1.0).normalized(), normal(-axis.y(), axis.x());
+  const double focal = std::sqrt(2.0) * 13.0;
+  for (const bool own : {true, false}) {
+    // 20: the ellipse lies inside the bounds (sampled in the ellipse); 40: it holds them (in the bounds).
+    for (const double max_cost : {20.0, 40.0}) {
+      const test::Problem p = test::make_problem(test::simple_scene());
+      PotentialParams params;
+      params.attraction_probability = 0.0;
+      params.planar_ellipse_sampling = own;
+      auto sampler = make_sampler(p, params);
+      ob::ScopedState<> s(p.si);
+      constexpr int kSamples = 20000;
+      Vec2 mean = Vec2::Zero();
+      double major2 = 0.0, minor2 = 0.0;
+      for (int i = 0; i < kSamples; ++i) {
+        ASSERT_TRUE(sampler->sampleUniform(s.get(), ob::Cost(max_cost)));
+        const Vec2 x(s[0], s[1]);
+        ASSERT_LT((x - Vec2(1.5, 1.5)).norm() + (x - Vec2(14.5, 14.5)).norm(), max_cost);
+        ASSERT_TRUE(x.x() >= 0.0 && x.x() <= 16.0 && x.y() >= 0.0 && x.y() <= 16.0);
+        mean += x / kSamples;
+        major2 += std::pow((x - centre).dot(axis), 2) / kSamples;
+        minor2 += std::pow((x - centre).dot(normal), 2) / kSamples;
+      }
+      // Both sets are symmetric about the centre.
+      EXPECT_LT((mean - centre).norm(), 0.1) << "own " << own << ", cost " << max_cost;
+      if (max_cost == 20.0) {  // uniform in an ellipse of semi-axes a, b: E[u^2] = a^2 / 4, E[v^2] = b^2 / 4
+        const double a = 0.5 * max_cost, b = 0.5 * std::sqrt(max_cost * max_cost - focal * focal);
+        EXPECT_NEAR(major2, a * a / 4.0, 0.04 * a * a / 4.0) << "own " << own;
+        EXPECT_NEAR(minor2, b * b / 4.0, 0.04 * b * b / 4.0) << "own " << own;
+      } else {  // semi-minor axis 17.8 m: the ellipse holds the square, uniform there: E[u^2] = E[v^2] = 16^2
+                // / 12
+        EXPECT_NEAR(major2, 64.0 / 3.0, 0.04 * 64.0 / 3.0) << "own " << own;
+        EXPECT_NEAR(minor2, 64.0 / 3.0, 0.04 * 64.0 / 3.0) << "own " << own;
+      }
+    }
   }
 }
 

@@ -62,7 +62,9 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     copy(nearest_k(query, k), found);
   }
   void nearestR(Motion* const& query, double radius, std::vector<Motion*>& found) const override {
-    copy(within_radius(query, radius), found);
+    const std::size_t count = within_radius(query, radius, radius_result_);
+    found.clear();
+    for (std::size_t i = 0; i < count; ++i) found.push_back(radius_result_[i].motion);
   }
   /// Replaces the contents (after pruning) and resizes the cells to the new spread.
   void rebuild(const std::vector<Motion*>& motions) {
@@ -163,26 +165,32 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
       for (auto c = begin; c != begin + count; ++c) c->key = std::sqrt(c->key);
     return {result.data(), result.data() + count};
   }
-  /// The motions within `radius` with their distances, in no particular order.
-  Candidates within_radius(Motion* query, double radius) const {
-    std::vector<Candidate>& result = radius_result_;
-    if (result.size() < size_) result.resize(2 * size_);  // as in nearest_k
+  /// The motions within `radius` as neighbour records of `query` (distance from the motion to the
+  /// query) in `found` (a buffer, grown as needed), in no particular order; returns their number.
+  /// Writing the records here, not candidates first, saves a pass through the entries' pointers.
+  std::size_t within_radius(Motion* query, double radius, std::vector<Neighbour>& found) const {
+    if (found.size() < size_) found.resize(2 * size_);  // as in nearest_k
     const Vec2& q = query->position;
     const int x0 = column(q.x() - radius), x1 = column(q.x() + radius);
     const int y0 = row(q.y() - radius), y1 = row(q.y() + radius);
     const double bound = key_of_length(radius);
-    std::size_t found = 0;
+    std::size_t count = 0;
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x)
         for (const Entry& e : cells_[index(x, y)]) {
           // Written always, kept when within: no branch on the outcome.
-          result[found].key = key(query, e);
-          result[found].entry = &e;
-          found += result[found].key <= bound;
+          Neighbour& nb = found[count];
+          nb.distance = key(query, e);
+          nb.motion = e.motion;
+          nb.parent_cost = e.cost;
+          count += nb.distance <= bound;
         }
-    if (planar_)
-      for (std::size_t i = 0; i < found; ++i) result[i].key = std::sqrt(result[i].key);
-    return {result.data(), result.data() + found};
+    for (std::size_t i = 0; i < count; ++i) {
+      Neighbour& nb = found[i];
+      if (planar_) nb.distance = std::sqrt(nb.distance);
+      nb.cost = nb.parent_cost + nb.distance;
+    }
+    return count;
   }
   std::size_t size() const override { return size_; }
   void list(std::vector<Motion*>& motions) const override {
@@ -247,7 +255,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   std::size_t size_ = 0;
   std::size_t regridded_at_ = 16;  // size at the last regrid
   // Of the last query, reused so that queries do not allocate.
-  mutable std::vector<Candidate> result_, radius_result_;
+  mutable std::vector<Candidate> result_;
+  mutable std::vector<Neighbour> radius_result_;  // of nearestR()
 };
 
 }  // namespace amrrt

@@ -118,6 +118,7 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, AttractionSource source)
       [this]() { return static_cast<int>(potential_.mode); });
   params_["voronoi_mode"].setRangeSuggestion("0,1,2,3");
   potential_param("clearance_exponent", &PotentialParams::clearance_exponent, "0.:.5:4.");
+  potential_param("planar_ellipse_sampling", &PotentialParams::planar_ellipse_sampling, "0,1");
 
   addPlannerProgressProperty("best cost REAL", [this] {
     char text[32];  // full precision, so the reported cost equals best_cost()

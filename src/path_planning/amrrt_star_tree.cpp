@@ -52,23 +52,24 @@ AMRRTstar::Motion* AMRRTstar::steer(Motion& sample, ob::State* steered) {
 
 const AMRRTstar::Neighbour* AMRRTstar::choose_parent(Motion* motion) {
   compute_neighbours(motion);
-  if (neighbours_.empty()) return nullptr;
+  if (neighbour_count_ == 0) return nullptr;
+  Neighbour* const first = neighbours_.data();
+  Neighbour* const last = first + neighbour_count_;
   // Lazy: the cheapest candidate whose motion is valid. There are tens to hundreds and the
   // cheapest is often valid, so it is found by a scan and tried first; only when it is blocked
   // are the others ordered, by a heap of (cost, index) pairs (a heap of the neighbours
   // themselves was a sixth of the run time on `hard`, where most are blocked).
   const auto cheapest =
-      std::min_element(neighbours_.begin(), neighbours_.end(),
-                       [](const Neighbour& a, const Neighbour& b) { return a.cost < b.cost; });
+      std::min_element(first, last, [](const Neighbour& a, const Neighbour& b) { return a.cost < b.cost; });
   if (motion_valid(cheapest->motion, motion)) return &*cheapest;
   parent_order_.clear();
-  for (std::size_t i = 0; i < neighbours_.size(); ++i)
-    if (neighbours_.begin() + i != cheapest) parent_order_.emplace_back(neighbours_[i].cost, i);
+  for (std::size_t i = 0; i < neighbour_count_; ++i)
+    if (first + i != cheapest) parent_order_.emplace_back(first[i].cost, i);
   const auto costlier = [](const auto& a, const auto& b) { return a.first > b.first; };
   std::make_heap(parent_order_.begin(), parent_order_.end(), costlier);
   while (!parent_order_.empty()) {
     std::pop_heap(parent_order_.begin(), parent_order_.end(), costlier);
-    const Neighbour& nb = neighbours_[parent_order_.back().second];
+    const Neighbour& nb = first[parent_order_.back().second];
     parent_order_.pop_back();
     if (motion_valid(nb.motion, motion)) return &nb;
   }
@@ -115,7 +116,8 @@ bool AMRRTstar::rewire(Motion* motion) {
   if (!(motion->cost + motion->cost_to_go < best_before)) return false;
   const bool symmetric = si_->getStateSpace()->hasSymmetricDistance();
   bool rewired = false;
-  for (Neighbour& nb : neighbours_) {
+  for (std::size_t i = 0; i < neighbour_count_; ++i) {
+    const Neighbour& nb = neighbours_[i];
     if (nb.motion == motion->parent) continue;
     const double distance = symmetric ? nb.distance : si_->distance(motion->state, nb.motion->state);
     const double through_new = motion->cost + distance;
@@ -171,6 +173,7 @@ void AMRRTstar::compute_neighbours(Motion* motion) {
     else
       nn_->nearestR(motion, radius, found_);
     neighbours_.resize(found_.size());
+    neighbour_count_ = found_.size();
     for (std::size_t i = 0; i < found_.size(); ++i) {
       Motion* m = found_[i];
       const double distance = si_->distance(m->state, motion->state);
@@ -178,10 +181,14 @@ void AMRRTstar::compute_neighbours(Motion* motion) {
     }
     return;
   }
-  const MotionGrid::Candidates candidates =
-      use_k_nearest_ ? grid_->nearest_k(motion, k) : grid_->within_radius(motion, radius);
+  if (!use_k_nearest_) {
+    neighbour_count_ = grid_->within_radius(motion, radius, neighbours_);
+    return;
+  }
+  const MotionGrid::Candidates candidates = grid_->nearest_k(motion, k);
+  neighbour_count_ = static_cast<std::size_t>(candidates.end() - candidates.begin());
+  if (neighbours_.size() < neighbour_count_) neighbours_.resize(2 * neighbour_count_);
   // Field by field, for the same store-forwarding reason as in MotionGrid::nearest_k.
-  neighbours_.resize(static_cast<std::size_t>(candidates.end() - candidates.begin()));
   Neighbour* nb = neighbours_.data();
   for (const MotionGrid::Candidate& c : candidates) {
     nb->motion = c.entry->motion;

@@ -2,6 +2,8 @@
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
 
 #include <algorithm>
 #include <cmath>
@@ -212,6 +214,16 @@ bool PotentialInformedSampler::ensure_wrapped() {
   goal_ = to_pose(*space_, goal_state).position();
   space_->freeState(goal_state);
   wrapped_ = std::make_shared<ob::PathLengthDirectInfSampler>(probDefn_, numIters_);
+  // One start and one goal state: the informed set is the one ellipse with foci start_ and goal_.
+  const ob::RealVectorBounds* bounds = nullptr;
+  if (space_->getType() == ob::STATE_SPACE_REAL_VECTOR && space_->getDimension() == 2)
+    bounds = &space_->as<ob::RealVectorStateSpace>()->getBounds();
+  else if (space_->getType() == ob::STATE_SPACE_SE2)
+    bounds = &space_->as<ob::SE2StateSpace>()->getBounds();
+  planar_ellipse_ = params_.planar_ellipse_sampling && bounds != nullptr &&
+                    probDefn_->getStartStateCount() == 1 && goal->maxSampleCount() == 1;
+  if (bounds != nullptr)
+    bounds_ = {Vec2(bounds->low[0], bounds->low[1]), Vec2(bounds->high[0], bounds->high[1])};
   return true;
 }
 
@@ -224,18 +236,64 @@ bool PotentialInformedSampler::sampleUniform(ob::State* state, const ob::Cost& m
   const bool have_problem = ensure_wrapped();
   if (!std::isfinite(max_cost.value()) || !have_problem) {
     uniform_->sampleUniform(state);
-  } else if (!wrapped_->sampleUniform(state, min_cost, max_cost)) {
+  } else if (!(planar_ellipse_ ? sample_ellipse(state, min_cost.value(), max_cost.value())
+                               : wrapped_->sampleUniform(state, min_cost, max_cost))) {
     return false;
   }
   if (have_problem && rng_.uniform01() < params_.attraction_probability) {
-    const bool edges = params_.mode == PotentialParams::VoronoiMode::Edges ||
-                       (params_.mode == PotentialParams::VoronoiMode::EdgesThenLocal && !std::isfinite(max_cost.value()));
+    const bool edges =
+        params_.mode == PotentialParams::VoronoiMode::Edges ||
+        (params_.mode == PotentialParams::VoronoiMode::EdgesThenLocal && !std::isfinite(max_cost.value()));
     if (edges)
       sample_on_edges(state, min_cost.value(), max_cost.value());
     else
       descend(state, min_cost.value(), max_cost.value());
   }
   return true;
+}
+
+bool PotentialInformedSampler::sample_ellipse(ob::State* state, double min_cost, double max_cost) {
+  if (max_cost != ellipse_cost_) {
+    ellipse_cost_ = max_cost;
+    const Vec2 focal = goal_ - start_;
+    const double d = focal.norm();
+    const Vec2 axis = d > 0.0 ? Vec2(focal / d) : Vec2(1.0, 0.0);
+    const double a = 0.5 * max_cost, b = 0.5 * std::sqrt(std::max(0.0, max_cost * max_cost - d * d));
+    major_ = a * axis;
+    minor_ = b * Vec2(-axis.y(), axis.x());
+    // As PathLengthDirectInfSampler: rejection from whichever of the two is smaller.
+    ellipse_in_bounds_ = M_PI * a * b < bounds_.width() * bounds_.height();
+  }
+  const Vec2 centre = 0.5 * (start_ + goal_);
+  for (unsigned int attempt = 0; attempt < numIters_; ++attempt) {
+    Vec2 x;
+    if (ellipse_in_bounds_) {
+      double u, v;
+      do {  // uniform in the unit disc
+        u = 2.0 * rng_.uniform01() - 1.0;
+        v = 2.0 * rng_.uniform01() - 1.0;
+      } while (u * u + v * v >= 1.0);
+      x = centre + u * major_ + v * minor_;
+      if (x.x() < bounds_.min.x() || x.x() > bounds_.max.x() || x.y() < bounds_.min.y() ||
+          x.y() > bounds_.max.y())
+        continue;
+    } else {
+      x = Vec2(rng_.uniformReal(bounds_.min.x(), bounds_.max.x()),
+               rng_.uniformReal(bounds_.min.y(), bounds_.max.y()));
+    }
+    const double cost = ellipse_cost(x);
+    if (!(cost < max_cost) || cost < min_cost) continue;
+    if (space_->getType() == ob::STATE_SPACE_SE2) {
+      uniform_->sampleUniform(state);  // the heading, uniformly
+      state->as<ob::SE2StateSpace::StateType>()->setXY(x.x(), x.y());
+    } else {
+      double* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+      values[0] = x.x();
+      values[1] = x.y();
+    }
+    return true;
+  }
+  return false;
 }
 
 double PotentialInformedSampler::edge_clearance(const Vec2& x) const {

@@ -262,7 +262,8 @@ class AMRRTstar : public ompl::base::Planner {
   double k_rrt_ = 0.0;
   double r_rrt_ = 0.0;
   // Reused per iteration so the loop does not allocate.
-  std::vector<Neighbour> neighbours_;
+  std::vector<Neighbour> neighbours_;  // the first neighbour_count_ are of the last query (a buffer)
+  std::size_t neighbour_count_ = 0;
   std::vector<std::pair<double, std::size_t>> parent_order_;  // (cost through, index in neighbours_)
   std::vector<Motion*> stack_;
 

@@ -79,6 +79,11 @@ struct PotentialParams {
   VoronoiMode mode = VoronoiMode::EdgesThenLocal;
   /// Edges mode: how strongly low-clearance (narrow) segments are preferred, >= 0 (0: by length only).
   double clearance_exponent = 1.0;
+  /// Informed samples drawn by this sampler itself, uniformly in the ellipse (intersected with the
+  /// bounds) by one rejection step from the unit disc, when the problem has one start and one goal
+  /// state; else (or when false) by OMPL's PathLengthDirectInfSampler. The same distribution; OMPL's
+  /// general prolate-hyperspheroid code was 12 % of a run on `hard` (docs/benchmarks.md).
+  bool planar_ellipse_sampling = true;
 
   /// @throws std::invalid_argument naming the first out-of-range field.
   void validate() const;
@@ -132,6 +137,9 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
 
  private:
   bool ensure_wrapped();
+  /// A uniform sample of the informed shell min_cost <= ellipse_cost < max_cost within the bounds
+  /// (planar_ellipse_sampling), at most numIters_ attempts; false if none landed.
+  bool sample_ellipse(ompl::base::State* state, double min_cost, double max_cost);
   /// The descent's validity test of `state` (see PotentialParams::clearance_margin).
   bool valid_with_margin(const ompl::base::State* state) const;
   /// U(x), and grad U(x) into `gradient` when not null.
@@ -154,6 +162,11 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
   ompl::RNG rng_;
   Vec2 start_ = Vec2::Zero();
   Vec2 goal_ = Vec2::Zero();
+  bool planar_ellipse_ = false;  // sample_ellipse() in use (see PotentialParams::planar_ellipse_sampling)
+  Bounds2 bounds_;               // position bounds of the space
+  double ellipse_cost_ = -1.0;   // max_cost the ellipse axes are for
+  Vec2 major_ = Vec2::Zero(), minor_ = Vec2::Zero();  // semi-axes (vectors) for ellipse_cost_
+  bool ellipse_in_bounds_ = true;  // sample the ellipse (true) or the bounds (false), the smaller
   Vec2 vor_centroid_ = Vec2::Zero();
   double vor_spread_ = 0.0;  // sum |v - centroid|^2, m^2, so the Literal potential is exact
   // Local mode: a grid over the graph vertices and edges that touch the ellipse for

@@ -78,9 +78,23 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     motion->cost = cost;
     cells_[motion->grid_cell][motion->grid_slot].cost = cost;
   }
+  /// Every iteration's query: rings searched outwards keeping only the best, until nothing
+  /// outside can be closer (as nearest_k(query, 1), without gathering candidates).
   Motion* nearest(Motion* const& query) const override {
-    const Candidates one = nearest_k(query, 1);
-    return one.empty() ? nullptr : one.begin()->entry->motion;
+    if (size_ == 0) return nullptr;
+    const Vec2& q = query->position;
+    const int cx = column(q.x()), cy = row(q.y());
+    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
+    double best = std::numeric_limits<double>::infinity();
+    const Entry* nearest = nullptr;
+    for (int ring = 0; ring <= last_ring; ++ring) {
+      visit_ring(cx, cy, ring, [&](const std::vector<Entry>& cell) {
+        for (const Entry& e : cell)
+          if (const double k = key(query, e); k < best) best = k, nearest = &e;
+      });
+      if (nearest != nullptr && best <= key_of_length(outside_distance(q, cx, cy, ring))) break;
+    }
+    return nearest->motion;
   }
   /// A range of candidates, valid until the next query or change.
   struct Candidates {
@@ -101,37 +115,15 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     // the query on `hard` (perf, cachegrind).
     if (result.size() < size_) result.resize(2 * size_);
     std::size_t gathered = 0;
-    const auto gather = [&](int x, int y) {
-      if (x < 0 || x >= nx_ || y < 0 || y >= ny_) return;
-      for (const Entry& e : cells_[index(x, y)]) {
-        result[gathered].key = key(query, e);
-        result[gathered++].entry = &e;
-      }
-    };
-    // Only the ring's cells inside the grid are visited: on elongated bounds most of a ring lies
-    // outside, and walking it cost time quadratic in the number of rings.
     const auto gather_ring = [&](int ring) {
-      if (ring == 0) return gather(cx, cy);
-      const int x0 = std::max(0, cx - ring), x1 = std::min(nx_ - 1, cx + ring);
-      const int y0 = std::max(0, cy - ring + 1), y1 = std::min(ny_ - 1, cy + ring - 1);
-      if (cy - ring >= 0)
-        for (int x = x0; x <= x1; ++x) gather(x, cy - ring);
-      if (cy + ring < ny_)
-        for (int x = x0; x <= x1; ++x) gather(x, cy + ring);
-      if (cx - ring >= 0)
-        for (int y = y0; y <= y1; ++y) gather(cx - ring, y);
-      if (cx + ring < nx_)
-        for (int y = y0; y <= y1; ++y) gather(cx + ring, y);
+      visit_ring(cx, cy, ring, [&](const std::vector<Entry>& cell) {
+        for (const Entry& e : cell) {
+          result[gathered].key = key(query, e);
+          result[gathered++].entry = &e;
+        }
+      });
     };
-    // Distance from q to the nearest cell outside the gathered square of `ring` rings (sides on
-    // the grid's edge have none beyond them).
-    const auto outside_distance = [&](int ring) {
-      constexpr double kNone = std::numeric_limits<double>::infinity();
-      const double x0 = bounds_.min.x() + (cx - ring) * cell_, x1 = bounds_.min.x() + (cx + ring + 1) * cell_;
-      const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
-      return std::min({cx - ring > 0 ? q.x() - x0 : kNone, cx + ring < nx_ - 1 ? x1 - q.x() : kNone,
-                       cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
-    };
+    const auto outside_distance = [&](int ring) { return this->outside_distance(q, cx, cy, ring); };
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
     // Grow the square until it holds k motions closer than anything outside it: those include
     // the k nearest. Counting is a branch-free pass; one selection at the end (a selection per
@@ -157,7 +149,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     if (holding == 0) holding = gathered;
     const std::size_t count = std::min(k, holding);
     const auto closer = [](const Candidate& a, const Candidate& b) { return a.key < b.key; };
-    if (count == 1)  // nearest(), every iteration: a scan, not a selection
+    if (count == 1)  // a scan, not a selection
       std::iter_swap(begin, std::min_element(begin, begin + holding, closer));
     else if (count < holding)
       std::nth_element(begin, begin + (count - 1), begin + holding, closer);
@@ -201,6 +193,32 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   }
 
  private:
+  // The cells of ring `ring` around cell (cx, cy). Only the ring's cells inside the grid are
+  // visited: on elongated bounds most of a ring lies outside, and walking it cost time quadratic
+  // in the number of rings.
+  template <class Visit>
+  void visit_ring(int cx, int cy, int ring, Visit&& visit) const {
+    if (ring == 0) return visit(cells_[index(cx, cy)]);
+    const int x0 = std::max(0, cx - ring), x1 = std::min(nx_ - 1, cx + ring);
+    const int y0 = std::max(0, cy - ring + 1), y1 = std::min(ny_ - 1, cy + ring - 1);
+    if (cy - ring >= 0)
+      for (int x = x0; x <= x1; ++x) visit(cells_[index(x, cy - ring)]);
+    if (cy + ring < ny_)
+      for (int x = x0; x <= x1; ++x) visit(cells_[index(x, cy + ring)]);
+    if (cx - ring >= 0)
+      for (int y = y0; y <= y1; ++y) visit(cells_[index(cx - ring, y)]);
+    if (cx + ring < nx_)
+      for (int y = y0; y <= y1; ++y) visit(cells_[index(cx + ring, y)]);
+  }
+  // Distance from q (in cell (cx, cy)) to the nearest cell outside the square of `ring` rings
+  // around it (sides on the grid's edge have none beyond them).
+  double outside_distance(const Vec2& q, int cx, int cy, int ring) const {
+    constexpr double kNone = std::numeric_limits<double>::infinity();
+    const double x0 = bounds_.min.x() + (cx - ring) * cell_, x1 = bounds_.min.x() + (cx + ring + 1) * cell_;
+    const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
+    return std::min({cx - ring > 0 ? q.x() - x0 : kNone, cx + ring < nx_ - 1 ? x1 - q.x() : kNone,
+                     cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
+  }
   static void copy(const Candidates& candidates, std::vector<Motion*>& found) {
     found.clear();
     for (const Candidate& c : candidates) found.push_back(c.entry->motion);

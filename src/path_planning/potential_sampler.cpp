@@ -36,10 +36,12 @@ void PotentialParams::validate() const {
           clearance_exponent, "finite and >= 0");
 }
 
-/// Nearest point of a set of points and segments (metres) through a uniform grid of about one
-/// item per cell, each item listed in the cells its bounding box meets. Exact: rings of cells are
-/// searched outwards until nothing closer can remain. Ties go to the lowest index, points before
-/// segments, which is the order (and the arithmetic) of a linear scan over them.
+/// Nearest point of the eligible ones of a set of points and segments (metres) through a uniform
+/// grid of about one item per cell, each item listed in the cells its bounding box meets. Exact:
+/// rings of cells are searched outwards until nothing closer can remain. Ties go to the lowest
+/// index, points before segments, which is the order (and the arithmetic) of a linear scan over
+/// the eligible ones. Eligibility is a flag per item, so that a new informed set costs one pass
+/// over the items rather than a new grid (the rebuild was 4 % of a run on `hard`).
 class PotentialInformedSampler::AttractorIndex {
  public:
   void assign(const std::vector<Vec2>& points, const std::vector<std::pair<Vec2, Vec2>>& edges) {
@@ -48,6 +50,8 @@ class PotentialInformedSampler::AttractorIndex {
     const std::size_t n = points_.size() + edges_.size();
     cells_.clear();
     items_.clear();
+    eligible_.assign(n, 1);
+    any_eligible_ = n > 0;
     if (n == 0) return;
     lo_ = Vec2::Constant(std::numeric_limits<double>::infinity());
     Vec2 hi = -lo_;
@@ -84,8 +88,21 @@ class PotentialInformedSampler::AttractorIndex {
     }
   }
 
+  /// Makes item i eligible if `eligible(a, b)` for its ends a, b (a point: itself twice).
+  template <class Eligible>
+  void select(Eligible&& eligible) {
+    any_eligible_ = false;
+    for (std::size_t i = 0; i < eligible_.size(); ++i) {
+      const bool in = i < points_.size()
+                          ? eligible(points_[i], points_[i])
+                          : eligible(edges_[i - points_.size()].first, edges_[i - points_.size()].second);
+      eligible_[i] = in;
+      any_eligible_ = any_eligible_ || in;
+    }
+  }
+
   bool nearest(const Vec2& x, Vec2* attractor) const {
-    if (cells_.empty()) return false;
+    if (!any_eligible_) return false;
     const int cx = column(x.x()), cy = row(x.y());
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
     double best = std::numeric_limits<double>::infinity();
@@ -94,6 +111,7 @@ class PotentialInformedSampler::AttractorIndex {
       const std::size_t c = index(gx, gy);
       for (std::uint32_t k = cells_[c]; k < cells_[c + 1]; ++k) {
         const std::uint32_t i = items_[k];
+        if (!eligible_[i]) continue;
         Vec2 q;
         const double d2 = distance2(x, i, &q);
         if (d2 < best || (d2 == best && i < best_item)) best = d2, best_item = i, *attractor = q;
@@ -154,6 +172,8 @@ class PotentialInformedSampler::AttractorIndex {
   int nx_ = 1, ny_ = 1;
   std::vector<std::uint32_t> cells_;  // cell c's items are items_[cells_[c] .. cells_[c + 1])
   std::vector<std::uint32_t> items_;
+  std::vector<char> eligible_;  // per item
+  bool any_eligible_ = false;
 };
 
 PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPtr& problem,
@@ -186,6 +206,7 @@ void PotentialInformedSampler::set_attraction(std::shared_ptr<const VoronoiGraph
     for (const Vec2& p : points) vor_spread_ += (p - vor_centroid_).squaredNorm();
   }
   candidates_cost_ = -1.0;  // Local mode's candidates are of the old graph
+  candidates_.reset();
   edge_cost_ = -1.0;
   segment_weight_.clear();
 }
@@ -367,16 +388,14 @@ double PotentialInformedSampler::ellipse_cost(const Vec2& x) const {
 
 void PotentialInformedSampler::refresh_local_candidates(double max_cost) const {
   if (max_cost == candidates_cost_ && candidates_) return;
+  if (!candidates_) {  // the whole graph, once per graph
+    candidates_ = std::make_unique<AttractorIndex>();
+    candidates_->assign(attraction_->vertices, attraction_->segments);
+  }
   candidates_cost_ = max_cost;
-  std::vector<Vec2> points;
-  std::vector<std::pair<Vec2, Vec2>> edges;
   const auto inside = [&](const Vec2& p) { return !std::isfinite(max_cost) || ellipse_cost(p) < max_cost; };
-  for (const Vec2& p : attraction_->vertices)
-    if (inside(p)) points.push_back(p);
-  for (const auto& [a, b] : attraction_->segments)
-    if (inside(a) || inside(b)) edges.emplace_back(a, b);
-  if (!candidates_) candidates_ = std::make_unique<AttractorIndex>();
-  candidates_->assign(points, edges);
+  // A vertex inside the informed set, a segment with an end inside it.
+  candidates_->select([&](const Vec2& a, const Vec2& b) { return inside(a) || inside(b); });
 }
 
 bool PotentialInformedSampler::nearest_attractor(const Vec2& x, double max_cost, Vec2* attractor) const {

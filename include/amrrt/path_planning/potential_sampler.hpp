@@ -169,8 +169,8 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
   bool ellipse_in_bounds_ = true;  // sample the ellipse (true) or the bounds (false), the smaller
   Vec2 vor_centroid_ = Vec2::Zero();
   double vor_spread_ = 0.0;  // sum |v - centroid|^2, m^2, so the Literal potential is exact
-  // Local mode: a grid over the graph vertices and edges that touch the ellipse for
-  // `candidates_cost_` (a linear scan of them was 18.6 % of an iteration on `hard`).
+  // Local mode: a grid over the graph's vertices and edges, those that touch the ellipse for
+  // `candidates_cost_` marked eligible (a linear scan of them was 18.6 % of an iteration on `hard`).
   class AttractorIndex;
   mutable double candidates_cost_ = -1.0;
   mutable std::unique_ptr<AttractorIndex> candidates_;

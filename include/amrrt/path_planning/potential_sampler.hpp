@@ -81,9 +81,10 @@ struct PotentialParams {
   double clearance_exponent = 1.0;
   /// Informed samples drawn by this sampler itself, uniformly in the ellipse (intersected with the
   /// bounds) by one rejection step from the unit disc, when the problem has one start and one goal
-  /// state; else (or when false) by OMPL's PathLengthDirectInfSampler. The same distribution; OMPL's
-  /// general prolate-hyperspheroid code was 12 % of a run on `hard` (docs/benchmarks.md).
-  bool planar_ellipse_sampling = true;
+  /// state; else (or when false) by OMPL's PathLengthDirectInfSampler. The same distribution at a
+  /// fraction of the cost of OMPL's general prolate-hyperspheroid code, but another random stream,
+  /// hence other trees than OMPL's sampler gives; off by default for now (docs/benchmarks.md).
+  bool planar_ellipse_sampling = false;
 
   /// @throws std::invalid_argument naming the first out-of-range field.
   void validate() const;

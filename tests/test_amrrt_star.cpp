@@ -128,6 +128,15 @@ TEST(AMRRTstar, PlannerDataHoldsTheTree) {
   EXPECT_EQ(data.numStartVertices(), 1u);
   EXPECT_GE(data.numGoalVertices(), 1u);
   EXPECT_FALSE(planner->attraction().vertices.empty());
+  // tree_edges: the same edges as the planner data, each child once.
+  const auto edges = planner->tree_edges();
+  ASSERT_EQ(edges.size(), data.numEdges());
+  std::set<const ob::State*> children;
+  for (const auto& [parent, child] : edges) {
+    EXPECT_TRUE(data.edgeExists(data.vertexIndex(ob::PlannerDataVertex(parent)),
+                                data.vertexIndex(ob::PlannerDataVertex(child))));
+    EXPECT_TRUE(children.insert(child).second);
+  }
 }
 
 TEST(AMRRTstar, ClearStartsAfresh) {

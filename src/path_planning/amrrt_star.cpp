@@ -338,6 +338,17 @@ ob::PlannerStatus AMRRTstar::finish() {
   return ob::PlannerStatus::TIMEOUT;
 }
 
+std::vector<std::pair<const ob::State*, const ob::State*>> AMRRTstar::tree_edges() const {
+  std::vector<std::pair<const ob::State*, const ob::State*>> edges;
+  if (!nn_) return edges;
+  std::vector<Motion*> motions;
+  nn_->list(motions);
+  edges.reserve(motions.size());
+  for (const Motion* m : motions)
+    if (m->parent != nullptr) edges.emplace_back(m->parent->state, m->state);
+  return edges;
+}
+
 void AMRRTstar::getPlannerData(ob::PlannerData& data) const {
   ob::Planner::getPlannerData(data);
   if (!nn_) return;

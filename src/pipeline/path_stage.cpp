@@ -1,5 +1,4 @@
 // Stage 1 of MotionPlanner: AM-RRT* in R^2 through OMPL, seeded reproducibly.
-#include <ompl/base/PlannerData.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
@@ -91,10 +90,11 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
 
   plan.planner_iterations = planner->iterations();
   const ob::StateSpace& space = *si->getStateSpace();
-  ob::PlannerData data(si);
-  planner->getPlannerData(data);
-  plan.tree_nodes = data.numVertices();
-  plan.tree_edges = tree_segments(data);
+  plan.tree_nodes = planner->tree_size();
+  const auto edges = planner->tree_edges();
+  plan.tree_edges.reserve(edges.size());
+  for (const auto& [parent, child] : edges)
+    plan.tree_edges.emplace_back(to_pose(space, parent).position(), to_pose(space, child).position());
   std::vector<Vec2> polyline;
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return polyline;
   const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());

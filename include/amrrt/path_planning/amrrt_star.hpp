@@ -186,6 +186,10 @@ class AMRRTstar : public ompl::base::Planner {
   double best_cost() const { return best_cost_.load(); }
   /// Nodes in the tree.
   std::size_t tree_size() const;
+  /// The tree's edges as (parent, child) states, O(nodes): what getPlannerData gives, without its
+  /// vertex index (a map insert per vertex and edge, ~3 us each: 0.1 s for a 30,000-node tree).
+  /// The states are the tree's own, valid until the next solve() or clear().
+  std::vector<std::pair<const ompl::base::State*, const ompl::base::State*>> tree_edges() const;
   /// The attraction graph in use (empty before the first solve() has built it).
   const VoronoiGraph& attraction() const { return *attraction_; }
   /// Seconds the attraction source took (in the last solve() that ran it); 0 before.

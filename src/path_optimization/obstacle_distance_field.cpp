@@ -25,8 +25,10 @@ std::array<double, 4> catmull_rom_derivative(double t) {
           0.5 * (3.0 * t2 - 2.0 * t)};
 }
 
-// "Far" in squared node units for the transform (finite: the envelope arithmetic subtracts it).
+// "Far" in squared block units for the transform (finite: the envelope arithmetic subtracts it).
 constexpr double kFar = 1e20;
+// Nodes per side of the blocks the distance transform runs on (step 2 of the constructor).
+constexpr int kBlockNodes = 4;
 
 /// The one-dimensional squared Euclidean distance transform of Felzenszwalb and Huttenlocher
 /// ("Distance transforms of sampled functions", 2012): d[q] = min_p (q - p)^2 + f[p], in O(n)
@@ -281,49 +283,48 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
       if ((i == 0 || j == 0 || i == nx_ - 1 || j == ny_ - 1) && raster.inside[raster.index(i, j)])
         raster.boundary[raster.index(i, j)] = 1;
 
-  // 2. Distance (in nodes) to the nearest boundary square: the exact squared transform of the
-  // boundary nodes, rows then columns.
-  std::vector<double>& d = values_;
-  for (size_t k = 0; k < nodes; ++k) d[k] = raster.boundary[k] ? 0.0 : kFar;
+  // 2. Distance to the nearest boundary square, on blocks of kBlockNodes x kBlockNodes nodes: a block
+  // is boundary when one of its squares is, and the exact squared transform of the boundary blocks
+  // (rows then columns) gives each block's distance, in blocks, to the nearest boundary block. Only
+  // nodes beyond the band take it (the band's values are exact), so a transform of every node would
+  // buy precision nobody reads at kBlockNodes^2 times the cost.
+  const int bx = (nx_ + kBlockNodes - 1) / kBlockNodes, by = (ny_ + kBlockNodes - 1) / kBlockNodes;
+  std::vector<double> blocks(static_cast<size_t>(bx) * by, kFar);
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i)
+      if (raster.boundary[raster.index(i, j)])
+        blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes] = 0.0;
   {
-    const int n = std::max(nx_, ny_);
+    const int n = std::max(bx, by);
     std::vector<double> f(static_cast<size_t>(n)), out(static_cast<size_t>(n)), z(static_cast<size_t>(n) + 1);
     std::vector<int> v(static_cast<size_t>(n));
-    for (int j = 0; j < ny_; ++j) {
-      double* row = &d[static_cast<size_t>(j) * nx_];
-      std::copy(row, row + nx_, f.begin());
-      distance_transform_1d(f.data(), nx_, row, v, z);
+    for (int j = 0; j < by; ++j) {
+      double* row = &blocks[static_cast<size_t>(j) * bx];
+      std::copy(row, row + bx, f.begin());
+      distance_transform_1d(f.data(), bx, row, v, z);
     }
-    // Columns in blocks copied out row by row: one cache line serves a block instead of one column.
-    constexpr int kBlock = 8;
-    std::vector<double> block(static_cast<size_t>(kBlock) * ny_);
-    for (int i0 = 0; i0 < nx_; i0 += kBlock) {
-      const int width = std::min(kBlock, nx_ - i0);
-      for (int j = 0; j < ny_; ++j)
-        for (int c = 0; c < width; ++c)
-          block[static_cast<size_t>(c) * ny_ + j] = d[static_cast<size_t>(j) * nx_ + i0 + c];
-      for (int c = 0; c < width; ++c) {
-        double* column = &block[static_cast<size_t>(c) * ny_];
-        distance_transform_1d(column, ny_, out.data(), v, z);
-        std::copy(out.begin(), out.begin() + ny_, column);
-      }
-      for (int j = 0; j < ny_; ++j)
-        for (int c = 0; c < width; ++c)
-          d[static_cast<size_t>(j) * nx_ + i0 + c] = block[static_cast<size_t>(c) * ny_ + j];
+    for (int i = 0; i < bx; ++i) {
+      for (int j = 0; j < by; ++j) f[static_cast<size_t>(j)] = blocks[static_cast<size_t>(j) * bx + i];
+      distance_transform_1d(f.data(), by, out.data(), v, z);
+      for (int j = 0; j < by; ++j) blocks[static_cast<size_t>(j) * bx + i] = out[static_cast<size_t>(j)];
     }
   }
 
-  // 3. Every obstacle boundary point lies in a boundary square, within half a diagonal of its
-  // node, and every boundary square holds one: the transform D is within h / sqrt(2) of the
-  // distance to the nearest boundary. Nodes within the band get exact values: for circles and
+  // 3. Every obstacle boundary point lies in a boundary block, within half a block diagonal
+  // H / sqrt(2) of its centre (H = kBlockNodes h), and every boundary block holds one; a node lies
+  // within (kBlockNodes - 1) h / sqrt(2) of its own block's centre. So the block distance D (times H)
+  // is within kBlockError = (2 kBlockNodes - 1) h / sqrt(2) of the node's distance to the nearest
+  // boundary. Nodes within the band get exact values: for circles and
   // boxes by splatting each one's closed-form signed distance over the nodes of its bounding box
   // grown by the band (any obstacle nearer than the band is then among those taken), for grid
-  // layer cells by the cells within D + h / sqrt(2) of the node (the nearest one is among them),
+  // layer cells by the cells within D + kBlockError of the node (the nearest one is among them),
   // and for polygons by splatting each edge's distance over its nodes within the band (signed by
   // the polygon's own raster). A value so
   // found within the band is exact (every obstacle that near was taken). The rest take +-D (the
   // sign from the inside raster), kept beyond the band, or the exact wall distance when smaller.
-  const double half_diagonal = resolution_m / std::sqrt(2.0);
+  const double block_error = (2 * kBlockNodes - 1) * resolution_m / std::sqrt(2.0);
+  const double block_size = kBlockNodes * resolution_m;
+  const double beyond_band = std::nextafter(band_m, std::numeric_limits<double>::infinity());
   const OccupancyGrid* grid = world.occupancy().get();
   // Least signed distance from p to the grid layer's cells meeting the square of half-side `reach` about p.
   const auto grid_nearest = [grid](const Vec2& p, double reach) {
@@ -388,19 +389,21 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
       const Vec2 p = origin_ + resolution_m * Vec2(i, j);
       const double walls =
           std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
-      const double boundary =
-          d[k] >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(d[k]) * resolution_m;
-      const bool near = boundary - half_diagonal <= band_m;
+      const double block = blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes];
+      const double boundary = block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
+      const bool near = boundary - block_error <= band_m;
       double value = std::min(walls, nearest[k]);
-      if (grid && near) value = std::min(value, grid_nearest(p, boundary + half_diagonal));
+      if (grid && near) value = std::min(value, grid_nearest(p, boundary + block_error));
       if (value <= band_m || std::abs(walls) <= band_m) {
         ++exact_nodes_;
-        d[k] = value;
+        values_[k] = value;
       } else {
-        // Beyond the band (the exact value is), so is the value: the bound still holds.
-        const double far =
-            std::max(boundary, std::nextafter(band_m, std::numeric_limits<double>::infinity()));
-        d[k] = std::min(walls, raster.inside[k] ? -far : far);
+        // Beyond the band (the exact value is), so is the value: the bound still holds. Outside
+        // the obstacles the least distance found is an upper bound of the clearance, so the
+        // smaller of it and D is as close as D (and exact where a distance that near was found).
+        const double estimate = raster.inside[k] ? boundary : std::min(boundary, value);
+        const double far = std::max(estimate, beyond_band);
+        values_[k] = std::min(walls, raster.inside[k] ? -far : far);
       }
     }
 }

@@ -17,15 +17,15 @@ namespace amrrt {
 ///
 /// Built in time linear in the nodes: the obstacles (and the grid layer's cells) are rasterized
 /// onto the nodes, each node owning the square of one cell about it (boundary squares, inside
-/// nodes), and an exact Euclidean distance transform (Felzenszwalb-Huttenlocher) of the boundary
-/// squares gives every node D, within h / sqrt(2) (h the resolution) of its distance to the
-/// nearest obstacle boundary. Nodes with D - h / sqrt(2) <= `band` or within `band` of a wall
-/// are sampled exactly (point_clearance); every other node takes +-D (minus inside an obstacle)
-/// or its exact wall distance when smaller. Error bound at the nodes, against point_clearance:
-/// 0 within `band` of the obstacles; beyond it the sign is right, |value| > band, and
-/// |value - point_clearance| <= h / sqrt(2) (inside obstacles that overlap one another the depth
-/// may be underestimated further: the value is minus the distance to the nearest boundary, or to
-/// the grid's outer ring for an obstacle reaching beyond the grid). A
+/// nodes), and an exact Euclidean distance transform (Felzenszwalb-Huttenlocher) on blocks of 4 x 4
+/// nodes (a block is boundary when one of its squares is) gives every node D, within
+/// e = 7 h / sqrt(2) (h the resolution) of its distance to the nearest obstacle boundary. Nodes with
+/// D - e <= `band` or within `band` of a wall are sampled exactly (as point_clearance); every other
+/// node takes +-max(D, band) (minus inside an obstacle) or its exact wall distance when smaller.
+/// Error bound at the nodes, against point_clearance: 0 within `band` of the obstacles; beyond it
+/// the sign is right, |value| > band, and |value - point_clearance| <= e (inside obstacles that
+/// overlap one another the depth may be underestimated further: the value is minus the distance to
+/// the nearest boundary, or to the grid's outer ring for an obstacle reaching beyond the grid). A
 /// caller that only needs values up to some distance D sets band >= D + 3 resolutions (the
 /// interpolation stencil reaches two cells); the exact samples then cost queries on a band
 /// around the obstacles and walls only.

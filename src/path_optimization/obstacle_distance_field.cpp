@@ -199,9 +199,11 @@ std::pair<int, int> node_range(double a, double b, double o, double h, int count
 /// Lowers `nearest` (row-major over the nx x ny nodes at origin + h (i, j)) to the signed distance
 /// of a simple polygon wherever that is within `band`: each edge's exact distance over the nodes of
 /// its bounding box grown by the band, negative at the nodes the polygon's own raster has inside.
-/// Linear in the band's area along the boundary, not in nodes x vertices.
+/// Linear in the band's area along the boundary, not in nodes x vertices. The distances are taken
+/// in strips of kStripRows node rows, so that their scratch array stays small on a map-sized polygon.
 void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, double h, int nx, int ny,
                    std::vector<double>& nearest) {
+  constexpr int kStripRows = 32;
   Vec2 lo = v[0], hi = v[0];
   for (const Vec2& p : v) {
     lo = lo.cwiseMin(p);
@@ -220,27 +222,31 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
   local.boundary.assign(count, 0);
   local.inside.assign(count, 0);
   local.add_polygon(v);
-  std::vector<double> distance(count, std::numeric_limits<double>::infinity());
-  for (size_t e = 0; e < v.size(); ++e) {
-    const Vec2& a = v[e];
-    const Vec2& b = v[(e + 1) % v.size()];
-    const auto [a0, a1] =
-        range(std::min(a.x(), b.x()) - band, std::max(a.x(), b.x()) + band, local.origin.x(), local.nx);
-    const auto [b0, b1] =
-        range(std::min(a.y(), b.y()) - band, std::max(a.y(), b.y()) + band, local.origin.y(), local.ny);
-    for (int j = b0; j <= b1; ++j)
-      for (int i = a0; i <= a1; ++i) {
-        double& d = distance[local.index(i, j)];
-        d = std::min(d, point_segment_distance(local.node(i, j), a, b));
+  std::vector<double> distance;
+  for (int first = 0; first < local.ny; first += kStripRows) {
+    const int last = std::min(local.ny, first + kStripRows) - 1;
+    distance.assign(static_cast<size_t>(last - first + 1) * local.nx, std::numeric_limits<double>::infinity());
+    for (size_t e = 0; e < v.size(); ++e) {
+      const Vec2& a = v[e];
+      const Vec2& b = v[(e + 1) % v.size()];
+      const auto [a0, a1] =
+          range(std::min(a.x(), b.x()) - band, std::max(a.x(), b.x()) + band, local.origin.x(), local.nx);
+      const auto [b0, b1] =
+          range(std::min(a.y(), b.y()) - band, std::max(a.y(), b.y()) + band, local.origin.y(), local.ny);
+      for (int j = std::max(b0, first); j <= std::min(b1, last); ++j)
+        for (int i = a0; i <= a1; ++i) {
+          double& d = distance[static_cast<size_t>(j - first) * local.nx + i];
+          d = std::min(d, point_segment_distance(local.node(i, j), a, b));
+        }
+    }
+    for (int j = first; j <= last; ++j)
+      for (int i = 0; i < local.nx; ++i) {
+        const double d = distance[static_cast<size_t>(j - first) * local.nx + i];
+        if (d > band) continue;
+        double& best = nearest[static_cast<size_t>(j + j0) * nx + static_cast<size_t>(i + i0)];
+        best = std::min(best, local.inside[local.index(i, j)] ? -d : d);
       }
   }
-  for (int j = 0; j < local.ny; ++j)
-    for (int i = 0; i < local.nx; ++i) {
-      const size_t k = local.index(i, j);
-      if (distance[k] > band) continue;
-      double& best = nearest[static_cast<size_t>(j + j0) * nx + static_cast<size_t>(i + i0)];
-      best = std::min(best, local.inside[k] ? -distance[k] : distance[k]);
-    }
 }
 
 }  // namespace
@@ -259,7 +265,6 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   ny_ = static_cast<int>(cells_y) + 2 * kPadding + 1;
   origin_ = b.min - Vec2::Constant(kPadding * resolution_m);
   const size_t nodes = static_cast<size_t>(nx_) * ny_;
-  values_.assign(nodes, 0.0);
 
   // 1. Rasterize the obstacles: boundary squares and inside nodes, in time linear in their area.
   Raster raster;
@@ -345,7 +350,8 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
       }
     return best;
   };
-  std::vector<double> nearest;
+  // The least signed distance found so far per node, in values_ itself (no second map-sized array).
+  std::vector<double>& nearest = values_;
   {
     nearest.assign(nodes, std::numeric_limits<double>::infinity());
     for (const StaticObstacle& obstacle : world.obstacles()) {

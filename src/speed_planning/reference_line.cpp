@@ -159,8 +159,14 @@ double ReferenceLine::curvature_at(double s) const {
 }
 
 double ReferenceLine::max_abs_curvature(double s0, double s1) const {
+  // The steps curvature_steps(s0, s1) lists, without building the list (the s-t space asks once per s sample).
+  s0 = std::clamp(s0, 0.0, length());
+  s1 = std::clamp(s1, s0, length());
   double m = 0.0;
-  for (const CurvatureStep& step : curvature_steps(s0, s1)) m = std::max(m, std::abs(step.curvature));
+  for (size_t k = step_index(s0); k < step_curvature_.size() && breakpoints_[k] <= s1; ++k) {
+    m = std::max(m, std::abs(step_curvature_[k]));
+    if (breakpoints_[k + 1] >= s1) break;
+  }
   return m;
 }
 

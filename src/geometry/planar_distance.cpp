@@ -17,16 +17,22 @@ Vec2 outward_normal(const std::vector<Vec2>& v, size_t i) {
 /// Their Minkowski difference is a convex polygon whose edge normals are those of `a` and the
 /// reversed ones of `b`; the depth is the origin's distance to its boundary, the least support
 /// value over those normals.
-double convex_penetration_depth(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+/// With `stop_at` set, returns as soon as the depth is known to be at most it (some axis gives at
+/// most it): the value is then an axis's, not the least.
+double convex_penetration_depth(const std::vector<Vec2>& a, const std::vector<Vec2>& b,
+                                double stop_at = -std::numeric_limits<double>::infinity()) {
   double depth = std::numeric_limits<double>::infinity();
   auto consider = [&](const Vec2& n) {
     double max_a = -std::numeric_limits<double>::infinity(), min_b = std::numeric_limits<double>::infinity();
     for (const Vec2& p : a) max_a = std::max(max_a, p.dot(n));
     for (const Vec2& p : b) min_b = std::min(min_b, p.dot(n));
     depth = std::min(depth, max_a - min_b);
+    return depth <= stop_at;
   };
-  for (size_t i = 0; i < a.size(); ++i) consider(outward_normal(a, i));
-  for (size_t i = 0; i < b.size(); ++i) consider(-outward_normal(b, i));
+  for (size_t i = 0; i < a.size(); ++i)
+    if (consider(outward_normal(a, i))) return depth;
+  for (size_t i = 0; i < b.size(); ++i)
+    if (consider(-outward_normal(b, i))) return depth;
   return depth;
 }
 
@@ -61,7 +67,8 @@ double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::
 // The separating-axis test over all edge normals decides overlap; for separated convex polygons
 // the least vertex-to-edge distance is their distance.
 double convex_polygons_signed_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
-  const double depth = convex_penetration_depth(a, b);
+  // Only an overlap needs the least depth; a separating axis (depth <= 0) decides the rest.
+  const double depth = convex_penetration_depth(a, b, 0.0);
   if (depth > 0.0) return -depth;
   double d = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < a.size(); ++i)

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "amrrt/pipeline/motion_planner.hpp"
@@ -29,38 +30,48 @@ namespace {
 namespace fs = std::filesystem;
 
 #ifndef AMRRT_DRIVABLE_OFFICE_SEEDS
-#define AMRRT_DRIVABLE_OFFICE_SEEDS 8
+#define AMRRT_DRIVABLE_OFFICE_SEEDS 20
 #endif
 
-// Seeds per scene. office.yaml, a 60 x 54 m building map for a disk robot, takes about 0.5 s CPU per
-// plan and check (the distance field and the Voronoi graph of 3880 boxes): fewer seeds keep the test
-// fast (all 20 pass; docs/pipeline.md).
-std::uint32_t seeds_for(const std::string& scene) {
-  return fs::path(scene).filename() == "office.yaml" ? AMRRT_DRIVABLE_OFFICE_SEEDS : AMRRT_DRIVABLE_SEEDS;
+// The two office-floor maps (60 x 54 m, 3880 boxes): office.yaml for a disk robot and office_car.yaml
+// for a 1.0 x 0.6 m car-like robot take 0.35-0.5 s CPU per plan and check (2 s for some office_car
+// seeds: the guided Dubins path through the boxes), so their seeds run in shards of kShardSeeds,
+// one test each, to keep every test within a few seconds.
+bool building_map(const fs::path& scene) {
+  return scene.filename() == "office.yaml" || scene.filename() == "office_car.yaml";
+}
+constexpr std::uint32_t kShardSeeds = 5;
+
+// Runs known to answer no_path (a status with its reason, not a violation), each asserted to do so,
+// so that a fix shows here. office_car seed 7: AM-RRT*'s guide for the car runs east past the
+// entrance of the north-south corridor (x 35.3 m) and comes back to it (x 33.1 m); the guided
+// Dubins lattice finds no curvature-bounded path along that reversal in the 1.6 m corridor (a
+// lattice twice as dense ran into the 20 s limit; the guide's greedy shortcut planned, but the
+// oracle measured a yaw rate of 1.04 rad/s against 1 on that trajectory, so it was not taken).
+struct KnownNoPath {
+  const char* scene;
+  std::uint32_t seed;
+};
+constexpr KnownNoPath kKnownNoPath[] = {{"office_car", 7}};
+bool known_no_path(const std::string& scene, std::uint32_t seed) {
+  return std::any_of(std::begin(kKnownNoPath), std::end(kKnownNoPath),
+                     [&](const KnownNoPath& k) { return scene == k.scene && seed == k.seed; });
 }
 
-// Left out: office_car.yaml, the office map for a 1.0 x 0.6 m car-like robot (amrrt_bench_replan's
-// building): 0.6 to 2.4 s CPU per plan (the guided Dubins path through 3880 boxes); test_replan_drivable
-// drives it in closed loop.
-bool left_out(const fs::path& scene) { return scene.filename() == "office_car.yaml";
-}
-
-// Every scene file directly in the scenes folder (map files live in subfolders), sorted.
 std::vector<std::string> scene_files() {
   std::vector<std::string> files;
   for (const fs::directory_entry& entry : fs::directory_iterator(AMRRT_SCENES_DIR))
-    if (entry.is_regular_file() && entry.path().extension() == ".yaml" && !left_out(entry.path()))
+    if (entry.is_regular_file() && entry.path().extension() == ".yaml" && !building_map(entry.path()))
       files.push_back(entry.path().string());
   std::sort(files.begin(), files.end());
   return files;
 }
 
-// The scene files of scene_files() whose robot is a disk, but the office map (its cost: see seeds_for).
+// The scene files of scene_files() whose robot is a disk (the building maps are not among them).
 std::vector<std::string> disk_scene_files() {
   std::vector<std::string> files;
   for (const std::string& file : scene_files())
-    if (load_scene(file).robot.kind == Footprint::Kind::Disk && fs::path(file).filename() != "office.yaml")
-      files.push_back(file);
+    if (load_scene(file).robot.kind == Footprint::Kind::Disk) files.push_back(file);
   return files;
 }
 
@@ -76,6 +87,8 @@ struct Tally {
 
 struct SceneTally {
   int runs = 0, ok = 0, throws = 0, no_path = 0, no_safe_speed = 0;
+  int known_no_path = 0;               // runs of kKnownNoPath, each answering no_path
+  std::string known_planned;           // runs of kKnownNoPath that planned after all
   int slow = 0;                        // runs beyond 1.15 x the time-optimal duration (static scenes)
   std::vector<double> duration_ratio;  // duration / time-optimal duration (static scenes)
   Tally collision, dynamic, curvature, yaw_rate, acceleration, speed, speed_consistency, off_path, heading,
@@ -97,12 +110,13 @@ std::string format(const char* name, const Tally& t) {
 
 // Plans `scene` for `seeds` seeds, judges every run by the oracle, prints one summary line
 // and expects every run drivable.
+// Plans seeds first_seed .. first_seed + seeds - 1 and judges each with the oracle.
 void expect_every_seed_drivable(const Scene& scene, const MotionPlannerConfig& base,
-                                std::uint32_t seeds = AMRRT_DRIVABLE_SEEDS) {
+                                std::uint32_t seeds = AMRRT_DRIVABLE_SEEDS, std::uint32_t first_seed = 1) {
   const oracle::Limits limits = oracle::limits_of(base);
   const bool moving = !scene.dynamic_obstacles.empty();
   SceneTally s;
-  for (std::uint32_t seed = 1; seed <= seeds; ++seed) {
+  for (std::uint32_t seed = first_seed; seed < first_seed + seeds; ++seed) {
     ++s.runs;
     MotionPlannerConfig config = base;
     config.path.seed = seed;
@@ -123,6 +137,11 @@ void expect_every_seed_drivable(const Scene& scene, const MotionPlannerConfig& b
       continue;
     }
     s.cpu_ms.push_back(plan.total_time.cpu_ms);
+    if (known_no_path(scene.name, seed)) {
+      ++s.known_no_path;
+      if (plan.status != MotionPlanStatus::NoPath) s.known_planned += " seed " + std::to_string(seed);
+      continue;
+    }
     if (plan.status != MotionPlanStatus::Ok && plan.status != MotionPlanStatus::NoSafeSpeed) {
       ++s.no_path;  // also an invalid start or goal, which these scenes do not have
       continue;
@@ -175,7 +194,8 @@ void expect_every_seed_drivable(const Scene& scene, const MotionPlannerConfig& b
   const double max = cpu.empty() ? 0.0 : cpu.back();
   std::string line = "drivable " + scene.name + ": runs " + std::to_string(s.runs) + " ok " +
                      std::to_string(s.ok) + " throws " + std::to_string(s.throws) + " no_path " +
-                     std::to_string(s.no_path) + " no_safe_speed " + std::to_string(s.no_safe_speed) + " |";
+                     std::to_string(s.no_path) + " (known " + std::to_string(s.known_no_path) + ") no_safe_speed " +
+                     std::to_string(s.no_safe_speed) + " |";
   line += format("collision", s.collision) + format("dynamic", s.dynamic) + format("kappa", s.curvature) +
           format("yaw_rate", s.yaw_rate) + format("accel", s.acceleration) + format("speed", s.speed) +
           format("speed_consistency", s.speed_consistency) + format("off_path", s.off_path) +
@@ -210,13 +230,31 @@ void expect_every_seed_drivable(const Scene& scene, const MotionPlannerConfig& b
     EXPECT_EQ(s.start_heading.runs, 0) << "a car starts in its own heading";
   }
   EXPECT_EQ(s.slow, 0) << "durations beyond 1.15 x the time-optimal profile";
-  EXPECT_EQ(s.ok, s.runs);
+  EXPECT_EQ(s.known_planned, "") << "plans now: take it out of kKnownNoPath";
+  EXPECT_EQ(s.ok + s.known_no_path, s.runs);
 }
 
 class PipelineDrivable : public testing::TestWithParam<std::string> {};
 
 TEST_P(PipelineDrivable, EverySeedGivesADrivableTrajectory) {
-  expect_every_seed_drivable(load_scene(GetParam()), load_motion_planner_config(GetParam()), seeds_for(GetParam()));
+  expect_every_seed_drivable(load_scene(GetParam()), load_motion_planner_config(GetParam()));
+}
+
+// A building map's seeds first .. first + kShardSeeds - 1 (at most AMRRT_DRIVABLE_OFFICE_SEEDS in all).
+class PipelineDrivableBuildingMap : public testing::TestWithParam<std::tuple<std::string, std::uint32_t>> {};
+
+TEST_P(PipelineDrivableBuildingMap, EverySeedGivesADrivableTrajectory) {
+  const auto& [file, first] = GetParam();
+  const std::uint32_t seeds = std::min<std::uint32_t>(kShardSeeds, AMRRT_DRIVABLE_OFFICE_SEEDS - first + 1);
+  expect_every_seed_drivable(load_scene(file), load_motion_planner_config(file), seeds, first);
+}
+
+std::vector<std::tuple<std::string, std::uint32_t>> building_map_shards() {
+  std::vector<std::tuple<std::string, std::uint32_t>> shards;
+  for (const char* name : {"office.yaml", "office_car.yaml"})
+    for (std::uint32_t first = 1; first <= AMRRT_DRIVABLE_OFFICE_SEEDS; first += kShardSeeds)
+      shards.emplace_back(std::string(AMRRT_SCENES_DIR) + "/" + name, first);
+  return shards;
 }
 
 // The disk-robot scenes again with a car in the disk's place: a 1:10-scale car (F1TENTH-like) scaled
@@ -253,6 +291,11 @@ std::string scene_stem(const testing::TestParamInfo<std::string>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, PipelineDrivable, testing::ValuesIn(scene_files()), scene_stem);
+INSTANTIATE_TEST_SUITE_P(
+    Maps, PipelineDrivableBuildingMap, testing::ValuesIn(building_map_shards()),
+    [](const testing::TestParamInfo<std::tuple<std::string, std::uint32_t>>& info) {
+      return fs::path(std::get<0>(info.param)).stem().string() + "_seeds_" + std::to_string(std::get<1>(info.param));
+    });
 INSTANTIATE_TEST_SUITE_P(DiskScenes, PipelineDrivableCarVariant, testing::ValuesIn(disk_scene_files()),
                          scene_stem);
 INSTANTIATE_TEST_SUITE_P(DiskScenes, PipelineDrivableWithoutStage2, testing::ValuesIn(disk_scene_files()),

@@ -116,6 +116,7 @@ int main(int argc, char** argv) {
         ->Iterations(1)
         ->Repetitions(21)
         ->ComputeStatistics("p95", percentile95)
+        ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); })
         ->ReportAggregatesOnly(true);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;

@@ -24,19 +24,35 @@ ArcPathTracker::ArcPathTracker(const DynamicBicycleParams& car, ArcPath referenc
   piece_starts_.push_back(0.0);
   for (std::size_t i = 0; i + 1 < reference_.size(); ++i)
     piece_starts_.push_back(piece_starts_.back() + reference_[i].length);
+  for (const ArcSegment& piece : reference_) {
+    start_cos_.push_back(std::cos(piece.start.heading));
+    start_sin_.push_back(std::sin(piece.start.heading));
+  }
   length_ = arc_path_length(reference_);
   at_.reference = reference_.front().start;
 }
 
-// The piece holding arc length s (the later one at a junction), by bisection on the pieces' starts.
+// The piece holding arc length s (the later one at a junction; the first for s < 0): the last piece
+// whose start is <= s, searched from the last answer (successive calls move a step along).
 std::size_t ArcPathTracker::piece_at(double s) const {
-  const auto it = std::upper_bound(piece_starts_.begin(), piece_starts_.end(), s);
-  return static_cast<std::size_t>(std::max<std::ptrdiff_t>(it - piece_starts_.begin() - 1, 0));
+  std::size_t i = last_piece_;
+  while (i + 1 < piece_starts_.size() && piece_starts_[i + 1] <= s) ++i;
+  while (i > 0 && piece_starts_[i] > s) --i;
+  last_piece_ = i;
+  return i;
 }
 
+// ArcSegment::pose_at with the start heading's cosine and sine taken from the cache (same values).
 Pose2 ArcPathTracker::pose_at(double s) const {
   const std::size_t i = piece_at(s);
-  return reference_[i].pose_at(std::clamp(s - piece_starts_[i], 0.0, reference_[i].length));
+  const ArcSegment& piece = reference_[i];
+  const double along = std::clamp(s - piece_starts_[i], 0.0, piece.length);
+  const double h = piece.start.heading, k = piece.curvature;
+  if (std::abs(k) < kStraightArcCurvature)
+    return {piece.start.x + along * start_cos_[i], piece.start.y + along * start_sin_[i], h};
+  const double h1 = h + k * along;
+  return {piece.start.x + (std::sin(h1) - start_sin_[i]) / k, piece.start.y - (std::cos(h1) - start_cos_[i]) / k,
+          wrap_angle(h1)};
 }
 
 const ArcPathTracker::Projection& ArcPathTracker::project(const Vec2& point) {

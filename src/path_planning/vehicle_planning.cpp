@@ -80,6 +80,19 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
 
   // Generous step budget: the CG moves at least min_speed per second along its heading.
   const auto max_steps = static_cast<std::size_t>(std::ceil(3.0 * length / (min_speed * dt))) + 100;
+  // The steps a drive on the reference at speed_at takes (a long drive's vectors grow to megabytes).
+  double expected_steps = 0.0;
+  double piece_start = 0.0;
+  for (const ArcSegment& piece : reference) {
+    const double vx = std::max(min_speed, speed_at(piece_start));
+    expected_steps += piece.length / (vx * step_at(vx));
+    piece_start += piece.length;
+  }
+  const std::size_t reserved =
+      std::min(max_steps, static_cast<std::size_t>(1.1 * expected_steps)) + 2;
+  drive.track.reserve(reserved);
+  drive.poses.reserve(reserved);
+  drive.steering.reserve(reserved);
   DynamicState state = start;
   for (std::size_t step = 0;; ++step) {
     const ArcPathTracker::Projection& at = tracker.project(drive.poses.back().position());

@@ -53,6 +53,8 @@ class ArcPathTracker {
   DynamicBicycleParams car_;
   ArcPath reference_;
   std::vector<double> piece_starts_;
+  std::vector<double> start_cos_, start_sin_;  // of each piece's start heading (pose_at runs 4x a step)
+  mutable std::size_t last_piece_ = 0;         // piece_at starts its search here
   double length_ = 0.0;
   double lateral_gain_, heading_gain_;
   Projection at_;

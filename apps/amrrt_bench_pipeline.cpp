@@ -1,6 +1,6 @@
 // amrrt_bench_pipeline: Google Benchmark of the whole pipeline (MotionPlanner on the normal
 // scene: world, AM-RRT*, B-spline, chained s-t RRT horizons; and for the passenger car on
-// drive_course and the three car scenes, with median and p95) and of the drive's replanning
+// drive_course and the three car scenes, with median and p95, cold and warm: see main) and of the drive's replanning
 // cycle (speed replanning along the next 25 m with the predicted lead car; the drive's own
 // per-cycle timing, path replans included, is printed by amrrt_drive).
 // Manual time = wall time of one plan; the CPU column is the benchmark thread's CPU time.
@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,13 +27,22 @@ using namespace amrrt;
 // One timed plan of `scene` with its own planner config, with the stage CPU times as counters. Each
 // repetition is a fresh call of the benchmark function (Iterations(1)), so the seed is counted per
 // scene here: repetitions k = 1, 2, ... plan with seed k.
-MotionPlan timed_plan(benchmark::State& state, const Scene& scene) {
-  static std::map<std::string, std::uint32_t> next_seed;
+// warm: the world is built and MotionPlanner::prepare(world) done before the timed plan (a stack
+// replanning at 10 Hz in the same map); cold: plan(scene) builds the world and its distance field.
+MotionPlan timed_plan(benchmark::State& state, const Scene& scene, bool warm = false) {
+  static std::map<std::string, std::uint32_t> next_seed[2];
   MotionPlannerConfig config = load_motion_planner_config(scene.source);
-  config.path.seed = ++next_seed[scene.name];
+  config.path.seed = ++next_seed[warm][scene.name];
   MotionPlanner planner(config);
+  std::shared_ptr<const CollisionWorld> world;
+  if (warm) {
+    state.PauseTiming();
+    world = std::make_shared<const CollisionWorld>(scene);
+    planner.prepare(world);
+    state.ResumeTiming();
+  }
   const auto start = std::chrono::steady_clock::now();
-  MotionPlan plan = planner.plan(scene);
+  MotionPlan plan = warm ? planner.plan(world, motion_request(scene)) : planner.plan(scene);
   state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   if (plan.status != MotionPlanStatus::Ok) state.SkipWithError(("status " + to_string(plan.status)).c_str());
   state.counters["path_ms_cpu"] = plan.path_planning_time.cpu_ms;
@@ -61,10 +71,10 @@ double percentile95(const std::vector<double>& values) {
 
 // The whole pipeline for a passenger car (scene argument): a new seed per repetition; the
 // trajectory's peak curvature and the dynamic bicycle's tracking error beside the times.
-void BM_PipelineCar(benchmark::State& state, const std::string& scene_name) {
+void BM_PipelineCar(benchmark::State& state, const std::string& scene_name, bool warm) {
   const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/" + scene_name + ".yaml");
   for (auto _ : state) {
-    const MotionPlan plan = timed_plan(state, scene);
+    const MotionPlan plan = timed_plan(state, scene, warm);
     state.counters["total_ms_cpu"] = plan.total_time.cpu_ms;
     state.counters["tracking_error_m"] = plan.tracking_error ? *plan.tracking_error : NAN;
     state.counters["max_curvature"] = plan.max_curvature;
@@ -108,9 +118,12 @@ BENCHMARK(BM_DriveSpeedCycle)
 
 int main(int argc, char** argv) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-  for (const char* scene : {"drive_course", "car_parking", "car_two_lane", "car_grid"})
-    benchmark::RegisterBenchmark(("BM_PipelineCar/" + std::string(scene)).c_str(), BM_PipelineCar,
-                                 std::string(scene))
+  // BM_PipelineCar/SCENE: cold (the world and its distance field built in the plan);
+  // BM_PipelineCarWarm/SCENE: the same seeds with MotionPlanner::prepare(world) done before.
+  for (const bool warm : {false, true})
+    for (const char* scene : {"drive_course", "car_parking", "car_two_lane", "car_grid"})
+      benchmark::RegisterBenchmark(((warm ? "BM_PipelineCarWarm/" : "BM_PipelineCar/") + std::string(scene)).c_str(),
+                                   BM_PipelineCar, std::string(scene), warm)
         ->UseManualTime()
         ->Unit(benchmark::kMillisecond)
         ->Iterations(1)

@@ -360,14 +360,18 @@ std::optional<KinematicBicycleParams> MotionPlanner::vehicle_for(const Footprint
   return KinematicBicycleParams{kAssumedWheelbaseShare * robot.length, kAssumedMaxSteering};
 }
 
-MotionPlan MotionPlanner::plan(const Scene& scene) {
+MotionRequest motion_request(const Scene& scene) {
   MotionRequest request;
   request.start = scene.start;
   request.goal = scene.goal;
   request.goal_tolerance = scene.goal_tolerance;
   request.goal_heading_constrained = scene.goal_heading_constrained;
   request.dynamic_obstacles = scene.dynamic_obstacles;
-  return plan(std::make_shared<const CollisionWorld>(scene), request);
+  return request;
+}
+
+MotionPlan MotionPlanner::plan(const Scene& scene) {
+  return plan(std::make_shared<const CollisionWorld>(scene), motion_request(scene));
 }
 
 MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start,

@@ -266,6 +266,10 @@ struct MotionRequest {
   std::function<std::chrono::steady_clock::time_point()> clock;
 };
 
+/// The request of `scene`: its start, goal, goal tolerance, goal-heading constraint and dynamic
+/// obstacles, from rest at t = 0 (what MotionPlanner::plan(scene) plans).
+MotionRequest motion_request(const Scene& scene);
+
 class MotionPlanner {
  public:
   /// @throws std::invalid_argument from config.validate().

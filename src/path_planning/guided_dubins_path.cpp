@@ -63,6 +63,9 @@ struct Edge {
 struct Lattice {
   std::vector<std::vector<Pose2>> poses;              // [station][candidate]
   std::vector<std::vector<std::vector<Edge>>> edges;  // [station][candidate] -> edges
+  int lookahead = 1;                                  // edges reach at most this many stations on
+  std::vector<std::vector<double>> cost;              // shortest_route's, [station][candidate]
+  std::vector<std::vector<std::pair<int, int>>> parent;
 };
 
 bool expired(const GuidedDubinsOptions& o) {
@@ -92,6 +95,7 @@ std::vector<Pose2> station_candidates(const CollisionWorld& world, const Vec2& b
 // car's heading may point away from the route.
 void build_edges(Lattice& lattice, double radius, int lookahead) {
   const int stations = static_cast<int>(lattice.poses.size());
+  lattice.lookahead = lookahead;
   lattice.edges.assign(stations, {});
   for (int k = 0; k < stations; ++k) {
     lattice.edges[k].resize(lattice.poses[k].size());
@@ -112,32 +116,40 @@ void build_edges(Lattice& lattice, double radius, int lookahead) {
 }
 
 // Shortest path by DP over the stations (edges only go forward); candidate index per station
-// visited, goal last; empty when the goal is unreachable.
-std::vector<std::pair<int, int>> shortest_route(const Lattice& lattice) {
+// visited, goal last; empty when the goal is unreachable. The costs of stations before `first`
+// are kept from the last call (only edges into stations >= first changed since): those are
+// relaxed again in the full DP's order (sources in increasing order), so the route is the same.
+std::vector<std::pair<int, int>> shortest_route(Lattice& lattice, int first) {
   const int stations = static_cast<int>(lattice.poses.size());
-  std::vector<std::vector<double>> cost(stations);
-  std::vector<std::vector<std::pair<int, int>>> parent(stations);
-  for (int k = 0; k < stations; ++k) {
-    cost[k].assign(lattice.poses[k].size(), kInfinity);
-    parent[k].assign(lattice.poses[k].size(), {-1, -1});
+  if (lattice.cost.empty()) {
+    lattice.cost.resize(stations);
+    lattice.parent.resize(stations);
+    first = 0;
   }
-  cost[0][0] = 0.0;
-  for (int k = 0; k < stations; ++k)
+  for (int k = std::max(first, 0); k < stations; ++k) {
+    lattice.cost[k].assign(lattice.poses[k].size(), kInfinity);
+    lattice.parent[k].assign(lattice.poses[k].size(), {-1, -1});
+  }
+  if (first <= 0) lattice.cost[0][0] = 0.0;
+  // A source more than lookahead stations before `first` has no edge into the stations reset.
+  for (int k = std::max(0, first - lattice.lookahead); k < stations; ++k)
     for (std::size_t c = 0; c < lattice.poses[k].size(); ++c) {
-      if (!std::isfinite(cost[k][c])) continue;
+      const double from = lattice.cost[k][c];
+      if (!std::isfinite(from)) continue;
       for (const Edge& e : lattice.edges[k][c]) {
-        const double through = cost[k][c] + e.length;
-        if (through < cost[e.station][e.to]) {
-          cost[e.station][e.to] = through;
-          parent[e.station][e.to] = {k, static_cast<int>(c)};
+        if (e.station < first) continue;  // its cost is final
+        const double through = from + e.length;
+        if (through < lattice.cost[e.station][e.to]) {
+          lattice.cost[e.station][e.to] = through;
+          lattice.parent[e.station][e.to] = {k, static_cast<int>(c)};
         }
       }
     }
-  const auto& goal_costs = cost.back();
+  const auto& goal_costs = lattice.cost.back();
   const auto best = std::min_element(goal_costs.begin(), goal_costs.end());
   if (best == goal_costs.end() || !std::isfinite(*best)) return {};
   std::vector<std::pair<int, int>> route{{stations - 1, static_cast<int>(best - goal_costs.begin())}};
-  while (route.back().first != 0) route.push_back(parent[route.back().first][route.back().second]);
+  while (route.back().first != 0) route.push_back(lattice.parent[route.back().first][route.back().second]);
   std::reverse(route.begin(), route.end());
   return route;
 }
@@ -218,14 +230,16 @@ GuidedDubinsResult plan_guided_dubins_path(const CollisionWorld& world, const st
     }
     build_edges(lattice, radius, options.lookahead);
 
-    // Lazy shortest path: check only the edges of the current best route.
+    // Lazy shortest path: check only the edges of the current best route; after a rejected edge
+    // only the stations after its source are solved again.
+    int changed_from = 0;
     while (true) {
       if (expired(options)) {
         result.timed_out = true;
         result.message = "the deadline passed while checking edges";
         return result;
       }
-      const std::vector<std::pair<int, int>> route = shortest_route(lattice);
+      const std::vector<std::pair<int, int>> route = shortest_route(lattice, changed_from);
       if (route.empty()) break;
       bool all_valid = true;
       for (std::size_t i = 0; i + 1 < route.size() && all_valid; ++i) {
@@ -239,6 +253,7 @@ GuidedDubinsResult plan_guided_dubins_path(const CollisionWorld& world, const st
         } else {
           e.length = kInfinity;
           all_valid = false;
+          changed_from = route[i].first + 1;
         }
       }
       if (!all_valid) continue;

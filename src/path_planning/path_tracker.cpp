@@ -42,31 +42,35 @@ std::size_t ArcPathTracker::piece_at(double s) const {
   return i;
 }
 
-// ArcSegment::pose_at with the start heading's cosine and sine taken from the cache (same values).
-Pose2 ArcPathTracker::pose_at(double s) const {
+// ArcSegment::pose_at with the start heading's cosine and sine taken from the cache (same values);
+// `tangent` is the unit tangent there, from the same cosine and sine (the pose's heading is wrapped).
+Pose2 ArcPathTracker::pose_at(double s, Vec2& tangent) const {
   const std::size_t i = piece_at(s);
   const ArcSegment& piece = reference_[i];
   const double along = std::clamp(s - piece_starts_[i], 0.0, piece.length);
   const double h = piece.start.heading, k = piece.curvature;
-  if (std::abs(k) < kStraightArcCurvature)
+  if (std::abs(k) < kStraightArcCurvature) {
+    tangent = Vec2(start_cos_[i], start_sin_[i]);
     return {piece.start.x + along * start_cos_[i], piece.start.y + along * start_sin_[i], h};
+  }
   const double h1 = h + k * along;
-  return {piece.start.x + (std::sin(h1) - start_sin_[i]) / k, piece.start.y - (std::cos(h1) - start_cos_[i]) / k,
-          wrap_angle(h1)};
+  const double c1 = std::cos(h1), s1 = std::sin(h1);
+  tangent = Vec2(c1, s1);
+  return {piece.start.x + (s1 - start_sin_[i]) / k, piece.start.y - (c1 - start_cos_[i]) / k, wrap_angle(h1)};
 }
 
 const ArcPathTracker::Projection& ArcPathTracker::project(const Vec2& point) {
   double s = at_.s;
+  Vec2 tangent;
   for (int it = 0; it < 3; ++it) {
-    const Pose2 ref = pose_at(s);
-    const Vec2 tangent(std::cos(ref.heading), std::sin(ref.heading));
+    const Pose2 ref = pose_at(s, tangent);
     s = std::clamp(s + tangent.dot(point - ref.position()), 0.0, length_);
   }
   at_.s = s;
-  at_.reference = pose_at(s);
+  at_.reference = pose_at(s, tangent);
   const Vec2 error = point - at_.reference.position();
   at_.distance = error.norm();
-  at_.lateral_error = Vec2(-std::sin(at_.reference.heading), std::cos(at_.reference.heading)).dot(error);
+  at_.lateral_error = Vec2(-tangent.y(), tangent.x()).dot(error);
   return at_;
 }
 

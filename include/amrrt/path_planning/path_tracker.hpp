@@ -62,7 +62,7 @@ class ArcPathTracker {
   double turn_speed_ = 0.0, feed_forward_ = 0.0, steady_slip_ = 0.0;
 
   std::size_t piece_at(double s) const;
-  Pose2 pose_at(double s) const;
+  Pose2 pose_at(double s, Vec2& tangent) const;
 };
 
 }  // namespace amrrt

@@ -25,8 +25,10 @@ std::array<double, 4> catmull_rom_derivative(double t) {
           0.5 * (3.0 * t2 - 2.0 * t)};
 }
 
-// "Far" in squared node units for the transform (finite: the envelope arithmetic subtracts it).
+// "Far" in squared block units for the transform (finite: the envelope arithmetic subtracts it).
 constexpr double kFar = 1e20;
+// Nodes per side of the blocks the distance transform runs on (step 2 of the constructor).
+constexpr int kBlockNodes = 4;
 
 /// The one-dimensional squared Euclidean distance transform of Felzenszwalb and Huttenlocher
 /// ("Distance transforms of sampled functions", 2012): d[q] = min_p (q - p)^2 + f[p], in O(n)
@@ -197,9 +199,11 @@ std::pair<int, int> node_range(double a, double b, double o, double h, int count
 /// Lowers `nearest` (row-major over the nx x ny nodes at origin + h (i, j)) to the signed distance
 /// of a simple polygon wherever that is within `band`: each edge's exact distance over the nodes of
 /// its bounding box grown by the band, negative at the nodes the polygon's own raster has inside.
-/// Linear in the band's area along the boundary, not in nodes x vertices.
+/// Linear in the band's area along the boundary, not in nodes x vertices. The distances are taken
+/// in strips of kStripRows node rows, so that their scratch array stays small on a map-sized polygon.
 void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, double h, int nx, int ny,
                    std::vector<double>& nearest) {
+  constexpr int kStripRows = 32;
   Vec2 lo = v[0], hi = v[0];
   for (const Vec2& p : v) {
     lo = lo.cwiseMin(p);
@@ -218,27 +222,31 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
   local.boundary.assign(count, 0);
   local.inside.assign(count, 0);
   local.add_polygon(v);
-  std::vector<double> distance(count, std::numeric_limits<double>::infinity());
-  for (size_t e = 0; e < v.size(); ++e) {
-    const Vec2& a = v[e];
-    const Vec2& b = v[(e + 1) % v.size()];
-    const auto [a0, a1] =
-        range(std::min(a.x(), b.x()) - band, std::max(a.x(), b.x()) + band, local.origin.x(), local.nx);
-    const auto [b0, b1] =
-        range(std::min(a.y(), b.y()) - band, std::max(a.y(), b.y()) + band, local.origin.y(), local.ny);
-    for (int j = b0; j <= b1; ++j)
-      for (int i = a0; i <= a1; ++i) {
-        double& d = distance[local.index(i, j)];
-        d = std::min(d, point_segment_distance(local.node(i, j), a, b));
+  std::vector<double> distance;
+  for (int first = 0; first < local.ny; first += kStripRows) {
+    const int last = std::min(local.ny, first + kStripRows) - 1;
+    distance.assign(static_cast<size_t>(last - first + 1) * local.nx, std::numeric_limits<double>::infinity());
+    for (size_t e = 0; e < v.size(); ++e) {
+      const Vec2& a = v[e];
+      const Vec2& b = v[(e + 1) % v.size()];
+      const auto [a0, a1] =
+          range(std::min(a.x(), b.x()) - band, std::max(a.x(), b.x()) + band, local.origin.x(), local.nx);
+      const auto [b0, b1] =
+          range(std::min(a.y(), b.y()) - band, std::max(a.y(), b.y()) + band, local.origin.y(), local.ny);
+      for (int j = std::max(b0, first); j <= std::min(b1, last); ++j)
+        for (int i = a0; i <= a1; ++i) {
+          double& d = distance[static_cast<size_t>(j - first) * local.nx + i];
+          d = std::min(d, point_segment_distance(local.node(i, j), a, b));
+        }
+    }
+    for (int j = first; j <= last; ++j)
+      for (int i = 0; i < local.nx; ++i) {
+        const double d = distance[static_cast<size_t>(j - first) * local.nx + i];
+        if (d > band) continue;
+        double& best = nearest[static_cast<size_t>(j + j0) * nx + static_cast<size_t>(i + i0)];
+        best = std::min(best, local.inside[local.index(i, j)] ? -d : d);
       }
   }
-  for (int j = 0; j < local.ny; ++j)
-    for (int i = 0; i < local.nx; ++i) {
-      const size_t k = local.index(i, j);
-      if (distance[k] > band) continue;
-      double& best = nearest[static_cast<size_t>(j + j0) * nx + static_cast<size_t>(i + i0)];
-      best = std::min(best, local.inside[k] ? -distance[k] : distance[k]);
-    }
 }
 
 }  // namespace
@@ -257,7 +265,6 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   ny_ = static_cast<int>(cells_y) + 2 * kPadding + 1;
   origin_ = b.min - Vec2::Constant(kPadding * resolution_m);
   const size_t nodes = static_cast<size_t>(nx_) * ny_;
-  values_.assign(nodes, 0.0);
 
   // 1. Rasterize the obstacles: boundary squares and inside nodes, in time linear in their area.
   Raster raster;
@@ -281,49 +288,48 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
       if ((i == 0 || j == 0 || i == nx_ - 1 || j == ny_ - 1) && raster.inside[raster.index(i, j)])
         raster.boundary[raster.index(i, j)] = 1;
 
-  // 2. Distance (in nodes) to the nearest boundary square: the exact squared transform of the
-  // boundary nodes, rows then columns.
-  std::vector<double>& d = values_;
-  for (size_t k = 0; k < nodes; ++k) d[k] = raster.boundary[k] ? 0.0 : kFar;
+  // 2. Distance to the nearest boundary square, on blocks of kBlockNodes x kBlockNodes nodes: a block
+  // is boundary when one of its squares is, and the exact squared transform of the boundary blocks
+  // (rows then columns) gives each block's distance, in blocks, to the nearest boundary block. Only
+  // nodes beyond the band take it (the band's values are exact), so a transform of every node would
+  // buy precision nobody reads at kBlockNodes^2 times the cost.
+  const int bx = (nx_ + kBlockNodes - 1) / kBlockNodes, by = (ny_ + kBlockNodes - 1) / kBlockNodes;
+  std::vector<double> blocks(static_cast<size_t>(bx) * by, kFar);
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i)
+      if (raster.boundary[raster.index(i, j)])
+        blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes] = 0.0;
   {
-    const int n = std::max(nx_, ny_);
+    const int n = std::max(bx, by);
     std::vector<double> f(static_cast<size_t>(n)), out(static_cast<size_t>(n)), z(static_cast<size_t>(n) + 1);
     std::vector<int> v(static_cast<size_t>(n));
-    for (int j = 0; j < ny_; ++j) {
-      double* row = &d[static_cast<size_t>(j) * nx_];
-      std::copy(row, row + nx_, f.begin());
-      distance_transform_1d(f.data(), nx_, row, v, z);
+    for (int j = 0; j < by; ++j) {
+      double* row = &blocks[static_cast<size_t>(j) * bx];
+      std::copy(row, row + bx, f.begin());
+      distance_transform_1d(f.data(), bx, row, v, z);
     }
-    // Columns in blocks copied out row by row: one cache line serves a block instead of one column.
-    constexpr int kBlock = 8;
-    std::vector<double> block(static_cast<size_t>(kBlock) * ny_);
-    for (int i0 = 0; i0 < nx_; i0 += kBlock) {
-      const int width = std::min(kBlock, nx_ - i0);
-      for (int j = 0; j < ny_; ++j)
-        for (int c = 0; c < width; ++c)
-          block[static_cast<size_t>(c) * ny_ + j] = d[static_cast<size_t>(j) * nx_ + i0 + c];
-      for (int c = 0; c < width; ++c) {
-        double* column = &block[static_cast<size_t>(c) * ny_];
-        distance_transform_1d(column, ny_, out.data(), v, z);
-        std::copy(out.begin(), out.begin() + ny_, column);
-      }
-      for (int j = 0; j < ny_; ++j)
-        for (int c = 0; c < width; ++c)
-          d[static_cast<size_t>(j) * nx_ + i0 + c] = block[static_cast<size_t>(c) * ny_ + j];
+    for (int i = 0; i < bx; ++i) {
+      for (int j = 0; j < by; ++j) f[static_cast<size_t>(j)] = blocks[static_cast<size_t>(j) * bx + i];
+      distance_transform_1d(f.data(), by, out.data(), v, z);
+      for (int j = 0; j < by; ++j) blocks[static_cast<size_t>(j) * bx + i] = out[static_cast<size_t>(j)];
     }
   }
 
-  // 3. Every obstacle boundary point lies in a boundary square, within half a diagonal of its
-  // node, and every boundary square holds one: the transform D is within h / sqrt(2) of the
-  // distance to the nearest boundary. Nodes within the band get exact values: for circles and
+  // 3. Every obstacle boundary point lies in a boundary block, within half a block diagonal
+  // H / sqrt(2) of its centre (H = kBlockNodes h), and every boundary block holds one; a node lies
+  // within (kBlockNodes - 1) h / sqrt(2) of its own block's centre. So the block distance D (times H)
+  // is within kBlockError = (2 kBlockNodes - 1) h / sqrt(2) of the node's distance to the nearest
+  // boundary. Nodes within the band get exact values: for circles and
   // boxes by splatting each one's closed-form signed distance over the nodes of its bounding box
   // grown by the band (any obstacle nearer than the band is then among those taken), for grid
-  // layer cells by the cells within D + h / sqrt(2) of the node (the nearest one is among them),
+  // layer cells by the cells within D + kBlockError of the node (the nearest one is among them),
   // and for polygons by splatting each edge's distance over its nodes within the band (signed by
   // the polygon's own raster). A value so
   // found within the band is exact (every obstacle that near was taken). The rest take +-D (the
   // sign from the inside raster), kept beyond the band, or the exact wall distance when smaller.
-  const double half_diagonal = resolution_m / std::sqrt(2.0);
+  const double block_error = (2 * kBlockNodes - 1) * resolution_m / std::sqrt(2.0);
+  const double block_size = kBlockNodes * resolution_m;
+  const double beyond_band = std::nextafter(band_m, std::numeric_limits<double>::infinity());
   const OccupancyGrid* grid = world.occupancy().get();
   // Least signed distance from p to the grid layer's cells meeting the square of half-side `reach` about p.
   const auto grid_nearest = [grid](const Vec2& p, double reach) {
@@ -344,7 +350,8 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
       }
     return best;
   };
-  std::vector<double> nearest;
+  // The least signed distance found so far per node, in values_ itself (no second map-sized array).
+  std::vector<double>& nearest = values_;
   {
     nearest.assign(nodes, std::numeric_limits<double>::infinity());
     for (const StaticObstacle& obstacle : world.obstacles()) {
@@ -388,19 +395,21 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
       const Vec2 p = origin_ + resolution_m * Vec2(i, j);
       const double walls =
           std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
-      const double boundary =
-          d[k] >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(d[k]) * resolution_m;
-      const bool near = boundary - half_diagonal <= band_m;
+      const double block = blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes];
+      const double boundary = block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
+      const bool near = boundary - block_error <= band_m;
       double value = std::min(walls, nearest[k]);
-      if (grid && near) value = std::min(value, grid_nearest(p, boundary + half_diagonal));
+      if (grid && near) value = std::min(value, grid_nearest(p, boundary + block_error));
       if (value <= band_m || std::abs(walls) <= band_m) {
         ++exact_nodes_;
-        d[k] = value;
+        values_[k] = value;
       } else {
-        // Beyond the band (the exact value is), so is the value: the bound still holds.
-        const double far =
-            std::max(boundary, std::nextafter(band_m, std::numeric_limits<double>::infinity()));
-        d[k] = std::min(walls, raster.inside[k] ? -far : far);
+        // Beyond the band (the exact value is), so is the value: the bound still holds. Outside
+        // the obstacles the least distance found is an upper bound of the clearance, so the
+        // smaller of it and D is as close as D (and exact where a distance that near was found).
+        const double estimate = raster.inside[k] ? boundary : std::min(boundary, value);
+        const double far = std::max(estimate, beyond_band);
+        values_[k] = std::min(walls, raster.inside[k] ? -far : far);
       }
     }
 }

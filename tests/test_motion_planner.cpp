@@ -234,6 +234,50 @@ TEST(MotionPlanner, PlanSpeedAloneReplansFromAMovingState) {
                std::invalid_argument);
 }
 
+// Warm start: the previous plan's guide is still free, so stage 1 has a path before its first
+// sample; with an obstacle put on it, the still-valid part is kept and the result avoids the obstacle
+// (judged by the independent oracle on the changed scene).
+TEST(MotionPlanner, WarmStartFromThePreviousGuideSolvesAtOnceAndDropsWhatIsBlocked) {
+  Scene scene = normal_scene();
+  MotionPlannerConfig config = small_config();
+  config.path.iterations = 1;      // stop as soon as a path exists
+  config.speed.sample_step = 0.005;  // the oracle's v between samples (see test_pipeline_drivable)
+  const oracle::Limits limits = oracle::limits_of(config);
+  MotionPlanner planner(config);
+  const MotionPlan cold = planner.plan(scene);
+  ASSERT_EQ(cold.status, MotionPlanStatus::Ok) << cold.message;
+  ASSERT_GE(cold.guide_path.size(), 2u);
+  EXPECT_EQ(cold.warm_start_states, 0u);
+
+  MotionRequest request = motion_request(scene);
+  request.warm_start_path = cold.guide_path;
+  const MotionPlan warm = planner.plan(std::make_shared<const CollisionWorld>(scene), request);
+  ASSERT_EQ(warm.status, MotionPlanStatus::Ok) << warm.message;
+  EXPECT_GE(warm.warm_start_states, cold.guide_path.size() - 2);  // the start itself is not linked again
+  EXPECT_LE(warm.planner_iterations, 1u);
+  EXPECT_LT(warm.planner_iterations, cold.planner_iterations);
+  const oracle::DrivabilityReport report = oracle::check_motion(scene, warm.optimized_path, warm.trajectory, limits);
+  EXPECT_TRUE(report.ok()) << report.summary();
+
+  // A disk on the middle of the old guide: the plan goes around it.
+  const Vec2 middle = cold.guide_path[cold.guide_path.size() / 2];
+  scene.obstacles.push_back({Circle{middle, 0.3}, "new"});
+  const MotionPlan around = planner.plan(std::make_shared<const CollisionWorld>(scene), request);
+  ASSERT_EQ(around.status, MotionPlanStatus::Ok) << around.message;
+  EXPECT_LT(around.warm_start_states, cold.guide_path.size());
+  const oracle::DrivabilityReport blocked = oracle::check_motion(scene, around.optimized_path, around.trajectory, limits);
+  EXPECT_TRUE(blocked.ok()) << blocked.summary();
+
+  // Each position is range-checked, the field named.
+  request.warm_start_path = {{1.0, 1.0}, {std::nan(""), 2.0}};
+  try {
+    planner.plan(std::make_shared<const CollisionWorld>(scene), request);
+    ADD_FAILURE() << "a NaN warm-start position was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("request.warm_start_path[1].x"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MotionPlanner, RejectsAnInvalidConfig) {
   MotionPlannerConfig c;
   c.path.iterations = 0;

@@ -112,6 +112,10 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
         "MotionPlanner::plan: request.start_acceleration must be finite, |a| <= 1e3 m/s^2");
   if (!(request.stage_reserve >= 0.0 && request.stage_reserve < 1.0))
     throw std::invalid_argument("MotionPlanner::plan: request.stage_reserve must be in [0, 1)");
+  for (std::size_t i = 0; i < request.warm_start_path.size(); ++i) {
+    const Vec2& p = request.warm_start_path[i];
+    reject(limits::range_violation(Pose2{p.x(), p.y(), 0.0}, "warm_start_path[" + std::to_string(i) + "]"));
+  }
   for (std::size_t i = 0; i < request.dynamic_obstacles.size(); ++i)
     reject(limits::range_violation(request.dynamic_obstacles[i],
                                    "dynamic_obstacles[" + std::to_string(i) + "]"));
@@ -182,7 +186,8 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
     }
     const StopCondition path_stop{deadline, request.cancel, request.clock};
     plan.raw_path = impl_->plan_polyline(guide_world, request.start, request.goal, request.goal_tolerance,
-                                         path_stop, plan);
+                                         request.warm_start_path, path_stop, plan);
+    plan.guide_path = plan.raw_path;
     if (cancelled()) {
       plan.raw_path.clear();
       plan.path_planning_time = path_clock.elapsed();

@@ -43,8 +43,9 @@ void reseed_ompl(std::uint32_t seed) {
 
 std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const CollisionWorld>& world,
                                                      const Pose2& start, const Pose2& goal,
-                                                     double goal_tolerance, const StopCondition& stop,
-                                                     MotionPlan& plan) const {
+                                                     double goal_tolerance,
+                                                     const std::vector<Vec2>& warm_start,
+                                                     const StopCondition& stop, MotionPlan& plan) const {
   Scene problem;  // make_space_information reads the space's kind and bounds from a scene
   problem.bounds = world->bounds();
   problem.robot = world->robot();
@@ -79,6 +80,15 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     planner->setProblemDefinition(pdef);
     planner->setup();  // creates the last of the run's generators (the sampler's)
   }
+  if (!warm_start.empty()) {
+    og::PathGeometric previous(si);
+    ob::ScopedState<> state(si->getStateSpace());
+    for (const Vec2& p : warm_start) {
+      from_pose(*si->getStateSpace(), Pose2{p.x(), p.y(), 0.0}, state.get());
+      previous.append(state.get());
+    }
+    planner->setWarmStartPath(previous);
+  }
   // The iteration budget once a path into the goal region exists; until then the time limit.
   const AMRRTstar* tree = planner.get();
   const std::uint64_t budget = config.path.iterations;
@@ -89,6 +99,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
   const ob::PlannerStatus status = planner->solve(ptc);
 
   plan.planner_iterations = planner->iterations();
+  plan.warm_start_states = planner->warmStartStates();
   const ob::StateSpace& space = *si->getStateSpace();
   plan.tree_nodes = planner->tree_size();
   const auto edges = planner->tree_edges();

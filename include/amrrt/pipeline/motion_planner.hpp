@@ -171,6 +171,11 @@ struct MotionPlan {
   /// Stage 1: the AM-RRT* tree's edges, iterations run and nodes; its path (start to goal).
   std::vector<std::pair<Vec2, Vec2>> tree_edges;
   std::uint64_t planner_iterations = 0;
+  /// States of MotionRequest::warm_start_path that stage 1 linked into its tree (0: none given or none valid).
+  std::size_t warm_start_states = 0;
+  /// Stage 1's polyline for the robot, or for a car's disk proxy (before the car's curvature-bounded
+  /// path is fitted to it): what the next plan's MotionRequest::warm_start_path can reuse.
+  std::vector<Vec2> guide_path;
   std::size_t tree_nodes = 0;
   std::vector<Vec2> raw_path;
   double raw_path_length = 0.0;  ///< metres
@@ -264,6 +269,11 @@ struct MotionRequest {
   /// The clock `deadline` is read on; null: steady_clock::now (tests inject a counter). Stage
   /// times (StageTime) are always measured on the real clocks.
   std::function<std::chrono::steady_clock::time_point()> clock;
+  /// Warm start of stage 1: positions of an earlier path from near the start to the goal (e.g. the
+  /// previous plan's `guide_path`), each |coordinate| <= 1e6 m. AM-RRT* links those still valid and
+  /// reachable from the start into its tree before it samples (AMRRTstar::setWarmStartPath), so a
+  /// path that is still free gives a solution at once. Empty: none.
+  std::vector<Vec2> warm_start_path;
 };
 
 /// The request of `scene`: its start, goal, goal tolerance, goal-heading constraint and dynamic

@@ -65,6 +65,13 @@ struct Circle {
   double radius = 0.0;  ///< metres, > 0
 };
 
+// GCC 12 at -O2 and above reports its members "may be used uninitialized" when a Shape holding
+// another alternative is moved (a false positive of its analysis of std::variant storage);
+// the diagnostic is located here, so it is silenced here for every user of the header.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 /// A rectangle of `length` along its heading and `width` across it, centred at `center`.
 struct OrientedBox {
   Vec2 center = Vec2::Zero();
@@ -79,6 +86,9 @@ struct OrientedBox {
     return {center - u - v, center + u - v, center + u + v, center - u + v};
   }
 };
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 /// A simple polygon (convex or not), vertices in either orientation, not repeating the first.
 struct Polygon {

@@ -12,14 +12,21 @@
 // would overshoot by; on a loaded machine the wall-time overshoot includes waiting for a core), full replans,
 // cycles cut by the deadline (cut), cycles with a reused path, cycles that ended without an Ok trajectory,
 // cycles that took a path around a slow obstacle (around) and the ego's largest y (ego_max_y: its lane).
-// The first cycle is reported alone (first_cpu_ms, first_wall_ms); the other counters, but the overshoot,
-// are over the other 49.
+// The first cycle is reported alone (first_cpu_ms, first_wall_ms); the other counters are over the other
+// 49: the wall overshoot's distribution (over_median_ms, over_p95_ms, over_max_ms: wall time at return
+// minus the deadline), cycles over it by more than 2 ms (over_2ms).
+// The `_cpu_clock` runs put the deadline on the planning thread's CPU clock
+// (ReplanRequest::clock): their overshoot is what the code itself runs past its deadline (a stage that
+// does not poll it, a step after it), free of the wait for a core on a loaded machine.
 // Repetition k plans with seed k.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <string>
 #include <vector>
@@ -51,16 +58,25 @@ EgoState ego_on(const std::vector<TrajectoryPoint>& trajectory, double t) {
   return EgoState{p.x, p.y, p.heading, p.curvature, std::max(0.0, p.v), p.a, t};
 }
 
-void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
+// The planning thread's CPU clock as a steady_clock time point (a deadline on it counts only the time the
+// thread ran; AMRRT_BENCH_VERBOSE=1 prints every cycle over it by more than 2 ms).
+std::chrono::steady_clock::time_point thread_cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return std::chrono::steady_clock::time_point(std::chrono::seconds(ts.tv_sec) +
+                                               std::chrono::nanoseconds(ts.tv_nsec));
+}
+
+void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name, bool cpu_clock) {
   static std::map<std::string, std::uint32_t> next_seed;
   set_log_level(LogLevel::Warning);
   const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/" + scene_name + ".yaml");
   ReplannerConfig config;
   config.planner = load_motion_planner_config(scene.source);
   config.planner.speed.segments = 1;
-  config.planner.path.seed = ++next_seed[scene_name + std::to_string(state.range(0))];
+  config.planner.path.seed = ++next_seed[scene_name + std::to_string(state.range(0)) + (cpu_clock ? "c" : "")];
   const auto deadline_budget = std::chrono::milliseconds(state.range(0));
-  std::vector<double> cpu_ms;
+  std::vector<double> cpu_ms, wall_ms, over_ms;
   double first_cpu_ms = 0.0, first_wall_ms = 0.0, overshoot_ms = -1e9, cpu_over_budget_ms = -1e9;
   int full = 0, reused = 0, not_ok = 0, around = 0, cut = 0;
   double max_y = 0.0;
@@ -69,13 +85,23 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
     ReplanRequest request;
     request.predictions = scene.dynamic_obstacles;
     request.ego = EgoState{scene.start.x, scene.start.y, scene.start.heading, 0.0, 0.0, 0.0, 0.0};
+    if (cpu_clock) request.clock = thread_cpu_now;
+    const auto now = [cpu_clock] { return cpu_clock ? thread_cpu_now() : std::chrono::steady_clock::now(); };
     for (int k = 0; k < kCycles; ++k) {
-      const auto start = std::chrono::steady_clock::now();
+      const auto start = now();
       request.deadline = start + (k == 0 ? kFirstDeadline : deadline_budget);
       const ReplanResult result = replanner.cycle(request);
-      const auto end = std::chrono::steady_clock::now();
-      overshoot_ms =
-          std::max(overshoot_ms, std::chrono::duration<double, std::milli>(end - *request.deadline).count());
+      const auto end = now();
+      const double over = std::chrono::duration<double, std::milli>(end - *request.deadline).count();
+      overshoot_ms = std::max(overshoot_ms, over);
+      if (k > 0) {
+        over_ms.push_back(over);
+        wall_ms.push_back(result.total_time.wall_ms);
+        if (over > 2.0 && std::getenv("AMRRT_BENCH_VERBOSE"))
+          std::fprintf(stderr, "%s %d ms seed %u cycle %d: over by %.2f ms (cpu %.2f ms, wall %.2f ms): %s\n",
+                       scene_name.c_str(), static_cast<int>(state.range(0)), config.planner.path.seed, k, over,
+                       result.total_time.cpu_ms, result.total_time.wall_ms, result.message.c_str());
+      }
       cpu_over_budget_ms = std::max(
           cpu_over_budget_ms,
           result.total_time.cpu_ms -
@@ -105,6 +131,14 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
   state.counters["cpu_median_ms"] = nearest_rank(cpu_ms, 0.5);
   state.counters["cpu_p95_ms"] = nearest_rank(cpu_ms, 0.95);
   state.counters["cpu_max_ms"] = nearest_rank(cpu_ms, 1.0);
+  state.counters["wall_median_ms"] = nearest_rank(wall_ms, 0.5);
+  state.counters["wall_p95_ms"] = nearest_rank(wall_ms, 0.95);
+  state.counters["wall_max_ms"] = nearest_rank(wall_ms, 1.0);
+  state.counters["over_median_ms"] = nearest_rank(over_ms, 0.5);
+  state.counters["over_p95_ms"] = nearest_rank(over_ms, 0.95);
+  state.counters["over_max_ms"] = nearest_rank(over_ms, 1.0);
+  state.counters["over_2ms"] =
+      static_cast<double>(std::count_if(over_ms.begin(), over_ms.end(), [](double o) { return o > 2.0; }));
   state.counters["overshoot_max_ms"] = overshoot_ms;
   state.counters["cpu_over_budget_max_ms"] = cpu_over_budget_ms;
   state.counters["full_replans"] = full;
@@ -115,24 +149,20 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name) {
   state.counters["ego_max_y"] = max_y;
 }
 
-BENCHMARK_CAPTURE(BM_ReplanCycle, corridor_lead_car, std::string("corridor_lead_car"))
-    ->Arg(100)
-    ->Arg(20)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(5);
-BENCHMARK_CAPTURE(BM_ReplanCycle, drive_course, std::string("drive_course"))
-    ->Arg(100)
-    ->Arg(20)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(5);
-BENCHMARK_CAPTURE(BM_ReplanCycle, office_car, std::string("office_car"))
-    ->Arg(100)
-    ->Arg(20)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(5);
+// Every scene at both deadlines (100 and 20 ms), on the wall clock and on the planning thread's CPU clock.
+[[maybe_unused]] const bool registered = [] {
+  for (const bool cpu_clock : {false, true})
+    for (const char* scene : {"corridor_lead_car", "drive_course", "office_car"})
+      benchmark::RegisterBenchmark(
+          (std::string("BM_ReplanCycle/") + scene + (cpu_clock ? "_cpu_clock" : "")).c_str(),
+          [scene, cpu_clock](benchmark::State& state) { BM_ReplanCycle(state, scene, cpu_clock); })
+          ->Arg(100)
+          ->Arg(20)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1)
+          ->Repetitions(5);
+  return true;
+}();
 
 }  // namespace
 

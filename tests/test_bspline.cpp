@@ -211,6 +211,38 @@ TEST(ClampedControlPoints, GivenHeadingsAreLeftAndArrivedWith) {
   EXPECT_FALSE(cp.free[cp.free.size() - 3]);  // at both ends
 }
 
+TEST(ClampedControlPoints, AGivenStartCurvatureIsLeftWithAndFixesTheFirstThreePoints) {
+  const std::vector<Vec> path{{0, 0}, {4, 0}, {4, 4}};
+  for (const double kappa : {0.4, -0.15}) {
+    ControlPointOptions options;
+    options.start_heading = 0.3;
+    options.start_curvature = kappa;
+    const ClampedControlPoints cp = clamped_control_points(path, options);
+    EXPECT_TRUE(cp.start_fixed);
+    EXPECT_FALSE(cp.free[0] || cp.free[1] || cp.free[2]);
+    const BSpline2d spline(cp.points);
+    EXPECT_LT((spline.position(0.0) - path.front()).norm(), 1e-12);
+    EXPECT_NEAR(spline.heading(0.0), 0.3, 1e-12);
+    // Oracle: the circle through the curve's points 1, 2 and 3 mm along it (finite differences).
+    const Vec a = spline.position(0.0), b = spline.position(0.004), c = spline.position(0.008);
+    const double fd = 2.0 * ((b - a).x() * (c - b).y() - (b - a).y() * (c - b).x()) /
+                      ((b - a).norm() * (c - b).norm() * (c - a).norm());
+    EXPECT_NEAR(fd, kappa, 5e-3 * std::abs(kappa)) << kappa;
+    // The phantom is no mirror now, and update_phantoms keeps it.
+    ClampedControlPoints moved = cp;
+    moved.points[3] += Vec(0.1, 0.2);
+    moved.update_phantoms();
+    EXPECT_EQ(moved.points[0], cp.points[0]);
+  }
+  // Zero (or none) keeps the mirrored phantom.
+  ControlPointOptions zero;
+  zero.start_heading = 0.3;
+  zero.start_curvature = 0.0;
+  EXPECT_FALSE(clamped_control_points(path, zero).start_fixed);
+  zero.start_curvature = std::nan("");
+  EXPECT_THROW(clamped_control_points(path, zero), std::invalid_argument);
+}
+
 TEST(ClampedControlPoints, TwoPointPathAndBadInput) {
   ControlPointOptions wide;
   wide.max_spacing = 5.0;

@@ -154,6 +154,36 @@ TEST(BSplineOptimizerVehicle, CarThroughA90DegreeCornerOfATwoLaneRoad) {
   EXPECT_NEAR(r.spline->heading(r.spline->max_parameter()), M_PI / 2, 1e-9);
 }
 
+// A car replanning in a bend leaves with its own curvature: the optimized curve's curvature at the start
+// (the oracle: circles through its points a few millimetres apart) is the given one, clamped to the
+// constraint's bound kappa_max (1 - curvature_margin) beyond it; the curve stays drivable.
+TEST(BSplineOptimizerVehicle, AStartCurvatureIsLeftWith) {
+  const auto world = std::make_shared<CollisionWorld>(Bounds2{{0, 0}, {30, 30}}, car(),
+                                                      std::vector<StaticObstacle>{box(0, 7, 23, 30)});
+  const std::vector<Vec2> raw{{3.0, 1.75}, {24.0, 1.75}, {28.25, 6.0}, {28.25, 27.0}};
+  const BSplineOptimizer optimizer(world, car_options());
+  for (const double kappa : {0.05, -0.04, 0.3}) {
+    const BSplineOptimizationResult r = optimizer.optimize(raw, 0.0, M_PI / 2, {}, kappa);
+    expect_drivable(*world, r);
+    // The circles through the points 0, 2, 4 mm and 4, 6, 8 mm along the curve read kappa at 2 and 6 mm
+    // (here up to 1.3 1/m^2 of dkappa/ds), extrapolated linearly to 0.
+    const std::vector<double> us = r.spline->arc_length_parameters(0.002);
+    ASSERT_GE(us.size(), 5u);
+    const auto circle = [&](int i) {
+      const Vec2 a = r.spline->position(us[i]), b = r.spline->position(us[i + 1]),
+                 c = r.spline->position(us[i + 2]);
+      return 2.0 * cross(b - a, c - b) / ((b - a).norm() * (c - b).norm() * (c - a).norm());
+    };
+    const double fd = 1.5 * circle(0) - 0.5 * circle(2);
+    double margin = car_options().curvature_margin;  // the returned attempt's (doubled per retry)
+    for (int k = 1; k < r.attempts; ++k) margin = std::min(0.5, std::max(2.0 * margin, 0.01));
+    const double expected = std::min(kappa, kCarKappaMax * (1.0 - margin));
+    EXPECT_NEAR(fd, expected, 2e-3) << kappa;
+    EXPECT_NEAR(r.spline->heading(0.0), 0.0, 1e-9);
+  }
+  EXPECT_THROW(optimizer.optimize(raw, std::nullopt, std::nullopt, {}, 0.1), std::invalid_argument);
+}
+
 TEST(BSplineOptimizerVehicle, CarSwervesAroundADoubleParkedCarInANarrowAisle) {
   // A 4 m aisle between two rows of perpendicular parking (cars 5 x 1.9 m, 0.6 m apart) and a
   // car standing 0.8 m into the aisle.

@@ -13,6 +13,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <optional>
+#include <utility>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -61,10 +64,65 @@ TrajectoryPoint state_at(const std::vector<TrajectoryPoint>& trajectory, double 
   return trajectory_point_at(trajectory, t);
 }
 
+// Signed curvature of the circle through three points in travel order, 1/m (0 when two coincide).
+double circle_curvature(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double product = (b - a).norm() * (c - b).norm() * (c - a).norm();
+  return product > 0.0 ? 2.0 * ((b - a).x() * (c - b).y() - (b - a).y() * (c - b).x()) / product : 0.0;
+}
+
+// The curvature of the curve through `points` (travel order, on the curve) at arc length `s` along
+// them, from the points alone: the circles through points i-1, i, i+1 at two vertices i = `near` and
+// near -+ 2 (towards the inside of the polyline) read the curvature there; a line through both is
+// read at s (`spread`: how much the two differ, the curvature's own change over the stencil, which bounds
+// what 2 cm samples can resolve). None without the points for it.
+std::optional<double> curvature_from_points(const std::vector<Vec2>& points, double s, int near, int step,
+                                            double& spread) {
+  const int far = near + 2 * step;
+  const int n = static_cast<int>(points.size());
+  if (std::min(near, far) < 1 || std::max(near, far) > n - 2) return std::nullopt;
+  std::vector<double> arc{0.0};
+  for (int i = 1; i < n; ++i) arc.push_back(arc.back() + (points[i] - points[i - 1]).norm());
+  const double k1 = circle_curvature(points[near - 1], points[near], points[near + 1]);
+  const double k2 = circle_curvature(points[far - 1], points[far], points[far + 1]);
+  if (!(std::abs(arc[far] - arc[near]) > 0.0)) return std::nullopt;
+  spread = std::abs(k2 - k1);
+  return k1 + (k2 - k1) * (s - arc[near]) / (arc[far] - arc[near]);
+}
+
+// Arc length along a polyline of its point nearest to p, metres, and the last vertex at or before it.
+std::pair<double, int> locate(const std::vector<Vec2>& line, const Vec2& p) {
+  double best = std::numeric_limits<double>::infinity(), at = 0.0, walked = 0.0;
+  int vertex = 0;
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    const Vec2 d = line[i] - line[i - 1];
+    const double length = d.norm();
+    const double f = length > 0.0 ? std::clamp((p - line[i - 1]).dot(d) / (length * length), 0.0, 1.0) : 0.0;
+    const double distance = (line[i - 1] + f * d - p).norm();
+    if (distance < best) {
+      best = distance;
+      at = walked + f * length;
+      vertex = f >= 1.0 ? static_cast<int>(i) : static_cast<int>(i) - 1;
+    }
+    walked += length;
+  }
+  return {at, vertex};
+}
+
+// Stated tolerance on the curvature at the stitch after a full replan onto a B-spline, 1/m, plus the
+// curvature's own change over the oracle's stencils on either side (a curve that bends within
+// centimetres of the stitch cannot be told from a jump by points 2 cm apart). The oracle reads it from
+// the followed paths' own points (on the curve): the previous path's before the stitch point and the
+// new path's after it (docs/pipeline.md gives what it measured).
+constexpr double kCurvatureTolerance = 0.005;
+
 struct RunTally {
   int cycles = 0, ok = 0, no_safe_speed = 0, other_status = 0, judged = 0, violations = 0, jumps = 0;
   double max_position_jump = 0.0, max_heading_jump = 0.0, max_speed_jump = 0.0;
   double max_accel_jump = 0.0, max_kappa_jump = 0.0;
+  // Curvature at the stitch by finite differences: after full replans (checked), on reused paths (the
+  // oracle's own error: the curve is the same on both sides).
+  int kappa_checked = 0;
+  double max_replan_kappa_jump = 0.0, max_reused_kappa_jump = 0.0, max_kappa_spread = 0.0;
   std::vector<double> cpu_ms;
   std::string first_problem;
   bool reached = false;
@@ -97,6 +155,8 @@ TEST_P(ReplanDrivable, EveryCycleIsDrivableAndTheGoalIsReached) {
   Replanner replanner(config, scene);
   EgoState ego{scene.start.x, scene.start.y, scene.start.heading, 0.0, 0.0, 0.0, 0.0};
   std::vector<TrajectoryPoint> previous;
+  std::vector<Vec2> previous_path;  // the followed path up to the previous trajectory's
+  bool previous_on_spline = false;  // it is an optimized B-spline
   RunTally tally;
   for (int k = 0; k < kMaxCycles; ++k) {
     ReplanRequest request;
@@ -141,6 +201,40 @@ TEST_P(ReplanDrivable, EveryCycleIsDrivableAndTheGoalIsReached) {
           tally.problem(at + "stitch jump: " + std::to_string(dp) + " m, " + std::to_string(dh) + " rad, " +
                         std::to_string(dv) + " m/s");
         }
+        // Curvature, from the paths' points only: the previous path's up to the stitch point against the
+        // new path's from it. Both B-splines (C2 curves): a car's arcs or a disk's rounded corners change
+        // curvature stepwise by design.
+        const bool full_replan = result.full_plan && !result.path_reused;
+        const bool on_spline = full_replan ? result.full_plan->path_source == PathSource::Spline
+                                           : previous_on_spline;
+        if (before.v > 1e-3 && previous_on_spline && on_spline && !previous_path.empty()) {
+          const Vec2 stitch_point(before.x, before.y);
+          const auto [s_before, k_before] = locate(previous_path, stitch_point);
+          const auto [s_after, k_after] = locate(result.path, stitch_point);
+          // Behind: vertices at and before the stitch point; ahead: from the vertex after it.
+          double spread_before = 0.0, spread_after = 0.0;
+          const std::optional<double> kb =
+              curvature_from_points(previous_path, s_before, k_before - 1, -1, spread_before);
+          const std::optional<double> ka =
+              curvature_from_points(result.path, s_after, k_after + 1, 1, spread_after);
+          if (kb && ka) {
+            const double dk = std::abs(*ka - *kb);
+            const double tolerance = kCurvatureTolerance + spread_before + spread_after;
+            if (full_replan) {
+              ++tally.kappa_checked;
+              tally.max_replan_kappa_jump = std::max(tally.max_replan_kappa_jump, dk);
+              tally.max_kappa_spread = std::max(tally.max_kappa_spread, spread_before + spread_after);
+              if (dk > tolerance) {
+                ++tally.jumps;
+                tally.problem(at + "curvature jump at the stitch after a full replan: " + std::to_string(dk) +
+                              " 1/m (" + std::to_string(*kb) + " -> " + std::to_string(*ka) + ", tolerance " +
+                              std::to_string(tolerance) + ")");
+              }
+            } else {
+              tally.max_reused_kappa_jump = std::max(tally.max_reused_kappa_jump, dk);
+            }
+          }
+        }
       }
       double path_length = 0.0;
       for (std::size_t i = 1; i < result.path.size(); ++i)
@@ -157,7 +251,21 @@ TEST_P(ReplanDrivable, EveryCycleIsDrivableAndTheGoalIsReached) {
         }
       }
     }
+    if (new_plan && result.full_plan && !result.path_reused)
+      previous_on_spline = result.full_plan->path_source == PathSource::Spline;
     previous = result.trajectory;
+    // The followed path so far: a few vertices of the earlier paths before this one's first point (a
+    // reused path starts at the vertex at or before the stitch point), then this one.
+    if (!result.path.empty()) {
+      std::vector<Vec2> path;
+      if (!previous_path.empty()) {
+        const int k = locate(previous_path, result.path.front()).second;
+        for (int i = std::max(0, k - 20); i <= k; ++i) path.push_back(previous_path[i]);
+        if ((path.back() - result.path.front()).norm() < 1e-9) path.pop_back();
+      }
+      path.insert(path.end(), result.path.begin(), result.path.end());
+      previous_path = std::move(path);
+    }
     const double goal_distance = std::hypot(ego.x - scene.goal.x, ego.y - scene.goal.y);
     if (goal_distance <= scene.goal_tolerance + oracle::kEndTolerance && ego.v < 1e-3 && k > 0) {
       tally.reached = true;
@@ -173,12 +281,14 @@ TEST_P(ReplanDrivable, EveryCycleIsDrivableAndTheGoalIsReached) {
   std::printf(
       "replan %s seed %d: cycles %d ok %d no_safe_speed %d other %d | judged %d violations %d stitch jumps "
       "%d "
-      "(max %.2g m %.2g rad %.2g m/s; a %.2g m/s^2 kappa %.2g 1/m) | reached %s at t = %.1f s | cpu ms "
+      "(max %.2g m %.2g rad %.2g m/s; a %.2g m/s^2 kappa %.2g 1/m; finite differences: %d full replans "
+      "kappa %.2g 1/m (stencil spread %.2g), reused %.2g 1/m) | reached %s at t = %.1f s | cpu ms "
       "median "
       "%.2f p95 %.2f max %.1f\n",
       scene.name.c_str(), seed, tally.cycles, tally.ok, tally.no_safe_speed, tally.other_status, tally.judged,
       tally.violations, tally.jumps, tally.max_position_jump, tally.max_heading_jump, tally.max_speed_jump,
-      tally.max_accel_jump, tally.max_kappa_jump, tally.reached ? "yes" : "no", tally.reached_at,
+      tally.max_accel_jump, tally.max_kappa_jump, tally.kappa_checked, tally.max_replan_kappa_jump,
+      tally.max_kappa_spread, tally.max_reused_kappa_jump, tally.reached ? "yes" : "no", tally.reached_at,
       cpu[cpu.size() / 2], cpu[cpu.size() * 95 / 100], cpu.back());
 
   EXPECT_TRUE(tally.reached) << "goal not reached in " << tally.cycles << " cycles; " << tally.first_problem;

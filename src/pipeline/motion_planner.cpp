@@ -28,6 +28,7 @@
 #include "amrrt/speed_planning/reference_line.hpp"
 #include "amrrt/speed_planning/speed_envelope.hpp"
 #include "amrrt/speed_planning/st_obstacle_space.hpp"
+#include "attraction_cache.hpp"
 
 namespace amrrt {
 
@@ -238,6 +239,7 @@ struct MotionPlanner::Impl {
   std::shared_ptr<const CollisionWorld> proxy_of;
   double proxy_radius = 0.0;
   std::shared_ptr<const CollisionWorld> proxy_world;
+  mutable detail::AttractionCache attraction;  // AM-RRT*'s Voronoi graph, per world
 
   const BSplineOptimizer& optimizer_for(const std::shared_ptr<const CollisionWorld>& world,
                                         std::optional<double> curvature_limit) {
@@ -304,7 +306,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     // which the goal-biased samples reach exactly.
     goal_region->setThreshold(std::max(goal_tolerance, kExactGoalThreshold));
     pdef->setGoal(goal_region);
-    planner = std::make_shared<AMRRTstar>(si, world);
+    planner = std::make_shared<AMRRTstar>(si, attraction.source_for(world));
     if (config.path.range > 0.0) planner->setRange(config.path.range);
     planner->setGoalBias(config.path.goal_bias);
     planner->setRewireFactor(config.path.rewire_factor);
@@ -527,6 +529,8 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
   if (!(std::abs(request.start_acceleration) <= kMaxSpeedLimit))
     throw std::invalid_argument(
         "MotionPlanner::plan: request.start_acceleration must be finite, |a| <= 1e3 m/s^2");
+  if (!(std::abs(request.start_curvature) <= limits::kMaxDistance))
+    throw std::invalid_argument("MotionPlanner::plan: request.start_curvature must be finite, |kappa| <= 1e5 1/m");
   if (!(request.stage_reserve >= 0.0 && request.stage_reserve < 1.0))
     throw std::invalid_argument("MotionPlanner::plan: request.stage_reserve must be in [0, 1)");
   for (std::size_t i = 0; i < request.dynamic_obstacles.size(); ++i)
@@ -671,7 +675,10 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       BSplineOptimizationResult smoothed;
       try {
         smoothed = impl_->optimizer_for(world, plan.curvature_limit)
-                       .optimize(plan.raw_path, start_heading, goal_heading, call_stop);
+                       .optimize(plan.raw_path, start_heading, goal_heading, call_stop,
+                                 request.start_speed > 0.0 && start_heading
+                                     ? std::optional<double>(request.start_curvature)
+                                     : std::nullopt);
       } catch (const std::invalid_argument& e) {  // an input the optimizer cannot take: keep the path
         fallback_reason = e.what();
       }

@@ -128,6 +128,10 @@ struct Replanner::Impl {
   // a cycle with a fallback starts the next search only when that much is left before the deadline
   // (lowered by a tenth at every skip, so that one slow search does not stop them for good).
   double around_seconds = 0.0;
+  // CPU seconds a search for a way around cannot be interrupted in, at least: building its world (static
+  // obstacles plus occupancy) and, for a car, that world's disk proxy for the guide, estimated from the
+  // static world's build. A search starts only with this much left, the first one too.
+  double around_floor = 0.0;
 
   Impl(ReplannerConfig c, std::shared_ptr<const CollisionWorld> w, const ReplanGoal& g)
       : config(std::move(c)),
@@ -162,6 +166,12 @@ struct Replanner::Impl {
     occupancy_of = world;
     occupancy = pieces;
     return occupancy_world;
+  }
+
+  void set_around_floor(double world_build_ms) {
+    const bool car = config.planner.vehicle.has_value() || !world->robot().is_disk();
+    around_floor = 1e-3 * world_build_ms * (car ? 2.0 : 1.0);
+    around_seconds = around_floor;
   }
 
   OccupancyOptions occupancy_options() const {
@@ -224,9 +234,11 @@ Replanner::Replanner(ReplannerConfig config, const Bounds2& bounds, const Footpr
                      std::shared_ptr<const OccupancyGrid> occupancy) {
   config.validate();
   check_goal(goal);
-  impl_ = std::make_unique<Impl>(
-      std::move(config),
-      std::make_shared<const CollisionWorld>(bounds, robot, obstacles, std::move(occupancy)), goal);
+  const double cpu_start = thread_cpu_ms();
+  auto world = std::make_shared<const CollisionWorld>(bounds, robot, obstacles, std::move(occupancy));
+  const double build_ms = thread_cpu_ms() - cpu_start;
+  impl_ = std::make_unique<Impl>(std::move(config), std::move(world), goal);
+  impl_->set_around_floor(build_ms);
   impl_->planner.prepare(impl_->world);
 }
 
@@ -246,12 +258,14 @@ const std::vector<TrajectoryPoint>& Replanner::previous_trajectory() const { ret
 
 void Replanner::set_obstacles(const std::vector<StaticObstacle>& obstacles) {
   if (same_obstacles(obstacles, impl_->world->obstacles())) return;
+  const double cpu_start = thread_cpu_ms();
   auto world = std::make_shared<const CollisionWorld>(impl_->world->bounds(), impl_->world->robot(),
                                                       obstacles, impl_->world->occupancy());
+  const double build_ms = thread_cpu_ms() - cpu_start;
   impl_->planner.prepare(world);
   impl_->world = std::move(world);
   impl_->path_checked_in_world = false;
-  impl_->around_seconds = 0.0;
+  impl_->set_around_floor(build_ms);
 }
 
 void Replanner::reset() {
@@ -492,6 +506,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     full.start_time = stitch.t;
     full.start_speed = std::clamp(stitch.v, 0.0, speed_limits.v_max);
     full.start_acceleration = stitch.a;
+    full.start_curvature = stitch.curvature;
     full.goal = goal.pose;
     full.goal_tolerance = goal.tolerance;
     full.goal_heading_constrained = goal.heading_constrained;
@@ -532,13 +547,16 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   // moves by more than occupancy_tolerance.
   std::string around_note;
   const auto seconds_left = [&] { return std::chrono::duration<double>(deadline - now()).count(); };
-  if (!pieces.empty() && !tried && (!rest || rest_blocked) && !cancelled() && follow &&
-      around_seconds > seconds_left()) {
-    around_note = "; no time to search for a way around the slow obstacles (the last search took " +
-                  std::to_string(1e3 * around_seconds) + " ms)";
-    around_seconds *= 0.9;
-    follow->deadline_cut = follow->cut.path = true;
-  } else if (!pieces.empty() && !tried && (!rest || rest_blocked) && !cancelled()) {
+  // Without the fallback the search is skipped only when not even its world can be built in time.
+  const bool search_due = !pieces.empty() && !tried && (!rest || rest_blocked) && !cancelled();
+  if (search_due && (follow ? around_seconds : around_floor) > seconds_left()) {
+    around_note = "; no time to search for a way around the slow obstacles (it takes " +
+                  std::to_string(1e3 * (follow ? around_seconds : around_floor)) +
+                  " ms: the last search, or at least building its world)";
+    around_seconds = std::max(around_floor, 0.9 * around_seconds);
+    ReplanResult& cut = follow ? *follow : result;
+    cut.deadline_cut = cut.cut.path = true;
+  } else if (search_due) {
     const auto at = now();
     const auto budget =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.around_budget));
@@ -547,7 +565,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     MotionPlan around = full_plan(around_planner, blocked_world,
                                   after_build + (follow ? std::min(budget, (deadline - after_build) / 2)
                                                         : (deadline - after_build) / 2));
-    around_seconds = std::chrono::duration<double>(now() - at).count();
+    around_seconds = std::max(around_floor, std::chrono::duration<double>(now() - at).count());
     if (around.status == MotionPlanStatus::Ok)
       return take(std::move(around), "; full replan around slow obstacles");
     if (around.status == MotionPlanStatus::Cancelled)

@@ -251,6 +251,10 @@ struct ControlPointOptions {
   bool equal_spacing = true;
   /// Heading the curve must leave the start with, radians; none leaves it free.
   std::optional<double> start_heading;
+  /// Curvature the curve must leave the start with, 1/m, positive turning left; used only with a
+  /// start_heading (none or 0: the mirrored phantom's zero curvature). The three first control
+  /// points are then fixed from position, heading and curvature (C''(0) = kappa |C'(0)|^2 normal).
+  std::optional<double> start_curvature;
   /// Heading the curve must arrive at the goal with, radians; none leaves it free.
   std::optional<double> goal_heading;
   /// Distance from the start (goal) of the control point placed along a given heading, metres
@@ -266,15 +270,19 @@ struct ControlPointOptions {
 /// interpolates S at u = 0 and G at u = max, leaves S towards Q_1 and arrives at G from Q_k,
 /// with zero curvature at both ends: C(0) = (P_0 + 4 P_1 + P_2) / 6 = S, C'(0) = (P_2 - P_0)/2.
 /// Where a heading is given, Q_1 (or Q_k) is a point `heading_lead` along it and is fixed.
+/// With a start curvature too, the first three points are placed so that the curve starts at S
+/// in that heading with that curvature (start_fixed; the first phantom is then not a mirror).
 struct ClampedControlPoints {
   std::vector<Eigen::Vector2d> points;  ///< all control points, phantoms included (size >= 4)
   /// free[i]: the optimizer may move points[i]. The phantoms, S, G and heading points are not free.
   std::vector<bool> free;
+  /// points[0..2] set from a start curvature (ControlPointOptions::start_curvature): not mirrored.
+  bool start_fixed = false;
 
   /// Recomputes the two phantom points from their neighbours after interior points moved.
   void update_phantoms() {
     const size_t n = points.size();
-    points[0] = 2.0 * points[1] - points[2];
+    if (!start_fixed) points[0] = 2.0 * points[1] - points[2];
     points[n - 1] = 2.0 * points[n - 2] - points[n - 3];
   }
 };
@@ -292,6 +300,8 @@ inline ClampedControlPoints clamped_control_points(const std::vector<Eigen::Vect
     throw std::invalid_argument("clamped_control_points: heading_lead must be positive and finite");
   for (const auto& h : {options.start_heading, options.goal_heading})
     if (h && !std::isfinite(*h)) throw std::invalid_argument("clamped_control_points: heading is not finite");
+  if (options.start_curvature && !std::isfinite(*options.start_curvature))
+    throw std::invalid_argument("clamped_control_points: start_curvature is not finite");
   std::vector<Vec> nodes;
   for (size_t i = 0; i < path.size(); ++i) {
     if (!path[i].allFinite())
@@ -340,7 +350,17 @@ inline ClampedControlPoints clamped_control_points(const std::vector<Eigen::Vect
   push(start, false);
   if (options.start_heading) {
     const double lead = std::min(options.heading_lead, (dense[1] - start).norm() / 3.0);
-    push(start + lead * Vec(std::cos(*options.start_heading), std::sin(*options.start_heading)), false);
+    const Vec tangent(std::cos(*options.start_heading), std::sin(*options.start_heading));
+    push(start + lead * tangent, false);
+    if (options.start_curvature && *options.start_curvature != 0.0) {
+      // C(0) = (P0 + 4 P1 + P2) / 6 = S, C'(0) = (P2 - P0) / 2 = lead T, C''(0) = P0 - 2 P1 + P2 = A
+      // with A = kappa lead^2 N: kappa(0) = cross(C', C'') / |C'|^3 = kappa.
+      const Vec a = *options.start_curvature * lead * lead * Vec(-tangent.y(), tangent.x());
+      result.points[0] = start + a / 3.0 - lead * tangent;
+      result.points[1] = start - a / 6.0;
+      result.points[2] = start + a / 3.0 + lead * tangent;
+      result.start_fixed = true;
+    }
   }
   for (size_t i = 1; i + 1 < dense.size(); ++i) push(dense[i], true);
   if (options.goal_heading) {

@@ -196,9 +196,14 @@ class BSplineOptimizer {
   /// `stop` (a deadline, a cancel flag) is polled before every attempt and at every objective
   /// evaluation: once it says stop, the result is what the time limit gives (TimeLimitReached:
   /// the best verified curve so far, else the input), never an unverified curve.
+  /// `start_curvature` (1/m, with a start heading; e.g. a replanning vehicle's current curvature): the
+  /// curve's curvature at the start, clamped to the attempt's constraint bound kappa_max (1 - margin)
+  /// when a curvature limit is set (ControlPointOptions::start_curvature); the heading lead is then
+  /// a third of the first interior point's distance (the curvature does not change within centimetres).
+  /// @throws std::invalid_argument also for a start curvature without a start heading.
   BSplineOptimizationResult optimize(const std::vector<Vec2>& path, std::optional<double> start_heading = {},
-                                     std::optional<double> goal_heading = {},
-                                     const StopCondition& stop = {}) const;
+                                     std::optional<double> goal_heading = {}, const StopCondition& stop = {},
+                                     std::optional<double> start_curvature = {}) const;
 
   /// E at the given control points (all of them, phantoms included), with weight `lambda` and
   /// reference length l = `reference_length` (metres; optimize uses the input path's length);

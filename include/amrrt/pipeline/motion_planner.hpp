@@ -250,6 +250,10 @@ struct MotionRequest {
   bool goal_heading_constrained = false;
   std::vector<DynamicObstacle> dynamic_obstacles;
   double start_acceleration = 0.0;  ///< m/s^2, finite: the speed profile starts with it (jerk cost)
+  /// 1/m, finite, positive turning left: the optimized B-spline leaves the start with this curvature
+  /// (within the curvature limit) when the robot starts moving (start_speed > 0); other paths (a car's
+  /// arcs when stage 2 fails, a rounded polyline) do not take it.
+  double start_curvature = 0.0;
   /// Whole-call deadline: stage 1 stops at the earlier of it and path.time_limit, keeping
   /// `stage_reserve` of what remains for stages 2 and 3; stage 2 is skipped when less than half
   /// the reserve is left and stopped at the deadline; stage 3 stops sampling at it (MotionPlan::cut

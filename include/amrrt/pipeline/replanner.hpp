@@ -24,7 +24,8 @@
 /// (ReplannerConfig::around_budget); without a way around, the speed stage follows or stops behind them.
 /// That attempt is repeated only when their sampled occupancy changes (ReplannerConfig::occupancy_step),
 /// and, when following is the fallback, only when the time left before the deadline covers what the last
-/// attempt took (its world with the occupancy is rebuilt, which cannot be interrupted).
+/// attempt took (its world with the occupancy is rebuilt, which cannot be interrupted), and never with less
+/// left than building that world takes (estimated from the static world's build).
 /// The call keeps a whole-call deadline and returns the best result it has by then (every stage
 /// polls it: ReplanResult::cut says which stage was cut); a caller's atomic flag cancels it from
 /// another thread.

@@ -324,6 +324,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
   const ob::PlannerStatus status = planner->solve(ptc);
 
   plan.planner_iterations = planner->iterations();
+  plan.attraction_seconds = planner->setup_time();
   const ob::StateSpace& space = *si->getStateSpace();
   ob::PlannerData data(si);
   planner->getPlannerData(data);

@@ -128,10 +128,12 @@ struct Replanner::Impl {
   // a cycle with a fallback starts the next search only when that much is left before the deadline
   // (lowered by a tenth at every skip, so that one slow search does not stop them for good).
   double around_seconds = 0.0;
-  // CPU seconds a search for a way around cannot be interrupted in, at least: building its world (static
-  // obstacles plus occupancy) and, for a car, that world's disk proxy for the guide, estimated from the
-  // static world's build. A search starts only with this much left, the first one too.
-  double around_floor = 0.0;
+  // Seconds a search for a way around cannot be interrupted in: before the first search, building its
+  // world (static obstacles plus occupancy) and, for a car, that world's disk proxy for the guide, estimated
+  // from the static world's build (around_world_seconds, CPU) plus its Voronoi graph's build in a full plan
+  // (around_build_floor); then what the last search was measured to overrun by (see cycle). A search starts
+  // only with this much left, the first one too.
+  double around_floor = 0.0, around_build_floor = 0.0, around_world_seconds = 0.0;
 
   Impl(ReplannerConfig c, std::shared_ptr<const CollisionWorld> w, const ReplanGoal& g)
       : config(std::move(c)),
@@ -170,7 +172,8 @@ struct Replanner::Impl {
 
   void set_around_floor(double world_build_ms) {
     const bool car = config.planner.vehicle.has_value() || !world->robot().is_disk();
-    around_floor = 1e-3 * world_build_ms * (car ? 2.0 : 1.0);
+    around_world_seconds = 1e-3 * world_build_ms * (car ? 2.0 : 1.0);
+    around_build_floor = around_floor = around_world_seconds;
     around_seconds = around_floor;
   }
 
@@ -516,7 +519,14 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     full.clock = request.clock;
     return with.plan(in, full);
   };
+  // A search for a way around builds the Voronoi graph of its own world, about as long as the static
+  // world's took in a full plan (the first one builds it): part of what it cannot be stopped in.
+  const auto note_attraction = [&](const MotionPlan& plan) {
+    around_build_floor = std::max(around_build_floor, around_world_seconds + plan.attraction_seconds);
+    around_floor = std::max(around_floor, around_build_floor);
+  };
   const auto take = [&](MotionPlan plan, const std::string& note) {
+    note_attraction(plan);
     compose(plan.trajectory, plan.optimized_path, plan.optimized_path_curvature);
     path_checked_in_world = true;  // a path free of the occupancy is free of the static obstacles
     path_for_goal = true;
@@ -562,10 +572,18 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.around_budget));
     const std::shared_ptr<const CollisionWorld> blocked_world = occupied_world(pieces);
     const auto after_build = now();
-    MotionPlan around = full_plan(around_planner, blocked_world,
-                                  after_build + (follow ? std::min(budget, (deadline - after_build) / 2)
-                                                        : (deadline - after_build) / 2));
-    around_seconds = std::max(around_floor, std::chrono::duration<double>(now() - at).count());
+    const auto until = after_build + (follow ? std::min(budget, (deadline - after_build) / 2)
+                                             : (deadline - after_build) / 2);
+    MotionPlan around = full_plan(around_planner, blocked_world, until);
+    const auto end = now();
+    note_attraction(around);
+    // What this search could not be stopped in: its world's build and how far it ran past its own
+    // deadline (AM-RRT*'s Voronoi graph of that world, one uninterruptible Boost.Polygon call). A
+    // property of the map, so it does not decay as around_seconds does; measured again at every search.
+    around_floor = std::max(std::chrono::duration<double>(after_build - at).count() +
+                                std::max(0.0, std::chrono::duration<double>(end - until).count()),
+                            around_build_floor);
+    around_seconds = std::max(around_floor, std::chrono::duration<double>(end - at).count());
     if (around.status == MotionPlanStatus::Ok)
       return take(std::move(around), "; full replan around slow obstacles");
     if (around.status == MotionPlanStatus::Cancelled)
@@ -582,6 +600,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   if (auto cut = out_of_time()) return *cut;
   // c) In the static world.
   MotionPlan plan = full_plan(planner, world, deadline);
+  note_attraction(plan);
   if (plan.status == MotionPlanStatus::Ok || (plan.status == MotionPlanStatus::NoSafeSpeed && !braking))
     return take(std::move(plan), around_note + "; full replan");
   result.deadline_cut = plan.deadline_cut;

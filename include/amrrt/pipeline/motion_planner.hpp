@@ -172,6 +172,9 @@ struct MotionPlan {
   std::vector<std::pair<Vec2, Vec2>> tree_edges;
   std::uint64_t planner_iterations = 0;
   std::size_t tree_nodes = 0;
+  /// Seconds AM-RRT*'s attraction graph (the Voronoi graph of the world) took to build in this plan, not
+  /// interruptible inside Boost.Polygon; about 0 when MotionPlanner had it cached for the world.
+  double attraction_seconds = 0.0;
   std::vector<Vec2> raw_path;
   double raw_path_length = 0.0;  ///< metres
   /// Stage 2: the control points of the optimized curve (empty when it returned its input)

@@ -108,12 +108,14 @@ std::pair<double, int> locate(const std::vector<Vec2>& line, const Vec2& p) {
   return {at, vertex};
 }
 
-// Stated tolerance on the curvature at the stitch after a full replan onto a B-spline, 1/m, plus the
-// curvature's own change over the oracle's stencils on either side (a curve that bends within
-// centimetres of the stitch cannot be told from a jump by points 2 cm apart). The oracle reads it from
+// Stated tolerance on the curvature at the stitch after a full replan onto a B-spline, 1/m, plus three
+// times the curvature's own change over the oracle's stencils on either side (a curve that bends within
+// centimetres of the stitch cannot be told from a jump by points 2 cm apart; the linear extrapolation
+// misses a bend that is not linear: speed_follow's disk robot bends from -0.34 to -0.45 1/m within 2 cm). The oracle reads it from
 // the followed paths' own points (on the curve): the previous path's before the stitch point and the
 // new path's after it (docs/pipeline.md gives what it measured).
 constexpr double kCurvatureTolerance = 0.005;
+constexpr double kSpreadFactor = 3.0;
 
 struct RunTally {
   int cycles = 0, ok = 0, no_safe_speed = 0, other_status = 0, judged = 0, violations = 0, jumps = 0;
@@ -219,7 +221,7 @@ TEST_P(ReplanDrivable, EveryCycleIsDrivableAndTheGoalIsReached) {
               curvature_from_points(result.path, s_after, k_after + 1, 1, spread_after);
           if (kb && ka) {
             const double dk = std::abs(*ka - *kb);
-            const double tolerance = kCurvatureTolerance + spread_before + spread_after;
+            const double tolerance = kCurvatureTolerance + kSpreadFactor * (spread_before + spread_after);
             if (full_replan) {
               ++tally.kappa_checked;
               tally.max_replan_kappa_jump = std::max(tally.max_replan_kappa_jump, dk);

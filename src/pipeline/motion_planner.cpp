@@ -110,6 +110,8 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
   if (!(std::abs(request.start_acceleration) <= kMaxSpeedLimit))
     throw std::invalid_argument(
         "MotionPlanner::plan: request.start_acceleration must be finite, |a| <= 1e3 m/s^2");
+  if (!(std::abs(request.start_curvature) <= limits::kMaxDistance))
+    throw std::invalid_argument("MotionPlanner::plan: request.start_curvature must be finite, |kappa| <= 1e5 1/m");
   if (!(request.stage_reserve >= 0.0 && request.stage_reserve < 1.0))
     throw std::invalid_argument("MotionPlanner::plan: request.stage_reserve must be in [0, 1)");
   for (std::size_t i = 0; i < request.warm_start_path.size(); ++i) {
@@ -259,7 +261,10 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       BSplineOptimizationResult smoothed;
       try {
         smoothed = impl_->optimizer_for(world, plan.curvature_limit)
-                       .optimize(plan.raw_path, start_heading, goal_heading, call_stop);
+                       .optimize(plan.raw_path, start_heading, goal_heading, call_stop,
+                                 request.start_speed > 0.0 && start_heading
+                                     ? std::optional<double>(request.start_curvature)
+                                     : std::nullopt);
       } catch (const std::invalid_argument& e) {  // an input the optimizer cannot take: keep the path
         fallback_reason = e.what();
       }

@@ -11,6 +11,7 @@
 #include "amrrt/path_planning/potential_sampler.hpp"
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/speed_planning/reference_line.hpp"
+#include "attraction_cache.hpp"
 
 namespace amrrt {
 
@@ -52,6 +53,7 @@ struct MotionPlanner::Impl {
   std::shared_ptr<const CollisionWorld> proxy_of;
   double proxy_radius = 0.0;
   std::shared_ptr<const CollisionWorld> proxy_world;
+  mutable detail::AttractionCache attraction;  // AM-RRT*'s Voronoi graph, per world
 
   const BSplineOptimizer& optimizer_for(const std::shared_ptr<const CollisionWorld>& world,
                                         std::optional<double> curvature_limit) {

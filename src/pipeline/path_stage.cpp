@@ -72,7 +72,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     // which the goal-biased samples reach exactly.
     goal_region->setThreshold(std::max(goal_tolerance, kExactGoalThreshold));
     pdef->setGoal(goal_region);
-    planner = std::make_shared<AMRRTstar>(si, world);
+    planner = std::make_shared<AMRRTstar>(si, attraction.source_for(world));
     if (config.path.range > 0.0) planner->setRange(config.path.range);
     planner->setGoalBias(config.path.goal_bias);
     planner->setRewireFactor(config.path.rewire_factor);
@@ -99,6 +99,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
   const ob::PlannerStatus status = planner->solve(ptc);
 
   plan.planner_iterations = planner->iterations();
+  plan.attraction_seconds = planner->setup_time();
   plan.warm_start_states = planner->warmStartStates();
   const ob::StateSpace& space = *si->getStateSpace();
   plan.tree_nodes = planner->tree_size();

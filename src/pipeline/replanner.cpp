@@ -114,6 +114,12 @@ struct Replanner::Impl {
   // a cycle with a fallback starts the next search only when that much is left before the deadline
   // (lowered by a tenth at every skip, so that one slow search does not stop them for good).
   double around_seconds = 0.0;
+  // Seconds a search for a way around cannot be interrupted in: before the first search, building its
+  // world (static obstacles plus occupancy) and, for a car, that world's disk proxy for the guide, estimated
+  // from the static world's build (around_world_seconds, CPU) plus its Voronoi graph's build in a full plan
+  // (around_build_floor); then what the last search was measured to overrun by (see cycle). A search starts
+  // only with this much left, the first one too.
+  double around_floor = 0.0, around_build_floor = 0.0, around_world_seconds = 0.0;
 
   Impl(ReplannerConfig c, std::shared_ptr<const CollisionWorld> w, const ReplanGoal& g)
       : config(std::move(c)),
@@ -148,6 +154,13 @@ struct Replanner::Impl {
     occupancy_of = world;
     occupancy = pieces;
     return occupancy_world;
+  }
+
+  void set_around_floor(double world_build_ms) {
+    const bool car = config.planner.vehicle.has_value() || !world->robot().is_disk();
+    around_world_seconds = 1e-3 * world_build_ms * (car ? 2.0 : 1.0);
+    around_build_floor = around_floor = around_world_seconds;
+    around_seconds = around_floor;
   }
 
   OccupancyOptions occupancy_options() const {
@@ -210,9 +223,11 @@ Replanner::Replanner(ReplannerConfig config, const Bounds2& bounds, const Footpr
                      std::shared_ptr<const OccupancyGrid> occupancy) {
   config.validate();
   check_goal(goal);
-  impl_ = std::make_unique<Impl>(
-      std::move(config),
-      std::make_shared<const CollisionWorld>(bounds, robot, obstacles, std::move(occupancy)), goal);
+  const double cpu_start = thread_cpu_ms();
+  auto world = std::make_shared<const CollisionWorld>(bounds, robot, obstacles, std::move(occupancy));
+  const double build_ms = thread_cpu_ms() - cpu_start;
+  impl_ = std::make_unique<Impl>(std::move(config), std::move(world), goal);
+  impl_->set_around_floor(build_ms);
   impl_->planner.prepare(impl_->world);
 }
 
@@ -232,12 +247,14 @@ const std::vector<TrajectoryPoint>& Replanner::previous_trajectory() const { ret
 
 void Replanner::set_obstacles(const std::vector<StaticObstacle>& obstacles) {
   if (same_obstacles(obstacles, impl_->world->obstacles())) return;
+  const double cpu_start = thread_cpu_ms();
   auto world = std::make_shared<const CollisionWorld>(impl_->world->bounds(), impl_->world->robot(),
                                                       obstacles, impl_->world->occupancy());
+  const double build_ms = thread_cpu_ms() - cpu_start;
   impl_->planner.prepare(world);
   impl_->world = std::move(world);
   impl_->path_checked_in_world = false;
-  impl_->around_seconds = 0.0;
+  impl_->set_around_floor(build_ms);
 }
 
 void Replanner::reset() {
@@ -478,6 +495,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     full.start_time = stitch.t;
     full.start_speed = std::clamp(stitch.v, 0.0, speed_limits.v_max);
     full.start_acceleration = stitch.a;
+    full.start_curvature = stitch.curvature;
     full.goal = goal.pose;
     full.goal_tolerance = goal.tolerance;
     full.goal_heading_constrained = goal.heading_constrained;
@@ -487,7 +505,14 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     full.clock = request.clock;
     return with.plan(in, full);
   };
+  // A search for a way around builds the Voronoi graph of its own world, about as long as the static
+  // world's took in a full plan (the first one builds it): part of what it cannot be stopped in.
+  const auto note_attraction = [&](const MotionPlan& plan) {
+    around_build_floor = std::max(around_build_floor, around_world_seconds + plan.attraction_seconds);
+    around_floor = std::max(around_floor, around_build_floor);
+  };
   const auto take = [&](MotionPlan plan, const std::string& note) {
+    note_attraction(plan);
     compose(plan.trajectory, plan.optimized_path, plan.optimized_path_curvature);
     path_checked_in_world = true;  // a path free of the occupancy is free of the static obstacles
     path_for_goal = true;
@@ -518,22 +543,33 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   // moves by more than occupancy_tolerance.
   std::string around_note;
   const auto seconds_left = [&] { return std::chrono::duration<double>(deadline - now()).count(); };
-  if (!pieces.empty() && !tried && (!rest || rest_blocked) && !cancelled() && follow &&
-      around_seconds > seconds_left()) {
-    around_note = "; no time to search for a way around the slow obstacles (the last search took " +
-                  std::to_string(1e3 * around_seconds) + " ms)";
-    around_seconds *= 0.9;
-    follow->deadline_cut = follow->cut.path = true;
-  } else if (!pieces.empty() && !tried && (!rest || rest_blocked) && !cancelled()) {
+  // Without the fallback the search is skipped only when not even its world can be built in time.
+  const bool search_due = !pieces.empty() && !tried && (!rest || rest_blocked) && !cancelled();
+  if (search_due && (follow ? around_seconds : around_floor) > seconds_left()) {
+    around_note = "; no time to search for a way around the slow obstacles (it takes " +
+                  std::to_string(1e3 * (follow ? around_seconds : around_floor)) +
+                  " ms: the last search, or at least building its world)";
+    around_seconds = std::max(around_floor, 0.9 * around_seconds);
+    ReplanResult& cut = follow ? *follow : result;
+    cut.deadline_cut = cut.cut.path = true;
+  } else if (search_due) {
     const auto at = now();
     const auto budget =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.around_budget));
     const std::shared_ptr<const CollisionWorld> blocked_world = occupied_world(pieces);
     const auto after_build = now();
-    MotionPlan around = full_plan(around_planner, blocked_world,
-                                  after_build + (follow ? std::min(budget, (deadline - after_build) / 2)
-                                                        : (deadline - after_build) / 2));
-    around_seconds = std::chrono::duration<double>(now() - at).count();
+    const auto until = after_build + (follow ? std::min(budget, (deadline - after_build) / 2)
+                                             : (deadline - after_build) / 2);
+    MotionPlan around = full_plan(around_planner, blocked_world, until);
+    const auto end = now();
+    note_attraction(around);
+    // What this search could not be stopped in: its world's build and how far it ran past its own
+    // deadline (AM-RRT*'s Voronoi graph of that world, one uninterruptible Boost.Polygon call). A
+    // property of the map, so it does not decay as around_seconds does; measured again at every search.
+    around_floor = std::max(std::chrono::duration<double>(after_build - at).count() +
+                                std::max(0.0, std::chrono::duration<double>(end - until).count()),
+                            around_build_floor);
+    around_seconds = std::max(around_floor, std::chrono::duration<double>(end - at).count());
     if (around.status == MotionPlanStatus::Ok)
       return take(std::move(around), "; full replan around slow obstacles");
     if (around.status == MotionPlanStatus::Cancelled)
@@ -550,6 +586,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   if (auto cut = out_of_time()) return *cut;
   // c) In the static world.
   MotionPlan plan = full_plan(planner, world, deadline);
+  note_attraction(plan);
   if (plan.status == MotionPlanStatus::Ok || (plan.status == MotionPlanStatus::NoSafeSpeed && !braking))
     return take(std::move(plan), around_note + "; full replan");
   result.deadline_cut = plan.deadline_cut;

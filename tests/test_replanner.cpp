@@ -517,6 +517,32 @@ TEST_F(ReplannerTest, ADeadlineOrACancelCutsTheSpeedStageAlongAReusedPath) {
 }
 
 // (d) Obstacles replaced in a replanner give the same plan as a replanner built with them.
+// A full replan starts AM-RRT*'s tree from the previous guide (MotionRequest::warm_start_path): the part
+// before a new obstacle is kept, the result passes it (the obstacle's own geometry is the oracle).
+TEST_F(ReplannerTest, AFullReplanIsWarmStartedFromThePreviousGuide) {
+  Replanner replanner(corridor_config(scene), scene);
+  const ReplanResult first = ok_cycle(replanner);
+  ASSERT_TRUE(first.full_plan);
+  EXPECT_EQ(first.full_plan->warm_start_states, 0u);
+  const std::vector<Vec2> guide = first.full_plan->guide_path;
+  ASSERT_GE(guide.size(), 3u);
+  const Circle cone{guide[guide.size() / 2], 0.5};
+  std::vector<StaticObstacle> obstacles = scene.obstacles;
+  obstacles.push_back({cone, "cone"});
+  replanner.set_obstacles(obstacles);
+  const ReplanResult second = replanner.cycle(request);
+  ASSERT_EQ(second.status, ReplanStatus::Ok) << second.message;
+  ASSERT_TRUE(second.full_plan) << second.message;
+  EXPECT_GE(second.full_plan->warm_start_states, 1u);
+  EXPECT_LT(second.full_plan->warm_start_states, guide.size());
+  const double clearance = 0.5 * std::min(scene.robot.length, scene.robot.width);
+  for (const Vec2& p : second.full_plan->guide_path) EXPECT_GT((p - cone.center).norm(), cone.radius + clearance * 0.99);
+  replanner.reset();
+  const ReplanResult after_reset = replanner.cycle(request);
+  ASSERT_TRUE(after_reset.full_plan);
+  EXPECT_EQ(after_reset.full_plan->warm_start_states, 0u);
+}
+
 TEST_F(ReplannerTest, UpdatedObstaclesPlanAsAFreshWorld) {
   const std::vector<StaticObstacle> blocked{{OrientedBox{Vec2(15.0, 2.0), 1.0, 4.0, 0.0}, "box"},
                                             {Circle{Vec2(22.0, 8.0), 0.8}, "cone"}};

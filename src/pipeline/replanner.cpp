@@ -103,6 +103,8 @@ struct Replanner::Impl {
   std::vector<DynamicObstacle> predictions;  // what it was planned against
   bool path_checked_in_world = false;        // the path was planned or re-checked in the current world
   bool path_for_goal = false;                // the path leads to the current goal
+  // The last full plan's stage-1 guide to the current goal: the next full plan's warm start.
+  std::vector<Vec2> guide;
   // The path stage's world with the slow obstacles' predicted occupancy (cached while it is unchanged),
   // its planner (its own distance field cache), and the retry key of the last search that found no way
   // around.
@@ -188,6 +190,7 @@ struct Replanner::Impl {
     check_goal(g);
     goal = g;
     path_for_goal = false;
+    guide.clear();
   }
 
   // The previous trajectory from time t on (its first point interpolated at t), relative to t.
@@ -261,6 +264,7 @@ void Replanner::reset() {
   impl_->trajectory.clear();
   impl_->path.clear();
   impl_->path_curvature.clear();
+  impl_->guide.clear();
 }
 
 ReplanResult Replanner::cycle(const ReplanRequest& request) { return impl_->cycle(request); }
@@ -503,6 +507,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     full.deadline = until;
     full.cancel = request.cancel;
     full.clock = request.clock;
+    full.warm_start_path = guide;
     return with.plan(in, full);
   };
   // A search for a way around builds the Voronoi graph of its own world, about as long as the static
@@ -513,6 +518,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   };
   const auto take = [&](MotionPlan plan, const std::string& note) {
     note_attraction(plan);
+    guide = plan.guide_path;
     compose(plan.trajectory, plan.optimized_path, plan.optimized_path_curvature);
     path_checked_in_world = true;  // a path free of the occupancy is free of the static obstacles
     path_for_goal = true;

@@ -193,7 +193,8 @@ class Replanner {
   /// constructor (the replanner is unchanged then).
   void set_obstacles(const std::vector<StaticObstacle>& obstacles);
 
-  /// Forgets the previous trajectory: the next cycle plans from the ego state.
+  /// Forgets the previous trajectory and path (also the warm start of the next full plan): the next
+  /// cycle plans from the ego state as a new Replanner would.
   void reset();
 
   /// One planning cycle (see the file comment). @throws std::invalid_argument for a non-finite or

@@ -223,8 +223,9 @@ TEST(ClampedControlPoints, AGivenStartCurvatureIsLeftWithAndFixesTheFirstThreePo
     const BSpline2d spline(cp.points);
     EXPECT_LT((spline.position(0.0) - path.front()).norm(), 1e-12);
     EXPECT_NEAR(spline.heading(0.0), 0.3, 1e-12);
-    // Oracle: the circle through the curve's points 1, 2 and 3 mm along it (finite differences).
-    const Vec a = spline.position(0.0), b = spline.position(0.004), c = spline.position(0.008);
+    // Oracle: the circle through three of the curve's points within the first ~0.05 mm (finite differences: the
+    // circle's error is first order in the spacing, ~1e-4 1/m here).
+    const Vec a = spline.position(0.0), b = spline.position(2e-5), c = spline.position(4e-5);
     const double fd = 2.0 * ((b - a).x() * (c - b).y() - (b - a).y() * (c - b).x()) /
                       ((b - a).norm() * (c - b).norm() * (c - a).norm());
     EXPECT_NEAR(fd, kappa, 5e-3 * std::abs(kappa)) << kappa;

@@ -11,19 +11,6 @@ namespace amrrt {
 
 namespace {
 
-// Largest turn of the optimized path's polyline at a vertex, radians (sample_spline).
-constexpr double kMaxSampleTurn = 0.02;
-// Length of the constant-curvature pieces the tracking check drives, metres.
-constexpr double kTrackingPiece = 0.25;
-// Share of the steering range a car's planned curvature may use (vehicle_planning.hpp uses the same).
-constexpr double kPlanningSteeringShare = 0.85;
-// The tracking check drives at least this share of the trajectory's top speed (the dynamic
-// bicycle is singular at rest).
-constexpr double kTrackingMinSpeedShare = 0.2;
-// RK4 step of the tracking check in tyre time constants m v / (C_f + C_r) (docs/pipeline.md: the
-// tracking error against 0.5 of them).
-constexpr double kTrackingTyreSteps = 0.5;
-
 // The dynamic bicycle that drives a car of this wheelbase in the tracking check: the preset of
 // its size class with the car's steering limit.
 DynamicBicycleParams tracking_model(const KinematicBicycleParams& car) {
@@ -39,6 +26,7 @@ DynamicBicycleParams tracking_model(const KinematicBicycleParams& car) {
 // kMaxSampleTurn per vertex: its segments' directions then stay within half of that of the curve's
 // tangent (a disk robot's spline may turn on a 0.1 m radius, 0.2 rad per 2 cm).
 SampledCurve sample_spline(const BSpline2d& spline, double spacing) {
+  constexpr double kMaxSampleTurn = 0.02;  // largest turn of the polyline at a vertex, radians
   SampledCurve out;
   const std::vector<double> u = spline.arc_length_parameters(spacing);
   for (size_t i = 0; i < u.size(); ++i) {
@@ -88,6 +76,7 @@ double max_abs(const std::vector<double>& values) {
 // the speed of its tightest turn under the yaw-rate limit (linear tyres reach less than tan; the
 // rest of the steering range is left to the tracking controller's feedback).
 double planning_curvature_limit(const KinematicBicycleParams& car, const SpeedLimits& limits) {
+  constexpr double kPlanningSteeringShare = 0.85;  // of the steering range (vehicle_planning.hpp: the same)
   const double kinematic = car.max_curvature();
   const double turn_speed = std::min(limits.v_max, limits.omega_max / kinematic);
   const DynamicBicycleParams model = tracking_model(car);
@@ -100,6 +89,10 @@ double planning_curvature_limit(const KinematicBicycleParams& car, const SpeedLi
 // steering limit at that speed).
 std::optional<double> tracking_error(const SampledCurve& curve, const KinematicBicycleParams& car,
                                      const std::vector<TrajectoryPoint>& trajectory) {
+  // Length of the reference's constant-curvature pieces, metres; the least speed driven, as a share of
+  // the top speed (the dynamic bicycle is singular at rest); the RK4 step in tyre time constants
+  // m v / (C_f + C_r) (docs/pipeline.md: the tracking error against 0.5 of them).
+  constexpr double kTrackingPiece = 0.25, kTrackingMinSpeedShare = 0.2, kTrackingTyreSteps = 0.5;
   if (curve.points.size() < 2 || trajectory.size() < 2) return 0.0;
   VehiclePlanningOptions options;
   options.model = VehicleModelKind::Dynamic;

@@ -294,8 +294,6 @@ class MotionPlanner {
   ~MotionPlanner();
   MotionPlanner(MotionPlanner&&) noexcept;
   MotionPlanner& operator=(MotionPlanner&&) noexcept;
-  MotionPlanner(const MotionPlanner&) = delete;
-  MotionPlanner& operator=(const MotionPlanner&) = delete;
 
   const MotionPlannerConfig& config() const;
 

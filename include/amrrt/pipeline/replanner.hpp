@@ -180,8 +180,6 @@ class Replanner {
   ~Replanner();
   Replanner(Replanner&&) noexcept;
   Replanner& operator=(Replanner&&) noexcept;
-  Replanner(const Replanner&) = delete;
-  Replanner& operator=(const Replanner&) = delete;
 
   const ReplannerConfig& config() const;
   const std::shared_ptr<const CollisionWorld>& world() const;

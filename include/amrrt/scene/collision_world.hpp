@@ -40,8 +40,6 @@ class CollisionWorld {
   ~CollisionWorld();
   CollisionWorld(CollisionWorld&&) noexcept;
   CollisionWorld& operator=(CollisionWorld&&) noexcept;
-  CollisionWorld(const CollisionWorld&) = delete;
-  CollisionWorld& operator=(const CollisionWorld&) = delete;
 
   const Bounds2& bounds() const;
   const Footprint& robot() const;

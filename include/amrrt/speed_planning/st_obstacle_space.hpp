@@ -91,8 +91,6 @@ class StObstacleSpace {
   ~StObstacleSpace();
   StObstacleSpace(StObstacleSpace&&) noexcept;
   StObstacleSpace& operator=(StObstacleSpace&&) noexcept;
-  StObstacleSpace(const StObstacleSpace&) = delete;
-  StObstacleSpace& operator=(const StObstacleSpace&) = delete;
 
   const StSpaceConfig& config() const;
   const ReferenceLine& path() const;
@@ -121,6 +119,7 @@ class StObstacleSpace {
   int slice_count() const;
   double slice_time(int k) const;
   /// Occupied intervals of slice k, per obstacle (for pictures), sorted by s_lo.
+  /// @throws std::out_of_range unless 0 <= k < slice_count().
   const std::vector<Interval>& obstacle_intervals(int k) const;
   /// True when some slice has an occupied interval (an obstacle comes within danger_distance).
   bool has_obstacle_region() const;

@@ -8,12 +8,14 @@
 #include <optional>
 #include <vector>
 
-#include "amrrt/path_planning/potential_sampler.hpp"
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/speed_planning/reference_line.hpp"
-#include "attraction_cache.hpp"
 
 namespace amrrt {
+
+namespace detail {
+class AttractionCache;  // attraction_cache.hpp (includes OMPL: only path_stage.cpp needs it)
+}
 
 // OMPL's goal threshold for a goal tolerance of 0 (its test is distance < threshold).
 inline constexpr double kExactGoalThreshold = 1e-9;
@@ -37,8 +39,6 @@ class Stopwatch {
   double cpu_;
 };
 
-PotentialParams potential_params(const MotionPlannerConfig::PathPlanning& c);
-
 // The reference line of stage 3 for a path without curvature: the samples' own circles when it is
 // sampled at most `spacing` apart, ReferenceLine's box filter for a coarser polyline.
 ReferenceLine speed_reference_line(const std::vector<Vec2>& path, double spacing);
@@ -53,7 +53,8 @@ struct MotionPlanner::Impl {
   std::shared_ptr<const CollisionWorld> proxy_of;
   double proxy_radius = 0.0;
   std::shared_ptr<const CollisionWorld> proxy_world;
-  mutable detail::AttractionCache attraction;  // AM-RRT*'s Voronoi graph, per world
+  // AM-RRT*'s Voronoi graph, per world; made by the first plan_polyline.
+  mutable std::shared_ptr<detail::AttractionCache> attraction;
 
   const BSplineOptimizer& optimizer_for(const std::shared_ptr<const CollisionWorld>& world,
                                         std::optional<double> curvature_limit) {

@@ -7,6 +7,7 @@
 #include "amrrt/pipeline/planner_limits.hpp"
 #include "amrrt/scene/input_limits.hpp"
 #include "motion_planner_impl.hpp"
+#include "potential_config.hpp"
 #include "support/enum_names.hpp"
 
 namespace amrrt {

@@ -13,7 +13,9 @@
 
 #include "amrrt/path_planning/amrrt_star.hpp"
 #include "amrrt/path_planning/ompl_validity.hpp"
+#include "attraction_cache.hpp"
 #include "motion_planner_impl.hpp"
+#include "potential_config.hpp"
 
 namespace amrrt {
 
@@ -72,7 +74,8 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     // which the goal-biased samples reach exactly.
     goal_region->setThreshold(std::max(goal_tolerance, kExactGoalThreshold));
     pdef->setGoal(goal_region);
-    planner = std::make_shared<AMRRTstar>(si, attraction.source_for(world));
+    if (!attraction) attraction = std::make_shared<detail::AttractionCache>();
+    planner = std::make_shared<AMRRTstar>(si, attraction->source_for(world));
     if (config.path.range > 0.0) planner->setRange(config.path.range);
     planner->setGoalBias(config.path.goal_bias);
     planner->setRewireFactor(config.path.rewire_factor);

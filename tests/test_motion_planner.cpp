@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <thread>
 #include <utility>
@@ -275,6 +276,22 @@ TEST(MotionPlanner, WarmStartFromThePreviousGuideSolvesAtOnceAndDropsWhatIsBlock
     ADD_FAILURE() << "a NaN warm-start position was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("request.warm_start_path[1].x"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MotionPlanner, AHostileStartCurvatureIsRejectedWithTheFieldNamed) {
+  const Scene scene = normal_scene();
+  MotionPlanner planner(small_config());
+  for (const double kappa : {std::nan(""), std::numeric_limits<double>::infinity(), -1e6}) {
+    MotionRequest request = motion_request(scene);
+    request.start_speed = 0.5;
+    request.start_curvature = kappa;
+    try {
+      planner.plan(std::make_shared<const CollisionWorld>(scene), request);
+      ADD_FAILURE() << "start_curvature " << kappa << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("request.start_curvature"), std::string::npos) << e.what();
+    }
   }
 }
 

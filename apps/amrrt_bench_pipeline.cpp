@@ -1,7 +1,7 @@
 // amrrt_bench_pipeline: Google Benchmark of the whole pipeline (MotionPlanner on the normal
 // scene: world, AM-RRT*, B-spline, chained s-t RRT horizons; and for the passenger car on
-// drive_course and the three car scenes, with median and p95, cold and warm: see main) and of the drive's replanning
-// cycle (speed replanning along the next 25 m with the predicted lead car; the drive's own
+// drive_course and the three car scenes, with median and p95, cold and warm: see main) and of the drive's
+// replanning cycle (speed replanning along the next 25 m with the predicted lead car; the drive's own
 // per-cycle timing, path replans included, is printed by amrrt_drive).
 // Manual time = wall time of one plan; the CPU column is the benchmark thread's CPU time.
 #include <benchmark/benchmark.h>
@@ -122,15 +122,17 @@ int main(int argc, char** argv) {
   // BM_PipelineCarWarm/SCENE: the same seeds with MotionPlanner::prepare(world) done before.
   for (const bool warm : {false, true})
     for (const char* scene : {"drive_course", "car_parking", "car_two_lane", "car_grid"})
-      benchmark::RegisterBenchmark(((warm ? "BM_PipelineCarWarm/" : "BM_PipelineCar/") + std::string(scene)).c_str(),
-                                   BM_PipelineCar, std::string(scene), warm)
-        ->UseManualTime()
-        ->Unit(benchmark::kMillisecond)
-        ->Iterations(1)
-        ->Repetitions(21)
-        ->ComputeStatistics("p95", percentile95)
-        ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); })
-        ->ReportAggregatesOnly(true);
+      benchmark::RegisterBenchmark(
+          ((warm ? "BM_PipelineCarWarm/" : "BM_PipelineCar/") + std::string(scene)).c_str(), BM_PipelineCar,
+          std::string(scene), warm)
+          ->UseManualTime()
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1)
+          ->Repetitions(21)
+          ->ComputeStatistics("p95", percentile95)
+          ->ComputeStatistics(
+              "max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); })
+          ->ReportAggregatesOnly(true);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   benchmark::RunSpecifiedBenchmarks();

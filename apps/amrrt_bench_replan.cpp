@@ -24,9 +24,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <map>
 #include <string>
 #include <vector>
@@ -74,7 +74,8 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name, bool
   ReplannerConfig config;
   config.planner = load_motion_planner_config(scene.source);
   config.planner.speed.segments = 1;
-  config.planner.path.seed = ++next_seed[scene_name + std::to_string(state.range(0)) + (cpu_clock ? "c" : "")];
+  config.planner.path.seed =
+      ++next_seed[scene_name + std::to_string(state.range(0)) + (cpu_clock ? "c" : "")];
   const auto deadline_budget = std::chrono::milliseconds(state.range(0));
   std::vector<double> cpu_ms, wall_ms, over_ms;
   double first_cpu_ms = 0.0, first_wall_ms = 0.0, overshoot_ms = -1e9, cpu_over_budget_ms = -1e9;
@@ -99,8 +100,8 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name, bool
         wall_ms.push_back(result.total_time.wall_ms);
         if (over > 2.0 && std::getenv("AMRRT_BENCH_VERBOSE"))
           std::fprintf(stderr, "%s %d ms seed %u cycle %d: over by %.2f ms (cpu %.2f ms, wall %.2f ms): %s\n",
-                       scene_name.c_str(), static_cast<int>(state.range(0)), config.planner.path.seed, k, over,
-                       result.total_time.cpu_ms, result.total_time.wall_ms, result.message.c_str());
+                       scene_name.c_str(), static_cast<int>(state.range(0)), config.planner.path.seed, k,
+                       over, result.total_time.cpu_ms, result.total_time.wall_ms, result.message.c_str());
       }
       cpu_over_budget_ms = std::max(
           cpu_over_budget_ms,

@@ -282,8 +282,8 @@ void BM_Star(benchmark::State& state) {
 }
 BENCHMARK(BM_Star)->Arg(20000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
 
-/// The AM-RRT* setup alone: voronoi_graph() at the planner's clearance (robot radius + the default 0.02 m margin).
-/// K = 10, 100, 1000, 5000: that many disks; K = 20000: the 20,000-vertex star.
+/// The AM-RRT* setup alone: voronoi_graph() at the planner's clearance (robot radius + the default 0.02 m
+/// margin). K = 10, 100, 1000, 5000: that many disks; K = 20000: the 20,000-vertex star.
 void BM_VoronoiSetup(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   const Scene scene = k == 20000 ? star_scene(k / 2) : disk_scene(k);
@@ -294,7 +294,13 @@ void BM_VoronoiSetup(benchmark::State& state) {
     state.counters["segments"] = static_cast<double>(graph.segments.size());
   }
 }
-BENCHMARK(BM_VoronoiSetup)->Arg(10)->Arg(100)->Arg(1000)->Arg(5000)->Arg(20000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VoronoiSetup)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(5000)
+    ->Arg(20000)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -241,7 +241,7 @@ TEST(MotionPlanner, PlanSpeedAloneReplansFromAMovingState) {
 TEST(MotionPlanner, WarmStartFromThePreviousGuideSolvesAtOnceAndDropsWhatIsBlocked) {
   Scene scene = normal_scene();
   MotionPlannerConfig config = small_config();
-  config.path.iterations = 1;      // stop as soon as a path exists
+  config.path.iterations = 1;        // stop as soon as a path exists
   config.speed.sample_step = 0.005;  // the oracle's v between samples (see test_pipeline_drivable)
   const oracle::Limits limits = oracle::limits_of(config);
   MotionPlanner planner(config);
@@ -257,7 +257,8 @@ TEST(MotionPlanner, WarmStartFromThePreviousGuideSolvesAtOnceAndDropsWhatIsBlock
   EXPECT_GE(warm.warm_start_states, cold.guide_path.size() - 2);  // the start itself is not linked again
   EXPECT_LE(warm.planner_iterations, 1u);
   EXPECT_LT(warm.planner_iterations, cold.planner_iterations);
-  const oracle::DrivabilityReport report = oracle::check_motion(scene, warm.optimized_path, warm.trajectory, limits);
+  const oracle::DrivabilityReport report =
+      oracle::check_motion(scene, warm.optimized_path, warm.trajectory, limits);
   EXPECT_TRUE(report.ok()) << report.summary();
 
   // A disk on the middle of the old guide: the plan goes around it.
@@ -266,7 +267,8 @@ TEST(MotionPlanner, WarmStartFromThePreviousGuideSolvesAtOnceAndDropsWhatIsBlock
   const MotionPlan around = planner.plan(std::make_shared<const CollisionWorld>(scene), request);
   ASSERT_EQ(around.status, MotionPlanStatus::Ok) << around.message;
   EXPECT_LT(around.warm_start_states, cold.guide_path.size());
-  const oracle::DrivabilityReport blocked = oracle::check_motion(scene, around.optimized_path, around.trajectory, limits);
+  const oracle::DrivabilityReport blocked =
+      oracle::check_motion(scene, around.optimized_path, around.trajectory, limits);
   EXPECT_TRUE(blocked.ok()) << blocked.summary();
 
   // Each position is range-checked, the field named.
@@ -351,8 +353,9 @@ class StageCutTest : public ::testing::Test {
     std::int64_t cut = 1, uncut = total;
     while (uncut - cut > 1) {
       const std::int64_t mid = (cut + uncut) / 2;
-      (plan_at(planner, total, static_cast<double>(mid) / static_cast<double>(total), false).cut.path ? cut
-                                                                                                       : uncut) = mid;
+      (plan_at(planner, total, static_cast<double>(mid) / static_cast<double>(total), false).cut.path
+           ? cut
+           : uncut) = mid;
     }
     request.stage_reserve = MotionRequest{}.stage_reserve;
     return uncut;
@@ -383,8 +386,8 @@ TEST_F(StageCutTest, ADeadlineCutsEachStageAndTheResultStaysDrivableOrSaysWhyNot
   for (const auto& [share, reserve] : deadlines) {
     request.stage_reserve = reserve;
     const MotionPlan plan = plan_at(planner, total, share, false);
-    SCOPED_TRACE("deadline at " + std::to_string(share) + " of the readings: " + to_string(plan.status) + ": " +
-                 plan.message);
+    SCOPED_TRACE("deadline at " + std::to_string(share) + " of the readings: " + to_string(plan.status) +
+                 ": " + plan.message);
     EXPECT_EQ(plan.deadline_cut, plan.cut.path || plan.cut.optimization || plan.cut.speed);
     path_cut |= plan.cut.path;
     optimization_cut |= plan.cut.optimization;

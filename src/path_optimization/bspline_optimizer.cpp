@@ -332,7 +332,8 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
     if (h && !std::isfinite(*h))
       throw std::invalid_argument("BSplineOptimizer::optimize: a heading is not finite");
   if (start_curvature && (!start_heading || !std::isfinite(*start_curvature)))
-    throw std::invalid_argument("BSplineOptimizer::optimize: start_curvature must be finite, with a start heading");
+    throw std::invalid_argument(
+        "BSplineOptimizer::optimize: start_curvature must be finite, with a start heading");
   double reference_length = 0.0;  // the input's length: L / reference_length^2 is scale-free
   for (size_t i = 1; i < nodes.size(); ++i) reference_length += (nodes[i] - nodes[i - 1]).norm();
 
@@ -363,12 +364,13 @@ BSplineOptimizationResult BSplineOptimizer::optimize(const std::vector<Vec2>& pa
     // A curve that must continue a curvature leaves as fast (|C'(0)|) as its first interior points
     // allow, about a third of the spacing: with a short lead its curvature would change within
     // centimetres of the start as the next free point bends it.
-    cp_options.heading_lead = start_curvature ? std::max(options_.heading_lead, spacing) : options_.heading_lead;
+    cp_options.heading_lead =
+        start_curvature ? std::max(options_.heading_lead, spacing) : options_.heading_lead;
     // The constraint at u = 0 depends on fixed points only: beyond its bound no solve could meet it.
     if (start_curvature)
-      cp_options.start_curvature = kappa_max ? std::clamp(*start_curvature, -*kappa_max * (1.0 - margin),
-                                                          *kappa_max * (1.0 - margin))
-                                             : *start_curvature;
+      cp_options.start_curvature =
+          kappa_max ? std::clamp(*start_curvature, -*kappa_max * (1.0 - margin), *kappa_max * (1.0 - margin))
+                    : *start_curvature;
     ClampedControlPoints control = clamped_control_points(nodes, cp_options);
 
     result.initial_energy = energy(control.points, lambda, reference_length);

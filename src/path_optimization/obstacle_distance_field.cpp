@@ -225,7 +225,8 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
   std::vector<double> distance;
   for (int first = 0; first < local.ny; first += kStripRows) {
     const int last = std::min(local.ny, first + kStripRows) - 1;
-    distance.assign(static_cast<size_t>(last - first + 1) * local.nx, std::numeric_limits<double>::infinity());
+    distance.assign(static_cast<size_t>(last - first + 1) * local.nx,
+                    std::numeric_limits<double>::infinity());
     for (size_t e = 0; e < v.size(); ++e) {
       const Vec2& a = v[e];
       const Vec2& b = v[(e + 1) % v.size()];
@@ -396,7 +397,8 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
       const double walls =
           std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
       const double block = blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes];
-      const double boundary = block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
+      const double boundary =
+          block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
       const bool near = boundary - block_error <= band_m;
       double value = std::min(walls, nearest[k]);
       if (grid && near) value = std::min(value, grid_nearest(p, boundary + block_error));

@@ -1,7 +1,6 @@
 #include "amrrt/path_planning/ompl_validity.hpp"
 
 #include <ompl/base/PlannerData.h>
-
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 
@@ -84,7 +83,8 @@ std::vector<std::pair<Vec2, Vec2>> tree_segments(const ob::PlannerData& data) {
   for (unsigned int i = 0; i < data.numVertices(); ++i) {
     data.getEdges(i, targets);
     const Vec2 from = to_pose(space, data.getVertex(i).getState()).position();
-    for (unsigned int j : targets) segments.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
+    for (unsigned int j : targets)
+      segments.emplace_back(from, to_pose(space, data.getVertex(j).getState()).position());
   }
   return segments;
 }

@@ -31,7 +31,8 @@ class RGDSampler final : public ob::StateSampler {
   void sampleUniform(ob::State* state) override {
     uniform_->sampleUniform(state);
     const ob::StateValidityChecker& checker = *si_->getStateValidityChecker();
-    const bool has_clearance = checker.getSpecs().clearanceComputationType != ob::StateValidityCheckerSpecs::NONE;
+    const bool has_clearance =
+        checker.getSpecs().clearanceComputationType != ob::StateValidityCheckerSpecs::NONE;
     Pose2 pose = to_pose(*space_, state);
     for (int n = 0; n < iterations_; ++n) {
       if (has_clearance) {
@@ -72,13 +73,15 @@ class RGDSampler final : public ob::StateSampler {
 PRRTstar::PRRTstar(const ob::SpaceInformationPtr& si) : ompl::geometric::RRTstar(si) {
   setName("PRRTstar");
   declareParam<double>("rgd_step", this, &PRRTstar::setRGDStep, &PRRTstar::getRGDStep, "0.001:0.01:1.");
-  declareParam<int>("rgd_iterations", this, &PRRTstar::setRGDIterations, &PRRTstar::getRGDIterations, "0:1:200");
+  declareParam<int>("rgd_iterations", this, &PRRTstar::setRGDIterations, &PRRTstar::getRGDIterations,
+                    "0:1:200");
   declareParam<double>("rgd_obstacle_distance", this, &PRRTstar::setRGDObstacleDistance,
                        &PRRTstar::getRGDObstacleDistance, "0.:0.01:2.");
 }
 
 void PRRTstar::setRGDStep(double step) {
-  if (!(step > 0.0) || !std::isfinite(step)) throw std::invalid_argument("PRRTstar rgd_step must be finite and > 0");
+  if (!(step > 0.0) || !std::isfinite(step))
+    throw std::invalid_argument("PRRTstar rgd_step must be finite and > 0");
   rgd_step_ = step;
 }
 void PRRTstar::setRGDIterations(int iterations) {
@@ -109,10 +112,10 @@ void PRRTstar::setup() {
     const double step = rgd_step_, obstacle_distance = rgd_obstacle_distance_;
     const int iterations = rgd_iterations_;
     space->clearStateSamplerAllocator();
-    space->setStateSamplerAllocator([si, goal_position, step, iterations, obstacle_distance](
-                                        const ob::StateSpace* s) -> ob::StateSamplerPtr {
-      return std::make_shared<RGDSampler>(s, s->allocDefaultStateSampler(), si, goal_position, step, iterations,
-                                          obstacle_distance);
+    space->setStateSamplerAllocator([si, goal_position, step, iterations,
+                                     obstacle_distance](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+      return std::make_shared<RGDSampler>(s, s->allocDefaultStateSampler(), si, goal_position, step,
+                                          iterations, obstacle_distance);
     });
   }
   ompl::geometric::RRTstar::setup();

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "amrrt/path_planning/arc_path_check.hpp"
-#include "amrrt/scene/input_limits.hpp"
 #include "amrrt/path_planning/path_tracker.hpp"
+#include "amrrt/scene/input_limits.hpp"
 
 namespace amrrt {
 
@@ -88,8 +88,7 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
     expected_steps += piece.length / (vx * step_at(vx));
     piece_start += piece.length;
   }
-  const std::size_t reserved =
-      std::min(max_steps, static_cast<std::size_t>(1.1 * expected_steps)) + 2;
+  const std::size_t reserved = std::min(max_steps, static_cast<std::size_t>(1.1 * expected_steps)) + 2;
   drive.track.reserve(reserved);
   drive.poses.reserve(reserved);
   drive.steering.reserve(reserved);

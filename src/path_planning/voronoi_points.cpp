@@ -78,7 +78,8 @@ Outline make_outline(std::vector<Vec2> ring) {
   if (signed_area2(ring) < 0.0) std::reverse(ring.begin(), ring.end());
   Outline outline;
   for (const Vec2& p : ring)
-    if (const IntPoint q = to_int(p); outline.ring.empty() || q != outline.ring.back()) outline.ring.push_back(q);
+    if (const IntPoint q = to_int(p); outline.ring.empty() || q != outline.ring.back())
+      outline.ring.push_back(q);
   while (outline.ring.size() > 1 && outline.ring.front() == outline.ring.back()) outline.ring.pop_back();
   outline.lo = outline.hi = outline.ring.front();
   for (const IntPoint& q : outline.ring) {
@@ -101,8 +102,8 @@ struct ObstacleGroup {
 /// polygon boolean, each on its own, since its scanline costs far more than the Voronoi sweep
 /// (about quadratic in the edges it crosses: 1.3 s for one 20,000-vertex star).
 std::vector<ObstacleGroup> group_obstacles(std::vector<Outline>& outlines,
-                                           const std::vector<bp::rectangle_data<int>>& boxes, const IntPoint& lo,
-                                           const IntPoint& hi) {
+                                           const std::vector<bp::rectangle_data<int>>& boxes,
+                                           const IntPoint& lo, const IntPoint& hi) {
   struct Item {
     std::int64_t x0, x1, y0, y1;
     std::size_t index;
@@ -287,7 +288,8 @@ std::vector<bp::rectangle_data<int>> grid_layer_boxes(const CollisionWorld& worl
     coarse.occupied.assign(static_cast<std::size_t>(coarse.width) * coarse.height, 0);
     for (int y = 0; y < source->height; ++y)
       for (int x = 0; x < source->width; ++x)
-        if (source->is_occupied(x, y)) coarse.occupied[static_cast<std::size_t>(y / 2) * coarse.width + x / 2] = 1;
+        if (source->is_occupied(x, y))
+          coarse.occupied[static_cast<std::size_t>(y / 2) * coarse.width + x / 2] = 1;
     grid = std::move(coarse);
     source = &grid;
   }
@@ -507,7 +509,8 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
     }
   };
   for (const ObstacleGroup& group : groups) {
-    if (group.members.size() == 1 && group.members[0] < outlines.size() && outlines[group.members[0]].isolated) {
+    if (group.members.size() == 1 && group.members[0] < outlines.size() &&
+        outlines[group.members[0]].isolated) {
       const Outline& outline = outlines[group.members[0]];
       add_ring(outline.ring.begin(), outline.ring.end(), false);
       continue;

@@ -18,8 +18,8 @@ class AttractionCache {
   /// same (the world is held); a build the caller's stop interrupted is not kept. The source refers to
   /// this cache, which must outlive it.
   AttractionSource source_for(std::shared_ptr<const CollisionWorld> world) {
-    return [this, world = std::move(world)](double margin,
-                                            const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
+    return [this, world = std::move(world)](
+               double margin, const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
       std::lock_guard<std::mutex> lock(mutex_);
       if (world_ != world || margin_ != margin || !graph_) {
         std::optional<VoronoiGraph> built = voronoi_attraction(world)(margin, stop);

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "amrrt/vehicle/steady_state.hpp"
 #include "amrrt/path_planning/vehicle_planning.hpp"
+#include "amrrt/vehicle/steady_state.hpp"
 
 namespace amrrt {
 
@@ -69,7 +69,6 @@ double max_abs(const std::vector<double>& values) {
   for (const double v : values) m = std::max(m, std::abs(v));
   return m;
 }
-
 
 // The curvature a car's path is planned within: its kinematic limit tan(delta_max) / L, and no
 // more than the dynamic bicycle reaches in a steady turn at kPlanningSteeringShare x delta_max at

@@ -111,7 +111,8 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
     throw std::invalid_argument(
         "MotionPlanner::plan: request.start_acceleration must be finite, |a| <= 1e3 m/s^2");
   if (!(std::abs(request.start_curvature) <= limits::kMaxDistance))
-    throw std::invalid_argument("MotionPlanner::plan: request.start_curvature must be finite, |kappa| <= 1e5 1/m");
+    throw std::invalid_argument(
+        "MotionPlanner::plan: request.start_curvature must be finite, |kappa| <= 1e5 1/m");
   if (!(request.stage_reserve >= 0.0 && request.stage_reserve < 1.0))
     throw std::invalid_argument("MotionPlanner::plan: request.stage_reserve must be in [0, 1)");
   for (std::size_t i = 0; i < request.warm_start_path.size(); ++i) {
@@ -244,17 +245,15 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
     }
     std::string fallback_reason = "the B-spline stage is off";
     // Stage 2 runs only while at least half the reserve is left before the deadline.
-    const bool optimize_in_time =
-        !request.deadline || *request.deadline - call_stop.now() >= reserve / 2;
+    const bool optimize_in_time = !request.deadline || *request.deadline - call_stop.now() >= reserve / 2;
     if (impl_->config.optimize && !optimize_in_time) {
       fallback_reason = "the B-spline stage was cut by the deadline";
       plan.deadline_cut = plan.cut.optimization = true;
     }
     if (impl_->config.optimize && optimize_in_time) {
       // A disk robot at rest may turn on the spot; a moving one leaves along its heading (no kink).
-      const std::optional<double> start_heading = vehicle || request.start_speed > 0.0
-                                                      ? std::optional<double>(request.start.heading)
-                                                      : std::nullopt;
+      const std::optional<double> start_heading =
+          vehicle || request.start_speed > 0.0 ? std::optional<double>(request.start.heading) : std::nullopt;
       const std::optional<double> goal_heading = vehicle && request.goal_heading_constrained
                                                      ? std::optional<double>(request.goal.heading)
                                                      : std::nullopt;
@@ -295,7 +294,8 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       curve.curvature = std::move(rounded.curvature);
       plan.path_source = PathSource::RoundedPolyline;
       if (rounded.sharp_corners > 0)
-        fallback_reason += "; " + std::to_string(rounded.sharp_corners) + " corner(s) with no free arc (crawled through)";
+        fallback_reason +=
+            "; " + std::to_string(rounded.sharp_corners) + " corner(s) with no free arc (crawled through)";
     }
     if (plan.path_source != PathSource::Spline)
       plan.message = "followed the " + to_string(plan.path_source) + ": " + fallback_reason;

@@ -88,8 +88,9 @@ struct MotionPlanner::Impl {
   // polyline, or empty. `stop` (its deadline: the stage's) caps it on top of the configured iterations.
   // `warm_start` (positions) is linked into the tree first where still valid.
   std::vector<Vec2> plan_polyline(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start,
-                                  const Pose2& goal, double goal_tolerance, const std::vector<Vec2>& warm_start,
-                                  const StopCondition& stop, MotionPlan& plan) const;
+                                  const Pose2& goal, double goal_tolerance,
+                                  const std::vector<Vec2>& warm_start, const StopCondition& stop,
+                                  MotionPlan& plan) const;
 };
 
 }  // namespace amrrt

@@ -34,13 +34,14 @@ PotentialParams potential_params(const MotionPlannerConfig::PathPlanning& c) {
 
 std::string to_string(PathSource source) {
   // In the enumerators' declaration order (support::enum_name).
-  static const char* const kNames[] = {"spline", "curvature-bounded arcs", "raw polyline", "rounded polyline"};
+  static const char* const kNames[] = {"spline", "curvature-bounded arcs", "raw polyline",
+                                       "rounded polyline"};
   return support::enum_name(kNames, source);
 }
 
 std::string to_string(MotionPlanStatus status) {
-  static const char* const kNames[] = {"ok",      "invalid_start", "invalid_goal", "no_path",
-                                       "no_safe_speed", "failed",  "cancelled"};
+  static const char* const kNames[] = {"ok",     "invalid_start", "invalid_goal", "no_path", "no_safe_speed",
+                                       "failed", "cancelled"};
   return support::enum_name(kNames, status);
 }
 

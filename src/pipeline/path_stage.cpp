@@ -96,8 +96,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
   const AMRRTstar* tree = planner.get();
   const std::uint64_t budget = config.path.iterations;
   const ob::PlannerTerminationCondition ptc([tree, budget, &stop] {
-    return stop.should_stop() ||
-           (tree->iterations() >= budget && std::isfinite(tree->best_cost()));
+    return stop.should_stop() || (tree->iterations() >= budget && std::isfinite(tree->best_cost()));
   });
   const ob::PlannerStatus status = planner->solve(ptc);
 

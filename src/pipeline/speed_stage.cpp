@@ -37,8 +37,8 @@ ReferenceLine speed_reference_line(const std::vector<Vec2>& path, double spacing
 
 void MotionPlanner::plan_speed(const std::vector<Vec2>& path, const Footprint& robot,
                                const SpeedPlanStart& start,
-                               const std::vector<DynamicObstacle>& dynamic_obstacles,
-                               MotionPlan& plan, const StopCondition& stop) const {
+                               const std::vector<DynamicObstacle>& dynamic_obstacles, MotionPlan& plan,
+                               const StopCondition& stop) const {
   impl_->plan_speed_along(speed_reference_line(path, impl_->config.speed.path_spacing), robot, start,
                           dynamic_obstacles, plan, stop);
 }
@@ -88,7 +88,9 @@ void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Foot
   const auto note = [&plan](const std::string& what) {
     plan.message = (plan.message.empty() ? "" : plan.message + "; ") + what;
   };
-  const auto stopper = [&stop]() -> std::string { return stop.cancelled() ? "the cancel flag" : "the deadline"; };
+  const auto stopper = [&stop]() -> std::string {
+    return stop.cancelled() ? "the cancel flag" : "the deadline";
+  };
   while (plan.speed_segments < max_segments) {
     // The deadline ends the chain after a horizon: its end state lies below the braking envelope, so
     // the rest of the path can still be driven (or braked on) within the limits from there.

@@ -159,7 +159,8 @@ double ReferenceLine::curvature_at(double s) const {
 }
 
 double ReferenceLine::max_abs_curvature(double s0, double s1) const {
-  // The steps curvature_steps(s0, s1) lists, without building the list (the s-t space asks once per s sample).
+  // The steps curvature_steps(s0, s1) lists, without building the list (the s-t space asks once per s
+  // sample).
   s0 = std::clamp(s0, 0.0, length());
   s1 = std::clamp(s1, s0, length());
   double m = 0.0;

@@ -287,21 +287,23 @@ void SvgCanvas::draw_scene(const Scene& scene, double time_s, double horizon_s) 
     for (const BlockRun& run : blocks.runs) {
       const Vec2 top_left = to_pixels({grid.origin.x() + run.begin * side,
                                        std::min(extent.max.y(), grid.origin.y() + (run.row + 1) * side)});
-      const Vec2 bottom_right = to_pixels({std::min(extent.max.x(), grid.origin.x() + run.end * side),
-                                           grid.origin.y() + run.row * side});
+      const Vec2 bottom_right = to_pixels(
+          {std::min(extent.max.x(), grid.origin.x() + run.end * side), grid.origin.y() + run.row * side});
       d += "M" + num(top_left.x()) + " " + num(top_left.y()) + "H" + num(bottom_right.x()) + "V" +
            num(bottom_right.y()) + "H" + num(top_left.x()) + "Z";
     }
     char resolution[32];
     std::snprintf(resolution, sizeof resolution, "%g", grid.resolution);
-    std::string tooltip = "occupancy grid " + std::to_string(grid.width) + " x " + std::to_string(grid.height) +
-                          " cells of " + resolution + " m";
+    std::string tooltip = "occupancy grid " + std::to_string(grid.width) + " x " +
+                          std::to_string(grid.height) + " cells of " + resolution + " m";
     if (blocks.block > 1)
-      tooltip += ", drawn in blocks of " + std::to_string(blocks.block) + " x " + std::to_string(blocks.block) +
+      tooltip += ", drawn in blocks of " + std::to_string(blocks.block) + " x " +
+                 std::to_string(blocks.block) +
                  " cells (a block is filled when any of its cells is occupied)";
     if (!d.empty())
       append(SvgLayer::Scene, "<path class=\"occupancy\"" + attr("d", d) +
-                                  style_attrs(SvgStyle::filled("#6b7280", 1.0)) + close_element("path", tooltip));
+                                  style_attrs(SvgStyle::filled("#6b7280", 1.0)) +
+                                  close_element("path", tooltip));
   }
 
   for (const auto& dynamic : scene.dynamic_obstacles) {

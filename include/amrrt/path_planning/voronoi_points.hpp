@@ -6,8 +6,8 @@
 /// Two constructions are offered:
 ///  - voronoi_graph(): the generalized Voronoi diagram (medial axis) of the free space's
 ///    boundary — obstacle edges, box edges, circles discretised into short chords, the grid
-///    layer's occupied cells, and the map walls — built with Boost.Polygon. Its vertices are the points of the free space that are
-///    locally farthest from the obstacles: they sit between two or more obstacles.
+///    layer's occupied cells, and the map walls — built with Boost.Polygon. Its vertices are the points of
+///    the free space that are locally farthest from the obstacles: they sit between two or more obstacles.
 ///  - delaunay_circumcentres(): the paper's literal wording, "Voronoi points are the
 ///    circumscribed centre of three obstacles": the circumcentres of the Delaunay triangles of
 ///    the obstacle centres (the vertices of the Voronoi diagram of those centre points).

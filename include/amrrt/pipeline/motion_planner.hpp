@@ -171,7 +171,8 @@ struct MotionPlan {
   /// Stage 1: the AM-RRT* tree's edges, iterations run and nodes; its path (start to goal).
   std::vector<std::pair<Vec2, Vec2>> tree_edges;
   std::uint64_t planner_iterations = 0;
-  /// States of MotionRequest::warm_start_path that stage 1 linked into its tree (0: none given or none valid).
+  /// States of MotionRequest::warm_start_path that stage 1 linked into its tree (0: none given or none
+  /// valid).
   std::size_t warm_start_states = 0;
   /// Stage 1's polyline for the robot, or for a car's disk proxy (before the car's curvature-bounded
   /// path is fitted to it): what the next plan's MotionRequest::warm_start_path can reuse.

@@ -16,6 +16,7 @@ add_library(amrrt
   path_planning/reference_shortest_path.cpp
   path_planning/reference_grid_search.cpp
   path_planning/voronoi_points.cpp
+  path_planning/potential_params.cpp
   path_planning/potential_sampler.cpp
   path_planning/amrrt_star.cpp
   path_planning/amrrt_star_tree.cpp

@@ -302,7 +302,7 @@ TEST(MotionPlanner, RejectsAnInvalidConfig) {
   c.path.iterations = 0;
   EXPECT_THROW(MotionPlanner{c}, std::invalid_argument);
   c = {};
-  c.path.attraction_probability = 1.0;
+  c.path.potential.attraction_probability = 1.0;
   EXPECT_THROW(MotionPlanner{c}, std::invalid_argument);
   c = {};
   c.speed.st_rrt.limits.a_min = 0.5;

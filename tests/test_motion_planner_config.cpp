@@ -33,6 +33,21 @@ TEST(MotionPlannerConfig, NoPlannerBlockGivesTheDefaults) {
   EXPECT_FALSE(c.vehicle.has_value());
 }
 
+// The documented defaults of planner.path's potential keys (docs/scene-format.md), which differ from
+// AM-RRT*'s own PotentialParams{} in mode and probability.
+TEST(MotionPlannerConfig, DefaultPotentialIsTheDocumentedOne) {
+  const PotentialParams p = parse_motion_planner_config(kScene, "t.yaml").path.potential;
+  EXPECT_EQ(p.k_goal, 1.0);
+  EXPECT_EQ(p.k_vor, 1.0);
+  EXPECT_EQ(p.step_length, 0.05);
+  EXPECT_EQ(p.max_steps, 4);
+  EXPECT_EQ(p.attraction_probability, 0.1);
+  EXPECT_EQ(p.clearance_margin, 0.02);
+  EXPECT_EQ(p.mode, PotentialParams::VoronoiMode::Local);
+  EXPECT_EQ(p.clearance_exponent, PotentialParams{}.clearance_exponent);
+  EXPECT_EQ(p.planar_ellipse_sampling, PotentialParams{}.planar_ellipse_sampling);
+}
+
 TEST(MotionPlannerConfig, EveryBlockReachesTheConfig) {
   const std::string text =
       kScene +
@@ -52,9 +67,13 @@ TEST(MotionPlannerConfig, EveryBlockReachesTheConfig) {
   EXPECT_EQ(c.path.seed, 7u);
   EXPECT_EQ(c.path.range, 0.8);
   EXPECT_EQ(c.path.rewire_factor, 1.5);
-  EXPECT_EQ(c.path.max_steps, 2);
-  EXPECT_EQ(c.path.attraction_probability, 0.3);
-  EXPECT_FALSE(c.path.local_voronoi);
+  EXPECT_EQ(c.path.potential.k_goal, 2.0);
+  EXPECT_EQ(c.path.potential.k_vor, 3.0);
+  EXPECT_EQ(c.path.potential.step_length, 0.1);
+  EXPECT_EQ(c.path.potential.max_steps, 2);
+  EXPECT_EQ(c.path.potential.attraction_probability, 0.3);
+  EXPECT_EQ(c.path.potential.clearance_margin, 0.05);
+  EXPECT_EQ(c.path.potential.mode, PotentialParams::VoronoiMode::Literal);
   EXPECT_FALSE(c.optimize);
   EXPECT_EQ(c.smoothing.lambda, 20.0);
   ASSERT_TRUE(c.smoothing.max_curvature.has_value());

@@ -2,6 +2,7 @@
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -303,6 +304,52 @@ TEST(OmplValidity, TreeSegmentsFollowThePlannerDataEdges) {
       EXPECT_EQ(segments[k].second, poses[expected[k].second].position()) << k;
     }
   }
+}
+
+// The query read back through OMPL's own state accessors, and OMPL's strict goal test at the threshold.
+TEST(OmplValidity, ProblemDefinitionHoldsTheQuery) {
+  for (const Footprint& robot : {Footprint::disk(0.4), Footprint::rectangle(1.0, 0.6)}) {
+    const Scene scene = make_scene(robot);
+    const auto si = make_space_information(scene, std::make_shared<const CollisionWorld>(scene));
+    const auto pose_of = [&robot](const ob::State* state) {
+      if (robot.is_disk()) {
+        const auto* v = state->as<ob::RealVectorStateSpace::StateType>();
+        return Pose2{v->values[0], v->values[1], 0.0};
+      }
+      const auto* v = state->as<ob::SE2StateSpace::StateType>();
+      return Pose2{v->getX(), v->getY(), v->getYaw()};
+    };
+    const auto set_xy = [&robot](ob::State* state, double x, double y, double yaw) {
+      if (robot.is_disk()) {
+        state->as<ob::RealVectorStateSpace::StateType>()->values[0] = x;
+        state->as<ob::RealVectorStateSpace::StateType>()->values[1] = y;
+      } else {
+        state->as<ob::SE2StateSpace::StateType>()->setXY(x, y);
+        state->as<ob::SE2StateSpace::StateType>()->setYaw(yaw);
+      }
+    };
+    const double yaw = robot.is_disk() ? 0.0 : -1.0;
+    const auto pdef = make_problem_definition(si, Pose2{2.0, 5.0, 0.5}, Pose2{18.0, 4.0, yaw}, 0.25);
+    ASSERT_EQ(pdef->getStartStateCount(), 1u);
+    const Pose2 start = pose_of(pdef->getStartState(0));
+    EXPECT_EQ(start.x, 2.0);
+    EXPECT_EQ(start.y, 5.0);
+    EXPECT_EQ(start.heading, robot.is_disk() ? 0.0 : 0.5);
+    const auto goal = std::dynamic_pointer_cast<ob::GoalState>(pdef->getGoal());
+    ASSERT_NE(goal, nullptr);
+    EXPECT_EQ(goal->getThreshold(), 0.25);
+    const Pose2 target = pose_of(goal->getState());
+    EXPECT_EQ(target.x, 18.0);
+    EXPECT_EQ(target.y, 4.0);
+    EXPECT_EQ(target.heading, yaw);
+    ob::ScopedState<> probe(si);
+    set_xy(probe.get(), 18.0, 4.2, yaw);
+    EXPECT_TRUE(goal->isSatisfied(probe.get()));
+    set_xy(probe.get(), 18.0, 4.3, yaw);
+    EXPECT_FALSE(goal->isSatisfied(probe.get()));
+  }
+  const auto cube = std::make_shared<ob::SpaceInformation>(std::make_shared<ob::RealVectorStateSpace>(3));
+  EXPECT_THROW(make_problem_definition(cube, Pose2{}, Pose2{}, 0.1), std::invalid_argument);
 }
 
 TEST(OmplValidity, RejectsMismatchedInputs) {

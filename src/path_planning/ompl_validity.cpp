@@ -1,6 +1,8 @@
 #include "amrrt/path_planning/ompl_validity.hpp"
 
 #include <ompl/base/PlannerData.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 
@@ -100,6 +102,20 @@ void from_pose(const ob::StateSpace& space, const Pose2& pose, ob::State* state)
   auto* s = state->as<ob::SE2StateSpace::StateType>();
   s->setXY(pose.x, pose.y);
   s->setYaw(wrap_angle(pose.heading));
+}
+
+ob::ProblemDefinitionPtr make_problem_definition(const ob::SpaceInformationPtr& si, const Pose2& start,
+                                                 const Pose2& goal, double goal_tolerance) {
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  ob::ScopedState<> start_state(si->getStateSpace()), goal_state(si->getStateSpace());
+  from_pose(*si->getStateSpace(), start, start_state.get());
+  from_pose(*si->getStateSpace(), goal, goal_state.get());
+  pdef->addStartState(start_state);
+  auto goal_region = std::make_shared<ob::GoalState>(si);
+  goal_region->setState(goal_state);
+  goal_region->setThreshold(goal_tolerance);
+  pdef->setGoal(goal_region);
+  return pdef;
 }
 
 WorldValidityChecker::WorldValidityChecker(const ob::SpaceInformationPtr& si,

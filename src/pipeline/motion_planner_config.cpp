@@ -80,13 +80,15 @@ void parse_path(const YamlReader& r, const YNode& n, MotionPlannerConfig::PathPl
   b.real("range", c.range, 0.0, limits::kMaxDistance);
   b.real("goal_bias", c.goal_bias, 0.0, 1.0);
   b.real("rewire_factor", c.rewire_factor, 1.0, kInf);
-  b.non_negative("k_goal", c.k_goal);
-  b.non_negative("k_vor", c.k_vor);
-  b.real("step_length", c.step_length, limits::kMinSize, limits::kMaxSize);
-  b.integer("max_steps", c.max_steps, 0, 1000);
-  b.real("attraction_probability", c.attraction_probability, 0.0, 1.0, false, true);
-  b.real("clearance_margin", c.clearance_margin, 0.0, limits::kMaxDistance);
-  if (const auto v = b.child("voronoi")) c.local_voronoi = r.choice(*v, {"local", "literal"}) == "local";
+  b.non_negative("k_goal", c.potential.k_goal);
+  b.non_negative("k_vor", c.potential.k_vor);
+  b.real("step_length", c.potential.step_length, limits::kMinSize, limits::kMaxSize);
+  b.integer("max_steps", c.potential.max_steps, 0, 1000);
+  b.real("attraction_probability", c.potential.attraction_probability, 0.0, 1.0, false, true);
+  b.real("clearance_margin", c.potential.clearance_margin, 0.0, limits::kMaxDistance);
+  if (const auto v = b.child("voronoi"))
+    c.potential.mode = r.choice(*v, {"local", "literal"}) == "local" ? PotentialParams::VoronoiMode::Local
+                                                                     : PotentialParams::VoronoiMode::Literal;
 }
 
 void parse_smoothing(const YamlReader& r, const YNode& n, BSplineOptimizerOptions& o) {

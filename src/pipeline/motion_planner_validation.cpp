@@ -7,7 +7,6 @@
 #include "amrrt/pipeline/planner_limits.hpp"
 #include "amrrt/scene/input_limits.hpp"
 #include "motion_planner_impl.hpp"
-#include "potential_config.hpp"
 #include "support/enum_names.hpp"
 
 namespace amrrt {
@@ -20,15 +19,10 @@ void require(bool ok, const std::string& field, const std::string& rule) {
 
 }  // namespace
 
-PotentialParams potential_params(const MotionPlannerConfig::PathPlanning& c) {
+PotentialParams MotionPlannerConfig::PathPlanning::default_potential() {
   PotentialParams p;
-  p.k_goal = c.k_goal;
-  p.k_vor = c.k_vor;
-  p.step_length = c.step_length;
-  p.max_steps = c.max_steps;
-  p.attraction_probability = c.attraction_probability;
-  p.clearance_margin = c.clearance_margin;
-  p.mode = c.local_voronoi ? PotentialParams::VoronoiMode::Local : PotentialParams::VoronoiMode::Literal;
+  p.attraction_probability = 0.1;
+  p.mode = PotentialParams::VoronoiMode::Local;
   return p;
 }
 
@@ -55,7 +49,7 @@ void MotionPlannerConfig::validate() const {
   require(std::isfinite(path.rewire_factor) && path.rewire_factor >= 1.0, "path.rewire_factor",
           "finite and >= 1");
   try {
-    potential_params(path).validate();
+    path.potential.validate();
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("MotionPlannerConfig.path: ") + e.what());
   }

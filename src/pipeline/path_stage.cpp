@@ -2,7 +2,6 @@
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
-#include <ompl/base/goals/GoalState.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
@@ -15,7 +14,6 @@
 #include "amrrt/path_planning/ompl_validity.hpp"
 #include "attraction_cache.hpp"
 #include "motion_planner_impl.hpp"
-#include "potential_config.hpp"
 
 namespace amrrt {
 
@@ -62,24 +60,15 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     std::lock_guard<std::mutex> lock(ompl_seed_mutex());
     reseed_ompl(config.path.seed);
     si = make_space_information(problem, world);
-    const ob::StateSpace& space = *si->getStateSpace();
-    pdef = std::make_shared<ob::ProblemDefinition>(si);
-    ob::ScopedState<> start_state(si->getStateSpace()), goal_state(si->getStateSpace());
-    from_pose(space, start, start_state.get());
-    from_pose(space, goal, goal_state.get());
-    pdef->addStartState(start_state);
-    auto goal_region = std::make_shared<ob::GoalState>(si);
-    goal_region->setState(goal_state);
     // OMPL's goal test is strict (distance < threshold): a tolerance of 0 means "on the goal",
     // which the goal-biased samples reach exactly.
-    goal_region->setThreshold(std::max(goal_tolerance, kExactGoalThreshold));
-    pdef->setGoal(goal_region);
+    pdef = make_problem_definition(si, start, goal, std::max(goal_tolerance, kExactGoalThreshold));
     if (!attraction) attraction = std::make_shared<detail::AttractionCache>();
     planner = std::make_shared<AMRRTstar>(si, attraction->source_for(world));
     if (config.path.range > 0.0) planner->setRange(config.path.range);
     planner->setGoalBias(config.path.goal_bias);
     planner->setRewireFactor(config.path.rewire_factor);
-    planner->setPotentialParams(potential_params(config.path));
+    planner->setPotentialParams(config.path.potential);
     planner->setProblemDefinition(pdef);
     planner->setup();  // creates the last of the run's generators (the sampler's)
   }

@@ -11,6 +11,7 @@
 /// This header includes OMPL: include it only where OMPL is used.
 
 #include <ompl/base/MotionValidator.h>
+#include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateValidityChecker.h>
 
@@ -40,6 +41,14 @@ ompl::base::SpaceInformationPtr make_space_information(const Scene& scene,
 Pose2 to_pose(const ompl::base::StateSpace& space, const ompl::base::State* state);
 /// Writes a pose into a state of an R^2 (heading dropped) or SE(2) space.
 void from_pose(const ompl::base::StateSpace& space, const Pose2& pose, ompl::base::State* state);
+
+/// The query from `start` to within `goal_tolerance` of `goal` on `si` (poses in metres and radians,
+/// world frame): one start state and an OMPL GoalState with threshold `goal_tolerance` (OMPL's goal
+/// test is strict, distance < threshold, in the space's metric: for SE(2) the heading counts too).
+/// @throws std::invalid_argument if si's space is neither R^2 nor SE(2) (as from_pose).
+ompl::base::ProblemDefinitionPtr make_problem_definition(const ompl::base::SpaceInformationPtr& si,
+                                                         const Pose2& start, const Pose2& goal,
+                                                         double goal_tolerance);
 
 /// A planner's graph (getPlannerData) as segments from each vertex's position to each of its
 /// edges' targets, in vertex order, for pictures and statistics.

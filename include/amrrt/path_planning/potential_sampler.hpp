@@ -27,68 +27,11 @@
 #include <memory>
 #include <vector>
 
+#include "amrrt/path_planning/potential_params.hpp"
 #include "amrrt/path_planning/voronoi_points.hpp"
 #include "amrrt/scene/collision_world.hpp"
 
 namespace amrrt {
-
-/// Parameters of the attractive potential and of the descent that applies it.
-/// Because each step has a fixed length, only the direction of grad U matters: the ratio
-/// k_goal : k_vor (times the number of Voronoi points in Literal mode) shapes the field, the
-/// overall scale does not.
-///
-/// Defaults (docs/benchmarks.md, "What the attraction does": 10 scenes x 30 paired seeds, sign test):
-/// the paper's descent (Literal or Local; probability, step, steps, k_goal, k_vor swept) did nothing
-/// measurable at its light settings and helped some scenes only at settings that hurt others; samples
-/// on the Voronoi graph's segments until the first
-/// solution, then the Local descent (EdgesThenLocal) at probability 0.3 reached the first solution and
-/// 1.05 x the optimum in fewer iterations on the narrow-passage, trap and maze scenes and was not worse
-/// on the open ones, so it is the default. Literal and Local (mode 0, 1) keep the paper's form.
-struct PotentialParams {
-  /// How Eq. 4's U_vor is read.
-  enum class VoronoiMode {
-    /// The paper's formula as written: U_vor = 0.5 k_vor sum over all Voronoi points of
-    /// |x - x_vor|^2, i.e. a pull of strength k_vor * N towards the points' centroid.
-    Literal,
-    /// U_vor = 0.5 k_vor |x - p(x)|^2 with p(x) the nearest point of the Voronoi graph (its
-    /// vertices and segments) among those with a point inside the informed set; a pull towards the locally
-    /// nearest gap between obstacles. All of the graph counts while no solution exists.
-    Local,
-    /// Not a descent: the sample is replaced by a point drawn on the Voronoi graph's segments that
-    /// touch the informed set, a segment chosen with probability proportional to its length times
-    /// clearance^-clearance_exponent (clearance of its midpoint: the CollisionWorld's point clearance
-    /// under a WorldValidityChecker, else the checker's own clearance of a state there, 1 when it
-    /// computes none), uniformly along it; the original sample is kept when the point falls
-    /// outside the informed shell or is invalid with clearance_margin. Narrow passages lie on
-    /// low-clearance segments, so they get samples that uniform sampling rarely hits there.
-    Edges,
-    /// Edges while no solution exists (to find the passages), Local once one does (the informed set
-    /// then holds the passages the solution uses; Edges samples there kept pulling samples off the
-    /// obstacle-hugging optimum: longer paths at a fixed iteration count on the open scenes).
-    EdgesThenLocal,
-  };
-
-  double k_goal = 1.0;                  ///< weight of U_goal, 1/m^2 (potential is unitless)
-  double k_vor = 1.0;                   ///< weight of U_vor (per Voronoi point in Literal mode), 1/m^2
-  double step_length = 0.05;            ///< metres per descent step, > 0
-  int max_steps = 4;                    ///< descent steps per sample, >= 0
-  double attraction_probability = 0.3;  ///< chance a sample is descended (or moved onto an edge), in [0, 1)
-  /// Metres the footprint must keep from obstacles after a step, >= 0: through CollisionWorld::is_valid
-  /// for a WorldValidityChecker, else the checker's clearance when it computes one (ignored when not).
-  double clearance_margin = 0.02;
-  VoronoiMode mode = VoronoiMode::EdgesThenLocal;
-  /// Edges mode: how strongly low-clearance (narrow) segments are preferred, >= 0 (0: by length only).
-  double clearance_exponent = 1.0;
-  /// Informed samples drawn by this sampler itself, uniformly in the ellipse (intersected with the
-  /// bounds) by one rejection step from the unit disc, when the problem has one start and one goal
-  /// state; else (or when false) by OMPL's PathLengthDirectInfSampler. The same distribution at a
-  /// fraction of the cost of OMPL's general prolate-hyperspheroid code, but another random stream,
-  /// hence other trees than OMPL's sampler gives; off by default for now (docs/benchmarks.md).
-  bool planar_ellipse_sampling = false;
-
-  /// @throws std::invalid_argument naming the first out-of-range field.
-  void validate() const;
-};
 
 /// An OMPL informed sampler that adjusts each sample of PathLengthDirectInfSampler by
 /// gradient descent on the AM-RRT* attractive potential (see the file comment).
@@ -171,7 +114,7 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
   Vec2 vor_centroid_ = Vec2::Zero();
   double vor_spread_ = 0.0;  // sum |v - centroid|^2, m^2, so the Literal potential is exact
   // Local mode: a grid over the graph's vertices and edges, those that touch the ellipse for
-  // `candidates_cost_` marked eligible (a linear scan of them was 18.6 % of an iteration on `hard`).
+  // `candidates_cost_` marked eligible (a linear scan of all of them per sample is too slow).
   class AttractorIndex;
   mutable double candidates_cost_ = -1.0;
   mutable std::unique_ptr<AttractorIndex> candidates_;

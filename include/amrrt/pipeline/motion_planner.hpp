@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "amrrt/path_optimization/bspline_optimizer.hpp"
+#include "amrrt/path_planning/potential_params.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene.hpp"
 #include "amrrt/scene/stop_condition.hpp"
@@ -56,23 +57,22 @@ inline constexpr int kMaxSpeedSegments = 200;
 struct MotionPlannerConfig {
   /// Stage 1, AM-RRT*.
   struct PathPlanning {
-    /// Iterations of AM-RRT*, >= 1, once a path into the goal region exists (without one it
-    /// goes on until time_limit). 2000 (about 20 ms CPU on the normal scene) already gives a
-    /// path within a few per cent of the reference optimum there; the optimizer does the rest.
+    /// Iterations of AM-RRT*, in [1, 1e8], once a path into the goal region exists (without one it
+    /// goes on until time_limit). The default gives a path near the reference optimum on the
+    /// default scene; the optimizer does the rest.
     unsigned iterations = 2000;
-    double time_limit = 1.0;  ///< seconds of wall time of the path stage, > 0: a cap on top of the iterations
+    double time_limit = 1.0;  ///< seconds of wall time of the path stage, in (0, 86400]: caps the iterations
     std::uint32_t seed = 1;   ///< >= 1 (OMPL replaces 0 by 1)
     double range = 0.0;       ///< metres, >= 0; 0 keeps AM-RRT*'s default (0.2 x map extent)
     double goal_bias = 0.05;  ///< [0, 1]
     double rewire_factor = 1.1;  ///< >= 1
-    // The attractive potential (PotentialParams in potential_sampler.hpp; same meaning and defaults).
-    double k_goal = 1.0;                  ///< 1/m^2, >= 0
-    double k_vor = 1.0;                   ///< 1/m^2, >= 0
-    double step_length = 0.05;            ///< metres, > 0
-    int max_steps = 4;                    ///< >= 0
-    double attraction_probability = 0.1;  ///< [0, 1)
-    double clearance_margin = 0.02;       ///< metres, >= 0
-    bool local_voronoi = true;            ///< VoronoiMode::Local (true) or Literal (false)
+    /// AM-RRT*'s attractive potential and its descent (meanings, units and ranges in
+    /// potential_params.hpp). The pipeline's defaults are default_potential(), not AM-RRT*'s own.
+    PotentialParams potential = default_potential();
+
+    /// PotentialParams{} with the paper's Local descent (VoronoiMode::Local) at attraction
+    /// probability 0.1.
+    static PotentialParams default_potential();
   };
   /// Stage 3, speed planning.
   struct SpeedPlanning {

@@ -14,7 +14,6 @@
 // With --gbench it instead times one optimization per iteration with Google Benchmark.
 
 #include <benchmark/benchmark.h>
-#include <ompl/base/goals/GoalState.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -174,15 +173,8 @@ PlannedPath plan_in_this_process(const amrrt::Scene& scene,
   ompl::RNG::setSeed(seed);
   const ob::SpaceInformationPtr si = amrrt::make_space_information(scene, world);
   const auto& space = *si->getStateSpace();
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  ob::ScopedState<> start(si->getStateSpace()), goal_state(si->getStateSpace());
-  amrrt::from_pose(space, scene.start, start.get());
-  amrrt::from_pose(space, scene.goal, goal_state.get());
-  pdef->addStartState(start);
-  auto goal = std::make_shared<ob::GoalState>(si);
-  goal->setState(goal_state);
-  goal->setThreshold(scene.goal_tolerance);
-  pdef->setGoal(goal);
+  const ob::ProblemDefinitionPtr pdef =
+      amrrt::make_problem_definition(si, scene.start, scene.goal, scene.goal_tolerance);
   ob::PlannerPtr planner;
   if (options.planner == "AMRRTstar") {
     planner = std::make_shared<amrrt::AMRRTstar>(si, world);

@@ -33,18 +33,22 @@ std::string scene_file(const std::string& name_or_path, const std::string& scene
   return (!fs::exists(direct) && fs::exists(study) ? study : direct).string();
 }
 
+RunRequest job_request(const Job& job, const RunSettings& o) {
+  RunRequest request;
+  request.planner = job.planner;
+  request.seed = job.seed;
+  request.iterations = job.anytime ? 0 : o.iterations;
+  request.time_limit_s = job.anytime ? o.budget_s : 0.0;
+  request.cpu_clock = o.cpu_clock;  // improvement times of table runs too
+  request.collect_tree = job.tree;
+  return request;
+}
+
 RunResult failed_result(const Job& job, const SceneEntry& entry, const RunSettings& o,
                         const std::string& status, const std::string& error) {
-  RunResult r;
-  r.scene = entry.scene.name;
-  r.planner = job.planner;
-  r.seed = job.seed;
-  r.iteration_limit = job.anytime ? 0 : o.iterations;
-  r.time_limit_s = job.anytime ? o.budget_s : 0.0;
-  r.cpu_clock = o.cpu_clock;
+  RunResult r = unsolved_result(entry.scene.name, job_request(job, o));
   r.status = status;
   r.error = error;
-  r.path_length = r.path_cost = std::numeric_limits<double>::quiet_NaN();
   r.reference_length = entry.optimum;
   return r;
 }
@@ -101,14 +105,7 @@ void execute(const std::vector<Job>& jobs, const std::vector<SceneEntry>& scenes
       if (child.pid == 0) {
         int code = 0;
         try {
-          RunRequest request;
-          request.planner = job.planner;
-          request.seed = job.seed;
-          request.iterations = job.anytime ? 0 : o.iterations;
-          request.time_limit_s = job.anytime ? o.budget_s : 0.0;
-          request.cpu_clock = o.cpu_clock;  // improvement times of table runs too
-          request.collect_tree = job.tree;
-          auto result = run_planner(entry.scene, entry.world, request);
+          auto result = run_planner(entry.scene, entry.world, job_request(job, o));
           result.reference_length = entry.optimum;
           std::ofstream out(child.result_file);
           out << run_result_json(result, job.tree, -1);

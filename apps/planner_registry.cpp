@@ -2,7 +2,6 @@
 
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/PlannerTerminationCondition.h>
-#include <ompl/base/goals/GoalState.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -199,6 +198,18 @@ void require_known_planner(const std::string& variant) {
   throw ArgumentError("unknown planner '" + name + "'; valid planners: " + list);
 }
 
+RunResult unsolved_result(const std::string& scene, const RunRequest& request) {
+  RunResult r;
+  r.scene = scene;
+  r.planner = request.planner;
+  r.seed = request.seed;
+  r.iteration_limit = request.iterations;
+  r.time_limit_s = request.time_limit_s;
+  r.cpu_clock = request.cpu_clock;
+  r.path_length = r.path_cost = r.reference_length = std::numeric_limits<double>::quiet_NaN();
+  return r;
+}
+
 RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionWorld>& world,
                       const RunRequest& request) {
   const PlannerVariant variant = parse_planner_variant(request.planner);
@@ -209,29 +220,13 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
   if ((request.iterations > 0) == (request.time_limit_s > 0.0))
     throw ArgumentError("give exactly one of an iteration count and a time limit");
 
-  RunResult r;
-  r.scene = scene.name;
-  r.planner = request.planner;
-  r.seed = request.seed;
-  r.iteration_limit = request.iterations;
-  r.time_limit_s = request.time_limit_s;
-  r.cpu_clock = request.cpu_clock;
-  r.path_length = r.path_cost = r.reference_length = std::numeric_limits<double>::quiet_NaN();
+  RunResult r = unsolved_result(scene.name, request);
 
   seed_ompl(request.seed);
   const ob::SpaceInformationPtr si = make_space_information(scene, world);
   const auto& space = *si->getStateSpace();
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  {
-    ob::ScopedState<> start(si->getStateSpace()), goal_state(si->getStateSpace());
-    from_pose(space, scene.start, start.get());
-    from_pose(space, scene.goal, goal_state.get());
-    pdef->addStartState(start);
-    auto goal = std::make_shared<ob::GoalState>(si);
-    goal->setState(goal_state);
-    goal->setThreshold(scene.goal_tolerance);
-    pdef->setGoal(goal);
-  }
+  const ob::ProblemDefinitionPtr pdef =
+      make_problem_definition(si, scene.start, scene.goal, scene.goal_tolerance);
   // AM-RRT* installs a path-length objective in setup() (its sampler is its own). The potential
   // objective builds its Voronoi graph here; that time is put on the run's clock below, as AM-RRT*'s
   // own graph is built inside solve().

@@ -69,6 +69,11 @@ struct RunRequest {
   std::vector<std::pair<std::string, std::string>> params;
 };
 
+/// What a run of `request` on the scene named `scene` reports before it has run: the scene, planner,
+/// seed, limits and clock set, not solved, path length, cost and reference length NaN. run_planner
+/// fills in the rest; a run whose process failed reports it with its status and error.
+RunResult unsolved_result(const std::string& scene, const RunRequest& request);
+
 /// Plans `request.planner` (a name or variant; the variant's parameters are set before
 /// request.params) on the scene (setup() is timed apart from solve(); the attraction graph of
 /// InformedRRTstarPotential's objective, built before setup(), is counted in solve()'s time and clock

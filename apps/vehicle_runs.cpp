@@ -1,7 +1,6 @@
 #include "vehicle_runs.hpp"
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
-#include <ompl/base/goals/GoalState.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
@@ -69,15 +68,8 @@ namespace og = ompl::geometric;
 VehicleRun run_vehicle_amrrt(const Scene& scene, const std::shared_ptr<const CollisionWorld>& world,
                              const VehiclePlanningOptions& v, unsigned iterations) {
   const ob::SpaceInformationPtr si = make_vehicle_space_information(scene, world, v);
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  ob::ScopedState<> start(si->getStateSpace()), goal_state(si->getStateSpace());
-  from_pose(*si->getStateSpace(), scene.start, start.get());
-  from_pose(*si->getStateSpace(), scene.goal, goal_state.get());
-  pdef->addStartState(start);
-  auto goal = std::make_shared<ob::GoalState>(si);
-  goal->setState(goal_state);
-  goal->setThreshold(scene.goal_tolerance);
-  pdef->setGoal(goal);
+  const ob::ProblemDefinitionPtr pdef =
+      make_problem_definition(si, scene.start, scene.goal, scene.goal_tolerance);
   auto planner = make_vehicle_amrrt_star(si, world);
   planner->setProblemDefinition(pdef);
   planner->setup();

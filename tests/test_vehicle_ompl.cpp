@@ -2,7 +2,6 @@
 // make_vehicle_amrrt_star on the Normal scene, driven end to end by drive_path.
 #include <gtest/gtest.h>
 #include <ompl/base/PlannerData.h>
-#include <ompl/base/goals/GoalState.h>
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
@@ -222,17 +221,9 @@ SolvedNormal solve_normal(const VehiclePlanningOptions& o, unsigned iterations) 
   SolvedNormal out;
   out.world = std::make_shared<CollisionWorld>(scene);
   const auto si = out.si = make_vehicle_space_information(scene, out.world, o);
-  auto pdef = out.pdef = std::make_shared<ob::ProblemDefinition>(si);
-  ob::ScopedState<> start(si->getStateSpace()), goal_state(si->getStateSpace());
-  from_pose(*si->getStateSpace(), scene.start, start.get());
-  from_pose(*si->getStateSpace(), scene.goal, goal_state.get());
-  pdef->addStartState(start);
-  auto goal = std::make_shared<ob::GoalState>(si);
-  goal->setState(goal_state);
-  goal->setThreshold(scene.goal_tolerance);
-  pdef->setGoal(goal);
+  out.pdef = make_problem_definition(si, scene.start, scene.goal, scene.goal_tolerance);
   out.planner = make_vehicle_amrrt_star(si, out.world);
-  out.planner->setProblemDefinition(pdef);
+  out.planner->setProblemDefinition(out.pdef);
   out.planner->setup();
   out.solved =
       out.planner->solve(ob::IterationTerminationCondition(iterations)) == ob::PlannerStatus::EXACT_SOLUTION;

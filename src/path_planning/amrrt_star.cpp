@@ -138,25 +138,26 @@ AMRRTstar::~AMRRTstar() {
   free_warm_start();
 }
 
-void AMRRTstar::setRange(double range) {
-  if (!(range > 0.0) || !std::isfinite(range))
-    throw std::invalid_argument("AMRRTstar range must be finite and > 0");
-  range_ = range;
+namespace {
+// The setters' range checks (NaN fails both): the value, or std::invalid_argument
+// "AMRRTstar NAME must be RULE".
+double checked_setting(bool ok, double value, const char* name, const char* rule) {
+  if (!ok) throw std::invalid_argument(std::string("AMRRTstar ") + name + " must be " + rule);
+  return value;
 }
-void AMRRTstar::setGoalBias(double goal_bias) {
-  if (!(goal_bias >= 0.0 && goal_bias <= 1.0))
-    throw std::invalid_argument("AMRRTstar goal_bias must be in [0, 1]");
-  goal_bias_ = goal_bias;
+double positive_setting(double value, const char* name) {
+  return checked_setting(value > 0.0 && std::isfinite(value), value, name, "finite and > 0");
 }
-void AMRRTstar::setRewireFactor(double factor) {
-  if (!(factor > 0.0) || !std::isfinite(factor))
-    throw std::invalid_argument("AMRRTstar rewire_factor must be > 0");
-  rewire_factor_ = factor;
+double fraction_setting(double value, const char* name) {
+  return checked_setting(value >= 0.0 && value <= 1.0, value, name, "in [0, 1]");
 }
+}  // namespace
+
+void AMRRTstar::setRange(double range) { range_ = positive_setting(range, "range"); }
+void AMRRTstar::setGoalBias(double goal_bias) { goal_bias_ = fraction_setting(goal_bias, "goal_bias"); }
+void AMRRTstar::setRewireFactor(double factor) { rewire_factor_ = positive_setting(factor, "rewire_factor"); }
 void AMRRTstar::setPruneThreshold(double fraction) {
-  if (!(fraction >= 0.0 && fraction <= 1.0))
-    throw std::invalid_argument("AMRRTstar prune_threshold must be in [0, 1]");
-  prune_threshold_ = fraction;
+  prune_threshold_ = fraction_setting(fraction, "prune_threshold");
 }
 void AMRRTstar::setPotentialParams(const PotentialParams& params) {
   params.validate();

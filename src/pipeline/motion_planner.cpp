@@ -110,7 +110,7 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
   if (!(std::abs(request.start_acceleration) <= kMaxSpeedLimit))
     throw std::invalid_argument(
         "MotionPlanner::plan: request.start_acceleration must be finite, |a| <= 1e3 m/s^2");
-  if (!(std::abs(request.start_curvature) <= limits::kMaxDistance))
+  if (!(std::abs(request.start_curvature) <= limits::kMaxCurvature))
     throw std::invalid_argument(
         "MotionPlanner::plan: request.start_curvature must be finite, |kappa| <= 1e5 1/m");
   if (!(request.stage_reserve >= 0.0 && request.stage_reserve < 1.0))

@@ -21,6 +21,9 @@ inline constexpr double kMinSize = 1e-6;
 inline constexpr double kMaxSize = 1e5;
 /// Largest goal tolerance and |center_offset| component, metres.
 inline constexpr double kMaxDistance = 1e5;
+/// Largest |curvature| of a start or ego state, 1/m: a turn of radius 10 um, far tighter than any
+/// robot's (a larger value is a typo or an attack).
+inline constexpr double kMaxCurvature = 1e5;
 /// Largest |heading|, radians.
 inline constexpr double kMaxAngle = 1e6;
 /// Largest |t| of any time (trajectory start times, waypoint times), seconds.

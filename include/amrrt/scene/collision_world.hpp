@@ -27,6 +27,7 @@ namespace amrrt {
 class CollisionWorld {
  public:
   /// Builds the world from the scene's bounds, robot footprint, static obstacles and grid layer.
+  /// @throws std::invalid_argument as the constructor from parts below.
   explicit CollisionWorld(const Scene& scene);
   /// Builds the world from parts. `occupancy` (may be null) is a grid layer: every occupied cell
   /// is a closed square obstacle, decided exactly like one box per cell (see Scene::occupancy).

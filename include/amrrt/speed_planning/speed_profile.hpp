@@ -85,9 +85,11 @@ struct SpeedProfile {
   /// NoSafeProfile: first time (s) at which the profile enters the obstacle space; NaN if never.
   double first_conflict_time = 0.0;
 
+  /// @pre pieces is not empty (for these two and the queries below).
   double t_begin() const { return pieces.front().t0; }
   double t_end() const { return pieces.back().t1(); }
   /// The piece active at time t (the last one for t beyond the end, the first before the start).
+  /// @throws std::logic_error for an empty profile (so do s_at, v_at and a_at).
   const SpeedPiece& piece_at(double t) const;
   double s_at(double t) const { return piece_at(t).s_at(t); }
   double v_at(double t) const { return piece_at(t).v_at(t); }

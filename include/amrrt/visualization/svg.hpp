@@ -11,6 +11,8 @@
 /// axes, ticks, axis labels, polylines and filled polygons.
 ///
 /// Numbers are written rounded to 0.01 px; text and attribute values are escaped for XML.
+/// Every drawing call also @throws std::invalid_argument for a non-finite coordinate or size, or a
+/// style out of its range (SvgStyle).
 
 #include <array>
 #include <string>

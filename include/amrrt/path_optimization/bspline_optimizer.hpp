@@ -180,7 +180,7 @@ class BSplineOptimizer {
  public:
   /// Builds the distance field of `world` (which must outlive the optimizer), exact within
   /// influence_distance + the largest cover radius (+ 3 cells) of the obstacles.
-  /// @throws std::invalid_argument for an option out of its documented range.
+  /// @throws std::invalid_argument for a null world or an option out of its documented range.
   BSplineOptimizer(std::shared_ptr<const CollisionWorld> world, BSplineOptimizerOptions options = {});
 
   const BSplineOptimizerOptions& options() const { return options_; }

@@ -57,21 +57,23 @@ const AMRRTstar::Neighbour* AMRRTstar::choose_parent(Motion* motion) {
   Neighbour* const last = first + neighbour_count_;
   // Lazy: the cheapest candidate whose motion is valid. There are tens to hundreds and the
   // cheapest is often valid, so it is found by a scan and tried first; only when it is blocked
-  // are the others ordered, by a heap of (cost, index) pairs (a heap of the neighbours
-  // themselves was a sixth of the run time on `hard`, where most are blocked).
+  // are the others ordered, as (cost, index) pairs (moving the neighbours themselves was a sixth of
+  // the run time on `hard`, where most are blocked), a batch of the cheapest at a time (selected,
+  // then sorted): most parents are found in the first batch, and a heap over all of them was 12 % of
+  // a run on `obstacle` (batches: 4 % fewer instructions there).
+  constexpr std::ptrdiff_t kBatch = 16;
   const auto cheapest =
       std::min_element(first, last, [](const Neighbour& a, const Neighbour& b) { return a.cost < b.cost; });
   if (motion_valid(cheapest->motion, motion)) return &*cheapest;
   parent_order_.clear();
   for (std::size_t i = 0; i < neighbour_count_; ++i)
     if (first + i != cheapest) parent_order_.emplace_back(first[i].cost, i);
-  const auto costlier = [](const auto& a, const auto& b) { return a.first > b.first; };
-  std::make_heap(parent_order_.begin(), parent_order_.end(), costlier);
-  while (!parent_order_.empty()) {
-    std::pop_heap(parent_order_.begin(), parent_order_.end(), costlier);
-    const Neighbour& nb = first[parent_order_.back().second];
-    parent_order_.pop_back();
-    if (motion_valid(nb.motion, motion)) return &nb;
+  for (auto begin = parent_order_.begin(), end = parent_order_.end(); begin != end;) {
+    const auto batch_end = end - begin > kBatch ? begin + kBatch : end;
+    if (batch_end != end) std::nth_element(begin, batch_end, end);
+    std::sort(begin, batch_end);
+    for (; begin != batch_end; ++begin)
+      if (const Neighbour& nb = first[begin->second]; motion_valid(nb.motion, motion)) return &nb;
   }
   return nullptr;
 }

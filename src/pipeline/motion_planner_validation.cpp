@@ -29,6 +29,10 @@ PotentialParams potential_params(const MotionPlannerConfig::PathPlanning& c) {
   p.attraction_probability = c.attraction_probability;
   p.clearance_margin = c.clearance_margin;
   p.mode = c.local_voronoi ? PotentialParams::VoronoiMode::Local : PotentialParams::VoronoiMode::Literal;
+  // OMPL's informed sampler, as before the planner's default changed: with the own ellipse sampler
+  // one closed-loop test outcome shifted over 20 seeds (docs/benchmarks.md, "Own ellipse sampling by
+  // default"), so the pipeline keeps the random stream its tests were tuned on.
+  p.planar_ellipse_sampling = false;
   return p;
 }
 

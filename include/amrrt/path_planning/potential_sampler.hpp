@@ -5,15 +5,15 @@
 ///
 /// Every sample is drawn like Informed RRT* (Gammell et al. 2014): uniformly over the bounds
 /// while no solution exists, otherwise directly inside the informed ellipse
-/// C = {x : |x - x_start| + |x - x_goal| < c_best} (Eq. 1) by OMPL's
-/// PathLengthDirectInfSampler. With probability `attraction_probability` the sample is then
-/// moved by randomized gradient descent on the attractive potential
-/// U(x) = U_goal(x) + U_vor(x) (Eq. 2), with U_goal(x) = 0.5 k_goal |x - x_goal|^2 (Eq. 3) and
-/// U_vor one of two readings of Eq. 4 (see VoronoiMode). A descent step moves the sample's
-/// position `step_length` metres along -grad U; it is kept only if it lowers U, stays in the
-/// bounds, is valid with `clearance_margin` under the SpaceInformation's validity checker and stays
-/// in the informed set; the first rejected step ends the descent. The heading of an SE(2) state is never
-/// changed.
+/// C = {x : |x - x_start| + |x - x_goal| < c_best} (Eq. 1), by this sampler itself or by OMPL's
+/// PathLengthDirectInfSampler (PotentialParams::planar_ellipse_sampling). With probability
+/// `attraction_probability` the sample is then moved by randomized gradient descent on the
+/// attractive potential U(x) = U_goal(x) + U_vor(x) (Eq. 2), with
+/// U_goal(x) = 0.5 k_goal |x - x_goal|^2 (Eq. 3) and U_vor one of two readings of Eq. 4 (see
+/// VoronoiMode). A descent step moves the sample's position `step_length` metres along -grad U;
+/// it is kept only if it lowers U, stays in the bounds, is valid with `clearance_margin` under the
+/// SpaceInformation's validity checker and stays in the informed set; the first rejected step ends
+/// the descent. The heading of an SE(2) state is never changed.
 ///
 /// The potential acts on the position (x, y) of R^2 and SE(2) states, metres, world frame.
 /// This header includes OMPL: include it only where OMPL is used.
@@ -83,8 +83,9 @@ struct PotentialParams {
   /// bounds) by one rejection step from the unit disc, when the problem has one start and one goal
   /// state; else (or when false) by OMPL's PathLengthDirectInfSampler. The same distribution at a
   /// fraction of the cost of OMPL's general prolate-hyperspheroid code, but another random stream,
-  /// hence other trees than OMPL's sampler gives; off by default for now (docs/benchmarks.md).
-  bool planar_ellipse_sampling = false;
+  /// hence other trees than OMPL's sampler gives (MotionPlanner turns it off; docs/benchmarks.md,
+  /// "Own ellipse sampling by default").
+  bool planar_ellipse_sampling = true;
 
   /// @throws std::invalid_argument naming the first out-of-range field.
   void validate() const;

@@ -45,7 +45,7 @@ TEST(MotionPlannerConfig, DefaultPotentialIsTheDocumentedOne) {
   EXPECT_EQ(p.clearance_margin, 0.02);
   EXPECT_EQ(p.mode, PotentialParams::VoronoiMode::Local);
   EXPECT_EQ(p.clearance_exponent, PotentialParams{}.clearance_exponent);
-  EXPECT_EQ(p.planar_ellipse_sampling, PotentialParams{}.planar_ellipse_sampling);
+  EXPECT_FALSE(p.planar_ellipse_sampling);  // the pipeline keeps OMPL's informed sampler
 }
 
 TEST(MotionPlannerConfig, EveryBlockReachesTheConfig) {

@@ -23,6 +23,8 @@ PotentialParams MotionPlannerConfig::PathPlanning::default_potential() {
   PotentialParams p;
   p.attraction_probability = 0.1;
   p.mode = PotentialParams::VoronoiMode::Local;
+  // OMPL's informed sampler for the pipeline: see docs/benchmarks.md, "Own ellipse sampling by default".
+  p.planar_ellipse_sampling = false;
   return p;
 }
 

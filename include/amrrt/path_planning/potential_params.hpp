@@ -54,8 +54,9 @@ struct PotentialParams {
   /// bounds) by one rejection step from the unit disc, when the problem has one start and one goal
   /// state; else (or when false) by OMPL's PathLengthDirectInfSampler. The same distribution at a
   /// fraction of the cost of OMPL's general prolate-hyperspheroid code, but another random stream,
-  /// hence other trees than OMPL's sampler gives (docs/benchmarks.md).
-  bool planar_ellipse_sampling = false;
+  /// hence other trees than OMPL's sampler gives (MotionPlanner's default_potential() turns it off;
+  /// docs/benchmarks.md, "Own ellipse sampling by default").
+  bool planar_ellipse_sampling = true;
 
   /// @throws std::invalid_argument "PotentialParams.FIELD = VALUE: must be RULE" for the first
   /// field out of its range above (a non-finite value included).

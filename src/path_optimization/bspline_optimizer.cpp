@@ -109,7 +109,7 @@ BSplineOptimizer::BSplineOptimizer(std::shared_ptr<const CollisionWorld> world,
     : world_(world ? std::move(world) : throw std::invalid_argument("BSplineOptimizer: the world is null")),
       options_(checked(options)),
       cover_(footprint_cover(world_->robot(), options_.footprint_disks)),
-      field_(*world_, options_.distance_field_resolution, field_band(options_, cover_)) {
+      field_(*world_, options_.distance_field_resolution, field_band(options_, cover_), true) {
   std::vector<double> nodes;
   gauss_legendre(options_.quadrature_points, nodes, quadrature_weights_);
   for (double t : nodes) {
@@ -118,6 +118,20 @@ BSplineOptimizer::BSplineOptimizer(std::shared_ptr<const CollisionWorld> world,
     basis_d2_.push_back(CubicBSplineBasis<double>::second_derivatives(t));
   }
 }
+void BSplineOptimizer::set_world(std::shared_ptr<const CollisionWorld> world) {
+  if (!world) throw std::invalid_argument("BSplineOptimizer: the world is null");
+  const Footprint &now = world_->robot(), &next = world->robot();
+  const bool same_robot = now.is_disk() == next.is_disk() && now.radius == next.radius &&
+                          now.length == next.length && now.width == next.width &&
+                          now.center_offset == next.center_offset;
+  if (!same_robot) {
+    *this = BSplineOptimizer(std::move(world), options_);
+    return;
+  }
+  field_.update(*world_, *world);
+  world_ = std::move(world);
+}
+
 double BSplineOptimizer::potential(double clearance, double* derivative) const {
   // phi = (d0 / d - 1)^2 in the relative clearance x = d / d0: phi = (1/x - 1)^2.
   const double d0 = options_.influence_distance, xc = 0.1;

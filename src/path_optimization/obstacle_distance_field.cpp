@@ -9,6 +9,7 @@
 #include <variant>
 
 #include "amrrt/scene/grid_map.hpp"
+#include "scene/obstacle_changes.hpp"
 
 namespace amrrt {
 namespace {
@@ -168,10 +169,16 @@ struct Raster {
   }
 
   // Every occupied cell of a grid layer is an obstacle of its own: its four edges are boundary,
-  // nodes strictly inside it are inside.
-  void add_grid(const OccupancyGrid& g) {
-    for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x) {
+  // nodes strictly inside it are inside. Only the cells meeting [lo, hi] (metres; default: all).
+  void add_grid(const OccupancyGrid& g, const Vec2& lo_m = Vec2::Constant(-kFar),
+                const Vec2& hi_m = Vec2::Constant(kFar)) {
+    const auto cell = [&g](double v, double o, int count) {
+      return static_cast<int>(std::clamp(std::floor((v - o) / g.resolution), 0.0, static_cast<double>(count - 1)));
+    };
+    const int x0 = cell(lo_m.x(), g.origin.x(), g.width), x1 = cell(hi_m.x(), g.origin.x(), g.width);
+    const int y0 = cell(lo_m.y(), g.origin.y(), g.height), y1 = cell(hi_m.y(), g.origin.y(), g.height);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
         if (!g.is_occupied(x, y)) continue;
         const Vec2 lo = g.origin + g.resolution * Vec2(x, y), hi = lo + Vec2::Constant(g.resolution);
         const auto [i0, i1] = span(lo.x(), hi.x(), origin.x(), nx);
@@ -196,13 +203,20 @@ std::pair<int, int> node_range(double a, double b, double o, double h, int count
           static_cast<int>(std::clamp(std::floor((b - o) / h), -1.0, double(count - 1)))};
 }
 
+/// Nodes [i0, i1] x [j0, j1] (empty when i1 < i0 or j1 < j0).
+struct NodeWindow {
+  int i0 = 0, j0 = 0, i1 = std::numeric_limits<int>::max(), j1 = std::numeric_limits<int>::max();
+};
+
 /// Lowers `nearest` (row-major over the nx x ny nodes at origin + h (i, j)) to the signed distance
 /// of a simple polygon wherever that is within `band`: each edge's exact distance over the nodes of
 /// its bounding box grown by the band, negative at the nodes the polygon's own raster has inside.
 /// Linear in the band's area along the boundary, not in nodes x vertices. The distances are taken
 /// in strips of kStripRows node rows, so that their scratch array stays small on a map-sized polygon.
+/// Only the nodes of `clip` are lowered (the polygon's own raster, which signs them, is still taken over
+/// its whole grown box, so that its nodes are those of an unclipped splat).
 void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, double h, int nx, int ny,
-                   std::vector<double>& nearest) {
+                   std::vector<double>& nearest, const NodeWindow& clip) {
   constexpr int kStripRows = 32;
   Vec2 lo = v[0], hi = v[0];
   for (const Vec2& p : v) {
@@ -222,9 +236,13 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
   local.boundary.assign(count, 0);
   local.inside.assign(count, 0);
   local.add_polygon(v);
+  // The clip in local node indices.
+  const int ci0 = std::max(0, clip.i0 - i0), ci1 = std::min(local.nx - 1, clip.i1 - i0);
+  const int cj0 = std::max(0, clip.j0 - j0), cj1 = std::min(local.ny - 1, clip.j1 - j0);
+  if (ci1 < ci0 || cj1 < cj0) return;
   std::vector<double> distance;
-  for (int first = 0; first < local.ny; first += kStripRows) {
-    const int last = std::min(local.ny, first + kStripRows) - 1;
+  for (int first = cj0; first <= cj1; first += kStripRows) {
+    const int last = std::min(cj1 + 1, first + kStripRows) - 1;
     distance.assign(static_cast<size_t>(last - first + 1) * local.nx,
                     std::numeric_limits<double>::infinity());
     for (size_t e = 0; e < v.size(); ++e) {
@@ -235,13 +253,13 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
       const auto [b0, b1] =
           range(std::min(a.y(), b.y()) - band, std::max(a.y(), b.y()) + band, local.origin.y(), local.ny);
       for (int j = std::max(b0, first); j <= std::min(b1, last); ++j)
-        for (int i = a0; i <= a1; ++i) {
+        for (int i = std::max(a0, ci0); i <= std::min(a1, ci1); ++i) {
           double& d = distance[static_cast<size_t>(j - first) * local.nx + i];
           d = std::min(d, point_segment_distance(local.node(i, j), a, b));
         }
     }
     for (int j = first; j <= last; ++j)
-      for (int i = 0; i < local.nx; ++i) {
+      for (int i = ci0; i <= ci1; ++i) {
         const double d = distance[static_cast<size_t>(j - first) * local.nx + i];
         if (d > band) continue;
         double& best = nearest[static_cast<size_t>(j + j0) * nx + static_cast<size_t>(i + i0)];
@@ -250,10 +268,142 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
   }
 }
 
+/// The bounding box of a shape, metres.
+std::pair<Vec2, Vec2> shape_box(const Shape& shape) {
+  if (const auto* c = std::get_if<Circle>(&shape))
+    return {c->center - Vec2::Constant(c->radius), c->center + Vec2::Constant(c->radius)};
+  const std::vector<Vec2> v = shape_vertices(shape);
+  Vec2 lo = v[0], hi = v[0];
+  for (const Vec2& p : v) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return {lo, hi};
+}
+
+void rasterize(Raster& raster, const Shape& shape) {
+  if (const auto* circle = std::get_if<Circle>(&shape))
+    raster.add_circle(*circle);
+  else
+    raster.add_polygon(shape_vertices(shape));
+}
+
+/// Lowers `nearest` to the shape's exact signed distance over the nodes of `clip` within `band` of it
+/// (circles and boxes: over the nodes of its bounding box grown by the band).
+void splat_shape(const Shape& shape, double band, const Vec2& origin, double h, int nx, int ny,
+                 std::vector<double>& nearest, const NodeWindow& clip) {
+  if (const auto* polygon = std::get_if<Polygon>(&shape)) {
+    splat_polygon(polygon->vertices, band, origin, h, nx, ny, nearest, clip);
+    return;
+  }
+  const Vec2 reach = std::visit(
+      [](const auto& s) -> Vec2 {
+        using T = std::decay_t<decltype(s)>;
+        if constexpr (std::is_same_v<T, Circle>) return Vec2::Constant(s.radius);
+        if constexpr (std::is_same_v<T, OrientedBox>) {
+          const Vec2 u = heading_vector(s.heading);
+          return Vec2(0.5 * (s.length * std::abs(u.x()) + s.width * std::abs(u.y())),
+                      0.5 * (s.length * std::abs(u.y()) + s.width * std::abs(u.x())));
+        }
+        return Vec2::Zero();
+      },
+      shape);
+  const Vec2 center =
+      std::holds_alternative<Circle>(shape) ? std::get<Circle>(shape).center : std::get<OrientedBox>(shape).center;
+  const auto [i0, i1] = node_range(center.x() - reach.x() - band, center.x() + reach.x() + band, origin.x(), h, nx);
+  const auto [j0, j1] = node_range(center.y() - reach.y() - band, center.y() + reach.y() + band, origin.y(), h, ny);
+  for (int j = std::max(j0, clip.j0); j <= std::min(j1, clip.j1); ++j)
+    for (int i = std::max(i0, clip.i0); i <= std::min(i1, clip.i1); ++i) {
+      const Vec2 p = origin + h * Vec2(i, j);
+      double& best = nearest[static_cast<size_t>(j) * nx + i];
+      best = std::min(best, signed_distance(shape, p));
+    }
+}
+
+/// The exact squared transform of the boundary blocks (rows then columns): each block's squared
+/// distance, in blocks, to the nearest block flagged boundary (kFar without one).
+void block_transform(const std::vector<char>& boundary, int bx, int by, std::vector<double>& blocks) {
+  blocks.resize(boundary.size());
+  for (size_t k = 0; k < boundary.size(); ++k) blocks[k] = boundary[k] ? 0.0 : kFar;
+  const int n = std::max(bx, by);
+  std::vector<double> f(static_cast<size_t>(n)), out(static_cast<size_t>(n)), z(static_cast<size_t>(n) + 1);
+  std::vector<int> v(static_cast<size_t>(n));
+  for (int j = 0; j < by; ++j) {
+    double* row = &blocks[static_cast<size_t>(j) * bx];
+    std::copy(row, row + bx, f.begin());
+    distance_transform_1d(f.data(), bx, row, v, z);
+  }
+  for (int i = 0; i < bx; ++i) {
+    for (int j = 0; j < by; ++j) f[static_cast<size_t>(j)] = blocks[static_cast<size_t>(j) * bx + i];
+    distance_transform_1d(f.data(), by, out.data(), v, z);
+    for (int j = 0; j < by; ++j) blocks[static_cast<size_t>(j) * bx + i] = out[static_cast<size_t>(j)];
+  }
+}
+
+/// Least signed distance from p to the grid layer's cells meeting the square of half-side `reach` about p.
+double grid_nearest(const OccupancyGrid& grid, const Vec2& p, double reach) {
+  double best = std::numeric_limits<double>::infinity();
+  const double r = grid.resolution;
+  const auto cell = [&](double v, double o, int count) {
+    return static_cast<int>(std::clamp(std::floor((v - o) / r), -1.0, static_cast<double>(count)));
+  };
+  const int i0 = std::max(0, cell(p.x() - reach, grid.origin.x(), grid.width));
+  const int i1 = std::min(grid.width - 1, cell(p.x() + reach, grid.origin.x(), grid.width));
+  const int j0 = std::max(0, cell(p.y() - reach, grid.origin.y(), grid.height));
+  const int j1 = std::min(grid.height - 1, cell(p.y() + reach, grid.origin.y(), grid.height));
+  for (int y = j0; y <= j1; ++y)
+    for (int x = i0; x <= i1; ++x) {
+      if (!grid.is_occupied(x, y)) continue;
+      const Vec2 q = (p - grid.origin - r * Vec2(x + 0.5, y + 0.5)).cwiseAbs() - Vec2::Constant(0.5 * r);
+      best = std::min(best, q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0));
+    }
+  return best;
+}
+
 }  // namespace
 
-ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double resolution_m, double band_m)
-    : resolution_(resolution_m) {
+/// Step 3 of the constructor for one node (see there): its value from what steps 1 and 2 found.
+struct ObstacleDistanceField::NodeValue {
+  Vec2 origin;
+  double h, band;
+  Bounds2 bounds;
+  int bx;
+  const std::vector<double>& blocks;
+  const OccupancyGrid* grid;
+  // Every obstacle boundary point lies in a boundary block, within half a block diagonal
+  // H / sqrt(2) of its centre (H = kBlockNodes h), and every boundary block holds one; a node lies
+  // within (kBlockNodes - 1) h / sqrt(2) of its own block's centre. So the block distance D (times H)
+  // is within kBlockError = (2 kBlockNodes - 1) h / sqrt(2) of the node's distance to the nearest
+  // boundary.
+  double block_error = (2 * kBlockNodes - 1) * h / std::sqrt(2.0);
+  double block_size = kBlockNodes * h;
+  double beyond_band = std::nextafter(band, std::numeric_limits<double>::infinity());
+
+  // The value of node (i, j) whose least splatted distance is `nearest`; `exact` says whether it was
+  // sampled exactly.
+  double operator()(int i, int j, double nearest, bool inside, bool& exact) const {
+    const Vec2 p = origin + h * Vec2(i, j);
+    const double walls = std::min({p.x() - bounds.min.x(), p.y() - bounds.min.y(), bounds.max.x() - p.x(),
+                                   bounds.max.y() - p.y()});
+    const double block = blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes];
+    const double boundary = block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
+    const bool near = boundary - block_error <= band;
+    double value = std::min(walls, nearest);
+    if (grid && near) value = std::min(value, grid_nearest(*grid, p, boundary + block_error));
+    exact = value <= band || std::abs(walls) <= band;
+    if (exact) return value;
+    // Beyond the band (the exact value is), so is the value: the bound still holds. Outside
+    // the obstacles the least distance found is an upper bound of the clearance, so the
+    // smaller of it and D is as close as D (and exact where a distance that near was found).
+    const double estimate = inside ? boundary : std::min(boundary, value);
+    const double far = std::max(estimate, beyond_band);
+    return std::min(walls, inside ? -far : far);
+  }
+};
+
+ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double resolution_m, double band_m,
+                                             bool updatable)
+    : resolution_(resolution_m), band_(band_m), bounds_(world.bounds()), updatable_(updatable) {
   if (!(resolution_m > 0.0) || !std::isfinite(resolution_m))
     throw std::invalid_argument("ObstacleDistanceField: resolution must be positive and finite");
   if (!(band_m > 0.0)) throw std::invalid_argument("ObstacleDistanceField: band must be positive");
@@ -275,12 +425,7 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   raster.h = resolution_m;
   raster.boundary.assign(nodes, 0);
   raster.inside.assign(nodes, 0);
-  for (const StaticObstacle& obstacle : world.obstacles()) {
-    if (const auto* circle = std::get_if<Circle>(&obstacle.shape))
-      raster.add_circle(*circle);
-    else
-      raster.add_polygon(shape_vertices(obstacle.shape));
-  }
+  for (const StaticObstacle& obstacle : world.obstacles()) rasterize(raster, obstacle.shape);
   if (world.occupancy()) raster.add_grid(*world.occupancy());
   // Boundaries beyond the grid are not rasterized: inside an obstacle reaching past the grid's
   // outer ring the ring stands in for them (the depth is then capped at the distance to the ring).
@@ -294,126 +439,162 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   // (rows then columns) gives each block's distance, in blocks, to the nearest boundary block. Only
   // nodes beyond the band take it (the band's values are exact), so a transform of every node would
   // buy precision nobody reads at kBlockNodes^2 times the cost.
-  const int bx = (nx_ + kBlockNodes - 1) / kBlockNodes, by = (ny_ + kBlockNodes - 1) / kBlockNodes;
-  std::vector<double> blocks(static_cast<size_t>(bx) * by, kFar);
+  bx_ = (nx_ + kBlockNodes - 1) / kBlockNodes;
+  by_ = (ny_ + kBlockNodes - 1) / kBlockNodes;
+  std::vector<char> block_boundary(static_cast<size_t>(bx_) * by_, 0);
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i < nx_; ++i)
-      if (raster.boundary[raster.index(i, j)])
-        blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes] = 0.0;
-  {
-    const int n = std::max(bx, by);
-    std::vector<double> f(static_cast<size_t>(n)), out(static_cast<size_t>(n)), z(static_cast<size_t>(n) + 1);
-    std::vector<int> v(static_cast<size_t>(n));
-    for (int j = 0; j < by; ++j) {
-      double* row = &blocks[static_cast<size_t>(j) * bx];
-      std::copy(row, row + bx, f.begin());
-      distance_transform_1d(f.data(), bx, row, v, z);
-    }
-    for (int i = 0; i < bx; ++i) {
-      for (int j = 0; j < by; ++j) f[static_cast<size_t>(j)] = blocks[static_cast<size_t>(j) * bx + i];
-      distance_transform_1d(f.data(), by, out.data(), v, z);
-      for (int j = 0; j < by; ++j) blocks[static_cast<size_t>(j) * bx + i] = out[static_cast<size_t>(j)];
-    }
-  }
+      if (raster.boundary[raster.index(i, j)]) block_boundary[static_cast<size_t>(j / kBlockNodes) * bx_ + i / kBlockNodes] = 1;
+  std::vector<double> blocks;
+  block_transform(block_boundary, bx_, by_, blocks);
 
-  // 3. Every obstacle boundary point lies in a boundary block, within half a block diagonal
-  // H / sqrt(2) of its centre (H = kBlockNodes h), and every boundary block holds one; a node lies
-  // within (kBlockNodes - 1) h / sqrt(2) of its own block's centre. So the block distance D (times H)
-  // is within kBlockError = (2 kBlockNodes - 1) h / sqrt(2) of the node's distance to the nearest
-  // boundary. Nodes within the band get exact values: for circles and
-  // boxes by splatting each one's closed-form signed distance over the nodes of its bounding box
-  // grown by the band (any obstacle nearer than the band is then among those taken), for grid
-  // layer cells by the cells within D + kBlockError of the node (the nearest one is among them),
-  // and for polygons by splatting each edge's distance over its nodes within the band (signed by
-  // the polygon's own raster). A value so
+  // 3. Nodes within the band get exact values: for circles and boxes by splatting each one's
+  // closed-form signed distance over the nodes of its bounding box grown by the band (any obstacle
+  // nearer than the band is then among those taken), for grid layer cells by the cells within
+  // D + kBlockError of the node (the nearest one is among them), and for polygons by splatting each
+  // edge's distance over its nodes within the band (signed by the polygon's own raster). A value so
   // found within the band is exact (every obstacle that near was taken). The rest take +-D (the
   // sign from the inside raster), kept beyond the band, or the exact wall distance when smaller.
-  const double block_error = (2 * kBlockNodes - 1) * resolution_m / std::sqrt(2.0);
-  const double block_size = kBlockNodes * resolution_m;
-  const double beyond_band = std::nextafter(band_m, std::numeric_limits<double>::infinity());
-  const OccupancyGrid* grid = world.occupancy().get();
-  // Least signed distance from p to the grid layer's cells meeting the square of half-side `reach` about p.
-  const auto grid_nearest = [grid](const Vec2& p, double reach) {
-    double best = std::numeric_limits<double>::infinity();
-    const double r = grid->resolution;
-    const auto cell = [&](double v, double o, int count) {
-      return static_cast<int>(std::clamp(std::floor((v - o) / r), -1.0, static_cast<double>(count)));
-    };
-    const int i0 = std::max(0, cell(p.x() - reach, grid->origin.x(), grid->width));
-    const int i1 = std::min(grid->width - 1, cell(p.x() + reach, grid->origin.x(), grid->width));
-    const int j0 = std::max(0, cell(p.y() - reach, grid->origin.y(), grid->height));
-    const int j1 = std::min(grid->height - 1, cell(p.y() + reach, grid->origin.y(), grid->height));
-    for (int y = j0; y <= j1; ++y)
-      for (int x = i0; x <= i1; ++x) {
-        if (!grid->is_occupied(x, y)) continue;
-        const Vec2 q = (p - grid->origin - r * Vec2(x + 0.5, y + 0.5)).cwiseAbs() - Vec2::Constant(0.5 * r);
-        best = std::min(best, q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0));
-      }
-    return best;
-  };
-  // The least signed distance found so far per node, in values_ itself (no second map-sized array).
-  std::vector<double>& nearest = values_;
-  {
-    nearest.assign(nodes, std::numeric_limits<double>::infinity());
-    for (const StaticObstacle& obstacle : world.obstacles()) {
-      if (const auto* polygon = std::get_if<Polygon>(&obstacle.shape)) {
-        splat_polygon(polygon->vertices, band_m, origin_, resolution_m, nx_, ny_, nearest);
-        continue;
-      }
-      const Vec2 reach = std::visit(
-          [](const auto& shape) -> Vec2 {
-            using T = std::decay_t<decltype(shape)>;
-            if constexpr (std::is_same_v<T, Circle>) return Vec2::Constant(shape.radius);
-            if constexpr (std::is_same_v<T, OrientedBox>) {
-              const Vec2 u = heading_vector(shape.heading);
-              return Vec2(0.5 * (shape.length * std::abs(u.x()) + shape.width * std::abs(u.y())),
-                          0.5 * (shape.length * std::abs(u.y()) + shape.width * std::abs(u.x())));
-            }
-            return Vec2::Zero();
-          },
-          obstacle.shape);
-      const Vec2 center = std::holds_alternative<Circle>(obstacle.shape)
-                              ? std::get<Circle>(obstacle.shape).center
-                              : std::get<OrientedBox>(obstacle.shape).center;
-      const auto range = [&](double lo, double hi, double o, int count) {
-        return node_range(lo, hi, o, resolution_m, count);
-      };
-      const auto [i0, i1] =
-          range(center.x() - reach.x() - band_m, center.x() + reach.x() + band_m, origin_.x(), nx_);
-      const auto [j0, j1] =
-          range(center.y() - reach.y() - band_m, center.y() + reach.y() + band_m, origin_.y(), ny_);
-      for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i) {
-          const Vec2 p = origin_ + resolution_m * Vec2(i, j);
-          double& best = nearest[static_cast<size_t>(j) * nx_ + i];
-          best = std::min(best, signed_distance(obstacle.shape, p));
-        }
-    }
+  // The least signed distance found so far per node: in values_ itself unless it is kept for updates.
+  std::vector<double>& nearest = updatable ? nearest_ : values_;
+  nearest.assign(nodes, std::numeric_limits<double>::infinity());
+  for (const StaticObstacle& obstacle : world.obstacles())
+    splat_shape(obstacle.shape, band_m, origin_, resolution_m, nx_, ny_, nearest, NodeWindow{});
+  if (updatable) {
+    values_.assign(nodes, 0.0);
+    exact_.assign(nodes, 0);
   }
+  const NodeValue value{origin_, resolution_m, band_m, b, bx_, blocks, world.occupancy().get()};
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i < nx_; ++i) {
       const size_t k = static_cast<size_t>(j) * nx_ + i;
-      const Vec2 p = origin_ + resolution_m * Vec2(i, j);
-      const double walls =
-          std::min({p.x() - b.min.x(), p.y() - b.min.y(), b.max.x() - p.x(), b.max.y() - p.y()});
-      const double block = blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes];
-      const double boundary =
-          block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
-      const bool near = boundary - block_error <= band_m;
-      double value = std::min(walls, nearest[k]);
-      if (grid && near) value = std::min(value, grid_nearest(p, boundary + block_error));
-      if (value <= band_m || std::abs(walls) <= band_m) {
-        ++exact_nodes_;
-        values_[k] = value;
-      } else {
-        // Beyond the band (the exact value is), so is the value: the bound still holds. Outside
-        // the obstacles the least distance found is an upper bound of the clearance, so the
-        // smaller of it and D is as close as D (and exact where a distance that near was found).
-        const double estimate = raster.inside[k] ? boundary : std::min(boundary, value);
-        const double far = std::max(estimate, beyond_band);
-        values_[k] = std::min(walls, raster.inside[k] ? -far : far);
-      }
+      bool exact = false;
+      values_[k] = value(i, j, nearest[k], raster.inside[k], exact);
+      exact_nodes_ += exact;
+      if (updatable) exact_[k] = exact;
     }
+  updated_nodes_ = nodes;
+  if (updatable) {
+    boundary_ = std::move(raster.boundary);
+    inside_ = std::move(raster.inside);
+    block_boundary_ = std::move(block_boundary);
+    blocks_ = std::move(blocks);
+  }
+}
+
+void ObstacleDistanceField::update(const CollisionWorld& from, const CollisionWorld& to) {
+  const auto rebuild = [&] { *this = ObstacleDistanceField(to, resolution_, band_, true); };
+  const Bounds2& b = to.bounds();
+  if (!updatable_ || !std::isfinite(band_) || b.min != bounds_.min || b.max != bounds_.max ||
+      from.occupancy() != to.occupancy())
+    return rebuild();
+  const detail::ObstacleChanges changes = detail::obstacle_changes(from.obstacles(), to.obstacles());
+  std::vector<std::pair<Vec2, Vec2>> boxes;
+  for (const std::size_t k : changes.removed) boxes.push_back(shape_box(from.obstacles()[k].shape));
+  for (const std::size_t k : changes.added) boxes.push_back(shape_box(to.obstacles()[k].shape));
+  updated_nodes_ = 0;
+  if (boxes.empty()) return;
+  const double h = resolution_;
+  const auto window = [&](const Vec2& lo, const Vec2& hi) {
+    const auto [i0, i1] = node_range(lo.x(), hi.x(), origin_.x(), h, nx_);
+    const auto [j0, j1] = node_range(lo.y(), hi.y(), origin_.y(), h, ny_);
+    return NodeWindow{i0, j0, i1, j1};
+  };
+  const auto area = [](const NodeWindow& w) {
+    return w.i1 < w.i0 || w.j1 < w.j0 ? 0.0 : double(w.i1 - w.i0 + 1) * double(w.j1 - w.j0 + 1);
+  };
+  // The nodes whose raster (the squares a changed obstacle meets, the nodes inside it) and whose
+  // splatted distances (within the band of one) may change: their boxes grown by a cell, and by the
+  // band and a cell.
+  std::vector<NodeWindow> raster_windows, splat_windows;
+  double covered = 0.0;
+  for (const auto& [lo, hi] : boxes) {
+    const Vec2 cell = Vec2::Constant(h), reach = Vec2::Constant(band_ + h);
+    raster_windows.push_back(window(lo - cell, hi + cell));
+    splat_windows.push_back(window(lo - reach, hi + reach));
+    covered += area(splat_windows.back());
+  }
+  // Past half the nodes a build is as cheap.
+  if (covered > 0.5 * static_cast<double>(values_.size())) return rebuild();
+  const auto metres = [&](const NodeWindow& w, double grow) {
+    return Bounds2{origin_ + h * Vec2(w.i0, w.j0) - Vec2::Constant(grow),
+                   origin_ + h * Vec2(w.i1, w.j1) + Vec2::Constant(grow)};
+  };
+
+  // 1. The raster in the windows, from every obstacle meeting them (writes outside a window repeat
+  // what an unchanged obstacle already wrote there).
+  Raster raster;
+  raster.nx = nx_;
+  raster.ny = ny_;
+  raster.origin = origin_;
+  raster.h = h;
+  raster.boundary = std::move(boundary_);
+  raster.inside = std::move(inside_);
+  std::vector<char> taken(to.obstacles().size(), 0);
+  for (const NodeWindow& w : raster_windows)
+    for (int j = w.j0; j <= w.j1; ++j)
+      for (int i = w.i0; i <= w.i1; ++i) raster.boundary[raster.index(i, j)] = raster.inside[raster.index(i, j)] = 0;
+  for (const NodeWindow& w : raster_windows) {
+    if (area(w) == 0.0) continue;
+    const Bounds2 reach = metres(w, h);
+    for (const std::size_t k : to.obstacles_meeting(reach))
+      if (!taken[k]) {
+        taken[k] = 1;
+        rasterize(raster, to.obstacles()[k].shape);
+      }
+    if (to.occupancy()) raster.add_grid(*to.occupancy(), reach.min, reach.max);
+    for (int j = w.j0; j <= w.j1; ++j)
+      for (int i = w.i0; i <= w.i1; ++i)
+        if ((i == 0 || j == 0 || i == nx_ - 1 || j == ny_ - 1) && raster.inside[raster.index(i, j)])
+          raster.boundary[raster.index(i, j)] = 1;
+  }
+  // 2. The boundary blocks the windows meet, and the block transform again (a pass over the blocks).
+  for (const NodeWindow& w : raster_windows)
+    for (int bj = w.j0 / kBlockNodes; w.j1 >= w.j0 && bj <= w.j1 / kBlockNodes; ++bj)
+      for (int bi = w.i0 / kBlockNodes; w.i1 >= w.i0 && bi <= w.i1 / kBlockNodes; ++bi) {
+        char flag = 0;
+        for (int j = bj * kBlockNodes; j < std::min(ny_, (bj + 1) * kBlockNodes) && !flag; ++j)
+          for (int i = bi * kBlockNodes; i < std::min(nx_, (bi + 1) * kBlockNodes); ++i)
+            flag |= raster.boundary[raster.index(i, j)];
+        block_boundary_[static_cast<size_t>(bj) * bx_ + bi] = flag;
+      }
+  std::vector<double> blocks;
+  block_transform(block_boundary_, bx_, by_, blocks);
+  // 3. The splatted distances in the windows, from every obstacle within the band of them.
+  for (const NodeWindow& w : splat_windows)
+    for (int j = w.j0; j <= w.j1; ++j)
+      std::fill(nearest_.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(j) * nx_ + w.i0),
+                nearest_.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(j) * nx_ + w.i1 + 1),
+                std::numeric_limits<double>::infinity());
+  for (const NodeWindow& w : splat_windows) {
+    if (area(w) == 0.0) continue;
+    for (const std::size_t k : to.obstacles_meeting(metres(w, band_ + h)))
+      splat_shape(to.obstacles()[k].shape, band_, origin_, h, nx_, ny_, nearest_, w);
+  }
+  // 4. The values of the nodes in the windows and in the blocks whose distance changed.
+  const NodeValue value{origin_, h, band_, bounds_, bx_, blocks, to.occupancy().get()};
+  const auto recompute = [&](int i, int j) {
+    const size_t k = static_cast<size_t>(j) * nx_ + i;
+    bool exact = false;
+    values_[k] = value(i, j, nearest_[k], raster.inside[k], exact);
+    exact_nodes_ = exact_nodes_ - exact_[k] + exact;
+    exact_[k] = exact;
+    ++updated_nodes_;
+  };
+  for (const std::vector<NodeWindow>* windows : {&raster_windows, &splat_windows})
+    for (const NodeWindow& w : *windows)
+      for (int j = w.j0; j <= w.j1; ++j)
+        for (int i = w.i0; i <= w.i1; ++i) recompute(i, j);
+  for (int bj = 0; bj < by_; ++bj)
+    for (int bi = 0; bi < bx_; ++bi) {
+      const size_t c = static_cast<size_t>(bj) * bx_ + bi;
+      if (blocks[c] == blocks_[c]) continue;
+      for (int j = bj * kBlockNodes; j < std::min(ny_, (bj + 1) * kBlockNodes); ++j)
+        for (int i = bi * kBlockNodes; i < std::min(nx_, (bi + 1) * kBlockNodes); ++i) recompute(i, j);
+    }
+  blocks_ = std::move(blocks);
+  boundary_ = std::move(raster.boundary);
+  inside_ = std::move(raster.inside);
 }
 
 double ObstacleDistanceField::distance(const Vec2& p, Vec2* gradient) const {

@@ -58,7 +58,11 @@ struct MotionPlanner::Impl {
 
   const BSplineOptimizer& optimizer_for(const std::shared_ptr<const CollisionWorld>& world,
                                         std::optional<double> curvature_limit) {
-    if (world != cached_world || !optimizer || curvature_limit != cached_curvature_limit) {
+    if (world != cached_world && optimizer && curvature_limit == cached_curvature_limit &&
+        world->shares_parts(*cached_world)) {
+      optimizer->set_world(world);  // the distance field updated where the obstacles differ
+      cached_world = world;
+    } else if (world != cached_world || !optimizer || curvature_limit != cached_curvature_limit) {
       BSplineOptimizerOptions options = smoothing;
       if (!options.max_curvature) options.max_curvature = curvature_limit;
       optimizer = std::make_unique<BSplineOptimizer>(world, options);
@@ -70,7 +74,11 @@ struct MotionPlanner::Impl {
 
   std::shared_ptr<const CollisionWorld> disk_proxy(const std::shared_ptr<const CollisionWorld>& world,
                                                    double radius) {
-    if (world != proxy_of || radius != proxy_radius || !proxy_world) {
+    if (proxy_world && world != proxy_of && radius == proxy_radius && world->shares_parts(*proxy_of)) {
+      // Updated from the previous proxy where the obstacles differ (CollisionWorld::with_obstacles).
+      proxy_world = std::make_shared<const CollisionWorld>(proxy_world->with_obstacles(world->obstacles()));
+      proxy_of = world;
+    } else if (world != proxy_of || radius != proxy_radius || !proxy_world) {
       proxy_world = std::make_shared<const CollisionWorld>(world->bounds(), Footprint::disk(radius),
                                                            world->obstacles(), world->occupancy());
       proxy_of = world;

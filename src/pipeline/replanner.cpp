@@ -151,11 +151,16 @@ struct Replanner::Impl {
     if (occupancy_world && occupancy_of == world && same_shapes(pieces, occupancy)) return occupancy_world;
     std::vector<StaticObstacle> all = world->obstacles();
     all.insert(all.end(), pieces.begin(), pieces.end());
-    occupancy_world =
-        std::make_shared<const CollisionWorld>(world->bounds(), world->robot(), all, world->occupancy());
+    occupancy_world = std::make_shared<const CollisionWorld>(changed_world(*world, all));
     occupancy_of = world;
     occupancy = pieces;
     return occupancy_world;
+  }
+
+  // `from` with `obstacles`: updated from it, or built from scratch (ReplannerConfig::update_worlds).
+  CollisionWorld changed_world(const CollisionWorld& from, const std::vector<StaticObstacle>& obstacles) const {
+    if (config.update_worlds) return from.with_obstacles(obstacles);
+    return CollisionWorld(from.bounds(), from.robot(), obstacles, from.occupancy());
   }
 
   void set_around_floor(double world_build_ms) {
@@ -251,8 +256,7 @@ const std::vector<TrajectoryPoint>& Replanner::previous_trajectory() const { ret
 void Replanner::set_obstacles(const std::vector<StaticObstacle>& obstacles) {
   if (same_obstacles(obstacles, impl_->world->obstacles())) return;
   const double cpu_start = thread_cpu_ms();
-  auto world = std::make_shared<const CollisionWorld>(impl_->world->bounds(), impl_->world->robot(),
-                                                      obstacles, impl_->world->occupancy());
+  auto world = std::make_shared<const CollisionWorld>(impl_->changed_world(*impl_->world, obstacles));
   const double build_ms = thread_cpu_ms() - cpu_start;
   impl_->planner.prepare(world);
   impl_->world = std::move(world);

@@ -1,5 +1,6 @@
 #include "amrrt/scene/collision_world.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -17,6 +18,7 @@
 #include "geometry/planar_distance.hpp"
 #include "geometry/swept_cover.hpp"
 #include "grid_layer.hpp"
+#include "obstacle_changes.hpp"
 
 // Obstacles are split into convex parts held in the geometry core's broadphase (FCL's AABB
 // tree, its only use of FCL); every narrow-phase question is closed-form in the plane
@@ -55,13 +57,37 @@ bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y())
 
 // The documented ranges (amrrt/scene/input_limits.hpp): beyond them FCL's broadphase build crashes
 // (coordinates near 1e155 m) and the cell grids overflow their indices.
-void require_in_range(const Bounds2& bounds, const Footprint& robot,
-                      const std::vector<StaticObstacle>& obstacles) {
+void require_in_range(const Bounds2& bounds, const Footprint& robot) {
   std::optional<limits::RangeViolation> violation = limits::range_violation(bounds, "bounds");
   if (!violation) violation = limits::range_violation(robot, "robot.footprint");
-  for (size_t i = 0; i < obstacles.size() && !violation; ++i)
-    violation = limits::range_violation(obstacles[i].shape, "obstacles[" + std::to_string(i) + "]");
   if (violation) require(false, violation->field + " " + violation->message);
+}
+
+// The obstacles at `indices`: each shape valid, then each within the documented ranges (the
+// messages name the obstacle by its index in `obstacles`).
+void require_valid(const std::vector<StaticObstacle>& obstacles, const std::vector<std::size_t>& indices) {
+  for (const std::size_t i : indices) {
+    const Shape& shape = obstacles[i].shape;
+    const std::string what = obstacle_label(i, obstacles[i]);
+    if (const auto* circle = std::get_if<Circle>(&shape)) {
+      require(finite(circle->center) && std::isfinite(circle->radius) && circle->radius > 0.0,
+              what + ": circle needs a finite centre and radius > 0");
+    } else if (const auto* obox = std::get_if<OrientedBox>(&shape)) {
+      require(finite(obox->center) && std::isfinite(obox->heading) && std::isfinite(obox->length) &&
+                  obox->length > 0.0 && std::isfinite(obox->width) && obox->width > 0.0,
+              what + ": box needs a finite centre and heading, length > 0 and width > 0");
+    } else {
+      const auto& v = std::get<Polygon>(shape).vertices;
+      for (const Vec2& p : v) require(finite(p), what + ": polygon vertices must be finite");
+      require(is_simple_polygon(v), what + ": polygon must be simple (>= 3 vertices, no self-intersection)");
+    }
+  }
+}
+
+void require_in_range(const std::vector<StaticObstacle>& obstacles, const std::vector<std::size_t>& indices) {
+  for (const std::size_t i : indices)
+    if (auto violation = limits::range_violation(obstacles[i].shape, "obstacles[" + std::to_string(i) + "]"))
+      require(false, violation->field + " " + violation->message);
 }
 
 void require_consistent(const OccupancyGrid& grid) {
@@ -78,11 +104,11 @@ void require_consistent(const OccupancyGrid& grid) {
 
 }  // namespace
 
-/// One convex part of an obstacle: a circle or a convex polygon. Piece i is entry i of the
+/// One convex part of an obstacle: a circle or a convex polygon. Piece i is entry i of its layer's
 /// broadphase.
 struct ObstaclePiece : geometry::ConvexPart {
   Box2 box;                  // its bounding box, as the broadphase holds it
-  std::size_t obstacle = 0;  // index of the static obstacle it is part of
+  std::size_t obstacle = 0;  // index of the obstacle it is part of, in its layer's list
 };
 
 /// The swept (or placed) robot region a query asks about, in the plane.
@@ -125,12 +151,25 @@ struct QueryRegion {
 class SolidCells {
  public:
   SolidCells() = default;
-  /// Cells of `cell` metres; a cell is marked when its four corners lie in the same piece grown
-  /// by `radius`, that grown piece being convex. Segments are sampled at most `radius` metres
-  /// apart: a grown piece is at least 2 radius thick and every point deeper than sqrt(2) cell in
-  /// it lies in a marked cell, so with cells of radius / 4 its marked core is at least 1.3
-  /// radius thick and a segment crossing it squarely has a sample there.
-  SolidCells(const Bounds2& bounds, double cell, double radius, const std::vector<ObstaclePiece>& pieces);
+  /// Cells of `cell` metres, none marked; mark() marks a cell when its four corners lie in the
+  /// same piece grown by `radius`, that grown piece being convex. Segments are sampled at most
+  /// `radius` metres apart: a grown piece is at least 2 radius thick and every point deeper than
+  /// sqrt(2) cell in it lies in a marked cell, so with cells of radius / 4 its marked core is at
+  /// least 1.3 radius thick and a segment crossing it squarely has a sample there.
+  SolidCells(const Bounds2& bounds, double cell, double radius);
+
+  /// A range of cells, [x0, x1) x [y0, y1).
+  struct Window {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  };
+  /// The cells `piece` may mark (its box grown by the radius, clamped to the grid).
+  Window window(const ObstaclePiece& piece) const;
+  /// Marks the cells of `clip` that `piece` covers: a cell's mark depends only on its corners and
+  /// the piece, so marking every piece gives the same cells in any order and any clipping.
+  void mark(const ObstaclePiece& piece, const Window& clip);
+  /// Unmarks the cells of `window`.
+  void clear(const Window& window);
+  double cell() const { return cell_; }
 
   /// True when a sample of the segment [a, b] lies in a marked cell.
   bool blocks(const Vec2& a, const Vec2& b) const {
@@ -156,21 +195,40 @@ class SolidCells {
 
  private:
   Vec2 origin_ = Vec2::Zero();
+  double cell_ = 0.0, radius_ = 0.0;
   double inverse_cell_ = 0.0;
   double inverse_spacing_ = 0.0;
   int nx_ = 0, ny_ = 0;
   std::vector<std::uint64_t> words_;
 };
 
+/// The convex parts of a list of obstacles in a broadphase. Immutable once built: shared by the
+/// world built from scratch with them and by the worlds updated from it (with_obstacles).
+struct PieceLayer {
+  std::vector<StaticObstacle> obstacles;  // the obstacles the pieces are of (ObstaclePiece::obstacle)
+  std::vector<ObstaclePiece> pieces;      // entry i of the broadphase, in the obstacles' order
+  std::vector<std::size_t> first_piece;   // obstacle k's pieces: [first_piece[k], first_piece[k + 1])
+  geometry::Broadphase broadphase;
+  std::shared_ptr<const SolidCells> solid;  // of the world built with this layer alone, if it has any
+};
+
 struct CollisionWorld::Impl {
   Bounds2 bounds;
   Footprint robot;
   std::vector<StaticObstacle> obstacles;
-  std::vector<ObstaclePiece> pieces;
-  geometry::Broadphase broadphase;  // entry i is pieces[i]
+  // The pieces: those of `base` (the obstacles of the world built from scratch that this one was
+  // updated from, or its own) less the base obstacles flagged in `removed` (empty: none), plus the
+  // pieces of `added` (null: none), the obstacles not in the base. Every query visits both layers.
+  std::shared_ptr<const PieceLayer> base;
+  std::vector<char> removed;
+  std::shared_ptr<const PieceLayer> added;
+  std::size_t live_pieces = 0;
+  // Index into `obstacles` of base obstacle k (empty: k itself), and of added obstacle k.
+  std::vector<std::size_t> base_index, added_index;
   std::shared_ptr<const OccupancyGrid> occupancy;  // null without a grid layer
-  detail::GridLayer grid;
-  SolidCells solid;  // disk robots only (a rectangle's obstacle depends on its heading)
+  std::shared_ptr<const detail::GridLayer> grid;   // never null (empty without a layer)
+  // Disk robots with pieces only (a rectangle's obstacle depends on its heading); shared with the base's.
+  std::shared_ptr<const SolidCells> solid;
   // Unique per world in the process (from 1), for the per-thread cache of region_valid.
   const std::uint64_t serial = next_serial();
   static std::uint64_t next_serial() {
@@ -181,8 +239,42 @@ struct CollisionWorld::Impl {
   // Largest slack, metres, the cover of a turning rectangle may add (see rectangle_motion_valid).
   static constexpr double kTurnCoverTolerance = 1e-3;
 
+  Impl() = default;
   Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs,
        std::shared_ptr<const OccupancyGrid> grid_layer);
+
+  bool live(const ObstaclePiece& piece, const PieceLayer& layer) const {
+    return &layer != base.get() || removed.empty() || !removed[piece.obstacle];
+  }
+  // Calls visit(piece, layer, code) for the live pieces whose boxes meet `reach` until it returns true
+  // (code: unique per piece of the world); returns whether one did.
+  template <typename Visit>
+  bool any_piece(const Box2& reach, Visit&& visit) const {
+    const auto in = [&](const PieceLayer& layer, std::size_t tag) {
+      return layer.broadphase.any_overlapping(reach, [&](std::size_t i) {
+        const ObstaclePiece& piece = layer.pieces[i];
+        return live(piece, layer) && visit(piece, layer, 2 * i + tag);
+      });
+    };
+    return in(*base, 0) || (added && in(*added, 1));
+  }
+  // Broadphase::visit_near over the live pieces of both layers; visit(piece, layer).
+  template <typename BoxDistance, typename Bound, typename Visit>
+  void visit_pieces_near(BoxDistance&& box_distance, Bound&& bound, Visit&& visit) const {
+    const auto in = [&](const PieceLayer& layer) {
+      layer.broadphase.visit_near(box_distance, bound, [&](std::size_t i) {
+        const ObstaclePiece& piece = layer.pieces[i];
+        if (live(piece, layer)) visit(piece, layer);
+      });
+    };
+    in(*base);
+    if (added) in(*added);
+  }
+  const ObstaclePiece& piece_by_code(std::size_t code) const {
+    return ((code & 1) ? *added : *base).pieces[code >> 1];
+  }
+  // The solid cells of a disk robot for cells of the size its worlds use, none marked.
+  SolidCells empty_solid() const;
 
   // ---- queries -------------------------------------------------------------------------
   double wall_clearance(const QueryRegion& region) const;
@@ -250,71 +342,135 @@ PolygonRow polygon_row(const std::vector<Vec2>& ccw, double y, double grow) {
 
 }  // namespace
 
-SolidCells::SolidCells(const Bounds2& bounds, double cell, double radius,
-                       const std::vector<ObstaclePiece>& pieces)
+SolidCells::SolidCells(const Bounds2& bounds, double cell, double radius)
     : origin_(bounds.min),
+      cell_(cell),
+      radius_(radius),
       inverse_cell_(1.0 / cell),
       inverse_spacing_(1.0 / radius),
       nx_(static_cast<int>(std::ceil(bounds.width() / cell))),
       ny_(static_cast<int>(std::ceil(bounds.height() / cell))),
-      words_((static_cast<std::size_t>(nx_) * ny_ + 63) / 64, 0) {
+      words_((static_cast<std::size_t>(nx_) * ny_ + 63) / 64, 0) {}
+
+SolidCells::Window SolidCells::window(const ObstaclePiece& piece) const {
+  Box2 box;
+  if (piece.circle) {
+    box.add(piece.circle->center);
+    box.inflate(piece.circle->radius);
+  } else {
+    for (const Vec2& v : piece.polygon) box.add(v);
+  }
+  box.inflate(radius_);
+  // Clamped to the grid before the conversion: a piece far outside the bounds must not overflow an int.
+  const auto grid_index = [](double cells, int count) {
+    return static_cast<int>(std::clamp(cells, 0.0, static_cast<double>(count)));
+  };
+  return {grid_index(std::floor((box.lo.x() - origin_.x()) * inverse_cell_), nx_),
+          grid_index(std::floor((box.lo.y() - origin_.y()) * inverse_cell_), ny_),
+          grid_index(std::ceil((box.hi.x() - origin_.x()) * inverse_cell_), nx_),
+          grid_index(std::ceil((box.hi.y() - origin_.y()) * inverse_cell_), ny_)};
+}
+
+void SolidCells::clear(const Window& w) {
+  for (int y = w.y0; y < w.y1; ++y)
+    for (int x = w.x0; x < w.x1; ++x) {
+      const std::size_t k = static_cast<std::size_t>(y) * nx_ + x;
+      words_[k >> 6] &= ~(std::uint64_t{1} << (k & 63));
+    }
+}
+
+void SolidCells::mark(const ObstaclePiece& piece, const Window& clip) {
   // Strictly inside the grown piece (a corner exactly on its boundary also touches), with
   // room for the round-off of the corner coordinates.
-  const double inside = radius - 1e-9 * (1.0 + radius);
-  std::vector<char> corner_in;
-  for (const ObstaclePiece& piece : pieces) {
-    Box2 box;
-    if (piece.circle) {
-      box.add(piece.circle->center);
-      box.inflate(piece.circle->radius);
-    } else {
-      for (const Vec2& v : piece.polygon) box.add(v);
+  const double inside = radius_ - 1e-9 * (1.0 + radius_);
+  const double cell = cell_, radius = radius_;
+  const Window own = window(piece);
+  const int x0 = std::max(own.x0, clip.x0), y0 = std::max(own.y0, clip.y0);
+  const int x1 = std::min(own.x1, clip.x1), y1 = std::min(own.y1, clip.y1);
+  if (x1 <= x0 || y1 <= y0) return;
+  // Corner (i, j) of the window's cells is the grid vertex (x0 + i, y0 + j).
+  const int w = x1 - x0 + 1, h = y1 - y0 + 1;
+  std::vector<char> corner_in(static_cast<std::size_t>(w) * h, 0);
+  for (int j = 0; j < h; ++j) {
+    const double y = origin_.y() + (y0 + j) * cell;
+    // A polygon's corners are decided by the row: outside its slab reach (the polygon within
+    // `radius` of this row, grown by `radius`) out, on its own chord in, the exact distance in
+    // between. Long thin pieces and pieces with many vertices then cost their area, not their
+    // bounding box times their vertex count.
+    PolygonRow row{-kInfinity, kInfinity, kInfinity, -kInfinity};
+    if (!piece.circle) {
+      row = polygon_row(piece.polygon, y, radius);
+      if (!(row.reach_lo <= row.reach_hi)) continue;
     }
-    box.inflate(radius);
-    // Clamped to the grid before the conversion: a piece far outside the bounds must not overflow an int.
-    const auto grid_index = [](double cells, int count) {
-      return static_cast<int>(std::clamp(cells, 0.0, static_cast<double>(count)));
-    };
-    const int x0 = grid_index(std::floor((box.lo.x() - origin_.x()) * inverse_cell_), nx_);
-    const int y0 = grid_index(std::floor((box.lo.y() - origin_.y()) * inverse_cell_), ny_);
-    const int x1 = grid_index(std::ceil((box.hi.x() - origin_.x()) * inverse_cell_), nx_);
-    const int y1 = grid_index(std::ceil((box.hi.y() - origin_.y()) * inverse_cell_), ny_);
-    if (x1 <= x0 || y1 <= y0) continue;
-    // Corner (i, j) of the box's cells is the grid vertex (x0 + i, y0 + j).
-    const int w = x1 - x0 + 1, h = y1 - y0 + 1;
-    corner_in.assign(static_cast<std::size_t>(w) * h, 0);
-    for (int j = 0; j < h; ++j) {
-      const double y = origin_.y() + (y0 + j) * cell;
-      // A polygon's corners are decided by the row: outside its slab reach (the polygon within
-      // `radius` of this row, grown by `radius`) out, on its own chord in, the exact distance in
-      // between. Long thin pieces and pieces with many vertices then cost their area, not their
-      // bounding box times their vertex count.
-      PolygonRow row{-kInfinity, kInfinity, kInfinity, -kInfinity};
-      if (!piece.circle) {
-        row = polygon_row(piece.polygon, y, radius);
-        if (!(row.reach_lo <= row.reach_hi)) continue;
-      }
-      for (int i = 0; i < w; ++i) {
-        const Vec2 p = origin_ + Vec2(x0 + i, y0 + j) * cell;
-        bool in = false;
-        if (piece.circle)
-          in = (p - piece.circle->center).norm() - piece.circle->radius < inside;
-        else if (p.x() >= row.chord_lo && p.x() <= row.chord_hi)
-          in = true;
-        else if (p.x() >= row.reach_lo && p.x() <= row.reach_hi)
-          in = convex_polygon_signed_distance(piece.polygon, p) < inside;
-        corner_in[static_cast<std::size_t>(j) * w + i] = in;
-      }
+    for (int i = 0; i < w; ++i) {
+      const Vec2 p = origin_ + Vec2(x0 + i, y0 + j) * cell;
+      bool in = false;
+      if (piece.circle)
+        in = (p - piece.circle->center).norm() - piece.circle->radius < inside;
+      else if (p.x() >= row.chord_lo && p.x() <= row.chord_hi)
+        in = true;
+      else if (p.x() >= row.reach_lo && p.x() <= row.reach_hi)
+        in = convex_polygon_signed_distance(piece.polygon, p) < inside;
+      corner_in[static_cast<std::size_t>(j) * w + i] = in;
     }
-    for (int j = 0; j + 1 < h; ++j)
-      for (int i = 0; i + 1 < w; ++i) {
-        const std::size_t c = static_cast<std::size_t>(j) * w + i;
-        if (corner_in[c] && corner_in[c + 1] && corner_in[c + w] && corner_in[c + w + 1]) {
-          const std::size_t k = static_cast<std::size_t>(y0 + j) * nx_ + (x0 + i);
-          words_[k >> 6] |= std::uint64_t{1} << (k & 63);
-        }
-      }
   }
+  for (int j = 0; j + 1 < h; ++j)
+    for (int i = 0; i + 1 < w; ++i) {
+      const std::size_t c = static_cast<std::size_t>(j) * w + i;
+      if (corner_in[c] && corner_in[c + 1] && corner_in[c + w] && corner_in[c + w + 1]) {
+        const std::size_t k = static_cast<std::size_t>(y0 + j) * nx_ + (x0 + i);
+        words_[k >> 6] |= std::uint64_t{1} << (k & 63);
+      }
+    }
+}
+
+namespace {
+
+// The convex parts of the obstacles at `indices`, each tagged with its position in that list, in a
+// broadphase. @pre the obstacles are valid.
+std::shared_ptr<PieceLayer> make_layer(const std::vector<StaticObstacle>& obstacles,
+                                       const std::vector<std::size_t>& indices) {
+  auto layer = std::make_shared<PieceLayer>();
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    const std::size_t i = indices[k];
+    layer->first_piece.push_back(layer->pieces.size());
+    layer->obstacles.push_back(obstacles[i]);
+    for (geometry::ConvexPart& part : geometry::convex_parts(obstacles[i].shape, obstacle_label(i, obstacles[i]))) {
+      ObstaclePiece piece;
+      static_cast<geometry::ConvexPart&>(piece) = std::move(part);
+      piece.obstacle = k;
+      if (piece.circle) {
+        piece.box.add(piece.circle->center);
+        piece.box.inflate(piece.circle->radius);
+      } else {
+        for (const Vec2& v : piece.polygon) piece.box.add(v);
+      }
+      layer->pieces.push_back(std::move(piece));
+    }
+  }
+  layer->first_piece.push_back(layer->pieces.size());
+  std::vector<Box2> boxes;
+  for (const ObstaclePiece& piece : layer->pieces) boxes.push_back(piece.box);
+  layer->broadphase = geometry::Broadphase(boxes);
+  return layer;
+}
+
+std::vector<std::size_t> all_indices(std::size_t n) {
+  std::vector<std::size_t> indices(n);
+  for (std::size_t i = 0; i < n; ++i) indices[i] = i;
+  return indices;
+}
+
+}  // namespace
+
+SolidCells CollisionWorld::Impl::empty_solid() const {
+  // A quarter of the robot radius: the narrowest obstacle in the scenes (0.2 m walls, r = 0.2 m)
+  // keeps a marked core 0.46 m thick; at most 2^20 cells (128 KiB), and at most 2^20 along either
+  // axis for elongated bounds (so the counts fit an int).
+  const double max_cells = static_cast<double>(1 << 20);
+  const double cell = std::max({robot.radius / 4.0, std::sqrt(bounds.width() * bounds.height() / max_cells),
+                                bounds.width() / max_cells, bounds.height() / max_cells});
+  return SolidCells(bounds, cell, robot.radius);
 }
 
 CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs,
@@ -332,53 +488,21 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
     require(finite(robot.center_offset), "rectangle footprint center_offset must be finite");
   }
 
-  for (size_t i = 0; i < obstacles.size(); ++i) {
-    const Shape& shape = obstacles[i].shape;
-    const std::string what = obstacle_label(i, obstacles[i]);
-    if (const auto* circle = std::get_if<Circle>(&shape)) {
-      require(finite(circle->center) && std::isfinite(circle->radius) && circle->radius > 0.0,
-              what + ": circle needs a finite centre and radius > 0");
-    } else if (const auto* obox = std::get_if<OrientedBox>(&shape)) {
-      require(finite(obox->center) && std::isfinite(obox->heading) && std::isfinite(obox->length) &&
-                  obox->length > 0.0 && std::isfinite(obox->width) && obox->width > 0.0,
-              what + ": box needs a finite centre and heading, length > 0 and width > 0");
-    } else {
-      const auto& v = std::get<Polygon>(shape).vertices;
-      for (const Vec2& p : v) require(finite(p), what + ": polygon vertices must be finite");
-      require(is_simple_polygon(v), what + ": polygon must be simple (>= 3 vertices, no self-intersection)");
-    }
+  const std::vector<std::size_t> every = all_indices(obstacles.size());
+  require_valid(obstacles, every);
+  require_in_range(bounds, robot);
+  require_in_range(obstacles, every);
+  if (occupancy) require_consistent(*occupancy);
+  grid = occupancy ? std::make_shared<const detail::GridLayer>(*occupancy)
+                   : std::make_shared<const detail::GridLayer>();
+  std::shared_ptr<PieceLayer> layer = make_layer(obstacles, every);
+  live_pieces = layer->pieces.size();
+  if (robot.is_disk() && live_pieces > 0) {
+    auto cells = std::make_shared<SolidCells>(empty_solid());
+    for (const ObstaclePiece& piece : layer->pieces) cells->mark(piece, cells->window(piece));
+    layer->solid = solid = std::move(cells);
   }
-  require_in_range(bounds, robot, obstacles);
-  if (occupancy) {
-    require_consistent(*occupancy);
-    grid = detail::GridLayer(*occupancy);
-  }
-  for (size_t i = 0; i < obstacles.size(); ++i) {
-    for (geometry::ConvexPart& part : geometry::convex_parts(obstacles[i].shape, obstacle_label(i, obstacles[i]))) {
-      ObstaclePiece piece;
-      static_cast<geometry::ConvexPart&>(piece) = std::move(part);
-      piece.obstacle = i;
-      if (piece.circle) {
-        piece.box.add(piece.circle->center);
-        piece.box.inflate(piece.circle->radius);
-      } else {
-        for (const Vec2& v : piece.polygon) piece.box.add(v);
-      }
-      pieces.push_back(std::move(piece));
-    }
-  }
-  std::vector<Box2> boxes;
-  for (const ObstaclePiece& piece : pieces) boxes.push_back(piece.box);
-  broadphase = geometry::Broadphase(boxes);
-  // A quarter of the robot radius: the narrowest obstacle in the scenes (0.2 m walls, r = 0.2 m)
-  // keeps a marked core 0.46 m thick; at most 2^20 cells (128 KiB), and at most 2^20 along either
-  // axis for elongated bounds (so the counts fit an int).
-  if (robot.is_disk() && !pieces.empty()) {
-    const double max_cells = static_cast<double>(1 << 20);
-    const double cell = std::max({robot.radius / 4.0, std::sqrt(bounds.width() * bounds.height() / max_cells),
-                                  bounds.width() / max_cells, bounds.height() / max_cells});
-    solid = SolidCells(bounds, cell, robot.radius, pieces);
-  }
+  base = std::move(layer);
 }
 
 QueryRegion CollisionWorld::Impl::pose_region(const Pose2& pose) const {
@@ -428,9 +552,10 @@ bool CollisionWorld::Impl::piece_keeps_clear(const ObstaclePiece& piece, const Q
 
 bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin) const {
   if (wall_clearance(region) < margin) return false;
-  if (pieces.empty()) return grid_clear(region, margin);
+  if (live_pieces == 0) return grid_clear(region, margin);
   // The cells are those of the robot's own radius; a larger region only collides more.
-  if (region.is_capsule && region.radius >= robot.radius && solid.blocks(region.a, region.b)) return false;
+  if (region.is_capsule && region.radius >= robot.radius && solid && solid->blocks(region.a, region.b))
+    return false;
 
   // A capsule absorbs the margin exactly into its radius (a capsule thickened by m is a
   // capsule of radius r + m), so disk queries stay boolean collision tests.
@@ -453,12 +578,12 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
   // Keyed by the world's serial number, not its address: a new world may reuse a freed one's.
   thread_local std::pair<std::uint64_t, std::size_t> last_blocker{0, 0};
   if (last_blocker.first == serial) {
-    const ObstaclePiece& piece = pieces[last_blocker.second];
+    const ObstaclePiece& piece = piece_by_code(last_blocker.second);
     if (overlaps(piece.box) && !piece_keeps_clear(piece, query, required)) return false;
   }
-  const bool blocked = broadphase.any_overlapping(reach, [&](std::size_t i) {
-    if (piece_keeps_clear(pieces[i], query, required)) return false;
-    last_blocker = {serial, i};
+  const bool blocked = any_piece(reach, [&](const ObstaclePiece& piece, const PieceLayer&, std::size_t code) {
+    if (piece_keeps_clear(piece, query, required)) return false;
+    last_blocker = {serial, code};
     return true;
   });
   return !blocked && grid_clear(region, margin);
@@ -466,26 +591,28 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
 
 double CollisionWorld::Impl::grid_distance(const QueryRegion& region, double bound) const {
   // Checked first: without a layer no query pays for building the hull.
-  if (grid.empty()) return bound;
-  return grid.distance(region.hull(), region.is_capsule ? region.radius : 0.0, bound);
+  if (grid->empty()) return bound;
+  return grid->distance(region.hull(), region.is_capsule ? region.radius : 0.0, bound);
 }
 
 bool CollisionWorld::Impl::grid_clear(const QueryRegion& region, double margin) const {
-  if (grid.empty()) return true;
+  if (grid->empty()) return true;
   // As for the pieces: a capsule absorbs the margin into its radius.
-  if (region.is_capsule) return grid.clear(region.hull(), region.radius + margin, 0.0);
-  return grid.clear(region.polygon, 0.0, margin);
+  if (region.is_capsule) return grid->clear(region.hull(), region.radius + margin, 0.0);
+  return grid->clear(region.polygon, 0.0, margin);
 }
 
 double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {
   const double walls = wall_clearance(region);
-  if (pieces.empty()) return grid_distance(region, walls);
+  if (live_pieces == 0) return grid_distance(region, walls);
   // A piece's distance is at least that of its box from the region's box, so boxes farther than
   // the best so far are skipped (and, once inside a piece, all but the overlapping ones).
   const Box2 box = region.bounding_box();
   double best = walls;
-  broadphase.visit_near([&box](const Box2& b) { return b.distance(box); }, [&best] { return std::max(best, 0.0); },
-                        [&](std::size_t i) { best = std::min(best, piece_signed_distance(pieces[i], region)); });
+  visit_pieces_near([&box](const Box2& b) { return b.distance(box); }, [&best] { return std::max(best, 0.0); },
+                    [&](const ObstaclePiece& piece, const PieceLayer&) {
+                      best = std::min(best, piece_signed_distance(piece, region));
+                    });
   return grid_distance(region, best);
 }
 
@@ -517,6 +644,98 @@ CollisionWorld::CollisionWorld(const Bounds2& bounds, const Footprint& robot,
                                const std::vector<StaticObstacle>& obstacles,
                                std::shared_ptr<const OccupancyGrid> occupancy)
     : impl_(std::make_unique<Impl>(bounds, robot, obstacles, std::move(occupancy))) {}
+
+CollisionWorld::CollisionWorld(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+CollisionWorld CollisionWorld::with_obstacles(const std::vector<StaticObstacle>& obstacles) const {
+  const Impl& from = *impl_;
+  const PieceLayer& base = *from.base;
+  const detail::ObstacleChanges changes = detail::obstacle_changes(base.obstacles, obstacles);
+  // Past a quarter of the base (and a few dozen obstacles) a build from scratch costs about as much,
+  // and its queries search one tree.
+  constexpr std::size_t kFewChanges = 64;
+  if (changes.removed.size() + changes.added.size() > std::max(kFewChanges, base.obstacles.size() / 4))
+    return CollisionWorld(from.bounds, from.robot, obstacles, from.occupancy);
+  require_valid(obstacles, changes.added);
+  require_in_range(obstacles, changes.added);
+
+  auto impl = std::make_unique<Impl>();
+  Impl& to = *impl;
+  to.bounds = from.bounds;
+  to.robot = from.robot;
+  to.obstacles = obstacles;
+  to.base = from.base;
+  to.occupancy = from.occupancy;
+  to.grid = from.grid;
+  to.live_pieces = base.pieces.size();
+  if (!changes.removed.empty()) {
+    to.removed.assign(base.obstacles.size(), 0);
+    for (const std::size_t k : changes.removed) {
+      to.removed[k] = 1;
+      to.live_pieces -= base.first_piece[k + 1] - base.first_piece[k];
+    }
+  }
+  bool renumbered = obstacles.size() != base.obstacles.size();
+  to.base_index.assign(base.obstacles.size(), detail::ObstacleChanges::npos);
+  for (std::size_t i = 0; i < obstacles.size(); ++i)
+    if (changes.source[i] != detail::ObstacleChanges::npos) {
+      to.base_index[changes.source[i]] = i;
+      renumbered = renumbered || changes.source[i] != i;
+    }
+  if (!renumbered) to.base_index.clear();
+  if (!changes.added.empty()) {
+    to.added = make_layer(obstacles, changes.added);
+    to.added_index = changes.added;
+    to.live_pieces += to.added->pieces.size();
+  }
+  if (to.robot.is_disk() && to.live_pieces > 0) {
+    if (changes.removed.empty() && changes.added.empty()) {
+      to.solid = base.solid;
+    } else {
+      // The base's cells, less those of the removed pieces (re-marked from the pieces left around
+      // them), plus those of the added ones: the cells a build from scratch marks.
+      auto cells = std::make_shared<SolidCells>(base.solid ? *base.solid : to.empty_solid());
+      std::vector<SolidCells::Window> cleared;
+      for (const std::size_t k : changes.removed)
+        for (std::size_t p = base.first_piece[k]; p < base.first_piece[k + 1]; ++p) {
+          cleared.push_back(cells->window(base.pieces[p]));
+          cells->clear(cleared.back());
+        }
+      const double cell = cells->cell(), reach = to.robot.radius + 2.0 * cell;
+      for (const SolidCells::Window& w : cleared) {
+        Box2 box;
+        box.add(to.bounds.min + cell * Vec2(w.x0, w.y0));
+        box.add(to.bounds.min + cell * Vec2(w.x1, w.y1));
+        box.inflate(reach);
+        to.any_piece(box, [&](const ObstaclePiece& piece, const PieceLayer&, std::size_t) {
+          cells->mark(piece, w);
+          return false;
+        });
+      }
+      if (to.added)
+        for (const ObstaclePiece& piece : to.added->pieces) cells->mark(piece, cells->window(piece));
+      to.solid = std::move(cells);
+    }
+  }
+  return CollisionWorld(std::move(impl));
+}
+
+bool CollisionWorld::shares_parts(const CollisionWorld& other) const { return impl_->base == other.impl_->base; }
+
+std::vector<std::size_t> CollisionWorld::obstacles_meeting(const Bounds2& region) const {
+  Box2 reach;
+  reach.add(region.min);
+  reach.add(region.max);
+  std::vector<std::size_t> found;
+  impl_->any_piece(reach, [&](const ObstaclePiece& piece, const PieceLayer& layer, std::size_t) {
+    const std::vector<std::size_t>& index = &layer == impl_->base.get() ? impl_->base_index : impl_->added_index;
+    found.push_back(index.empty() ? piece.obstacle : index[piece.obstacle]);
+    return false;
+  });
+  std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+  return found;
+}
 
 CollisionWorld::~CollisionWorld() = default;
 CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
@@ -556,23 +775,22 @@ double CollisionWorld::point_clearance(const Vec2& point) const {
   // Nearer boxes first: a point outside a box is outside everything in it, at least that far away,
   // so a box farther than the best so far (or than 0 once inside an obstacle, where only obstacles
   // containing the point can be deeper) is skipped.
-  std::size_t last_measured = impl_->obstacles.size();
-  impl_->broadphase.visit_near(
+  std::pair<const PieceLayer*, std::size_t> last_measured{nullptr, 0};
+  impl_->visit_pieces_near(
       [&point](const Box2& box) { return box.distance(point); }, [&best] { return std::max(best, 0.0); },
-      [&](std::size_t i) {
-        const ObstaclePiece& piece = impl_->pieces[i];
+      [&](const ObstaclePiece& piece, const PieceLayer& layer) {
         // Outside every piece of an obstacle its distance is the least piece distance (the pieces'
         // union is the obstacle); a piece holding the point calls for the whole shape's depth.
         const double d = piece.circle ? (point - piece.circle->center).norm() - piece.circle->radius
                                       : convex_polygon_signed_distance(piece.polygon, point);
         if (d > 0.0) {
           best = std::min(best, d);
-        } else if (piece.obstacle != last_measured) {
-          last_measured = piece.obstacle;
-          best = std::min(best, geometry::shape_signed_distance(impl_->obstacles[piece.obstacle].shape, point));
+        } else if (last_measured != std::make_pair(&layer, piece.obstacle)) {
+          last_measured = {&layer, piece.obstacle};
+          best = std::min(best, geometry::shape_signed_distance(layer.obstacles[piece.obstacle].shape, point));
         }
       });
-  return impl_->grid.empty() ? best : impl_->grid.distance({point}, 0.0, best);
+  return impl_->grid->empty() ? best : impl_->grid->distance({point}, 0.0, best);
 }
 
 }  // namespace amrrt

@@ -183,6 +183,12 @@ class BSplineOptimizer {
   /// @throws std::invalid_argument for an option out of its documented range.
   BSplineOptimizer(std::shared_ptr<const CollisionWorld> world, BSplineOptimizerOptions options = {});
 
+  /// Makes this the optimizer of `world` (the same options), as BSplineOptimizer(world, options()) would
+  /// be: the distance field is updated from the current world's (ObstacleDistanceField::update, only
+  /// around the obstacles that differ), unless the robot differs. @throws std::invalid_argument for a
+  /// null world.
+  void set_world(std::shared_ptr<const CollisionWorld> world);
+
   const BSplineOptimizerOptions& options() const { return options_; }
   const ObstacleDistanceField& distance_field() const { return field_; }
   /// The disks the clearance of the potential is measured with (body frame).

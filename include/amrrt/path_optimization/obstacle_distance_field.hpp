@@ -35,8 +35,18 @@ class ObstacleDistanceField {
   /// metres; infinity: every node) of the obstacle boundary. Frame: the world's.
   /// @throws std::invalid_argument for a non-positive resolution or band, or a resolution giving
   /// over 4e7 nodes.
+  /// With `updatable`, the field keeps what update() needs (about 11 more bytes per node).
   ObstacleDistanceField(const CollisionWorld& world, double resolution_m,
-                        double band_m = std::numeric_limits<double>::infinity());
+                        double band_m = std::numeric_limits<double>::infinity(), bool updatable = false);
+
+  /// Makes this field, of `from`, the field of `to`: afterwards it holds exactly what
+  /// ObstacleDistanceField(to, resolution(), band, true) holds. Only the nodes within the band (plus a
+  /// cell) of the obstacles that differ between the two are sampled again, and those whose block
+  /// distance changed (the block transform is run again, over nodes / 16 blocks). A field built
+  /// without `updatable` or with an infinite band, a `to` with other bounds or another grid layer,
+  /// or changes reaching over half the nodes, is built again instead.
+  /// @pre the field is of `from` (built for it, or last updated to it).
+  void update(const CollisionWorld& from, const CollisionWorld& to);
 
   /// Interpolated signed point clearance at p, metres; writes its gradient when asked.
   double distance(const Vec2& p, Vec2* gradient = nullptr) const;
@@ -45,13 +55,24 @@ class ObstacleDistanceField {
   /// Number of grid nodes, and how many of them were sampled exactly (the build's queries).
   size_t num_nodes() const { return values_.size(); }
   size_t num_exact_nodes() const { return exact_nodes_; }
+  /// Node values the last build or update computed (an update may count a node twice).
+  size_t num_updated_nodes() const { return updated_nodes_; }
 
  private:
   Vec2 origin_ = Vec2::Zero();  // world position of node (0, 0)
   double resolution_ = 0.0;
   int nx_ = 0, ny_ = 0;
-  size_t exact_nodes_ = 0;
+  size_t exact_nodes_ = 0, updated_nodes_ = 0;
   std::vector<double> values_;  // row-major, y rows
+  // What update() needs (empty unless updatable): the band and bounds, each node's least splatted
+  // distance, raster flags and exactness, and the blocks' boundary flags and squared distances.
+  struct NodeValue;
+  double band_ = 0.0;
+  Bounds2 bounds_;
+  bool updatable_ = false;
+  int bx_ = 0, by_ = 0;
+  std::vector<double> nearest_, blocks_;
+  std::vector<char> boundary_, inside_, exact_, block_boundary_;
 };
 
 }  // namespace amrrt

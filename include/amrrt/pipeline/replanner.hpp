@@ -4,8 +4,9 @@
 /// (typically 10 Hz) with the ego state and fresh predictions of the moving obstacles.
 ///
 /// It owns the per-world data (the collision world and, through its MotionPlanner, the distance
-/// field and the car's guide world), built once and rebuilt only when set_obstacles() changes the
-/// static obstacles. Each cycle:
+/// field and the car's guide world), built once and updated where set_obstacles() changes the
+/// static obstacles (CollisionWorld::with_obstacles, ObstacleDistanceField::update; the Voronoi graph
+/// of AM-RRT* is built again for a changed world). Each cycle:
 ///  1. stitches onto the previous trajectory as Apollo's trajectory stitcher does: the new
 ///     trajectory begins with the previous one's points from the ego time t to t + latency
 ///     (the stitch time), and planning starts from the previous trajectory's state there, so
@@ -78,6 +79,10 @@ struct ReplannerConfig {
   /// once the sampled occupancy differs from the one it failed in by more than this (predictions
   /// re-estimated every cycle move it by their noise; exact comparison would search every cycle).
   double occupancy_tolerance = 0.05;
+  /// True: a changed world (set_obstacles, the world with the slow obstacles' occupancy) is updated from
+  /// the one before it, where the obstacles differ; false: built from scratch. Both give the same worlds,
+  /// distance fields and plans.
+  bool update_worlds = true;
   /// @throws std::invalid_argument naming the first field out of range (planner fields as
   /// MotionPlannerConfig).
   void validate() const;
@@ -185,8 +190,9 @@ class Replanner {
   const std::shared_ptr<const CollisionWorld>& world() const;
   const ReplanGoal& goal() const;
 
-  /// Replaces the static obstacles (the grid layer is kept). The world (and the data cached for it: distance
-  /// field, guide world, built here) are rebuilt only when they differ from the current ones; the next cycle
+  /// Replaces the static obstacles (the grid layer is kept). When they differ from the current ones, the
+  /// world() becomes a new world, and the data cached for it (distance field, guide world) is updated here
+  /// (ReplannerConfig::update_worlds); the next cycle
   /// re-checks the previous path in the new world. @throws std::invalid_argument as CollisionWorld's
   /// constructor (the replanner is unchanged then).
   void set_obstacles(const std::vector<StaticObstacle>& obstacles);

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The exact 2-D collision world of a scene, built once: convex obstacle parts in a broadphase tree,
+/// The exact 2-D collision world of a scene: convex obstacle parts in a broadphase tree,
 /// every test closed-form (the 2-D geometry core, docs/architecture.md "Exactness"). Asked by all.
 ///
 /// Motions are decided exactly, never by sampling states along them: a disk sweeping a
@@ -48,6 +48,24 @@ class CollisionWorld {
   /// The grid layer, null when the world has none.
   const std::shared_ptr<const OccupancyGrid>& occupancy() const;
 
+  /// This world with `obstacles` in place of obstacles() (same bounds, robot and grid layer): it answers
+  /// every query exactly as CollisionWorld(bounds(), robot(), obstacles, occupancy()) does. Built from
+  /// this world's parts, shared: only the obstacles that are not among those of the world built from
+  /// scratch that this one comes from are checked, split into parts and indexed, plus a linear pass that
+  /// matches shapes (names aside); with more changes than a quarter of those obstacles (and 64) it is
+  /// built from scratch. This world is unchanged.
+  /// @throws std::invalid_argument as the constructor does, for the obstacles it checks.
+  CollisionWorld with_obstacles(const std::vector<StaticObstacle>& obstacles) const;
+
+  /// True when this world and `other` come from the same world built from scratch (each is it, or was
+  /// made from it or from such a world by with_obstacles): data derived from one is worth updating for
+  /// the other rather than building anew (their bounds, robot and grid layer are the same).
+  bool shares_parts(const CollisionWorld& other) const;
+
+  /// Indices into obstacles() of the obstacles with a convex part whose bounding box meets `region`
+  /// (closed, metres), ascending.
+  std::vector<std::size_t> obstacles_meeting(const Bounds2& region) const;
+
   /// True when the footprint at `pose` lies inside the bounds and touches no obstacle.
   /// With `margin` > 0 (metres) the footprint must also keep that distance from obstacles and walls.
   bool is_valid(const Pose2& pose, double margin = 0.0) const;
@@ -68,6 +86,7 @@ class CollisionWorld {
 
  private:
   struct Impl;
+  explicit CollisionWorld(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 

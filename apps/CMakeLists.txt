@@ -41,3 +41,6 @@ target_compile_definitions(amrrt_bench_replan PRIVATE AMRRT_SCENES_DIR="${PROJEC
 amrrt_add_app(amrrt_bench_scaling)
 target_link_libraries(amrrt_bench_scaling PRIVATE benchmark::benchmark)
 target_compile_definitions(amrrt_bench_scaling PRIVATE AMRRT_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+amrrt_add_app(amrrt_bench_world_update)
+target_link_libraries(amrrt_bench_world_update PRIVATE benchmark::benchmark)
+target_compile_definitions(amrrt_bench_world_update PRIVATE AMRRT_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

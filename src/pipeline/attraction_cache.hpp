@@ -2,6 +2,9 @@
 // AM-RRT*'s Voronoi attraction of one world, built once and handed to every plan in it: a MotionPlanner
 // makes a new AMRRTstar per plan, whose graph was otherwise rebuilt every time (every full replan of a
 // Replanner). The graph depends only on the world and the clearance margin, so plans are unchanged.
+// A world updated where obstacles changed (CollisionWorld::with_obstacles) is a new world: its graph is
+// built again on its first use (Boost.Polygon's diagram is not incremental, and a graph patched around
+// the changes would differ from the one a fresh world gives).
 #include <functional>
 #include <memory>
 #include <mutex>

@@ -323,10 +323,52 @@ TEST_F(ReplannerTest, StoppedLeadCarGivesASafeStopWhenTheOtherLaneIsClosed) {
     if (request.ego.v > 1e-3) last_move = request.ego.t;
     result = replanner.cycle(request);
   }
-  // At rest behind the lead car for good. The s-t RRT's profiles from rest may creep forward in
-  // stop-and-go steps while the gap is above the danger distance (measured: at rest from ~14 s on).
+  // At rest behind the lead car for good (StoppedLeadCarIsApproachedInOneStop: in one stop).
   EXPECT_LT(last_move, 18.0);
   EXPECT_LT(request.ego.x, 12.0);
+}
+
+// Behind the lead car stopped in the closed lane the car stops once and holds (ReplannerConfig::
+// min_restart_distance): from the first cycle it is at rest on, it never moves again, and it rests at a
+// safe gap (the test's own box distance) no more than min_restart_distance plus a metre beyond the
+// danger distance. Without the hold (min_restart_distance 0) it restarts at least once.
+TEST_F(ReplannerTest, StoppedLeadCarIsApproachedInOneStop) {
+  const Scene closed = closed_lane(scene, OrientedBox{Vec2(14.0, 7.5), 8.0, 5.0, 0.0});
+  const DynamicObstacle lead = stopped_lead_car(closed);
+  const auto drive = [&](double min_restart_distance, double& rest_x) {
+    ReplannerConfig config = closed_lane_config(closed);
+    config.min_restart_distance = min_restart_distance;
+    Replanner replanner(config, closed);
+    request.ego = ego_at(closed, 3.0);
+    request.predictions = {lead};
+    ReplanResult result = replanner.cycle(request);
+    int restarts = 0;
+    bool resting = false;
+    for (int k = 0; k < 120; ++k) {  // 12 s at 10 Hz
+      EXPECT_FALSE(result.trajectory.empty()) << result.message;
+      if (result.trajectory.empty()) break;
+      EXPECT_GT(closest_approach(closed, result.trajectory, lead), kDanger) << "cycle " << k << ": " << result.message;
+      drive_to(result.trajectory, request.ego.t + 0.1);
+      const bool at_rest = request.ego.v <= 1e-3;
+      if (resting && !at_rest) ++restarts;
+      if (at_rest && !resting) rest_x = request.ego.x;
+      resting = at_rest;
+      result = replanner.cycle(request);
+    }
+    if (min_restart_distance > 0.0) {
+      EXPECT_TRUE(resting);
+    }
+    return restarts;
+  };
+  double rest_x = 0.0, creep_x = 0.0;
+  EXPECT_EQ(drive(2.0, rest_x), 0);
+  EXPECT_NEAR(request.ego.x, rest_x, 1e-9);  // held where it first stopped
+  // The gap between the ego's front and the lead car's rear (both about their rear axles, 4.5 m long,
+  // 1.35 m from the axle to the centre).
+  const double gap = (12.0 + 1.35 - 2.25) - (rest_x + 1.35 + 2.25);
+  EXPECT_GT(gap, kDanger);
+  EXPECT_LT(gap, kDanger + 2.0 + 1.0);
+  EXPECT_GT(drive(0.0, creep_x), 0);  // the creep the hold removes
 }
 
 // With following as the fallback, a new search for a way around starts only when the time left covers
@@ -543,6 +585,18 @@ TEST_F(ReplannerTest, AFullReplanIsWarmStartedFromThePreviousGuide) {
   EXPECT_EQ(after_reset.full_plan->warm_start_states, 0u);
 }
 
+// Exactly the same points (position, heading, speed, time).
+void expect_same_trajectory(const std::vector<TrajectoryPoint>& a, const std::vector<TrajectoryPoint>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].x, b[i].x) << i;
+    EXPECT_EQ(a[i].y, b[i].y) << i;
+    EXPECT_EQ(a[i].heading, b[i].heading) << i;
+    EXPECT_EQ(a[i].v, b[i].v) << i;
+    EXPECT_EQ(a[i].t, b[i].t) << i;
+  }
+}
+
 TEST_F(ReplannerTest, UpdatedObstaclesPlanAsAFreshWorld) {
   const std::vector<StaticObstacle> blocked{{OrientedBox{Vec2(15.0, 2.0), 1.0, 4.0, 0.0}, "box"},
                                             {Circle{Vec2(22.0, 8.0), 0.8}, "cone"}};
@@ -562,20 +616,47 @@ TEST_F(ReplannerTest, UpdatedObstaclesPlanAsAFreshWorld) {
   const ReplanResult reference = fresh.cycle(request);
   ASSERT_EQ(reference.status, ReplanStatus::Ok) << reference.message;
   ASSERT_EQ(after.status, reference.status) << after.message;
-  ASSERT_EQ(after.trajectory.size(), reference.trajectory.size());
-  for (std::size_t i = 0; i < after.trajectory.size(); ++i) {
-    const TrajectoryPoint &p = after.trajectory[i], &q = reference.trajectory[i];
-    EXPECT_EQ(p.x, q.x) << i;
-    EXPECT_EQ(p.y, q.y) << i;
-    EXPECT_EQ(p.heading, q.heading) << i;
-    EXPECT_EQ(p.v, q.v) << i;
-    EXPECT_EQ(p.t, q.t) << i;
-  }
+  expect_same_trajectory(after.trajectory, reference.trajectory);
   // The update mattered: the box moved the path out of the right lane.
   double max_y_before = 0.0, max_y_after = 0.0;
   for (const TrajectoryPoint& p : before.trajectory) max_y_before = std::max(max_y_before, p.y);
   for (const TrajectoryPoint& p : after.trajectory) max_y_after = std::max(max_y_after, p.y);
   EXPECT_GT(max_y_after, max_y_before + 1.0);
+}
+
+// A drive with static obstacles changing (a cone set down in the left lane, later moved) behind a stopped
+// lead car (its predicted occupancy is a world of its own, changed as the occupancy samples move): a
+// Replanner that updates its worlds (ReplannerConfig::update_worlds) drives exactly as one that builds
+// every world from scratch (its MotionPlanner then builds every distance field and guide world anew too).
+TEST_F(ReplannerTest, UpdatedWorldsDriveAsFreshWorlds) {
+  ReplannerConfig updating = corridor_config(scene), building = corridor_config(scene);
+  building.update_worlds = false;
+  Replanner a(updating, scene), b(building, scene);
+  request.ego = ego_at(scene, 3.0);
+  request.predictions = {stopped_lead_car(scene)};
+  int around = 0, compared = 0;
+  for (int k = 0; k < 30; ++k) {
+    SCOPED_TRACE("cycle " + std::to_string(k));
+    if (k == 4 || k == 12) {
+      std::vector<StaticObstacle> obstacles = scene.obstacles;
+      obstacles.push_back({Circle{Vec2(k == 4 ? 19.0 : 22.0, 9.4), 0.3}, "cone"});
+      const auto a_before = a.world(), b_before = b.world();
+      a.set_obstacles(obstacles);
+      b.set_obstacles(obstacles);
+      EXPECT_TRUE(a.world()->shares_parts(*a_before));  // updated
+      EXPECT_FALSE(b.world()->shares_parts(*b_before));  // built anew
+    }
+    const ReplanResult ra = a.cycle(request), rb = b.cycle(request);
+    ASSERT_EQ(ra.status, rb.status) << ra.message << " | " << rb.message;
+    ASSERT_EQ(ra.path_reused, rb.path_reused) << ra.message << " | " << rb.message;
+    expect_same_trajectory(ra.trajectory, rb.trajectory);
+    compared += static_cast<int>(ra.trajectory.size());
+    around += ra.message.find("full replan around") != std::string::npos;
+    ASSERT_FALSE(ra.trajectory.empty()) << ra.message;
+    drive_to(ra.trajectory, request.ego.t + 0.1);
+  }
+  EXPECT_GT(around, 0);  // the world with the occupancy was planned in
+  EXPECT_GT(compared, 300);
 }
 
 TEST_F(ReplannerTest, InputErrorsNameTheField) {

@@ -31,6 +31,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kAtEnd = 1e-3;
 // Seconds within which two trajectory times are one (t + latency is not exactly a sample time).
 constexpr double kSameTime = 1e-9;
+// m/s at or below which the car counts as at rest (a held trajectory's speed is exactly 0).
+constexpr double kAtRestSpeed = 1e-3;
 
 double thread_cpu_ms() {
   timespec ts{};
@@ -87,6 +89,8 @@ void ReplannerConfig::validate() const {
           "finite and >= 0");
   require(std::isfinite(around_budget) && around_budget > 0.0 && around_budget <= kMaxPathTimeLimit,
           "around_budget", "in (0, 86400] s");
+  require(std::isfinite(min_restart_distance) && min_restart_distance >= 0.0, "min_restart_distance",
+          "finite and >= 0");
 }
 
 struct Replanner::Impl {
@@ -168,6 +172,36 @@ struct Replanner::Impl {
     around_world_seconds = 1e-3 * world_build_ms * (car ? 2.0 : 1.0);
     around_build_floor = around_floor = around_world_seconds;
     around_seconds = around_floor;
+  }
+
+  // True when the footprint standing at `pose` from time t keeps speed.danger_distance from every
+  // prediction over a speed horizon: the predicted footprints every 0.1 s, each grown by half its
+  // motion to the next sample (translation, and rotation times its bounding radius), so that the
+  // samples cover the motion in between.
+  bool standing_is_safe(const Pose2& pose, double t, const std::vector<DynamicObstacle>& now) const {
+    constexpr double kStep = 0.1;
+    const double horizon = config.planner.speed.horizon;
+    std::vector<StaticObstacle> samples;
+    for (const DynamicObstacle& obstacle : now) {
+      const Footprint& f = obstacle.footprint;
+      for (double dt = 0.0; dt <= horizon + 1e-9; dt += kStep) {
+        const Pose2 at = obstacle.trajectory.pose_at(t + dt), next = obstacle.trajectory.pose_at(t + dt + kStep);
+        const double grow = 0.5 * ((next.position() - at.position()).norm() +
+                                   std::abs(wrap_angle(next.heading - at.heading)) * f.bounding_radius());
+        samples.push_back(
+            {f.is_disk() ? Shape(Circle{at.position(), f.radius + grow})
+                         : Shape(OrientedBox{at.to_world(f.center_offset), f.length + 2.0 * grow, f.width + 2.0 * grow,
+                                             at.heading}),
+             obstacle.name});
+      }
+    }
+    if (samples.empty()) return true;
+    // Bounds far enough out that the walls do not count.
+    Bounds2 bounds = world->bounds();
+    const double room = config.planner.speed.danger_distance + world->robot().bounding_radius() + 1.0;
+    bounds.min = bounds.min.cwiseMin(pose.position()) - Vec2::Constant(room);
+    bounds.max = bounds.max.cwiseMax(pose.position()) + Vec2::Constant(room);
+    return CollisionWorld(bounds, world->robot(), samples).is_valid(pose, config.planner.speed.danger_distance);
   }
 
   OccupancyOptions occupancy_options() const {
@@ -449,13 +483,27 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       result.cut.speed = result.deadline_cut = true;
       result.message += " (" + speed.message + ")";
     }
-    if (speed.status == MotionPlanStatus::Ok &&
-        keeps_previous_profile(speed.trajectory, stitch, request.predictions)) {
-      // The previous profile, from the stitch point on (s along the rest of the path).
-      std::vector<TrajectoryPoint> kept{stitch};
+    const bool ok = speed.status == MotionPlanStatus::Ok;
+    std::vector<TrajectoryPoint> kept;  // the previous profile, from the stitch point on (s along the rest)
+    if (ok && keeps_previous_profile(speed.trajectory, stitch, request.predictions)) {
+      kept.push_back(stitch);
       for (const TrajectoryPoint& p : trajectory)
         if (p.t > stitch.t + kSameTime) kept.push_back(p);
       for (TrajectoryPoint& p : kept) p.s -= stitch.s;
+    }
+    // At rest, a profile that gets less than min_restart_distance far (it stops again a little ahead, or
+    // crawls) is a creep: the car holds instead, when standing is safe.
+    const std::vector<TrajectoryPoint>& chosen = kept.empty() ? speed.trajectory : kept;
+    if (ok && stitch.v <= kAtRestSpeed && !chosen.empty() && chosen.back().s < config.min_restart_distance &&
+        standing_is_safe(Pose2{stitch.x, stitch.y, stitch.heading}, stitch.t, request.predictions)) {
+      std::vector<TrajectoryPoint> held{stitch, stitch};
+      for (TrajectoryPoint& p : held) p.v = p.a = p.s = 0.0;
+      held.back().t += config.planner.speed.horizon;
+      compose(held, rest->first, rest->second, -rest_offset);
+      result.message += "; held at rest (the profile would get " + std::to_string(chosen.back().s) + " m far)";
+      return true;
+    }
+    if (!kept.empty()) {
       compose(kept, rest->first, rest->second, -rest_offset);
       result.message += "; the previous speed profile kept (the new one gets less far)";
       return true;

@@ -83,6 +83,11 @@ struct ReplannerConfig {
   /// the one before it, where the obstacles differ; false: built from scratch. Both give the same worlds,
   /// distance fields and plans.
   bool update_worlds = true;
+  /// Metres, >= 0: at rest, a new speed profile that stops again within this distance is not started
+  /// (a sampling speed planner's stops land anywhere short of the safe gap, so restarting for each
+  /// creeps up behind a stopped obstacle in stop-and-go steps): the car holds where it stopped, when
+  /// standing there keeps speed.danger_distance from every prediction over the horizon. 0: never held.
+  double min_restart_distance = 2.0;
   /// @throws std::invalid_argument naming the first field out of range (planner fields as
   /// MotionPlannerConfig).
   void validate() const;

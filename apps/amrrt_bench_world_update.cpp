@@ -4,20 +4,23 @@
 // merged boxes, a 1.0 x 0.6 m car-like robot behind a pedestrian).
 //  - BM_WorldChange/<scene>/<update|rebuild>: one change of the path stage's world around the slow
 //    obstacles, as a Replanner makes it: the static obstacles plus the slow obstacles' predicted occupancy
-//    (predicted_occupancy, 1 s steps over the 5 s horizon) at the next sample time, so every iteration's
-//    pieces differ from the last one's. `update`: CollisionWorld::with_obstacles from the static world,
+//    (predicted_occupancy, 1 s steps over the 5 s horizon) at the next sample time, cycling over the
+//    first 10 s of the drive, so every iteration's pieces differ from the last one's. `update`: CollisionWorld::with_obstacles from the static world,
 //    BSplineOptimizer::set_world (the distance field updated where the pieces moved) and the car's disk
 //    proxy updated (with_obstacles); `rebuild`: the world, the optimizer and the proxy built from scratch.
 //    CPU time per change (the CPU column).
 //  - BM_ReplanWorlds/<scene>/<update|rebuild>: the 10 Hz cycle of amrrt_bench_replan (50 cycles, perfect
 //    tracking, 100 ms deadline, the first cycle 30 s and left out) with ReplannerConfig::update_worlds on
-//    or off; counters: median, p95 and max CPU ms of a cycle (the thread's CPU clock), cycles that planned
-//    around a slow obstacle. Repetition k plans with seed k.
+//    or off, and a static obstacle that perception moves once a second (a 0.3 m cone near the map's lower
+//    left corner, off the route, 0.2 m further each second: Replanner::set_obstacles before every tenth
+//    cycle); counters: median, p95 and max CPU ms of a cycle with its set_obstacles (the thread's CPU
+//    clock), cycles that planned around a slow obstacle. Repetition k plans with seed k.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <string>
@@ -34,6 +37,12 @@ namespace {
 using namespace amrrt;
 
 Scene scene_named(const std::string& name) { return load_scene(std::string(AMRRT_SCENES_DIR) + "/" + name + ".yaml"); }
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
 
 double nearest_rank(std::vector<double> values, double share) {
   std::sort(values.begin(), values.end());
@@ -69,7 +78,7 @@ void BM_WorldChange(benchmark::State& state, const std::string& name, bool updat
   double t = 0.0;
   std::size_t pieces = 0;
   for (auto _ : state) {
-    t += occupancy.step;
+    t = std::fmod(t + occupancy.step, 10.0);  // the first 10 s of the drive, over and over
     const std::vector<StaticObstacle> all = with_pieces(t);
     pieces = all.size() - scene.obstacles.size();
     if (update) {
@@ -106,11 +115,17 @@ void BM_ReplanWorlds(benchmark::State& state, const std::string& name, bool upda
     request.predictions = scene.dynamic_obstacles;
     request.ego = EgoState{scene.start.x, scene.start.y, scene.start.heading, 0.0, 0.0, 0.0, 0.0};
     for (int k = 0; k < 50; ++k) {
+      const double cpu_start = thread_cpu_ms();
+      if (k > 0 && k % 10 == 0) {
+        std::vector<StaticObstacle> obstacles = scene.obstacles;
+        obstacles.push_back({Circle{scene.bounds.min + Vec2(0.5 + 0.02 * k, 0.5), 0.3}, "cone"});
+        replanner.set_obstacles(obstacles);
+      }
       request.deadline =
           std::chrono::steady_clock::now() + std::chrono::milliseconds(k == 0 ? 30000 : 100);
       const ReplanResult result = replanner.cycle(request);
       if (k > 0) {
-        cpu_ms.push_back(result.total_time.cpu_ms);
+        cpu_ms.push_back(thread_cpu_ms() - cpu_start);
         around += result.message.find("full replan around") != std::string::npos;
       }
       if (result.trajectory.empty()) {

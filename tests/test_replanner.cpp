@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -678,6 +679,16 @@ TEST_F(ReplannerTest, InputErrorsNameTheField) {
   ReplannerConfig bad = corridor_config(scene);
   bad.latency = -0.1;
   EXPECT_THROW(Replanner(bad, scene), std::invalid_argument);
+  for (const double distance : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    ReplannerConfig hold = corridor_config(scene);
+    hold.min_restart_distance = distance;
+    try {
+      hold.validate();
+      ADD_FAILURE() << "min_restart_distance " << distance << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("min_restart_distance"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -5,10 +5,10 @@
 //  - BM_WorldChange/<scene>/<update|rebuild>: one change of the path stage's world around the slow
 //    obstacles, as a Replanner makes it: the static obstacles plus the slow obstacles' predicted occupancy
 //    (predicted_occupancy, 1 s steps over the 5 s horizon) at the next sample time, cycling over the
-//    first 10 s of the drive, so every iteration's pieces differ from the last one's. `update`: CollisionWorld::with_obstacles from the static world,
-//    BSplineOptimizer::set_world (the distance field updated where the pieces moved) and the car's disk
-//    proxy updated (with_obstacles); `rebuild`: the world, the optimizer and the proxy built from scratch.
-//    CPU time per change (the CPU column).
+//    first 10 s of the drive, so every iteration's pieces differ from the last one's. `update`:
+//    CollisionWorld::with_obstacles from the static world, BSplineOptimizer::set_world (the distance field
+//    updated where the pieces moved) and the car's disk proxy updated (with_obstacles); `rebuild`: the world,
+//    the optimizer and the proxy built from scratch. CPU time per change (the CPU column).
 //  - BM_ReplanWorlds/<scene>/<update|rebuild>: the 10 Hz cycle of amrrt_bench_replan (50 cycles, perfect
 //    tracking, 100 ms deadline, the first cycle 30 s and left out) with ReplannerConfig::update_worlds on
 //    or off, and a static obstacle that perception moves once a second (a 0.3 m cone near the map's lower
@@ -36,7 +36,9 @@ namespace {
 
 using namespace amrrt;
 
-Scene scene_named(const std::string& name) { return load_scene(std::string(AMRRT_SCENES_DIR) + "/" + name + ".yaml"); }
+Scene scene_named(const std::string& name) {
+  return load_scene(std::string(AMRRT_SCENES_DIR) + "/" + name + ".yaml");
+}
 
 double thread_cpu_ms() {
   timespec ts{};
@@ -74,7 +76,8 @@ void BM_WorldChange(benchmark::State& state, const std::string& name, bool updat
   std::shared_ptr<const CollisionWorld> current =
       std::make_shared<const CollisionWorld>(world->with_obstacles(with_pieces(0.0)));
   auto optimizer = std::make_unique<BSplineOptimizer>(current, smoothing);
-  auto proxy = std::make_shared<const CollisionWorld>(scene.bounds, proxy_robot, current->obstacles(), scene.occupancy);
+  auto proxy = std::make_shared<const CollisionWorld>(scene.bounds, proxy_robot, current->obstacles(),
+                                                      scene.occupancy);
   double t = 0.0;
   std::size_t pieces = 0;
   for (auto _ : state) {
@@ -95,7 +98,8 @@ void BM_WorldChange(benchmark::State& state, const std::string& name, bool updat
   state.counters["static_obstacles"] = static_cast<double>(scene.obstacles.size());
   state.counters["pieces"] = static_cast<double>(pieces);
   state.counters["field_nodes"] = static_cast<double>(optimizer->distance_field().num_nodes());
-  state.counters["field_updated_nodes"] = static_cast<double>(optimizer->distance_field().num_updated_nodes());
+  state.counters["field_updated_nodes"] =
+      static_cast<double>(optimizer->distance_field().num_updated_nodes());
 }
 
 void BM_ReplanWorlds(benchmark::State& state, const std::string& name, bool update) {
@@ -121,8 +125,7 @@ void BM_ReplanWorlds(benchmark::State& state, const std::string& name, bool upda
         obstacles.push_back({Circle{scene.bounds.min + Vec2(0.5 + 0.02 * k, 0.5), 0.3}, "cone"});
         replanner.set_obstacles(obstacles);
       }
-      request.deadline =
-          std::chrono::steady_clock::now() + std::chrono::milliseconds(k == 0 ? 30000 : 100);
+      request.deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(k == 0 ? 30000 : 100);
       const ReplanResult result = replanner.cycle(request);
       if (k > 0) {
         cpu_ms.push_back(thread_cpu_ms() - cpu_start);
@@ -146,11 +149,13 @@ void BM_ReplanWorlds(benchmark::State& state, const std::string& name, bool upda
   for (const char* scene : {"drive_course", "office_car"})
     for (const bool update : {true, false}) {
       const std::string suffix = std::string("/") + scene + (update ? "/update" : "/rebuild");
-      benchmark::RegisterBenchmark(("BM_WorldChange" + suffix).c_str(),
-                                   [scene, update](benchmark::State& state) { BM_WorldChange(state, scene, update); })
-          ->Unit(benchmark::kMillisecond);
-      benchmark::RegisterBenchmark(("BM_ReplanWorlds" + suffix).c_str(),
-                                   [scene, update](benchmark::State& state) { BM_ReplanWorlds(state, scene, update); })
+      benchmark::RegisterBenchmark(("BM_WorldChange" + suffix).c_str(), [scene,
+                                                                         update](benchmark::State& state) {
+        BM_WorldChange(state, scene, update);
+      })->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(
+          ("BM_ReplanWorlds" + suffix).c_str(),
+          [scene, update](benchmark::State& state) { BM_ReplanWorlds(state, scene, update); })
           ->Unit(benchmark::kMillisecond)
           ->Iterations(1)
           ->Repetitions(3);

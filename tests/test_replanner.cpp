@@ -348,7 +348,8 @@ TEST_F(ReplannerTest, StoppedLeadCarIsApproachedInOneStop) {
     for (int k = 0; k < 120; ++k) {  // 12 s at 10 Hz
       EXPECT_FALSE(result.trajectory.empty()) << result.message;
       if (result.trajectory.empty()) break;
-      EXPECT_GT(closest_approach(closed, result.trajectory, lead), kDanger) << "cycle " << k << ": " << result.message;
+      EXPECT_GT(closest_approach(closed, result.trajectory, lead), kDanger)
+          << "cycle " << k << ": " << result.message;
       drive_to(result.trajectory, request.ego.t + 0.1);
       const bool at_rest = request.ego.v <= 1e-3;
       if (resting && !at_rest) ++restarts;
@@ -644,7 +645,7 @@ TEST_F(ReplannerTest, UpdatedWorldsDriveAsFreshWorlds) {
       const auto a_before = a.world(), b_before = b.world();
       a.set_obstacles(obstacles);
       b.set_obstacles(obstacles);
-      EXPECT_TRUE(a.world()->shares_parts(*a_before));  // updated
+      EXPECT_TRUE(a.world()->shares_parts(*a_before));   // updated
       EXPECT_FALSE(b.world()->shares_parts(*b_before));  // built anew
     }
     const ReplanResult ra = a.cycle(request), rb = b.cycle(request);

@@ -35,7 +35,8 @@ StaticObstacle random_obstacle(std::mt19937_64& rng) {
       Polygon star;
       const int n = std::uniform_int_distribution<int>(5, 9)(rng);
       const double r = size(rng);
-      for (int k = 0; k < n; ++k) star.vertices.push_back(c + share(rng) * r * heading_vector(2.0 * M_PI * k / n));
+      for (int k = 0; k < n; ++k)
+        star.vertices.push_back(c + share(rng) * r * heading_vector(2.0 * M_PI * k / n));
       return {star, "star"};
     }
   }
@@ -114,7 +115,8 @@ void expect_meeting(const CollisionWorld& world, std::mt19937_64& rng) {
     ASSERT_TRUE(std::is_sorted(found.begin(), found.end()));
     ASSERT_TRUE(std::adjacent_find(found.begin(), found.end()) == found.end());
     const auto in_region = [&](const Vec2& p) {
-      return p.x() >= region.min.x() && p.x() <= region.max.x() && p.y() >= region.min.y() && p.y() <= region.max.y();
+      return p.x() >= region.min.x() && p.x() <= region.max.x() && p.y() >= region.min.y() &&
+             p.y() <= region.max.y();
     };
     for (std::size_t i = 0; i < world.obstacles().size(); ++i) {
       const Shape& shape = world.obstacles()[i].shape;
@@ -161,8 +163,9 @@ void run_sequence(const Footprint& robot, bool with_grid, std::uint64_t seed) {
   for (int step = 0; step < 10; ++step) {
     SCOPED_TRACE("seed " + std::to_string(seed) + ", step " + std::to_string(step));
     // Every fourth step replaces nearly everything (the build-from-scratch path of with_obstacles).
-    obstacles = step % 4 == 3 ? edit(std::vector<StaticObstacle>(obstacles.begin(), obstacles.begin() + 1), rng)
-                              : edit(obstacles, rng);
+    obstacles = step % 4 == 3
+                    ? edit(std::vector<StaticObstacle>(obstacles.begin(), obstacles.begin() + 1), rng)
+                    : edit(obstacles, rng);
     if (step % 4 == 3)
       for (int k = 0; k < 70; ++k) obstacles.push_back(random_obstacle(rng));
     CollisionWorld next = world.with_obstacles(obstacles);
@@ -181,7 +184,8 @@ TEST(WorldUpdate, DiskWorldAnswersAsAFreshWorld) {
 }
 
 TEST(WorldUpdate, RectangleWorldAnswersAsAFreshWorld) {
-  for (std::uint64_t seed : {4u, 5u}) run_sequence(Footprint::rectangle(1.2, 0.6, Vec2(0.3, 0.0)), false, seed);
+  for (std::uint64_t seed : {4u, 5u})
+    run_sequence(Footprint::rectangle(1.2, 0.6, Vec2(0.3, 0.0)), false, seed);
 }
 
 TEST(WorldUpdate, WorldWithAGridLayerAnswersAsAFreshWorld) {
@@ -190,7 +194,8 @@ TEST(WorldUpdate, WorldWithAGridLayerAnswersAsAFreshWorld) {
 
 TEST(WorldUpdate, AddedObstaclesAreCheckedAndNamedByTheirIndex) {
   const CollisionWorld world(kBounds, Footprint::disk(0.3), {{Circle{Vec2(3.0, 3.0), 1.0}, "a"}});
-  const std::vector<StaticObstacle> bad{{Circle{Vec2(3.0, 3.0), 1.0}, "a"}, {Circle{Vec2(5.0, 5.0), -1.0}, "bad"}};
+  const std::vector<StaticObstacle> bad{{Circle{Vec2(3.0, 3.0), 1.0}, "a"},
+                                        {Circle{Vec2(5.0, 5.0), -1.0}, "bad"}};
   try {
     (void)world.with_obstacles(bad);
     FAIL() << "a negative radius was accepted";
@@ -251,18 +256,21 @@ TEST(WorldUpdate, DistanceFieldUpdateEqualsAFreshField) {
   run_field_sequence(false, 0.07, 0.4, 12);
 }
 
-TEST(WorldUpdate, DistanceFieldUpdateWithAGridLayerEqualsAFreshField) { run_field_sequence(true, 0.1, 0.5, 13); }
+TEST(WorldUpdate, DistanceFieldUpdateWithAGridLayerEqualsAFreshField) {
+  run_field_sequence(true, 0.1, 0.5, 13);
+}
 
 TEST(WorldUpdate, AFieldBuiltWithoutUpdatesIsRebuilt) {
-  const auto world = std::make_shared<const CollisionWorld>(kBounds, Footprint::disk(0.3),
-                                                            std::vector<StaticObstacle>{{Circle{Vec2(4, 4), 1}, ""}});
+  const auto world = std::make_shared<const CollisionWorld>(
+      kBounds, Footprint::disk(0.3), std::vector<StaticObstacle>{{Circle{Vec2(4, 4), 1}, ""}});
   const auto next = std::make_shared<const CollisionWorld>(
       world->with_obstacles({{Circle{Vec2(4, 4), 1}, ""}, {Circle{Vec2(9, 6), 0.5}, ""}}));
   ObstacleDistanceField field(*world, 0.1, 0.5);
   field.update(*world, *next);
   EXPECT_EQ(field.num_updated_nodes(), field.num_nodes());
   const ObstacleDistanceField fresh(*next, 0.1, 0.5);
-  for (double px = 0.0; px <= 16.0; px += 0.05) ASSERT_EQ(field.distance(Vec2(px, 6.0)), fresh.distance(Vec2(px, 6.0)));
+  for (double px = 0.0; px <= 16.0; px += 0.05)
+    ASSERT_EQ(field.distance(Vec2(px, 6.0)), fresh.distance(Vec2(px, 6.0)));
 }
 
 }  // namespace

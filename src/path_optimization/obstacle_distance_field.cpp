@@ -173,7 +173,8 @@ struct Raster {
   void add_grid(const OccupancyGrid& g, const Vec2& lo_m = Vec2::Constant(-kFar),
                 const Vec2& hi_m = Vec2::Constant(kFar)) {
     const auto cell = [&g](double v, double o, int count) {
-      return static_cast<int>(std::clamp(std::floor((v - o) / g.resolution), 0.0, static_cast<double>(count - 1)));
+      return static_cast<int>(
+          std::clamp(std::floor((v - o) / g.resolution), 0.0, static_cast<double>(count - 1)));
     };
     const int x0 = cell(lo_m.x(), g.origin.x(), g.width), x1 = cell(hi_m.x(), g.origin.x(), g.width);
     const int y0 = cell(lo_m.y(), g.origin.y(), g.height), y1 = cell(hi_m.y(), g.origin.y(), g.height);
@@ -308,10 +309,12 @@ void splat_shape(const Shape& shape, double band, const Vec2& origin, double h, 
         return Vec2::Zero();
       },
       shape);
-  const Vec2 center =
-      std::holds_alternative<Circle>(shape) ? std::get<Circle>(shape).center : std::get<OrientedBox>(shape).center;
-  const auto [i0, i1] = node_range(center.x() - reach.x() - band, center.x() + reach.x() + band, origin.x(), h, nx);
-  const auto [j0, j1] = node_range(center.y() - reach.y() - band, center.y() + reach.y() + band, origin.y(), h, ny);
+  const Vec2 center = std::holds_alternative<Circle>(shape) ? std::get<Circle>(shape).center
+                                                            : std::get<OrientedBox>(shape).center;
+  const auto [i0, i1] =
+      node_range(center.x() - reach.x() - band, center.x() + reach.x() + band, origin.x(), h, nx);
+  const auto [j0, j1] =
+      node_range(center.y() - reach.y() - band, center.y() + reach.y() + band, origin.y(), h, ny);
   for (int j = std::max(j0, clip.j0); j <= std::min(j1, clip.j1); ++j)
     for (int i = std::max(i0, clip.i0); i <= std::min(i1, clip.i1); ++i) {
       const Vec2 p = origin + h * Vec2(i, j);
@@ -383,10 +386,11 @@ struct ObstacleDistanceField::NodeValue {
   // sampled exactly.
   double operator()(int i, int j, double nearest, bool inside, bool& exact) const {
     const Vec2 p = origin + h * Vec2(i, j);
-    const double walls = std::min({p.x() - bounds.min.x(), p.y() - bounds.min.y(), bounds.max.x() - p.x(),
-                                   bounds.max.y() - p.y()});
+    const double walls = std::min(
+        {p.x() - bounds.min.x(), p.y() - bounds.min.y(), bounds.max.x() - p.x(), bounds.max.y() - p.y()});
     const double block = blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes];
-    const double boundary = block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
+    const double boundary =
+        block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
     const bool near = boundary - block_error <= band;
     double value = std::min(walls, nearest);
     if (grid && near) value = std::min(value, grid_nearest(*grid, p, boundary + block_error));
@@ -444,7 +448,8 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   std::vector<char> block_boundary(static_cast<size_t>(bx_) * by_, 0);
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i < nx_; ++i)
-      if (raster.boundary[raster.index(i, j)]) block_boundary[static_cast<size_t>(j / kBlockNodes) * bx_ + i / kBlockNodes] = 1;
+      if (raster.boundary[raster.index(i, j)])
+        block_boundary[static_cast<size_t>(j / kBlockNodes) * bx_ + i / kBlockNodes] = 1;
   std::vector<double> blocks;
   block_transform(block_boundary, bx_, by_, blocks);
 
@@ -533,7 +538,8 @@ void ObstacleDistanceField::update(const CollisionWorld& from, const CollisionWo
   std::vector<char> taken(to.obstacles().size(), 0);
   for (const NodeWindow& w : raster_windows)
     for (int j = w.j0; j <= w.j1; ++j)
-      for (int i = w.i0; i <= w.i1; ++i) raster.boundary[raster.index(i, j)] = raster.inside[raster.index(i, j)] = 0;
+      for (int i = w.i0; i <= w.i1; ++i)
+        raster.boundary[raster.index(i, j)] = raster.inside[raster.index(i, j)] = 0;
   for (const NodeWindow& w : raster_windows) {
     if (area(w) == 0.0) continue;
     const Bounds2 reach = metres(w, h);

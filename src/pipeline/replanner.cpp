@@ -162,7 +162,8 @@ struct Replanner::Impl {
   }
 
   // `from` with `obstacles`: updated from it, or built from scratch (ReplannerConfig::update_worlds).
-  CollisionWorld changed_world(const CollisionWorld& from, const std::vector<StaticObstacle>& obstacles) const {
+  CollisionWorld changed_world(const CollisionWorld& from,
+                               const std::vector<StaticObstacle>& obstacles) const {
     if (config.update_worlds) return from.with_obstacles(obstacles);
     return CollisionWorld(from.bounds(), from.robot(), obstacles, from.occupancy());
   }
@@ -185,14 +186,15 @@ struct Replanner::Impl {
     for (const DynamicObstacle& obstacle : now) {
       const Footprint& f = obstacle.footprint;
       for (double dt = 0.0; dt <= horizon + 1e-9; dt += kStep) {
-        const Pose2 at = obstacle.trajectory.pose_at(t + dt), next = obstacle.trajectory.pose_at(t + dt + kStep);
+        const Pose2 at = obstacle.trajectory.pose_at(t + dt),
+                    next = obstacle.trajectory.pose_at(t + dt + kStep);
         const double grow = 0.5 * ((next.position() - at.position()).norm() +
                                    std::abs(wrap_angle(next.heading - at.heading)) * f.bounding_radius());
-        samples.push_back(
-            {f.is_disk() ? Shape(Circle{at.position(), f.radius + grow})
-                         : Shape(OrientedBox{at.to_world(f.center_offset), f.length + 2.0 * grow, f.width + 2.0 * grow,
-                                             at.heading}),
-             obstacle.name});
+        samples.push_back({f.is_disk()
+                               ? Shape(Circle{at.position(), f.radius + grow})
+                               : Shape(OrientedBox{at.to_world(f.center_offset), f.length + 2.0 * grow,
+                                                   f.width + 2.0 * grow, at.heading}),
+                           obstacle.name});
       }
     }
     if (samples.empty()) return true;
@@ -201,7 +203,8 @@ struct Replanner::Impl {
     const double room = config.planner.speed.danger_distance + world->robot().bounding_radius() + 1.0;
     bounds.min = bounds.min.cwiseMin(pose.position()) - Vec2::Constant(room);
     bounds.max = bounds.max.cwiseMax(pose.position()) + Vec2::Constant(room);
-    return CollisionWorld(bounds, world->robot(), samples).is_valid(pose, config.planner.speed.danger_distance);
+    return CollisionWorld(bounds, world->robot(), samples)
+        .is_valid(pose, config.planner.speed.danger_distance);
   }
 
   OccupancyOptions occupancy_options() const {
@@ -500,7 +503,8 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       for (TrajectoryPoint& p : held) p.v = p.a = p.s = 0.0;
       held.back().t += config.planner.speed.horizon;
       compose(held, rest->first, rest->second, -rest_offset);
-      result.message += "; held at rest (the profile would get " + std::to_string(chosen.back().s) + " m far)";
+      result.message +=
+          "; held at rest (the profile would get " + std::to_string(chosen.back().s) + " m far)";
       return true;
     }
     if (!kept.empty()) {

@@ -435,7 +435,8 @@ std::shared_ptr<PieceLayer> make_layer(const std::vector<StaticObstacle>& obstac
     const std::size_t i = indices[k];
     layer->first_piece.push_back(layer->pieces.size());
     layer->obstacles.push_back(obstacles[i]);
-    for (geometry::ConvexPart& part : geometry::convex_parts(obstacles[i].shape, obstacle_label(i, obstacles[i]))) {
+    for (geometry::ConvexPart& part :
+         geometry::convex_parts(obstacles[i].shape, obstacle_label(i, obstacles[i]))) {
       ObstaclePiece piece;
       static_cast<geometry::ConvexPart&>(piece) = std::move(part);
       piece.obstacle = k;
@@ -609,7 +610,8 @@ double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {
   // the best so far are skipped (and, once inside a piece, all but the overlapping ones).
   const Box2 box = region.bounding_box();
   double best = walls;
-  visit_pieces_near([&box](const Box2& b) { return b.distance(box); }, [&best] { return std::max(best, 0.0); },
+  visit_pieces_near([&box](const Box2& b) { return b.distance(box); },
+                    [&best] { return std::max(best, 0.0); },
                     [&](const ObstaclePiece& piece, const PieceLayer&) {
                       best = std::min(best, piece_signed_distance(piece, region));
                     });
@@ -720,7 +722,9 @@ CollisionWorld CollisionWorld::with_obstacles(const std::vector<StaticObstacle>&
   return CollisionWorld(std::move(impl));
 }
 
-bool CollisionWorld::shares_parts(const CollisionWorld& other) const { return impl_->base == other.impl_->base; }
+bool CollisionWorld::shares_parts(const CollisionWorld& other) const {
+  return impl_->base == other.impl_->base;
+}
 
 std::vector<std::size_t> CollisionWorld::obstacles_meeting(const Bounds2& region) const {
   Box2 reach;
@@ -728,7 +732,8 @@ std::vector<std::size_t> CollisionWorld::obstacles_meeting(const Bounds2& region
   reach.add(region.max);
   std::vector<std::size_t> found;
   impl_->any_piece(reach, [&](const ObstaclePiece& piece, const PieceLayer& layer, std::size_t) {
-    const std::vector<std::size_t>& index = &layer == impl_->base.get() ? impl_->base_index : impl_->added_index;
+    const std::vector<std::size_t>& index =
+        &layer == impl_->base.get() ? impl_->base_index : impl_->added_index;
     found.push_back(index.empty() ? piece.obstacle : index[piece.obstacle]);
     return false;
   });
@@ -787,7 +792,8 @@ double CollisionWorld::point_clearance(const Vec2& point) const {
           best = std::min(best, d);
         } else if (last_measured != std::make_pair(&layer, piece.obstacle)) {
           last_measured = {&layer, piece.obstacle};
-          best = std::min(best, geometry::shape_signed_distance(layer.obstacles[piece.obstacle].shape, point));
+          best =
+              std::min(best, geometry::shape_signed_distance(layer.obstacles[piece.obstacle].shape, point));
         }
       });
   return impl_->grid->empty() ? best : impl_->grid->distance({point}, 0.0, best);

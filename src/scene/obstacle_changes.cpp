@@ -47,7 +47,8 @@ struct ShapeEqual {
 
 }  // namespace
 
-ObstacleChanges obstacle_changes(const std::vector<StaticObstacle>& from, const std::vector<StaticObstacle>& to) {
+ObstacleChanges obstacle_changes(const std::vector<StaticObstacle>& from,
+                                 const std::vector<StaticObstacle>& to) {
   // Every shape of `from` not yet matched, with its index.
   std::unordered_multimap<const Shape*, std::size_t, ShapeHash, ShapeEqual> unmatched;
   unmatched.reserve(from.size());

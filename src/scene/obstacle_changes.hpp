@@ -19,6 +19,7 @@ struct ObstacleChanges {
 };
 
 /// Linear expected time in the two lists' sizes (a hash of the shapes' coordinates).
-ObstacleChanges obstacle_changes(const std::vector<StaticObstacle>& from, const std::vector<StaticObstacle>& to);
+ObstacleChanges obstacle_changes(const std::vector<StaticObstacle>& from,
+                                 const std::vector<StaticObstacle>& to);
 
 }  // namespace amrrt::detail

@@ -7,11 +7,16 @@
 //    peak_rss_mb: the process's peak resident set after the row (run the row alone to read it).
 //  - BM_DistanceField/K: one ObstacleDistanceField build at 0.05 m with the optimizer's band for a
 //    0.25 m disk (0.7 m) on scenes/normal.yaml (K = 0), scenes/office.yaml (1), the 1000 disks (2).
-// Per run: "load" (scene into CollisionWorld; for grids the merge of the occupied cells), the
-// path stage of MotionPlanner (AM-RRT* with --time as its limit, iterations unbounded, its
-// Voronoi setup included), the smoothing stage, and the path stage's wall and CPU time over
-// the limit (time_ratio_*: 1.0 is exactly on time). The reference shortest path is timed alone
-// (reference_ms, 10 s limit). Manual time = wall time of load + plan.
+// Per run: "load" (scene into CollisionWorld; for grids the merge of the occupied cells), then one
+// MotionPlanner::plan under the pipeline's budget rule: a whole-call deadline of
+// --time / (1 - stage_reserve) (MotionRequest's default reserve 0.4), so that the path stage (AM-RRT*,
+// iterations unbounded, its Voronoi setup included: half of the stage at most, then a coarser input)
+// ends at --time and stages 2 (smoothing) and 3 (speed) share the reserve, stage 2 skipped when less
+// than half the reserve is left. Reported: the path stage's wall and CPU time over --time
+// (time_ratio_*: 1.0 is exactly on time), the smoothing's over its budget, the reserve
+// (smooth_ratio_*), the whole call's over the whole deadline (total_ratio_*), and what the setup built
+// the attraction from (attraction: 0 boundaries, 1 obstacle centres, 2 none). The reference shortest
+// path is timed alone (reference_ms, 10 s limit). Manual time = wall time of load + plan.
 // Usage: amrrt_bench_scaling [--time SECONDS] [Google Benchmark flags]   (default --time 0.5)
 #include <benchmark/benchmark.h>
 #include <ompl/util/Console.h>
@@ -121,8 +126,15 @@ void plan_and_report(benchmark::State& state, const Scene& scene,
   config.path.iterations = 100'000'000u;  // the documented maximum: the time limit ends the path stage
   config.path.time_limit = g_time_limit;
   MotionPlanner planner(config);
+  MotionRequest request;
+  request.start = scene.start;
+  request.goal = scene.goal;
+  request.goal_tolerance = scene.goal_tolerance;
+  const double call_budget_s = g_time_limit / (1.0 - request.stage_reserve);
   const Stopwatch plan_clock;
-  const MotionPlan plan = planner.plan(world, scene.start, scene.goal, scene.goal_tolerance, {});
+  request.deadline = plan_clock.wall + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                           std::chrono::duration<double>(call_budget_s));
+  const MotionPlan plan = planner.plan(world, request);
   state.SetIterationTime(load_wall_s + plan_clock.wall_s());
 
   ReferenceOptions reference_options;
@@ -141,6 +153,12 @@ void plan_and_report(benchmark::State& state, const Scene& scene,
   state.counters["smooth_ms_cpu"] = plan.optimization_time.cpu_ms;
   state.counters["time_ratio_wall"] = plan.path_planning_time.wall_ms / (1e3 * g_time_limit);
   state.counters["time_ratio_cpu"] = plan.path_planning_time.cpu_ms / (1e3 * g_time_limit);
+  const double reserve_ms = 1e3 * (call_budget_s - g_time_limit);
+  state.counters["smooth_ratio_wall"] = plan.optimization_time.wall_ms / reserve_ms;
+  state.counters["smooth_ratio_cpu"] = plan.optimization_time.cpu_ms / reserve_ms;
+  state.counters["total_ratio_wall"] = plan.total_time.wall_ms / (1e3 * call_budget_s);
+  state.counters["total_ratio_cpu"] = plan.total_time.cpu_ms / (1e3 * call_budget_s);
+  state.counters["attraction"] = static_cast<double>(plan.attraction_input);
   state.counters["iterations"] = static_cast<double>(plan.planner_iterations);
   state.counters["solved"] =
       plan.status == MotionPlanStatus::Ok || plan.status == MotionPlanStatus::NoSafeSpeed;

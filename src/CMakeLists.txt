@@ -15,6 +15,7 @@ add_library(amrrt
   path_planning/ompl_validity.cpp
   path_planning/reference_shortest_path.cpp
   path_planning/reference_grid_search.cpp
+  path_planning/manhattan_boundary.cpp
   path_planning/voronoi_points.cpp
   path_planning/potential_sampler.cpp
   path_planning/amrrt_star.cpp

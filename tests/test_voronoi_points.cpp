@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <random>
@@ -204,6 +206,34 @@ TEST(VoronoiGraph, GridLayerCellsAreObstacles) {
   EXPECT_EQ(voronoi_graph(empty, min_clearance).vertices.size(), 2u);
 }
 
+TEST(VoronoiGraph, TouchingMapBoxesAtTheWallsAreTracedExactly) {
+  // Every occupied cell its own box obstacle (boxes touching along edges and at the walls, as a map's
+  // merged boxes do): the graph is that of the blobs and walls, by the brute-force distances.
+  const std::vector<CellBlob> blobs = {{0, 0, 25, 20}, {60, 50, 80, 120}, {120, 30, 150, 60}, {185, 0, 200, 25}};
+  const auto grid = blob_grid(200, 120, 0.1, blobs);
+  Scene scene = test::base_scene("cells", 1.0, 0.2);
+  scene.bounds = {Vec2(0, 0), Vec2(20, 12)};
+  for (const CellBlob& b : blobs)
+    for (int y = b.y0; y < b.y1; ++y)
+      for (int x = b.x0; x < b.x1; ++x) scene.obstacles.push_back(test::box(0.1 * x + 0.05, 0.1 * y + 0.05, 0.1, 0.1));
+  const CollisionWorld world(scene.bounds, Footprint::disk(0.2), scene.obstacles);
+  const double min_clearance = 0.3, tolerance = 1e-3;
+  const VoronoiGraph graph = voronoi_graph(world, min_clearance);
+  ASSERT_GE(graph.vertices.size(), 4u);
+  for (const Vec2& v : graph.vertices) {
+    const std::vector<double> d = blob_distances(*grid, blobs, scene.bounds, v);
+    EXPECT_GE(d[0], min_clearance - tolerance) << v.transpose();
+    EXPECT_NEAR(d[1], d[0], tolerance) << v.transpose();
+    EXPECT_NEAR(d[2], d[0], tolerance) << "a vertex is between three elements " << v.transpose();
+  }
+  ASSERT_FALSE(graph.segments.empty());
+  for (const auto& [a, b] : graph.segments)
+    for (const Vec2& p : {a, b}) {
+      const std::vector<double> d = blob_distances(*grid, blobs, scene.bounds, p);
+      EXPECT_NEAR(d[1], d[0], tolerance) << p.transpose();
+    }
+}
+
 TEST(VoronoiGraph, GridLayerTooFineToMergeIsCoarsenedAndCovered) {
   // A 220 x 220 checkerboard of single cells (24,200 occupied) merges into more boxes than
   // kMaxVoronoiGridBoxes: the coarsened blocks still cover every cell, so no vertex is nearer
@@ -243,17 +273,22 @@ TEST(DelaunayCircumcentres, ThreeObstaclesGiveTheirCircumcentre) {
   EXPECT_NEAR((graph.vertices[0] - circumcentre({2, 2}, {8, 2.5}, {5, 8})).norm(), 0.0, 1e-3);
 }
 
-TEST(DelaunayCircumcentres, MatchesBruteForceEmptyCircumcircles) {
+/// 12 disks at random centres (seed 7) in a 20 m room, and those centres.
+Scene random_disks(std::vector<Vec2>* centres) {
   Scene scene = test::base_scene("random", 20.0, 0.2);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> coord(1.0, 19.0);
-  std::vector<Vec2> centres;
   for (int i = 0; i < 12; ++i) {
-    centres.emplace_back(coord(rng), coord(rng));
-    scene.obstacles.push_back(test::disk(centres.back().x(), centres.back().y(), 0.3));
+    centres->emplace_back(coord(rng), coord(rng));
+    scene.obstacles.push_back(test::disk(centres->back().x(), centres->back().y(), 0.3));
   }
-  const CollisionWorld world(scene);
-  const double min_clearance = 0.2;
+  return scene;
+}
+
+/// By brute force: the circumcentres of the centre triples whose circumcircle holds no other centre,
+/// inside the bounds with the clearance.
+std::vector<Vec2> empty_circumcircle_centres(const std::vector<Vec2>& centres, const Scene& scene,
+                                             const CollisionWorld& world, double min_clearance) {
   std::vector<Vec2> expected;
   for (std::size_t i = 0; i < centres.size(); ++i)
     for (std::size_t j = i + 1; j < centres.size(); ++j)
@@ -265,12 +300,120 @@ TEST(DelaunayCircumcentres, MatchesBruteForceEmptyCircumcircles) {
         if (empty && scene.bounds.contains(c) && world.point_clearance(c) >= min_clearance)
           expected.push_back(c);
       }
-  const VoronoiGraph graph = delaunay_circumcentres(world, min_clearance);
-  ASSERT_EQ(graph.vertices.size(), expected.size());
-  for (const Vec2& v : graph.vertices)
+  return expected;
+}
+
+void expect_same_points(const std::vector<Vec2>& found, const std::vector<Vec2>& expected) {
+  ASSERT_EQ(found.size(), expected.size());
+  for (const Vec2& v : found)
     EXPECT_TRUE(std::any_of(expected.begin(), expected.end(), [&](const Vec2& e) {
       return (e - v).norm() < 1e-3;
     })) << v.transpose();
+}
+
+TEST(DelaunayCircumcentres, MatchesBruteForceEmptyCircumcircles) {
+  std::vector<Vec2> centres;
+  const Scene scene = random_disks(&centres);
+  const CollisionWorld world(scene);
+  const VoronoiGraph graph = delaunay_circumcentres(world, 0.2);
+  EXPECT_EQ(graph.input, VoronoiInput::Centres);
+  expect_same_points(graph.vertices, empty_circumcircle_centres(centres, scene, world, 0.2));
+}
+
+// attraction_graph() on a fake clock: time moves only when the test says, so where the budget cuts
+// does not depend on the machine.
+struct FakeClock {
+  StopCondition::Clock::time_point t0{std::chrono::seconds(1000)};
+  std::shared_ptr<double> seconds = std::make_shared<double>(0.0);  // now - t0
+  StopCondition budget(double deadline_s) const {
+    StopCondition c;
+    c.deadline = t0 + std::chrono::duration_cast<StopCondition::Clock::duration>(
+                          std::chrono::duration<double>(deadline_s));
+    c.clock = [t0 = t0, seconds = seconds] {
+      return t0 + std::chrono::duration_cast<StopCondition::Clock::duration>(
+                      std::chrono::duration<double>(*seconds));
+    };
+    return c;
+  }
+};
+
+TEST(AttractionGraph, WithinItsBudgetIsTheBoundaryGraph) {
+  std::vector<Vec2> centres;
+  const CollisionWorld world(random_disks(&centres));
+  const FakeClock clock;
+  const auto graph = attraction_graph(world, 0.2, [] { return false; }, clock.budget(1.0));
+  ASSERT_TRUE(graph);
+  EXPECT_EQ(graph->input, VoronoiInput::Boundaries);
+  const VoronoiGraph full = voronoi_graph(world, 0.2);
+  EXPECT_EQ(graph->vertices, full.vertices);
+  EXPECT_EQ(graph->segments.size(), full.segments.size());
+}
+
+TEST(AttractionGraph, PastTheBoundaryShareFallsBackToTheCentres) {
+  std::vector<Vec2> centres;
+  const Scene scene = random_disks(&centres);
+  const CollisionWorld world(scene);
+  const FakeClock clock;
+  // The clock reads 0 when the budget is split, then 0.8 s: past the boundary graph's 0.75 s share of
+  // the 1 s budget (at its first poll), before the end of the budget.
+  int calls = 0;
+  StopCondition setup = clock.budget(1.0);
+  const auto base = setup.clock;
+  setup.clock = [&, base] {
+    if (++calls > 1) *clock.seconds = 0.8;
+    return base();
+  };
+  const auto graph = attraction_graph(world, 0.2, [] { return false; }, setup);
+  ASSERT_TRUE(graph);
+  EXPECT_EQ(graph->input, VoronoiInput::Centres);
+  expect_same_points(graph->vertices, empty_circumcircle_centres(centres, scene, world, 0.2));
+}
+
+TEST(AttractionGraph, NothingFitsGivesNoGraphAndTheCallersStopGivesNothing) {
+  std::vector<Vec2> centres;
+  const CollisionWorld world(random_disks(&centres));
+  const FakeClock clock;
+  *clock.seconds = 2.0;  // past the 1 s budget from the start
+  const auto none = attraction_graph(world, 0.2, [] { return false; }, clock.budget(1.0));
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->input, VoronoiInput::None);
+  EXPECT_TRUE(none->vertices.empty());
+  EXPECT_TRUE(none->segments.empty());
+  *clock.seconds = 0.0;
+  EXPECT_FALSE(attraction_graph(world, 0.2, [] { return true; }, clock.budget(1.0)));
+  // Stopped by the caller half way through the boundary graph: nothing, not a fallback.
+  int polls = 0;
+  EXPECT_FALSE(attraction_graph(world, 0.2, [&] { return ++polls > 3; }, clock.budget(1.0)));
+}
+
+TEST(AttractionGraph, WithoutADeadlineLargeInputsUseTheCentres) {
+  // kMaxVoronoiObstacleVertices / 8 + 1 disks (a circle counts 8 vertices) on a lattice.
+  const int disks = static_cast<int>(kMaxVoronoiObstacleVertices / 8) + 1;
+  const int side = static_cast<int>(std::ceil(std::sqrt(disks)));
+  Scene scene = test::base_scene("lattice", 2.0 * side + 2.0, 0.2);
+  std::vector<Vec2> centres;
+  for (int k = 0; k < disks; ++k) {
+    // Jittered so that no four centres are cocircular.
+    centres.emplace_back(2.0 + 2.0 * (k % side) + 0.1 * std::sin(3.0 * k), 2.0 + 2.0 * (k / side) + 0.1 * std::cos(5.0 * k));
+    scene.obstacles.push_back(test::disk(centres.back().x(), centres.back().y(), 0.3));
+  }
+  const CollisionWorld world(scene);
+  const auto graph = attraction_graph(world, 0.2, [] { return false; }, StopCondition{});
+  ASSERT_TRUE(graph);
+  EXPECT_EQ(graph->input, VoronoiInput::Centres);
+  EXPECT_GT(graph->vertices.size(), static_cast<std::size_t>(disks));
+  // Each vertex is a Delaunay circumcentre: equidistant from its three nearest centres, by brute force.
+  for (std::size_t i = 0; i < graph->vertices.size(); i += 97) {
+    const Vec2 v = graph->vertices[i];
+    std::vector<double> d;
+    for (const Vec2& c : centres) d.push_back((c - v).norm());
+    std::partial_sort(d.begin(), d.begin() + 3, d.end());
+    EXPECT_NEAR(d[2], d[0], 1e-3) << v.transpose();
+  }
+  const CollisionWorld small(test::normal_scene());
+  const auto boundary = attraction_graph(small, 0.25, [] { return false; }, StopCondition{});
+  ASSERT_TRUE(boundary);
+  EXPECT_EQ(boundary->input, VoronoiInput::Boundaries);
 }
 
 }  // namespace

@@ -46,15 +46,11 @@ Bounds2 position_bounds(const ob::StateSpace& space) {
 }
 }  // namespace
 
-AttractionSource voronoi_attraction(std::shared_ptr<const CollisionWorld> world) {
+AttractionSource voronoi_attraction(std::shared_ptr<const CollisionWorld> world, StopCondition setup) {
   if (!world) throw std::invalid_argument("voronoi_attraction: world must not be null");
-  return [world = std::move(world)](double margin,
-                                    const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
-    std::size_t vertices = 0;
-    for (const StaticObstacle& obstacle : world->obstacles())
-      vertices += std::holds_alternative<Circle>(obstacle.shape) ? 8 : shape_vertices(obstacle.shape).size();
-    if (vertices > kMaxVoronoiObstacleVertices) return VoronoiGraph{};
-    return voronoi_graph(*world, world->robot().bounding_radius() + margin, stop);
+  return [world = std::move(world), setup = std::move(setup)](
+             double margin, const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
+    return attraction_graph(*world, world->robot().bounding_radius() + margin, stop, setup);
   };
 }
 
@@ -126,6 +122,8 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, AttractionSource source)
     return std::string(text);
   });
   addPlannerProgressProperty("iterations INTEGER", [this] { return std::to_string(iterations_.load()); });
+  addPlannerProgressProperty("attraction input INTEGER",
+                             [this] { return std::to_string(attraction_input_.load()); });
   addPlannerProgressProperty("setup time REAL", [this] {
     char text[32];
     std::snprintf(text, sizeof text, "%.9g", setup_time_.load());
@@ -216,6 +214,7 @@ bool AMRRTstar::build_attraction(const ob::PlannerTerminationCondition& ptc) {
                                               : std::optional<VoronoiGraph>(VoronoiGraph{});
   setup_time_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!graph) return false;
+  attraction_input_ = static_cast<int>(graph->input);
   attraction_ = std::make_shared<const VoronoiGraph>(std::move(*graph));
   attraction_margin_ = potential_.clearance_margin;
   if (sampler_) sampler_->set_attraction(attraction_);

@@ -1,8 +1,10 @@
 #include "amrrt/path_planning/voronoi_points.hpp"
 
 #include <algorithm>
+#include <array>
 #include <boost/polygon/polygon.hpp>
 #include <boost/polygon/voronoi.hpp>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -11,6 +13,7 @@
 #include <string>
 
 #include "amrrt/scene/grid_map.hpp"  // OccupancyGrid
+#include "manhattan_boundary.hpp"
 
 namespace amrrt {
 namespace {
@@ -28,6 +31,8 @@ constexpr double kOnCircleTolerance = 3e-4;   // metres, rounding slack for "lie
 constexpr std::size_t kStopPollInterval = 256;
 constexpr std::size_t kMaxRecheckedRing = 4096;  // vertices: larger rings skip the simplicity check
 constexpr double kMinLargeRingEdge = 10.0;       // units (1 mm): shortest edge of such a ring
+// Cells of the grid of distinct coordinates a group of rectangles may be traced on (a 4096^2 map's).
+constexpr std::size_t kMaxTracedCells = std::size_t{1} << 25;
 
 IntPoint to_int(const Vec2& p) {
   return {static_cast<int>(std::lround(p.x() * kUnitsPerMetre)),
@@ -355,6 +360,8 @@ class BoundaryRings {
     if (turn == 0.0) return left_of(s);
     return turn < 0.0;
   }
+  std::size_t previous(std::size_t s) const { return previous_[s]; }
+  std::size_t next(std::size_t s) const { return next_[s]; }
 
  private:
   static Vec2 point(const IntPoint& p) { return {static_cast<double>(p.x()), static_cast<double>(p.y())}; }
@@ -472,8 +479,8 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
 
   std::vector<IntSegment> segments;
   BoundaryRings rings;
-  auto add_ring = [&segments, &rings](auto begin, auto end, bool outer) {
-    const std::vector<IntPoint> ring(begin, end);
+  // Appends a closed ring's edges; `free_on_left(twice its signed area)` says where the free space is.
+  auto append_ring = [&segments, &rings](const std::vector<IntPoint>& ring, auto free_on_left) {
     const std::size_t first = segments.size();
     double area2 = 0.0;
     for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
@@ -482,8 +489,54 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
       area2 += static_cast<double>(a.x()) * b.y() - static_cast<double>(b.x()) * a.y();
       if (a != b) segments.emplace_back(a, b);
     }
-    // Free space lies left of an anticlockwise outer ring and right of an anticlockwise hole.
-    rings.add_ring(first, segments.size(), (area2 > 0.0) == outer);
+    rings.add_ring(first, segments.size(), free_on_left(area2));
+  };
+  // Free space lies left of an anticlockwise outer ring and right of an anticlockwise hole.
+  auto add_ring = [&append_ring](auto begin, auto end, bool outer) {
+    append_ring(std::vector<IntPoint>(begin, end), [outer](double area2) { return (area2 > 0.0) == outer; });
+  };
+  // A group of axis-aligned rectangles is traced on the grid of its coordinates instead of merged
+  // (manhattan_boundary.hpp): linear in that grid, polled. False (Boost's boolean instead) for other
+  // shapes or a grid past kMaxTracedCells; `stopped` once the stop predicate fired in it.
+  const auto rectangle = [&](std::size_t member) -> std::optional<detail::IntRect> {
+    if (member >= outlines.size()) {
+      const bp::rectangle_data<int>& b = boxes[member - outlines.size()];
+      return detail::IntRect{bp::xl(b), bp::yl(b), bp::xh(b), bp::yh(b)};
+    }
+    const Outline& o = outlines[member];
+    if (o.ring.size() != 4) return std::nullopt;
+    for (std::size_t i = 0; i < 4; ++i)
+      if (o.ring[i].x() != o.ring[(i + 1) % 4].x() && o.ring[i].y() != o.ring[(i + 1) % 4].y()) return std::nullopt;
+    return detail::IntRect{o.lo.x(), o.lo.y(), o.hi.x(), o.hi.y()};
+  };
+  bool stopped = false;
+  const auto traced = [&](const std::vector<std::size_t>& members, bool walls) {
+    std::vector<detail::IntRect> rects;
+    rects.reserve(members.size());
+    for (std::size_t member : members) {
+      const std::optional<detail::IntRect> r = rectangle(member);
+      if (!r) return false;
+      rects.push_back(*r);
+    }
+    // Walls: the bounds, whose edges are boundary; a group on its own: its bounding box, free around.
+    detail::IntRect frame{lo.x(), lo.y(), hi.x(), hi.y()};
+    if (!walls && !rects.empty()) {
+      frame = rects.front();
+      for (const detail::IntRect& r : rects)
+        frame = {std::min(frame.x0, r.x0), std::min(frame.y0, r.y0), std::max(frame.x1, r.x1),
+                 std::max(frame.y1, r.y1)};
+    }
+    const detail::ManhattanBoundary boundary =
+        detail::manhattan_free_boundary(rects, frame, walls, stop, kMaxTracedCells);
+    if (boundary.outcome == detail::ManhattanBoundary::Outcome::Stopped) stopped = true;
+    if (boundary.outcome != detail::ManhattanBoundary::Outcome::Done) return stopped;
+    std::vector<IntPoint> ring;
+    for (const detail::IntRing& r : boundary.rings) {
+      ring.clear();
+      for (const auto& [x, y] : r) ring.emplace_back(x, y);
+      append_ring(ring, [](double) { return true; });
+    }
+    return true;
   };
   const auto insert = [&](bp::polygon_set_data<int>& set, std::size_t member) {
     if (member >= outlines.size()) {
@@ -494,9 +547,7 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
       set.insert(polygon);
     }
   };
-  // A group away from the walls merges on its own: the outer rings of its union are holes of the
-  // free space, the holes of its union are free pockets.
-  bp::polygon_set_data<int> at_walls;
+  std::vector<std::size_t> at_walls_members;
   std::vector<bp::polygon_with_holes_data<int>> regions;
   // The rings of `set`'s polygons: free space inside their outer rings when `free_inside`.
   const auto add_regions = [&](const bp::polygon_set_data<int>& set, bool free_inside) {
@@ -516,20 +567,29 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
       continue;
     }
     if (group.at_bounds) {
-      for (std::size_t member : group.members) insert(at_walls, member);
+      at_walls_members.insert(at_walls_members.end(), group.members.begin(), group.members.end());
       continue;
     }
+    if (traced(group.members, false)) {
+      if (stopped) return std::nullopt;
+      continue;
+    }
+    // A group away from the walls merges on its own: the outer rings of its union are holes of the
+    // free space, the holes of its union are free pockets.
     bp::polygon_set_data<int> merged;
     for (std::size_t member : group.members) insert(merged, member);
     add_regions(merged, false);
     if (stop()) return std::nullopt;
   }
   // The free space next to the walls: the bounds minus the groups that reach them.
-  bp::polygon_set_data<int> free_space;
-  free_space.insert(bp::rectangle_data<int>(lo.x(), lo.y(), hi.x(), hi.y()));
-  free_space -= at_walls;
-  add_regions(free_space, true);
-  if (stop()) return std::nullopt;
+  if (!traced(at_walls_members, true)) {
+    bp::polygon_set_data<int> at_walls, free_space;
+    for (std::size_t member : at_walls_members) insert(at_walls, member);
+    free_space.insert(bp::rectangle_data<int>(lo.x(), lo.y(), hi.x(), hi.y()));
+    free_space -= at_walls;
+    add_regions(free_space, true);
+  }
+  if (stopped || stop()) return std::nullopt;
 
   // Which circle (if any) each segment comes from, to drop vertices made by one circle alone.
   const CircleIndex circle_index(circles);
@@ -556,23 +616,36 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
     if (distance > tolerance && !rings.on_free_side(segments, *v.incident_edge()->cell(), v)) return false;
     return has_clearance(world, position(v), min_clearance);
   };
-  // Boundary element of a site: its circle, or its own segment.
-  const auto element = [&](const bp::voronoi_cell<double>* cell) -> std::size_t {
-    const std::size_t s = cell->source_index();
+  // Boundary elements of a site: its circle, or its own segment; a corner (a point site) belongs to both
+  // segments it joins, whichever of them Boost filed it under.
+  const auto element = [&](std::size_t s) -> std::size_t {
     return circle_of_segment[s] >= 0 ? static_cast<std::size_t>(circle_of_segment[s]) : circles.size() + s;
   };
+  const auto elements = [&](const bp::voronoi_cell<double>* cell) -> std::array<std::size_t, 2> {
+    const std::size_t s = cell->source_index();
+    if (!cell->contains_point()) return {element(s), element(s)};
+    const bool start = cell->source_category() == bp::SOURCE_CATEGORY_SEGMENT_START_POINT;
+    return {element(s), element(start ? rings.previous(s) : rings.next(s))};
+  };
+  // A vertex: three of its cells with no element in common (a point where one element's nearest part
+  // changes from an edge to its corner is not one).
   const auto between_three_elements = [&](const bp::voronoi_vertex<double>& v) {
-    std::size_t found[2];
-    int distinct = 0;
+    std::array<std::array<std::size_t, 2>, 8> sites;
+    std::size_t count = 0;
     const auto* e = v.incident_edge();
     do {
-      const std::size_t id = element(e->cell());
-      if ((distinct < 1 || found[0] != id) && (distinct < 2 || found[1] != id)) {
-        if (distinct == 2) return true;
-        found[distinct++] = id;
-      }
+      if (count == sites.size()) return true;  // eight or more cells meet: a vertex in any case
+      sites[count++] = elements(e->cell());
       e = e->rot_next();
     } while (e != v.incident_edge());
+    const auto apart = [](const std::array<std::size_t, 2>& a, const std::array<std::size_t, 2>& b) {
+      return a[0] != b[0] && a[0] != b[1] && a[1] != b[0] && a[1] != b[1];
+    };
+    for (std::size_t i = 0; i < count; ++i)
+      for (std::size_t j = i + 1; j < count; ++j)
+        if (apart(sites[i], sites[j]))
+          for (std::size_t k = j + 1; k < count; ++k)
+            if (apart(sites[i], sites[k]) && apart(sites[j], sites[k])) return true;
     return false;
   };
   return extract_graph(vd, world, min_clearance, is_clear, between_three_elements, stop);
@@ -583,6 +656,11 @@ std::vector<Vec2> voronoi_vertices(const CollisionWorld& world, double min_clear
 }
 
 VoronoiGraph delaunay_circumcentres(const CollisionWorld& world, double min_clearance) {
+  return *delaunay_circumcentres(world, min_clearance, [] { return false; });
+}
+
+std::optional<VoronoiGraph> delaunay_circumcentres(const CollisionWorld& world, double min_clearance,
+                                                   const std::function<bool()>& stop) {
   check_clearance(min_clearance);
   std::vector<IntPoint> centres;
   for (const StaticObstacle& obstacle : world.obstacles()) {
@@ -600,18 +678,68 @@ VoronoiGraph delaunay_circumcentres(const CollisionWorld& world, double min_clea
     }
     centres.push_back(to_int(centre));
   }
+  if (stop()) return std::nullopt;
   // Boost's point Voronoi diagram needs distinct sites.
   std::sort(centres.begin(), centres.end(), [](const IntPoint& a, const IntPoint& b) {
     return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
   });
   centres.erase(std::unique(centres.begin(), centres.end()), centres.end());
 
-  bp::voronoi_diagram<double> vd;
-  bp::construct_voronoi(centres.begin(), centres.end(), &vd);
-  return *extract_graph(
+  StoppableDiagram vd(stop);
+  try {
+    bp::construct_voronoi(centres.begin(), centres.end(), &vd);
+  } catch (const SweepStopped&) {
+    return std::nullopt;
+  }
+  std::optional<VoronoiGraph> graph = extract_graph(
       vd, world, min_clearance,
       [&](const bp::voronoi_vertex<double>& v) { return has_clearance(world, position(v), min_clearance); },
-      [](const bp::voronoi_vertex<double>&) { return true; }, [] { return false; });
+      [](const bp::voronoi_vertex<double>&) { return true; }, stop);
+  if (graph) graph->input = VoronoiInput::Centres;
+  return graph;
+}
+
+const char* to_string(VoronoiInput input) {
+  switch (input) {
+    case VoronoiInput::Boundaries: return "boundaries";
+    case VoronoiInput::Centres: return "centres";
+    case VoronoiInput::None: return "none";
+  }
+  return "unknown";
+}
+
+std::optional<VoronoiGraph> attraction_graph(const CollisionWorld& world, double min_clearance,
+                                             const std::function<bool()>& stop, const StopCondition& setup) {
+  check_clearance(min_clearance);
+  if (!setup.deadline) {
+    std::size_t vertices = 0;
+    for (const StaticObstacle& obstacle : world.obstacles())
+      vertices += std::holds_alternative<Circle>(obstacle.shape) ? 8 : shape_vertices(obstacle.shape).size();
+    return vertices > kMaxVoronoiObstacleVertices ? delaunay_circumcentres(world, min_clearance, stop)
+                                                  : voronoi_graph(world, min_clearance, stop);
+  }
+  // The boundary graph gets the first share of the time left; the centres what remains. The
+  // caller's stop ends the whole build; the setup's deadline only moves on to the next input.
+  const StopCondition::Clock::time_point now = setup.now();
+  const StopCondition boundary_setup = setup.until(
+      now + std::chrono::duration_cast<StopCondition::Clock::duration>(
+                std::max(*setup.deadline - now, StopCondition::Clock::duration{0}) * kBoundaryGraphShare));
+  const auto attempt = [&](const StopCondition& within, auto build) -> std::optional<VoronoiGraph> {
+    if (within.expired()) return std::nullopt;
+    return build([&] { return stop() || within.expired(); });
+  };
+  std::optional<VoronoiGraph> graph = attempt(boundary_setup, [&](const std::function<bool()>& cut) {
+    return voronoi_graph(world, min_clearance, cut);
+  });
+  if (!graph && !stop())
+    graph = attempt(setup, [&](const std::function<bool()>& cut) {
+      return delaunay_circumcentres(world, min_clearance, cut);
+    });
+  if (graph) return graph;
+  if (stop()) return std::nullopt;
+  VoronoiGraph none;
+  none.input = VoronoiInput::None;
+  return none;
 }
 
 }  // namespace amrrt

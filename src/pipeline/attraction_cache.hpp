@@ -14,16 +14,17 @@ namespace amrrt::detail {
 
 class AttractionCache {
  public:
-  /// voronoi_attraction(world), built on its first call for (world, margin) and kept while both stay the
-  /// same (the world is held); a build the caller's stop interrupted is not kept. The source refers to
-  /// this cache, which must outlive it.
-  AttractionSource source_for(std::shared_ptr<const CollisionWorld> world) {
-    return [this, world = std::move(world)](
+  /// voronoi_attraction(world, setup), built on its first call for (world, margin) and kept while both stay
+  /// the same (the world is held); a build the caller's stop interrupted is not kept, nor one the setup
+  /// budget degraded (the next plan tries again within its own budget). The source refers to this cache,
+  /// which must outlive it.
+  AttractionSource source_for(std::shared_ptr<const CollisionWorld> world, StopCondition setup) {
+    return [this, world = std::move(world), setup = std::move(setup)](
                double margin, const std::function<bool()>& stop) -> std::optional<VoronoiGraph> {
       std::lock_guard<std::mutex> lock(mutex_);
       if (world_ != world || margin_ != margin || !graph_) {
-        std::optional<VoronoiGraph> built = voronoi_attraction(world)(margin, stop);
-        if (!built) return std::nullopt;
+        std::optional<VoronoiGraph> built = voronoi_attraction(world, setup)(margin, stop);
+        if (!built || (setup.deadline && built->input != VoronoiInput::Boundaries)) return built;
         world_ = world;
         margin_ = margin;
         graph_ = std::move(built);

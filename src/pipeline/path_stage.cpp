@@ -8,6 +8,7 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 
@@ -39,6 +40,17 @@ void reseed_ompl(std::uint32_t seed) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ompl::RNG::setSeed(seed);
   ompl::msg::setLogLevel(level);
+}
+
+// Share of stage 1's time the AM-RRT* setup (its attraction graph) may take: the sampling keeps the
+// rest even when the setup falls back (attraction_graph()).
+constexpr double kSetupShare = 0.5;
+
+StopCondition setup_budget(const StopCondition& stop) {
+  if (!stop.deadline) return stop;
+  const StopCondition::Clock::time_point now = stop.now();
+  const auto left = std::max(*stop.deadline - now, StopCondition::Clock::duration{0});
+  return stop.until(now + std::chrono::duration_cast<StopCondition::Clock::duration>(left * kSetupShare));
 }
 
 }  // namespace
@@ -75,7 +87,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     goal_region->setThreshold(std::max(goal_tolerance, kExactGoalThreshold));
     pdef->setGoal(goal_region);
     if (!attraction) attraction = std::make_shared<detail::AttractionCache>();
-    planner = std::make_shared<AMRRTstar>(si, attraction->source_for(world));
+    planner = std::make_shared<AMRRTstar>(si, attraction->source_for(world, setup_budget(stop)));
     if (config.path.range > 0.0) planner->setRange(config.path.range);
     planner->setGoalBias(config.path.goal_bias);
     planner->setRewireFactor(config.path.rewire_factor);
@@ -102,6 +114,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
 
   plan.planner_iterations = planner->iterations();
   plan.attraction_seconds = planner->setup_time();
+  plan.attraction_input = planner->attraction_input();
   plan.warm_start_states = planner->warmStartStates();
   const ob::StateSpace& space = *si->getStateSpace();
   plan.tree_nodes = planner->tree_size();

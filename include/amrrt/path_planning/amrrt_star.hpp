@@ -43,7 +43,8 @@
 /// attraction points come from an AttractionSource (the Voronoi graph of a CollisionWorld, a fixed list, or
 /// none: goal potential only); it runs inside the first solve(), on the caller's termination condition (its
 /// polls count against an iteration-count condition: a few per solve() that builds it), and its duration is
-/// the progress property "setup time REAL".
+/// the progress property "setup time REAL"; what the graph was built from (VoronoiInput: 0 boundaries,
+/// 1 obstacle centres, 2 none) is "attraction input INTEGER".
 ///
 /// Needs a path-length objective (one is installed if the problem has none) and a
 /// GoalSampleableRegion goal. solve() stops early once the objective's cost threshold is met.
@@ -79,20 +80,16 @@ namespace amrrt {
 
 class WorldMotionValidator;
 
-/// Obstacle vertices above which voronoi_attraction() builds no Voronoi graph (setup times at
-/// and around this size: docs/scaling.md).
-inline constexpr std::size_t kMaxVoronoiObstacleVertices = std::size_t{1} << 15;
-
 /// Supplies AM-RRT*'s attraction graph: called as `source(clearance_margin, stop)` with
 /// PotentialParams::clearance_margin (metres); it should poll `stop()` now and then and return
 /// std::nullopt once it is true (solve() then returns, and the next solve() calls it again).
 using AttractionSource =
     std::function<std::optional<VoronoiGraph>(double clearance_margin, const std::function<bool()>& stop)>;
 
-/// The generalized Voronoi graph of `world` (voronoi_graph()) for the robot's bounding radius plus the
-/// clearance margin; empty above kMaxVoronoiObstacleVertices obstacle vertices (a circle counts 8).
-/// @throws std::invalid_argument if `world` is null.
-AttractionSource voronoi_attraction(std::shared_ptr<const CollisionWorld> world);
+/// The attraction graph of `world` for the robot's bounding radius plus the clearance margin, built by
+/// attraction_graph() within the setup budget `setup` (its deadline: the boundary graph, else the obstacle
+/// centres', else none; no deadline: by size). @throws std::invalid_argument if `world` is null.
+AttractionSource voronoi_attraction(std::shared_ptr<const CollisionWorld> world, StopCondition setup = {});
 /// Always `graph` (for example points from an occupancy grid or delaunay_circumcentres()).
 AttractionSource fixed_attraction(VoronoiGraph graph);
 
@@ -194,6 +191,8 @@ class AMRRTstar : public ompl::base::Planner {
   const VoronoiGraph& attraction() const { return *attraction_; }
   /// Seconds the attraction source took (in the last solve() that ran it); 0 before.
   double setup_time() const { return setup_time_.load(); }
+  /// What the attraction graph in use was built from (a setup budget may have degraded it).
+  VoronoiInput attraction_input() const { return static_cast<VoronoiInput>(attraction_input_.load()); }
 
  private:
   struct Motion;
@@ -281,6 +280,7 @@ class AMRRTstar : public ompl::base::Planner {
   std::atomic<std::uint64_t> iterations_{0};
   std::atomic<double> best_cost_;
   std::atomic<double> setup_time_{0.0};
+  std::atomic<int> attraction_input_{0};
 };
 
 }  // namespace amrrt

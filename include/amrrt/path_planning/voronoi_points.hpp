@@ -22,8 +22,20 @@
 #include <vector>
 
 #include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/stop_condition.hpp"
 
 namespace amrrt {
+
+/// What a Voronoi graph was built from: a build within a setup budget (attraction_graph()) falls
+/// back to a coarser input when the finer one does not fit.
+enum class VoronoiInput {
+  Boundaries,  ///< the free space's boundary: voronoi_graph()
+  Centres,     ///< the obstacle centres: delaunay_circumcentres(), O(n log n) in the obstacles
+  None,        ///< nothing fitted: the graph is empty (AM-RRT* then has the goal potential only)
+};
+
+/// "boundaries", "centres", "none".
+const char* to_string(VoronoiInput input);
 
 /// Vertices of a Voronoi diagram (metres) and its edges as straight segments (metres).
 /// Curved edges of a generalized diagram are polylines of segments about
@@ -31,6 +43,7 @@ namespace amrrt {
 struct VoronoiGraph {
   std::vector<Vec2> vertices;
   std::vector<std::pair<Vec2, Vec2>> segments;
+  VoronoiInput input = VoronoiInput::Boundaries;
 };
 
 /// Target length of the segments that approximate a curved Voronoi edge, metres.
@@ -48,7 +61,9 @@ inline constexpr std::size_t kMaxVoronoiGridBoxes = std::size_t{1} << 13;
 ///
 /// Overlapping obstacles are merged first (the diagram is built on the boundary of the free
 /// space, clipped to the bounds); an obstacle whose bounding box meets no other one's and lies
-/// inside the bounds joins the boundary as it is. The grid layer's occupied cells count as
+/// inside the bounds joins the boundary as it is. A vertex of the graph is between three boundary
+/// elements (a corner counts as part of both edges it joins, so where a point nearest to one edge
+/// becomes nearest to its corner is no vertex). The grid layer's occupied cells count as
 /// obstacles (as kMaxVoronoiGridBoxes says). Circles are replaced by inscribed polygons with a
 /// chord error of at most 1 cm, or, when that would take more than 2^12 chords for all circles
 /// together, the error that keeps them to about 2^12 (at least 8 per circle): the work is then
@@ -59,18 +74,43 @@ inline constexpr std::size_t kMaxVoronoiGridBoxes = std::size_t{1} << 13;
 /// @throws std::invalid_argument if `min_clearance` is negative or not finite.
 VoronoiGraph voronoi_graph(const CollisionWorld& world, double min_clearance);
 /// As above, polling `stop()` between stages, every 256 new edges of Boost's sweep and every 256
-/// diagram elements afterwards: std::nullopt once it returns true. Not polled inside the merge of
-/// overlapping obstacles (Boost's polygon boolean).
+/// diagram elements afterwards: std::nullopt once it returns true. Touching axis-aligned rectangles
+/// (grid cells, a map's merged boxes) are traced on the grid of their coordinates, linear in it and
+/// polled; only groups of other overlapping shapes go through Boost's polygon boolean, not polled
+/// inside.
 std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double min_clearance,
                                           const std::function<bool()>& stop);
+
+/// Obstacle vertices (a circle counts 8) above which attraction_graph() without a setup deadline
+/// builds from the obstacle centres instead of their boundaries (voronoi_graph() takes about 0.7 s
+/// CPU at this size: docs/reliability.md).
+inline constexpr std::size_t kMaxVoronoiObstacleVertices = std::size_t{1} << 15;
+
+/// Share of a setup budget that attraction_graph() gives the boundary graph before it falls back.
+inline constexpr double kBoundaryGraphShare = 0.75;
+
+/// The attraction graph of `world` within the setup budget `setup` (its deadline, on its clock):
+/// voronoi_graph() until kBoundaryGraphShare of the time to the deadline has passed; if that did not
+/// finish, delaunay_circumcentres() until the deadline; if that did not finish either, an empty graph
+/// with input None. The result's `input` says which. Without a deadline: voronoi_graph() up to
+/// kMaxVoronoiObstacleVertices obstacle vertices, delaunay_circumcentres() above. std::nullopt once
+/// `stop()` (the caller's own condition, polled as in voronoi_graph()) is true.
+/// @throws std::invalid_argument if `min_clearance` is negative or not finite.
+std::optional<VoronoiGraph> attraction_graph(const CollisionWorld& world, double min_clearance,
+                                             const std::function<bool()>& stop, const StopCondition& setup);
 
 /// voronoi_graph(world, min_clearance).vertices.
 std::vector<Vec2> voronoi_vertices(const CollisionWorld& world, double min_clearance);
 
 /// The Voronoi diagram of the obstacle centres (circle centres, box centres, polygon area
 /// centroids): its vertices are the circumcentres of the Delaunay triangles of those centres.
-/// Filtered like voronoi_graph(). Fewer than three non-collinear centres give no vertex.
+/// Filtered like voronoi_graph(). Fewer than three non-collinear centres give no vertex. The graph's
+/// `input` is Centres.
 /// @throws std::invalid_argument if `min_clearance` is negative or not finite.
 VoronoiGraph delaunay_circumcentres(const CollisionWorld& world, double min_clearance);
+/// As above, polling `stop()` every 256 new edges of the sweep and every 256 diagram elements:
+/// std::nullopt once it returns true.
+std::optional<VoronoiGraph> delaunay_circumcentres(const CollisionWorld& world, double min_clearance,
+                                                   const std::function<bool()>& stop);
 
 }  // namespace amrrt

@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "amrrt/path_optimization/bspline_optimizer.hpp"
+#include "amrrt/path_planning/voronoi_points.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene.hpp"
 #include "amrrt/scene/stop_condition.hpp"
@@ -181,6 +182,10 @@ struct MotionPlan {
   /// Seconds AM-RRT*'s attraction graph (the Voronoi graph of the world) took to build in this plan, not
   /// interruptible inside Boost.Polygon; about 0 when MotionPlanner had it cached for the world.
   double attraction_seconds = 0.0;
+  /// What that graph was built from: the setup gets half of stage 1's time and falls back to the
+  /// obstacle centres, then to no graph (goal potential only), when the finer input does not fit
+  /// (attraction_graph()).
+  VoronoiInput attraction_input = VoronoiInput::Boundaries;
   std::vector<Vec2> raw_path;
   double raw_path_length = 0.0;  ///< metres
   /// Stage 2: the control points of the optimized curve (empty when it returned its input)

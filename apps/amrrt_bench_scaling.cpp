@@ -7,7 +7,8 @@
 //    peak_rss_mb: the process's peak resident set after the row (run the row alone to read it).
 //  - BM_DistanceField/K: one ObstacleDistanceField build at 0.05 m with the optimizer's band for a
 //    0.25 m disk (0.7 m) on scenes/normal.yaml (K = 0), scenes/office.yaml (1), the 1000 disks (2).
-// Per run: "load" (scene into CollisionWorld; for grids the merge of the occupied cells), then one
+// Per run: "load" (scene into CollisionWorld; for grids the merge of the occupied cells), "prepare"
+// (MotionPlanner::prepare: the smoothing's distance field, built once per world), then one
 // MotionPlanner::plan under the pipeline's budget rule: a whole-call deadline of
 // --time / (1 - stage_reserve) (MotionRequest's default reserve 0.4), so that the path stage (AM-RRT*,
 // iterations unbounded, its Voronoi setup included: half of the stage at most, then a coarser input)
@@ -16,8 +17,11 @@
 // (time_ratio_*: 1.0 is exactly on time), the smoothing's over its budget, the reserve
 // (smooth_ratio_*), the whole call's over the whole deadline (total_ratio_*), and what the setup built
 // the attraction from (attraction: 0 boundaries, 1 obstacle centres, 2 none). The reference shortest
-// path is timed alone (reference_ms, 10 s limit). Manual time = wall time of load + plan.
-// Usage: amrrt_bench_scaling [--time SECONDS] [Google Benchmark flags]   (default --time 0.5)
+// path is timed alone (reference_ms, 10 s limit). Manual time = wall time of load + plan (prepare not
+// included).
+// --cpu-clock puts the deadlines on the planning thread's CPU clock (MotionRequest::clock): the ratios
+// then show what the code itself runs past them, apart from the waits for a core on a shared machine.
+// Usage: amrrt_bench_scaling [--time SECONDS] [--cpu-clock] [Google Benchmark flags]   (default --time 0.5)
 #include <benchmark/benchmark.h>
 #include <ompl/util/Console.h>
 #include <sys/resource.h>
@@ -31,6 +35,7 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -47,12 +52,20 @@ namespace {
 using namespace amrrt;
 
 double g_time_limit = 0.5;  // seconds, --time
+bool g_cpu_clock = false;   // --cpu-clock: the deadlines on the planning thread's CPU clock
 constexpr double kRobotRadius = 0.25;
 
 double thread_cpu_seconds() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// The planning thread's CPU time as a steady_clock time point (MotionRequest::clock): a deadline on it
+/// counts only the time the thread ran, so what it overshoots is the code's own, not the waits for a core.
+std::chrono::steady_clock::time_point thread_cpu_clock() {
+  return std::chrono::steady_clock::time_point(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(thread_cpu_seconds())));
 }
 
 struct Stopwatch {
@@ -126,14 +139,28 @@ void plan_and_report(benchmark::State& state, const Scene& scene,
   config.path.iterations = 100'000'000u;  // the documented maximum: the time limit ends the path stage
   config.path.time_limit = g_time_limit;
   MotionPlanner planner(config);
+  // What a deployed planner does once per world (the Replanner does it when its world is set): the
+  // smoothing's distance field, which is not interruptible, is built here and reported apart.
+  // A map too large for the field (over its node cap) is refused here; plan() then keeps the raw path.
+  const Stopwatch prepare_clock;
+  try {
+    planner.prepare(world);
+    state.counters["prepared"] = 1.0;
+  } catch (const std::invalid_argument&) {
+    state.counters["prepared"] = 0.0;
+  }
+  state.counters["prepare_ms"] = 1e3 * prepare_clock.wall_s();
+  state.counters["prepare_ms_cpu"] = 1e3 * prepare_clock.cpu_s();
   MotionRequest request;
   request.start = scene.start;
   request.goal = scene.goal;
   request.goal_tolerance = scene.goal_tolerance;
   const double call_budget_s = g_time_limit / (1.0 - request.stage_reserve);
+  if (g_cpu_clock) request.clock = thread_cpu_clock;
   const Stopwatch plan_clock;
-  request.deadline = plan_clock.wall + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                           std::chrono::duration<double>(call_budget_s));
+  request.deadline = (g_cpu_clock ? thread_cpu_clock() : plan_clock.wall) +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(call_budget_s));
   const MotionPlan plan = planner.plan(world, request);
   state.SetIterationTime(load_wall_s + plan_clock.wall_s());
 
@@ -332,6 +359,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "amrrt_bench_scaling: --time must be > 0\n");
         return 2;
       }
+    } else if (std::strcmp(argv[i], "--cpu-clock") == 0) {
+      g_cpu_clock = true;
     } else {
       rest.push_back(argv[i]);
     }

@@ -33,6 +33,10 @@ constexpr std::size_t kMaxRecheckedRing = 4096;  // vertices: larger rings skip 
 constexpr double kMinLargeRingEdge = 10.0;       // units (1 mm): shortest edge of such a ring
 // Cells of the grid of distinct coordinates a group of rectangles may be traced on (a 4096^2 map's).
 constexpr std::size_t kMaxTracedCells = std::size_t{1} << 25;
+// attraction_graph(): CPU seconds voronoi_graph() took per obstacle vertex on 5000 disks (0.74 s for
+// 40,000: docs/reliability.md), and how many times its share the estimate may exceed for a try.
+constexpr double kVoronoiSecondsPerVertex = 2e-5;
+constexpr double kBoundaryGraphTries = 4.0;
 
 IntPoint to_int(const Vec2& p) {
   return {static_cast<int>(std::lround(p.x() * kUnitsPerMetre)),
@@ -106,9 +110,11 @@ struct ObstacleGroup {
 /// ring is a boundary ring of the free space as it is. Only the other groups go through Boost's
 /// polygon boolean, each on its own, since its scanline costs far more than the Voronoi sweep
 /// (about quadratic in the edges it crosses: 1.3 s for one 20,000-vertex star).
-std::vector<ObstacleGroup> group_obstacles(std::vector<Outline>& outlines,
-                                           const std::vector<bp::rectangle_data<int>>& boxes,
-                                           const IntPoint& lo, const IntPoint& hi) {
+/// std::nullopt once `stop()` (polled every kStopPollInterval boxes of the sweep) is true.
+std::optional<std::vector<ObstacleGroup>> group_obstacles(std::vector<Outline>& outlines,
+                                                          const std::vector<bp::rectangle_data<int>>& boxes,
+                                                          const IntPoint& lo, const IntPoint& hi,
+                                                          const std::function<bool()>& stop) {
   struct Item {
     std::int64_t x0, x1, y0, y1;
     std::size_t index;
@@ -132,10 +138,12 @@ std::vector<ObstacleGroup> group_obstacles(std::vector<Outline>& outlines,
   for (const Item& item : items)
     at_bounds[item.index] = item.x0 <= lo.x() || item.y0 <= lo.y() || item.x1 >= hi.x() || item.y1 >= hi.y();
   std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.x0 < b.x0; });
-  for (std::size_t i = 0; i < items.size(); ++i)
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i % kStopPollInterval == 0 && stop()) return std::nullopt;
     for (std::size_t j = i + 1; j < items.size() && items[j].x0 <= items[i].x1; ++j)
       if (items[j].y0 <= items[i].y1 && items[i].y0 <= items[j].y1)
         parent[root(items[i].index)] = root(items[j].index);
+  }
   std::vector<ObstacleGroup> groups;
   std::vector<std::size_t> group_of(parent.size(), parent.size());
   for (std::size_t k = 0; k < parent.size(); ++k) {
@@ -278,13 +286,16 @@ std::optional<std::vector<bp::rectangle_data<int>>> cell_rectangles(const Occupa
 }
 
 /// The grid layer's occupied cells as at most kMaxVoronoiGridBoxes rectangles (coarsened as the
-/// header says; each halving costs a quarter of the one before: linear in the cells in all).
-std::vector<bp::rectangle_data<int>> grid_layer_boxes(const CollisionWorld& world) {
-  if (!world.occupancy()) return {};
+/// header says; each halving costs a quarter of the one before: linear in the cells in all), or
+/// std::nullopt once `stop()`, polled between halvings, is true.
+std::optional<std::vector<bp::rectangle_data<int>>> grid_layer_boxes(const CollisionWorld& world,
+                                                                      const std::function<bool()>& stop) {
+  if (!world.occupancy()) return std::vector<bp::rectangle_data<int>>{};
   OccupancyGrid grid;
   const OccupancyGrid* source = world.occupancy().get();
   while (true) {
-    if (auto boxes = cell_rectangles(*source, kMaxVoronoiGridBoxes)) return std::move(*boxes);
+    if (auto boxes = cell_rectangles(*source, kMaxVoronoiGridBoxes)) return boxes;
+    if (stop()) return std::nullopt;
     OccupancyGrid coarse;
     coarse.width = (source->width + 1) / 2;
     coarse.height = (source->height + 1) / 2;
@@ -465,6 +476,7 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
   std::vector<CircleBand> circles;
   const double chord_error = chord_error_for(world);
   for (const StaticObstacle& obstacle : world.obstacles()) {
+    if (outlines.size() % kStopPollInterval == 0 && stop()) return std::nullopt;
     if (const auto* circle = std::get_if<Circle>(&obstacle.shape)) {
       circles.emplace_back(*circle, chord_error);
       outlines.push_back(make_outline(circle_polygon(*circle, chord_error)));
@@ -472,10 +484,13 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
       outlines.push_back(make_outline(shape_vertices(obstacle.shape)));
     }
   }
-  const std::vector<bp::rectangle_data<int>> boxes = grid_layer_boxes(world);
+  const std::optional<std::vector<bp::rectangle_data<int>>> grid_boxes = grid_layer_boxes(world, stop);
+  if (!grid_boxes) return std::nullopt;
+  const std::vector<bp::rectangle_data<int>>& boxes = *grid_boxes;
   const IntPoint lo = to_int(bounds.min), hi = to_int(bounds.max);
-  const std::vector<ObstacleGroup> groups = group_obstacles(outlines, boxes, lo, hi);
-  if (stop()) return std::nullopt;
+  const std::optional<std::vector<ObstacleGroup>> grouped = group_obstacles(outlines, boxes, lo, hi, stop);
+  if (!grouped || stop()) return std::nullopt;
+  const std::vector<ObstacleGroup>& groups = *grouped;
 
   std::vector<IntSegment> segments;
   BoundaryRings rings;
@@ -663,7 +678,11 @@ std::optional<VoronoiGraph> delaunay_circumcentres(const CollisionWorld& world, 
                                                    const std::function<bool()>& stop) {
   check_clearance(min_clearance);
   std::vector<IntPoint> centres;
-  for (const StaticObstacle& obstacle : world.obstacles()) {
+  // At most kMaxDelaunayCentres obstacles, every k-th: Boost sorts all sites before its first poll.
+  const std::vector<StaticObstacle>& obstacles = world.obstacles();
+  const std::size_t stride = (obstacles.size() + kMaxDelaunayCentres - 1) / kMaxDelaunayCentres;
+  for (std::size_t k = 0; k < obstacles.size(); k += std::max<std::size_t>(stride, 1)) {
+    const StaticObstacle& obstacle = obstacles[k];
     Vec2 centre;
     if (const auto* circle = std::get_if<Circle>(&obstacle.shape)) {
       centre = circle->center;
@@ -711,26 +730,32 @@ const char* to_string(VoronoiInput input) {
 std::optional<VoronoiGraph> attraction_graph(const CollisionWorld& world, double min_clearance,
                                              const std::function<bool()>& stop, const StopCondition& setup) {
   check_clearance(min_clearance);
-  if (!setup.deadline) {
-    std::size_t vertices = 0;
-    for (const StaticObstacle& obstacle : world.obstacles())
-      vertices += std::holds_alternative<Circle>(obstacle.shape) ? 8 : shape_vertices(obstacle.shape).size();
+  std::size_t vertices = 0;
+  for (const StaticObstacle& obstacle : world.obstacles())
+    vertices += std::holds_alternative<Circle>(obstacle.shape) ? 8 : shape_vertices(obstacle.shape).size();
+  if (!setup.deadline)
     return vertices > kMaxVoronoiObstacleVertices ? delaunay_circumcentres(world, min_clearance, stop)
                                                   : voronoi_graph(world, min_clearance, stop);
-  }
-  // The boundary graph gets the first share of the time left; the centres what remains. The
-  // caller's stop ends the whole build; the setup's deadline only moves on to the next input.
+  // The boundary graph gets the first share of the time left, and is tried only when the estimate
+  // says it could fit in a few times that share (Boost sorts all its sites before the first poll);
+  // the centres get what remains. The caller's stop ends the whole build; the setup's deadline only
+  // moves on to the next input.
   const StopCondition::Clock::time_point now = setup.now();
-  const StopCondition boundary_setup = setup.until(
-      now + std::chrono::duration_cast<StopCondition::Clock::duration>(
-                std::max(*setup.deadline - now, StopCondition::Clock::duration{0}) * kBoundaryGraphShare));
+  const auto left = std::max(*setup.deadline - now, StopCondition::Clock::duration{0});
+  const StopCondition boundary_setup =
+      setup.until(now + std::chrono::duration_cast<StopCondition::Clock::duration>(left * kBoundaryGraphShare));
+  const double boundary_share_s = std::chrono::duration<double>(left).count() * kBoundaryGraphShare;
+  const bool boundary_may_fit =
+      kVoronoiSecondsPerVertex * static_cast<double>(vertices) <= kBoundaryGraphTries * boundary_share_s;
   const auto attempt = [&](const StopCondition& within, auto build) -> std::optional<VoronoiGraph> {
     if (within.expired()) return std::nullopt;
     return build([&] { return stop() || within.expired(); });
   };
-  std::optional<VoronoiGraph> graph = attempt(boundary_setup, [&](const std::function<bool()>& cut) {
-    return voronoi_graph(world, min_clearance, cut);
-  });
+  std::optional<VoronoiGraph> graph;
+  if (boundary_may_fit)
+    graph = attempt(boundary_setup, [&](const std::function<bool()>& cut) {
+      return voronoi_graph(world, min_clearance, cut);
+    });
   if (!graph && !stop())
     graph = attempt(setup, [&](const std::function<bool()>& cut) {
       return delaunay_circumcentres(world, min_clearance, cut);

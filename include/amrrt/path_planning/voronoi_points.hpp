@@ -86,11 +86,15 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
 /// CPU at this size: docs/reliability.md).
 inline constexpr std::size_t kMaxVoronoiObstacleVertices = std::size_t{1} << 15;
 
+/// At most this many obstacle centres go into delaunay_circumcentres() (a sample of larger worlds).
+inline constexpr std::size_t kMaxDelaunayCentres = std::size_t{1} << 14;
+
 /// Share of a setup budget that attraction_graph() gives the boundary graph before it falls back.
 inline constexpr double kBoundaryGraphShare = 0.75;
 
 /// The attraction graph of `world` within the setup budget `setup` (its deadline, on its clock):
-/// voronoi_graph() until kBoundaryGraphShare of the time to the deadline has passed; if that did not
+/// voronoi_graph() until kBoundaryGraphShare of the time to the deadline has passed (tried only when
+/// 2e-5 s per obstacle vertex, its cost on 5000 disks, is at most four times that share); if that did not
 /// finish, delaunay_circumcentres() until the deadline; if that did not finish either, an empty graph
 /// with input None. The result's `input` says which. Without a deadline: voronoi_graph() up to
 /// kMaxVoronoiObstacleVertices obstacle vertices, delaunay_circumcentres() above. std::nullopt once
@@ -104,8 +108,9 @@ std::vector<Vec2> voronoi_vertices(const CollisionWorld& world, double min_clear
 
 /// The Voronoi diagram of the obstacle centres (circle centres, box centres, polygon area
 /// centroids): its vertices are the circumcentres of the Delaunay triangles of those centres.
-/// Filtered like voronoi_graph(). Fewer than three non-collinear centres give no vertex. The graph's
-/// `input` is Centres.
+/// Filtered like voronoi_graph(). Fewer than three non-collinear centres give no vertex. Above
+/// kMaxDelaunayCentres obstacles only every k-th one's centre is used (k the smallest that fits). The
+/// graph's `input` is Centres.
 /// @throws std::invalid_argument if `min_clearance` is negative or not finite.
 VoronoiGraph delaunay_circumcentres(const CollisionWorld& world, double min_clearance);
 /// As above, polling `stop()` every 256 new edges of the sweep and every 256 diagram elements:

@@ -64,8 +64,9 @@ double thread_cpu_seconds() {
 /// The planning thread's CPU time as a steady_clock time point (MotionRequest::clock): a deadline on it
 /// counts only the time the thread ran, so what it overshoots is the code's own, not the waits for a core.
 std::chrono::steady_clock::time_point thread_cpu_clock() {
-  return std::chrono::steady_clock::time_point(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(thread_cpu_seconds())));
+  return std::chrono::steady_clock::time_point(
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(thread_cpu_seconds())));
 }
 
 struct Stopwatch {

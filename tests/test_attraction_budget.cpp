@@ -65,7 +65,8 @@ void expect_free_path(const test::Problem& p) {
   const auto& space = *p.si->getStateSpace();
   const double radius = p.scene.robot.bounding_radius();
   for (std::size_t i = 0; i + 1 < path->getStateCount(); ++i) {
-    const Vec2 a = to_pose(space, path->getState(i)).position(), b = to_pose(space, path->getState(i + 1)).position();
+    const Vec2 a = to_pose(space, path->getState(i)).position(),
+               b = to_pose(space, path->getState(i + 1)).position();
     const int steps = 1 + static_cast<int>((b - a).norm() / 0.01);
     for (int k = 0; k <= steps; ++k) {
       const Vec2 q = a + (b - a) * (static_cast<double>(k) / steps);
@@ -74,8 +75,9 @@ void expect_free_path(const test::Problem& p) {
     }
   }
   EXPECT_LT((to_pose(space, path->getState(0)).position() - p.scene.start.position()).norm(), 1e-12);
-  EXPECT_LE((to_pose(space, path->getState(path->getStateCount() - 1)).position() - p.scene.goal.position()).norm(),
-            p.scene.goal_tolerance + 1e-9);
+  EXPECT_LE(
+      (to_pose(space, path->getState(path->getStateCount() - 1)).position() - p.scene.goal.position()).norm(),
+      p.scene.goal_tolerance + 1e-9);
 }
 
 TEST(AttractionBudget, NoTimeForAnyGraphPlansWithTheGoalPotentialOnly) {
@@ -95,8 +97,8 @@ TEST(AttractionBudget, NoTimeForTheBoundaryGraphUsesTheObstacleCentres) {
   const test::Problem p = test::make_problem(test::simple_scene());
   const auto planner = solve_with(p, jumping_budget(0.8));  // past the 0.75 s share, before the deadline
   EXPECT_EQ(planner->attraction_input(), VoronoiInput::Centres);
-  const VoronoiGraph centres =
-      delaunay_circumcentres(*p.world, p.world->robot().bounding_radius() + planner->getPotentialParams().clearance_margin);
+  const VoronoiGraph centres = delaunay_circumcentres(
+      *p.world, p.world->robot().bounding_radius() + planner->getPotentialParams().clearance_margin);
   EXPECT_EQ(planner->attraction().vertices, centres.vertices);
   EXPECT_EQ(planner->getPlannerProgressProperties().at("attraction input INTEGER")(), "1");
   expect_free_path(p);
@@ -107,7 +109,8 @@ TEST(AttractionBudget, WithinTheBudgetTheBoundaryGraphIsBuilt) {
   const auto planner = solve_with(p, jumping_budget(0.0));
   EXPECT_EQ(planner->attraction_input(), VoronoiInput::Boundaries);
   EXPECT_EQ(planner->attraction().vertices,
-            voronoi_graph(*p.world, p.world->robot().bounding_radius() + planner->getPotentialParams().clearance_margin)
+            voronoi_graph(*p.world,
+                          p.world->robot().bounding_radius() + planner->getPotentialParams().clearance_margin)
                 .vertices);
   expect_free_path(p);
 }

@@ -110,7 +110,8 @@ TEST(ManhattanBoundary, RingsMatchTheGridCellByCell) {
     for (bool walls : {true, false}) {
       const Grid g = random_grid(41, 29, 0.45, seed);
       const IntRect frame{0, 0, g.width * kCell, g.height * kCell};
-      const ManhattanBoundary b = manhattan_free_boundary(cell_rects(g), frame, walls, [] { return false; }, 1u << 20);
+      const ManhattanBoundary b = manhattan_free_boundary(
+          cell_rects(g), frame, walls, [] { return false; }, 1u << 20);
       ASSERT_EQ(b.outcome, ManhattanBoundary::Outcome::Done);
       // Walls: the free space is inside the anticlockwise bounds (1), obstacles wound back to 0.
       // Without: free space outside everything (0), obstacles wound clockwise (-1).
@@ -130,13 +131,15 @@ TEST(ManhattanBoundary, DiagonalContactKeepsTwoRings) {
   // Two cells touching at a corner, away from the walls: the free space around them is one region, and
   // its ring passes the shared corner twice (a figure eight), never crossing itself there.
   const std::vector<IntRect> rects = {{0, 0, 10, 10}, {10, 10, 20, 20}};
-  const ManhattanBoundary b = manhattan_free_boundary(rects, {0, 0, 20, 20}, false, [] { return false; }, 100);
+  const ManhattanBoundary b = manhattan_free_boundary(
+      rects, {0, 0, 20, 20}, false, [] { return false; }, 100);
   ASSERT_EQ(b.outcome, ManhattanBoundary::Outcome::Done);
   ASSERT_EQ(b.rings.size(), 1u);
   EXPECT_EQ(b.rings[0].size(), 8u);
   EXPECT_EQ(std::count(b.rings[0].begin(), b.rings[0].end(), std::array<int, 2>{10, 10}), 2);
   // With walls the free space is the two other cells, which meet only at that corner: a ring each.
-  const ManhattanBoundary w = manhattan_free_boundary(rects, {0, 0, 20, 20}, true, [] { return false; }, 100);
+  const ManhattanBoundary w = manhattan_free_boundary(
+      rects, {0, 0, 20, 20}, true, [] { return false; }, 100);
   ASSERT_EQ(w.rings.size(), 2u);
   for (const IntRing& ring : w.rings) EXPECT_EQ(ring.size(), 4u);
 }
@@ -146,17 +149,21 @@ TEST(ManhattanBoundary, StopsAndRefusesTooLargeGrids) {
   const std::vector<IntRect> rects = cell_rects(g);
   const IntRect frame{0, 0, g.width * kCell, g.height * kCell};
   int polls = 0;
-  const ManhattanBoundary stopped = manhattan_free_boundary(rects, frame, true, [&] { return ++polls >= 2; }, 1u << 20);
+  const ManhattanBoundary stopped = manhattan_free_boundary(
+      rects, frame, true, [&] { return ++polls >= 2; }, 1u << 20);
   EXPECT_EQ(stopped.outcome, ManhattanBoundary::Outcome::Stopped);
   EXPECT_TRUE(stopped.rings.empty());
   EXPECT_EQ(polls, 2);
-  const ManhattanBoundary large = manhattan_free_boundary(rects, frame, true, [] { return false; }, 200 * 199);
+  const ManhattanBoundary large = manhattan_free_boundary(
+      rects, frame, true, [] { return false; }, 200 * 199);
   EXPECT_EQ(large.outcome, ManhattanBoundary::Outcome::TooLarge);
   EXPECT_TRUE(large.rings.empty());
   // Overlapping rectangles that would be filled over and over: refused, not filled.
   std::vector<IntRect> piles = rects;
   piles.insert(piles.end(), 100, frame);
-  EXPECT_EQ(manhattan_free_boundary(piles, frame, true, [] { return false; }, 1u << 16).outcome,
+  EXPECT_EQ(manhattan_free_boundary(
+                piles, frame, true, [] { return false; }, 1u << 16)
+                .outcome,
             ManhattanBoundary::Outcome::TooLarge);
 }
 

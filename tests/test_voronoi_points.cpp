@@ -209,13 +209,15 @@ TEST(VoronoiGraph, GridLayerCellsAreObstacles) {
 TEST(VoronoiGraph, TouchingMapBoxesAtTheWallsAreTracedExactly) {
   // Every occupied cell its own box obstacle (boxes touching along edges and at the walls, as a map's
   // merged boxes do): the graph is that of the blobs and walls, by the brute-force distances.
-  const std::vector<CellBlob> blobs = {{0, 0, 25, 20}, {60, 50, 80, 120}, {120, 30, 150, 60}, {185, 0, 200, 25}};
+  const std::vector<CellBlob> blobs = {
+      {0, 0, 25, 20}, {60, 50, 80, 120}, {120, 30, 150, 60}, {185, 0, 200, 25}};
   const auto grid = blob_grid(200, 120, 0.1, blobs);
   Scene scene = test::base_scene("cells", 1.0, 0.2);
   scene.bounds = {Vec2(0, 0), Vec2(20, 12)};
   for (const CellBlob& b : blobs)
     for (int y = b.y0; y < b.y1; ++y)
-      for (int x = b.x0; x < b.x1; ++x) scene.obstacles.push_back(test::box(0.1 * x + 0.05, 0.1 * y + 0.05, 0.1, 0.1));
+      for (int x = b.x0; x < b.x1; ++x)
+        scene.obstacles.push_back(test::box(0.1 * x + 0.05, 0.1 * y + 0.05, 0.1, 0.1));
   const CollisionWorld world(scene.bounds, Footprint::disk(0.2), scene.obstacles);
   const double min_clearance = 0.3, tolerance = 1e-3;
   const VoronoiGraph graph = voronoi_graph(world, min_clearance);
@@ -341,7 +343,8 @@ TEST(AttractionGraph, WithinItsBudgetIsTheBoundaryGraph) {
   std::vector<Vec2> centres;
   const CollisionWorld world(random_disks(&centres));
   const FakeClock clock;
-  const auto graph = attraction_graph(world, 0.2, [] { return false; }, clock.budget(1.0));
+  const auto graph = attraction_graph(
+      world, 0.2, [] { return false; }, clock.budget(1.0));
   ASSERT_TRUE(graph);
   EXPECT_EQ(graph->input, VoronoiInput::Boundaries);
   const VoronoiGraph full = voronoi_graph(world, 0.2);
@@ -363,7 +366,8 @@ TEST(AttractionGraph, PastTheBoundaryShareFallsBackToTheCentres) {
     if (++calls > 1) *clock.seconds = 0.8;
     return base();
   };
-  const auto graph = attraction_graph(world, 0.2, [] { return false; }, setup);
+  const auto graph = attraction_graph(
+      world, 0.2, [] { return false; }, setup);
   ASSERT_TRUE(graph);
   EXPECT_EQ(graph->input, VoronoiInput::Centres);
   expect_same_points(graph->vertices, empty_circumcircle_centres(centres, scene, world, 0.2));
@@ -374,16 +378,19 @@ TEST(AttractionGraph, NothingFitsGivesNoGraphAndTheCallersStopGivesNothing) {
   const CollisionWorld world(random_disks(&centres));
   const FakeClock clock;
   *clock.seconds = 2.0;  // past the 1 s budget from the start
-  const auto none = attraction_graph(world, 0.2, [] { return false; }, clock.budget(1.0));
+  const auto none = attraction_graph(
+      world, 0.2, [] { return false; }, clock.budget(1.0));
   ASSERT_TRUE(none);
   EXPECT_EQ(none->input, VoronoiInput::None);
   EXPECT_TRUE(none->vertices.empty());
   EXPECT_TRUE(none->segments.empty());
   *clock.seconds = 0.0;
-  EXPECT_FALSE(attraction_graph(world, 0.2, [] { return true; }, clock.budget(1.0)));
+  EXPECT_FALSE(attraction_graph(
+      world, 0.2, [] { return true; }, clock.budget(1.0)));
   // Stopped by the caller half way through the boundary graph: nothing, not a fallback.
   int polls = 0;
-  EXPECT_FALSE(attraction_graph(world, 0.2, [&] { return ++polls > 3; }, clock.budget(1.0)));
+  EXPECT_FALSE(attraction_graph(
+      world, 0.2, [&] { return ++polls > 3; }, clock.budget(1.0)));
 }
 
 TEST(AttractionGraph, WithoutADeadlineLargeInputsUseTheCentres) {
@@ -394,11 +401,13 @@ TEST(AttractionGraph, WithoutADeadlineLargeInputsUseTheCentres) {
   std::vector<Vec2> centres;
   for (int k = 0; k < disks; ++k) {
     // Jittered so that no four centres are cocircular.
-    centres.emplace_back(2.0 + 2.0 * (k % side) + 0.1 * std::sin(3.0 * k), 2.0 + 2.0 * (k / side) + 0.1 * std::cos(5.0 * k));
+    centres.emplace_back(2.0 + 2.0 * (k % side) + 0.1 * std::sin(3.0 * k),
+                         2.0 + 2.0 * (k / side) + 0.1 * std::cos(5.0 * k));
     scene.obstacles.push_back(test::disk(centres.back().x(), centres.back().y(), 0.3));
   }
   const CollisionWorld world(scene);
-  const auto graph = attraction_graph(world, 0.2, [] { return false; }, StopCondition{});
+  const auto graph = attraction_graph(
+      world, 0.2, [] { return false; }, StopCondition{});
   ASSERT_TRUE(graph);
   EXPECT_EQ(graph->input, VoronoiInput::Centres);
   EXPECT_GT(graph->vertices.size(), static_cast<std::size_t>(disks));
@@ -411,7 +420,8 @@ TEST(AttractionGraph, WithoutADeadlineLargeInputsUseTheCentres) {
     EXPECT_NEAR(d[2], d[0], 1e-3) << v.transpose();
   }
   const CollisionWorld small(test::normal_scene());
-  const auto boundary = attraction_graph(small, 0.25, [] { return false; }, StopCondition{});
+  const auto boundary = attraction_graph(
+      small, 0.25, [] { return false; }, StopCondition{});
   ASSERT_TRUE(boundary);
   EXPECT_EQ(boundary->input, VoronoiInput::Boundaries);
 }

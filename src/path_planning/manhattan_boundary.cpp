@@ -70,7 +70,7 @@ ManhattanBoundary manhattan_free_boundary(const std::vector<IntRect>& rects, con
   std::vector<std::uint8_t> edges(vx * (ny + 1), 0);
   const auto vertex = [vx](std::size_t i, std::size_t j) { return j * vx + i; };
   for (std::size_t j = 0; j <= ny; ++j) {
-    if (j % kRowsPerPoll == 0 && stop()) {
+    if ((j + 1) % kRowsPerPoll == 0 && stop()) {
       out.outcome = ManhattanBoundary::Outcome::Stopped;
       return out;
     }

@@ -139,7 +139,7 @@ std::optional<std::vector<ObstacleGroup>> group_obstacles(std::vector<Outline>& 
     at_bounds[item.index] = item.x0 <= lo.x() || item.y0 <= lo.y() || item.x1 >= hi.x() || item.y1 >= hi.y();
   std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.x0 < b.x0; });
   for (std::size_t i = 0; i < items.size(); ++i) {
-    if (i % kStopPollInterval == 0 && stop()) return std::nullopt;
+    if ((i + 1) % kStopPollInterval == 0 && stop()) return std::nullopt;
     for (std::size_t j = i + 1; j < items.size() && items[j].x0 <= items[i].x1; ++j)
       if (items[j].y0 <= items[i].y1 && items[i].y0 <= items[j].y1)
         parent[root(items[i].index)] = root(items[j].index);
@@ -289,7 +289,7 @@ std::optional<std::vector<bp::rectangle_data<int>>> cell_rectangles(const Occupa
 /// header says; each halving costs a quarter of the one before: linear in the cells in all), or
 /// std::nullopt once `stop()`, polled between halvings, is true.
 std::optional<std::vector<bp::rectangle_data<int>>> grid_layer_boxes(const CollisionWorld& world,
-                                                                      const std::function<bool()>& stop) {
+                                                                     const std::function<bool()>& stop) {
   if (!world.occupancy()) return std::vector<bp::rectangle_data<int>>{};
   OccupancyGrid grid;
   const OccupancyGrid* source = world.occupancy().get();
@@ -476,7 +476,7 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
   std::vector<CircleBand> circles;
   const double chord_error = chord_error_for(world);
   for (const StaticObstacle& obstacle : world.obstacles()) {
-    if (outlines.size() % kStopPollInterval == 0 && stop()) return std::nullopt;
+    if ((outlines.size() + 1) % kStopPollInterval == 0 && stop()) return std::nullopt;
     if (const auto* circle = std::get_if<Circle>(&obstacle.shape)) {
       circles.emplace_back(*circle, chord_error);
       outlines.push_back(make_outline(circle_polygon(*circle, chord_error)));
@@ -521,7 +521,8 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
     const Outline& o = outlines[member];
     if (o.ring.size() != 4) return std::nullopt;
     for (std::size_t i = 0; i < 4; ++i)
-      if (o.ring[i].x() != o.ring[(i + 1) % 4].x() && o.ring[i].y() != o.ring[(i + 1) % 4].y()) return std::nullopt;
+      if (o.ring[i].x() != o.ring[(i + 1) % 4].x() && o.ring[i].y() != o.ring[(i + 1) % 4].y())
+        return std::nullopt;
     return detail::IntRect{o.lo.x(), o.lo.y(), o.hi.x(), o.hi.y()};
   };
   bool stopped = false;
@@ -718,15 +719,6 @@ std::optional<VoronoiGraph> delaunay_circumcentres(const CollisionWorld& world, 
   return graph;
 }
 
-const char* to_string(VoronoiInput input) {
-  switch (input) {
-    case VoronoiInput::Boundaries: return "boundaries";
-    case VoronoiInput::Centres: return "centres";
-    case VoronoiInput::None: return "none";
-  }
-  return "unknown";
-}
-
 std::optional<VoronoiGraph> attraction_graph(const CollisionWorld& world, double min_clearance,
                                              const std::function<bool()>& stop, const StopCondition& setup) {
   check_clearance(min_clearance);
@@ -742,8 +734,8 @@ std::optional<VoronoiGraph> attraction_graph(const CollisionWorld& world, double
   // moves on to the next input.
   const StopCondition::Clock::time_point now = setup.now();
   const auto left = std::max(*setup.deadline - now, StopCondition::Clock::duration{0});
-  const StopCondition boundary_setup =
-      setup.until(now + std::chrono::duration_cast<StopCondition::Clock::duration>(left * kBoundaryGraphShare));
+  const StopCondition boundary_setup = setup.until(
+      now + std::chrono::duration_cast<StopCondition::Clock::duration>(left * kBoundaryGraphShare));
   const double boundary_share_s = std::chrono::duration<double>(left).count() * kBoundaryGraphShare;
   const bool boundary_may_fit =
       kVoronoiSecondsPerVertex * static_cast<double>(vertices) <= kBoundaryGraphTries * boundary_share_s;

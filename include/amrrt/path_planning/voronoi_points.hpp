@@ -34,9 +34,6 @@ enum class VoronoiInput {
   None,        ///< nothing fitted: the graph is empty (AM-RRT* then has the goal potential only)
 };
 
-/// "boundaries", "centres", "none".
-const char* to_string(VoronoiInput input);
-
 /// Vertices of a Voronoi diagram (metres) and its edges as straight segments (metres).
 /// Curved edges of a generalized diagram are polylines of segments about
 /// `kVoronoiSegmentSpacing` long whose corners lie on the diagram.

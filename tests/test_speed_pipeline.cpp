@@ -25,15 +25,19 @@ double circle_curvature(const Vec2& a, const Vec2& b, const Vec2& c) {
   return chords > 0.0 ? 2.0 * cross(u, w) / chords : 0.0;
 }
 
-// The curvature of the curve through `points` at each point, from the circle through the
-// nearest points at least `reach` metres away on either side (0 where there are none).
+// The curvature of the curve through `points` at each point, from the circle through the points k
+// samples before and after it, k the fewest that reach `reach` metres on both sides (0 where there
+// are none). The same count on both sides keeps the arcs nearly equal: the circle's error is
+// (h_after - h_before) / 3 * dkappa/ds, and a stencil of one sample on one side and two on the
+// other (spacing near `reach`) gave 3 % at kappa' ~ 0.9 /m^2 where the curve itself was in limits.
 std::vector<double> curvature_from_positions(const std::vector<Vec2>& points, double reach) {
   std::vector<double> kappa(points.size(), 0.0);
   for (size_t i = 0; i < points.size(); ++i) {
-    size_t before = i, after = i;
-    while (before > 0 && (points[i] - points[before]).norm() < reach) --before;
-    while (after + 1 < points.size() && (points[after] - points[i]).norm() < reach) ++after;
-    if (before < i && after > i) kappa[i] = circle_curvature(points[before], points[i], points[after]);
+    for (size_t k = 1; k <= i && i + k < points.size(); ++k) {
+      if ((points[i] - points[i - k]).norm() < reach || (points[i + k] - points[i]).norm() < reach) continue;
+      kappa[i] = circle_curvature(points[i - k], points[i], points[i + k]);
+      break;
+    }
   }
   return kappa;
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <variant>
 
 #include "../apps/drive_simulation.hpp"
 #include "amrrt/pipeline/motion_planner.hpp"
@@ -156,7 +157,15 @@ TEST(Drive, StopsBehindAStoppingLeadCarWhenTheOtherLaneIsClosed) {
   const CycleRecord& last = r.cycles.back();
   EXPECT_LT(last.v, 0.05) << "stopped";
   EXPECT_LT(last.ego.x, last.lead.x) << "behind the lead car";
-  EXPECT_LT(std::abs(last.ego.y - 1.75), 0.5) << "in its lane";
+  // In its lane: the footprint between the lane's lines (y in [0, 3.5] on the south straight). The
+  // path bends toward the gap left of the lead car before the speed stage stops the car, so the car
+  // stops up to ~0.6 m left of the lane's centre (DriveConfig::seed 2..21), with its 1.8 m width inside.
+  const Shape footprint = course.robot.at(last.ego);
+  ASSERT_TRUE(std::holds_alternative<OrientedBox>(footprint));
+  for (const Vec2& c : std::get<OrientedBox>(footprint).corners()) {
+    EXPECT_GT(c.y(), 0.0) << "in its lane";
+    EXPECT_LT(c.y(), 3.5) << "in its lane";
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/RandomNumbers.h>
 
 #include <random>
 #include <stdexcept>
@@ -16,6 +17,13 @@ namespace {
 
 namespace ob = ompl::base;
 using Mode = PotentialParams::VoronoiMode;
+
+// The statistical tests below draw from OMPL's generators: seeded before any exists, so each run
+// (ctest runs every test in its own process) gives the same samples.
+const bool kOmplSeeded = [] {
+  ompl::RNG::setSeed(20261221);
+  return true;
+}();
 
 std::shared_ptr<PotentialInformedSampler> make_sampler(const test::Problem& p,
                                                        const PotentialParams& params) {
@@ -227,8 +235,9 @@ TEST(PotentialInformedSampler, InformedSamplesAreUniformInTheEllipse) {
         major2 += std::pow((x - centre).dot(axis), 2) / kSamples;
         minor2 += std::pow((x - centre).dot(normal), 2) / kSamples;
       }
-      // Both sets are symmetric about the centre.
-      EXPECT_LT((mean - centre).norm(), 0.1) << "own " << own << ", cost " << max_cost;
+      // Both sets are symmetric about the centre: the mean's standard error is at most 5 / sqrt(20000)
+      // = 0.035 m per axis, so 0.15 m is over 4 of them (a bias of a sampler bug is larger).
+      EXPECT_LT((mean - centre).norm(), 0.15) << "own " << own << ", cost " << max_cost;
       if (max_cost == 20.0) {  // uniform in an ellipse of semi-axes a, b: E[u^2] = a^2 / 4, E[v^2] = b^2 / 4
         const double a = 0.5 * max_cost, b = 0.5 * std::sqrt(max_cost * max_cost - focal * focal);
         EXPECT_NEAR(major2, a * a / 4.0, 0.04 * a * a / 4.0) << "own " << own;

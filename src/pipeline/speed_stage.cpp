@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -78,6 +79,12 @@ void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Foot
   plan.speed_segments = 0;
   const SpeedEnvelope envelope(line, limits);
   const SpeedEnvelope cruise(line, limits, 0.0, std::max(c.st_rrt.cost.expected_speed, 1e-3));
+  // One copy of the path for all the horizons' s-t spaces, made when the first one is.
+  std::shared_ptr<const ReferenceLine> shared_line;
+  const auto space_line = [&]() -> const std::shared_ptr<const ReferenceLine>& {
+    if (!shared_line) shared_line = std::make_shared<const ReferenceLine>(line);
+    return shared_line;
+  };
   // Each horizon starts where the previous one ended. Every edge of the s-t RRT keeps below the
   // braking envelope (speed_envelope.hpp), so every horizon ends in a state from which the rest
   // of the path can be driven within the limits; without moving obstacles each horizon has a safe profile.
@@ -115,7 +122,7 @@ void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Foot
                                               c.st_rrt.cost.comfort_gap + 2.0 * c.s_step};
     std::optional<StObstacleSpace> space;
     if (!dynamic_obstacles.empty())
-      space.emplace(line, robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
+      space.emplace(space_line(), robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
     const double horizon_end = space ? space->t_end() : state.t + c.horizon;
     SpeedProfile profile;
     if (!space || !space->has_obstacle_region()) {
@@ -128,7 +135,7 @@ void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Foot
       }
     }
     if (profile.pieces.empty()) {
-      if (!space) space.emplace(line, robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
+      if (!space) space.emplace(space_line(), robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
       StRrtResult result = plan_speed_st_rrt(*space, state, c.st_rrt, envelope, cruise, stop);
       if (result.stopped) {
         plan.cut.speed = true;

@@ -133,7 +133,8 @@ double max_displacement(const Trajectory& trajectory, double r, double t_ref, do
 }  // namespace
 
 struct StObstacleSpace::Impl {
-  ReferenceLine path;
+  std::shared_ptr<const ReferenceLine> line;  // shared with the caller's other spaces (no copy per horizon)
+  const ReferenceLine& path;
   StSpaceConfig config;
   double s_end = 0.0;
   int slices = 0;
@@ -154,12 +155,27 @@ struct StObstacleSpace::Impl {
   std::vector<double> window_lo, window_hi;         // per slice: the s it knows (StSpaceConfig::reach)
   std::size_t queries = 0;
 
-  // Per s sample: the robot's placement and the inflation R_j.
+  // Per s sample: the robot's placement, the centre of its inscribed disk (world frame) and the
+  // inflation R_j; its convex part only once a distance query needs it (most samples are decided by
+  // the circles), `part_ready` saying which are made.
   std::vector<Pose2> robot_poses;
+  std::vector<Vec2> robot_inner;
   std::vector<ConvexPart> robot_parts;
+  std::vector<char> part_ready;
   std::vector<double> robot_inflation;
+  double max_inflation = 0.0;
+  std::vector<char> occupied;  // scratch of sweep(), one flag per sample
 
-  explicit Impl(const ReferenceLine& p) : path(p) {}
+  explicit Impl(std::shared_ptr<const ReferenceLine> p) : line(std::move(p)), path(*line) {}
+
+  const ConvexPart& robot_part(int j) {
+    const auto i = static_cast<size_t>(j);
+    if (!part_ready[i]) {
+      robot_parts[i] = std::move(robot.parts_at(robot_poses[i]).front());
+      part_ready[i] = 1;
+    }
+    return robot_parts[i];
+  }
 
   double sample_s(int j) const { return config.s_begin + j * config.s_step; }
   int slice_of(double t) const {
@@ -201,9 +217,9 @@ struct StObstacleSpace::Impl {
     const double ds = config.s_step;
     const double base = config.danger_distance + kRoundOffMargin + extra;
     const double th_min = base + 0.5 * ds;
-    const double th_max = base + *std::max_element(robot_inflation.begin(), robot_inflation.end());
+    const double th_max = base + max_inflation;
     const int end = last + 1;
-    std::vector<char> occupied(static_cast<size_t>(samples), 0);
+    std::fill(occupied.begin() + first, occupied.begin() + end, 0);
     int j = first;
     while (j < end) {
       const Pose2& rp = robot_poses[static_cast<size_t>(j)];
@@ -214,7 +230,7 @@ struct StObstacleSpace::Impl {
       }
       if (body.inner_radius >= 0.0) {
         const double upper = std::max(
-            0.0, (rp.to_world(robot.inner_offset) - inner).norm() - robot.inner_radius - body.inner_radius);
+            0.0, (robot_inner[static_cast<size_t>(j)] - inner).norm() - robot.inner_radius - body.inner_radius);
         if (upper < th_min) {
           const int run = 1 + samples_within(j, th_min - upper);
           for (int m = 0; m < run && j + m < end; ++m) occupied[static_cast<size_t>(j + m)] = 1;
@@ -222,7 +238,7 @@ struct StObstacleSpace::Impl {
           continue;
         }
       }
-      const double d = parts_distance(robot_parts[static_cast<size_t>(j)], parts);
+      const double d = parts_distance(robot_part(j), parts);
       ++queries;
       if (d >= th_max) {
         j += 1 + samples_within(j, d - th_max);
@@ -264,8 +280,16 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
                                  const std::vector<StaticObstacle>& obstacles,
                                  const std::vector<DynamicObstacle>& dynamic_obstacles,
                                  const StSpaceConfig& config)
-    : impl_(std::make_unique<Impl>(path)) {
+    : StObstacleSpace(std::make_shared<const ReferenceLine>(path), robot, obstacles, dynamic_obstacles, config) {}
+
+StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_path, const Footprint& robot,
+                                 const std::vector<StaticObstacle>& obstacles,
+                                 const std::vector<DynamicObstacle>& dynamic_obstacles,
+                                 const StSpaceConfig& config) {
+  if (!shared_path) throw std::invalid_argument("StObstacleSpace: the path is null");
+  impl_ = std::make_unique<Impl>(std::move(shared_path));
   Impl& m = *impl_;
+  const ReferenceLine& path = m.path;
   auto require = [](bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("StSpaceConfig: " + what);
   };
@@ -320,16 +344,24 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
   }
 
   const double ds = config.s_step;
+  const auto sample_count = static_cast<size_t>(m.samples);
+  m.robot_poses.reserve(sample_count);
+  m.robot_inner.reserve(sample_count);
+  m.robot_inflation.reserve(sample_count);
+  m.robot_parts.resize(sample_count);
+  m.part_ready.assign(sample_count, 0);
+  m.occupied.assign(sample_count, 0);
+  m.curvature_max.emplace_back().reserve(sample_count);
   for (int j = 0; j < m.samples; ++j) {
     const double s = m.sample_s(j);
     const Pose2 pose = path.pose_at(s);
     m.robot_poses.push_back(pose);
-    m.robot_parts.push_back(std::move(m.robot.parts_at(pose).front()));
+    m.robot_inner.push_back(pose.to_world(m.robot.inner_offset));
     const double kappa = path.max_abs_curvature(s - 0.5 * ds, s + 0.5 * ds);
     m.robot_inflation.push_back(0.5 * ds * (1.0 + m.robot.outer_radius * kappa));
-    if (j == 0) m.curvature_max.emplace_back();
     m.curvature_max.front().push_back(kappa);
   }
+  m.max_inflation = *std::max_element(m.robot_inflation.begin(), m.robot_inflation.end());
   for (size_t width = 2; width <= static_cast<size_t>(m.samples); width *= 2) {
     const std::vector<double>& below = m.curvature_max.back();
     std::vector<double> row(static_cast<size_t>(m.samples) - width + 1);

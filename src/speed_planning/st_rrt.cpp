@@ -185,9 +185,13 @@ class Search {
       if (eligible(tree_.nodes[static_cast<size_t>(*it)]))
         candidates.emplace_back(metric(tree_.nodes[static_cast<size_t>(*it)].state, t, s), *it);
     count = std::min(count, candidates.size());
-    std::partial_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(count),
-                      candidates.end());
+    // The `count` smallest (distance, index) pairs in order: the pairs are distinct, so selecting them
+    // first and sorting only those gives partial_sort's result in linear time.
+    const auto cut = candidates.begin() + static_cast<std::ptrdiff_t>(count);
+    if (cut != candidates.end()) std::nth_element(candidates.begin(), cut, candidates.end());
+    std::sort(candidates.begin(), cut);
     std::vector<int> out;
+    out.reserve(count);
     for (size_t i = 0; i < count; ++i) out.push_back(candidates[i].second);
     return out;
   }

@@ -88,6 +88,11 @@ class StObstacleSpace {
   StObstacleSpace(const ReferenceLine& path, const Footprint& robot,
                   const std::vector<StaticObstacle>& obstacles,
                   const std::vector<DynamicObstacle>& dynamic_obstacles, const StSpaceConfig& config);
+  /// The same on a shared path (a caller chaining horizons along one path shares it instead of
+  /// copying it per space). @throws as above, and std::invalid_argument for a null path.
+  StObstacleSpace(std::shared_ptr<const ReferenceLine> path, const Footprint& robot,
+                  const std::vector<StaticObstacle>& obstacles,
+                  const std::vector<DynamicObstacle>& dynamic_obstacles, const StSpaceConfig& config);
   ~StObstacleSpace();
   StObstacleSpace(StObstacleSpace&&) noexcept;
   StObstacleSpace& operator=(StObstacleSpace&&) noexcept;

@@ -153,6 +153,12 @@ struct StObstacleSpace::Impl {
   std::vector<std::vector<Interval>> per_obstacle;  // per slice
   std::vector<std::vector<Interval>> merged;        // per slice: disjoint, sorted
   std::vector<double> window_lo, window_hi;         // per slice: the s it knows (StSpaceConfig::reach)
+  // Per slice, for range_free: the known s-range with its 1e-9 round-off allowance, and the lowest
+  // interval's start (+infinity without one), side by side.
+  struct Known {
+    double lo = 0.0, hi = 0.0, first = kInfinity;
+  };
+  std::vector<Known> slice_known;
   std::size_t queries = 0;
 
   // Per s sample: the robot's placement, the centre of its inscribed disk (world frame) and the
@@ -266,8 +272,9 @@ struct StObstacleSpace::Impl {
   // True when [s_lo, s_hi] (s_lo <= s_hi) meets no occupied interval of slice k.
   bool range_free(int k, double s_lo, double s_hi) const {
     if (k < 0 || k >= slices) return false;
-    if (s_lo < window_lo[static_cast<size_t>(k)] - 1e-9 || s_hi > window_hi[static_cast<size_t>(k)] + 1e-9)
-      return false;
+    const Known& known = slice_known[static_cast<size_t>(k)];
+    if (s_lo < known.lo || s_hi > known.hi) return false;
+    if (s_hi < known.first) return true;  // below every interval (the usual case, no search)
     const auto& list = merged[static_cast<size_t>(k)];
     // First interval whose end reaches s_lo; it is the only candidate that can start before s_hi.
     const auto it = std::lower_bound(list.begin(), list.end(), s_lo,
@@ -376,6 +383,7 @@ StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_pat
             static_intervals);
 
   m.per_obstacle.resize(static_cast<size_t>(m.slices));
+  m.slice_known.reserve(static_cast<size_t>(m.slices));
   m.merged.resize(static_cast<size_t>(m.slices));
   m.window_lo.assign(static_cast<size_t>(m.slices), config.s_begin);
   m.window_hi.assign(static_cast<size_t>(m.slices), s_end);
@@ -415,6 +423,8 @@ StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_pat
         merged.push_back(in);
       }
     }
+    m.slice_known.push_back({m.window_lo[static_cast<size_t>(k)] - 1e-9, m.window_hi[static_cast<size_t>(k)] + 1e-9,
+                             merged.empty() ? kInfinity : merged.front().s_lo});
   }
 }
 
@@ -467,10 +477,13 @@ bool StObstacleSpace::is_constant_acceleration_free(double t0, double s0, double
   const double half = 0.5 * m.config.time_step;
   const double t1 = t0 + duration;
   auto s_at = [&](double t) { return s0 + v0 * (t - t0) + 0.5 * a * (t - t0) * (t - t0); };
-  for (int k = m.slice_of(t0), k_last = m.slice_of(t1); k <= k_last; ++k) {
+  const int k_first = m.slice_of(t0), k_last = m.slice_of(t1);
+  if (k_first < 0 || k_last >= m.slices) return false;  // some slice of it is outside the known ones
+  for (int k = k_first; k <= k_last; ++k) {
     const double ta = std::max(t0, m.slice_t(k) - half), tb = std::min(t1, m.slice_t(k) + half);
     // The speed is >= 0, so s is non-decreasing and spans [s(ta), s(tb)] in this window.
-    if (!m.range_free(k, s_at(ta), std::max(s_at(ta), s_at(tb)))) return false;
+    const double sa = s_at(ta);
+    if (!m.range_free(k, sa, std::max(sa, s_at(tb)))) return false;
   }
   return true;
 }

@@ -1,6 +1,7 @@
 #include "amrrt/speed_planning/speed_profile.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -48,19 +49,21 @@ std::optional<SpeedEdge> connect_speed_states(const SpeedState& from, double t_t
   const double tau = t_to - from.t;
   const double ds = s_to - from.s;
   if (!(tau > 0.0) || ds < 0.0) return std::nullopt;
-  SpeedEdge edge;
+  std::array<SpeedPiece, 2> pieces;
+  size_t count = 0;
   const double a = 2.0 * (ds - from.v * tau) / (tau * tau);
   if (from.v + a * tau >= 0.0) {
-    edge.pieces.push_back({from.t, from.s, from.v, a, tau});
+    pieces[count++] = {from.t, from.s, from.v, a, tau};
   } else {
     // Landing there at constant acceleration would need reversing: brake to rest at s_to, wait.
     const double brake_time = 2.0 * ds / from.v;
-    edge.pieces.push_back({from.t, from.s, from.v, -from.v / brake_time, brake_time});
-    edge.pieces.push_back({from.t + brake_time, s_to, 0.0, 0.0, tau - brake_time});
+    pieces[count++] = {from.t, from.s, from.v, -from.v / brake_time, brake_time};
+    pieces[count++] = {from.t + brake_time, s_to, 0.0, 0.0, tau - brake_time};
   }
-  for (const SpeedPiece& p : edge.pieces)
-    if (!envelope.admits(p)) return std::nullopt;
-  return edge;
+  // Checked before the edge is made: most candidate edges fail here, and then nothing is allocated.
+  for (size_t i = 0; i < count; ++i)
+    if (!envelope.admits(pieces[i])) return std::nullopt;
+  return SpeedEdge{{pieces.begin(), pieces.begin() + static_cast<std::ptrdiff_t>(count)}};
 }
 
 bool edge_is_free(const SpeedEdge& edge, const StObstacleSpace& space) {

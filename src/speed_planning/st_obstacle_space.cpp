@@ -321,18 +321,19 @@ StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_pat
   const double s_end = std::min(config.s_end, path.length());
   const double slices = std::ceil(config.horizon / config.time_step - 1e-9) + 1.0;
   const double samples = std::ceil((s_end - config.s_begin) / config.s_step - 1e-9) + 1.0;
-  require(slices <= kMaxStSlices, "time_step " + text(config.time_step) + " s over the horizon " +
-                                      text(config.horizon) + " s gives " + text(slices) +
-                                      " slices (at most " + text(kMaxStSlices) +
-                                      "): raise time_step or shorten horizon");
-  require(samples <= kMaxStSamples, "s_step " + text(config.s_step) + " m over " +
-                                        text(s_end - config.s_begin) + " m of path gives " + text(samples) +
-                                        " s samples (at most " + text(kMaxStSamples) +
-                                        "): raise s_step or lower s_end");
-  require(slices * samples <= kMaxStCells,
-          "time_step and s_step give " + text(slices) + " slices x " + text(samples) +
-              " s samples (at most " + text(kMaxStCells) +
-              " in all): raise s_step or time_step, or shorten the horizon or s_end");
+  // The messages are built only for a violated cap (formatting them costs more than a small space).
+  if (!(slices <= kMaxStSlices))
+    require(false, "time_step " + text(config.time_step) + " s over the horizon " + text(config.horizon) +
+                       " s gives " + text(slices) + " slices (at most " + text(kMaxStSlices) +
+                       "): raise time_step or shorten horizon");
+  if (!(samples <= kMaxStSamples))
+    require(false, "s_step " + text(config.s_step) + " m over " + text(s_end - config.s_begin) +
+                       " m of path gives " + text(samples) + " s samples (at most " + text(kMaxStSamples) +
+                       "): raise s_step or lower s_end");
+  if (!(slices * samples <= kMaxStCells))
+    require(false, "time_step and s_step give " + text(slices) + " slices x " + text(samples) +
+                       " s samples (at most " + text(kMaxStCells) +
+                       " in all): raise s_step or time_step, or shorten the horizon or s_end");
   check_ranges(robot, obstacles, dynamic_obstacles);
   m.config = config;
   m.s_end = s_end;

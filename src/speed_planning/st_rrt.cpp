@@ -1,6 +1,7 @@
 #include "amrrt/speed_planning/st_rrt.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -290,27 +291,37 @@ class Search {
   void try_closing_manoeuvres(int n) {
     const SpeedLimits& l = config_.limits;
     const SpeedState start = tree_.nodes[static_cast<size_t>(n)].state;
-    std::vector<double> targets;
+    std::array<double, 4> targets{};
+    size_t target_count = 0;
     for (double target : {config_.cost.expected_speed, start.v, 0.0, l.v_max})
-      if (std::find(targets.begin(), targets.end(), target) == targets.end()) targets.push_back(target);
-    for (double target : targets) {
+      if (std::find(targets.begin(), targets.begin() + static_cast<std::ptrdiff_t>(target_count), target) ==
+          targets.begin() + static_cast<std::ptrdiff_t>(target_count))
+        targets[target_count++] = target;
+    for (size_t k = 0; k < target_count; ++k) {
+      const double target = targets[k];
       const SpeedState& from = start;
       const double dv = target - from.v;
       const double a = dv > 0.0 ? l.a_max : (dv < 0.0 ? l.a_min : 0.0);
       const double change = a == 0.0 ? 0.0 : std::min(dv / a, t_end_ - from.t);
-      std::vector<SpeedPiece> pieces;
-      if (change > 1e-9) pieces.push_back({from.t, from.s, from.v, a, change});
+      std::array<SpeedPiece, 2> pieces;
+      size_t piece_count = 0;
+      if (change > 1e-9) pieces[piece_count++] = {from.t, from.s, from.v, a, change};
       const double t_hold = from.t + change;
       if (t_end_ - t_hold > 1e-9) {
-        const double s_hold = pieces.empty() ? from.s : pieces.back().s1();
-        pieces.push_back({t_hold, s_hold, target, 0.0, t_end_ - t_hold});
+        const double s_hold = piece_count == 0 ? from.s : pieces[0].s1();
+        pieces[piece_count++] = {t_hold, s_hold, target, 0.0, t_end_ - t_hold};
       }
       int parent = n;
-      for (const SpeedPiece& piece : pieces) {
+      for (size_t i = 0; i < piece_count; ++i) {
+        const SpeedPiece& piece = pieces[i];
+        if (!envelope_.admits(piece) ||
+            !space_.is_constant_acceleration_free(piece.t0, piece.s0, std::max(0.0, piece.v0), piece.a,
+                                                  piece.duration))
+          break;
         SpeedEdge edge{{piece}};
-        if (!envelope_.admits(piece) || !edge_is_free(edge, space_)) break;
         const Node& p = tree_.nodes[static_cast<size_t>(parent)];
-        parent = add_node(parent, edge, p.cost + edge_cost(edge, p.state.a));
+        const double cost = p.cost + edge_cost(edge, p.state.a);
+        parent = add_node(parent, std::move(edge), cost);
       }
     }
     for (const SpeedEnvelope* envelope : {&cruise_envelope_, &envelope_}) try_fastest_motion(n, *envelope);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <random>
 #include <stdexcept>
 
@@ -233,6 +234,39 @@ TEST(StObstacleSpace, PolygonAndRectangleRobotOnACurve) {
     }
   }
   EXPECT_GT(occupied, 0);
+}
+
+// A path shared by several spaces (the speed stage's horizons) gives each the intervals a space on its
+// own copy of the path has; a null path is refused.
+TEST(StObstacleSpace, ASharedPathGivesTheSameSpace) {
+  const auto road = std::make_shared<const ReferenceLine>(std::vector<Vec2>{Vec2(0, 0), Vec2(20, 0), Vec2(30, 8)});
+  DynamicObstacle lead;
+  lead.footprint = Footprint::rectangle(4.4, 1.8, Vec2(-0.2, 0.0));
+  lead.trajectory.start = {9.0, 0.3, 0.0};
+  lead.trajectory.velocity = Vec2(1.5, 0.0);
+  const Footprint car = Footprint::rectangle(4.4, 1.8, Vec2(-0.2, 0.0));
+  for (const double t_begin : {0.0, 2.5}) {
+    StSpaceConfig c = config_for(28.0, 1.0);
+    c.t_begin = t_begin;
+    c.s_begin = 1.0 + t_begin;
+    const StObstacleSpace shared(road, car, {}, {lead}, c), own(*road, car, {}, {lead}, c);
+    EXPECT_EQ(&shared.path(), road.get());
+    ASSERT_EQ(shared.slice_count(), own.slice_count());
+    bool any = false;
+    for (int k = 0; k < own.slice_count(); ++k) {
+      const auto& a = shared.obstacle_intervals(k);
+      const auto& b = own.obstacle_intervals(k);
+      ASSERT_EQ(a.size(), b.size()) << k;
+      for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].s_lo, b[i].s_lo);
+        EXPECT_EQ(a[i].s_hi, b[i].s_hi);
+      }
+      any = any || !a.empty();
+    }
+    EXPECT_TRUE(any);
+  }
+  EXPECT_THROW(StObstacleSpace(std::shared_ptr<const ReferenceLine>(), car, {}, {lead}, config_for(20.0)),
+               std::invalid_argument);
 }
 
 TEST(StObstacleSpace, BadConfigThrows) {

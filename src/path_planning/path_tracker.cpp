@@ -45,26 +45,36 @@ std::size_t ArcPathTracker::piece_at(double s) const {
 // ArcSegment::pose_at with the start heading's cosine and sine taken from the cache (same values);
 // `tangent` is the unit tangent there, from the same cosine and sine (the pose's heading is wrapped).
 Pose2 ArcPathTracker::pose_at(double s, Vec2& tangent) const {
+  double heading = 0.0;
+  const Vec2 p = position_at(s, tangent, &heading);
+  return {p.x(), p.y(), heading};
+}
+
+// The position of pose_at (the same values), and its heading only when asked for: the projection's
+// iterations need the point and the tangent, and wrapping the heading costs as much as the rest.
+Vec2 ArcPathTracker::position_at(double s, Vec2& tangent, double* heading) const {
   const std::size_t i = piece_at(s);
   const ArcSegment& piece = reference_[i];
   const double along = std::clamp(s - piece_starts_[i], 0.0, piece.length);
   const double h = piece.start.heading, k = piece.curvature;
   if (std::abs(k) < kStraightArcCurvature) {
     tangent = Vec2(start_cos_[i], start_sin_[i]);
-    return {piece.start.x + along * start_cos_[i], piece.start.y + along * start_sin_[i], h};
+    if (heading) *heading = h;
+    return {piece.start.x + along * start_cos_[i], piece.start.y + along * start_sin_[i]};
   }
   const double h1 = h + k * along;
   const double c1 = std::cos(h1), s1 = std::sin(h1);
   tangent = Vec2(c1, s1);
-  return {piece.start.x + (s1 - start_sin_[i]) / k, piece.start.y - (c1 - start_cos_[i]) / k, wrap_angle(h1)};
+  if (heading) *heading = wrap_angle(h1);
+  return {piece.start.x + (s1 - start_sin_[i]) / k, piece.start.y - (c1 - start_cos_[i]) / k};
 }
 
 const ArcPathTracker::Projection& ArcPathTracker::project(const Vec2& point) {
   double s = at_.s;
   Vec2 tangent;
   for (int it = 0; it < 3; ++it) {
-    const Pose2 ref = pose_at(s, tangent);
-    s = std::clamp(s + tangent.dot(point - ref.position()), 0.0, length_);
+    const Vec2 ref = position_at(s, tangent, nullptr);
+    s = std::clamp(s + tangent.dot(point - ref), 0.0, length_);
   }
   at_.s = s;
   at_.reference = pose_at(s, tangent);

@@ -64,6 +64,8 @@ ReferenceLine::ReferenceLine(const std::vector<Vec2>& points, const std::vector<
     throw std::invalid_argument("ReferenceLine: " + std::to_string(points.size()) + " points but " +
                                 std::to_string(curvatures.size()) + " curvatures");
   std::vector<double> kappa;
+  vertices_.reserve(points.size());
+  kappa.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite()) throw std::invalid_argument("ReferenceLine: a point is not finite");
     if (!std::isfinite(curvatures[i]))
@@ -88,18 +90,21 @@ ReferenceLine::ReferenceLine(const std::vector<Vec2>& points, const std::vector<
   for (size_t i = 1; i < n; ++i)
     vertex_heading_[i] = vertex_heading_[i - 1] + wrap_angle(vertex_heading_[i] - vertex_heading_[i - 1]);
   breakpoints_ = cumulative_s_;
+  step_curvature_.reserve(n - 1);
   for (size_t i = 0; i + 1 < n; ++i)
     step_curvature_.push_back(std::abs(kappa[i]) >= std::abs(kappa[i + 1]) ? kappa[i] : kappa[i + 1]);
   finish_steps();
 }
 
 void ReferenceLine::set_arc_lengths() {
+  cumulative_s_.reserve(vertices_.size());
   cumulative_s_.assign(1, 0.0);
   for (size_t i = 1; i < vertices_.size(); ++i)
     cumulative_s_.push_back(cumulative_s_.back() + (vertices_[i] - vertices_[i - 1]).norm());
 }
 
 void ReferenceLine::finish_steps() {
+  heading_at_break_.reserve(step_curvature_.size() + 1);
   heading_at_break_.assign(1, 0.0);
   for (size_t k = 0; k < step_curvature_.size(); ++k) {
     heading_at_break_.push_back(heading_at_break_.back() +

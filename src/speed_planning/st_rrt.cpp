@@ -177,19 +177,22 @@ class Search {
   // with t_lo <= t < t_hi (a node's t never changes; the result does not depend on the scan order).
   template <typename Eligible>
   std::vector<int> nearest(double t, double s, size_t count, double t_lo, double t_hi, Eligible eligible) const {
+    // Scratch with room for every node (it grows with the tree), filled without a call per candidate.
     std::vector<std::pair<double, int>>& candidates = candidates_;
-    candidates.clear();
+    if (candidates.size() < tree_.nodes.size()) candidates.resize(2 * tree_.nodes.size());
+    size_t found = 0;
     const auto time_of = [this](int n) { return tree_.nodes[static_cast<size_t>(n)].state.t; };
     auto it = std::lower_bound(by_time_.begin(), by_time_.end(), t_lo,
                                [&](int n, double x) { return time_of(n) < x; });
     for (; it != by_time_.end() && time_of(*it) < t_hi; ++it)
       if (eligible(tree_.nodes[static_cast<size_t>(*it)]))
-        candidates.emplace_back(metric(tree_.nodes[static_cast<size_t>(*it)].state, t, s), *it);
-    count = std::min(count, candidates.size());
+        candidates[found++] = {metric(tree_.nodes[static_cast<size_t>(*it)].state, t, s), *it};
+    count = std::min(count, found);
     // The `count` smallest (distance, index) pairs in order: the pairs are distinct, so selecting them
     // first and sorting only those gives partial_sort's result in linear time.
+    const auto end = candidates.begin() + static_cast<std::ptrdiff_t>(found);
     const auto cut = candidates.begin() + static_cast<std::ptrdiff_t>(count);
-    if (cut != candidates.end()) std::nth_element(candidates.begin(), cut, candidates.end());
+    if (cut != end) std::nth_element(candidates.begin(), cut, end);
     std::sort(candidates.begin(), cut);
     std::vector<int> out;
     out.reserve(count);

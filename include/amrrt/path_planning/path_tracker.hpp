@@ -63,6 +63,7 @@ class ArcPathTracker {
 
   std::size_t piece_at(double s) const;
   Pose2 pose_at(double s, Vec2& tangent) const;
+  Vec2 position_at(double s, Vec2& tangent, double* heading) const;
 };
 
 }  // namespace amrrt

@@ -73,11 +73,17 @@ const ArcPathTracker::Projection& ArcPathTracker::project(const Vec2& point) {
   double s = at_.s;
   Vec2 tangent;
   for (int it = 0; it < 3; ++it) {
-    const Vec2 ref = position_at(s, tangent, nullptr);
+    // The first iteration starts where the last call ended: its point and tangent are those of the
+    // last projection (the same values position_at gives there).
+    const bool known = it == 0 && projected_;
+    if (known) tangent = at_tangent_;
+    const Vec2 ref = known ? at_.reference.position() : position_at(s, tangent, nullptr);
     s = std::clamp(s + tangent.dot(point - ref), 0.0, length_);
   }
   at_.s = s;
   at_.reference = pose_at(s, tangent);
+  at_tangent_ = tangent;
+  projected_ = true;
   const Vec2 error = point - at_.reference.position();
   at_.distance = error.norm();
   at_.lateral_error = Vec2(-tangent.y(), tangent.x()).dot(error);

@@ -58,6 +58,8 @@ class ArcPathTracker {
   double length_ = 0.0;
   double lateral_gain_, heading_gain_;
   Projection at_;
+  Vec2 at_tangent_ = Vec2::Zero();  // the unit tangent at at_.s, once project() has run
+  bool projected_ = false;
   std::size_t turn_piece_;  // the piece and speed of the last steady-turn solve
   double turn_speed_ = 0.0, feed_forward_ = 0.0, steady_slip_ = 0.0;
 

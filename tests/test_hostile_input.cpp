@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -379,6 +380,8 @@ TEST(MemoryCaps, SpeedStepsTooFineNameTheField) {
   EXPECT_THAT(config_error("iterations: 20000"),
               HasSubstr("planner.speed.iterations|2|must be an integer in [0, 10000]"));
   EXPECT_THAT(config_error("horizon: 1000, sample_step: 0.001"), HasSubstr("planner.speed.sample_step|2|"));
+  EXPECT_THAT(config_error("stall_iterations: -1"), HasSubstr("planner.speed.stall_iterations|2|"));
+  EXPECT_THAT(config_error("stall_tolerance: 1"), HasSubstr("planner.speed.stall_tolerance|2|must be in [0, 1)"));
 }
 TEST(MemoryCaps, ConfigBuiltInCodeIsCheckedToo) {
   MotionPlannerConfig c;
@@ -391,6 +394,14 @@ TEST(MemoryCaps, ConfigBuiltInCodeIsCheckedToo) {
     ADD_FAILURE() << "accepted time_step 1e-7";
   } catch (const std::invalid_argument& e) {
     EXPECT_THAT(e.what(), HasSubstr("speed.time_step"));
+  }
+  c = MotionPlannerConfig{};
+  c.speed.st_rrt.stall_tolerance = std::nan("");
+  try {
+    c.validate();
+    ADD_FAILURE() << "accepted stall_tolerance NaN";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("speed.stall_tolerance"));
   }
 }
 TEST(MemoryCaps, StSpaceEstimatesBeforeAllocating) {

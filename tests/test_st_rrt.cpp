@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "amrrt/speed_planning/dp_speed.hpp"
 #include "amrrt/speed_planning/st_rrt.hpp"
@@ -156,6 +157,49 @@ TEST(StRrt, RandomizedCampaignIsSafeAndMatchesTheBaseline) {
   }
   EXPECT_GT(dp_ok, 50);  // the campaign is not trivially infeasible
   EXPECT_GE(both, static_cast<int>(std::ceil(0.95 * dp_ok))) << "rrt " << rrt_ok << " dp " << dp_ok;
+}
+
+TEST(StRrt, ConvergenceRuleEndsSamplingOnAPrefixOfTheFullRun) {
+  const SpeedScenario sc = speed_test::crossing_scenario();
+  const StObstacleSpace space = make_st_obstacle_space(sc, SpeedLimits{});
+  StRrtConfig config;
+  config.iterations = 400;
+  config.stall_iterations = 30;
+  const auto ruled = plan_speed_st_rrt(space, sc.start, config);
+  ASSERT_EQ(ruled.profile.status, SpeedStatus::Ok);
+  EXPECT_GE(ruled.samples, 30);
+  EXPECT_LT(ruled.samples, 400);  // a 30-sample stall happens well within 400 on this scene
+  // The rule only cuts: the same search without it, stopped after as many samples, is the same.
+  config.stall_iterations = 0;
+  config.iterations = ruled.samples;
+  const auto cut = plan_speed_st_rrt(space, sc.start, config);
+  EXPECT_EQ(cut.samples, ruled.samples);
+  EXPECT_EQ(cut.tree.nodes.size(), ruled.tree.nodes.size());
+  EXPECT_EQ(cut.profile.cost, ruled.profile.cost);
+  // Off, every sample is drawn.
+  config.iterations = 400;
+  EXPECT_EQ(plan_speed_st_rrt(space, sc.start, config).samples, 400);
+}
+
+TEST(StRrt, BadConvergenceRuleIsRefusedNamingTheField) {
+  const SpeedScenario sc = speed_test::free_scenario();
+  const StObstacleSpace space = make_st_obstacle_space(sc, SpeedLimits{});
+  const auto message = [&](const StRrtConfig& config) {
+    try {
+      plan_speed_st_rrt(space, sc.start, config);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  StRrtConfig config;
+  config.stall_iterations = -1;
+  EXPECT_NE(message(config).find("stall_iterations"), std::string::npos) << message(config);
+  for (double bad : {-0.1, 1.0, std::nan("")}) {
+    config = StRrtConfig{};
+    config.stall_tolerance = bad;
+    EXPECT_NE(message(config).find("stall_tolerance"), std::string::npos) << bad << ": " << message(config);
+  }
 }
 
 TEST(StRrt, BadInputThrows) {

@@ -118,8 +118,8 @@ void parse_smoothing(const YamlReader& r, const YNode& n, BSplineOptimizerOption
 }
 
 void parse_speed(const YamlReader& r, const YNode& n, MotionPlannerConfig::SpeedPlanning& c) {
-  r.require_map(n, {"v_max", "a_min", "a_max", "omega_max", "expected_speed", "iterations", "seed", "horizon",
-                    "segments", "danger_distance", "time_step", "s_step", "sample_step", "path_spacing"});
+  r.require_map(n, {"v_max", "a_min", "a_max", "omega_max", "expected_speed", "iterations", "stall_iterations",
+                    "stall_tolerance", "seed", "horizon", "segments", "danger_distance", "time_step", "s_step", "sample_step", "path_spacing"});
   const BlockReader b(r, n);
   b.real("v_max", c.st_rrt.limits.v_max, 0.0, kMaxSpeedLimit, true);
   b.real("a_min", c.st_rrt.limits.a_min, -kMaxSpeedLimit, 0.0, false, true);
@@ -127,6 +127,8 @@ void parse_speed(const YamlReader& r, const YNode& n, MotionPlannerConfig::Speed
   b.real("omega_max", c.st_rrt.limits.omega_max, 0.0, kMaxSpeedLimit, true);
   b.real("expected_speed", c.st_rrt.cost.expected_speed, 0.0, kMaxSpeedLimit, true);
   b.integer("iterations", c.st_rrt.iterations, 0, kMaxSpeedIterations);
+  b.integer("stall_iterations", c.st_rrt.stall_iterations, 0, kMaxSpeedIterations);
+  b.real("stall_tolerance", c.st_rrt.stall_tolerance, 0.0, 1.0, false, true);
   b.integer("seed", c.st_rrt.seed, 0, std::numeric_limits<long long>::max());
   b.real("horizon", c.horizon, 0.0, kMaxSpeedHorizon, true);
   b.integer("segments", c.segments, 0, kMaxSpeedSegments);

@@ -80,6 +80,10 @@ void MotionPlannerConfig::validate() const {
           ">= 1e-3 m");
   require(speed.st_rrt.iterations >= 0 && speed.st_rrt.iterations <= kMaxSpeedIterations, "speed.iterations",
           "in [0, 1e4]");
+  require(speed.st_rrt.stall_iterations >= 0 && speed.st_rrt.stall_iterations <= kMaxSpeedIterations,
+          "speed.stall_iterations", "in [0, 1e4]");
+  require(speed.st_rrt.stall_tolerance >= 0.0 && speed.st_rrt.stall_tolerance < 1.0, "speed.stall_tolerance",
+          "in [0, 1)");
   try {
     amrrt::validate(speed.st_rrt.limits, speed.st_rrt.cost);
   } catch (const std::invalid_argument& e) {

@@ -43,11 +43,14 @@ class Search {
       try_closing_manoeuvres(0);
       std::uniform_real_distribution<double> unit(0.0, 1.0);
       std::normal_distribution<double> around(0.0, config_.refine_spread);
+      Convergence convergence;
       for (int i = 0; i < config_.iterations; ++i) {
         if (stop_.should_stop()) {
           result.stopped = true;
           break;
         }
+        if (converged(convergence, i)) break;
+        result.samples = i + 1;
         const double t =
             unit(rng_) < config_.goal_bias ? t_end_ : root.t + (t_end_ - root.t) * (1.0 - unit(rng_));
         const auto [s_lo, s_hi] = reachable_s(t);
@@ -129,6 +132,23 @@ class Search {
     const auto it = std::upper_bound(best_pieces_.begin(), best_pieces_.end(), t,
                                      [](double x, const SpeedPiece& p) { return x < p.t0; });
     return (it == best_pieces_.begin() ? best_pieces_.front() : *std::prev(it)).s_at(t);
+  }
+
+  // The best goal's cost at its last improvement by more than stall_tolerance, and when.
+  struct Convergence {
+    double reference = std::numeric_limits<double>::infinity();
+    int since = 0;
+  };
+  // Updates `c` with the best goal before sample i; true when the convergence rule ends sampling.
+  bool converged(Convergence& c, int i) const {
+    if (config_.stall_iterations == 0 || best_goal_ < 0) return false;
+    const double cost = tree_.nodes[static_cast<size_t>(best_goal_)].cost;
+    if (cost < c.reference * (1.0 - config_.stall_tolerance)) {
+      c.reference = cost;
+      c.since = i;
+      return false;
+    }
+    return i - c.since >= config_.stall_iterations;
   }
 
   // Records node n as the best goal when it is a valid, cheaper one.
@@ -374,6 +394,8 @@ void validate_st_rrt_config(const StObstacleSpace& space, const SpeedState& star
     if (!ok) throw std::invalid_argument("StRrtConfig: " + what);
   };
   require(config.iterations >= 0, "iterations must be >= 0");
+  require(config.stall_iterations >= 0, "stall_iterations must be >= 0");
+  require(config.stall_tolerance >= 0.0 && config.stall_tolerance < 1.0, "stall_tolerance must be in [0, 1)");
   require(config.goal_bias >= 0.0 && config.goal_bias <= 1.0, "goal_bias must be in [0, 1]");
   require(config.max_edge_duration > 0.0, "max_edge_duration must be > 0");
   require(config.neighbours >= 1, "neighbours must be >= 1");

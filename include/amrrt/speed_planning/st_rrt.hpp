@@ -41,8 +41,8 @@
 ///   a start below the envelope the time-optimal motion is always within the limits, so
 ///   without obstacles in the s-t space there is always a goal node.
 ///
-/// Deterministic: the same inputs and seed give the same result (std::mt19937_64, a fixed
-/// iteration count, no clocks), unless a StopCondition ends the sampling early (StRrtResult::stopped:
+/// Deterministic: the same inputs and seed give the same result (std::mt19937_64, an iteration
+/// count and a convergence rule that depend on the samples only, no clocks), unless a StopCondition ends the sampling early (StRrtResult::stopped:
 /// the best goal node so far, else the braking profile). Units: metres, seconds.
 
 #include <cstdint>
@@ -57,7 +57,13 @@ namespace amrrt {
 struct StRrtConfig {
   SpeedLimits limits;
   SpeedCostWeights cost;
-  int iterations = 250;            ///< samples drawn, >= 0
+  int iterations = 250;            ///< most samples drawn, >= 0
+  /// Convergence rule: once a goal node exists, sampling ends after `stall_iterations` samples in
+  /// a row that did not lower the best goal's cost below (1 - stall_tolerance) x its cost at the
+  /// last such improvement. So at least min(stall_iterations, iterations) samples are drawn.
+  /// In [0, 1e4]; 0 turns the rule off (always `iterations` samples).
+  int stall_iterations = 100;
+  double stall_tolerance = 0.001;  ///< relative, in [0, 1)
   double goal_bias = 0.15;         ///< probability of sampling on the horizon, in [0, 1]
   double max_edge_duration = 1.5;  ///< s, > 0: longest edge of a sampled connection
   /// Probability of sampling near the best profile found so far (refinement), in [0, 1].
@@ -85,6 +91,7 @@ struct StRrtResult {
   StRrtTree tree;
   int goal_nodes = 0;    ///< nodes that reached the horizon
   bool stopped = false;  ///< the StopCondition ended the sampling before config.iterations samples
+  int samples = 0;       ///< samples drawn (< config.iterations when the convergence rule ended it)
 };
 
 /// Plans a speed profile along space.path() from `start` to the horizon space.t_end().

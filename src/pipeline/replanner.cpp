@@ -45,6 +45,9 @@ void require(bool ok, const std::string& field, const std::string& rule) {
 MotionPlannerConfig cycle_config(const ReplannerConfig& config) {
   MotionPlannerConfig c = config.planner;
   c.speed.segments = config.speed_segments;
+  // A cycle's one horizon draws all its samples: with the s-t RRT's convergence rule on, the drive on
+  // drive_course overtook later or not at all (docs/speed-planning.md).
+  c.speed.st_rrt.stall_iterations = 0;
   return c;
 }
 

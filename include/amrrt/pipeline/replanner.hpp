@@ -47,7 +47,8 @@ namespace amrrt {
 
 /// Settings of a Replanner.
 struct ReplannerConfig {
-  /// The pipeline of a full replan; its speed.segments is replaced by speed_segments.
+  /// The pipeline of a full replan; its speed.segments is replaced by speed_segments and its
+  /// speed.st_rrt.stall_iterations by 0 (a cycle draws all the s-t RRT samples of its horizon).
   MotionPlannerConfig planner;
   /// Speed horizons a cycle plans, >= 1 (the trajectory covers about speed_segments x speed.horizon
   /// seconds; the next cycles extend it). Chaining to the end of a long path costs a horizon each.

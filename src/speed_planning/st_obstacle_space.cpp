@@ -133,7 +133,8 @@ double max_displacement(const Trajectory& trajectory, double r, double t_ref, do
 }  // namespace
 
 struct StObstacleSpace::Impl {
-  ReferenceLine path;
+  std::shared_ptr<const ReferenceLine> line;  // shared with the caller's other spaces (no copy per horizon)
+  const ReferenceLine& path;
   StSpaceConfig config;
   double s_end = 0.0;
   int slices = 0;
@@ -152,14 +153,35 @@ struct StObstacleSpace::Impl {
   std::vector<std::vector<Interval>> per_obstacle;  // per slice
   std::vector<std::vector<Interval>> merged;        // per slice: disjoint, sorted
   std::vector<double> window_lo, window_hi;         // per slice: the s it knows (StSpaceConfig::reach)
+  // Per slice, for range_free: the known s-range with its 1e-9 round-off allowance, and the lowest
+  // interval's start (+infinity without one), side by side.
+  struct Known {
+    double lo = 0.0, hi = 0.0, first = kInfinity;
+  };
+  std::vector<Known> slice_known;
   std::size_t queries = 0;
 
-  // Per s sample: the robot's placement and the inflation R_j.
+  // Per s sample: the robot's placement, the centre of its inscribed disk (world frame) and the
+  // inflation R_j; its convex part only once a distance query needs it (most samples are decided by
+  // the circles), `part_ready` saying which are made.
   std::vector<Pose2> robot_poses;
+  std::vector<Vec2> robot_inner;
   std::vector<ConvexPart> robot_parts;
+  std::vector<char> part_ready;
   std::vector<double> robot_inflation;
+  double max_inflation = 0.0;
+  std::vector<char> occupied;  // scratch of sweep(), one flag per sample
 
-  explicit Impl(const ReferenceLine& p) : path(p) {}
+  explicit Impl(std::shared_ptr<const ReferenceLine> p) : line(std::move(p)), path(*line) {}
+
+  const ConvexPart& robot_part(int j) {
+    const auto i = static_cast<size_t>(j);
+    if (!part_ready[i]) {
+      robot_parts[i] = std::move(robot.parts_at(robot_poses[i]).front());
+      part_ready[i] = 1;
+    }
+    return robot_parts[i];
+  }
 
   double sample_s(int j) const { return config.s_begin + j * config.s_step; }
   int slice_of(double t) const {
@@ -201,9 +223,9 @@ struct StObstacleSpace::Impl {
     const double ds = config.s_step;
     const double base = config.danger_distance + kRoundOffMargin + extra;
     const double th_min = base + 0.5 * ds;
-    const double th_max = base + *std::max_element(robot_inflation.begin(), robot_inflation.end());
+    const double th_max = base + max_inflation;
     const int end = last + 1;
-    std::vector<char> occupied(static_cast<size_t>(samples), 0);
+    std::fill(occupied.begin() + first, occupied.begin() + end, 0);
     int j = first;
     while (j < end) {
       const Pose2& rp = robot_poses[static_cast<size_t>(j)];
@@ -214,7 +236,7 @@ struct StObstacleSpace::Impl {
       }
       if (body.inner_radius >= 0.0) {
         const double upper = std::max(
-            0.0, (rp.to_world(robot.inner_offset) - inner).norm() - robot.inner_radius - body.inner_radius);
+            0.0, (robot_inner[static_cast<size_t>(j)] - inner).norm() - robot.inner_radius - body.inner_radius);
         if (upper < th_min) {
           const int run = 1 + samples_within(j, th_min - upper);
           for (int m = 0; m < run && j + m < end; ++m) occupied[static_cast<size_t>(j + m)] = 1;
@@ -222,7 +244,7 @@ struct StObstacleSpace::Impl {
           continue;
         }
       }
-      const double d = parts_distance(robot_parts[static_cast<size_t>(j)], parts);
+      const double d = parts_distance(robot_part(j), parts);
       ++queries;
       if (d >= th_max) {
         j += 1 + samples_within(j, d - th_max);
@@ -250,8 +272,9 @@ struct StObstacleSpace::Impl {
   // True when [s_lo, s_hi] (s_lo <= s_hi) meets no occupied interval of slice k.
   bool range_free(int k, double s_lo, double s_hi) const {
     if (k < 0 || k >= slices) return false;
-    if (s_lo < window_lo[static_cast<size_t>(k)] - 1e-9 || s_hi > window_hi[static_cast<size_t>(k)] + 1e-9)
-      return false;
+    const Known& known = slice_known[static_cast<size_t>(k)];
+    if (s_lo < known.lo || s_hi > known.hi) return false;
+    if (s_hi < known.first) return true;  // below every interval (the usual case, no search)
     const auto& list = merged[static_cast<size_t>(k)];
     // First interval whose end reaches s_lo; it is the only candidate that can start before s_hi.
     const auto it = std::lower_bound(list.begin(), list.end(), s_lo,
@@ -264,8 +287,16 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
                                  const std::vector<StaticObstacle>& obstacles,
                                  const std::vector<DynamicObstacle>& dynamic_obstacles,
                                  const StSpaceConfig& config)
-    : impl_(std::make_unique<Impl>(path)) {
+    : StObstacleSpace(std::make_shared<const ReferenceLine>(path), robot, obstacles, dynamic_obstacles, config) {}
+
+StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_path, const Footprint& robot,
+                                 const std::vector<StaticObstacle>& obstacles,
+                                 const std::vector<DynamicObstacle>& dynamic_obstacles,
+                                 const StSpaceConfig& config) {
+  if (!shared_path) throw std::invalid_argument("StObstacleSpace: the path is null");
+  impl_ = std::make_unique<Impl>(std::move(shared_path));
   Impl& m = *impl_;
+  const ReferenceLine& path = m.path;
   auto require = [](bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("StSpaceConfig: " + what);
   };
@@ -290,18 +321,19 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
   const double s_end = std::min(config.s_end, path.length());
   const double slices = std::ceil(config.horizon / config.time_step - 1e-9) + 1.0;
   const double samples = std::ceil((s_end - config.s_begin) / config.s_step - 1e-9) + 1.0;
-  require(slices <= kMaxStSlices, "time_step " + text(config.time_step) + " s over the horizon " +
-                                      text(config.horizon) + " s gives " + text(slices) +
-                                      " slices (at most " + text(kMaxStSlices) +
-                                      "): raise time_step or shorten horizon");
-  require(samples <= kMaxStSamples, "s_step " + text(config.s_step) + " m over " +
-                                        text(s_end - config.s_begin) + " m of path gives " + text(samples) +
-                                        " s samples (at most " + text(kMaxStSamples) +
-                                        "): raise s_step or lower s_end");
-  require(slices * samples <= kMaxStCells,
-          "time_step and s_step give " + text(slices) + " slices x " + text(samples) +
-              " s samples (at most " + text(kMaxStCells) +
-              " in all): raise s_step or time_step, or shorten the horizon or s_end");
+  // The messages are built only for a violated cap (formatting them costs more than a small space).
+  if (!(slices <= kMaxStSlices))
+    require(false, "time_step " + text(config.time_step) + " s over the horizon " + text(config.horizon) +
+                       " s gives " + text(slices) + " slices (at most " + text(kMaxStSlices) +
+                       "): raise time_step or shorten horizon");
+  if (!(samples <= kMaxStSamples))
+    require(false, "s_step " + text(config.s_step) + " m over " + text(s_end - config.s_begin) +
+                       " m of path gives " + text(samples) + " s samples (at most " + text(kMaxStSamples) +
+                       "): raise s_step or lower s_end");
+  if (!(slices * samples <= kMaxStCells))
+    require(false, "time_step and s_step give " + text(slices) + " slices x " + text(samples) +
+                       " s samples (at most " + text(kMaxStCells) +
+                       " in all): raise s_step or time_step, or shorten the horizon or s_end");
   check_ranges(robot, obstacles, dynamic_obstacles);
   m.config = config;
   m.s_end = s_end;
@@ -320,16 +352,24 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
   }
 
   const double ds = config.s_step;
+  const auto sample_count = static_cast<size_t>(m.samples);
+  m.robot_poses.reserve(sample_count);
+  m.robot_inner.reserve(sample_count);
+  m.robot_inflation.reserve(sample_count);
+  m.robot_parts.resize(sample_count);
+  m.part_ready.assign(sample_count, 0);
+  m.occupied.assign(sample_count, 0);
+  m.curvature_max.emplace_back().reserve(sample_count);
   for (int j = 0; j < m.samples; ++j) {
     const double s = m.sample_s(j);
     const Pose2 pose = path.pose_at(s);
     m.robot_poses.push_back(pose);
-    m.robot_parts.push_back(std::move(m.robot.parts_at(pose).front()));
+    m.robot_inner.push_back(pose.to_world(m.robot.inner_offset));
     const double kappa = path.max_abs_curvature(s - 0.5 * ds, s + 0.5 * ds);
     m.robot_inflation.push_back(0.5 * ds * (1.0 + m.robot.outer_radius * kappa));
-    if (j == 0) m.curvature_max.emplace_back();
     m.curvature_max.front().push_back(kappa);
   }
+  m.max_inflation = *std::max_element(m.robot_inflation.begin(), m.robot_inflation.end());
   for (size_t width = 2; width <= static_cast<size_t>(m.samples); width *= 2) {
     const std::vector<double>& below = m.curvature_max.back();
     std::vector<double> row(static_cast<size_t>(m.samples) - width + 1);
@@ -344,6 +384,7 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
             static_intervals);
 
   m.per_obstacle.resize(static_cast<size_t>(m.slices));
+  m.slice_known.reserve(static_cast<size_t>(m.slices));
   m.merged.resize(static_cast<size_t>(m.slices));
   m.window_lo.assign(static_cast<size_t>(m.slices), config.s_begin);
   m.window_hi.assign(static_cast<size_t>(m.slices), s_end);
@@ -383,6 +424,8 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
         merged.push_back(in);
       }
     }
+    m.slice_known.push_back({m.window_lo[static_cast<size_t>(k)] - 1e-9, m.window_hi[static_cast<size_t>(k)] + 1e-9,
+                             merged.empty() ? kInfinity : merged.front().s_lo});
   }
 }
 
@@ -435,10 +478,13 @@ bool StObstacleSpace::is_constant_acceleration_free(double t0, double s0, double
   const double half = 0.5 * m.config.time_step;
   const double t1 = t0 + duration;
   auto s_at = [&](double t) { return s0 + v0 * (t - t0) + 0.5 * a * (t - t0) * (t - t0); };
-  for (int k = m.slice_of(t0), k_last = m.slice_of(t1); k <= k_last; ++k) {
+  const int k_first = m.slice_of(t0), k_last = m.slice_of(t1);
+  if (k_first < 0 || k_last >= m.slices) return false;  // some slice of it is outside the known ones
+  for (int k = k_first; k <= k_last; ++k) {
     const double ta = std::max(t0, m.slice_t(k) - half), tb = std::min(t1, m.slice_t(k) + half);
     // The speed is >= 0, so s is non-decreasing and spans [s(ta), s(tb)] in this window.
-    if (!m.range_free(k, s_at(ta), std::max(s_at(ta), s_at(tb)))) return false;
+    const double sa = s_at(ta);
+    if (!m.range_free(k, sa, std::max(sa, s_at(tb)))) return false;
   }
   return true;
 }

@@ -1,6 +1,7 @@
 #include "amrrt/speed_planning/st_rrt.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -42,11 +43,14 @@ class Search {
       try_closing_manoeuvres(0);
       std::uniform_real_distribution<double> unit(0.0, 1.0);
       std::normal_distribution<double> around(0.0, config_.refine_spread);
+      Convergence convergence;
       for (int i = 0; i < config_.iterations; ++i) {
         if (stop_.should_stop()) {
           result.stopped = true;
           break;
         }
+        if (converged(convergence, i)) break;
+        result.samples = i + 1;
         const double t =
             unit(rng_) < config_.goal_bias ? t_end_ : root.t + (t_end_ - root.t) * (1.0 - unit(rng_));
         const auto [s_lo, s_hi] = reachable_s(t);
@@ -130,6 +134,23 @@ class Search {
     return (it == best_pieces_.begin() ? best_pieces_.front() : *std::prev(it)).s_at(t);
   }
 
+  // The best goal's cost at its last improvement by more than stall_tolerance, and when.
+  struct Convergence {
+    double reference = std::numeric_limits<double>::infinity();
+    int since = 0;
+  };
+  // Updates `c` with the best goal before sample i; true when the convergence rule ends sampling.
+  bool converged(Convergence& c, int i) const {
+    if (config_.stall_iterations == 0 || best_goal_ < 0) return false;
+    const double cost = tree_.nodes[static_cast<size_t>(best_goal_)].cost;
+    if (cost < c.reference * (1.0 - config_.stall_tolerance)) {
+      c.reference = cost;
+      c.since = i;
+      return false;
+    }
+    return i - c.since >= config_.stall_iterations;
+  }
+
   // Records node n as the best goal when it is a valid, cheaper one.
   void consider_goal(int n) {
     if (!is_goal(tree_.nodes[static_cast<size_t>(n)])) return;
@@ -176,18 +197,25 @@ class Search {
   // with t_lo <= t < t_hi (a node's t never changes; the result does not depend on the scan order).
   template <typename Eligible>
   std::vector<int> nearest(double t, double s, size_t count, double t_lo, double t_hi, Eligible eligible) const {
+    // Scratch with room for every node (it grows with the tree), filled without a call per candidate.
     std::vector<std::pair<double, int>>& candidates = candidates_;
-    candidates.clear();
+    if (candidates.size() < tree_.nodes.size()) candidates.resize(2 * tree_.nodes.size());
+    size_t found = 0;
     const auto time_of = [this](int n) { return tree_.nodes[static_cast<size_t>(n)].state.t; };
     auto it = std::lower_bound(by_time_.begin(), by_time_.end(), t_lo,
                                [&](int n, double x) { return time_of(n) < x; });
     for (; it != by_time_.end() && time_of(*it) < t_hi; ++it)
       if (eligible(tree_.nodes[static_cast<size_t>(*it)]))
-        candidates.emplace_back(metric(tree_.nodes[static_cast<size_t>(*it)].state, t, s), *it);
-    count = std::min(count, candidates.size());
-    std::partial_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(count),
-                      candidates.end());
+        candidates[found++] = {metric(tree_.nodes[static_cast<size_t>(*it)].state, t, s), *it};
+    count = std::min(count, found);
+    // The `count` smallest (distance, index) pairs in order: the pairs are distinct, so selecting them
+    // first and sorting only those gives partial_sort's result in linear time.
+    const auto end = candidates.begin() + static_cast<std::ptrdiff_t>(found);
+    const auto cut = candidates.begin() + static_cast<std::ptrdiff_t>(count);
+    if (cut != end) std::nth_element(candidates.begin(), cut, end);
+    std::sort(candidates.begin(), cut);
     std::vector<int> out;
+    out.reserve(count);
     for (size_t i = 0; i < count; ++i) out.push_back(candidates[i].second);
     return out;
   }
@@ -286,27 +314,37 @@ class Search {
   void try_closing_manoeuvres(int n) {
     const SpeedLimits& l = config_.limits;
     const SpeedState start = tree_.nodes[static_cast<size_t>(n)].state;
-    std::vector<double> targets;
+    std::array<double, 4> targets{};
+    size_t target_count = 0;
     for (double target : {config_.cost.expected_speed, start.v, 0.0, l.v_max})
-      if (std::find(targets.begin(), targets.end(), target) == targets.end()) targets.push_back(target);
-    for (double target : targets) {
+      if (std::find(targets.begin(), targets.begin() + static_cast<std::ptrdiff_t>(target_count), target) ==
+          targets.begin() + static_cast<std::ptrdiff_t>(target_count))
+        targets[target_count++] = target;
+    for (size_t k = 0; k < target_count; ++k) {
+      const double target = targets[k];
       const SpeedState& from = start;
       const double dv = target - from.v;
       const double a = dv > 0.0 ? l.a_max : (dv < 0.0 ? l.a_min : 0.0);
       const double change = a == 0.0 ? 0.0 : std::min(dv / a, t_end_ - from.t);
-      std::vector<SpeedPiece> pieces;
-      if (change > 1e-9) pieces.push_back({from.t, from.s, from.v, a, change});
+      std::array<SpeedPiece, 2> pieces;
+      size_t piece_count = 0;
+      if (change > 1e-9) pieces[piece_count++] = {from.t, from.s, from.v, a, change};
       const double t_hold = from.t + change;
       if (t_end_ - t_hold > 1e-9) {
-        const double s_hold = pieces.empty() ? from.s : pieces.back().s1();
-        pieces.push_back({t_hold, s_hold, target, 0.0, t_end_ - t_hold});
+        const double s_hold = piece_count == 0 ? from.s : pieces[0].s1();
+        pieces[piece_count++] = {t_hold, s_hold, target, 0.0, t_end_ - t_hold};
       }
       int parent = n;
-      for (const SpeedPiece& piece : pieces) {
+      for (size_t i = 0; i < piece_count; ++i) {
+        const SpeedPiece& piece = pieces[i];
+        if (!envelope_.admits(piece) ||
+            !space_.is_constant_acceleration_free(piece.t0, piece.s0, std::max(0.0, piece.v0), piece.a,
+                                                  piece.duration))
+          break;
         SpeedEdge edge{{piece}};
-        if (!envelope_.admits(piece) || !edge_is_free(edge, space_)) break;
         const Node& p = tree_.nodes[static_cast<size_t>(parent)];
-        parent = add_node(parent, edge, p.cost + edge_cost(edge, p.state.a));
+        const double cost = p.cost + edge_cost(edge, p.state.a);
+        parent = add_node(parent, std::move(edge), cost);
       }
     }
     for (const SpeedEnvelope* envelope : {&cruise_envelope_, &envelope_}) try_fastest_motion(n, *envelope);
@@ -356,6 +394,8 @@ void validate_st_rrt_config(const StObstacleSpace& space, const SpeedState& star
     if (!ok) throw std::invalid_argument("StRrtConfig: " + what);
   };
   require(config.iterations >= 0, "iterations must be >= 0");
+  require(config.stall_iterations >= 0, "stall_iterations must be >= 0");
+  require(config.stall_tolerance >= 0.0 && config.stall_tolerance < 1.0, "stall_tolerance must be in [0, 1)");
   require(config.goal_bias >= 0.0 && config.goal_bias <= 1.0, "goal_bias must be in [0, 1]");
   require(config.max_edge_duration > 0.0, "max_edge_duration must be > 0");
   require(config.neighbours >= 1, "neighbours must be >= 1");

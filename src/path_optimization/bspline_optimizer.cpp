@@ -109,7 +109,7 @@ BSplineOptimizer::BSplineOptimizer(std::shared_ptr<const CollisionWorld> world,
     : world_(world ? std::move(world) : throw std::invalid_argument("BSplineOptimizer: the world is null")),
       options_(checked(options)),
       cover_(footprint_cover(world_->robot(), options_.footprint_disks)),
-      field_(*world_, options_.distance_field_resolution, field_band(options_, cover_), true) {
+      field_(*world_, options_.distance_field_resolution, field_band(options_, cover_), false) {
   std::vector<double> nodes;
   gauss_legendre(options_.quadrature_points, nodes, quadrature_weights_);
   for (double t : nodes) {

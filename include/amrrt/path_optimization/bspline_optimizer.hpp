@@ -185,8 +185,9 @@ class BSplineOptimizer {
 
   /// Makes this the optimizer of `world` (the same options), as BSplineOptimizer(world, options()) would
   /// be: the distance field is updated from the current world's (ObstacleDistanceField::update, only
-  /// around the obstacles that differ), unless the robot differs. @throws std::invalid_argument for a
-  /// null world.
+  /// around the obstacles that differ), unless the robot differs. The first call rebuilds the field
+  /// with what later updates need (a one-off plan does not pay for that state). @throws
+  /// std::invalid_argument for a null world.
   void set_world(std::shared_ptr<const CollisionWorld> world);
 
   const BSplineOptimizerOptions& options() const { return options_; }

@@ -677,6 +677,17 @@ TEST_F(ReplannerTest, InputErrorsNameTheField) {
   request.ego = ego_at(scene, 2.0);
   request.ego.x = std::nan("");
   EXPECT_THROW(replanner.cycle(request), std::invalid_argument);
+  for (const double kappa : {std::nan(""), std::numeric_limits<double>::infinity(), -2e5}) {
+    request.ego = ego_at(scene, 2.0);
+    request.ego.kappa = kappa;
+    try {
+      replanner.cycle(request);
+      ADD_FAILURE() << "ego.kappa " << kappa << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("ego.kappa"), std::string::npos) << e.what();
+    }
+  }
+  request.ego = ego_at(scene, 2.0);
   ReplannerConfig bad = corridor_config(scene);
   bad.latency = -0.1;
   EXPECT_THROW(Replanner(bad, scene), std::invalid_argument);

@@ -322,8 +322,8 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     throw std::invalid_argument("Replanner::cycle: request." + v->field + ": " + v->message);
   if (!limits::within(ego.t, limits::kMaxTime))
     throw std::invalid_argument("Replanner::cycle: request.ego.t must be finite, |t| <= 1e6 s");
-  if (!(std::abs(ego.kappa) <= limits::kMaxDistance))
-    throw std::invalid_argument("Replanner::cycle: request.ego.kappa must be finite");
+  if (!(std::abs(ego.kappa) <= limits::kMaxCurvature))
+    throw std::invalid_argument("Replanner::cycle: request.ego.kappa must be finite, |kappa| <= 1e5 1/m");
   if (!(ego.v >= 0.0 && ego.v <= kMaxSpeedLimit))
     throw std::invalid_argument("Replanner::cycle: request.ego.v must be in [0, 1e3] m/s");
   if (!(std::abs(ego.a) <= kMaxSpeedLimit))

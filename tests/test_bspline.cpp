@@ -223,8 +223,8 @@ TEST(ClampedControlPoints, AGivenStartCurvatureIsLeftWithAndFixesTheFirstThreePo
     const BSpline2d spline(cp.points);
     EXPECT_LT((spline.position(0.0) - path.front()).norm(), 1e-12);
     EXPECT_NEAR(spline.heading(0.0), 0.3, 1e-12);
-    // Oracle: the circle through three of the curve's points within the first ~0.05 mm (finite differences: the
-    // circle's error is first order in the spacing, ~1e-4 1/m here).
+    // Oracle: the circle through three of the curve's points within the first ~0.05 mm (finite differences:
+    // the circle's error is first order in the spacing, ~1e-4 1/m here).
     const Vec a = spline.position(0.0), b = spline.position(2e-5), c = spline.position(4e-5);
     const double fd = 2.0 * ((b - a).x() * (c - b).y() - (b - a).y() * (c - b).x()) /
                       ((b - a).norm() * (c - b).norm() * (c - a).norm());

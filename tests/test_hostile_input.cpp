@@ -381,7 +381,8 @@ TEST(MemoryCaps, SpeedStepsTooFineNameTheField) {
               HasSubstr("planner.speed.iterations|2|must be an integer in [0, 10000]"));
   EXPECT_THAT(config_error("horizon: 1000, sample_step: 0.001"), HasSubstr("planner.speed.sample_step|2|"));
   EXPECT_THAT(config_error("stall_iterations: -1"), HasSubstr("planner.speed.stall_iterations|2|"));
-  EXPECT_THAT(config_error("stall_tolerance: 1"), HasSubstr("planner.speed.stall_tolerance|2|must be in [0, 1)"));
+  EXPECT_THAT(config_error("stall_tolerance: 1"),
+              HasSubstr("planner.speed.stall_tolerance|2|must be in [0, 1)"));
 }
 TEST(MemoryCaps, ConfigBuiltInCodeIsCheckedToo) {
   MotionPlannerConfig c;

@@ -15,9 +15,9 @@
 #include <filesystem>
 #include <limits>
 #include <optional>
-#include <utility>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "amrrt/pipeline/replanner.hpp"
@@ -111,9 +111,9 @@ std::pair<double, int> locate(const std::vector<Vec2>& line, const Vec2& p) {
 // Stated tolerance on the curvature at the stitch after a full replan onto a B-spline, 1/m, plus three
 // times the curvature's own change over the oracle's stencils on either side (a curve that bends within
 // centimetres of the stitch cannot be told from a jump by points 2 cm apart; the linear extrapolation
-// misses a bend that is not linear: speed_follow's disk robot bends from -0.34 to -0.45 1/m within 2 cm). The oracle reads it from
-// the followed paths' own points (on the curve): the previous path's before the stitch point and the
-// new path's after it (docs/pipeline.md gives what it measured).
+// misses a bend that is not linear: speed_follow's disk robot bends from -0.34 to -0.45 1/m within 2 cm). The
+// oracle reads it from the followed paths' own points (on the curve): the previous path's before the stitch
+// point and the new path's after it (docs/pipeline.md gives what it measured).
 constexpr double kCurvatureTolerance = 0.005;
 constexpr double kSpreadFactor = 3.0;
 
@@ -207,8 +207,8 @@ TEST_P(ReplanDrivable, EveryCycleIsDrivableAndTheGoalIsReached) {
         // new path's from it. Both B-splines (C2 curves): a car's arcs or a disk's rounded corners change
         // curvature stepwise by design.
         const bool full_replan = result.full_plan && !result.path_reused;
-        const bool on_spline = full_replan ? result.full_plan->path_source == PathSource::Spline
-                                           : previous_on_spline;
+        const bool on_spline =
+            full_replan ? result.full_plan->path_source == PathSource::Spline : previous_on_spline;
         if (before.v > 1e-3 && previous_on_spline && on_spline && !previous_path.empty()) {
           const Vec2 stitch_point(before.x, before.y);
           const auto [s_before, k_before] = locate(previous_path, stitch_point);

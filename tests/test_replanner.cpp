@@ -311,7 +311,7 @@ TEST_F(ReplannerTest, StoppedLeadCarGivesASafeStopWhenTheOtherLaneIsClosed) {
   request.ego = ego_at(closed, 3.0);
   request.predictions = {lead};
   ReplanResult result = replanner.cycle(request);
-  double last_move = 0.0;         // the last time the car moved
+  double last_move = 0.0;          // the last time the car moved
   for (int k = 0; k < 200; ++k) {  // 20 s at 10 Hz
     ASSERT_FALSE(result.trajectory.empty()) << result.message;
     EXPECT_FALSE(result.full_plan && result.full_plan->status == MotionPlanStatus::Ok &&
@@ -538,7 +538,8 @@ TEST_F(ReplannerTest, ADeadlineOrACancelCutsTheSpeedStageAlongAReusedPath) {
   for (const double share : {0.05, 0.3, 0.6}) {
     const auto at = static_cast<std::int64_t>(share * static_cast<double>(total));
     const ReplanResult late = second_cycle(at, -1, nullptr);
-    SCOPED_TRACE("deadline at " + std::to_string(share) + ": " + to_string(late.status) + ": " + late.message);
+    SCOPED_TRACE("deadline at " + std::to_string(share) + ": " + to_string(late.status) + ": " +
+                 late.message);
     ASSERT_FALSE(late.trajectory.empty());
     EXPECT_TRUE(late.deadline_cut);
     if (late.status == ReplanStatus::Ok) {
@@ -580,7 +581,8 @@ TEST_F(ReplannerTest, AFullReplanIsWarmStartedFromThePreviousGuide) {
   EXPECT_GE(second.full_plan->warm_start_states, 1u);
   EXPECT_LT(second.full_plan->warm_start_states, guide.size());
   const double clearance = 0.5 * std::min(scene.robot.length, scene.robot.width);
-  for (const Vec2& p : second.full_plan->guide_path) EXPECT_GT((p - cone.center).norm(), cone.radius + clearance * 0.99);
+  for (const Vec2& p : second.full_plan->guide_path)
+    EXPECT_GT((p - cone.center).norm(), cone.radius + clearance * 0.99);
   replanner.reset();
   const ReplanResult after_reset = replanner.cycle(request);
   ASSERT_TRUE(after_reset.full_plan);

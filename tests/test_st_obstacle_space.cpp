@@ -239,7 +239,8 @@ TEST(StObstacleSpace, PolygonAndRectangleRobotOnACurve) {
 // A path shared by several spaces (the speed stage's horizons) gives each the intervals a space on its
 // own copy of the path has; a null path is refused.
 TEST(StObstacleSpace, ASharedPathGivesTheSameSpace) {
-  const auto road = std::make_shared<const ReferenceLine>(std::vector<Vec2>{Vec2(0, 0), Vec2(20, 0), Vec2(30, 8)});
+  const auto road =
+      std::make_shared<const ReferenceLine>(std::vector<Vec2>{Vec2(0, 0), Vec2(20, 0), Vec2(30, 8)});
   DynamicObstacle lead;
   lead.footprint = Footprint::rectangle(4.4, 1.8, Vec2(-0.2, 0.0));
   lead.trajectory.start = {9.0, 0.3, 0.0};

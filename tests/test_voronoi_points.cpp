@@ -176,7 +176,8 @@ TEST(VoronoiGraph, GridLayerCellsAreObstacles) {
   const double min_clearance = 0.3, tolerance = 1e-3;
   const VoronoiGraph graph = voronoi_graph(world, min_clearance);
   const auto wall_distance = [&](const Vec2& p) {
-    return std::min({p.x() - bounds.min.x(), bounds.max.x() - p.x(), p.y() - bounds.min.y(), bounds.max.y() - p.y()});
+    return std::min(
+        {p.x() - bounds.min.x(), bounds.max.x() - p.x(), p.y() - bounds.min.y(), bounds.max.y() - p.y()});
   };
   // Points of the graph whose two nearest elements are blobs (both nearer than every wall), by gap.
   int in_gap_ab = 0, in_gap_bc = 0;

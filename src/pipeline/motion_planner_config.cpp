@@ -120,8 +120,9 @@ void parse_smoothing(const YamlReader& r, const YNode& n, BSplineOptimizerOption
 }
 
 void parse_speed(const YamlReader& r, const YNode& n, MotionPlannerConfig::SpeedPlanning& c) {
-  r.require_map(n, {"v_max", "a_min", "a_max", "omega_max", "expected_speed", "iterations", "stall_iterations",
-                    "stall_tolerance", "seed", "horizon", "segments", "danger_distance", "time_step", "s_step", "sample_step", "path_spacing"});
+  r.require_map(n, {"v_max", "a_min", "a_max", "omega_max", "expected_speed", "iterations",
+                    "stall_iterations", "stall_tolerance", "seed", "horizon", "segments", "danger_distance",
+                    "time_step", "s_step", "sample_step", "path_spacing"});
   const BlockReader b(r, n);
   b.real("v_max", c.st_rrt.limits.v_max, 0.0, kMaxSpeedLimit, true);
   b.real("a_min", c.st_rrt.limits.a_min, -kMaxSpeedLimit, 0.0, false, true);

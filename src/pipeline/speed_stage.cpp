@@ -135,7 +135,8 @@ void MotionPlanner::Impl::plan_speed_along(const ReferenceLine& line, const Foot
       }
     }
     if (profile.pieces.empty()) {
-      if (!space) space.emplace(space_line(), robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
+      if (!space)
+        space.emplace(space_line(), robot, std::vector<StaticObstacle>{}, dynamic_obstacles, space_config);
       StRrtResult result = plan_speed_st_rrt(*space, state, c.st_rrt, envelope, cruise, stop);
       if (result.stopped) {
         plan.cut.speed = true;

@@ -235,8 +235,8 @@ struct StObstacleSpace::Impl {
         continue;
       }
       if (body.inner_radius >= 0.0) {
-        const double upper = std::max(
-            0.0, (robot_inner[static_cast<size_t>(j)] - inner).norm() - robot.inner_radius - body.inner_radius);
+        const double upper = std::max(0.0, (robot_inner[static_cast<size_t>(j)] - inner).norm() -
+                                               robot.inner_radius - body.inner_radius);
         if (upper < th_min) {
           const int run = 1 + samples_within(j, th_min - upper);
           for (int m = 0; m < run && j + m < end; ++m) occupied[static_cast<size_t>(j + m)] = 1;
@@ -287,7 +287,8 @@ StObstacleSpace::StObstacleSpace(const ReferenceLine& path, const Footprint& rob
                                  const std::vector<StaticObstacle>& obstacles,
                                  const std::vector<DynamicObstacle>& dynamic_obstacles,
                                  const StSpaceConfig& config)
-    : StObstacleSpace(std::make_shared<const ReferenceLine>(path), robot, obstacles, dynamic_obstacles, config) {}
+    : StObstacleSpace(std::make_shared<const ReferenceLine>(path), robot, obstacles, dynamic_obstacles,
+                      config) {}
 
 StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_path, const Footprint& robot,
                                  const std::vector<StaticObstacle>& obstacles,
@@ -380,8 +381,7 @@ StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_pat
   std::vector<Interval> static_intervals;
   for (size_t i = 0; i < m.static_bodies.size(); ++i)
     m.sweep(m.static_bodies[i], m.static_poses[i], 0.0, static_cast<int>(dynamic_obstacles.size() + i), 0,
-            m.samples - 1,
-            static_intervals);
+            m.samples - 1, static_intervals);
 
   m.per_obstacle.resize(static_cast<size_t>(m.slices));
   m.slice_known.reserve(static_cast<size_t>(m.slices));
@@ -396,18 +396,22 @@ StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_pat
       const double u_lo = std::max(0.0, (k - 0.5) * config.time_step), u_hi = (k + 0.5) * config.time_step;
       // Full braking and full acceleration from (s_begin, v_begin) bound every motion within the limits.
       const double stop = r.v_begin / -r.a_min;
-      const double behind = u_lo < stop ? r.v_begin * u_lo + 0.5 * r.a_min * u_lo * u_lo : 0.5 * r.v_begin * stop;
+      const double behind =
+          u_lo < stop ? r.v_begin * u_lo + 0.5 * r.a_min * u_lo * u_lo : 0.5 * r.v_begin * stop;
       const double rise = std::max(0.0, (r.v_max - r.v_begin) / r.a_max);
-      const double ahead = u_hi < rise ? r.v_begin * u_hi + 0.5 * r.a_max * u_hi * u_hi
-                                       : r.v_begin * rise + 0.5 * r.a_max * rise * rise + r.v_max * (u_hi - rise);
+      const double ahead = u_hi < rise
+                               ? r.v_begin * u_hi + 0.5 * r.a_max * u_hi * u_hi
+                               : r.v_begin * rise + 0.5 * r.a_max * rise * rise + r.v_max * (u_hi - rise);
       const double stopping = k == m.slices - 1 ? r.v_max * r.v_max / (-2.0 * r.a_min) : 0.0;
       m.window_lo[static_cast<size_t>(k)] = std::max(config.s_begin, config.s_begin + behind - r.margin);
       m.window_hi[static_cast<size_t>(k)] = std::min(s_end, config.s_begin + ahead + stopping + r.margin);
     }
-    const int first = std::clamp(
-        static_cast<int>(std::floor((m.window_lo[static_cast<size_t>(k)] - config.s_begin) / ds)), 0, m.samples - 1);
-    const int last = std::clamp(
-        static_cast<int>(std::ceil((m.window_hi[static_cast<size_t>(k)] - config.s_begin) / ds)), first, m.samples - 1);
+    const int first =
+        std::clamp(static_cast<int>(std::floor((m.window_lo[static_cast<size_t>(k)] - config.s_begin) / ds)),
+                   0, m.samples - 1);
+    const int last =
+        std::clamp(static_cast<int>(std::ceil((m.window_hi[static_cast<size_t>(k)] - config.s_begin) / ds)),
+                   first, m.samples - 1);
     for (size_t i = 0; i < m.dynamic.size(); ++i) {
       const Trajectory& trajectory = m.dynamic[i].trajectory;
       const double extra = max_displacement(trajectory, m.dynamic_bodies[i].outer_radius, t,
@@ -424,7 +428,8 @@ StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_pat
         merged.push_back(in);
       }
     }
-    m.slice_known.push_back({m.window_lo[static_cast<size_t>(k)] - 1e-9, m.window_hi[static_cast<size_t>(k)] + 1e-9,
+    m.slice_known.push_back({m.window_lo[static_cast<size_t>(k)] - 1e-9,
+                             m.window_hi[static_cast<size_t>(k)] + 1e-9,
                              merged.empty() ? kInfinity : merged.front().s_lo});
   }
 }
@@ -495,7 +500,8 @@ double StObstacleSpace::distance(double s, double t) const {
   const ConvexPart robot = m.robot.parts_at(pose).front();
   double best = kInfinity;
   for (size_t i = 0; i < m.dynamic.size(); ++i)
-    best = std::min(best, parts_distance(robot, m.dynamic_bodies[i].parts_at(m.dynamic[i].trajectory.pose_at(t))));
+    best = std::min(best,
+                    parts_distance(robot, m.dynamic_bodies[i].parts_at(m.dynamic[i].trajectory.pose_at(t))));
   for (const Body& body : m.static_bodies) best = std::min(best, parts_distance(robot, body.parts));
   return best;
 }

@@ -196,7 +196,8 @@ class Search {
   // Indices of up to `neighbours` nodes nearest to (t, s) that satisfy `eligible`, among the nodes
   // with t_lo <= t < t_hi (a node's t never changes; the result does not depend on the scan order).
   template <typename Eligible>
-  std::vector<int> nearest(double t, double s, size_t count, double t_lo, double t_hi, Eligible eligible) const {
+  std::vector<int> nearest(double t, double s, size_t count, double t_lo, double t_hi,
+                           Eligible eligible) const {
     // Scratch with room for every node (it grows with the tree), filled without a call per candidate.
     std::vector<std::pair<double, int>>& candidates = candidates_;
     if (candidates.size() < tree_.nodes.size()) candidates.resize(2 * tree_.nodes.size());
@@ -231,9 +232,10 @@ class Search {
     const double t = node.state.t;
     tree_.nodes.push_back(std::move(node));
     const int index = static_cast<int>(tree_.nodes.size()) - 1;
-    by_time_.insert(std::upper_bound(by_time_.begin(), by_time_.end(), t,
-                                     [this](double x, int n) { return x < tree_.nodes[static_cast<size_t>(n)].state.t; }),
-                    index);
+    by_time_.insert(
+        std::upper_bound(by_time_.begin(), by_time_.end(), t,
+                         [this](double x, int n) { return x < tree_.nodes[static_cast<size_t>(n)].state.t; }),
+        index);
     consider_goal(index);
     return index;
   }
@@ -241,10 +243,11 @@ class Search {
   // Adds a node at (t, s) through the cheapest feasible neighbour, or steers the nearest
   // node toward it. Returns the new node or -1.
   int extend(double t, double s) {
-    const auto parents = nearest(t, s, static_cast<size_t>(config_.neighbours),
-                                 t - config_.max_edge_duration - kWindowSlack, t, [&](const Node& n) {
-      return n.state.t < t - 1e-6 && t - n.state.t <= config_.max_edge_duration && n.state.s <= s;
-    });
+    const auto parents =
+        nearest(t, s, static_cast<size_t>(config_.neighbours), t - config_.max_edge_duration - kWindowSlack,
+                t, [&](const Node& n) {
+                  return n.state.t < t - 1e-6 && t - n.state.t <= config_.max_edge_duration && n.state.s <= s;
+                });
     int best_parent = -1;
     double best_cost = std::numeric_limits<double>::infinity();
     std::optional<SpeedEdge> best_edge;
@@ -264,8 +267,8 @@ class Search {
   }
 
   int steer(double t, double s) {
-    const auto nearest_node =
-        nearest(t, s, 1, -std::numeric_limits<double>::infinity(), t, [&](const Node& n) { return n.state.t < t - 1e-6; });
+    const auto nearest_node = nearest(t, s, 1, -std::numeric_limits<double>::infinity(), t,
+                                      [&](const Node& n) { return n.state.t < t - 1e-6; });
     if (nearest_node.empty()) return -1;
     const int p = nearest_node.front();
     const SpeedState from = tree_.nodes[static_cast<size_t>(p)].state;
@@ -287,9 +290,9 @@ class Search {
     const double base = tree_.nodes[static_cast<size_t>(n)].cost;
     const auto near = nearest(from.t, from.s, static_cast<size_t>(config_.neighbours), from.t,
                               from.t + config_.max_edge_duration + kWindowSlack, [&](const Node& x) {
-      return x.children == 0 && x.parent >= 0 && x.state.t > from.t + 1e-6 &&
-             x.state.t - from.t <= config_.max_edge_duration && x.state.s >= from.s;
-    });
+                                return x.children == 0 && x.parent >= 0 && x.state.t > from.t + 1e-6 &&
+                                       x.state.t - from.t <= config_.max_edge_duration && x.state.s >= from.s;
+                              });
     for (int x : near) {
       Node& node = tree_.nodes[static_cast<size_t>(x)];
       auto edge = connect_speed_states(from, node.state.t, node.state.s, envelope_);
@@ -388,7 +391,8 @@ class Search {
 
 namespace {
 
-void validate_st_rrt_config(const StObstacleSpace& space, const SpeedState& start, const StRrtConfig& config) {
+void validate_st_rrt_config(const StObstacleSpace& space, const SpeedState& start,
+                            const StRrtConfig& config) {
   validate(config.limits, config.cost);
   auto require = [](bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("StRrtConfig: " + what);
@@ -415,9 +419,9 @@ StRrtResult plan_speed_st_rrt(const StObstacleSpace& space, const SpeedState& st
   return Search(space, start, config, envelope, cruise, stop).run();
 }
 
-StRrtResult plan_speed_st_rrt(const StObstacleSpace& space, const SpeedState& start, const StRrtConfig& config,
-                              const SpeedEnvelope& envelope, const SpeedEnvelope& cruise,
-                              const StopCondition& stop) {
+StRrtResult plan_speed_st_rrt(const StObstacleSpace& space, const SpeedState& start,
+                              const StRrtConfig& config, const SpeedEnvelope& envelope,
+                              const SpeedEnvelope& cruise, const StopCondition& stop) {
   validate_st_rrt_config(space, start, config);
   return Search(space, start, config, envelope, cruise, stop).run();
 }

@@ -42,8 +42,9 @@
 ///   without obstacles in the s-t space there is always a goal node.
 ///
 /// Deterministic: the same inputs and seed give the same result (std::mt19937_64, an iteration
-/// count and a convergence rule that depend on the samples only, no clocks), unless a StopCondition ends the sampling early (StRrtResult::stopped:
-/// the best goal node so far, else the braking profile). Units: metres, seconds.
+/// count and a convergence rule that depend on the samples only, no clocks), unless a StopCondition ends the
+/// sampling early (StRrtResult::stopped: the best goal node so far, else the braking profile). Units: metres,
+/// seconds.
 
 #include <cstdint>
 #include <vector>
@@ -57,7 +58,7 @@ namespace amrrt {
 struct StRrtConfig {
   SpeedLimits limits;
   SpeedCostWeights cost;
-  int iterations = 250;            ///< most samples drawn, >= 0
+  int iterations = 250;  ///< most samples drawn, >= 0
   /// Convergence rule: once a goal node exists, sampling ends after `stall_iterations` samples in
   /// a row that did not lower the best goal's cost below (1 - stall_tolerance) x its cost at the
   /// last such improvement. So at least min(stall_iterations, iterations) samples are drawn.

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "amrrt/path_optimization/bspline_optimizer.hpp"
 #include "amrrt/path_optimization/obstacle_distance_field.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/grid_map.hpp"
@@ -271,6 +272,33 @@ TEST(WorldUpdate, AFieldBuiltWithoutUpdatesIsRebuilt) {
   const ObstacleDistanceField fresh(*next, 0.1, 0.5);
   for (double px = 0.0; px <= 16.0; px += 0.05)
     ASSERT_EQ(field.distance(Vec2(px, 6.0)), fresh.distance(Vec2(px, 6.0)));
+}
+
+// An optimizer's field is built without the update state (a one-off plan does not pay for it); after
+// keep_field_updatable (what MotionPlanner::prepare calls) the first set_world is an update, not a
+// rebuild of every node, and the field equals a fresh optimizer's at dense points.
+TEST(WorldUpdate, AnOptimizerKeptUpdatableUpdatesItsFirstChange) {
+  const auto world = std::make_shared<const CollisionWorld>(
+      kBounds, Footprint::disk(0.3), std::vector<StaticObstacle>{{Circle{Vec2(4, 4), 1}, ""}});
+  const auto next = std::make_shared<const CollisionWorld>(
+      world->with_obstacles({{Circle{Vec2(4, 4), 1}, ""}, {Circle{Vec2(9, 6), 0.5}, ""}}));
+  BSplineOptimizer optimizer(world);
+  EXPECT_FALSE(optimizer.distance_field().updatable());
+  const double before = optimizer.distance_field().distance(Vec2(6.0, 6.0));
+  optimizer.keep_field_updatable();
+  ASSERT_TRUE(optimizer.distance_field().updatable());
+  EXPECT_EQ(optimizer.distance_field().distance(Vec2(6.0, 6.0)), before);
+  optimizer.set_world(next);
+  EXPECT_LT(optimizer.distance_field().num_updated_nodes(), optimizer.distance_field().num_nodes());
+  BSplineOptimizer not_kept(world);  // without it the first change rebuilds every node
+  not_kept.set_world(next);
+  EXPECT_EQ(not_kept.distance_field().num_updated_nodes(), not_kept.distance_field().num_nodes());
+  const BSplineOptimizer fresh(next);
+  for (double py = 0.0; py <= 10.0; py += 0.5)
+    for (double px = 0.0; px <= 16.0; px += 0.05)
+      ASSERT_EQ(optimizer.distance_field().distance(Vec2(px, py)),
+                fresh.distance_field().distance(Vec2(px, py)))
+          << px << ", " << py;
 }
 
 }  // namespace

@@ -132,6 +132,12 @@ void BSplineOptimizer::set_world(std::shared_ptr<const CollisionWorld> world) {
   world_ = std::move(world);
 }
 
+void BSplineOptimizer::keep_field_updatable() {
+  if (!field_.updatable())
+    field_ = ObstacleDistanceField(*world_, options_.distance_field_resolution, field_band(options_, cover_),
+                                   true);
+}
+
 double BSplineOptimizer::potential(double clearance, double* derivative) const {
   // phi = (d0 / d - 1)^2 in the relative clearance x = d / d0: phi = (1/x - 1)^2.
   const double d0 = options_.influence_distance, xc = 0.1;

@@ -87,7 +87,10 @@ void MotionPlanner::prepare(const std::shared_ptr<const CollisionWorld>& world) 
   const std::optional<double> curvature_limit =
       vehicle ? std::optional<double>(planning_curvature_limit(*vehicle, impl_->config.speed.st_rrt.limits))
               : std::nullopt;
-  if (impl_->config.optimize) impl_->optimizer_for(world, curvature_limit);
+  if (impl_->config.optimize) {
+    impl_->optimizer_for(world, curvature_limit);
+    impl_->optimizer->keep_field_updatable();
+  }
   if (vehicle && !world->robot().is_disk())
     impl_->disk_proxy(world, kProxyShrink * 0.5 * world->robot().width);
 }

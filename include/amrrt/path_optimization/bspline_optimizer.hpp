@@ -190,6 +190,11 @@ class BSplineOptimizer {
   /// std::invalid_argument for a null world.
   void set_world(std::shared_ptr<const CollisionWorld> world);
 
+  /// Builds the distance field again with what set_world's updates need, unless it has it already, so
+  /// that the first set_world is an update too (a stack that will change the world calls this once,
+  /// outside its cycles; MotionPlanner::prepare does).
+  void keep_field_updatable();
+
   const BSplineOptimizerOptions& options() const { return options_; }
   const ObstacleDistanceField& distance_field() const { return field_; }
   /// The disks the clearance of the potential is measured with (body frame).

@@ -52,6 +52,8 @@ class ObstacleDistanceField {
   double distance(const Vec2& p, Vec2* gradient = nullptr) const;
 
   double resolution() const { return resolution_; }
+  /// True when the field keeps what update() needs (built with `updatable`, or updated).
+  bool updatable() const { return updatable_; }
   /// Number of grid nodes, and how many of them were sampled exactly (the build's queries).
   size_t num_nodes() const { return values_.size(); }
   size_t num_exact_nodes() const { return exact_nodes_; }

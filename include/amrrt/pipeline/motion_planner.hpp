@@ -322,7 +322,8 @@ class MotionPlanner {
   MotionPlan plan(const std::shared_ptr<const CollisionWorld>& world, const MotionRequest& request);
 
   /// Builds now what plan() caches for `world` (the optimizer and its distance field; a car's
-  /// guide world for half its width), so that the next plan(world, ...) does not pay for it.
+  /// guide world for half its width), so that the next plan(world, ...) does not pay for it; the
+  /// distance field keeps what updating it for a changed world needs (the Replanner calls this).
   /// @throws std::invalid_argument for a null world or optimizer options the world rejects.
   void prepare(const std::shared_ptr<const CollisionWorld>& world);
 

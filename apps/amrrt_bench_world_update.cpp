@@ -57,12 +57,7 @@ void BM_WorldChange(benchmark::State& state, const std::string& name, bool updat
   set_log_level(LogLevel::Warning);
   const Scene scene = scene_named(name);
   const MotionPlannerConfig config = load_motion_planner_config(scene.source);
-  const ReplannerConfig defaults;
-  OccupancyOptions occupancy;
-  occupancy.horizon = config.speed.horizon;
-  occupancy.step = defaults.occupancy_step;
-  occupancy.max_speed = defaults.slow_obstacle_speed;
-  occupancy.inflation = config.speed.danger_distance + defaults.occupancy_margin;
+  const OccupancyOptions occupancy = ReplannerConfig::SlowObstacles{}.occupancy(config.speed);
   BSplineOptimizerOptions smoothing = config.smoothing;
   const auto world = std::make_shared<const CollisionWorld>(scene);
   const bool car = !scene.robot.is_disk();

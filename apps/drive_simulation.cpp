@@ -197,7 +197,7 @@ class Drive {
     replan.planner.path.seed = c_.seed;
     replan.latency = c_.cycle;
     replan.cycle_budget = c_.cycle_budget;
-    replan.around_budget = c_.around_budget;
+    replan.slow_obstacles.around_budget = c_.around_budget;
     // The scene's rectangle about the rear axle, padded (file comment).
     Footprint robot = course.robot;
     robot.center_offset.x() += lr_;

@@ -52,7 +52,7 @@ struct DriveConfig {
   double footprint_padding = 0.15;
   double cycle = 0.1;              ///< s between Replanner calls (10 Hz)
   double cycle_budget = 0.1;       ///< s of wall time a Replanner call may take (its deadline)
-  double around_budget = 0.012;    ///< s, ReplannerConfig::around_budget
+  double around_budget = 0.012;    ///< s, ReplannerConfig::slow_obstacles.around_budget
   double sim_step = 0.005;         ///< s, RK4 step
   double dynamic_min_speed = 1.0;  ///< m/s: the dynamic model below it would be stiff
   double speed_gain = 2.0;         ///< 1/s, speed controller feedback on v_ref - v

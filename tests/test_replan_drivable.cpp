@@ -150,7 +150,7 @@ TEST_P(ReplanDrivable, EveryCycleIsDrivableAndTheGoalIsReached) {
   // by its wall-clock budget, the path is the raw polyline, which this test would (rightly) fail for
   // a moving disk robot (corners; see docs/pipeline.md).
   config.cycle_budget = 30.0;
-  config.around_budget = 10.0;
+  config.slow_obstacles.around_budget = 10.0;
   const oracle::Limits limits = oracle::limits_of(config.planner);
   const bool moving = !scene.dynamic_obstacles.empty();
 

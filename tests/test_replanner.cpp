@@ -7,9 +7,12 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
+#include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "amrrt/pipeline/logging.hpp"
@@ -25,9 +28,9 @@ Scene corridor() { return load_scene(std::string(AMRRT_SCENES_DIR) + "/corridor_
 ReplannerConfig corridor_config(const Scene& scene) {
   ReplannerConfig config;
   config.planner = load_motion_planner_config(scene.source);
-  config.planner.path.iterations = 500;  // keeps the test fast under the sanitizers
-  config.cycle_budget = 30.0;            // the deadline tests set their own
-  config.around_budget = 1.0;            // the search for a way around ends by its iterations
+  config.planner.path.iterations = 500;       // keeps the test fast under the sanitizers
+  config.cycle_budget = 30.0;                 // the deadline tests set their own
+  config.slow_obstacles.around_budget = 1.0;  // the search for a way around ends by its iterations
   return config;
 }
 
@@ -510,7 +513,7 @@ TEST_F(ReplannerTest, ADeadlineOrACancelCutsTheSpeedStageAlongAReusedPath) {
   ReplannerConfig config = corridor_config(scene);
   // Only the speed stage along the reused path reads the clock: no search for a way around the lead car
   // (its readings would dominate the cycle's, and the deadlines below would fall after the speed stage).
-  config.avoid_slow_obstacles = false;
+  config.slow_obstacles.avoid = false;
   const auto second_cycle = [&](std::int64_t deadline, std::int64_t cancel_reading, ReplanResult* first_out) {
     Replanner replanner(config, scene);
     request = ReplanRequest{};
@@ -703,6 +706,47 @@ TEST_F(ReplannerTest, InputErrorsNameTheField) {
       EXPECT_NE(std::string(e.what()).find("min_restart_distance"), std::string::npos) << e.what();
     }
   }
+}
+
+// Each field of the slow-obstacle settings out of range is named with its struct's path; the occupancy
+// sampling it gives takes the speed stage's horizon and danger distance.
+TEST(ReplannerSlowObstacles, ValidationNamesTheFieldAndOccupancyFollowsTheSpeedStage) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
+  using Slow = ReplannerConfig::SlowObstacles;
+  const std::vector<std::pair<std::string, std::function<void(Slow&)>>> cases = {
+      {"max_speed", [](Slow& s) { s.max_speed = -0.1; }},
+      {"max_speed", [nan](Slow& s) { s.max_speed = nan; }},
+      {"occupancy_step", [](Slow& s) { s.occupancy_step = 0.0; }},
+      {"occupancy_step", [](Slow& s) { s.occupancy_step = 1e-4; }},  // 5e4 steps in a 5 s horizon
+      {"occupancy_margin", [inf](Slow& s) { s.occupancy_margin = inf; }},
+      {"around_budget", [](Slow& s) { s.around_budget = 0.0; }},
+      {"around_budget", [nan](Slow& s) { s.around_budget = nan; }},
+      {"retry_tolerance", [](Slow& s) { s.retry_tolerance = -1e-3; }},
+  };
+  for (const auto& [field, spoil] : cases) {
+    ReplannerConfig config;
+    spoil(config.slow_obstacles);
+    try {
+      config.validate();
+      ADD_FAILURE() << field << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("ReplannerConfig.slow_obstacles." + field), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_NO_THROW(ReplannerConfig{}.validate());
+  MotionPlannerConfig::SpeedPlanning speed;
+  speed.horizon = 4.0;
+  speed.danger_distance = 0.7;
+  Slow slow;
+  slow.occupancy_step = 0.5;
+  slow.occupancy_margin = 0.2;
+  slow.max_speed = 1.5;
+  const OccupancyOptions options = slow.occupancy(speed);
+  EXPECT_EQ(options.horizon, 4.0);
+  EXPECT_EQ(options.step, 0.5);
+  EXPECT_EQ(options.max_speed, 1.5);
+  EXPECT_DOUBLE_EQ(options.inflation, 0.9);
 }
 
 }  // namespace

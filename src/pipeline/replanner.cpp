@@ -69,6 +69,28 @@ std::string to_string(ReplanStatus status) {
   return support::enum_name(kNames, status);
 }
 
+OccupancyOptions ReplannerConfig::SlowObstacles::occupancy(
+    const MotionPlannerConfig::SpeedPlanning& speed) const {
+  OccupancyOptions options;
+  options.horizon = speed.horizon;
+  options.step = occupancy_step;
+  options.max_speed = max_speed;
+  options.inflation = speed.danger_distance + occupancy_margin;
+  return options;
+}
+
+void ReplannerConfig::SlowObstacles::validate(double speed_horizon) const {
+  require(max_speed >= 0.0 && max_speed <= kMaxSpeedLimit, "slow_obstacles.max_speed", "in [0, 1e3] m/s");
+  require(std::isfinite(occupancy_step) && occupancy_step > 0.0 && speed_horizon / occupancy_step <= 1e4,
+          "slow_obstacles.occupancy_step", "> 0 s, at most 1e4 steps per speed horizon");
+  require(std::isfinite(occupancy_margin) && occupancy_margin >= 0.0, "slow_obstacles.occupancy_margin",
+          "finite and >= 0");
+  require(std::isfinite(around_budget) && around_budget > 0.0 && around_budget <= kMaxPathTimeLimit,
+          "slow_obstacles.around_budget", "in (0, 86400] s");
+  require(std::isfinite(retry_tolerance) && retry_tolerance >= 0.0, "slow_obstacles.retry_tolerance",
+          "finite and >= 0");
+}
+
 void ReplannerConfig::validate() const {
   planner.validate();
   require(speed_segments >= 1 && speed_segments <= kMaxSpeedSegments, "speed_segments", "in [1, 200]");
@@ -82,16 +104,7 @@ void ReplannerConfig::validate() const {
           "finite and >= 0");
   require(std::isfinite(cycle_budget) && cycle_budget > 0.0 && cycle_budget <= kMaxPathTimeLimit,
           "cycle_budget", "in (0, 86400] s");
-  require(slow_obstacle_speed >= 0.0 && slow_obstacle_speed <= kMaxSpeedLimit, "slow_obstacle_speed",
-          "in [0, 1e3] m/s");
-  require(
-      std::isfinite(occupancy_step) && occupancy_step > 0.0 && planner.speed.horizon / occupancy_step <= 1e4,
-      "occupancy_step", "> 0 s, at most 1e4 steps per speed horizon");
-  require(std::isfinite(occupancy_margin) && occupancy_margin >= 0.0, "occupancy_margin", "finite and >= 0");
-  require(std::isfinite(occupancy_tolerance) && occupancy_tolerance >= 0.0, "occupancy_tolerance",
-          "finite and >= 0");
-  require(std::isfinite(around_budget) && around_budget > 0.0 && around_budget <= kMaxPathTimeLimit,
-          "around_budget", "in (0, 86400] s");
+  slow_obstacles.validate(planner.speed.horizon);
   require(std::isfinite(min_restart_distance) && min_restart_distance >= 0.0, "min_restart_distance",
           "finite and >= 0");
 }
@@ -144,7 +157,7 @@ struct Replanner::Impl {
                                                const Pose2& start,
                                                std::vector<StaticObstacle>& sampled) const {
     sampled.clear();
-    if (!config.avoid_slow_obstacles) return {};
+    if (!config.slow_obstacles.avoid) return {};
     sampled = predicted_occupancy(predictions, t, occupancy_options());
     std::vector<StaticObstacle> kept;
     for (const StaticObstacle& piece : sampled)
@@ -210,21 +223,14 @@ struct Replanner::Impl {
         .is_valid(pose, config.planner.speed.danger_distance);
   }
 
-  OccupancyOptions occupancy_options() const {
-    OccupancyOptions options;
-    options.horizon = config.planner.speed.horizon;
-    options.step = config.occupancy_step;
-    options.max_speed = config.slow_obstacle_speed;
-    options.inflation = config.planner.speed.danger_distance + config.occupancy_margin;
-    return options;
-  }
+  OccupancyOptions occupancy_options() const { return config.slow_obstacles.occupancy(config.planner.speed); }
 
   // What a failed search for a way around is keyed on: the occupancy sampled from the first sample
   // time at or after t on. Predictions that start at t (re-estimated each cycle) hold their first
   // pose before it, so the sample at or before t moves with t; the later ones stay within a step.
   std::vector<StaticObstacle> retry_key(const std::vector<DynamicObstacle>& predictions, double t) const {
-    if (!config.avoid_slow_obstacles) return {};
-    const double step = config.occupancy_step;
+    if (!config.slow_obstacles.avoid) return {};
+    const double step = config.slow_obstacles.occupancy_step;
     return predicted_occupancy(predictions, std::ceil(t / step) * step, occupancy_options());
   }
 
@@ -427,7 +433,8 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   const std::vector<StaticObstacle> pieces =
       occupancy_pieces(request.predictions, stitch.t, Pose2{stitch.x, stitch.y, stitch.heading}, sampled);
   const std::vector<StaticObstacle> key = retry_key(request.predictions, stitch.t);
-  const bool tried = failed_occupancy && similar_shapes(key, *failed_occupancy, config.occupancy_tolerance);
+  const bool tried =
+      failed_occupancy && similar_shapes(key, *failed_occupancy, config.slow_obstacles.retry_tolerance);
 
   // 2. The previous path from the stitch point, when it is still valid in the static world.
   std::optional<std::pair<std::vector<Vec2>, std::vector<double>>> rest;
@@ -605,7 +612,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   }
   // b) Around them (a lane decision), when they block the way, within around_budget when (a) gave a
   // fallback, else within half the time left; tried again only once their sampled occupancy (retry_key)
-  // moves by more than occupancy_tolerance.
+  // moves by more than slow_obstacles.retry_tolerance.
   std::string around_note;
   const auto seconds_left = [&] { return std::chrono::duration<double>(deadline - now()).count(); };
   // Without the fallback the search is skipped only when not even its world can be built in time.
@@ -619,8 +626,8 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     cut.deadline_cut = cut.cut.path = true;
   } else if (search_due) {
     const auto at = now();
-    const auto budget =
-        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.around_budget));
+    const auto budget = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(config.slow_obstacles.around_budget));
     const std::shared_ptr<const CollisionWorld> blocked_world = occupied_world(pieces);
     const auto after_build = now();
     const auto until = after_build + (follow ? std::min(budget, (deadline - after_build) / 2)

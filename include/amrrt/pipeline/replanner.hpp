@@ -22,13 +22,13 @@
 ///     (MotionPlanner::plan) from the stitch state, within what is left of the deadline.
 /// Slow dynamic obstacles (a lead car crawling or stopped in the lane) are a path decision: when
 /// their predicted occupancy over the horizon blocks the way, the path is planned around it
-/// (ReplannerConfig::around_budget); without a way around, the speed stage follows or stops behind them.
-/// That attempt is repeated only when their sampled occupancy changes (ReplannerConfig::occupancy_step),
-/// and, when following is the fallback, only when the time left before the deadline covers what the last
-/// attempt took (its world with the occupancy is rebuilt, which cannot be interrupted), and never with less
-/// left than building that world takes (estimated from the static world's build).
-/// The call keeps a whole-call deadline and returns the best result it has by then (every stage
-/// polls it: ReplanResult::cut says which stage was cut); a caller's atomic flag cancels it from
+/// (ReplannerConfig::SlowObstacles::around_budget); without a way around, the speed stage follows or stops
+/// behind them. That attempt is repeated only when their sampled occupancy changes
+/// (ReplannerConfig::SlowObstacles::occupancy_step), and, when following is the fallback, only when the time
+/// left before the deadline covers what the last attempt took (its world with the occupancy is rebuilt, which
+/// cannot be interrupted), and never with less left than building that world takes (estimated from the static
+/// world's build). The call keeps a whole-call deadline and returns the best result it has by then (every
+/// stage polls it: ReplanResult::cut says which stage was cut); a caller's atomic flag cancels it from
 /// another thread.
 ///
 /// Time: seconds in the frame of the predictions' trajectories. Units and frame: motion_planner.hpp.
@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "amrrt/pipeline/motion_planner.hpp"
+#include "amrrt/pipeline/predicted_occupancy.hpp"
 
 namespace amrrt {
 
@@ -63,23 +64,33 @@ struct ReplannerConfig {
   double max_speed_deviation = 1.0;
   /// Seconds of wall time a cycle may take when the request sets no deadline, > 0.
   double cycle_budget = 0.1;
-  /// Dynamic obstacles predicted no faster than slow_obstacle_speed (m/s, >= 0; mean over the speed
-  /// horizon) also enter the path stage: their footprints, sampled every occupancy_step seconds
-  /// (> 0) over the horizon and grown by speed.danger_distance + occupancy_margin (metres, >= 0),
-  /// are obstacles of a world the path is planned around (predicted_occupancy.hpp) when they block
-  /// the way. Without a way around, the car follows or stops behind them on its path.
-  bool avoid_slow_obstacles = true;
-  double slow_obstacle_speed = 2.0;
-  double occupancy_step = 1.0;
-  double occupancy_margin = 0.1;
-  /// Seconds of wall time, > 0, the search for a way around slow obstacles may take in a cycle that
-  /// already has the fallback of following them along the previous path (at most half of what is
-  /// left; without that fallback, half of what is left).
-  double around_budget = 0.012;
-  /// Metres (and radians of heading), >= 0: a search for a way around that found none is tried again
-  /// once the sampled occupancy differs from the one it failed in by more than this (predictions
-  /// re-estimated every cycle move it by their noise; exact comparison would search every cycle).
-  double occupancy_tolerance = 0.05;
+  /// How a Replanner treats slow dynamic obstacles (a lead car crawling or stopped in the lane): those
+  /// predicted no faster than max_speed (mean over the speed horizon) also enter the path stage. Their
+  /// footprints, sampled every occupancy_step seconds over the horizon and grown by speed.danger_distance +
+  /// occupancy_margin, are obstacles of a world the path is planned around (predicted_occupancy.hpp) when
+  /// they block the way. Without a way around, the car follows or stops behind them on its path.
+  struct SlowObstacles {
+    bool avoid = true;              ///< false: slow obstacles are the speed stage's only, as fast ones
+    double max_speed = 2.0;         ///< m/s, in [0, 1e3]
+    double occupancy_step = 1.0;    ///< seconds, > 0, at most 1e4 steps per speed horizon
+    double occupancy_margin = 0.1;  ///< metres, >= 0
+    /// Seconds of wall time, in (0, 86400], the search for a way around may take in a cycle that already
+    /// has the fallback of following them along the previous path (at most half of what is left; without
+    /// that fallback, half of what is left).
+    double around_budget = 0.012;
+    /// Metres (and radians of heading), >= 0: a search that found no way around is tried again once the
+    /// sampled occupancy differs from the one it failed in by more than this (predictions re-estimated
+    /// every cycle move it by their noise; exact comparison would search every cycle).
+    double retry_tolerance = 0.05;
+
+    /// The sampling of predicted_occupancy for a speed stage planning `speed.horizon` seconds ahead and
+    /// keeping `speed.danger_distance` (inflation = danger_distance + occupancy_margin).
+    OccupancyOptions occupancy(const MotionPlannerConfig::SpeedPlanning& speed) const;
+    /// @throws std::invalid_argument naming the first field out of range ("slow_obstacles.<field>" of
+    /// ReplannerConfig), the occupancy step against a speed horizon of `speed_horizon` seconds.
+    void validate(double speed_horizon) const;
+  };
+  SlowObstacles slow_obstacles;
   /// True: a changed world (set_obstacles, the world with the slow obstacles' occupancy) is updated from
   /// the one before it, where the obstacles differ; false: built from scratch. Both give the same worlds,
   /// distance fields and plans.
@@ -90,7 +101,7 @@ struct ReplannerConfig {
   /// standing there keeps speed.danger_distance from every prediction over the horizon. 0: never held.
   double min_restart_distance = 2.0;
   /// @throws std::invalid_argument naming the first field out of range (planner fields as
-  /// MotionPlannerConfig).
+  /// MotionPlannerConfig, slow_obstacles as SlowObstacles::validate).
   void validate() const;
 };
 

@@ -134,6 +134,48 @@ TEST(PlanarDistance, ConvexPolygonsDistanceAndDepthMatchSamples) {
   EXPECT_GT(separated, 5);
 }
 
+// Separated polygons: the distance equals the least over all vertex-edge pairs both ways (the
+// function takes one square root of the least squared distance), also for rectangles side by side,
+// end to end, turned and touching.
+TEST(PlanarDistance, SeparatedPolygonsDistanceIsTheLeastOverAllVertexEdgePairs) {
+  const auto all_pairs = [](const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+    double d = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < a.size(); ++i)
+      for (size_t j = 0; j < b.size(); ++j)
+        d = std::min({d, point_segment_distance(a[i], b[j], b[(j + 1) % b.size()]),
+                      point_segment_distance(b[j], a[i], a[(i + 1) % a.size()])});
+    return d;
+  };
+  const auto rectangle = [](const Pose2& pose, double length, double width) {
+    std::vector<Vec2> v;
+    for (const Vec2& c : {Vec2(-0.5, -0.5), Vec2(0.5, -0.5), Vec2(0.5, 0.5), Vec2(-0.5, 0.5)})
+      v.push_back(pose.to_world(Vec2(c.x() * length, c.y() * width)));
+    return v;
+  };
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-4.0, 4.0), turn(-M_PI, M_PI), small(-1e-6, 1e-6);
+  int checked = 0;
+  for (int i = 0; i < 400; ++i) {
+    std::vector<Vec2> a, b;
+    if (i % 2 == 0) {
+      a = random_convex(rng, Vec2::Zero(), 1.0);
+      b = random_convex(rng, Vec2(u(rng), u(rng)), 1.0);
+    } else {
+      // A car and another one beside, ahead or at any heading; some exactly touching (gap 0).
+      const double heading = i % 4 == 1 ? small(rng) : turn(rng);
+      a = rectangle({0.0, 0.0, 0.0}, 4.4, 1.8);
+      const double gap = i % 8 == 1 ? 0.0 : std::abs(u(rng)) / 4.0;
+      const Vec2 at = i % 3 == 0 ? Vec2(u(rng), 1.8 + gap) : Vec2(4.4 + gap, u(rng) / 8.0);
+      b = rectangle({at.x(), at.y(), heading}, 4.4, 1.8);
+    }
+    const double d = convex_polygons_signed_distance(a, b);
+    if (d < 0.0) continue;  // overlapping: the depth, not a distance
+    ++checked;
+    EXPECT_NEAR(d, all_pairs(a, b), 1e-12) << i;
+  }
+  EXPECT_GT(checked, 150);
+}
+
 TEST(PlanarDistance, ConvexPartsDisksAndPolygonsMatchSamples) {
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(-2.5, 2.5), r(0.2, 1.0);
@@ -142,14 +184,15 @@ TEST(PlanarDistance, ConvexPartsDisksAndPolygonsMatchSamples) {
     const ConvexPart other = i % 2 ? ConvexPart{Circle{Vec2(u(rng), u(rng)), r(rng)}, {}}
                                    : ConvexPart{std::nullopt, random_convex(rng, Vec2::Zero(), 1.0)};
     const std::vector<Vec2> sa = circle_samples(*disk.circle);
-    const std::vector<Vec2> sb = other.circle ? circle_samples(*other.circle) : boundary_samples(other.polygon);
+    const std::vector<Vec2> sb =
+        other.circle ? circle_samples(*other.circle) : boundary_samples(other.polygon);
     const double d = signed_distance(disk, other);
     EXPECT_DOUBLE_EQ(d, signed_distance(other, disk)) << i;
     // A disk's distance and depth are those of its centre less the radius: sampled directly.
     const double centre_distance = nearest(disk.circle->center, sb);
-    const bool centre_inside = other.circle
-                                   ? (disk.circle->center - other.circle->center).norm() < other.circle->radius
-                                   : polygon_contains(other.polygon, disk.circle->center);
+    const bool centre_inside =
+        other.circle ? (disk.circle->center - other.circle->center).norm() < other.circle->radius
+                     : polygon_contains(other.polygon, disk.circle->center);
     const double reference = (centre_inside ? -centre_distance : centre_distance) - disk.circle->radius;
     EXPECT_NEAR(d, reference, kSpacing) << i;
     if (reference > 2.0 * kSpacing) {

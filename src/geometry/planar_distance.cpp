@@ -36,6 +36,23 @@ double convex_penetration_depth(const std::vector<Vec2>& a, const std::vector<Ve
   return depth;
 }
 
+// Least squared distance from the vertices of `from` to the edges of `to` (point_segment_distance
+// squared: its square root is the same value, taken once for all pairs by the caller).
+double vertex_edge_squared_distance(const std::vector<Vec2>& from, const std::vector<Vec2>& to) {
+  double d2 = std::numeric_limits<double>::infinity();
+  const size_t n = to.size();
+  for (size_t j = 0; j < n; ++j) {
+    const Vec2& e0 = to[j];
+    const Vec2 edge = to[j + 1 < n ? j + 1 : 0] - e0;
+    const double len2 = edge.squaredNorm();
+    for (const Vec2& p : from) {
+      const double t = len2 > 0.0 ? std::clamp((p - e0).dot(edge) / len2, 0.0, 1.0) : 0.0;
+      d2 = std::min(d2, (e0 + t * edge - p).squaredNorm());
+    }
+  }
+  return d2;
+}
+
 }  // namespace
 
 double convex_polygon_signed_distance(const std::vector<Vec2>& ccw, const Vec2& p) {
@@ -65,17 +82,12 @@ double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::
 }
 
 // The separating-axis test over all edge normals decides overlap; for separated convex polygons
-// the least vertex-to-edge distance is their distance.
+// the least vertex-to-edge distance (either way round) is their distance.
 double convex_polygons_signed_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   // Only an overlap needs the least depth; a separating axis (depth <= 0) decides the rest.
   const double depth = convex_penetration_depth(a, b, 0.0);
   if (depth > 0.0) return -depth;
-  double d = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < a.size(); ++i)
-    for (size_t j = 0; j < b.size(); ++j)
-      d = std::min({d, point_segment_distance(a[i], b[j], b[(j + 1) % b.size()]),
-                    point_segment_distance(b[j], a[i], a[(i + 1) % a.size()])});
-  return d;
+  return std::sqrt(std::min(vertex_edge_squared_distance(a, b), vertex_edge_squared_distance(b, a)));
 }
 
 bool convex_polygons_separated(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {

@@ -176,6 +176,38 @@ TEST(PlanarDistance, SeparatedPolygonsDistanceIsTheLeastOverAllVertexEdgePairs) 
   EXPECT_GT(checked, 150);
 }
 
+// Two rectangles: boxes_distance is the clamped polygon distance of their corners (side by side,
+// end to end, crossed, overlapping, touching) and matches dense boundary samples.
+TEST(PlanarDistance, BoxesDistanceMatchesThePolygonDistance) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-5.0, 5.0), turn(-M_PI, M_PI), size(0.3, 4.5);
+  int separated = 0, overlapping = 0;
+  for (int i = 0; i < 2000; ++i) {
+    Box a, b;
+    a.center = Vec2(u(rng), u(rng));
+    b.center = i % 5 == 0 ? a.center + Vec2(0.0, 1.8) : Vec2(u(rng), u(rng));  // some touching
+    const double ha = i % 5 == 0 ? 0.0 : turn(rng), hb = i % 5 == 0 ? 0.0 : turn(rng);
+    a.axis = heading_vector(ha);
+    b.axis = heading_vector(hb);
+    a.half_length = i % 5 == 0 ? 2.2 : 0.5 * size(rng), a.half_width = i % 5 == 0 ? 0.9 : 0.5 * size(rng);
+    b.half_length = i % 5 == 0 ? 2.2 : 0.5 * size(rng), b.half_width = i % 5 == 0 ? 0.9 : 0.5 * size(rng);
+    const auto corners = [](const Box& box, double heading) {
+      const auto c = OrientedBox{box.center, 2.0 * box.half_length, 2.0 * box.half_width, heading}.corners();
+      return std::vector<Vec2>(c.begin(), c.end());
+    };
+    const std::vector<Vec2> pa = corners(a, ha), pb = corners(b, hb);
+    const double polygon = std::max(0.0, convex_polygons_signed_distance(pa, pb));
+    const double d = boxes_distance(a, b);
+    EXPECT_NEAR(d, polygon, 1e-9) << i;
+    (d > 0.0 ? separated : overlapping)++;
+    if (d > 0.0 && i % 50 == 1) {
+      EXPECT_NEAR(d, nearest(boundary_samples(pa), boundary_samples(pb)), 2.0 * kSpacing) << i;
+    }
+  }
+  EXPECT_GT(separated, 500);
+  EXPECT_GT(overlapping, 200);
+}
+
 TEST(PlanarDistance, ConvexPartsDisksAndPolygonsMatchSamples) {
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(-2.5, 2.5), r(0.2, 1.0);

@@ -53,7 +53,40 @@ double vertex_edge_squared_distance(const std::vector<Vec2>& from, const std::ve
   return d2;
 }
 
+// Squared distance from p to the box (0 inside).
+double box_outside_squared_distance(const Box& box, const Vec2& p) {
+  const Vec2 d = p - box.center;
+  const double x = std::max(0.0, std::abs(d.dot(box.axis)) - box.half_length);
+  const double y = std::max(0.0, std::abs(cross(box.axis, d)) - box.half_width);
+  return x * x + y * y;
+}
+
+// Least squared distance from the corners of `from` to the box `to`.
+double corners_squared_distance(const Box& from, const Box& to) {
+  const Vec2 along = from.half_length * from.axis,
+             across = from.half_width * Vec2(-from.axis.y(), from.axis.x());
+  return std::min({box_outside_squared_distance(to, from.center + along + across),
+                   box_outside_squared_distance(to, from.center + along - across),
+                   box_outside_squared_distance(to, from.center - along + across),
+                   box_outside_squared_distance(to, from.center - along - across)});
+}
+
 }  // namespace
+
+double boxes_distance(const Box& a, const Box& b) {
+  const Vec2 offset = b.center - a.center;
+  const Vec2 a_side(-a.axis.y(), a.axis.x()), b_side(-b.axis.y(), b.axis.x());
+  // The half extent of a box along a unit direction n.
+  const auto reach = [](const Box& box, const Vec2& side, const Vec2& n) {
+    return box.half_length * std::abs(box.axis.dot(n)) + box.half_width * std::abs(side.dot(n));
+  };
+  bool separated = false;
+  for (const Vec2& n : {a.axis, a_side, b.axis, b_side})
+    separated = separated || std::abs(offset.dot(n)) > reach(a, a_side, n) + reach(b, b_side, n);
+  if (!separated) return 0.0;
+  // Separated convex polygons: the least distance is from a corner of one to the other.
+  return std::sqrt(std::min(corners_squared_distance(a, b), corners_squared_distance(b, a)));
+}
 
 double convex_polygon_signed_distance(const std::vector<Vec2>& ccw, const Vec2& p) {
   double nearest = std::numeric_limits<double>::infinity();

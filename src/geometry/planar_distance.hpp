@@ -39,6 +39,19 @@ double signed_distance(const ConvexPart& part, const Circle& disk);
 double signed_distance(const std::vector<Vec2>& ccw, const ConvexPart& part);
 double signed_distance(const ConvexPart& a, const ConvexPart& b);
 
+/// A rectangle by its centre, the unit vector along its length and its half length and half width
+/// (> 0), world frame, metres.
+struct Box {
+  Vec2 center = Vec2::Zero();
+  Vec2 axis = Vec2::UnitX();
+  double half_length = 0.0, half_width = 0.0;
+};
+
+/// Distance between two rectangles, 0 when they touch or overlap: max(0,
+/// convex_polygons_signed_distance) of their corner polygons, by the separating-axis test on their
+/// four axes and the corners' distances to the other box.
+double boxes_distance(const Box& a, const Box& b);
+
 /// Signed distance from p to an obstacle shape of any kind (a simple polygon need not be convex):
 /// negative inside.
 double shape_signed_distance(const Shape& shape, const Vec2& p);

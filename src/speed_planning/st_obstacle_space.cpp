@@ -32,6 +32,18 @@ struct Body {
   Vec2 inner_offset = Vec2::Zero();    // centre of an inscribed disk, body frame
   double inner_radius = -1.0;          // < 0: no inscribed disk known (non-convex polygon)
 
+  // A rectangle footprint as a geometry::Box at `pose` (the distance between two of them costs a
+  // fifth of the polygons' distance); none for a disk or a static body.
+  std::optional<geometry::Box> box_at(const Pose2& pose) const {
+    if (!footprint || footprint->is_disk()) return std::nullopt;
+    geometry::Box box;
+    box.center = pose.to_world(footprint->center_offset);
+    box.axis = heading_vector(pose.heading);
+    box.half_length = 0.5 * footprint->length;
+    box.half_width = 0.5 * footprint->width;
+    return box;
+  }
+
   // The parts, world frame, with the body's reference point at `pose`.
   std::vector<ConvexPart> parts_at(const Pose2& pose) const {
     return footprint ? geometry::convex_parts(footprint->at(pose), "footprint") : parts;
@@ -166,6 +178,7 @@ struct StObstacleSpace::Impl {
   // the circles), `part_ready` saying which are made.
   std::vector<Pose2> robot_poses;
   std::vector<Vec2> robot_inner;
+  std::vector<geometry::Box> robot_boxes;  // per sample, for a rectangle robot
   std::vector<ConvexPart> robot_parts;
   std::vector<char> part_ready;
   std::vector<double> robot_inflation;
@@ -217,7 +230,9 @@ struct StObstacleSpace::Impl {
   // and appends its intervals.
   void sweep(const Body& body, const Pose2& pose, double extra, int obstacle, int first, int last,
              std::vector<Interval>& out) {
-    const std::vector<ConvexPart> parts = body.parts_at(pose);
+    // Two rectangles: their boxes' distance; else the convex parts'.
+    const std::optional<geometry::Box> box = robot_boxes.empty() ? std::nullopt : body.box_at(pose);
+    const std::vector<ConvexPart> parts = box ? std::vector<ConvexPart>{} : body.parts_at(pose);
     const Vec2 reference = pose.position();
     const Vec2 inner = pose.to_world(body.inner_offset);
     const double ds = config.s_step;
@@ -244,7 +259,8 @@ struct StObstacleSpace::Impl {
           continue;
         }
       }
-      const double d = parts_distance(robot_part(j), parts);
+      const double d = box ? geometry::boxes_distance(robot_boxes[static_cast<size_t>(j)], *box)
+                           : parts_distance(robot_part(j), parts);
       ++queries;
       if (d >= th_max) {
         j += 1 + samples_within(j, d - th_max);
@@ -366,6 +382,7 @@ StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_pat
     const Pose2 pose = path.pose_at(s);
     m.robot_poses.push_back(pose);
     m.robot_inner.push_back(pose.to_world(m.robot.inner_offset));
+    if (const auto box = m.robot.box_at(pose)) m.robot_boxes.push_back(*box);
     const double kappa = path.max_abs_curvature(s - 0.5 * ds, s + 0.5 * ds);
     m.robot_inflation.push_back(0.5 * ds * (1.0 + m.robot.outer_radius * kappa));
     m.curvature_max.front().push_back(kappa);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -93,6 +94,9 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
   drive.poses.reserve(reserved);
   drive.steering.reserve(reserved);
   DynamicState state = start;
+  // The tracked point's course after the last step and the speed it was taken at: the next step's
+  // course before it when the speed is the same (speed_at is piecewise constant along a trajectory).
+  double course = 0.0, course_speed = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t step = 0;; ++step) {
     const ArcPathTracker::Projection& at = tracker.project(drive.poses.back().position());
     drive.max_tracking_error = std::max(drive.max_tracking_error, at.distance);
@@ -114,14 +118,16 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
     // The actuator saturates at delta_max; the tracking-error bound decides whether that was acceptable.
     const double steering = std::clamp(*demand, -p.max_steering, p.max_steering);
     drive.steering.push_back(steering);
-    const double course_before = rear_axle_course(p, vx, state);
+    const double course_before = vx == course_speed ? course : rear_axle_course(p, vx, state);
     state = dynamic_step(p, state, vx, steering, step_at(vx));
     drive.track.push_back(state);
     drive.poses.push_back(rear_axle_pose(p, state));
     // Curvature of the tracked point's path over the step: course change over distance.
     const double moved =
         (drive.poses.back().position() - drive.poses[drive.poses.size() - 2].position()).norm();
-    const double turned = std::abs(wrap_angle(rear_axle_course(p, vx, state) - course_before));
+    course = rear_axle_course(p, vx, state);
+    course_speed = vx;
+    const double turned = std::abs(wrap_angle(course - course_before));
     drive.max_curvature = std::max(drive.max_curvature, moved > 0.0 ? turned / moved : 0.0);
   }
   return drive;

@@ -1,7 +1,9 @@
 #include "amrrt/vehicle/steady_state.hpp"
 
 #include <Eigen/Dense>
+#include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -52,11 +54,17 @@ double dynamic_steady_state_steering(const DynamicBicycleParams& p, double vx, d
   if (dynamic_steady_state_curvature(p, vx, hi) < target)
     throw std::invalid_argument("dynamic_steady_state_steering: curvature " + std::to_string(curvature) +
                                 " 1/m needs more than the steering limit");
-  while (hi - lo > 1e-12) {
-    const double mid = 0.5 * (lo + hi);
-    (dynamic_steady_state_curvature(p, vx, mid) < target ? lo : hi) = mid;
-  }
-  return std::copysign(0.5 * (lo + hi), curvature);
+  // The steady curvature rises with the steering: TOMS 748 brackets the root to 1e-12 rad in a
+  // handful of evaluations (bisection needs 40).
+  const auto excess = [&](double steering) {
+    return dynamic_steady_state_curvature(p, vx, steering) - target;
+  };
+  const double f_hi = excess(hi);
+  if (f_hi == 0.0) return std::copysign(hi, curvature);
+  std::uintmax_t iterations = 100;
+  const auto bracket = boost::math::tools::toms748_solve(
+      excess, lo, hi, -target, f_hi, [](double a, double b) { return b - a <= 1e-12; }, iterations);
+  return std::copysign(0.5 * (bracket.first + bracket.second), curvature);
 }
 
 }  // namespace amrrt

@@ -36,7 +36,57 @@ double convex_penetration_depth(const std::vector<Vec2>& a, const std::vector<Ve
   return depth;
 }
 
+// Least squared distance from the vertices of `from` to the edges of `to` (point_segment_distance
+// squared: its square root is the same value, taken once for all pairs by the caller).
+double vertex_edge_squared_distance(const std::vector<Vec2>& from, const std::vector<Vec2>& to) {
+  double d2 = std::numeric_limits<double>::infinity();
+  const size_t n = to.size();
+  for (size_t j = 0; j < n; ++j) {
+    const Vec2& e0 = to[j];
+    const Vec2 edge = to[j + 1 < n ? j + 1 : 0] - e0;
+    const double len2 = edge.squaredNorm();
+    for (const Vec2& p : from) {
+      const double t = len2 > 0.0 ? std::clamp((p - e0).dot(edge) / len2, 0.0, 1.0) : 0.0;
+      d2 = std::min(d2, (e0 + t * edge - p).squaredNorm());
+    }
+  }
+  return d2;
+}
+
+// Squared distance from p to the box (0 inside).
+double box_outside_squared_distance(const Box& box, const Vec2& p) {
+  const Vec2 d = p - box.center;
+  const double x = std::max(0.0, std::abs(d.dot(box.axis)) - box.half_length);
+  const double y = std::max(0.0, std::abs(cross(box.axis, d)) - box.half_width);
+  return x * x + y * y;
+}
+
+// Least squared distance from the corners of `from` to the box `to`.
+double corners_squared_distance(const Box& from, const Box& to) {
+  const Vec2 along = from.half_length * from.axis,
+             across = from.half_width * Vec2(-from.axis.y(), from.axis.x());
+  return std::min({box_outside_squared_distance(to, from.center + along + across),
+                   box_outside_squared_distance(to, from.center + along - across),
+                   box_outside_squared_distance(to, from.center - along + across),
+                   box_outside_squared_distance(to, from.center - along - across)});
+}
+
 }  // namespace
+
+double boxes_distance(const Box& a, const Box& b) {
+  const Vec2 offset = b.center - a.center;
+  const Vec2 a_side(-a.axis.y(), a.axis.x()), b_side(-b.axis.y(), b.axis.x());
+  // The half extent of a box along a unit direction n.
+  const auto reach = [](const Box& box, const Vec2& side, const Vec2& n) {
+    return box.half_length * std::abs(box.axis.dot(n)) + box.half_width * std::abs(side.dot(n));
+  };
+  bool separated = false;
+  for (const Vec2& n : {a.axis, a_side, b.axis, b_side})
+    separated = separated || std::abs(offset.dot(n)) > reach(a, a_side, n) + reach(b, b_side, n);
+  if (!separated) return 0.0;
+  // Separated convex polygons: the least distance is from a corner of one to the other.
+  return std::sqrt(std::min(corners_squared_distance(a, b), corners_squared_distance(b, a)));
+}
 
 double convex_polygon_signed_distance(const std::vector<Vec2>& ccw, const Vec2& p) {
   double nearest = std::numeric_limits<double>::infinity();
@@ -65,17 +115,12 @@ double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::
 }
 
 // The separating-axis test over all edge normals decides overlap; for separated convex polygons
-// the least vertex-to-edge distance is their distance.
+// the least vertex-to-edge distance (either way round) is their distance.
 double convex_polygons_signed_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   // Only an overlap needs the least depth; a separating axis (depth <= 0) decides the rest.
   const double depth = convex_penetration_depth(a, b, 0.0);
   if (depth > 0.0) return -depth;
-  double d = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < a.size(); ++i)
-    for (size_t j = 0; j < b.size(); ++j)
-      d = std::min({d, point_segment_distance(a[i], b[j], b[(j + 1) % b.size()]),
-                    point_segment_distance(b[j], a[i], a[(i + 1) % a.size()])});
-  return d;
+  return std::sqrt(std::min(vertex_edge_squared_distance(a, b), vertex_edge_squared_distance(b, a)));
 }
 
 bool convex_polygons_separated(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {

@@ -6,6 +6,9 @@
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -31,6 +34,19 @@ std::shared_ptr<PotentialInformedSampler> make_sampler(const test::Problem& p,
   auto graph = std::make_shared<const VoronoiGraph>(voronoi_graph(*p.world, min_clearance));
   p.pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(p.si));
   return std::make_shared<PotentialInformedSampler>(p.pdef, 100, graph, params);
+}
+
+// A sampler of `mode` with the given gains whose wrapped sampler (start, goal) is built.
+std::shared_ptr<PotentialInformedSampler> ready_sampler(const test::Problem& p, Mode mode, double k_goal,
+                                                        double k_vor) {
+  PotentialParams params;
+  params.mode = mode;
+  params.k_goal = k_goal;
+  params.k_vor = k_vor;
+  auto sampler = make_sampler(p, params);
+  ob::ScopedState<> s(p.si);
+  sampler->sampleUniform(s.get(), ob::Cost(std::numeric_limits<double>::infinity()));
+  return sampler;
 }
 
 void expect_gradient_matches_finite_differences(Mode mode, double max_cost) {
@@ -66,16 +82,47 @@ TEST(PotentialInformedSampler, LocalGradientMatchesFiniteDifferences) {
   expect_gradient_matches_finite_differences(Mode::Local, 25.0);
 }
 
+// Local mode's U_vor against a brute-force scan of the graph: the nearest point of the vertices inside
+// the ellipse and the segments with an end inside it, while the informed set shrinks and grows again,
+// at points along short walks (many queries per cell of the sampler's index) and scattered ones.
+TEST(PotentialInformedSampler, LocalPotentialUsesTheNearestEligiblePoint) {
+  const test::Problem p = test::make_problem(test::simple_scene());
+  auto sampler = ready_sampler(p, Mode::Local, 0.7, 1.3);
+  const PotentialParams& params = sampler->params();
+  const VoronoiGraph graph =
+      voronoi_graph(*p.world, p.world->robot().bounding_radius() + params.clearance_margin);
+  ASSERT_GT(graph.segments.size(), 10u);
+  const Vec2 goal = p.scene.goal.position();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> coord(-1.0, 17.0), step(-0.05, 0.05);
+  const double kInf = std::numeric_limits<double>::infinity();
+  for (const double max_cost : {kInf, 30.0, 24.0, 21.0, 20.0, 24.0, kInf}) {
+    const auto inside = [&](const Vec2& v) {
+      return !std::isfinite(max_cost) || sampler->ellipse_cost(v) < max_cost;
+    };
+    Vec2 x(coord(rng), coord(rng));
+    for (int i = 0; i < 1500; ++i) {
+      x = i % 30 == 0 ? Vec2(coord(rng), coord(rng)) : Vec2(x + Vec2(step(rng), step(rng)));
+      double nearest = kInf;
+      for (const Vec2& v : graph.vertices)
+        if (inside(v)) nearest = std::min(nearest, (x - v).squaredNorm());
+      for (const auto& [a, b] : graph.segments) {
+        if (!inside(a) && !inside(b)) continue;
+        const double t = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+        nearest = std::min(nearest, (x - (a + t * (b - a))).squaredNorm());
+      }
+      const double expected = 0.5 * params.k_goal * (x - goal).squaredNorm() +
+                              (std::isfinite(nearest) ? 0.5 * params.k_vor * nearest : 0.0);
+      ASSERT_NEAR(sampler->potential(x, max_cost), expected, 1e-9 * std::max(1.0, expected))
+          << "x = " << x.transpose() << ", max_cost " << max_cost;
+    }
+  }
+}
+
 TEST(PotentialInformedSampler, LiteralPotentialClosedForm) {
   const test::Problem p = test::make_problem(test::simple_scene());
-  PotentialParams params;
-  params.mode = Mode::Literal;
-  params.k_goal = 2.0;
-  params.k_vor = 0.5;
-  auto sampler = make_sampler(p, params);
-  ob::ScopedState<> s(p.si);
-  sampler->sampleUniform(s.get(), ob::Cost(std::numeric_limits<double>::infinity()));
-  const double min_clearance = p.world->robot().bounding_radius() + params.clearance_margin;
+  auto sampler = ready_sampler(p, Mode::Literal, 2.0, 0.5);
+  const double min_clearance = p.world->robot().bounding_radius() + sampler->params().clearance_margin;
   const std::vector<Vec2> points = voronoi_vertices(*p.world, min_clearance);
   ASSERT_FALSE(points.empty());
   const Vec2 x(3.0, 7.0), goal = p.scene.goal.position();

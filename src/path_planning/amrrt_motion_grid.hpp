@@ -62,7 +62,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     copy(nearest_k(query, k), found);
   }
   void nearestR(Motion* const& query, double radius, std::vector<Motion*>& found) const override {
-    const std::size_t count = within_radius(query, radius, radius_result_);
+    std::size_t cheapest = 0;
+    const std::size_t count = within_radius(query, radius, radius_result_, cheapest);
     found.clear();
     for (std::size_t i = 0; i < count; ++i) found.push_back(radius_result_[i].motion);
   }
@@ -158,9 +159,11 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     return {result.data(), result.data() + count};
   }
   /// The motions within `radius` as neighbour records of `query` (distance from the motion to the
-  /// query) in `found` (a buffer, grown as needed), in no particular order; returns their number.
+  /// query) in `found` (a buffer, grown as needed), in no particular order; returns their number, and
+  /// in `cheapest` the index of the first record of least cost (the choose-parent candidate; 0 if none).
   /// Writing the records here, not candidates first, saves a pass through the entries' pointers.
-  std::size_t within_radius(Motion* query, double radius, std::vector<Neighbour>& found) const {
+  std::size_t within_radius(Motion* query, double radius, std::vector<Neighbour>& found,
+                            std::size_t& cheapest) const {
     if (found.size() < size_) found.resize(2 * size_);  // as in nearest_k
     const Vec2& q = query->position;
     const int x0 = column(q.x() - radius), x1 = column(q.x() + radius);
@@ -177,10 +180,12 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
           nb.parent_cost = e.cost;
           count += nb.distance <= bound;
         }
+    cheapest = 0;
     for (std::size_t i = 0; i < count; ++i) {
       Neighbour& nb = found[i];
       if (planar_) nb.distance = std::sqrt(nb.distance);
       nb.cost = nb.parent_cost + nb.distance;
+      if (nb.cost < found[cheapest].cost) cheapest = i;
     }
     return count;
   }

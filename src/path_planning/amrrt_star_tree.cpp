@@ -54,16 +54,14 @@ const AMRRTstar::Neighbour* AMRRTstar::choose_parent(Motion* motion) {
   compute_neighbours(motion);
   if (neighbour_count_ == 0) return nullptr;
   Neighbour* const first = neighbours_.data();
-  Neighbour* const last = first + neighbour_count_;
   // Lazy: the cheapest candidate whose motion is valid. There are tens to hundreds and the
-  // cheapest is often valid, so it is found by a scan and tried first; only when it is blocked
+  // cheapest is often valid, so it is found while they are gathered and tried first; only when it is blocked
   // are the others ordered, as (cost, index) pairs (moving the neighbours themselves was a sixth of
   // the run time on `hard`, where most are blocked), a batch of the cheapest at a time (selected,
   // then sorted): most parents are found in the first batch, and a heap over all of them was 12 % of
   // a run on `obstacle` (batches: 4 % fewer instructions there).
   constexpr std::ptrdiff_t kBatch = 16;
-  const auto cheapest =
-      std::min_element(first, last, [](const Neighbour& a, const Neighbour& b) { return a.cost < b.cost; });
+  Neighbour* const cheapest = first + cheapest_;
   if (motion_valid(cheapest->motion, motion)) return &*cheapest;
   parent_order_.clear();
   for (std::size_t i = 0; i < neighbour_count_; ++i)
@@ -181,10 +179,11 @@ void AMRRTstar::compute_neighbours(Motion* motion) {
       const double distance = si_->distance(m->state, motion->state);
       neighbours_[i] = {m, distance, m->cost, m->cost + distance};
     }
+    set_cheapest_neighbour();
     return;
   }
-  if (!use_k_nearest_) {
-    neighbour_count_ = grid_->within_radius(motion, radius, neighbours_);
+  if (!use_k_nearest_) {  // the grid finds the cheapest while it writes the records
+    neighbour_count_ = grid_->within_radius(motion, radius, neighbours_, cheapest_);
     return;
   }
   const MotionGrid::Candidates candidates = grid_->nearest_k(motion, k);
@@ -199,6 +198,15 @@ void AMRRTstar::compute_neighbours(Motion* motion) {
     nb->cost = c.entry->cost + c.key;
     ++nb;
   }
+  set_cheapest_neighbour();
+}
+
+void AMRRTstar::set_cheapest_neighbour() {
+  const Neighbour* const first = neighbours_.data();
+  cheapest_ = static_cast<std::size_t>(
+      std::min_element(first, first + neighbour_count_,
+                       [](const Neighbour& a, const Neighbour& b) { return a.cost < b.cost; }) -
+      first);
 }
 
 void AMRRTstar::propagate_cost(Motion* motion, double delta) {

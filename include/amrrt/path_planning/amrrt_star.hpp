@@ -225,7 +225,10 @@ class AMRRTstar : public ompl::base::Planner {
   /// After a better solution: reports it and prunes when the cost dropped enough.
   void solution_improved();
   void set_cost(Motion* motion, double cost);
+  /// Gathers the neighbours of `motion` into neighbours_ and the index of the cheapest into cheapest_.
   void compute_neighbours(Motion* motion);
+  /// cheapest_ from a scan of neighbours_ (the grid's radius query finds it itself).
+  void set_cheapest_neighbour();
   void propagate_cost(Motion* motion, double delta);
   bool update_best_solution();
   void prune(double best_cost);
@@ -272,6 +275,7 @@ class AMRRTstar : public ompl::base::Planner {
   // Reused per iteration so the loop does not allocate.
   std::vector<Neighbour> neighbours_;  // the first neighbour_count_ are of the last query (a buffer)
   std::size_t neighbour_count_ = 0;
+  std::size_t cheapest_ = 0;  // index of the first neighbour of least cost (choose_parent's first try)
   std::vector<std::pair<double, std::size_t>> parent_order_;  // (cost through, index in neighbours_)
   std::vector<Motion*> stack_;
 

@@ -1,0 +1,249 @@
+#pragma once
+// The Local-mode nearest Voronoi point of PotentialInformedSampler (private to its source file).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include "amrrt/path_planning/potential_sampler.hpp"
+
+namespace amrrt {
+
+/// Nearest point of the eligible ones of a set of points and segments (metres) through a uniform
+/// grid of about one item per cell, each item listed in the cells its bounding box meets. Ties go to
+/// the lowest index, points before segments, which is the order (and the arithmetic) of a linear scan
+/// over the eligible ones. Eligibility is a flag per item, so that a new informed set costs one pass
+/// over the items rather than a new grid (the rebuild was 4 % of a run on `hard`).
+///
+/// A query inside the grid scans only its cell's candidates: the eligible items within d + 2 rho of the
+/// cell's centre, d the nearest item's distance from the centre and rho the cell's half-diagonal. For any
+/// point p of the cell the nearest item j has d_j(centre) <= d_j(p) + rho <= d + 2 rho, so the list holds
+/// it (and every item tied with it): the result is the full search's. A list is gathered (by the full
+/// ring search) on the cell's first query and kept while its items stay eligible: when eligibility only
+/// shrinks (the informed set shrinks) and no item of a list was dropped, the centre's nearest item, so the
+/// bound d + 2 rho and the list, are unchanged. A list holding a dropped item is gathered again; any item
+/// becoming eligible drops every list. (The descent's steps of a few centimetres stay in one cell of
+/// about the items' spacing: on `obstacle` the per-query ring search was 7 % of a run.)
+class PotentialInformedSampler::AttractorIndex {
+ public:
+  void assign(const std::vector<Vec2>& points, const std::vector<std::pair<Vec2, Vec2>>& edges) {
+    points_ = points;
+    edges_ = edges;
+    const std::size_t n = points_.size() + edges_.size();
+    cells_.clear();
+    items_.clear();
+    eligible_.assign(n, 1);
+    stamp_.assign(n, 0);
+    any_eligible_ = n > 0;
+    ++generation_;
+    if (n == 0) return;
+    lo_ = Vec2::Constant(std::numeric_limits<double>::infinity());
+    Vec2 hi = -lo_;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto [a, b] = box(i);
+      lo_ = lo_.cwiseMin(a), hi = hi.cwiseMax(b);
+    }
+    const Vec2 size = (hi - lo_).cwiseMax(1e-9);
+    const double side = std::ceil(std::sqrt(static_cast<double>(n)));
+    cell_ = std::max(std::sqrt(size.prod() / static_cast<double>(n)), size.maxCoeff() / (2.0 * side));
+    nx_ = std::max(1, static_cast<int>(std::ceil(size.x() / cell_)));
+    ny_ = std::max(1, static_cast<int>(std::ceil(size.y() / cell_)));
+    cells_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
+    // Two passes (count, then fill) into one array: the cells' item lists end to end.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto [a, b] = box(i);
+        for (int y = row(a.y()); y <= row(b.y()); ++y)
+          for (int x = column(a.x()); x <= column(b.x()); ++x) {
+            const std::size_t c = index(x, y);
+            if (pass == 0)
+              ++cells_[c + 1];
+            else
+              items_[cells_[c]++] = static_cast<std::uint32_t>(i);
+          }
+      }
+      if (pass == 0) {
+        for (std::size_t c = 1; c < cells_.size(); ++c) cells_[c] += cells_[c - 1];
+        items_.resize(cells_.back());
+      } else {  // the fill moved each cell's start to its end
+        for (std::size_t c = cells_.size() - 1; c > 0; --c) cells_[c] = cells_[c - 1];
+        cells_[0] = 0;
+      }
+    }
+    lists_.assign(static_cast<std::size_t>(nx_) * ny_ * kListsPerCell * kListsPerCell, List{});
+    pool_.clear();
+  }
+
+  /// Makes item i eligible if `eligible(a, b)` for its ends a, b (a point: itself twice).
+  template <class Eligible>
+  void select(Eligible&& eligible) {
+    any_eligible_ = false;
+    bool grew = false;
+    for (std::size_t i = 0; i < eligible_.size(); ++i) {
+      const bool in = i < points_.size()
+                          ? eligible(points_[i], points_[i])
+                          : eligible(edges_[i - points_.size()].first, edges_[i - points_.size()].second);
+      grew = grew || (in && !eligible_[i]);
+      eligible_[i] = in;
+      any_eligible_ = any_eligible_ || in;
+    }
+    if (grew) ++generation_;
+  }
+
+  bool nearest(const Vec2& x, Vec2* attractor) const {
+    if (!any_eligible_) return false;
+    const Vec2 g = (x - lo_) * (kListsPerCell / cell_);
+    const int lnx = nx_ * kListsPerCell;
+    if (!(g.x() >= 0.0 && g.y() >= 0.0 && g.x() < lnx && g.y() < ny_ * kListsPerCell))
+      return std::isfinite(search(x, attractor));
+    const std::size_t c = static_cast<std::size_t>(static_cast<int>(g.y())) * lnx + static_cast<int>(g.x());
+    double best = lists_[c].generation == generation_ ? scan(c, x, attractor) : kStale;
+    if (best == kStale) {
+      gather(c);
+      best = scan(c, x, attractor);
+    }
+    return std::isfinite(best);
+  }
+
+ private:
+  struct List {
+    std::uint32_t first = 0, count = 0;
+    std::uint64_t generation = 0;  // of the eligibility it was gathered for (0: never)
+  };
+
+  static constexpr double kStale = -1.0;
+  // List cells per item cell along each axis: finer lists are shorter (d + 2 rho, rho their half-diagonal)
+  // but more are gathered; 2 measured best of 1, 2, 4, 8 on `obstacle` and `hard`.
+  static constexpr int kListsPerCell = 2;
+
+  // The squared distance of the nearest item of cell c's list to x, its point in *attractor; kStale,
+  // without a result, if an item of the list is no longer eligible.
+  double scan(std::size_t c, const Vec2& x, Vec2* attractor) const {
+    const List& list = lists_[c];
+    double best = std::numeric_limits<double>::infinity();
+    std::uint32_t best_item = std::numeric_limits<std::uint32_t>::max();
+    for (std::uint32_t k = list.first; k < list.first + list.count; ++k) {
+      const std::uint32_t i = pool_[k];
+      if (!eligible_[i]) return kStale;
+      Vec2 q;
+      const double d2 = distance2(x, i, &q);
+      if (d2 < best || (d2 == best && i < best_item)) best = d2, best_item = i, *attractor = q;
+    }
+    return best;
+  }
+
+  // List cell c's list: the eligible items within d + 2 rho of its centre (see the class comment).
+  void gather(std::size_t c) const {
+    const int lnx = nx_ * kListsPerCell;
+    const double side = cell_ / kListsPerCell;
+    const Vec2 centre = lo_ + Vec2(static_cast<int>(c % lnx) + 0.5, static_cast<int>(c / lnx) + 0.5) * side;
+    Vec2 unused;
+    const double d = std::sqrt(search(centre, &unused));
+    // A relative and an absolute slack so that round-off cannot drop an item at the bound.
+    const double reach = (d + std::sqrt(2.0) * side) * (1.0 + 1e-12) + 1e-9;
+    ++stamp_generation_;
+    // Lists gathered again leave their old entries behind: start afresh once they dominate.
+    if (pool_.size() > 64 * lists_.size() + (std::size_t{1} << 16)) pool_.clear(), ++generation_;
+    List& list = lists_[c];
+    list.first = static_cast<std::uint32_t>(pool_.size());
+    for (int y = row(centre.y() - reach); y <= row(centre.y() + reach); ++y)
+      for (int x = column(centre.x() - reach); x <= column(centre.x() + reach); ++x) {
+        const std::size_t cell = index(x, y);
+        for (std::uint32_t k = cells_[cell]; k < cells_[cell + 1]; ++k) {
+          const std::uint32_t i = items_[k];
+          if (!eligible_[i] || stamp_[i] == stamp_generation_) continue;
+          stamp_[i] = stamp_generation_;
+          Vec2 q;
+          if (distance2(centre, i, &q) <= reach * reach) pool_.push_back(i);
+        }
+      }
+    list.count = static_cast<std::uint32_t>(pool_.size() - list.first);
+    list.generation = generation_;
+  }
+
+  // The full search: rings of cells outwards until nothing closer can remain. Returns the squared
+  // distance of the nearest eligible item (infinity: none), its point in *attractor.
+  double search(const Vec2& x, Vec2* attractor) const {
+    const int cx = column(x.x()), cy = row(x.y());
+    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
+    double best = std::numeric_limits<double>::infinity();
+    std::uint32_t best_item = std::numeric_limits<std::uint32_t>::max();
+    const auto visit = [&](int gx, int gy) {
+      const std::size_t c = index(gx, gy);
+      for (std::uint32_t k = cells_[c]; k < cells_[c + 1]; ++k) {
+        const std::uint32_t i = items_[k];
+        if (!eligible_[i]) continue;
+        Vec2 q;
+        const double d2 = distance2(x, i, &q);
+        if (d2 < best || (d2 == best && i < best_item)) best = d2, best_item = i, *attractor = q;
+      }
+    };
+    for (int ring = 0; ring <= last_ring; ++ring) {
+      const int x0 = std::max(0, cx - ring), x1 = std::min(nx_ - 1, cx + ring);
+      const int y0 = std::max(0, cy - ring), y1 = std::min(ny_ - 1, cy + ring);
+      for (int gy = y0; gy <= y1; ++gy) {
+        if (gy == cy - ring || gy == cy + ring) {
+          for (int gx = x0; gx <= x1; ++gx) visit(gx, gy);
+        } else {
+          if (cx - ring >= 0) visit(cx - ring, gy);
+          if (ring > 0 && cx + ring < nx_) visit(cx + ring, gy);
+        }
+      }
+      // Distance from x to the cells not searched yet (sides on the grid's edge have none).
+      constexpr double kNone = std::numeric_limits<double>::infinity();
+      const double outside =
+          std::min({cx - ring > 0 ? x.x() - (lo_.x() + (cx - ring) * cell_) : kNone,
+                    cx + ring < nx_ - 1 ? lo_.x() + (cx + ring + 1) * cell_ - x.x() : kNone,
+                    cy - ring > 0 ? x.y() - (lo_.y() + (cy - ring) * cell_) : kNone,
+                    cy + ring < ny_ - 1 ? lo_.y() + (cy + ring + 1) * cell_ - x.y() : kNone});
+      if (outside * outside > best) break;
+    }
+    return best;
+  }
+
+  std::pair<Vec2, Vec2> box(std::size_t i) const {
+    if (i < points_.size()) return {points_[i], points_[i]};
+    const auto& [a, b] = edges_[i - points_.size()];
+    return {a.cwiseMin(b), a.cwiseMax(b)};
+  }
+  double distance2(const Vec2& x, std::size_t i, Vec2* nearest) const {
+    if (i < points_.size()) {
+      *nearest = points_[i];
+      return (x - points_[i]).squaredNorm();
+    }
+    const auto& [a, b] = edges_[i - points_.size()];
+    const Vec2 ab = b - a;
+    const double t = std::clamp((x - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    *nearest = a + t * ab;
+    return (x - *nearest).squaredNorm();
+  }
+  int column(double x) const {
+    return std::clamp(static_cast<int>(std::floor((x - lo_.x()) / cell_)), 0, nx_ - 1);
+  }
+  int row(double y) const {
+    return std::clamp(static_cast<int>(std::floor((y - lo_.y()) / cell_)), 0, ny_ - 1);
+  }
+  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
+
+  std::vector<Vec2> points_;
+  std::vector<std::pair<Vec2, Vec2>> edges_;
+  Vec2 lo_ = Vec2::Zero();
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::uint32_t> cells_;  // cell c's items are items_[cells_[c] .. cells_[c + 1])
+  std::vector<std::uint32_t> items_;
+  std::vector<char> eligible_;  // per item
+  bool any_eligible_ = false;
+  // Bumped when an item becomes eligible, for a new graph, or when pool_ is reset: drops every list.
+  mutable std::uint64_t generation_ = 0;
+  // Per cell, its candidates (pool_[first .. first + count)); gathered lazily, hence mutable.
+  mutable std::vector<List> lists_;
+  mutable std::vector<std::uint32_t> pool_;
+  mutable std::vector<std::uint64_t> stamp_;  // per item: the gather that last took it (dedup)
+  mutable std::uint64_t stamp_generation_ = 0;
+};
+
+}  // namespace amrrt

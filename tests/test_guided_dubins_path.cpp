@@ -48,6 +48,14 @@ void expect_drivable(const CollisionWorld& world, const ArcPath& path, double ma
   }
 }
 
+// The car's path along `guide` from `start` to `goal`, in any goal heading.
+GuidedDubinsResult car_along(const CollisionWorld& world, const std::vector<Vec2>& guide, const Pose2& start,
+                             const Vec2& goal) {
+  GuidedDubinsOptions options;
+  options.max_curvature = kCarCurvature;
+  return plan_guided_dubins_path(world, guide, start, goal, std::nullopt, options);
+}
+
 TEST(GuidedDubinsPath, TurnsACarRoundARoadCornerWithinItsCurvature) {
   const CollisionWorld world = l_road(7.0);
   // A guide hugging the inside corner, as a shortest path for a disk would.
@@ -84,15 +92,33 @@ TEST(GuidedDubinsPath, LeavesInTheStartHeadingEvenWhenItPointsAway) {
 TEST(GuidedDubinsPath, SaysWhyWhenTheCornerIsTooTightForTheCar) {
   const CollisionWorld world = l_road(2.4);  // a 2.4 m lane cannot take a 3.95 m turning radius
   const std::vector<Vec2> guide{{2.0, 1.2}, {38.8, 1.2}, {38.8, 50.0}};
-  GuidedDubinsOptions options;
-  options.max_curvature = kCarCurvature;
-  const GuidedDubinsResult r =
-      plan_guided_dubins_path(world, guide, Pose2{2.0, 1.2, 0.0}, Vec2(38.8, 50.0), std::nullopt, options);
+  const GuidedDubinsResult r = car_along(world, guide, Pose2{2.0, 1.2, 0.0}, Vec2(38.8, 50.0));
   EXPECT_FALSE(r.found);
   EXPECT_FALSE(r.timed_out);
   EXPECT_TRUE(r.path.empty());
   EXPECT_FALSE(r.message.empty());
   EXPECT_EQ(r.passes, 2);
+}
+
+// A guide 1.1 m from a wall, under a cone whose edge is 2.0 m from it: a 1.8 m wide car on the guide
+// touches the cone, off it the wall or the cone, so nothing is found; the bottleneck named is the
+// guide's point in the gap (the test's own geometry: under the cone, between wall and cone).
+TEST(GuidedDubinsPath, NamesTheGapItCannotPass) {
+  const Circle cone{Vec2(15.0, 2.5), 0.5};
+  const CollisionWorld world(Bounds2{Vec2(0, 0), Vec2(30, 10)}, car(), {{cone, "cone"}});
+  const std::vector<Vec2> guide{{3.0, 2.0}, {9.0, 1.1}, {21.0, 1.1}, {25.0, 2.0}};
+  const GuidedDubinsResult r = car_along(world, guide, Pose2{3.0, 2.0, 0.0}, Vec2(25.0, 2.0));
+  ASSERT_FALSE(r.found);
+  EXPECT_FALSE(r.timed_out);
+  ASSERT_TRUE(r.bottleneck);
+  EXPECT_NEAR(r.bottleneck->x(), cone.center.x(), 0.1);
+  EXPECT_NEAR(r.bottleneck->y(), 1.1, 1e-9);
+  // Round the cone's north side the same car finds its way: no bottleneck then.
+  const std::vector<Vec2> north{{3.0, 2.0}, {9.0, 4.0}, {21.0, 4.0}, {25.0, 2.0}};
+  const GuidedDubinsResult free = car_along(world, north, Pose2{3.0, 2.0, 0.0}, Vec2(25.0, 2.0));
+  ASSERT_TRUE(free.found) << free.message;
+  expect_drivable(world, free.path, kCarCurvature);
+  EXPECT_FALSE(free.bottleneck);
 }
 
 TEST(GuidedDubinsPath, StopsAtItsDeadline) {

@@ -13,6 +13,8 @@ namespace amrrt {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Metres between the guide's points searched for its bottleneck (a gap's narrowest point).
+constexpr double kBottleneckStep = 0.05;
 
 void require(bool ok, const std::string& field, const std::string& rule) {
   if (!ok) throw std::invalid_argument("GuidedDubinsOptions." + field + ": must be " + rule);
@@ -160,6 +162,32 @@ Edge& edge_between(Lattice& lattice, std::pair<int, int> from, std::pair<int, in
   throw std::logic_error("guided Dubins path: route edge missing");  // unreachable
 }
 
+// The guide's point of least clearance from the farthest station the start reaches through edges not
+// rejected (shortest_route's finite costs) to the farthest station an edge from it reaches: the
+// footprint got no further, so what stopped it lies there. Stations are evenly spaced on the guide.
+Vec2 bottleneck(const CollisionWorld& world, const Guide& guide, const Lattice& lattice) {
+  const int stations = static_cast<int>(lattice.poses.size());
+  int reached = 0;
+  for (int k = 0; k < static_cast<int>(lattice.cost.size()); ++k)
+    if (std::any_of(lattice.cost[k].begin(), lattice.cost[k].end(), [](double c) { return std::isfinite(c); }))
+      reached = k;
+  const int beyond = std::min(reached + lattice.lookahead, stations - 1);
+  const double from = guide.length() * reached / (stations - 1);
+  const double to = guide.length() * beyond / (stations - 1);
+  const int samples = std::max(1, static_cast<int>(std::ceil((to - from) / kBottleneckStep)));
+  Vec2 best = guide.point_at(from);
+  double least = world.point_clearance(best);
+  for (int i = 1; i <= samples; ++i) {
+    const Vec2 p = guide.point_at(from + (to - from) * i / samples);
+    const double clearance = world.point_clearance(p);
+    if (clearance < least) {
+      least = clearance;
+      best = p;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 void GuidedDubinsOptions::validate() const {
@@ -200,11 +228,12 @@ GuidedDubinsResult plan_guided_dubins_path(const CollisionWorld& world, const st
                                   : 0.25 * (robot.is_disk() ? 2.0 * robot.radius : robot.width);
   const int inner_stations = std::max(0, static_cast<int>(std::ceil(guide.length() / spacing)) - 1);
 
+  Lattice lattice;
   for (int pass = 1; pass <= 2 && !result.found; ++pass) {
     result.passes = pass;
     const int lateral = options.lateral_offsets * pass;
     const int headings = options.heading_offsets * pass;
-    Lattice lattice;
+    lattice = Lattice{};
     lattice.poses.push_back({start});
     for (int k = 1; k <= inner_stations; ++k) {
       if (expired(options)) {
@@ -267,7 +296,10 @@ GuidedDubinsResult plan_guided_dubins_path(const CollisionWorld& world, const st
       break;
     }
   }
-  if (!result.found) result.message = "no curvature-bounded path along the guide";
+  if (!result.found) {
+    result.message = "no curvature-bounded path along the guide";
+    result.bottleneck = bottleneck(world, guide, lattice);
+  }
   return result;
 }
 

@@ -210,17 +210,22 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       options.max_curvature = *plan.curvature_limit;
       options.deadline = deadline;
       options.clock = request.clock;
-      const Vec2 goal_position =
-          request.goal_tolerance > 0.0 ? plan.raw_path.back() : request.goal.position();
-      GuidedDubinsResult guided = plan_guided_dubins_path(
-          *world, plan.raw_path, request.start, goal_position,
-          request.goal_heading_constrained ? std::optional<double>(request.goal.heading) : std::nullopt,
-          options);
-      // A free goal heading near the guide's end may leave no room (a bay entered at an angle):
-      // the goal pose itself, which was checked free, is the fallback.
-      if (!guided.found && !guided.timed_out && !request.goal_heading_constrained)
-        guided = plan_guided_dubins_path(*world, plan.raw_path, request.start, request.goal.position(),
-                                         request.goal.heading, options);
+      const auto along = [&](const std::vector<Vec2>& guide) {
+        const Vec2 goal_position = request.goal_tolerance > 0.0 ? guide.back() : request.goal.position();
+        GuidedDubinsResult guided = plan_guided_dubins_path(
+            *world, guide, request.start, goal_position,
+            request.goal_heading_constrained ? std::optional<double>(request.goal.heading) : std::nullopt,
+            options);
+        // A free goal heading near the guide's end may leave no room (a bay entered at an angle):
+        // the goal pose itself, which was checked free, is the fallback.
+        if (!guided.found && !guided.timed_out && !request.goal_heading_constrained)
+          guided = plan_guided_dubins_path(*world, guide, request.start, request.goal.position(),
+                                           request.goal.heading, options);
+        return guided;
+      };
+      GuidedDubinsResult guided = along(plan.raw_path);
+      if (!guided.found && !guided.timed_out)
+        guided = impl_->guide_around_gaps(world, guide_world, request, path_stop, along, guided, plan);
       plan.path_planning_time = path_clock.elapsed();
       if (cancelled()) return finish(MotionPlanStatus::Cancelled, "cancelled in path planning");
       if (guided.timed_out && deadline_bounds_path) plan.deadline_cut = plan.cut.path = true;

@@ -9,7 +9,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <mutex>
+#include <utility>
+#include <vector>
 
 #include "amrrt/path_planning/amrrt_star.hpp"
 #include "amrrt/path_planning/ompl_validity.hpp"
@@ -40,6 +43,9 @@ void reseed_ompl(std::uint32_t seed) {
   ompl::msg::setLogLevel(level);
 }
 
+// Gaps of a car's guide blocked (and the guide planned again) at most, per plan.
+constexpr int kGapRetries = 3;
+
 // Share of stage 1's time the AM-RRT* setup (its attraction graph) may take: the sampling keeps the
 // rest even when the setup falls back (attraction_graph()).
 constexpr double kSetupShare = 0.5;
@@ -57,7 +63,8 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
                                                      const Pose2& start, const Pose2& goal,
                                                      double goal_tolerance,
                                                      const std::vector<Vec2>& warm_start,
-                                                     const StopCondition& stop, MotionPlan& plan) const {
+                                                     const StopCondition& stop, MotionPlan& plan,
+                                                     const std::shared_ptr<const CollisionWorld>& attraction_world) const {
   Scene problem;  // make_space_information reads the space's kind and bounds from a scene
   problem.bounds = world->bounds();
   problem.robot = world->robot();
@@ -76,7 +83,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     // which the goal-biased samples reach exactly.
     pdef = make_problem_definition(si, start, goal, std::max(goal_tolerance, kExactGoalThreshold));
     if (!attraction) attraction = std::make_shared<detail::AttractionCache>();
-    planner = std::make_shared<AMRRTstar>(si, attraction->source_for(world, setup_budget(stop)));
+    planner = std::make_shared<AMRRTstar>(si, attraction->source_for(attraction_world ? attraction_world : world, setup_budget(stop)));
     if (config.path.range > 0.0) planner->setRange(config.path.range);
     planner->setGoalBias(config.path.goal_bias);
     planner->setRewireFactor(config.path.rewire_factor);
@@ -119,6 +126,33 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     if (polyline.empty() || (p - polyline.back()).norm() > 1e-9) polyline.push_back(p);
   }
   return polyline;
+}
+
+GuidedDubinsResult MotionPlanner::Impl::guide_around_gaps(
+    const std::shared_ptr<const CollisionWorld>& world, const std::shared_ptr<const CollisionWorld>& proxy_world,
+    const MotionRequest& request, const StopCondition& stop,
+    const std::function<GuidedDubinsResult(const std::vector<Vec2>&)>& along, GuidedDubinsResult guided,
+    MotionPlan& plan) const {
+  std::vector<StaticObstacle> obstacles = world->obstacles();
+  for (int retry = 0; retry < kGapRetries && !guided.found && guided.bottleneck && !stop.should_stop();
+       ++retry) {
+    // The free disk about the bottleneck touches the obstacles on both sides of a gap through it: the
+    // proxy cannot pass there any more, while the room elsewhere stays as it was.
+    const Vec2 gap = *guided.bottleneck;
+    const double room = world->point_clearance(gap);
+    if (!(room > 0.0)) break;
+    obstacles.push_back(StaticObstacle{Circle{gap, room}, "a gap the car cannot pass"});
+    auto blocked = std::make_shared<const CollisionWorld>(proxy_world->with_obstacles(obstacles));
+    if (!blocked->is_valid(request.start) || !blocked->is_valid(request.goal)) break;
+    // The proxy world's attraction graph (cached) still guides the samples: the disk only removes room.
+    std::vector<Vec2> guide = plan_polyline(blocked, request.start, request.goal, request.goal_tolerance,
+                                            request.warm_start_path, stop, plan, proxy_world);
+    plan.blocked_gaps.push_back(gap);
+    if (guide.empty()) break;
+    plan.raw_path = plan.guide_path = std::move(guide);
+    guided = along(plan.guide_path);
+  }
+  return guided;
 }
 
 }  // namespace amrrt

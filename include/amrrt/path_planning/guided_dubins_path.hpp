@@ -19,6 +19,11 @@
 /// nothing. Complexity: O(stations x lookahead x candidates^2) Dubins lengths per pass, plus
 /// one arc check per removed or accepted edge.
 ///
+/// When nothing is found, the result names the guide's bottleneck: past the last station the
+/// footprint reached (through edges not rejected), within the stations an edge from there could
+/// reach, the guide's point nearest an obstacle or wall. A guide planned for a disk proxy may
+/// thread a gap there that the car cannot pass: a caller can block it and plan the guide again.
+///
 /// Units: metres, radians, 1/m. World frame. The footprint's reference point (the car's rear
 /// axle for the kinematic bicycle) is the point whose path is curvature-bounded.
 
@@ -60,6 +65,9 @@ struct GuidedDubinsResult {
   int passes = 0;          ///< lattice passes run (1 or 2)
   int arc_checks = 0;      ///< edges checked exactly
   std::string message;     ///< why nothing was found (empty when found)
+  /// Not found (and not timed out): the guide's point of least CollisionWorld::point_clearance in
+  /// the stretch the footprint could not get past (see above); none when the goal pose is the cause.
+  std::optional<Vec2> bottleneck;
 };
 
 /// Plans a curvature-bounded path for `world`'s footprint from `start` to `goal_position` along

@@ -178,6 +178,10 @@ struct MotionPlan {
   /// Stage 1's polyline for the robot, or for a car's disk proxy (before the car's curvature-bounded
   /// path is fitted to it): what the next plan's MotionRequest::warm_start_path can reuse.
   std::vector<Vec2> guide_path;
+  /// A car's guides that threaded a gap the car could not pass: each one's bottleneck (the point where
+  /// its curvature-bounded path got stuck), blocked for the disk proxy before the guide was planned again
+  /// (guide_path and the tree fields are the last guide's). Empty when the first guide was followed.
+  std::vector<Vec2> blocked_gaps;
   std::size_t tree_nodes = 0;
   /// Seconds AM-RRT*'s attraction graph (the Voronoi graph of the world) took to build in this plan, not
   /// interruptible inside Boost.Polygon; about 0 when MotionPlanner had it cached for the world.

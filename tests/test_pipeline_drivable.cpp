@@ -42,12 +42,15 @@ bool building_map(const fs::path& scene) {
 }
 constexpr std::uint32_t kShardSeeds = 5;
 
-// Runs known to answer no_path (a status with its reason, not a violation), each asserted to do so,
-// so that a fix shows here. office_car seed 7: AM-RRT*'s guide for the car runs east past the
+// Runs that may answer no_path (a status with its reason, not a violation); when they plan, the oracle
+// judges them as every other run. office_car seed 7: AM-RRT*'s guide for the car runs east past the
 // entrance of the north-south corridor (x 35.3 m) and comes back to it (x 33.1 m); the guided
 // Dubins lattice finds no curvature-bounded path along that reversal in the 1.6 m corridor (a
 // lattice twice as dense ran into the 20 s limit; the guide's greedy shortcut planned, but the
-// oracle measured a yaw rate of 1.04 rad/s against 1 on that trajectory, so it was not taken).
+// oracle measured a yaw rate of 1.04 rad/s against 1 on that trajectory, so it was not taken). Since
+// the guide's bottleneck is blocked and the guide planned again (MotionPlan::blocked_gaps) it plans in
+// 3.7 s CPU, drivable by the oracle; on a loaded machine that can pass the 30 s wall-clock limit (a
+// run at ~12 % of a core did): then it answers no_path.
 struct KnownNoPath {
   const char* scene;
   std::uint32_t seed;
@@ -87,8 +90,7 @@ struct Tally {
 
 struct SceneTally {
   int runs = 0, ok = 0, throws = 0, no_path = 0, no_safe_speed = 0;
-  int known_no_path = 0;               // runs of kKnownNoPath, each answering no_path
-  std::string known_planned;           // runs of kKnownNoPath that planned after all
+  int known_no_path = 0;               // runs of kKnownNoPath answering no_path
   int slow = 0;                        // runs beyond 1.15 x the time-optimal duration (static scenes)
   std::vector<double> duration_ratio;  // duration / time-optimal duration (static scenes)
   Tally collision, dynamic, curvature, yaw_rate, acceleration, speed, speed_consistency, off_path, heading,
@@ -137,9 +139,8 @@ void expect_every_seed_drivable(const Scene& scene, const MotionPlannerConfig& b
       continue;
     }
     s.cpu_ms.push_back(plan.total_time.cpu_ms);
-    if (known_no_path(scene.name, seed)) {
+    if (known_no_path(scene.name, seed) && plan.status == MotionPlanStatus::NoPath) {
       ++s.known_no_path;
-      if (plan.status != MotionPlanStatus::NoPath) s.known_planned += " seed " + std::to_string(seed);
       continue;
     }
     if (plan.status != MotionPlanStatus::Ok && plan.status != MotionPlanStatus::NoSafeSpeed) {
@@ -230,7 +231,6 @@ void expect_every_seed_drivable(const Scene& scene, const MotionPlannerConfig& b
     EXPECT_EQ(s.start_heading.runs, 0) << "a car starts in its own heading";
   }
   EXPECT_EQ(s.slow, 0) << "durations beyond 1.15 x the time-optimal profile";
-  EXPECT_EQ(s.known_planned, "") << "plans now: take it out of kKnownNoPath";
   EXPECT_EQ(s.ok + s.known_no_path, s.runs);
 }
 

@@ -8,7 +8,8 @@
 //  - BM_DistanceField/K: one ObstacleDistanceField build at 0.05 m with the optimizer's band for a
 //    0.25 m disk (0.7 m) on scenes/normal.yaml (K = 0), scenes/office.yaml (1), the 1000 disks (2).
 // Per run: "load" (scene into CollisionWorld; for grids the merge of the occupied cells), "prepare"
-// (MotionPlanner::prepare: the smoothing's distance field, built once per world), then one
+// (MotionPlanner::prepare: the smoothing's distance field, built once per world, under a budget of
+// --time / (1 - stage_reserve); counter prepared: 1 built, 0 cut, -1 refused), then one
 // MotionPlanner::plan under the pipeline's budget rule: a whole-call deadline of
 // --time / (1 - stage_reserve) (MotionRequest's default reserve 0.4), so that the path stage (AM-RRT*,
 // iterations unbounded, its Voronoi setup included: half of the stage at most, then a coarser input)
@@ -140,24 +141,29 @@ void plan_and_report(benchmark::State& state, const Scene& scene,
   config.path.iterations = 100'000'000u;  // the documented maximum: the time limit ends the path stage
   config.path.time_limit = g_time_limit;
   MotionPlanner planner(config);
-  // What a deployed planner does once per world (the Replanner does it when its world is set): the
-  // smoothing's distance field, which is not interruptible, is built here and reported apart.
-  // A map too large for the field (over its node cap) is refused here; plan() then keeps the raw path.
-  const Stopwatch prepare_clock;
-  try {
-    planner.prepare(world);
-    state.counters["prepared"] = 1.0;
-  } catch (const std::invalid_argument&) {
-    state.counters["prepared"] = 0.0;
-  }
-  state.counters["prepare_ms"] = 1e3 * prepare_clock.wall_s();
-  state.counters["prepare_ms_cpu"] = 1e3 * prepare_clock.cpu_s();
   MotionRequest request;
   request.start = scene.start;
   request.goal = scene.goal;
   request.goal_tolerance = scene.goal_tolerance;
   const double call_budget_s = g_time_limit / (1.0 - request.stage_reserve);
   if (g_cpu_clock) request.clock = thread_cpu_clock;
+  // What a deployed planner does once per world (the Replanner does it when its world is set): the
+  // smoothing's distance field, built here under a budget of its own, the whole call's, and reported
+  // apart (prepared: 1 built, 0 cut by that budget, -1 refused: a map over the field's node cap).
+  // Unprepared, plan() builds the field in stage 2 within the call's deadline or skips the stage.
+  const Stopwatch prepare_clock;
+  try {
+    StopCondition prepare_stop;
+    prepare_stop.clock = request.clock;
+    prepare_stop.deadline =
+        prepare_stop.now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(call_budget_s));
+    state.counters["prepared"] = planner.prepare(world, prepare_stop) ? 1.0 : 0.0;
+  } catch (const std::invalid_argument&) {
+    state.counters["prepared"] = -1.0;
+  }
+  state.counters["prepare_ms"] = 1e3 * prepare_clock.wall_s();
+  state.counters["prepare_ms_cpu"] = 1e3 * prepare_clock.cpu_s();
   const Stopwatch plan_clock;
   request.deadline = (g_cpu_clock ? thread_cpu_clock() : plan_clock.wall) +
                      std::chrono::duration_cast<std::chrono::steady_clock::duration>(

@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <random>
 
@@ -70,7 +73,8 @@ std::vector<StaticObstacle> random_obstacles(std::mt19937_64& rng) {
     const double r = disk ? 0.5 * a : 0.5 * std::hypot(a, w);
     // Inside the map (the bound holds for obstacles within the field's grid).
     if (c.x() < r || c.y() < r || c.x() > 20.0 - r || c.y() > 15.0 - r) continue;
-    if (std::any_of(reach.begin(), reach.end(), [&](const Circle& o) { return (o.center - c).norm() < o.radius + r; }))
+    if (std::any_of(reach.begin(), reach.end(),
+                    [&](const Circle& o) { return (o.center - c).norm() < o.radius + r; }))
       continue;
     reach.push_back({c, r});
     StaticObstacle o;
@@ -90,7 +94,8 @@ void expect_within_bound(const CollisionWorld& world, const std::vector<StaticOb
   const Bounds2& b = world.bounds();
   int near = 0, far = 0;
   // The nodes where the interpolation passes through them (the outermost ones are extrapolated).
-  const int nx = static_cast<int>(std::ceil(b.width() / h)) + 3, ny = static_cast<int>(std::ceil(b.height() / h)) + 3;
+  const int nx = static_cast<int>(std::ceil(b.width() / h)) + 3,
+            ny = static_cast<int>(std::ceil(b.height() / h)) + 3;
   for (int j = 1; j < ny; ++j)
     for (int i = 1; i < nx; ++i) {
       const Vec2 p = b.min - Vec2::Constant(2 * h) + h * Vec2(i, j);
@@ -128,7 +133,8 @@ TEST(ObstacleDistanceField, BruteForceBoundOnRandomStarPolygons) {
       const Vec2 c(x(rng), y(rng));
       const double r = radius(rng);
       if (c.x() < r || c.y() < r || c.x() > 20.0 - r || c.y() > 15.0 - r) continue;
-      if (std::any_of(reach.begin(), reach.end(), [&](const Circle& o) { return (o.center - c).norm() < o.radius + r; }))
+      if (std::any_of(reach.begin(), reach.end(),
+                      [&](const Circle& o) { return (o.center - c).norm() < o.radius + r; }))
         continue;
       reach.push_back({c, r});
       // Non-convex: vertices at increasing angles, each at its own share of r.
@@ -143,13 +149,18 @@ TEST(ObstacleDistanceField, BruteForceBoundOnRandomStarPolygons) {
   }
 }
 
+std::shared_ptr<OccupancyGrid> empty_grid(int width, int height, double resolution) {
+  auto grid = std::make_shared<OccupancyGrid>();
+  grid->width = width;
+  grid->height = height;
+  grid->resolution = resolution;
+  grid->occupied.assign(static_cast<size_t>(width) * height, 0);
+  return grid;
+}
+
 TEST(ObstacleDistanceField, BruteForceBoundOnAGridLayer) {
   std::mt19937_64 rng(23);
-  auto grid = std::make_shared<OccupancyGrid>();
-  grid->width = 40;
-  grid->height = 30;
-  grid->resolution = 0.5;
-  grid->occupied.assign(1200, 0);
+  const auto grid = empty_grid(40, 30, 0.5);
   std::bernoulli_distribution block(0.04);
   // Sparse 2 x 2 blocks, so that free space far from every cell exists.
   for (int y = 0; y + 1 < 30; y += 2)
@@ -158,6 +169,74 @@ TEST(ObstacleDistanceField, BruteForceBoundOnAGridLayer) {
         for (int k = 0; k < 4; ++k) grid->occupied[static_cast<size_t>(y + k / 2) * 40 + x + k % 2] = 1;
   const CollisionWorld world({{0, 0}, {20, 15}}, Footprint::disk(0.2), {}, grid);
   expect_within_bound(world, {}, grid.get(), 0.1, 0.3);
+}
+
+// Long thin spikes at every angle (the scaling benchmark's star, small): each edge is splatted only on
+// the nodes of each row near it, which must still reach every node within the band of it.
+TEST(ObstacleDistanceField, BruteForceBoundOnLongSlantedSpikes) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3), outer(4.0, 7.0);
+  Polygon star;
+  constexpr int kPoints = 23;
+  for (int k = 0; k < 2 * kPoints; ++k) {
+    const double angle = M_PI * (k + jitter(rng)) / kPoints;
+    star.vertices.push_back(Vec2(10.0, 7.5) + (k % 2 == 0 ? outer(rng) : 0.8) * heading_vector(angle));
+  }
+  const std::vector<StaticObstacle> obstacles{{star, "star"}};
+  const CollisionWorld world({{0, 0}, {20, 15}}, Footprint::disk(0.2), obstacles);
+  expect_within_bound(world, obstacles, nullptr, 0.07, 0.3);
+  expect_within_bound(world, obstacles, nullptr, 0.1, 0.75);
+}
+
+// A dense grid layer (a checkerboard of single cells, random cells, a free half): the ring search
+// for the nearest cells stops early, and must still find the nearest one; field nodes on and off the
+// cell grid.
+TEST(ObstacleDistanceField, BruteForceBoundOnADenseGridLayer) {
+  std::mt19937_64 rng(37);
+  std::bernoulli_distribution cell(0.5);
+  const auto grid = empty_grid(60, 40, 0.2);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 30; ++x)  // the right half stays free
+      grid->occupied[static_cast<size_t>(y) * 60 + x] = y < 20 ? (x + y) % 2 : cell(rng);
+  const CollisionWorld world({{0, 0}, {12, 8}}, Footprint::disk(0.2), {}, grid);
+  expect_within_bound(world, {}, grid.get(), 0.1, 0.3);
+  expect_within_bound(world, {}, grid.get(), 0.07, 0.5);
+}
+
+// A fake clock: it reads t0 for the first `calls` reads, then a second later.
+std::function<std::chrono::steady_clock::time_point()> clock_expiring_after(int calls) {
+  const auto t0 = std::chrono::steady_clock::time_point{};
+  return [t0, calls, count = std::make_shared<int>(0)] {
+    return ++*count <= calls ? t0 : t0 + std::chrono::seconds(1);
+  };
+}
+
+TEST(ObstacleDistanceField, StopCutsTheBuildAndANeverStoppingOneChangesNothing) {
+  std::mt19937_64 rng(41);
+  const std::vector<StaticObstacle> obstacles = random_obstacles(rng);
+  const CollisionWorld world({{0, 0}, {20, 15}}, Footprint::disk(0.2), obstacles);
+  StopCondition stop;
+  stop.deadline = std::chrono::steady_clock::time_point{} + std::chrono::milliseconds(500);
+  for (const int reads : {0, 1, 3}) {  // before the build, after its first polls
+    stop.clock = clock_expiring_after(reads);
+    EXPECT_THROW(ObstacleDistanceField(world, 0.02, 0.3, false, stop), ObstacleDistanceField::Stopped)
+        << reads;
+    EXPECT_THROW(ObstacleDistanceField(world, 0.02, 0.3, true, stop), ObstacleDistanceField::Stopped)
+        << reads;
+  }
+  std::atomic<bool> cancel{true};
+  StopCondition cancelled;
+  cancelled.cancel = &cancel;
+  EXPECT_THROW(ObstacleDistanceField(world, 0.05, 0.3, false, cancelled), ObstacleDistanceField::Stopped);
+  // A deadline that never comes: the same field as without a stop.
+  stop.clock = clock_expiring_after(1 << 30);
+  const ObstacleDistanceField plain(world, 0.05, 0.3), polled(world, 0.05, 0.3, false, stop);
+  std::uniform_real_distribution<double> x(-0.5, 20.5), y(-0.5, 15.5);
+  for (int k = 0; k < 2000; ++k) {
+    const Vec2 p(x(rng), y(rng));
+    ASSERT_EQ(plain.distance(p), polled.distance(p)) << p.transpose();
+  }
+  EXPECT_EQ(plain.num_exact_nodes(), polled.num_exact_nodes());
 }
 
 }  // namespace

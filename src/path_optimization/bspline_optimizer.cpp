@@ -105,11 +105,13 @@ double field_band(const BSplineOptimizerOptions& o, const std::vector<CoverDisk>
 }  // namespace
 
 BSplineOptimizer::BSplineOptimizer(std::shared_ptr<const CollisionWorld> world,
-                                   BSplineOptimizerOptions options)
+                                   BSplineOptimizerOptions options, const StopCondition& stop,
+                                   bool updatable_field)
     : world_(world ? std::move(world) : throw std::invalid_argument("BSplineOptimizer: the world is null")),
       options_(checked(options)),
       cover_(footprint_cover(world_->robot(), options_.footprint_disks)),
-      field_(*world_, options_.distance_field_resolution, field_band(options_, cover_), false) {
+      field_(*world_, options_.distance_field_resolution, field_band(options_, cover_), updatable_field,
+             stop) {
   std::vector<double> nodes;
   gauss_legendre(options_.quadrature_points, nodes, quadrature_weights_);
   for (double t : nodes) {
@@ -132,10 +134,10 @@ void BSplineOptimizer::set_world(std::shared_ptr<const CollisionWorld> world) {
   world_ = std::move(world);
 }
 
-void BSplineOptimizer::keep_field_updatable() {
+void BSplineOptimizer::keep_field_updatable(const StopCondition& stop) {
   if (!field_.updatable())
     field_ = ObstacleDistanceField(*world_, options_.distance_field_resolution, field_band(options_, cover_),
-                                   true);
+                                   true, stop);
 }
 
 double BSplineOptimizer::potential(double clearance, double* derivative) const {

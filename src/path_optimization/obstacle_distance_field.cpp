@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
@@ -30,6 +32,24 @@ std::array<double, 4> catmull_rom_derivative(double t) {
 constexpr double kFar = 1e20;
 // Nodes per side of the blocks the distance transform runs on (step 2 of the constructor).
 constexpr int kBlockNodes = 4;
+
+/// Polls a StopCondition (none: never stops) once per kPollWork units of work (nodes, cells or edges
+/// visited), so that the clock is read rarely; throws ObstacleDistanceField::Stopped once it says stop.
+class Poller {
+ public:
+  explicit Poller(const StopCondition* stop = nullptr) : stop_(stop) {}
+  void add(std::size_t units) {
+    work_ += units;
+    if (work_ < kPollWork) return;
+    work_ = 0;
+    if (stop_ && stop_->should_stop()) throw ObstacleDistanceField::Stopped();
+  }
+
+ private:
+  static constexpr std::size_t kPollWork = 1 << 14;
+  const StopCondition* stop_;
+  std::size_t work_ = 0;
+};
 
 /// The one-dimensional squared Euclidean distance transform of Felzenszwalb and Huttenlocher
 /// ("Distance transforms of sampled functions", 2012): d[q] = min_p (q - p)^2 + f[p], in O(n)
@@ -79,6 +99,11 @@ struct Raster {
   double h = 1.0;
   std::vector<char> boundary;  // the node's square meets an obstacle's boundary
   std::vector<char> inside;    // the node lies inside an obstacle (closed)
+  Poller* poll = nullptr;      // polled as the raster is drawn; null: never stops
+
+  void tick(std::size_t units) {
+    if (poll) poll->add(units);
+  }
 
   size_t index(int i, int j) const { return static_cast<size_t>(j) * nx + i; }
   // Node index ranges whose squares meet [lo, hi] along an axis (clamped in floating point).
@@ -95,6 +120,7 @@ struct Raster {
   // part in the row's slab.
   void mark_segment(const Vec2& a, const Vec2& b) {
     const auto [j0, j1] = span(std::min(a.y(), b.y()), std::max(a.y(), b.y()), origin.y(), ny);
+    tick(static_cast<std::size_t>(std::max(1, j1 - j0 + 1)));
     for (int j = j0; j <= j1; ++j) {
       const double y_lo = origin.y() + (j - 0.5) * h, y_hi = y_lo + h;
       double t0 = 0.0, t1 = 1.0;
@@ -108,6 +134,7 @@ struct Raster {
       const double xa = a.x() + t0 * (b.x() - a.x()), xb = a.x() + t1 * (b.x() - a.x());
       const auto [i0, i1] = span(std::min(xa, xb), std::max(xa, xb), origin.x(), nx);
       for (int i = i0; i <= i1; ++i) boundary[index(i, j)] = 1;
+      tick(static_cast<std::size_t>(std::max(0, i1 - i0 + 1)));
     }
   }
 
@@ -133,6 +160,7 @@ struct Raster {
           std::max(j0, static_cast<int>(std::clamp(std::ceil((lo - origin.y()) / h), 0.0, double(ny))));
       const int r1 = std::min(
           j1, static_cast<int>(std::clamp(std::ceil((hi - origin.y()) / h) - 1, -1.0, double(ny - 1))));
+      tick(static_cast<std::size_t>(std::max(1, r1 - r0 + 1)));
       for (int j = r0; j <= r1; ++j) {
         const double y = origin.y() + j * h;
         if (y < lo || y >= hi) continue;
@@ -147,7 +175,10 @@ struct Raster {
         const int i0 = static_cast<int>(std::clamp(std::ceil((xs[k] - origin.x()) / h), 0.0, double(nx)));
         const int i1 =
             static_cast<int>(std::clamp(std::floor((xs[k + 1] - origin.x()) / h), -1.0, double(nx - 1)));
-        for (int i = i0; i <= i1; ++i) inside[index(i, j)] = 1;
+        if (i0 <= i1)
+          std::fill(inside.begin() + static_cast<std::ptrdiff_t>(index(i0, j)),
+                    inside.begin() + static_cast<std::ptrdiff_t>(index(i1, j)) + 1, char{1});
+        tick(static_cast<std::size_t>(std::max(0, i1 - i0 + 1)));
       }
     }
   }
@@ -155,6 +186,8 @@ struct Raster {
   void add_circle(const Circle& c) {
     const auto [i0, i1] = span(c.center.x() - c.radius, c.center.x() + c.radius, origin.x(), nx);
     const auto [j0, j1] = span(c.center.y() - c.radius, c.center.y() + c.radius, origin.y(), ny);
+    tick(1 + static_cast<std::size_t>(std::max(0, i1 - i0 + 1)) *
+                 static_cast<std::size_t>(std::max(0, j1 - j0 + 1)));
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const Vec2 p = node(i, j);
@@ -178,7 +211,8 @@ struct Raster {
     };
     const int x0 = cell(lo_m.x(), g.origin.x(), g.width), x1 = cell(hi_m.x(), g.origin.x(), g.width);
     const int y0 = cell(lo_m.y(), g.origin.y(), g.height), y1 = cell(hi_m.y(), g.origin.y(), g.height);
-    for (int y = y0; y <= y1; ++y)
+    for (int y = y0; y <= y1; ++y) {
+      tick(static_cast<std::size_t>(x1 - x0 + 1));
       for (int x = x0; x <= x1; ++x) {
         if (!g.is_occupied(x, y)) continue;
         const Vec2 lo = g.origin + g.resolution * Vec2(x, y), hi = lo + Vec2::Constant(g.resolution);
@@ -194,6 +228,7 @@ struct Raster {
               inside[index(i, j)] = 1;
           }
       }
+    }
   }
 };
 
@@ -217,7 +252,7 @@ struct NodeWindow {
 /// Only the nodes of `clip` are lowered (the polygon's own raster, which signs them, is still taken over
 /// its whole grown box, so that its nodes are those of an unclipped splat).
 void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, double h, int nx, int ny,
-                   std::vector<double>& nearest, const NodeWindow& clip) {
+                   std::vector<double>& nearest, const NodeWindow& clip, Poller* poll) {
   constexpr int kStripRows = 32;
   Vec2 lo = v[0], hi = v[0];
   for (const Vec2& p : v) {
@@ -236,11 +271,13 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
   const size_t count = static_cast<size_t>(local.nx) * local.ny;
   local.boundary.assign(count, 0);
   local.inside.assign(count, 0);
+  local.poll = poll;
   local.add_polygon(v);
   // The clip in local node indices.
   const int ci0 = std::max(0, clip.i0 - i0), ci1 = std::min(local.nx - 1, clip.i1 - i0);
   const int cj0 = std::max(0, clip.j0 - j0), cj1 = std::min(local.ny - 1, clip.j1 - j0);
   if (ci1 < ci0 || cj1 < cj0) return;
+  const double reach = band + 1e-9 * h;  // the band, with slack for the rounding of the row ranges
   std::vector<double> distance;
   for (int first = cj0; first <= cj1; first += kStripRows) {
     const int last = std::min(cj1 + 1, first + kStripRows) - 1;
@@ -253,12 +290,30 @@ void splat_polygon(const std::vector<Vec2>& v, double band, const Vec2& origin, 
           range(std::min(a.x(), b.x()) - band, std::max(a.x(), b.x()) + band, local.origin.x(), local.nx);
       const auto [b0, b1] =
           range(std::min(a.y(), b.y()) - band, std::max(a.y(), b.y()) + band, local.origin.y(), local.ny);
-      for (int j = std::max(b0, first); j <= std::min(b1, last); ++j)
-        for (int i = std::max(a0, ci0); i <= std::min(a1, ci1); ++i) {
+      for (int j = std::max(b0, first); j <= std::min(b1, last); ++j) {
+        // The nodes of row j within the band of the edge lie within the band (in x) of the part of
+        // the edge within the band (in y) of the row: a superset of the capsule's chord, so that a
+        // long slanted edge costs its length times the band, not its bounding box.
+        const double y = local.origin.y() + j * h, dy = b.y() - a.y();
+        double t0 = 0.0, t1 = 1.0;
+        if (dy != 0.0) {
+          const double ta = (y - reach - a.y()) / dy, tb = (y + reach - a.y()) / dy;
+          t0 = std::max(t0, std::min(ta, tb));
+          t1 = std::min(t1, std::max(ta, tb));
+          if (t0 > t1) continue;
+        }
+        const double xa = a.x() + t0 * (b.x() - a.x()), xb = a.x() + t1 * (b.x() - a.x());
+        const auto [r0, r1] =
+            range(std::min(xa, xb) - reach, std::max(xa, xb) + reach, local.origin.x(), local.nx);
+        const int lo_i = std::max({a0, ci0, r0}), hi_i = std::min({a1, ci1, r1});
+        if (poll) poll->add(static_cast<std::size_t>(std::max(1, hi_i - lo_i + 1)));
+        for (int i = lo_i; i <= hi_i; ++i) {
           double& d = distance[static_cast<size_t>(j - first) * local.nx + i];
           d = std::min(d, point_segment_distance(local.node(i, j), a, b));
         }
+      }
     }
+    if (poll) poll->add(v.size() + distance.size());
     for (int j = first; j <= last; ++j)
       for (int i = ci0; i <= ci1; ++i) {
         const double d = distance[static_cast<size_t>(j - first) * local.nx + i];
@@ -283,6 +338,7 @@ std::pair<Vec2, Vec2> shape_box(const Shape& shape) {
 }
 
 void rasterize(Raster& raster, const Shape& shape) {
+  raster.tick(1);
   if (const auto* circle = std::get_if<Circle>(&shape))
     raster.add_circle(*circle);
   else
@@ -292,9 +348,9 @@ void rasterize(Raster& raster, const Shape& shape) {
 /// Lowers `nearest` to the shape's exact signed distance over the nodes of `clip` within `band` of it
 /// (circles and boxes: over the nodes of its bounding box grown by the band).
 void splat_shape(const Shape& shape, double band, const Vec2& origin, double h, int nx, int ny,
-                 std::vector<double>& nearest, const NodeWindow& clip) {
+                 std::vector<double>& nearest, const NodeWindow& clip, Poller* poll = nullptr) {
   if (const auto* polygon = std::get_if<Polygon>(&shape)) {
-    splat_polygon(polygon->vertices, band, origin, h, nx, ny, nearest, clip);
+    splat_polygon(polygon->vertices, band, origin, h, nx, ny, nearest, clip, poll);
     return;
   }
   const Vec2 reach = std::visit(
@@ -315,6 +371,7 @@ void splat_shape(const Shape& shape, double band, const Vec2& origin, double h, 
       node_range(center.x() - reach.x() - band, center.x() + reach.x() + band, origin.x(), h, nx);
   const auto [j0, j1] =
       node_range(center.y() - reach.y() - band, center.y() + reach.y() + band, origin.y(), h, ny);
+  if (poll) poll->add(1 + static_cast<std::size_t>(std::max(0, i1 - i0 + 1)) * std::max(0, j1 - j0 + 1));
   for (int j = std::max(j0, clip.j0); j <= std::min(j1, clip.j1); ++j)
     for (int i = std::max(i0, clip.i0); i <= std::min(i1, clip.i1); ++i) {
       const Vec2 p = origin + h * Vec2(i, j);
@@ -325,7 +382,8 @@ void splat_shape(const Shape& shape, double band, const Vec2& origin, double h, 
 
 /// The exact squared transform of the boundary blocks (rows then columns): each block's squared
 /// distance, in blocks, to the nearest block flagged boundary (kFar without one).
-void block_transform(const std::vector<char>& boundary, int bx, int by, std::vector<double>& blocks) {
+void block_transform(const std::vector<char>& boundary, int bx, int by, std::vector<double>& blocks,
+                     Poller* poll = nullptr) {
   blocks.resize(boundary.size());
   for (size_t k = 0; k < boundary.size(); ++k) blocks[k] = boundary[k] ? 0.0 : kFar;
   const int n = std::max(bx, by);
@@ -335,31 +393,46 @@ void block_transform(const std::vector<char>& boundary, int bx, int by, std::vec
     double* row = &blocks[static_cast<size_t>(j) * bx];
     std::copy(row, row + bx, f.begin());
     distance_transform_1d(f.data(), bx, row, v, z);
+    if (poll) poll->add(static_cast<std::size_t>(bx));
   }
   for (int i = 0; i < bx; ++i) {
     for (int j = 0; j < by; ++j) f[static_cast<size_t>(j)] = blocks[static_cast<size_t>(j) * bx + i];
     distance_transform_1d(f.data(), by, out.data(), v, z);
     for (int j = 0; j < by; ++j) blocks[static_cast<size_t>(j) * bx + i] = out[static_cast<size_t>(j)];
+    if (poll) poll->add(static_cast<std::size_t>(by));
   }
 }
 
-/// Least signed distance from p to the grid layer's cells meeting the square of half-side `reach` about p.
+/// Least signed distance from p to the grid layer's cells, exact when it is at most `reach` (otherwise
+/// some larger value, or infinity). The cells are searched in rings of growing Chebyshev distance k
+/// about p's cell (clamped to the grid); every cell of ring k is at least (k - 1) resolutions from p,
+/// so the search ends once that exceeds the least distance so far or `reach`.
 double grid_nearest(const OccupancyGrid& grid, const Vec2& p, double reach) {
   double best = std::numeric_limits<double>::infinity();
   const double r = grid.resolution;
   const auto cell = [&](double v, double o, int count) {
-    return static_cast<int>(std::clamp(std::floor((v - o) / r), -1.0, static_cast<double>(count)));
+    return static_cast<int>(std::clamp(std::floor((v - o) / r), 0.0, static_cast<double>(count - 1)));
   };
-  const int i0 = std::max(0, cell(p.x() - reach, grid.origin.x(), grid.width));
-  const int i1 = std::min(grid.width - 1, cell(p.x() + reach, grid.origin.x(), grid.width));
-  const int j0 = std::max(0, cell(p.y() - reach, grid.origin.y(), grid.height));
-  const int j1 = std::min(grid.height - 1, cell(p.y() + reach, grid.origin.y(), grid.height));
-  for (int y = j0; y <= j1; ++y)
-    for (int x = i0; x <= i1; ++x) {
-      if (!grid.is_occupied(x, y)) continue;
-      const Vec2 q = (p - grid.origin - r * Vec2(x + 0.5, y + 0.5)).cwiseAbs() - Vec2::Constant(0.5 * r);
-      best = std::min(best, q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0));
+  const int cx = cell(p.x(), grid.origin.x(), grid.width), cy = cell(p.y(), grid.origin.y(), grid.height);
+  const auto take = [&](int x, int y) {
+    if (!grid.is_occupied(x, y)) return;
+    const Vec2 q = (p - grid.origin - r * Vec2(x + 0.5, y + 0.5)).cwiseAbs() - Vec2::Constant(0.5 * r);
+    best = std::min(best, q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0));
+  };
+  const int rings = std::max({cx, cy, grid.width - 1 - cx, grid.height - 1 - cy});
+  for (int k = 0; k <= rings; ++k) {
+    if (k > 0 && (k - 1) * r > std::min(best, reach)) break;
+    const int x0 = std::max(0, cx - k), x1 = std::min(grid.width - 1, cx + k);
+    for (const int y : {cy - k, cy + k}) {  // the ring's top and bottom rows
+      if (y < 0 || y >= grid.height || (k == 0 && y != cy)) continue;
+      for (int x = x0; x <= x1; ++x) take(x, y);
+      if (k == 0) break;
     }
+    for (int y = std::max(0, cy - k + 1); y <= std::min(grid.height - 1, cy + k - 1); ++y) {  // its sides
+      if (cx - k >= 0) take(cx - k, y);
+      if (cx + k < grid.width) take(cx + k, y);
+    }
+  }
   return best;
 }
 
@@ -382,15 +455,25 @@ struct ObstacleDistanceField::NodeValue {
   double block_size = kBlockNodes * h;
   double beyond_band = std::nextafter(band, std::numeric_limits<double>::infinity());
 
+  // The block distance D in metres (infinity without a boundary block).
+  double block_metres(double block) const {
+    return block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
+  }
+
   // The value of node (i, j) whose least splatted distance is `nearest`; `exact` says whether it was
   // sampled exactly.
   double operator()(int i, int j, double nearest, bool inside, bool& exact) const {
     const Vec2 p = origin + h * Vec2(i, j);
     const double walls = std::min(
         {p.x() - bounds.min.x(), p.y() - bounds.min.y(), bounds.max.x() - p.x(), bounds.max.y() - p.y()});
-    const double block = blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes];
-    const double boundary =
-        block >= kFar ? std::numeric_limits<double>::infinity() : std::sqrt(block) * block_size;
+    return (*this)(p, walls,
+                   block_metres(blocks[static_cast<size_t>(j / kBlockNodes) * bx + i / kBlockNodes]), nearest,
+                   inside, exact);
+  }
+
+  // The same at node position p, with its wall distance and block distance D (metres) given.
+  double operator()(const Vec2& p, double walls, double boundary, double nearest, bool inside,
+                    bool& exact) const {
     const bool near = boundary - block_error <= band;
     double value = std::min(walls, nearest);
     if (grid && near) value = std::min(value, grid_nearest(*grid, p, boundary + block_error));
@@ -406,7 +489,7 @@ struct ObstacleDistanceField::NodeValue {
 };
 
 ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double resolution_m, double band_m,
-                                             bool updatable)
+                                             bool updatable, const StopCondition& stop)
     : resolution_(resolution_m), band_(band_m), bounds_(world.bounds()), updatable_(updatable) {
   if (!(resolution_m > 0.0) || !std::isfinite(resolution_m))
     throw std::invalid_argument("ObstacleDistanceField: resolution must be positive and finite");
@@ -420,6 +503,8 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   ny_ = static_cast<int>(cells_y) + 2 * kPadding + 1;
   origin_ = b.min - Vec2::Constant(kPadding * resolution_m);
   const size_t nodes = static_cast<size_t>(nx_) * ny_;
+  Poller poll(&stop);
+  if (stop.should_stop()) throw Stopped();
 
   // 1. Rasterize the obstacles: boundary squares and inside nodes, in time linear in their area.
   Raster raster;
@@ -429,14 +514,15 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   raster.h = resolution_m;
   raster.boundary.assign(nodes, 0);
   raster.inside.assign(nodes, 0);
+  raster.poll = &poll;
   for (const StaticObstacle& obstacle : world.obstacles()) rasterize(raster, obstacle.shape);
   if (world.occupancy()) raster.add_grid(*world.occupancy());
+  raster.poll = nullptr;
   // Boundaries beyond the grid are not rasterized: inside an obstacle reaching past the grid's
   // outer ring the ring stands in for them (the depth is then capped at the distance to the ring).
   for (int j = 0; j < ny_; ++j)
-    for (int i = 0; i < nx_; ++i)
-      if ((i == 0 || j == 0 || i == nx_ - 1 || j == ny_ - 1) && raster.inside[raster.index(i, j)])
-        raster.boundary[raster.index(i, j)] = 1;
+    for (int i = 0; i < nx_; i += (j == 0 || j == ny_ - 1 || i == nx_ - 1) ? 1 : nx_ - 1)
+      if (raster.inside[raster.index(i, j)]) raster.boundary[raster.index(i, j)] = 1;
 
   // 2. Distance to the nearest boundary square, on blocks of kBlockNodes x kBlockNodes nodes: a block
   // is boundary when one of its squares is, and the exact squared transform of the boundary blocks
@@ -446,12 +532,20 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   bx_ = (nx_ + kBlockNodes - 1) / kBlockNodes;
   by_ = (ny_ + kBlockNodes - 1) / kBlockNodes;
   std::vector<char> block_boundary(static_cast<size_t>(bx_) * by_, 0);
-  for (int j = 0; j < ny_; ++j)
-    for (int i = 0; i < nx_; ++i)
-      if (raster.boundary[raster.index(i, j)])
-        block_boundary[static_cast<size_t>(j / kBlockNodes) * bx_ + i / kBlockNodes] = 1;
+  for (int j = 0; j < ny_; ++j) {
+    const char* row = &raster.boundary[raster.index(0, j)];
+    char* flags = &block_boundary[static_cast<size_t>(j / kBlockNodes) * bx_];
+    static_assert(kBlockNodes == sizeof(std::uint32_t), "a block's row is read as one word");
+    int c = 0;
+    for (; (c + 1) * kBlockNodes <= nx_; ++c) {  // the whole blocks' rows, a word each
+      std::uint32_t word;
+      std::memcpy(&word, row + c * kBlockNodes, sizeof word);
+      flags[c] |= word != 0;
+    }
+    for (int i = c * kBlockNodes; i < nx_; ++i) flags[c] |= row[i];
+  }
   std::vector<double> blocks;
-  block_transform(block_boundary, bx_, by_, blocks);
+  block_transform(block_boundary, bx_, by_, blocks, &poll);
 
   // 3. Nodes within the band get exact values: for circles and boxes by splatting each one's
   // closed-form signed distance over the nodes of its bounding box grown by the band (any obstacle
@@ -464,20 +558,32 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   std::vector<double>& nearest = updatable ? nearest_ : values_;
   nearest.assign(nodes, std::numeric_limits<double>::infinity());
   for (const StaticObstacle& obstacle : world.obstacles())
-    splat_shape(obstacle.shape, band_m, origin_, resolution_m, nx_, ny_, nearest, NodeWindow{});
+    splat_shape(obstacle.shape, band_m, origin_, resolution_m, nx_, ny_, nearest, NodeWindow{}, &poll);
   if (updatable) {
     values_.assign(nodes, 0.0);
     exact_.assign(nodes, 0);
   }
   const NodeValue value{origin_, resolution_m, band_m, b, bx_, blocks, world.occupancy().get()};
-  for (int j = 0; j < ny_; ++j)
+  std::vector<double> block_row(static_cast<size_t>(bx_));  // D in metres along the row's blocks
+  for (int j = 0; j < ny_; ++j) {
+    poll.add(static_cast<std::size_t>(nx_));
+    if (j % kBlockNodes == 0)
+      for (int c = 0; c < bx_; ++c)
+        block_row[static_cast<size_t>(c)] =
+            value.block_metres(blocks[static_cast<size_t>(j / kBlockNodes) * bx_ + c]);
+    const double y = origin_.y() + resolution_m * j;
+    const double walls_y = std::min(y - b.min.y(), b.max.y() - y);
     for (int i = 0; i < nx_; ++i) {
       const size_t k = static_cast<size_t>(j) * nx_ + i;
+      const double x = origin_.x() + resolution_m * i;
+      const double walls = std::min({x - b.min.x(), walls_y, b.max.x() - x});
       bool exact = false;
-      values_[k] = value(i, j, nearest[k], raster.inside[k], exact);
+      values_[k] = value(Vec2(x, y), walls, block_row[static_cast<size_t>(i / kBlockNodes)], nearest[k],
+                         raster.inside[k], exact);
       exact_nodes_ += exact;
       if (updatable) exact_[k] = exact;
     }
+  }
   updated_nodes_ = nodes;
   if (updatable) {
     boundary_ = std::move(raster.boundary);

@@ -81,18 +81,23 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
   return plan(world, request);
 }
 
-void MotionPlanner::prepare(const std::shared_ptr<const CollisionWorld>& world) {
+bool MotionPlanner::prepare(const std::shared_ptr<const CollisionWorld>& world, const StopCondition& stop) {
   if (!world) throw std::invalid_argument("MotionPlanner::prepare: world must not be null");
   const std::optional<KinematicBicycleParams> vehicle = vehicle_for(world->robot());
   const std::optional<double> curvature_limit =
       vehicle ? std::optional<double>(planning_curvature_limit(*vehicle, impl_->config.speed.st_rrt.limits))
               : std::nullopt;
-  if (impl_->config.optimize) {
-    impl_->optimizer_for(world, curvature_limit);
-    impl_->optimizer->keep_field_updatable();
-  }
   if (vehicle && !world->robot().is_disk())
     impl_->disk_proxy(world, kProxyShrink * 0.5 * world->robot().width);
+  if (impl_->config.optimize) {
+    try {
+      impl_->optimizer_for(world, curvature_limit, stop, true);
+      impl_->optimizer->keep_field_updatable(stop);
+    } catch (const ObstacleDistanceField::Stopped&) {
+      return false;
+    }
+  }
+  return true;
 }
 
 MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& world,
@@ -261,14 +266,19 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
                                                      ? std::optional<double>(request.goal.heading)
                                                      : std::nullopt;
       BSplineOptimizationResult smoothed;
+      bool field_cut = false;
       try {
-        smoothed = impl_->optimizer_for(world, plan.curvature_limit)
+        smoothed = impl_->optimizer_for(world, plan.curvature_limit, call_stop)
                        .optimize(plan.raw_path, start_heading, goal_heading, call_stop,
                                  request.start_speed > 0.0 && start_heading
                                      ? std::optional<double>(request.start_curvature)
                                      : std::nullopt);
       } catch (const std::invalid_argument& e) {  // an input the optimizer cannot take: keep the path
         fallback_reason = e.what();
+      } catch (const ObstacleDistanceField::Stopped&) {  // the deadline cut the field's build
+        smoothed.outcome = SmoothingOutcome::TimeLimitReached;
+        smoothed.time_limit_reached = field_cut = true;
+        fallback_reason = "the deadline cut the distance field's build";
       }
       plan.smoothing_outcome = smoothed.outcome;
       if (smoothed.spline) {
@@ -287,7 +297,8 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       }
       if (smoothed.time_limit_reached && call_stop.expired()) {
         plan.deadline_cut = plan.cut.optimization = true;
-        if (plan.path_source != PathSource::Spline) fallback_reason = "the deadline cut the B-spline stage";
+        if (plan.path_source != PathSource::Spline && !field_cut)
+          fallback_reason = "the deadline cut the B-spline stage";
       }
     }
     // A polyline's corners would break the yaw-rate limit at any speed: rounded by free arcs.

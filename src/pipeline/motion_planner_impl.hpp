@@ -56,8 +56,12 @@ struct MotionPlanner::Impl {
   // AM-RRT*'s Voronoi graph, per world; made by the first plan_polyline.
   mutable std::shared_ptr<detail::AttractionCache> attraction;
 
+  // The optimizer of `world`, cached; a new one's distance field is built under `stop` (with what
+  // updates need when `updatable`). @throws ObstacleDistanceField::Stopped when `stop` cut the build
+  // (the cache is then unchanged).
   const BSplineOptimizer& optimizer_for(const std::shared_ptr<const CollisionWorld>& world,
-                                        std::optional<double> curvature_limit) {
+                                        std::optional<double> curvature_limit, const StopCondition& stop = {},
+                                        bool updatable = false) {
     if (world != cached_world && optimizer && curvature_limit == cached_curvature_limit &&
         world->shares_parts(*cached_world)) {
       optimizer->set_world(world);  // the distance field updated where the obstacles differ
@@ -65,7 +69,7 @@ struct MotionPlanner::Impl {
     } else if (world != cached_world || !optimizer || curvature_limit != cached_curvature_limit) {
       BSplineOptimizerOptions options = smoothing;
       if (!options.max_curvature) options.max_curvature = curvature_limit;
-      optimizer = std::make_unique<BSplineOptimizer>(world, options);
+      optimizer = std::make_unique<BSplineOptimizer>(world, options, stop, updatable);
       cached_world = world;
       cached_curvature_limit = curvature_limit;
     }

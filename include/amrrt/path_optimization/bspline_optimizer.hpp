@@ -179,9 +179,13 @@ struct BSplineOptimizationResult {
 class BSplineOptimizer {
  public:
   /// Builds the distance field of `world` (which must outlive the optimizer), exact within
-  /// influence_distance + the largest cover radius (+ 3 cells) of the obstacles.
-  /// @throws std::invalid_argument for a null world or an option out of its documented range.
-  BSplineOptimizer(std::shared_ptr<const CollisionWorld> world, BSplineOptimizerOptions options = {});
+  /// influence_distance + the largest cover radius (+ 3 cells) of the obstacles; with
+  /// `updatable_field`, with what set_world's updates need (as keep_field_updatable). `stop` bounds the
+  /// field's build.
+  /// @throws std::invalid_argument for a null world or an option out of its documented range;
+  /// ObstacleDistanceField::Stopped when `stop` stopped the field's build.
+  BSplineOptimizer(std::shared_ptr<const CollisionWorld> world, BSplineOptimizerOptions options = {},
+                   const StopCondition& stop = {}, bool updatable_field = false);
 
   /// Makes this the optimizer of `world` (the same options), as BSplineOptimizer(world, options()) would
   /// be: the distance field is updated from the current world's (ObstacleDistanceField::update, only
@@ -192,8 +196,9 @@ class BSplineOptimizer {
 
   /// Builds the distance field again with what set_world's updates need, unless it has it already, so
   /// that the first set_world is an update too (a stack that will change the world calls this once,
-  /// outside its cycles; MotionPlanner::prepare does).
-  void keep_field_updatable();
+  /// outside its cycles; MotionPlanner::prepare does). @throws ObstacleDistanceField::Stopped when
+  /// `stop` stopped the build (the field is then unchanged).
+  void keep_field_updatable(const StopCondition& stop = {});
 
   const BSplineOptimizerOptions& options() const { return options_; }
   const ObstacleDistanceField& distance_field() const { return field_; }

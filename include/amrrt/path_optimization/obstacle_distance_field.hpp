@@ -3,9 +3,11 @@
 /// A Euclidean distance field of a collision world for gradient-based path optimization.
 
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/stop_condition.hpp"
 
 namespace amrrt {
 
@@ -28,16 +30,26 @@ namespace amrrt {
 /// the nearest boundary, or to the grid's outer ring for an obstacle reaching beyond the grid). A
 /// caller that only needs values up to some distance D sets band >= D + 3 resolutions (the
 /// interpolation stencil reaches two cells); the exact samples then cost queries on a band
-/// around the obstacles and walls only.
+/// around the obstacles and walls only: polygon edges are evaluated on the nodes of each row near
+/// the edge (not its bounding box), grid-layer cells by a search in rings of cells about the node
+/// that ends once no nearer cell can follow.
 class ObstacleDistanceField {
  public:
+  /// Thrown by the constructor when its StopCondition says stop before the field is complete.
+  struct Stopped : std::runtime_error {
+    Stopped() : std::runtime_error("ObstacleDistanceField: the build was stopped (deadline or cancel)") {}
+  };
+
   /// Samples the world at `resolution_m` spacing (> 0, metres), exactly within `band_m` (> 0,
   /// metres; infinity: every node) of the obstacle boundary. Frame: the world's.
   /// @throws std::invalid_argument for a non-positive resolution or band, or a resolution giving
   /// over 4e7 nodes.
   /// With `updatable`, the field keeps what update() needs (about 11 more bytes per node).
+  /// `stop` is polled throughout the build (every few thousand nodes or cells).
+  /// @throws Stopped once `stop` says stop (no field is made).
   ObstacleDistanceField(const CollisionWorld& world, double resolution_m,
-                        double band_m = std::numeric_limits<double>::infinity(), bool updatable = false);
+                        double band_m = std::numeric_limits<double>::infinity(), bool updatable = false,
+                        const StopCondition& stop = {});
 
   /// Makes this field, of `from`, the field of `to`: afterwards it holds exactly what
   /// ObstacleDistanceField(to, resolution(), band, true) holds. Only the nodes within the band (plus a

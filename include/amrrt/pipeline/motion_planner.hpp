@@ -324,8 +324,10 @@ class MotionPlanner {
   /// Builds now what plan() caches for `world` (the optimizer and its distance field; a car's
   /// guide world for half its width), so that the next plan(world, ...) does not pay for it; the
   /// distance field keeps what updating it for a changed world needs (the Replanner calls this).
+  /// `stop` bounds the distance field's build: returns false when it cut it (nothing is cached then;
+  /// the next plan() builds the field within its own deadline, or skips stage 2), true otherwise.
   /// @throws std::invalid_argument for a null world or optimizer options the world rejects.
-  void prepare(const std::shared_ptr<const CollisionWorld>& world);
+  bool prepare(const std::shared_ptr<const CollisionWorld>& world, const StopCondition& stop = {});
 
   /// plan(world, request) with the goal heading free.
   MotionPlan plan(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start, const Pose2& goal,

@@ -1,7 +1,7 @@
 // MotionPlanner under budgets too small for its setup: the AM-RRT* setup, MotionPlanner::prepare's
 // distance field and the field built inside stage 2 each end with a status and say what was cut;
-// nothing throws. No wall-clock assertion: the budgets are far below what the work costs on any
-// machine, or on a fake clock.
+// nothing throws. No wall clock: the deadlines are on a fake clock that advances a fixed tick per
+// read, so where a stage is cut depends on the work polled, not on the machine's speed or load.
 
 #include <gtest/gtest.h>
 
@@ -19,8 +19,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-Clock::time_point after(Clock::time_point t, double seconds) {
-  return t + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+// A clock reading 0, tick, 2 tick, ... on its successive reads.
+std::function<Clock::time_point()> ticking_clock(std::chrono::microseconds tick) {
+  return [tick, reads = std::make_shared<long>(0)] { return Clock::time_point{} + tick * (*reads)++; };
+}
+
+// The request's deadline `seconds` after the start of a clock ticking `tick` per read.
+void set_deadline(MotionRequest& request, double seconds,
+                  std::chrono::microseconds tick = std::chrono::microseconds(10)) {
+  request.clock = ticking_clock(tick);
+  request.deadline = Clock::time_point{} +
+                     std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
 bool has_trajectory_status(MotionPlanStatus s) {
@@ -56,7 +65,7 @@ MotionPlan plan_with_deadline(const std::shared_ptr<const CollisionWorld>& world
   request.start = {1.0, 1.0, 0.0};
   request.goal = {50.0, 50.0, 0.0};
   request.goal_tolerance = 0.5;
-  request.deadline = after(Clock::now(), seconds);
+  set_deadline(request, seconds);
   MotionPlan plan;
   EXPECT_NO_THROW(plan = planner.plan(world, request));
   return plan;
@@ -76,9 +85,9 @@ TEST(FieldBudget, TinyPathBudgetOnALargeGridMapEndsWithAStatusAndSaysWhatWasCut)
 
 TEST(FieldBudget, ASmallSetupShareOnALargeGridMapFallsBackToACoarserAttraction) {
   const auto world = large_grid_world();
-  // Stage 1 gets 30 ms, the setup half of it: the boundary graph's cost estimate over 1500 boxes
-  // (2e-5 s per vertex) exceeds four times its share, so the setup builds a coarser input and
-  // AM-RRT* samples with it until the deadline.
+  // Stage 1 gets 30 ms (3000 reads of 10 us), the setup half of it: the boundary graph's cost estimate over
+  // 1500 boxes (2e-5 s per vertex) exceeds four times its share, so the setup builds a coarser input
+  // and AM-RRT* samples with it until the deadline.
   const MotionPlan plan = plan_with_deadline(world, 0.05);
   EXPECT_TRUE(has_trajectory_status(plan.status) || plan.status == MotionPlanStatus::NoPath)
       << to_string(plan.status) << ": " << plan.message;
@@ -87,7 +96,7 @@ TEST(FieldBudget, ASmallSetupShareOnALargeGridMapFallsBackToACoarserAttraction) 
   EXPECT_TRUE(plan.cut.path);
 }
 
-// An open 100 x 100 m map: its distance field has 4e6 nodes, far more than a few milliseconds build.
+// An open 100 x 100 m map: its distance field has 4e6 nodes, polled some 250 times as it is built.
 std::shared_ptr<const CollisionWorld> open_world() {
   return std::make_shared<const CollisionWorld>(Bounds2{{0, 0}, {100, 100}}, Footprint::disk(0.25),
                                                 std::vector<StaticObstacle>{{Circle{{50, 50}, 1.0}, "disk"}});
@@ -95,13 +104,15 @@ std::shared_ptr<const CollisionWorld> open_world() {
 
 TEST(FieldBudget, ADeadlineCutsTheFieldInsideStageTwoAndTheTrajectoryFollowsThePath) {
   const auto world = open_world();
-  MotionPlanner planner{MotionPlannerConfig{}};  // not prepared: stage 2 would build the field
+  MotionPlannerConfig config;
+  config.path.iterations = 100'000'000u;  // stage 1 samples until its deadline
+  MotionPlanner planner(config);          // not prepared: stage 2 would build the field
   MotionRequest request;
   request.start = {5.0, 5.0, 0.0};
   request.goal = {8.0, 5.0, 0.0};
   request.goal_tolerance = 0.2;
-  request.stage_reserve = 0.1;  // 36 ms for a 3 m straight path, 4 ms for stages 2 and 3
-  request.deadline = after(Clock::now(), 0.04);
+  request.stage_reserve = 0.02;  // 392 reads of 100 us for a 3 m straight path, 8 for stages 2 and 3
+  set_deadline(request, 0.04, std::chrono::microseconds(100));
   MotionPlan plan;
   ASSERT_NO_THROW(plan = planner.plan(world, request));
   ASSERT_TRUE(has_trajectory_status(plan.status)) << to_string(plan.status) << ": " << plan.message;

@@ -7,6 +7,7 @@
 //    peak_rss_mb: the process's peak resident set after the row (run the row alone to read it).
 //  - BM_DistanceField/K: one ObstacleDistanceField build at 0.05 m with the optimizer's band for a
 //    0.25 m disk (0.7 m) on scenes/normal.yaml (K = 0), scenes/office.yaml (1), the 1000 disks (2).
+//  - BM_OptimizerFieldDriveCourse: the B-spline optimizer's field of scenes/drive_course.yaml, once.
 // Per run: "load" (scene into CollisionWorld; for grids the merge of the occupied cells), "prepare"
 // (MotionPlanner::prepare: the smoothing's distance field, built once per world, under a budget of
 // --time / (1 - stage_reserve); counter prepared: 1 built, 0 cut, -1 refused), then one
@@ -302,6 +303,22 @@ void BM_DistanceField(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DistanceField)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+/// The B-spline optimizer's own field of scenes/drive_course.yaml (its planner block's smoothing
+/// options, the car's cover): what a cold MotionPlanner::plan builds in stage 2. One build per run, so
+/// that `valgrind --tool=callgrind --toggle-collect='amrrt::ObstacleDistanceField::ObstacleDistanceField*'`
+/// counts exactly one.
+void BM_OptimizerFieldDriveCourse(benchmark::State& state) {
+  const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/drive_course.yaml");
+  const MotionPlannerConfig config = load_motion_planner_config(scene.source);
+  const auto world = std::make_shared<const CollisionWorld>(scene);
+  for (auto _ : state) {
+    const BSplineOptimizer optimizer(world, config.smoothing);
+    state.counters["nodes"] = static_cast<double>(optimizer.distance_field().num_nodes());
+    state.counters["exact_nodes"] = static_cast<double>(optimizer.distance_field().num_exact_nodes());
+  }
+}
+BENCHMARK(BM_OptimizerFieldDriveCourse)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 /// A star polygon of 2 * `points` vertices between radii 20 and 60 m (angles jittered, seed 5)
 /// in a 140 x 140 m map: the 20,000-vertex polygon for points = 10,000.

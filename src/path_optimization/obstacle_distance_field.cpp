@@ -92,6 +92,20 @@ double signed_distance(const Shape& shape, const Vec2& p) {
   return q.cwiseMax(Vec2::Zero()).norm() + std::min(std::max(q.x(), q.y()), 0.0);
 }
 
+/// v.assign(n, value), polled as it goes: the first touch of a map-sized array (page faults) takes
+/// a large share of a build (0.4 s CPU for 134 MB on the 4096^2 checkerboard).
+template <class T>
+void assign_polled(std::vector<T>& v, std::size_t n, T value, Poller& poll) {
+  constexpr std::size_t kChunk = std::size_t{1} << 16;
+  v.clear();
+  v.reserve(n);
+  while (v.size() < n) {
+    const std::size_t k = std::min(kChunk, n - v.size());
+    v.insert(v.end(), k, value);
+    poll.add(k);
+  }
+}
+
 /// Node classes of the rasterization: each node owns the square of one cell centred on it.
 struct Raster {
   int nx = 0, ny = 0;
@@ -512,8 +526,8 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   raster.ny = ny_;
   raster.origin = origin_;
   raster.h = resolution_m;
-  raster.boundary.assign(nodes, 0);
-  raster.inside.assign(nodes, 0);
+  assign_polled(raster.boundary, nodes, char{0}, poll);
+  assign_polled(raster.inside, nodes, char{0}, poll);
   raster.poll = &poll;
   for (const StaticObstacle& obstacle : world.obstacles()) rasterize(raster, obstacle.shape);
   if (world.occupancy()) raster.add_grid(*world.occupancy());
@@ -556,12 +570,12 @@ ObstacleDistanceField::ObstacleDistanceField(const CollisionWorld& world, double
   // sign from the inside raster), kept beyond the band, or the exact wall distance when smaller.
   // The least signed distance found so far per node: in values_ itself unless it is kept for updates.
   std::vector<double>& nearest = updatable ? nearest_ : values_;
-  nearest.assign(nodes, std::numeric_limits<double>::infinity());
+  assign_polled(nearest, nodes, std::numeric_limits<double>::infinity(), poll);
   for (const StaticObstacle& obstacle : world.obstacles())
     splat_shape(obstacle.shape, band_m, origin_, resolution_m, nx_, ny_, nearest, NodeWindow{}, &poll);
   if (updatable) {
-    values_.assign(nodes, 0.0);
-    exact_.assign(nodes, 0);
+    assign_polled(values_, nodes, 0.0, poll);
+    assign_polled(exact_, nodes, char{0}, poll);
   }
   const NodeValue value{origin_, resolution_m, band_m, b, bx_, blocks, world.occupancy().get()};
   std::vector<double> block_row(static_cast<size_t>(bx_));  // D in metres along the row's blocks

@@ -204,7 +204,7 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       plan.path_planning_time = path_clock.elapsed();
       return finish(MotionPlanStatus::Cancelled, "cancelled in path planning");
     }
-    plan.cut.path = deadline_bounds_path && (plan.cut.path || call_stop.now() >= deadline);
+    plan.cut.path = deadline_bounds_path && call_stop.now() >= deadline;
     plan.deadline_cut = plan.cut.path;
     if (plan.raw_path.empty()) {
       plan.path_planning_time = path_clock.elapsed();

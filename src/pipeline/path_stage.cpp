@@ -44,11 +44,6 @@ void reseed_ompl(std::uint32_t seed) {
 // rest even when the setup falls back (attraction_graph()).
 constexpr double kSetupShare = 0.5;
 
-// Seconds per tree node that stage 1 spends after AM-RRT*'s sampling (exporting the tree's edges,
-// freeing its motions): about 25 ms CPU for 52,000 nodes on the scaling benchmark's 256^2 map (perf,
-// docs/reliability.md). The sampling stops that long before the deadline, so that the stage ends at it.
-constexpr double kTeardownSecondsPerNode = 6e-7;
-
 StopCondition setup_budget(const StopCondition& stop) {
   if (!stop.deadline) return stop;
   const StopCondition::Clock::time_point now = stop.now();
@@ -101,14 +96,10 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
   // The iteration budget once a path into the goal region exists; until then the time limit.
   const AMRRTstar* tree = planner.get();
   const std::uint64_t budget = config.path.iterations;
-  bool out_of_time = false;
-  const ob::PlannerTerminationCondition ptc([tree, budget, &stop, &out_of_time] {
-    out_of_time = stop.seconds_left() < kTeardownSecondsPerNode * static_cast<double>(tree->tree_size());
-    return stop.cancelled() || out_of_time ||
-           (tree->iterations() >= budget && std::isfinite(tree->best_cost()));
+  const ob::PlannerTerminationCondition ptc([tree, budget, &stop] {
+    return stop.should_stop() || (tree->iterations() >= budget && std::isfinite(tree->best_cost()));
   });
   const ob::PlannerStatus status = planner->solve(ptc);
-  plan.cut.path = out_of_time;  // MotionPlanner::plan keeps it when the request's deadline bound the stage
 
   plan.planner_iterations = planner->iterations();
   plan.attraction_seconds = planner->setup_time();

@@ -203,7 +203,10 @@ class Drive {
     robot.center_offset.x() += lr_;
     robot.length += 2.0 * c_.footprint_padding;
     robot.width += 2.0 * c_.footprint_padding;
-    goal_ = ReplanGoal{behind(course.goal, lr_), course.goal_tolerance, course.goal_heading_constrained};
+    // The Replanner aims at half the course's goal tolerance: the tracking error (a few centimetres)
+    // then cannot leave a car that stopped at the end of its path outside the region it is judged by.
+    goal_ = ReplanGoal{behind(course.goal, lr_), 0.5 * course.goal_tolerance, course.goal_heading_constrained};
+    accepted_tolerance_ = course.goal_tolerance;
     replanner_ = std::make_unique<Replanner>(replan, course.bounds, robot, course.obstacles, goal_);
     // The controller's gain per metre of lateral error scales with the car, as in MotionPlanner's
     // tracking check (VehiclePlanningOptions' 5 rad/m is tuned for the 1:10 car).
@@ -283,7 +286,7 @@ class Drive {
       r.cycles.push_back(rec);
       if (r.collision) break;
       const Pose2 at = behind(state_.body.pose(), lr_);
-      if ((at.position() - goal_.pose.position()).norm() <= goal_.tolerance + 1e-9 && state_.v == 0.0) {
+      if ((at.position() - goal_.pose.position()).norm() <= accepted_tolerance_ + 1e-9 && state_.v == 0.0) {
         r.reached_goal = true;
         break;
       }
@@ -382,6 +385,7 @@ class Drive {
   DynamicBicycleParams car_;
   double lr_ = 0.0, lateral_gain_ = 0.0;
   ReplanGoal goal_;
+  double accepted_tolerance_ = 0.0;  // metres: the course's goal tolerance the drive is judged by
   std::unique_ptr<Replanner> replanner_;
   std::unique_ptr<ArcPathTracker> tracker_;
   CarState state_;

@@ -101,18 +101,22 @@ struct MotionPlanner::Impl {
   // AM-RRT* in R^2 for `world`'s disk robot (a car's proxy) from start to the goal region; the
   // polyline, or empty. `stop` (its deadline: the stage's) caps it on top of the configured iterations.
   // `warm_start` (positions) is linked into the tree first where still valid. The attraction graph is
-  // `attraction_world`'s (null: `world`'s).
+  // `attraction_world`'s (null: `world`'s). give_up_after > 0: no path into the goal region after
+  // that many iterations ends the search (0: only `stop` ends a search without one).
   std::vector<Vec2> plan_polyline(const std::shared_ptr<const CollisionWorld>& world, const Pose2& start,
                                   const Pose2& goal, double goal_tolerance,
                                   const std::vector<Vec2>& warm_start, const StopCondition& stop,
                                   MotionPlan& plan,
-                                  const std::shared_ptr<const CollisionWorld>& attraction_world = {}) const;
+                                  const std::shared_ptr<const CollisionWorld>& attraction_world = {},
+                                  std::uint64_t give_up_after = 0) const;
 
   // A car's guide planned again around the gaps it threads that the car cannot pass. While `guided`
   // (the car's path along plan.guide_path by `along`) failed at a bottleneck and `stop` allows, a disk
   // filling the free room there (its point clearance in `world`) is added to the proxy world
   // `proxy_world`, the guide is planned again in it for `request` and followed by `along`; at most
-  // kGapRetries disks. plan.raw_path, guide_path and blocked_gaps follow. Returns the last result.
+  // kGapRetries disks. A retry gives up after kGapRetryIterations x the first guide's iterations
+  // without a path (a blocked gap may have been the only way). plan.raw_path, guide_path and
+  // blocked_gaps follow. Returns the last result.
   GuidedDubinsResult guide_around_gaps(const std::shared_ptr<const CollisionWorld>& world,
                                        const std::shared_ptr<const CollisionWorld>& proxy_world,
                                        const MotionRequest& request, const StopCondition& stop,

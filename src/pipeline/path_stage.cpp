@@ -45,6 +45,10 @@ void reseed_ompl(std::uint32_t seed) {
 
 // Gaps of a car's guide blocked (and the guide planned again) at most, per plan.
 constexpr int kGapRetries = 3;
+// Iterations a guide retry may run without a path into the goal region, as a multiple of the first
+// guide's: without the cap it would search until the stage's deadline where the blocked gap was the
+// only way (seconds per cycle for the Replanner's search around a slow obstacle).
+constexpr std::uint64_t kGapRetryIterations = 2;
 
 // Share of stage 1's time the AM-RRT* setup (its attraction graph) may take: the sampling keeps the
 // rest even when the setup falls back (attraction_graph()).
@@ -64,7 +68,8 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
                                                      double goal_tolerance,
                                                      const std::vector<Vec2>& warm_start,
                                                      const StopCondition& stop, MotionPlan& plan,
-                                                     const std::shared_ptr<const CollisionWorld>& attraction_world) const {
+                                                     const std::shared_ptr<const CollisionWorld>& attraction_world,
+                                                     std::uint64_t give_up_after) const {
   Scene problem;  // make_space_information reads the space's kind and bounds from a scene
   problem.bounds = world->bounds();
   problem.robot = world->robot();
@@ -103,8 +108,10 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
   // The iteration budget once a path into the goal region exists; until then the time limit.
   const AMRRTstar* tree = planner.get();
   const std::uint64_t budget = config.path.iterations;
-  const ob::PlannerTerminationCondition ptc([tree, budget, &stop] {
-    return stop.should_stop() || (tree->iterations() >= budget && std::isfinite(tree->best_cost()));
+  const ob::PlannerTerminationCondition ptc([tree, budget, give_up_after, &stop] {
+    const bool solved = std::isfinite(tree->best_cost());
+    return stop.should_stop() || (tree->iterations() >= budget && solved) ||
+           (give_up_after > 0 && !solved && tree->iterations() >= give_up_after);
   });
   const ob::PlannerStatus status = planner->solve(ptc);
 
@@ -134,6 +141,8 @@ GuidedDubinsResult MotionPlanner::Impl::guide_around_gaps(
     const std::function<GuidedDubinsResult(const std::vector<Vec2>&)>& along, GuidedDubinsResult guided,
     MotionPlan& plan) const {
   std::vector<StaticObstacle> obstacles = world->obstacles();
+  const std::uint64_t give_up_after =
+      kGapRetryIterations * std::max<std::uint64_t>(plan.planner_iterations, config.path.iterations);
   for (int retry = 0; retry < kGapRetries && !guided.found && guided.bottleneck && !stop.should_stop();
        ++retry) {
     // The free disk about the bottleneck touches the obstacles on both sides of a gap through it: the
@@ -146,7 +155,7 @@ GuidedDubinsResult MotionPlanner::Impl::guide_around_gaps(
     if (!blocked->is_valid(request.start) || !blocked->is_valid(request.goal)) break;
     // The proxy world's attraction graph (cached) still guides the samples: the disk only removes room.
     std::vector<Vec2> guide = plan_polyline(blocked, request.start, request.goal, request.goal_tolerance,
-                                            request.warm_start_path, stop, plan, proxy_world);
+                                            request.warm_start_path, stop, plan, proxy_world, give_up_after);
     plan.blocked_gaps.push_back(gap);
     if (guide.empty()) break;
     plan.raw_path = plan.guide_path = std::move(guide);

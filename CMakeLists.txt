@@ -30,6 +30,11 @@ include(amrrtFindOmpl)
 # Warnings apply to the project's own code only; dependencies come in as SYSTEM includes.
 add_library(amrrt_warnings INTERFACE)
 target_compile_options(amrrt_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# Unity builds (-DCMAKE_UNITY_BUILD=ON, as CI's cold builds use: each bundle parses the headers and
+# compiles the inline code of Eigen, OMPL and FCL once for several .cpp files) include each .cpp into
+# a bundle file, where GCC takes a class holding an anonymous-namespace type for a header's and warns.
+target_compile_options(amrrt_warnings INTERFACE
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<BOOL:$<TARGET_PROPERTY:UNITY_BUILD>>>:-Wno-subobject-linkage>)
 if(AMRRT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

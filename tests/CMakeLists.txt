@@ -13,6 +13,17 @@ add_library(amrrt_test_oracle STATIC drivability_oracle.cpp)
 target_link_libraries(amrrt_test_oracle PUBLIC amrrt PRIVATE amrrt_warnings)
 target_compile_options(amrrt_test_oracle PRIVATE ${AMRRT_TEST_COMPILE_OPTIONS})
 
+# A precompiled header of GoogleTest, Eigen and the standard headers the tests use, built once with
+# the oracle and reused by every test executable (CI's cold builds parse them ~60 times otherwise).
+# Off by default: ccache caches no compile that uses a precompiled header unless its sloppiness
+# includes pch_defines,time_macros, and it makes a missing #include of these headers go unnoticed.
+option(AMRRT_TEST_PCH "Precompile GoogleTest, Eigen and standard headers once for all tests" OFF)
+if(AMRRT_TEST_PCH)
+  target_link_libraries(amrrt_test_oracle PRIVATE GTest::gtest)
+  target_precompile_headers(amrrt_test_oracle PRIVATE <gtest/gtest.h> <Eigen/Core> <algorithm> <cmath>
+    <functional> <limits> <memory> <optional> <random> <stdexcept> <string> <vector>)
+endif()
+
 # One GoogleTest executable per test file; AMRRT_TEST_DATA_DIR and AMRRT_SCENES_DIR locate fixtures.
 # Optional LABELS <label...> label the discovered tests (ctest -L / -LE); LINK <target...> are
 # extra libraries (the tools' support code, the oracle).
@@ -21,6 +32,9 @@ function(amrrt_add_test name)
   add_executable(${name} ${name}.cpp ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${arg_LINK} amrrt amrrt_io amrrt_svg amrrt_warnings GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${AMRRT_TEST_COMPILE_OPTIONS})
+  if(AMRRT_TEST_PCH)
+    target_precompile_headers(${name} REUSE_FROM amrrt_test_oracle)
+  endif()
   # The library's internal headers (the geometry core's primitives are tested one by one).
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
@@ -129,4 +143,13 @@ if(AMRRT_BUILD_APPS)
            COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/test_bench_parallel.sh $<TARGET_FILE:amrrt_bench>
                    ${CMAKE_CURRENT_BINARY_DIR}/bench_parallel)
   set_tests_properties(test_bench_parallel PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
+# With one ctest entry per executable, ctest -j starts the costliest first (COST, seconds under ASan
+# in CI): a clean tree has no timing history, so the file order would start the longest (~75 s) last.
+if(NOT AMRRT_TESTS_PER_CASE)
+  set_tests_properties(test_pipeline_drivable PROPERTIES COST 75)
+  set_tests_properties(test_replanner test_drive test_world_update PROPERTIES COST 35)
+  set_tests_properties(test_vehicle_ompl test_polygon_decomposition PROPERTIES COST 25)
+  set_tests_properties(test_speed_pipeline test_collision_world test_grid_layer PROPERTIES COST 12)
 endif()

@@ -52,10 +52,10 @@ add_library(amrrt
   pipeline/logging.cpp pipeline/replanner.cpp pipeline/replan_paths.cpp pipeline/predicted_occupancy.cpp
 )
 add_library(amrrt::amrrt ALIAS amrrt)
-# In a unity build these two stay out of the bundles: their file-local kInf and require() have the
-# same names and signatures as those of amrrt_star.cpp and motion_planner_validation.cpp.
-set_source_files_properties(path_planning/amrrt_star_tree.cpp pipeline/replanner.cpp
-  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# In a unity build these stay out of the bundles: their file-local kInf and require() have the same
+# names and signatures as those of amrrt_star.cpp, guided_dubins_path.cpp and motion_planner_validation.cpp.
+set_source_files_properties(path_planning/amrrt_star_tree.cpp path_planning/vehicle_planning.cpp
+  pipeline/replanner.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(amrrt PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

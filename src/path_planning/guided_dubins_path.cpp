@@ -95,11 +95,15 @@ std::vector<Pose2> station_candidates(const CollisionWorld& world, const Vec2& b
 // Dubins lengths of all edges that are short enough to be worth checking: no loops between
 // interior stations (a loop costs 2 pi R), at most one at the start and at the goal, where the
 // car's heading may point away from the route.
-void build_edges(Lattice& lattice, double radius, int lookahead) {
+// False when the deadline passed (polled once per station: a station's edges take up to
+// lookahead x candidates^2 Dubins solutions, milliseconds in the second pass).
+bool build_edges(Lattice& lattice, double radius, const GuidedDubinsOptions& options) {
+  const int lookahead = options.lookahead;
   const int stations = static_cast<int>(lattice.poses.size());
   lattice.lookahead = lookahead;
   lattice.edges.assign(stations, {});
   for (int k = 0; k < stations; ++k) {
+    if (expired(options)) return false;
     lattice.edges[k].resize(lattice.poses[k].size());
     for (std::size_t c = 0; c < lattice.poses[k].size(); ++c) {
       const Pose2& from = lattice.poses[k][c];
@@ -115,6 +119,7 @@ void build_edges(Lattice& lattice, double radius, int lookahead) {
       }
     }
   }
+  return true;
 }
 
 // Shortest path by DP over the stations (edges only go forward); candidate index per station
@@ -257,7 +262,11 @@ GuidedDubinsResult plan_guided_dubins_path(const CollisionWorld& world, const st
       result.message = "no goal pose is free for the footprint";
       return result;
     }
-    build_edges(lattice, radius, options.lookahead);
+    if (!build_edges(lattice, radius, options)) {
+      result.timed_out = true;
+      result.message = "the deadline passed while building edges";
+      return result;
+    }
 
     // Lazy shortest path: check only the edges of the current best route; after a rejected edge
     // only the stations after its source are solved again.

@@ -205,7 +205,8 @@ class Drive {
     robot.width += 2.0 * c_.footprint_padding;
     // The Replanner aims at half the course's goal tolerance: the tracking error (a few centimetres)
     // then cannot leave a car that stopped at the end of its path outside the region it is judged by.
-    goal_ = ReplanGoal{behind(course.goal, lr_), 0.5 * course.goal_tolerance, course.goal_heading_constrained};
+    goal_ =
+        ReplanGoal{behind(course.goal, lr_), 0.5 * course.goal_tolerance, course.goal_heading_constrained};
     accepted_tolerance_ = course.goal_tolerance;
     replanner_ = std::make_unique<Replanner>(replan, course.bounds, robot, course.obstacles, goal_);
     // The controller's gain per metre of lateral error scales with the car, as in MotionPlanner's

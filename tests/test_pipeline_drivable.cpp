@@ -195,8 +195,8 @@ void expect_every_seed_drivable(const Scene& scene, const MotionPlannerConfig& b
   const double max = cpu.empty() ? 0.0 : cpu.back();
   std::string line = "drivable " + scene.name + ": runs " + std::to_string(s.runs) + " ok " +
                      std::to_string(s.ok) + " throws " + std::to_string(s.throws) + " no_path " +
-                     std::to_string(s.no_path) + " (known " + std::to_string(s.known_no_path) + ") no_safe_speed " +
-                     std::to_string(s.no_safe_speed) + " |";
+                     std::to_string(s.no_path) + " (known " + std::to_string(s.known_no_path) +
+                     ") no_safe_speed " + std::to_string(s.no_safe_speed) + " |";
   line += format("collision", s.collision) + format("dynamic", s.dynamic) + format("kappa", s.curvature) +
           format("yaw_rate", s.yaw_rate) + format("accel", s.acceleration) + format("speed", s.speed) +
           format("speed_consistency", s.speed_consistency) + format("off_path", s.off_path) +
@@ -291,11 +291,11 @@ std::string scene_stem(const testing::TestParamInfo<std::string>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, PipelineDrivable, testing::ValuesIn(scene_files()), scene_stem);
-INSTANTIATE_TEST_SUITE_P(
-    Maps, PipelineDrivableBuildingMap, testing::ValuesIn(building_map_shards()),
-    [](const testing::TestParamInfo<std::tuple<std::string, std::uint32_t>>& info) {
-      return fs::path(std::get<0>(info.param)).stem().string() + "_seeds_" + std::to_string(std::get<1>(info.param));
-    });
+INSTANTIATE_TEST_SUITE_P(Maps, PipelineDrivableBuildingMap, testing::ValuesIn(building_map_shards()),
+                         [](const testing::TestParamInfo<std::tuple<std::string, std::uint32_t>>& info) {
+                           return fs::path(std::get<0>(info.param)).stem().string() + "_seeds_" +
+                                  std::to_string(std::get<1>(info.param));
+                         });
 INSTANTIATE_TEST_SUITE_P(DiskScenes, PipelineDrivableCarVariant, testing::ValuesIn(disk_scene_files()),
                          scene_stem);
 INSTANTIATE_TEST_SUITE_P(DiskScenes, PipelineDrivableWithoutStage2, testing::ValuesIn(disk_scene_files()),

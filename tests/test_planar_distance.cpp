@@ -1,7 +1,5 @@
 // The geometry core's closed-form distances (src/geometry/planar_distance.hpp) against brute force:
 // shapes sampled densely along their boundaries, with tolerances from the sample spacing.
-#include "geometry/planar_distance.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +7,8 @@
 #include <limits>
 #include <random>
 #include <vector>
+
+#include "geometry/planar_distance.hpp"
 
 namespace amrrt::geometry {
 namespace {
@@ -99,7 +99,8 @@ TEST(PlanarDistance, SegmentToConvexPolygonMatchesSamples) {
       bool inside = false;
       for (const Vec2& p : segment) inside = inside || polygon_contains(poly, p);
       const double reference = inside ? 0.0 : nearest(segment, samples);
-      EXPECT_NEAR(segment_convex_polygon_distance(a, b, poly), reference, 2.0 * kSpacing) << shape << " " << i;
+      EXPECT_NEAR(segment_convex_polygon_distance(a, b, poly), reference, 2.0 * kSpacing)
+          << shape << " " << i;
     }
   }
 }

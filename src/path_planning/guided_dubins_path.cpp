@@ -174,7 +174,8 @@ Vec2 bottleneck(const CollisionWorld& world, const Guide& guide, const Lattice& 
   const int stations = static_cast<int>(lattice.poses.size());
   int reached = 0;
   for (int k = 0; k < static_cast<int>(lattice.cost.size()); ++k)
-    if (std::any_of(lattice.cost[k].begin(), lattice.cost[k].end(), [](double c) { return std::isfinite(c); }))
+    if (std::any_of(lattice.cost[k].begin(), lattice.cost[k].end(),
+                    [](double c) { return std::isfinite(c); }))
       reached = k;
   const int beyond = std::min(reached + lattice.lookahead, stations - 1);
   const double from = guide.length() * reached / (stations - 1);

@@ -117,11 +117,11 @@ struct MotionPlanner::Impl {
   // kGapRetries disks. A retry gives up after kGapRetryIterations x the first guide's iterations
   // without a path (a blocked gap may have been the only way). plan.raw_path, guide_path and
   // blocked_gaps follow. Returns the last result.
-  GuidedDubinsResult guide_around_gaps(const std::shared_ptr<const CollisionWorld>& world,
-                                       const std::shared_ptr<const CollisionWorld>& proxy_world,
-                                       const MotionRequest& request, const StopCondition& stop,
-                                       const std::function<GuidedDubinsResult(const std::vector<Vec2>&)>& along,
-                                       GuidedDubinsResult guided, MotionPlan& plan) const;
+  GuidedDubinsResult guide_around_gaps(
+      const std::shared_ptr<const CollisionWorld>& world,
+      const std::shared_ptr<const CollisionWorld>& proxy_world, const MotionRequest& request,
+      const StopCondition& stop, const std::function<GuidedDubinsResult(const std::vector<Vec2>&)>& along,
+      GuidedDubinsResult guided, MotionPlan& plan) const;
 };
 
 }  // namespace amrrt

@@ -63,13 +63,10 @@ StopCondition setup_budget(const StopCondition& stop) {
 
 }  // namespace
 
-std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const CollisionWorld>& world,
-                                                     const Pose2& start, const Pose2& goal,
-                                                     double goal_tolerance,
-                                                     const std::vector<Vec2>& warm_start,
-                                                     const StopCondition& stop, MotionPlan& plan,
-                                                     const std::shared_ptr<const CollisionWorld>& attraction_world,
-                                                     std::uint64_t give_up_after) const {
+std::vector<Vec2> MotionPlanner::Impl::plan_polyline(
+    const std::shared_ptr<const CollisionWorld>& world, const Pose2& start, const Pose2& goal,
+    double goal_tolerance, const std::vector<Vec2>& warm_start, const StopCondition& stop, MotionPlan& plan,
+    const std::shared_ptr<const CollisionWorld>& attraction_world, std::uint64_t give_up_after) const {
   Scene problem;  // make_space_information reads the space's kind and bounds from a scene
   problem.bounds = world->bounds();
   problem.robot = world->robot();
@@ -88,7 +85,8 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
     // which the goal-biased samples reach exactly.
     pdef = make_problem_definition(si, start, goal, std::max(goal_tolerance, kExactGoalThreshold));
     if (!attraction) attraction = std::make_shared<detail::AttractionCache>();
-    planner = std::make_shared<AMRRTstar>(si, attraction->source_for(attraction_world ? attraction_world : world, setup_budget(stop)));
+    planner = std::make_shared<AMRRTstar>(
+        si, attraction->source_for(attraction_world ? attraction_world : world, setup_budget(stop)));
     if (config.path.range > 0.0) planner->setRange(config.path.range);
     planner->setGoalBias(config.path.goal_bias);
     planner->setRewireFactor(config.path.rewire_factor);
@@ -136,10 +134,10 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(const std::shared_ptr<const
 }
 
 GuidedDubinsResult MotionPlanner::Impl::guide_around_gaps(
-    const std::shared_ptr<const CollisionWorld>& world, const std::shared_ptr<const CollisionWorld>& proxy_world,
-    const MotionRequest& request, const StopCondition& stop,
-    const std::function<GuidedDubinsResult(const std::vector<Vec2>&)>& along, GuidedDubinsResult guided,
-    MotionPlan& plan) const {
+    const std::shared_ptr<const CollisionWorld>& world,
+    const std::shared_ptr<const CollisionWorld>& proxy_world, const MotionRequest& request,
+    const StopCondition& stop, const std::function<GuidedDubinsResult(const std::vector<Vec2>&)>& along,
+    GuidedDubinsResult guided, MotionPlan& plan) const {
   std::vector<StaticObstacle> obstacles = world->obstacles();
   const std::uint64_t give_up_after =
       kGapRetryIterations * std::max<std::uint64_t>(plan.planner_iterations, config.path.iterations);

@@ -34,6 +34,7 @@ add_library(amrrt
   vehicle/steady_state.cpp
   path_optimization/path_metrics.cpp
   path_optimization/obstacle_distance_field.cpp
+  path_optimization/field_raster.cpp
   path_optimization/control_point_solver.cpp
   path_optimization/bspline_optimizer.cpp
   path_optimization/rounded_polyline.cpp

@@ -23,6 +23,7 @@ add_library(amrrt
   path_planning/amrrt_star.cpp
   path_planning/amrrt_star_tree.cpp
   path_planning/amrrt_star_warm_start.cpp
+  path_planning/amrrt_star_motion_pool.cpp
   path_planning/prrt_star.cpp
   path_planning/arc_path.cpp
   path_planning/arc_path_check.cpp

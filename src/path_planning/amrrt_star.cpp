@@ -20,6 +20,7 @@
 
 #include "amrrt/path_planning/ompl_validity.hpp"
 #include "amrrt_motion_grid.hpp"
+#include "amrrt_star_motion.hpp"
 
 namespace amrrt {
 
@@ -186,6 +187,7 @@ void AMRRTstar::setup() {
   nn_->setDistanceFunction(
       [this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
   grid_ = dynamic_cast<MotionGrid*>(nn_.get());
+  if (!pool_) pool_ = std::make_unique<MotionPool>(si_);
   // Certificates need straight planar motions and a clearance that is the exact distance to
   // the nearest invalid state (OMPL's contract for an EXACT clearance).
   use_certificates_ = safety_certificates_ &&
@@ -223,12 +225,8 @@ bool AMRRTstar::build_attraction(const ob::PlannerTerminationCondition& ptc) {
 }
 
 void AMRRTstar::free_tree() {
-  if (nn_) {
-    std::vector<Motion*> motions;
-    nn_->list(motions);
-    for (Motion* m : motions) delete_motion(m);
-    nn_->clear();
-  }
+  if (nn_) nn_->clear();
+  if (pool_) pool_->release_all();
   start_motions_.clear();
   goal_motions_.clear();
   best_goal_motion_ = nullptr;
@@ -246,16 +244,9 @@ void AMRRTstar::clear() {
   pruned_at_cost_ = 0.0;
 }
 
-AMRRTstar::Motion* AMRRTstar::new_motion() {
-  auto* m = new Motion;
-  m->state = si_->allocState();
-  return m;
-}
+AMRRTstar::Motion* AMRRTstar::new_motion() { return pool_->acquire(); }
 
-void AMRRTstar::delete_motion(Motion* motion) {
-  si_->freeState(motion->state);
-  delete motion;
-}
+void AMRRTstar::delete_motion(Motion* motion) { pool_->release(motion); }
 
 bool AMRRTstar::add_start_motions(const ob::Goal* goal) {
   const ob::OptimizationObjective& objective = *pdef_->getOptimizationObjective();

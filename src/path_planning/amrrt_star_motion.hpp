@@ -1,6 +1,8 @@
 #pragma once
 // AM-RRT*'s tree node and neighbour record (private to the planner's source files).
 
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+
 #include <cstdint>
 #include <vector>
 
@@ -18,7 +20,62 @@ struct AMRRTstar::Motion {
   bool keep = false;                           // scratch flag of prune()
   double clearance = 0.0;                      // distance to the nearest invalid state, metres (0: unknown)
   std::uint32_t grid_cell = 0, grid_slot = 0;  // where the grid keeps this motion's entry
-  std::vector<Motion*> children;
+  // The children as a doubly linked list in the order they were linked: no allocation per node,
+  // and a rewire unlinks a child in O(1).
+  Motion* first_child = nullptr;
+  Motion* last_child = nullptr;
+  Motion* next_sibling = nullptr;
+  Motion* previous_sibling = nullptr;
+  // The state itself when the space is plain R^2 (MotionPool): `state` points here.
+  ompl::base::RealVectorStateSpace::StateType plane_state;
+  double plane_values[2] = {0.0, 0.0};
+
+  void add_child(Motion* child) {
+    child->parent = this;
+    child->next_sibling = nullptr;
+    child->previous_sibling = last_child;
+    (last_child != nullptr ? last_child->next_sibling : first_child) = child;
+    last_child = child;
+  }
+  void remove_child(Motion* child) {
+    (child->previous_sibling != nullptr ? child->previous_sibling->next_sibling : first_child) =
+        child->next_sibling;
+    (child->next_sibling != nullptr ? child->next_sibling->previous_sibling : last_child) =
+        child->previous_sibling;
+    child->next_sibling = child->previous_sibling = nullptr;
+  }
+};
+
+/// The tree's motions, allocated in chunks that never move and reused through a free list, so that
+/// a tree of n nodes is freed with n / kChunk deallocations (the per-node frees of 52,000 nodes took
+/// ~25 ms after the deadline on the 256^2 scaling row). On plain R^2 spaces each motion holds its
+/// state; on any other space the state comes from the SpaceInformation and is kept with the motion
+/// while it waits for reuse.
+class AMRRTstar::MotionPool {
+ public:
+  explicit MotionPool(ompl::base::SpaceInformationPtr si);
+  ~MotionPool();
+  MotionPool(const MotionPool&) = delete;
+  MotionPool& operator=(const MotionPool&) = delete;
+  /// A motion with default fields and an allocated state (its values unspecified).
+  Motion* acquire();
+  /// Makes `motion` available to acquire() again.
+  void release(Motion* motion) { free_.push_back(motion); }
+  /// Releases every motion (and returns the memory).
+  void release_all();
+
+ private:
+  struct Chunk {
+    Motion* motions;  // raw storage for `capacity` motions, the first `used` constructed
+    std::size_t capacity, used;
+  };
+  // Chunks grow from 256 motions to 8192, so that a small tree does not construct thousands.
+  static constexpr std::size_t kFirstChunk = 256, kLargestChunk = 8192;
+  void reset(Motion* motion) const;
+  ompl::base::SpaceInformationPtr si_;
+  bool inline_states_;
+  std::vector<Chunk> chunks_;
+  std::vector<Motion*> free_;
 };
 
 struct AMRRTstar::Neighbour {

@@ -90,7 +90,7 @@ bool AMRRTstar::link(Motion* motion, Motion* parent, double cost, const ob::Goal
   for (const Motion* start : start_motions_)
     motion->cost_to_come_bound = std::min(motion->cost_to_come_bound,
                                           objective.motionCostHeuristic(start->state, motion->state).value());
-  parent->children.push_back(motion);
+  parent->add_child(motion);
   nn_->add(motion);
   double goal_distance = kInf;
   const bool in_goal = goal->isSatisfied(motion->state, &goal_distance);
@@ -127,10 +127,8 @@ bool AMRRTstar::rewire(Motion* motion) {
       continue;
     if (!motion_valid(motion, nb.motion)) continue;
     Motion* child = nb.motion;
-    auto& siblings = child->parent->children;
-    siblings.erase(std::find(siblings.begin(), siblings.end(), child));
-    child->parent = motion;
-    motion->children.push_back(child);
+    child->parent->remove_child(child);
+    motion->add_child(child);
     if (edge_committed_) edge_committed_(motion->state, child->state);
     const double delta = through_new - child->cost;
     set_cost(child, through_new);
@@ -209,13 +207,18 @@ void AMRRTstar::set_cheapest_neighbour() {
       first);
 }
 
+void AMRRTstar::push_children(Motion* motion) {
+  for (Motion* c = motion->first_child; c != nullptr; c = c->next_sibling) stack_.push_back(c);
+}
+
 void AMRRTstar::propagate_cost(Motion* motion, double delta) {
-  stack_.assign(motion->children.begin(), motion->children.end());
+  stack_.clear();
+  push_children(motion);
   while (!stack_.empty()) {
     Motion* m = stack_.back();
     stack_.pop_back();
     set_cost(m, m->cost + delta);
-    stack_.insert(stack_.end(), m->children.begin(), m->children.end());
+    push_children(m);
   }
 }
 
@@ -242,7 +245,7 @@ void AMRRTstar::prune(double best_cost) {
     Motion* m = stack_.back();
     stack_.pop_back();
     order.push_back(m);
-    stack_.insert(stack_.end(), m->children.begin(), m->children.end());
+    push_children(m);
   }
   for (Motion* m : order) m->keep = m->parent == nullptr || m->cost_to_come_bound + m->cost_to_go <= limit;
   for (auto it = order.rbegin(); it != order.rend(); ++it)
@@ -252,8 +255,10 @@ void AMRRTstar::prune(double best_cost) {
   kept.reserve(order.size());
   for (Motion* m : order) {
     if (m->keep) {
-      auto& ch = m->children;
-      ch.erase(std::remove_if(ch.begin(), ch.end(), [](const Motion* c) { return !c->keep; }), ch.end());
+      for (Motion *c = m->first_child, *next = nullptr; c != nullptr; c = next) {
+        next = c->next_sibling;
+        if (!c->keep) m->remove_child(c);
+      }
       kept.push_back(m);
       continue;
     }

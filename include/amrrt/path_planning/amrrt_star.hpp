@@ -198,6 +198,7 @@ class AMRRTstar : public ompl::base::Planner {
   struct Motion;
   struct Neighbour;
   class MotionGrid;
+  class MotionPool;
 
   void free_tree();
   void free_warm_start();
@@ -230,6 +231,7 @@ class AMRRTstar : public ompl::base::Planner {
   /// cheapest_ from a scan of neighbours_ (the grid's radius query finds it itself).
   void set_cheapest_neighbour();
   void propagate_cost(Motion* motion, double delta);
+  void push_children(Motion* motion);  // onto stack_, in their order
   bool update_best_solution();
   void prune(double best_cost);
   bool motion_valid(const Motion* from, const Motion* to) const;
@@ -258,6 +260,7 @@ class AMRRTstar : public ompl::base::Planner {
   // neighbour queries took about half of the run time of 10k iterations (perf); the grid cut a run
   // by ~2.5x. grid_ is nn_ when nn_ is the grid (its direct queries skip the interface's copies).
   std::shared_ptr<ompl::NearestNeighbors<Motion*>> nn_;
+  std::unique_ptr<MotionPool> pool_;  // every motion of the tree (created in setup())
   MotionGrid* grid_ = nullptr;
   std::vector<Motion*> found_;                  // results of nn_'s queries when it is not the grid
   std::vector<ompl::base::State*> warm_start_;  // copies, for the next solve()

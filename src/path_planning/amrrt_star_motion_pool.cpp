@@ -1,0 +1,63 @@
+// AM-RRT*'s motion pool: chunked storage of the tree's nodes (see amrrt_star_motion.hpp).
+#include <algorithm>
+#include <memory>
+#include <new>
+#include <typeinfo>
+#include <utility>
+
+#include "amrrt_star_motion.hpp"
+
+namespace amrrt {
+
+namespace ob = ompl::base;
+
+AMRRTstar::MotionPool::MotionPool(ob::SpaceInformationPtr si)
+    : si_(std::move(si)),
+      // Exactly OMPL's R^2 space: a subclass may allocate its states differently.
+      inline_states_(typeid(*si_->getStateSpace()) == typeid(ob::RealVectorStateSpace) &&
+                     si_->getStateDimension() == 2) {}
+
+AMRRTstar::MotionPool::~MotionPool() { release_all(); }
+
+void AMRRTstar::MotionPool::reset(Motion* motion) const {
+  ob::State* state = motion->state;
+  motion->~Motion();
+  new (motion) Motion;
+  if (inline_states_) {
+    motion->plane_state.values = motion->plane_values;
+    motion->state = &motion->plane_state;
+  } else {
+    motion->state = state != nullptr ? state : si_->allocState();
+  }
+}
+
+AMRRTstar::Motion* AMRRTstar::MotionPool::acquire() {
+  if (!free_.empty()) {
+    Motion* motion = free_.back();
+    free_.pop_back();
+    reset(motion);
+    return motion;
+  }
+  if (chunks_.empty() || chunks_.back().used == chunks_.back().capacity) {
+    const std::size_t capacity = chunks_.empty() ? kFirstChunk : std::min(2 * chunks_.back().capacity, kLargestChunk);
+    chunks_.push_back({std::allocator<Motion>().allocate(capacity), capacity, 0});
+  }
+  Chunk& chunk = chunks_.back();
+  Motion* motion = new (chunk.motions + chunk.used++) Motion;
+  reset(motion);
+  return motion;
+}
+
+void AMRRTstar::MotionPool::release_all() {
+  for (const Chunk& chunk : chunks_) {
+    for (Motion* m = chunk.motions; m != chunk.motions + chunk.used; ++m) {
+      if (!inline_states_) si_->freeState(m->state);
+      m->~Motion();
+    }
+    std::allocator<Motion>().deallocate(chunk.motions, chunk.capacity);
+  }
+  chunks_.clear();
+  free_.clear();
+}
+
+}  // namespace amrrt

@@ -137,6 +137,14 @@ TEST(AMRRTstar, PlannerDataHoldsTheTree) {
                                 data.vertexIndex(ob::PlannerDataVertex(child))));
     EXPECT_TRUE(children.insert(child).second);
   }
+  // tree_segments: the same edges, in the same order, as the states' positions.
+  const auto segments = planner->tree_segments();
+  ASSERT_EQ(segments.size(), edges.size());
+  const ob::StateSpace& space = *planner->getSpaceInformation()->getStateSpace();
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    EXPECT_EQ(segments[i].first, to_pose(space, edges[i].first).position());
+    EXPECT_EQ(segments[i].second, to_pose(space, edges[i].second).position());
+  }
 }
 
 TEST(AMRRTstar, ClearStartsAfresh) {

@@ -340,6 +340,17 @@ std::vector<std::pair<const ob::State*, const ob::State*>> AMRRTstar::tree_edges
   return edges;
 }
 
+std::vector<std::pair<Vec2, Vec2>> AMRRTstar::tree_segments() const {
+  std::vector<std::pair<Vec2, Vec2>> segments;
+  if (!nn_) return segments;
+  std::vector<Motion*> motions;
+  nn_->list(motions);
+  segments.reserve(motions.size());
+  for (const Motion* m : motions)
+    if (m->parent != nullptr) segments.emplace_back(m->parent->position, m->position);
+  return segments;
+}
+
 void AMRRTstar::getPlannerData(ob::PlannerData& data) const {
   ob::Planner::getPlannerData(data);
   if (!nn_) return;

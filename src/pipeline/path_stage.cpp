@@ -119,10 +119,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(
   plan.warm_start_states = planner->warmStartStates();
   const ob::StateSpace& space = *si->getStateSpace();
   plan.tree_nodes = planner->tree_size();
-  const auto edges = planner->tree_edges();
-  plan.tree_edges.reserve(edges.size());
-  for (const auto& [parent, child] : edges)
-    plan.tree_edges.emplace_back(to_pose(space, parent).position(), to_pose(space, child).position());
+  plan.tree_edges = planner->tree_segments();
   std::vector<Vec2> polyline;
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return polyline;
   const auto path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());

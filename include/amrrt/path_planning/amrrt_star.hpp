@@ -187,6 +187,9 @@ class AMRRTstar : public ompl::base::Planner {
   /// vertex index (a map insert per vertex and edge, ~3 us each: 0.1 s for a 30,000-node tree).
   /// The states are the tree's own, valid until the next solve() or clear().
   std::vector<std::pair<const ompl::base::State*, const ompl::base::State*>> tree_edges() const;
+  /// The same edges as (parent, child) planar positions, metres, in the space's frame: read from the
+  /// tree's nodes without a state conversion.
+  std::vector<std::pair<Vec2, Vec2>> tree_segments() const;
   /// The attraction graph in use (empty before the first solve() has built it).
   const VoronoiGraph& attraction() const { return *attraction_; }
   /// Seconds the attraction source took (in the last solve() that ran it); 0 before.

@@ -165,27 +165,49 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   std::size_t within_radius(Motion* query, double radius, std::vector<Neighbour>& found,
                             std::size_t& cheapest) const {
     if (found.size() < size_) found.resize(2 * size_);  // as in nearest_k
-    const Vec2& q = query->position;
-    const int x0 = column(q.x() - radius), x1 = column(q.x() + radius);
-    const int y0 = row(q.y() - radius), y1 = row(q.y() + radius);
+    const Vec2 q = query->position;
     const double bound = key_of_length(radius);
+    // Only the cells that meet the disk (a row's columns from the chord at its edge nearer to q),
+    // the disk widened by a slack far above the rounding of positions and cell edges, so that no
+    // motion within is left out: a square of cells held ~40 % more entries than the disk, and a
+    // cell's loop overhead was as much as two entries'.
+    const double slack = 1e-9 * (radius + cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
+                                 std::abs(bounds_.min.y()));
+    const double reach = radius + slack;
+    const int y0 = row(q.y() - reach), y1 = row(q.y() + reach);
+    Neighbour* const out = found.data();
     std::size_t count = 0;
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x)
-        for (const Entry& e : cells_[index(x, y)]) {
-          // Written always, kept when within: no branch on the outcome.
-          Neighbour& nb = found[count];
-          nb.distance = key(query, e);
-          nb.motion = e.motion;
-          nb.parent_cost = e.cost;
-          count += nb.distance <= bound;
-        }
+    const auto scan = [&](auto key_of) {
+      for (int y = y0; y <= y1; ++y) {
+        // The rows at the edges also hold what lies beyond them (column() and row() clamp).
+        constexpr double kNone = std::numeric_limits<double>::infinity();
+        const double low = y > 0 ? bounds_.min.y() + y * cell_ : -kNone;
+        const double high = y < ny_ - 1 ? bounds_.min.y() + (y + 1) * cell_ : kNone;
+        const double dy = std::max({0.0, low - q.y(), q.y() - high});
+        const double half = std::sqrt(std::max(0.0, reach * reach - dy * dy)) + slack;
+        const std::vector<Entry>* const row_cells = cells_.data() + index(0, y);
+        const std::vector<Entry>* const last = row_cells + column(q.x() + half);
+        for (const std::vector<Entry>* cell = row_cells + column(q.x() - half); cell <= last; ++cell)
+          for (const Entry& e : *cell) {
+            // Written always, kept when within: no branch on the outcome.
+            Neighbour& nb = out[count];
+            nb.distance = key_of(e);
+            nb.motion = e.motion;
+            nb.parent_cost = e.cost;
+            count += nb.distance <= bound;
+          }
+      }
+    };
+    if (planar_)
+      scan([q](const Entry& e) { return (q - e.position).squaredNorm(); });
+    else
+      scan([this, query](const Entry& e) { return distFun_(e.motion, query); });
     cheapest = 0;
     for (std::size_t i = 0; i < count; ++i) {
-      Neighbour& nb = found[i];
+      Neighbour& nb = out[i];
       if (planar_) nb.distance = std::sqrt(nb.distance);
       nb.cost = nb.parent_cost + nb.distance;
-      if (nb.cost < found[cheapest].cost) cheapest = i;
+      if (nb.cost < out[cheapest].cost) cheapest = i;
     }
     return count;
   }

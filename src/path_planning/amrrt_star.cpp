@@ -354,13 +354,21 @@ std::vector<std::pair<Vec2, Vec2>> AMRRTstar::tree_segments() const {
 void AMRRTstar::getPlannerData(ob::PlannerData& data) const {
   ob::Planner::getPlannerData(data);
   if (!nn_) return;
-  std::vector<Motion*> motions;
-  nn_->list(motions);
-  for (const Motion* m : motions) {
-    if (m->parent == nullptr)
-      data.addStartVertex(ob::PlannerDataVertex(m->state));
-    else
-      data.addEdge(ob::PlannerDataVertex(m->parent->state), ob::PlannerDataVertex(m->state));
+  // Parents before children from the starts (every node descends from one), each edge added by
+  // the vertices' indices: adding it by vertices looked both up in PlannerData's state map again
+  // (a 6,000-node tree: 17 M instructions, then a third of that).
+  std::vector<std::pair<const Motion*, unsigned int>> stack;  // (node, its parent's vertex index)
+  const auto push_children = [&stack](const Motion* m, unsigned int index) {
+    for (const Motion* c = m->first_child; c != nullptr; c = c->next_sibling) stack.emplace_back(c, index);
+  };
+  for (const Motion* start : start_motions_)
+    push_children(start, data.addStartVertex(ob::PlannerDataVertex(start->state)));
+  while (!stack.empty()) {
+    const auto [m, parent_index] = stack.back();
+    stack.pop_back();
+    const unsigned int index = data.addVertex(ob::PlannerDataVertex(m->state));
+    data.addEdge(parent_index, index);
+    push_children(m, index);
   }
   for (const Motion* m : goal_motions_) data.addGoalVertex(ob::PlannerDataVertex(m->state));
 }

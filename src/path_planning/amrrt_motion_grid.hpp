@@ -171,8 +171,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     // the disk widened by a slack far above the rounding of positions and cell edges, so that no
     // motion within is left out: a square of cells held ~40 % more entries than the disk, and a
     // cell's loop overhead was as much as two entries'.
-    const double slack = 1e-9 * (radius + cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
-                                 std::abs(bounds_.min.y()));
+    const double slack = 1e-9 * (radius + cell_ + std::abs(q.x()) + std::abs(q.y()) +
+                                 std::abs(bounds_.min.x()) + std::abs(bounds_.min.y()));
     const double reach = radius + slack;
     const int y0 = row(q.y() - reach), y1 = row(q.y() + reach);
     Neighbour* const out = found.data();

@@ -39,7 +39,8 @@ AMRRTstar::Motion* AMRRTstar::MotionPool::acquire() {
     return motion;
   }
   if (chunks_.empty() || chunks_.back().used == chunks_.back().capacity) {
-    const std::size_t capacity = chunks_.empty() ? kFirstChunk : std::min(2 * chunks_.back().capacity, kLargestChunk);
+    const std::size_t capacity =
+        chunks_.empty() ? kFirstChunk : std::min(2 * chunks_.back().capacity, kLargestChunk);
     chunks_.push_back({std::allocator<Motion>().allocate(capacity), capacity, 0});
   }
   Chunk& chunk = chunks_.back();

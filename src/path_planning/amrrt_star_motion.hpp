@@ -49,8 +49,9 @@ struct AMRRTstar::Motion {
 /// The tree's motions, allocated in chunks that never move and reused through a free list, so that
 /// a tree of n nodes is freed with n / kChunk deallocations (the per-node frees of 52,000 nodes took
 /// ~25 ms after the deadline on the 256^2 scaling row). On plain R^2 spaces each motion holds its
-/// state; on any other space the state comes from the SpaceInformation and is kept with the motion
-/// while it waits for reuse.
+/// state; on any other space the state comes from the SpaceInformation and goes back to it when the
+/// motion is released (a space may keep bookkeeping per state that its freeState clears, as
+/// VehicleStateSpace's tree links).
 class AMRRTstar::MotionPool {
  public:
   explicit MotionPool(ompl::base::SpaceInformationPtr si);
@@ -60,7 +61,7 @@ class AMRRTstar::MotionPool {
   /// A motion with default fields and an allocated state (its values unspecified).
   Motion* acquire();
   /// Makes `motion` available to acquire() again.
-  void release(Motion* motion) { free_.push_back(motion); }
+  void release(Motion* motion);
   /// Releases every motion (and returns the memory).
   void release_all();
 

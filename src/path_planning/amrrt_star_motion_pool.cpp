@@ -20,15 +20,22 @@ AMRRTstar::MotionPool::MotionPool(ob::SpaceInformationPtr si)
 AMRRTstar::MotionPool::~MotionPool() { release_all(); }
 
 void AMRRTstar::MotionPool::reset(Motion* motion) const {
-  ob::State* state = motion->state;
   motion->~Motion();
   new (motion) Motion;
   if (inline_states_) {
     motion->plane_state.values = motion->plane_values;
     motion->state = &motion->plane_state;
   } else {
-    motion->state = state != nullptr ? state : si_->allocState();
+    motion->state = si_->allocState();
   }
+}
+
+void AMRRTstar::MotionPool::release(Motion* motion) {
+  if (!inline_states_) {
+    si_->freeState(motion->state);
+    motion->state = nullptr;
+  }
+  free_.push_back(motion);
 }
 
 AMRRTstar::Motion* AMRRTstar::MotionPool::acquire() {
@@ -44,7 +51,8 @@ AMRRTstar::Motion* AMRRTstar::MotionPool::acquire() {
     chunks_.push_back({std::allocator<Motion>().allocate(capacity), capacity, 0});
   }
   Chunk& chunk = chunks_.back();
-  Motion* motion = new (chunk.motions + chunk.used++) Motion;
+  Motion* motion = chunk.motions + chunk.used++;
+  new (motion) Motion;
   reset(motion);
   return motion;
 }
@@ -52,7 +60,7 @@ AMRRTstar::Motion* AMRRTstar::MotionPool::acquire() {
 void AMRRTstar::MotionPool::release_all() {
   for (const Chunk& chunk : chunks_) {
     for (Motion* m = chunk.motions; m != chunk.motions + chunk.used; ++m) {
-      if (!inline_states_) si_->freeState(m->state);
+      if (!inline_states_ && m->state != nullptr) si_->freeState(m->state);
       m->~Motion();
     }
     std::allocator<Motion>().deallocate(chunk.motions, chunk.capacity);

@@ -115,8 +115,12 @@ bool AMRRTstar::rewire(Motion* motion) {
   const double best_before = best_cost_.load();
   if (!(motion->cost + motion->cost_to_go < best_before)) return false;
   const bool symmetric = si_->getStateSpace()->hasSymmetricDistance();
+  // With a symmetric distance, the neighbours whose gathered cost the new edge beats, first, in
+  // a branch-free pass (most fail that test; the loop below checks it again, in the same order).
+  const std::size_t candidates = symmetric ? rewire_candidates(motion->cost) : neighbour_count_;
   bool rewired = false;
-  for (std::size_t i = 0; i < neighbour_count_; ++i) {
+  for (std::size_t c = 0; c < candidates; ++c) {
+    const std::size_t i = symmetric ? rewire_candidates_[c] : c;
     const Neighbour& nb = neighbours_[i];
     if (nb.motion == motion->parent) continue;
     const double distance = symmetric ? nb.distance : si_->distance(motion->state, nb.motion->state);
@@ -136,6 +140,16 @@ bool AMRRTstar::rewire(Motion* motion) {
     rewired = true;
   }
   return rewired;
+}
+
+std::size_t AMRRTstar::rewire_candidates(double cost) {
+  if (rewire_candidates_.size() < neighbour_count_) rewire_candidates_.resize(2 * neighbour_count_);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < neighbour_count_; ++i) {
+    rewire_candidates_[count] = i;
+    count += cost + neighbours_[i].distance < neighbours_[i].parent_cost;
+  }
+  return count;
 }
 
 void AMRRTstar::solution_improved() {

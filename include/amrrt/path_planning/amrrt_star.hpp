@@ -226,6 +226,8 @@ class AMRRTstar : public ompl::base::Planner {
   bool link(Motion* motion, Motion* parent, double cost, const ompl::base::Goal* goal);
   /// Gives neighbours that get cheaper through `motion` that parent; true if any did.
   bool rewire(Motion* motion);
+  /// The indices of the neighbours with cost + distance < their gathered cost, in rewire_candidates_.
+  std::size_t rewire_candidates(double cost);
   /// After a better solution: reports it and prunes when the cost dropped enough.
   void solution_improved();
   void set_cost(Motion* motion, double cost);
@@ -284,6 +286,7 @@ class AMRRTstar : public ompl::base::Planner {
   std::size_t cheapest_ = 0;  // index of the first neighbour of least cost (choose_parent's first try)
   std::vector<std::pair<double, std::size_t>> parent_order_;  // (cost through, index in neighbours_)
   std::vector<Motion*> stack_;
+  std::vector<std::size_t> rewire_candidates_;  // of rewire_candidates() (a buffer)
 
   std::function<void(const ompl::base::State*, ompl::base::State*)> edge_committed_;
 

@@ -20,6 +20,7 @@
 
 #include "amrrt/path_planning/ompl_validity.hpp"
 #include "amrrt_motion_grid.hpp"
+#include "amrrt_star_motion.hpp"
 
 namespace amrrt {
 
@@ -186,6 +187,7 @@ void AMRRTstar::setup() {
   nn_->setDistanceFunction(
       [this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
   grid_ = dynamic_cast<MotionGrid*>(nn_.get());
+  if (!pool_) pool_ = std::make_unique<MotionPool>(si_);
   // Certificates need straight planar motions and a clearance that is the exact distance to
   // the nearest invalid state (OMPL's contract for an EXACT clearance).
   use_certificates_ = safety_certificates_ &&
@@ -223,12 +225,8 @@ bool AMRRTstar::build_attraction(const ob::PlannerTerminationCondition& ptc) {
 }
 
 void AMRRTstar::free_tree() {
-  if (nn_) {
-    std::vector<Motion*> motions;
-    nn_->list(motions);
-    for (Motion* m : motions) delete_motion(m);
-    nn_->clear();
-  }
+  if (nn_) nn_->clear();
+  if (pool_) pool_->release_all();
   start_motions_.clear();
   goal_motions_.clear();
   best_goal_motion_ = nullptr;
@@ -246,16 +244,9 @@ void AMRRTstar::clear() {
   pruned_at_cost_ = 0.0;
 }
 
-AMRRTstar::Motion* AMRRTstar::new_motion() {
-  auto* m = new Motion;
-  m->state = si_->allocState();
-  return m;
-}
+AMRRTstar::Motion* AMRRTstar::new_motion() { return pool_->acquire(); }
 
-void AMRRTstar::delete_motion(Motion* motion) {
-  si_->freeState(motion->state);
-  delete motion;
-}
+void AMRRTstar::delete_motion(Motion* motion) { pool_->release(motion); }
 
 bool AMRRTstar::add_start_motions(const ob::Goal* goal) {
   const ob::OptimizationObjective& objective = *pdef_->getOptimizationObjective();
@@ -349,16 +340,35 @@ std::vector<std::pair<const ob::State*, const ob::State*>> AMRRTstar::tree_edges
   return edges;
 }
 
+std::vector<std::pair<Vec2, Vec2>> AMRRTstar::tree_segments() const {
+  std::vector<std::pair<Vec2, Vec2>> segments;
+  if (!nn_) return segments;
+  std::vector<Motion*> motions;
+  nn_->list(motions);
+  segments.reserve(motions.size());
+  for (const Motion* m : motions)
+    if (m->parent != nullptr) segments.emplace_back(m->parent->position, m->position);
+  return segments;
+}
+
 void AMRRTstar::getPlannerData(ob::PlannerData& data) const {
   ob::Planner::getPlannerData(data);
   if (!nn_) return;
-  std::vector<Motion*> motions;
-  nn_->list(motions);
-  for (const Motion* m : motions) {
-    if (m->parent == nullptr)
-      data.addStartVertex(ob::PlannerDataVertex(m->state));
-    else
-      data.addEdge(ob::PlannerDataVertex(m->parent->state), ob::PlannerDataVertex(m->state));
+  // Parents before children from the starts (every node descends from one), each edge added by
+  // the vertices' indices: adding it by vertices looked both up in PlannerData's state map again
+  // (a 6,000-node tree: 17 M instructions, then a third of that).
+  std::vector<std::pair<const Motion*, unsigned int>> stack;  // (node, its parent's vertex index)
+  const auto push_children = [&stack](const Motion* m, unsigned int index) {
+    for (const Motion* c = m->first_child; c != nullptr; c = c->next_sibling) stack.emplace_back(c, index);
+  };
+  for (const Motion* start : start_motions_)
+    push_children(start, data.addStartVertex(ob::PlannerDataVertex(start->state)));
+  while (!stack.empty()) {
+    const auto [m, parent_index] = stack.back();
+    stack.pop_back();
+    const unsigned int index = data.addVertex(ob::PlannerDataVertex(m->state));
+    data.addEdge(parent_index, index);
+    push_children(m, index);
   }
   for (const Motion* m : goal_motions_) data.addGoalVertex(ob::PlannerDataVertex(m->state));
 }

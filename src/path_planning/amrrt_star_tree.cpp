@@ -90,7 +90,7 @@ bool AMRRTstar::link(Motion* motion, Motion* parent, double cost, const ob::Goal
   for (const Motion* start : start_motions_)
     motion->cost_to_come_bound = std::min(motion->cost_to_come_bound,
                                           objective.motionCostHeuristic(start->state, motion->state).value());
-  parent->children.push_back(motion);
+  parent->add_child(motion);
   nn_->add(motion);
   double goal_distance = kInf;
   const bool in_goal = goal->isSatisfied(motion->state, &goal_distance);
@@ -115,8 +115,12 @@ bool AMRRTstar::rewire(Motion* motion) {
   const double best_before = best_cost_.load();
   if (!(motion->cost + motion->cost_to_go < best_before)) return false;
   const bool symmetric = si_->getStateSpace()->hasSymmetricDistance();
+  // With a symmetric distance, the neighbours whose gathered cost the new edge beats, first, in
+  // a branch-free pass (most fail that test; the loop below checks it again, in the same order).
+  const std::size_t candidates = symmetric ? rewire_candidates(motion->cost) : neighbour_count_;
   bool rewired = false;
-  for (std::size_t i = 0; i < neighbour_count_; ++i) {
+  for (std::size_t c = 0; c < candidates; ++c) {
+    const std::size_t i = symmetric ? rewire_candidates_[c] : c;
     const Neighbour& nb = neighbours_[i];
     if (nb.motion == motion->parent) continue;
     const double distance = symmetric ? nb.distance : si_->distance(motion->state, nb.motion->state);
@@ -127,10 +131,8 @@ bool AMRRTstar::rewire(Motion* motion) {
       continue;
     if (!motion_valid(motion, nb.motion)) continue;
     Motion* child = nb.motion;
-    auto& siblings = child->parent->children;
-    siblings.erase(std::find(siblings.begin(), siblings.end(), child));
-    child->parent = motion;
-    motion->children.push_back(child);
+    child->parent->remove_child(child);
+    motion->add_child(child);
     if (edge_committed_) edge_committed_(motion->state, child->state);
     const double delta = through_new - child->cost;
     set_cost(child, through_new);
@@ -138,6 +140,16 @@ bool AMRRTstar::rewire(Motion* motion) {
     rewired = true;
   }
   return rewired;
+}
+
+std::size_t AMRRTstar::rewire_candidates(double cost) {
+  if (rewire_candidates_.size() < neighbour_count_) rewire_candidates_.resize(2 * neighbour_count_);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < neighbour_count_; ++i) {
+    rewire_candidates_[count] = i;
+    count += cost + neighbours_[i].distance < neighbours_[i].parent_cost;
+  }
+  return count;
 }
 
 void AMRRTstar::solution_improved() {
@@ -209,13 +221,18 @@ void AMRRTstar::set_cheapest_neighbour() {
       first);
 }
 
+void AMRRTstar::push_children(Motion* motion) {
+  for (Motion* c = motion->first_child; c != nullptr; c = c->next_sibling) stack_.push_back(c);
+}
+
 void AMRRTstar::propagate_cost(Motion* motion, double delta) {
-  stack_.assign(motion->children.begin(), motion->children.end());
+  stack_.clear();
+  push_children(motion);
   while (!stack_.empty()) {
     Motion* m = stack_.back();
     stack_.pop_back();
     set_cost(m, m->cost + delta);
-    stack_.insert(stack_.end(), m->children.begin(), m->children.end());
+    push_children(m);
   }
 }
 
@@ -242,7 +259,7 @@ void AMRRTstar::prune(double best_cost) {
     Motion* m = stack_.back();
     stack_.pop_back();
     order.push_back(m);
-    stack_.insert(stack_.end(), m->children.begin(), m->children.end());
+    push_children(m);
   }
   for (Motion* m : order) m->keep = m->parent == nullptr || m->cost_to_come_bound + m->cost_to_go <= limit;
   for (auto it = order.rbegin(); it != order.rend(); ++it)
@@ -252,8 +269,10 @@ void AMRRTstar::prune(double best_cost) {
   kept.reserve(order.size());
   for (Motion* m : order) {
     if (m->keep) {
-      auto& ch = m->children;
-      ch.erase(std::remove_if(ch.begin(), ch.end(), [](const Motion* c) { return !c->keep; }), ch.end());
+      for (Motion *c = m->first_child, *next = nullptr; c != nullptr; c = next) {
+        next = c->next_sibling;
+        if (!c->keep) m->remove_child(c);
+      }
       kept.push_back(m);
       continue;
     }

@@ -187,6 +187,9 @@ class AMRRTstar : public ompl::base::Planner {
   /// vertex index (a map insert per vertex and edge, ~3 us each: 0.1 s for a 30,000-node tree).
   /// The states are the tree's own, valid until the next solve() or clear().
   std::vector<std::pair<const ompl::base::State*, const ompl::base::State*>> tree_edges() const;
+  /// The same edges as (parent, child) planar positions, metres, in the space's frame: read from the
+  /// tree's nodes without a state conversion.
+  std::vector<std::pair<Vec2, Vec2>> tree_segments() const;
   /// The attraction graph in use (empty before the first solve() has built it).
   const VoronoiGraph& attraction() const { return *attraction_; }
   /// Seconds the attraction source took (in the last solve() that ran it); 0 before.
@@ -198,6 +201,7 @@ class AMRRTstar : public ompl::base::Planner {
   struct Motion;
   struct Neighbour;
   class MotionGrid;
+  class MotionPool;
 
   void free_tree();
   void free_warm_start();
@@ -222,6 +226,8 @@ class AMRRTstar : public ompl::base::Planner {
   bool link(Motion* motion, Motion* parent, double cost, const ompl::base::Goal* goal);
   /// Gives neighbours that get cheaper through `motion` that parent; true if any did.
   bool rewire(Motion* motion);
+  /// The indices of the neighbours with cost + distance < their gathered cost, in rewire_candidates_.
+  std::size_t rewire_candidates(double cost);
   /// After a better solution: reports it and prunes when the cost dropped enough.
   void solution_improved();
   void set_cost(Motion* motion, double cost);
@@ -230,6 +236,7 @@ class AMRRTstar : public ompl::base::Planner {
   /// cheapest_ from a scan of neighbours_ (the grid's radius query finds it itself).
   void set_cheapest_neighbour();
   void propagate_cost(Motion* motion, double delta);
+  void push_children(Motion* motion);  // onto stack_, in their order
   bool update_best_solution();
   void prune(double best_cost);
   bool motion_valid(const Motion* from, const Motion* to) const;
@@ -258,6 +265,7 @@ class AMRRTstar : public ompl::base::Planner {
   // neighbour queries took about half of the run time of 10k iterations (perf); the grid cut a run
   // by ~2.5x. grid_ is nn_ when nn_ is the grid (its direct queries skip the interface's copies).
   std::shared_ptr<ompl::NearestNeighbors<Motion*>> nn_;
+  std::unique_ptr<MotionPool> pool_;  // every motion of the tree (created in setup())
   MotionGrid* grid_ = nullptr;
   std::vector<Motion*> found_;                  // results of nn_'s queries when it is not the grid
   std::vector<ompl::base::State*> warm_start_;  // copies, for the next solve()
@@ -278,6 +286,7 @@ class AMRRTstar : public ompl::base::Planner {
   std::size_t cheapest_ = 0;  // index of the first neighbour of least cost (choose_parent's first try)
   std::vector<std::pair<double, std::size_t>> parent_order_;  // (cost through, index in neighbours_)
   std::vector<Motion*> stack_;
+  std::vector<std::size_t> rewire_candidates_;  // of rewire_candidates() (a buffer)
 
   std::function<void(const ompl::base::State*, ompl::base::State*)> edge_committed_;
 

@@ -4,7 +4,6 @@
 //  - BM_Checkerboard/N: an N x N cell ROS map (PGM, 0.05 m per cell) that is a checkerboard of single
 //    cells except a free 3 m band along its bottom and right edges; loaded by load_scene from a
 //    file written once before timing (a checkerboard cannot be merged: it becomes a grid layer).
-//    peak_rss_mb: the process's peak resident set after the row (run the row alone to read it).
 //  - BM_DistanceField/K: one ObstacleDistanceField build at 0.05 m with the optimizer's band for a
 //    0.25 m disk (0.7 m) on scenes/normal.yaml (K = 0), scenes/office.yaml (1), the 1000 disks (2).
 //  - BM_OptimizerFieldDriveCourse: the B-spline optimizer's field of scenes/drive_course.yaml, once.
@@ -23,7 +22,8 @@
 // included).
 // --cpu-clock puts the deadlines on the planning thread's CPU clock (MotionRequest::clock): the ratios
 // then show what the code itself runs past them, apart from the waits for a core on a shared machine.
-// Usage: amrrt_bench_scaling [--time SECONDS] [--cpu-clock] [Google Benchmark flags]   (default --time 0.5)
+// peak_rss_mb: the process's peak resident set after a planning row (run the row alone to read it).
+// Usage: kUsage below.
 #include <benchmark/benchmark.h>
 #include <ompl/util/Console.h>
 #include <sys/resource.h>
@@ -52,6 +52,23 @@
 namespace {
 
 using namespace amrrt;
+
+constexpr const char* kUsage =
+    R"(usage: amrrt_bench_scaling [--time SECONDS] [--cpu-clock] [Google Benchmark flags]
+
+Load + plan + smoothing time against the map's size (rows: see the file comment, or
+--benchmark_list_tests). The path stage gets --time, the whole MotionPlanner::plan call
+--time / 0.6; the counters time_ratio_wall / time_ratio_cpu are the path stage over --time.
+
+options:
+  --time SECONDS   the path stage's time limit, in (0, 86400] (default 0.5)
+  --cpu-clock      put the deadlines on the planning thread's CPU clock
+  --help           this text, then Google Benchmark's flags
+Counters differ between the planning rows (BM_Disks, BM_Grid, BM_Checkerboard, BM_Star) and the
+others: --benchmark_format=csv needs a filter selecting rows of one kind.
+
+exit status: 0 done, 2 bad arguments
+)";
 
 double g_time_limit = 0.5;  // seconds, --time
 bool g_cpu_clock = false;   // --cpu-clock: the deadlines on the planning thread's CPU clock
@@ -135,6 +152,12 @@ Pose2 free_pose_near(const CollisionWorld& world, const Vec2& from, const Vec2& 
   return {from.x(), from.y(), 0.0};
 }
 
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // kilobytes on Linux
+}
+
 void plan_and_report(benchmark::State& state, const Scene& scene,
                      const std::shared_ptr<const CollisionWorld>& world, double load_wall_s,
                      double load_cpu_s) {
@@ -178,6 +201,10 @@ void plan_and_report(benchmark::State& state, const Scene& scene,
   const ReferencePath reference = reference_shortest_path(scene, *world, reference_options);
   state.counters["reference_ms"] = 1e3 * reference_clock.wall_s();
   state.counters["reference_m"] = reference.found ? reference.length : -1.0;
+  state.counters["reference_cut"] = reference.timed_out ? 1.0 : 0.0;
+  // Every planning row has the same counters, so that --benchmark_format=csv can print them together.
+  state.counters["grid_layer"] = world->occupancy() ? 1.0 : 0.0;
+  state.counters["peak_rss_mb"] = peak_rss_mb();
 
   state.counters["obstacles"] = static_cast<double>(scene.obstacles.size());
   state.counters["load_ms"] = 1e3 * load_wall_s;
@@ -270,12 +297,6 @@ std::string write_checkerboard(int n) {
   return (dir / "scene.yaml").string();
 }
 
-double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // kilobytes on Linux
-}
-
 void BM_Checkerboard(benchmark::State& state) {
   const std::string path = write_checkerboard(static_cast<int>(state.range(0)));
   for (auto _ : state) {
@@ -284,8 +305,6 @@ void BM_Checkerboard(benchmark::State& state) {
     const auto world = std::make_shared<const CollisionWorld>(scene);
     const double load_wall = load_clock.wall_s(), load_cpu = load_clock.cpu_s();
     plan_and_report(state, scene, world, load_wall, load_cpu);
-    state.counters["grid_layer"] = scene.occupancy ? 1.0 : 0.0;
-    state.counters["peak_rss_mb"] = peak_rss_mb();
   }
 }
 BENCHMARK(BM_Checkerboard)->Arg(4096)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
@@ -378,11 +397,18 @@ int main(int argc, char** argv) {
   std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--time") == 0 && i + 1 < argc) {
-      g_time_limit = std::atof(argv[++i]);
-      if (!(g_time_limit > 0.0)) {
-        std::fprintf(stderr, "amrrt_bench_scaling: --time must be > 0\n");
+      char* end = nullptr;
+      g_time_limit = std::strtod(argv[++i], &end);
+      // Bounded: the deadlines are clock ticks, which a larger number of seconds would overflow.
+      if (end == argv[i] || *end != '\0' || !(g_time_limit > 0.0 && g_time_limit <= 86400.0)) {
+        std::fprintf(stderr,
+                     "amrrt_bench_scaling: --time must be a number of seconds in (0, 86400], got '%s'\n",
+                     argv[i]);
         return 2;
       }
+    } else if (std::strcmp(argv[i], "--help") == 0) {
+      std::fputs(kUsage, stdout);
+      rest.push_back(argv[i]);
     } else if (std::strcmp(argv[i], "--cpu-clock") == 0) {
       g_cpu_clock = true;
     } else {

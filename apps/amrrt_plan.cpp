@@ -7,8 +7,10 @@
 #include <ompl/util/Console.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -43,8 +45,10 @@ options:
                       process CPU time)
   --svg FILE          write the scene, the search tree, the path and the reference optimum
   --no-reference      skip the reference shortest path (no "x reference optimum" figure)
-  --reference-time S  time limit of the reference shortest path, seconds (default 10); past it
-                      the run goes on without one
+  --reference-time S  time limit of the reference shortest path, seconds, on --clock (default:
+                      --time when given, else 10); never more than --time, so a timed run
+                      plans for at most twice --time in all; past the limit the run goes on
+                      without a reference (JSON reference_status "cut")
   --json FILE         write the result as JSON
   --param NAME=VALUE  set a planner parameter by its OMPL name (repeatable), e.g.
                       --param range=0.5 --param attraction_probability=0
@@ -62,8 +66,11 @@ struct Options {
   std::string json_file;
   bool verbose = false;
   bool reference = true;
-  double reference_time_s = 10.0;
+  double reference_time_s = 10.0;  // what the reference path may take, after the --time cap
 };
+
+// The reference path's own limit without --time, seconds.
+constexpr double kDefaultReferenceTime = 10.0;
 
 std::string usage() {
   std::string planners;
@@ -75,7 +82,7 @@ std::string usage() {
 Options parse_arguments(amrrt::apps::CommandLine& args) {
   Options options;
   std::optional<unsigned> iterations;
-  std::optional<double> time_limit;
+  std::optional<double> time_limit, reference_time;
   while (args.next()) {
     if (args.is("--planner")) {
       options.request.planner = args.value();
@@ -101,7 +108,7 @@ Options parse_arguments(amrrt::apps::CommandLine& args) {
     } else if (args.is("--no-reference")) {
       options.reference = false;
     } else if (args.is("--reference-time")) {
-      options.reference_time_s = args.seconds_value();
+      reference_time = args.seconds_value();
     } else if (args.is("--verbose")) {
       options.verbose = true;
     } else {
@@ -116,8 +123,59 @@ Options parse_arguments(amrrt::apps::CommandLine& args) {
   if (iterations && time_limit) throw ArgumentError("give either --iterations or --time, not both");
   options.request.iterations = time_limit ? 0u : iterations.value_or(10000u);
   options.request.time_limit_s = time_limit.value_or(0.0);
+  // The reference path is measured on the run's budget: it may take no more than the planner.
+  options.reference_time_s = std::min(reference_time.value_or(kDefaultReferenceTime),
+                                      time_limit.value_or(std::numeric_limits<double>::infinity()));
   options.request.collect_tree = !options.svg_file.empty();
   return options;
+}
+
+/// The reference path as the run measured it: the path when found, else a note and a status.
+struct Reference {
+  std::optional<amrrt::ReferencePath> path;
+  std::string note;
+  const char* status = "found";  // JSON reference_status
+  double seconds = 0.0;          // on the run's clock
+};
+
+// The run's clock: wall (steady), or with --clock cpu this process's CPU time.
+amrrt::StopCondition::Clock::time_point run_clock_now(bool cpu_clock) {
+  if (!cpu_clock) return amrrt::StopCondition::Clock::now();
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return amrrt::StopCondition::Clock::time_point(std::chrono::seconds(t.tv_sec) +
+                                                 std::chrono::nanoseconds(t.tv_nsec));
+}
+
+Reference compute_reference(const Options& options, const amrrt::Scene& scene,
+                            const amrrt::CollisionWorld& world) {
+  Reference r;
+  if (!options.reference) {
+    r.note = "reference skipped";
+    r.status = "skipped";
+    return r;
+  }
+  if (!scene.robot.is_disk()) {
+    r.note = "no reference (the reference shortest path is defined for disk robots)";
+    r.status = "not_disk";
+    return r;
+  }
+  amrrt::ReferenceOptions reference_options;
+  reference_options.time_limit_s = options.reference_time_s;
+  const bool cpu = options.request.cpu_clock;
+  reference_options.stop.clock = [cpu] { return run_clock_now(cpu); };
+  const auto start = run_clock_now(cpu);
+  r.path = amrrt::reference_shortest_path(scene, world, reference_options);
+  r.seconds = std::chrono::duration<double>(run_clock_now(cpu) - start).count();
+  if (!r.path->found) {
+    char note[128];
+    std::snprintf(note, sizeof note, "reference path cut at its limit of %g s%s", options.reference_time_s,
+                  options.request.time_limit_s > 0.0 ? ", from --time" : "");
+    r.note = r.path->timed_out ? note : "no reference path";
+    r.status = r.path->timed_out ? "cut" : "none";
+    r.path.reset();
+  }
+  return r;
 }
 
 void write_svg(const Options& options, const amrrt::Scene& scene, const amrrt::ReferencePath* reference,
@@ -146,8 +204,8 @@ void write_svg(const Options& options, const amrrt::Scene& scene, const amrrt::R
   canvas.write(options.svg_file);
 }
 
-void write_json(const Options& options, const amrrt::ReferencePath* reference,
-                const amrrt::apps::RunResult& result) {
+void write_json(const Options& options, const Reference& measured, const amrrt::apps::RunResult& result) {
+  const amrrt::ReferencePath* reference = measured.path ? &*measured.path : nullptr;
   auto doc = nlohmann::ordered_json::parse(amrrt::apps::run_result_json(result, false));
   doc["scene_file"] = options.scene_file;
   nlohmann::ordered_json reference_path = nlohmann::ordered_json::array();
@@ -159,6 +217,9 @@ void write_json(const Options& options, const amrrt::ReferencePath* reference,
   };
   doc["reference_length_to_goal"] = finite(reference ? reference->length : NAN);
   doc["reference_lower_bound_to_goal"] = finite(reference ? reference->lower_bound : NAN);
+  doc["reference_status"] = measured.status;
+  doc["reference_time_limit_s"] = options.reference_time_s;
+  doc["reference_time_s"] = measured.seconds;
   std::ofstream out(options.json_file);
   out << doc.dump(2) << "\n";
   if (!out) throw std::runtime_error("cannot write '" + options.json_file + "'");
@@ -178,23 +239,9 @@ int run(const Options& options) {
     return 0;
   }
   const auto world = std::make_shared<const amrrt::CollisionWorld>(scene);
-  std::optional<amrrt::ReferencePath> reference;
-  std::string reference_note;
-  if (!options.reference) {
-    reference_note = "reference skipped";
-  } else if (scene.robot.is_disk()) {
-    amrrt::ReferenceOptions reference_options;
-    reference_options.time_limit_s = options.reference_time_s;
-    reference = amrrt::reference_shortest_path(scene, *world, reference_options);
-    if (!reference->found) {
-      char note[96];
-      std::snprintf(note, sizeof note, "no reference path within %g s", options.reference_time_s);
-      reference_note = reference->timed_out ? note : "no reference path";
-      reference.reset();
-    }
-  } else {
-    reference_note = "no reference (the reference shortest path is defined for disk robots)";
-  }
+  const Reference measured = compute_reference(options, scene, *world);
+  const std::optional<amrrt::ReferencePath>& reference = measured.path;
+  const std::string& reference_note = measured.note;
 
   auto result = amrrt::apps::run_planner(scene, world, options.request);
   result.reference_length = reference
@@ -221,7 +268,7 @@ int run(const Options& options) {
 
   const amrrt::ReferencePath* reference_ptr = reference ? &*reference : nullptr;
   if (!options.svg_file.empty()) write_svg(options, scene, reference_ptr, result);
-  if (!options.json_file.empty()) write_json(options, reference_ptr, result);
+  if (!options.json_file.empty()) write_json(options, measured, result);
   return result.exact ? 0 : 1;
 }
 

@@ -83,6 +83,18 @@ TEST(FieldBudget, TinyPathBudgetOnALargeGridMapEndsWithAStatusAndSaysWhatWasCut)
   EXPECT_EQ(plan.trajectory.empty(), plan.status == MotionPlanStatus::NoPath);
 }
 
+TEST(FieldBudget, ASetupCutBeforeAnyGraphReportsNoAttractionInput) {
+  const auto world = large_grid_world();
+  // Stage 1 gets 0.6 us, the setup half of it: the first reading of the 10 us clock is past it, so no
+  // graph is built and AM-RRT* never samples (the tree holds the start only).
+  const MotionPlan plan = plan_with_deadline(world, 1e-6);
+  EXPECT_EQ(plan.status, MotionPlanStatus::NoPath) << plan.message;
+  EXPECT_EQ(plan.planner_iterations, 0u);
+  EXPECT_LE(plan.tree_nodes, 1u);
+  EXPECT_EQ(plan.attraction_input, VoronoiInput::None);
+  EXPECT_TRUE(plan.cut.path);
+}
+
 TEST(FieldBudget, ASmallSetupShareOnALargeGridMapFallsBackToACoarserAttraction) {
   const auto world = large_grid_world();
   // Stage 1 gets 30 ms (3000 reads of 10 us), the setup half of it: the boundary graph's cost estimate over

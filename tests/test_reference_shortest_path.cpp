@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <queue>
 #include <random>
 #include <stdexcept>
@@ -535,12 +539,92 @@ TEST(ReferenceShortestPath, TimeLimitEndsBothMethodsWithTimedOut) {
   }
 }
 
+// A clock advancing 1 us per read, counting its reads.
+struct TickingClock {
+  std::shared_ptr<long> reads = std::make_shared<long>(0);
+  std::function<StopCondition::Clock::time_point()> clock() const {
+    return [r = reads] { return StopCondition::Clock::time_point{} + std::chrono::microseconds((*r)++); };
+  }
+};
+
+TEST(ReferenceShortestPath, TheCallersStopEndsBothMethodsOnItsOwnClock) {
+  const Scene scene = crowded_scene(3000);
+  const CollisionWorld world(scene);
+  for (const ReferenceMethod method : {ReferenceMethod::TangentGraph, ReferenceMethod::Grid}) {
+    SCOPED_TRACE(method == ReferenceMethod::Grid ? "grid" : "tangent graph");
+    for (const bool by_time_limit : {false, true}) {
+      SCOPED_TRACE(by_time_limit ? "time_limit_s on the stop's clock" : "the stop's deadline");
+      const TickingClock ticks;
+      ReferenceOptions options;
+      options.method = method;
+      options.grid_cell = 0.1;
+      options.stop.clock = ticks.clock();
+      // 300 reads: the first one starts the time limit's count.
+      if (by_time_limit)
+        options.time_limit_s = 300e-6;
+      else
+        options.stop.deadline = StopCondition::Clock::time_point{} + std::chrono::microseconds(300);
+      const ReferencePath path = reference_shortest_path(scene, world, options);
+      EXPECT_TRUE(path.timed_out);
+      EXPECT_FALSE(path.found);
+      EXPECT_TRUE(path.waypoints.empty());
+      EXPECT_GE(path.lower_bound, (scene.goal.position() - scene.start.position()).norm());
+      // It stops at the first poll past the deadline.
+      EXPECT_GT(*ticks.reads, 300);
+      EXPECT_LE(*ticks.reads, 310);
+    }
+    // A set cancel flag ends it at the first poll.
+    const std::atomic<bool> cancel{true};
+    ReferenceOptions options;
+    options.method = method;
+    options.grid_cell = 0.1;
+    options.stop.cancel = &cancel;
+    const ReferencePath cancelled = reference_shortest_path(scene, world, options);
+    EXPECT_TRUE(cancelled.timed_out);
+    EXPECT_FALSE(cancelled.found);
+  }
+}
+
+TEST(ReferenceShortestPath, AStopThatNeverFiresChangesNothing) {
+  const Scene scene = random_scene(5, 12);
+  const CollisionWorld world(scene);
+  for (const ReferenceMethod method : {ReferenceMethod::TangentGraph, ReferenceMethod::Grid}) {
+    ReferenceOptions options;
+    options.method = method;
+    const ReferencePath plain = reference_shortest_path(scene, world, options);
+    const TickingClock ticks;
+    options.stop.clock = ticks.clock();
+    options.time_limit_s = 1e300;  // finite, past any clock: capped, not overflowed
+    const ReferencePath polled = reference_shortest_path(scene, world, options);
+    EXPECT_GT(*ticks.reads, 0);
+    ASSERT_EQ(plain.found, polled.found);
+    EXPECT_FALSE(polled.timed_out);
+    EXPECT_EQ(plain.length, polled.length);
+    EXPECT_EQ(plain.lower_bound, polled.lower_bound);
+    EXPECT_EQ(plain.waypoints, polled.waypoints);
+  }
+}
+
 TEST(ReferenceShortestPath, RejectsBadOptions) {
   const Scene scene = random_scene(1, 4);
   const CollisionWorld world(scene);
   ReferenceOptions options;
   options.time_limit_s = 0.0;
   EXPECT_THROW(reference_shortest_path(scene, world, options), std::invalid_argument);
+  // A tolerance so fine that the chain resolution would overflow an int (pi / acos(1) = infinity).
+  for (const double tolerance : {1e-300, 1e-7, 0.0, 0.6}) {
+    options = ReferenceOptions{};
+    options.relative_tolerance = tolerance;
+    try {
+      reference_shortest_path(scene, world, options);
+      ADD_FAILURE() << "tolerance " << tolerance << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("relative_tolerance"), std::string::npos) << e.what();
+    }
+  }
+  options = ReferenceOptions{};
+  options.relative_tolerance = kMinRelativeTolerance;
+  EXPECT_NO_THROW(reference_shortest_path(scene, world, options));
   options = ReferenceOptions{};
   options.grid_cell = -1.0;
   EXPECT_THROW(reference_shortest_path(scene, world, options), std::invalid_argument);

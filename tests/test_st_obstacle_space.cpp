@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -268,6 +269,25 @@ TEST(StObstacleSpace, ASharedPathGivesTheSameSpace) {
   }
   EXPECT_THROW(StObstacleSpace(std::shared_ptr<const ReferenceLine>(), car, {}, {lead}, config_for(20.0)),
                std::invalid_argument);
+}
+
+TEST(StObstacleSpace, TimesFarOutsideTheHorizonAreNotFree) {
+  // An empty road: everything within the horizon is free, nothing past it is known. Times of 1e300 s or
+  // NaN overflowed the slice index (INT_MIN on x86: the segment's slice loop never ran, answering free).
+  const ReferenceLine road({Vec2(0, 0), Vec2(30, 0)});
+  const StObstacleSpace space(road, Footprint::disk(0.5), {}, {}, config_for(25.0));
+  EXPECT_TRUE(space.is_free(5.0, 1.0));
+  EXPECT_TRUE(space.is_segment_free(1.0, 0.0, 2.0, 4.0));
+  EXPECT_TRUE(space.is_constant_acceleration_free(0.0, 1.0, 1.0, 0.0, 2.0));
+  for (const double t : {1e300, -1e300, 1e12, std::nan("")}) {
+    SCOPED_TRACE(t);
+    EXPECT_FALSE(space.is_free(5.0, t));
+    EXPECT_EQ(space.s_gap(5.0, t), std::numeric_limits<double>::infinity());
+  }
+  EXPECT_FALSE(space.is_segment_free(1.0, 0.0, 2.0, 1e300));
+  EXPECT_FALSE(space.is_segment_free(1.0, -1e300, 2.0, 1.0));
+  EXPECT_FALSE(space.is_constant_acceleration_free(0.0, 1.0, 0.0, 0.0, 1e300));
+  EXPECT_FALSE(space.is_constant_acceleration_free(-1e300, 1.0, 0.0, 0.0, 1.0));
 }
 
 TEST(StObstacleSpace, BadConfigThrows) {

@@ -98,6 +98,42 @@ TEST(ToolExitCodes, PlanSolvedAndUnsolvable) {
   EXPECT_EQ(run(AMRRT_PLAN_BIN, quoted(walled) + " --iterations 300").status, 1);
 }
 
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(ToolExitCodes, PlanBoundsTheReferencePathByTime) {
+  const fs::path json = temp_dir() / "reference.json";
+  const std::string open = write_file(temp_dir() / "open.yaml", kOpenScene);
+  // Without --time: its own 10 s; found on the open scene.
+  ASSERT_EQ(run(AMRRT_PLAN_BIN, quoted(open) + " --iterations 3000 --json " + quoted(json.string())).status,
+            0);
+  EXPECT_THAT(read_text(json), HasSubstr("\"reference_status\": \"found\""));
+  EXPECT_THAT(read_text(json), HasSubstr("\"reference_time_limit_s\": 10.0"));
+  // --reference-time never exceeds --time.
+  ASSERT_EQ(
+      run(AMRRT_PLAN_BIN, quoted(open) + " --time 0.5 --reference-time 20 --json " + quoted(json.string()))
+          .status,
+      0);
+  EXPECT_THAT(read_text(json), HasSubstr("\"reference_time_limit_s\": 0.5"));
+  EXPECT_THAT(
+      run(AMRRT_PLAN_BIN, quoted(open) + " --no-reference --iterations 300 --json " + quoted(json.string()))
+          .out,
+      HasSubstr("reference skipped"));
+  EXPECT_THAT(read_text(json), HasSubstr("\"reference_status\": \"skipped\""));
+  // The office map's reference path (a grid search over 60 x 54 m) takes far longer than 1 ms: cut at
+  // --time, the run goes on and says so.
+  const ToolRun cut =
+      run(AMRRT_PLAN_BIN, quoted(kScenes + "/office.yaml") + " --time 0.001 --json " + quoted(json.string()));
+  EXPECT_EQ(cut.status, 1);
+  EXPECT_THAT(cut.out, HasSubstr("reference path cut at its limit of 0.001 s, from --time"));
+  EXPECT_THAT(read_text(json), HasSubstr("\"reference_status\": \"cut\""));
+  EXPECT_THAT(read_text(json), HasSubstr("\"reference_time_limit_s\": 0.001"));
+}
+
 std::string with_tolerance(const std::string& tolerance) {
   return write_file(temp_dir() / ("tolerance_" + tolerance + ".yaml"),
                     "bounds: {min: [0, 0], max: [10, 4]}\nrobot: {footprint: {type: disk, radius: 0.3}}\n"

@@ -1,6 +1,7 @@
 #include "reference_grid_search.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -11,12 +12,11 @@
 
 namespace amrrt::detail {
 
-Deadline::Deadline(double seconds) {
-  if (std::isfinite(seconds)) {
-    unlimited_ = false;
-    end_ = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                  std::chrono::duration<double>(seconds));
-  }
+Deadline::Deadline(const StopCondition& stop, double seconds) : stop_(stop) {
+  // Capped so that the conversion to clock ticks cannot overflow; 1e9 s is no limit in practice.
+  if (std::isfinite(seconds))
+    stop_ = stop.until(stop.now() + std::chrono::duration_cast<StopCondition::Clock::duration>(
+                                        std::chrono::duration<double>(std::min(seconds, 1e9))));
 }
 
 namespace {

@@ -2,21 +2,19 @@
 // The grid method of reference_shortest_path() (see reference_shortest_path.hpp): an any-angle
 // Theta* search over lazily decided cells. Internal to the library.
 
-#include <chrono>
-
 #include "amrrt/path_planning/reference_shortest_path.hpp"
 
 namespace amrrt::detail {
 
-/// A point in time past which a computation gives up; `unlimited` never passes.
+/// When a computation gives up: the caller's stop (ReferenceOptions::stop) with its deadline moved to
+/// at most `seconds` after construction on the stop's own clock (infinity: the stop's deadline only).
 class Deadline {
  public:
-  explicit Deadline(double seconds);
-  bool passed() const { return !unlimited_ && std::chrono::steady_clock::now() >= end_; }
+  Deadline(const StopCondition& stop, double seconds);
+  bool passed() const { return stop_.should_stop(); }
 
  private:
-  bool unlimited_ = true;
-  std::chrono::steady_clock::time_point end_{};
+  StopCondition stop_;
 };
 
 /// Theta* from `start` to `goal` (both valid poses of the disk robot of `world`) over square

@@ -245,7 +245,9 @@ SearchResult search(const std::vector<Vec2>& points, const std::vector<Vec2>& be
   open.push({(goal - points[0]).norm(), 0});
   SearchResult result;
   result.nodes = n;
-  // Each expansion scans every node: a look at the clock per expansion costs nothing.
+  // The clock is read per expansion and within one: an expansion scans every node and may test a
+  // segment against every convex piece (seconds for 3000 disks forced onto the tangent graph).
+  std::size_t scanned = 0, tested = 0;
   while (!open.empty()) {
     if (deadline.passed()) {
       result.timed_out = true;
@@ -258,12 +260,20 @@ SearchResult search(const std::vector<Vec2>& points, const std::vector<Vec2>& be
     if (x == 1) break;
     const Vec2& px = points[x];
     for (size_t y = 1; y < n; ++y) {
+      if (++scanned % 4096 == 0 && deadline.passed()) {
+        result.timed_out = true;
+        return result;
+      }
       if (closed[y]) continue;
       const Vec2& py = points[y];
       if (x >= 2 && !keeps_one_side(px, py, before[x], after[x])) continue;
       if (y >= 2 && !keeps_one_side(py, px, before[y], after[y])) continue;
       const double candidate = g[x] + (py - px).norm();
       if (candidate >= g[y]) continue;
+      if (++tested % 64 == 0 && deadline.passed()) {
+        result.timed_out = true;
+        return result;
+      }
       if (!segment_free(px, py)) continue;
       ++result.edges;
       g[y] = candidate;
@@ -287,8 +297,10 @@ SearchResult search_chains(const ChainSet& chains, const Vec2& start, const Vec2
                            const std::function<bool(const Vec2&, const Vec2&)>& segment_free,
                            const detail::Deadline& deadline) {
   std::vector<Vec2> points{start, goal}, before{start, goal}, after{start, goal};
+  // A look at the clock per node: node_free tests every convex piece, which with thousands of them
+  // costs far more than the clock.
   for (size_t k = 0; k < chains.nodes.size(); ++k) {
-    if (k % 256 == 0 && deadline.passed()) {
+    if (deadline.passed()) {
       SearchResult late;
       late.timed_out = true;
       return late;
@@ -394,8 +406,10 @@ ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& 
     throw std::invalid_argument(
         "reference_shortest_path: the robot footprint must be a disk (a rectangle footprint has no "
         "tangent-graph shortest path)");
-  if (!(options.relative_tolerance > 0.0 && options.relative_tolerance <= 0.5))
-    throw std::invalid_argument("reference_shortest_path: relative_tolerance must be in (0, 0.5], got " +
+  // Below 1e-6 the chain resolution outgrows an int (1e-300: pi / acos(1) is infinite) and the chains
+  // any memory.
+  if (!(options.relative_tolerance >= kMinRelativeTolerance && options.relative_tolerance <= 0.5))
+    throw std::invalid_argument("reference_shortest_path: relative_tolerance must be in [1e-6, 0.5], got " +
                                 std::to_string(options.relative_tolerance));
   if (!(options.time_limit_s > 0.0))
     throw std::invalid_argument("reference_shortest_path: time_limit_s must be > 0, got " +
@@ -405,7 +419,7 @@ ReferencePath reference_shortest_path(const Scene& scene, const CollisionWorld& 
                                 std::to_string(options.grid_cell));
   const Vec2 start = scene.start.position(), goal = scene.goal.position();
   auto pose = [](const Vec2& p) { return Pose2{p.x(), p.y(), 0.0}; };
-  const detail::Deadline deadline(options.time_limit_s);
+  const detail::Deadline deadline(options.stop, options.time_limit_s);
 
   ReferenceMethod method = options.method;
   if (method == ReferenceMethod::Automatic)

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -77,6 +78,7 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(
   ob::SpaceInformationPtr si;
   ob::ProblemDefinitionPtr pdef;
   std::shared_ptr<AMRRTstar> planner;
+  VoronoiInput built = VoronoiInput::None;
   {
     std::lock_guard<std::mutex> lock(ompl_seed_mutex());
     reseed_ompl(config.path.seed);
@@ -85,8 +87,16 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(
     // which the goal-biased samples reach exactly.
     pdef = make_problem_definition(si, start, goal, std::max(goal_tolerance, kExactGoalThreshold));
     if (!attraction) attraction = std::make_shared<detail::AttractionCache>();
+    // AM-RRT* reports the input of the graph it uses, which before any graph is built is its initial
+    // default; the plan reports what the setup actually built (None when the stop cut it first).
+    AttractionSource source =
+        attraction->source_for(attraction_world ? attraction_world : world, setup_budget(stop));
     planner = std::make_shared<AMRRTstar>(
-        si, attraction->source_for(attraction_world ? attraction_world : world, setup_budget(stop)));
+        si, [source = std::move(source), &built](double margin, const std::function<bool()>& stop_setup) {
+          std::optional<VoronoiGraph> graph = source(margin, stop_setup);
+          if (graph) built = graph->input;
+          return graph;
+        });
     if (config.path.range > 0.0) planner->setRange(config.path.range);
     planner->setGoalBias(config.path.goal_bias);
     planner->setRewireFactor(config.path.rewire_factor);
@@ -115,11 +125,12 @@ std::vector<Vec2> MotionPlanner::Impl::plan_polyline(
 
   plan.planner_iterations = planner->iterations();
   plan.attraction_seconds = planner->setup_time();
-  plan.attraction_input = planner->attraction_input();
+  plan.attraction_input = built;
   plan.warm_start_states = planner->warmStartStates();
   const ob::StateSpace& space = *si->getStateSpace();
   plan.tree_nodes = planner->tree_size();
   const auto edges = planner->tree_edges();
+  plan.tree_edges.clear();  // a guide planned again replaces the tree of the one before
   plan.tree_edges.reserve(edges.size());
   for (const auto& [parent, child] : edges)
     plan.tree_edges.emplace_back(to_pose(space, parent).position(), to_pose(space, child).position());
@@ -152,10 +163,16 @@ GuidedDubinsResult MotionPlanner::Impl::guide_around_gaps(
     auto blocked = std::make_shared<const CollisionWorld>(proxy_world->with_obstacles(obstacles));
     if (!blocked->is_valid(request.start) || !blocked->is_valid(request.goal)) break;
     // The proxy world's attraction graph (cached) still guides the samples: the disk only removes room.
-    std::vector<Vec2> guide = plan_polyline(blocked, request.start, request.goal, request.goal_tolerance,
-                                            request.warm_start_path, stop, plan, proxy_world, give_up_after);
+    // Planned into a copy: a retry that finds no guide leaves the plan describing the guide it keeps
+    // (its tree, iterations and attraction), not the failed search's.
+    MotionPlan searched = plan;
+    std::vector<Vec2> guide =
+        plan_polyline(blocked, request.start, request.goal, request.goal_tolerance, request.warm_start_path,
+                      stop, searched, proxy_world, give_up_after);
     plan.blocked_gaps.push_back(gap);
     if (guide.empty()) break;
+    searched.blocked_gaps = plan.blocked_gaps;
+    plan = std::move(searched);
     plan.raw_path = plan.guide_path = std::move(guide);
     guided = along(plan.guide_path);
   }

@@ -197,8 +197,11 @@ struct StObstacleSpace::Impl {
   }
 
   double sample_s(int j) const { return config.s_begin + j * config.s_step; }
+  // Clamped before the conversion to -1 or `slices` (both outside the known slices): a time far past
+  // the horizon overflowed the int (to INT_MIN on x86, which made a segment to t = 1e300 "free").
   int slice_of(double t) const {
-    return static_cast<int>(std::floor((t - config.t_begin) / config.time_step + 0.5));
+    const double k = std::floor((t - config.t_begin) / config.time_step + 0.5);
+    return k >= 0.0 ? (k < slices ? static_cast<int>(k) : slices) : -1;
   }
   double slice_t(int k) const { return config.t_begin + k * config.time_step; }
   // A count of samples to step over, as an int: clamped before the conversion, since a far obstacle

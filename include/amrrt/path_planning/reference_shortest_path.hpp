@@ -75,8 +75,10 @@
 /// false with a finite lower bound.
 ///
 /// ## Time limit
-/// ReferenceOptions::time_limit_s bounds the whole computation (steady clock, checked every
-/// few hundred search steps and between stages): past it the result is `timed_out`, not found.
+/// ReferenceOptions::time_limit_s bounds the whole computation, and ReferenceOptions::stop lets a
+/// caller bound it by its own deadline or cancel flag (amrrt_plan: its `--time`), both polled every
+/// few hundred search steps and between stages on the stop's clock (steady_clock unless the stop
+/// brings one): once either says stop the result is `timed_out`, not found.
 
 #include <cstddef>
 #include <limits>
@@ -84,6 +86,7 @@
 
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene.hpp"
+#include "amrrt/scene/stop_condition.hpp"
 
 namespace amrrt {
 
@@ -94,12 +97,18 @@ enum class ReferenceMethod {
   Grid,          ///< any-angle grid search: length is an upper bound only
 };
 
+/// The finest relative_tolerance: about 3000 chain vertices per circle, 4x that after the refinements.
+inline constexpr double kMinRelativeTolerance = 1e-6;
+
 /// Parameters of reference_shortest_path().
 struct ReferenceOptions {
-  /// TangentGraph: target for length / lower_bound - 1, in (0, 0.5].
+  /// TangentGraph: target for length / lower_bound - 1, in [kMinRelativeTolerance, 0.5].
   double relative_tolerance = 1e-3;
-  /// Seconds (steady clock) for the whole computation, > 0; infinity: no limit.
+  /// Seconds for the whole computation on `stop`'s clock, > 0; infinity: no limit.
   double time_limit_s = std::numeric_limits<double>::infinity();
+  /// The caller's deadline, cancel flag and clock; the earlier of its deadline and time_limit_s ends
+  /// the computation. Default: never stops.
+  StopCondition stop;
   ReferenceMethod method = ReferenceMethod::Automatic;
   /// Automatic: the largest estimated chain vertex count still solved by TangentGraph, >= 0.
   std::size_t max_tangent_nodes = 8000;

@@ -180,7 +180,8 @@ struct MotionPlan {
   std::vector<Vec2> guide_path;
   /// A car's guides that threaded a gap the car could not pass: each one's bottleneck (the point where
   /// its curvature-bounded path got stuck), blocked for the disk proxy before the guide was planned again
-  /// (guide_path and the tree fields are the last guide's). Empty when the first guide was followed.
+  /// (guide_path and the tree fields are those of the last guide found: a retry that found none leaves
+  /// them). Empty when the first guide was followed.
   std::vector<Vec2> blocked_gaps;
   std::size_t tree_nodes = 0;
   /// Seconds AM-RRT*'s attraction graph (the Voronoi graph of the world) took to build in this plan, not
@@ -188,8 +189,9 @@ struct MotionPlan {
   double attraction_seconds = 0.0;
   /// What that graph was built from: the setup gets half of stage 1's time and falls back to the
   /// obstacle centres, then to no graph (goal potential only), when the finer input does not fit
-  /// (attraction_graph()).
-  VoronoiInput attraction_input = VoronoiInput::Boundaries;
+  /// (attraction_graph()). None also when the stop cut the setup before any graph was built, or stage 1
+  /// did not run.
+  VoronoiInput attraction_input = VoronoiInput::None;
   std::vector<Vec2> raw_path;
   double raw_path_length = 0.0;  ///< metres
   /// Stage 2: the control points of the optimized curve (empty when it returned its input)

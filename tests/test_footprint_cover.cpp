@@ -48,6 +48,25 @@ TEST(FootprintCover, EveryPointOfTheRectangleIsInSomeDisk) {
   }
 }
 
+TEST(FootprintCover, AVeryLongThinRectangleGetsAtMostTheCapAndIsStillCovered) {
+  // Sizes within the scene ranges ([1e-6, 1e5] m): the derived count was 1.5e11, past an int.
+  for (const Footprint& f :
+       {Footprint::rectangle(1e5, 1e-6), Footprint::rectangle(1000.0, 0.01, {3.0, 0.0})}) {
+    const std::vector<CoverDisk> cover = footprint_cover(f);
+    ASSERT_FALSE(cover.empty());
+    EXPECT_LE(cover.size(), static_cast<std::size_t>(kMaxCoverDisks));
+    int uncovered = 0;
+    for (int i = 0; i <= 20000; ++i)
+      for (const double sy : {-0.5, 0.0, 0.5}) {
+        const Vec2 p = f.center_offset + Vec2((i / 20000.0 - 0.5) * f.length, sy * f.width);
+        bool inside = false;
+        for (const CoverDisk& d : cover) inside = inside || (p - d.center).norm() <= d.radius * (1.0 + 1e-12);
+        uncovered += inside ? 0 : 1;
+      }
+    EXPECT_EQ(uncovered, 0) << f.length << " x " << f.width;
+  }
+}
+
 TEST(FootprintCover, DiskIsItsOwnCoverAndBadInputThrows) {
   const std::vector<CoverDisk> cover = footprint_cover(Footprint::disk(0.3));
   ASSERT_EQ(cover.size(), 1u);

@@ -4,8 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <limits>
+#include <memory>
+#include <new>
 #include <queue>
 #include <utility>
 #include <vector>
@@ -27,6 +30,40 @@ constexpr std::uint32_t kStepsPerClockCheck = 256;
 
 Pose2 pose(const Vec2& p) { return {p.x(), p.y(), 0.0}; }
 
+/// n zero bytes' worth of T (an integer or a double) from calloc: a large block comes as fresh pages the
+/// kernel zeroes on first touch, so a search pays for the cells it visits, not for the whole grid
+/// (filling 14 bytes per cell of a 4M-cell grid took some 50 ms CPU before the first look at the clock).
+template <typename T>
+class ZeroedArray {
+ public:
+  explicit ZeroedArray(std::size_t n) : data_(static_cast<T*>(std::calloc(n, sizeof(T)))) {
+    if (!data_) throw std::bad_alloc();
+  }
+  T& operator[](std::size_t k) { return data_.get()[k]; }
+  const T& operator[](std::size_t k) const { return data_.get()[k]; }
+
+ private:
+  struct Free {
+    void operator()(T* p) const { std::free(p); }
+  };
+  std::unique_ptr<T, Free> data_;
+};
+
+/// Path costs, +infinity until set, over a ZeroedArray: a cost c is stored as -c, so the zero bytes
+/// (+0.0) read as unset while a cost of 0 is stored as -0.0.
+class Costs {
+ public:
+  explicit Costs(std::size_t n) : stored_(n) {}
+  double get(std::size_t k) const {
+    const double v = stored_[k];
+    return v == 0.0 && !std::signbit(v) ? kInf : -v;
+  }
+  void set(std::size_t k, double cost) { stored_[k] = -cost; }
+
+ private:
+  ZeroedArray<double> stored_;
+};
+
 /// Square cells over the bounds, each decided on first use: Free (the robot may be anywhere in
 /// it), Near (its centre is a valid position, not all of it), Blocked (its centre is not).
 class LazyCells {
@@ -41,11 +78,12 @@ class LazyCells {
         ny_(std::max(1, static_cast<int>(std::ceil(world.bounds().height() / cell)))),
         // Half the diagonal, and room for the round-off of the traversal's cell boundaries.
         margin_(cell * std::sqrt(0.5) * (1.0 + 1e-9) + 1e-9),
-        states_(static_cast<std::size_t>(nx_) * ny_, Unknown) {}
+        size_(static_cast<std::size_t>(nx_) * ny_),
+        states_(size_) {}  // all Unknown (0)
 
   int nx() const { return nx_; }
   int ny() const { return ny_; }
-  std::size_t size() const { return states_.size(); }
+  std::size_t size() const { return size_; }
   std::size_t decided() const { return decided_; }
   std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * nx_ + i; }
   Vec2 centre(std::size_t k) const {
@@ -110,7 +148,8 @@ class LazyCells {
   double cell_;
   int nx_, ny_;
   double margin_;
-  std::vector<std::uint8_t> states_;
+  std::size_t size_;
+  ZeroedArray<std::uint8_t> states_;
   std::size_t decided_ = 0;
 };
 
@@ -145,18 +184,18 @@ ReferencePath grid_reference_path(const Vec2& start, const Vec2& goal, const Col
   const auto position = [&](std::size_t k) {
     return k == start_node ? start : k == goal_node ? goal : cells.centre(k);
   };
-  std::vector<double> g(n_cells + 2, kInf);
-  std::vector<std::uint32_t> parent(n_cells + 2, 0);
-  std::vector<std::uint8_t> closed(n_cells + 2, 0);
+  Costs g(n_cells + 2);
+  ZeroedArray<std::uint32_t> parent(n_cells + 2);
+  ZeroedArray<std::uint8_t> closed(n_cells + 2);
   constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
   using Entry = std::pair<double, std::size_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   const auto push = [&](std::size_t k, double cost, std::size_t from) {
-    g[k] = cost;
+    g.set(k, cost);
     parent[k] = static_cast<std::uint32_t>(from);
     open.push({cost + (goal - position(k)).norm(), k});
   };
-  g[start_node] = 0.0;
+  g.set(start_node, 0.0);
   parent[start_node] = kNoParent;
   open.push({out.lower_bound, start_node});
 
@@ -196,19 +235,19 @@ ReferencePath grid_reference_path(const Vec2& start, const Vec2& goal, const Col
     const double f = open.top().first;
     const std::size_t x = open.top().second;
     open.pop();
-    if (closed[x] || f > g[x] + (goal - position(x)).norm()) continue;  // stale entry
+    if (closed[x] || f > g.get(x) + (goal - position(x)).norm()) continue;  // stale entry
     int ci = 0, cj = 0;
     cell_of(x, &ci, &cj);
     if (x != start_node && !cells.line_of_sight(position(parent[x]), position(x))) {
-      g[x] = kInf;
+      g.set(x, kInf);
       const auto consider = [&](std::size_t y) {
-        const double through = g[y] + (position(x) - position(y)).norm();
-        if (y != x && closed[y] && through < g[x] && edge_free(y, x))
-          g[x] = through, parent[x] = static_cast<std::uint32_t>(y);
+        const double through = g.get(y) + (position(x) - position(y)).norm();
+        if (y != x && closed[y] && through < g.get(x) && edge_free(y, x))
+          g.set(x, through), parent[x] = static_cast<std::uint32_t>(y);
       };
       for_each_neighbour(ci, cj, consider);
       if (std::abs(ci - start_i) <= 1 && std::abs(cj - start_j) <= 1) consider(start_node);
-      if (!std::isfinite(g[x])) continue;  // no expanded neighbour reaches it (yet)
+      if (!std::isfinite(g.get(x))) continue;  // no expanded neighbour reaches it (yet)
     }
     closed[x] = 1;
     ++out.graph_edges;
@@ -217,8 +256,8 @@ ReferencePath grid_reference_path(const Vec2& start, const Vec2& goal, const Col
     const std::size_t up = x == start_node ? start_node : parent[x];
     const auto generate = [&](std::size_t y) {
       if (y == x || closed[y]) return;
-      const double cost = g[up] + (position(y) - position(up)).norm();
-      if (cost < g[y]) push(y, cost, up);
+      const double cost = g.get(up) + (position(y) - position(up)).norm();
+      if (cost < g.get(y)) push(y, cost, up);
     };
     for_each_neighbour(ci, cj, generate);
     if (std::abs(ci - goal_i) <= 1 && std::abs(cj - goal_j) <= 1) generate(goal_node);

@@ -21,9 +21,13 @@ struct CoverDisk {
   double radius = 0.0;
 };
 
+/// Most covering disks of a rectangle, given or derived.
+inline constexpr int kMaxCoverDisks = 1000;
+
 /// The covering disks of `footprint`, rear to front for a rectangle. `disks` = n for a
 /// rectangle (>= 1); 0 derives it: the smallest n whose radius is at most 1.2 w / 2 (for a
-/// 4.4 x 1.8 m car n = 4, r = 1.055 m). A disk footprint gives one disk at its reference point.
+/// 4.4 x 1.8 m car n = 4, r = 1.055 m), at most kMaxCoverDisks (a rectangle over ~660 widths
+/// long gets larger disks). A disk footprint gives one disk at its reference point.
 /// @throws std::invalid_argument for a negative `disks`, more than 1000, or a footprint with a
 /// non-positive size.
 std::vector<CoverDisk> footprint_cover(const Footprint& footprint, int disks = 0);

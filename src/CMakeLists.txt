@@ -6,6 +6,7 @@ add_library(amrrt
   scene/scene.cpp
   scene/input_limits.cpp
   scene/collision_world.cpp
+  scene/disk_cells.cpp
   scene/obstacle_changes.cpp
   scene/footprint_cover.cpp
   geometry/planar_distance.cpp

@@ -68,6 +68,8 @@ amrrt_add_test(test_convex_decomposition)
 amrrt_add_test(test_swept_cover)
 amrrt_add_test(test_broadphase)
 target_link_libraries(test_broadphase PRIVATE fcl)  # the broadphase header holds FCL's tree
+amrrt_add_test(test_disk_cells)
+target_link_libraries(test_disk_cells PRIVATE fcl)  # disk_cells.hpp includes the broadphase header
 amrrt_add_test(test_ompl_validity)
 amrrt_add_test(test_reference_shortest_path)
 amrrt_add_test(test_guided_dubins_path)

@@ -13,6 +13,7 @@
 
 #include "amrrt/scene/grid_map.hpp"
 #include "amrrt/scene/input_limits.hpp"
+#include "disk_cells.hpp"
 #include "geometry/broadphase.hpp"
 #include "geometry/convex_decomposition.hpp"
 #include "geometry/planar_distance.hpp"
@@ -141,67 +142,6 @@ struct QueryRegion {
   }
 };
 
-/// Cells of a square grid over the bounds that lie wholly inside the configuration-space
-/// obstacle of a disk robot: every centre in such a cell puts the robot in contact with one
-/// piece. A motion of the disk with a sample point in such a cell is in collision, for any
-/// margin >= 0 (a margin only grows the obstacles), so blocked motions are usually decided by
-/// a few bit tests. Planners mostly ask about blocked motions (nine in ten on the maze `hard`),
-/// and the exact test of a capsule against its candidate pieces cost ~150 ns (perf), many times
-/// a few bit tests. A "no" from here is final; anything else goes on to the exact test.
-class SolidCells {
- public:
-  SolidCells() = default;
-  /// Cells of `cell` metres, none marked; mark() marks a cell when its four corners lie in the
-  /// same piece grown by `radius`, that grown piece being convex. Segments are sampled at most
-  /// `radius` metres apart: a grown piece is at least 2 radius thick and every point deeper than
-  /// sqrt(2) cell in it lies in a marked cell, so with cells of radius / 4 its marked core is at
-  /// least 1.3 radius thick and a segment crossing it squarely has a sample there.
-  SolidCells(const Bounds2& bounds, double cell, double radius);
-
-  /// A range of cells, [x0, x1) x [y0, y1).
-  struct Window {
-    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  };
-  /// The cells `piece` may mark (its box grown by the radius, clamped to the grid).
-  Window window(const ObstaclePiece& piece) const;
-  /// Marks the cells of `clip` that `piece` covers: a cell's mark depends only on its corners and
-  /// the piece, so marking every piece gives the same cells in any order and any clipping.
-  void mark(const ObstaclePiece& piece, const Window& clip);
-  /// Unmarks the cells of `window`.
-  void clear(const Window& window);
-  double cell() const { return cell_; }
-
-  /// True when a sample of the segment [a, b] lies in a marked cell.
-  bool blocks(const Vec2& a, const Vec2& b) const {
-    if (words_.empty()) return false;
-    // In cell units; samples of a segment whose ends are on the grid are all on it (the grid is
-    // convex), so only the ends are tested against its extent.
-    const double ax = (a.x() - origin_.x()) * inverse_cell_, ay = (a.y() - origin_.y()) * inverse_cell_;
-    const double bx = (b.x() - origin_.x()) * inverse_cell_, by = (b.y() - origin_.y()) * inverse_cell_;
-    if (!(ax >= 0.0 && ay >= 0.0 && ax < nx_ && ay < ny_ && bx >= 0.0 && by >= 0.0 && bx < nx_ && by < ny_))
-      return false;
-    // Beyond a million samples the exact test is cheaper; also keeps the count within an int.
-    const double spacings = (b - a).norm() * inverse_spacing_;
-    if (!(spacings < 1e6)) return false;
-    const int samples = 1 + static_cast<int>(spacings);
-    const double sx = (bx - ax) / samples, sy = (by - ay) / samples;
-    double x = ax + 0.5 * sx, y = ay + 0.5 * sy;
-    for (int i = 0; i < samples; ++i, x += sx, y += sy) {
-      const std::size_t cell = static_cast<std::size_t>(y) * nx_ + static_cast<std::size_t>(x);
-      if ((words_[cell >> 6] >> (cell & 63)) & 1u) return true;
-    }
-    return false;
-  }
-
- private:
-  Vec2 origin_ = Vec2::Zero();
-  double cell_ = 0.0, radius_ = 0.0;
-  double inverse_cell_ = 0.0;
-  double inverse_spacing_ = 0.0;
-  int nx_ = 0, ny_ = 0;
-  std::vector<std::uint64_t> words_;
-};
-
 /// The convex parts of a list of obstacles in a broadphase. Immutable once built: shared by the
 /// world built from scratch with them and by the worlds updated from it (with_obstacles).
 struct PieceLayer {
@@ -209,7 +149,7 @@ struct PieceLayer {
   std::vector<ObstaclePiece> pieces;      // entry i of the broadphase, in the obstacles' order
   std::vector<std::size_t> first_piece;   // obstacle k's pieces: [first_piece[k], first_piece[k + 1])
   geometry::Broadphase broadphase;
-  std::shared_ptr<const SolidCells> solid;  // of the world built with this layer alone, if it has any
+  std::shared_ptr<const detail::DiskCells> cells;  // of the world built with this layer alone, if it has any
 };
 
 struct CollisionWorld::Impl {
@@ -228,7 +168,7 @@ struct CollisionWorld::Impl {
   std::shared_ptr<const OccupancyGrid> occupancy;  // null without a grid layer
   std::shared_ptr<const detail::GridLayer> grid;   // never null (empty without a layer)
   // Disk robots with pieces only (a rectangle's obstacle depends on its heading); shared with the base's.
-  std::shared_ptr<const SolidCells> solid;
+  std::shared_ptr<const detail::DiskCells> cells;
   // Unique per world in the process (from 1), for the per-thread cache of region_valid.
   const std::uint64_t serial = next_serial();
   static std::uint64_t next_serial() {
@@ -273,8 +213,8 @@ struct CollisionWorld::Impl {
   const ObstaclePiece& piece_by_code(std::size_t code) const {
     return ((code & 1) ? *added : *base).pieces[code >> 1];
   }
-  // The solid cells of a disk robot for cells of the size its worlds use, none marked.
-  SolidCells empty_solid() const;
+  // The cells of a disk robot, of the size its worlds use, none marked.
+  detail::DiskCells empty_cells() const;
 
   // ---- queries -------------------------------------------------------------------------
   double wall_clearance(const QueryRegion& region) const;
@@ -293,136 +233,6 @@ struct CollisionWorld::Impl {
   // True when the region keeps `required` metres (touching is a collision when 0) from the piece.
   bool piece_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region, double required) const;
 };
-
-namespace {
-
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-/// What a horizontal line y = const sees of a counter-clockwise convex polygon: the chord
-/// [chord_lo, chord_hi] it cuts (empty: lo > hi), and the x range [reach_lo, reach_hi] that holds
-/// every point of the line within `grow` of the polygon (the polygon's part within `grow` of the
-/// line, widened by `grow`; empty when none is).
-struct PolygonRow {
-  double reach_lo, reach_hi, chord_lo, chord_hi;
-};
-
-PolygonRow polygon_row(const std::vector<Vec2>& ccw, double y, double grow) {
-  PolygonRow row{kInfinity, -kInfinity, kInfinity, -kInfinity};
-  for (size_t k = 0, n = ccw.size(); k < n; ++k) {
-    const Vec2 &a = ccw[k], &b = ccw[(k + 1) % n];
-    // The edge clipped to the slab |y' - y| <= grow, by its parameter range.
-    const double dy = b.y() - a.y();
-    double t0 = 0.0, t1 = 1.0;
-    if (dy != 0.0) {
-      const double ta = (y - grow - a.y()) / dy, tb = (y + grow - a.y()) / dy;
-      t0 = std::max(t0, std::min(ta, tb));
-      t1 = std::min(t1, std::max(ta, tb));
-    } else if (std::abs(a.y() - y) > grow) {
-      continue;
-    }
-    if (t0 <= t1) {
-      const double xa = a.x() + t0 * (b.x() - a.x()), xb = a.x() + t1 * (b.x() - a.x());
-      row.reach_lo = std::min({row.reach_lo, xa - grow, xb - grow});
-      row.reach_hi = std::max({row.reach_hi, xa + grow, xb + grow});
-    }
-    // The chord: where the edge crosses the line (a horizontal edge on the line is the chord).
-    if ((a.y() <= y && b.y() >= y) || (a.y() >= y && b.y() <= y)) {
-      if (dy == 0.0) {
-        row.chord_lo = std::min({row.chord_lo, a.x(), b.x()});
-        row.chord_hi = std::max({row.chord_hi, a.x(), b.x()});
-      } else {
-        const double x = a.x() + (y - a.y()) / dy * (b.x() - a.x());
-        row.chord_lo = std::min(row.chord_lo, x);
-        row.chord_hi = std::max(row.chord_hi, x);
-      }
-    }
-  }
-  return row;
-}
-
-}  // namespace
-
-SolidCells::SolidCells(const Bounds2& bounds, double cell, double radius)
-    : origin_(bounds.min),
-      cell_(cell),
-      radius_(radius),
-      inverse_cell_(1.0 / cell),
-      inverse_spacing_(1.0 / radius),
-      nx_(static_cast<int>(std::ceil(bounds.width() / cell))),
-      ny_(static_cast<int>(std::ceil(bounds.height() / cell))),
-      words_((static_cast<std::size_t>(nx_) * ny_ + 63) / 64, 0) {}
-
-SolidCells::Window SolidCells::window(const ObstaclePiece& piece) const {
-  Box2 box;
-  if (piece.circle) {
-    box.add(piece.circle->center);
-    box.inflate(piece.circle->radius);
-  } else {
-    for (const Vec2& v : piece.polygon) box.add(v);
-  }
-  box.inflate(radius_);
-  // Clamped to the grid before the conversion: a piece far outside the bounds must not overflow an int.
-  const auto grid_index = [](double cells, int count) {
-    return static_cast<int>(std::clamp(cells, 0.0, static_cast<double>(count)));
-  };
-  return {grid_index(std::floor((box.lo.x() - origin_.x()) * inverse_cell_), nx_),
-          grid_index(std::floor((box.lo.y() - origin_.y()) * inverse_cell_), ny_),
-          grid_index(std::ceil((box.hi.x() - origin_.x()) * inverse_cell_), nx_),
-          grid_index(std::ceil((box.hi.y() - origin_.y()) * inverse_cell_), ny_)};
-}
-
-void SolidCells::clear(const Window& w) {
-  for (int y = w.y0; y < w.y1; ++y)
-    for (int x = w.x0; x < w.x1; ++x) {
-      const std::size_t k = static_cast<std::size_t>(y) * nx_ + x;
-      words_[k >> 6] &= ~(std::uint64_t{1} << (k & 63));
-    }
-}
-
-void SolidCells::mark(const ObstaclePiece& piece, const Window& clip) {
-  // Strictly inside the grown piece (a corner exactly on its boundary also touches), with
-  // room for the round-off of the corner coordinates.
-  const double inside = radius_ - 1e-9 * (1.0 + radius_);
-  const double cell = cell_, radius = radius_;
-  const Window own = window(piece);
-  const int x0 = std::max(own.x0, clip.x0), y0 = std::max(own.y0, clip.y0);
-  const int x1 = std::min(own.x1, clip.x1), y1 = std::min(own.y1, clip.y1);
-  if (x1 <= x0 || y1 <= y0) return;
-  // Corner (i, j) of the window's cells is the grid vertex (x0 + i, y0 + j).
-  const int w = x1 - x0 + 1, h = y1 - y0 + 1;
-  std::vector<char> corner_in(static_cast<std::size_t>(w) * h, 0);
-  for (int j = 0; j < h; ++j) {
-    const double y = origin_.y() + (y0 + j) * cell;
-    // A polygon's corners are decided by the row: outside its slab reach (the polygon within
-    // `radius` of this row, grown by `radius`) out, on its own chord in, the exact distance in
-    // between. Long thin pieces and pieces with many vertices then cost their area, not their
-    // bounding box times their vertex count.
-    PolygonRow row{-kInfinity, kInfinity, kInfinity, -kInfinity};
-    if (!piece.circle) {
-      row = polygon_row(piece.polygon, y, radius);
-      if (!(row.reach_lo <= row.reach_hi)) continue;
-    }
-    for (int i = 0; i < w; ++i) {
-      const Vec2 p = origin_ + Vec2(x0 + i, y0 + j) * cell;
-      bool in = false;
-      if (piece.circle)
-        in = (p - piece.circle->center).norm() - piece.circle->radius < inside;
-      else if (p.x() >= row.chord_lo && p.x() <= row.chord_hi)
-        in = true;
-      else if (p.x() >= row.reach_lo && p.x() <= row.reach_hi)
-        in = convex_polygon_signed_distance(piece.polygon, p) < inside;
-      corner_in[static_cast<std::size_t>(j) * w + i] = in;
-    }
-  }
-  for (int j = 0; j + 1 < h; ++j)
-    for (int i = 0; i + 1 < w; ++i) {
-      const std::size_t c = static_cast<std::size_t>(j) * w + i;
-      if (corner_in[c] && corner_in[c + 1] && corner_in[c + w] && corner_in[c + w + 1]) {
-        const std::size_t k = static_cast<std::size_t>(y0 + j) * nx_ + (x0 + i);
-        words_[k >> 6] |= std::uint64_t{1} << (k & 63);
-      }
-    }
-}
 
 namespace {
 
@@ -464,14 +274,14 @@ std::vector<std::size_t> all_indices(std::size_t n) {
 
 }  // namespace
 
-SolidCells CollisionWorld::Impl::empty_solid() const {
+detail::DiskCells CollisionWorld::Impl::empty_cells() const {
   // A quarter of the robot radius: the narrowest obstacle in the scenes (0.2 m walls, r = 0.2 m)
   // keeps a marked core 0.46 m thick; at most 2^20 cells (128 KiB), and at most 2^20 along either
   // axis for elongated bounds (so the counts fit an int).
   const double max_cells = static_cast<double>(1 << 20);
   const double cell = std::max({robot.radius / 4.0, std::sqrt(bounds.width() * bounds.height() / max_cells),
                                 bounds.width() / max_cells, bounds.height() / max_cells});
-  return SolidCells(bounds, cell, robot.radius);
+  return detail::DiskCells(bounds, cell, robot.radius);
 }
 
 CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vector<StaticObstacle>& obs,
@@ -499,9 +309,10 @@ CollisionWorld::Impl::Impl(const Bounds2& b, const Footprint& r, const std::vect
   std::shared_ptr<PieceLayer> layer = make_layer(obstacles, every);
   live_pieces = layer->pieces.size();
   if (robot.is_disk() && live_pieces > 0) {
-    auto cells = std::make_shared<SolidCells>(empty_solid());
-    for (const ObstaclePiece& piece : layer->pieces) cells->mark(piece, cells->window(piece));
-    layer->solid = solid = std::move(cells);
+    auto marked = std::make_shared<detail::DiskCells>(empty_cells());
+    for (const ObstaclePiece& piece : layer->pieces)
+      marked->mark(piece, piece.box, marked->window(piece.box));
+    layer->cells = cells = std::move(marked);
   }
   base = std::move(layer);
 }
@@ -555,8 +366,11 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
   if (wall_clearance(region) < margin) return false;
   if (live_pieces == 0) return grid_clear(region, margin);
   // The cells are those of the robot's own radius; a larger region only collides more.
-  if (region.is_capsule && region.radius >= robot.radius && solid && solid->blocks(region.a, region.b))
-    return false;
+  if (region.is_capsule && cells) {
+    if (region.radius >= robot.radius && cells->blocks(region.a, region.b)) return false;
+    // Clear of every piece by the cells' distance bounds: the exact test below would say so too.
+    if (cells->clear_of(region.a, region.b, region.radius + margin)) return grid_clear(region, margin);
+  }
 
   // A capsule absorbs the margin exactly into its radius (a capsule thickened by m is a
   // capsule of radius r + m), so disk queries stay boolean collision tests.
@@ -692,31 +506,32 @@ CollisionWorld CollisionWorld::with_obstacles(const std::vector<StaticObstacle>&
   }
   if (to.robot.is_disk() && to.live_pieces > 0) {
     if (changes.removed.empty() && changes.added.empty()) {
-      to.solid = base.solid;
+      to.cells = base.cells;
     } else {
       // The base's cells, less those of the removed pieces (re-marked from the pieces left around
       // them), plus those of the added ones: the cells a build from scratch marks.
-      auto cells = std::make_shared<SolidCells>(base.solid ? *base.solid : to.empty_solid());
-      std::vector<SolidCells::Window> cleared;
+      auto marked = std::make_shared<detail::DiskCells>(base.cells ? *base.cells : to.empty_cells());
+      std::vector<detail::DiskCells::Window> cleared;
       for (const std::size_t k : changes.removed)
         for (std::size_t p = base.first_piece[k]; p < base.first_piece[k + 1]; ++p) {
-          cleared.push_back(cells->window(base.pieces[p]));
-          cells->clear(cleared.back());
+          cleared.push_back(marked->window(base.pieces[p].box));
+          marked->clear(cleared.back());
         }
-      const double cell = cells->cell(), reach = to.robot.radius + 2.0 * cell;
-      for (const SolidCells::Window& w : cleared) {
+      const double cell = marked->cell(), reach = marked->reach() + 2.0 * cell;
+      for (const detail::DiskCells::Window& w : cleared) {
         Box2 box;
         box.add(to.bounds.min + cell * Vec2(w.x0, w.y0));
         box.add(to.bounds.min + cell * Vec2(w.x1, w.y1));
         box.inflate(reach);
         to.any_piece(box, [&](const ObstaclePiece& piece, const PieceLayer&, std::size_t) {
-          cells->mark(piece, w);
+          marked->mark(piece, piece.box, w);
           return false;
         });
       }
       if (to.added)
-        for (const ObstaclePiece& piece : to.added->pieces) cells->mark(piece, cells->window(piece));
-      to.solid = std::move(cells);
+        for (const ObstaclePiece& piece : to.added->pieces)
+          marked->mark(piece, piece.box, marked->window(piece.box));
+      to.cells = std::move(marked);
     }
   }
   return CollisionWorld(std::move(impl));

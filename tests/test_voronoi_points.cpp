@@ -103,6 +103,33 @@ TEST(VoronoiGraph, CircleChordsAddNoVertices) {
   }
 }
 
+TEST(VoronoiGraph, ManyIsolatedDisksOfAllSizesGiveVerticesBetweenThreeElements) {
+  // Disks alone in their groups get spokes to their centres inside (a non-degenerate interior for
+  // Boost); the free-space diagram must still be that of the disks: every vertex free, equidistant to
+  // its three nearest elements, and every segment end on the diagram.
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    Scene scene = test::base_scene("disks", 12.0, 0.15);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(1.3, 10.7), radius(0.05, 1.2);
+    while (scene.obstacles.size() < 14) {
+      const Vec2 c(u(rng), u(rng));
+      const double r = std::min(radius(rng), std::min({c.x(), c.y(), 12.0 - c.x(), 12.0 - c.y()}) - 0.3);
+      bool apart = r > 0.05;  // boxes apart too: each disk is its own group
+      for (const StaticObstacle& o : scene.obstacles) {
+        const Circle& other = std::get<Circle>(o.shape);
+        apart = apart && (c - other.center).cwiseAbs().maxCoeff() > r + other.radius + 0.3;
+      }
+      if (apart) scene.obstacles.push_back(test::disk(c.x(), c.y(), r));
+    }
+    expect_generalized_voronoi_properties(scene, 0.17);
+    const CollisionWorld world(scene);
+    for (const Vec2& v : voronoi_graph(world, 0.17).vertices) {
+      const std::vector<double> d = element_distances(scene, v);
+      EXPECT_NEAR(d[2], d[0], kDistanceTolerance) << "seed " << seed << " vertex " << v.transpose();
+    }
+  }
+}
+
 TEST(VoronoiGraph, HigherClearanceKeepsASubset) {
   const CollisionWorld world(test::normal_scene());
   const std::vector<Vec2> loose = voronoi_vertices(world, 0.1);

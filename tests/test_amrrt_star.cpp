@@ -55,9 +55,10 @@ TEST(AMRRTstar, SolutionsAreCollisionFreeOnEveryScene) {
       ASSERT_TRUE(path);
       expect_valid_path(p, *path);
       EXPECT_NEAR(path->length(), planner->best_cost(), 1e-9 * path->length());
-      // The attraction's setup polls the termination condition a few times.
+      // The attraction's setup polls the termination condition a few times (once per 256 new edges of
+      // the diagram's sweep and per 256 elements afterwards: 26 on `normal`, 6 to 11 on the others).
       EXPECT_LE(planner->iterations(), 3000u);
-      EXPECT_GE(planner->iterations(), 2980u);
+      EXPECT_GE(planner->iterations(), 2970u) << scene.name;
       // Never shorter than the straight line.
       EXPECT_GE(path->length(),
                 (scene.start.position() - scene.goal.position()).norm() - scene.goal_tolerance);

@@ -8,7 +8,7 @@ namespace {
 using geometry::Box2;
 using geometry::ConvexPart;
 
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kUnbounded = std::numeric_limits<double>::infinity();
 constexpr int kBoundSteps = 255;     // a bound is a byte: 0 .. kBoundSteps steps
 constexpr double kBoundRadii = 4.0;  // the largest bound, robot radii
 // Marches past this many steps go to the exact test.
@@ -25,7 +25,7 @@ struct PolygonRow {
 };
 
 PolygonRow polygon_row(const std::vector<Vec2>& ccw, double y, double grow) {
-  PolygonRow row{kInfinity, -kInfinity, kInfinity, -kInfinity};
+  PolygonRow row{kUnbounded, -kUnbounded, kUnbounded, -kUnbounded};
   for (size_t k = 0, n = ccw.size(); k < n; ++k) {
     const Vec2 &a = ccw[k], &b = ccw[(k + 1) % n];
     // The edge clipped to the slab |y' - y| <= grow, by its parameter range.
@@ -149,7 +149,7 @@ void DiskCells::mark_bounds(const ConvexPart& part, const Box2& box, const Windo
         distance = c.distance(part.circle->center) - part.circle->radius;
       } else {
         const Vec2 centre = lo + Vec2(0.5 * cell, 0.5 * cell);
-        distance = -kInfinity;
+        distance = -kUnbounded;
         for (const EdgeLine& e : lines)
           distance = std::max(distance, e.normal.dot(centre) - e.offset - e.half_cell);
       }
@@ -178,7 +178,7 @@ void DiskCells::mark_solid(const ConvexPart& part, const Box2& box, const Window
     // `radius` of this row, grown by `radius`) out, on its own chord in, the exact distance in
     // between. Long thin parts and parts with many vertices then cost their area, not their
     // bounding box times their vertex count.
-    PolygonRow row{-kInfinity, kInfinity, kInfinity, -kInfinity};
+    PolygonRow row{-kUnbounded, kUnbounded, kUnbounded, -kUnbounded};
     if (!part.circle) {
       row = polygon_row(part.polygon, y, radius);
       if (!(row.reach_lo <= row.reach_hi)) continue;
@@ -257,10 +257,10 @@ bool DiskCells::traversed_clear(double ax, double ay, double bx, double by, doub
   // covers that); once the last column or row is reached, only the other axis steps.
   const double dx = bx - ax, dy = by - ay;
   const int step_x = dx > 0.0 ? 1 : -1, step_y = dy > 0.0 ? 1 : -1;
-  const double delta_x = dx != 0.0 ? 1.0 / std::abs(dx) : kInfinity;
-  const double delta_y = dy != 0.0 ? 1.0 / std::abs(dy) : kInfinity;
-  double next_x = dx > 0.0 ? (ix + 1 - ax) * delta_x : dx < 0.0 ? (ax - ix) * delta_x : kInfinity;
-  double next_y = dy > 0.0 ? (iy + 1 - ay) * delta_y : dy < 0.0 ? (ay - iy) * delta_y : kInfinity;
+  const double delta_x = dx != 0.0 ? 1.0 / std::abs(dx) : kUnbounded;
+  const double delta_y = dy != 0.0 ? 1.0 / std::abs(dy) : kUnbounded;
+  double next_x = dx > 0.0 ? (ix + 1 - ax) * delta_x : dx < 0.0 ? (ax - ix) * delta_x : kUnbounded;
+  double next_y = dy > 0.0 ? (iy + 1 - ay) * delta_y : dy < 0.0 ? (ay - iy) * delta_y : kUnbounded;
   for (int k = 0; k < steps; ++k) {
     if (iy == jy || (ix != jx && next_x < next_y)) {
       ix += step_x;

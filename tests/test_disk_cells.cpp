@@ -112,8 +112,9 @@ TEST(DiskCells, ClearSegmentsAndPointsKeepTheRadiusEverywhere) {
           ++clear;
           ASSERT_GT(d, radius) << "seed " << seed << " segment " << k << " radius " << radius;
         }
-        // Well clear: 0.2 m more than the radius (and within the largest bound, 4 robot radii).
-        if (d > radius + 0.2 && radius + 0.2 < 4.0 * robot) {
+        // Well clear: 0.15 m more than the radius (a bound cell's diagonal is 0.14 m), within the largest
+        // bound (2 robot radii).
+        if (d > radius + 0.15 && radius + 0.15 < 2.0 * robot) {
           ++well_clear;
           well_clear_seen += said_clear;
         }

@@ -10,7 +10,7 @@ using geometry::ConvexPart;
 
 constexpr double kUnbounded = std::numeric_limits<double>::infinity();
 constexpr int kBoundSteps = 255;     // a bound is a byte: 0 .. kBoundSteps steps
-constexpr double kBoundRadii = 4.0;  // the largest bound, robot radii
+constexpr double kBoundRadii = 2.0;  // the largest bound, robot radii
 // Marches past this many steps go to the exact test.
 constexpr int kMaxMarchSteps = 8;
 // Segments past this many cells go to the exact test (and the traversal's round-off stays tiny).

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <variant>
 
@@ -119,6 +120,8 @@ DriveConfig test_config() {
   // Searches end by their iterations, not by the clock (deterministic, also under the sanitizers).
   config.cycle_budget = 30.0;
   config.around_budget = 5.0;
+  // PSEED=N offsets the seeds (sweeps over seeds by hand; unset in CI).
+  if (const char* o = std::getenv("PSEED")) config.seed += std::stoul(o);
   return config;
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -31,6 +32,8 @@ ReplannerConfig corridor_config(const Scene& scene) {
   config.planner.path.iterations = 500;       // keeps the test fast under the sanitizers
   config.cycle_budget = 30.0;                 // the deadline tests set their own
   config.slow_obstacles.around_budget = 1.0;  // the search for a way around ends by its iterations
+  // PSEED=N offsets the path seed (sweeps over seeds by hand; unset in CI).
+  if (const char* o = std::getenv("PSEED")) config.planner.path.seed += std::stoul(o);
   return config;
 }
 
@@ -332,48 +335,61 @@ TEST_F(ReplannerTest, StoppedLeadCarGivesASafeStopWhenTheOtherLaneIsClosed) {
   EXPECT_LT(request.ego.x, 12.0);
 }
 
-// Behind the lead car stopped in the closed lane the car stops once and holds (ReplannerConfig::
-// min_restart_distance): from the first cycle it is at rest on, it never moves again, and it rests at a
-// safe gap (the test's own box distance) no more than min_restart_distance plus a metre beyond the
-// danger distance. Without the hold (min_restart_distance 0) it restarts at least once.
+// Drives the closed lane behind `lead` for 12 s at 10 Hz from 3 m/s, tracking every trajectory exactly;
+// every trajectory keeps the danger distance (the test's own box distance).
+struct BehindLead {
+  int restarts = 0;          // times it moved off again after coming to rest
+  double first_rest_x = -1;  // the rear axle's x where it first came to rest (-1: never)
+  double final_x = 0.0;
+  bool resting = false;  // at rest at the end
+};
+BehindLead drive_behind(const Scene& closed, const DynamicObstacle& lead, const ReplannerConfig& config) {
+  Replanner replanner(config, closed);
+  ReplanRequest request;
+  request.ego = ego_at(closed, 3.0);
+  request.predictions = {lead};
+  BehindLead out;
+  ReplanResult result = replanner.cycle(request);
+  for (int k = 0; k < 120; ++k) {
+    EXPECT_FALSE(result.trajectory.empty()) << result.message;
+    if (result.trajectory.empty()) break;
+    EXPECT_GT(closest_approach(closed, result.trajectory, lead), kDanger) << "cycle " << k << ": " << result.message;
+    const TrajectoryPoint p = at_time(result.trajectory, request.ego.t + 0.1);
+    request.ego = EgoState{p.x, p.y, p.heading, p.curvature, p.v, p.a, p.t};
+    const bool at_rest = p.v <= 1e-3;
+    if (out.resting && !at_rest) ++out.restarts;
+    if (at_rest && out.first_rest_x < 0.0) out.first_rest_x = p.x;
+    out.resting = at_rest;
+    result = replanner.cycle(request);
+  }
+  out.final_x = request.ego.x;
+  return out;
+}
+
+// The gap between the ego's front at rear-axle x and the rear of a lead car at x_lead (both 4.5 m
+// long about their rear axles, 1.35 m from the axle to the centre).
+double gap_behind(double x, double x_lead) { return (x_lead + 1.35 - 2.25) - (x + 1.35 + 2.25); }
+
+// Behind the lead car stopped in the closed lane, the car stops once, at the safe gap: the speed stage
+// plans to the stop where the way ends (an obstacle standing still), so it rests within a quarter of a
+// metre beyond the danger distance and never moves again, whatever the seeds, with the hold of
+// ReplannerConfig::min_restart_distance off or on.
 TEST_F(ReplannerTest, StoppedLeadCarIsApproachedInOneStop) {
   const Scene closed = closed_lane(scene, OrientedBox{Vec2(14.0, 7.5), 8.0, 5.0, 0.0});
   const DynamicObstacle lead = stopped_lead_car(closed);
-  const auto drive = [&](double min_restart_distance, double& rest_x) {
+  for (std::uint32_t offset = 0; offset < 4; ++offset) {
+    SCOPED_TRACE("seed offset " + std::to_string(offset));
     ReplannerConfig config = closed_lane_config(closed);
-    config.min_restart_distance = min_restart_distance;
-    Replanner replanner(config, closed);
-    request.ego = ego_at(closed, 3.0);
-    request.predictions = {lead};
-    ReplanResult result = replanner.cycle(request);
-    int restarts = 0;
-    bool resting = false;
-    for (int k = 0; k < 120; ++k) {  // 12 s at 10 Hz
-      EXPECT_FALSE(result.trajectory.empty()) << result.message;
-      if (result.trajectory.empty()) break;
-      EXPECT_GT(closest_approach(closed, result.trajectory, lead), kDanger)
-          << "cycle " << k << ": " << result.message;
-      drive_to(result.trajectory, request.ego.t + 0.1);
-      const bool at_rest = request.ego.v <= 1e-3;
-      if (resting && !at_rest) ++restarts;
-      if (at_rest && !resting) rest_x = request.ego.x;
-      resting = at_rest;
-      result = replanner.cycle(request);
-    }
-    if (min_restart_distance > 0.0) {
-      EXPECT_TRUE(resting);
-    }
-    return restarts;
-  };
-  double rest_x = 0.0, creep_x = 0.0;
-  EXPECT_EQ(drive(2.0, rest_x), 0);
-  EXPECT_NEAR(request.ego.x, rest_x, 1e-9);  // held where it first stopped
-  // The gap between the ego's front and the lead car's rear (both about their rear axles, 4.5 m long,
-  // 1.35 m from the axle to the centre).
-  const double gap = (12.0 + 1.35 - 2.25) - (rest_x + 1.35 + 2.25);
-  EXPECT_GT(gap, kDanger);
-  EXPECT_LT(gap, kDanger + 2.0 + 1.0);
-  EXPECT_GT(drive(0.0, creep_x), 0);  // the creep the hold removes
+    config.planner.path.seed += offset;
+    config.planner.speed.st_rrt.seed += offset;
+    if (offset < 3) config.min_restart_distance = 0.0;
+    const BehindLead drive = drive_behind(closed, lead, config);
+    EXPECT_EQ(drive.restarts, 0);
+    EXPECT_TRUE(drive.resting);
+    EXPECT_NEAR(drive.final_x, drive.first_rest_x, 1e-9);
+    EXPECT_GT(gap_behind(drive.first_rest_x, 12.0), kDanger);
+    EXPECT_LT(gap_behind(drive.first_rest_x, 12.0), kDanger + 0.25);
+  }
 }
 
 // With following as the fallback, a new search for a way around starts only when the time left covers

@@ -11,6 +11,7 @@
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/input_limits.hpp"
 #include "replan_paths.hpp"
+#include "replanner_stops.hpp"
 #include "support/enum_names.hpp"
 
 namespace amrrt {
@@ -31,6 +32,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kAtEnd = 1e-3;
 // Seconds within which two trajectory times are one (t + latency is not exactly a sample time).
 constexpr double kSameTime = 1e-9;
+// Searches for a way around repeated for one occupancy when the failure may be by chance (Impl).
+constexpr int kAroundRetries = 3;
 // m/s at or below which the car counts as at rest (a held trajectory's speed is exactly 0).
 constexpr double kAtRestSpeed = 1e-3;
 
@@ -119,6 +122,9 @@ struct Replanner::Impl {
   std::vector<Vec2> path;
   std::vector<double> path_curvature;
   double path_s0 = 0.0;                      // the trajectory's s at path.front() (<= 0)
+  // Arc length of path.front() along the path as a full plan gave it (a reused path is cut at the front
+  // each cycle): a frame that stays put while the path is reused.
+  double path_arc0 = 0.0;
   bool trajectory_safe = false;              // its status was Ok
   std::vector<DynamicObstacle> predictions;  // what it was planned against
   bool path_checked_in_world = false;        // the path was planned or re-checked in the current world
@@ -132,6 +138,11 @@ struct Replanner::Impl {
   std::vector<StaticObstacle> occupancy;
   std::shared_ptr<const CollisionWorld> occupancy_world, occupancy_of;
   std::optional<std::vector<StaticObstacle>> failed_occupancy;  // retry_key when no way around was found
+  // That failure may be the seed's or the clock's, not the map's (AM-RRT* found a guide the car could not
+  // follow, or the deadline cut the search): it is retried in the next cycles, each time with the next
+  // path seed, kAroundRetries times at most for one occupancy (a stopped car's never changes).
+  bool failed_by_chance = false;
+  int around_retries = 0;
   // Seconds (on the request's clock) the last search for a way around took, its world's build included:
   // a cycle with a fallback starts the next search only when that much is left before the deadline
   // (lowered by a tenth at every skip, so that one slow search does not stop them for good).
@@ -191,36 +202,9 @@ struct Replanner::Impl {
     around_seconds = around_floor;
   }
 
-  // True when the footprint standing at `pose` from time t keeps speed.danger_distance from every
-  // prediction over a speed horizon: the predicted footprints every 0.1 s, each grown by half its
-  // motion to the next sample (translation, and rotation times its bounding radius), so that the
-  // samples cover the motion in between.
   bool standing_is_safe(const Pose2& pose, double t, const std::vector<DynamicObstacle>& now) const {
-    constexpr double kStep = 0.1;
-    const double horizon = config.planner.speed.horizon;
-    std::vector<StaticObstacle> samples;
-    for (const DynamicObstacle& obstacle : now) {
-      const Footprint& f = obstacle.footprint;
-      for (double dt = 0.0; dt <= horizon + 1e-9; dt += kStep) {
-        const Pose2 at = obstacle.trajectory.pose_at(t + dt),
-                    next = obstacle.trajectory.pose_at(t + dt + kStep);
-        const double grow = 0.5 * ((next.position() - at.position()).norm() +
-                                   std::abs(wrap_angle(next.heading - at.heading)) * f.bounding_radius());
-        samples.push_back({f.is_disk()
-                               ? Shape(Circle{at.position(), f.radius + grow})
-                               : Shape(OrientedBox{at.to_world(f.center_offset), f.length + 2.0 * grow,
-                                                   f.width + 2.0 * grow, at.heading}),
-                           obstacle.name});
-      }
-    }
-    if (samples.empty()) return true;
-    // Bounds far enough out that the walls do not count.
-    Bounds2 bounds = world->bounds();
-    const double room = config.planner.speed.danger_distance + world->robot().bounding_radius() + 1.0;
-    bounds.min = bounds.min.cwiseMin(pose.position()) - Vec2::Constant(room);
-    bounds.max = bounds.max.cwiseMax(pose.position()) + Vec2::Constant(room);
-    return CollisionWorld(bounds, world->robot(), samples)
-        .is_valid(pose, config.planner.speed.danger_distance);
+    return replan::standing_is_safe(world->bounds(), world->robot(), pose, t, now, config.planner.speed.horizon,
+                                    config.planner.speed.danger_distance);
   }
 
   OccupancyOptions occupancy_options() const { return config.slow_obstacles.occupancy(config.planner.speed); }
@@ -349,6 +333,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
 
   ReplanResult result;
   double composed_path_s0 = path_s0;  // the trajectory's s at result.path.front()
+  double composed_path_arc0 = path_arc0;
   const auto finish = [&](ReplanStatus status, std::string message) {
     result.status = status;
     result.message = std::move(message);
@@ -357,6 +342,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       path = result.path;
       path_curvature = result.path_curvature;
       path_s0 = composed_path_s0;
+      path_arc0 = composed_path_arc0;
       trajectory_safe = status == ReplanStatus::Ok;
       predictions = request.predictions;
     }
@@ -410,7 +396,8 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   // The new plan's points follow the prefix, with s from the stitch point and time relative to the ego's.
   // path_start_s: the new plan's s at new_path.front() (< 0 when the path starts behind the stitch point).
   const auto compose = [&](const std::vector<TrajectoryPoint>& planned, const std::vector<Vec2>& new_path,
-                           const std::vector<double>& new_curvature, double path_start_s = 0.0) {
+                           const std::vector<double>& new_curvature, double path_start_s = 0.0,
+                           double path_start_arc = 0.0) {
     result.trajectory.clear();
     for (TrajectoryPoint p : prefix) {
       p.s -= stitch.s;
@@ -423,6 +410,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     result.path = new_path;
     result.path_curvature = new_curvature;
     composed_path_s0 = path_start_s;
+    composed_path_arc0 = path_start_arc;
   };
   const std::string from = result.stitch_mode == StitchMode::Previous
                                ? "stitched at t + " + std::to_string(stitch.t - ego.t) + " s"
@@ -433,17 +421,20 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   const std::vector<StaticObstacle> pieces =
       occupancy_pieces(request.predictions, stitch.t, Pose2{stitch.x, stitch.y, stitch.heading}, sampled);
   const std::vector<StaticObstacle> key = retry_key(request.predictions, stitch.t);
-  const bool tried =
+  const bool failed_here =
       failed_occupancy && similar_shapes(key, *failed_occupancy, config.slow_obstacles.retry_tolerance);
+  const bool retry = failed_here && failed_by_chance && around_retries < kAroundRetries;
+  const bool tried = failed_here && !retry;
 
   // 2. The previous path from the stitch point, when it is still valid in the static world.
   std::optional<std::pair<std::vector<Vec2>, std::vector<double>>> rest;
-  double rest_offset = 0.0;
+  double rest_offset = 0.0, rest_arc0 = 0.0;
   if (result.stitch_mode == StitchMode::Previous && path_for_goal && !path.empty()) {
     std::vector<Vec2> points;
     std::vector<double> curvature;
     // The rest starts at the previous path's sample at or before the stitch point, `offset` behind it.
     const double offset = trim_path(path, path_curvature, stitch.s - path_s0, points, curvature);
+    const double trimmed_arc0 = path_arc0 + (stitch.s - path_s0) - offset;
     double rest_length = -offset;
     for (std::size_t i = 1; i < points.size(); ++i) rest_length += (points[i] - points[i - 1]).norm();
     // Closer to the end than one s-t sample, the speed stage has nothing left to plan: the previous
@@ -454,6 +445,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       path_checked_in_world = true;
       rest.emplace(std::move(points), std::move(curvature));
       rest_offset = offset;
+      rest_arc0 = trimmed_arc0;
     } else if (rest_length <= final_approach && (ended_at_rest || stitch.v <= 1e-9)) {
       std::vector<TrajectoryPoint> kept{stitch};
       if (stitch.v <= 1e-9) {  // held for a horizon, so that the trajectory covers the next cycles
@@ -466,7 +458,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       }
       for (TrajectoryPoint& p : kept) p.s -= stitch.s;
       if (points.size() < 2) points = {Vec2(stitch.x, stitch.y)}, curvature.clear();
-      compose(kept, points, curvature, -offset);
+      compose(kept, points, curvature, -offset, trimmed_arc0);
       if (stitch.v <= 1e-9) return finish(ReplanStatus::Ok, from + "; at the end of the path, at rest");
       const bool safe = trajectory_safe && same_predictions(request.predictions, predictions);
       return finish(safe ? ReplanStatus::Ok : ReplanStatus::NoSafeSpeed,
@@ -482,16 +474,69 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   // braking profile is kept as the fallback of the full replans.
   std::optional<ReplanResult> braking;
   const auto speed_along_rest = [&](const std::string& note) {
+    result.path_reused = true;
+    result.message = from + note;
+    const auto standing_safe_here = [&] {
+      return standing_is_safe(Pose2{stitch.x, stitch.y, stitch.heading}, stitch.t, request.predictions);
+    };
+    const auto hold = [&](const std::string& why) {
+      std::vector<TrajectoryPoint> held{stitch, stitch};
+      for (TrajectoryPoint& p : held) p.v = p.a = p.s = 0.0;
+      held.back().t += config.planner.speed.horizon;
+      compose(held, rest->first, rest->second, -rest_offset, rest_arc0);
+      result.message += "; held at rest (" + why + ")";
+      return true;
+    };
+    // An obstacle standing still over the horizon (a stopped car) ends the way: no motion within the
+    // horizon gets past it, so the speed stage plans along the rest only up to where it blocks, and its
+    // time-optimal motion there is one smooth stop at the safe gap. (Along the whole rest the s-t RRT's
+    // stops land anywhere short of it, and each restart creeps on.)
+    const std::vector<Vec2>* along = &rest->first;
+    const std::vector<double>* along_curvature = &rest->second;
+    std::vector<Vec2> until_stop;
+    std::vector<double> until_stop_curvature;
+    {
+      const MotionPlannerConfig::SpeedPlanning& c = config.planner.speed;
+      const double span = c.horizon + c.time_step;
+      const double reach = speed_limits.v_max * span + speed_limits.v_max * speed_limits.v_max / (-2.0 * speed_limits.a_min) +
+                           c.st_rrt.cost.comfort_gap + 2.0 * c.s_step;
+      const ReferenceLine line = rest->second.empty() ? ReferenceLine(rest->first) : ReferenceLine(rest->first, rest->second);
+      if (const auto blocked = replan::standing_obstacle_stop(line, world->bounds(), world->robot(), rest_offset,
+                                                               rest_offset + reach, stitch.t, request.predictions,
+                                                               c.horizon, c.danger_distance, rest_arc0)) {
+        // Short of the s-t space's own margin there (half an s-step and the sample it stands for).
+        const double stop_s = *blocked - 2.0 * c.s_step;
+        if (stop_s - rest_offset <= std::max(kAtEnd, c.s_step)) {
+          if (stitch.v <= kAtRestSpeed && standing_safe_here()) return hold("at the stop behind an obstacle standing still");
+        } else {
+          replan::path_until(rest->first, rest->second, stop_s, until_stop, until_stop_curvature);
+          along = &until_stop;
+          along_curvature = &until_stop_curvature;
+          result.message += "; speed planned to a stop " + std::to_string(stop_s - rest_offset) +
+                            " m ahead, behind an obstacle standing still";
+        }
+      }
+    }
     MotionPlan speed;
     const SpeedPlanStart start{stitch.t, rest_offset, std::clamp(stitch.v, 0.0, speed_limits.v_max),
                                stitch.a};
-    if (rest->second.empty())
-      planner.plan_speed(rest->first, world->robot(), start, request.predictions, speed, stop);
-    else
-      planner.plan_speed(rest->first, rest->second, world->robot(), start, request.predictions, speed, stop);
+    const auto plan_along = [&] {
+      speed = MotionPlan{};
+      if (along_curvature->empty())
+        planner.plan_speed(*along, world->robot(), start, request.predictions, speed, stop);
+      else
+        planner.plan_speed(*along, *along_curvature, world->robot(), start, request.predictions, speed, stop);
+    };
+    plan_along();
+    // Without a safe profile to that stop (moving obstacles in the way, or a start above its braking
+    // envelope), the whole rest as before.
+    if (along != &rest->first && speed.status != MotionPlanStatus::Ok && !stop.should_stop()) {
+      along = &rest->first;
+      along_curvature = &rest->second;
+      plan_along();
+      result.message += " (no safe profile to it: planned along the whole path)";
+    }
     for (TrajectoryPoint& p : speed.trajectory) p.s -= rest_offset;  // from the stitch point, as documented
-    result.path_reused = true;
-    result.message = from + note;
     if (speed.cut.speed) {
       result.cut.speed = result.deadline_cut = true;
       result.message += " (" + speed.message + ")";
@@ -508,21 +553,14 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     // crawls) is a creep: the car holds instead, when standing is safe.
     const std::vector<TrajectoryPoint>& chosen = kept.empty() ? speed.trajectory : kept;
     if (ok && stitch.v <= kAtRestSpeed && !chosen.empty() && chosen.back().s < config.min_restart_distance &&
-        standing_is_safe(Pose2{stitch.x, stitch.y, stitch.heading}, stitch.t, request.predictions)) {
-      std::vector<TrajectoryPoint> held{stitch, stitch};
-      for (TrajectoryPoint& p : held) p.v = p.a = p.s = 0.0;
-      held.back().t += config.planner.speed.horizon;
-      compose(held, rest->first, rest->second, -rest_offset);
-      result.message +=
-          "; held at rest (the profile would get " + std::to_string(chosen.back().s) + " m far)";
-      return true;
-    }
+        standing_safe_here())
+      return hold("the profile would get " + std::to_string(chosen.back().s) + " m far");
     if (!kept.empty()) {
-      compose(kept, rest->first, rest->second, -rest_offset);
+      compose(kept, rest->first, rest->second, -rest_offset, rest_arc0);
       result.message += "; the previous speed profile kept (the new one gets less far)";
       return true;
     }
-    compose(speed.trajectory, rest->first, rest->second, -rest_offset);
+    compose(speed.trajectory, rest->first, rest->second, -rest_offset, rest_arc0);
     if (speed.status == MotionPlanStatus::Ok) return true;
     result.status = ReplanStatus::NoSafeSpeed;
     result.message += ", but it has no safe speed profile (braking)";
@@ -632,6 +670,11 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     const auto after_build = now();
     const auto until = after_build + (follow ? std::min(budget, (deadline - after_build) / 2)
                                              : (deadline - after_build) / 2);
+    if (retry) {
+      MotionPlannerConfig reseeded = cycle_config(config);
+      reseeded.path.seed += static_cast<std::uint32_t>(++around_retries);
+      around_planner = MotionPlanner(reseeded);
+    }
     MotionPlan around = full_plan(around_planner, blocked_world, until);
     const auto end = now();
     note_attraction(around);
@@ -647,7 +690,11 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     if (around.status == MotionPlanStatus::Cancelled)
       return fall_back(ReplanStatus::Cancelled, from + "; cancelled");
     // A way around that exists but is too sharp at this speed is tried again next cycle.
-    if (around.status != MotionPlanStatus::NoSafeSpeed) failed_occupancy = key;
+    if (around.status != MotionPlanStatus::NoSafeSpeed) {
+      if (!failed_here) around_retries = 0;
+      failed_occupancy = key;
+      failed_by_chance = !around.guide_path.empty() || around.deadline_cut;
+    }
     around_note =
         "; no way around the slow obstacles (" + to_string(around.status) + ": " + around.message + ")";
   }

@@ -1,0 +1,44 @@
+#pragma once
+// Replanner's helpers (src/pipeline only) for stopping behind obstacles: whether standing still is
+// safe, and where an obstacle that stands still blocks the path. Units and frame: motion_planner.hpp.
+
+#include <optional>
+#include <vector>
+
+#include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/scene.hpp"
+#include "amrrt/speed_planning/reference_line.hpp"
+
+namespace amrrt::replan {
+
+/// True when `robot` standing at `pose` from time t keeps `danger_distance` from every prediction over
+/// `horizon` seconds: the predicted footprints every 0.1 s, each grown by half its motion to the next
+/// sample (translation, and rotation times its bounding radius), so that the samples cover the motion in
+/// between. `bounds`: the map's (widened here, so that its walls do not count).
+bool standing_is_safe(const Bounds2& bounds, const Footprint& robot, const Pose2& pose, double t,
+                      const std::vector<DynamicObstacle>& predictions, double horizon, double danger_distance);
+
+/// Metres a prediction may move over the horizon and still count as standing still (a stopped car
+/// re-predicted from noisy observations, or one crawling at a few cm/s: standing short of where it is
+/// now is as safe).
+inline constexpr double kStandingStill = 0.25;
+
+/// The arc length along `line`, in [from_s, until_s), up to which `robot` (heading along the line) keeps
+/// `danger_distance` from the obstacles predicted to stand still from t over `horizon` seconds (moving
+/// at most kStandingStill; each footprint grown by what it moves), to within 1 cm short of where it
+/// first comes closer. None when none comes closer before until_s, or when the robot at from_s is
+/// already that close to one. The result lies on the grid k x 1 cm - grid_offset (pass the arc length of
+/// line's start along a longer path it was cut from, so that cycles along that path find the same stop).
+/// Probes every 0.25 m: an obstacle thinner than that in s may be missed (the caller's speed stage still
+/// keeps the distance; this only tells it where the way ends).
+std::optional<double> standing_obstacle_stop(const ReferenceLine& line, const Bounds2& bounds,
+                                             const Footprint& robot, double from_s, double until_s, double t,
+                                             const std::vector<DynamicObstacle>& predictions, double horizon,
+                                             double danger_distance, double grid_offset = 0.0);
+
+/// `path` (with `curvature`, one per point, or empty) up to arc length s in (0, length]: its points
+/// before s, then the point at s (curvature interpolated).
+void path_until(const std::vector<Vec2>& path, const std::vector<double>& curvature, double s,
+                std::vector<Vec2>& out, std::vector<double>& out_curvature);
+
+}  // namespace amrrt::replan

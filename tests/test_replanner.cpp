@@ -647,6 +647,44 @@ TEST_F(ReplannerTest, UpdatedObstaclesPlanAsAFreshWorld) {
   EXPECT_GT(max_y_after, max_y_before + 1.0);
 }
 
+// set_obstacles under the caller's budget: a deadline already past (on a fake clock) or a cancel flag cuts
+// the distance field's build and says so, the world is replaced all the same, and the next cycle plans
+// in it (its full plan builds the field) as a replanner given the obstacles at once does. The worlds are
+// built from scratch (update_worlds false), so that their fields are too: the stop bounds a field's build
+// (MotionPlanner::prepare), not its update for an updated world.
+TEST_F(ReplannerTest, ObstacleUpdateCutByTheCallersBudgetStillPlansInTheNewWorld) {
+  const std::vector<StaticObstacle> blocked{{OrientedBox{Vec2(15.0, 2.0), 1.0, 4.0, 0.0}, "box"}};
+  ReplannerConfig config = corridor_config(scene);
+  config.update_worlds = false;
+  Replanner updated(config, scene);
+  ok_cycle(updated);
+  StopCondition expired;
+  expired.deadline = std::chrono::steady_clock::time_point{};
+  expired.clock = [] { return std::chrono::steady_clock::time_point{} + std::chrono::seconds(1); };
+  const auto old_world = updated.world();
+  EXPECT_FALSE(updated.set_obstacles(blocked, expired));
+  EXPECT_NE(updated.world(), old_world);
+  ASSERT_EQ(updated.world()->obstacles().size(), 1u);
+  updated.reset();
+  const ReplanResult after = updated.cycle(request);
+
+  Scene blocked_scene = scene;
+  blocked_scene.obstacles = blocked;
+  Replanner fresh(config, blocked_scene);
+  const ReplanResult reference = fresh.cycle(request);
+  ASSERT_EQ(reference.status, ReplanStatus::Ok) << reference.message;
+  ASSERT_EQ(after.status, reference.status) << after.message;
+  expect_same_trajectory(after.trajectory, reference.trajectory);
+
+  std::atomic<bool> cancel{true};
+  StopCondition cancelled;
+  cancelled.cancel = &cancel;
+  EXPECT_FALSE(updated.set_obstacles(scene.obstacles, cancelled));
+  EXPECT_TRUE(updated.world()->obstacles().empty());
+  EXPECT_TRUE(updated.set_obstacles(blocked));  // unbounded: prepared
+  EXPECT_TRUE(updated.set_obstacles(blocked));  // unchanged: nothing to prepare
+}
+
 // A drive with static obstacles changing (a cone set down in the left lane, later moved) behind a stopped
 // lead car (its predicted occupancy is a world of its own, changed as the occupancy samples move): a
 // Replanner that updates its worlds (ReplannerConfig::update_worlds) drives exactly as one that builds

@@ -283,15 +283,16 @@ const std::shared_ptr<const CollisionWorld>& Replanner::world() const { return i
 const ReplanGoal& Replanner::goal() const { return impl_->goal; }
 const std::vector<TrajectoryPoint>& Replanner::previous_trajectory() const { return impl_->trajectory; }
 
-void Replanner::set_obstacles(const std::vector<StaticObstacle>& obstacles) {
-  if (same_obstacles(obstacles, impl_->world->obstacles())) return;
+bool Replanner::set_obstacles(const std::vector<StaticObstacle>& obstacles, const StopCondition& stop) {
+  if (same_obstacles(obstacles, impl_->world->obstacles())) return true;
   const double cpu_start = thread_cpu_ms();
   auto world = std::make_shared<const CollisionWorld>(impl_->changed_world(*impl_->world, obstacles));
   const double build_ms = thread_cpu_ms() - cpu_start;
-  impl_->planner.prepare(world);
+  const bool prepared = impl_->planner.prepare(world, stop);
   impl_->world = std::move(world);
   impl_->path_checked_in_world = false;
   impl_->set_around_floor(build_ms);
+  return prepared;
 }
 
 void Replanner::reset() {

@@ -210,9 +210,11 @@ class Replanner {
   /// Replaces the static obstacles (the grid layer is kept). When they differ from the current ones, the
   /// world() becomes a new world, and the data cached for it (distance field, guide world) is updated here
   /// (ReplannerConfig::update_worlds); the next cycle
-  /// re-checks the previous path in the new world. @throws std::invalid_argument as CollisionWorld's
-  /// constructor (the replanner is unchanged then).
-  void set_obstacles(const std::vector<StaticObstacle>& obstacles);
+  /// re-checks the previous path in the new world. `stop` (the caller's budget or cancel flag) bounds the
+  /// distance field's update: returns false when it cut it (the world is replaced all the same; the next
+  /// cycle's full plan builds the field within its own deadline), true otherwise.
+  /// @throws std::invalid_argument as CollisionWorld's constructor (the replanner is unchanged then).
+  bool set_obstacles(const std::vector<StaticObstacle>& obstacles, const StopCondition& stop = {});
 
   /// Forgets the previous trajectory and path (also the warm start of the next full plan): the next
   /// cycle plans from the ego state as a new Replanner would.

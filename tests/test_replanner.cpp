@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -353,7 +353,8 @@ BehindLead drive_behind(const Scene& closed, const DynamicObstacle& lead, const 
   for (int k = 0; k < 120; ++k) {
     EXPECT_FALSE(result.trajectory.empty()) << result.message;
     if (result.trajectory.empty()) break;
-    EXPECT_GT(closest_approach(closed, result.trajectory, lead), kDanger) << "cycle " << k << ": " << result.message;
+    EXPECT_GT(closest_approach(closed, result.trajectory, lead), kDanger)
+        << "cycle " << k << ": " << result.message;
     const TrajectoryPoint p = at_time(result.trajectory, request.ego.t + 0.1);
     request.ego = EgoState{p.x, p.y, p.heading, p.curvature, p.v, p.a, p.t};
     const bool at_rest = p.v <= 1e-3;

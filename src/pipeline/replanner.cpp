@@ -32,8 +32,9 @@ using Clock = std::chrono::steady_clock;
 constexpr double kAtEnd = 1e-3;
 // Seconds within which two trajectory times are one (t + latency is not exactly a sample time).
 constexpr double kSameTime = 1e-9;
-// Searches for a way around repeated for one occupancy when the failure may be by chance (Impl).
-constexpr int kAroundRetries = 3;
+// Searches for a way around repeated for one occupancy when the failure may be by chance (Impl): once,
+// or, when the slow obstacles stand still (their occupancy will not change), up to kStillRetries times.
+constexpr int kAroundRetries = 1, kStillRetries = 4;
 // m/s at or below which the car counts as at rest (a held trajectory's speed is exactly 0).
 constexpr double kAtRestSpeed = 1e-3;
 
@@ -121,7 +122,7 @@ struct Replanner::Impl {
   std::vector<TrajectoryPoint> trajectory;
   std::vector<Vec2> path;
   std::vector<double> path_curvature;
-  double path_s0 = 0.0;                      // the trajectory's s at path.front() (<= 0)
+  double path_s0 = 0.0;  // the trajectory's s at path.front() (<= 0)
   // Arc length of path.front() along the path as a full plan gave it (a reused path is cut at the front
   // each cycle): a frame that stays put while the path is reused.
   double path_arc0 = 0.0;
@@ -140,7 +141,8 @@ struct Replanner::Impl {
   std::optional<std::vector<StaticObstacle>> failed_occupancy;  // retry_key when no way around was found
   // That failure may be the seed's or the clock's, not the map's (AM-RRT* found a guide the car could not
   // follow, or the deadline cut the search): it is retried in the next cycles, each time with the next
-  // path seed, kAroundRetries times at most for one occupancy (a stopped car's never changes).
+  // path seed, kAroundRetries times for one occupancy, kStillRetries when the slow obstacles stand still
+  // (a stopped car's occupancy never changes; a moving one's is searched anew once it moves on).
   bool failed_by_chance = false;
   int around_retries = 0;
   // Seconds (on the request's clock) the last search for a way around took, its world's build included:
@@ -203,8 +205,18 @@ struct Replanner::Impl {
   }
 
   bool standing_is_safe(const Pose2& pose, double t, const std::vector<DynamicObstacle>& now) const {
-    return replan::standing_is_safe(world->bounds(), world->robot(), pose, t, now, config.planner.speed.horizon,
-                                    config.planner.speed.danger_distance);
+    return replan::standing_is_safe(world->bounds(), world->robot(), pose, t, now,
+                                    config.planner.speed.horizon, config.planner.speed.danger_distance);
+  }
+
+  // True when every prediction slow enough for the path stage (SlowObstacles::max_speed) stands still
+  // over the horizon (replan::kStandingStill).
+  bool slow_ones_stand_still(const std::vector<DynamicObstacle>& now, double t) const {
+    const double horizon = config.planner.speed.horizon;
+    return std::all_of(now.begin(), now.end(), [&](const DynamicObstacle& o) {
+      const double moved = replan::predicted_motion(o, t, horizon);
+      return moved <= replan::kStandingStill || moved > config.slow_obstacles.max_speed * horizon;
+    });
   }
 
   OccupancyOptions occupancy_options() const { return config.slow_obstacles.occupancy(config.planner.speed); }
@@ -424,7 +436,9 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   const std::vector<StaticObstacle> key = retry_key(request.predictions, stitch.t);
   const bool failed_here =
       failed_occupancy && similar_shapes(key, *failed_occupancy, config.slow_obstacles.retry_tolerance);
-  const bool retry = failed_here && failed_by_chance && around_retries < kAroundRetries;
+  const bool retry = failed_here && failed_by_chance &&
+                     around_retries < (slow_ones_stand_still(request.predictions, stitch.t) ? kStillRetries
+                                                                                            : kAroundRetries);
   const bool tried = failed_here && !retry;
 
   // 2. The previous path from the stitch point, when it is still valid in the static world.
@@ -499,16 +513,19 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     {
       const MotionPlannerConfig::SpeedPlanning& c = config.planner.speed;
       const double span = c.horizon + c.time_step;
-      const double reach = speed_limits.v_max * span + speed_limits.v_max * speed_limits.v_max / (-2.0 * speed_limits.a_min) +
+      const double reach = speed_limits.v_max * span +
+                           speed_limits.v_max * speed_limits.v_max / (-2.0 * speed_limits.a_min) +
                            c.st_rrt.cost.comfort_gap + 2.0 * c.s_step;
-      const ReferenceLine line = rest->second.empty() ? ReferenceLine(rest->first) : ReferenceLine(rest->first, rest->second);
-      if (const auto blocked = replan::standing_obstacle_stop(line, world->bounds(), world->robot(), rest_offset,
-                                                               rest_offset + reach, stitch.t, request.predictions,
-                                                               c.horizon, c.danger_distance, rest_arc0)) {
+      const ReferenceLine line =
+          rest->second.empty() ? ReferenceLine(rest->first) : ReferenceLine(rest->first, rest->second);
+      if (const auto blocked = replan::standing_obstacle_stop(
+              line, world->bounds(), world->robot(), rest_offset, rest_offset + reach, stitch.t,
+              request.predictions, c.horizon, c.danger_distance, rest_arc0)) {
         // Short of the s-t space's own margin there (half an s-step and the sample it stands for).
         const double stop_s = *blocked - 2.0 * c.s_step;
         if (stop_s - rest_offset <= std::max(kAtEnd, c.s_step)) {
-          if (stitch.v <= kAtRestSpeed && standing_safe_here()) return hold("at the stop behind an obstacle standing still");
+          if (stitch.v <= kAtRestSpeed && standing_safe_here())
+            return hold("at the stop behind an obstacle standing still");
         } else {
           replan::path_until(rest->first, rest->second, stop_s, until_stop, until_stop_curvature);
           along = &until_stop;

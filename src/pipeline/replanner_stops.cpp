@@ -14,7 +14,8 @@ Shape grown_footprint(const Footprint& f, const Pose2& at, double grow) {
 
 // How far (metres) `f` moving between two poses sweeps beyond its footprint at the first, at most.
 double swept_beyond(const Footprint& f, const Pose2& a, const Pose2& b) {
-  return (b.position() - a.position()).norm() + std::abs(wrap_angle(b.heading - a.heading)) * f.bounding_radius();
+  return (b.position() - a.position()).norm() +
+         std::abs(wrap_angle(b.heading - a.heading)) * f.bounding_radius();
 }
 
 // `bounds` widened to hold the box [lo, hi] with `room` to spare.
@@ -26,14 +27,28 @@ Bounds2 widened_bounds(Bounds2 bounds, const Vec2& lo, const Vec2& hi, double ro
 
 }  // namespace
 
+double predicted_motion(const DynamicObstacle& obstacle, double t, double horizon) {
+  constexpr double kSampleStep = 0.5;
+  const Pose2 start = obstacle.trajectory.pose_at(t);
+  double moved = 0.0;
+  for (double dt = kSampleStep; dt < horizon + kSampleStep; dt += kSampleStep)
+    moved = std::max(moved, swept_beyond(obstacle.footprint, start,
+                                         obstacle.trajectory.pose_at(t + std::min(dt, horizon))));
+  return moved;
+}
+
 bool standing_is_safe(const Bounds2& bounds, const Footprint& robot, const Pose2& pose, double t,
-                      const std::vector<DynamicObstacle>& predictions, double horizon, double danger_distance) {
+                      const std::vector<DynamicObstacle>& predictions, double horizon,
+                      double danger_distance) {
   constexpr double kStep = 0.1;
   std::vector<StaticObstacle> samples;
   for (const DynamicObstacle& obstacle : predictions) {
     for (double dt = 0.0; dt <= horizon + 1e-9; dt += kStep) {
-      const Pose2 at = obstacle.trajectory.pose_at(t + dt), next = obstacle.trajectory.pose_at(t + dt + kStep);
-      samples.push_back({grown_footprint(obstacle.footprint, at, 0.5 * swept_beyond(obstacle.footprint, at, next)), obstacle.name});
+      const Pose2 at = obstacle.trajectory.pose_at(t + dt),
+                  next = obstacle.trajectory.pose_at(t + dt + kStep);
+      samples.push_back(
+          {grown_footprint(obstacle.footprint, at, 0.5 * swept_beyond(obstacle.footprint, at, next)),
+           obstacle.name});
     }
   }
   if (samples.empty()) return true;
@@ -46,16 +61,15 @@ std::optional<double> standing_obstacle_stop(const ReferenceLine& line, const Bo
                                              const Footprint& robot, double from_s, double until_s, double t,
                                              const std::vector<DynamicObstacle>& predictions, double horizon,
                                              double danger_distance, double grid_offset) {
-  constexpr double kSampleStep = 0.5, kProbe = 0.25, kResolution = 0.01;
+  constexpr double kProbe = 0.25, kResolution = 0.01;
   until_s = std::min(until_s, line.length());
   if (!(until_s > from_s)) return std::nullopt;
   std::vector<StaticObstacle> still;
   for (const DynamicObstacle& obstacle : predictions) {
-    const Pose2 start = obstacle.trajectory.pose_at(t);
-    double moved = 0.0;
-    for (double dt = kSampleStep; dt < horizon + kSampleStep; dt += kSampleStep)
-      moved = std::max(moved, swept_beyond(obstacle.footprint, start, obstacle.trajectory.pose_at(t + std::min(dt, horizon))));
-    if (moved <= kStandingStill) still.push_back({grown_footprint(obstacle.footprint, start, moved), obstacle.name});
+    const double moved = predicted_motion(obstacle, t, horizon);
+    if (moved <= kStandingStill)
+      still.push_back(
+          {grown_footprint(obstacle.footprint, obstacle.trajectory.pose_at(t), moved), obstacle.name});
   }
   if (still.empty()) return std::nullopt;
   Vec2 lo = line.pose_at(from_s).position(), hi = lo;
@@ -64,8 +78,8 @@ std::optional<double> standing_obstacle_stop(const ReferenceLine& line, const Bo
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  const CollisionWorld world(widened_bounds(bounds, lo, hi, danger_distance + robot.bounding_radius() + 1.0), robot,
-                             still);
+  const CollisionWorld world(widened_bounds(bounds, lo, hi, danger_distance + robot.bounding_radius() + 1.0),
+                             robot, still);
   const auto free = [&](double s) { return world.is_valid(line.pose_at(s), danger_distance); };
   if (!free(from_s)) return std::nullopt;
   // Grid points s = k x kResolution - grid_offset: the same stop from every cycle along the same path.
@@ -98,7 +112,8 @@ void path_until(const std::vector<Vec2>& path, const std::vector<double>& curvat
     if (at + length >= s) {
       const double w = length > 0.0 ? (s - at) / length : 1.0;
       out.push_back(path[i - 1] + w * (path[i] - path[i - 1]));
-      if (!curvature.empty()) out_curvature.push_back(curvature[i - 1] + w * (curvature[i] - curvature[i - 1]));
+      if (!curvature.empty())
+        out_curvature.push_back(curvature[i - 1] + w * (curvature[i] - curvature[i - 1]));
       return;
     }
     at += length;

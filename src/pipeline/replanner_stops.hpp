@@ -16,12 +16,18 @@ namespace amrrt::replan {
 /// sample (translation, and rotation times its bounding radius), so that the samples cover the motion in
 /// between. `bounds`: the map's (widened here, so that its walls do not count).
 bool standing_is_safe(const Bounds2& bounds, const Footprint& robot, const Pose2& pose, double t,
-                      const std::vector<DynamicObstacle>& predictions, double horizon, double danger_distance);
+                      const std::vector<DynamicObstacle>& predictions, double horizon,
+                      double danger_distance);
 
 /// Metres a prediction may move over the horizon and still count as standing still (a stopped car
 /// re-predicted from noisy observations, or one crawling at a few cm/s: standing short of where it is
 /// now is as safe).
 inline constexpr double kStandingStill = 0.25;
+
+/// Metres the footprint of `obstacle` sweeps beyond where it is at t over the next `horizon` seconds (its
+/// predicted poses every 0.5 s, translation plus rotation times its bounding radius; at most the true value
+/// between samples of a smooth motion).
+double predicted_motion(const DynamicObstacle& obstacle, double t, double horizon);
 
 /// The arc length along `line`, in [from_s, until_s), up to which `robot` (heading along the line) keeps
 /// `danger_distance` from the obstacles predicted to stand still from t over `horizon` seconds (moving

@@ -23,8 +23,12 @@
 /// Slow dynamic obstacles (a lead car crawling or stopped in the lane) are a path decision: when
 /// their predicted occupancy over the horizon blocks the way, the path is planned around it
 /// (ReplannerConfig::SlowObstacles::around_budget); without a way around, the speed stage follows or stops
-/// behind them. That attempt is repeated only when their sampled occupancy changes
-/// (ReplannerConfig::SlowObstacles::occupancy_step), and, when following is the fallback, only when the time
+/// behind them. Where an obstacle standing still (moving under 0.25 m over the horizon) blocks the reused
+/// path, the speed stage plans along it only up to the safe gap behind it, so that the car stops there in one
+/// go and then holds. A search that found no way around is repeated when their sampled occupancy changes
+/// (ReplannerConfig::SlowObstacles::occupancy_step), and, when AM-RRT* found a guide the car could not follow
+/// or the deadline cut it, in the next cycle with the next path seed (once; up to 4 times when the slow
+/// obstacles stand still); and, when following is the fallback, only when the time
 /// left before the deadline covers what the last attempt took (its world with the occupancy is rebuilt, which
 /// cannot be interrupted), and never with less left than building that world takes (estimated from the static
 /// world's build). The call keeps a whole-call deadline and returns the best result it has by then (every
@@ -95,10 +99,11 @@ struct ReplannerConfig {
   /// the one before it, where the obstacles differ; false: built from scratch. Both give the same worlds,
   /// distance fields and plans.
   bool update_worlds = true;
-  /// Metres, >= 0: at rest, a new speed profile that stops again within this distance is not started
-  /// (a sampling speed planner's stops land anywhere short of the safe gap, so restarting for each
-  /// creeps up behind a stopped obstacle in stop-and-go steps): the car holds where it stopped, when
-  /// standing there keeps speed.danger_distance from every prediction over the horizon. 0: never held.
+  /// Metres, >= 0: at rest, a new speed profile that gets less than this far is not started (a sampling
+  /// speed planner's stops behind a slow obstacle land anywhere short of the safe gap, so restarting for
+  /// each creeps up in stop-and-go steps): the car holds where it stopped, when standing there keeps
+  /// speed.danger_distance from every prediction over the horizon. 0: never held. (Behind an obstacle
+  /// standing still the car stops at the gap itself; see the file comment.)
   double min_restart_distance = 2.0;
   /// @throws std::invalid_argument naming the first field out of range (planner fields as
   /// MotionPlannerConfig, slow_obstacles as SlowObstacles::validate).

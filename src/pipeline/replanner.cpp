@@ -32,9 +32,10 @@ using Clock = std::chrono::steady_clock;
 constexpr double kAtEnd = 1e-3;
 // Seconds within which two trajectory times are one (t + latency is not exactly a sample time).
 constexpr double kSameTime = 1e-9;
-// Searches for a way around repeated for one occupancy when the failure may be by chance (Impl): once,
-// or, when the slow obstacles stand still (their occupancy will not change), up to kStillRetries times.
-constexpr int kAroundRetries = 1, kStillRetries = 4;
+// Searches for a way around repeated for one occupancy that stands still when the failure may be by
+// chance (Impl). (Retrying a moving occupancy's too, once, passed one more seed of 20 in the drive tests,
+// but doubled the searches while following: amrrt_drive's cycle CPU p95 went from ~6 to 10-23 ms.)
+constexpr int kStillRetries = 4;
 // m/s at or below which the car counts as at rest (a held trajectory's speed is exactly 0).
 constexpr double kAtRestSpeed = 1e-3;
 
@@ -140,9 +141,9 @@ struct Replanner::Impl {
   std::shared_ptr<const CollisionWorld> occupancy_world, occupancy_of;
   std::optional<std::vector<StaticObstacle>> failed_occupancy;  // retry_key when no way around was found
   // That failure may be the seed's or the clock's, not the map's (AM-RRT* found a guide the car could not
-  // follow, or the deadline cut the search): it is retried in the next cycles, each time with the next
-  // path seed, kAroundRetries times for one occupancy, kStillRetries when the slow obstacles stand still
-  // (a stopped car's occupancy never changes; a moving one's is searched anew once it moves on).
+  // follow, or the deadline cut the search): when the slow obstacles stand still (a stopped car's
+  // occupancy never changes; a moving one's is searched anew once it moves on), it is retried in the next
+  // cycles, each time with the next path seed, kStillRetries times at most.
   bool failed_by_chance = false;
   int around_retries = 0;
   // Seconds (on the request's clock) the last search for a way around took, its world's build included:
@@ -436,9 +437,8 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   const std::vector<StaticObstacle> key = retry_key(request.predictions, stitch.t);
   const bool failed_here =
       failed_occupancy && similar_shapes(key, *failed_occupancy, config.slow_obstacles.retry_tolerance);
-  const bool retry = failed_here && failed_by_chance &&
-                     around_retries < (slow_ones_stand_still(request.predictions, stitch.t) ? kStillRetries
-                                                                                            : kAroundRetries);
+  const bool retry = failed_here && failed_by_chance && around_retries < kStillRetries &&
+                     slow_ones_stand_still(request.predictions, stitch.t);
   const bool tried = failed_here && !retry;
 
   // 2. The previous path from the stitch point, when it is still valid in the static world.

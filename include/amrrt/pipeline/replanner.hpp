@@ -27,8 +27,8 @@
 /// path, the speed stage plans along it only up to the safe gap behind it, so that the car stops there in one
 /// go and then holds. A search that found no way around is repeated when their sampled occupancy changes
 /// (ReplannerConfig::SlowObstacles::occupancy_step), and, when AM-RRT* found a guide the car could not follow
-/// or the deadline cut it, in the next cycle with the next path seed (once; up to 4 times when the slow
-/// obstacles stand still); and, when following is the fallback, only when the time
+/// or the deadline cut it while the slow obstacles stand still, in the next cycles with the next path seeds
+/// (up to 4 times); and, when following is the fallback, only when the time
 /// left before the deadline covers what the last attempt took (its world with the occupancy is rebuilt, which
 /// cannot be interrupted), and never with less left than building that world takes (estimated from the static
 /// world's build). The call keeps a whole-call deadline and returns the best result it has by then (every

@@ -71,6 +71,7 @@ target_link_libraries(test_broadphase PRIVATE fcl)  # the broadphase header hold
 amrrt_add_test(test_ompl_validity)
 amrrt_add_test(test_reference_shortest_path)
 amrrt_add_test(test_guided_dubins_path)
+amrrt_add_test(test_followed_curve)
 amrrt_add_test(test_guide_gaps LINK amrrt_test_oracle)
 amrrt_add_test(test_svg)
 amrrt_add_test(test_scenes LINK amrrt_test_oracle)

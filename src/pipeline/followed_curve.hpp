@@ -1,6 +1,7 @@
 #pragma once
 // The curve one stage of MotionPlanner hands to the next, sampled with its own curvature, and the
 // checks run on it: the curvature a car's path is planned within and the dynamic tracking check.
+#include <cstddef>
 #include <optional>
 #include <vector>
 
@@ -29,10 +30,12 @@ double max_abs(const std::vector<double>& values);
 // bicycle reaches in a steady turn with most of its steering at its tightest turn's speed.
 double planning_curvature_limit(const KinematicBicycleParams& car, const SpeedLimits& limits);
 
-// Largest distance between `curve` and the rear axle of the dynamic bicycle driving it at the
-// trajectory's speed v(s), or none when the drive is infeasible (a steady turn beyond the
-// steering limit at that speed).
+// Largest distance between `curve`, as far as the trajectory drives it, and the rear axle of the
+// dynamic bicycle driving it at the trajectory's speed v(s) (at least a fifth of its top speed, and
+// enough that the drive takes at most ~1e5 simulation steps), or none when the drive is infeasible
+// (a steady turn beyond the steering limit at that speed). `steps`: the simulation steps it took.
 std::optional<double> tracking_error(const SampledCurve& curve, const KinematicBicycleParams& car,
-                                     const std::vector<TrajectoryPoint>& trajectory);
+                                     const std::vector<TrajectoryPoint>& trajectory,
+                                     std::size_t* steps = nullptr);
 
 }  // namespace amrrt

@@ -5,7 +5,8 @@
 add_library(amrrt_app_support STATIC
   planner_registry.cpp bench_support.cpp bench_runner.cpp bench_report.cpp command_line.cpp child_process.cpp
   st_plot.cpp drive_simulation.cpp)
-target_include_directories(amrrt_app_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The library's internal headers too (support/checked_int.hpp: the one checked double-to-int conversion).
+target_include_directories(amrrt_app_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(amrrt_app_support PUBLIC amrrt amrrt_io amrrt_svg PRIVATE amrrt_warnings nlohmann_json::nlohmann_json)
 if(NOT AMRRT_BUILD_APPS)
   return()

@@ -27,6 +27,7 @@
 #include "amrrt/speed_planning/speed_scenarios.hpp"
 #include "amrrt/speed_planning/st_rrt.hpp"
 #include "command_line.hpp"
+#include "support/checked_int.hpp"
 
 namespace {
 
@@ -83,7 +84,7 @@ Metrics check(const SpeedProfile& p, const SpeedScenario& sc, const SpeedLimits&
               double t_end) {
   Metrics m;
   const double h = 0.01, tol = 1e-6;
-  const int n = static_cast<int>(std::round((t_end - sc.start.t) / h));
+  const int n = detail::checked_int(std::round((t_end - sc.start.t) / h), "amrrt_bench_speed: n");
   for (int i = 0; i <= n; ++i) {
     const double t = sc.start.t + i * h;
     const double s = p.s_at(t), v = p.v_at(t), a = p.a_at(t);

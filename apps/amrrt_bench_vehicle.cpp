@@ -36,6 +36,7 @@
 #include "amrrt/visualization/svg.hpp"
 #include "child_process.hpp"
 #include "command_line.hpp"
+#include "support/checked_int.hpp"
 #include "vehicle_runs.hpp"
 
 namespace {
@@ -138,7 +139,9 @@ bool dense_collision_free(const amrrt::CollisionWorld& world, const std::vector<
   for (std::size_t i = 0; i + 1 < poses.size(); ++i) {
     const Pose2& a = poses[i];
     const Pose2& b = poses[i + 1];
-    const int n = std::max(1, static_cast<int>(std::ceil((b.position() - a.position()).norm() / 0.002)));
+    const int n =
+        std::max(1, amrrt::detail::checked_int(std::ceil((b.position() - a.position()).norm() / 0.002),
+                                               "amrrt_bench_vehicle: n"));
     const double turn = amrrt::wrap_angle(b.heading - a.heading);
     for (int k = 0; k < n; ++k) {
       const double u = static_cast<double>(k) / n;

@@ -17,6 +17,7 @@
 
 #include "amrrt/scene/scene_io.hpp"
 #include "planner_registry.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt::apps {
 
@@ -24,11 +25,11 @@ namespace fs = std::filesystem;
 
 std::string format_duration(double seconds) {
   char buffer[32];
-  const auto s = static_cast<long>(std::lround(seconds));
+  const int s = detail::clamped_int(std::round(seconds), 0, 999999999);  // an ETA: no error for a wild one
   if (s >= 3600)
-    std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", s / 3600, (s / 60) % 60);
+    std::snprintf(buffer, sizeof buffer, "%dh%02dm", s / 3600, (s / 60) % 60);
   else
-    std::snprintf(buffer, sizeof buffer, "%ldm%02lds", s / 60, s % 60);
+    std::snprintf(buffer, sizeof buffer, "%dm%02ds", s / 60, s % 60);
   return buffer;
 }
 

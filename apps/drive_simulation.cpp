@@ -12,6 +12,7 @@
 #include "amrrt/path_planning/arc_path.hpp"
 #include "amrrt/path_planning/path_tracker.hpp"
 #include "amrrt/pipeline/replanner.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt::drive {
 
@@ -83,7 +84,8 @@ std::vector<Vec2> boundary_samples(const std::array<Vec2, 4>& corners, double sp
   std::vector<Vec2> points;
   for (int i = 0; i < 4; ++i) {
     const Vec2 &a = corners[i], &b = corners[(i + 1) % 4];
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
+    const int n =
+        std::max(1, detail::checked_int(std::ceil((b - a).norm() / spacing), "drive_simulation: n"));
     for (int k = 0; k < n; ++k) points.push_back(a + (b - a) * (static_cast<double>(k) / n));
   }
   return points;
@@ -218,7 +220,8 @@ class Drive {
     DriveResult r;
     state_.body = DynamicState{course_.start.x, course_.start.y, course_.start.heading, 0.0, 0.0};
     r.min_gap = kInf;
-    const int steps_per_cycle = static_cast<int>(std::lround(c_.cycle / c_.sim_step));
+    const int steps_per_cycle =
+        detail::checked_int(std::round(c_.cycle / c_.sim_step), "drive_simulation: steps_per_cycle");
     const double end_time = time_limit > 0.0 ? std::min(time_limit, c_.max_time) : c_.max_time;
     const auto& others = course_.dynamic_obstacles;
     const DynamicObstacle& lead = others.front();

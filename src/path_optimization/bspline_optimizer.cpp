@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "control_point_solver.hpp"
+#include "support/checked_int.hpp"
 #include "support/enum_names.hpp"
 
 namespace amrrt {
@@ -303,7 +304,8 @@ bool BSplineOptimizer::verify(const BSpline2d& spline, std::vector<Vec2>* chord_
   for (int j = 0; j < spline.num_segments(); ++j) {
     const double m2 = spline.max_second_derivative_on_segment(j);
     const double m3 = (cp[j + 3] - 3.0 * cp[j + 2] + 3.0 * cp[j + 1] - cp[j]).norm();
-    const int chords = std::max(1, static_cast<int>(std::ceil(std::sqrt(m2 / (8.0 * tolerance)))));
+    const int chords = std::max(
+        1, detail::checked_int(std::ceil(std::sqrt(m2 / (8.0 * tolerance))), "bspline_optimizer: chords"));
     for (int k = 0; k < chords; ++k)
       if (!chord_ok(j + static_cast<double>(k) / chords, j + static_cast<double>(k + 1) / chords, m2, m3, 0))
         return false;

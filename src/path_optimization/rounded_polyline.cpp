@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "support/checked_int.hpp"
+
 namespace amrrt {
 namespace {
 
@@ -32,7 +34,8 @@ Arc corner_arc(const Vec2& vertex, const Vec2& u_in, double turn, double tangent
   // At most `spacing` and kMaxStepTurn apart: a chord's direction is within half a step's turn of the
   // arc's tangent at its samples.
   const int steps = std::max(
-      1, static_cast<int>(std::ceil(std::abs(turn) * std::max(radius / spacing, 1.0 / kMaxStepTurn))));
+      1, detail::checked_int(std::ceil(std::abs(turn) * std::max(radius / spacing, 1.0 / kMaxStepTurn)),
+                             "rounded_polyline: steps of an arc"));
   Arc arc;
   arc.curvature = side / radius;
   for (int j = 0; j <= steps; ++j) {
@@ -98,7 +101,8 @@ RoundedPolyline round_corners(const CollisionWorld& world, const std::vector<Vec
       if (std::abs(end_curvature) > std::abs(out.curvature.back())) out.curvature.back() = end_curvature;
       return;
     }
-    const int steps = std::max(1, static_cast<int>(std::ceil((to - from).norm() / spacing)));
+    const int steps =
+        std::max(1, detail::checked_int(std::ceil((to - from).norm() / spacing), "rounded_polyline: steps"));
     for (int j = 1; j <= steps; ++j) {
       out.points.push_back(from + (to - from) * (static_cast<double>(j) / steps));
       out.curvature.push_back(j == steps ? end_curvature : 0.0);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "amrrt_star_motion.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt {
 
@@ -285,8 +286,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const double cells = std::max(1.0, static_cast<double>(all.size()) / kMotionsPerCell);
     cell_ = std::max({std::sqrt(area / cells), std::sqrt(map_area / max_cells), bounds_.width() / max_cells,
                       bounds_.height() / max_cells});
-    nx_ = std::max(1, static_cast<int>(std::ceil(bounds_.width() / cell_)));
-    ny_ = std::max(1, static_cast<int>(std::ceil(bounds_.height() / cell_)));
+    nx_ = std::max(1, detail::checked_int(std::ceil(bounds_.width() / cell_), "amrrt_motion_grid: nx"));
+    ny_ = std::max(1, detail::checked_int(std::ceil(bounds_.height() / cell_), "amrrt_motion_grid: ny"));
     cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
     for (Motion* m : all) place(m);
     regridded_at_ = std::max<std::size_t>(all.size(), 16);

@@ -9,10 +9,11 @@
 #include <utility>
 #include <vector>
 
+#include "support/checked_int.hpp"
+
 namespace amrrt {
 
 namespace {
-
 
 double mod_two_pi(double angle) {
   const double r = std::fmod(angle, 2.0 * M_PI);
@@ -119,7 +120,6 @@ ArcPath shortest_dubins(const Pose2& from, const Pose2& to, double radius) {
   return path;
 }
 
-
 }  // namespace
 
 Pose2 ArcSegment::pose_at(double s) const {
@@ -171,7 +171,7 @@ std::vector<Pose2> sample_arc_path(const ArcPath& path, double spacing) {
   std::vector<Pose2> poses;
   if (path.empty()) return poses;
   for (const ArcSegment& piece : path) {
-    const int steps = std::max(1, static_cast<int>(std::ceil(piece.length / spacing)));
+    const int steps = std::max(1, detail::checked_int(std::ceil(piece.length / spacing), "arc_path: steps"));
     if (poses.empty()) poses.push_back(piece.start);
     for (int i = 1; i <= steps; ++i) poses.push_back(piece.pose_at(piece.length * i / steps));
   }

@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "support/checked_int.hpp"
+
 namespace amrrt {
 
 namespace {
@@ -67,7 +69,8 @@ double first_invalid_arc_length(const CollisionWorld& world, const ArcPath& path
       const double radius = 1.0 / abs_curvature;
       const double turn = abs_curvature * piece.length;
       const double chord_turn_limit = std::min(kMaxChordTurn, std::sqrt(8.0 * max_chord_margin / radius));
-      const int chords = std::max(1, static_cast<int>(std::ceil(turn / chord_turn_limit)));
+      const int chords =
+          std::max(1, detail::checked_int(std::ceil(turn / chord_turn_limit), "arc_path_check: chords"));
       const double chord_turn = turn / chords;
       const double margin = radius * chord_turn * chord_turn / 8.0 + clearance;
       Pose2 a = piece.start;

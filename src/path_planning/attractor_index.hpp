@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "amrrt/path_planning/potential_sampler.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt {
 
@@ -49,8 +50,8 @@ class PotentialInformedSampler::AttractorIndex {
     const Vec2 size = (hi - lo_).cwiseMax(1e-9);
     const double side = std::ceil(std::sqrt(static_cast<double>(n)));
     cell_ = std::max(std::sqrt(size.prod() / static_cast<double>(n)), size.maxCoeff() / (2.0 * side));
-    nx_ = std::max(1, static_cast<int>(std::ceil(size.x() / cell_)));
-    ny_ = std::max(1, static_cast<int>(std::ceil(size.y() / cell_)));
+    nx_ = std::max(1, detail::checked_int(std::ceil(size.x() / cell_), "attractor_index: nx"));
+    ny_ = std::max(1, detail::checked_int(std::ceil(size.y() / cell_), "attractor_index: ny"));
     cells_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
     // Two passes (count, then fill) into one array: the cells' item lists end to end.
     for (int pass = 0; pass < 2; ++pass) {
@@ -220,12 +221,8 @@ class PotentialInformedSampler::AttractorIndex {
     *nearest = a + t * ab;
     return (x - *nearest).squaredNorm();
   }
-  int column(double x) const {
-    return std::clamp(static_cast<int>(std::floor((x - lo_.x()) / cell_)), 0, nx_ - 1);
-  }
-  int row(double y) const {
-    return std::clamp(static_cast<int>(std::floor((y - lo_.y()) / cell_)), 0, ny_ - 1);
-  }
+  int column(double x) const { return detail::clamped_int(std::floor((x - lo_.x()) / cell_), 0, nx_ - 1); }
+  int row(double y) const { return detail::clamped_int(std::floor((y - lo_.y()) / cell_), 0, ny_ - 1); }
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
 
   std::vector<Vec2> points_;

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "support/checked_int.hpp"
+
 namespace amrrt {
 
 namespace {
@@ -180,7 +182,8 @@ Vec2 bottleneck(const CollisionWorld& world, const Guide& guide, const Lattice& 
   const int beyond = std::min(reached + lattice.lookahead, stations - 1);
   const double from = guide.length() * reached / (stations - 1);
   const double to = guide.length() * beyond / (stations - 1);
-  const int samples = std::max(1, static_cast<int>(std::ceil((to - from) / kBottleneckStep)));
+  const int samples = std::max(
+      1, detail::checked_int(std::ceil((to - from) / kBottleneckStep), "guided_dubins_path: samples"));
   Vec2 best = guide.point_at(from);
   double least = world.point_clearance(best);
   for (int i = 1; i <= samples; ++i) {
@@ -232,7 +235,8 @@ GuidedDubinsResult plan_guided_dubins_path(const CollisionWorld& world, const st
   const double lateral_step = options.lateral_step > 0.0
                                   ? options.lateral_step
                                   : 0.25 * (robot.is_disk() ? 2.0 * robot.radius : robot.width);
-  const int inner_stations = std::max(0, static_cast<int>(std::ceil(guide.length() / spacing)) - 1);
+  const int inner_stations = std::max(
+      0, detail::checked_int(std::ceil(guide.length() / spacing), "guided_dubins_path: inner_stations") - 1);
 
   Lattice lattice;
   for (int pass = 1; pass <= 2 && !result.found; ++pass) {

@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include "support/checked_int.hpp"
+
 namespace amrrt::detail {
 
 Deadline::Deadline(const StopCondition& stop, double seconds) : stop_(stop) {
@@ -74,8 +76,10 @@ class LazyCells {
       : world_(world),
         origin_(world.bounds().min),
         cell_(cell),
-        nx_(std::max(1, static_cast<int>(std::ceil(world.bounds().width() / cell)))),
-        ny_(std::max(1, static_cast<int>(std::ceil(world.bounds().height() / cell)))),
+        nx_(std::max(
+            1, detail::checked_int(std::ceil(world.bounds().width() / cell), "reference_grid_search: nx"))),
+        ny_(std::max(
+            1, detail::checked_int(std::ceil(world.bounds().height() / cell), "reference_grid_search: ny"))),
         // Half the diagonal, and room for the round-off of the traversal's cell boundaries.
         margin_(cell * std::sqrt(0.5) * (1.0 + 1e-9) + 1e-9),
         size_(static_cast<std::size_t>(nx_) * ny_),
@@ -90,11 +94,9 @@ class LazyCells {
     return origin_ + cell_ * Vec2(static_cast<double>(k % nx_) + 0.5, static_cast<double>(k / nx_) + 0.5);
   }
   int column(double x) const {
-    return std::clamp(static_cast<int>(std::floor((x - origin_.x()) / cell_)), 0, nx_ - 1);
+    return detail::clamped_int(std::floor((x - origin_.x()) / cell_), 0, nx_ - 1);
   }
-  int row(double y) const {
-    return std::clamp(static_cast<int>(std::floor((y - origin_.y()) / cell_)), 0, ny_ - 1);
-  }
+  int row(double y) const { return detail::clamped_int(std::floor((y - origin_.y()) / cell_), 0, ny_ - 1); }
 
   State state(std::size_t k) {
     if (states_[k] == Unknown) {

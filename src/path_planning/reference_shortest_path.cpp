@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "reference_grid_search.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt {
 namespace {
@@ -99,7 +100,8 @@ void add_polygon(std::vector<Vec2> v, double robot_radius, int resolution, Chain
     convex[i] = cross_turn[i] > 0.0;
     if (convex[i]) {
       const double turn = std::atan2(cross(n_in, n_out), n_in.dot(n_out));  // in (0, pi)
-      const int steps = std::max(1, static_cast<int>(std::ceil(turn * resolution / (2.0 * M_PI) - 1e-9)));
+      const int steps = std::max(1, detail::checked_int(std::ceil(turn * resolution / (2.0 * M_PI) - 1e-9),
+                                                        "reference_shortest_path: steps"));
       const double step = turn / steps;
       const double dist = chain_distance(robot_radius, step, kind);
       const double first = std::atan2(n_in.y(), n_in.x());
@@ -316,7 +318,8 @@ SearchResult search_chains(const ChainSet& chains, const Vec2& start, const Vec2
 /// Smallest n >= 8 with 1/cos(pi/n) - 1 <= tolerance / 2.
 int initial_resolution(double relative_tolerance) {
   const double max_half_step = std::acos(1.0 / (1.0 + 0.5 * relative_tolerance));
-  return std::max(8, static_cast<int>(std::ceil(M_PI / max_half_step)));
+  return std::max(
+      8, detail::checked_int(std::ceil(M_PI / max_half_step), "reference_shortest_path: steps of a turn"));
 }
 
 /// Chain vertices build_chains() makes at this resolution (start and goal not counted).

@@ -14,6 +14,7 @@
 
 #include "amrrt/scene/grid_map.hpp"  // OccupancyGrid
 #include "manhattan_boundary.hpp"
+#include "support/checked_int.hpp"
 #include "voronoi_sites.hpp"
 
 namespace amrrt {
@@ -36,8 +37,8 @@ constexpr double kVoronoiSecondsPerVertex = 2e-5;
 constexpr double kBoundaryGraphTries = 4.0;
 
 IntPoint to_int(const Vec2& p) {
-  return {static_cast<int>(std::lround(p.x() * kUnitsPerMetre)),
-          static_cast<int>(std::lround(p.y() * kUnitsPerMetre))};
+  return {detail::checked_int(std::round(p.x() * kUnitsPerMetre), "voronoi_points: x in integer units"),
+          detail::checked_int(std::round(p.y() * kUnitsPerMetre), "voronoi_points: y in integer units")};
 }
 Vec2 to_metres(double x, double y) { return {x / kUnitsPerMetre, y / kUnitsPerMetre}; }
 Vec2 to_metres(const IntPoint& p) { return to_metres(p.x(), p.y()); }

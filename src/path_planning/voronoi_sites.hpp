@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "amrrt/scene/collision_world.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt::voronoi_detail {
 
@@ -26,7 +27,8 @@ inline constexpr double kOnCircleTolerance = 3e-4;   // metres, rounding slack f
 /// Number of chords of the inscribed polygon that approximates a circle within `chord_error`.
 inline int circle_chord_count(double radius, double chord_error) {
   if (radius <= chord_error) return 8;
-  return std::max(8, static_cast<int>(std::ceil(M_PI / std::acos(1.0 - chord_error / radius))));
+  return std::max(8, detail::checked_int(std::ceil(M_PI / std::acos(1.0 - chord_error / radius)),
+                                         "voronoi_sites: chords of a circle"));
 }
 
 /// kCircleChordError, or the error at which the world's circles need about kMaxCircleChords

@@ -6,6 +6,7 @@
 
 #include "amrrt/path_planning/vehicle_planning.hpp"
 #include "amrrt/vehicle/steady_state.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt {
 
@@ -57,7 +58,8 @@ SampledCurve sample_spline(const BSpline2d& spline, double spacing) {
     if (i > 0) {
       const double turn = std::max(std::abs(kappa), std::abs(out.curvature.back())) *
                           (spline.position(u[i]) - out.points.back()).norm();
-      const int pieces = static_cast<int>(std::ceil(turn / kMaxSampleTurn - 1e-9));
+      const int pieces =
+          detail::checked_int(std::ceil(turn / kMaxSampleTurn - 1e-9), "followed_curve: pieces");
       for (int k = 1; k < pieces; ++k) {
         const double v = u[i - 1] + (u[i] - u[i - 1]) * k / pieces;
         out.points.push_back(spline.position(v));
@@ -74,7 +76,8 @@ SampledCurve sample_arcs(const ArcPath& path, double spacing) {
   SampledCurve out;
   for (const ArcSegment& piece : path) {
     if (piece.length <= 0.0) continue;
-    const int steps = std::max(1, static_cast<int>(std::ceil(piece.length / spacing)));
+    const int steps =
+        std::max(1, detail::checked_int(std::ceil(piece.length / spacing), "followed_curve: steps"));
     if (out.points.empty()) {
       out.points.push_back(piece.start.position());
       out.curvature.push_back(piece.curvature);

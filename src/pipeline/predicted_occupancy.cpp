@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "support/checked_int.hpp"
+
 namespace amrrt {
 
 std::vector<StaticObstacle> predicted_occupancy(const std::vector<DynamicObstacle>& predictions, double t,
@@ -16,7 +18,8 @@ std::vector<StaticObstacle> predicted_occupancy(const std::vector<DynamicObstacl
   std::vector<StaticObstacle> occupancy;
   const double first = std::floor(t / options.step) * options.step;
   // A count independent of t, so that a standing obstacle gives the same shapes all the time.
-  const int samples = static_cast<int>(std::ceil(options.horizon / options.step)) + 2;
+  const int samples =
+      detail::checked_int(std::ceil(options.horizon / options.step), "predicted_occupancy: samples") + 2;
   const double d = options.inflation;
   for (const DynamicObstacle& obstacle : predictions) {
     const double last = first + samples * options.step;

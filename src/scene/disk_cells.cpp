@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "support/checked_int.hpp"
+
 namespace amrrt::detail {
 namespace {
 
@@ -79,8 +81,8 @@ DiskCells::DiskCells(const Bounds2& bounds, double cell, double radius)
       slack_(1e-9 * (1.0 + radius +
                      std::max({std::abs(bounds.min.x()), std::abs(bounds.min.y()), std::abs(bounds.max.x()),
                                std::abs(bounds.max.y())}))),
-      nx_(static_cast<int>(std::ceil(bounds.width() / cell))),
-      ny_(static_cast<int>(std::ceil(bounds.height() / cell))),
+      nx_(detail::checked_int(std::ceil(bounds.width() / cell), "disk_cells: nx")),
+      ny_(detail::checked_int(std::ceil(bounds.height() / cell), "disk_cells: ny")),
       solid_((static_cast<std::size_t>(nx_) * ny_ + 63) / 64, 0),
       bound_nx_((nx_ + kBoundCell - 1) / kBoundCell),
       bound_ny_((ny_ + kBoundCell - 1) / kBoundCell),

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "amrrt/speed_planning/speed_envelope.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt {
 
@@ -22,9 +23,12 @@ DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& star
   const double t_end = space.t_end();
   const double stop_by = path.length();
   const SpeedEnvelope envelope(path, limits);
-  const int columns = static_cast<int>(std::ceil((t_end - start.t) / config.time_step - 1e-9));
+  const int columns =
+      detail::checked_int(std::ceil((t_end - start.t) / config.time_step - 1e-9), "dp_speed: columns");
   const int rows =
-      static_cast<int>(std::floor((std::min(space.s_end(), stop_by) - start.s) / config.s_step + 1e-9)) + 1;
+      detail::checked_int(std::floor((std::min(space.s_end(), stop_by) - start.s) / config.s_step + 1e-9),
+                          "dp_speed: rows") +
+      1;
   auto column_time = [&](int i) { return i == columns ? t_end : start.t + i * config.time_step; };
 
   struct Cell {
@@ -50,8 +54,10 @@ DpSpeedResult plan_speed_dp(const StObstacleSpace& space, const SpeedState& star
                                                               : from.v * from.v / (-2.0 * limits.a_min);
       const double a_hi = std::min(limits.a_max, (limits.v_max - from.v) / tau);
       const double ds_hi = from.v * tau + 0.5 * a_hi * tau * tau;
-      const int lo = j + std::max(0, static_cast<int>(std::ceil(ds_lo / config.s_step - 1e-9)));
-      const int hi = std::min(rows - 1, j + static_cast<int>(std::floor(ds_hi / config.s_step + 1e-9)));
+      const int lo =
+          j + std::max(0, detail::checked_int(std::ceil(ds_lo / config.s_step - 1e-9), "dp_speed: lo"));
+      const int hi = std::min(
+          rows - 1, j + detail::checked_int(std::floor(ds_hi / config.s_step + 1e-9), "dp_speed: hi"));
       for (int k = lo; k <= hi; ++k) {
         ++result.edges_evaluated;
         auto edge = connect_speed_states(from, t + tau, start.s + k * config.s_step, envelope);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "amrrt/speed_planning/speed_envelope.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt {
 std::string to_string(SpeedStatus status) { return status == SpeedStatus::Ok ? "Ok" : "NoSafeProfile"; }
@@ -94,7 +95,7 @@ double piece_cost(const SpeedPiece& p, double previous_a, const SpeedCostWeights
   const double tau = p.duration;
   double cost = unobstructed_piece_cost(p, previous_a, w, space.path().length());
   if (w.proximity > 0.0 && tau > 0.0) {
-    const int n = std::max(1, static_cast<int>(std::ceil(tau / 0.25)));
+    const int n = std::max(1, detail::checked_int(std::ceil(tau / 0.25), "speed_profile: n"));
     double sum = 0.0;
     for (int i = 0; i < n; ++i) {
       const double t = p.t0 + (i + 0.5) * tau / n;

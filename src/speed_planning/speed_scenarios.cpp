@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "support/checked_int.hpp"
+
 namespace amrrt {
 
 SpeedScenario speed_scenario_from_scene(const Scene& scene, double initial_speed) {
@@ -61,7 +63,7 @@ SpeedScenario random_speed_scenario(std::uint64_t seed) {
     points = {Vec2(0.0, 0.0), Vec2(length, 0.0)};
   } else {
     const double radius = uniform(3.0, 60.0) * (unit(rng) < 0.5 ? 1.0 : -1.0);
-    const int n = static_cast<int>(std::ceil(length / 0.1));
+    const int n = detail::checked_int(std::ceil(length / 0.1), "speed_scenarios: n");
     for (int i = 0; i <= n; ++i) {
       const double angle = length * i / n / radius;
       points.emplace_back(radius * std::sin(angle), radius * (1.0 - std::cos(angle)));
@@ -72,7 +74,7 @@ SpeedScenario random_speed_scenario(std::uint64_t seed) {
       {0.0, 0.0, uniform(0.0, 4.0), 0.0}};
   const ReferenceLine& path = scenario.path;
 
-  const int count = static_cast<int>(std::floor(uniform(0.0, 4.0)));
+  const int count = detail::checked_int(std::floor(uniform(0.0, 4.0)), "speed_scenarios: obstacles");
   for (int i = 0; i < count; ++i) {
     DynamicObstacle obstacle;
     obstacle.name = "obstacle_" + std::to_string(i);

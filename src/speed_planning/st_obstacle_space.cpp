@@ -11,6 +11,7 @@
 #include "amrrt/scene/input_limits.hpp"
 #include "geometry/convex_decomposition.hpp"
 #include "geometry/planar_distance.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt {
 namespace {
@@ -426,12 +427,10 @@ StObstacleSpace::StObstacleSpace(std::shared_ptr<const ReferenceLine> shared_pat
       m.window_lo[static_cast<size_t>(k)] = std::max(config.s_begin, config.s_begin + behind - r.margin);
       m.window_hi[static_cast<size_t>(k)] = std::min(s_end, config.s_begin + ahead + stopping + r.margin);
     }
-    const int first =
-        std::clamp(static_cast<int>(std::floor((m.window_lo[static_cast<size_t>(k)] - config.s_begin) / ds)),
-                   0, m.samples - 1);
-    const int last =
-        std::clamp(static_cast<int>(std::ceil((m.window_hi[static_cast<size_t>(k)] - config.s_begin) / ds)),
-                   first, m.samples - 1);
+    const int first = detail::clamped_int(
+        std::floor((m.window_lo[static_cast<size_t>(k)] - config.s_begin) / ds), 0, m.samples - 1);
+    const int last = detail::clamped_int(
+        std::ceil((m.window_hi[static_cast<size_t>(k)] - config.s_begin) / ds), first, m.samples - 1);
     for (size_t i = 0; i < m.dynamic.size(); ++i) {
       const Trajectory& trajectory = m.dynamic[i].trajectory;
       const double extra = max_displacement(trajectory, m.dynamic_bodies[i].outer_radius, t,

@@ -1,0 +1,47 @@
+// The library's one checked double-to-int conversion (src/support/checked_int.hpp).
+#include "support/checked_int.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace amrrt::detail {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+TEST(CheckedInt, ConvertsEveryValueAnIntHoldsExactly) {
+  EXPECT_EQ(checked_int(0.0, "x"), 0);
+  EXPECT_EQ(checked_int(-17.0, "x"), -17);
+  EXPECT_EQ(checked_int(std::ceil(2.0000001), "x"), 3);
+  EXPECT_EQ(checked_int(2147483647.0, "x"), std::numeric_limits<int>::max());
+  EXPECT_EQ(checked_int(-2147483647.0, "x"), -std::numeric_limits<int>::max());
+}
+
+TEST(CheckedInt, RejectsWhatAnIntCannotHoldNamingWhatItCounts) {
+  for (const double bad : {kNaN, kInf, -kInf, 2147483648.0, -2147483649.0, 1e300, -1e300}) {
+    try {
+      (void)checked_int(bad, "arc_path: steps");
+      ADD_FAILURE() << "no error for " << bad;
+    } catch (const std::length_error& e) {
+      EXPECT_NE(std::string(e.what()).find("arc_path: steps"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(ClampedInt, ClampsInFloatingPointBeforeTheConversion) {
+  EXPECT_EQ(clamped_int(5.0, 0, 9), 5);
+  EXPECT_EQ(clamped_int(-3.0, 0, 9), 0);
+  EXPECT_EQ(clamped_int(12.0, 0, 9), 9);
+  EXPECT_EQ(clamped_int(1e300, 0, 9), 9);  // cast first, this was undefined (INT_MIN on x86)
+  EXPECT_EQ(clamped_int(-1e300, 0, 9), 0);
+  EXPECT_EQ(clamped_int(kInf, 2, 9), 9);
+  EXPECT_EQ(clamped_int(kNaN, 2, 9), 2);
+}
+
+}  // namespace
+}  // namespace amrrt::detail

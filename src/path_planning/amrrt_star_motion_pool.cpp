@@ -11,11 +11,18 @@ namespace amrrt {
 
 namespace ob = ompl::base;
 
+namespace {
+
+// Exactly OMPL's R^2 space: a subclass may allocate its states differently. (The space by reference:
+// typeid of a call's result would evaluate the call, which clang warns about.)
+bool is_plain_plane(const ob::StateSpace& space) {
+  return typeid(space) == typeid(ob::RealVectorStateSpace) && space.getDimension() == 2;
+}
+
+}  // namespace
+
 AMRRTstar::MotionPool::MotionPool(ob::SpaceInformationPtr si)
-    : si_(std::move(si)),
-      // Exactly OMPL's R^2 space: a subclass may allocate its states differently.
-      inline_states_(typeid(*si_->getStateSpace()) == typeid(ob::RealVectorStateSpace) &&
-                     si_->getStateDimension() == 2) {}
+    : si_(std::move(si)), inline_states_(is_plain_plane(*si_->getStateSpace())) {}
 
 AMRRTstar::MotionPool::~MotionPool() { release_all(); }
 

@@ -1,12 +1,12 @@
 // The library's one checked double-to-int conversion (src/support/checked_int.hpp).
-#include "support/checked_int.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "support/checked_int.hpp"
 
 namespace amrrt::detail {
 namespace {

@@ -6,8 +6,12 @@
 #include <ompl/util/Console.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "amrrt/path_planning/amrrt_star.hpp"
 #include "child_output.hpp"
@@ -206,7 +210,7 @@ TEST(AMRRTstar, RejectsNonPathLengthObjectivesAndBadParameters) {
   EXPECT_THROW(AMRRTstar(p.si, std::shared_ptr<const CollisionWorld>()), std::invalid_argument);
   for (const char* name : {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability",
                            "k_goal", "k_vor", "step_length", "max_steps", "voronoi_mode", "prune_threshold",
-                           "clearance_margin", "safety_certificates"})
+                           "clearance_margin", "safety_certificates", "informed_radius"})
     EXPECT_TRUE(planner->params().hasParam(name)) << name;
   p.pdef->setOptimizationObjective(std::make_shared<ob::MaximizeMinClearanceObjective>(p.si));
   planner->setProblemDefinition(p.pdef);
@@ -232,13 +236,14 @@ class NoClearanceChecker : public ob::StateValidityChecker {
 /// The solution path's coordinates from a fresh process seeded with `seed`; on `scene`, with
 /// or without the safety certificates (an EXACT clearance).
 std::string path_in_child(std::uint32_t seed, const Scene& scene = test::bug_scene(),
-                          bool certificates = true) {
+                          bool certificates = true, bool informed_radius = false) {
   return test::output_of_child([&] {
     ompl::RNG::setSeed(seed);
     const test::Problem p = test::make_problem(scene);
     if (!certificates) p.si->setStateValidityChecker(std::make_shared<NoClearanceChecker>(p.si));
     auto planner = std::make_shared<AMRRTstar>(p.si, p.world);
     planner->setSafetyCertificates(certificates);
+    planner->setInformedRadius(informed_radius);
     // The Edges weights use the checker's clearance, which the NoClearanceChecker run has not:
     // weigh by length only, so that both runs sample alike and only the certificates differ.
     PotentialParams potential = planner->getPotentialParams();
@@ -274,6 +279,43 @@ TEST(AMRRTstar, SafetyCertificatesChangeNoDecision) {
     EXPECT_EQ(with.rfind("status Exact solution", 0), 0u) << scene.name << ": " << with;
     EXPECT_EQ(with, without) << scene.name;
   }
+}
+
+/// Length of the path printed by path_in_child (metres).
+double printed_length(const std::string& out) {
+  std::istringstream lines(out.substr(out.find('\n') + 1));
+  std::string x, y;
+  std::vector<Vec2> points;
+  while (lines >> x >> y) points.emplace_back(std::strtod(x.c_str(), nullptr), std::strtod(y.c_str(), nullptr));
+  double length = 0.0;
+  for (std::size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
+  return length;
+}
+
+TEST(AMRRTstar, InformedRadiusActsOnlyWhereTheEllipseIsSmallerThanTheMap) {
+  // The radius uses min(map area, ellipse area) for the best cost c: while the ellipse with foci
+  // start and goal, major axis c, covers more area than the map (pi c/2 sqrt(c^2 - |goal - start|^2)/2,
+  // computed here from the final path; costs only fall), the run must be the same bit for bit; where
+  // it is smaller the radius shrinks and the same seed gives another tree.
+  int same = 0, different = 0;
+  for (const Scene& scene : test::paper_scenes()) {
+    const std::string off = path_in_child(7, scene, false, false), on = path_in_child(7, scene, false, true);
+    ASSERT_EQ(on.rfind("status Exact solution", 0), 0u) << scene.name << ": " << on;
+    const double c = printed_length(on);
+    const double foci = (scene.goal.position() - scene.start.position()).norm();
+    const double ellipse = M_PI * 0.25 * c * std::sqrt(std::max(0.0, c * c - foci * foci));
+    const double map = scene.bounds.width() * scene.bounds.height();
+    // A margin for the goal tolerance (the path ends up to 0.05 m before the goal focus).
+    if (ellipse > 1.05 * map) {
+      EXPECT_EQ(on, off) << scene.name;
+      ++same;
+    } else if (ellipse < 0.95 * map) {
+      EXPECT_NE(on, off) << scene.name;
+      ++different;
+    }
+  }
+  EXPECT_GE(same, 1);
+  EXPECT_GE(different, 3);
 }
 
 }  // namespace

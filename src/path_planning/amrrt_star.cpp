@@ -79,6 +79,8 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, AttractionSource source)
   declareParam<double>("rewire_factor", this, &AMRRTstar::setRewireFactor, &AMRRTstar::getRewireFactor,
                        "1.0:0.01:2.0");
   declareParam<bool>("use_k_nearest", this, &AMRRTstar::setKNearest, &AMRRTstar::getKNearest, "0,1");
+  declareParam<bool>("informed_radius", this, &AMRRTstar::setInformedRadius, &AMRRTstar::getInformedRadius,
+                     "0,1");
   declareParam<bool>("safety_certificates", this, &AMRRTstar::setSafetyCertificates,
                      &AMRRTstar::getSafetyCertificates, "0,1");
   declareParam<double>("prune_threshold", this, &AMRRTstar::setPruneThreshold, &AMRRTstar::getPruneThreshold,
@@ -202,12 +204,21 @@ void AMRRTstar::setup() {
                           : nullptr;
   const double d = static_cast<double>(si_->getStateDimension());
   k_rrt_ = rewire_factor_ * std::pow(2.0, d + 1.0) * boost::math::constants::e<double>() * (1.0 + 1.0 / d);
-  const double unit_ball = std::pow(M_PI, d / 2.0) / std::tgamma(d / 2.0 + 1.0);
-  r_rrt_ = rewire_factor_ * 2.0 * std::pow((1.0 + 1.0 / d) * si_->getSpaceMeasure() / unit_ball, 1.0 / d);
   // Built here, not on the first solve(), so that every random generator of a run exists when
   // setup() returns (MotionPlanner seeds them through OMPL's seed sequence under a lock).
   if (!sampler_ && pdef_ && pdef_->getStartStateCount() > 0 && pdef_->getGoal())
     sampler_ = std::make_shared<PotentialInformedSampler>(pdef_, 100, attraction_, potential_);
+  update_radius_constant();
+}
+
+void AMRRTstar::update_radius_constant() {
+  const double d = static_cast<double>(si_->getStateDimension());
+  const double unit_ball = std::pow(M_PI, d / 2.0) / std::tgamma(d / 2.0 + 1.0);
+  double measure = si_->getSpaceMeasure();
+  const double best = best_cost_.load();
+  if (informed_radius_ && sampler_ && std::isfinite(best))
+    measure = std::min(measure, sampler_->getInformedMeasure(ob::Cost(best)));
+  r_rrt_ = rewire_factor_ * 2.0 * std::pow((1.0 + 1.0 / d) * measure / unit_ball, 1.0 / d);
 }
 
 bool AMRRTstar::build_attraction(const ob::PlannerTerminationCondition& ptc) {
@@ -292,6 +303,7 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
   if (!sampler_) sampler_ = std::make_shared<PotentialInformedSampler>(pdef_, 100, attraction_, potential_);
   if (!build_attraction(ptc)) return finish();
   if (update_best_solution() && pruned_at_cost_ == 0.0) pruned_at_cost_ = best_cost_.load();
+  update_radius_constant();  // a warm start's solution, or the sampler built after setup()
 
   const ob::OptimizationObjectivePtr objective = pdef_->getOptimizationObjective();
   Motion sample_motion;

@@ -160,6 +160,7 @@ void AMRRTstar::solution_improved() {
     std::reverse(states.begin(), states.end());
     callback(this, states, ob::Cost(best));
   }
+  if (informed_radius_) update_radius_constant();
   if (pruned_at_cost_ == 0.0) pruned_at_cost_ = best;
   if (prune_threshold_ < 1.0 && best < (1.0 - prune_threshold_) * pruned_at_cost_) {
     prune(best);

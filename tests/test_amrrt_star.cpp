@@ -204,13 +204,15 @@ TEST(AMRRTstar, RejectsNonPathLengthObjectivesAndBadParameters) {
   auto planner = std::make_shared<AMRRTstar>(p.si, p.world);
   EXPECT_THROW(planner->setRange(-1.0), std::invalid_argument);
   EXPECT_THROW(planner->setGoalBias(1.5), std::invalid_argument);
+  EXPECT_THROW(planner->setInformedRewireFactor(0.0), std::invalid_argument);
   PotentialParams bad;
   bad.attraction_probability = 1.0;
   EXPECT_THROW(planner->setPotentialParams(bad), std::invalid_argument);
   EXPECT_THROW(AMRRTstar(p.si, std::shared_ptr<const CollisionWorld>()), std::invalid_argument);
-  for (const char* name : {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability",
-                           "k_goal", "k_vor", "step_length", "max_steps", "voronoi_mode", "prune_threshold",
-                           "clearance_margin", "safety_certificates", "informed_radius"})
+  for (const char* name :
+       {"range", "goal_bias", "rewire_factor", "use_k_nearest", "attraction_probability", "k_goal", "k_vor",
+        "step_length", "max_steps", "voronoi_mode", "prune_threshold", "clearance_margin",
+        "safety_certificates", "informed_radius", "informed_rewire_factor"})
     EXPECT_TRUE(planner->params().hasParam(name)) << name;
   p.pdef->setOptimizationObjective(std::make_shared<ob::MaximizeMinClearanceObjective>(p.si));
   planner->setProblemDefinition(p.pdef);
@@ -286,7 +288,8 @@ double printed_length(const std::string& out) {
   std::istringstream lines(out.substr(out.find('\n') + 1));
   std::string x, y;
   std::vector<Vec2> points;
-  while (lines >> x >> y) points.emplace_back(std::strtod(x.c_str(), nullptr), std::strtod(y.c_str(), nullptr));
+  while (lines >> x >> y)
+    points.emplace_back(std::strtod(x.c_str(), nullptr), std::strtod(y.c_str(), nullptr));
   double length = 0.0;
   for (std::size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
   return length;

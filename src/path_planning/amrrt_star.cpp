@@ -81,6 +81,8 @@ AMRRTstar::AMRRTstar(const ob::SpaceInformationPtr& si, AttractionSource source)
   declareParam<bool>("use_k_nearest", this, &AMRRTstar::setKNearest, &AMRRTstar::getKNearest, "0,1");
   declareParam<bool>("informed_radius", this, &AMRRTstar::setInformedRadius, &AMRRTstar::getInformedRadius,
                      "0,1");
+  declareParam<double>("informed_rewire_factor", this, &AMRRTstar::setInformedRewireFactor,
+                       &AMRRTstar::getInformedRewireFactor, "1.0:0.01:4.0");
   declareParam<bool>("safety_certificates", this, &AMRRTstar::setSafetyCertificates,
                      &AMRRTstar::getSafetyCertificates, "0,1");
   declareParam<double>("prune_threshold", this, &AMRRTstar::setPruneThreshold, &AMRRTstar::getPruneThreshold,
@@ -157,6 +159,9 @@ double fraction_setting(double value, const char* name) {
 void AMRRTstar::setRange(double range) { range_ = positive_setting(range, "range"); }
 void AMRRTstar::setGoalBias(double goal_bias) { goal_bias_ = fraction_setting(goal_bias, "goal_bias"); }
 void AMRRTstar::setRewireFactor(double factor) { rewire_factor_ = positive_setting(factor, "rewire_factor"); }
+void AMRRTstar::setInformedRewireFactor(double factor) {
+  informed_rewire_factor_ = positive_setting(factor, "informed_rewire_factor");
+}
 void AMRRTstar::setPruneThreshold(double fraction) {
   prune_threshold_ = fraction_setting(fraction, "prune_threshold");
 }
@@ -214,11 +219,13 @@ void AMRRTstar::setup() {
 void AMRRTstar::update_radius_constant() {
   const double d = static_cast<double>(si_->getStateDimension());
   const double unit_ball = std::pow(M_PI, d / 2.0) / std::tgamma(d / 2.0 + 1.0);
-  double measure = si_->getSpaceMeasure();
+  const auto gamma = [&](double factor, double measure) {
+    return factor * 2.0 * std::pow((1.0 + 1.0 / d) * measure / unit_ball, 1.0 / d);
+  };
+  r_rrt_ = gamma(rewire_factor_, si_->getSpaceMeasure());
   const double best = best_cost_.load();
   if (informed_radius_ && sampler_ && std::isfinite(best))
-    measure = std::min(measure, sampler_->getInformedMeasure(ob::Cost(best)));
-  r_rrt_ = rewire_factor_ * 2.0 * std::pow((1.0 + 1.0 / d) * measure / unit_ball, 1.0 / d);
+    r_rrt_ = std::min(r_rrt_, gamma(informed_rewire_factor_, sampler_->getInformedMeasure(ob::Cost(best))));
 }
 
 bool AMRRTstar::build_attraction(const ob::PlannerTerminationCondition& ptc) {

@@ -23,10 +23,11 @@
 /// log n), the constant of OMPL's RRT* and Informed RRT*. The radius is the default: in the plane
 /// it holds fewer neighbours than k for about the same path length (docs/benchmarks.md, "The
 /// neighbourhood rule").
-/// With informed_radius, once a solution of cost c exists, mu(X) in gamma is replaced by
-/// min(mu(X), measure of the informed set for c), recomputed whenever c drops (OMPL's Informed RRT*
-/// "pruned measure"; Gammell et al.): samples then come only from that set, so the
-/// asymptotic-optimality argument holds for the informed subproblem.
+/// With informed_radius, once a solution of cost c exists, gamma is the smaller of the above and
+/// the same constant with informed_rewire_factor for rewire_factor and the measure of the informed set
+/// for c for mu(X), recomputed whenever c drops (OMPL's Informed RRT* "pruned measure"; Gammell et
+/// al.): samples then come only from that set, so the asymptotic-optimality argument holds for the
+/// informed subproblem.
 ///
 /// When the best cost has dropped by more than `prune_threshold` (a fraction) since the last pruning, nodes
 /// that cannot lie on a better solution (admissible cost-to-come from the start plus admissible cost-to-go
@@ -144,6 +145,10 @@ class AMRRTstar : public ompl::base::Planner {
   /// space's (false); see the class comment. Default false. No effect with k-nearest neighbours.
   void setInformedRadius(bool use) { informed_radius_ = use; }
   bool getInformedRadius() const { return informed_radius_; }
+  /// The rewire factor of the informed set's radius (informed_radius; >= 1 keeps asymptotic
+  /// optimality). Default 1.1. @throws std::invalid_argument if factor is not finite and > 0.
+  void setInformedRewireFactor(double factor);
+  double getInformedRewireFactor() const { return informed_rewire_factor_; }
   /// Safety certificates (see the class comment) when the checker's clearance is EXACT. Default
   /// off: on the five test scenes the clearance queries cost more than the motion checks they save.
   void setSafetyCertificates(bool use) { safety_certificates_ = use; }
@@ -238,7 +243,7 @@ class AMRRTstar : public ompl::base::Planner {
   std::size_t rewire_candidates(double cost);
   /// After a better solution: reports it and prunes when the cost dropped enough.
   void solution_improved();
-  /// Sets r_rrt_ for the space's measure or, with informed_radius_ and a solution, the informed set's.
+  /// Sets r_rrt_ from the space's measure and, with informed_radius_ and a solution, the informed set's.
   void update_radius_constant();
   void set_cost(Motion* motion, double cost);
   /// Gathers the neighbours of `motion` into neighbours_ and the index of the cheapest into cheapest_.
@@ -266,6 +271,7 @@ class AMRRTstar : public ompl::base::Planner {
   double rewire_factor_ = 1.1;
   bool use_k_nearest_ = false;
   bool informed_radius_ = false;
+  double informed_rewire_factor_ = 1.1;
   bool safety_certificates_ = false;
   bool use_certificates_ = false;  // set in setup(): see motion_valid()
   // Set in setup() when the space's motion validator is a planar WorldMotionValidator.
@@ -290,7 +296,7 @@ class AMRRTstar : public ompl::base::Planner {
   double approximate_distance_ = 0.0;
   double pruned_at_cost_ = 0.0;
   double k_rrt_ = 0.0;
-  double r_rrt_ = 0.0;  // gamma of the radius rule, for the measure of radius_measure()
+  double r_rrt_ = 0.0;  // gamma of the radius rule (update_radius_constant())
   // Reused per iteration so the loop does not allocate.
   std::vector<Neighbour> neighbours_;  // the first neighbour_count_ are of the last query (a buffer)
   std::size_t neighbour_count_ = 0;

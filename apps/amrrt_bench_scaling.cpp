@@ -17,7 +17,8 @@
 // than half the reserve is left. Reported: the path stage's wall and CPU time over --time
 // (time_ratio_*: 1.0 is exactly on time), the smoothing's over its budget, the reserve
 // (smooth_ratio_*), the whole call's over the whole deadline (total_ratio_*), and what the setup built
-// the attraction from (attraction: 0 boundaries, 1 obstacle centres, 2 none). The reference shortest
+// the attraction from (attraction: 0 boundaries, 1 obstacle centres, 2 none); spline: 1 when the followed
+// path is the optimizer's B-spline (0: the stage-1 path, rounded for a disk robot). The reference shortest
 // path is timed alone (reference_ms, 10 s limit). Manual time = wall time of load + plan (prepare not
 // included).
 // --cpu-clock puts the deadlines on the planning thread's CPU clock (MotionRequest::clock): the ratios
@@ -225,6 +226,8 @@ void plan_and_report(benchmark::State& state, const Scene& scene,
   state.counters["solved"] =
       plan.status == MotionPlanStatus::Ok || plan.status == MotionPlanStatus::NoSafeSpeed;
   state.counters["path_m"] = plan.optimized_path_length;
+  state.counters["spline"] =
+      plan.path_source == PathSource::Spline ? 1.0 : 0.0;  // the optimizer's result kept
 }
 
 void BM_Disks(benchmark::State& state) {

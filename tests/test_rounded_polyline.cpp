@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -97,6 +98,39 @@ TEST(RoundCorners, StraightAndTwoPointPathsAreOnlyResampled) {
   EXPECT_EQ(r.points.back(), Vec2(2.0, 0.0));
   for (std::size_t i = 1; i < r.points.size(); ++i)
     EXPECT_LE((r.points[i] - r.points[i - 1]).norm(), 0.3 + 1e-12);
+}
+
+// The estimate's count in closed form: a corner's first arc has ceil(|turn| max(r / spacing, 1 / 0.05))
+// checks, r = tangent / tan(|turn| / 2) with the tangent half the shorter leg; its time is measured
+// by two readings of the given clock around the timed checks (here a fake clock, 1 us per reading).
+TEST(EstimateRounding, CountsEveryFirstArcsChecksAndTimesThemOnTheGivenClock) {
+  const CollisionWorld world = empty_world();
+  const std::vector<Vec2> path{{0.0, 0.0}, {1.0, 0.0}, {1.0, 3.0}, {0.0, 3.0}, {0.0, 2.5}};  // arcs apart
+  int readings = 0;
+  StopCondition fake;
+  fake.clock = [&readings] {
+    return StopCondition::Clock::time_point{} + std::chrono::microseconds(++readings);
+  };
+  // Corners 1 and 2: tangent 0.5, radius 0.5, 90 degrees; corner 3: tangent 0.25, radius 0.25.
+  const auto steps = [](double radius) { return std::ceil(0.5 * M_PI * std::max(radius / 0.02, 20.0)); };
+  const std::size_t expected = static_cast<std::size_t>(2 * steps(0.5) + steps(0.25));
+  const RoundingEstimate e = estimate_rounding(world, path, 0.02, fake, 8);
+  EXPECT_EQ(e.first_arc_checks, expected);
+  EXPECT_EQ(readings, 2);
+  EXPECT_DOUBLE_EQ(e.seconds_per_check, 1e-6 / 8.0);
+  EXPECT_DOUBLE_EQ(e.seconds(), static_cast<double>(expected) * 1e-6 / 8.0);
+  // In an empty world every first arc is free: round_corners then makes exactly these checks, one per
+  // sample after each arc's entry (the entry point, and those samples, carry the arc's curvature).
+  const RoundedPolyline r = round_corners(world, path, 0.02);
+  const auto on_arcs = static_cast<std::size_t>(
+      std::count_if(r.curvature.begin(), r.curvature.end(), [](double k) { return k != 0.0; }));
+  EXPECT_EQ(on_arcs, expected + 3);
+  // Fewer samples than asked for: all of them timed; none asked: no time.
+  readings = 0;
+  EXPECT_DOUBLE_EQ(estimate_rounding(world, path, 0.02, fake, 100000).seconds_per_check,
+                   1e-6 / static_cast<double>(expected + 2));
+  EXPECT_EQ(estimate_rounding(world, path, 0.02, fake, 0).seconds_per_check, 0.0);
+  EXPECT_THROW(estimate_rounding(world, {{0.0, 0.0}}, 0.02, fake, 8), std::invalid_argument);
 }
 
 TEST(RoundCorners, RejectsBadInput) {

@@ -25,17 +25,21 @@ struct Arc {
   double curvature = 0.0;
 };
 
+// Samples of an arc after its entry: at most `spacing` and kMaxStepTurn apart. A chord's direction is
+// within half a step's turn of the arc's tangent at its samples.
+int arc_steps(double turn, double radius, double spacing) {
+  return std::max(
+      1, detail::checked_int(std::ceil(std::abs(turn) * std::max(radius / spacing, 1.0 / kMaxStepTurn)),
+                             "rounded_polyline: steps of an arc"));
+}
+
 Arc corner_arc(const Vec2& vertex, const Vec2& u_in, double turn, double tangent, double spacing) {
   const double radius = tangent / std::tan(0.5 * std::abs(turn));
   const Vec2 entry = vertex - tangent * u_in;
   const double side = turn > 0.0 ? 1.0 : -1.0;
   const Vec2 normal = side * left_normal(u_in);  // towards the centre
   const double heading0 = direction(u_in);
-  // At most `spacing` and kMaxStepTurn apart: a chord's direction is within half a step's turn of the
-  // arc's tangent at its samples.
-  const int steps = std::max(
-      1, detail::checked_int(std::ceil(std::abs(turn) * std::max(radius / spacing, 1.0 / kMaxStepTurn)),
-                             "rounded_polyline: steps of an arc"));
+  const int steps = arc_steps(turn, radius, spacing);
   Arc arc;
   arc.curvature = side / radius;
   for (int j = 0; j <= steps; ++j) {
@@ -54,9 +58,8 @@ bool arc_free(const CollisionWorld& world, const Arc& arc) {
   return true;
 }
 
-}  // namespace
-
-RoundedPolyline round_corners(const CollisionWorld& world, const std::vector<Vec2>& path, double spacing) {
+// The path's points without repeats, checked as round_corners documents.
+std::vector<Vec2> distinct_points(const std::vector<Vec2>& path, double spacing) {
   if (path.size() < 2) throw std::invalid_argument("round_corners: the path needs at least two points");
   if (!(spacing > 0.0) || !std::isfinite(spacing))
     throw std::invalid_argument("round_corners: spacing must be positive and finite");
@@ -65,6 +68,52 @@ RoundedPolyline round_corners(const CollisionWorld& world, const std::vector<Vec
     if (!q.allFinite()) throw std::invalid_argument("round_corners: a path point is not finite");
     if (p.empty() || (q - p.back()).norm() > 1e-12) p.push_back(q);
   }
+  return p;
+}
+
+// The corner at p[i]: the unit directions in and out, the signed turn and the first tangent length.
+struct Corner {
+  Vec2 u_in, u_out;
+  double turn = 0.0, tangent = 0.0;
+  bool roundable() const { return std::abs(turn) >= kMinTurn && std::abs(turn) < M_PI - 1e-6; }
+};
+
+Corner corner_at(const std::vector<Vec2>& p, std::size_t i) {
+  const Vec2 d_in = p[i] - p[i - 1], d_out = p[i + 1] - p[i];
+  Corner c{d_in.normalized(), d_out.normalized()};
+  c.turn = std::atan2(cross(c.u_in, c.u_out), c.u_in.dot(c.u_out));
+  c.tangent = 0.5 * std::min(d_in.norm(), d_out.norm());
+  return c;
+}
+
+}  // namespace
+
+RoundingEstimate estimate_rounding(const CollisionWorld& world, const std::vector<Vec2>& path, double spacing,
+                                   const StopCondition& clock, std::size_t timed_checks) {
+  const std::vector<Vec2> p = distinct_points(path, spacing);
+  RoundingEstimate estimate;
+  std::vector<Pose2> timed;  // the first arcs' samples, in order, until timed_checks + 1
+  for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+    const Corner c = corner_at(p, i);
+    if (!c.roundable()) continue;
+    const double radius = c.tangent / std::tan(0.5 * std::abs(c.turn));
+    estimate.first_arc_checks += static_cast<std::size_t>(arc_steps(c.turn, radius, spacing));
+    if (timed.size() <= timed_checks) {
+      const Arc arc = corner_arc(p[i], c.u_in, c.turn, c.tangent, spacing);
+      timed.insert(timed.end(), arc.poses.begin(), arc.poses.end());
+    }
+  }
+  if (timed.size() < 2 || timed_checks == 0) return estimate;
+  const std::size_t checks = std::min(timed_checks, timed.size() - 1);
+  const auto begin = clock.now();
+  for (std::size_t j = 1; j <= checks; ++j) (void)world.is_motion_valid(timed[j - 1], timed[j]);
+  estimate.seconds_per_check =
+      std::chrono::duration<double>(clock.now() - begin).count() / static_cast<double>(checks);
+  return estimate;
+}
+
+RoundedPolyline round_corners(const CollisionWorld& world, const std::vector<Vec2>& path, double spacing) {
+  const std::vector<Vec2> p = distinct_points(path, spacing);
   RoundedPolyline out;
   out.points.push_back(p.front());
   out.curvature.push_back(0.0);
@@ -75,13 +124,12 @@ RoundedPolyline round_corners(const CollisionWorld& world, const std::vector<Vec
   std::vector<double> turns(n, 0.0), tangent(n, 0.0);
   std::vector<Arc> arcs(n);
   for (std::size_t i = 1; i + 1 < n; ++i) {
-    const Vec2 d_in = p[i] - p[i - 1], d_out = p[i + 1] - p[i];
-    const Vec2 u_in = d_in.normalized(), u_out = d_out.normalized();
-    const double turn = turns[i] = std::atan2(cross(u_in, u_out), u_in.dot(u_out));
+    const Corner c = corner_at(p, i);
+    const double turn = turns[i] = c.turn;
     if (std::abs(turn) < kMinTurn) continue;
-    double t = 0.5 * std::min(d_in.norm(), d_out.norm());
-    for (int k = 0; k <= kMaxHalvings && std::abs(turn) < M_PI - 1e-6; ++k, t *= 0.5) {
-      Arc arc = corner_arc(p[i], u_in, turn, t, spacing);
+    double t = c.tangent;
+    for (int k = 0; k <= kMaxHalvings && c.roundable(); ++k, t *= 0.5) {
+      Arc arc = corner_arc(p[i], c.u_in, turn, t, spacing);
       if (arc_free(world, arc)) {
         tangent[i] = t;
         arcs[i] = std::move(arc);

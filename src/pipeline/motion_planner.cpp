@@ -28,6 +28,23 @@ constexpr double kCurvatureTolerance = 1e-6;
 constexpr double kAssumedWheelbaseShare = 0.6;
 constexpr double kAssumedMaxSteering = 0.6;
 
+// Checks timed for the corner rounding's estimate (a few microseconds on a large grid).
+constexpr std::size_t kTimedRoundingChecks = 8;
+
+// The time stage 2 keeps after the optimizer for round_corners on `points` (run when no spline is kept):
+// every first arc's checks at their measured cost, at most half the reserve. An upper bound in practice
+// (an arc that is not free is left at its first colliding check, and a halved one has fewer samples):
+// 2.0-2.4 times the rounding's time on the 4096^2 checkerboard (docs/reliability.md).
+std::chrono::steady_clock::duration rounding_allowance(const CollisionWorld& world,
+                                                       const std::vector<Vec2>& points, double spacing,
+                                                       const StopCondition& clock,
+                                                       std::chrono::steady_clock::duration reserve) {
+  const double seconds = estimate_rounding(world, points, spacing, clock, kTimedRoundingChecks).seconds();
+  const double most = 0.5 * std::chrono::duration<double>(reserve).count();
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(std::min(seconds, most)));
+}
+
 double polyline_length(const std::vector<Vec2>& points) {
   double length = 0.0;
   for (size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
@@ -270,11 +287,17 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       const std::optional<double> goal_heading = vehicle && request.goal_heading_constrained
                                                      ? std::optional<double>(request.goal.heading)
                                                      : std::nullopt;
+      // Without a spline, the polyline's corners are rounded (below) on this stage's time: the
+      // optimizer ends earlier by that fallback's estimated cost.
+      StopCondition optimize_stop = call_stop;
+      if (request.deadline && !vehicle && curve.points.size() >= 3)
+        optimize_stop = call_stop.until(
+            *request.deadline - rounding_allowance(*world, curve.points, spacing, call_stop, reserve));
       BSplineOptimizationResult smoothed;
       bool field_cut = false;
       try {
-        smoothed = impl_->optimizer_for(world, plan.curvature_limit, call_stop)
-                       .optimize(plan.raw_path, start_heading, goal_heading, call_stop,
+        smoothed = impl_->optimizer_for(world, plan.curvature_limit, optimize_stop)
+                       .optimize(plan.raw_path, start_heading, goal_heading, optimize_stop,
                                  request.start_speed > 0.0 && start_heading
                                      ? std::optional<double>(request.start_curvature)
                                      : std::nullopt);
@@ -300,7 +323,7 @@ MotionPlan MotionPlanner::plan(const std::shared_ptr<const CollisionWorld>& worl
       } else if (smoothed.attempts > 0) {
         fallback_reason = "the B-spline stage ended " + to_string(smoothed.outcome);
       }
-      if (smoothed.time_limit_reached && call_stop.expired()) {
+      if (smoothed.time_limit_reached && optimize_stop.expired()) {
         plan.deadline_cut = plan.cut.optimization = true;
         if (plan.path_source != PathSource::Spline && !field_cut)
           fallback_reason = "the deadline cut the B-spline stage";

@@ -14,9 +14,11 @@
 ///
 /// Units: metres, 1/m (positive turning left). World frame.
 
+#include <cstddef>
 #include <vector>
 
 #include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/stop_condition.hpp"
 
 namespace amrrt {
 
@@ -36,5 +38,18 @@ struct RoundedPolyline {
 /// @throws std::invalid_argument for fewer than two points, a non-finite point or a spacing that is not
 ///         positive and finite.
 RoundedPolyline round_corners(const CollisionWorld& world, const std::vector<Vec2>& path, double spacing);
+
+/// What round_corners(world, path, spacing) will cost, known before it runs (a caller keeps time for it).
+struct RoundingEstimate {
+  std::size_t first_arc_checks = 0;  ///< motion checks of every corner's first (longest) arc
+  double seconds_per_check = 0.0;    ///< one check's measured time on `clock` (0: none timed)
+  double seconds() const { return static_cast<double>(first_arc_checks) * seconds_per_check; }
+};
+
+/// Counts the first arcs' motion checks and times `timed_checks` of them (the first corners' arcs)
+/// on `clock`'s clock (its deadline and cancel flag are not read).
+/// @throws std::invalid_argument as round_corners does.
+RoundingEstimate estimate_rounding(const CollisionWorld& world, const std::vector<Vec2>& path, double spacing,
+                                   const StopCondition& clock, std::size_t timed_checks);
 
 }  // namespace amrrt

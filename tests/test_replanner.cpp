@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -684,6 +685,60 @@ TEST_F(ReplannerTest, ObstacleUpdateCutByTheCallersBudgetStillPlansInTheNewWorld
   EXPECT_TRUE(updated.world()->obstacles().empty());
   EXPECT_TRUE(updated.set_obstacles(blocked));  // unbounded: prepared
   EXPECT_TRUE(updated.set_obstacles(blocked));  // unchanged: nothing to prepare
+}
+
+// The setup under the caller's budget (Replanner::create) on a fake clock, 1 us per reading: the stop is
+// read before and after the collision world's build and then polled by the distance field's, so a deadline
+// at 2.5 us lets the world be built and cuts the field. A cut field still plans (the first full plan builds
+// it) as an uncut setup does; a stop before the world, or a cancel, gives no replanner and says where.
+TEST_F(ReplannerTest, SetupWithinTheCallersBudgetSaysWhatWasCut) {
+  ReplannerConfig config = corridor_config(scene);
+  std::int64_t readings = 0;
+  StopCondition fake;
+  fake.clock = [&readings] {
+    return std::chrono::steady_clock::time_point{} + std::chrono::microseconds(++readings);
+  };
+  const auto at = [&](double us) {
+    readings = 0;
+    StopCondition stop = fake;
+    stop.deadline = std::chrono::steady_clock::time_point{} +
+                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        std::chrono::duration<double, std::micro>(us));
+    return stop;
+  };
+  ReplannerSetup ready = Replanner::create(config, scene, at(3.6e9));
+  ASSERT_EQ(ready.status, ReplannerSetupStatus::Ready) << ready.message;
+  ASSERT_TRUE(ready.replanner);
+  EXPECT_TRUE(ready.message.empty());
+  const std::int64_t ready_readings = readings;
+
+  ReplannerSetup cut = Replanner::create(config, scene, at(2.5));
+  ASSERT_EQ(cut.status, ReplannerSetupStatus::FieldCut) << cut.message;
+  ASSERT_TRUE(cut.replanner);
+  EXPECT_NE(cut.message.find("distance field"), std::string::npos) << cut.message;
+  EXPECT_LT(readings, ready_readings);  // the field's build stopped early
+  EXPECT_EQ(cut.replanner->world()->obstacles().size(), scene.obstacles.size());
+  const ReplanResult after_cut = cut.replanner->cycle(request);
+  const ReplanResult uncut = ready.replanner->cycle(request);
+  ASSERT_EQ(uncut.status, ReplanStatus::Ok) << uncut.message;
+  ASSERT_EQ(after_cut.status, uncut.status) << after_cut.message;
+  expect_same_trajectory(after_cut.trajectory, uncut.trajectory);
+
+  const ReplannerSetup late = Replanner::create(config, scene, at(0.5));
+  EXPECT_EQ(late.status, ReplannerSetupStatus::Stopped);
+  EXPECT_FALSE(late.replanner);
+  EXPECT_NE(late.message.find("before the collision world"), std::string::npos) << late.message;
+  std::atomic<bool> cancel{true};
+  StopCondition cancelled;
+  cancelled.cancel = &cancel;
+  const ReplannerSetup none = Replanner::create(config, scene, cancelled);
+  EXPECT_EQ(none.status, ReplannerSetupStatus::Stopped);
+  EXPECT_FALSE(none.replanner);
+  EXPECT_NE(none.message.find("cancelled"), std::string::npos) << none.message;
+  // Bad input is an error, as for the constructor.
+  ReplannerConfig bad = config;
+  bad.speed_segments = 0;
+  EXPECT_THROW(Replanner::create(bad, scene, StopCondition{}), std::invalid_argument);
 }
 
 // A drive with static obstacles changing (a cone set down in the left lane, later moved) behind a stopped

@@ -271,15 +271,51 @@ struct Replanner::Impl {
 
 Replanner::Replanner(ReplannerConfig config, const Bounds2& bounds, const Footprint& robot,
                      const std::vector<StaticObstacle>& obstacles, const ReplanGoal& goal,
-                     std::shared_ptr<const OccupancyGrid> occupancy) {
+                     std::shared_ptr<const OccupancyGrid> occupancy)
+    : Replanner(std::move(
+          create(std::move(config), bounds, robot, obstacles, goal, std::move(occupancy), StopCondition{})
+              .replanner->impl_)) {}
+
+Replanner::Replanner(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+ReplannerSetup Replanner::create(ReplannerConfig config, const Bounds2& bounds, const Footprint& robot,
+                                 const std::vector<StaticObstacle>& obstacles, const ReplanGoal& goal,
+                                 std::shared_ptr<const OccupancyGrid> occupancy, const StopCondition& stop) {
   config.validate();
   check_goal(goal);
+  ReplannerSetup setup;
+  const auto stopped = [&stop](const char* where) {
+    return std::string(stop.cancelled() ? "cancelled" : "the setup's deadline passed") + where;
+  };
+  if (stop.should_stop()) {
+    setup.message = stopped(" before the collision world's build: no replanner");
+    return setup;
+  }
   const double cpu_start = thread_cpu_ms();
   auto world = std::make_shared<const CollisionWorld>(bounds, robot, obstacles, std::move(occupancy));
   const double build_ms = thread_cpu_ms() - cpu_start;
-  impl_ = std::make_unique<Impl>(std::move(config), std::move(world), goal);
-  impl_->set_around_floor(build_ms);
-  impl_->planner.prepare(impl_->world);
+  if (stop.should_stop()) {
+    setup.message = stopped(" in the collision world's build: no replanner");
+    return setup;
+  }
+  Replanner replanner(std::make_unique<Impl>(std::move(config), std::move(world), goal));
+  replanner.impl_->set_around_floor(build_ms);
+  const bool prepared = replanner.impl_->planner.prepare(replanner.impl_->world, stop);
+  if (stop.cancelled()) {
+    setup.message = "cancelled in the distance field's build: no replanner";
+    return setup;
+  }
+  setup.status = prepared ? ReplannerSetupStatus::Ready : ReplannerSetupStatus::FieldCut;
+  if (!prepared)
+    setup.message = "the setup's deadline cut the distance field's build: the first full plan builds it";
+  setup.replanner.emplace(std::move(replanner));
+  return setup;
+}
+
+ReplannerSetup Replanner::create(ReplannerConfig config, const Scene& scene, const StopCondition& stop) {
+  return create(std::move(config), scene.bounds, scene.robot, scene.obstacles,
+                ReplanGoal{scene.goal, scene.goal_tolerance, scene.goal_heading_constrained}, scene.occupancy,
+                stop);
 }
 
 Replanner::Replanner(ReplannerConfig config, const Scene& scene)

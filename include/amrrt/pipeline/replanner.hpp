@@ -192,6 +192,8 @@ struct ReplanResult {
 /// relative_time shifted to t). @throws std::invalid_argument for an empty trajectory.
 TrajectoryPoint trajectory_point_at(const std::vector<TrajectoryPoint>& trajectory, double t);
 
+struct ReplannerSetup;
+
 class Replanner {
  public:
   /// A replanner for a robot of footprint `robot` among `obstacles` (and the cells of `occupancy`, a
@@ -204,6 +206,12 @@ class Replanner {
   /// The scene's bounds, robot, static obstacles, grid layer and goal (its dynamic obstacles are the
   /// caller's predictions).
   Replanner(ReplannerConfig config, const Scene& scene);
+  /// As the constructors, within `stop` (the caller's setup budget or cancel flag); see ReplannerSetup.
+  /// @throws std::invalid_argument as the constructors.
+  static ReplannerSetup create(ReplannerConfig config, const Bounds2& bounds, const Footprint& robot,
+                               const std::vector<StaticObstacle>& obstacles, const ReplanGoal& goal,
+                               std::shared_ptr<const OccupancyGrid> occupancy, const StopCondition& stop);
+  static ReplannerSetup create(ReplannerConfig config, const Scene& scene, const StopCondition& stop);
   ~Replanner();
   Replanner(Replanner&&) noexcept;
   Replanner& operator=(Replanner&&) noexcept;
@@ -235,7 +243,24 @@ class Replanner {
 
  private:
   struct Impl;
+  explicit Replanner(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
+};
+
+/// How Replanner::create's setup ended.
+enum class ReplannerSetupStatus {
+  Ready,     ///< built whole: the collision world and the data MotionPlanner::prepare caches
+  FieldCut,  ///< the stop's deadline cut the distance field's build (nothing of it is kept): the replanner
+             ///< works; its first full plan builds the field within that cycle's deadline
+  Stopped,   ///< the cancel flag, or the deadline before the collision world was built (its build cannot
+             ///< be interrupted: the stop is read before and after it): no replanner
+};
+
+/// A Replanner built within a budget, or none, with what was cut.
+struct ReplannerSetup {
+  ReplannerSetupStatus status = ReplannerSetupStatus::Stopped;
+  std::optional<Replanner> replanner;  ///< none exactly when Stopped
+  std::string message;                 ///< what was cut (empty when Ready)
 };
 
 }  // namespace amrrt

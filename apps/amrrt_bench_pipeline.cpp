@@ -19,6 +19,7 @@
 #include "amrrt/pipeline/motion_planner.hpp"
 #include "amrrt/scene/scene_io.hpp"
 #include "drive_simulation.hpp"
+#include "support/checked_int.hpp"
 
 namespace {
 
@@ -66,7 +67,10 @@ BENCHMARK(BM_PipelineNormalScene)
 double percentile95(const std::vector<double>& values) {
   std::vector<double> v = values;
   std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size()))) - 1];
+  return v.empty() ? 0.0
+                   : v[amrrt::detail::checked_size(std::ceil(0.95 * static_cast<double>(v.size())),
+                                                   "percentile rank") -
+                       1];
 }
 
 // The whole pipeline for a passenger car (scene argument): a new seed per repetition; the

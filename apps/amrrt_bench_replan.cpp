@@ -34,6 +34,7 @@
 #include "amrrt/pipeline/logging.hpp"
 #include "amrrt/pipeline/replanner.hpp"
 #include "amrrt/scene/scene_io.hpp"
+#include "support/checked_int.hpp"
 
 namespace {
 
@@ -48,7 +49,8 @@ constexpr auto kFirstDeadline = std::chrono::milliseconds(30000);
 double nearest_rank(std::vector<double> values, double share) {
   std::sort(values.begin(), values.end());
   if (values.empty()) return 0.0;
-  const auto rank = static_cast<std::size_t>(std::ceil(share * static_cast<double>(values.size())));
+  const std::size_t rank =
+      amrrt::detail::checked_size(std::ceil(share * static_cast<double>(values.size())), "nearest rank");
   return values[std::max<std::size_t>(rank, 1) - 1];
 }
 

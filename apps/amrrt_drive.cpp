@@ -19,6 +19,7 @@
 #include "amrrt/visualization/svg.hpp"
 #include "command_line.hpp"
 #include "drive_simulation.hpp"
+#include "support/checked_int.hpp"
 
 namespace {
 
@@ -164,8 +165,10 @@ void write_fig6(const std::string& file, const Scene& course, const DriveResult&
 double percentile(std::vector<double> values, double q) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
-  const size_t k = static_cast<size_t>(std::ceil(q * static_cast<double>(values.size()))) - 1;
-  return values[std::min(k, values.size() - 1)];
+  // Nearest rank, at least the first (q = 0 gave rank 0 - 1: the largest value).
+  const size_t rank =
+      amrrt::detail::checked_size(std::ceil(q * static_cast<double>(values.size())), "percentile rank");
+  return values[std::min(std::max<size_t>(rank, 1), values.size()) - 1];
 }
 
 }  // namespace

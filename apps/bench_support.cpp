@@ -11,6 +11,8 @@
 #include <set>
 #include <sstream>
 
+#include "support/checked_int.hpp"
+
 namespace amrrt::apps {
 
 namespace {
@@ -226,7 +228,7 @@ Summary summarize(std::vector<double> values) {
   std::sort(values.begin(), values.end());
   const auto quantile = [&values](double p) {
     const double h = p * static_cast<double>(values.size() - 1);
-    const auto lo = static_cast<size_t>(std::floor(h));
+    const size_t lo = amrrt::detail::checked_size(std::floor(h), "quantile rank");
     const size_t hi = std::min(lo + 1, values.size() - 1);
     return values[lo] + (h - static_cast<double>(lo)) * (values[hi] - values[lo]);
   };

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,24 @@ TEST(CheckedInt, RejectsWhatAnIntCannotHoldNamingWhatItCounts) {
       ADD_FAILURE() << "no error for " << bad;
     } catch (const std::length_error& e) {
       EXPECT_NE(std::string(e.what()).find("arc_path: steps"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(CheckedSize, ConvertsEveryCountUpTo2To53Exactly) {
+  EXPECT_EQ(checked_size(0.0, "x"), 0u);
+  EXPECT_EQ(checked_size(std::ceil(2.0000001), "x"), 3u);
+  EXPECT_EQ(checked_size(4294967296.0, "x"), std::size_t{4294967296});  // past an int and a 32-bit unsigned
+  EXPECT_EQ(checked_size(kMaxCheckedSize, "x"), std::size_t{9007199254740992});
+}
+
+TEST(CheckedSize, RejectsNegativeNonFiniteAndHugeValuesNamingWhatItCounts) {
+  for (const double bad : {kNaN, kInf, -kInf, -1.0, -0.5, 2.0 * kMaxCheckedSize, 1e300}) {
+    try {
+      (void)checked_size(bad, "track_arc_path: steps");
+      ADD_FAILURE() << "no error for " << bad;
+    } catch (const std::length_error& e) {
+      EXPECT_NE(std::string(e.what()).find("track_arc_path: steps"), std::string::npos) << e.what();
     }
   }
 }

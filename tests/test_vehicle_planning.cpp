@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -56,6 +57,33 @@ TEST(TrackArcPath, FollowsAnArcAtThePlanningRadiusWithinTheLimits) {
   // Mid-arc the car is in its steady turn: yaw rate = v kappa.
   const DynamicState& mid = drive.track[drive.track.size() / 2];
   EXPECT_NEAR(mid.yaw_rate, o.speed / radius, 0.02 * o.speed / radius);
+}
+
+TEST(TrackArcPath, AMinSpeedWithNoFiniteStepBudgetIsAnErrorNamingIt) {
+  const VehiclePlanningOptions o = dynamic_options(30);
+  const ArcPath path = {{Pose2{0, 0, 0}, 0.0, 2.0}};
+  const DynamicState start = dynamic_state_at_rear_axle(o.dynamic, 2.0, {}, 0, 0);
+  const auto speed = [](double) { return 2.0; };
+  for (const double bad :
+       {0.0, -1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    try {
+      (void)track_arc_path(o, path, start, speed, bad);
+      ADD_FAILURE() << "no error for min_speed " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("min_speed"), std::string::npos) << e.what();
+    }
+  }
+  // 3 length / (min_speed dt): min_speed dt underflows to 0 (the budget was an infinite size_t).
+  try {
+    (void)track_arc_path(o, path, start, speed, 1e-300);
+    ADD_FAILURE() << "no error for min_speed 1e-300";
+  } catch (const std::length_error& e) {
+    EXPECT_NE(std::string(e.what()).find("step budget"), std::string::npos) << e.what();
+  }
+  // A small but representable one still drives the path at speed_at (the budget only bounds it).
+  const TrackedDrive drive = track_arc_path(o, path, start, speed, 1e-6);
+  EXPECT_TRUE(drive.feasible());
+  EXPECT_NEAR(drive.poses.back().x, 2.0, 0.05);
 }
 
 TEST(TrackArcPath, RejectsACurvatureBeyondTheSteeringLimit) {

@@ -9,6 +9,7 @@
 #include "amrrt/path_planning/amrrt_star.hpp"
 #include "amrrt/path_planning/ompl_validity.hpp"
 #include "amrrt_motion_grid.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt {
 
@@ -177,7 +178,8 @@ void AMRRTstar::set_cost(Motion* motion, double cost) {
 void AMRRTstar::compute_neighbours(Motion* motion) {
   const double n = static_cast<double>(nn_->size() + 1);
   const double d = static_cast<double>(si_->getStateDimension());
-  const auto k = static_cast<std::size_t>(std::ceil(k_rrt_ * std::log(n)));
+  const std::size_t k =
+      detail::checked_size(std::ceil(k_rrt_ * std::log(n)), "AM-RRT*: k nearest neighbours");
   const double radius = std::min(range_, r_rrt_ * std::pow(std::log(n) / n, 1.0 / d));
   if (grid_ == nullptr) {  // another structure: the distances from the space
     if (use_k_nearest_)

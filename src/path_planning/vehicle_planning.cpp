@@ -10,6 +10,7 @@
 #include "amrrt/path_planning/arc_path_check.hpp"
 #include "amrrt/path_planning/path_tracker.hpp"
 #include "amrrt/scene/input_limits.hpp"
+#include "support/checked_int.hpp"
 
 namespace amrrt {
 
@@ -64,6 +65,11 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
 TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
                             const DynamicState& start, const std::function<double(double)>& speed_at,
                             double min_speed) {
+  if (!(min_speed > 0.0) || !std::isfinite(min_speed))
+    throw std::invalid_argument(
+        "track_arc_path: min_speed must be positive and finite (the model is singular "
+        "at rest), got " +
+        std::to_string(min_speed));
   const DynamicBicycleParams& p = options.dynamic;
   const double tyre_time_per_speed = p.mass / (p.front_cornering_stiffness + p.rear_cornering_stiffness);
   const auto step_at = [&](double vx) {
@@ -80,7 +86,10 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
   ArcPathTracker tracker(p, reference, options.lateral_gain, options.heading_gain);
 
   // Generous step budget: the CG moves at least min_speed per second along its heading.
-  const auto max_steps = static_cast<std::size_t>(std::ceil(3.0 * length / (min_speed * dt))) + 100;
+  // A min_speed so small that the budget is no count (min_speed dt underflows) is an error naming it.
+  const std::size_t max_steps =
+      detail::checked_size(std::ceil(3.0 * length / (min_speed * dt)) + 100.0,
+                           "track_arc_path: the step budget 3 length / (min_speed dt) for this min_speed");
   // The steps a drive on the reference at speed_at takes (a long drive's vectors grow to megabytes).
   double expected_steps = 0.0;
   double piece_start = 0.0;
@@ -89,7 +98,8 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
     expected_steps += piece.length / (vx * step_at(vx));
     piece_start += piece.length;
   }
-  const std::size_t reserved = std::min(max_steps, static_cast<std::size_t>(1.1 * expected_steps)) + 2;
+  const std::size_t reserved =
+      static_cast<std::size_t>(std::min(static_cast<double>(max_steps), 1.1 * expected_steps)) + 2;
   drive.track.reserve(reserved);
   drive.poses.reserve(reserved);
   drive.steering.reserve(reserved);

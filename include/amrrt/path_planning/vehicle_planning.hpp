@@ -106,7 +106,9 @@ TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath
 /// arc length on the reference), held at least `min_speed` (> 0: the model is singular at rest);
 /// the feed-forward steering is the steady turn at the current speed; steps as
 /// options.tyre_step_share says.
-/// @pre options.validate() passes; min_speed > 0; speed_at is finite along the reference.
+/// @pre options.validate() passes; speed_at is finite along the reference.
+/// @throws std::invalid_argument naming min_speed unless it is positive and finite; std::length_error
+///         naming the step budget when min_speed is so small that 3 length / (min_speed dt) is no count.
 TrackedDrive track_arc_path(const VehiclePlanningOptions& options, const ArcPath& reference,
                             const DynamicState& start, const std::function<double(double)>& speed_at,
                             double min_speed);

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -74,6 +75,9 @@ selection:
   --budget SECONDS      time budget of the anytime runs (default 1)
   --clock cpu|wall      clock of the budget and of the times to reach the ratios (default cpu:
                         the process CPU time, robust to other load on the machine)
+  --reference-time S    time limit of each scene's reference shortest path (the optimum the
+                        ratios are over), seconds on --clock (default 10); a scene whose
+                        reference is cut has no optimum (a note on stderr, ratios NaN)
   --anytime-planners L  planners of the anytime runs (default AMRRTstar,AMRRTstarNoAttraction,
                         InformedRRTstar,InformedRRTstarRadius,InformedRRTstarPotential,PRRTstar,
                         RRTstar,SORRTstar,BITstar,ABITstar,AITstar, restricted to those not excluded)
@@ -123,6 +127,7 @@ struct Options {
   std::vector<std::uint32_t> anytime_seeds = amrrt::apps::parse_seed_set("10", "--anytime-seeds");
   unsigned iterations = 10000;
   double budget_s = 1.0;
+  double reference_time_s = amrrt::apps::kDefaultReferenceTime;
   bool cpu_clock = true;
   bool table = true;
   bool anytime = true;
@@ -193,6 +198,8 @@ Options parse_arguments(amrrt::apps::CommandLine& args) {
       o.iterations = static_cast<unsigned>(args.unsigned_value(1, 4'000'000'000u));
     } else if (args.is("--budget")) {
       o.budget_s = args.seconds_value();
+    } else if (args.is("--reference-time")) {
+      o.reference_time_s = args.seconds_value();
     } else if (args.is("--clock")) {
       o.cpu_clock = args.choice_value({"cpu", "wall"}) == "cpu";
     } else if (args.is("--no-table")) {
@@ -452,6 +459,25 @@ int run_sweep(const Options& o, const std::vector<SceneEntry>& scenes) {
   return 0;
 }
 
+// A scene with its reference path limited by --reference-time on --clock; a cut one is said on stderr.
+SceneEntry load_entry(const std::string& name, const Options& o) {
+  amrrt::StopCondition clock;
+  if (o.cpu_clock)
+    clock.clock = [] {
+      timespec t{};
+      clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+      return amrrt::StopCondition::Clock::time_point(std::chrono::seconds(t.tv_sec) +
+                                                     std::chrono::nanoseconds(t.tv_nsec));
+    };
+  SceneEntry entry = amrrt::apps::load_scene_entry(name, AMRRT_SCENES_DIR, o.reference_time_s, clock);
+  if (entry.reference_cut)
+    std::fprintf(
+        stderr,
+        "amrrt_bench: %s: the reference path was cut at its limit of %g s (--reference-time): no optimum\n",
+        entry.scene.name.c_str(), o.reference_time_s);
+  return entry;
+}
+
 int run_merge(Options o) {
   std::vector<RunResult> results;
   for (const auto& file : o.merge_csvs) {
@@ -471,7 +497,7 @@ int run_merge(Options o) {
       if (std::find(names.begin(), names.end(), r.scene) == names.end()) names.push_back(r.scene);
   }
   std::vector<SceneEntry> scenes;
-  for (const auto& name : names) scenes.push_back(amrrt::apps::load_scene_entry(name, AMRRT_SCENES_DIR));
+  for (const auto& name : names) scenes.push_back(load_entry(name, o));
   for (const auto& r : results)
     if (std::none_of(scenes.begin(), scenes.end(),
                      [&](const SceneEntry& e) { return e.scene.name == r.scene; }))
@@ -559,8 +585,7 @@ int main(int argc, char** argv) {
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
     if (options.merge) return run_merge(options);
     std::vector<SceneEntry> scenes;
-    for (const auto& name : options.scenes)
-      scenes.push_back(amrrt::apps::load_scene_entry(name, AMRRT_SCENES_DIR));
+    for (const auto& name : options.scenes) scenes.push_back(load_entry(name, options));
     if (options.list_planners) return run_list_planners(options, scenes);
     if (options.gbench) return run_gbench(options, scenes, argv[0]);
     return run_sweep(options, scenes);

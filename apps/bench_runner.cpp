@@ -63,13 +63,18 @@ struct RunningChild {
 
 }  // namespace
 
-SceneEntry load_scene_entry(const std::string& name_or_path, const std::string& scenes_dir) {
+SceneEntry load_scene_entry(const std::string& name_or_path, const std::string& scenes_dir,
+                            double reference_time_s, const StopCondition& reference_stop) {
   SceneEntry e;
   e.file = scene_file(name_or_path, scenes_dir);
   e.scene = load_scene(e.file);
   e.world = std::make_shared<const CollisionWorld>(e.scene);
   if (e.scene.robot.is_disk()) {
-    const auto reference = reference_shortest_path(e.scene, *e.world);
+    ReferenceOptions options;
+    options.time_limit_s = reference_time_s;
+    options.stop = reference_stop;
+    const auto reference = reference_shortest_path(e.scene, *e.world, options);
+    e.reference_cut = reference.timed_out;
     if (reference.found) {
       e.reference_path = reference.waypoints;
       e.reference_to_goal = reference.length;

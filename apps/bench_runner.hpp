@@ -17,6 +17,7 @@
 
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene.hpp"
+#include "amrrt/scene/stop_condition.hpp"
 #include "bench_support.hpp"
 
 namespace amrrt::apps {
@@ -29,13 +30,21 @@ struct SceneEntry {
   double optimum = std::numeric_limits<double>::quiet_NaN();            ///< goal-region optimum, metres
   std::vector<Vec2> reference_path;                                     ///< to the goal point
   double reference_to_goal = std::numeric_limits<double>::quiet_NaN();  ///< its length, metres
+  bool reference_cut = false;  ///< its time limit ended the reference path first (no optimum)
 };
+
+/// The reference shortest path's time limit in amrrt_bench (`--reference-time`), seconds.
+inline constexpr double kDefaultReferenceTime = 10.0;
 
 /// Loads a scene given by name (resolved to `scenes_dir`/NAME.yaml, else `scenes_dir`/attraction/NAME.yaml)
 /// or by path (containing a '/' or ending in ".yaml"), with its reference shortest path and optimum when the
-/// robot is a disk (NaN and empty otherwise, or when no path exists).
+/// robot is a disk (NaN and empty otherwise, or when no path exists). The reference path gets at most
+/// `reference_time_s` seconds (> 0) on `reference_stop`'s clock, and stops at its deadline or cancel flag
+/// too: when cut, the entry has reference_cut and no optimum.
 /// @throws InputError for an unreadable or invalid scene file.
-SceneEntry load_scene_entry(const std::string& name_or_path, const std::string& scenes_dir);
+SceneEntry load_scene_entry(const std::string& name_or_path, const std::string& scenes_dir,
+                            double reference_time_s = kDefaultReferenceTime,
+                            const StopCondition& reference_stop = {});
 
 /// One run: a planner on a scene (an index into the sweep's scenes) with a seed.
 struct Job {

@@ -4,7 +4,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -39,6 +42,27 @@ TEST(LoadSceneEntry, NameAndPathGiveTheSameSceneAndItsReferenceOptimum) {
   EXPECT_DOUBLE_EQ(by_path.optimum, bug().optimum);
   // No path is shorter than the straight line.
   EXPECT_GE(bug().reference_to_goal, (bug().scene.goal.position() - bug().scene.start.position()).norm());
+}
+
+TEST(LoadSceneEntry, TheReferencePathStopsAtItsLimitOnTheGivenClockAndLeavesNoOptimum) {
+  // A fake clock, 1 us per reading: the limit is a count of readings, not the machine's speed.
+  std::int64_t readings = 0;
+  StopCondition fake;
+  fake.clock = [&readings] {
+    return StopCondition::Clock::time_point{} + std::chrono::microseconds(++readings);
+  };
+  const SceneEntry cut = load_scene_entry("bug", AMRRT_SCENES_DIR, 5e-6, fake);
+  EXPECT_TRUE(cut.reference_cut);
+  EXPECT_TRUE(std::isnan(cut.optimum));
+  EXPECT_TRUE(cut.reference_path.empty());
+  EXPECT_LT(readings, 100);  // stopped near its limit, not after the whole search
+  // A set cancel flag stops it too; the default limit (10 s) leaves the bug scene's path uncut.
+  std::atomic<bool> cancel{true};
+  StopCondition cancelled;
+  cancelled.cancel = &cancel;
+  EXPECT_TRUE(load_scene_entry("bug", AMRRT_SCENES_DIR, kDefaultReferenceTime, cancelled).reference_cut);
+  EXPECT_FALSE(bug().reference_cut);
+  EXPECT_FALSE(std::isnan(bug().optimum));
 }
 
 TEST(LoadSceneEntry, MissingSceneIsAnInputError) {

@@ -274,11 +274,11 @@ struct MotionRequest {
   /// (within the curvature limit) when the robot starts moving (start_speed > 0); other paths (a car's
   /// arcs when stage 2 fails, a rounded polyline) do not take it.
   double start_curvature = 0.0;
-  /// Whole-call deadline: stage 1 stops at the earlier of it and path.time_limit, keeping
-  /// `stage_reserve` of what remains for stages 2 and 3; stage 2 is skipped when less than half
-  /// the reserve is left and stopped at the deadline; stage 3 stops sampling at it (MotionPlan::cut
-  /// says which stage was cut). What is not interruptible: building one s-t space, one B-spline
-  /// verification. None: no deadline.
+  /// Whole-call deadline: stage 1 stops at the earlier of it and path.time_limit, keeping `stage_reserve`
+  /// of what remains for stages 2 and 3; stage 2 is skipped when less than half the reserve is left, its
+  /// optimizer stopped at the deadline (a disk robot's: earlier by the estimated time of rounding the
+  /// polyline's corners, run after a cut); stage 3 stops sampling at it (MotionPlan::cut says which stage
+  /// was cut). Not interruptible: building one s-t space, one B-spline verification. None: no deadline.
   std::optional<std::chrono::steady_clock::time_point> deadline;
   /// Share of the time to the deadline kept for stages 2 and 3 when stage 1 starts, in [0, 1).
   double stage_reserve = 0.4;

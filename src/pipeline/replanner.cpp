@@ -10,6 +10,7 @@
 #include "amrrt/pipeline/predicted_occupancy.hpp"
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/input_limits.hpp"
+#include "followed_curve.hpp"
 #include "replan_paths.hpp"
 #include "replanner_stops.hpp"
 #include "support/enum_names.hpp"
@@ -146,6 +147,8 @@ struct Replanner::Impl {
   // cycles, each time with the next path seed, kStillRetries times at most.
   bool failed_by_chance = false;
   int around_retries = 0;
+  int around_reseeds = 0;  // seeds used so far: each retry takes the next one
+  bool failed_in_motion = false;  // that failure was first met while moving
   // Seconds (on the request's clock) the last search for a way around took, its world's build included:
   // a cycle with a fallback starts the next search only when that much is left before the deadline
   // (lowered by a tenth at every skip, so that one slow search does not stop them for good).
@@ -156,6 +159,9 @@ struct Replanner::Impl {
   // (around_build_floor); then what the last search was measured to overrun by (see cycle). A search starts
   // only with this much left, the first one too.
   double around_floor = 0.0, around_build_floor = 0.0, around_world_seconds = 0.0;
+  // Where (arc length in the path_arc0 frame) the car stops behind an obstacle standing still so that it
+  // can still pull out past it (replan::pull_out_stop), once chosen along the reused path.
+  std::optional<double> pull_out_stop_arc;
 
   Impl(ReplannerConfig c, std::shared_ptr<const CollisionWorld> w, const ReplanGoal& g)
       : config(std::move(c)),
@@ -437,8 +443,14 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   const std::vector<StaticObstacle> key = retry_key(request.predictions, stitch.t);
   const bool failed_here =
       failed_occupancy && similar_shapes(key, *failed_occupancy, config.slow_obstacles.retry_tolerance);
-  const bool retry = failed_here && failed_by_chance && around_retries < kStillRetries &&
-                     slow_ones_stand_still(request.predictions, stitch.t);
+  const bool still = failed_here && failed_by_chance && slow_ones_stand_still(request.predictions, stitch.t);
+  // A failure while moving does not tell about the start at rest (stopped where it can pull out): the
+  // retries start again there, once.
+  if (still && failed_in_motion && stitch.v <= kAtRestSpeed) {
+    around_retries = 0;
+    failed_in_motion = false;
+  }
+  const bool retry = still && around_retries < kStillRetries;
   const bool tried = failed_here && !retry;
 
   // 2. The previous path from the stitch point, when it is still valid in the static world.
@@ -506,6 +518,8 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     // horizon gets past it, so the speed stage plans along the rest only up to where it blocks, and its
     // time-optimal motion there is one smooth stop at the safe gap. (Along the whole rest the s-t RRT's
     // stops land anywhere short of it, and each restart creeps on.)
+    std::vector<DynamicObstacle> moved_back;
+    const std::vector<DynamicObstacle>* speed_predictions = &request.predictions;
     const std::vector<Vec2>* along = &rest->first;
     const std::vector<double>* along_curvature = &rest->second;
     std::vector<Vec2> until_stop;
@@ -518,11 +532,41 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
                            c.st_rrt.cost.comfort_gap + 2.0 * c.s_step;
       const ReferenceLine line =
           rest->second.empty() ? ReferenceLine(rest->first) : ReferenceLine(rest->first, rest->second);
-      if (const auto blocked = replan::standing_obstacle_stop(
-              line, world->bounds(), world->robot(), rest_offset, rest_offset + reach, stitch.t,
-              request.predictions, c.horizon, c.danger_distance, rest_arc0)) {
+      const auto blocked = replan::standing_obstacle_stop(line, world->bounds(), world->robot(), rest_offset,
+                                                          rest_offset + reach, stitch.t, request.predictions,
+                                                          c.horizon, c.danger_distance, rest_arc0);
+      if (!blocked) pull_out_stop_arc.reset();
+      if (blocked) {
+        // A car that may pull out past them stops where it still can (reverse is not available), or as
+        // soon as it comfortably can when it is past that point (pull_out_stop: none for a closed lane).
+        // The speed stage sees the standing obstacles moved back to match, so that it stops there as it
+        // would at the gap (a stop at the end of the planned path alone is overshot: the time-optimal
+        // profile brakes at the limit and the tracking lags).
+        double stop_at = *blocked;
+        const auto room = config.planner.vehicle
+                              ? replan::pull_out_stop(line, *world, *blocked, stitch.t, request.predictions,
+                                                      c.horizon, c.danger_distance,
+                                                      planning_curvature_limit(*config.planner.vehicle,
+                                                                               speed_limits))
+                              : std::nullopt;
+        if (!room) pull_out_stop_arc.reset();
+        if (room) {
+          // Kept from the cycle that chose it: a stop as soon as the car can (when it is past the room, at
+          // half its deceleration) planned anew each cycle would recede.
+          const double braking = stitch.v * stitch.v / (-speed_limits.a_min);
+          if (!pull_out_stop_arc)
+            pull_out_stop_arc = rest_arc0 + std::max(*room, rest_offset + braking + 4.0 * c.s_step);
+          stop_at = std::min(*blocked, *pull_out_stop_arc - rest_arc0);
+          if (stop_at < *blocked) {
+            result.message += "; room kept to pull out (" + std::to_string(*blocked - stop_at) + " m)";
+            moved_back = replan::standing_ones_moved(request.predictions, stitch.t, c.horizon,
+                                                     (stop_at - *blocked) *
+                                                         heading_vector(line.pose_at(*blocked).heading));
+            speed_predictions = &moved_back;
+          }
+        }
         // Short of the s-t space's own margin there (half an s-step and the sample it stands for).
-        const double stop_s = *blocked - 2.0 * c.s_step;
+        const double stop_s = stop_at - 2.0 * c.s_step;
         if (stop_s - rest_offset <= std::max(kAtEnd, c.s_step)) {
           if (stitch.v <= kAtRestSpeed && standing_safe_here())
             return hold("at the stop behind an obstacle standing still");
@@ -541,9 +585,9 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     const auto plan_along = [&] {
       speed = MotionPlan{};
       if (along_curvature->empty())
-        planner.plan_speed(*along, world->robot(), start, request.predictions, speed, stop);
+        planner.plan_speed(*along, world->robot(), start, *speed_predictions, speed, stop);
       else
-        planner.plan_speed(*along, *along_curvature, world->robot(), start, request.predictions, speed, stop);
+        planner.plan_speed(*along, *along_curvature, world->robot(), start, *speed_predictions, speed, stop);
     };
     plan_along();
     // Without a safe profile to that stop (moving obstacles in the way, or a start above its braking
@@ -640,6 +684,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   };
   const auto take = [&](MotionPlan plan, const std::string& note) {
     note_attraction(plan);
+    pull_out_stop_arc.reset();
     guide = plan.guide_path;
     compose(plan.trajectory, plan.optimized_path, plan.optimized_path_curvature);
     path_checked_in_world = true;  // a path free of the occupancy is free of the static obstacles
@@ -690,7 +735,8 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
                                              : (deadline - after_build) / 2);
     if (retry) {
       MotionPlannerConfig reseeded = cycle_config(config);
-      reseeded.path.seed += static_cast<std::uint32_t>(++around_retries);
+      ++around_retries;
+      reseeded.path.seed += static_cast<std::uint32_t>(++around_reseeds);
       around_planner = MotionPlanner(reseeded);
     }
     MotionPlan around = full_plan(around_planner, blocked_world, until);
@@ -712,6 +758,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       if (!failed_here) around_retries = 0;
       failed_occupancy = key;
       failed_by_chance = !around.guide_path.empty() || around.deadline_cut;
+      if (!failed_here) failed_in_motion = stitch.v > kAtRestSpeed;
     }
     around_note =
         "; no way around the slow obstacles (" + to_string(around.status) + ": " + around.message + ")";

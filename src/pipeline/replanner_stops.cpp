@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <variant>
 
 namespace amrrt::replan {
 
@@ -24,6 +26,11 @@ Bounds2 widened_bounds(Bounds2 bounds, const Vec2& lo, const Vec2& hi, double ro
   bounds.max = bounds.max.cwiseMax(hi) + Vec2::Constant(room);
   return bounds;
 }
+
+// The obstacles standing still from t over `horizon` (moving at most kStandingStill), each footprint at t
+// grown by what it moves.
+std::vector<StaticObstacle> standing_obstacles(const std::vector<DynamicObstacle>& predictions, double t,
+                                               double horizon);
 
 }  // namespace
 
@@ -64,13 +71,7 @@ std::optional<double> standing_obstacle_stop(const ReferenceLine& line, const Bo
   constexpr double kProbe = 0.25, kResolution = 0.01;
   until_s = std::min(until_s, line.length());
   if (!(until_s > from_s)) return std::nullopt;
-  std::vector<StaticObstacle> still;
-  for (const DynamicObstacle& obstacle : predictions) {
-    const double moved = predicted_motion(obstacle, t, horizon);
-    if (moved <= kStandingStill)
-      still.push_back(
-          {grown_footprint(obstacle.footprint, obstacle.trajectory.pose_at(t), moved), obstacle.name});
-  }
+  const std::vector<StaticObstacle> still = standing_obstacles(predictions, t, horizon);
   if (still.empty()) return std::nullopt;
   Vec2 lo = line.pose_at(from_s).position(), hi = lo;
   for (double s = from_s; s < until_s + kProbe; s += kProbe) {
@@ -99,6 +100,135 @@ std::optional<double> standing_obstacle_stop(const ReferenceLine& line, const Bo
     if (last) return std::nullopt;
     clear = k;
   }
+}
+
+namespace {
+
+std::vector<StaticObstacle> standing_obstacles(const std::vector<DynamicObstacle>& predictions, double t,
+                                               double horizon) {
+  std::vector<StaticObstacle> still;
+  for (const DynamicObstacle& obstacle : predictions) {
+    const double moved = predicted_motion(obstacle, t, horizon);
+    if (moved <= kStandingStill)
+      still.push_back(
+          {grown_footprint(obstacle.footprint, obstacle.trajectory.pose_at(t), moved), obstacle.name});
+  }
+  return still;
+}
+
+// The points of a shape (a circle's as the corners of its bounding square, conservative here).
+std::vector<Vec2> outline(const Shape& shape) {
+  if (const auto* c = std::get_if<Circle>(&shape))
+    return {c->center + Vec2(c->radius, c->radius), c->center + Vec2(c->radius, -c->radius),
+            c->center + Vec2(-c->radius, c->radius), c->center - Vec2(c->radius, c->radius)};
+  return shape_vertices(shape);
+}
+
+// The S-curve of pull_out_length from `start` (`side` +1 left, -1 right) and the straight run after it
+// up to `run` metres ahead of start (along its heading), as poses every kStep metres of arc.
+std::vector<Pose2> pull_out_poses(const Pose2& start, double offset, double kappa, int side, double run) {
+  constexpr double kStep = 0.1;
+  const double radius = 1.0 / kappa;
+  // Each arc turns by `turn`; beyond two radii sideways, quarter circles and a sideways straight between.
+  const double turn = offset >= 2.0 * radius ? 0.5 * M_PI : std::acos(1.0 - 0.5 * offset / radius);
+  const double sideways = std::max(0.0, offset - 2.0 * radius);
+  std::vector<Pose2> poses;
+  Pose2 at = start;
+  const auto advance = [&](double length, double curvature) {
+    const int n = std::max(1, static_cast<int>(std::ceil(length / kStep)));
+    const double ds = length / n;
+    for (int i = 0; i < n; ++i) {
+      const double h = at.heading + 0.5 * ds * curvature;  // midpoint rule: exact enough at 0.1 m
+      at = Pose2{at.x + ds * std::cos(h), at.y + ds * std::sin(h), at.heading + ds * curvature};
+      poses.push_back(at);
+    }
+  };
+  poses.push_back(at);
+  advance(turn * radius, side * kappa);
+  if (sideways > 0.0) advance(sideways, 0.0);
+  advance(turn * radius, -side * kappa);
+  at.heading = start.heading;
+  const double done = (at.position() - start.position()).dot(heading_vector(start.heading));
+  if (run > done) advance(run - done, 0.0);
+  return poses;
+}
+
+}  // namespace
+
+double pull_out_length(double offset, double kappa) {
+  const double radius = 1.0 / kappa;
+  if (offset >= 2.0 * radius) return 2.0 * radius;
+  return 2.0 * std::sqrt(std::max(0.0, offset * radius - 0.25 * offset * offset));
+}
+
+std::optional<double> pull_out_stop(const ReferenceLine& line, const CollisionWorld& world, double gap_s,
+                                    double t, const std::vector<DynamicObstacle>& predictions, double horizon,
+                                    double danger_distance, double kappa) {
+  constexpr double kClearance = 0.1, kResolution = 0.01;
+  // Gentler S-curves (more room, less heading at their middle) for where the sharpest one's swinging front
+  // would leave a narrow lane: shares of kappa tried in turn.
+  constexpr double kGentler[] = {1.0, 0.5, 1.0 / 3.0};
+  const std::vector<StaticObstacle> still = standing_obstacles(predictions, t, horizon);
+  if (still.empty() || !(kappa > 0.0)) return std::nullopt;
+  // The robot's extent about its reference point: sideways (left, right) and behind it.
+  const Footprint& robot = world.robot();
+  const double robot_left = robot.is_disk() ? robot.radius : robot.center_offset.y() + 0.5 * robot.width;
+  const double robot_right = robot.is_disk() ? robot.radius : 0.5 * robot.width - robot.center_offset.y();
+  const double robot_behind = robot.is_disk() ? robot.radius : 0.5 * robot.length - robot.center_offset.x();
+  const Pose2 gap = line.pose_at(gap_s);
+  const double reach = 2.0 / (kGentler[2] * kappa) + 30.0;
+  const CollisionWorld near(widened_bounds(world.bounds(), gap.position() - Vec2::Constant(reach),
+                                           gap.position() + Vec2::Constant(reach), 1.0),
+                            robot, still);
+  for (const double share : kGentler) {
+    const double curvature = share * kappa;
+    for (const int side : {1, -1}) {
+      // The sideways move from the gap's frame first; then from the start it gives, in that start's frame.
+      double back = 0.0;
+      Pose2 start = gap;
+      double offset = 0.0, run = 0.0;
+      for (int pass = 0; pass < 2; ++pass) {
+        const Vec2 ahead = heading_vector(start.heading), left(-ahead.y(), ahead.x());
+        double most_left = -std::numeric_limits<double>::infinity(), most_right = -most_left, farthest = most_left;
+        for (const StaticObstacle& o : still)
+          for (const Vec2& p : outline(o.shape)) {
+            most_left = std::max(most_left, (p - start.position()).dot(left));
+            most_right = std::min(most_right, (p - start.position()).dot(left));
+            farthest = std::max(farthest, (p - start.position()).dot(ahead));
+          }
+        offset = side > 0 ? most_left + danger_distance + robot_right + kClearance
+                          : -most_right + danger_distance + robot_left + kClearance;
+        if (!(offset > 0.0)) return std::nullopt;  // already clear on that side: the gap does not block
+        run = farthest + robot_behind + danger_distance + kClearance;
+        if (pass == 1) break;
+        // On the gap's 1 cm grid (the same stop from every cycle).
+        back = std::ceil(pull_out_length(offset, curvature) / kResolution) * kResolution;
+        start = gap_s - back >= 0.0 ? line.pose_at(gap_s - back)
+                                    : Pose2{gap.x - back * ahead.x(), gap.y - back * ahead.y(), gap.heading};
+      }
+      const std::vector<Pose2> poses = pull_out_poses(start, offset, curvature, side, run);
+      if (std::all_of(poses.begin(), poses.end(), [&](const Pose2& p) {
+            return world.is_valid(p) && near.is_valid(p, danger_distance);
+          }))
+        return gap_s - back;
+    }
+  }
+  return std::nullopt;
+}
+
+std::vector<DynamicObstacle> standing_ones_moved(const std::vector<DynamicObstacle>& predictions, double t,
+                                                 double horizon, const Vec2& by) {
+  std::vector<DynamicObstacle> out = predictions;
+  for (DynamicObstacle& o : out) {
+    if (predicted_motion(o, t, horizon) > kStandingStill) continue;
+    o.trajectory.start.x += by.x();
+    o.trajectory.start.y += by.y();
+    for (Trajectory::Waypoint& w : o.trajectory.waypoints) {
+      w.pose.x += by.x();
+      w.pose.y += by.y();
+    }
+  }
+  return out;
 }
 
 void path_until(const std::vector<Vec2>& path, const std::vector<double>& curvature, double s,

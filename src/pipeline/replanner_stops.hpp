@@ -42,6 +42,30 @@ std::optional<double> standing_obstacle_stop(const ReferenceLine& line, const Bo
                                              const std::vector<DynamicObstacle>& predictions, double horizon,
                                              double danger_distance, double grid_offset = 0.0);
 
+/// Longitudinal metres a car turning at most `kappa` (1/m, > 0) needs to move `offset` metres (>= 0)
+/// sideways and be straight again: two opposite arcs of radius 1/kappa (an S-curve; beyond 2/kappa
+/// sideways, two quarter circles joined by a sideways straight).
+double pull_out_length(double offset, double kappa);
+
+/// Where along `line` a car turning at most `kappa` (1/m, > 0) should stop behind the obstacles standing
+/// still (as standing_obstacle_stop) so that it can still pull out past them: `gap_s` is the stop at the
+/// safe gap (standing_obstacle_stop's result), the result lies behind it by the pull-out length (on its
+/// 1 cm grid) for the sideways move that clears them by `danger_distance`, to the left or the right, at
+/// kappa or, failing that, at a half or a third of it, when that S-curve and the straight run past them
+/// keep the robot collision-free in `world` (the static obstacles, poses every 0.1 m) and
+/// `danger_distance` from them. None when no side
+/// is clear (a closed lane: stopping at the gap is all there is) or no obstacle stands still. The result
+/// may lie behind the car (it is past the point from which it could pull out).
+std::optional<double> pull_out_stop(const ReferenceLine& line, const CollisionWorld& world, double gap_s,
+                                    double t, const std::vector<DynamicObstacle>& predictions, double horizon,
+                                    double danger_distance, double kappa);
+
+/// `predictions` with those that stand still from t over `horizon` (as standing_obstacle_stop) moved by
+/// `by` (metres, world frame): for the speed stage, so that it keeps its distance from where the car should
+/// stop (pull_out_stop) as it does from the obstacle itself.
+std::vector<DynamicObstacle> standing_ones_moved(const std::vector<DynamicObstacle>& predictions, double t,
+                                                 double horizon, const Vec2& by);
+
 /// `path` (with `curvature`, one per point, or empty) up to arc length s in (0, length]: its points
 /// before s, then the point at s (curvature interpolated).
 void path_until(const std::vector<Vec2>& path, const std::vector<double>& curvature, double s,

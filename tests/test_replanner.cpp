@@ -393,6 +393,63 @@ TEST_F(ReplannerTest, StoppedLeadCarIsApproachedInOneStop) {
   }
 }
 
+// With the other lane free, the car that stops behind a car standing still keeps room to pull out past it
+// (reverse is not available): with the path stage not planning around slow obstacles, it comes to rest
+// at least the S-curve's length further back than the danger distance (the test's own geometry: two
+// opposite arcs at the kinematic kappa_max = tan(0.6) / 2.7 moving the ego's right side 0.1 m past the
+// lead car's left side grown by the danger distance; the library plans within a curvature no larger, so
+// it keeps at least this); from there a Replanner that plans around slow obstacles pulls out past it in
+// its first cycle without reversing and keeps the danger distance.
+TEST_F(ReplannerTest, StoppedLeadCarWithTheOtherLaneFreeIsApproachedWithRoomToPullOut) {
+  DynamicObstacle lead = stopped_lead_car(scene);
+  lead.trajectory.start.x = 16.0;
+  ReplannerConfig config = corridor_config(scene);
+  config.slow_obstacles.avoid = false;
+  Replanner follower(config, scene);
+  request.ego = ego_at(scene, 1.0);
+  request.predictions = {lead};
+  ReplanResult result = follower.cycle(request);
+  double rest_x = -1.0;
+  for (int k = 0; k < 100 && rest_x < 0.0; ++k) {  // 10 s at 10 Hz, tracking exactly
+    ASSERT_FALSE(result.trajectory.empty()) << result.message;
+    EXPECT_GT(closest_approach(scene, result.trajectory, lead), kDanger) << "cycle " << k << ": " << result.message;
+    const TrajectoryPoint p = at_time(result.trajectory, request.ego.t + 0.1);
+    request.ego = EgoState{p.x, p.y, p.heading, p.curvature, p.v, p.a, p.t};
+    if (p.v <= 1e-3) rest_x = p.x;
+    result = follower.cycle(request);
+  }
+  ASSERT_GE(rest_x, 0.0) << "came to rest; last: " << result.message;
+  const double kappa = std::tan(0.6) / 2.7, radius = 1.0 / kappa;
+  // Lead car's left side at y = 2.5 + 0.9; the ego's right side 0.9 right of its axle, at y = 2.5.
+  const double offset = (2.5 + 0.9 + 0.5 + 0.1) - (2.5 - 0.9);
+  const double s_curve = 2.0 * std::sqrt(offset * radius - 0.25 * offset * offset);
+  EXPECT_GE(gap_behind(rest_x, 16.0), kDanger + s_curve - 0.05) << result.message;
+  // From where it stands, the way around.
+  ReplannerConfig around = corridor_config(scene);
+  Replanner passer(around, scene);
+  request.ego.v = request.ego.a = 0.0;
+  const ReplanResult pass = passer.cycle(request);
+  ASSERT_EQ(pass.status, ReplanStatus::Ok) << pass.message;
+  ASSERT_FALSE(pass.trajectory.empty());
+  double ahead = pass.trajectory.front().x;
+  for (const TrajectoryPoint& p : pass.trajectory) {
+    EXPECT_GE(p.x, ahead - 1e-6) << "no reversing";
+    ahead = std::max(ahead, p.x);
+  }
+  EXPECT_GT(closest_approach(scene, pass.trajectory, lead), kDanger) << pass.message;
+  // Its path passes the lead car keeping the danger distance (the test's box distance, the heading along
+  // the path's chords).
+  const auto lead_box = std::get<OrientedBox>(lead.footprint.at(lead.trajectory.start));
+  double max_x = 0.0;
+  for (std::size_t i = 1; i < pass.path.size(); ++i) {
+    const Vec2 d = pass.path[i] - pass.path[i - 1];
+    const Pose2 at{pass.path[i].x(), pass.path[i].y(), std::atan2(d.y(), d.x())};
+    EXPECT_GT(box_distance(std::get<OrientedBox>(scene.robot.at(at)), lead_box), kDanger) << "x = " << at.x;
+    max_x = std::max(max_x, at.x);
+  }
+  EXPECT_GT(max_x, 16.0 + 3.6 + 0.9) << "its rear passes the lead car's front: " << pass.message;
+}
+
 // With following as the fallback, a new search for a way around starts only when the time left covers
 // what the last one took: the first search runs to its 0.5 s time limit (no way exists), so a cycle
 // with 100 ms left skips the next one and says so; a cycle with time enough runs it again.

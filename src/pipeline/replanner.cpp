@@ -605,7 +605,9 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     }
     const bool ok = speed.status == MotionPlanStatus::Ok;
     std::vector<TrajectoryPoint> kept;  // the previous profile, from the stitch point on (s along the rest)
-    if (ok && keeps_previous_profile(speed.trajectory, stitch, request.predictions)) {
+    // (Not past a stop planned behind an obstacle standing still: the previous profile may predate it.)
+    if (ok && keeps_previous_profile(speed.trajectory, stitch, request.predictions) &&
+        (along == &rest->first || trajectory.back().s - stitch.s <= speed.trajectory.back().s + kAtEnd)) {
       kept.push_back(stitch);
       for (const TrajectoryPoint& p : trajectory)
         if (p.t > stitch.t + kSameTime) kept.push_back(p);

@@ -412,7 +412,8 @@ TEST_F(ReplannerTest, StoppedLeadCarWithTheOtherLaneFreeIsApproachedWithRoomToPu
   double rest_x = -1.0;
   for (int k = 0; k < 100 && rest_x < 0.0; ++k) {  // 10 s at 10 Hz, tracking exactly
     ASSERT_FALSE(result.trajectory.empty()) << result.message;
-    EXPECT_GT(closest_approach(scene, result.trajectory, lead), kDanger) << "cycle " << k << ": " << result.message;
+    EXPECT_GT(closest_approach(scene, result.trajectory, lead), kDanger)
+        << "cycle " << k << ": " << result.message;
     const TrajectoryPoint p = at_time(result.trajectory, request.ego.t + 0.1);
     request.ego = EgoState{p.x, p.y, p.heading, p.curvature, p.v, p.a, p.t};
     if (p.v <= 1e-3) rest_x = p.x;

@@ -147,7 +147,7 @@ struct Replanner::Impl {
   // cycles, each time with the next path seed, kStillRetries times at most.
   bool failed_by_chance = false;
   int around_retries = 0;
-  int around_reseeds = 0;  // seeds used so far: each retry takes the next one
+  int around_reseeds = 0;         // seeds used so far: each retry takes the next one
   bool failed_in_motion = false;  // that failure was first met while moving
   // Seconds (on the request's clock) the last search for a way around took, its world's build included:
   // a cycle with a fallback starts the next search only when that much is left before the deadline
@@ -543,12 +543,12 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
         // would at the gap (a stop at the end of the planned path alone is overshot: the time-optimal
         // profile brakes at the limit and the tracking lags).
         double stop_at = *blocked;
-        const auto room = config.planner.vehicle
-                              ? replan::pull_out_stop(line, *world, *blocked, stitch.t, request.predictions,
-                                                      c.horizon, c.danger_distance,
-                                                      planning_curvature_limit(*config.planner.vehicle,
-                                                                               speed_limits))
-                              : std::nullopt;
+        const auto room =
+            config.planner.vehicle
+                ? replan::pull_out_stop(line, *world, *blocked, stitch.t, request.predictions, c.horizon,
+                                        c.danger_distance,
+                                        planning_curvature_limit(*config.planner.vehicle, speed_limits))
+                : std::nullopt;
         if (!room) pull_out_stop_arc.reset();
         if (room) {
           // Kept from the cycle that chose it: a stop as soon as the car can (when it is past the room, at
@@ -559,9 +559,9 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
           stop_at = std::min(*blocked, *pull_out_stop_arc - rest_arc0);
           if (stop_at < *blocked) {
             result.message += "; room kept to pull out (" + std::to_string(*blocked - stop_at) + " m)";
-            moved_back = replan::standing_ones_moved(request.predictions, stitch.t, c.horizon,
-                                                     (stop_at - *blocked) *
-                                                         heading_vector(line.pose_at(*blocked).heading));
+            moved_back = replan::standing_ones_moved(
+                request.predictions, stitch.t, c.horizon,
+                (stop_at - *blocked) * heading_vector(line.pose_at(*blocked).heading));
             speed_predictions = &moved_back;
           }
         }

@@ -189,7 +189,8 @@ std::optional<double> pull_out_stop(const ReferenceLine& line, const CollisionWo
       double offset = 0.0, run = 0.0;
       for (int pass = 0; pass < 2; ++pass) {
         const Vec2 ahead = heading_vector(start.heading), left(-ahead.y(), ahead.x());
-        double most_left = -std::numeric_limits<double>::infinity(), most_right = -most_left, farthest = most_left;
+        double most_left = -std::numeric_limits<double>::infinity(), most_right = -most_left,
+               farthest = most_left;
         for (const StaticObstacle& o : still)
           for (const Vec2& p : outline(o.shape)) {
             most_left = std::max(most_left, (p - start.position()).dot(left));
@@ -207,9 +208,8 @@ std::optional<double> pull_out_stop(const ReferenceLine& line, const CollisionWo
                                     : Pose2{gap.x - back * ahead.x(), gap.y - back * ahead.y(), gap.heading};
       }
       const std::vector<Pose2> poses = pull_out_poses(start, offset, curvature, side, run);
-      if (std::all_of(poses.begin(), poses.end(), [&](const Pose2& p) {
-            return world.is_valid(p) && near.is_valid(p, danger_distance);
-          }))
+      if (std::all_of(poses.begin(), poses.end(),
+                      [&](const Pose2& p) { return world.is_valid(p) && near.is_valid(p, danger_distance); }))
         return gap_s - back;
     }
   }

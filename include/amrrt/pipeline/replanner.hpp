@@ -20,15 +20,18 @@
 ///     half a horizon more, and the new profile gets less far by its end);
 ///  3. otherwise (or when the reused path has no safe speed) runs the whole pipeline
 ///     (MotionPlanner::plan) from the stitch state, within what is left of the deadline.
-/// Slow dynamic obstacles (a lead car crawling or stopped in the lane) are a path decision: when
-/// their predicted occupancy over the horizon blocks the way, the path is planned around it
+/// Slow dynamic obstacles (a lead car crawling or stopped in the lane) are a path decision: when their
+/// predicted occupancy over the horizon blocks the way, the path is planned around it
 /// (ReplannerConfig::SlowObstacles::around_budget); without a way around, the speed stage follows or stops
 /// behind them. Where an obstacle standing still (moving under 0.25 m over the horizon) blocks the reused
 /// path, the speed stage plans along it only up to the safe gap behind it, so that the car stops there in one
-/// go and then holds. A search that found no way around is repeated when their sampled occupancy changes
-/// (ReplannerConfig::SlowObstacles::occupancy_step), and, when AM-RRT* found a guide the car could not follow
-/// or the deadline cut it while the slow obstacles stand still, in the next cycles with the next path seeds
-/// (up to 4 times); and, when following is the fallback, only when the time
+/// go and then holds; a car (planner.vehicle) stops short of that gap by the length of a curvature-bounded
+/// S-curve past the obstacle when that S-curve is clear of the static obstacles (it cannot reverse out of a
+/// stop too close to pull out), or as soon as it can when it is already nearer. A search that found no way
+/// around is repeated when their sampled occupancy changes (ReplannerConfig::SlowObstacles::occupancy_step),
+/// and, when AM-RRT* found a guide the car could not follow or the deadline cut it while the slow obstacles
+/// stand still, in the next cycles with the next path seeds (up to 4 times, and up to 4 more once the car is
+/// at rest when the first failure was met moving); and, when following is the fallback, only when the time
 /// left before the deadline covers what the last attempt took (its world with the occupancy is rebuilt, which
 /// cannot be interrupted), and never with less left than building that world takes (estimated from the static
 /// world's build). The call keeps a whole-call deadline and returns the best result it has by then (every

@@ -469,8 +469,8 @@ TEST(VehicleTree, CarriedStatesAreTheDriveAlongTheTreePath) {
 }
 
 TEST(VehicleOmpl, ConstructorsAndFactoriesRejectInvalidArguments) {
-  EXPECT_THROW(VehicleStateSpace(0.0), std::invalid_argument);
-  EXPECT_THROW(VehicleStateSpace(std::numeric_limits<double>::infinity()), std::invalid_argument);
+  EXPECT_THROW(VehicleStateSpace{0.0}, std::invalid_argument);
+  EXPECT_THROW(VehicleStateSpace{std::numeric_limits<double>::infinity()}, std::invalid_argument);
   const Scene scene = open_scene({});
   const auto world = std::make_shared<CollisionWorld>(scene);
   const VehiclePlanningOptions o = dynamic_options(45);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <initializer_list>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -23,15 +24,22 @@ TEST(CheckedInt, ConvertsEveryValueAnIntHoldsExactly) {
   EXPECT_EQ(checked_int(-2147483647.0, "x"), -std::numeric_limits<int>::max());
 }
 
-TEST(CheckedInt, RejectsWhatAnIntCannotHoldNamingWhatItCounts) {
-  for (const double bad : {kNaN, kInf, -kInf, 2147483648.0, -2147483649.0, 1e300, -1e300}) {
+// Each of `bad` converted by `convert` is a std::length_error naming `what`.
+template <typename Convert>
+void expect_errors_naming(Convert convert, std::initializer_list<double> bad, const std::string& what) {
+  for (const double value : bad) {
     try {
-      (void)checked_int(bad, "arc_path: steps");
-      ADD_FAILURE() << "no error for " << bad;
+      (void)convert(value, what.c_str());
+      ADD_FAILURE() << "no error for " << value;
     } catch (const std::length_error& e) {
-      EXPECT_NE(std::string(e.what()).find("arc_path: steps"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
     }
   }
+}
+
+TEST(CheckedInt, RejectsWhatAnIntCannotHoldNamingWhatItCounts) {
+  expect_errors_naming([](double v, const char* what) { return checked_int(v, what); },
+                       {kNaN, kInf, -kInf, 2147483648.0, -2147483649.0, 1e300, -1e300}, "arc_path: steps");
 }
 
 TEST(CheckedSize, ConvertsEveryCountUpTo2To53Exactly) {
@@ -42,14 +50,9 @@ TEST(CheckedSize, ConvertsEveryCountUpTo2To53Exactly) {
 }
 
 TEST(CheckedSize, RejectsNegativeNonFiniteAndHugeValuesNamingWhatItCounts) {
-  for (const double bad : {kNaN, kInf, -kInf, -1.0, -0.5, 2.0 * kMaxCheckedSize, 1e300}) {
-    try {
-      (void)checked_size(bad, "track_arc_path: steps");
-      ADD_FAILURE() << "no error for " << bad;
-    } catch (const std::length_error& e) {
-      EXPECT_NE(std::string(e.what()).find("track_arc_path: steps"), std::string::npos) << e.what();
-    }
-  }
+  expect_errors_naming([](double v, const char* what) { return checked_size(v, what); },
+                       {kNaN, kInf, -kInf, -1.0, -0.5, 2.0 * kMaxCheckedSize, 1e300},
+                       "track_arc_path: steps");
 }
 
 TEST(ClampedInt, ClampsInFloatingPointBeforeTheConversion) {

@@ -5,6 +5,8 @@
 #include <limits>
 #include <variant>
 
+#include "amrrt/path_planning/arc_path.hpp"
+
 namespace amrrt::replan {
 
 namespace {
@@ -26,11 +28,6 @@ Bounds2 widened_bounds(Bounds2 bounds, const Vec2& lo, const Vec2& hi, double ro
   bounds.max = bounds.max.cwiseMax(hi) + Vec2::Constant(room);
   return bounds;
 }
-
-// The obstacles standing still from t over `horizon` (moving at most kStandingStill), each footprint at t
-// grown by what it moves.
-std::vector<StaticObstacle> standing_obstacles(const std::vector<DynamicObstacle>& predictions, double t,
-                                               double horizon);
 
 }  // namespace
 
@@ -63,6 +60,24 @@ bool standing_is_safe(const Bounds2& bounds, const Footprint& robot, const Pose2
   return CollisionWorld(widened_bounds(bounds, pose.position(), pose.position(), room), robot, samples)
       .is_valid(pose, danger_distance);
 }
+
+namespace {
+
+// The obstacles standing still from t over `horizon` (moving at most kStandingStill), each footprint at t
+// grown by what it moves.
+std::vector<StaticObstacle> standing_obstacles(const std::vector<DynamicObstacle>& predictions, double t,
+                                               double horizon) {
+  std::vector<StaticObstacle> still;
+  for (const DynamicObstacle& obstacle : predictions) {
+    const double moved = predicted_motion(obstacle, t, horizon);
+    if (moved <= kStandingStill)
+      still.push_back(
+          {grown_footprint(obstacle.footprint, obstacle.trajectory.pose_at(t), moved), obstacle.name});
+  }
+  return still;
+}
+
+}  // namespace
 
 std::optional<double> standing_obstacle_stop(const ReferenceLine& line, const Bounds2& bounds,
                                              const Footprint& robot, double from_s, double until_s, double t,
@@ -104,18 +119,6 @@ std::optional<double> standing_obstacle_stop(const ReferenceLine& line, const Bo
 
 namespace {
 
-std::vector<StaticObstacle> standing_obstacles(const std::vector<DynamicObstacle>& predictions, double t,
-                                               double horizon) {
-  std::vector<StaticObstacle> still;
-  for (const DynamicObstacle& obstacle : predictions) {
-    const double moved = predicted_motion(obstacle, t, horizon);
-    if (moved <= kStandingStill)
-      still.push_back(
-          {grown_footprint(obstacle.footprint, obstacle.trajectory.pose_at(t), moved), obstacle.name});
-  }
-  return still;
-}
-
 // The points of a shape (a circle's as the corners of its bounding square, conservative here).
 std::vector<Vec2> outline(const Shape& shape) {
   if (const auto* c = std::get_if<Circle>(&shape))
@@ -125,32 +128,19 @@ std::vector<Vec2> outline(const Shape& shape) {
 }
 
 // The S-curve of pull_out_length from `start` (`side` +1 left, -1 right) and the straight run after it
-// up to `run` metres ahead of start (along its heading), as poses every kStep metres of arc.
+// up to `run` metres ahead of start (along its heading), as poses at most 0.1 m of arc apart.
 std::vector<Pose2> pull_out_poses(const Pose2& start, double offset, double kappa, int side, double run) {
-  constexpr double kStep = 0.1;
   const double radius = 1.0 / kappa;
   // Each arc turns by `turn`; beyond two radii sideways, quarter circles and a sideways straight between.
   const double turn = offset >= 2.0 * radius ? 0.5 * M_PI : std::acos(1.0 - 0.5 * offset / radius);
   const double sideways = std::max(0.0, offset - 2.0 * radius);
-  std::vector<Pose2> poses;
-  Pose2 at = start;
-  const auto advance = [&](double length, double curvature) {
-    const int n = std::max(1, static_cast<int>(std::ceil(length / kStep)));
-    const double ds = length / n;
-    for (int i = 0; i < n; ++i) {
-      const double h = at.heading + 0.5 * ds * curvature;  // midpoint rule: exact enough at 0.1 m
-      at = Pose2{at.x + ds * std::cos(h), at.y + ds * std::sin(h), at.heading + ds * curvature};
-      poses.push_back(at);
-    }
-  };
-  poses.push_back(at);
-  advance(turn * radius, side * kappa);
-  if (sideways > 0.0) advance(sideways, 0.0);
-  advance(turn * radius, -side * kappa);
-  at.heading = start.heading;
-  const double done = (at.position() - start.position()).dot(heading_vector(start.heading));
-  if (run > done) advance(run - done, 0.0);
-  return poses;
+  ArcPath path{ArcSegment{start, side * kappa, turn * radius}};
+  if (sideways > 0.0) path.push_back(ArcSegment{path.back().end(), 0.0, sideways});
+  path.push_back(ArcSegment{path.back().end(), -side * kappa, turn * radius});
+  const Pose2 straight{path.back().end().x, path.back().end().y, start.heading};
+  const double done = (straight.position() - start.position()).dot(heading_vector(start.heading));
+  if (run > done) path.push_back(ArcSegment{straight, 0.0, run - done});
+  return sample_arc_path(path, 0.1);
 }
 
 }  // namespace

@@ -23,7 +23,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -462,13 +461,7 @@ int run_sweep(const Options& o, const std::vector<SceneEntry>& scenes) {
 // A scene with its reference path limited by --reference-time on --clock; a cut one is said on stderr.
 SceneEntry load_entry(const std::string& name, const Options& o) {
   amrrt::StopCondition clock;
-  if (o.cpu_clock)
-    clock.clock = [] {
-      timespec t{};
-      clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-      return amrrt::StopCondition::Clock::time_point(std::chrono::seconds(t.tv_sec) +
-                                                     std::chrono::nanoseconds(t.tv_nsec));
-    };
+  if (o.cpu_clock) clock.clock = amrrt::apps::process_cpu_now;
   SceneEntry entry = amrrt::apps::load_scene_entry(name, AMRRT_SCENES_DIR, o.reference_time_s, clock);
   if (entry.reference_cut)
     std::fprintf(

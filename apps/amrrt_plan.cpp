@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -140,11 +139,7 @@ struct Reference {
 
 // The run's clock: wall (steady), or with --clock cpu this process's CPU time.
 amrrt::StopCondition::Clock::time_point run_clock_now(bool cpu_clock) {
-  if (!cpu_clock) return amrrt::StopCondition::Clock::now();
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return amrrt::StopCondition::Clock::time_point(std::chrono::seconds(t.tv_sec) +
-                                                 std::chrono::nanoseconds(t.tv_nsec));
+  return cpu_clock ? amrrt::apps::process_cpu_now() : amrrt::StopCondition::Clock::now();
 }
 
 Reference compute_reference(const Options& options, const amrrt::Scene& scene,

@@ -34,6 +34,13 @@ namespace amrrt::apps {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
+StopCondition::Clock::time_point process_cpu_now() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return StopCondition::Clock::time_point(std::chrono::seconds(t.tv_sec) +
+                                          std::chrono::nanoseconds(t.tv_nsec));
+}
+
 namespace {
 
 using PlannerFactory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&,
@@ -130,9 +137,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 // CPU time of this process, seconds (a run's process plans on one thread).
 double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  return std::chrono::duration<double>(process_cpu_now().time_since_epoch()).count();
 }
 
 // The planner's own iteration counter, if it publishes one as a progress property.

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "amrrt/scene/collision_world.hpp"
+#include "amrrt/scene/stop_condition.hpp"
 #include "bench_support.hpp"
 
 namespace amrrt::apps {
@@ -53,6 +54,9 @@ PlannerVariant parse_planner_variant(const std::string& name);
 /// Accepts registry names and variants of them.
 /// @throws ArgumentError "unknown planner 'X'; valid planners: ..." for a name not registered.
 void require_known_planner(const std::string& name);
+
+/// This process's CPU time as a StopCondition time point (a clock for budgets on the process CPU clock).
+StopCondition::Clock::time_point process_cpu_now();
 
 /// One planning run.
 struct RunRequest {

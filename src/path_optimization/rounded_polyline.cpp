@@ -33,8 +33,11 @@ int arc_steps(double turn, double radius, double spacing) {
                              "rounded_polyline: steps of an arc"));
 }
 
+// The radius of the arc tangent to both sides of a corner turning by `turn` (signed) at `tangent` from it.
+double corner_radius(double turn, double tangent) { return tangent / std::tan(0.5 * std::abs(turn)); }
+
 Arc corner_arc(const Vec2& vertex, const Vec2& u_in, double turn, double tangent, double spacing) {
-  const double radius = tangent / std::tan(0.5 * std::abs(turn));
+  const double radius = corner_radius(turn, tangent);
   const Vec2 entry = vertex - tangent * u_in;
   const double side = turn > 0.0 ? 1.0 : -1.0;
   const Vec2 normal = side * left_normal(u_in);  // towards the centre
@@ -96,8 +99,8 @@ RoundingEstimate estimate_rounding(const CollisionWorld& world, const std::vecto
   for (std::size_t i = 1; i + 1 < p.size(); ++i) {
     const Corner c = corner_at(p, i);
     if (!c.roundable()) continue;
-    const double radius = c.tangent / std::tan(0.5 * std::abs(c.turn));
-    estimate.first_arc_checks += static_cast<std::size_t>(arc_steps(c.turn, radius, spacing));
+    estimate.first_arc_checks +=
+        static_cast<std::size_t>(arc_steps(c.turn, corner_radius(c.turn, c.tangent), spacing));
     if (timed.size() <= timed_checks) {
       const Arc arc = corner_arc(p[i], c.u_in, c.turn, c.tangent, spacing);
       timed.insert(timed.end(), arc.poses.begin(), arc.poses.end());

@@ -394,6 +394,65 @@ TEST_F(ReplannerTest, StoppedLeadCarIsApproachedInOneStop) {
   }
 }
 
+// ReplannerConfig::min_restart_distance: the car at rest just behind a car standing in the closed lane
+// (at the danger distance and 2 cm), which then stands again 1 m further on (it inched forward). Every
+// profile from rest gets less than 2 m far (to the new gap, about 1 m ahead). With the default, the
+// car holds: over 1 s of cycles every trajectory point stays where the ego rests, at speed 0. With
+// min_restart_distance = 0 it creeps up: its trajectories move it forward by more than half a metre and
+// less than the 1 m (plus its 2 cm) the gap grew by, keeping the danger distance.
+TEST_F(ReplannerTest, AtRestAProfileThatGetsLessThanTheMinimumRestartDistanceIsNotStarted) {
+  const Scene closed = closed_lane(scene, OrientedBox{Vec2(14.0, 7.5), 8.0, 5.0, 0.0});
+  // The lead car's rear axle where the ego at the scene's start keeps the danger distance and 2 cm
+  // (gap_behind).
+  const double x_lead = closed.start.x + 4.5 + kDanger + 0.02;
+  DynamicObstacle lead = stopped_lead_car(closed);
+  lead.trajectory.start.x = x_lead;
+  for (const double min_restart : {ReplannerConfig{}.min_restart_distance, 0.0}) {
+    SCOPED_TRACE("min_restart_distance " + std::to_string(min_restart));
+    ReplannerConfig config = corridor_config(closed);
+    config.slow_obstacles.avoid = false;  // the speed stage's alone: no search for a way around
+    config.min_restart_distance = min_restart;
+    Replanner replanner(config, closed);
+    request.ego = ego_at(closed, 0.0);
+    request.predictions = {lead};
+    ReplanResult result = replanner.cycle(request);
+    for (int k = 0; k < 5; ++k) {  // at rest behind it
+      ASSERT_FALSE(result.trajectory.empty()) << result.message;
+      drive_to(result.trajectory, request.ego.t + 0.1);
+      result = replanner.cycle(request);
+    }
+    ASSERT_LE(request.ego.v, 1e-3) << result.message;
+    ASSERT_LT(request.ego.x - closed.start.x, 0.02) << result.message;
+    const EgoState rest = request.ego;
+    DynamicObstacle inched = lead;
+    inched.trajectory.start.x += 1.0;
+    request.predictions = {inched};
+    double ahead = 0.0;  // the farthest any trajectory goes beyond the rest position
+    for (int k = 0; k < 10; ++k) {
+      result = replanner.cycle(request);
+      ASSERT_FALSE(result.trajectory.empty()) << result.message;
+      EXPECT_GT(closest_approach(closed, result.trajectory, inched), kDanger) << result.message;
+      double displaced = 0.0, fastest = 0.0, farthest = 0.0;  // over the trajectory's points
+      for (const TrajectoryPoint& p : result.trajectory) {
+        ahead = std::max(ahead, p.x - rest.x);
+        displaced = std::max(displaced, std::hypot(p.x - rest.x, p.y - rest.y));
+        fastest = std::max(fastest, std::abs(p.v));
+        farthest = std::max(farthest, std::abs(p.s));
+      }
+      if (min_restart > 0.0) {
+        EXPECT_LT(displaced, 1e-9) << "cycle " << k << ": " << result.message;
+        EXPECT_EQ(fastest, 0.0) << "cycle " << k << ": " << result.message;
+        EXPECT_EQ(farthest, 0.0) << "cycle " << k << ": " << result.message;
+      }
+      drive_to(result.trajectory, request.ego.t + 0.1);
+    }
+    if (min_restart == 0.0) {
+      EXPECT_GT(ahead, 0.5) << result.message;
+      EXPECT_LT(ahead, 1.02) << result.message;
+    }
+  }
+}
+
 // With the other lane free, the car that stops behind a car standing still keeps room to pull out past it
 // (reverse is not available): with the path stage not planning around slow obstacles, it comes to rest
 // at least the S-curve's length further back than the danger distance (the test's own geometry: two

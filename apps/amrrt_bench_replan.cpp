@@ -19,6 +19,10 @@
 // (ReplanRequest::clock): their overshoot is what the code itself runs past its deadline (a stage that
 // does not poll it, a step after it), free of the wait for a core on a loaded machine.
 // Repetition k plans with seed k.
+// BM_PullOutStop/office_car: one call of the Replanner's pull_out_stop (where to stop behind an obstacle
+// standing still so as to pull out past it; each call builds a collision world of the standing obstacles),
+// as in every cycle of an approach: office_car's car-like robot along the south corridor behind the
+// pedestrian standing 6 m ahead (the corridor too narrow to pull out: every S-curve is tried).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -28,12 +32,17 @@
 #include <cstdlib>
 #include <ctime>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "amrrt/pipeline/logging.hpp"
 #include "amrrt/pipeline/replanner.hpp"
+#include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/scene_io.hpp"
+#include "amrrt/speed_planning/reference_line.hpp"
+#include "pipeline/followed_curve.hpp"
+#include "pipeline/replanner_stops.hpp"
 #include "support/checked_int.hpp"
 
 namespace {
@@ -151,6 +160,35 @@ void BM_ReplanCycle(benchmark::State& state, const std::string& scene_name, bool
   state.counters["around"] = around;
   state.counters["ego_max_y"] = max_y;
 }
+
+void BM_PullOutStop(benchmark::State& state) {
+  const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/office_car.yaml");
+  const MotionPlannerConfig config = load_motion_planner_config(scene.source);
+  const CollisionWorld world(scene);
+  std::vector<Vec2> points;  // along the south corridor, every 0.1 m
+  for (double x = scene.start.x; x <= scene.start.x + 20.0; x += 0.1) points.emplace_back(x, scene.start.y);
+  const ReferenceLine line(points);
+  DynamicObstacle pedestrian = scene.dynamic_obstacles.at(0);
+  pedestrian.trajectory.start.x = scene.start.x + 6.0;
+  pedestrian.trajectory.velocity = Vec2::Zero();
+  const std::vector<DynamicObstacle> predictions{pedestrian};
+  const double horizon = config.speed.horizon, danger = config.speed.danger_distance;
+  const auto gap = replan::standing_obstacle_stop(line, world.bounds(), world.robot(), 0.0, line.length(),
+                                                  0.0, predictions, horizon, danger);
+  if (!gap || !config.vehicle) {
+    state.SkipWithError("no stop behind the pedestrian, or no vehicle");
+    return;
+  }
+  const double kappa = planning_curvature_limit(*config.vehicle, config.speed.st_rrt.limits);
+  std::optional<double> room;
+  for (auto _ : state) {
+    room = replan::pull_out_stop(line, world, *gap, 0.0, predictions, horizon, danger, kappa);
+    benchmark::DoNotOptimize(room);
+  }
+  state.counters["gap_s"] = *gap;
+  state.counters["room_s"] = room ? *room : -1.0;  // -1: no side clear
+}
+BENCHMARK(BM_PullOutStop)->Name("BM_PullOutStop/office_car")->Unit(benchmark::kMicrosecond);
 
 // Every scene at both deadlines (100 and 20 ms), on the wall clock and on the planning thread's CPU clock.
 [[maybe_unused]] const bool registered = [] {

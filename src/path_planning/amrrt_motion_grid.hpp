@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -26,8 +28,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
  public:
   struct Entry {
     Vec2 position;
+    Motion* motion;  // (motion, cost): in the order of Neighbour's (motion, parent_cost), copied as one
     double cost;
-    Motion* motion;
   };
   struct Candidate {
     double key;  // distance (after a query) or its ordering key (during one)
@@ -193,8 +195,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
             // Written always, kept when within: no branch on the outcome.
             Neighbour& nb = out[count];
             nb.distance = key_of(e);
-            nb.motion = e.motion;
-            nb.parent_cost = e.cost;
+            copy_motion_and_cost(e, nb);
             count += nb.distance <= bound;
           }
       }
@@ -203,13 +204,19 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
       scan([q](const Entry& e) { return (q - e.position).squaredNorm(); });
     else
       scan([this, query](const Entry& e) { return distFun_(e.motion, query); });
-    cheapest = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-      Neighbour& nb = out[i];
+    const auto finish = [this](Neighbour& nb) {
       if (planar_) nb.distance = std::sqrt(nb.distance);
       nb.cost = nb.parent_cost + nb.distance;
-      if (nb.cost < out[cheapest].cost) cheapest = i;
+      return nb.cost;
+    };
+    // The least cost in a register, not reloaded through `cheapest` (which may alias the records).
+    std::size_t first_cheapest = 0;
+    if (count > 0) {
+      double least = finish(out[0]);
+      for (std::size_t i = 1; i < count; ++i)
+        if (const double cost = finish(out[i]); cost < least) least = cost, first_cheapest = i;
     }
+    cheapest = first_cheapest;
     return count;
   }
   std::size_t size() const override { return size_; }
@@ -247,6 +254,14 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     return std::min({cx - ring > 0 ? q.x() - x0 : kNone, cx + ring < nx_ - 1 ? x1 - q.x() : kNone,
                      cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
   }
+  // One 16-byte copy instead of two loads and stores per entry scanned (the radius query's loop
+  // is the planner's largest part on the open scenes).
+  static void copy_motion_and_cost(const Entry& e, Neighbour& nb) {
+    static_assert(offsetof(Entry, cost) == offsetof(Entry, motion) + sizeof(Motion*) &&
+                      offsetof(Neighbour, parent_cost) == offsetof(Neighbour, motion) + sizeof(Motion*),
+                  "(motion, cost) adjacent in both");
+    std::memcpy(&nb.motion, &e.motion, sizeof(Motion*) + sizeof(double));
+  }
   static void copy(const Candidates& candidates, std::vector<Motion*>& found) {
     found.clear();
     for (const Candidate& c : candidates) found.push_back(c.entry->motion);
@@ -267,7 +282,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const std::size_t cell = index(column(m->position.x()), row(m->position.y()));
     m->grid_cell = static_cast<std::uint32_t>(cell);
     m->grid_slot = static_cast<std::uint32_t>(cells_[cell].size());
-    cells_[cell].push_back({m->position, m->cost, m});
+    cells_[cell].push_back({m->position, m, m->cost});
   }
 
   // Cells sized for kMotionsPerCell over the bounding box of the motions, not of the map: once

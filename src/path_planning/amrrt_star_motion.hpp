@@ -80,8 +80,8 @@ class AMRRTstar::MotionPool {
 };
 
 struct AMRRTstar::Neighbour {
-  Motion* motion;
   double distance;     // to the new node
+  Motion* motion;      // (motion, parent_cost): in the order of MotionGrid::Entry's (motion, cost)
   double parent_cost;  // motion->cost when the neighbours were gathered (it can only drop later)
   double cost;         // parent_cost + distance
 };

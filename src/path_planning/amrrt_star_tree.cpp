@@ -192,7 +192,7 @@ void AMRRTstar::compute_neighbours(Motion* motion) {
     for (std::size_t i = 0; i < found_.size(); ++i) {
       Motion* m = found_[i];
       const double distance = si_->distance(m->state, motion->state);
-      neighbours_[i] = {m, distance, m->cost, m->cost + distance};
+      neighbours_[i] = {distance, m, m->cost, m->cost + distance};
     }
     set_cheapest_neighbour();
     return;

@@ -64,9 +64,14 @@ const AMRRTstar::Neighbour* AMRRTstar::choose_parent(Motion* motion) {
   constexpr std::ptrdiff_t kBatch = 16;
   Neighbour* const cheapest = first + cheapest_;
   if (motion_valid(cheapest->motion, motion)) return &*cheapest;
-  parent_order_.clear();
-  for (std::size_t i = 0; i < neighbour_count_; ++i)
-    if (first + i != cheapest) parent_order_.emplace_back(first[i].cost, i);
+  // Every pair written, then the cheapest's moved out (the order within the pairs does not matter:
+  // they form a total order); no branch and no capacity check per pair.
+  const std::size_t count = neighbour_count_;
+  parent_order_.resize(count);
+  std::pair<double, std::size_t>* const order = parent_order_.data();
+  for (std::size_t i = 0; i < count; ++i) order[i] = {first[i].cost, i};
+  order[cheapest_] = order[count - 1];
+  parent_order_.pop_back();
   for (auto begin = parent_order_.begin(), end = parent_order_.end(); begin != end;) {
     const auto batch_end = end - begin > kBatch ? begin + kBatch : end;
     if (batch_end != end) std::nth_element(begin, batch_end, end);

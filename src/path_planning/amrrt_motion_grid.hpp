@@ -91,11 +91,19 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
     double best = std::numeric_limits<double>::infinity();
     const Entry* nearest = nullptr;
+    // A side of a ring farther than the best so far holds nothing nearer (and the first of least
+    // key wins, so equal keys do not matter): the first ring was mostly scanned for nothing when
+    // the query lay near one edge of its cell. The gap is lowered by a slack far above the rounding
+    // of the cell edges and of the keys.
+    const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
+                                 std::abs(bounds_.min.y()));
+    const auto side_wanted = [&](double gap) { return !(key_of_length(std::max(0.0, gap - slack)) > best); };
     for (int ring = 0; ring <= last_ring; ++ring) {
-      visit_ring(cx, cy, ring, [&](const std::vector<Entry>& cell) {
+      const auto visit = [&](const std::vector<Entry>& cell) {
         for (const Entry& e : cell)
           if (const double k = key(query, e); k < best) best = k, nearest = &e;
-      });
+      };
+      visit_ring(cx, cy, ring, visit, q, side_wanted);
       if (nearest != nullptr && best <= key_of_length(outside_distance(q, cx, cy, ring))) break;
     }
     return nearest->motion;
@@ -120,12 +128,15 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     if (result.size() < size_) result.resize(2 * size_);
     std::size_t gathered = 0;
     const auto gather_ring = [&](int ring) {
-      visit_ring(cx, cy, ring, [&](const std::vector<Entry>& cell) {
-        for (const Entry& e : cell) {
-          result[gathered].key = key(query, e);
-          result[gathered++].entry = &e;
-        }
-      });
+      visit_ring(
+          cx, cy, ring,
+          [&](const std::vector<Entry>& cell) {
+            for (const Entry& e : cell) {
+              result[gathered].key = key(query, e);
+              result[gathered++].entry = &e;
+            }
+          },
+          q, [](double) { return true; });
     };
     const auto outside_distance = [&](int ring) { return this->outside_distance(q, cx, cy, ring); };
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
@@ -228,21 +239,23 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   }
 
  private:
-  // The cells of ring `ring` around cell (cx, cy). Only the ring's cells inside the grid are
-  // visited: on elongated bounds most of a ring lies outside, and walking it cost time quadratic
-  // in the number of rings.
-  template <class Visit>
-  void visit_ring(int cx, int cy, int ring, Visit&& visit) const {
+  // The cells of ring `ring` around cell (cx, cy), query q in it. Only the ring's cells inside the
+  // grid are visited: on elongated bounds most of a ring lies outside, and walking it cost time
+  // quadratic in the number of rings. A side (bottom and top rows, left and right columns) only if
+  // side_wanted(the gap from q to its inner edge): every position in it is at least that far.
+  template <class Visit, class SideWanted>
+  void visit_ring(int cx, int cy, int ring, Visit&& visit, const Vec2& q, SideWanted&& side_wanted) const {
     if (ring == 0) return visit(cells_[index(cx, cy)]);
     const int x0 = std::max(0, cx - ring), x1 = std::min(nx_ - 1, cx + ring);
     const int y0 = std::max(0, cy - ring + 1), y1 = std::min(ny_ - 1, cy + ring - 1);
-    if (cy - ring >= 0)
+    const Vec2& lo = bounds_.min;
+    if (cy - ring >= 0 && side_wanted(q.y() - (lo.y() + (cy - ring + 1) * cell_)))
       for (int x = x0; x <= x1; ++x) visit(cells_[index(x, cy - ring)]);
-    if (cy + ring < ny_)
+    if (cy + ring < ny_ && side_wanted(lo.y() + (cy + ring) * cell_ - q.y()))
       for (int x = x0; x <= x1; ++x) visit(cells_[index(x, cy + ring)]);
-    if (cx - ring >= 0)
+    if (cx - ring >= 0 && side_wanted(q.x() - (lo.x() + (cx - ring + 1) * cell_)))
       for (int y = y0; y <= y1; ++y) visit(cells_[index(cx - ring, y)]);
-    if (cx + ring < nx_)
+    if (cx + ring < nx_ && side_wanted(lo.x() + (cx + ring) * cell_ - q.x()))
       for (int y = y0; y <= y1; ++y) visit(cells_[index(cx + ring, y)]);
   }
   // Distance from q (in cell (cx, cy)) to the nearest cell outside the square of `ring` rings

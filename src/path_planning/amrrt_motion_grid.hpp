@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -26,8 +28,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
  public:
   struct Entry {
     Vec2 position;
+    Motion* motion;  // (motion, cost): in the order of Neighbour's (motion, parent_cost), copied as one
     double cost;
-    Motion* motion;
   };
   struct Candidate {
     double key;  // distance (after a query) or its ordering key (during one)
@@ -89,11 +91,19 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
     double best = std::numeric_limits<double>::infinity();
     const Entry* nearest = nullptr;
+    // A side of a ring farther than the best so far holds nothing nearer (and the first of least
+    // key wins, so equal keys do not matter): the first ring was mostly scanned for nothing when
+    // the query lay near one edge of its cell. The gap is lowered by a slack far above the rounding
+    // of the cell edges and of the keys.
+    const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
+                                 std::abs(bounds_.min.y()));
+    const auto side_wanted = [&](double gap) { return !(key_of_length(std::max(0.0, gap - slack)) > best); };
     for (int ring = 0; ring <= last_ring; ++ring) {
-      visit_ring(cx, cy, ring, [&](const std::vector<Entry>& cell) {
+      const auto visit = [&](const std::vector<Entry>& cell) {
         for (const Entry& e : cell)
           if (const double k = key(query, e); k < best) best = k, nearest = &e;
-      });
+      };
+      visit_ring(cx, cy, ring, visit, q, side_wanted);
       if (nearest != nullptr && best <= key_of_length(outside_distance(q, cx, cy, ring))) break;
     }
     return nearest->motion;
@@ -118,12 +128,15 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     if (result.size() < size_) result.resize(2 * size_);
     std::size_t gathered = 0;
     const auto gather_ring = [&](int ring) {
-      visit_ring(cx, cy, ring, [&](const std::vector<Entry>& cell) {
-        for (const Entry& e : cell) {
-          result[gathered].key = key(query, e);
-          result[gathered++].entry = &e;
-        }
-      });
+      visit_ring(
+          cx, cy, ring,
+          [&](const std::vector<Entry>& cell) {
+            for (const Entry& e : cell) {
+              result[gathered].key = key(query, e);
+              result[gathered++].entry = &e;
+            }
+          },
+          q, [](double) { return true; });
     };
     const auto outside_distance = [&](int ring) { return this->outside_distance(q, cx, cy, ring); };
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
@@ -193,8 +206,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
             // Written always, kept when within: no branch on the outcome.
             Neighbour& nb = out[count];
             nb.distance = key_of(e);
-            nb.motion = e.motion;
-            nb.parent_cost = e.cost;
+            copy_motion_and_cost(e, nb);
             count += nb.distance <= bound;
           }
       }
@@ -203,13 +215,19 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
       scan([q](const Entry& e) { return (q - e.position).squaredNorm(); });
     else
       scan([this, query](const Entry& e) { return distFun_(e.motion, query); });
-    cheapest = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-      Neighbour& nb = out[i];
+    const auto finish = [this](Neighbour& nb) {
       if (planar_) nb.distance = std::sqrt(nb.distance);
       nb.cost = nb.parent_cost + nb.distance;
-      if (nb.cost < out[cheapest].cost) cheapest = i;
+      return nb.cost;
+    };
+    // The least cost in a register, not reloaded through `cheapest` (which may alias the records).
+    std::size_t first_cheapest = 0;
+    if (count > 0) {
+      double least = finish(out[0]);
+      for (std::size_t i = 1; i < count; ++i)
+        if (const double cost = finish(out[i]); cost < least) least = cost, first_cheapest = i;
     }
+    cheapest = first_cheapest;
     return count;
   }
   std::size_t size() const override { return size_; }
@@ -221,21 +239,23 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   }
 
  private:
-  // The cells of ring `ring` around cell (cx, cy). Only the ring's cells inside the grid are
-  // visited: on elongated bounds most of a ring lies outside, and walking it cost time quadratic
-  // in the number of rings.
-  template <class Visit>
-  void visit_ring(int cx, int cy, int ring, Visit&& visit) const {
+  // The cells of ring `ring` around cell (cx, cy), query q in it. Only the ring's cells inside the
+  // grid are visited: on elongated bounds most of a ring lies outside, and walking it cost time
+  // quadratic in the number of rings. A side (bottom and top rows, left and right columns) only if
+  // side_wanted(the gap from q to its inner edge): every position in it is at least that far.
+  template <class Visit, class SideWanted>
+  void visit_ring(int cx, int cy, int ring, Visit&& visit, const Vec2& q, SideWanted&& side_wanted) const {
     if (ring == 0) return visit(cells_[index(cx, cy)]);
     const int x0 = std::max(0, cx - ring), x1 = std::min(nx_ - 1, cx + ring);
     const int y0 = std::max(0, cy - ring + 1), y1 = std::min(ny_ - 1, cy + ring - 1);
-    if (cy - ring >= 0)
+    const Vec2& lo = bounds_.min;
+    if (cy - ring >= 0 && side_wanted(q.y() - (lo.y() + (cy - ring + 1) * cell_)))
       for (int x = x0; x <= x1; ++x) visit(cells_[index(x, cy - ring)]);
-    if (cy + ring < ny_)
+    if (cy + ring < ny_ && side_wanted(lo.y() + (cy + ring) * cell_ - q.y()))
       for (int x = x0; x <= x1; ++x) visit(cells_[index(x, cy + ring)]);
-    if (cx - ring >= 0)
+    if (cx - ring >= 0 && side_wanted(q.x() - (lo.x() + (cx - ring + 1) * cell_)))
       for (int y = y0; y <= y1; ++y) visit(cells_[index(cx - ring, y)]);
-    if (cx + ring < nx_)
+    if (cx + ring < nx_ && side_wanted(lo.x() + (cx + ring) * cell_ - q.x()))
       for (int y = y0; y <= y1; ++y) visit(cells_[index(cx + ring, y)]);
   }
   // Distance from q (in cell (cx, cy)) to the nearest cell outside the square of `ring` rings
@@ -246,6 +266,14 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
     return std::min({cx - ring > 0 ? q.x() - x0 : kNone, cx + ring < nx_ - 1 ? x1 - q.x() : kNone,
                      cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
+  }
+  // One 16-byte copy instead of two loads and stores per entry scanned (the radius query's loop
+  // is the planner's largest part on the open scenes).
+  static void copy_motion_and_cost(const Entry& e, Neighbour& nb) {
+    static_assert(offsetof(Entry, cost) == offsetof(Entry, motion) + sizeof(Motion*) &&
+                      offsetof(Neighbour, parent_cost) == offsetof(Neighbour, motion) + sizeof(Motion*),
+                  "(motion, cost) adjacent in both");
+    std::memcpy(&nb.motion, &e.motion, sizeof(Motion*) + sizeof(double));
   }
   static void copy(const Candidates& candidates, std::vector<Motion*>& found) {
     found.clear();
@@ -267,7 +295,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const std::size_t cell = index(column(m->position.x()), row(m->position.y()));
     m->grid_cell = static_cast<std::uint32_t>(cell);
     m->grid_slot = static_cast<std::uint32_t>(cells_[cell].size());
-    cells_[cell].push_back({m->position, m->cost, m});
+    cells_[cell].push_back({m->position, m, m->cost});
   }
 
   // Cells sized for kMotionsPerCell over the bounding box of the motions, not of the map: once

@@ -11,6 +11,7 @@
 #include "amrrt/scene/collision_world.hpp"
 #include "amrrt/scene/input_limits.hpp"
 #include "followed_curve.hpp"
+#include "replan_around.hpp"
 #include "replan_paths.hpp"
 #include "replanner_stops.hpp"
 #include "support/enum_names.hpp"
@@ -95,6 +96,8 @@ void ReplannerConfig::SlowObstacles::validate(double speed_horizon) const {
           "slow_obstacles.around_budget", "in (0, 86400] s");
   require(std::isfinite(retry_tolerance) && retry_tolerance >= 0.0, "slow_obstacles.retry_tolerance",
           "finite and >= 0");
+  require(around_lateral_range >= 0.0 && around_lateral_range <= 100.0, "slow_obstacles.around_lateral_range",
+          "in [0, 100] m");
 }
 
 void ReplannerConfig::validate() const {
@@ -771,6 +774,22 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
     const auto after_build = now();
     const auto until = after_build + (follow ? std::min(budget, (deadline - after_build) / 2)
                                              : (deadline - after_build) / 2);
+    // First the nudge along the previous path; the full search only when it finds no way around.
+    if (rest && config.slow_obstacles.around_lateral_range > 0.0) {
+      replan::LocalAroundOptions local;
+      local.lateral_range = config.slow_obstacles.around_lateral_range;
+      local.deadline = after_build + (until - after_build) / 2;
+      local.clock = request.clock;
+      const replan::AroundInput along{*blocked_world, pieces, rest->first, rest->second, rest_offset};
+      MotionPlan nudge =
+          replan::plan_local_way_around(planner, along, stitch, request.predictions, guide, local,
+                                        StopCondition{until, request.cancel, request.clock});
+      if (nudge.status == MotionPlanStatus::Ok) {
+        around_seconds = std::max(around_floor, std::chrono::duration<double>(now() - at).count());
+        return take(std::move(nudge), "; way around slow obstacles along the previous path");
+      }
+      around_note = "; " + nudge.message;
+    }
     if (retry) {
       MotionPlannerConfig reseeded = cycle_config(config);
       ++around_retries;
@@ -798,7 +817,7 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
       failed_by_chance = !around.guide_path.empty() || around.deadline_cut;
       if (!failed_here) failed_in_motion = stitch.v > kAtRestSpeed;
     }
-    around_note =
+    around_note +=
         "; no way around the slow obstacles (" + to_string(around.status) + ": " + around.message + ")";
   }
   if (follow) {

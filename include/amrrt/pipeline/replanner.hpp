@@ -89,6 +89,11 @@ struct ReplannerConfig {
     /// sampled occupancy differs from the one it failed in by more than this (predictions re-estimated
     /// every cycle move it by their noise; exact comparison would search every cycle).
     double retry_tolerance = 0.05;
+    /// Metres, in [0, 100]: a car's search for a way around first nudges along its previous path (a lane
+    /// change: a lattice of lateral offsets up to this far on either side of it, twice as far when that
+    /// finds nothing, to a rejoin point on it past the blocked stretch), and plans the full path stage only
+    /// when that fails. Default: a 3.5 m lane and half a metre. 0: the full path stage only.
+    double around_lateral_range = 4.0;
 
     /// The sampling of predicted_occupancy for a speed stage planning `speed.horizon` seconds ahead and
     /// keeping `speed.danger_distance` (inflation = danger_distance + occupancy_margin).

@@ -127,31 +127,38 @@ MotionPlan plan_local_way_around(const MotionPlanner& planner, const AroundInput
     plan.message = "not a car: no curvature-bounded nudge";
     return plan;
   }
-  const MotionPlannerConfig::SpeedPlanning& speed = planner.config().speed;
-  plan.curvature_limit = options.max_curvature = planning_curvature_limit(*vehicle, speed.st_rrt.limits);
-  const LocalAround around =
-      local_way_around(in, Pose2{start.x, start.y, start.heading}, speed.path_spacing, options);
-  plan.path_planning_time = path_clock.elapsed();
-  if (!around.found) {
-    plan.message = "no way around along the previous path: " + around.message;
-    plan.deadline_cut = plan.cut.path = around.timed_out;
-    plan.total_time = total.elapsed();
-    return plan;
+  // Never an exception out of a cycle: a failed nudge leaves the full search.
+  try {
+    const MotionPlannerConfig::SpeedPlanning& speed = planner.config().speed;
+    plan.curvature_limit = options.max_curvature = planning_curvature_limit(*vehicle, speed.st_rrt.limits);
+    const LocalAround around =
+        local_way_around(in, Pose2{start.x, start.y, start.heading}, speed.path_spacing, options);
+    plan.path_planning_time = path_clock.elapsed();
+    if (!around.found) {
+      plan.message = "no way around along the previous path: " + around.message;
+      plan.deadline_cut = plan.cut.path = around.timed_out;
+      plan.total_time = total.elapsed();
+      return plan;
+    }
+    plan.guide_path = guide;
+    plan.raw_path = around.points;
+    plan.raw_path_length = plan.optimized_path_length = around.length;
+    plan.optimized_path = around.points;
+    plan.optimized_path_curvature = around.curvature;
+    plan.max_curvature = max_abs(around.curvature);
+    plan.path_source = PathSource::CurvatureBoundedArcs;
+    planner.plan_speed(
+        plan.optimized_path, plan.optimized_path_curvature, in.occupied.robot(),
+        SpeedPlanStart{start.t, 0.0, std::clamp(start.v, 0.0, speed.st_rrt.limits.v_max), start.a},
+        predictions, plan, speed_stop);
+    if (plan.cut.speed) plan.deadline_cut = true;
+    plan.message = "rejoins the previous path " + std::to_string(around.rejoin_s - in.start_s) + " m ahead" +
+                   (plan.message.empty() ? "" : "; " + plan.message);
+  } catch (const std::exception& e) {
+    plan.trajectory.clear();
+    plan.status = MotionPlanStatus::Failed;
+    plan.message = std::string("the nudge along the previous path failed: ") + e.what();
   }
-  plan.guide_path = guide;
-  plan.raw_path = around.points;
-  plan.raw_path_length = plan.optimized_path_length = around.length;
-  plan.optimized_path = around.points;
-  plan.optimized_path_curvature = around.curvature;
-  plan.max_curvature = max_abs(around.curvature);
-  plan.path_source = PathSource::CurvatureBoundedArcs;
-  planner.plan_speed(
-      plan.optimized_path, plan.optimized_path_curvature, in.occupied.robot(),
-      SpeedPlanStart{start.t, 0.0, std::clamp(start.v, 0.0, speed.st_rrt.limits.v_max), start.a}, predictions,
-      plan, speed_stop);
-  if (plan.cut.speed) plan.deadline_cut = true;
-  plan.message = "rejoins the previous path " + std::to_string(around.rejoin_s - in.start_s) + " m ahead" +
-                 (plan.message.empty() ? "" : "; " + plan.message);
   plan.total_time = total.elapsed();
   return plan;
 }

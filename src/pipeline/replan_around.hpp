@@ -67,7 +67,8 @@ LocalAround local_way_around(const AroundInput& in, const Pose2& start, double s
 // the result against `predictions` until `speed_stop`, as a full plan's stage 3: a MotionPlan whose path
 // (optimized_path, from the start, PathSource::CurvatureBoundedArcs) and trajectory a full plan's would
 // be, with status Ok or NoSafeSpeed; NoPath (message: why) without a way around or for a robot that is not
-// a car. `guide` becomes its guide_path (the next full plan's warm start).
+// a car; Failed (message) on an unexpected error, never an exception. `guide` becomes its guide_path (the
+// next full plan's warm start).
 MotionPlan plan_local_way_around(const MotionPlanner& planner, const AroundInput& in,
                                  const TrajectoryPoint& start,
                                  const std::vector<DynamicObstacle>& predictions,

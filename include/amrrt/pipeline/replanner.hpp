@@ -22,7 +22,9 @@
 ///     (MotionPlanner::plan) from the stitch state, within what is left of the deadline.
 /// Slow dynamic obstacles (a lead car crawling or stopped in the lane) are a path decision: when their
 /// predicted occupancy over the horizon blocks the way, the path is planned around it
-/// (ReplannerConfig::SlowObstacles::around_budget); without a way around, the speed stage follows or stops
+/// (ReplannerConfig::SlowObstacles::around_budget): for a car first by a nudge or lane change along the
+/// previous path back onto it past the blocked stretch (SlowObstacles::around_lateral_range), then by the
+/// whole path stage in a world with the occupancy; without a way around, the speed stage follows or stops
 /// behind them. Where an obstacle standing still (moving under 0.25 m over the horizon) blocks the reused
 /// path, the speed stage plans along it only up to the safe gap behind it, so that the car stops there in one
 /// go and then holds; a car (planner.vehicle) stops short of that gap by the length of a curvature-bounded

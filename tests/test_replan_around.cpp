@@ -9,6 +9,7 @@
 #include <cmath>
 #include <vector>
 
+#include "amrrt/pipeline/replanner.hpp"
 #include "pipeline/replan_around.hpp"
 
 namespace amrrt::replan {
@@ -143,6 +144,23 @@ TEST(ReplanAround, SCurveLengthMatchesTwoTangentArcs) {
     EXPECT_NEAR(2.0 * r * (1.0 - std::cos(theta)), offset, 1e-9) << offset;
   }
   EXPECT_NEAR(s_curve_length(12.0, kKappaMax), 2.0 * r, 1e-12) << "past two quarter turns: a straight across";
+}
+
+TEST(ReplanAround, TheConfigRejectsALateralRangeOutOfRangeNamingTheField) {
+  for (const double range : {-0.1, 100.5, std::nan("")}) {
+    ReplannerConfig config;
+    config.slow_obstacles.around_lateral_range = range;
+    try {
+      config.validate();
+      ADD_FAILURE() << range << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("slow_obstacles.around_lateral_range"), std::string::npos)
+          << e.what();
+    }
+  }
+  ReplannerConfig off;
+  off.slow_obstacles.around_lateral_range = 0.0;  // the full search only
+  EXPECT_NO_THROW(off.validate());
 }
 
 }  // namespace

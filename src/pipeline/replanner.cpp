@@ -14,7 +14,6 @@
 #include "replan_around.hpp"
 #include "replan_paths.hpp"
 #include "replanner_stops.hpp"
-#include "support/enum_names.hpp"
 
 namespace amrrt {
 
@@ -47,10 +46,6 @@ double thread_cpu_ms() {
   return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
-void require(bool ok, const std::string& field, const std::string& rule) {
-  if (!ok) throw std::invalid_argument("ReplannerConfig." + field + ": must be " + rule);
-}
-
 MotionPlannerConfig cycle_config(const ReplannerConfig& config) {
   MotionPlannerConfig c = config.planner;
   c.speed.segments = config.speed_segments;
@@ -67,56 +62,25 @@ void check_goal(const ReplanGoal& g) {
     throw std::invalid_argument("Replanner: goal.tolerance must be in [0, 1e5] m");
 }
 
+// @throws std::invalid_argument for a non-finite or out-of-range ego state or prediction (naming the field).
+void check_request(const ReplanRequest& request) {
+  const EgoState& ego = request.ego;
+  if (auto v = limits::range_violation(Pose2{ego.x, ego.y, ego.heading}, "ego"))
+    throw std::invalid_argument("Replanner::cycle: request." + v->field + ": " + v->message);
+  if (!limits::within(ego.t, limits::kMaxTime))
+    throw std::invalid_argument("Replanner::cycle: request.ego.t must be finite, |t| <= 1e6 s");
+  if (!(std::abs(ego.kappa) <= limits::kMaxCurvature))
+    throw std::invalid_argument("Replanner::cycle: request.ego.kappa must be finite, |kappa| <= 1e5 1/m");
+  if (!(ego.v >= 0.0 && ego.v <= kMaxSpeedLimit))
+    throw std::invalid_argument("Replanner::cycle: request.ego.v must be in [0, 1e3] m/s");
+  if (!(std::abs(ego.a) <= kMaxSpeedLimit))
+    throw std::invalid_argument("Replanner::cycle: request.ego.a must be finite, |a| <= 1e3 m/s^2");
+  for (std::size_t i = 0; i < request.predictions.size(); ++i)
+    if (auto v = limits::range_violation(request.predictions[i], "predictions[" + std::to_string(i) + "]"))
+      throw std::invalid_argument("Replanner::cycle: request." + v->field + ": " + v->message);
+}
+
 }  // namespace
-
-std::string to_string(ReplanStatus status) {
-  // In the enumerators' declaration order (support::enum_name).
-  static constexpr const char* kNames[] = {"ok",      "no_safe_speed", "deadline_exceeded", "cancelled",
-                                           "no_path", "invalid_start", "invalid_goal",      "failed"};
-  return support::enum_name(kNames, status);
-}
-
-OccupancyOptions ReplannerConfig::SlowObstacles::occupancy(
-    const MotionPlannerConfig::SpeedPlanning& speed) const {
-  OccupancyOptions options;
-  options.horizon = speed.horizon;
-  options.step = occupancy_step;
-  options.max_speed = max_speed;
-  options.inflation = speed.danger_distance + occupancy_margin;
-  return options;
-}
-
-void ReplannerConfig::SlowObstacles::validate(double speed_horizon) const {
-  require(max_speed >= 0.0 && max_speed <= kMaxSpeedLimit, "slow_obstacles.max_speed", "in [0, 1e3] m/s");
-  require(std::isfinite(occupancy_step) && occupancy_step > 0.0 && speed_horizon / occupancy_step <= 1e4,
-          "slow_obstacles.occupancy_step", "> 0 s, at most 1e4 steps per speed horizon");
-  require(std::isfinite(occupancy_margin) && occupancy_margin >= 0.0, "slow_obstacles.occupancy_margin",
-          "finite and >= 0");
-  require(std::isfinite(around_budget) && around_budget > 0.0 && around_budget <= kMaxPathTimeLimit,
-          "slow_obstacles.around_budget", "in (0, 86400] s");
-  require(std::isfinite(retry_tolerance) && retry_tolerance >= 0.0, "slow_obstacles.retry_tolerance",
-          "finite and >= 0");
-  require(around_lateral_range >= 0.0 && around_lateral_range <= 100.0, "slow_obstacles.around_lateral_range",
-          "in [0, 100] m");
-}
-
-void ReplannerConfig::validate() const {
-  planner.validate();
-  require(speed_segments >= 1 && speed_segments <= kMaxSpeedSegments, "speed_segments", "in [1, 200]");
-  require(std::isfinite(latency) && latency >= 0.0 && latency <= kMaxSpeedHorizon, "latency",
-          "in [0, 1e4] s");
-  require(std::isfinite(max_position_deviation) && max_position_deviation >= 0.0, "max_position_deviation",
-          "finite and >= 0");
-  require(std::isfinite(max_heading_deviation) && max_heading_deviation >= 0.0, "max_heading_deviation",
-          "finite and >= 0");
-  require(std::isfinite(max_speed_deviation) && max_speed_deviation >= 0.0, "max_speed_deviation",
-          "finite and >= 0");
-  require(std::isfinite(cycle_budget) && cycle_budget > 0.0 && cycle_budget <= kMaxPathTimeLimit,
-          "cycle_budget", "in (0, 86400] s");
-  slow_obstacles.validate(planner.speed.horizon);
-  require(std::isfinite(min_restart_distance) && min_restart_distance >= 0.0, "min_restart_distance",
-          "finite and >= 0");
-}
 
 struct Replanner::Impl {
   ReplannerConfig config;
@@ -261,6 +225,17 @@ struct Replanner::Impl {
     return out;
   }
 
+  // Where a cycle plans from (its step 1): the previous trajectory at t + latency, its points from the ego
+  // time to there the prefix of the new one; or the ego state (why_ego says why).
+  struct Stitch {
+    TrajectoryPoint point;
+    std::vector<TrajectoryPoint> prefix;
+    StitchMode mode = StitchMode::Ego;
+    std::string why_ego;
+    bool ended_at_rest = false;  // the previous trajectory ended at rest (it goes on holding its last point)
+  };
+  Stitch stitch_onto_previous(const EgoState& ego) const;
+
   ReplanResult cycle(const ReplanRequest& request);
 
   // A sampling speed planner's profiles differ from cycle to cycle; replacing a safe profile by
@@ -362,24 +337,46 @@ void Replanner::reset() {
 
 ReplanResult Replanner::cycle(const ReplanRequest& request) { return impl_->cycle(request); }
 
+Replanner::Impl::Stitch Replanner::Impl::stitch_onto_previous(const EgoState& ego) const {
+  const SpeedLimits& speed_limits = config.planner.speed.st_rrt.limits;
+  Stitch out;
+  TrajectoryPoint& stitch = out.point;
+  stitch = TrajectoryPoint{
+      ego.t, 0.0, ego.x, ego.y, ego.heading, ego.kappa, std::min(ego.v, speed_limits.v_max), ego.a, 0.0, 0.0};
+  std::string& why_ego = out.why_ego;
+  why_ego = "no previous trajectory";
+  // A trajectory that ended at rest goes on holding its last point.
+  out.ended_at_rest = !trajectory.empty() && trajectory.back().v <= 1e-9;
+  if (!trajectory.empty() && ego.t >= trajectory.front().t &&
+      (ego.t <= trajectory.back().t || out.ended_at_rest)) {
+    const TrajectoryPoint matched = trajectory_point_at(trajectory, ego.t);
+    const double position_error = std::hypot(ego.x - matched.x, ego.y - matched.y);
+    const double heading_error = std::abs(wrap_angle(ego.heading - matched.heading));
+    const double speed_error = std::abs(ego.v - matched.v);
+    if (position_error <= config.max_position_deviation && heading_error <= config.max_heading_deviation &&
+        speed_error <= config.max_speed_deviation) {
+      out.mode = StitchMode::Previous;
+      const double stitch_time = std::max(ego.t, std::min(ego.t + config.latency, trajectory.back().t));
+      stitch = trajectory_point_at(trajectory, stitch_time);
+      out.prefix.push_back(matched);
+      for (const TrajectoryPoint& p : trajectory)
+        if (p.t > ego.t + kSameTime && p.t < stitch_time - kSameTime) out.prefix.push_back(p);
+    } else {
+      why_ego = "the ego deviates from the previous trajectory (" + std::to_string(position_error) + " m, " +
+                std::to_string(heading_error) + " rad, " + std::to_string(speed_error) + " m/s)";
+    }
+  } else if (!trajectory.empty()) {
+    why_ego = "the ego time is outside the previous trajectory";
+  }
+  return out;
+}
+
 ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
   const auto wall_start = Clock::now();
   const double cpu_start = thread_cpu_ms();
   const EgoState& ego = request.ego;
   const SpeedLimits& speed_limits = config.planner.speed.st_rrt.limits;
-  if (auto v = limits::range_violation(Pose2{ego.x, ego.y, ego.heading}, "ego"))
-    throw std::invalid_argument("Replanner::cycle: request." + v->field + ": " + v->message);
-  if (!limits::within(ego.t, limits::kMaxTime))
-    throw std::invalid_argument("Replanner::cycle: request.ego.t must be finite, |t| <= 1e6 s");
-  if (!(std::abs(ego.kappa) <= limits::kMaxCurvature))
-    throw std::invalid_argument("Replanner::cycle: request.ego.kappa must be finite, |kappa| <= 1e5 1/m");
-  if (!(ego.v >= 0.0 && ego.v <= kMaxSpeedLimit))
-    throw std::invalid_argument("Replanner::cycle: request.ego.v must be in [0, 1e3] m/s");
-  if (!(std::abs(ego.a) <= kMaxSpeedLimit))
-    throw std::invalid_argument("Replanner::cycle: request.ego.a must be finite, |a| <= 1e3 m/s^2");
-  for (std::size_t i = 0; i < request.predictions.size(); ++i)
-    if (auto v = limits::range_violation(request.predictions[i], "predictions[" + std::to_string(i) + "]"))
-      throw std::invalid_argument("Replanner::cycle: request." + v->field + ": " + v->message);
+  check_request(request);
   if (request.goal) set_goal(*request.goal);
 
   const auto now = [&request] { return request.clock ? request.clock() : Clock::now(); };
@@ -424,33 +421,12 @@ ReplanResult Replanner::Impl::cycle(const ReplanRequest& request) {
                      "the deadline had passed: the previous trajectory from the ego time on");
 
   // 1. The stitch state: the previous trajectory at t + latency, unless the ego left it.
-  std::vector<TrajectoryPoint> prefix;
-  TrajectoryPoint stitch{
-      ego.t, 0.0, ego.x, ego.y, ego.heading, ego.kappa, std::min(ego.v, speed_limits.v_max), ego.a, 0.0, 0.0};
-  std::string why_ego = "no previous trajectory";
-  // A trajectory that ended at rest goes on holding its last point.
-  const bool ended_at_rest = !trajectory.empty() && trajectory.back().v <= 1e-9;
-  if (!trajectory.empty() && ego.t >= trajectory.front().t &&
-      (ego.t <= trajectory.back().t || ended_at_rest)) {
-    const TrajectoryPoint matched = trajectory_point_at(trajectory, ego.t);
-    const double position_error = std::hypot(ego.x - matched.x, ego.y - matched.y);
-    const double heading_error = std::abs(wrap_angle(ego.heading - matched.heading));
-    const double speed_error = std::abs(ego.v - matched.v);
-    if (position_error <= config.max_position_deviation && heading_error <= config.max_heading_deviation &&
-        speed_error <= config.max_speed_deviation) {
-      result.stitch_mode = StitchMode::Previous;
-      const double stitch_time = std::max(ego.t, std::min(ego.t + config.latency, trajectory.back().t));
-      stitch = trajectory_point_at(trajectory, stitch_time);
-      prefix.push_back(matched);
-      for (const TrajectoryPoint& p : trajectory)
-        if (p.t > ego.t + kSameTime && p.t < stitch_time - kSameTime) prefix.push_back(p);
-    } else {
-      why_ego = "the ego deviates from the previous trajectory (" + std::to_string(position_error) + " m, " +
-                std::to_string(heading_error) + " rad, " + std::to_string(speed_error) + " m/s)";
-    }
-  } else if (!trajectory.empty()) {
-    why_ego = "the ego time is outside the previous trajectory";
-  }
+  Stitch stitched = stitch_onto_previous(ego);
+  std::vector<TrajectoryPoint> prefix = std::move(stitched.prefix);
+  const TrajectoryPoint stitch = stitched.point;
+  const std::string why_ego = std::move(stitched.why_ego);
+  const bool ended_at_rest = stitched.ended_at_rest;
+  result.stitch_mode = stitched.mode;
   result.stitch_time = stitch.t;
   // The new plan's points follow the prefix, with s from the stitch point and time relative to the ego's.
   // path_start_s: the new plan's s at new_path.front() (< 0 when the path starts behind the stitch point).

@@ -26,6 +26,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 include(amrrtFindOmpl)
+include(amrrtCodegen)
 
 # Warnings apply to the project's own code only; dependencies come in as SYSTEM includes.
 add_library(amrrt_warnings INTERFACE)

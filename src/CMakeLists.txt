@@ -79,6 +79,7 @@ target_link_libraries(amrrt_svg PUBLIC amrrt PRIVATE $<BUILD_INTERFACE:amrrt_war
 
 foreach(target amrrt amrrt_io amrrt_svg)
   set_target_properties(${target} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  amrrt_optimize_library(${target})
 endforeach()
 set_target_properties(amrrt_io PROPERTIES EXPORT_NAME io)
 set_target_properties(amrrt_svg PROPERTIES EXPORT_NAME svg)

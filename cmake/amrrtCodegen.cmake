@@ -1,34 +1,28 @@
-# Code-generation options of the project's own libraries (never of their consumers: nothing here
-# reaches an INTERFACE property or the installed package). Figures: docs/benchmarks.md, "Build options".
-#
-# amrrt_optimize_library(target) applies, PRIVATE to the target:
-#  -fno-semantic-interposition (GCC, clang): a shared library's calls to its own functions may be
-#    inlined and bound directly instead of through the PLT, as if no other object could interpose
-#    them. Exact: nothing interposes libamrrt's symbols (a program that did would get the library's
-#    own definition for calls from inside it).
-#  Interprocedural optimisation (AMRRT_ENABLE_IPO, Release only, shared libraries only): a static
-#    archive of LTO objects would need the same compiler and LTO at the user's link step.
+# Code-generation options of the project's own shared libraries, PRIVATE to them: nothing here
+# reaches an INTERFACE property or the installed package, so a consumer's build needs none of it.
+# Both let the library's calls to its own functions skip the PLT, which is exact because nothing
+# interposes libamrrt's functions (a program defining one of them would not reach the library's
+# internal calls). Figures, and what was measured and left out (LTO, hidden visibility):
+# docs/benchmarks.md, "Code generation of the shared libraries".
+#  -fno-semantic-interposition (GCC, clang): calls within one file may be inlined and bound directly.
+#  -Wl,-Bsymbolic-functions: the linker binds the remaining calls between files directly.
 include(CheckCXXCompilerFlag)
-include(CheckIPOSupported)
+include(CheckCXXSourceCompiles)
 
 check_cxx_compiler_flag(-fno-semantic-interposition AMRRT_HAVE_FNO_SEMANTIC_INTERPOSITION)
-option(AMRRT_ENABLE_IPO "Link-time optimisation of the shared libraries in Release builds" OFF)
-if(AMRRT_ENABLE_IPO)
-  check_ipo_supported(RESULT amrrt_ipo_supported OUTPUT amrrt_ipo_output LANGUAGES CXX)
-  if(NOT amrrt_ipo_supported)
-    message(STATUS "amrrt: link-time optimisation not supported, off: ${amrrt_ipo_output}")
-  endif()
-endif()
+set(CMAKE_REQUIRED_LINK_OPTIONS -Wl,-Bsymbolic-functions)
+check_cxx_source_compiles("int main() { return 0; }" AMRRT_HAVE_BSYMBOLIC_FUNCTIONS)
+unset(CMAKE_REQUIRED_LINK_OPTIONS)
 
 function(amrrt_optimize_library target)
   get_target_property(type ${target} TYPE)
   if(NOT type STREQUAL "SHARED_LIBRARY")
-    return()  # both options concern a shared object's own symbols and its link
+    return()  # a static archive's code is bound in the user's link, whose options are the user's
   endif()
   if(AMRRT_HAVE_FNO_SEMANTIC_INTERPOSITION)
     target_compile_options(${target} PRIVATE -fno-semantic-interposition)
   endif()
-  if(AMRRT_ENABLE_IPO AND amrrt_ipo_supported)
-    set_property(TARGET ${target} PROPERTY INTERPROCEDURAL_OPTIMIZATION_RELEASE ON)
+  if(AMRRT_HAVE_BSYMBOLIC_FUNCTIONS)
+    target_link_options(${target} PRIVATE -Wl,-Bsymbolic-functions)
   endif()
 endfunction()

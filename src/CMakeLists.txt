@@ -54,6 +54,7 @@ add_library(amrrt
   pipeline/followed_curve.cpp
   pipeline/logging.cpp pipeline/replanner.cpp pipeline/replan_paths.cpp pipeline/predicted_occupancy.cpp
   pipeline/replanner_stops.cpp pipeline/replan_around.cpp pipeline/replanner_config.cpp
+  pipeline/replanner_cycle.cpp
 )
 add_library(amrrt::amrrt ALIAS amrrt)
 # In a unity build these stay out of the bundles: their file-local kInf and require() have the same

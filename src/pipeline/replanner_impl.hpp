@@ -23,8 +23,9 @@ struct Replanner::Impl {
   // Seconds within which two trajectory times are one (t + latency is not exactly a sample time).
   static constexpr double kSameTime = 1e-9;
   // Searches for a way around repeated for one occupancy that stands still when the failure may be by
-  // chance (Impl). (Retrying a moving occupancy's too, once, passed one more seed of 20 in the drive tests,
-  // but doubled the searches while following: amrrt_drive's cycle CPU p95 went from ~6 to 10-23 ms.)
+  // chance (failed_by_chance). (Retrying a moving occupancy's too, once, passed one more seed of 20 in
+  // the drive tests, but doubled the searches while following: amrrt_drive's cycle CPU p95 went from ~6
+  // to 10-23 ms.)
   static constexpr int kStillRetries = 4;
   // m/s at or below which the car counts as at rest (a held trajectory's speed is exactly 0).
   static constexpr double kAtRestSpeed = 1e-3;
@@ -72,8 +73,8 @@ struct Replanner::Impl {
   // Seconds a search for a way around cannot be interrupted in: before the first search, building its
   // world (static obstacles plus occupancy) and, for a car, that world's disk proxy for the guide, estimated
   // from the static world's build (around_world_seconds, CPU) plus its Voronoi graph's build in a full plan
-  // (around_build_floor); then what the last search was measured to overrun by (see cycle). A search starts
-  // only with this much left, the first one too.
+  // (around_build_floor); then what the last search was measured to overrun by (see search_way_around). A
+  // search starts only with this much left, the first one too.
   double around_floor = 0.0, around_build_floor = 0.0, around_world_seconds = 0.0;
   // Where (arc length in the path_arc0 frame) the car stops behind an obstacle standing still so that it
   // can still pull out past it (replan::pull_out_stop), once chosen along the reused path.

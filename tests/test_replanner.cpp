@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <limits>
@@ -1026,6 +1027,61 @@ TEST(ReplannerGridLayer, TheScenesGridLayerIsAnObstacle) {
   bool through_door = false;
   for (const Vec2& p : result.path) through_door |= p.x() > 9.5 && p.x() < 10.5 && p.y() < 2.5;
   EXPECT_TRUE(through_door);
+}
+
+
+// The office_car robot approaching a pedestrian standing in the south corridor (at x = 9 m from 0.5 m/s
+// and at x = 10.5 m from 1.5 m/s, 3 seeds each; slow_obstacles.avoid = false, so the speed stage's stop is
+// the only answer), 60 cycles at 10 Hz tracking every trajectory exactly: it comes to rest once and holds,
+// never crawling (0.001 < v < 0.05 m/s) for more than two cycles in a row: a car brakes to v = 0 at its
+// stop. (Closer than one s-t sample to the stop the speed stage along the whole path crawled on at
+// 0.002-0.06 m/s for 5-8 cycles, never at rest in the first of these.) CREEP_LOG=1 prints every cycle.
+TEST(ReplannerStandingPedestrian, TheCarComesToACleanStopBehindIt) {
+  set_log_level(LogLevel::Warning);
+  const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/office_car.yaml");
+  const bool log = std::getenv("CREEP_LOG") != nullptr;
+  struct Approach {
+    double pedestrian_x, v0;
+  };
+  for (const Approach approach : {Approach{9.0, 0.5}, Approach{10.5, 1.5}}) {
+    DynamicObstacle pedestrian = scene.dynamic_obstacles.at(0);
+    pedestrian.trajectory.start = Pose2{approach.pedestrian_x, 18.0, 0.0};
+    pedestrian.trajectory.velocity = Vec2::Zero();
+    for (std::uint32_t offset = 0; offset < 3; ++offset) {
+      SCOPED_TRACE("pedestrian at x = " + std::to_string(approach.pedestrian_x) + ", seed offset " +
+                   std::to_string(offset));
+      ReplannerConfig config;
+      config.planner = load_motion_planner_config(scene.source);
+      config.planner.path.seed += offset;
+      config.planner.speed.st_rrt.seed += offset;
+      config.cycle_budget = 30.0;
+      config.slow_obstacles.avoid = false;
+      Replanner replanner(config, scene);
+      ReplanRequest request;
+      request.ego = EgoState{scene.start.x, scene.start.y, scene.start.heading, 0.0, approach.v0, 0.0, 0.0};
+      request.predictions = {pedestrian};
+      int crawl = 0, longest_crawl = 0, restarts = 0;
+      bool resting = false;
+      for (int k = 0; k < 60; ++k) {
+        const ReplanResult result = replanner.cycle(request);
+        ASSERT_FALSE(result.trajectory.empty()) << result.message;
+        const TrajectoryPoint p = at_time(result.trajectory, request.ego.t + 0.1);
+        if (log)
+          std::printf("cycle %2d x %.4f v %.4f a %.3f -> v %.4f; end s %.4f v %.4f | %s\n", k, request.ego.x,
+                      request.ego.v, request.ego.a, p.v, result.trajectory.back().s, result.trajectory.back().v,
+                      result.message.c_str());
+        request.ego = EgoState{p.x, p.y, p.heading, p.curvature, p.v, p.a, p.t};
+        const bool at_rest = p.v <= 1e-3;
+        if (resting && !at_rest) ++restarts;
+        resting = at_rest;
+        crawl = (!at_rest && p.v < 0.05) ? crawl + 1 : 0;
+        longest_crawl = std::max(longest_crawl, crawl);
+      }
+      EXPECT_TRUE(resting);
+      EXPECT_EQ(restarts, 0);
+      EXPECT_LE(longest_crawl, 2);
+    }
+  }
 }
 
 }  // namespace

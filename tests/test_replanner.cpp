@@ -1034,8 +1034,8 @@ TEST(ReplannerGridLayer, TheScenesGridLayerIsAnObstacle) {
 // and at x = 10.5 m from 1.5 m/s, 3 seeds each; slow_obstacles.avoid = false, so the speed stage's stop is
 // the only answer), 60 cycles at 10 Hz tracking every trajectory exactly: it comes to rest once and holds,
 // never crawling (0.001 < v < 0.05 m/s) for more than two cycles in a row: a car brakes to v = 0 at its
-// stop. (Closer than one s-t sample to the stop the speed stage along the whole path crawled on at
-// 0.002-0.06 m/s for 5-8 cycles, never at rest in the first of these.) CREEP_LOG=1 prints every cycle.
+// stop. (Closer than one s-t sample to the stop, the speed stage along the whole path crawled on at
+// 0.001-0.06 m/s to the last cycle in two of the six runs.) CREEP_LOG=1 prints every cycle.
 TEST(ReplannerStandingPedestrian, TheCarComesToACleanStopBehindIt) {
   set_log_level(LogLevel::Warning);
   const Scene scene = load_scene(std::string(AMRRT_SCENES_DIR) + "/office_car.yaml");

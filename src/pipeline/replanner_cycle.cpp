@@ -228,10 +228,7 @@ bool Replanner::Impl::speed_along_rest(Cycle& cy, const std::string& note) {
   // (Not past a stop planned behind an obstacle standing still: the previous profile may predate it.)
   if (ok && keeps_previous_profile(speed.trajectory, stitch, cy.request.predictions) &&
       (route.along == &rest->first || trajectory.back().s - stitch.s <= speed.trajectory.back().s + kAtEnd)) {
-    kept.push_back(stitch);
-    for (const TrajectoryPoint& p : trajectory)
-      if (p.t > stitch.t + kSameTime) kept.push_back(p);
-    for (TrajectoryPoint& p : kept) p.s -= stitch.s;
+    kept = previous_from(stitch);
   }
   // At rest, a profile that gets less than min_restart_distance far (it stops again a little ahead, or
   // crawls) is a creep: the car holds instead, when standing is safe.
@@ -312,6 +309,14 @@ bool Replanner::Impl::stop_for_standing_obstacle(Cycle& cy, SpeedRoute& route) {
   if (stop_s - rest_offset <= std::max(kAtEnd, c.s_step)) {
     if (stitch.v <= kAtRestSpeed && standing_safe_at_stitch(cy))
       return hold(cy, "at the stop behind an obstacle standing still");
+    // Still moving, nearer to it than one s-t sample: the s-t space has no stop that near, and along the
+    // whole rest the speed stage brakes anywhere short of it and each cycle creeps on from the speed
+    // left. The previous trajectory's stop there is kept until the car is at rest (then held).
+    if (stitch.v > kAtRestSpeed && keeps_previous_stop(cy, stop_s - rest_offset)) {
+      cy.compose(previous_from(stitch), rest->first, rest->second, -rest_offset, rest_arc0);
+      cy.result.message += "; the previous trajectory's stop behind an obstacle standing still kept";
+      return true;
+    }
   } else {
     replan::path_until(rest->first, rest->second, stop_s, route.until_stop, route.until_stop_curvature);
     route.along = &route.until_stop;

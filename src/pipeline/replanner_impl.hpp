@@ -254,6 +254,23 @@ struct Replanner::Impl {
   ReplanResult finish(Cycle& cy, ReplanStatus status, std::string message);
   ReplanResult fall_back(Cycle& cy, ReplanStatus status, std::string message);
 
+  // The previous trajectory from the stitch point on, s from it.
+  std::vector<TrajectoryPoint> previous_from(const TrajectoryPoint& stitch) const {
+    std::vector<TrajectoryPoint> kept{stitch};
+    for (const TrajectoryPoint& p : trajectory)
+      if (p.t > stitch.t + kSameTime) kept.push_back(p);
+    for (TrajectoryPoint& p : kept) p.s -= stitch.s;
+    return kept;
+  }
+
+  // The previous trajectory ends at rest within `stop_ahead` metres of the stitch point, and was safe
+  // against the same predictions.
+  bool keeps_previous_stop(const Cycle& cy, double stop_ahead) const {
+    return cy.ended_at_rest && trajectory_safe && !trajectory.empty() &&
+           trajectory.back().s - cy.stitch.s <= stop_ahead + kAtEnd &&
+           replan::same_predictions(cy.request.predictions, predictions);
+  }
+
   // A sampling speed planner's profiles differ from cycle to cycle; replacing a safe profile by
   // one that gets less far makes a receding-horizon drive crawl. The previous profile is kept when
   // it was safe, against the same predictions, still covers half a horizon after the stitch, and

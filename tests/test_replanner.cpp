@@ -1029,7 +1029,6 @@ TEST(ReplannerGridLayer, TheScenesGridLayerIsAnObstacle) {
   EXPECT_TRUE(through_door);
 }
 
-
 // The office_car robot approaching a pedestrian standing in the south corridor (at x = 9 m from 0.5 m/s
 // and at x = 10.5 m from 1.5 m/s, 3 seeds each; slow_obstacles.avoid = false, so the speed stage's stop is
 // the only answer), 60 cycles at 10 Hz tracking every trajectory exactly: it comes to rest once and holds,
@@ -1068,8 +1067,8 @@ TEST(ReplannerStandingPedestrian, TheCarComesToACleanStopBehindIt) {
         const TrajectoryPoint p = at_time(result.trajectory, request.ego.t + 0.1);
         if (log)
           std::printf("cycle %2d x %.4f v %.4f a %.3f -> v %.4f; end s %.4f v %.4f | %s\n", k, request.ego.x,
-                      request.ego.v, request.ego.a, p.v, result.trajectory.back().s, result.trajectory.back().v,
-                      result.message.c_str());
+                      request.ego.v, request.ego.a, p.v, result.trajectory.back().s,
+                      result.trajectory.back().v, result.message.c_str());
         request.ego = EgoState{p.x, p.y, p.heading, p.curvature, p.v, p.a, p.t};
         const bool at_rest = p.v <= 1e-3;
         if (resting && !at_rest) ++restarts;

@@ -528,7 +528,10 @@ int run_list_planners(const Options& o, const std::vector<SceneEntry>& scenes) {
 double gbench_q1(const std::vector<double>& v) { return amrrt::apps::summarize(v).q1; }
 double gbench_q3(const std::vector<double>& v) { return amrrt::apps::summarize(v).q3; }
 
-// Google Benchmark: each repetition is one run (setup excluded via manual timing) with the next seed.
+// Google Benchmark: each repetition is one run with the next seed. Its time is the run's clock (manual
+// timing: the wall time of the objective's graph and solve(), AM-RRT*'s attraction graph included), and its
+// CPU time is the same span's, the timers paused outside it (the harness's space and planner set-up,
+// setup(), the PlannerData export and the planner's destruction).
 int run_gbench(const Options& o, const std::vector<SceneEntry>& scenes, const char* argv0) {
   for (const auto& entry : scenes)
     for (const auto& planner : o.planners) {
@@ -538,11 +541,19 @@ int run_gbench(const Options& o, const std::vector<SceneEntry>& scenes, const ch
           name.c_str(),
           [&entry, &o, planner, next_seed](benchmark::State& state) {
             for (auto _ : state) {
+              state.PauseTiming();
               amrrt::apps::RunRequest request;
+              request.on_run_clock = [&state](bool running) {
+                if (running)
+                  state.ResumeTiming();
+                else
+                  state.PauseTiming();
+              };
               request.planner = planner;
               request.seed = o.seeds[(*next_seed)++ % o.seeds.size()];
               request.iterations = o.iterations;
               const auto r = amrrt::apps::run_planner(entry.scene, entry.world, request);
+              state.ResumeTiming();
               state.SetIterationTime(r.time_s);
               state.counters["nodes"] = static_cast<double>(r.nodes);
               state.counters["exact"] = r.exact ? 1.0 : 0.0;

@@ -236,7 +236,20 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
   // objective builds its Voronoi graph here; that time is put on the run's clock below, as AM-RRT*'s
   // own graph is built inside solve().
   double objective_wall_s = 0.0, objective_cpu_s = 0.0;
+  // Tells request.on_run_clock that the run's clock runs while it lives (also when a planner throws).
+  struct RunClockSpan {
+    const std::function<void(bool)>& notify;
+    explicit RunClockSpan(const std::function<void(bool)>& f) : notify(f) {
+      if (notify) notify(true);
+    }
+    ~RunClockSpan() {
+      if (notify) notify(false);
+    }
+    RunClockSpan(const RunClockSpan&) = delete;
+    RunClockSpan& operator=(const RunClockSpan&) = delete;
+  };
   if (uses_potential_objective(variant.base)) {
+    const RunClockSpan on_clock(request.on_run_clock);
     const auto wall_start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_seconds();
     pdef->setOptimizationObjective(std::make_shared<PotentialInformedObjective>(si, world));
@@ -297,10 +310,13 @@ RunResult run_planner(const Scene& scene, const std::shared_ptr<const CollisionW
     solve_start_wall =
         std::chrono::steady_clock::now() - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                std::chrono::duration<double>(objective_wall_s));
-    solve_start_cpu = process_cpu_seconds() - objective_cpu_s;
-    status = planner->solve(ptc);
-    r.time_s = seconds_since(solve_start_wall);
-    r.cpu_time_s = process_cpu_seconds() - solve_start_cpu;
+    {
+      const RunClockSpan on_clock(request.on_run_clock);
+      solve_start_cpu = process_cpu_seconds() - objective_cpu_s;
+      status = planner->solve(ptc);
+      r.time_s = seconds_since(solve_start_wall);
+      r.cpu_time_s = process_cpu_seconds() - solve_start_cpu;
+    }
     r.status = status.asString();
   } catch (const ArgumentError&) {
     throw;  // a bad --param is the caller's mistake, not a planner failure

@@ -23,6 +23,7 @@
 /// OMPL headers stay in the .cpp.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -71,6 +72,10 @@ struct RunRequest {
   /// Planner parameters (OMPL ParamSet names such as "range" or "attraction_probability") set
   /// after the planner's defaults, before setup().
   std::vector<std::pair<std::string, std::string>> params;
+  /// If set, called with true as the run's clock starts (the objective's graph, then solve()) and
+  /// with false as it stops: amrrt_bench --gbench pauses Google Benchmark's timers outside, so that its
+  /// CPU column is the planner's, not the harness's (space, planner set-up, PlannerData export).
+  std::function<void(bool running)> on_run_clock;
 };
 
 /// What a run of `request` on the scene named `scene` reports before it has run: the scene, planner,

@@ -166,6 +166,73 @@ TEST(PotentialInformedSampler, DescendedSamplesStayInsideTheEllipseAndFree) {
   }
 }
 
+// Local mode's descent against one computed here by brute force: the nearest eligible point of the
+// whole graph (no index), the step rule of PotentialInformedSampler's file comment and the world's test
+// with the margin at every step. Steps of 0.2 m cross cells of the sampler's index, the informed set
+// shrinks and grows again, and the starts include points off the graph's bounding box.
+TEST(PotentialInformedSampler, LocalDescentMatchesABruteForceDescent) {
+  for (const Scene& scene : {test::obstacle_scene(), test::hard_scene()}) {
+    const test::Problem p = test::make_problem(scene);
+    PotentialParams params;
+    params.mode = Mode::Local;
+    params.max_steps = 8;
+    params.step_length = 0.2;
+    auto sampler = make_sampler(p, params);
+    const VoronoiGraph graph =
+        voronoi_graph(*p.world, p.world->robot().bounding_radius() + params.clearance_margin);
+    const Vec2 goal = scene.goal.position();
+    const double direct = (scene.start.position() - goal).norm();
+    const auto gradient = [&](const Vec2& x, double max_cost, double* u) {
+      const auto inside = [&](const Vec2& v) {
+        return !std::isfinite(max_cost) || sampler->ellipse_cost(v) < max_cost;
+      };
+      double nearest = std::numeric_limits<double>::infinity();
+      Vec2 attractor = x;
+      const auto offer = [&](const Vec2& q) {
+        if ((x - q).squaredNorm() < nearest) nearest = (x - q).squaredNorm(), attractor = q;
+      };
+      for (const Vec2& v : graph.vertices)
+        if (inside(v)) offer(v);
+      for (const auto& [a, b] : graph.segments)
+        if (inside(a) || inside(b))
+          offer(a + std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0) * (b - a));
+      *u =
+          0.5 * params.k_goal * (x - goal).squaredNorm() + 0.5 * params.k_vor * (x - attractor).squaredNorm();
+      return Vec2(params.k_goal * (x - goal) + params.k_vor * (x - attractor));
+    };
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> coord(scene.bounds.min.x(), scene.bounds.max.x());
+    ob::ScopedState<> s(p.si);
+    int moved = 0;
+    for (const double max_cost :
+         {std::numeric_limits<double>::infinity(), 1.5 * direct, 1.2 * direct, 1.05 * direct, 1.3 * direct}) {
+      for (int i = 0; i < 300; ++i) {
+        const Vec2 start(coord(rng), coord(rng));
+        from_pose(*p.si->getStateSpace(), Pose2{start.x(), start.y(), 0.0}, s.get());
+        const int steps = sampler->descend(s.get(), 0.0, max_cost);
+        Vec2 x = start;
+        double u = 0.0;
+        Vec2 g = gradient(x, max_cost, &u);
+        int expected = 0;
+        for (; expected < params.max_steps && g.norm() > 1e-12; ++expected) {
+          const Vec2 y = x - (params.step_length / g.norm()) * g;
+          double u_next = 0.0;
+          const Vec2 g_next = gradient(y, max_cost, &u_next);
+          if (!(sampler->ellipse_cost(y) < max_cost) || !(u_next < u) || !scene.bounds.contains(y) ||
+              !p.world->is_valid(Pose2{y.x(), y.y(), 0.0}, params.clearance_margin))
+            break;
+          x = y, u = u_next, g = g_next;
+        }
+        ASSERT_EQ(steps, expected) << scene.name << " from " << start.transpose() << ", max_cost "
+                                   << max_cost;
+        EXPECT_NEAR((to_pose(*p.si->getStateSpace(), s.get()).position() - x).norm(), 0.0, 1e-9);
+        moved += steps > 1;
+      }
+    }
+    EXPECT_GT(moved, 300) << scene.name;  // many descents take several steps
+  }
+}
+
 // Edges mode: replaced samples lie on the graph's segments, free with the margin and in the shell; the
 // share of samples on the narrow segments matches the weights length x clearance^-exponent computed
 // here by brute force over the segments.

@@ -16,26 +16,40 @@ namespace amrrt {
 /// Nearest point of the eligible ones of a set of points and segments (metres) through a uniform
 /// grid of about one item per cell, each item listed in the cells its bounding box meets. Ties go to
 /// the lowest index, points before segments, which is the order (and the arithmetic) of a linear scan
-/// over the eligible ones. Eligibility is a flag per item, so that a new informed set costs one pass
-/// over the items rather than a new grid (the rebuild was 4 % of a run on `hard`).
+/// over the eligible ones. Eligibility is a key per item below a threshold (select_below), so that a new
+/// informed set costs one comparison per item rather than a new grid (the rebuild was 4 % of a run on
+/// `hard`) or new keys (their ellipse costs were 1.5 % on `obstacle`).
 ///
 /// A query inside the grid scans only its cell's candidates: the eligible items within d + 2 rho of the
 /// cell's centre, d the nearest item's distance from the centre and rho the cell's half-diagonal. For any
 /// point p of the cell the nearest item j has d_j(centre) <= d_j(p) + rho <= d + 2 rho, so the list holds
-/// it (and every item tied with it): the result is the full search's. A list is gathered (by the full
-/// ring search) on the cell's first query and kept while its items stay eligible: when eligibility only
-/// shrinks (the informed set shrinks) and no item of a list was dropped, the centre's nearest item, so the
-/// bound d + 2 rho and the list, are unchanged. A list holding a dropped item is gathered again; any item
-/// becoming eligible drops every list. (The descent's steps of a few centimetres stay in one cell of
-/// about the items' spacing: on `obstacle` the per-query ring search was 7 % of a run.)
+/// it (and every item tied with it): the result is the full search's. The list is ordered by d_i(centre),
+/// and since d_i(p) >= d_i(centre) - |p - centre| the scan stops at the first item farther from the centre
+/// than the best distance so far plus |p - centre|: it reads a few items of a list of tens. A list is
+/// gathered (by the full ring search) on the cell's first query and kept while its first item, the
+/// centre's nearest, stays eligible: when eligibility only shrinks (the informed set shrinks) d, so the
+/// bound d + 2 rho, is then unchanged and the list less its dropped items (skipped) still holds every
+/// eligible item within the bound. Any item becoming eligible drops every list. (The descent's steps of a
+/// few centimetres stay in one cell of about the items' spacing: on `obstacle` the per-query ring search
+/// was 7 % of a run.) The grid also covers the region queries come from (the sampler's bounds) when that
+/// costs at most a few times its cells: a query outside the grid needs the full search (2 % on `hard`).
 class PotentialInformedSampler::AttractorIndex {
  public:
-  void assign(const std::vector<Vec2>& points, const std::vector<std::pair<Vec2, Vec2>>& edges) {
+  /// The items, each with its key (a point: key(point); a segment: the lesser of its ends' keys), all
+  /// eligible; `domain` is the box the queries mostly come from (see the class comment).
+  template <class Key>
+  void assign(const std::vector<Vec2>& points, const std::vector<std::pair<Vec2, Vec2>>& edges,
+              const Bounds2& domain, Key&& key) {
     points_ = points;
     edges_ = edges;
     const std::size_t n = points_.size() + edges_.size();
     cells_.clear();
     items_.clear();
+    key_.clear();
+    key_.reserve(n);
+    for (const Vec2& p : points_) key_.push_back(key(p));
+    // fmin, not min: a NaN key at one end leaves the other's, as `key(a) < t || key(b) < t` would.
+    for (const auto& [a, b] : edges_) key_.push_back(std::fmin(key(a), key(b)));
     eligible_.assign(n, 1);
     stamp_.assign(n, 0);
     any_eligible_ = n > 0;
@@ -50,8 +64,18 @@ class PotentialInformedSampler::AttractorIndex {
     const Vec2 size = (hi - lo_).cwiseMax(1e-9);
     const double side = std::ceil(std::sqrt(static_cast<double>(n)));
     cell_ = std::max(std::sqrt(size.prod() / static_cast<double>(n)), size.maxCoeff() / (2.0 * side));
-    nx_ = std::max(1, detail::checked_int(std::ceil(size.x() / cell_), "attractor_index: nx"));
-    ny_ = std::max(1, detail::checked_int(std::ceil(size.y() / cell_), "attractor_index: ny"));
+    const auto cells_along = [&](double extent, const char* what) {
+      return std::max(1, detail::checked_int(std::ceil(extent / cell_), what));
+    };
+    nx_ = cells_along(size.x(), "attractor_index: nx");
+    ny_ = cells_along(size.y(), "attractor_index: ny");
+    const Vec2 lo = lo_.cwiseMin(domain.min), wide = hi.cwiseMax(domain.max) - lo;
+    // Finite and at most 4 times the cells (the extent is checked in doubles before any int).
+    if (wide.allFinite() && (wide.x() / cell_ + 1.0) * (wide.y() / cell_ + 1.0) <= 4.0 * nx_ * ny_) {
+      lo_ = lo;
+      nx_ = cells_along(wide.x(), "attractor_index: nx");
+      ny_ = cells_along(wide.y(), "attractor_index: ny");
+    }
     cells_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
     // Two passes (count, then fill) into one array: the cells' item lists end to end.
     for (int pass = 0; pass < 2; ++pass) {
@@ -78,15 +102,13 @@ class PotentialInformedSampler::AttractorIndex {
     pool_.clear();
   }
 
-  /// Makes item i eligible if `eligible(a, b)` for its ends a, b (a point: itself twice).
-  template <class Eligible>
-  void select(Eligible&& eligible) {
+  /// Makes the items whose key is below `threshold` eligible, every item when it is not finite.
+  void select_below(double threshold) {
+    const bool every = !std::isfinite(threshold);
     any_eligible_ = false;
     bool grew = false;
     for (std::size_t i = 0; i < eligible_.size(); ++i) {
-      const bool in = i < points_.size()
-                          ? eligible(points_[i], points_[i])
-                          : eligible(edges_[i - points_.size()].first, edges_[i - points_.size()].second);
+      const bool in = every || key_[i] < threshold;
       grew = grew || (in && !eligible_[i]);
       eligible_[i] = in;
       any_eligible_ = any_eligible_ || in;
@@ -111,32 +133,47 @@ class PotentialInformedSampler::AttractorIndex {
 
  private:
   struct List {
+    Vec2 centre = Vec2::Zero();
     std::uint32_t first = 0, count = 0;
     std::uint64_t generation = 0;  // of the eligibility it was gathered for (0: never)
+  };
+  struct Entry {
+    double distance;  // of the item from the list's centre
+    std::uint32_t item;
   };
 
   static constexpr double kStale = -1.0;
   // List cells per item cell along each axis: finer lists are shorter (d + 2 rho, rho their half-diagonal)
-  // but more are gathered; 2 measured best of 1, 2, 4, 8 on `obstacle` and `hard`.
-  static constexpr int kListsPerCell = 2;
+  // but more are gathered; with the ordered scan 1 measured best of 1 and 2 on `obstacle` and `hard`
+  // (2 did before it, of 1, 2, 4, 8).
+  static constexpr int kListsPerCell = 1;
 
   // The squared distance of the nearest item of cell c's list to x, its point in *attractor; kStale,
-  // without a result, if an item of the list is no longer eligible.
+  // without a result, if the list's first item (the centre's nearest) is no longer eligible.
   double scan(std::size_t c, const Vec2& x, Vec2* attractor) const {
     const List& list = lists_[c];
-    double best = std::numeric_limits<double>::infinity();
+    const Entry* entry = pool_.data() + list.first;
+    const Entry* const end = entry + list.count;
+    if (entry != end && !eligible_[entry->item]) return kStale;
+    const double offset = (x - list.centre).norm();
+    double best = std::numeric_limits<double>::infinity(), bound = best;
     std::uint32_t best_item = std::numeric_limits<std::uint32_t>::max();
-    for (std::uint32_t k = list.first; k < list.first + list.count; ++k) {
-      const std::uint32_t i = pool_[k];
-      if (!eligible_[i]) return kStale;
+    for (; entry != end && entry->distance <= bound; ++entry) {
+      const std::uint32_t i = entry->item;
+      if (!eligible_[i]) continue;
       Vec2 q;
       const double d2 = distance2(x, i, &q);
-      if (d2 < best || (d2 == best && i < best_item)) best = d2, best_item = i, *attractor = q;
+      if (d2 < best || (d2 == best && i < best_item)) {
+        best = d2, best_item = i, *attractor = q;
+        // Items farther from the centre are farther from x than this one (slack for round-off).
+        bound = offset + std::sqrt(best) * (1.0 + 1e-12) + 1e-9;
+      }
     }
     return best;
   }
 
-  // List cell c's list: the eligible items within d + 2 rho of its centre (see the class comment).
+  // List cell c's list: the eligible items within d + 2 rho of its centre, nearest first (see the class
+  // comment).
   void gather(std::size_t c) const {
     const int lnx = nx_ * kListsPerCell;
     const double side = cell_ / kListsPerCell;
@@ -158,9 +195,14 @@ class PotentialInformedSampler::AttractorIndex {
           if (!eligible_[i] || stamp_[i] == stamp_generation_) continue;
           stamp_[i] = stamp_generation_;
           Vec2 q;
-          if (distance2(centre, i, &q) <= reach * reach) pool_.push_back(i);
+          const double d2 = distance2(centre, i, &q);
+          if (d2 <= reach * reach) pool_.push_back({std::sqrt(d2), i});
         }
       }
+    std::sort(pool_.begin() + list.first, pool_.end(), [](const Entry& a, const Entry& b) {
+      return a.distance < b.distance || (a.distance == b.distance && a.item < b.item);
+    });
+    list.centre = centre;
     list.count = static_cast<std::uint32_t>(pool_.size() - list.first);
     list.generation = generation_;
   }
@@ -232,13 +274,14 @@ class PotentialInformedSampler::AttractorIndex {
   int nx_ = 1, ny_ = 1;
   std::vector<std::uint32_t> cells_;  // cell c's items are items_[cells_[c] .. cells_[c + 1])
   std::vector<std::uint32_t> items_;
+  std::vector<double> key_;     // per item (see assign)
   std::vector<char> eligible_;  // per item
   bool any_eligible_ = false;
   // Bumped when an item becomes eligible, for a new graph, or when pool_ is reset: drops every list.
   mutable std::uint64_t generation_ = 0;
   // Per cell, its candidates (pool_[first .. first + count)); gathered lazily, hence mutable.
   mutable std::vector<List> lists_;
-  mutable std::vector<std::uint32_t> pool_;
+  mutable std::vector<Entry> pool_;
   mutable std::vector<std::uint64_t> stamp_;  // per item: the gather that last took it (dedup)
   mutable std::uint64_t stamp_generation_ = 0;
 };

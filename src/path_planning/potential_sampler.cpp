@@ -65,6 +65,16 @@ bool PotentialInformedSampler::valid_with_margin(const ob::State* state) const {
   return checker.isValid(state, clearance) && clearance >= params_.clearance_margin;
 }
 
+void PotentialInformedSampler::set_position(ob::State* state, const Vec2& x) const {
+  if (space_->getType() == ob::STATE_SPACE_SE2) {
+    state->as<ob::SE2StateSpace::StateType>()->setXY(x.x(), x.y());
+  } else {
+    double* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+    values[0] = x.x();
+    values[1] = x.y();
+  }
+}
+
 bool PotentialInformedSampler::ensure_wrapped() {
   if (wrapped_) return true;
   if (probDefn_->getStartStateCount() == 0 || !probDefn_->getGoal()) return false;
@@ -88,6 +98,8 @@ bool PotentialInformedSampler::ensure_wrapped() {
                     probDefn_->getStartStateCount() == 1 && goal->maxSampleCount() == 1;
   if (bounds != nullptr)
     bounds_ = {Vec2(bounds->low[0], bounds->low[1]), Vec2(bounds->high[0], bounds->high[1])};
+  candidates_cost_ = -1.0;  // Local mode's keys (ellipse costs) and grid are for the old foci and bounds
+  candidates_.reset();
   return true;
 }
 
@@ -147,14 +159,8 @@ bool PotentialInformedSampler::sample_ellipse(ob::State* state, double min_cost,
     }
     const double cost = ellipse_cost(x);
     if (!(cost < max_cost) || cost < min_cost) continue;
-    if (space_->getType() == ob::STATE_SPACE_SE2) {
-      uniform_->sampleUniform(state);  // the heading, uniformly
-      state->as<ob::SE2StateSpace::StateType>()->setXY(x.x(), x.y());
-    } else {
-      double* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
-      values[0] = x.x();
-      values[1] = x.y();
-    }
+    if (space_->getType() == ob::STATE_SPACE_SE2) uniform_->sampleUniform(state);  // the heading, uniformly
+    set_position(state, x);
     return true;
   }
   return false;
@@ -233,12 +239,12 @@ void PotentialInformedSampler::refresh_local_candidates(double max_cost) const {
   if (max_cost == candidates_cost_ && candidates_) return;
   if (!candidates_) {  // the whole graph, once per graph
     candidates_ = std::make_unique<AttractorIndex>();
-    candidates_->assign(attraction_->vertices, attraction_->segments);
+    candidates_->assign(attraction_->vertices, attraction_->segments, bounds_,
+                        [this](const Vec2& p) { return ellipse_cost(p); });
   }
   candidates_cost_ = max_cost;
-  const auto inside = [&](const Vec2& p) { return !std::isfinite(max_cost) || ellipse_cost(p) < max_cost; };
   // A vertex inside the informed set, a segment with an end inside it.
-  candidates_->select([&](const Vec2& a, const Vec2& b) { return inside(a) || inside(b); });
+  candidates_->select_below(max_cost);
 }
 
 bool PotentialInformedSampler::nearest_attractor(const Vec2& x, double max_cost, Vec2* attractor) const {
@@ -276,11 +282,14 @@ Vec2 PotentialInformedSampler::potential_gradient(const Vec2& x, double max_cost
 
 int PotentialInformedSampler::descend(ob::State* state, double min_cost, double max_cost) {
   if (!ensure_wrapped()) return 0;
-  Pose2 pose = to_pose(*space_, state);
+  const Pose2 pose = to_pose(*space_, state);
   Vec2 x = pose.position();
   Vec2 g;
   double u = evaluate(x, max_cost, &g);
   const bool informed = std::isfinite(max_cost);
+  // The steps' state: the heading as from_pose stores it (wrapped), the position set per step.
+  from_pose(*space_, pose, scratch_);
+  const double heading = to_pose(*space_, scratch_).heading;
   int kept = 0;
   while (kept < params_.max_steps) {
     const double norm = g.norm();
@@ -293,18 +302,17 @@ int PotentialInformedSampler::descend(ob::State* state, double min_cost, double 
     Vec2 g_next;
     const double u_next = evaluate(y, max_cost, &g_next);
     if (!(u_next < u)) break;  // a fixed-length step overshot the minimum
-    Pose2 moved = pose;
-    moved.x = y.x();
-    moved.y = y.y();
-    from_pose(*space_, moved, scratch_);
-    if (!valid_with_margin(scratch_)) break;
+    set_position(scratch_, y);
+    if (world_ == nullptr ? !valid_with_margin(scratch_)
+                          : !space_->satisfiesBounds(scratch_) ||
+                                !world_->is_valid(Pose2{y.x(), y.y(), heading}, params_.clearance_margin))
+      break;
     x = y;
     u = u_next;
     g = g_next;
-    pose = moved;
     ++kept;
   }
-  if (kept > 0) from_pose(*space_, pose, state);
+  if (kept > 0) from_pose(*space_, Pose2{x.x(), x.y(), pose.heading}, state);
   return kept;
 }
 

@@ -84,6 +84,8 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
   /// A uniform sample of the informed shell min_cost <= ellipse_cost < max_cost within the bounds
   /// (planar_ellipse_sampling), at most numIters_ attempts; false if none landed.
   bool sample_ellipse(ompl::base::State* state, double min_cost, double max_cost);
+  /// Sets the position of an R^2 or SE(2) state (its heading unchanged).
+  void set_position(ompl::base::State* state, const Vec2& x) const;
   /// The descent's validity test of `state` (see PotentialParams::clearance_margin).
   bool valid_with_margin(const ompl::base::State* state) const;
   /// U(x), and grad U(x) into `gradient` when not null.

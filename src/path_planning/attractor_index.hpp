@@ -16,9 +16,10 @@ namespace amrrt {
 /// Nearest point of the eligible ones of a set of points and segments (metres) through a uniform
 /// grid of about one item per cell, each item listed in the cells its bounding box meets. Ties go to
 /// the lowest index, points before segments, which is the order (and the arithmetic) of a linear scan
-/// over the eligible ones. Eligibility is a key per item below a threshold (select_below), so that a new
-/// informed set costs one comparison per item rather than a new grid (the rebuild was 4 % of a run on
-/// `hard`) or new keys (their ellipse costs were 1.5 % on `obstacle`).
+/// over the eligible ones. Eligibility is a key per item below a threshold (select_below), the items
+/// ordered by key, so that a new informed set costs the items whose eligibility changes rather than a
+/// new grid (the rebuild was 4 % of a run on `hard`) or a pass over all items (their ellipse costs were
+/// 1.5 % on `obstacle`).
 ///
 /// A query inside the grid scans only its cell's candidates: the eligible items within d + 2 rho of the
 /// cell's centre, d the nearest item's distance from the centre and rho the cell's half-diagonal. For any
@@ -45,11 +46,18 @@ class PotentialInformedSampler::AttractorIndex {
     const std::size_t n = points_.size() + edges_.size();
     cells_.clear();
     items_.clear();
-    key_.clear();
-    key_.reserve(n);
-    for (const Vec2& p : points_) key_.push_back(key(p));
-    // fmin, not min: a NaN key at one end leaves the other's, as `key(a) < t || key(b) < t` would.
-    for (const auto& [a, b] : edges_) key_.push_back(std::fmin(key(a), key(b)));
+    by_key_.clear();
+    by_key_.reserve(n);
+    // fmin, not min: a NaN key at one end leaves the other's, as `key(a) < t || key(b) < t` would; a NaN
+    // key is below no finite threshold, as infinity.
+    const auto add = [&](double k) {
+      by_key_.emplace_back(std::isnan(k) ? std::numeric_limits<double>::infinity() : k,
+                           static_cast<std::uint32_t>(by_key_.size()));
+    };
+    for (const Vec2& p : points_) add(key(p));
+    for (const auto& [a, b] : edges_) add(std::fmin(key(a), key(b)));
+    std::sort(by_key_.begin(), by_key_.end());
+    eligible_count_ = n;
     eligible_.assign(n, 1);
     stamp_.assign(n, 0);
     any_eligible_ = n > 0;
@@ -104,16 +112,20 @@ class PotentialInformedSampler::AttractorIndex {
 
   /// Makes the items whose key is below `threshold` eligible, every item when it is not finite.
   void select_below(double threshold) {
-    const bool every = !std::isfinite(threshold);
-    any_eligible_ = false;
-    bool grew = false;
-    for (std::size_t i = 0; i < eligible_.size(); ++i) {
-      const bool in = every || key_[i] < threshold;
-      grew = grew || (in && !eligible_[i]);
-      eligible_[i] = in;
-      any_eligible_ = any_eligible_ || in;
-    }
-    if (grew) ++generation_;
+    // The eligible items are those of a prefix of by_key_: only the items between the old and the new
+    // prefix's end change.
+    const std::size_t count =
+        !std::isfinite(threshold)
+            ? by_key_.size()
+            : static_cast<std::size_t>(std::lower_bound(by_key_.begin(), by_key_.end(), threshold,
+                                                        [](const std::pair<double, std::uint32_t>& e,
+                                                           double t) { return e.first < t; }) -
+                                       by_key_.begin());
+    for (std::size_t k = count; k < eligible_count_; ++k) eligible_[by_key_[k].second] = 0;
+    for (std::size_t k = eligible_count_; k < count; ++k) eligible_[by_key_[k].second] = 1;
+    if (count > eligible_count_) ++generation_;
+    eligible_count_ = count;
+    any_eligible_ = count > 0;
   }
 
   bool nearest(const Vec2& x, Vec2* attractor) const {
@@ -274,8 +286,9 @@ class PotentialInformedSampler::AttractorIndex {
   int nx_ = 1, ny_ = 1;
   std::vector<std::uint32_t> cells_;  // cell c's items are items_[cells_[c] .. cells_[c + 1])
   std::vector<std::uint32_t> items_;
-  std::vector<double> key_;     // per item (see assign)
-  std::vector<char> eligible_;  // per item
+  std::vector<std::pair<double, std::uint32_t>> by_key_;  // (key, item), ascending (see assign)
+  std::size_t eligible_count_ = 0;                        // the eligible items: by_key_'s first ones
+  std::vector<char> eligible_;                            // per item
   bool any_eligible_ = false;
   // Bumped when an item becomes eligible, for a new graph, or when pool_ is reset: drops every list.
   mutable std::uint64_t generation_ = 0;

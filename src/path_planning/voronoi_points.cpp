@@ -15,6 +15,7 @@
 #include "amrrt/scene/grid_map.hpp"  // OccupancyGrid
 #include "manhattan_boundary.hpp"
 #include "support/checked_int.hpp"
+#include "voronoi_circles.hpp"
 #include "voronoi_sites.hpp"
 
 namespace amrrt {
@@ -494,7 +495,9 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
 
   StoppableDiagram vd(stop);
   try {
-    bp::construct_voronoi(segments.begin(), segments.end(), &vd);
+    VoronoiBuilder builder;  // Boost's, with the circles through corners in closed form: voronoi_circles.hpp
+    bp::insert(segments.begin(), segments.end(), &builder);
+    builder.construct(&vd);
   } catch (const SweepStopped&) {
     return std::nullopt;
   }

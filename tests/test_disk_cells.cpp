@@ -107,7 +107,7 @@ TEST(DiskCells, ClearSegmentsAndPointsKeepTheRadiusEverywhere) {
       const double d = parts.segment_clearance(a, b);
       // The robot's radius, with a planner's margin, and a radius of its own.
       for (const double radius : {robot, robot + 0.02, 0.05 + 0.5 * (k % 7) * robot}) {
-        const bool said_clear = cells.clear_of(a, b, radius);
+        const bool said_clear = cells.decide(a, b, false, radius) == DiskCells::Verdict::kClear;
         if (said_clear) {
           ++clear;
           ASSERT_GT(d, radius) << "seed " << seed << " segment " << k << " radius " << radius;
@@ -138,10 +138,10 @@ TEST(DiskCells, BlockedSegmentsComeWithinTheRadius) {
     const Vec2 a(ux(rng), uy(rng)), b = (a + Vec2(ux(rng) - 5.0, uy(rng) - 4.0) * 0.2)
                                             .cwiseMax(Vec2(0.0, 0.0))
                                             .cwiseMin(Vec2(9.999, 7.999));
-    if (!cells.blocks(a, b)) continue;
+    if (cells.decide(a, b, true, robot) != DiskCells::Verdict::kBlocked) continue;
     ++blocked;
     ASSERT_LT(parts.segment_clearance(a, b), robot) << k;
-    ASSERT_FALSE(cells.clear_of(a, b, robot)) << k;
+    ASSERT_NE(cells.decide(a, b, false, robot), DiskCells::Verdict::kClear) << k;
   }
   EXPECT_GT(blocked, 150);
 }
@@ -165,8 +165,8 @@ TEST(DiskCells, ClearedAndRemarkedCellsEqualFreshOnes) {
     const Vec2 a(ux(rng), uy(rng)), b = (a + Vec2(ux(rng) - 5.0, uy(rng) - 4.0) * 0.2)
                                             .cwiseMax(Vec2(0.0, 0.0))
                                             .cwiseMin(Vec2(9.999, 7.999));
-    ASSERT_EQ(updated.clear_of(a, b, robot), fresh.clear_of(a, b, robot)) << k;
-    ASSERT_EQ(updated.blocks(a, b), fresh.blocks(a, b)) << k;
+    ASSERT_EQ(updated.decide(a, b, false, robot), fresh.decide(a, b, false, robot)) << k;
+    ASSERT_EQ(updated.decide(a, b, true, robot), fresh.decide(a, b, true, robot)) << k;
   }
 }
 

@@ -1,15 +1,14 @@
 #pragma once
 // The broadphase of the 2-D geometry core (internal to the library): FCL's dynamic AABB tree
-// over the axis-aligned boxes of convex parts. This is the one place FCL is used; every narrow
-// phase question is answered in closed form by planar_distance.hpp. FCL's box tree is the better
-// tool for "which parts can a region reach", and 3-D only in name here (all boxes are flat slabs).
-
-#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+// over the axis-aligned boxes of convex parts, built by FCL and then flattened into one array
+// (the queries walk it without FCL's nodes or a stack). This is the one place FCL is used; every
+// narrow phase question is answered in closed form by planar_distance.hpp. FCL's box tree is the
+// better tool for "which parts can a region reach", and 3-D only in name here (all boxes are flat
+// slabs).
 
 #include <boost/container/small_vector.hpp>
 #include <cstdint>
 #include <limits>
-#include <memory>
 #include <vector>
 
 #include "amrrt/scene/geometry.hpp"
@@ -49,24 +48,26 @@ class Broadphase {
   Broadphase() = default;
   /// @pre every box is non-empty and finite.
   explicit Broadphase(const std::vector<Box2>& boxes);
-  ~Broadphase();
-  Broadphase(Broadphase&&) noexcept;
-  Broadphase& operator=(Broadphase&&) noexcept;
 
   /// The box of entry i as the tree holds it: the given box grown by a few ulps of its coordinates.
-  Box2 box(std::size_t i) const;
+  Box2 box(std::size_t i) const { return boxes_.at(i); }
 
   /// Calls visit(i) for every entry whose box meets `reach` (closed), in tree order, until visit
   /// returns true; returns whether one did.
   template <typename Visit>
   bool any_overlapping(const Box2& reach, Visit&& visit) const {
-    const auto misses = [&reach](const Node* node) {
-      const fcl::AABBd& bv = node->bv;
-      return !(bv.min_.x() <= reach.hi.x() && bv.max_.x() >= reach.lo.x() && bv.min_.y() <= reach.hi.y() &&
-               bv.max_.y() >= reach.lo.y());
-    };
-    return walk(
-        misses, [](const Node*) { return false; }, visit);
+    // Pre-order: a subtree the reach misses is skipped by jumping to its end, so no stack.
+    for (std::uint32_t i = 0, n = static_cast<std::uint32_t>(nodes_.size()); i < n;) {
+      const Node& node = nodes_[i];
+      if (!(node.box.lo.x() <= reach.hi.x() && node.box.hi.x() >= reach.lo.x() &&
+            node.box.lo.y() <= reach.hi.y() && node.box.hi.y() >= reach.lo.y())) {
+        i = node.end;
+        continue;
+      }
+      if (node.entry != kInner && visit(static_cast<std::size_t>(node.entry))) return true;
+      ++i;  // a leaf's end, or an inner node's first child
+    }
+    return false;
   }
 
   /// Calls visit(i) for every entry whose box lies within bound() of the query, nearer child
@@ -75,52 +76,35 @@ class Broadphase {
   /// which is exact for any query whose true distance to an entry is at least its box distance.
   template <typename BoxDistance, typename Bound, typename Visit>
   void visit_near(BoxDistance&& box_distance, Bound&& bound, Visit&& visit) const {
-    const auto distance = [&box_distance](const Node* node) {
-      Box2 b;
-      b.lo = Vec2(node->bv.min_.x(), node->bv.min_.y());
-      b.hi = Vec2(node->bv.max_.x(), node->bv.max_.y());
-      return box_distance(b);
-    };
-    walk([&](const Node* node) { return distance(node) > bound(); },
-         [&](const Node* node) { return distance(node->children[0]) <= distance(node->children[1]); },
-         [&visit](std::size_t i) {
-           visit(i);
-           return false;
-         });
+    if (nodes_.empty()) return;
+    boost::container::small_vector<std::uint32_t, 64> stack{0};
+    while (!stack.empty()) {
+      const Node& node = nodes_[stack.back()];
+      const std::uint32_t first = stack.back() + 1;
+      stack.pop_back();
+      if (box_distance(node.box) > bound()) continue;
+      if (node.entry != kInner) {
+        visit(static_cast<std::size_t>(node.entry));
+        continue;
+      }
+      // Ties go to the second child (FCL's children[0]), as in FCL's tree before it was flattened.
+      const bool second_first = box_distance(nodes_[node.second].box) <= box_distance(nodes_[first].box);
+      stack.push_back(second_first ? first : node.second);
+      stack.push_back(second_first ? node.second : first);
+    }
   }
 
  private:
-  using Node = fcl::detail::NodeBase<fcl::AABBd>;
-  static std::size_t index_of(const Node* leaf) {
-    const auto* object = static_cast<const fcl::CollisionObjectd*>(leaf->data);
-    return static_cast<std::size_t>(reinterpret_cast<std::uintptr_t>(object->getUserData()));
-  }
-
-  // Depth first from the root: skips the nodes `skip` holds for, visits the left child of the
-  // others first when `left_first` holds, and calls leaf(i) at leaves until it returns true.
-  template <typename Skip, typename LeftFirst, typename Leaf>
-  bool walk(Skip&& skip, LeftFirst&& left_first, Leaf&& leaf) const {
-    boost::container::small_vector<const Node*, 64> stack;
-    if (manager_)
-      if (const Node* root = manager_->getTree().getRoot()) stack.push_back(root);
-    while (!stack.empty()) {
-      const Node* node = stack.back();
-      stack.pop_back();
-      if (skip(node)) continue;
-      if (!node->isLeaf()) {
-        const bool left = left_first(node);
-        stack.push_back(node->children[left ? 1 : 0]);
-        stack.push_back(node->children[left ? 0 : 1]);
-        continue;
-      }
-      if (leaf(index_of(node))) return true;
-    }
-    return false;
-  }
-
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects_;
-  // Held by pointer: FCL's manager maps objects to tree nodes and is not safely movable.
-  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager_;
+  static constexpr std::uint32_t kInner = std::numeric_limits<std::uint32_t>::max();
+  // FCL's AABB tree, flattened in pre-order: an inner node's first child follows it, `second` is
+  // its other child and `end` the index past its subtree (a leaf's: the next index).
+  struct Node {
+    Box2 box;
+    std::uint32_t end = 0, second = 0;
+    std::uint32_t entry = kInner;  // the entry of a leaf
+  };
+  std::vector<Node> nodes_;
+  std::vector<Box2> boxes_;  // by entry
 };
 
 }  // namespace amrrt::geometry

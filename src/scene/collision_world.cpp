@@ -367,9 +367,15 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
   if (live_pieces == 0) return grid_clear(region, margin);
   // The cells are those of the robot's own radius; a larger region only collides more.
   if (region.is_capsule && cells) {
-    if (region.radius >= robot.radius && cells->blocks(region.a, region.b)) return false;
     // Clear of every piece by the cells' distance bounds: the exact test below would say so too.
-    if (cells->clear_of(region.a, region.b, region.radius + margin)) return grid_clear(region, margin);
+    switch (cells->decide(region.a, region.b, region.radius >= robot.radius, region.radius + margin)) {
+      case detail::DiskCells::Verdict::kBlocked:
+        return false;
+      case detail::DiskCells::Verdict::kClear:
+        return grid_clear(region, margin);
+      case detail::DiskCells::Verdict::kUnknown:
+        break;
+    }
   }
 
   // A capsule absorbs the margin exactly into its radius (a capsule thickened by m is a

@@ -83,6 +83,8 @@ DiskCells::DiskCells(const Bounds2& bounds, double cell, double radius)
                                std::abs(bounds.max.y())}))),
       nx_(detail::checked_int(std::ceil(bounds.width() / cell), "disk_cells: nx")),
       ny_(detail::checked_int(std::ceil(bounds.height() / cell), "disk_cells: ny")),
+      extent_x_(nx_),
+      extent_y_(ny_),
       solid_((static_cast<std::size_t>(nx_) * ny_ + 63) / 64, 0),
       bound_nx_((nx_ + kBoundCell - 1) / kBoundCell),
       bound_ny_((ny_ + kBoundCell - 1) / kBoundCell),
@@ -207,17 +209,15 @@ void DiskCells::mark_solid(const ConvexPart& part, const Box2& box, const Window
     }
 }
 
-bool DiskCells::clear_of(const Vec2& a, const Vec2& b, double radius) const {
-  if (bound_.empty()) return false;
-  double ax, ay, bx, by;
-  if (!to_cells(a, b, &ax, &ay, &bx, &by)) return false;
+bool DiskCells::bounded_clear(double length, double ax, double ay, double bx, double by,
+                              double radius) const {
   // In bound cells (kBoundCell cells each; the grid's last ones may reach past the bounds).
   constexpr double kScale = 1.0 / kBoundCell;
   ax *= kScale, ay *= kScale, bx *= kScale, by *= kScale;
-  return marched_clear(a, b, ax, ay, bx, by, radius) || traversed_clear(ax, ay, bx, by, radius);
+  return marched_clear(length, ax, ay, bx, by, radius) || traversed_clear(ax, ay, bx, by, radius);
 }
 
-bool DiskCells::marched_clear(const Vec2& a, const Vec2& b, double ax, double ay, double bx, double by,
+bool DiskCells::marched_clear(double length, double ax, double ay, double bx, double by,
                               double radius) const {
   // Marching along the segment: every point within d of a point of a cell with bound B is at least
   // B - d from the parts, so from a point in a cell whose bound exceeds the radius by `gain` the
@@ -225,7 +225,6 @@ bool DiskCells::marched_clear(const Vec2& a, const Vec2& b, double ax, double ay
   // covers the round-off of the points; a point whose cell does not clear the radius by the
   // slack, or a march of too many steps, leaves the query to the exact test.
   const double need = radius + slack_;
-  const double length = (b - a).norm();
   double travelled = 0.0;
   for (int step = 0; step < kMaxMarchSteps; ++step) {
     const double t = length > 0.0 ? std::min(travelled / length, 1.0) : 0.0;

@@ -56,13 +56,24 @@ class DiskCells {
   /// How far beyond a part's box it can lower bounds, metres.
   double reach() const { return std::max(radius_, max_bound_ + kBoundCell * cell_); }
 
-  /// True when a sample of the segment [a, b] lies in a solid cell.
-  bool blocks(const Vec2& a, const Vec2& b) const {
-    if (solid_.empty()) return false;
+  /// What the cells say of the segment [a, b] (a = b: a point) for a disk of `radius`: kBlocked when
+  /// `may_block` (the radius is at least the cells' own) and a sample of it lies in a solid cell;
+  /// else kClear when every point of it is farther than `radius` from every part, by the bounds of
+  /// the cells it passes through; else kUnknown. Both share one conversion to cell units.
+  enum class Verdict { kBlocked, kClear, kUnknown };
+  Verdict decide(const Vec2& a, const Vec2& b, bool may_block, double radius) const {
     double ax, ay, bx, by;
-    if (!to_cells(a, b, &ax, &ay, &bx, &by)) return false;
+    if (solid_.empty() || !to_cells(a, b, &ax, &ay, &bx, &by)) return Verdict::kUnknown;
+    const double length = (b - a).norm();
+    if (may_block && sample_in_solid(length, ax, ay, bx, by)) return Verdict::kBlocked;
+    return bounded_clear(length, ax, ay, bx, by, radius) ? Verdict::kClear : Verdict::kUnknown;
+  }
+
+ private:
+  // The samples of the segment (ends in cell units, `length` metres long), at most the radius apart.
+  bool sample_in_solid(double length, double ax, double ay, double bx, double by) const {
     // Beyond a million samples the exact test is cheaper; also keeps the count within an int.
-    const double spacings = (b - a).norm() * inverse_spacing_;
+    const double spacings = length * inverse_spacing_;
     if (!(spacings < 1e6)) return false;
     const int samples = 1 + static_cast<int>(spacings);
     const double sx = (bx - ax) / samples, sy = (by - ay) / samples;
@@ -73,26 +84,22 @@ class DiskCells {
     }
     return false;
   }
-
-  /// True when every point of the segment [a, b] (a = b: a point) is farther than `radius` from every
-  /// part, by the bounds of the cells the segment passes through (false: not known).
-  bool clear_of(const Vec2& a, const Vec2& b, double radius) const;
-
- private:
+  // The kClear of decide(), ends in cell units.
+  bool bounded_clear(double length, double ax, double ay, double bx, double by, double radius) const;
   Window grown_window(const geometry::Box2& box, double grow) const;
   void mark_bounds(const geometry::ConvexPart& part, const geometry::Box2& box, const Window& clip);
   void mark_solid(const geometry::ConvexPart& part, const geometry::Box2& box, const Window& clip);
-  // clear_of() by marching along the segment with the bounds, and by visiting every cell it crosses.
-  bool marched_clear(const Vec2& a, const Vec2& b, double ax, double ay, double bx, double by,
-                     double radius) const;
+  // bounded_clear() by marching along the segment with the bounds, and by visiting every cell it
+  // crosses.
+  bool marched_clear(double length, double ax, double ay, double bx, double by, double radius) const;
   bool traversed_clear(double ax, double ay, double bx, double by, double radius) const;
   // The ends in cell units; false when one is off the grid (the samples or cells of a segment whose
   // ends are on the grid are all on it: the grid is convex).
   bool to_cells(const Vec2& a, const Vec2& b, double* ax, double* ay, double* bx, double* by) const {
     *ax = (a.x() - origin_.x()) * inverse_cell_, *ay = (a.y() - origin_.y()) * inverse_cell_;
     *bx = (b.x() - origin_.x()) * inverse_cell_, *by = (b.y() - origin_.y()) * inverse_cell_;
-    return *ax >= 0.0 && *ay >= 0.0 && *ax < nx_ && *ay < ny_ && *bx >= 0.0 && *by >= 0.0 && *bx < nx_ &&
-           *by < ny_;
+    return *ax >= 0.0 && *ay >= 0.0 && *ax < extent_x_ && *ay < extent_y_ && *bx >= 0.0 && *by >= 0.0 &&
+           *bx < extent_x_ && *by < extent_y_;
   }
 
   Vec2 origin_ = Vec2::Zero();
@@ -102,6 +109,7 @@ class DiskCells {
   double max_bound_ = 0.0, bound_step_ = 0.0;  // metres; bound k of a cell means >= k * bound_step_
   double slack_ = 0.0;                         // metres: room for the round-off of the bounds
   int nx_ = 0, ny_ = 0;
+  double extent_x_ = 0.0, extent_y_ = 0.0;  // nx_, ny_ as doubles, for to_cells
   std::vector<std::uint64_t> solid_;
   // The bounds are kept per square of kBoundCell x kBoundCell cells (their own grid from the same
   // origin): a quarter of the cells to mark, at a small loss of tightness.

@@ -114,6 +114,31 @@ double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::
   return a_inside ? 0.0 : d;
 }
 
+EdgeLines edge_lines(const std::vector<Vec2>& ccw) {
+  EdgeLines lines;
+  for (std::size_t k = 0; k < ccw.size(); ++k) {
+    lines.normals.push_back(outward_normal(ccw, k));
+    lines.offsets.push_back(lines.normals.back().dot(ccw[k]));
+    lines.scale = std::max({lines.scale, std::abs(ccw[k].x()), std::abs(ccw[k].y())});
+  }
+  return lines;
+}
+
+SegmentProbe segment_probe(const Vec2& a, const Vec2& b, double distance) {
+  SegmentProbe probe;
+  probe.a = a;
+  probe.b = b;
+  const double magnitude = 1.0 + std::max({std::abs(a.x()), std::abs(a.y()), std::abs(b.x()), std::abs(b.y()),
+                                           std::abs(distance)});
+  probe.need = distance + 1e-9 * magnitude;
+  if (a != b) {
+    const Vec2 e = b - a;
+    probe.normal = Vec2(e.y(), -e.x()).normalized();
+    probe.offset = probe.normal.dot(a);
+  }
+  return probe;
+}
+
 // The separating-axis test over all edge normals decides overlap; for separated convex polygons
 // the least vertex-to-edge distance (either way round) is their distance.
 double convex_polygons_signed_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {

@@ -5,6 +5,8 @@
 // result is the true value up to floating-point round-off (docs/architecture.md, "Exactness").
 // Convex polygons are counter-clockwise vertex lists without repeated vertices.
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -23,6 +25,52 @@ double convex_polygon_signed_distance(const std::vector<Vec2>& ccw, const Vec2& 
 
 /// Distance from the segment [a, b] to a convex polygon (zero when they meet).
 double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::vector<Vec2>& ccw);
+
+/// The edge lines of a counter-clockwise convex polygon: edge k (from vertex k to k + 1) has the
+/// outward unit normal normals[k] and offset offsets[k] (normal . x <= offset over the polygon);
+/// scale is the largest absolute vertex coordinate.
+struct EdgeLines {
+  std::vector<Vec2> normals;
+  std::vector<double> offsets;
+  double scale = 0.0;
+};
+EdgeLines edge_lines(const std::vector<Vec2>& ccw);
+
+/// A segment [a, b] and a distance, with what separation tests against many polygons share: the
+/// distance plus room for round-off (`need`, from the segment's coordinates; a polygon's own scale is
+/// added per test) and the segment's unit normal and offset (normal . a; a zero normal for a point).
+struct SegmentProbe {
+  Vec2 a, b;
+  double need = 0.0;
+  Vec2 normal = Vec2::Zero();
+  double offset = 0.0;
+};
+SegmentProbe segment_probe(const Vec2& a, const Vec2& b, double distance);
+
+/// True when a line separates the probe's segment from the polygon by more than its distance plus
+/// room for round-off (1e-9 of the coordinates' and the distance's magnitude, some million times the
+/// round-off of either test): one of the polygon's edge lines with both segment ends beyond it, or
+/// the segment's own line with every vertex beyond it. Then
+/// segment_convex_polygon_distance(a, b, ccw) > distance too. False says nothing. A few
+/// multiplications per edge, where the exact distance takes a few dozen.
+inline bool segment_separated(const SegmentProbe& probe, const std::vector<Vec2>& ccw,
+                              const EdgeLines& lines) {
+  const double need = probe.need + 1e-9 * lines.scale;
+  for (std::size_t k = 0, n = lines.normals.size(); k < n; ++k) {
+    const Vec2& normal = lines.normals[k];
+    if (normal.dot(probe.a) - lines.offsets[k] > need && normal.dot(probe.b) - lines.offsets[k] > need)
+      return true;
+  }
+  if (probe.normal == Vec2::Zero()) return false;
+  bool left = true, right = true;
+  for (const Vec2& v : ccw) {
+    const double side = probe.normal.dot(v) - probe.offset;
+    left = left && side > need;
+    right = right && side < -need;
+    if (!left && !right) return false;
+  }
+  return true;
+}
 
 /// Signed distance between two convex polygons: minus the penetration depth (the shortest
 /// separating translation) when they overlap, else their distance.

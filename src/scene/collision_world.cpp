@@ -108,8 +108,9 @@ void require_consistent(const OccupancyGrid& grid) {
 /// One convex part of an obstacle: a circle or a convex polygon. Piece i is entry i of its layer's
 /// broadphase.
 struct ObstaclePiece : geometry::ConvexPart {
-  Box2 box;                  // its bounding box, as the broadphase holds it
-  std::size_t obstacle = 0;  // index of the obstacle it is part of, in its layer's list
+  Box2 box;                   // its bounding box, as the broadphase holds it
+  std::size_t obstacle = 0;   // index of the obstacle it is part of, in its layer's list
+  geometry::EdgeLines lines;  // of a polygon, to tell most clear capsules without the exact distance
 };
 
 /// The swept (or placed) robot region a query asks about, in the plane.
@@ -230,8 +231,11 @@ struct CollisionWorld::Impl {
 
   // Signed distance of a pose region (a disk, a = b, or a polygon) to one piece; exact, closed-form.
   double piece_signed_distance(const ObstaclePiece& piece, const QueryRegion& region) const;
-  // True when the region keeps `required` metres (touching is a collision when 0) from the piece.
-  bool piece_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region, double required) const;
+  // True when the capsule does not touch the piece; `probe` is its segment at its radius (segment_probe).
+  bool capsule_clear(const ObstaclePiece& piece, const QueryRegion& capsule,
+                     const geometry::SegmentProbe& probe) const;
+  // True when the polygon region keeps `required` metres (touching is a collision when 0) from the piece.
+  bool polygon_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region, double required) const;
 };
 
 namespace {
@@ -255,6 +259,7 @@ std::shared_ptr<PieceLayer> make_layer(const std::vector<StaticObstacle>& obstac
         piece.box.inflate(piece.circle->radius);
       } else {
         for (const Vec2& v : piece.polygon) piece.box.add(v);
+        piece.lines = geometry::edge_lines(piece.polygon);
       }
       layer->pieces.push_back(std::move(piece));
     }
@@ -345,18 +350,23 @@ double CollisionWorld::Impl::piece_signed_distance(const ObstaclePiece& piece,
   return geometry::signed_distance(region.polygon, piece);
 }
 
-bool CollisionWorld::Impl::piece_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region,
-                                             double required) const {
+bool CollisionWorld::Impl::capsule_clear(const ObstaclePiece& piece, const QueryRegion& capsule,
+                                         const geometry::SegmentProbe& probe) const {
   if (piece.circle) {
     const Circle& c = *piece.circle;
-    const double d = region.is_capsule
-                         ? point_segment_distance(c.center, region.a, region.b) - region.radius - c.radius
-                         : convex_polygon_signed_distance(region.polygon, c.center) - c.radius;
-    return keeps_distance(d, required);
+    return point_segment_distance(c.center, capsule.a, capsule.b) - capsule.radius - c.radius > 0.0;
   }
-  if (region.is_capsule)
-    return keeps_distance(segment_convex_polygon_distance(region.a, region.b, piece.polygon) - region.radius,
-                          required);
+  // Most candidates a disk robot's query reaches are clear, and most of those are so by a separating line.
+  if (geometry::segment_separated(probe, piece.polygon, piece.lines)) return true;
+  return segment_convex_polygon_distance(capsule.a, capsule.b, piece.polygon) - capsule.radius > 0.0;
+}
+
+bool CollisionWorld::Impl::polygon_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region,
+                                               double required) const {
+  if (piece.circle)
+    return keeps_distance(
+        convex_polygon_signed_distance(region.polygon, piece.circle->center) - piece.circle->radius,
+        required);
   // Touching is a collision: without a margin a strictly separating axis decides, no distances.
   if (required <= 0.0) return geometry::convex_polygons_separated(region.polygon, piece.polygon);
   return keeps_distance(convex_polygons_signed_distance(region.polygon, piece.polygon), required);
@@ -397,13 +407,19 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
   // Most motions a planner asks about are blocked, and consecutive ones usually by the same
   // piece (neighbours of one new node behind one wall): try the last blocker first.
   // Keyed by the world's serial number, not its address: a new world may reuse a freed one's.
+  const geometry::SegmentProbe probe =
+      query.is_capsule ? geometry::segment_probe(query.a, query.b, query.radius) : geometry::SegmentProbe{};
+  const auto keeps_clear = [&](const ObstaclePiece& piece) {
+    return query.is_capsule ? capsule_clear(piece, query, probe)
+                            : polygon_keeps_clear(piece, query, required);
+  };
   thread_local std::pair<std::uint64_t, std::size_t> last_blocker{0, 0};
   if (last_blocker.first == serial) {
     const ObstaclePiece& piece = piece_by_code(last_blocker.second);
-    if (overlaps(piece.box) && !piece_keeps_clear(piece, query, required)) return false;
+    if (overlaps(piece.box) && !keeps_clear(piece)) return false;
   }
   const bool blocked = any_piece(reach, [&](const ObstaclePiece& piece, const PieceLayer&, std::size_t code) {
-    if (piece_keeps_clear(piece, query, required)) return false;
+    if (keeps_clear(piece)) return false;
     last_blocker = {serial, code};
     return true;
   });

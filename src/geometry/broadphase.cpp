@@ -4,6 +4,7 @@
 #include <fcl/geometry/shape/box.h>
 #include <fcl/narrowphase/collision_object.h>
 
+#include <algorithm>
 #include <memory>
 #include <stdexcept>
 
@@ -48,8 +49,9 @@ Broadphase::Broadphase(const std::vector<Box2>& boxes) {
   struct Pending {
     const FclNode* node;
     std::uint32_t parent;  // the inner node whose second child this is (kInner: none)
+    std::size_t depth;     // inner nodes above it
   };
-  std::vector<Pending> stack{{root, kInner}};
+  std::vector<Pending> stack{{root, kInner, 0}};
   while (!stack.empty()) {
     const Pending next = stack.back();
     stack.pop_back();
@@ -62,8 +64,9 @@ Broadphase::Broadphase(const std::vector<Box2>& boxes) {
       node.entry = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(object->getUserData()));
       node.end = index + 1;
     } else {
-      stack.push_back({next.node->children[0], index});
-      stack.push_back({next.node->children[1], kInner});
+      depth_ = std::max(depth_, next.depth + 1);
+      stack.push_back({next.node->children[0], index, next.depth + 1});
+      stack.push_back({next.node->children[1], kInner, next.depth + 1});
     }
     nodes_.push_back(node);
   }

@@ -6,7 +6,7 @@
 // better tool for "which parts can a region reach", and 3-D only in name here (all boxes are flat
 // slabs).
 
-#include <boost/container/small_vector.hpp>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -77,20 +77,31 @@ class Broadphase {
   template <typename BoxDistance, typename Bound, typename Visit>
   void visit_near(BoxDistance&& box_distance, Bound&& bound, Visit&& visit) const {
     if (nodes_.empty()) return;
-    boost::container::small_vector<std::uint32_t, 64> stack{0};
-    while (!stack.empty()) {
-      const Node& node = nodes_[stack.back()];
-      const std::uint32_t first = stack.back() + 1;
-      stack.pop_back();
-      if (box_distance(node.box) > bound()) continue;
+    // Pending nodes with their box distances (each measured once): at most one per level and one more.
+    struct Pending {
+      std::uint32_t node;
+      double distance;
+    };
+    constexpr std::size_t kLocal = 64;
+    Pending local[kLocal];
+    std::vector<Pending> deep(depth_ + 1 > kLocal ? depth_ + 1 : 0);
+    Pending* const stack = deep.empty() ? local : deep.data();
+    std::size_t size = 0;
+    stack[size++] = {0, box_distance(nodes_[0].box)};
+    while (size > 0) {
+      const Pending next = stack[--size];
+      if (next.distance > bound()) continue;
+      const Node& node = nodes_[next.node];
       if (node.entry != kInner) {
         visit(static_cast<std::size_t>(node.entry));
         continue;
       }
       // Ties go to the second child (FCL's children[0]), as in FCL's tree before it was flattened.
-      const bool second_first = box_distance(nodes_[node.second].box) <= box_distance(nodes_[first].box);
-      stack.push_back(second_first ? first : node.second);
-      stack.push_back(second_first ? node.second : first);
+      const Pending first{next.node + 1, box_distance(nodes_[next.node + 1].box)};
+      const Pending second{node.second, box_distance(nodes_[node.second].box)};
+      const bool second_first = second.distance <= first.distance;
+      stack[size++] = second_first ? first : second;
+      stack[size++] = second_first ? second : first;
     }
   }
 
@@ -105,6 +116,7 @@ class Broadphase {
   };
   std::vector<Node> nodes_;
   std::vector<Box2> boxes_;  // by entry
+  std::size_t depth_ = 0;    // inner nodes on the longest path from the root
 };
 
 }  // namespace amrrt::geometry

@@ -339,6 +339,13 @@ QueryRegion CollisionWorld::Impl::pose_region(const Pose2& pose) const {
 double CollisionWorld::Impl::wall_clearance(const QueryRegion& region) const {
   // A convex region's extreme extent along each axis is reached at a vertex (or a segment
   // endpoint, for a capsule), so the distance to each wall is exact.
+  if (region.is_capsule) {  // the capsule's box (bounding_box()) in the same operations, without building it
+    const double r = region.radius;
+    return std::min({std::min(region.a.x(), region.b.x()) - r - bounds.min.x(),
+                     std::min(region.a.y(), region.b.y()) - r - bounds.min.y(),
+                     bounds.max.x() - (std::max(region.a.x(), region.b.x()) + r),
+                     bounds.max.y() - (std::max(region.a.y(), region.b.y()) + r)});
+  }
   const Box2 box = region.bounding_box();
   return std::min({box.lo.x() - bounds.min.x(), box.lo.y() - bounds.min.y(), bounds.max.x() - box.hi.x(),
                    bounds.max.y() - box.hi.y()});

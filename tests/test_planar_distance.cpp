@@ -105,6 +105,49 @@ TEST(PlanarDistance, SegmentToConvexPolygonMatchesSamples) {
   }
 }
 
+// The collision world's shortcut for clear capsules: a separating line is claimed only for segments
+// that are farther than the distance (by dense samples, and by the exact distance the world would
+// otherwise compute), never within round-off of it, and for most segments well clear.
+TEST(PlanarDistance, SegmentSeparatedOnlyWhenFartherThanTheDistance) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-3.0, 3.0), distance(0.02, 0.8), unit(0.0, 1.0);
+  int separated = 0, well_clear = 0, well_clear_separated = 0;
+  for (int shape = 0; shape < 20; ++shape) {
+    const std::vector<Vec2> poly = random_convex(rng, Vec2(u(rng), u(rng)), 1.2);
+    const EdgeLines lines = edge_lines(poly);
+    const std::vector<Vec2> samples = boundary_samples(poly);
+    for (int i = 0; i < 60; ++i) {
+      // Points (a = b) too, and short and long segments.
+      const Vec2 a(u(rng), u(rng));
+      const Vec2 b = i % 6 == 0 ? a : a + (i % 2 ? 0.3 : 2.5) * unit(rng) * Vec2(u(rng), u(rng));
+      const std::vector<Vec2> segment = boundary_samples({a, b});
+      bool inside = false;
+      for (const Vec2& p : segment) inside = inside || polygon_contains(poly, p);
+      const double reference = inside ? 0.0 : nearest(segment, samples);
+      const double exact = segment_convex_polygon_distance(a, b, poly);
+      const double r = distance(rng);
+      if (segment_separated(segment_probe(a, b, r), poly, lines)) {
+        ++separated;
+        EXPECT_GT(reference, r) << shape << " " << i;
+        EXPECT_GT(exact, r) << shape << " " << i;
+      }
+      if (reference > r + 0.3) {
+        ++well_clear;
+        well_clear_separated += segment_separated(segment_probe(a, b, r), poly, lines);
+      }
+      // At the exact distance less round-off-sized gaps: never claimed.
+      if (exact > 0.0) {
+        for (const double gap : {0.0, 1e-12, 1e-10}) {
+          EXPECT_FALSE(segment_separated(segment_probe(a, b, exact - gap), poly, lines))
+              << shape << " " << i << " gap " << gap;
+        }
+      }
+    }
+  }
+  EXPECT_GT(separated, 300);
+  EXPECT_GT(well_clear_separated, 0.8 * well_clear) << well_clear_separated << " / " << well_clear;
+}
+
 TEST(PlanarDistance, ConvexPolygonsDistanceAndDepthMatchSamples) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-2.5, 2.5);

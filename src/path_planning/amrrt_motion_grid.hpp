@@ -6,10 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <cstring>
 #include <limits>
 #include <vector>
 
+#include "amrrt_grid_pairs.hpp"
 #include "amrrt_star_motion.hpp"
 #include "support/checked_int.hpp"
 
@@ -21,16 +21,14 @@ namespace amrrt {
 /// is larger), because rings of cells are searched outwards until no closer motion can remain.
 ///
 /// Each entry holds a copy of its motion's position and cost-to-come, so that a query and the
-/// choose-parent ordering read only the cells, not the Motion objects scattered over the heap.
+/// choose-parent ordering read only the cells, not the Motion objects scattered over the heap. A cell
+/// holds its entries in pairs by field (detail::EntryPair), which the radius query tests two at a time.
 /// AM-RRT* calls nearest_k / within_radius / set_cost directly; the ompl::NearestNeighbors
 /// interface (its distance function: setDistanceFunction) is there for any other user.
 class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Motion*> {
  public:
-  struct Entry {
-    Vec2 position;
-    Motion* motion;  // (motion, cost): in the order of Neighbour's (motion, parent_cost), copied as one
-    double cost;
-  };
+  using Entry = detail::MotionCost<Motion>;
+  using Pair = detail::EntryPair<Motion>;
   struct Candidate {
     double key;  // distance (after a query) or its ordering key (during one)
     const Entry* entry;
@@ -44,7 +42,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   using ompl::NearestNeighbors<Motion*>::add;
   bool reportsSortedResults() const override { return false; }
   void clear() override {
-    for (auto& cell : cells_) cell.clear();
+    for (Cell& cell : cells_) cell = {};
     size_ = 0;
   }
   void add(Motion* const& motion) override {
@@ -53,11 +51,21 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   }
   bool remove(Motion* const& motion) override {
     if (motion->grid_cell >= cells_.size()) return false;
-    std::vector<Entry>& cell = cells_[motion->grid_cell];
-    if (motion->grid_slot >= cell.size() || cell[motion->grid_slot].motion != motion) return false;
-    cell[motion->grid_slot] = cell.back();
-    cell[motion->grid_slot].motion->grid_slot = motion->grid_slot;
-    cell.pop_back();
+    Cell& cell = cells_[motion->grid_cell];
+    const std::size_t slot = motion->grid_slot, last = cell.count - 1;
+    if (slot >= cell.count || entry(cell, slot).motion != motion) return false;
+    // The last entry moves into the slot, and its own lane becomes padding.
+    Pair& to = cell.pairs[slot / 2];
+    Pair& from = cell.pairs[last / 2];
+    to.x[slot % 2] = from.x[last % 2];
+    to.y[slot % 2] = from.y[last % 2];
+    to.entry[slot % 2] = from.entry[last % 2];
+    to.entry[slot % 2].motion->grid_slot = motion->grid_slot;
+    if (last % 2 == 0)
+      cell.pairs.pop_back();
+    else
+      from.x[1] = from.y[1] = Pair::kNoPosition;
+    --cell.count;
     --size_;
     return true;
   }
@@ -80,7 +88,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   /// Sets a motion's cost-to-come and its entry's copy.
   void set_cost(Motion* motion, double cost) const {
     motion->cost = cost;
-    cells_[motion->grid_cell][motion->grid_slot].cost = cost;
+    entry(cells_[motion->grid_cell], motion->grid_slot).cost = cost;
   }
   /// Every iteration's query: rings searched outwards keeping only the best, until nothing
   /// outside can be closer (as nearest_k(query, 1), without gathering candidates).
@@ -99,9 +107,14 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
                                  std::abs(bounds_.min.y()));
     const auto side_wanted = [&](double gap) { return !(key_of_length(std::max(0.0, gap - slack)) > best); };
     for (int ring = 0; ring <= last_ring; ++ring) {
-      const auto visit = [&](const std::vector<Entry>& cell) {
-        for (const Entry& e : cell)
-          if (const double k = key(query, e); k < best) best = k, nearest = &e;
+      const auto visit = [&](const Cell& cell) {
+        if (planar_) {
+          detail::nearest_of_pairs(cell.pairs.data(), cell.pairs.data() + cell.pairs.size(), q.x(), q.y(),
+                                   best, nearest);
+          return;
+        }
+        for (std::size_t i = 0; i < cell.count; ++i)
+          if (const double k = key(query, cell, i); k < best) best = k, nearest = &entry(cell, i);
       };
       visit_ring(cx, cy, ring, visit, q, side_wanted);
       if (nearest != nullptr && best <= key_of_length(outside_distance(q, cx, cy, ring))) break;
@@ -130,10 +143,10 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const auto gather_ring = [&](int ring) {
       visit_ring(
           cx, cy, ring,
-          [&](const std::vector<Entry>& cell) {
-            for (const Entry& e : cell) {
-              result[gathered].key = key(query, e);
-              result[gathered++].entry = &e;
+          [&](const Cell& cell) {
+            for (std::size_t i = 0; i < cell.count; ++i) {
+              result[gathered].key = key(query, cell, i);
+              result[gathered++].entry = &entry(cell, i);
             }
           },
           q, [](double) { return true; });
@@ -178,7 +191,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   /// Writing the records here, not candidates first, saves a pass through the entries' pointers.
   std::size_t within_radius(Motion* query, double radius, std::vector<Neighbour>& found,
                             std::size_t& cheapest) const {
-    if (found.size() < size_) found.resize(2 * size_);  // as in nearest_k
+    if (found.size() <= size_) found.resize(2 * size_ + 1);  // as in nearest_k, and RadiusScan's scratch
     const Vec2 q = query->position;
     const double bound = key_of_length(radius);
     // Only the cells that meet the disk (a row's columns from the chord at its edge nearer to q),
@@ -189,9 +202,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
                                  std::abs(bounds_.min.x()) + std::abs(bounds_.min.y()));
     const double reach = radius + slack;
     const int y0 = row(q.y() - reach), y1 = row(q.y() + reach);
-    Neighbour* const out = found.data();
-    std::size_t count = 0;
-    const auto scan = [&](auto key_of) {
+    detail::RadiusScan<Motion, Neighbour> scan(q.x(), q.y(), bound, found.data());
+    const auto rows = [&](auto&& scan_cell) {
       for (int y = y0; y <= y1; ++y) {
         // The rows at the edges also hold what lies beyond them (column() and row() clamp).
         constexpr double kNone = std::numeric_limits<double>::infinity();
@@ -199,43 +211,39 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
         const double high = y < ny_ - 1 ? bounds_.min.y() + (y + 1) * cell_ : kNone;
         const double dy = std::max({0.0, low - q.y(), q.y() - high});
         const double half = std::sqrt(std::max(0.0, reach * reach - dy * dy)) + slack;
-        const std::vector<Entry>* const row_cells = cells_.data() + index(0, y);
-        const std::vector<Entry>* const last = row_cells + column(q.x() + half);
-        for (const std::vector<Entry>* cell = row_cells + column(q.x() - half); cell <= last; ++cell)
-          for (const Entry& e : *cell) {
-            // Written always, kept when within: no branch on the outcome.
-            Neighbour& nb = out[count];
-            nb.distance = key_of(e);
-            copy_motion_and_cost(e, nb);
-            count += nb.distance <= bound;
-          }
+        const Cell* const row_cells = cells_.data() + index(0, y);
+        const Cell* const last = row_cells + column(q.x() + half);
+        for (const Cell* cell = row_cells + column(q.x() - half); cell <= last; ++cell) scan_cell(*cell);
       }
     };
-    if (planar_)
-      scan([q](const Entry& e) { return (q - e.position).squaredNorm(); });
-    else
-      scan([this, query](const Entry& e) { return distFun_(e.motion, query); });
-    const auto finish = [this](Neighbour& nb) {
-      if (planar_) nb.distance = std::sqrt(nb.distance);
-      nb.cost = nb.parent_cost + nb.distance;
-      return nb.cost;
-    };
-    // The least cost in a register, not reloaded through `cheapest` (which may alias the records).
-    std::size_t first_cheapest = 0;
-    if (count > 0) {
-      double least = finish(out[0]);
-      for (std::size_t i = 1; i < count; ++i)
-        if (const double cost = finish(out[i]); cost < least) least = cost, first_cheapest = i;
+    if (planar_) {
+      rows([&scan](const Cell& cell) { scan(cell.pairs.data(), cell.pairs.data() + cell.pairs.size()); });
+    } else {
+      rows([&](const Cell& cell) {
+        for (std::size_t i = 0; i < cell.count; ++i) {
+          const Entry& e = entry(cell, i);
+          const double distance = distFun_(e.motion, query);
+          scan.add(distance, distance <= bound, e);
+        }
+      });
     }
-    cheapest = first_cheapest;
-    return count;
+    // The first record of the least cost, found with the scratch record past the last as a
+    // sentinel of that cost (no bound check).
+    Neighbour* const first = found.data();
+    Neighbour* const end = scan.end();
+    const double least = scan.least();
+    end->cost = least;
+    const Neighbour* nb = first;
+    while (!(nb->cost == least)) ++nb;
+    cheapest = nb != end ? static_cast<std::size_t>(nb - first) : 0;
+    return static_cast<std::size_t>(end - first);
   }
   std::size_t size() const override { return size_; }
   void list(std::vector<Motion*>& motions) const override {
     motions.clear();
     motions.reserve(size_);
-    for (const auto& cell : cells_)
-      for (const Entry& e : cell) motions.push_back(e.motion);
+    for (const Cell& cell : cells_)
+      for (std::size_t i = 0; i < cell.count; ++i) motions.push_back(entry(cell, i).motion);
   }
 
  private:
@@ -267,23 +275,26 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     return std::min({cx - ring > 0 ? q.x() - x0 : kNone, cx + ring < nx_ - 1 ? x1 - q.x() : kNone,
                      cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
   }
-  // One 16-byte copy instead of two loads and stores per entry scanned (the radius query's loop
-  // is the planner's largest part on the open scenes).
-  static void copy_motion_and_cost(const Entry& e, Neighbour& nb) {
-    static_assert(offsetof(Entry, cost) == offsetof(Entry, motion) + sizeof(Motion*) &&
-                      offsetof(Neighbour, parent_cost) == offsetof(Neighbour, motion) + sizeof(Motion*),
-                  "(motion, cost) adjacent in both");
-    std::memcpy(&nb.motion, &e.motion, sizeof(Motion*) + sizeof(double));
+  struct Cell {
+    std::vector<Pair> pairs;  // (count + 1) / 2
+    std::size_t count = 0;
+  };
+  static Entry& entry(Cell& cell, std::size_t slot) { return cell.pairs[slot / 2].entry[slot % 2]; }
+  static const Entry& entry(const Cell& cell, std::size_t slot) {
+    return cell.pairs[slot / 2].entry[slot % 2];
   }
   static void copy(const Candidates& candidates, std::vector<Motion*>& found) {
     found.clear();
     for (const Candidate& c : candidates) found.push_back(c.entry->motion);
   }
   // Ordering key of a distance: its square in R^2 (no square root), the distance in SE(2).
-  double key(Motion* query, const Entry& e) const {
+  double key(Motion* query, const Cell& cell, std::size_t slot) const {
     // From the tree node to the query: the direction of the edge a parent would get (matters
     // for asymmetric distances such as Dubins path length).
-    return planar_ ? (query->position - e.position).squaredNorm() : distFun_(e.motion, query);
+    if (!planar_) return distFun_(entry(cell, slot).motion, query);
+    const Pair& pair = cell.pairs[slot / 2];
+    const double dx = query->position.x() - pair.x[slot % 2], dy = query->position.y() - pair.y[slot % 2];
+    return dx * dx + dy * dy;
   }
   double key_of_length(double length) const { return planar_ ? length * length : length; }
   int column(double x) const {
@@ -292,10 +303,16 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   int row(double y) const { return std::clamp(static_cast<int>((y - bounds_.min.y()) / cell_), 0, ny_ - 1); }
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
   void place(Motion* m) {
-    const std::size_t cell = index(column(m->position.x()), row(m->position.y()));
-    m->grid_cell = static_cast<std::uint32_t>(cell);
-    m->grid_slot = static_cast<std::uint32_t>(cells_[cell].size());
-    cells_[cell].push_back({m->position, m, m->cost});
+    const std::size_t c = index(column(m->position.x()), row(m->position.y()));
+    Cell& cell = cells_[c];
+    m->grid_cell = static_cast<std::uint32_t>(c);
+    m->grid_slot = static_cast<std::uint32_t>(cell.count);
+    if (cell.count % 2 == 0) cell.pairs.emplace_back();
+    Pair& pair = cell.pairs.back();
+    pair.x[cell.count % 2] = m->position.x();
+    pair.y[cell.count % 2] = m->position.y();
+    pair.entry[cell.count % 2] = {m, m->cost};
+    ++cell.count;
   }
 
   // Cells sized for kMotionsPerCell over the bounding box of the motions, not of the map: once
@@ -325,7 +342,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   bool planar_;
   double cell_ = 1.0;
   int nx_ = 1, ny_ = 1;
-  mutable std::vector<std::vector<Entry>> cells_;  // mutable: set_cost edits a copy, not the structure
+  mutable std::vector<Cell> cells_;  // mutable: set_cost edits a copy, not the structure
   std::size_t size_ = 0;
   std::size_t regridded_at_ = 16;  // size at the last regrid
   // Of the last query, reused so that queries do not allocate.

@@ -79,11 +79,13 @@ class AMRRTstar::MotionPool {
   std::vector<Motion*> free_;
 };
 
+// The grid's radius query writes (distance, cost) and (motion, parent_cost) as one store each
+// (detail::RadiusScan).
 struct AMRRTstar::Neighbour {
   double distance;     // to the new node
+  double cost;         // parent_cost + distance
   Motion* motion;      // (motion, parent_cost): in the order of MotionGrid::Entry's (motion, cost)
   double parent_cost;  // motion->cost when the neighbours were gathered (it can only drop later)
-  double cost;         // parent_cost + distance
 };
 
 }  // namespace amrrt

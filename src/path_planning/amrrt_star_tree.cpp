@@ -197,7 +197,7 @@ void AMRRTstar::compute_neighbours(Motion* motion) {
     for (std::size_t i = 0; i < found_.size(); ++i) {
       Motion* m = found_[i];
       const double distance = si_->distance(m->state, motion->state);
-      neighbours_[i] = {distance, m, m->cost, m->cost + distance};
+      neighbours_[i] = {distance, m->cost + distance, m, m->cost};
     }
     set_cheapest_neighbour();
     return;

@@ -1,0 +1,177 @@
+#pragma once
+// The planar queries' inner loops over AM-RRT*'s grid cells, two entries at a time (private to the
+// planner's source files).
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace amrrt::detail {
+
+/// A motion and its cost-to-come, as a grid entry and a neighbour record both hold them.
+template <class Motion>
+struct MotionCost {
+  Motion* motion;
+  double cost;
+};
+
+/// Two grid entries by field, so that the distance test takes both in one instruction: the positions
+/// as (x, x) and (y, y) pairs, then each entry's (motion, cost). A cell with an odd count leaves the
+/// second lane of its last pair a NaN position, never within any radius.
+template <class Motion>
+struct alignas(16) EntryPair {
+  static constexpr double kNoPosition = std::numeric_limits<double>::quiet_NaN();
+  double x[2] = {kNoPosition, kNoPosition};
+  double y[2] = {kNoPosition, kNoPosition};
+  MotionCost<Motion> entry[2] = {{nullptr, 0.0}, {nullptr, 0.0}};
+};
+
+/// Writes a neighbour record for every entry scanned, at the end of those kept (within the radius),
+/// so that no branch depends on the outcome: the record past the last kept one is scratch (the
+/// buffer needs one more than the entries that can be kept). Record has `distance, cost` and then
+/// `motion, parent_cost` adjacent, each pair written as one 16-byte store. A record's distance is
+/// the square root of dx * dx + dy * dy (d = query - position) and its cost parent_cost + distance,
+/// whichever loop computes it. least() is the least cost of the records kept.
+template <class Motion, class Record>
+class RadiusScan {
+  static_assert(offsetof(Record, cost) == offsetof(Record, distance) + sizeof(double) &&
+                    offsetof(Record, parent_cost) == offsetof(Record, motion) + sizeof(Motion*) &&
+                    sizeof(MotionCost<Motion>) == sizeof(Motion*) + sizeof(double),
+                "(distance, cost) and (motion, parent_cost) adjacent");
+
+ public:
+  /// bound: the squared radius.
+  RadiusScan(double qx, double qy, double bound, Record* out)
+      : qx_(qx),
+        qy_(qy),
+        bound_(bound),
+        out_(out)
+#if defined(__SSE2__)
+        ,
+        qx2_(_mm_set1_pd(qx)),
+        qy2_(_mm_set1_pd(qy)),
+        bound2_(_mm_set1_pd(bound)),
+        least2_(_mm_set1_pd(least_))
+#endif
+  {
+  }
+
+  /// The records of the entries in [first, last): SSE2 where the target has it (x86-64's
+  /// baseline), else portable().
+  void operator()(const EntryPair<Motion>* first, const EntryPair<Motion>* last) {
+#if defined(__SSE2__)
+    // Bytes to the next record after lane 0 and after lane 1, by the movemask of the lanes not
+    // kept: a table load, not shifts and masks of the bits.
+    constexpr std::ptrdiff_t kRecord = sizeof(Record);
+    static constexpr std::ptrdiff_t kStep0[4] = {kRecord, 0, kRecord, 0};
+    static constexpr std::ptrdiff_t kStep1[4] = {kRecord, kRecord, 0, 0};
+    char* out = reinterpret_cast<char*>(out_);
+    __m128d least = least2_;
+    for (const EntryPair<Motion>* p = first; p != last; ++p) {
+      const __m128d dx = _mm_sub_pd(qx2_, _mm_load_pd(p->x)), dy = _mm_sub_pd(qy2_, _mm_load_pd(p->y));
+      const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+      const __m128d outside = _mm_cmpnle_pd(d2, bound2_);  // all ones where not kept (a NaN also)
+      const int outside_bits = _mm_movemask_pd(outside);
+      const __m128d distance = _mm_sqrt_pd(d2);
+      const __m128d cost =
+          _mm_add_pd(_mm_loadh_pd(_mm_load_sd(&p->entry[0].cost), &p->entry[1].cost), distance);
+      // A lane not kept is a NaN (all ones), which _mm_min_pd passes over for its second operand.
+      least = _mm_min_pd(_mm_or_pd(cost, outside), least);
+      // (motion, cost) copied as two doubles, loaded where stored: a __m128i or a register held
+      // from the load above made GCC copy values through the stack (the row loop holds many).
+      Record* record = reinterpret_cast<Record*>(out);
+      _mm_storeu_pd(&record->distance, _mm_unpacklo_pd(distance, cost));
+      _mm_storeu_pd(reinterpret_cast<double*>(&record->motion),
+                    _mm_load_pd(reinterpret_cast<const double*>(&p->entry[0])));
+      out += kStep0[outside_bits];
+      record = reinterpret_cast<Record*>(out);
+      _mm_storeu_pd(&record->distance, _mm_unpackhi_pd(distance, cost));
+      _mm_storeu_pd(reinterpret_cast<double*>(&record->motion),
+                    _mm_load_pd(reinterpret_cast<const double*>(&p->entry[1])));
+      out += kStep1[outside_bits];
+    }
+    out_ = reinterpret_cast<Record*>(out);
+    least2_ = least;
+#else
+    portable(first, last);
+#endif
+  }
+  /// The same records by plain loops, on any target.
+  void portable(const EntryPair<Motion>* first, const EntryPair<Motion>* last) {
+    for (const EntryPair<Motion>* p = first; p != last; ++p)
+      for (int lane = 0; lane < 2; ++lane) {
+        const double dx = qx_ - p->x[lane], dy = qy_ - p->y[lane];
+        const double d2 = dx * dx + dy * dy;
+        add(std::sqrt(d2), d2 <= bound_, p->entry[lane]);
+      }
+  }
+  /// One record of distance `distance`, kept or not.
+  void add(double distance, bool kept, const MotionCost<Motion>& entry) {
+    Record& record = *out_;
+    record.distance = distance;
+    record.cost = entry.cost + distance;
+    std::memcpy(&record.motion, &entry, sizeof entry);
+    if (kept) least_ = std::min(least_, record.cost);
+    out_ += kept;
+  }
+  Record* end() const { return out_; }
+  double least() const {
+#if defined(__SSE2__)
+    return std::min({least_, _mm_cvtsd_f64(least2_), _mm_cvtsd_f64(_mm_unpackhi_pd(least2_, least2_))});
+#else
+    return least_;
+#endif
+  }
+
+ private:
+  double qx_, qy_, bound_;
+  Record* out_;
+  double least_ = std::numeric_limits<double>::infinity();  // of portable() and add()
+#if defined(__SSE2__)
+  __m128d qx2_, qy2_, bound2_, least2_;  // of operator()
+#endif
+};
+
+/// nearest_of_pairs() by plain loops, on any target.
+template <class Motion>
+void nearest_of_pairs_portable(const EntryPair<Motion>* first, const EntryPair<Motion>* last, double qx,
+                               double qy, double& best, const MotionCost<Motion>*& nearest) {
+  for (const EntryPair<Motion>* p = first; p != last; ++p)
+    for (int lane = 0; lane < 2; ++lane) {
+      const double dx = qx - p->x[lane], dy = qy - p->y[lane];
+      if (const double d2 = dx * dx + dy * dy; d2 < best) best = d2, nearest = &p->entry[lane];
+    }
+}
+
+/// Lowers `best` (a squared distance) to that of the first entry in [first, last) nearer to (qx, qy),
+/// lane 0 before lane 1 (the entries' order), and points `nearest` at it; the squared distance is
+/// dx * dx + dy * dy as in RadiusScan. Two entries tested at once with SSE2, the rare nearer pair
+/// then entry by entry.
+template <class Motion>
+void nearest_of_pairs(const EntryPair<Motion>* first, const EntryPair<Motion>* last, double qx, double qy,
+                      double& best, const MotionCost<Motion>*& nearest) {
+#if defined(__SSE2__)
+  const __m128d qx2 = _mm_set1_pd(qx), qy2 = _mm_set1_pd(qy);
+  __m128d best2 = _mm_set1_pd(best);
+  for (const EntryPair<Motion>* p = first; p != last; ++p) {
+    const __m128d dx = _mm_sub_pd(qx2, _mm_load_pd(p->x)), dy = _mm_sub_pd(qy2, _mm_load_pd(p->y));
+    const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+    if (_mm_movemask_pd(_mm_cmplt_pd(d2, best2)) == 0) continue;
+    double lanes[2];
+    _mm_storeu_pd(lanes, d2);
+    for (int lane = 0; lane < 2; ++lane)
+      if (lanes[lane] < best) best = lanes[lane], nearest = &p->entry[lane];
+    best2 = _mm_set1_pd(best);
+  }
+#else
+  nearest_of_pairs_portable(first, last, qx, qy, best, nearest);
+#endif
+}
+
+}  // namespace amrrt::detail

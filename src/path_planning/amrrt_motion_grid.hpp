@@ -42,7 +42,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   using ompl::NearestNeighbors<Motion*>::add;
   bool reportsSortedResults() const override { return false; }
   void clear() override {
-    for (Cell& cell : cells_) cell = {};
+    for (Cell& cell : cells_) cell.pairs.clear(), cell.count = 0;
     size_ = 0;
   }
   void add(Motion* const& motion) override {

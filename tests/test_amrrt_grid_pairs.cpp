@@ -87,23 +87,22 @@ void expect_oracle(const std::vector<std::vector<Point>>& cells, double qx, doub
   EXPECT_EQ(out[entries + 1].distance, kGuard) << "wrote past the scratch record";
 }
 
-class RadiusScanLoops : public ::testing::TestWithParam<bool> {};
-
-TEST_P(RadiusScanLoops, EqualAPlainLoopOnRandomCells) {
-  std::mt19937 rng(7);
+/// `cells` cells of 0 to `max_size` random points each (empty, odd and even cells) on
+/// [-3, 3]^2 with costs in [0, 20), numbered through `motions` (which must hold them all).
+std::vector<std::vector<Point>> random_cells(std::mt19937& rng, int cells, int max_size,
+                                             std::vector<FakeMotion>& motions) {
   std::uniform_real_distribution<double> coordinate(-3.0, 3.0), cost(0.0, 20.0);
-  std::uniform_int_distribution<int> cell_size(0, 7);  // empty, odd and even cells
-  std::vector<FakeMotion> motions(4000);
-  for (int trial = 0; trial < 200; ++trial) {
-    std::size_t used = 0;
-    std::vector<std::vector<Point>> cells(1 + trial % 9);
-    for (auto& cell : cells) {
-      cell.resize(static_cast<std::size_t>(cell_size(rng)));
-      for (Point& p : cell) p = {coordinate(rng), coordinate(rng), cost(rng), &motions[used++]};
-    }
-    expect_oracle(cells, coordinate(rng), coordinate(rng), 0.5 + trial % 5, GetParam());
+  std::uniform_int_distribution<int> cell_size(0, max_size);
+  std::vector<std::vector<Point>> result(static_cast<std::size_t>(cells));
+  std::size_t used = 0;
+  for (auto& cell : result) {
+    cell.resize(static_cast<std::size_t>(cell_size(rng)));
+    for (Point& p : cell) p = {coordinate(rng), coordinate(rng), cost(rng), &motions.at(used++)};
   }
+  return result;
 }
+
+class RadiusScanLoops : public ::testing::TestWithParam<bool> {};
 
 TEST_P(RadiusScanLoops, KeepsEntriesOnTheCircleAndAtTheQuery) {
   std::vector<FakeMotion> motions(5);
@@ -168,20 +167,16 @@ void expect_nearest(const std::vector<std::vector<Point>>& cells, double qx, dou
   EXPECT_EQ(nearest, expected);
 }
 
-TEST_P(RadiusScanLoops, NearestEqualsAPlainLoop) {
-  std::mt19937 rng(11);
+TEST_P(RadiusScanLoops, BothQueriesEqualPlainLoopsOnRandomCells) {
+  std::mt19937 rng(7);
   std::uniform_real_distribution<double> coordinate(-3.0, 3.0);
-  std::uniform_int_distribution<int> cell_size(0, 5);
-  std::vector<FakeMotion> motions(2000);
-  for (int trial = 0; trial < 200; ++trial) {
-    std::size_t used = 0;
-    std::vector<std::vector<Point>> cells(1 + trial % 6);
-    for (auto& cell : cells) {
-      cell.resize(static_cast<std::size_t>(cell_size(rng)));
-      for (Point& p : cell) p = {coordinate(rng), coordinate(rng), 0.0, &motions[used++]};
-    }
+  std::vector<FakeMotion> motions(100);
+  for (int trial = 0; trial < 300; ++trial) {
+    const auto cells = random_cells(rng, 1 + trial % 9, 7, motions);
+    const double qx = coordinate(rng), qy = coordinate(rng);
+    expect_oracle(cells, qx, qy, 0.5 + trial % 5, GetParam());
     const double best = trial % 3 == 0 ? std::numeric_limits<double>::infinity() : 0.01 * (trial % 50);
-    expect_nearest(cells, coordinate(rng), coordinate(rng), best, GetParam());
+    expect_nearest(cells, qx, qy, best, GetParam());
   }
 }
 

@@ -1,6 +1,6 @@
 // The inner loops of AM-RRT*'s grid queries over cells of entry pairs (detail::RadiusScan,
-// detail::nearest_of_pairs), both their SSE2 and their portable loops, against plain loops over the
-// entries as the oracle.
+// detail::nearest_of_pairs) and of the rewiring's first test (detail::cheaper_through), both their
+// SSE2 and their portable loops, against plain loops over the entries as the oracle.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -201,6 +201,32 @@ TEST_P(RadiusScanLoops, NearestKeepsTheFirstOfEqualDistances) {
   EXPECT_EQ(nearest->motion, &motions[1]);
   EXPECT_EQ(best, 1.0);
   expect_nearest({{}, {}}, 0.0, 0.0, std::numeric_limits<double>::infinity(), GetParam());
+}
+
+TEST_P(RadiusScanLoops, CheaperThroughEqualsAPlainLoop) {
+  // Record counts 0 to 9 (odd ones leave a record after the last pair), random distances and
+  // parent costs against a plain loop; ties (cost + distance == parent_cost) are not cheaper.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> value(0.0, 4.0);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<Record> records(static_cast<std::size_t>(trial % 10));
+    const double cost = value(rng);
+    for (Record& r : records) {
+      r.distance = value(rng);
+      r.parent_cost = trial % 4 == 0 ? cost + r.distance : 2.0 * value(rng);
+    }
+    std::vector<std::size_t> expected;
+    for (std::size_t i = 0; i < records.size(); ++i)
+      if (cost + records[i].distance < records[i].parent_cost) expected.push_back(i);
+    std::vector<std::size_t> out(records.size() + 1, 99);
+    const std::size_t count =
+        GetParam() ? detail::cheaper_through(records.data(), records.size(), cost, out.data())
+                   : detail::cheaper_through_portable(records.data(), records.size(), cost, out.data());
+    ASSERT_EQ(count, expected.size()) << "trial " << trial;
+    EXPECT_EQ(std::vector<std::size_t>(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(count)),
+              expected);
+    EXPECT_EQ(out.back(), 99u) << "wrote past the records' count";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(VectorAndPortable, RadiusScanLoops, ::testing::Bool(),

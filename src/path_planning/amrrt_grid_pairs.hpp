@@ -1,6 +1,6 @@
 #pragma once
-// The planar queries' inner loops over AM-RRT*'s grid cells, two entries at a time (private to the
-// planner's source files).
+// The planar queries' inner loops over AM-RRT*'s grid cells, and the rewiring's first test over the
+// neighbour records they write, two entries at a time (private to the planner's source files).
 
 #include <algorithm>
 #include <cmath>
@@ -171,6 +171,49 @@ void nearest_of_pairs(const EntryPair<Motion>* first, const EntryPair<Motion>* l
   }
 #else
   nearest_of_pairs_portable(first, last, qx, qy, best, nearest);
+#endif
+}
+
+/// cheaper_through() by a plain loop, on any target.
+template <class Record>
+std::size_t cheaper_through_portable(const Record* records, std::size_t n, double cost, std::size_t* out) {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    out[count] = i;  // written always, kept when cheaper: no branch on the outcome
+    count += cost + records[i].distance < records[i].parent_cost;
+  }
+  return count;
+}
+
+/// The indices i of records[0, n) whose parent_cost an edge from a node of cost-to-come `cost` beats,
+/// cost + distance < parent_cost, in order into `out` (which holds n); returns their number. Two
+/// records per compare with SSE2.
+template <class Record>
+std::size_t cheaper_through(const Record* records, std::size_t n, double cost, std::size_t* out) {
+#if defined(__SSE2__)
+  // Index slots to the next after the first and after the second record, by the movemask of
+  // the records kept.
+  static constexpr std::ptrdiff_t kStep0[4] = {0, 1, 0, 1};
+  static constexpr std::ptrdiff_t kStep1[4] = {0, 0, 1, 1};
+  const __m128d cost2 = _mm_set1_pd(cost);
+  std::size_t* next = out;
+  std::size_t i = 0;
+  for (; i + 1 < n; i += 2) {
+    const __m128d distance = _mm_loadh_pd(_mm_load_sd(&records[i].distance), &records[i + 1].distance);
+    const __m128d parent = _mm_loadh_pd(_mm_load_sd(&records[i].parent_cost), &records[i + 1].parent_cost);
+    const int kept = _mm_movemask_pd(_mm_cmplt_pd(_mm_add_pd(cost2, distance), parent));
+    *next = i;
+    next += kStep0[kept];
+    *next = i + 1;
+    next += kStep1[kept];
+  }
+  if (i < n) {
+    *next = i;
+    next += cost + records[i].distance < records[i].parent_cost;
+  }
+  return static_cast<std::size_t>(next - out);
+#else
+  return cheaper_through_portable(records, n, cost, out);
 #endif
 }
 

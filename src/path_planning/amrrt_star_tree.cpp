@@ -8,6 +8,7 @@
 
 #include "amrrt/path_planning/amrrt_star.hpp"
 #include "amrrt/path_planning/ompl_validity.hpp"
+#include "amrrt_grid_pairs.hpp"
 #include "amrrt_motion_grid.hpp"
 #include "support/checked_int.hpp"
 
@@ -150,12 +151,7 @@ bool AMRRTstar::rewire(Motion* motion) {
 
 std::size_t AMRRTstar::rewire_candidates(double cost) {
   if (rewire_candidates_.size() < neighbour_count_) rewire_candidates_.resize(2 * neighbour_count_);
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < neighbour_count_; ++i) {
-    rewire_candidates_[count] = i;
-    count += cost + neighbours_[i].distance < neighbours_[i].parent_cost;
-  }
-  return count;
+  return detail::cheaper_through(neighbours_.data(), neighbour_count_, cost, rewire_candidates_.data());
 }
 
 void AMRRTstar::solution_improved() {

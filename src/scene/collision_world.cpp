@@ -199,6 +199,26 @@ struct CollisionWorld::Impl {
     };
     return in(*base, 0) || (added && in(*added, 1));
   }
+  // True when a live piece whose box meets `reach` is not clear(piece). Most motions a planner asks
+  // about are blocked, and consecutive ones usually by the same piece (neighbours of one new node
+  // behind one wall): the last blocker is tried first. Keyed by the world's serial number, not its
+  // address: a new world may reuse a freed one's.
+  template <typename Clear>
+  bool blocked(const Box2& reach, Clear&& clear) const {
+    thread_local std::pair<std::uint64_t, std::size_t> last_blocker{0, 0};
+    if (last_blocker.first == serial) {
+      const ObstaclePiece& piece = piece_by_code(last_blocker.second);
+      const Box2& box = piece.box;
+      if (box.lo.x() <= reach.hi.x() && box.hi.x() >= reach.lo.x() && box.lo.y() <= reach.hi.y() &&
+          box.hi.y() >= reach.lo.y() && !clear(piece))
+        return true;
+    }
+    return any_piece(reach, [&](const ObstaclePiece& piece, const PieceLayer&, std::size_t code) {
+      if (clear(piece)) return false;
+      last_blocker = {serial, code};
+      return true;
+    });
+  }
   // Broadphase::visit_near over the live pieces of both layers; visit(piece, layer).
   template <typename BoxDistance, typename Bound, typename Visit>
   void visit_pieces_near(BoxDistance&& box_distance, Bound&& bound, Visit&& visit) const {
@@ -231,9 +251,9 @@ struct CollisionWorld::Impl {
 
   // Signed distance of a pose region (a disk, a = b, or a polygon) to one piece; exact, closed-form.
   double piece_signed_distance(const ObstaclePiece& piece, const QueryRegion& region) const;
-  // True when the capsule does not touch the piece; `probe` is its segment at its radius (segment_probe).
-  bool capsule_clear(const ObstaclePiece& piece, const QueryRegion& capsule,
-                     const geometry::SegmentProbe& probe) const;
+  // True when the capsule of `radius` around the probe's segment does not touch the piece; `probe` is
+  // segment_probe(a, b, radius).
+  static bool capsule_clear(const ObstaclePiece& piece, const geometry::SegmentProbe& probe, double radius);
   // True when the polygon region keeps `required` metres (touching is a collision when 0) from the piece.
   bool polygon_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region, double required) const;
 };
@@ -357,15 +377,15 @@ double CollisionWorld::Impl::piece_signed_distance(const ObstaclePiece& piece,
   return geometry::signed_distance(region.polygon, piece);
 }
 
-bool CollisionWorld::Impl::capsule_clear(const ObstaclePiece& piece, const QueryRegion& capsule,
-                                         const geometry::SegmentProbe& probe) const {
+bool CollisionWorld::Impl::capsule_clear(const ObstaclePiece& piece, const geometry::SegmentProbe& probe,
+                                         double radius) {
   if (piece.circle) {
     const Circle& c = *piece.circle;
-    return point_segment_distance(c.center, capsule.a, capsule.b) - capsule.radius - c.radius > 0.0;
+    return point_segment_distance(c.center, probe.a, probe.b) - radius - c.radius > 0.0;
   }
   // Most candidates a disk robot's query reaches are clear, and most of those are so by a separating line.
   if (geometry::segment_separated(probe, piece.polygon, piece.lines)) return true;
-  return segment_convex_polygon_distance(capsule.a, capsule.b, piece.polygon) - capsule.radius > 0.0;
+  return segment_convex_polygon_distance(probe.a, probe.b, piece.polygon) - radius > 0.0;
 }
 
 bool CollisionWorld::Impl::polygon_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region,
@@ -382,8 +402,15 @@ bool CollisionWorld::Impl::polygon_keeps_clear(const ObstaclePiece& piece, const
 bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin) const {
   if (wall_clearance(region) < margin) return false;
   if (live_pieces == 0) return grid_clear(region, margin);
+  if (!region.is_capsule) {
+    Box2 reach = region.bounding_box();
+    reach.inflate(margin);
+    return !blocked(reach, [&](const ObstaclePiece& piece) {
+      return polygon_keeps_clear(piece, region, margin);
+    }) && grid_clear(region, margin);
+  }
   // The cells are those of the robot's own radius; a larger region only collides more.
-  if (region.is_capsule && cells) {
+  if (cells) {
     // Clear of every piece by the cells' distance bounds: the exact test below would say so too.
     switch (cells->decide(region.a, region.b, region.radius >= robot.radius, region.radius + margin)) {
       case detail::DiskCells::Verdict::kBlocked:
@@ -394,43 +421,17 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
         break;
     }
   }
-
-  // A capsule absorbs the margin exactly into its radius (a capsule thickened by m is a
-  // capsule of radius r + m), so disk queries stay boolean collision tests.
-  QueryRegion query = region;
-  double required = margin;
-  if (query.is_capsule) {
-    query.radius += margin;
-    required = 0.0;
-  }
-
-  // Candidates: the pieces whose boxes meet the region's box grown by the required distance.
-  Box2 reach = query.bounding_box();
-  if (!query.is_capsule) reach.inflate(margin);
-  const auto overlaps = [&reach](const Box2& box) {
-    return box.lo.x() <= reach.hi.x() && box.hi.x() >= reach.lo.x() && box.lo.y() <= reach.hi.y() &&
-           box.hi.y() >= reach.lo.y();
-  };
-  // Most motions a planner asks about are blocked, and consecutive ones usually by the same
-  // piece (neighbours of one new node behind one wall): try the last blocker first.
-  // Keyed by the world's serial number, not its address: a new world may reuse a freed one's.
-  const geometry::SegmentProbe probe =
-      query.is_capsule ? geometry::segment_probe(query.a, query.b, query.radius) : geometry::SegmentProbe{};
-  const auto keeps_clear = [&](const ObstaclePiece& piece) {
-    return query.is_capsule ? capsule_clear(piece, query, probe)
-                            : polygon_keeps_clear(piece, query, required);
-  };
-  thread_local std::pair<std::uint64_t, std::size_t> last_blocker{0, 0};
-  if (last_blocker.first == serial) {
-    const ObstaclePiece& piece = piece_by_code(last_blocker.second);
-    if (overlaps(piece.box) && !keeps_clear(piece)) return false;
-  }
-  const bool blocked = any_piece(reach, [&](const ObstaclePiece& piece, const PieceLayer&, std::size_t code) {
-    if (keeps_clear(piece)) return false;
-    last_blocker = {serial, code};
-    return true;
-  });
-  return !blocked && grid_clear(region, margin);
+  // A capsule absorbs the margin exactly into its radius (a capsule thickened by m is a capsule of
+  // radius r + m), so disk queries stay boolean collision tests. Its candidates: the pieces whose
+  // boxes meet its box.
+  const double radius = region.radius + margin;
+  Box2 reach;
+  reach.add(region.a);
+  reach.add(region.b);
+  reach.inflate(radius);
+  const geometry::SegmentProbe probe = geometry::segment_probe(region.a, region.b, radius);
+  return !blocked(reach, [&](const ObstaclePiece& piece) { return capsule_clear(piece, probe, radius); }) &&
+         grid_clear(region, margin);
 }
 
 double CollisionWorld::Impl::grid_distance(const QueryRegion& region, double bound) const {

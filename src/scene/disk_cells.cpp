@@ -81,6 +81,7 @@ DiskCells::DiskCells(const Bounds2& bounds, double cell, double radius)
       slack_(1e-9 * (1.0 + radius +
                      std::max({std::abs(bounds.min.x()), std::abs(bounds.min.y()), std::abs(bounds.max.x()),
                                std::abs(bounds.max.y())}))),
+      own_needed_(needed_steps(radius)),
       nx_(detail::checked_int(std::ceil(bounds.width() / cell), "disk_cells: nx")),
       ny_(detail::checked_int(std::ceil(bounds.height() / cell), "disk_cells: ny")),
       extent_x_(nx_),
@@ -229,7 +230,7 @@ bool DiskCells::marched_clear(double length, double ax, double ay, double bx, do
   for (int step = 0; step < kMaxMarchSteps; ++step) {
     const double t = length > 0.0 ? std::min(travelled / length, 1.0) : 0.0;
     const double x = ax + t * (bx - ax), y = ay + t * (by - ay);
-    const std::size_t cell = static_cast<std::size_t>(y) * bound_nx_ + static_cast<std::size_t>(x);
+    const std::size_t cell = cell_index(x, y, bound_nx_);
     const double gain = bound_[cell] * bound_step_ - need;
     if (!(gain > 0.0)) return false;
     if (t >= 1.0) return true;
@@ -239,8 +240,8 @@ bool DiskCells::marched_clear(double length, double ax, double ay, double bx, do
 }
 
 bool DiskCells::traversed_clear(double ax, double ay, double bx, double by, double radius) const {
-  // Bound k clears the radius when k steps exceed it by the slack.
-  const double needed = std::floor((radius + slack_) / bound_step_) + 1.0;
+  // Most queries are of the cells' own radius.
+  const double needed = radius == radius_ ? own_needed_ : needed_steps(radius);
   if (!(needed <= kBoundSteps)) return false;
   const auto threshold = static_cast<std::uint8_t>(needed);
   int ix = static_cast<int>(ax), iy = static_cast<int>(ay);

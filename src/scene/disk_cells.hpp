@@ -79,10 +79,16 @@ class DiskCells {
     const double sx = (bx - ax) / samples, sy = (by - ay) / samples;
     double x = ax + 0.5 * sx, y = ay + 0.5 * sy;
     for (int i = 0; i < samples; ++i, x += sx, y += sy) {
-      const std::size_t cell = static_cast<std::size_t>(y) * nx_ + static_cast<std::size_t>(x);
+      const std::size_t cell = cell_index(x, y, nx_);
       if ((solid_[cell >> 6] >> (cell & 63)) & 1u) return true;
     }
     return false;
+  }
+  // The index of the cell holding (x, y) >= 0, cell units, in a grid `nx` cells wide. Through int:
+  // the counts fit an int, and a double's conversion to an unsigned integer costs a compare and a
+  // branch more than to a signed one.
+  static std::size_t cell_index(double x, double y, int nx) {
+    return static_cast<std::size_t>(static_cast<int>(y)) * nx + static_cast<std::size_t>(static_cast<int>(x));
   }
   // The kClear of decide(), ends in cell units.
   bool bounded_clear(double length, double ax, double ay, double bx, double by, double radius) const;
@@ -93,6 +99,8 @@ class DiskCells {
   // crosses.
   bool marched_clear(double length, double ax, double ay, double bx, double by, double radius) const;
   bool traversed_clear(double ax, double ay, double bx, double by, double radius) const;
+  // The least bound that clears `radius`: k steps exceed it by the slack.
+  double needed_steps(double radius) const { return std::floor((radius + slack_) / bound_step_) + 1.0; }
   // The ends in cell units; false when one is off the grid (the samples or cells of a segment whose
   // ends are on the grid are all on it: the grid is convex).
   bool to_cells(const Vec2& a, const Vec2& b, double* ax, double* ay, double* bx, double* by) const {
@@ -108,6 +116,7 @@ class DiskCells {
   double inverse_spacing_ = 0.0;
   double max_bound_ = 0.0, bound_step_ = 0.0;  // metres; bound k of a cell means >= k * bound_step_
   double slack_ = 0.0;                         // metres: room for the round-off of the bounds
+  double own_needed_ = 0.0;                    // needed_steps(radius_)
   int nx_ = 0, ny_ = 0;
   double extent_x_ = 0.0, extent_y_ = 0.0;  // nx_, ny_ as doubles, for to_cells
   std::vector<std::uint64_t> solid_;

@@ -200,20 +200,26 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     // cell's loop overhead was as much as two entries'.
     const double slack = 1e-9 * (radius + cell_ + std::abs(q.x()) + std::abs(q.y()) +
                                  std::abs(bounds_.min.x()) + std::abs(bounds_.min.y()));
-    const double reach = radius + slack;
-    const int y0 = row(q.y() - reach), y1 = row(q.y() + reach);
+    const double reach = radius + slack, reach2 = reach * reach;
+    const int y0 = row(q.y() - reach), y1 = row(q.y() + reach), cy = row(q.y());
     detail::RadiusScan<Motion, Neighbour> scan(q.x(), q.y(), bound, found.data());
+    // The columns of a row by a product with 1 / cell_ from q's offset in the grid: the rounding
+    // differs from column()'s by far less than the slack, which still covers it.
+    const double qx = q.x() - bounds_.min.x();
+    const auto column_of = [this](double x) {
+      return std::clamp(static_cast<int>(x * inverse_cell_), 0, nx_ - 1);
+    };
     const auto rows = [&](auto&& scan_cell) {
       for (int y = y0; y <= y1; ++y) {
-        // The rows at the edges also hold what lies beyond them (column() and row() clamp).
-        constexpr double kNone = std::numeric_limits<double>::infinity();
-        const double low = y > 0 ? bounds_.min.y() + y * cell_ : -kNone;
-        const double high = y < ny_ - 1 ? bounds_.min.y() + (y + 1) * cell_ : kNone;
-        const double dy = std::max({0.0, low - q.y(), q.y() - high});
-        const double half = std::sqrt(std::max(0.0, reach * reach - dy * dy)) + slack;
+        // A row's chord at its edge nearer to q (the top edge below q's row, the bottom edge
+        // above it); q's own row, which at the grid's edges also holds what lies beyond (row()
+        // clamps), takes the whole width.
+        const double edge = bounds_.min.y() + (y + (y < cy)) * cell_;
+        const double dy = y == cy ? 0.0 : std::abs(q.y() - edge);
+        const double half = std::sqrt(std::max(0.0, reach2 - dy * dy)) + slack;
         const Cell* const row_cells = cells_.data() + index(0, y);
-        const Cell* const last = row_cells + column(q.x() + half);
-        for (const Cell* cell = row_cells + column(q.x() - half); cell <= last; ++cell) scan_cell(*cell);
+        const Cell* const last = row_cells + column_of(qx + half);
+        for (const Cell* cell = row_cells + column_of(qx - half); cell <= last; ++cell) scan_cell(*cell);
       }
     };
     if (planar_) {
@@ -331,6 +337,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const double cells = std::max(1.0, static_cast<double>(all.size()) / kMotionsPerCell);
     cell_ = std::max({std::sqrt(area / cells), std::sqrt(map_area / max_cells), bounds_.width() / max_cells,
                       bounds_.height() / max_cells});
+    inverse_cell_ = 1.0 / cell_;
     nx_ = std::max(1, detail::checked_int(std::ceil(bounds_.width() / cell_), "amrrt_motion_grid: nx"));
     ny_ = std::max(1, detail::checked_int(std::ceil(bounds_.height() / cell_), "amrrt_motion_grid: ny"));
     cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
@@ -341,6 +348,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   Bounds2 bounds_;
   bool planar_;
   double cell_ = 1.0;
+  double inverse_cell_ = 1.0;  // of within_radius()'s columns
   int nx_ = 1, ny_ = 1;
   mutable std::vector<Cell> cells_;  // mutable: set_cost edits a copy, not the structure
   std::size_t size_ = 0;

@@ -1,5 +1,5 @@
 // The inner loops of AM-RRT*'s grid queries over cells of entry pairs (detail::RadiusScan,
-// detail::nearest_of_pairs) and of the rewiring's first test (detail::cheaper_through), both their
+// detail::NearestScan) and of the rewiring's first test (detail::cheaper_through), both their
 // SSE2 and their portable loops, against plain loops over the entries as the oracle.
 #include <gtest/gtest.h>
 
@@ -132,22 +132,23 @@ TEST_P(RadiusScanLoops, TheLeastCostIsOfAKeptEntry) {
                 0.0, 0.0, 1.0, GetParam());
 }
 
-/// nearest_of_pairs over `cells` from `best`, against the first entry of least squared distance
+/// NearestScan over `cells` from `best`, against the first entry of least squared distance
 /// below it (null if none).
 void expect_nearest(const std::vector<std::vector<Point>>& cells, double qx, double qy, double best,
                     bool vector_loop) {
   const FakeMotion* nearest = nullptr;
-  double found = best;
+  detail::NearestScan<FakeMotion> scan(qx, qy, best);
   for (const auto& cell : cells) {
     const std::vector<Pair> pairs = as_pairs(cell);
-    const detail::MotionCost<FakeMotion>* in_cell = nullptr;
+    const double before = scan.best();  // lowered by every entry taken (a pointer could be reused)
     if (vector_loop)
-      detail::nearest_of_pairs(pairs.data(), pairs.data() + pairs.size(), qx, qy, found, in_cell);
+      scan(pairs.data(), pairs.data() + pairs.size());
     else
-      detail::nearest_of_pairs_portable(pairs.data(), pairs.data() + pairs.size(), qx, qy, found, in_cell);
-    if (in_cell != nullptr) {
+      scan.portable(pairs.data(), pairs.data() + pairs.size());
+    if (scan.best() < before) {
+      const detail::MotionCost<FakeMotion>* in_cell = scan.nearest();
       // Checked here: the pairs are freed after this cell.
-      ASSERT_LT(found, best);
+      ASSERT_LT(scan.best(), best);
       std::size_t slot = cell.size();  // of the entry found
       for (std::size_t i = 0; i < cell.size(); ++i)
         if (in_cell == &pairs[i / 2].entry[i % 2]) slot = i;
@@ -163,7 +164,7 @@ void expect_nearest(const std::vector<std::vector<Point>>& cells, double qx, dou
       const double dx = qx - p.x, dy = qy - p.y;
       if (const double d2 = dx * dx + dy * dy; d2 < expected_key) expected_key = d2, expected = p.motion;
     }
-  EXPECT_TRUE(same_bits(found, expected_key));
+  EXPECT_TRUE(same_bits(scan.best(), expected_key));
   EXPECT_EQ(nearest, expected);
 }
 
@@ -188,18 +189,16 @@ TEST_P(RadiusScanLoops, NearestKeepsTheFirstOfEqualDistances) {
       {{0.0, 1.0, 0.0, &motions[1]}, {1.0, 0.0, 0.0, &motions[2]}, {3.0, 3.0, 0.0, &motions[0]}},
       {{-1.0, 0.0, 0.0, &motions[3]}}};
   const std::vector<Pair> first = as_pairs(cells[0]), second = as_pairs(cells[1]);
-  double best = std::numeric_limits<double>::infinity();
-  const detail::MotionCost<FakeMotion>* nearest = nullptr;
+  detail::NearestScan<FakeMotion> scan(0.0, 0.0);
   for (const auto* pairs : {&first, &second}) {
     if (GetParam())
-      detail::nearest_of_pairs(pairs->data(), pairs->data() + pairs->size(), 0.0, 0.0, best, nearest);
+      scan(pairs->data(), pairs->data() + pairs->size());
     else
-      detail::nearest_of_pairs_portable(pairs->data(), pairs->data() + pairs->size(), 0.0, 0.0, best,
-                                        nearest);
+      scan.portable(pairs->data(), pairs->data() + pairs->size());
   }
-  ASSERT_NE(nearest, nullptr);
-  EXPECT_EQ(nearest->motion, &motions[1]);
-  EXPECT_EQ(best, 1.0);
+  ASSERT_NE(scan.nearest(), nullptr);
+  EXPECT_EQ(scan.nearest()->motion, &motions[1]);
+  EXPECT_EQ(scan.best(), 1.0);
   expect_nearest({{}, {}}, 0.0, 0.0, std::numeric_limits<double>::infinity(), GetParam());
 }
 

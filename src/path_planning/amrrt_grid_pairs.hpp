@@ -138,41 +138,70 @@ class RadiusScan {
 #endif
 };
 
-/// nearest_of_pairs() by plain loops, on any target.
+/// The first entry nearest to (qx, qy) over the cells scanned, below a starting bound: the
+/// squared distance is dx * dx + dy * dy as in RadiusScan, entries taken in their order (lane 0
+/// before lane 1, cell after cell), a later one only when strictly nearer. An object across the
+/// cells of a query, so that the query and the bound stay in registers between cells (broadcast
+/// per cell, they were a sixth of the query's instructions on `obstacle`).
 template <class Motion>
-void nearest_of_pairs_portable(const EntryPair<Motion>* first, const EntryPair<Motion>* last, double qx,
-                               double qy, double& best, const MotionCost<Motion>*& nearest) {
-  for (const EntryPair<Motion>* p = first; p != last; ++p)
-    for (int lane = 0; lane < 2; ++lane) {
-      const double dx = qx - p->x[lane], dy = qy - p->y[lane];
-      if (const double d2 = dx * dx + dy * dy; d2 < best) best = d2, nearest = &p->entry[lane];
-    }
-}
-
-/// Lowers `best` (a squared distance) to that of the first entry in [first, last) nearer to (qx, qy),
-/// lane 0 before lane 1 (the entries' order), and points `nearest` at it; the squared distance is
-/// dx * dx + dy * dy as in RadiusScan. Two entries tested at once with SSE2, the rare nearer pair
-/// then entry by entry.
-template <class Motion>
-void nearest_of_pairs(const EntryPair<Motion>* first, const EntryPair<Motion>* last, double qx, double qy,
-                      double& best, const MotionCost<Motion>*& nearest) {
+class NearestScan {
+ public:
+  NearestScan(double qx, double qy, double best = std::numeric_limits<double>::infinity())
+      : qx_(qx),
+        qy_(qy),
+        best_(best)
 #if defined(__SSE2__)
-  const __m128d qx2 = _mm_set1_pd(qx), qy2 = _mm_set1_pd(qy);
-  __m128d best2 = _mm_set1_pd(best);
-  for (const EntryPair<Motion>* p = first; p != last; ++p) {
-    const __m128d dx = _mm_sub_pd(qx2, _mm_load_pd(p->x)), dy = _mm_sub_pd(qy2, _mm_load_pd(p->y));
-    const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
-    if (_mm_movemask_pd(_mm_cmplt_pd(d2, best2)) == 0) continue;
-    double lanes[2];
-    _mm_storeu_pd(lanes, d2);
-    for (int lane = 0; lane < 2; ++lane)
-      if (lanes[lane] < best) best = lanes[lane], nearest = &p->entry[lane];
-    best2 = _mm_set1_pd(best);
-  }
-#else
-  nearest_of_pairs_portable(first, last, qx, qy, best, nearest);
+        ,
+        qx2_(_mm_set1_pd(qx)),
+        qy2_(_mm_set1_pd(qy)),
+        best2_(_mm_set1_pd(best))
 #endif
-}
+  {
+  }
+
+  /// The entries in [first, last): two tested at once with SSE2 (the rare nearer pair then entry
+  /// by entry), else portable().
+  void operator()(const EntryPair<Motion>* first, const EntryPair<Motion>* last) {
+#if defined(__SSE2__)
+    for (const EntryPair<Motion>* p = first; p != last; ++p) {
+      const __m128d dx = _mm_sub_pd(qx2_, _mm_load_pd(p->x)), dy = _mm_sub_pd(qy2_, _mm_load_pd(p->y));
+      const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+      if (_mm_movemask_pd(_mm_cmplt_pd(d2, best2_)) == 0) continue;
+      double lanes[2];
+      _mm_storeu_pd(lanes, d2);
+      for (int lane = 0; lane < 2; ++lane) offer(lanes[lane], p->entry[lane]);
+    }
+#else
+    portable(first, last);
+#endif
+  }
+  /// The same by plain loops, on any target.
+  void portable(const EntryPair<Motion>* first, const EntryPair<Motion>* last) {
+    for (const EntryPair<Motion>* p = first; p != last; ++p)
+      for (int lane = 0; lane < 2; ++lane) {
+        const double dx = qx_ - p->x[lane], dy = qy_ - p->y[lane];
+        offer(dx * dx + dy * dy, p->entry[lane]);
+      }
+  }
+  /// One entry of key `key` (any ordering key: the non-planar distances use it directly).
+  void offer(double key, const MotionCost<Motion>& entry) {
+    if (!(key < best_)) return;
+    best_ = key;
+    nearest_ = &entry;
+#if defined(__SSE2__)
+    best2_ = _mm_set1_pd(key);
+#endif
+  }
+  double best() const { return best_; }
+  const MotionCost<Motion>* nearest() const { return nearest_; }
+
+ private:
+  double qx_, qy_, best_;
+  const MotionCost<Motion>* nearest_ = nullptr;
+#if defined(__SSE2__)
+  __m128d qx2_, qy2_, best2_;
+#endif
+};
 
 /// cheaper_through() by a plain loop, on any target.
 template <class Record>

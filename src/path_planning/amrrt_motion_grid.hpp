@@ -97,29 +97,31 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const Vec2& q = query->position;
     const int cx = column(q.x()), cy = row(q.y());
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
-    double best = std::numeric_limits<double>::infinity();
-    const Entry* nearest = nullptr;
+    detail::NearestScan<Motion> scan(q.x(), q.y());
     // A side of a ring farther than the best so far holds nothing nearer (and the first of least
     // key wins, so equal keys do not matter): the first ring was mostly scanned for nothing when
     // the query lay near one edge of its cell. The gap is lowered by a slack far above the rounding
     // of the cell edges and of the keys.
     const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
                                  std::abs(bounds_.min.y()));
-    const auto side_wanted = [&](double gap) { return !(key_of_length(std::max(0.0, gap - slack)) > best); };
-    for (int ring = 0; ring <= last_ring; ++ring) {
-      const auto visit = [&](const Cell& cell) {
-        if (planar_) {
-          detail::nearest_of_pairs(cell.pairs.data(), cell.pairs.data() + cell.pairs.size(), q.x(), q.y(),
-                                   best, nearest);
-          return;
-        }
-        for (std::size_t i = 0; i < cell.count; ++i)
-          if (const double k = key(query, cell, i); k < best) best = k, nearest = &entry(cell, i);
-      };
-      visit_ring(cx, cy, ring, visit, q, side_wanted);
-      if (nearest != nullptr && best <= key_of_length(outside_distance(q, cx, cy, ring))) break;
-    }
-    return nearest->motion;
+    const auto side_wanted = [&](double gap) {
+      return !(key_of_length(std::max(0.0, gap - slack)) > scan.best());
+    };
+    // The walk written once for each kind of key, so that no cell tests which.
+    const auto walk = [&](auto&& visit) {
+      for (int ring = 0; ring <= last_ring; ++ring) {
+        visit_ring(cx, cy, ring, visit, q, side_wanted);
+        if (scan.nearest() != nullptr && scan.best() <= key_of_length(outside_distance(q, cx, cy, ring)))
+          break;
+      }
+    };
+    if (planar_)
+      walk([&scan](const Cell& cell) { scan(cell.pairs.data(), cell.pairs.data() + cell.pairs.size()); });
+    else
+      walk([&](const Cell& cell) {
+        for (std::size_t i = 0; i < cell.count; ++i) scan.offer(key(query, cell, i), entry(cell, i));
+      });
+    return scan.nearest()->motion;
   }
   /// A range of candidates, valid until the next query or change.
   struct Candidates {

@@ -147,17 +147,7 @@ template <class Motion>
 class NearestScan {
  public:
   NearestScan(double qx, double qy, double best = std::numeric_limits<double>::infinity())
-      : qx_(qx),
-        qy_(qy),
-        best_(best)
-#if defined(__SSE2__)
-        ,
-        qx2_(_mm_set1_pd(qx)),
-        qy2_(_mm_set1_pd(qy)),
-        best2_(_mm_set1_pd(best))
-#endif
-  {
-  }
+      : qx_(qx), qy_(qy), best_(best) {}
 
   /// The entries in [first, last): two tested at once with SSE2 (the rare nearer pair then entry
   /// by entry), else portable().
@@ -199,7 +189,7 @@ class NearestScan {
   double qx_, qy_, best_;
   const MotionCost<Motion>* nearest_ = nullptr;
 #if defined(__SSE2__)
-  __m128d qx2_, qy2_, best2_;
+  __m128d qx2_ = _mm_set1_pd(qx_), qy2_ = _mm_set1_pd(qy_), best2_ = _mm_set1_pd(best_);
 #endif
 };
 

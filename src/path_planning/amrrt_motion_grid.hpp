@@ -207,19 +207,23 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     detail::RadiusScan<Motion, Neighbour> scan(q.x(), q.y(), bound, found.data());
     // The columns of a row by a product with 1 / cell_ from q's offset in the grid: the rounding
     // differs from column()'s by far less than the slack, which still covers it.
-    const double qx = q.x() - bounds_.min.x();
-    const auto column_of = [this](double x) {
-      return std::clamp(static_cast<int>(x * inverse_cell_), 0, nx_ - 1);
+    // The grid's fields as locals: the records' stores might alias them, so they were reloaded on
+    // every row.
+    const double qx = q.x() - bounds_.min.x(), min_y = bounds_.min.y(), size = cell_, inverse = inverse_cell_;
+    const int last_column = nx_ - 1;
+    const std::ptrdiff_t row_length = nx_;
+    const auto column_of = [=](double x) {
+      return std::clamp(static_cast<int>(x * inverse), 0, last_column);
     };
     const auto rows = [&](auto&& scan_cell) {
-      for (int y = y0; y <= y1; ++y) {
+      const Cell* row_cells = cells_.data() + index(0, y0);
+      for (int y = y0; y <= y1; ++y, row_cells += row_length) {
         // A row's chord at its edge nearer to q (the top edge below q's row, the bottom edge
         // above it); q's own row, which at the grid's edges also holds what lies beyond (row()
         // clamps), takes the whole width.
-        const double edge = bounds_.min.y() + (y + (y < cy)) * cell_;
+        const double edge = min_y + (y + (y < cy)) * size;
         const double dy = y == cy ? 0.0 : std::abs(q.y() - edge);
         const double half = std::sqrt(std::max(0.0, reach2 - dy * dy)) + slack;
-        const Cell* const row_cells = cells_.data() + index(0, y);
         const Cell* const last = row_cells + column_of(qx + half);
         for (const Cell* cell = row_cells + column_of(qx - half); cell <= last; ++cell) scan_cell(*cell);
       }

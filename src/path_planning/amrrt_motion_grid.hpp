@@ -97,29 +97,31 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const Vec2& q = query->position;
     const int cx = column(q.x()), cy = row(q.y());
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
-    double best = std::numeric_limits<double>::infinity();
-    const Entry* nearest = nullptr;
+    detail::NearestScan<Motion> scan(q.x(), q.y());
     // A side of a ring farther than the best so far holds nothing nearer (and the first of least
     // key wins, so equal keys do not matter): the first ring was mostly scanned for nothing when
     // the query lay near one edge of its cell. The gap is lowered by a slack far above the rounding
     // of the cell edges and of the keys.
     const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
                                  std::abs(bounds_.min.y()));
-    const auto side_wanted = [&](double gap) { return !(key_of_length(std::max(0.0, gap - slack)) > best); };
-    for (int ring = 0; ring <= last_ring; ++ring) {
-      const auto visit = [&](const Cell& cell) {
-        if (planar_) {
-          detail::nearest_of_pairs(cell.pairs.data(), cell.pairs.data() + cell.pairs.size(), q.x(), q.y(),
-                                   best, nearest);
-          return;
-        }
-        for (std::size_t i = 0; i < cell.count; ++i)
-          if (const double k = key(query, cell, i); k < best) best = k, nearest = &entry(cell, i);
-      };
-      visit_ring(cx, cy, ring, visit, q, side_wanted);
-      if (nearest != nullptr && best <= key_of_length(outside_distance(q, cx, cy, ring))) break;
-    }
-    return nearest->motion;
+    const auto side_wanted = [&](double gap) {
+      return !(key_of_length(std::max(0.0, gap - slack)) > scan.best());
+    };
+    // The walk written once for each kind of key, so that no cell tests which.
+    const auto walk = [&](auto&& visit) {
+      for (int ring = 0; ring <= last_ring; ++ring) {
+        visit_ring(cx, cy, ring, visit, q, side_wanted);
+        if (scan.nearest() != nullptr && scan.best() <= key_of_length(outside_distance(q, cx, cy, ring)))
+          break;
+      }
+    };
+    if (planar_)
+      walk([&scan](const Cell& cell) { scan(cell.pairs.data(), cell.pairs.data() + cell.pairs.size()); });
+    else
+      walk([&](const Cell& cell) {
+        for (std::size_t i = 0; i < cell.count; ++i) scan.offer(key(query, cell, i), entry(cell, i));
+      });
+    return scan.nearest()->motion;
   }
   /// A range of candidates, valid until the next query or change.
   struct Candidates {
@@ -200,20 +202,30 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     // cell's loop overhead was as much as two entries'.
     const double slack = 1e-9 * (radius + cell_ + std::abs(q.x()) + std::abs(q.y()) +
                                  std::abs(bounds_.min.x()) + std::abs(bounds_.min.y()));
-    const double reach = radius + slack;
-    const int y0 = row(q.y() - reach), y1 = row(q.y() + reach);
+    const double reach = radius + slack, reach2 = reach * reach;
+    const int y0 = row(q.y() - reach), y1 = row(q.y() + reach), cy = row(q.y());
     detail::RadiusScan<Motion, Neighbour> scan(q.x(), q.y(), bound, found.data());
+    // The columns of a row by a product with 1 / cell_ from q's offset in the grid: the rounding
+    // differs from column()'s by far less than the slack, which still covers it.
+    // The grid's fields as locals: the records' stores might alias them, so they were reloaded on
+    // every row.
+    const double qx = q.x() - bounds_.min.x(), min_y = bounds_.min.y(), size = cell_, inverse = inverse_cell_;
+    const int last_column = nx_ - 1;
+    const std::ptrdiff_t row_length = nx_;
+    const auto column_of = [=](double x) {
+      return std::clamp(static_cast<int>(x * inverse), 0, last_column);
+    };
     const auto rows = [&](auto&& scan_cell) {
-      for (int y = y0; y <= y1; ++y) {
-        // The rows at the edges also hold what lies beyond them (column() and row() clamp).
-        constexpr double kNone = std::numeric_limits<double>::infinity();
-        const double low = y > 0 ? bounds_.min.y() + y * cell_ : -kNone;
-        const double high = y < ny_ - 1 ? bounds_.min.y() + (y + 1) * cell_ : kNone;
-        const double dy = std::max({0.0, low - q.y(), q.y() - high});
-        const double half = std::sqrt(std::max(0.0, reach * reach - dy * dy)) + slack;
-        const Cell* const row_cells = cells_.data() + index(0, y);
-        const Cell* const last = row_cells + column(q.x() + half);
-        for (const Cell* cell = row_cells + column(q.x() - half); cell <= last; ++cell) scan_cell(*cell);
+      const Cell* row_cells = cells_.data() + index(0, y0);
+      for (int y = y0; y <= y1; ++y, row_cells += row_length) {
+        // A row's chord at its edge nearer to q (the top edge below q's row, the bottom edge
+        // above it); q's own row, which at the grid's edges also holds what lies beyond (row()
+        // clamps), takes the whole width.
+        const double edge = min_y + (y + (y < cy)) * size;
+        const double dy = y == cy ? 0.0 : std::abs(q.y() - edge);
+        const double half = std::sqrt(std::max(0.0, reach2 - dy * dy)) + slack;
+        const Cell* const last = row_cells + column_of(qx + half);
+        for (const Cell* cell = row_cells + column_of(qx - half); cell <= last; ++cell) scan_cell(*cell);
       }
     };
     if (planar_) {
@@ -331,6 +343,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const double cells = std::max(1.0, static_cast<double>(all.size()) / kMotionsPerCell);
     cell_ = std::max({std::sqrt(area / cells), std::sqrt(map_area / max_cells), bounds_.width() / max_cells,
                       bounds_.height() / max_cells});
+    inverse_cell_ = 1.0 / cell_;
     nx_ = std::max(1, detail::checked_int(std::ceil(bounds_.width() / cell_), "amrrt_motion_grid: nx"));
     ny_ = std::max(1, detail::checked_int(std::ceil(bounds_.height() / cell_), "amrrt_motion_grid: ny"));
     cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
@@ -341,6 +354,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   Bounds2 bounds_;
   bool planar_;
   double cell_ = 1.0;
+  double inverse_cell_ = 1.0;  // of within_radius()'s columns
   int nx_ = 1, ny_ = 1;
   mutable std::vector<Cell> cells_;  // mutable: set_cost edits a copy, not the structure
   std::size_t size_ = 0;

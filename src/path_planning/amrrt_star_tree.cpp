@@ -10,6 +10,7 @@
 #include "amrrt/path_planning/ompl_validity.hpp"
 #include "amrrt_grid_pairs.hpp"
 #include "amrrt_motion_grid.hpp"
+#include "amrrt_parent_order.hpp"
 #include "support/checked_int.hpp"
 
 namespace amrrt {
@@ -55,26 +56,30 @@ AMRRTstar::Motion* AMRRTstar::steer(Motion& sample, ob::State* steered) {
 const AMRRTstar::Neighbour* AMRRTstar::choose_parent(Motion* motion) {
   compute_neighbours(motion);
   if (neighbour_count_ == 0) return nullptr;
-  Neighbour* const first = neighbours_.data();
+  const Neighbour* const first = neighbours_.data();
   // Lazy: the cheapest candidate whose motion is valid. There are tens to hundreds and the
-  // cheapest is often valid, so it is found while they are gathered and tried first; only when it is blocked
-  // are the others ordered, as (cost, index) pairs (moving the neighbours themselves was a sixth of
-  // the run time on `hard`, where most are blocked), a batch of the cheapest at a time (selected,
-  // then sorted): most parents are found in the first batch, and a heap over all of them was 12 % of
-  // a run on `obstacle` (batches: 4 % fewer instructions there).
+  // cheapest is often valid, so it is found while they are gathered and tried first; only when it
+  // is blocked are the others ordered, as (cost, index) pairs (moving the neighbours themselves was
+  // a sixth of the run time on `hard`, where most are blocked), a batch of the cheapest at a time:
+  // most parents are found in the first (seed 1 on `obstacle`: 1214 of 1634 within 10 tries), a
+  // heap over all of them was 12 % of a run there. The first batch is kept sorted in one pass over
+  // the records (detail::least_pairs); the later ones are selected (nth_element) among the pairs
+  // above it, then sorted.
+  constexpr std::size_t kFirstBatch = 8;
   constexpr std::ptrdiff_t kBatch = 16;
-  Neighbour* const cheapest = first + cheapest_;
-  if (motion_valid(cheapest->motion, motion)) return &*cheapest;
-  // Every pair written, then the cheapest's moved out (the order within the pairs does not matter:
-  // they form a total order); no branch and no capacity check per pair.
+  const Neighbour* const cheapest = first + cheapest_;
+  if (motion_valid(cheapest->motion, motion)) return cheapest;
   const std::size_t count = neighbour_count_;
-  parent_order_.resize(count);
-  std::pair<double, std::size_t>* const order = parent_order_.data();
-  for (std::size_t i = 0; i < count; ++i) order[i] = {first[i].cost, i};
-  order[cheapest_] = order[count - 1];
-  parent_order_.pop_back();
-  for (auto begin = parent_order_.begin(), end = parent_order_.end(); begin != end;) {
-    const auto batch_end = end - begin > kBatch ? begin + kBatch : end;
+  if (parent_order_.size() < count + kFirstBatch) parent_order_.resize(2 * count + kFirstBatch);
+  detail::CostIndex* const order = parent_order_.data();
+  const std::size_t tried = detail::least_pairs(first, count, cheapest_, kFirstBatch, order);
+  for (std::size_t t = 0; t < tried; ++t)
+    if (const Neighbour& nb = first[order[t].second]; motion_valid(nb.motion, motion)) return &nb;
+  if (tried < kFirstBatch) return nullptr;  // all of them tried
+  detail::CostIndex* begin = order;
+  detail::CostIndex* const end = order + detail::pairs_above(first, count, order[tried - 1], order);
+  while (begin != end) {
+    detail::CostIndex* const batch_end = end - begin > kBatch ? begin + kBatch : end;
     if (batch_end != end) std::nth_element(begin, batch_end, end);
     std::sort(begin, batch_end);
     for (; begin != batch_end; ++begin)
@@ -230,14 +235,26 @@ void AMRRTstar::push_children(Motion* motion) {
 }
 
 void AMRRTstar::propagate_cost(Motion* motion, double delta) {
-  stack_.clear();
-  push_children(motion);
-  while (!stack_.empty()) {
-    Motion* m = stack_.back();
-    stack_.pop_back();
-    set_cost(m, m->cost + delta);
-    push_children(m);
-  }
+  // Pre-order through the child and sibling links, up through the parents at a last child: no
+  // stack (each node's new cost depends only on its own, so the order does not matter).
+  const auto walk = [motion, delta](auto set) {
+    for (Motion* m = motion->first_child; m != nullptr;) {
+      set(m, m->cost + delta);
+      if (m->first_child != nullptr) {
+        m = m->first_child;
+        continue;
+      }
+      while (m->next_sibling == nullptr) {
+        m = m->parent;
+        if (m == motion) return;
+      }
+      m = m->next_sibling;
+    }
+  };
+  if (grid_ != nullptr)
+    walk([grid = grid_](Motion* m, double cost) { grid->set_cost(m, cost); });
+  else
+    walk([](Motion* m, double cost) { m->cost = cost; });
 }
 
 bool AMRRTstar::update_best_solution() {

@@ -185,12 +185,14 @@ void AMRRTstar::set_cost(Motion* motion, double cost) {
 void AMRRTstar::compute_neighbours(Motion* motion) {
   const double n = static_cast<double>(nn_->size() + 1);
   const double d = static_cast<double>(si_->getStateDimension());
-  const std::size_t k =
-      detail::checked_size(std::ceil(k_rrt_ * std::log(n)), "AM-RRT*: k nearest neighbours");
+  // Only the k-nearest rule needs k (its rounding and range check are per-iteration work).
+  const auto k = [&] {
+    return detail::checked_size(std::ceil(k_rrt_ * std::log(n)), "AM-RRT*: k nearest neighbours");
+  };
   const double radius = std::min(range_, r_rrt_ * std::pow(std::log(n) / n, 1.0 / d));
   if (grid_ == nullptr) {  // another structure: the distances from the space
     if (use_k_nearest_)
-      nn_->nearestK(motion, k, found_);
+      nn_->nearestK(motion, k(), found_);
     else
       nn_->nearestR(motion, radius, found_);
     neighbours_.resize(found_.size());
@@ -207,7 +209,7 @@ void AMRRTstar::compute_neighbours(Motion* motion) {
     neighbour_count_ = grid_->within_radius(motion, radius, neighbours_, cheapest_);
     return;
   }
-  const MotionGrid::Candidates candidates = grid_->nearest_k(motion, k);
+  const MotionGrid::Candidates candidates = grid_->nearest_k(motion, k());
   neighbour_count_ = static_cast<std::size_t>(candidates.end() - candidates.begin());
   if (neighbours_.size() < neighbour_count_) neighbours_.resize(2 * neighbour_count_);
   // Field by field, for the same store-forwarding reason as in MotionGrid::nearest_k.

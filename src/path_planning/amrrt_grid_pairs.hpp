@@ -32,6 +32,18 @@ struct alignas(16) EntryPair {
   MotionCost<Motion> entry[2] = {{nullptr, 0.0}, {nullptr, 0.0}};
 };
 
+/// Calls visit(dx * dx + dy * dy, entry) for each entry of the pairs in [first, last), d = (qx, qy) -
+/// position, lane 0 before lane 1: the plain loop of both scans below, on any target.
+template <class Motion, class Visit>
+void visit_squared_distances(const EntryPair<Motion>* first, const EntryPair<Motion>* last, double qx,
+                             double qy, Visit&& visit) {
+  for (const EntryPair<Motion>* p = first; p != last; ++p)
+    for (int lane = 0; lane < 2; ++lane) {
+      const double dx = qx - p->x[lane], dy = qy - p->y[lane];
+      visit(dx * dx + dy * dy, p->entry[lane]);
+    }
+}
+
 /// Writes a neighbour record for every entry scanned, at the end of those kept (within the radius),
 /// so that no branch depends on the outcome: the record past the last kept one is scratch (the
 /// buffer needs one more than the entries that can be kept). Record has `distance, cost` and then
@@ -104,12 +116,9 @@ class RadiusScan {
   }
   /// The same records by plain loops, on any target.
   void portable(const EntryPair<Motion>* first, const EntryPair<Motion>* last) {
-    for (const EntryPair<Motion>* p = first; p != last; ++p)
-      for (int lane = 0; lane < 2; ++lane) {
-        const double dx = qx_ - p->x[lane], dy = qy_ - p->y[lane];
-        const double d2 = dx * dx + dy * dy;
-        add(std::sqrt(d2), d2 <= bound_, p->entry[lane]);
-      }
+    visit_squared_distances(first, last, qx_, qy_, [this](double d2, const MotionCost<Motion>& entry) {
+      add(std::sqrt(d2), d2 <= bound_, entry);
+    });
   }
   /// One record of distance `distance`, kept or not.
   void add(double distance, bool kept, const MotionCost<Motion>& entry) {
@@ -167,11 +176,8 @@ class NearestScan {
   }
   /// The same by plain loops, on any target.
   void portable(const EntryPair<Motion>* first, const EntryPair<Motion>* last) {
-    for (const EntryPair<Motion>* p = first; p != last; ++p)
-      for (int lane = 0; lane < 2; ++lane) {
-        const double dx = qx_ - p->x[lane], dy = qy_ - p->y[lane];
-        offer(dx * dx + dy * dy, p->entry[lane]);
-      }
+    visit_squared_distances(first, last, qx_, qy_,
+                            [this](double d2, const MotionCost<Motion>& entry) { offer(d2, entry); });
   }
   /// One entry of key `key` (any ordering key: the non-planar distances use it directly).
   void offer(double key, const MotionCost<Motion>& entry) {

@@ -131,14 +131,17 @@ struct QueryRegion {
   }
 
   Box2 bounding_box() const {
+    if (is_capsule) return capsule_box(a, b, radius);
     Box2 box;
-    if (is_capsule) {
-      box.add(a);
-      box.add(b);
-      box.inflate(radius);
-    } else {
-      for (const Vec2& p : polygon) box.add(p);
-    }
+    for (const Vec2& p : polygon) box.add(p);
+    return box;
+  }
+  // The box of the segment [a, b] thickened by `radius`.
+  static Box2 capsule_box(const Vec2& a, const Vec2& b, double radius) {
+    Box2 box;
+    box.add(a);
+    box.add(b);
+    box.inflate(radius);
     return box;
   }
 };
@@ -425,10 +428,7 @@ bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin
   // radius r + m), so disk queries stay boolean collision tests. Its candidates: the pieces whose
   // boxes meet its box.
   const double radius = region.radius + margin;
-  Box2 reach;
-  reach.add(region.a);
-  reach.add(region.b);
-  reach.inflate(radius);
+  const Box2 reach = QueryRegion::capsule_box(region.a, region.b, radius);
   const geometry::SegmentProbe probe = geometry::segment_probe(region.a, region.b, radius);
   return !blocked(reach, [&](const ObstaclePiece& piece) { return capsule_clear(piece, probe, radius); }) &&
          grid_clear(region, margin);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -22,7 +23,9 @@ namespace amrrt {
 ///
 /// Each entry holds a copy of its motion's position and cost-to-come, so that a query and the
 /// choose-parent ordering read only the cells, not the Motion objects scattered over the heap. A cell
-/// holds its entries in pairs by field (detail::EntryPair), which the radius query tests two at a time.
+/// holds its entries in pairs by field (detail::EntryPair), which the radius query tests two at a time,
+/// in a span of one pool shared by all cells (a vector per cell spent 2.5 % of a run on `obstacle`
+/// in allocations as cells grew and were regridded).
 /// AM-RRT* calls nearest_k / within_radius / set_cost directly; the ompl::NearestNeighbors
 /// interface (its distance function: setDistanceFunction) is there for any other user.
 class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Motion*> {
@@ -38,11 +41,13 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   MotionGrid(const Bounds2& bounds, bool planar_distance) : bounds_(bounds), planar_(planar_distance) {
     regrid();
   }
+  MotionGrid(const MotionGrid&) = delete;  // the cells point into pool_
+  MotionGrid& operator=(const MotionGrid&) = delete;
 
   using ompl::NearestNeighbors<Motion*>::add;
   bool reportsSortedResults() const override { return false; }
   void clear() override {
-    for (Cell& cell : cells_) cell.pairs.clear(), cell.count = 0;
+    for (Cell& cell : cells_) cell.last = cell.first, cell.count = 0;
     size_ = 0;
   }
   void add(Motion* const& motion) override {
@@ -55,14 +60,14 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const std::size_t slot = motion->grid_slot, last = cell.count - 1;
     if (slot >= cell.count || entry(cell, slot).motion != motion) return false;
     // The last entry moves into the slot, and its own lane becomes padding.
-    Pair& to = cell.pairs[slot / 2];
-    Pair& from = cell.pairs[last / 2];
+    Pair& to = cell.first[slot / 2];
+    Pair& from = cell.first[last / 2];
     to.x[slot % 2] = from.x[last % 2];
     to.y[slot % 2] = from.y[last % 2];
     to.entry[slot % 2] = from.entry[last % 2];
     to.entry[slot % 2].motion->grid_slot = motion->grid_slot;
     if (last % 2 == 0)
-      cell.pairs.pop_back();
+      --cell.last;
     else
       from.x[1] = from.y[1] = Pair::kNoPosition;
     --cell.count;
@@ -116,7 +121,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
       }
     };
     if (planar_)
-      walk([&scan](const Cell& cell) { scan(cell.pairs.data(), cell.pairs.data() + cell.pairs.size()); });
+      walk([&scan](const Cell& cell) { scan(cell.first, cell.last); });
     else
       walk([&](const Cell& cell) {
         for (std::size_t i = 0; i < cell.count; ++i) scan.offer(key(query, cell, i), entry(cell, i));
@@ -229,7 +234,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
       }
     };
     if (planar_) {
-      rows([&scan](const Cell& cell) { scan(cell.pairs.data(), cell.pairs.data() + cell.pairs.size()); });
+      rows([&scan](const Cell& cell) { scan(cell.first, cell.last); });
     } else {
       rows([&](const Cell& cell) {
         for (std::size_t i = 0; i < cell.count; ++i) {
@@ -288,12 +293,14 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
                      cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
   }
   struct Cell {
-    std::vector<Pair> pairs;  // (count + 1) / 2
-    std::size_t count = 0;
+    Pair* first = nullptr;  // the pairs [first, last) of pool_, (count + 1) / 2 of them
+    Pair* last = nullptr;
+    std::uint32_t count = 0;
+    std::uint32_t capacity = 0;  // pairs from first that are this cell's
   };
-  static Entry& entry(Cell& cell, std::size_t slot) { return cell.pairs[slot / 2].entry[slot % 2]; }
+  static Entry& entry(Cell& cell, std::size_t slot) { return cell.first[slot / 2].entry[slot % 2]; }
   static const Entry& entry(const Cell& cell, std::size_t slot) {
-    return cell.pairs[slot / 2].entry[slot % 2];
+    return cell.first[slot / 2].entry[slot % 2];
   }
   static void copy(const Candidates& candidates, std::vector<Motion*>& found) {
     found.clear();
@@ -304,7 +311,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     // From the tree node to the query: the direction of the edge a parent would get (matters
     // for asymmetric distances such as Dubins path length).
     if (!planar_) return distFun_(entry(cell, slot).motion, query);
-    const Pair& pair = cell.pairs[slot / 2];
+    const Pair& pair = cell.first[slot / 2];
     const double dx = query->position.x() - pair.x[slot % 2], dy = query->position.y() - pair.y[slot % 2];
     return dx * dx + dy * dy;
   }
@@ -314,13 +321,20 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   }
   int row(double y) const { return std::clamp(static_cast<int>((y - bounds_.min.y()) / cell_), 0, ny_ - 1); }
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
+  std::size_t cell_of(const Vec2& p) const { return index(column(p.x()), row(p.y())); }
   void place(Motion* m) {
-    const std::size_t c = index(column(m->position.x()), row(m->position.y()));
-    Cell& cell = cells_[c];
-    m->grid_cell = static_cast<std::uint32_t>(c);
-    m->grid_slot = static_cast<std::uint32_t>(cell.count);
-    if (cell.count % 2 == 0) cell.pairs.emplace_back();
-    Pair& pair = cell.pairs.back();
+    m->grid_cell = static_cast<std::uint32_t>(cell_of(m->position));
+    append(m);
+  }
+  // Appends m's entry to its cell, m->grid_cell.
+  void append(Motion* m) {
+    Cell& cell = cells_[m->grid_cell];
+    m->grid_slot = cell.count;
+    if (cell.count % 2 == 0) {
+      if (cell.last == cell.first + cell.capacity) grow(cell);
+      *cell.last++ = Pair{};  // the second lane padding until filled
+    }
+    Pair& pair = cell.last[-1];
     pair.x[cell.count % 2] = m->position.x();
     pair.y[cell.count % 2] = m->position.y();
     pair.entry[cell.count % 2] = {m, m->cost};
@@ -347,8 +361,43 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     nx_ = std::max(1, detail::checked_int(std::ceil(bounds_.width() / cell_), "amrrt_motion_grid: nx"));
     ny_ = std::max(1, detail::checked_int(std::ceil(bounds_.height() / cell_), "amrrt_motion_grid: ny"));
     cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
-    for (Motion* m : all) place(m);
+    // Room for twice the pairs each cell holds now: the count doubles before the next regrid.
+    for (Motion* m : all) {
+      m->grid_cell = static_cast<std::uint32_t>(cell_of(m->position));
+      ++cells_[m->grid_cell].capacity;
+    }
+    for (Cell& cell : cells_) cell.capacity = (cell.capacity + 1) & ~std::uint32_t{1};
+    lay_out();
+    for (Motion* m : all) append(m);
     regridded_at_ = std::max<std::size_t>(all.size(), 16);
+  }
+  // A full cell moves to the free end of the pool with twice its room (its old span stays unused
+  // until the next lay_out); without free room for it, the pool is laid out again.
+  void grow(Cell& cell) {
+    const std::uint32_t capacity = std::max<std::uint32_t>(2, 2 * cell.capacity);
+    if (static_cast<std::size_t>(pool_.data() + pool_.size() - free_) < capacity) {
+      cell.capacity = capacity;
+      return lay_out();
+    }
+    cell.last = std::copy(cell.first, cell.last, free_);
+    cell.first = free_;
+    cell.capacity = capacity;
+    free_ += capacity;
+  }
+  // A new pool with each cell's pairs and room in cell order, and as much again free.
+  void lay_out() {
+    std::size_t room = 0;
+    for (const Cell& cell : cells_) room += cell.capacity;
+    std::vector<Pair> pool(2 * room + 16);
+    Pair* at = pool.data();
+    for (Cell& cell : cells_) {
+      Pair* const first = at;
+      cell.last = std::copy(cell.first, cell.last, first);
+      cell.first = first;
+      at += cell.capacity;
+    }
+    pool_.swap(pool);
+    free_ = at;
   }
 
   Bounds2 bounds_;
@@ -357,6 +406,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   double inverse_cell_ = 1.0;  // of within_radius()'s columns
   int nx_ = 1, ny_ = 1;
   mutable std::vector<Cell> cells_;  // mutable: set_cost edits a copy, not the structure
+  std::vector<Pair> pool_;           // the cells' pairs, and free room from free_
+  Pair* free_ = nullptr;
   std::size_t size_ = 0;
   std::size_t regridded_at_ = 16;  // size at the last regrid
   // Of the last query, reused so that queries do not allocate.

@@ -9,7 +9,9 @@
 #include <tuple>
 #include <vector>
 
+#include "amrrt/scene/geometry.hpp"
 #include "path_planning/voronoi_circles.hpp"
+#include "path_planning/voronoi_sites.hpp"
 
 namespace amrrt::voronoi_detail {
 namespace {
@@ -243,6 +245,46 @@ TEST(VoronoiCircles, DiagramVerticesAreEquidistantToTheirSitesAndNoSiteIsNearer)
       } while (edge != vertex.incident_edge());
     }
   }
+}
+
+TEST(VoronoiSites, StrictlyConvexRingsAreTheSimpleOnesWithLeftTurnsOnly) {
+  std::mt19937 rng(21);
+  std::uniform_int_distribution<int> count(3, 12), coin(0, 3);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * M_PI);
+  int convex = 0;
+  for (int i = 0; i < 4000; ++i) {
+    // Points about a centre at increasing angles (convex, star-shaped or collinear runs), sometimes
+    // shuffled (crossing) or around twice (a star polygon that turns left everywhere).
+    const int n = count(rng), laps = coin(rng) == 0 ? 2 : 1;
+    std::vector<double> angles(static_cast<std::size_t>(n));
+    for (double& a : angles) a = angle(rng);
+    std::sort(angles.begin(), angles.end());
+    std::uniform_int_distribution<int> radius(coin(rng) < 2 ? 1000 : 10, 1000);
+    std::vector<IntPoint> ring;
+    for (const double a : angles) {
+      const double r = radius(rng), t = laps * a;
+      ring.emplace_back(static_cast<int>(std::lround(r * std::cos(t))) + 200000,
+                        static_cast<int>(std::lround(r * std::sin(t))) - 100000);
+    }
+    if (coin(rng) == 0) std::shuffle(ring.begin(), ring.end(), rng);
+    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+    while (ring.size() > 1 && ring.front() == ring.back()) ring.pop_back();
+    // Oracle: geometry.hpp's simplicity test, and a strict left turn at every corner (exact here).
+    std::vector<Vec2> points;
+    for (const IntPoint& p : ring) points.emplace_back(p.x(), p.y());
+    bool left_turns = points.size() >= 3;
+    for (std::size_t k = 0, m = points.size(); k < m && left_turns; ++k)
+      left_turns = orient(points[k], points[(k + 1) % m], points[(k + 2) % m]) > 0.0;
+    const bool expected = left_turns && is_simple_polygon(points);
+    EXPECT_EQ(strictly_convex(ring), expected) << i;
+    convex += expected ? 1 : 0;
+  }
+  EXPECT_GE(convex, 800);
+  // Far out in Boost's range, where the cross products need 64 bits.
+  const int big = (1 << 30) + 7;
+  EXPECT_TRUE(strictly_convex({{-big, -big}, {big, -big}, {big, big}, {-big, big}}));
+  EXPECT_FALSE(strictly_convex({{-big, -big}, {-big, big}, {big, big}, {big, -big}}));  // clockwise
+  EXPECT_FALSE(strictly_convex({{-big, -big}, {0, -big}, {big, -big}, {big, big}}));    // collinear
 }
 
 }  // namespace

@@ -131,7 +131,8 @@ std::optional<std::vector<ObstacleGroup>> group_obstacles(std::vector<Outline>& 
     Outline& o = outlines[group.members[0]];
     if (o.ring.size() < 3) continue;
     // The world's polygons are simple (CollisionWorld checks); rounding to a unit can break that
-    // only where two edges come within about a unit. Small rings are checked again; for large
+    // only where two edges come within about a unit. Small rings are checked again (a strictly
+    // convex one by its turns alone, voronoi_sites.hpp, the others in full); for large
     // ones (the check costs ~0.1 s on a 20,000-vertex star) edges of at least kMinLargeRingEdge
     // units are taken as enough: non-adjacent edges of one polygon within 0.1 mm are assumed away.
     if (o.ring.size() > kMaxRecheckedRing) {
@@ -139,6 +140,10 @@ std::optional<std::vector<ObstacleGroup>> group_obstacles(std::vector<Outline>& 
       for (std::size_t i = 0, n = o.ring.size(); i < n && long_edges; ++i)
         long_edges = bp::euclidean_distance(o.ring[i], o.ring[(i + 1) % n]) >= kMinLargeRingEdge;
       o.isolated = long_edges;
+      continue;
+    }
+    if (strictly_convex(o.ring)) {
+      o.isolated = true;
       continue;
     }
     std::vector<Vec2> ring;

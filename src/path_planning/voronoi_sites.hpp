@@ -5,10 +5,12 @@
 // Boost.Polygon units (integers), circles in metres.
 
 #include <algorithm>
+#include <array>
 #include <boost/polygon/polygon.hpp>
 #include <boost/polygon/voronoi.hpp>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "amrrt/scene/collision_world.hpp"
@@ -70,6 +72,32 @@ struct CircleBand {
     return in(a) && in(b) && in(0.5 * (a + b));
   }
 };
+
+/// True when `ring` turns left at every corner and winds once around: strictly convex, so simple. Exact
+/// (integer cross products) and linear: the rounded circles, boxes and convex polygons skip
+/// is_simple_polygon()'s grid of edges.
+inline bool strictly_convex(const std::vector<IntPoint>& ring) {
+  const std::size_t n = ring.size();
+  if (n < 3) return false;
+  const auto edge = [&ring, n](std::size_t i) {
+    const IntPoint &a = ring[i], &b = ring[(i + 1) % n];
+    return std::array<std::int64_t, 2>{std::int64_t{b.x()} - a.x(), std::int64_t{b.y()} - a.y()};
+  };
+  // Left turns only: the edges' direction angle grows by less than a half turn at each corner, so
+  // it passes from the lower half-plane [pi, 2 pi) into the upper one once per winding.
+  const auto upper = [](const std::array<std::int64_t, 2>& e) { return e[1] > 0 || (e[1] == 0 && e[0] > 0); };
+  std::size_t windings = 0;
+  std::array<std::int64_t, 2> previous = edge(n - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::array<std::int64_t, 2> e = edge(i);
+    if (!(bp::detail::voronoi_predicates<bp::detail::voronoi_ctype_traits<int>>::robust_cross_product(
+              previous[0], previous[1], e[0], e[1]) > 0.0))
+      return false;
+    windings += !upper(previous) && upper(e) ? 1 : 0;
+    previous = e;
+  }
+  return windings == 1;
+}
 
 /// The circles in a uniform grid of about one circle per cell (each listed in every cell its
 /// bounding box meets), to find the circle a boundary segment comes from in constant time.

@@ -42,6 +42,12 @@ struct Case {
   Site point, a, b;
 };
 
+/// A frame of random cases: offset and sizes in units, and the share of them the closed form must take.
+struct Frame {
+  int offset, size;
+  double formed_at_least;  // Boost's lazy bound misses most of them
+};
+
 Case random_case(std::mt19937& rng, int offset, int size) {
   std::uniform_int_distribution<int> place(0, offset), span(-size, size), coin(0, 3);
   const auto direction = [&] {
@@ -70,10 +76,6 @@ Case random_case(std::mt19937& rng, int offset, int size) {
 TEST(VoronoiCircles, TangentAtEndMatchesTheGeometryAndBoostsExactArithmetic) {
   std::mt19937 rng(20261221);
   BoostPredicates::mp_circle_formation_functor<Site, Circle> exact;
-  struct Frame {
-    int offset, size;
-    double formed_at_least;  // share of the cases the closed form takes (Boost's lazy bound misses most)
-  };
   // A 20 m map in 0.1 mm units, one at the far end of Boost's range, and one whose segments are
   // as long as its coordinates are large (circle centres near the origin lose relative accuracy).
   for (const Frame& frame :
@@ -144,6 +146,65 @@ TEST(VoronoiCircles, AtACornerTheCircleIsTheCornerAsInExactArithmetic) {
   EXPECT_FALSE(at_corner(Site(5, 5), Site(0, 0, 5, 5), Site(5, 5, 2, 2), circle));
   EXPECT_FALSE(at_corner(Site(5, 5), Site(0, 0, 5, 5), Site(6, 5, 9, 9), circle));
   EXPECT_EQ(circle.x(), 1.0);
+}
+
+TEST(VoronoiCircles, ThroughAnEndMatchesTheGeometryAndBoostsExactArithmetic) {
+  std::mt19937 rng(20261222);
+  std::uniform_int_distribution<int> coin(0, 3);
+  BoostPredicates::mp_circle_formation_functor<Site, Circle> exact;
+  for (const Frame& frame :
+       {Frame{200000, 20000, 0.9}, Frame{1 << 30, 1 << 16, 0.9}, Frame{1000, 1000, 0.75}}) {
+    std::uniform_int_distribution<int> place(0, frame.offset), span(-frame.size, frame.size);
+    const int cases = 4000;
+    int formed = 0, tried = 0;
+    for (int i = 0; i < cases; ++i) {
+      // p an end of s (either end), q anywhere off s's line; one in four axis-aligned.
+      const int px = place(rng), py = place(rng);
+      int ax = span(rng), ay = span(rng);
+      if (coin(rng) == 0) (coin(rng) < 2 ? ax : ay) = 0;
+      const int qx = px + span(rng), qy = py + span(rng);
+      if ((ax == 0 && ay == 0) ||
+          static_cast<std::int64_t>(qx - px) * ay == static_cast<std::int64_t>(qy - py) * ax)
+        continue;
+      const Site p(px, py), q(qx, qy);
+      // Directed with q on its right, as Boost's builder forms such circles.
+      if (static_cast<std::int64_t>(ax) * (qy - py) > static_cast<std::int64_t>(ay) * (qx - px))
+        ax = -ax, ay = -ay;
+      const Site s = coin(rng) < 2 ? Site(px, py, px + ax, py + ay) : Site(px - ax, py - ay, px, py);
+      const bool p_first = i % 2 == 0;  // p as site 1 or as site 2
+      Circle circle;
+      if (ax == 0 || ay == 0) {  // left to Boost
+        EXPECT_FALSE(through_end(p, q, s, circle));
+        continue;
+      }
+      ++tried;
+      if (!through_end(p, q, s, circle)) continue;
+      ++formed;
+      // Through both points, tangent to the line.
+      const long double x = circle.x(), y = circle.y(), r = circle.lower_x() - x;
+      const long double tolerance = 1e-12L * (std::abs(x) + std::abs(y) + r);
+      EXPECT_NEAR(std::hypot(x - px, y - py), r, tolerance);
+      EXPECT_NEAR(std::hypot(x - qx, y - qy), r, tolerance);
+      EXPECT_NEAR(std::abs(signed_distance(s, x, y)), r, tolerance);
+      // Boost's exact circle, within Boost's bound of each coordinate.
+      Circle reference;
+      exact.pps(p_first ? p : q, p_first ? q : p, s, 3, reference);
+      EXPECT_LE(ulps_apart(circle.x(), reference.x()), BoostPredicates::ULPS) << frame.offset << " " << i;
+      EXPECT_LE(ulps_apart(circle.y(), reference.y()), BoostPredicates::ULPS) << frame.offset << " " << i;
+      EXPECT_LE(ulps_apart(circle.lower_x(), reference.lower_x()), BoostPredicates::ULPS)
+          << frame.offset << " " << i;
+    }
+    EXPECT_GE(formed, frame.formed_at_least * tried) << frame.offset;
+  }
+  // q on the segment's line: no such circle.
+  Circle circle(1.0, 2.0, 3.0);
+  EXPECT_FALSE(through_end(Site(0, 0), Site(300, 150), Site(0, 0, 100, 50), circle));
+  EXPECT_EQ(circle.x(), 1.0);
+  // p at the end (0, 0) of a segment along (4, 3), q = (-3, 4) on its normal there: the centre halfway.
+  ASSERT_TRUE(through_end(Site(0, 0), Site(-300, 400), Site(0, 0, 400, 300), circle));
+  EXPECT_DOUBLE_EQ(circle.x(), -150.0);
+  EXPECT_DOUBLE_EQ(circle.y(), 200.0);
+  EXPECT_DOUBLE_EQ(circle.lower_x(), 100.0);
 }
 
 TEST(VoronoiCircles, OtherCasesAreLeftToBoost) {

@@ -1,12 +1,14 @@
 #pragma once
-// Boost.Polygon's Voronoi builder with two kinds of circle event in closed form (internal to
+// Boost.Polygon's Voronoi builder with three kinds of circle event in closed form (internal to
 // voronoi_points.cpp). Boost's lazy arithmetic works on absolute coordinates, so most circles
 // through a corner of the boundary miss its 64-ulp bound and are recomputed in exact arithmetic:
 // those tangent to a segment elsewhere (the commonest vertex of a diagram of polygon rings) took
 // half of voronoi_graph()'s instructions on the obstacle scene, the zero circles at the corners
 // themselves another 9 %. A circle through a corner touches the corner's own edge there, which gives a
 // formula without cancellation; its error is tracked with Boost's own robust types, and Boost forms the
-// circle as before whenever the bound is missed or the case is another.
+// circle as before whenever the bound is missed or the case is another. The same holds for a circle
+// through two corners tangent to the edge of one of them, the commonest exact case left (1.6 M
+// instructions on obstacle), edges along an axis aside (see through_end).
 
 #include <boost/polygon/voronoi.hpp>
 #include <cstdint>
@@ -41,6 +43,32 @@ bool at_corner(const Site& point, const Site& site2, const Site& site3, Circle& 
   return true;
 }
 
+/// x^2 + y^2 in doubles with its error bound (in epsilons, as Boost's robust types keep it).
+inline bpd::robust_fpt<double> squared_length(std::int64_t x, std::int64_t y) {
+  return {static_cast<double>(x) * static_cast<double>(x) + static_cast<double>(y) * static_cast<double>(y),
+          2.0};
+}
+
+/// The circle of centre p + k (a_y, -a_x) and radius `radius` into `circle`, when Boost's bound holds
+/// for each of its values (its error tracked from those of `k` and `radius`).
+template <typename Site, typename Circle>
+bool on_normal(const Site& p, const bpd::robust_fpt<double>& k, std::int64_t ax, std::int64_t ay,
+               const bpd::robust_fpt<double>& radius, Circle& circle) {
+  using Fpt = bpd::robust_fpt<double>;
+  bpd::robust_dif<Fpt> x, y;
+  x += Fpt(p.x());
+  x += k * Fpt(static_cast<double>(ay));
+  y += Fpt(p.y());
+  y -= k * Fpt(static_cast<double>(ax));
+  bpd::robust_dif<Fpt> lower_x = x;
+  lower_x += radius;
+  if (x.dif().ulp() > BoostPredicates::ULPS || y.dif().ulp() > BoostPredicates::ULPS ||
+      lower_x.dif().ulp() > BoostPredicates::ULPS)
+    return false;
+  circle = Circle(x.dif().fpv(), y.dif().fpv(), lower_x.dif().fpv());
+  return true;
+}
+
 /// The circle through `point`, an end of exactly one of the segments `site2` and `site3` (A, the
 /// other B), tangent to the lines of both and right of both as directed, as Boost forms it. It
 /// touches A at `point`, so its centre is c = p + k (a_y, -a_x), with a = A's direction, b = B's,
@@ -49,7 +77,6 @@ bool at_corner(const Site& point, const Site& site2, const Site& site3, Circle& 
 template <typename Site, typename Circle>
 bool tangent_at_end(const Site& point, const Site& site2, const Site& site3, Circle& circle) {
   using Fpt = bpd::robust_fpt<double>;
-  using Dif = bpd::robust_dif<Fpt>;
   const bool on2 = is_end(point, site2);
   if (on2 == is_end(point, site3)) return false;
   const Site& a = on2 ? site2 : site3;
@@ -61,12 +88,7 @@ bool tangent_at_end(const Site& point, const Site& site2, const Site& site3, Cir
                  1.0);
   if (side.fpv() >= 0.0) return false;  // the point on B's line or left of it: Boost's general case
   const Fpt dot(BoostPredicates::robust_cross_product(ax, -ay, by, bx), 1.0);
-  const auto length2 = [](std::int64_t x, std::int64_t y) {
-    return Fpt(
-        static_cast<double>(x) * static_cast<double>(x) + static_cast<double>(y) * static_cast<double>(y),
-        2.0);
-  };
-  const Fpt a2 = length2(ax, ay), lengths = (a2 * length2(bx, by)).sqrt();
+  const Fpt a2 = squared_length(ax, ay), lengths = (a2 * squared_length(bx, by)).sqrt();
   Fpt k;
   if (dot.fpv() <= 0.0) {
     k = -side / (lengths - dot);
@@ -75,22 +97,32 @@ bool tangent_at_end(const Site& point, const Site& site2, const Site& site3, Cir
     if (cross.fpv() == 0.0) return false;  // parallel and alike: no such circle
     k = -side * (lengths + dot) / (cross * cross);
   }
-  Dif x, y;
-  x += Fpt(point.x());
-  x += k * Fpt(static_cast<double>(ay));
-  y += Fpt(point.y());
-  y -= k * Fpt(static_cast<double>(ax));
-  Dif lower_x = x;
-  lower_x += k * a2.sqrt();
-  if (x.dif().ulp() > BoostPredicates::ULPS || y.dif().ulp() > BoostPredicates::ULPS ||
-      lower_x.dif().ulp() > BoostPredicates::ULPS)
-    return false;
-  circle = Circle(x.dif().fpv(), y.dif().fpv(), lower_x.dif().fpv());
-  return true;
+  return on_normal(point, k, ax, ay, k * a2.sqrt(), circle);
+}
+
+/// The circle through the points `p` and `q`, tangent to the line of segment `s` of which `p` is an
+/// end, as Boost forms it: it touches the line at `p`, so its centre is c = p + k (a_y, -a_x), with
+/// a = s's direction and d = q - p: k = |d|^2 / (2 cross(d, a)), a quotient of two roundings of exact
+/// integers, no cancellation but in the sums for c. False, `circle` untouched, when `q` is on the line, `s`
+/// is axis-aligned, or past Boost's error bound. Such a circle is a vertex of the graph only where a fourth
+/// site is as near.
+template <typename Site, typename Circle>
+bool through_end(const Site& p, const Site& q, const Site& s, Circle& circle) {
+  using Fpt = bpd::robust_fpt<double>;
+  const std::int64_t ax = std::int64_t{s.x1()} - s.x0(), ay = std::int64_t{s.y1()} - s.y0();
+  const std::int64_t dx = std::int64_t{q.x()} - p.x(), dy = std::int64_t{q.y()} - p.y();
+  // An axis-aligned segment is left to Boost: on grid maps a fourth site is often as near (corners on
+  // one circle), and the circle is then a graph vertex, whose position stays Boost's to the bit.
+  if (ax == 0 || ay == 0) return false;
+  const double across = BoostPredicates::robust_cross_product(dx, dy, ax, ay);
+  if (across == 0.0) return false;
+  const Fpt k = squared_length(dx, dy) / Fpt(2.0 * across, 1.0);
+  const Fpt radius = k * squared_length(ax, ay).sqrt();
+  return on_normal(p, k, ax, ay, across > 0.0 ? radius : -radius, circle);
 }
 
 /// Boost's lazy circle formation, with at_corner() and tangent_at_end() first for (point, segment,
-/// segment) circles.
+/// segment) circles and through_end() for (point, point, segment) ones where a point ends the segment.
 template <typename Site, typename Circle>
 class CircleFormation : public BoostPredicates::lazy_circle_formation_functor<Site, Circle> {
   using Lazy = BoostPredicates::lazy_circle_formation_functor<Site, Circle>;
@@ -99,6 +131,12 @@ class CircleFormation : public BoostPredicates::lazy_circle_formation_functor<Si
   void pss(const Site& point, const Site& site2, const Site& site3, int point_index, Circle& circle) {
     if (!at_corner(point, site2, site3, circle) && !tangent_at_end(point, site2, site3, circle))
       Lazy::pss(point, site2, site3, point_index, circle);
+  }
+  void pps(const Site& site1, const Site& site2, const Site& segment, int segment_index, Circle& circle) {
+    const bool first = is_end(site1, segment);
+    if (first == is_end(site2, segment) ||
+        !(first ? through_end(site1, site2, segment, circle) : through_end(site2, site1, segment, circle)))
+      Lazy::pps(site1, site2, segment, segment_index, circle);
   }
 };
 

@@ -9,7 +9,9 @@
 #include <tuple>
 #include <vector>
 
+#include "amrrt/scene/geometry.hpp"
 #include "path_planning/voronoi_circles.hpp"
+#include "path_planning/voronoi_sites.hpp"
 
 namespace amrrt::voronoi_detail {
 namespace {
@@ -40,6 +42,12 @@ struct Case {
   Site point, a, b;
 };
 
+/// A frame of random cases: offset and sizes in units, and the share of them the closed form must take.
+struct Frame {
+  int offset, size;
+  double formed_at_least;  // Boost's lazy bound misses most of them
+};
+
 Case random_case(std::mt19937& rng, int offset, int size) {
   std::uniform_int_distribution<int> place(0, offset), span(-size, size), coin(0, 3);
   const auto direction = [&] {
@@ -68,10 +76,6 @@ Case random_case(std::mt19937& rng, int offset, int size) {
 TEST(VoronoiCircles, TangentAtEndMatchesTheGeometryAndBoostsExactArithmetic) {
   std::mt19937 rng(20261221);
   BoostPredicates::mp_circle_formation_functor<Site, Circle> exact;
-  struct Frame {
-    int offset, size;
-    double formed_at_least;  // share of the cases the closed form takes (Boost's lazy bound misses most)
-  };
   // A 20 m map in 0.1 mm units, one at the far end of Boost's range, and one whose segments are
   // as long as its coordinates are large (circle centres near the origin lose relative accuracy).
   for (const Frame& frame :
@@ -142,6 +146,65 @@ TEST(VoronoiCircles, AtACornerTheCircleIsTheCornerAsInExactArithmetic) {
   EXPECT_FALSE(at_corner(Site(5, 5), Site(0, 0, 5, 5), Site(5, 5, 2, 2), circle));
   EXPECT_FALSE(at_corner(Site(5, 5), Site(0, 0, 5, 5), Site(6, 5, 9, 9), circle));
   EXPECT_EQ(circle.x(), 1.0);
+}
+
+TEST(VoronoiCircles, ThroughAnEndMatchesTheGeometryAndBoostsExactArithmetic) {
+  std::mt19937 rng(20261222);
+  std::uniform_int_distribution<int> coin(0, 3);
+  BoostPredicates::mp_circle_formation_functor<Site, Circle> exact;
+  for (const Frame& frame :
+       {Frame{200000, 20000, 0.9}, Frame{1 << 30, 1 << 16, 0.9}, Frame{1000, 1000, 0.75}}) {
+    std::uniform_int_distribution<int> place(0, frame.offset), span(-frame.size, frame.size);
+    const int cases = 4000;
+    int formed = 0, tried = 0;
+    for (int i = 0; i < cases; ++i) {
+      // p an end of s (either end), q anywhere off s's line; one in four axis-aligned.
+      const int px = place(rng), py = place(rng);
+      int ax = span(rng), ay = span(rng);
+      if (coin(rng) == 0) (coin(rng) < 2 ? ax : ay) = 0;
+      const int qx = px + span(rng), qy = py + span(rng);
+      if ((ax == 0 && ay == 0) ||
+          static_cast<std::int64_t>(qx - px) * ay == static_cast<std::int64_t>(qy - py) * ax)
+        continue;
+      const Site p(px, py), q(qx, qy);
+      // Directed with q on its right, as Boost's builder forms such circles.
+      if (static_cast<std::int64_t>(ax) * (qy - py) > static_cast<std::int64_t>(ay) * (qx - px))
+        ax = -ax, ay = -ay;
+      const Site s = coin(rng) < 2 ? Site(px, py, px + ax, py + ay) : Site(px - ax, py - ay, px, py);
+      const bool p_first = i % 2 == 0;  // p as site 1 or as site 2
+      Circle circle;
+      if (ax == 0 || ay == 0) {  // left to Boost
+        EXPECT_FALSE(through_end(p, q, s, circle));
+        continue;
+      }
+      ++tried;
+      if (!through_end(p, q, s, circle)) continue;
+      ++formed;
+      // Through both points, tangent to the line.
+      const long double x = circle.x(), y = circle.y(), r = circle.lower_x() - x;
+      const long double tolerance = 1e-12L * (std::abs(x) + std::abs(y) + r);
+      EXPECT_NEAR(std::hypot(x - px, y - py), r, tolerance);
+      EXPECT_NEAR(std::hypot(x - qx, y - qy), r, tolerance);
+      EXPECT_NEAR(std::abs(signed_distance(s, x, y)), r, tolerance);
+      // Boost's exact circle, within Boost's bound of each coordinate.
+      Circle reference;
+      exact.pps(p_first ? p : q, p_first ? q : p, s, 3, reference);
+      EXPECT_LE(ulps_apart(circle.x(), reference.x()), BoostPredicates::ULPS) << frame.offset << " " << i;
+      EXPECT_LE(ulps_apart(circle.y(), reference.y()), BoostPredicates::ULPS) << frame.offset << " " << i;
+      EXPECT_LE(ulps_apart(circle.lower_x(), reference.lower_x()), BoostPredicates::ULPS)
+          << frame.offset << " " << i;
+    }
+    EXPECT_GE(formed, frame.formed_at_least * tried) << frame.offset;
+  }
+  // q on the segment's line: no such circle.
+  Circle circle(1.0, 2.0, 3.0);
+  EXPECT_FALSE(through_end(Site(0, 0), Site(300, 150), Site(0, 0, 100, 50), circle));
+  EXPECT_EQ(circle.x(), 1.0);
+  // p at the end (0, 0) of a segment along (4, 3), q = (-3, 4) on its normal there: the centre halfway.
+  ASSERT_TRUE(through_end(Site(0, 0), Site(-300, 400), Site(0, 0, 400, 300), circle));
+  EXPECT_DOUBLE_EQ(circle.x(), -150.0);
+  EXPECT_DOUBLE_EQ(circle.y(), 200.0);
+  EXPECT_DOUBLE_EQ(circle.lower_x(), 100.0);
 }
 
 TEST(VoronoiCircles, OtherCasesAreLeftToBoost) {
@@ -243,6 +306,46 @@ TEST(VoronoiCircles, DiagramVerticesAreEquidistantToTheirSitesAndNoSiteIsNearer)
       } while (edge != vertex.incident_edge());
     }
   }
+}
+
+TEST(VoronoiSites, StrictlyConvexRingsAreTheSimpleOnesWithLeftTurnsOnly) {
+  std::mt19937 rng(21);
+  std::uniform_int_distribution<int> count(3, 12), coin(0, 3);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * M_PI);
+  int convex = 0;
+  for (int i = 0; i < 4000; ++i) {
+    // Points about a centre at increasing angles (convex, star-shaped or collinear runs), sometimes
+    // shuffled (crossing) or around twice (a star polygon that turns left everywhere).
+    const int n = count(rng), laps = coin(rng) == 0 ? 2 : 1;
+    std::vector<double> angles(static_cast<std::size_t>(n));
+    for (double& a : angles) a = angle(rng);
+    std::sort(angles.begin(), angles.end());
+    std::uniform_int_distribution<int> radius(coin(rng) < 2 ? 1000 : 10, 1000);
+    std::vector<IntPoint> ring;
+    for (const double a : angles) {
+      const double r = radius(rng), t = laps * a;
+      ring.emplace_back(static_cast<int>(std::lround(r * std::cos(t))) + 200000,
+                        static_cast<int>(std::lround(r * std::sin(t))) - 100000);
+    }
+    if (coin(rng) == 0) std::shuffle(ring.begin(), ring.end(), rng);
+    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+    while (ring.size() > 1 && ring.front() == ring.back()) ring.pop_back();
+    // Oracle: geometry.hpp's simplicity test, and a strict left turn at every corner (exact here).
+    std::vector<Vec2> points;
+    for (const IntPoint& p : ring) points.emplace_back(p.x(), p.y());
+    bool left_turns = points.size() >= 3;
+    for (std::size_t k = 0, m = points.size(); k < m && left_turns; ++k)
+      left_turns = orient(points[k], points[(k + 1) % m], points[(k + 2) % m]) > 0.0;
+    const bool expected = left_turns && is_simple_polygon(points);
+    EXPECT_EQ(strictly_convex(ring), expected) << i;
+    convex += expected ? 1 : 0;
+  }
+  EXPECT_GE(convex, 800);
+  // Far out in Boost's range, where the cross products need 64 bits.
+  const int big = (1 << 30) + 7;
+  EXPECT_TRUE(strictly_convex({{-big, -big}, {big, -big}, {big, big}, {-big, big}}));
+  EXPECT_FALSE(strictly_convex({{-big, -big}, {-big, big}, {big, big}, {big, -big}}));  // clockwise
+  EXPECT_FALSE(strictly_convex({{-big, -big}, {0, -big}, {big, -big}, {big, big}}));    // collinear
 }
 
 }  // namespace

@@ -64,6 +64,9 @@ class AMRRTstar::MotionPool {
   void release(Motion* motion);
   /// Releases every motion (and returns the memory).
   void release_all();
+  /// True when the space is exactly OMPL's R^2 (RealVectorStateSpace of dimension 2): each motion holds
+  /// its state, whose two values are its position.
+  bool plain_plane() const { return inline_states_; }
 
  private:
   struct Chunk {

@@ -1,6 +1,7 @@
 // The steps of one AM-RRT* iteration (sample, steer, choose parent, insert, rewire, update the
 // solution) and the tree operations they use.
 #include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +22,14 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Relative slack so that round-off never prunes a node of the best path.
 constexpr double kPruneSlack = 1e-9;
+
+// A state's planar position: on OMPL's plain R^2 space (MotionPool::plain_plane) its two values read
+// directly (to_pose's checks of the space were ~38 instructions per call, twice per iteration).
+Vec2 position_of(const ob::StateSpace& space, bool plain_plane, const ob::State* state) {
+  if (!plain_plane) return to_pose(space, state).position();
+  const double* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+  return Vec2(values[0], values[1]);
+}
 }  // namespace
 
 bool AMRRTstar::sample(Motion& sample, ob::GoalSampleableRegion& goal) {
@@ -29,14 +38,19 @@ bool AMRRTstar::sample(Motion& sample, ob::GoalSampleableRegion& goal) {
     goal.sampleGoal(state);
   else if (!sampler_->sampleUniform(state, ob::Cost(best_cost_.load())))
     return false;
-  sample.position = to_pose(*si_->getStateSpace(), state).position();
+  sample.position = position_of(*si_->getStateSpace(), pool_->plain_plane(), state);
   return true;
 }
 
 AMRRTstar::Motion* AMRRTstar::steer(Motion& sample, ob::State* steered) {
   Motion* nearest = grid_ != nullptr ? grid_->nearest(&sample) : nn_->nearest(&sample);
   const ob::StateSpace& space = *si_->getStateSpace();
-  const double d = si_->distance(nearest->state, sample.state);
+  const bool plain_plane = pool_->plain_plane();
+  // On the plain plane RealVectorStateSpace::distance from the positions, summed as it sums them
+  // (the same bits, without the virtual call).
+  const double dx = nearest->position.x() - sample.position.x(),
+               dy = nearest->position.y() - sample.position.y();
+  const double d = plain_plane ? std::sqrt(dx * dx + dy * dy) : si_->distance(nearest->state, sample.state);
   const ob::State* target = sample.state;
   if (d > range_) {
     space.interpolate(nearest->state, sample.state, range_ / d, steered);
@@ -49,7 +63,9 @@ AMRRTstar::Motion* AMRRTstar::steer(Motion& sample, ob::State* steered) {
   Motion* motion = new_motion();
   si_->copyState(motion->state, target);
   motion->clearance = clearance;
-  motion->position = to_pose(space, motion->state).position();
+  // An unsteered target is the sample, whose position is known (copyState copies the values).
+  motion->position =
+      target == sample.state ? sample.position : position_of(space, plain_plane, motion->state);
   return motion;
 }
 

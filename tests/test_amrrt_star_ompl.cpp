@@ -208,10 +208,13 @@ TEST(AMRRTstarOmpl, AttractionSetupRunsOnTheCallersCondition) {
 }
 
 /// Status, tree size, best cost and path of a seeded run (hexadecimal floats: bit for bit).
-std::string seeded_run(std::uint32_t seed, const std::function<void(AMRRTstar&)>& configure) {
+/// `configure_setup`, if given, sees the SimpleSetup before the planner is set.
+std::string seeded_run(std::uint32_t seed, const std::function<void(AMRRTstar&)>& configure,
+                       const std::function<void(og::SimpleSetup&)>& configure_setup = {}) {
   return test::output_of_child([&] {
     ompl::RNG::setSeed(seed);
     const auto ss = make_setup(plane());
+    if (configure_setup) configure_setup(*ss);
     auto planner = std::make_shared<AMRRTstar>(ss->getSpaceInformation());
     configure(*planner);
     ss->setPlanner(planner);
@@ -240,6 +243,28 @@ TEST(AMRRTstarOmpl, GridNeighboursEqualALinearScan) {
     });
     EXPECT_EQ(grid.rfind("Exact solution", 0), 0u) << grid;
     EXPECT_EQ(grid, linear) << "k-nearest " << k_nearest;
+  }
+}
+
+TEST(AMRRTstarOmpl, CostToGoFromTheGoalDistanceEqualsOmplsCostToGo) {
+  // With the path-length objective's own heuristic and a GoalState the planner derives a node's
+  // cost-to-go from the goal distance isSatisfied reports. A lambda around the same OMPL function
+  // hides that, so the planner asks the objective (OMPL's computation is the oracle): the costs-to-go
+  // decide rewiring and pruning, and the same seed must grow the same tree.
+  const auto objective = [](bool wrapped) {
+    return [wrapped](og::SimpleSetup& ss) {
+      auto path_length = std::make_shared<ob::PathLengthOptimizationObjective>(ss.getSpaceInformation());
+      if (wrapped)
+        path_length->setCostToGoHeuristic(
+            [](const ob::State* state, const ob::Goal* goal) { return ob::goalRegionCostToGo(state, goal); });
+      ss.setOptimizationObjective(path_length);
+    };
+  };
+  const auto defaults = [](AMRRTstar&) {};
+  for (const std::uint32_t seed : {11u, 12u}) {
+    const std::string derived = seeded_run(seed, defaults, objective(false));
+    EXPECT_EQ(derived.rfind("Exact solution", 0), 0u) << derived;
+    EXPECT_EQ(derived, seeded_run(seed, defaults, objective(true))) << "seed " << seed;
   }
 }
 

@@ -1,6 +1,8 @@
 #include "amrrt/path_planning/amrrt_star.hpp"
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/goals/GoalStates.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
@@ -44,6 +46,25 @@ Bounds2 position_bounds(const ob::StateSpace& space) {
       !std::isfinite(b.height()))
     throw std::invalid_argument("AMRRTstar: the state space needs finite position bounds with low < high");
   return b;
+}
+
+// OptimizationObjective keeps its cost-to-go function protected: a pointer to the member formed in a
+// derived class reads it from any objective.
+struct CostToGoFunction : ob::OptimizationObjective {
+  static const ob::CostToGoHeuristic& of(const ob::OptimizationObjective& objective) {
+    return objective.*(&CostToGoFunction::costToGoFn_);
+  }
+};
+
+/// True when the cost-to-go of a state is max(d - threshold, 0) for the distance d that
+/// goal.isSatisfied(state, &d) reports: the objective's heuristic is OMPL's goalRegionCostToGo (the
+/// default of PathLengthOptimizationObjective) and the goal is an OMPL class whose isSatisfied is
+/// GoalRegion's (d = distanceGoal(state)).
+bool cost_to_go_from_goal_distance(const ob::OptimizationObjective& objective, const ob::Goal& goal) {
+  using Heuristic = ob::Cost (*)(const ob::State*, const ob::Goal*);
+  const Heuristic* heuristic = CostToGoFunction::of(objective).target<Heuristic>();
+  return heuristic != nullptr && *heuristic == &ob::goalRegionCostToGo &&
+         (typeid(goal) == typeid(ob::GoalState) || typeid(goal) == typeid(ob::GoalStates));
 }
 }  // namespace
 
@@ -300,6 +321,7 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
     OMPL_ERROR("%s: the goal must be a GoalSampleableRegion (for example a GoalState)", getName().c_str());
     return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
   }
+  cost_to_go_from_goal_distance_ = cost_to_go_from_goal_distance(*pdef_->getOptimizationObjective(), *goal);
   if (!add_start_motions(goal)) {
     OMPL_ERROR("%s: no valid start state (every start is in collision or out of bounds)", getName().c_str());
     return ob::PlannerStatus::INVALID_START;

@@ -113,15 +113,19 @@ bool AMRRTstar::link(Motion* motion, Motion* parent, double cost, const ob::Goal
   motion->cost = cost;
   if (edge_committed_) edge_committed_(parent->state, motion->state);
   const ob::OptimizationObjective& objective = *pdef_->getOptimizationObjective();
-  motion->cost_to_go = objective.costToGo(motion->state, goal).value();
+  double goal_distance = kInf;
+  const bool in_goal = goal->isSatisfied(motion->state, &goal_distance);
+  // OMPL's goalRegionCostToGo from the distance isSatisfied gave, not a second distanceGoal (solve()).
+  motion->cost_to_go =
+      cost_to_go_from_goal_distance_
+          ? std::max(goal_distance - static_cast<const ob::GoalRegion*>(goal)->getThreshold(), 0.0)
+          : objective.costToGo(motion->state, goal).value();
   motion->cost_to_come_bound = kInf;
   for (const Motion* start : start_motions_)
     motion->cost_to_come_bound = std::min(motion->cost_to_come_bound,
                                           objective.motionCostHeuristic(start->state, motion->state).value());
   parent->add_child(motion);
   nn_->add(motion);
-  double goal_distance = kInf;
-  const bool in_goal = goal->isSatisfied(motion->state, &goal_distance);
   if (in_goal) goal_motions_.push_back(motion);
   if (goal_distance < approximate_distance_)
     approximate_motion_ = motion, approximate_distance_ = goal_distance;

@@ -277,6 +277,8 @@ class AMRRTstar : public ompl::base::Planner {
   // Set in setup() when the space's motion validator is a planar WorldMotionValidator.
   const WorldMotionValidator* planar_validator_ = nullptr;
   double prune_threshold_ = 0.05;
+  // Set in solve(): the objective's cost-to-go follows from the goal distance of isSatisfied (link()).
+  bool cost_to_go_from_goal_distance_ = false;
 
   // By default a uniform grid over the bounds: with NearestNeighborsGNATNoThreadSafety the
   // neighbour queries took about half of the run time of 10k iterations (perf); the grid cut a run

@@ -173,7 +173,7 @@ struct CollisionWorld::Impl {
   std::shared_ptr<const detail::GridLayer> grid;   // never null (empty without a layer)
   // Disk robots with pieces only (a rectangle's obstacle depends on its heading); shared with the base's.
   std::shared_ptr<const detail::DiskCells> cells;
-  // Unique per world in the process (from 1), for the per-thread cache of region_valid.
+  // Unique per world in the process (from 1), for the per-thread cache of blocked().
   const std::uint64_t serial = next_serial();
   static std::uint64_t next_serial() {
     static std::atomic<std::uint64_t> counter{0};
@@ -242,10 +242,23 @@ struct CollisionWorld::Impl {
 
   // ---- queries -------------------------------------------------------------------------
   double wall_clearance(const QueryRegion& region) const;
-  bool region_valid(const QueryRegion& region, double margin) const;
+  // The wall clearance of the segment [a, b] thickened by `radius`.
+  double capsule_wall_clearance(const Vec2& a, const Vec2& b, double radius) const {
+    // The capsule's box (QueryRegion::capsule_box) in the same operations, without building it.
+    return std::min({std::min(a.x(), b.x()) - radius - bounds.min.x(),
+                     std::min(a.y(), b.y()) - radius - bounds.min.y(),
+                     bounds.max.x() - (std::max(a.x(), b.x()) + radius),
+                     bounds.max.y() - (std::max(a.y(), b.y()) + radius)});
+  }
+  // True when the region keeps `margin` from the walls and every obstacle: a polygon region, or the
+  // disk robot along [a, b] (a pose, a = b, or a motion: a capsule).
+  bool polygon_valid(const QueryRegion& region, double margin) const;
+  bool capsule_valid(const Vec2& a, const Vec2& b, double margin) const;
   double region_clearance(const QueryRegion& region) const;
-  // True when the region keeps `margin` from every cell of the grid layer (see region_valid).
+  // True when the polygon region keeps `margin` from every cell of the grid layer; when the capsule of
+  // `radius` around [a, b] touches none (@pre a layer: !grid->empty()).
   bool grid_clear(const QueryRegion& region, double margin) const;
+  bool grid_clear(const Vec2& a, const Vec2& b, double radius) const;
   // min(bound, signed distance from the region to the grid layer's cells).
   double grid_distance(const QueryRegion& region, double bound) const;
   QueryRegion pose_region(const Pose2& pose) const;
@@ -362,13 +375,7 @@ QueryRegion CollisionWorld::Impl::pose_region(const Pose2& pose) const {
 double CollisionWorld::Impl::wall_clearance(const QueryRegion& region) const {
   // A convex region's extreme extent along each axis is reached at a vertex (or a segment
   // endpoint, for a capsule), so the distance to each wall is exact.
-  if (region.is_capsule) {  // the capsule's box (bounding_box()) in the same operations, without building it
-    const double r = region.radius;
-    return std::min({std::min(region.a.x(), region.b.x()) - r - bounds.min.x(),
-                     std::min(region.a.y(), region.b.y()) - r - bounds.min.y(),
-                     bounds.max.x() - (std::max(region.a.x(), region.b.x()) + r),
-                     bounds.max.y() - (std::max(region.a.y(), region.b.y()) + r)});
-  }
+  if (region.is_capsule) return capsule_wall_clearance(region.a, region.b, region.radius);
   const Box2 box = region.bounding_box();
   return std::min({box.lo.x() - bounds.min.x(), box.lo.y() - bounds.min.y(), bounds.max.x() - box.hi.x(),
                    bounds.max.y() - box.hi.y()});
@@ -402,36 +409,37 @@ bool CollisionWorld::Impl::polygon_keeps_clear(const ObstaclePiece& piece, const
   return keeps_distance(convex_polygons_signed_distance(region.polygon, piece.polygon), required);
 }
 
-bool CollisionWorld::Impl::region_valid(const QueryRegion& region, double margin) const {
+bool CollisionWorld::Impl::polygon_valid(const QueryRegion& region, double margin) const {
   if (wall_clearance(region) < margin) return false;
   if (live_pieces == 0) return grid_clear(region, margin);
-  if (!region.is_capsule) {
-    Box2 reach = region.bounding_box();
-    reach.inflate(margin);
-    return !blocked(reach, [&](const ObstaclePiece& piece) {
-      return polygon_keeps_clear(piece, region, margin);
-    }) && grid_clear(region, margin);
-  }
-  // The cells are those of the robot's own radius; a larger region only collides more.
-  if (cells) {
-    // Clear of every piece by the cells' distance bounds: the exact test below would say so too.
-    switch (cells->decide(region.a, region.b, region.radius >= robot.radius, region.radius + margin)) {
-      case detail::DiskCells::Verdict::kBlocked:
-        return false;
-      case detail::DiskCells::Verdict::kClear:
-        return grid_clear(region, margin);
-      case detail::DiskCells::Verdict::kUnknown:
-        break;
-    }
-  }
+  Box2 reach = region.bounding_box();
+  reach.inflate(margin);
+  return !blocked(reach, [&](const ObstaclePiece& piece) {
+    return polygon_keeps_clear(piece, region, margin);
+  }) && grid_clear(region, margin);
+}
+
+bool CollisionWorld::Impl::capsule_valid(const Vec2& a, const Vec2& b, double margin) const {
   // A capsule absorbs the margin exactly into its radius (a capsule thickened by m is a capsule of
-  // radius r + m), so disk queries stay boolean collision tests. Its candidates: the pieces whose
-  // boxes meet its box.
-  const double radius = region.radius + margin;
-  const Box2 reach = QueryRegion::capsule_box(region.a, region.b, radius);
-  const geometry::SegmentProbe probe = geometry::segment_probe(region.a, region.b, radius);
-  return !blocked(reach, [&](const ObstaclePiece& piece) { return capsule_clear(piece, probe, radius); }) &&
-         grid_clear(region, margin);
+  // radius r + m), so disk queries stay boolean collision tests.
+  const double grown = robot.radius + margin;
+  // The cells are those of the robot's radius, so their "blocked" holds (a margin only collides
+  // more). It comes first: a blocked query is invalid whatever the walls say.
+  auto verdict = detail::DiskCells::Verdict::kUnknown;
+  if (cells) {
+    verdict = cells->decide(a, b, true, grown);
+    if (verdict == detail::DiskCells::Verdict::kBlocked) return false;
+  }
+  if (capsule_wall_clearance(a, b, robot.radius) < margin) return false;
+  // Clear of every piece by the cells' distance bounds: the exact test would say so too. Else the
+  // candidates are the pieces whose boxes meet the capsule's box.
+  if (verdict == detail::DiskCells::Verdict::kUnknown && live_pieces > 0) {
+    const geometry::SegmentProbe probe = geometry::segment_probe(a, b, grown);
+    if (blocked(QueryRegion::capsule_box(a, b, grown),
+                [&](const ObstaclePiece& piece) { return capsule_clear(piece, probe, grown); }))
+      return false;
+  }
+  return grid->empty() || grid_clear(a, b, grown);  // most worlds have no grid layer: no call
 }
 
 double CollisionWorld::Impl::grid_distance(const QueryRegion& region, double bound) const {
@@ -441,10 +449,11 @@ double CollisionWorld::Impl::grid_distance(const QueryRegion& region, double bou
 }
 
 bool CollisionWorld::Impl::grid_clear(const QueryRegion& region, double margin) const {
-  if (grid->empty()) return true;
-  // As for the pieces: a capsule absorbs the margin into its radius.
-  if (region.is_capsule) return grid->clear(region.hull(), region.radius + margin, 0.0);
-  return grid->clear(region.polygon, 0.0, margin);
+  return grid->empty() || grid->clear(region.polygon, 0.0, margin);
+}
+
+bool CollisionWorld::Impl::grid_clear(const Vec2& a, const Vec2& b, double radius) const {
+  return grid->clear(a == b ? std::vector<Vec2>{a} : std::vector<Vec2>{a, b}, radius, 0.0);
 }
 
 double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {
@@ -473,7 +482,7 @@ bool CollisionWorld::Impl::rectangle_motion_valid(const Pose2& a, const Pose2& b
   region.is_capsule = false;
   region.polygon = geometry::rectangle_motion_cover(std::get<OrientedBox>(robot.at(a)),
                                                     std::get<OrientedBox>(robot.at(b)), turn, rho);
-  if (region_valid(region, margin)) return true;
+  if (polygon_valid(region, margin)) return true;
   if (slack <= kTurnCoverTolerance) return false;
   const Vec2 mid = 0.5 * (a.position() + b.position());
   const Pose2 middle{mid.x(), mid.y(), a.heading + 0.5 * turn};
@@ -597,7 +606,10 @@ const std::vector<StaticObstacle>& CollisionWorld::obstacles() const { return im
 const std::shared_ptr<const OccupancyGrid>& CollisionWorld::occupancy() const { return impl_->occupancy; }
 
 bool CollisionWorld::is_valid(const Pose2& pose, double margin) const {
-  return impl_->region_valid(impl_->pose_region(pose), std::max(margin, 0.0));
+  margin = std::max(margin, 0.0);
+  const Impl& impl = *impl_;
+  if (impl.robot.is_disk()) return impl.capsule_valid(pose.position(), pose.position(), margin);
+  return impl.polygon_valid(impl.pose_region(pose), margin);
 }
 
 bool CollisionWorld::is_motion_valid(const Pose2& a, const Pose2& b, double margin) const {
@@ -607,11 +619,7 @@ bool CollisionWorld::is_motion_valid(const Pose2& a, const Pose2& b, double marg
     if (a.position() == b.position() && turn == 0.0) return is_valid(a, margin);
     return impl_->rectangle_motion_valid(a, Pose2{b.x, b.y, a.heading + turn}, turn, margin);
   }
-  QueryRegion capsule;
-  capsule.a = a.position();
-  capsule.b = b.position();
-  capsule.radius = impl_->robot.radius;
-  return impl_->region_valid(capsule, margin);
+  return impl_->capsule_valid(a.position(), b.position(), margin);
 }
 
 double CollisionWorld::clearance(const Pose2& pose) const {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "geometry/planar_distance.hpp"
@@ -105,25 +106,37 @@ TEST(PlanarDistance, SegmentToConvexPolygonMatchesSamples) {
   }
 }
 
+// Segment i of a test: its ends in [-3, 3]^2, a point (a = b) for every sixth, else short or long.
+std::pair<Vec2, Vec2> random_segment(std::mt19937_64& rng, int i) {
+  std::uniform_real_distribution<double> u(-3.0, 3.0), unit(0.0, 1.0);
+  const Vec2 a(u(rng), u(rng));
+  return {a, i % 6 == 0 ? a : a + (i % 2 ? 0.3 : 2.5) * unit(rng) * Vec2(u(rng), u(rng))};
+}
+
+// The distance from [a, b] to the polygon by dense samples (`samples`: the polygon's boundary): 0 when
+// a sample of the segment lies inside.
+double sampled_segment_distance(const Vec2& a, const Vec2& b, const std::vector<Vec2>& poly,
+                                const std::vector<Vec2>& samples) {
+  const std::vector<Vec2> segment = boundary_samples({a, b});
+  for (const Vec2& p : segment)
+    if (polygon_contains(poly, p)) return 0.0;
+  return nearest(segment, samples);
+}
+
 // The collision world's shortcut for clear capsules: a separating line is claimed only for segments
 // that are farther than the distance (by dense samples, and by the exact distance the world would
 // otherwise compute), never within round-off of it, and for most segments well clear.
 TEST(PlanarDistance, SegmentSeparatedOnlyWhenFartherThanTheDistance) {
   std::mt19937_64 rng(4);
-  std::uniform_real_distribution<double> u(-3.0, 3.0), distance(0.02, 0.8), unit(0.0, 1.0);
+  std::uniform_real_distribution<double> u(-3.0, 3.0), distance(0.02, 0.8);
   int separated = 0, well_clear = 0, well_clear_separated = 0;
   for (int shape = 0; shape < 20; ++shape) {
     const std::vector<Vec2> poly = random_convex(rng, Vec2(u(rng), u(rng)), 1.2);
     const EdgeLines lines = edge_lines(poly);
     const std::vector<Vec2> samples = boundary_samples(poly);
     for (int i = 0; i < 60; ++i) {
-      // Points (a = b) too, and short and long segments.
-      const Vec2 a(u(rng), u(rng));
-      const Vec2 b = i % 6 == 0 ? a : a + (i % 2 ? 0.3 : 2.5) * unit(rng) * Vec2(u(rng), u(rng));
-      const std::vector<Vec2> segment = boundary_samples({a, b});
-      bool inside = false;
-      for (const Vec2& p : segment) inside = inside || polygon_contains(poly, p);
-      const double reference = inside ? 0.0 : nearest(segment, samples);
+      const auto [a, b] = random_segment(rng, i);
+      const double reference = sampled_segment_distance(a, b, poly, samples);
       const double exact = segment_convex_polygon_distance(a, b, poly);
       const double r = distance(rng);
       if (segment_separated(segment_probe(a, b, r), poly, lines)) {
@@ -146,6 +159,46 @@ TEST(PlanarDistance, SegmentSeparatedOnlyWhenFartherThanTheDistance) {
   }
   EXPECT_GT(separated, 300);
   EXPECT_GT(well_clear_separated, 0.8 * well_clear) << well_clear_separated << " / " << well_clear;
+}
+
+// The collision world's exact capsule test: "farther than r" as the dense samples say, away from the
+// threshold; and at every r, also within round-off of the distance, the answer of the full
+// distance's comparison (itself checked against samples above), which the world's answers were.
+TEST(PlanarDistance, SegmentFartherThanAgreesWithSamplesAndTheFullDistance) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 3.0), distance(0.0, 0.8), unit(0.0, 1.0);
+  int farther = 0, within = 0, meeting = 0;
+  for (int shape = 0; shape < 20; ++shape) {
+    const std::vector<Vec2> poly = random_convex(rng, Vec2(u(rng), u(rng)), 1.2);
+    const std::vector<Vec2> samples = boundary_samples(poly);
+    for (int i = 0; i < 90; ++i) {
+      // Random segments, some through or inside the polygon; a third start off the middle of an edge
+      // and move away or along it (nearest to the polygon there, not at a vertex).
+      auto [a, b] = random_segment(rng, i);
+      if (i >= 60) {
+        const Vec2 &p = poly[i % poly.size()], &q = poly[(i + 1) % poly.size()];
+        const Vec2 out = Vec2(q.y() - p.y(), p.x() - q.x()).normalized();
+        a = 0.5 * (p + q) + 0.4 * unit(rng) * out;
+        b = i % 3 == 0 ? a : a + (i % 2 ? out : 0.2 * (q - p)) * unit(rng);
+      }
+      const double reference = sampled_segment_distance(a, b, poly, samples);
+      meeting += reference == 0.0;
+      const double exact = segment_convex_polygon_distance(a, b, poly);
+      const double r = distance(rng);
+      if (reference > r + 2.0 * kSpacing) {
+        ++farther;
+        EXPECT_TRUE(segment_farther_than(a, b, poly, r)) << shape << " " << i;
+      } else if (reference < r - 2.0 * kSpacing) {
+        ++within;
+        EXPECT_FALSE(segment_farther_than(a, b, poly, r)) << shape << " " << i;
+      }
+      for (const double d : {r, 0.0, exact, std::nextafter(exact, 0.0), std::nextafter(exact, 1.0)})
+        EXPECT_EQ(segment_farther_than(a, b, poly, d), exact - d > 0.0) << shape << " " << i << " " << d;
+    }
+  }
+  EXPECT_GT(farther, 300);
+  EXPECT_GT(within, 120);
+  EXPECT_GT(meeting, 60);
 }
 
 TEST(PlanarDistance, ConvexPolygonsDistanceAndDepthMatchSamples) {

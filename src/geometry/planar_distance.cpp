@@ -114,6 +114,26 @@ double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::
   return a_inside ? 0.0 : d;
 }
 
+bool segment_farther_than(const Vec2& a, const Vec2& b, const std::vector<Vec2>& ccw, double distance) {
+  // The distance is the least of the values segment_convex_polygon_distance takes the minimum of (0
+  // for a crossing or for a inside): it exceeds `distance` only if each of them does, and any one not
+  // above it (a crossing: distance >= 0) settles the answer, so they are taken in any order. First
+  // the vertices' distances to the segment: in a planner's blocked queries a vertex is nearly always
+  // what comes within the distance.
+  for (const Vec2& p : ccw)
+    if (!(point_segment_distance(p, a, b) > distance)) return false;
+  bool a_inside = true;
+  for (size_t i = 0, n = ccw.size(); i < n; ++i) {
+    const Vec2& p = ccw[i];
+    const Vec2& q = ccw[(i + 1) % n];
+    if (!(point_segment_distance(a, p, q) > distance && point_segment_distance(b, p, q) > distance))
+      return false;
+    if (segments_intersect(a, b, p, q)) return false;
+    if (orient(p, q, a) < 0.0) a_inside = false;
+  }
+  return !a_inside;
+}
+
 EdgeLines edge_lines(const std::vector<Vec2>& ccw) {
   EdgeLines lines;
   for (std::size_t k = 0; k < ccw.size(); ++k) {

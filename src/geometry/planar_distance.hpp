@@ -26,6 +26,11 @@ double convex_polygon_signed_distance(const std::vector<Vec2>& ccw, const Vec2& 
 /// Distance from the segment [a, b] to a convex polygon (zero when they meet).
 double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::vector<Vec2>& ccw);
 
+/// segment_convex_polygon_distance(a, b, ccw) > distance, the same answer for every input, but it stops
+/// at the first edge that shows the segment is not farther: most segments asked about are not.
+/// @pre distance >= 0.
+bool segment_farther_than(const Vec2& a, const Vec2& b, const std::vector<Vec2>& ccw, double distance);
+
 /// The edge lines of a counter-clockwise convex polygon: edge k (from vertex k to k + 1) has the
 /// outward unit normal normals[k] and offset offsets[k] (normal . x <= offset over the polygon);
 /// scale is the largest absolute vertex coordinate.

@@ -33,7 +33,6 @@ namespace {
 
 using geometry::convex_polygon_signed_distance;
 using geometry::convex_polygons_signed_distance;
-using geometry::segment_convex_polygon_distance;
 
 using geometry::Box2;
 
@@ -395,7 +394,7 @@ bool CollisionWorld::Impl::capsule_clear(const ObstaclePiece& piece, const geome
   }
   // Most candidates a disk robot's query reaches are clear, and most of those are so by a separating line.
   if (geometry::segment_separated(probe, piece.polygon, piece.lines)) return true;
-  return segment_convex_polygon_distance(probe.a, probe.b, piece.polygon) - radius > 0.0;
+  return geometry::segment_farther_than(probe.a, probe.b, piece.polygon, radius);
 }
 
 bool CollisionWorld::Impl::polygon_keeps_clear(const ObstaclePiece& piece, const QueryRegion& region,

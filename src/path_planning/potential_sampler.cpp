@@ -14,6 +14,7 @@
 
 #include "amrrt/path_planning/ompl_validity.hpp"
 #include "attractor_index.hpp"
+#include "uniform01_stream.hpp"
 
 namespace amrrt {
 
@@ -23,7 +24,10 @@ PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPt
                                                    unsigned int max_calls,
                                                    std::shared_ptr<const VoronoiGraph> attraction,
                                                    const PotentialParams& params)
-    : ob::InformedSampler(problem, max_calls), params_(params), uniform_(space_->allocDefaultStateSampler()) {
+    : ob::InformedSampler(problem, max_calls),
+      params_(params),
+      uniform_(space_->allocDefaultStateSampler()),
+      rng_(std::make_unique<detail::Uniform01Stream>(ompl::RNG().getLocalSeed())) {
   params_.validate();
   set_attraction(std::move(attraction));
   const auto* checker = dynamic_cast<const WorldValidityChecker*>(
@@ -116,7 +120,7 @@ bool PotentialInformedSampler::sampleUniform(ob::State* state, const ob::Cost& m
                                : wrapped_->sampleUniform(state, min_cost, max_cost))) {
     return false;
   }
-  if (have_problem && rng_.uniform01() < params_.attraction_probability) {
+  if (have_problem && rng_->uniform01() < params_.attraction_probability) {
     const bool edges =
         params_.mode == PotentialParams::VoronoiMode::Edges ||
         (params_.mode == PotentialParams::VoronoiMode::EdgesThenLocal && !std::isfinite(max_cost.value()));
@@ -146,16 +150,16 @@ bool PotentialInformedSampler::sample_ellipse(ob::State* state, double min_cost,
     if (ellipse_in_bounds_) {
       double u, v;
       do {  // uniform in the unit disc
-        u = 2.0 * rng_.uniform01() - 1.0;
-        v = 2.0 * rng_.uniform01() - 1.0;
+        u = 2.0 * rng_->uniform01() - 1.0;
+        v = 2.0 * rng_->uniform01() - 1.0;
       } while (u * u + v * v >= 1.0);
       x = centre + u * major_ + v * minor_;
       if (x.x() < bounds_.min.x() || x.x() > bounds_.max.x() || x.y() < bounds_.min.y() ||
           x.y() > bounds_.max.y())
         continue;
     } else {
-      x = Vec2(rng_.uniformReal(bounds_.min.x(), bounds_.max.x()),
-               rng_.uniformReal(bounds_.min.y(), bounds_.max.y()));
+      x = Vec2(rng_->uniform(bounds_.min.x(), bounds_.max.x()),
+               rng_->uniform(bounds_.min.y(), bounds_.max.y()));
     }
     const double cost = ellipse_cost(x);
     if (!(cost < max_cost) || cost < min_cost) continue;
@@ -201,11 +205,11 @@ bool PotentialInformedSampler::sample_on_edges(ob::State* state, double min_cost
     }
   }
   if (edge_cdf_.empty() || !(edge_cdf_.back() > 0.0)) return false;
-  const double pick = rng_.uniform01() * edge_cdf_.back();
+  const double pick = rng_->uniform01() * edge_cdf_.back();
   const std::size_t i = std::min<std::size_t>(
       std::upper_bound(edge_cdf_.begin(), edge_cdf_.end(), pick) - edge_cdf_.begin(), edge_cdf_.size() - 1);
   const auto& [a, b] = edge_segments_[i];
-  const Vec2 y = a + rng_.uniform01() * (b - a);
+  const Vec2 y = a + rng_->uniform01() * (b - a);
   if (std::isfinite(max_cost)) {
     const double e = ellipse_cost(y);
     if (!(e < max_cost) || e < min_cost) return false;

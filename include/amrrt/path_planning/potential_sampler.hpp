@@ -33,6 +33,10 @@
 
 namespace amrrt {
 
+namespace detail {
+class Uniform01Stream;
+}
+
 /// An OMPL informed sampler that adjusts each sample of PathLengthDirectInfSampler by
 /// gradient descent on the AM-RRT* attractive potential (see the file comment).
 ///
@@ -105,7 +109,8 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
   ompl::base::State* scratch_ = nullptr;   // a descent step's state
   std::shared_ptr<ompl::base::InformedSampler> wrapped_;
   ompl::base::StateSamplerPtr uniform_;
-  ompl::RNG rng_;
+  // The draws of an ompl::RNG (its seed taken from one, in this member's place), cheaper.
+  std::unique_ptr<detail::Uniform01Stream> rng_;
   Vec2 start_ = Vec2::Zero();
   Vec2 goal_ = Vec2::Zero();
   bool planar_ellipse_ = false;  // sample_ellipse() in use (see PotentialParams::planar_ellipse_sampling)

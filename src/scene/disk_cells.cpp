@@ -215,28 +215,32 @@ bool DiskCells::bounded_clear(double length, double ax, double ay, double bx, do
   // In bound cells (kBoundCell cells each; the grid's last ones may reach past the bounds).
   constexpr double kScale = 1.0 / kBoundCell;
   ax *= kScale, ay *= kScale, bx *= kScale, by *= kScale;
-  return marched_clear(length, ax, ay, bx, by, radius) || traversed_clear(ax, ay, bx, by, radius);
+  // A march stopped by a cell of its segment leaves the traversal nothing to clear: it would visit
+  // that cell too. Only a march of too many steps is worth the traversal.
+  const March march = marched(length, ax, ay, bx, by, radius);
+  return march == March::kClear || (march == March::kTooLong && traversed_clear(ax, ay, bx, by, radius));
 }
 
-bool DiskCells::marched_clear(double length, double ax, double ay, double bx, double by,
-                              double radius) const {
+DiskCells::March DiskCells::marched(double length, double ax, double ay, double bx, double by,
+                                    double radius) const {
   // Marching along the segment: every point within d of a point of a cell with bound B is at least
   // B - d from the parts, so from a point in a cell whose bound exceeds the radius by `gain` the
   // next `gain` metres of the segment are clear, and the next point is that far on. The slack
   // covers the round-off of the points; a point whose cell does not clear the radius by the
-  // slack, or a march of too many steps, leaves the query to the exact test.
+  // slack, or a march of too many steps, leaves the query to the exact test. A point (length 0)
+  // is its own end: one step.
   const double need = radius + slack_;
   double travelled = 0.0;
   for (int step = 0; step < kMaxMarchSteps; ++step) {
-    const double t = length > 0.0 ? std::min(travelled / length, 1.0) : 0.0;
+    const double t = length > 0.0 ? std::min(travelled / length, 1.0) : 1.0;
     const double x = ax + t * (bx - ax), y = ay + t * (by - ay);
     const std::size_t cell = cell_index(x, y, bound_nx_);
     const double gain = bound_[cell] * bound_step_ - need;
-    if (!(gain > 0.0)) return false;
-    if (t >= 1.0) return true;
+    if (!(gain > 0.0)) return March::kStopped;
+    if (t >= 1.0) return March::kClear;
     travelled += gain;
   }
-  return false;
+  return March::kTooLong;
 }
 
 bool DiskCells::traversed_clear(double ax, double ay, double bx, double by, double radius) const {

@@ -95,9 +95,10 @@ class DiskCells {
   Window grown_window(const geometry::Box2& box, double grow) const;
   void mark_bounds(const geometry::ConvexPart& part, const geometry::Box2& box, const Window& clip);
   void mark_solid(const geometry::ConvexPart& part, const geometry::Box2& box, const Window& clip);
-  // bounded_clear() by marching along the segment with the bounds, and by visiting every cell it
-  // crosses.
-  bool marched_clear(double length, double ax, double ay, double bx, double by, double radius) const;
+  // bounded_clear() by marching along the segment with the bounds (kStopped: at a cell that does not
+  // clear the radius; kTooLong: past kMaxMarchSteps steps), and by visiting every cell it crosses.
+  enum class March { kClear, kStopped, kTooLong };
+  March marched(double length, double ax, double ay, double bx, double by, double radius) const;
   bool traversed_clear(double ax, double ay, double bx, double by, double radius) const;
   // The least bound that clears `radius`: k steps exceed it by the slack.
   double needed_steps(double radius) const { return std::floor((radius + slack_) / bound_step_) + 1.0; }

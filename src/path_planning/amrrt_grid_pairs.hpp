@@ -78,11 +78,6 @@ class RadiusScan {
   /// baseline), else portable().
   void operator()(const EntryPair<Motion>* first, const EntryPair<Motion>* last) {
 #if defined(__SSE2__)
-    // Bytes to the next record after lane 0 and after lane 1, by the movemask of the lanes not
-    // kept: a table load, not shifts and masks of the bits.
-    constexpr std::ptrdiff_t kRecord = sizeof(Record);
-    static constexpr std::ptrdiff_t kStep0[4] = {kRecord, 0, kRecord, 0};
-    static constexpr std::ptrdiff_t kStep1[4] = {kRecord, kRecord, 0, 0};
     char* out = reinterpret_cast<char*>(out_);
     __m128d least = least2_;
     for (const EntryPair<Motion>* p = first; p != last; ++p) {
@@ -101,12 +96,12 @@ class RadiusScan {
       _mm_storeu_pd(&record->distance, _mm_unpacklo_pd(distance, cost));
       _mm_storeu_pd(reinterpret_cast<double*>(&record->motion),
                     _mm_load_pd(reinterpret_cast<const double*>(&p->entry[0])));
-      out += kStep0[outside_bits];
+      out += step0_[outside_bits];
       record = reinterpret_cast<Record*>(out);
       _mm_storeu_pd(&record->distance, _mm_unpackhi_pd(distance, cost));
       _mm_storeu_pd(reinterpret_cast<double*>(&record->motion),
                     _mm_load_pd(reinterpret_cast<const double*>(&p->entry[1])));
-      out += kStep1[outside_bits];
+      out += step1_[outside_bits];
     }
     out_ = reinterpret_cast<Record*>(out);
     least2_ = least;
@@ -144,6 +139,12 @@ class RadiusScan {
   double least_ = std::numeric_limits<double>::infinity();  // of portable() and add()
 #if defined(__SSE2__)
   __m128d qx2_, qy2_, bound2_, least2_;  // of operator()
+  // Bytes to the next record after lane 0 and after lane 1, by the movemask of the lanes not
+  // kept: a table load, not shifts and masks of the bits. Members on the stack, not static
+  // tables: in the shared library those are reached through the GOT, two loads per cell.
+  static constexpr std::ptrdiff_t kRecord = sizeof(Record);
+  std::ptrdiff_t step0_[4] = {kRecord, 0, kRecord, 0};
+  std::ptrdiff_t step1_[4] = {kRecord, kRecord, 0, 0};
 #endif
 };
 

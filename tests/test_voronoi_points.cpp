@@ -130,6 +130,55 @@ TEST(VoronoiGraph, ManyIsolatedDisksOfAllSizesGiveVerticesBetweenThreeElements) 
   }
 }
 
+TEST(VoronoiGraph, RandomWorldsWithSpecksAndNeedlesAtTheirVerticesKeepEveryGraphPointClear) {
+  // Vertices far enough beyond the clearance are taken as clear without measuring, which holds only
+  // while every obstacle is among the sites. Specks and needles thinner than the 0.1 mm input unit,
+  // put at the vertices of the world without them, vanish from Boost's input: the graph must still
+  // keep none of those points, by the world's own point clearance.
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    Scene scene = test::base_scene("random", 10.0, 0.15);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 10.0), size(0.05, 1.5), angle(-M_PI, M_PI);
+    for (int k = 0; k < 12; ++k) {
+      const Vec2 c(u(rng), u(rng));
+      switch (k % 3) {
+        case 0:
+          scene.obstacles.push_back(test::disk(c.x(), c.y(), size(rng)));
+          break;
+        case 1:
+          scene.obstacles.push_back(test::box(c.x(), c.y(), size(rng), size(rng), k % 2 ? 0.0 : angle(rng)));
+          break;
+        default: {
+          const double r = size(rng), a = angle(rng);
+          scene.obstacles.push_back(test::polygon({c + r * heading_vector(a), c + r * heading_vector(a + 2.5),
+                                                   c + 0.5 * r * heading_vector(a + 4.0)}));
+        }
+      }
+    }
+    for (const double min_clearance : {0.0, 0.1, 0.3}) {
+      Scene specked = scene;
+      const VoronoiGraph plain = voronoi_graph(CollisionWorld(scene), min_clearance);
+      for (std::size_t i = 0; i < plain.vertices.size(); ++i) {
+        const Vec2& v = plain.vertices[i];
+        if (i % 2 == 0) {
+          specked.obstacles.push_back(test::box(v.x(), v.y(), 2e-5, 2e-5, angle(rng)));
+        } else {  // a needle from the vertex out to 0.5 m away
+          const Vec2 d = heading_vector(angle(rng)), n(-d.y(), d.x());
+          specked.obstacles.push_back(test::polygon({v - 1e-6 * n, v + 0.5 * d, v + 1e-6 * n}));
+        }
+      }
+      const CollisionWorld world(specked);
+      const VoronoiGraph graph = voronoi_graph(world, min_clearance);
+      for (const Vec2& v : graph.vertices)
+        EXPECT_GE(world.point_clearance(v), min_clearance) << "seed " << seed << " vertex " << v.transpose();
+      for (const auto& [a, b] : graph.segments)
+        for (const Vec2& p : {a, b})
+          EXPECT_GE(world.point_clearance(p), min_clearance)
+              << "seed " << seed << " segment end " << p.transpose();
+    }
+  }
+}
+
 TEST(VoronoiGraph, HigherClearanceKeepsASubset) {
   const CollisionWorld world(test::normal_scene());
   const std::vector<Vec2> loose = voronoi_vertices(world, 0.1);

@@ -390,6 +390,9 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
     return detail::IntRect{o.lo.x(), o.lo.y(), o.hi.x(), o.hi.y()};
   };
   bool stopped = false;
+  // Whether every obstacle is in the sites as it is, but for the rounding and the chords: Boost's
+  // boolean, and the tracing of a rectangle without area, can lose pieces thinner than a unit.
+  bool complete = true;
   const auto traced = [&](const std::vector<std::size_t>& members, bool walls) {
     std::vector<detail::IntRect> rects;
     rects.reserve(members.size());
@@ -398,6 +401,7 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
       if (!r) return false;
       rects.push_back(*r);
     }
+    for (const detail::IntRect& r : rects) complete = complete && r.x0 < r.x1 && r.y0 < r.y1;
     // Walls: the bounds, whose edges are boundary; a group on its own: its bounding box, free around.
     detail::IntRect frame{lo.x(), lo.y(), hi.x(), hi.y()};
     if (!walls && !rects.empty()) {
@@ -431,6 +435,7 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
   std::vector<bp::polygon_with_holes_data<int>> regions;
   // The rings of `set`'s polygons: free space inside their outer rings when `free_inside`.
   const auto add_regions = [&](const bp::polygon_set_data<int>& set, bool free_inside) {
+    complete = false;
     regions.clear();
     set.get(regions);
     for (const auto& region : regions) {
@@ -510,12 +515,17 @@ std::optional<VoronoiGraph> voronoi_graph(const CollisionWorld& world, double mi
   // A vertex is on the free side of its nearest site (each of its cells' sites is a nearest
   // boundary element), found in constant time; only then is its clearance measured, which
   // keeps the exact depth of points inside large polygons (O(vertices) each) out of the build.
+  // The sites are within `tolerance` of the obstacles (the chords, and the rounding: under 0.71
+  // units), so when they hold every obstacle a free vertex that far beyond the clearance is clear.
   const double tolerance = (chord_error + 2.0 / kUnitsPerMetre) * kUnitsPerMetre;  // units
   const double min_units = min_clearance * kUnitsPerMetre;
   const auto is_clear = [&](const bp::voronoi_vertex<double>& v) {
     const double distance = rings.site_distance(segments, *v.incident_edge()->cell(), v);
     if (distance + tolerance < min_units) return false;  // too close whichever side it is on
-    if (distance > tolerance && !rings.on_free_side(segments, *v.incident_edge()->cell(), v)) return false;
+    if (distance > tolerance) {
+      if (!rings.on_free_side(segments, *v.incident_edge()->cell(), v)) return false;
+      if (complete && distance - tolerance >= min_units) return true;
+    }
     return has_clearance(world, position(v), min_clearance);
   };
   // Boundary elements of a site: its circle, or its own segment; a corner (a point site) belongs to both

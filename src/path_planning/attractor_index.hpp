@@ -42,6 +42,7 @@ class PotentialInformedSampler::AttractorIndex {
   void assign(const std::vector<Vec2>& points, const std::vector<std::pair<Vec2, Vec2>>& edges,
               const Bounds2& domain, Key&& key) {
     points_ = points;
+    point_count_ = static_cast<std::uint32_t>(points_.size());
     edges_ = edges;
     const std::size_t n = points_.size() + edges_.size();
     cells_.clear();
@@ -108,6 +109,7 @@ class PotentialInformedSampler::AttractorIndex {
     }
     lists_.assign(static_cast<std::size_t>(nx_) * ny_ * kListsPerCell * kListsPerCell, List{});
     pool_.clear();
+    shapes_.clear();
   }
 
   /// Makes the items whose key is below `threshold` eligible, every item when it is not finite.
@@ -153,6 +155,12 @@ class PotentialInformedSampler::AttractorIndex {
     double distance;  // of the item from the list's centre
     std::uint32_t item;
   };
+  // An entry's item as the scan needs it, beside pool_ (the sort moves only the entries): a point, or a
+  // segment's start, direction b - a and its squared length, so that the scan reads no item array.
+  struct Shape {
+    Vec2 a, ab;
+    double ab2;
+  };
 
   static constexpr double kStale = -1.0;
   // List cells per item cell along each axis: finer lists are shorter (d + 2 rho, rho their half-diagonal)
@@ -167,14 +175,16 @@ class PotentialInformedSampler::AttractorIndex {
     const Entry* entry = pool_.data() + list.first;
     const Entry* const end = entry + list.count;
     if (entry != end && !eligible_[entry->item]) return kStale;
+    const Shape* shape = shapes_.data() + list.first;
     const double offset = (x - list.centre).norm();
     double best = std::numeric_limits<double>::infinity(), bound = best;
     std::uint32_t best_item = std::numeric_limits<std::uint32_t>::max();
-    for (; entry != end && entry->distance <= bound; ++entry) {
+    for (; entry != end && entry->distance <= bound; ++entry, ++shape) {
       const std::uint32_t i = entry->item;
       if (!eligible_[i]) continue;
       Vec2 q;
-      const double d2 = distance2(x, i, &q);
+      const double d2 = i < point_count_ ? point_distance2(x, shape->a, &q)
+                                         : segment_distance2(x, shape->a, shape->ab, shape->ab2, &q);
       if (d2 < best || (d2 == best && i < best_item)) {
         best = d2, best_item = i, *attractor = q;
         // Items farther from the centre are farther from x than this one (slack for round-off).
@@ -196,7 +206,8 @@ class PotentialInformedSampler::AttractorIndex {
     const double reach = (d + std::sqrt(2.0) * side) * (1.0 + 1e-12) + 1e-9;
     ++stamp_generation_;
     // Lists gathered again leave their old entries behind: start afresh once they dominate.
-    if (pool_.size() > 64 * lists_.size() + (std::size_t{1} << 16)) pool_.clear(), ++generation_;
+    if (pool_.size() > 64 * lists_.size() + (std::size_t{1} << 16))
+      pool_.clear(), shapes_.clear(), ++generation_;
     List& list = lists_[c];
     list.first = static_cast<std::uint32_t>(pool_.size());
     for (int y = row(centre.y() - reach); y <= row(centre.y() + reach); ++y)
@@ -214,6 +225,16 @@ class PotentialInformedSampler::AttractorIndex {
     std::sort(pool_.begin() + list.first, pool_.end(), [](const Entry& a, const Entry& b) {
       return a.distance < b.distance || (a.distance == b.distance && a.item < b.item);
     });
+    shapes_.resize(pool_.size());
+    for (std::size_t k = list.first; k < pool_.size(); ++k) {
+      const std::uint32_t i = pool_[k].item;
+      if (i < point_count_) {
+        shapes_[k] = {points_[i], Vec2::Zero(), 0.0};
+      } else {
+        const auto& [a, b] = edges_[i - point_count_];
+        shapes_[k] = {a, b - a, (b - a).squaredNorm()};
+      }
+    }
     list.centre = centre;
     list.count = static_cast<std::uint32_t>(pool_.size() - list.first);
     list.generation = generation_;
@@ -265,13 +286,20 @@ class PotentialInformedSampler::AttractorIndex {
     return {a.cwiseMin(b), a.cwiseMax(b)};
   }
   double distance2(const Vec2& x, std::size_t i, Vec2* nearest) const {
-    if (i < points_.size()) {
-      *nearest = points_[i];
-      return (x - points_[i]).squaredNorm();
-    }
-    const auto& [a, b] = edges_[i - points_.size()];
+    if (i < point_count_) return point_distance2(x, points_[i], nearest);
+    const auto& [a, b] = edges_[i - point_count_];
     const Vec2 ab = b - a;
-    const double t = std::clamp((x - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    return segment_distance2(x, a, ab, ab.squaredNorm(), nearest);
+  }
+  // The squared distance from x to point p, p in *nearest.
+  static double point_distance2(const Vec2& x, const Vec2& p, Vec2* nearest) {
+    *nearest = p;
+    return (x - p).squaredNorm();
+  }
+  // The squared distance from x to the segment from a to a + ab (ab2 = |ab|^2), its nearest point in
+  // *nearest.
+  static double segment_distance2(const Vec2& x, const Vec2& a, const Vec2& ab, double ab2, Vec2* nearest) {
+    const double t = std::clamp((x - a).dot(ab) / ab2, 0.0, 1.0);
     *nearest = a + t * ab;
     return (x - *nearest).squaredNorm();
   }
@@ -280,6 +308,7 @@ class PotentialInformedSampler::AttractorIndex {
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * nx_ + x; }
 
   std::vector<Vec2> points_;
+  std::uint32_t point_count_ = 0;  // points_.size(): the items below it are points
   std::vector<std::pair<Vec2, Vec2>> edges_;
   Vec2 lo_ = Vec2::Zero();
   double cell_ = 1.0;
@@ -295,6 +324,7 @@ class PotentialInformedSampler::AttractorIndex {
   // Per cell, its candidates (pool_[first .. first + count)); gathered lazily, hence mutable.
   mutable std::vector<List> lists_;
   mutable std::vector<Entry> pool_;
+  mutable std::vector<Shape> shapes_;         // per pool_ entry, its item's Shape
   mutable std::vector<std::uint64_t> stamp_;  // per item: the gather that last took it (dedup)
   mutable std::uint64_t stamp_generation_ = 0;
 };

@@ -291,9 +291,11 @@ int PotentialInformedSampler::descend(ob::State* state, double min_cost, double 
   Vec2 g;
   double u = evaluate(x, max_cost, &g);
   const bool informed = std::isfinite(max_cost);
-  // The steps' state: the heading as from_pose stores it (wrapped), the position set per step.
-  from_pose(*space_, pose, scratch_);
-  const double heading = to_pose(*space_, scratch_).heading;
+  // The steps' state: the heading as from_pose stores it (wrapped; R^2 has none), the position set per
+  // step.
+  const bool se2 = space_->getType() == ob::STATE_SPACE_SE2;
+  const double heading = se2 ? wrap_angle(pose.heading) : 0.0;
+  if (se2) scratch_->as<ob::SE2StateSpace::StateType>()->setYaw(heading);
   int kept = 0;
   while (kept < params_.max_steps) {
     const double norm = g.norm();
@@ -316,7 +318,10 @@ int PotentialInformedSampler::descend(ob::State* state, double min_cost, double 
     g = g_next;
     ++kept;
   }
-  if (kept > 0) from_pose(*space_, Pose2{x.x(), x.y(), pose.heading}, state);
+  if (kept > 0) {  // as from_pose(x, pose.heading)
+    set_position(state, x);
+    if (se2) state->as<ob::SE2StateSpace::StateType>()->setYaw(heading);
+  }
   return kept;
 }
 

@@ -27,7 +27,7 @@ double convex_polygon_signed_distance(const std::vector<Vec2>& ccw, const Vec2& 
 double segment_convex_polygon_distance(const Vec2& a, const Vec2& b, const std::vector<Vec2>& ccw);
 
 /// segment_convex_polygon_distance(a, b, ccw) > distance, the same answer for every input, but it stops
-/// at the first edge that shows the segment is not farther: most segments asked about are not.
+/// at the first vertex or edge that shows the segment is not farther: most segments asked about are not.
 /// @pre distance >= 0.
 bool segment_farther_than(const Vec2& a, const Vec2& b, const std::vector<Vec2>& ccw, double distance);
 

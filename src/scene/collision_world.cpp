@@ -123,8 +123,9 @@ struct QueryRegion {
   std::vector<Vec2> polygon;  // counter-clockwise
 
   // What the grid layer is asked: the hull's points and the thickening radius.
-  std::vector<Vec2> hull() const {
-    if (!is_capsule) return polygon;
+  std::vector<Vec2> hull() const { return is_capsule ? capsule_hull(a, b) : polygon; }
+  // The hull's points of the segment [a, b]: one point for a pose.
+  static std::vector<Vec2> capsule_hull(const Vec2& a, const Vec2& b) {
     if (a == b) return {a};
     return {a, b};
   }
@@ -452,7 +453,7 @@ bool CollisionWorld::Impl::grid_clear(const QueryRegion& region, double margin) 
 }
 
 bool CollisionWorld::Impl::grid_clear(const Vec2& a, const Vec2& b, double radius) const {
-  return grid->clear(a == b ? std::vector<Vec2>{a} : std::vector<Vec2>{a, b}, radius, 0.0);
+  return grid->clear(QueryRegion::capsule_hull(a, b), radius, 0.0);
 }
 
 double CollisionWorld::Impl::region_clearance(const QueryRegion& region) const {

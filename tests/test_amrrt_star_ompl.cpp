@@ -207,13 +207,14 @@ TEST(AMRRTstarOmpl, AttractionSetupRunsOnTheCallersCondition) {
   expect_path_clear_of_discs(ss->getSolutionPath());
 }
 
-/// Status, tree size, best cost and path of a seeded run (hexadecimal floats: bit for bit).
-/// `configure_setup`, if given, sees the SimpleSetup before the planner is set.
+/// Status, tree size, best cost and path of a seeded run on `space()` (hexadecimal floats: bit for
+/// bit). `configure_setup`, if given, sees the SimpleSetup before the planner is set.
 std::string seeded_run(std::uint32_t seed, const std::function<void(AMRRTstar&)>& configure,
-                       const std::function<void(og::SimpleSetup&)>& configure_setup = {}) {
+                       const std::function<void(og::SimpleSetup&)>& configure_setup = {},
+                       const std::function<ob::StateSpacePtr()>& space = plane) {
   return test::output_of_child([&] {
     ompl::RNG::setSeed(seed);
-    const auto ss = make_setup(plane());
+    const auto ss = make_setup(space());
     if (configure_setup) configure_setup(*ss);
     auto planner = std::make_shared<AMRRTstar>(ss->getSpaceInformation());
     configure(*planner);
@@ -243,6 +244,47 @@ TEST(AMRRTstarOmpl, GridNeighboursEqualALinearScan) {
     });
     EXPECT_EQ(grid.rfind("Exact solution", 0), 0u) << grid;
     EXPECT_EQ(grid, linear) << "k-nearest " << k_nearest;
+  }
+}
+
+TEST(AMRRTstarOmpl, GridNeighboursOnSE2EqualALinearScan) {
+  // On OMPL's SE(2) the grid computes the space's weighted distance itself; NearestNeighborsLinear,
+  // through the space's own distance(), is the oracle. With the default weights (1, 0.5) and with a
+  // position weight below 1, where a motion within the radius can lie farther than it in the plane.
+  const auto weighted = [] {
+    auto space = se2_plane();
+    space->as<ob::SE2StateSpace>()->setSubspaceWeight(0, 0.5);
+    space->as<ob::SE2StateSpace>()->setSubspaceWeight(1, 0.05);
+    return space;
+  };
+  const std::function<ob::StateSpacePtr()> spaces[] = {se2_plane, weighted};
+  for (std::size_t s = 0; s < 2; ++s)
+    for (const bool k_nearest : {false, true}) {
+      const auto rule = [k_nearest](AMRRTstar& planner) { planner.setKNearest(k_nearest); };
+      const std::string grid = seeded_run(5, rule, {}, spaces[s]);
+      const std::string linear = seeded_run(
+          5,
+          [&](AMRRTstar& planner) {
+            planner.setNearestNeighbors<ompl::NearestNeighborsLinear>();
+            rule(planner);
+          },
+          {}, spaces[s]);
+      EXPECT_EQ(grid.rfind("Exact solution", 0), 0u) << grid;
+      EXPECT_EQ(grid, linear) << "space " << s << ", k-nearest " << k_nearest;
+    }
+}
+
+TEST(AMRRTstarOmpl, SE2WithoutAPositionWeightIsRejected) {
+  auto space = se2_plane();
+  space->as<ob::SE2StateSpace>()->setSubspaceWeight(0, 0.0);
+  const auto ss = make_setup(space);
+  AMRRTstar planner(ss->getSpaceInformation());
+  planner.setProblemDefinition(ss->getProblemDefinition());
+  try {
+    planner.setup();
+    ADD_FAILURE() << "setup() accepted a zero position weight";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("position weight"), std::string::npos) << e.what();
   }
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // AM-RRT*'s default nearest-neighbour structure (private to the planner's source files).
 
+#include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/datastructures/NearestNeighbors.h>
 
 #include <algorithm>
+#include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -18,8 +20,11 @@ namespace amrrt {
 
 /// Nearest-neighbour queries over a uniform grid of square cells covering the bounds (regridded
 /// as the tree grows), keyed on Motion::position (the state's planar position). Exact for any distance that
-/// is at least the planar distance between positions (R^2: equal, computed inline; SE(2): OMPL's weighted sum
-/// is larger), because rings of cells are searched outwards until no closer motion can remain.
+/// is at least a fixed multiple of the planar distance between positions, because rings of cells are searched
+/// outwards until no closer motion can remain: R^2 (equal, computed inline), OMPL's SE2StateSpace (its
+/// weighted sum is at least the position weight times it; computed inline, see use_se2_distance) and, by
+/// assumption, any other distance of a space with planar positions (at least the planar distance: Dubins and
+/// Reeds-Shepp lengths are).
 ///
 /// Each entry holds a copy of its motion's position and cost-to-come, so that a query and the
 /// choose-parent ordering read only the cells, not the Motion objects scattered over the heap. A cell
@@ -40,6 +45,17 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   /// @param planar_distance true when the distance function is the planar distance of the positions.
   MotionGrid(const Bounds2& bounds, bool planar_distance) : bounds_(bounds), planar_(planar_distance) {
     regrid();
+  }
+  /// The distance is that of `space`, exactly OMPL's SE2StateSpace: w_p |p1 - p2| + w_yaw |yaw1 - yaw2| (the
+  /// angle on the circle), the weights read from it at each query. Computed here from the states with OMPL's
+  /// operations in OMPL's order (the same bits), not through the distance function, an std::function into
+  /// three virtual calls that was half of a run on car_parking. @pre the position weight w_p > 0 (it bounds
+  /// the rings searched: a motion within distance d is within d / w_p in the plane).
+  void use_se2_distance(const ompl::base::SE2StateSpace* space) {
+    se2_ = space;
+    for (const Cell& cell : cells_)  // each motion's yaw, kept beside it from now on by append()
+      for (std::size_t i = 0; i < cell.count; ++i)
+        entry(cell, i).motion->grid_yaw = yaw_of(entry(cell, i).motion);
   }
   MotionGrid(const MotionGrid&) = delete;  // the cells point into pool_
   MotionGrid& operator=(const MotionGrid&) = delete;
@@ -99,34 +115,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   /// outside can be closer (as nearest_k(query, 1), without gathering candidates).
   Motion* nearest(Motion* const& query) const override {
     if (size_ == 0) return nullptr;
-    const Vec2& q = query->position;
-    const int cx = column(q.x()), cy = row(q.y());
-    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
-    detail::NearestScan<Motion> scan(q.x(), q.y());
-    // A side of a ring farther than the best so far holds nothing nearer (and the first of least
-    // key wins, so equal keys do not matter): the first ring was mostly scanned for nothing when
-    // the query lay near one edge of its cell. The gap is lowered by a slack far above the rounding
-    // of the cell edges and of the keys.
-    const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
-                                 std::abs(bounds_.min.y()));
-    const auto side_wanted = [&](double gap) {
-      return !(key_of_length(std::max(0.0, gap - slack)) > scan.best());
-    };
-    // The walk written once for each kind of key, so that no cell tests which.
-    const auto walk = [&](auto&& visit) {
-      for (int ring = 0; ring <= last_ring; ++ring) {
-        visit_ring(cx, cy, ring, visit, q, side_wanted);
-        if (scan.nearest() != nullptr && scan.best() <= key_of_length(outside_distance(q, cx, cy, ring)))
-          break;
-      }
-    };
-    if (planar_)
-      walk([&scan](const Cell& cell) { scan(cell.first, cell.last); });
-    else
-      walk([&](const Cell& cell) {
-        for (std::size_t i = 0; i < cell.count; ++i) scan.offer(key(query, cell, i), entry(cell, i));
-      });
-    return scan.nearest()->motion;
+    return se2_ != nullptr ? nearest_of<true>(query) : nearest_of<false>(query);
   }
   /// A range of candidates, valid until the next query or change.
   struct Candidates {
@@ -170,7 +159,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     while (ring < last_ring) {
       // A circle holds at most pi/4 of its square: count only once that many could be within.
       if (4 * gathered >= 5 * k) {
-        const double bound = key_of_length(outside_distance(ring));
+        const double bound = key_of_gap(outside_distance(ring), gap_scale());
         std::size_t within = 0;
         for (auto c = begin; c != begin + gathered; ++c) within += c->key <= bound;
         if (within >= k) {
@@ -198,6 +187,65 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   /// Writing the records here, not candidates first, saves a pass through the entries' pointers.
   std::size_t within_radius(Motion* query, double radius, std::vector<Neighbour>& found,
                             std::size_t& cheapest) const {
+    return se2_ != nullptr ? radius_query<true>(query, radius, found, cheapest)
+                           : radius_query<false>(query, radius, found, cheapest);
+  }
+  std::size_t size() const override { return size_; }
+  void list(std::vector<Motion*>& motions) const override {
+    motions.clear();
+    motions.reserve(size_);
+    for (const Cell& cell : cells_)
+      for (std::size_t i = 0; i < cell.count; ++i) motions.push_back(entry(cell, i).motion);
+  }
+
+ private:
+  // nearest() for OMPL's SE(2) (kSe2) or any other distance, one instantiation each (as radius_query).
+  template <bool kSe2>
+  Motion* nearest_of(Motion* query) const {
+    const Vec2& q = query->position;
+    const int cx = column(q.x()), cy = row(q.y());
+    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
+    detail::NearestScan<Motion> scan(q.x(), q.y());
+    // A side of a ring farther than the best so far holds nothing nearer (and the first of least
+    // key wins, so equal keys do not matter): the first ring was mostly scanned for nothing when
+    // the query lay near one edge of its cell. The gap is lowered by a slack far above the rounding
+    // of the cell edges and of the keys.
+    const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
+                                 std::abs(bounds_.min.y()));
+    const double scale = kSe2 ? se2_->getSubspaceWeight(0) : 1.0;
+    const auto side_wanted = [&](double gap) {
+      return !(key_of_gap(std::max(0.0, gap - slack), scale) > scan.best());
+    };
+    // The walk written once for each kind of key, so that no cell tests which.
+    const auto walk = [&](auto&& visit) {
+      for (int ring = 0; ring <= last_ring; ++ring) {
+        visit_ring(cx, cy, ring, visit, q, side_wanted);
+        if (scan.nearest() != nullptr && scan.best() <= key_of_gap(outside_distance(q, cx, cy, ring), scale))
+          break;
+      }
+    };
+    if constexpr (kSe2)
+      walk([&, weights = se2_weights(), query_yaw = yaw_of(query)](const Cell& cell) {
+        // The distance's first term, w_p * the planar distance, in the same operations: when it is
+        // not below the best the distance is not either (padding lanes, NaN, are skipped too).
+        detail::visit_squared_distances(cell.first, cell.last, q.x(), q.y(), [&](double d2, const Entry& e) {
+          if (weights.position * std::sqrt(d2) < scan.best())
+            scan.offer(se2_distance(d2, e.motion->grid_yaw, query_yaw, weights), e);
+        });
+      });
+    else if (planar_)
+      walk([&scan](const Cell& cell) { scan(cell.first, cell.last); });
+    else
+      walk([&](const Cell& cell) {
+        for (std::size_t i = 0; i < cell.count; ++i) scan.offer(key(query, cell, i), entry(cell, i));
+      });
+    return scan.nearest()->motion;
+  }
+  // within_radius() for OMPL's SE(2) (kSe2) or any other distance: one instantiation each, since a
+  // branch to the SE(2) loop inside the planar query cost it 0.5 M instructions on `obstacle`.
+  template <bool kSe2>
+  std::size_t radius_query(Motion* query, double radius, std::vector<Neighbour>& found,
+                           std::size_t& cheapest) const {
     if (found.size() <= size_) found.resize(2 * size_ + 1);  // as in nearest_k, and RadiusScan's scratch
     const Vec2 q = query->position;
     const double bound = key_of_length(radius);
@@ -207,7 +255,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     // cell's loop overhead was as much as two entries'.
     const double slack = 1e-9 * (radius + cell_ + std::abs(q.x()) + std::abs(q.y()) +
                                  std::abs(bounds_.min.x()) + std::abs(bounds_.min.y()));
-    const double reach = radius + slack, reach2 = reach * reach;
+    const double reach = (kSe2 ? radius / se2_->getSubspaceWeight(0) : radius) + slack,
+                 reach2 = reach * reach;
     const int y0 = row(q.y() - reach), y1 = row(q.y() + reach), cy = row(q.y());
     detail::RadiusScan<Motion, Neighbour> scan(q.x(), q.y(), bound, found.data());
     // The columns of a row by a product with 1 / cell_ from q's offset in the grid: the rounding
@@ -233,7 +282,21 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
         for (const Cell* cell = row_cells + column_of(qx - half); cell <= last; ++cell) scan_cell(*cell);
       }
     };
-    if (planar_) {
+    if constexpr (kSe2) {
+      // Only the motions whose planar part alone is within the radius can be; the planar test's
+      // relative slack of 1e-12 is far above the rounding of the distance, which decides.
+      const Se2Weights weights = se2_weights();
+      const double within = radius / weights.position, limit2 = within * within * (1.0 + 1e-12);
+      const double query_x = q.x(), query_y = q.y(), query_yaw = yaw_of(query);
+      rows([&](const Cell& cell) {
+        detail::visit_squared_distances(
+            cell.first, cell.last, query_x, query_y, [&](double d2, const Entry& e) {
+              if (!(d2 <= limit2)) return;  // a NaN lane too
+              const double distance = se2_distance(d2, e.motion->grid_yaw, query_yaw, weights);
+              scan.add(distance, distance <= bound, e);
+            });
+      });
+    } else if (planar_) {
       rows([&scan](const Cell& cell) { scan(cell.first, cell.last); });
     } else {
       rows([&](const Cell& cell) {
@@ -255,15 +318,6 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     cheapest = nb != end ? static_cast<std::size_t>(nb - first) : 0;
     return static_cast<std::size_t>(end - first);
   }
-  std::size_t size() const override { return size_; }
-  void list(std::vector<Motion*>& motions) const override {
-    motions.clear();
-    motions.reserve(size_);
-    for (const Cell& cell : cells_)
-      for (std::size_t i = 0; i < cell.count; ++i) motions.push_back(entry(cell, i).motion);
-  }
-
- private:
   // The cells of ring `ring` around cell (cx, cy), query q in it. Only the ring's cells inside the
   // grid are visited: on elongated bounds most of a ring lies outside, and walking it cost time
   // quadratic in the number of rings. A side (bottom and top rows, left and right columns) only if
@@ -310,12 +364,34 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   double key(Motion* query, const Cell& cell, std::size_t slot) const {
     // From the tree node to the query: the direction of the edge a parent would get (matters
     // for asymmetric distances such as Dubins path length).
-    if (!planar_) return distFun_(entry(cell, slot).motion, query);
+    if (!planar_ && se2_ == nullptr) return distFun_(entry(cell, slot).motion, query);
     const Pair& pair = cell.first[slot / 2];
     const double dx = query->position.x() - pair.x[slot % 2], dy = query->position.y() - pair.y[slot % 2];
+    if (se2_ != nullptr)
+      return se2_distance(dx * dx + dy * dy, entry(cell, slot).motion->grid_yaw, yaw_of(query),
+                          se2_weights());
     return dx * dx + dy * dy;
   }
   double key_of_length(double length) const { return planar_ ? length * length : length; }
+  // The least key of a motion at least `gap` from the query in the plane: the distance is at least
+  // scale * gap (gap_scale()).
+  double key_of_gap(double gap, double scale) const { return planar_ ? gap * gap : scale * gap; }
+  double gap_scale() const { return se2_ != nullptr ? se2_->getSubspaceWeight(0) : 1.0; }
+  struct Se2Weights {
+    double position, yaw;
+  };
+  Se2Weights se2_weights() const { return {se2_->getSubspaceWeight(0), se2_->getSubspaceWeight(1)}; }
+  static double yaw_of(const Motion* m) {
+    return m->state->as<ompl::base::SE2StateSpace::StateType>()->getYaw();
+  }
+  // OMPL's CompoundStateSpace::distance of SE2StateSpace from the squared planar distance d2 = dx^2 + dy^2
+  // (R^2's sum from 0, d = the positions' difference either way) and the two yaws: 0 + w_p * sqrt(d2) +
+  // w_yaw * the SO2 distance (|difference|, or 2 pi less it past pi).
+  static double se2_distance(double d2, double yaw_a, double yaw_b, const Se2Weights& weights) {
+    constexpr double kPi = boost::math::constants::pi<double>();
+    const double yaw = std::fabs(yaw_a - yaw_b);
+    return 0.0 + weights.position * std::sqrt(d2) + weights.yaw * (yaw > kPi ? 2.0 * kPi - yaw : yaw);
+  }
   int column(double x) const {
     return std::clamp(static_cast<int>((x - bounds_.min.x()) / cell_), 0, nx_ - 1);
   }
@@ -338,6 +414,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     pair.x[cell.count % 2] = m->position.x();
     pair.y[cell.count % 2] = m->position.y();
     pair.entry[cell.count % 2] = {m, m->cost};
+    if (se2_ != nullptr) m->grid_yaw = yaw_of(m);
     ++cell.count;
   }
 
@@ -402,6 +479,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
 
   Bounds2 bounds_;
   bool planar_;
+  const ompl::base::SE2StateSpace* se2_ = nullptr;  // when the distance is exactly its (use_se2_distance)
   double cell_ = 1.0;
   double inverse_cell_ = 1.0;  // of within_radius()'s columns
   int nx_ = 1, ny_ = 1;

@@ -215,6 +215,18 @@ void AMRRTstar::setup() {
   nn_->setDistanceFunction(
       [this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
   grid_ = dynamic_cast<MotionGrid*>(nn_.get());
+  // Exactly OMPL's SE(2) (not a subclass, which may have its own distance): the grid computes it inline.
+  const ob::StateSpace& space = *si_->getStateSpace();
+  if (grid_ != nullptr && typeid(space) == typeid(ob::SE2StateSpace)) {
+    const auto& se2 = static_cast<const ob::SE2StateSpace&>(space);
+    if (!(se2.getSubspaceWeight(0) > 0.0)) {
+      setup_ = false;
+      throw std::invalid_argument(
+          "AMRRTstar: the SE2 space's position weight (setSubspaceWeight(0, w)) must be > 0, got " +
+          std::to_string(se2.getSubspaceWeight(0)));
+    }
+    grid_->use_se2_distance(&se2);
+  }
   if (!pool_) pool_ = std::make_unique<MotionPool>(si_);
   // Certificates need straight planar motions and a clearance that is the exact distance to
   // the nearest invalid state (OMPL's contract for an EXACT clearance).

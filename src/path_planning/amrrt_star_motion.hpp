@@ -20,6 +20,7 @@ struct AMRRTstar::Motion {
   bool keep = false;                           // scratch flag of prune()
   double clearance = 0.0;                      // distance to the nearest invalid state, metres (0: unknown)
   std::uint32_t grid_cell = 0, grid_slot = 0;  // where the grid keeps this motion's entry
+  double grid_yaw = 0.0;  // the state's yaw, radians, when the grid computes SE(2) distances
   // The children as a doubly linked list in the order they were linked: no allocation per node,
   // and a rewire unlinks a child in O(1).
   Motion* first_child = nullptr;

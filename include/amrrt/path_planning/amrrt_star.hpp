@@ -43,7 +43,8 @@
 /// any validity checker and motion validator: the tree, the descent of the potential and the
 /// motion checks all go through the SpaceInformation. Nearest neighbours come from an
 /// ompl::NearestNeighbors<Motion*>: by default a uniform grid over the space's position bounds
-/// (exact for any distance at least the planar distance of the positions), or any of OMPL's
+/// (exact for any distance at least the planar distance of the positions, and for OMPL's SE2StateSpace,
+/// whose weighted distance it computes itself, at least its position weight times it), or any of OMPL's
 /// (setNearestNeighbors<ompl::NearestNeighborsGNAT>(), ...), which see only the space's distance. The
 /// attraction points come from an AttractionSource (the Voronoi graph of a CollisionWorld, a fixed list, or
 /// none: goal potential only); it runs inside the first solve(), on the caller's termination condition (its
@@ -118,8 +119,8 @@ class AMRRTstar : public ompl::base::Planner {
   void clear() override;
   /// Installs a path-length objective if the problem has none; sizes the neighbour grid to the
   /// space's position bounds. The attraction graph is built in solve(), on the caller's clock.
-  /// @throws std::invalid_argument if the objective is not path length or the space is neither
-  ///         R^2 nor SE(2).
+  /// @throws std::invalid_argument if the objective is not path length, the space is neither
+  ///         R^2 nor SE(2), or an SE2StateSpace's position weight is not > 0.
   void setup() override;
   /// All tree nodes and edges; starts and the nodes in the goal region are marked.
   void getPlannerData(ompl::base::PlannerData& data) const override;

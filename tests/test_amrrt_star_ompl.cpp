@@ -12,9 +12,12 @@
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/tools/benchmark/Benchmark.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -285,6 +288,43 @@ TEST(AMRRTstarOmpl, SE2WithoutAPositionWeightIsRejected) {
     ADD_FAILURE() << "setup() accepted a zero position weight";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("position weight"), std::string::npos) << e.what();
+  }
+}
+
+TEST(AMRRTstarOmpl, SE2PositionWeightBelowOneStillConverges) {
+  // With weights (0.5, 0.05) a path of cost c moves up to c / 0.5 in the plane: an informed set
+  // taken as the planar ellipse of c itself is empty (c is below the foci's distance) and the tree
+  // stops improving at its first solution (that sampler: 1.27, 1.12, 1.23 x the optimum for seeds
+  // 7-9). Free square, start (1, 1, 0), goal (9, 9, 0): the optimum is the straight line,
+  // 0.5 * 8 sqrt(2) less the goal threshold (0.05, in the space's distance); 3000 iterations come
+  // within 1.5-2.2 % of it.
+  for (const std::uint32_t seed : {7u, 8u, 9u}) {
+    // Each seed in a child, seeded before any of OMPL's generators exists.
+    const std::string cost_text = test::output_of_child([seed] {
+      ompl::RNG::setSeed(seed);
+      auto space = se2_plane();
+      space->as<ob::SE2StateSpace>()->setSubspaceWeight(0, 0.5);
+      space->as<ob::SE2StateSpace>()->setSubspaceWeight(1, 0.05);
+      auto ss = std::make_shared<og::SimpleSetup>(space);
+      ss->setStateValidityChecker([](const ob::State*) { return true; });
+      ob::ScopedState<> start(space), goal(space);
+      start[0] = 1.0, start[1] = 1.0, start[2] = 0.0, goal[0] = 9.0, goal[1] = 9.0, goal[2] = 0.0;
+      ss->setStartAndGoalStates(start, goal, 0.05);
+      ss->setOptimizationObjective(
+          std::make_shared<ob::PathLengthOptimizationObjective>(ss->getSpaceInformation()));
+      ss->setPlanner(std::make_shared<AMRRTstar>(ss->getSpaceInformation()));
+      if (ss->solve(ob::IterationTerminationCondition(3000)) != ob::PlannerStatus::EXACT_SOLUTION)
+        return std::string("no exact solution");
+      char text[32];
+      std::snprintf(text, sizeof text, "%a", ss->getSolutionPath().length());  // the space's distance
+      return std::string(text);
+    });
+    char* end = nullptr;
+    const double cost = std::strtod(cost_text.c_str(), &end);
+    ASSERT_TRUE(end != cost_text.c_str() && *end == '\0') << "seed " << seed << ": " << cost_text;
+    const double optimum = 0.5 * std::hypot(8.0, 8.0) - 0.05;
+    EXPECT_GE(cost, optimum - 1e-9) << "seed " << seed;
+    EXPECT_LT(cost, 1.05 * optimum) << "seed " << seed;
   }
 }
 

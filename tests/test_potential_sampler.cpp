@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
@@ -363,6 +365,60 @@ TEST(PotentialInformedSampler, InformedSamplesAreUniformInTheEllipse) {
       }
     }
   }
+}
+
+TEST(PotentialInformedSampler, SE2InformedSetScalesWithThePositionWeight) {
+  // On OMPL's SE(2) with weights (w_p, 2) a path of cost c moves at most c / w_p in the plane:
+  // the informed positions are the ellipse of transverse diameter c / w_p, here 20 m for every w_p
+  // (foci (1.5, 1.5) and (14.5, 14.5), inside the 16 x 16 m bounds). Checked by the ellipse's
+  // closed-form moments, for w_p below 1 (the unscaled ellipse would be empty) and above (too large).
+  // The yaw weight 2 keeps OMPL's weighted space measure, which caps the informed one, above it.
+  const Vec2 s0(1.5, 1.5), g0(14.5, 14.5), centre(8.0, 8.0), axis = Vec2(1.0, 1.0).normalized();
+  const double focal = std::sqrt(2.0) * 13.0, length = 20.0;
+  const double a = 0.5 * length, b = 0.5 * std::sqrt(length * length - focal * focal);
+  for (const double w : {0.5, 2.0})
+    for (const bool own : {true, false}) {
+      auto space = std::make_shared<ob::SE2StateSpace>();
+      ob::RealVectorBounds bounds(2);
+      bounds.setLow(0.0);
+      bounds.setHigh(16.0);
+      space->setBounds(bounds);
+      space->setSubspaceWeight(0, w);
+      space->setSubspaceWeight(1, 2.0);
+      auto si = std::make_shared<ob::SpaceInformation>(space);
+      si->setStateValidityChecker([](const ob::State*) { return true; });
+      si->setup();
+      auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+      ob::ScopedState<> start(space), goal(space);
+      start[0] = s0.x(), start[1] = s0.y(), start[2] = 0.3, goal[0] = g0.x(), goal[1] = g0.y(),
+      goal[2] = -1.0;
+      pdef->setStartAndGoalStates(start, goal);
+      pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+      PotentialParams params;
+      params.attraction_probability = 0.0;
+      params.planar_ellipse_sampling = own;
+      PotentialInformedSampler sampler(pdef, 100, std::make_shared<const VoronoiGraph>(), params);
+      const double max_cost = w * length;
+      ob::ScopedState<> x(space);
+      constexpr int kSamples = 20000;
+      double major2 = 0.0, minor2 = 0.0;
+      for (int i = 0; i < kSamples; ++i) {
+        ASSERT_TRUE(sampler.sampleUniform(x.get(), ob::Cost(max_cost))) << "w_p " << w << ", own " << own;
+        const Vec2 p(x[0], x[1]);
+        ASSERT_LT((p - s0).norm() + (p - g0).norm(), length) << "w_p " << w << ", own " << own;
+        major2 += std::pow((p - centre).dot(axis), 2) / kSamples;
+        minor2 += std::pow((p - centre).dot(Vec2(-axis.y(), axis.x())), 2) / kSamples;
+      }
+      EXPECT_NEAR(major2, a * a / 4.0, 0.04 * a * a / 4.0) << "w_p " << w << ", own " << own;
+      EXPECT_NEAR(minor2, b * b / 4.0, 0.04 * b * b / 4.0) << "w_p " << w << ", own " << own;
+      // The measure: the planar ellipse's area times SO(2)'s 2 pi (below the space's); the heuristic:
+      // w_p times the planar length through the state, a lower bound of the weighted distance.
+      ASSERT_GT(space->getMeasure(), M_PI * a * b * 2.0 * M_PI);
+      EXPECT_NEAR(sampler.getInformedMeasure(ob::Cost(max_cost)), M_PI * a * b * 2.0 * M_PI, 1e-9 * a * b);
+      x[0] = 4.0, x[1] = 9.0;
+      const double through = (Vec2(4.0, 9.0) - s0).norm() + (Vec2(4.0, 9.0) - g0).norm();
+      EXPECT_NEAR(sampler.heuristicSolnCost(x.get()).value(), w * through, 1e-12 * through);
+    }
 }
 
 TEST(PotentialInformedSampler, UninformedSamplesCoverTheBounds) {

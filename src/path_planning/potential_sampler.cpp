@@ -11,6 +11,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <typeinfo>
 
 #include "amrrt/path_planning/ompl_validity.hpp"
 #include "attractor_index.hpp"
@@ -33,6 +34,7 @@ PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPt
   const auto* checker = dynamic_cast<const WorldValidityChecker*>(
       problem->getSpaceInformation()->getStateValidityChecker().get());
   if (checker != nullptr) world_ = &checker->world();
+  if (typeid(*space_) == typeid(ob::SE2StateSpace)) se2_ = space_->as<ob::SE2StateSpace>();
   scratch_ = space_->allocState();
   // When the problem is complete, build the wrapped sampler (and its random generators) now
   // rather than on the first sample, so that all generators exist once this constructor returns.
@@ -111,23 +113,32 @@ bool PotentialInformedSampler::sampleUniform(ob::State* state, const ob::Cost& m
   return sampleUniform(state, ob::Cost(0.0), max_cost);
 }
 
+double PotentialInformedSampler::planar_length(double cost) const {
+  // SE(2)'s distance is w_p |dx| + w_yaw |dyaw| (w_p = 0: no bound on the length). Without a
+  // weight, or with 1, the cost itself: the same bits.
+  if (se2_ == nullptr || !(cost > 0.0)) return cost;
+  return cost / se2_->getSubspaceWeight(0);
+}
+
 bool PotentialInformedSampler::sampleUniform(ob::State* state, const ob::Cost& min_cost,
                                              const ob::Cost& max_cost) {
   const bool have_problem = ensure_wrapped();
-  if (!std::isfinite(max_cost.value()) || !have_problem) {
+  const double min_length = planar_length(min_cost.value()), max_length = planar_length(max_cost.value());
+  if (!std::isfinite(max_length) || !have_problem) {
     uniform_->sampleUniform(state);
-  } else if (!(planar_ellipse_ ? sample_ellipse(state, min_cost.value(), max_cost.value())
-                               : wrapped_->sampleUniform(state, min_cost, max_cost))) {
+  } else if (!(planar_ellipse_
+                   ? sample_ellipse(state, min_length, max_length)
+                   : wrapped_->sampleUniform(state, ob::Cost(min_length), ob::Cost(max_length)))) {
     return false;
   }
   if (have_problem && rng_->uniform01() < params_.attraction_probability) {
     const bool edges =
         params_.mode == PotentialParams::VoronoiMode::Edges ||
-        (params_.mode == PotentialParams::VoronoiMode::EdgesThenLocal && !std::isfinite(max_cost.value()));
+        (params_.mode == PotentialParams::VoronoiMode::EdgesThenLocal && !std::isfinite(max_length));
     if (edges)
-      sample_on_edges(state, min_cost.value(), max_cost.value());
+      sample_on_edges(state, min_length, max_length);
     else
-      descend(state, min_cost.value(), max_cost.value());
+      descend_within(state, min_length, max_length);
   }
   return true;
 }
@@ -228,11 +239,14 @@ bool PotentialInformedSampler::hasInformedMeasure() const {
 }
 
 double PotentialInformedSampler::getInformedMeasure(const ob::Cost& current_cost) const {
-  return wrapped_ ? wrapped_->getInformedMeasure(current_cost) : space_->getMeasure();
+  return wrapped_ ? wrapped_->getInformedMeasure(ob::Cost(planar_length(current_cost.value())))
+                  : space_->getMeasure();
 }
 
 ob::Cost PotentialInformedSampler::heuristicSolnCost(const ob::State* state) const {
-  return wrapped_ ? wrapped_->heuristicSolnCost(state) : ob::InformedSampler::heuristicSolnCost(state);
+  if (!wrapped_) return ob::InformedSampler::heuristicSolnCost(state);
+  const double length = wrapped_->heuristicSolnCost(state).value();
+  return ob::Cost(se2_ != nullptr ? se2_->getSubspaceWeight(0) * length : length);
 }
 
 double PotentialInformedSampler::ellipse_cost(const Vec2& x) const {
@@ -275,22 +289,26 @@ double PotentialInformedSampler::evaluate(const Vec2& x, double max_cost, Vec2* 
 }
 
 double PotentialInformedSampler::potential(const Vec2& x, double max_cost) const {
-  return evaluate(x, max_cost, nullptr);
+  return evaluate(x, planar_length(max_cost), nullptr);
 }
 
 Vec2 PotentialInformedSampler::potential_gradient(const Vec2& x, double max_cost) const {
   Vec2 g;
-  evaluate(x, max_cost, &g);
+  evaluate(x, planar_length(max_cost), &g);
   return g;
 }
 
 int PotentialInformedSampler::descend(ob::State* state, double min_cost, double max_cost) {
+  return descend_within(state, planar_length(min_cost), planar_length(max_cost));
+}
+
+int PotentialInformedSampler::descend_within(ob::State* state, double min_length, double max_length) {
   if (!ensure_wrapped()) return 0;
   const Pose2 pose = to_pose(*space_, state);
   Vec2 x = pose.position();
   Vec2 g;
-  double u = evaluate(x, max_cost, &g);
-  const bool informed = std::isfinite(max_cost);
+  double u = evaluate(x, max_length, &g);
+  const bool informed = std::isfinite(max_length);
   // The steps' state: the heading as from_pose stores it (wrapped; R^2 has none), the position set per
   // step.
   const bool se2 = space_->getType() == ob::STATE_SPACE_SE2;
@@ -303,10 +321,10 @@ int PotentialInformedSampler::descend(ob::State* state, double min_cost, double 
     const Vec2 y = x - (params_.step_length / norm) * g;
     if (informed) {
       const double e = ellipse_cost(y);
-      if (!(e < max_cost) || e < min_cost) break;
+      if (!(e < max_length) || e < min_length) break;
     }
     Vec2 g_next;
-    const double u_next = evaluate(y, max_cost, &g_next);
+    const double u_next = evaluate(y, max_length, &g_next);
     if (!(u_next < u)) break;  // a fixed-length step overshot the minimum
     set_position(scratch_, y);
     if (world_ == nullptr ? !valid_with_margin(scratch_)

@@ -31,6 +31,10 @@
 #include "amrrt/path_planning/voronoi_points.hpp"
 #include "amrrt/scene/collision_world.hpp"
 
+namespace ompl::base {
+class SE2StateSpace;
+}
+
 namespace amrrt {
 
 namespace detail {
@@ -59,16 +63,20 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
   void set_attraction(std::shared_ptr<const VoronoiGraph> attraction);
 
   /// A sample whose informed cost heuristic is below `max_cost` (any sample in the bounds when
-  /// max_cost is infinite), possibly descended. False if the wrapped sampler failed.
+  /// max_cost is infinite), possibly descended. False if the wrapped sampler failed. Costs are the
+  /// objective's path lengths; on an ompl::base::SE2StateSpace a path of cost c moves at most
+  /// c / w_p in the plane (w_p its position weight, setSubspaceWeight(0, w_p)), so the planar
+  /// informed set is ellipse_cost(x) < max_cost / w_p, the same throughout this class.
   bool sampleUniform(ompl::base::State* state, const ompl::base::Cost& max_cost) override;
   /// As above with heuristic in [min_cost, max_cost); descent steps keep it in that shell.
   bool sampleUniform(ompl::base::State* state, const ompl::base::Cost& min_cost,
                      const ompl::base::Cost& max_cost) override;
   /// Forwarded to PathLengthDirectInfSampler (true for R^2 and SE(2)).
   bool hasInformedMeasure() const override;
-  /// Forwarded to PathLengthDirectInfSampler; the space's measure before it exists.
+  /// PathLengthDirectInfSampler's measure for the planar length current_cost / w_p; the space's
+  /// measure before it exists.
   double getInformedMeasure(const ompl::base::Cost& current_cost) const override;
-  /// Forwarded to PathLengthDirectInfSampler; InformedSampler's default before it exists.
+  /// w_p times PathLengthDirectInfSampler's (planar) heuristic; InformedSampler's default before it exists.
   ompl::base::Cost heuristicSolnCost(const ompl::base::State* state) const override;
 
   /// U(x) for a position x (metres) given the current informed cost bound (infinity: none).
@@ -85,8 +93,13 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
 
  private:
   bool ensure_wrapped();
+  /// A path cost as the planar length it bounds: cost / w_p on an SE2StateSpace, else cost.
+  double planar_length(double cost) const;
+  /// descend() for the planar shell [min_length, max_length) of ellipse_cost.
+  int descend_within(ompl::base::State* state, double min_length, double max_length);
   /// A uniform sample of the informed shell min_cost <= ellipse_cost < max_cost within the bounds
-  /// (planar_ellipse_sampling), at most numIters_ attempts; false if none landed.
+  /// (planar_ellipse_sampling), at most numIters_ attempts; false if none landed. Here and in the
+  /// private functions below the costs are planar lengths (planar_length()).
   bool sample_ellipse(ompl::base::State* state, double min_cost, double max_cost);
   /// Sets the position of an R^2 or SE(2) state (its heading unchanged).
   void set_position(ompl::base::State* state, const Vec2& x) const;
@@ -106,7 +119,9 @@ class PotentialInformedSampler : public ompl::base::InformedSampler {
   std::shared_ptr<const VoronoiGraph> attraction_;
   PotentialParams params_;
   const CollisionWorld* world_ = nullptr;  // of the problem's WorldValidityChecker, if it has one
-  ompl::base::State* scratch_ = nullptr;   // a descent step's state
+  // The space when it is exactly OMPL's SE(2) (its weights read when used), else null.
+  const ompl::base::SE2StateSpace* se2_ = nullptr;
+  ompl::base::State* scratch_ = nullptr;  // a descent step's state
   std::shared_ptr<ompl::base::InformedSampler> wrapped_;
   ompl::base::StateSamplerPtr uniform_;
   // The draws of an ompl::RNG (its seed taken from one, in this member's place), cheaper.

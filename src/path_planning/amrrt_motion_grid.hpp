@@ -136,12 +136,13 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     // the query on `hard` (perf, cachegrind).
     if (result.size() < size_) result.resize(2 * size_);
     std::size_t gathered = 0;
+    const QueryKey query_keys = query_key(query);
     const auto gather_ring = [&](int ring) {
       visit_ring(
           cx, cy, ring,
           [&](const Cell& cell) {
             for (std::size_t i = 0; i < cell.count; ++i) {
-              result[gathered].key = key(query, cell, i);
+              result[gathered].key = key(query_keys, cell, i);
               result[gathered++].entry = &entry(cell, i);
             }
           },
@@ -236,8 +237,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     else if (planar_)
       walk([&scan](const Cell& cell) { scan(cell.first, cell.last); });
     else
-      walk([&](const Cell& cell) {
-        for (std::size_t i = 0; i < cell.count; ++i) scan.offer(key(query, cell, i), entry(cell, i));
+      walk([&, query_keys = query_key(query)](const Cell& cell) {
+        for (std::size_t i = 0; i < cell.count; ++i) scan.offer(key(query_keys, cell, i), entry(cell, i));
       });
     return scan.nearest()->motion;
   }
@@ -360,16 +361,36 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     found.clear();
     for (const Candidate& c : candidates) found.push_back(c.entry->motion);
   }
+  struct Se2Weights {
+    double position, yaw;
+  };
+  // What key() reads of a query and of the space, loaded once per query: the callers' loops store
+  // candidates, after which the compiler reloads what it cannot prove unchanged.
+  struct QueryKey {
+    Motion* motion;
+    Vec2 position;
+    double yaw;
+    Se2Weights weights;
+    bool planar, se2;
+  };
+  QueryKey query_key(Motion* query) const {
+    const bool se2 = se2_ != nullptr;
+    return {query,
+            query->position,
+            se2 ? yaw_of(query) : 0.0,
+            se2 ? se2_weights() : Se2Weights{0.0, 0.0},
+            planar_,
+            se2};
+  }
   // Ordering key of a distance: its square in R^2 (no square root), the distance in SE(2).
-  double key(Motion* query, const Cell& cell, std::size_t slot) const {
+  double key(const QueryKey& query, const Cell& cell, std::size_t slot) const {
     // From the tree node to the query: the direction of the edge a parent would get (matters
     // for asymmetric distances such as Dubins path length).
-    if (!planar_ && se2_ == nullptr) return distFun_(entry(cell, slot).motion, query);
+    if (!query.planar && !query.se2) return distFun_(entry(cell, slot).motion, query.motion);
     const Pair& pair = cell.first[slot / 2];
-    const double dx = query->position.x() - pair.x[slot % 2], dy = query->position.y() - pair.y[slot % 2];
-    if (se2_ != nullptr)
-      return se2_distance(dx * dx + dy * dy, entry(cell, slot).motion->grid_yaw, yaw_of(query),
-                          se2_weights());
+    const double dx = query.position.x() - pair.x[slot % 2], dy = query.position.y() - pair.y[slot % 2];
+    if (query.se2)
+      return se2_distance(dx * dx + dy * dy, entry(cell, slot).motion->grid_yaw, query.yaw, query.weights);
     return dx * dx + dy * dy;
   }
   double key_of_length(double length) const { return planar_ ? length * length : length; }
@@ -377,9 +398,6 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   // scale * gap (gap_scale()).
   double key_of_gap(double gap, double scale) const { return planar_ ? gap * gap : scale * gap; }
   double gap_scale() const { return se2_ != nullptr ? se2_->getSubspaceWeight(0) : 1.0; }
-  struct Se2Weights {
-    double position, yaw;
-  };
   Se2Weights se2_weights() const { return {se2_->getSubspaceWeight(0), se2_->getSubspaceWeight(1)}; }
   static double yaw_of(const Motion* m) {
     return m->state->as<ompl::base::SE2StateSpace::StateType>()->getYaw();

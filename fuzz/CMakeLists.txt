@@ -8,5 +8,6 @@ foreach(name fuzz_scene fuzz_ros_map fuzz_movingai fuzz_planner_config fuzz_coll
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE amrrt amrrt_io amrrt_warnings)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # scratch_dir.hpp
   target_compile_definitions(${name} PRIVATE AMRRT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 endforeach()

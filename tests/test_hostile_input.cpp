@@ -27,6 +27,7 @@
 #include "amrrt/scene/scene_io.hpp"
 #include "amrrt/speed_planning/reference_line.hpp"
 #include "amrrt/speed_planning/st_obstacle_space.hpp"
+#include "scratch_dir.hpp"
 
 namespace amrrt {
 namespace {
@@ -108,11 +109,7 @@ std::string input_error_of(const std::function<void()>& work) {
   return "no error";
 }
 
-fs::path temp_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("amrrt_hostile_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path temp_dir() { return test::scratch_dir("amrrt_hostile"); }
 
 std::string write_file(const std::string& name, const std::string& text) {
   const fs::path path = temp_dir() / name;

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -23,11 +25,7 @@ const std::vector<std::string> kTools = {AMRRT_PLAN_BIN, AMRRT_SCENE_BIN, AMRRT_
                                          AMRRT_DRIVE_BIN};
 const std::string kScenes = AMRRT_SCENES_DIR;
 
-fs::path temp_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("amrrt_exit_codes_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path temp_dir() { return amrrt::test::scratch_dir("amrrt_exit_codes"); }
 
 std::string write_file(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# scripts/compare-plans.sh REF_BUILD NEW_BUILD: plans the same 25 runs with both builds' amrrt_plan and reports
+# scripts/compare-plans.sh REF_BUILD NEW_BUILD: plans the same 27 runs with both builds' amrrt_plan and reports
 # any difference in the results other than times (paths, costs, node and iteration counts, and the
 # cost/iteration of every improvement). Run from a checkout (scenes/ relative).
 set -u
@@ -20,6 +20,8 @@ for s in bug simple normal obstacle hard; do for seed in 1 2 3; do
   run "$s seed $seed" scenes/$s.yaml --iterations 10000 --seed $seed; done; done
 for s in normal obstacle; do for seed in 1 2; do
   run "$s KNN seed $seed" scenes/$s.yaml --planner AMRRTstarKNN --iterations 10000 --seed $seed; done; done
+for seed in 1 2; do  # the k-nearest rule on SE(2) (the grid's own SE(2) keys)
+  run "car_parking KNN seed $seed" scenes/car_parking.yaml --planner AMRRTstarKNN --iterations 5000 --seed $seed; done
 for s in car_parking car_two_lane office; do for seed in 1 2; do
   run "$s seed $seed" scenes/$s.yaml --iterations 10000 --seed $seed; done; done
 echo "identity: $((n-bad))/$n runs identical"

@@ -237,7 +237,11 @@ std::string seeded_run(std::uint32_t seed, const std::function<void(AMRRTstar&)>
 
 TEST(AMRRTstarOmpl, GridNeighboursEqualALinearScan) {
   // OMPL's brute-force NearestNeighborsLinear is the oracle of the grid's queries: the same
-  // seed must grow the same tree, for both neighbourhood rules.
+  // seed must grow the same tree, for both neighbourhood rules. With the grid on R^2 the planner
+  // also asks for a sample's neighbourhood before (and mostly instead of) its nearest node
+  // (AMRRTstar::extend), with NearestNeighborsLinear the nearest node first: the same trees also
+  // say the order changes no target (this test fails when an invalid sample is taken as unsteered
+  // whenever the tree is not empty, or a k-nearest neighbourhood as holding a node within range).
   for (const bool k_nearest : {false, true}) {
     const auto rule = [k_nearest](AMRRTstar& planner) { planner.setKNearest(k_nearest); };
     const std::string grid = seeded_run(11, rule);

@@ -117,6 +117,40 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     if (size_ == 0) return nullptr;
     return se2_ != nullptr ? nearest_of<true>(query) : nearest_of<false>(query);
   }
+  /// Whether a motion lies within `range` of the query by the plane's distance as AMRRTstar::extend()
+  /// computes it, sqrt(dx * dx + dy * dy) (so exactly when the nearest motion does): rings outwards
+  /// from the query's cell, ending at the first such motion. R^2 only (planar_).
+  bool any_within(const Motion* query, double range) const {
+    if (size_ == 0) return false;
+    const Vec2& q = query->position;
+    const int cx = column(q.x()), cy = row(q.y());
+    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
+    // As nearest_of's: far above the rounding of the cell edges.
+    const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
+                                 std::abs(bounds_.min.y()));
+    bool found = false;
+    const auto visit = [&](const Cell& cell) {
+      if (found) return;
+      // A NaN padding lane is never within.
+      detail::visit_squared_distances(cell.first, cell.last, q.x(), q.y(), [&](double d2, const Entry&) {
+        found = found || std::sqrt(d2) <= range;
+      });
+    };
+    // A ring whose farthest point is within range: any motion in it is.
+    const auto any_motion = [&found](const Cell& cell) { found = found || cell.count > 0; };
+    const auto side_wanted = [&](double gap) { return !(gap - slack > range); };
+    for (int ring = 0; ring <= last_ring && !found; ++ring) {
+      const double x0 = bounds_.min.x() + (cx - ring) * cell_, x1 = bounds_.min.x() + (cx + ring + 1) * cell_;
+      const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
+      const double far_x = std::max(q.x() - x0, x1 - q.x()), far_y = std::max(q.y() - y0, y1 - q.y());
+      if (std::sqrt(far_x * far_x + far_y * far_y) + slack <= range)
+        visit_ring(cx, cy, ring, any_motion, q, [](double) { return true; });
+      else
+        visit_ring(cx, cy, ring, visit, q, side_wanted);
+      if (outside_distance(q, cx, cy, ring) - slack > range) break;
+    }
+    return found;
+  }
   /// A range of candidates, valid until the next query or change.
   struct Candidates {
     const Candidate* first;

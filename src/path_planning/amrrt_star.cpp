@@ -354,7 +354,7 @@ ob::PlannerStatus AMRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
   while (!objective->isSatisfied(ob::Cost(best_cost_.load())) && !ptc()) {
     ++iterations_;
     if (!sample(sample_motion, *goal_region)) continue;
-    Motion* motion = steer(sample_motion, steered);
+    Motion* motion = extend(sample_motion, steered);
     if (motion == nullptr) continue;
     const Neighbour* parent = choose_parent(motion);
     if (parent == nullptr) {

@@ -42,7 +42,25 @@ bool AMRRTstar::sample(Motion& sample, ob::GoalSampleableRegion& goal) {
   return true;
 }
 
-AMRRTstar::Motion* AMRRTstar::steer(Motion& sample, ob::State* steered) {
+AMRRTstar::Motion* AMRRTstar::extend(Motion& sample, ob::State* steered) {
+  double clearance = 0.0;
+  // On the plain plane with the grid a sample within range_ of the tree is its own target, and then
+  // the nearest node is not needed: a neighbourhood holding a node within range_ says so (the radius
+  // rule's holds the nearest node whenever it is not empty, the k-nearest rule's always), and for an
+  // invalid sample any node within range_ does. The same distances as the nearest node's below, so
+  // the same targets: the nearest query is left for the samples that are steered.
+  const bool plane_first = grid_ != nullptr && pool_->plain_plane();
+  if (plane_first) {
+    if (target_valid(sample.state, clearance)) {
+      compute_neighbours(&sample);
+      const Neighbour* const first = neighbours_.data();
+      if (std::any_of(first, first + neighbour_count_,
+                      [this](const Neighbour& nb) { return nb.distance <= range_; }))
+        return motion_at(sample.state, sample.position, clearance);
+    } else if (grid_->any_within(&sample, range_)) {
+      return nullptr;
+    }
+  }
   Motion* nearest = grid_ != nullptr ? grid_->nearest(&sample) : nn_->nearest(&sample);
   const ob::StateSpace& space = *si_->getStateSpace();
   const bool plain_plane = pool_->plain_plane();
@@ -51,26 +69,35 @@ AMRRTstar::Motion* AMRRTstar::steer(Motion& sample, ob::State* steered) {
   const double dx = nearest->position.x() - sample.position.x(),
                dy = nearest->position.y() - sample.position.y();
   const double d = plain_plane ? std::sqrt(dx * dx + dy * dy) : si_->distance(nearest->state, sample.state);
+  // Within range_ after the plane's tests above: a valid sample whose neighbourhood (the radius
+  // rule's) is empty, so no parent.
+  if (plane_first && !(d > range_)) return nullptr;
   const ob::State* target = sample.state;
   if (d > range_) {
     space.interpolate(nearest->state, sample.state, range_ / d, steered);
     target = steered;
   }
-  double clearance = 0.0;
-  if (!(use_certificates_ ? si_->getStateValidityChecker()->isValid(target, clearance)
-                          : si_->isValid(target)))
-    return nullptr;
-  Motion* motion = new_motion();
-  si_->copyState(motion->state, target);
-  motion->clearance = clearance;
+  if (!target_valid(target, clearance)) return nullptr;
   // An unsteered target is the sample, whose position is known (copyState copies the values).
-  motion->position =
-      target == sample.state ? sample.position : position_of(space, plain_plane, motion->state);
+  Motion* motion = motion_at(
+      target, target == sample.state ? sample.position : position_of(space, plain_plane, target), clearance);
+  compute_neighbours(motion);
+  return motion;
+}
+
+bool AMRRTstar::target_valid(const ob::State* state, double& clearance) const {
+  return use_certificates_ ? si_->getStateValidityChecker()->isValid(state, clearance) : si_->isValid(state);
+}
+
+AMRRTstar::Motion* AMRRTstar::motion_at(const ob::State* state, const Vec2& position, double clearance) {
+  Motion* motion = new_motion();
+  si_->copyState(motion->state, state);
+  motion->clearance = clearance;
+  motion->position = position;
   return motion;
 }
 
 const AMRRTstar::Neighbour* AMRRTstar::choose_parent(Motion* motion) {
-  compute_neighbours(motion);
   if (neighbour_count_ == 0) return nullptr;
   const Neighbour* const first = neighbours_.data();
   // Lazy: the cheapest candidate whose motion is valid. There are tens to hundreds and the

@@ -229,9 +229,14 @@ class AMRRTstar : public ompl::base::Planner {
   /// Draws a sample into `sample` (goal-biased until a goal state is in the tree); false: none this time.
   bool sample(Motion& sample, ompl::base::GoalSampleableRegion& goal);
   /// Steers from the nearest node towards the sample by at most range_; a new (unlinked) motion
-  /// at a valid target, else nullptr.
-  Motion* steer(Motion& sample, ompl::base::State* steered);
-  /// The cheapest neighbour of `motion` (gathered into neighbours_) with a valid motion to it, or nullptr.
+  /// at a valid target with its neighbours gathered (compute_neighbours), else nullptr.
+  Motion* extend(Motion& sample, ompl::base::State* steered);
+  /// The check of a target state (with its clearance when certificates are in use).
+  bool target_valid(const ompl::base::State* state, double& clearance) const;
+  /// A new motion at `state`, position `position`, of clearance `clearance`.
+  Motion* motion_at(const ompl::base::State* state, const Vec2& position, double clearance);
+  /// The cheapest neighbour of `motion` (in neighbours_, from extend()) with a valid motion to it, or
+  /// nullptr.
   const Neighbour* choose_parent(Motion* motion);
   /// Links `motion` under `parent` and into the neighbour structure; true if it lies in the goal region.
   bool insert(Motion* motion, const Neighbour& parent, const ompl::base::Goal* goal);

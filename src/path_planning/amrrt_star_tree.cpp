@@ -48,16 +48,23 @@ AMRRTstar::Motion* AMRRTstar::extend(Motion& sample, ob::State* steered) {
   // the nearest node is not needed: a neighbourhood holding a node within range_ says so (the radius
   // rule's holds the nearest node whenever it is not empty, the k-nearest rule's always), and for an
   // invalid sample any node within range_ does. The same distances as the nearest node's below, so
-  // the same targets: the nearest query is left for the samples that are steered.
-  const bool plane_first = grid_ != nullptr && pool_->plain_plane();
+  // the same targets: the nearest query is left for the samples that are steered. A steered sample
+  // costs that order a check, and when invalid a search of the whole range (on office, whose tree is
+  // sparse for long, 1.4 % more instructions than the nearest node first), so while more than a few
+  // of the last 64 samples were steered the nearest node comes first. Either order gives the same
+  // targets.
+  const bool plane_first = grid_ != nullptr && pool_->plain_plane() && steered_recently_ <= kFewSteered;
   if (plane_first) {
     if (target_valid(sample.state, clearance)) {
       compute_neighbours(&sample);
       const Neighbour* const first = neighbours_.data();
       if (std::any_of(first, first + neighbour_count_,
-                      [this](const Neighbour& nb) { return nb.distance <= range_; }))
+                      [this](const Neighbour& nb) { return nb.distance <= range_; })) {
+        note_steering(false);
         return motion_at(sample.state, sample.position, clearance);
+      }
     } else if (grid_->any_within(&sample, range_)) {
+      note_steering(false);
       return nullptr;
     }
   }
@@ -69,6 +76,7 @@ AMRRTstar::Motion* AMRRTstar::extend(Motion& sample, ob::State* steered) {
   const double dx = nearest->position.x() - sample.position.x(),
                dy = nearest->position.y() - sample.position.y();
   const double d = plain_plane ? std::sqrt(dx * dx + dy * dy) : si_->distance(nearest->state, sample.state);
+  note_steering(d > range_);
   // Within range_ after the plane's tests above: a valid sample whose neighbourhood (the radius
   // rule's) is empty, so no parent.
   if (plane_first && !(d > range_)) return nullptr;
@@ -83,6 +91,11 @@ AMRRTstar::Motion* AMRRTstar::extend(Motion& sample, ob::State* steered) {
       target, target == sample.state ? sample.position : position_of(space, plain_plane, target), clearance);
   compute_neighbours(motion);
   return motion;
+}
+
+void AMRRTstar::note_steering(bool steered) {
+  steered_recently_ += static_cast<int>(steered) - static_cast<int>(steering_history_ >> 63);
+  steering_history_ = steering_history_ << 1 | static_cast<std::uint64_t>(steered);
 }
 
 bool AMRRTstar::target_valid(const ob::State* state, double& clearance) const {

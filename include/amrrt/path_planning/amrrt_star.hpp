@@ -231,6 +231,8 @@ class AMRRTstar : public ompl::base::Planner {
   /// Steers from the nearest node towards the sample by at most range_; a new (unlinked) motion
   /// at a valid target with its neighbours gathered (compute_neighbours), else nullptr.
   Motion* extend(Motion& sample, ompl::base::State* steered);
+  /// Records whether extend() steered the last sample (steering_history_, steered_recently_).
+  void note_steering(bool steered);
   /// The check of a target state (with its clearance when certificates are in use).
   bool target_valid(const ompl::base::State* state, double& clearance) const;
   /// A new motion at `state`, position `position`, of clearance `clearance`.
@@ -308,6 +310,10 @@ class AMRRTstar : public ompl::base::Planner {
   // Reused per iteration so the loop does not allocate.
   std::vector<Neighbour> neighbours_;  // the first neighbour_count_ are of the last query (a buffer)
   std::size_t neighbour_count_ = 0;
+  // extend()'s last 64 samples, bit 0 the last: 1 where it was steered; and how many were.
+  std::uint64_t steering_history_ = 0;
+  int steered_recently_ = 0;
+  static constexpr int kFewSteered = 4;  // at most this many of the 64: the neighbourhood first
   std::size_t cheapest_ = 0;  // index of the first neighbour of least cost (choose_parent's first try)
   std::vector<std::pair<double, std::size_t>> parent_order_;  // (cost through, index in neighbours_)
   std::vector<Motion*> stack_;

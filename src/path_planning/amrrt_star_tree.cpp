@@ -50,7 +50,7 @@ AMRRTstar::Motion* AMRRTstar::extend(Motion& sample, ob::State* steered) {
   // invalid sample any node within range_ does. The same distances as the nearest node's below, so
   // the same targets: the nearest query is left for the samples that are steered. A steered sample
   // costs that order a check, and when invalid a search of the whole range (on office, whose tree is
-  // sparse for long, 1.4 % more instructions than the nearest node first), so while more than a few
+  // sparse for long, 2 % more instructions than the nearest node first), so while more than a few
   // of the last 64 samples were steered the nearest node comes first. Either order gives the same
   // targets.
   const bool plane_first = grid_ != nullptr && pool_->plain_plane() && steered_recently_ <= kFewSteered;

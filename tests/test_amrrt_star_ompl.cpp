@@ -256,8 +256,10 @@ TEST(AMRRTstarOmpl, GridNeighboursEqualALinearScan) {
 
 TEST(AMRRTstarOmpl, GridNeighboursOnSE2EqualALinearScan) {
   // On OMPL's SE(2) the grid computes the space's weighted distance itself; NearestNeighborsLinear,
-  // through the space's own distance(), is the oracle. With the default weights (1, 0.5) and with a
-  // position weight below 1, where a motion within the radius can lie farther than it in the plane.
+  // through the space's own distance(), is the oracle (and keeps the nearest-first order of
+  // AMRRTstar::extend: this test fails with MotionGrid::any_within made always true on SE(2)). With the
+  // default weights (1, 0.5) and with a position weight below 1, where a motion within the radius can lie
+  // farther than it in the plane.
   const auto weighted = [] {
     auto space = se2_plane();
     space->as<ob::SE2StateSpace>()->setSubspaceWeight(0, 0.5);

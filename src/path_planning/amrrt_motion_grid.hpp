@@ -117,40 +117,16 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     if (size_ == 0) return nullptr;
     return se2_ != nullptr ? nearest_of<true>(query) : nearest_of<false>(query);
   }
-  /// Whether a motion lies within `range` of the query by the plane's distance as AMRRTstar::extend()
-  /// computes it, sqrt(dx * dx + dy * dy) (so exactly when the nearest motion does): rings outwards
-  /// from the query's cell, ending at the first such motion. R^2 only (planar_).
-  bool any_within(const Motion* query, double range) const {
+  /// Whether a motion lies within `range` of the query by the distance nearest() orders by (so exactly
+  /// when the nearest motion does): sqrt(dx * dx + dy * dy) in R^2, OMPL's SE(2) distance (computed as
+  /// the grid computes it). Rings outwards from the query's cell, ending at the first such motion.
+  /// @pre planar distances or use_se2_distance().
+  bool any_within(Motion* query, double range) const {
     if (size_ == 0) return false;
-    const Vec2& q = query->position;
-    const int cx = column(q.x()), cy = row(q.y());
-    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
-    // As nearest_of's: far above the rounding of the cell edges.
-    const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
-                                 std::abs(bounds_.min.y()));
-    bool found = false;
-    const auto visit = [&](const Cell& cell) {
-      if (found) return;
-      // A NaN padding lane is never within.
-      detail::visit_squared_distances(cell.first, cell.last, q.x(), q.y(), [&](double d2, const Entry&) {
-        found = found || std::sqrt(d2) <= range;
-      });
-    };
-    // A ring whose farthest point is within range: any motion in it is.
-    const auto any_motion = [&found](const Cell& cell) { found = found || cell.count > 0; };
-    const auto side_wanted = [&](double gap) { return !(gap - slack > range); };
-    for (int ring = 0; ring <= last_ring && !found; ++ring) {
-      const double x0 = bounds_.min.x() + (cx - ring) * cell_, x1 = bounds_.min.x() + (cx + ring + 1) * cell_;
-      const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
-      const double far_x = std::max(q.x() - x0, x1 - q.x()), far_y = std::max(q.y() - y0, y1 - q.y());
-      if (std::sqrt(far_x * far_x + far_y * far_y) + slack <= range)
-        visit_ring(cx, cy, ring, any_motion, q, [](double) { return true; });
-      else
-        visit_ring(cx, cy, ring, visit, q, side_wanted);
-      if (outside_distance(q, cx, cy, ring) - slack > range) break;
-    }
-    return found;
+    return se2_ != nullptr ? any_within_of<true>(query, range) : any_within_of<false>(query, range);
   }
+  /// Whether the grid computes OMPL's SE(2) distance itself (use_se2_distance).
+  bool se2() const { return se2_ != nullptr; }
   /// A range of candidates, valid until the next query or change.
   struct Candidates {
     const Candidate* first;
@@ -234,6 +210,45 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   }
 
  private:
+  // any_within() on the plane (kSe2 false: planar_) or OMPL's SE(2).
+  template <bool kSe2>
+  bool any_within_of(Motion* query, double range) const {
+    const Vec2& q = query->position;
+    const int cx = column(q.x()), cy = row(q.y());
+    const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
+    // As nearest_of's: far above the rounding of the cell edges.
+    const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
+                                 std::abs(bounds_.min.y()));
+    const double scale = kSe2 ? se2_->getSubspaceWeight(0) : 1.0;  // distance >= scale * planar distance
+    bool found = false;
+    const auto visit = [&, weights = kSe2 ? se2_weights() : Se2Weights{},
+                        yaw = kSe2 ? yaw_of(query) : 0.0](const Cell& cell) {
+      if (found) return;
+      // A NaN padding lane is never within. On SE(2) the distance is at least its first term, w_p times
+      // the planar distance (0 + a + b >= a for b >= 0 in floating point), which decides most entries.
+      detail::visit_squared_distances(cell.first, cell.last, q.x(), q.y(), [&](double d2, const Entry& e) {
+        if constexpr (kSe2)
+          found = found || (weights.position * std::sqrt(d2) <= range &&
+                            se2_distance(d2, e.motion->grid_yaw, yaw, weights) <= range);
+        else
+          found = found || std::sqrt(d2) <= range;
+      });
+    };
+    // On the plane, a ring whose farthest point is within range: any motion in it is.
+    const auto any_motion = [&found](const Cell& cell) { found = found || cell.count > 0; };
+    const auto side_wanted = [&](double gap) { return !(scale * (gap - slack) > range); };
+    for (int ring = 0; ring <= last_ring && !found; ++ring) {
+      const double x0 = bounds_.min.x() + (cx - ring) * cell_, x1 = bounds_.min.x() + (cx + ring + 1) * cell_;
+      const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
+      const double far_x = std::max(q.x() - x0, x1 - q.x()), far_y = std::max(q.y() - y0, y1 - q.y());
+      if (!kSe2 && std::sqrt(far_x * far_x + far_y * far_y) + slack <= range)
+        visit_ring(cx, cy, ring, any_motion, q, [](double) { return true; });
+      else
+        visit_ring(cx, cy, ring, visit, q, side_wanted);
+      if (scale * (outside_distance(q, cx, cy, ring) - slack) > range) break;
+    }
+    return found;
+  }
   // nearest() for OMPL's SE(2) (kSe2) or any other distance, one instantiation each (as radius_query).
   template <bool kSe2>
   Motion* nearest_of(Motion* query) const {

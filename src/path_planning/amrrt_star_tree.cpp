@@ -44,17 +44,18 @@ bool AMRRTstar::sample(Motion& sample, ob::GoalSampleableRegion& goal) {
 
 AMRRTstar::Motion* AMRRTstar::extend(Motion& sample, ob::State* steered) {
   double clearance = 0.0;
-  // On the plain plane with the grid a sample within range_ of the tree is its own target, and then
-  // the nearest node is not needed: a neighbourhood holding a node within range_ says so (the radius
-  // rule's holds the nearest node whenever it is not empty, the k-nearest rule's always), and for an
-  // invalid sample any node within range_ does. The same distances as the nearest node's below, so
-  // the same targets: the nearest query is left for the samples that are steered. A steered sample
-  // costs that order a check, and when invalid a search of the whole range (on office, whose tree is
-  // sparse for long, 2 % more instructions than the nearest node first), so while more than a few
-  // of the last 64 samples were steered the nearest node comes first. Either order gives the same
-  // targets.
-  const bool plane_first = grid_ != nullptr && pool_->plain_plane() && steered_recently_ <= kFewSteered;
-  if (plane_first) {
+  // With the grid on the plain plane or OMPL's SE(2) (whose distances it computes with the same bits
+  // as those below) a sample within range_ of the tree is its own target, and then the nearest node
+  // is not needed: a neighbourhood holding a node within range_ says so (the radius rule's holds the
+  // nearest node whenever it is not empty, the k-nearest rule's always), and for an invalid sample
+  // any node within range_ does. So the targets are the same, and the nearest query is left for the
+  // samples that are steered. A steered sample costs that order a check, and when invalid a search
+  // of the whole range (on office, whose tree is sparse for long, 2 % more instructions than the
+  // nearest node first; on car_two_lane, where the check is the car's rectangle, 13 %), so while more
+  // than a few of the last 64 samples were steered the nearest node comes first.
+  const bool neighbourhood_first =
+      grid_ != nullptr && (pool_->plain_plane() || grid_->se2()) && steered_recently_ <= kFewSteered;
+  if (neighbourhood_first) {
     if (target_valid(sample.state, clearance)) {
       compute_neighbours(&sample);
       const Neighbour* const first = neighbours_.data();
@@ -77,9 +78,9 @@ AMRRTstar::Motion* AMRRTstar::extend(Motion& sample, ob::State* steered) {
                dy = nearest->position.y() - sample.position.y();
   const double d = plain_plane ? std::sqrt(dx * dx + dy * dy) : si_->distance(nearest->state, sample.state);
   note_steering(d > range_);
-  // Within range_ after the plane's tests above: a valid sample whose neighbourhood (the radius
-  // rule's) is empty, so no parent.
-  if (plane_first && !(d > range_)) return nullptr;
+  // Within range_ after the tests above: a valid sample whose neighbourhood (the radius rule's) is
+  // empty, so no parent.
+  if (neighbourhood_first && !(d > range_)) return nullptr;
   const ob::State* target = sample.state;
   if (d > range_) {
     space.interpolate(nearest->state, sample.state, range_ / d, steered);

@@ -64,11 +64,20 @@ struct Edge {
   bool verified = false;
 };
 
+// An edge into a candidate: from candidate `candidate` of station `station`.
+struct InEdge {
+  int station = 0;
+  int candidate = 0;
+  const Edge* edge = nullptr;
+};
+
 struct Lattice {
   std::vector<std::vector<Pose2>> poses;              // [station][candidate]
   std::vector<std::vector<std::vector<Edge>>> edges;  // [station][candidate] -> edges
-  int lookahead = 1;                                  // edges reach at most this many stations on
-  std::vector<std::vector<double>> cost;              // shortest_route's, [station][candidate]
+  // [station][candidate] -> the edges into it, sources in increasing (station, candidate) order
+  std::vector<std::vector<std::vector<InEdge>>> incoming;
+  int lookahead = 1;                      // edges reach at most this many stations on
+  std::vector<std::vector<double>> cost;  // the shortest path's, [station][candidate]
   std::vector<std::vector<std::pair<int, int>>> parent;
 };
 
@@ -121,32 +130,31 @@ bool build_edges(Lattice& lattice, double radius, const GuidedDubinsOptions& opt
       }
     }
   }
+  lattice.incoming.assign(stations, {});
+  for (int k = 0; k < stations; ++k) lattice.incoming[k].resize(lattice.poses[k].size());
+  for (int k = 0; k < stations; ++k)
+    for (std::size_t c = 0; c < lattice.poses[k].size(); ++c)
+      for (const Edge& e : lattice.edges[k][c])
+        lattice.incoming[e.station][e.to].push_back(InEdge{k, static_cast<int>(c), &e});
   return true;
 }
 
-// Shortest path by DP over the stations (edges only go forward); candidate index per station
-// visited, goal last; empty when the goal is unreachable. The costs of stations before `first`
-// are kept from the last call (only edges into stations >= first changed since): those are
-// relaxed again in the full DP's order (sources in increasing order), so the route is the same.
-std::vector<std::pair<int, int>> shortest_route(Lattice& lattice, int first) {
+// Shortest path by DP over the stations (edges only go forward): each candidate's cost and parent are
+// those of the first source, in increasing (station, candidate) order, of least cost through it.
+void solve_lattice(Lattice& lattice) {
   const int stations = static_cast<int>(lattice.poses.size());
-  if (lattice.cost.empty()) {
-    lattice.cost.resize(stations);
-    lattice.parent.resize(stations);
-    first = 0;
-  }
-  for (int k = std::max(first, 0); k < stations; ++k) {
+  lattice.cost.assign(stations, {});
+  lattice.parent.assign(stations, {});
+  for (int k = 0; k < stations; ++k) {
     lattice.cost[k].assign(lattice.poses[k].size(), kInfinity);
     lattice.parent[k].assign(lattice.poses[k].size(), {-1, -1});
   }
-  if (first <= 0) lattice.cost[0][0] = 0.0;
-  // A source more than lookahead stations before `first` has no edge into the stations reset.
-  for (int k = std::max(0, first - lattice.lookahead); k < stations; ++k)
+  lattice.cost[0][0] = 0.0;
+  for (int k = 0; k < stations; ++k)
     for (std::size_t c = 0; c < lattice.poses[k].size(); ++c) {
       const double from = lattice.cost[k][c];
       if (!std::isfinite(from)) continue;
       for (const Edge& e : lattice.edges[k][c]) {
-        if (e.station < first) continue;  // its cost is final
         const double through = from + e.length;
         if (through < lattice.cost[e.station][e.to]) {
           lattice.cost[e.station][e.to] = through;
@@ -154,6 +162,45 @@ std::vector<std::pair<int, int>> shortest_route(Lattice& lattice, int first) {
         }
       }
     }
+}
+
+// After the edge into `node` from its parent was rejected: the costs and parents solve_lattice() would
+// give now. Costs only rise when an edge goes, and a candidate's cost depends only on its parent's
+// (another source rising cannot undercut it), so only `node` and the candidates whose parent's cost
+// changed are solved again, from their incoming edges in the same order and with the same sums.
+// (Solving every station after the edge's source again was 67 % of office_car's initial plan for
+// seed 5: 11,359 rejections; about half the candidates after one change cost.)
+void repair_lattice(Lattice& lattice, std::pair<int, int> node) {
+  const int stations = static_cast<int>(lattice.poses.size());
+  std::vector<std::vector<char>> changed(stations);
+  for (int k = node.first; k < stations; ++k) changed[k].assign(lattice.poses[k].size(), 0);
+  for (int k = node.first; k < stations; ++k)
+    for (std::size_t c = 0; c < lattice.poses[k].size(); ++c) {
+      const std::pair<int, int> parent = lattice.parent[k][c];
+      const bool again = (k == node.first && static_cast<int>(c) == node.second) ||
+                         (parent.first >= node.first && changed[parent.first][parent.second]);
+      if (!again) continue;
+      double best = kInfinity;
+      std::pair<int, int> from{-1, -1};
+      for (const InEdge& in : lattice.incoming[k][c]) {
+        const double source = lattice.cost[in.station][in.candidate];
+        if (!std::isfinite(source)) continue;
+        const double through = source + in.edge->length;
+        if (through < best) {
+          best = through;
+          from = {in.station, in.candidate};
+        }
+      }
+      changed[k][c] = best != lattice.cost[k][c];
+      lattice.cost[k][c] = best;
+      lattice.parent[k][c] = from;
+    }
+}
+
+// The route to the goal station's cheapest candidate by the parents (candidate index per station, goal
+// last); empty when the goal is unreachable.
+std::vector<std::pair<int, int>> shortest_route(const Lattice& lattice) {
+  const int stations = static_cast<int>(lattice.poses.size());
   const auto& goal_costs = lattice.cost.back();
   const auto best = std::min_element(goal_costs.begin(), goal_costs.end());
   if (best == goal_costs.end() || !std::isfinite(*best)) return {};
@@ -170,7 +217,7 @@ Edge& edge_between(Lattice& lattice, std::pair<int, int> from, std::pair<int, in
 }
 
 // The guide's point of least clearance from the farthest station the start reaches through edges not
-// rejected (shortest_route's finite costs) to the farthest station an edge from it reaches: the
+// rejected (the lattice's finite costs) to the farthest station an edge from it reaches: the
 // footprint got no further, so what stopped it lies there. Stations are evenly spaced on the guide.
 Vec2 bottleneck(const CollisionWorld& world, const Guide& guide, const Lattice& lattice) {
   const int stations = static_cast<int>(lattice.poses.size());
@@ -274,15 +321,15 @@ GuidedDubinsResult plan_guided_dubins_path(const CollisionWorld& world, const st
     }
 
     // Lazy shortest path: check only the edges of the current best route; after a rejected edge
-    // only the stations after its source are solved again.
-    int changed_from = 0;
+    // only what depends on it is solved again.
+    solve_lattice(lattice);
     while (true) {
       if (expired(options)) {
         result.timed_out = true;
         result.message = "the deadline passed while checking edges";
         return result;
       }
-      const std::vector<std::pair<int, int>> route = shortest_route(lattice, changed_from);
+      const std::vector<std::pair<int, int>> route = shortest_route(lattice);
       if (route.empty()) break;
       bool all_valid = true;
       for (std::size_t i = 0; i + 1 < route.size() && all_valid; ++i) {
@@ -296,7 +343,7 @@ GuidedDubinsResult plan_guided_dubins_path(const CollisionWorld& world, const st
         } else {
           e.length = kInfinity;
           all_valid = false;
-          changed_from = route[i].first + 1;
+          repair_lattice(lattice, route[i + 1]);
         }
       }
       if (!all_valid) continue;

@@ -73,6 +73,7 @@ target_link_libraries(test_disk_cells PRIVATE fcl)  # disk_cells.hpp includes th
 amrrt_add_test(test_ompl_validity)
 amrrt_add_test(test_reference_shortest_path)
 amrrt_add_test(test_guided_dubins_path)
+amrrt_add_test(test_guided_dubins_lattice)
 amrrt_add_test(test_followed_curve)
 amrrt_add_test(test_checked_int)
 amrrt_add_test(test_guide_gaps LINK amrrt_test_oracle)

@@ -34,7 +34,9 @@ PotentialInformedSampler::PotentialInformedSampler(const ob::ProblemDefinitionPt
   const auto* checker = dynamic_cast<const WorldValidityChecker*>(
       problem->getSpaceInformation()->getStateValidityChecker().get());
   if (checker != nullptr) world_ = &checker->world();
-  if (typeid(*space_) == typeid(ob::SE2StateSpace)) se2_ = space_->as<ob::SE2StateSpace>();
+  // The space by reference: typeid of a call's result would evaluate the call (clang warns).
+  if (const ob::StateSpace& space = *space_; typeid(space) == typeid(ob::SE2StateSpace))
+    se2_ = space_->as<ob::SE2StateSpace>();
   scratch_ = space_->allocState();
   // When the problem is complete, build the wrapped sampler (and its random generators) now
   // rather than on the first sample, so that all generators exist once this constructor returns.

@@ -216,9 +216,7 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const Vec2& q = query->position;
     const int cx = column(q.x()), cy = row(q.y());
     const int last_ring = std::max({cx, cy, nx_ - 1 - cx, ny_ - 1 - cy});
-    // As nearest_of's: far above the rounding of the cell edges.
-    const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
-                                 std::abs(bounds_.min.y()));
+    const double slack = ring_slack(q);
     const double scale = kSe2 ? se2_->getSubspaceWeight(0) : 1.0;  // distance >= scale * planar distance
     bool found = false;
     const auto visit = [&, weights = kSe2 ? se2_weights() : Se2Weights{},
@@ -238,9 +236,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     const auto any_motion = [&found](const Cell& cell) { found = found || cell.count > 0; };
     const auto side_wanted = [&](double gap) { return !(scale * (gap - slack) > range); };
     for (int ring = 0; ring <= last_ring && !found; ++ring) {
-      const double x0 = bounds_.min.x() + (cx - ring) * cell_, x1 = bounds_.min.x() + (cx + ring + 1) * cell_;
-      const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
-      const double far_x = std::max(q.x() - x0, x1 - q.x()), far_y = std::max(q.y() - y0, y1 - q.y());
+      const RingSquare r = ring_square(cx, cy, ring);
+      const double far_x = std::max(q.x() - r.x0, r.x1 - q.x()), far_y = std::max(q.y() - r.y0, r.y1 - q.y());
       if (!kSe2 && std::sqrt(far_x * far_x + far_y * far_y) + slack <= range)
         visit_ring(cx, cy, ring, any_motion, q, [](double) { return true; });
       else
@@ -258,10 +255,8 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
     detail::NearestScan<Motion> scan(q.x(), q.y());
     // A side of a ring farther than the best so far holds nothing nearer (and the first of least
     // key wins, so equal keys do not matter): the first ring was mostly scanned for nothing when
-    // the query lay near one edge of its cell. The gap is lowered by a slack far above the rounding
-    // of the cell edges and of the keys.
-    const double slack = 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
-                                 std::abs(bounds_.min.y()));
+    // the query lay near one edge of its cell. The gap is lowered by a slack (ring_slack).
+    const double slack = ring_slack(q);
     const double scale = kSe2 ? se2_->getSubspaceWeight(0) : 1.0;
     const auto side_wanted = [&](double gap) {
       return !(key_of_gap(std::max(0.0, gap - slack), scale) > scan.best());
@@ -391,10 +386,22 @@ class AMRRTstar::MotionGrid final : public ompl::NearestNeighbors<AMRRTstar::Mot
   // around it (sides on the grid's edge have none beyond them).
   double outside_distance(const Vec2& q, int cx, int cy, int ring) const {
     constexpr double kNone = std::numeric_limits<double>::infinity();
-    const double x0 = bounds_.min.x() + (cx - ring) * cell_, x1 = bounds_.min.x() + (cx + ring + 1) * cell_;
-    const double y0 = bounds_.min.y() + (cy - ring) * cell_, y1 = bounds_.min.y() + (cy + ring + 1) * cell_;
-    return std::min({cx - ring > 0 ? q.x() - x0 : kNone, cx + ring < nx_ - 1 ? x1 - q.x() : kNone,
-                     cy - ring > 0 ? q.y() - y0 : kNone, cy + ring < ny_ - 1 ? y1 - q.y() : kNone});
+    const RingSquare r = ring_square(cx, cy, ring);
+    return std::min({cx - ring > 0 ? q.x() - r.x0 : kNone, cx + ring < nx_ - 1 ? r.x1 - q.x() : kNone,
+                     cy - ring > 0 ? q.y() - r.y0 : kNone, cy + ring < ny_ - 1 ? r.y1 - q.y() : kNone});
+  }
+  // The edges of the square of `ring` rings around cell (cx, cy), metres (past the grid where it is).
+  struct RingSquare {
+    double x0, x1, y0, y1;
+  };
+  RingSquare ring_square(int cx, int cy, int ring) const {
+    return {bounds_.min.x() + (cx - ring) * cell_, bounds_.min.x() + (cx + ring + 1) * cell_,
+            bounds_.min.y() + (cy - ring) * cell_, bounds_.min.y() + (cy + ring + 1) * cell_};
+  }
+  // The ring walks' slack for query q: far above the rounding of the cell edges and of the keys.
+  double ring_slack(const Vec2& q) const {
+    return 1e-9 * (cell_ + std::abs(q.x()) + std::abs(q.y()) + std::abs(bounds_.min.x()) +
+                   std::abs(bounds_.min.y()));
   }
   struct Cell {
     Pair* first = nullptr;  // the pairs [first, last) of pool_, (count + 1) / 2 of them
